@@ -1,0 +1,69 @@
+"""Shared input checks: every failure is a ``ValueError`` naming the value and the rule."""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+__all__ = [
+    "OrthodiffWarning",
+    "WindowRoundingWarning",
+    "TruncationWarning",
+    "check_real",
+    "check_positive",
+    "check_order",
+    "check_int",
+]
+
+
+class OrthodiffWarning(UserWarning):
+    """Base class of the warnings emitted by orthodiff."""
+
+
+class WindowRoundingWarning(OrthodiffWarning):
+    """A window was rounded to whole samples; the realised values differ from the request."""
+
+
+class TruncationWarning(OrthodiffWarning):
+    """An infinite kernel was truncated in a way that deserves attention (e.g. a non-causal part)."""
+
+
+def check_real(name: str, value) -> float:
+    """Return ``value`` as a finite float or raise ``ValueError`` naming it."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}={value!r} must be a real number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name}={value!r} must be finite")
+    return v
+
+
+def check_positive(name: str, value) -> float:
+    v = check_real(name, value)
+    if v <= 0:
+        raise ValueError(f"{name}={value!r} must be > 0")
+    return v
+
+
+def check_int(name: str, value, minimum: int = 0) -> int:
+    """Integers (and integral floats such as 2.0 are refused: an order is an int)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name}={value!r} must be an integer >= {minimum}")
+    v = int(value)
+    if v < minimum:
+        raise ValueError(f"{name}={value!r} must be an integer >= {minimum}")
+    return v
+
+
+def check_order(order) -> int:
+    return check_int("order", order, 0)
+
+
+def as_float_array(name: str, value) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an array of real numbers ({exc})") from None
+    return arr

@@ -1,0 +1,112 @@
+"""Convenience layer: design a differentiator by family name, and differentiate in one call."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._validation import check_order, check_positive
+from .families import Hermite, Jacobi, Laguerre
+from .families.base import Differentiator
+
+FAMILIES = {"jacobi": Jacobi, "laguerre": Laguerre, "hermite": Hermite}
+_PARAMS = {
+    "jacobi": ("alpha", "beta", "N", "theta"),
+    "laguerre": ("alpha", "N", "theta"),
+    "hermite": ("N", "mu", "theta"),
+}
+
+
+def design(
+    family: str = "jacobi",
+    *,
+    cutoff: float | None = None,
+    cutoff_hz: float | None = None,
+    T: float | None = None,
+    ts: float | None = None,
+    order: int = 1,
+    **params,
+) -> Differentiator:
+    """A continuous differentiator of ``family`` from a cutoff (rad/s or Hz) or a scale T.
+
+    Defaults (the thesis' Table 3.1 designs): Jacobi ``alpha = beta = max(3, order)``,
+    Laguerre ``alpha = max(3, order)``, ``N = 1`` and ``theta = "min-delay"``.  A Hermite
+    ``mu`` left out is set to ``(sqrt(2 (N + order) + 1) + 8) T``, far enough from lag 0 that
+    the non-causal part of the kernel is below 1e-12 of its mass.  With ``ts``, a Jacobi
+    window is rounded to whole samples (the returned object holds the realised values).
+
+    >>> import orthodiff as od
+    >>> od.design("laguerre", cutoff=2010.6, alpha=3, N=1).family
+    'laguerre'
+    """
+    fam = str(family).lower()
+    if fam not in FAMILIES:
+        raise ValueError(f"family={family!r} must be one of {tuple(FAMILIES)}")
+    unknown = sorted(set(params) - set(_PARAMS[fam]))
+    if unknown:
+        raise ValueError(
+            f"parameters {unknown} do not apply to family={fam!r} (it takes {_PARAMS[fam]})"
+        )
+    order = check_order(order)
+    given = [x is not None for x in (cutoff, cutoff_hz, T)]
+    if sum(given) != 1:
+        raise ValueError("give exactly one of cutoff (rad/s), cutoff_hz (Hz) or T (s)")
+    if cutoff_hz is not None:
+        cutoff = 2 * math.pi * check_positive("cutoff_hz", cutoff_hz)
+    p = dict(params)
+    p.setdefault("N", 1)
+    p.setdefault("theta", "min-delay")
+    if fam in ("jacobi", "laguerre"):
+        p.setdefault("alpha", max(3.0, float(order)))
+    if fam == "jacobi":
+        p.setdefault("beta", max(3.0, float(order)))
+    cls = FAMILIES[fam]
+    if fam == "hermite" and p.get("mu") is None:
+        p.pop("mu", None)
+        if T is None:
+            T = Hermite.from_cutoff(cutoff, N=p["N"], mu=1.0, theta=p["theta"]).T
+        p["mu"] = (math.sqrt(2 * (p["N"] + order) + 1) + 8.0) * T
+    if T is not None:
+        T = check_positive("T", T)
+        d = cls(T=T, **p)
+        if fam == "jacobi" and ts is not None:
+            L = max(1, round(T / check_positive("ts", ts)))
+            d = d.with_params(T=L * ts)
+        return d
+    return cls.from_cutoff(cutoff, ts=ts, **p)
+
+
+def differentiate(
+    y,
+    ts: float,
+    order: int = 1,
+    family: str = "jacobi",
+    *,
+    cutoff: float | None = None,
+    cutoff_hz: float | None = None,
+    T: float | None = None,
+    method: str = "midpoint",
+    axis: int = -1,
+    nan_policy: str = "raise",
+    tol: float = 1e-4,
+    normalize: str | None = "poly",
+    **params,
+) -> np.ndarray:
+    """Estimate the ``order``-th derivative of samples ``y`` (spacing ``ts``) in one call.
+
+    Designs with :func:`design`, discretises with :meth:`Differentiator.discretize` and
+    applies with :meth:`FIRFilter.apply`.  Output k estimates ``y^(order)(t_k - delay)``;
+    the first ``window - 1`` outputs are NaN.  Use ``design(...).discretize(...)`` to get the
+    filter (and its delay) explicitly.
+
+    >>> import numpy as np, orthodiff as od
+    >>> t = np.arange(2000) * 2e-4
+    >>> dy = od.differentiate(np.sin(2 * np.pi * 10 * t), 2e-4, cutoff=2010.6)
+    >>> dy.shape
+    (2000,)
+    """
+    ts = check_positive("ts", ts)
+    d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)
+    f = d.discretize(ts, order=order, method=method, tol=tol, normalize=normalize)
+    return f.apply(y, axis=axis, nan_policy=nan_policy)

@@ -1,0 +1,342 @@
+"""What the three families share: the reproducing-kernel construction of section 2.2-2.3.
+
+A differentiator is the weighted reproducing kernel ``g(u) = w(u) * sum_m c_m p_m(u)`` with
+``c_m = p_m(theta) / ||p_m||^2`` (thesis (2.21), (2.28)), expressed in the *lag* variable
+``t >= 0`` (age of a sample) through the affine map ``u = u0 + du_dt * t`` of Table 2.2.
+In lag form the estimate is a convolution::
+
+    y_hat^(n)(t_now - delay) = integral g_lag^(n)(t) y(t_now - t) dt,
+
+where ``g_lag(t) = |du_dt| g(u(t))`` integrates to one.  Every family provides the closed form of
+``d^l/du^l [w p_m]`` (DLMF 18.9.16, 18.9.24, 18.9.25), so derivatives of any order are exact.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from .._validation import (
+    WindowRoundingWarning,
+    as_float_array,
+    check_int,
+    check_order,
+    check_positive,
+    check_real,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..discrete.fir import FIRFilter
+
+THETA_MODES = ("min-delay", "delay-free")
+METHODS = ("midpoint", "trapezoidal", "zoh", "foh")
+NORMALIZATIONS = ("poly", "doe", "moment", None)
+
+
+class Differentiator(ABC):
+    """Common behaviour of :class:`Jacobi`, :class:`Laguerre` and :class:`Hermite`.
+
+    Subclasses are frozen dataclasses; the realised evaluation point is ``theta`` (a float) and
+    the way it was requested is ``theta_mode`` (``"min-delay"``, ``"delay-free"`` or
+    ``"custom"``).
+    """
+
+    family: ClassVar[str]
+    N: int
+    T: float
+    theta: float
+    theta_mode: str
+
+    # ------------------------------------------------------------------ family hooks
+    @abstractmethod
+    def _norm2_log(self, m: np.ndarray) -> np.ndarray:
+        """log of the squared norm ||p_m||^2 (Table 2.1)."""
+
+    @abstractmethod
+    def _poly(self, m: int, x):
+        """p_m(x)."""
+
+    @abstractmethod
+    def _zeros(self, k: int) -> np.ndarray:
+        """Zeros of p_k, ascending."""
+
+    @abstractmethod
+    def _wd(self, u: np.ndarray, m: int, l: int) -> np.ndarray:
+        """d^l/du^l [w(u) p_m(u)] (zero outside the orthogonality interval)."""
+
+    @abstractmethod
+    def _u_of_lag(self, t: np.ndarray) -> np.ndarray:
+        """Orthogonality variable u of the lag t."""
+
+    @property
+    @abstractmethod
+    def _du_dt(self) -> float:
+        """The constant du/dt of the affine lag map."""
+
+    @abstractmethod
+    def _delay_of_theta(self, theta: float) -> float:
+        """Table 2.3."""
+
+    @abstractmethod
+    def _delay_free_theta(self) -> float:
+        """The evaluation point with zero delay."""
+
+    @abstractmethod
+    def _pick_min_delay(self, zeros: np.ndarray) -> float:
+        """The zero of p_{N+1} with the smallest delay."""
+
+    @abstractmethod
+    def _check_order_rule(self, n: int) -> None:
+        """Raise ValueError if derivative order n is not admissible for the parameters."""
+
+    @property
+    @abstractmethod
+    def support(self) -> tuple[float, float]:
+        """Lag interval on which the kernel is non-zero (may be infinite)."""
+
+    @property
+    @abstractmethod
+    def cutoff(self) -> float:
+        """Cutoff frequency in rad/s, per the family's definition of section 3.1."""
+
+    @abstractmethod
+    def _frequency_response0(self, w: np.ndarray) -> np.ndarray:
+        """Continuous-time Fourier transform G(w) of the kernel (n = 0)."""
+
+    @abstractmethod
+    def _fir_window(self, ts: float, order: int, tol: float) -> tuple[Differentiator, int]:
+        """Realised design (whose kernel is negligible outside lags [0, L ts]) and L."""
+
+    @abstractmethod
+    def params(self) -> dict:
+        """The constructor arguments of this design (theta as requested)."""
+
+    # ------------------------------------------------------------------ shared setup
+    def _setup_theta(self) -> None:
+        """Resolve ``theta`` (spec) into the realised float; called from ``__post_init__``."""
+        spec = self.theta
+        N = self.N
+        if isinstance(spec, str):
+            if spec not in THETA_MODES:
+                raise ValueError(f"theta={spec!r} must be a float or one of {THETA_MODES}")
+            mode = spec
+        else:
+            mode = "custom"
+            spec = check_real("theta", spec)
+        if N == 0:
+            # Corollary 2.3: R_0 does not depend on theta; the delay is that of the zero of p_1.
+            z1 = float(self._zeros(1)[0])
+            if mode == "delay-free":
+                raise ValueError(
+                    "theta='delay-free' is impossible for N=0: a minimal differentiator is "
+                    "always delayed (Corollary 2.3); use N >= 1 or theta='min-delay'"
+                )
+            if mode == "custom" and not math.isclose(spec, z1, rel_tol=1e-9, abs_tol=1e-12):
+                raise ValueError(
+                    f"theta={spec!r} has no effect for N=0: the evaluation point is the zero of "
+                    f"p_1, {z1!r} (Corollary 2.3); use theta='min-delay'"
+                )
+            value = z1
+            mode = "min-delay"
+        elif mode == "min-delay":
+            value = float(self._pick_min_delay(self._zeros(N + 1)))
+        elif mode == "delay-free":
+            value = float(self._delay_free_theta())
+        else:
+            value = spec
+        object.__setattr__(self, "theta", value)
+        object.__setattr__(self, "theta_mode", mode)
+        m = np.arange(N + 1)
+        pm = np.array([self._poly(int(k), value) for k in m], dtype=float)
+        coeffs = pm * np.exp(-self._norm2_log(m))
+        if not np.all(np.isfinite(coeffs)):
+            raise ValueError(
+                f"theta={value!r} gives non-finite kernel coefficients for N={N}; "
+                "choose an evaluation point nearer the orthogonality interval"
+            )
+        object.__setattr__(self, "_coeffs", coeffs)
+
+    # ------------------------------------------------------------------ public API
+    @property
+    def delay(self) -> float:
+        """Estimation delay in seconds (Corollary 2.3, Table 2.3)."""
+        return float(self._delay_of_theta(self.theta))
+
+    @property
+    def theta_is_zero(self) -> bool:
+        """True if theta is a zero of p_{N+1} (or N = 0): the degree of exactness is raised."""
+        if self.N == 0:
+            return True
+        z = self._zeros(self.N + 1)
+        scale = max(1.0, float(np.max(np.abs(z))))
+        return bool(np.min(np.abs(z - self.theta)) <= 1e-10 * scale)
+
+    def degree_of_exactness(self, n: int = 0) -> int:
+        """Polynomial degree up to which the n-th derivative is exact up to ``delay``.
+
+        Corollary 2.2 plus section 2.3.1: ``n + N + 1`` if ``N = 0`` or theta is a zero of
+        ``p_{N+1}``, else ``n + N``.
+
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=3, beta=3, N=1, T=1e-2).degree_of_exactness(1)
+        3
+        """
+        n = check_order(n)
+        self._check_order_rule(n)
+        return n + self.N + (1 if self.theta_is_zero else 0)
+
+    def kernel(self, t) -> np.ndarray:
+        """The kernel g(t) of the lag t (seconds), integrating to one."""
+        return self.kernel_derivative(t, 0)
+
+    def kernel_derivative(self, t, n: int = 0) -> np.ndarray:
+        """d^n g / dt^n at the lags t; the impulse response of the n-th derivative estimator."""
+        n = check_order(n)
+        self._check_order_rule(n)
+        t = as_float_array("t", t)
+        u = self._u_of_lag(t)
+        a = self._du_dt
+        acc = np.zeros(np.shape(u), dtype=float)
+        with np.errstate(invalid="ignore", over="ignore"):
+            for m, c in enumerate(self._coeffs):
+                if c != 0.0:
+                    acc = acc + c * self._wd(u, m, n)
+        return abs(a) * a**n * acc
+
+    def frequency_response(self, w, n: int = 0) -> np.ndarray:
+        """Fourier transform of g^(n), i.e. ``(i w)^n G(w)`` with ``G(w) = int g(t) e^{-iwt} dt``.
+
+        ``w`` in rad/s (array in, array out).  ``G(0) = 1``.
+        """
+        n = check_order(n)
+        self._check_order_rule(n)
+        w = as_float_array("w", w)
+        if not np.all(np.isfinite(w)):
+            raise ValueError("w must contain finite frequencies only")
+        g = self._frequency_response0(w)
+        return (1j * w) ** n * g
+
+    def amplitude(self, w, n: int = 0, db: bool = False) -> np.ndarray:
+        """|(i w)^n G(w)|, optionally in dB."""
+        a = np.abs(self.frequency_response(w, n))
+        if db:
+            with np.errstate(divide="ignore"):
+                return 20 * np.log10(a)
+        return a
+
+    @property
+    def cutoff_hz(self) -> float:
+        """Cutoff frequency in Hz (``cutoff / 2 pi``)."""
+        return self.cutoff / (2 * math.pi)
+
+    def with_params(self, **changes) -> Differentiator:
+        """A new design with some parameters changed (theta keeps its mode)."""
+        p = self.params()
+        p.update(changes)
+        return type(self)(**p)
+
+    # ------------------------------------------------------------------ discretisation
+    def discretize(
+        self,
+        ts: float,
+        order: int = 0,
+        method: str = "midpoint",
+        *,
+        tol: float = 1e-4,
+        normalize: str | None = "poly",
+    ) -> FIRFilter:
+        """FIR filter estimating the ``order``-th derivative from samples spaced ``ts``.
+
+        Parameters
+        ----------
+        ts : float
+            Sampling period in seconds.
+        order : int
+            Derivative order n (validity: Jacobi alpha, beta > n - 1; Laguerre alpha > n - 1).
+        method : {"midpoint", "trapezoidal", "zoh", "foh"}
+            Quadrature rule of section 3.2.1.  ``midpoint`` samples the kernel at cell centres
+            and reduces the delay by half a sample; ``trapezoidal`` samples cell edges;
+            ``zoh`` integrates the kernel exactly over each cell (signal held constant around
+            each sample, half-sample shift like midpoint); ``foh`` integrates the kernel
+            exactly against the piecewise-linear interpolant of the samples (no shift).
+        tol : float
+            Truncation tolerance of the distribution function (3.9) for the infinite Laguerre
+            and Hermite kernels (mass left out at each truncated end).  Unused for Jacobi.
+        normalize : {"poly", "doe", "moment", None}
+            ``"poly"`` (default): the smallest change of the taps that makes the filter exact
+            for every polynomial of degree <= order (no offset or ramp leaks into a
+            derivative).  ``"doe"``: exact, at the filter's stated delay, for every polynomial
+            up to the degree of exactness.  ``"moment"``: the thesis' (3.11) scaling only (as
+            the reference toolbox does).  ``None``: raw quadrature taps.
+
+        Returns
+        -------
+        FIRFilter
+            With ``taps``, ``ts``, ``order``, ``delay`` (seconds), ``delay_samples``, ``apply``.
+            ``differentiator`` is the realised continuous design (window rounded to whole
+            samples for Jacobi, shifted mean for Hermite).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4)
+        >>> f = d.discretize(2e-4, order=1)
+        >>> len(f.taps), round(f.delay_samples, 3)
+        (18, 5.692)
+        """
+        from ..discrete.fir import design_fir
+
+        ts = check_positive("ts", ts)
+        order = check_order(order)
+        self._check_order_rule(order)
+        if method not in METHODS:
+            raise ValueError(f"method={method!r} must be one of {METHODS}")
+        tol = check_positive("tol", tol)
+        if tol >= 0.5:
+            raise ValueError(f"tol={tol!r} must be < 0.5")
+        if normalize not in NORMALIZATIONS:
+            raise ValueError(f"normalize={normalize!r} must be one of {NORMALIZATIONS}")
+        realised, cells = self._fir_window(ts, order, tol)
+        return design_fir(realised, ts, order, method, cells, normalize, tol)
+
+    # ------------------------------------------------------------------ helpers
+    def _round_window_warning(self, requested: float, realised: float, ts: float) -> None:
+        if not math.isclose(requested, realised, rel_tol=1e-9):
+            warnings.warn(
+                f"T={requested!r} is not a whole number of samples of ts={ts!r}; the window "
+                f"was rounded to T={realised!r} ({round(realised / ts)} samples). Pass ts to "
+                "from_cutoff (or a T that is a multiple of ts) to design on the sample grid.",
+                WindowRoundingWarning,
+                stacklevel=4,
+            )
+
+    def __repr__(self) -> str:
+        p = ", ".join(f"{k}={v!r}" for k, v in self.params().items())
+        return f"{type(self).__name__}({p})"
+
+
+def _check_N(N) -> int:
+    return check_int("N", N, 0)
+
+
+def truncation_lags(d: Differentiator, order: int, grid: np.ndarray, tol: float):
+    """Lags where the distribution function (3.9) of |g^(order)| reaches tol and 1 - tol.
+
+    ``grid`` is an ascending lag grid covering all but a negligible part of the kernel's mass.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    absk = np.abs(d.kernel_derivative(grid, order))
+    absk = np.where(np.isfinite(absk), absk, 0.0)
+    cum = cumulative_trapezoid(absk, grid, initial=0.0)
+    total = cum[-1]
+    if not total > 0:  # pragma: no cover - kernels are never identically zero
+        raise ValueError("kernel has no mass on the truncation grid")
+    phi = cum / total
+    start = float(np.interp(tol, phi, grid))
+    end = float(np.interp(1.0 - tol, phi, grid))
+    return start, end

@@ -1,0 +1,182 @@
+"""Hermite differentiators, thesis section 2.4.1, 3.1.1 and 3.2.1."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize, special
+
+from .._validation import TruncationWarning, check_positive
+from .base import Differentiator, _check_N, truncation_lags
+
+_MINUS_3DB = 10 ** (-3 / 20)
+
+
+@dataclass(frozen=True, kw_only=True, repr=False)
+class Hermite(Differentiator):
+    """Hermite differentiator: Gaussian weight ``exp(-u^2)`` with ``u = (mu - t) / T``.
+
+    The kernel lives on the whole real line of lags and is centred at the lag ``mu``; ``mu``
+    must be large enough that the part at negative lags (the future) is negligible.  The FIR
+    discretisation truncates the kernel symmetrically in mass around ``mu`` and shifts it to
+    start at lag 0; the realised (smaller) ``mu`` and delay are those of the filter.
+
+    Parameters
+    ----------
+    N : int
+        Polynomial degree.
+    T : float
+        Scale in seconds.
+    mu : float
+        Centre of the kernel in seconds.
+    theta : float or {"min-delay", "delay-free"}
+        Evaluation point (``mu / T`` is delay-free).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> d = od.Hermite(N=1, T=0.91e-3, mu=90e-3)
+    >>> round((d.mu - d.delay) * 1e3, 4)
+    0.6435
+    """
+
+    family = "hermite"
+    N: int = 0
+    T: float
+    mu: float
+    theta: float | str = "min-delay"
+    theta_mode: str = field(init=False, default="", compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "N", _check_N(self.N))
+        object.__setattr__(self, "T", check_positive("T", self.T))
+        object.__setattr__(self, "mu", check_positive("mu", self.mu))
+        self._setup_theta()
+
+    @classmethod
+    def from_cutoff(
+        cls, cutoff: float, *, N: int = 0, mu: float, theta="min-delay", ts: float | None = None
+    ) -> Hermite:
+        """Scale T such that ``|G(cutoff)| = -3 dB`` (section 3.1.1); cutoff in rad/s.
+
+        >>> import orthodiff as od
+        >>> round(od.Hermite.from_cutoff(2010.6, N=1, mu=90e-3).T * 1e3, 4)
+        0.9127
+        """
+        wc = check_positive("cutoff", cutoff)
+        if ts is not None:
+            check_positive("ts", ts)
+        probe = cls(N=N, T=1.0, mu=mu, theta=theta)
+        if probe.theta_mode != "delay-free":
+            return probe.with_params(T=probe.cutoff / wc)
+
+        # delay-free: theta = mu / T moves with T; solve cutoff(T) = wc
+        def gap(logT):
+            return math.log(probe.with_params(T=math.exp(logT)).cutoff / wc)
+
+        lo, hi = math.log(mu) - 30, math.log(mu) + 5
+        T = math.exp(optimize.brentq(gap, lo, hi, xtol=1e-14))
+        return probe.with_params(T=T)
+
+    def params(self) -> dict:
+        th = self.theta if self.theta_mode == "custom" else self.theta_mode
+        return dict(N=self.N, T=self.T, mu=self.mu, theta=th)
+
+    def _norm2_log(self, m):
+        m = np.asarray(m, dtype=float)
+        return 0.5 * math.log(math.pi) + m * math.log(2) + special.gammaln(m + 1)
+
+    def _poly(self, m, x):
+        return special.eval_hermite(m, x)
+
+    def _zeros(self, k):
+        return np.sort(special.roots_hermite(k)[0])
+
+    def _wd(self, u, m, l):
+        # d^l/du^l [e^{-u^2} H_m(u)] = (-1)^l e^{-u^2} H_{m+l}(u)
+        with np.errstate(under="ignore"):
+            return (-1.0) ** l * np.exp(-(u**2)) * special.eval_hermite(m + l, u)
+
+    def _u_of_lag(self, t):
+        return (self.mu - t) / self.T
+
+    @property
+    def _du_dt(self):
+        return -1.0 / self.T
+
+    def _delay_of_theta(self, theta):
+        return self.mu - self.T * theta
+
+    def _delay_free_theta(self):
+        return self.mu / self.T
+
+    def _pick_min_delay(self, zeros):
+        return zeros[-1]
+
+    def _check_order_rule(self, n):
+        return None
+
+    @property
+    def support(self):
+        return (-math.inf, math.inf)
+
+    def _poly_factor(self, x):
+        """sum_m H_m(theta) (i x)^m / (2^m m!) with x = w T."""
+        x = np.asarray(x, dtype=float)
+        acc = np.zeros(x.shape, dtype=complex)
+        for m in range(self.N + 1):
+            hm = self._poly(m, self.theta)
+            acc = acc + hm * (0.5j * x) ** m / math.factorial(m)
+        return acc
+
+    def _frequency_response0(self, w):
+        # int e^{-u^2} H_m(u) e^{i y u} du = sqrt(pi) (i y)^m e^{-y^2/4},  y = w T
+        w = np.asarray(w, dtype=float)
+        x = w * self.T
+        with np.errstate(under="ignore"):
+            return np.exp(-1j * w * self.mu) * np.exp(-(x**2) / 4) * self._poly_factor(x)
+
+    @property
+    def cutoff(self) -> float:
+        """The lowest frequency (rad/s) where the amplitude falls to -3 dB."""
+        xmax = 8.0 * math.sqrt(self.N + 1.0) + 4.0 * abs(self.theta) + 20.0
+        x = np.linspace(0.0, xmax, 20001)
+        with np.errstate(under="ignore"):
+            amp = np.abs(self._poly_factor(x)) * np.exp(-(x**2) / 4)
+        below = np.nonzero(amp <= _MINUS_3DB)[0]
+        if below.size == 0:  # pragma: no cover - the Gaussian always wins eventually
+            raise ValueError("no -3 dB crossing found for this Hermite differentiator")
+        k = below[0]
+
+        def f(xx):
+            return float(np.abs(self._poly_factor(xx)) * math.exp(-(xx**2) / 4)) - _MINUS_3DB
+
+        xc = optimize.brentq(f, x[k - 1], x[k], xtol=1e-15)
+        return xc / self.T
+
+    def _fir_window(self, ts, order, tol):
+        halfwidth = (math.sqrt(2.0 * (self.N + order) + 1.0) + 9.0) * self.T
+        grid = np.linspace(self.mu - halfwidth, self.mu + halfwidth, 40001)
+        start, end = truncation_lags(self, order, grid, tol)
+        if start < 0:
+            raise ValueError(
+                f"mu={self.mu!r} is too small: with tol={tol!r} the kernel starts at lag "
+                f"{start!r} < 0 (it would need future samples); choose mu >= "
+                f"{self.mu - start!r}"
+            )
+        realised = self.with_params(mu=self.mu - start)
+        if realised.theta_mode == "delay-free":
+            realised = self.with_params(mu=self.mu - start, theta=self.theta)
+            import warnings
+
+            warnings.warn(
+                "a delay-free Hermite differentiator keeps its evaluation point when the kernel "
+                "is shifted for the FIR window; the filter predicts ahead by "
+                f"{-realised.delay!r} s (see FIRFilter.delay)",
+                TruncationWarning,
+                stacklevel=4,
+            )
+        L = max(1, math.ceil((end - start) / ts - 1e-9))
+        return realised, L

@@ -1,0 +1,160 @@
+"""Laguerre differentiators, thesis section 2.4.2, 3.1.2 and 3.2.2 (FIR part)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import special
+
+from .._validation import check_positive, check_real
+from .base import Differentiator, _check_N, truncation_lags
+
+
+@dataclass(frozen=True, kw_only=True, repr=False)
+class Laguerre(Differentiator):
+    """Laguerre differentiator on the infinite window of lags ``[0, inf)``.
+
+    The weight is ``u^alpha exp(-u)`` with ``u = t / T``.
+
+    Parameters
+    ----------
+    alpha : float
+        Real, > -1; for a derivative of order n it must exceed n - 1.  The stopband slope
+        is -20 (alpha + 1) dB/decade.
+    N : int
+        Polynomial degree.
+    T : float
+        Time scale in seconds.
+    theta : float or {"min-delay", "delay-free"}
+        Evaluation point in [0, inf) (0 is delay-free).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> d = od.Laguerre(alpha=3, N=1, T=0.6e-3)
+    >>> round(d.delay * 1e3, 4)
+    1.6584
+    """
+
+    family = "laguerre"
+    alpha: float
+    N: int = 0
+    T: float
+    theta: float | str = "min-delay"
+    theta_mode: str = field(init=False, default="", compare=False)
+
+    def __post_init__(self):
+        a = check_real("alpha", self.alpha)
+        if a <= -1:
+            raise ValueError(f"alpha={self.alpha!r} must be > -1")
+        object.__setattr__(self, "alpha", a)
+        object.__setattr__(self, "N", _check_N(self.N))
+        object.__setattr__(self, "T", check_positive("T", self.T))
+        self._setup_theta()
+
+    @classmethod
+    def from_cutoff(
+        cls, cutoff: float, *, alpha: float, N: int = 0, theta="min-delay", ts: float | None = None
+    ) -> Laguerre:
+        """Scale T from a cutoff frequency in rad/s by (3.2b).
+
+        ``ts`` is accepted for symmetry with the other families; the Laguerre window is
+        truncated at discretisation, so T is not rounded.
+
+        >>> import orthodiff as od
+        >>> round(od.Laguerre.from_cutoff(2010.6, alpha=3, N=1).T * 1e3, 4)
+        0.6245
+        """
+        wc = check_positive("cutoff", cutoff)
+        if ts is not None:
+            check_positive("ts", ts)
+        probe = cls(alpha=alpha, N=N, T=1.0, theta=theta)
+        return probe.with_params(T=probe.cutoff / wc)
+
+    def params(self) -> dict:
+        th = self.theta if self.theta_mode == "custom" else self.theta_mode
+        return dict(alpha=self.alpha, N=self.N, T=self.T, theta=th)
+
+    def _norm2_log(self, m):
+        m = np.asarray(m, dtype=float)
+        return special.gammaln(m + self.alpha + 1) - special.gammaln(m + 1)
+
+    def _poly(self, m, x):
+        return special.eval_genlaguerre(m, self.alpha, x)
+
+    def _zeros(self, k):
+        return np.sort(special.roots_genlaguerre(k, self.alpha)[0])
+
+    def _wd(self, u, m, l):
+        # DLMF 18.9.24 iterated: d^l[e^-u u^a L_m^(a)] = (m+1)_l e^-u u^(a-l) L_{m+l}^(a-l)
+        a = self.alpha - l
+        pos = u > 0
+        uu = np.where(pos, u, 1.0)
+        c = special.poch(m + 1, l)
+        val = c * np.exp(-uu + a * np.log(uu)) * special.eval_genlaguerre(m + l, a, uu)
+        val = np.where(pos, val, 0.0)
+        at0 = u == 0
+        if np.any(at0):
+            lim = c * special.eval_genlaguerre(m + l, a, 0.0)
+            v = 0.0 if a > 0 else (lim if a == 0 else math.copysign(math.inf, lim))
+            val = np.where(at0, v, val)
+        return val
+
+    def _u_of_lag(self, t):
+        return t / self.T
+
+    @property
+    def _du_dt(self):
+        return 1.0 / self.T
+
+    def _delay_of_theta(self, theta):
+        return self.T * theta
+
+    def _delay_free_theta(self):
+        return 0.0
+
+    def _pick_min_delay(self, zeros):
+        return zeros[0]
+
+    def _check_order_rule(self, n):
+        if n > 0 and not self.alpha > n - 1:
+            raise ValueError(
+                f"alpha={self.alpha!r}: a Laguerre differentiator of order n={n} needs "
+                f"alpha > n-1={n - 1}"
+            )
+
+    @property
+    def support(self):
+        return (0.0, math.inf)
+
+    @property
+    def stopband_slope(self) -> float:
+        """Asymptotic slope in dB/decade: -20 (alpha + 1)."""
+        return -20.0 * (1.0 + self.alpha)
+
+    @property
+    def cutoff(self) -> float:
+        """(3.2b): ``|sum_n L_n(theta)|^(1/(alpha+1)) / T`` in rad/s."""
+        s = float(sum(self._poly(m, self.theta) for m in range(self.N + 1)))
+        if s == 0:
+            raise ValueError("sum of L_n(theta) vanishes; the cutoff (3.2b) is undefined")
+        return abs(s) ** (1.0 / (self.alpha + 1.0)) / self.T
+
+    def _frequency_response0(self, w):
+        # int_0^inf e^-u u^a L_m(u) e^{-s u} du = Gamma(m+a+1)/m! s^m / (1+s)^(m+a+1), s = i w T
+        s = 1j * np.asarray(w, dtype=float) * self.T
+        g = np.zeros(s.shape, dtype=complex)
+        for m in range(self.N + 1):
+            lm = self._poly(m, self.theta)
+            g = g + lm * s**m * np.exp(-(m + self.alpha + 1) * np.log1p(s))
+        return g
+
+    def _fir_window(self, ts, order, tol):
+        n_eff = self.alpha + self.N + order + 1
+        umax = n_eff + 14.0 * math.sqrt(n_eff) + 60.0
+        grid = np.linspace(0.0, umax * self.T, 40001)[1:]
+        _, end = truncation_lags(self, order, grid, tol)
+        L = max(1, math.ceil(end / ts - 1e-9))
+        return self, L
