@@ -10,6 +10,7 @@ import numpy as np
 from numpy.polynomial import legendre as npleg
 
 from .._validation import as_float_array, check_order, check_positive
+from .base import Cost, DiscreteFilter
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -22,7 +23,7 @@ _FFT_MIN_TAPS = 96
 
 
 @dataclass(frozen=True, eq=False)
-class FIRFilter:
+class FIRFilter(DiscreteFilter):
     """A discrete FIR differentiator: ``out[k] = sum_i taps[i] * y[k - i]``.
 
     ``out[k]`` estimates ``y^(order)(t_k - delay)``.  Immutable; use :meth:`apply` for batch
@@ -150,6 +151,28 @@ class FIRFilter:
         w = as_float_array("w", w)
         k = np.arange(self.window)
         return np.exp(-1j * np.multiply.outer(w * self.ts, k)) @ self.taps
+
+    def cost(self) -> Cost:
+        """Direct-form convolution: L multiplications, L - 1 additions, L coefficients and L
+        past inputs (the current sample included)."""
+        L = self.window
+        return Cost(multiplications=L, additions=L - 1, coefficients=L, past_inputs=L,
+                    past_outputs=0)
+
+    def stream(self):
+        from ..streaming import FIRStream
+
+        return FIRStream(self)
+
+    def to_dict(self) -> dict:
+        from ..export import filter_to_dict
+
+        return filter_to_dict(self)
+
+    def to_c(self, name: str) -> dict[str, str]:
+        from ..export import fir_to_c
+
+        return fir_to_c(self, name)
 
     def __repr__(self) -> str:
         return (
