@@ -239,6 +239,47 @@ class Differentiator(ABC):
         p.update(changes)
         return type(self)(**p)
 
+    # ------------------------------------------------------------------ serialisation
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``"type"``, ``"params"``, ``"realised"``); see
+        :func:`orthodiff.export.design_to_dict`."""
+        from ..export import design_to_dict
+
+        return design_to_dict(self)
+
+    def to_json(self) -> str:
+        """JSON text of :meth:`to_dict`; ``from_json`` reads it back exactly.
+
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=3, N=1, T=6e-4)
+        >>> od.Laguerre.from_json(d.to_json()) == d
+        True
+        """
+        from ..export import to_json
+
+        return to_json(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Differentiator:
+        """Inverse of :meth:`to_dict` (the ``"type"`` must name this class's family)."""
+        from ..export import design_from_dict
+
+        obj = design_from_dict(d)
+        if not isinstance(obj, cls):
+            raise ValueError(f"type={d.get('type')!r} does not describe a {cls.__name__}")
+        return obj
+
+    @classmethod
+    def from_json(cls, s: str) -> Differentiator:
+        """Inverse of :meth:`to_json`."""
+        import json
+
+        try:
+            d = json.loads(s)
+        except (TypeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"not valid JSON: {exc}") from None
+        return cls.from_dict(d)
+
     # ------------------------------------------------------------------ discretisation
     def discretize(
         self,
