@@ -108,14 +108,11 @@ class FIRFilter(DiscreteFilter):
         y = as_float_array("y", y)
         if y.ndim == 0:
             raise ValueError("y must be an array with at least one dimension")
-        try:
-            ax = int(np.core.multiarray.normalize_axis_index(axis, y.ndim))  # type: ignore[attr-defined]
-        except AttributeError:  # numpy >= 2 moved it
-            from numpy.lib.array_utils import normalize_axis_index
-
-            ax = int(normalize_axis_index(axis, y.ndim))
-        except Exception:
+        if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)) or not (
+            -y.ndim <= axis < y.ndim
+        ):
             raise ValueError(f"axis={axis!r} is out of range for y with {y.ndim} dimensions")
+        ax = int(axis) % y.ndim
         n = y.shape[ax]
         L = self.window
         if n == 0:
