@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import keyword
 import math
 import re
 import warnings
@@ -45,8 +44,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from .families.base import Differentiator
 
 __all__ = [
-    "ExportMismatchWarning",
     "FORMAT_VERSION",
+    "ExportMismatchWarning",
     "design_from_dict",
     "design_to_dict",
     "filter_to_dict",
@@ -104,7 +103,8 @@ def _require(d: dict, key: str, what: str):
 
 def _check_type(d, expected: str | tuple[str, ...]) -> str:
     if not isinstance(d, dict):
-        raise ValueError(f"expected a dict with a 'type' key, got {type(d).__name__}")
+        msg = f"expected a dict with a 'type' key, got {type(d).__name__}"
+        raise ValueError(msg)  # noqa: TRY004 - the house rule: bad input is a ValueError
     kind = d.get("type")
     exp = (expected,) if isinstance(expected, str) else expected
     if kind not in exp:
@@ -164,7 +164,8 @@ def design_from_dict(d: dict, *, check: bool = True) -> Differentiator:
     kind = _check_type(d, FAMILY_TYPES)
     params = _require(d, "params", kind)
     if not isinstance(params, dict):
-        raise ValueError(f"params={params!r} must be a dict of constructor arguments")
+        msg = f"params={params!r} must be a dict of constructor arguments"
+        raise ValueError(msg)  # noqa: TRY004
     cls = _family_class(kind)
     try:
         obj = cls(**params)
@@ -255,7 +256,8 @@ def from_dict(d: dict):
     this installation, raises ``ValueError``.
     """
     if not isinstance(d, dict):
-        raise ValueError(f"expected a dict with a 'type' key, got {type(d).__name__}")
+        msg = f"expected a dict with a 'type' key, got {type(d).__name__}"
+        raise ValueError(msg)  # noqa: TRY004 - the house rule: bad input is a ValueError
     kind = d.get("type")
     if kind in FAMILY_TYPES:
         return design_from_dict(d)
@@ -306,9 +308,7 @@ def to_json(obj, **kwargs) -> str:
 # ---------------------------------------------------------------------- C export
 
 _C_KEYWORDS = frozenset(
-    "auto break case char const continue default do double else enum extern float for goto "
-    "if inline int long register restrict return short signed sizeof static struct switch "
-    "typedef union unsigned void volatile while _Bool _Complex _Imaginary".split()
+    ["auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "_Bool", "_Complex", "_Imaginary"]
 )
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
