@@ -102,7 +102,7 @@ def main():
 
         b, a = f.taps, [1.0]
 
-        def run_lfilter(b=b):
+        def run_lfilter(b=b, a=a, L=L):
             zi = np.zeros(L - 1)
             for v in ys_list:
                 _, zi = signal.lfilter(b, a, [v], zi=zi)
