@@ -70,8 +70,17 @@ class FIRStream:
     0.0
     """
 
-    __slots__ = ("filter", "nan_policy", "_L", "_taps", "_rtaps", "_buf", "_pos", "_nan_left",
-                 "samples_seen")
+    __slots__ = (
+        "_L",
+        "_buf",
+        "_nan_left",
+        "_pos",
+        "_rtaps",
+        "_taps",
+        "filter",
+        "nan_policy",
+        "samples_seen",
+    )
 
     def __init__(self, fir: FIRFilter, *, nan_policy: str = "raise"):
         if nan_policy not in NAN_POLICIES:
