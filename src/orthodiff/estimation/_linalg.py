@@ -1,0 +1,87 @@
+"""Small, numerically careful linear-algebra kernels used by the estimators.
+
+* :func:`adjugate` computes ``adj(M)`` and ``det(M)`` from one SVD (no cofactors): with
+  ``M = U diag(s) V^T``, ``adj(M) = det(U) det(V) V diag(prod_{j != i} s_j) U^T``.  The
+  products leave out one singular value without dividing by it, so the result is exact in
+  the limit of a singular ``M`` (rank n-1 gives the rank-one adjugate, rank <= n-2 gives 0),
+  in O(n^3) instead of the O(n^4) of n^2 cofactor determinants (Stewart 1998 uses QR for
+  the same purpose).
+* :func:`pivoted_qr` wraps :func:`scipy.linalg.qr` with ``pivoting=True`` and decides the
+  numerical rank with a relative tolerance on the diagonal of ``R`` (Golub & Van Loan,
+  Sec. 5.4.3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import linalg
+
+__all__ = ["adjugate", "pivoted_qr", "numerical_rank", "prod_except"]
+
+
+def prod_except(s: np.ndarray) -> np.ndarray:
+    """``out[..., i] = prod_{j != i} s[..., j]`` without division (prefix/suffix products)."""
+    s = np.asarray(s, dtype=np.float64)
+    n = s.shape[-1]
+    ones = np.ones(s.shape[:-1] + (1,))
+    left = np.concatenate([ones, np.cumprod(s[..., :-1], axis=-1)], axis=-1)
+    right = np.concatenate(
+        [np.cumprod(s[..., :0:-1], axis=-1)[..., ::-1], ones], axis=-1
+    ) if n > 1 else ones
+    return left * right
+
+
+def adjugate(M, *, return_singular_values: bool = False):
+    """Adjugate and determinant of one square matrix or a stack ``(..., n, n)``.
+
+    Returns
+    -------
+    adj : ndarray, shape (..., n, n)
+        ``adj(M)``, satisfying ``adj(M) @ M = det(M) I`` also for singular ``M``.
+    det : ndarray, shape (...)
+        ``det(M)``.
+    s : ndarray, shape (..., n)
+        Singular values in descending order (only with ``return_singular_values=True``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A, d = adjugate(np.array([[1.0, 2.0], [3.0, 4.0]]))
+    >>> np.round(A, 12).tolist(), round(float(d), 12)
+    ([[4.0, -2.0], [-3.0, 1.0]], -2.0)
+    """
+    M = np.asarray(M, dtype=np.float64)
+    if M.ndim < 2 or M.shape[-1] != M.shape[-2]:
+        raise ValueError(f"M has shape {M.shape}; the adjugate needs square matrices (..., n, n)")
+    n = M.shape[-1]
+    if n == 1:
+        out = (np.ones_like(M), M[..., 0, 0].copy())
+        return out + (np.abs(M[..., 0, :]),) if return_singular_values else out
+    U, s, Vt = np.linalg.svd(M)
+    # det(U), det(V) are +-1: their sign from an LU factorisation is exact
+    sgn = np.sign(np.linalg.det(U)) * np.sign(np.linalg.det(Vt))
+    pe = prod_except(s)
+    adj = sgn[..., None, None] * np.einsum("...ij,...i,...ki->...jk", Vt, pe, U)
+    det = sgn * np.prod(s, axis=-1)
+    return (adj, det, s) if return_singular_values else (adj, det)
+
+
+def numerical_rank(s: np.ndarray, rtol: float) -> np.ndarray:
+    """Rank from singular values (last axis, descending): count of s > rtol * s[0]."""
+    s = np.asarray(s)
+    top = s[..., :1]
+    return np.sum((s > rtol * top) & (s > 0), axis=-1)
+
+
+def pivoted_qr(Phi: np.ndarray, rtol: float):
+    """``Phi P = Q R`` (economic) with the numerical rank ``kappa``.
+
+    ``kappa`` counts the diagonal entries with ``|R_ii| > rtol * |R_00|`` (column pivoting
+    makes them non-increasing); ``kappa = 0`` when ``Phi`` is zero.
+    """
+    Q, R, piv = linalg.qr(Phi, mode="economic", pivoting=True, check_finite=False)
+    d = np.abs(np.diag(R))
+    if d.size == 0 or d[0] == 0.0:
+        return Q, R, piv, 0
+    kappa = int(np.sum(d > rtol * d[0]))
+    return Q, R, piv, kappa

@@ -1,0 +1,439 @@
+"""Linear regressions from a linear model's terms, filtered by differentiators (thesis 5.3).
+
+A linear differential model such as ``phi_J'' = th1 phi_J + th2 phi_J' + th3 phi_B' + th4 u``
+contains derivatives of measured signals that are not available.  Convolving the whole
+equation with one differentiator kernel ``g`` (a modulating function) replaces every
+``f^(k)`` by ``hat f^(k) = g^(k) * f``, which is computable: the FIR filters of orders
+``0..k`` discretised from the *same* design share its window and its delay, so the filtered
+equation ``hat lhs = hat phi^T theta`` holds at every sample after the warm-up.
+
+A bank of differentiators (different ``alpha, beta``, or windows) yields several such
+equations per sample (the algebraic approach (5.20), or the square ``Phi`` that DREM needs).
+
+Model strings
+-------------
+``"d2(phiJ) = phiJ + d1(phiJ) + d1(phiB) + u"``: the left-hand side is a sum of terms, each
+right-hand term is one regressor column (so one unknown parameter).  A term is
+``[coef *] dK(name)`` or ``[coef *] name``, with an optional sign; ``dK`` is the K-th
+derivative.  ``"d4(y) = -d2(y) - y"`` is (5.19) with ``phi = -[y'', y]``.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from .._validation import as_float_array, check_int, check_positive
+from .estimators import (
+    DREM,
+    GDREM,
+    AlgebraicLS,
+    ExcitationReport,
+    Gradient,
+    ModifiedDREM,
+    least_squares,
+)
+from .extensions import extend_delay
+
+__all__ = ["Term", "parse_model", "Regression", "model_regression", "identify", "Identification"]
+
+
+class Term(NamedTuple):
+    """``coef * d^order/dt^order signal``."""
+
+    signal: str
+    order: int = 0
+    coef: float = 1.0
+
+    def label(self) -> str:
+        body = f"d{self.order}({self.signal})" if self.order else self.signal
+        if self.coef == 1.0:
+            return body
+        if self.coef == -1.0:
+            return "-" + body
+        return f"{self.coef:g}*{body}"
+
+
+_TERM = re.compile(
+    r"^\s*(?P<coef>[0-9.]+(?:[eE][-+]?\d+)?\s*\*)?\s*"
+    r"(?:d(?P<k>\d+)\(\s*(?P<dn>[A-Za-z_][\w.]*)\s*\)|(?P<n>[A-Za-z_][\w.]*))\s*$"
+)
+
+
+def _split_signed(text: str) -> list[tuple[str, str]]:
+    """Split at top-level '+'/'-' (not the sign of a number's exponent): [(sign, body)]."""
+    parts, sign, buf = [], "", ""
+    for i, ch in enumerate(text):
+        exponent = ch in "+-" and i > 1 and text[i - 1] in "eE" and text[i - 2].isdigit()
+        if ch in "+-" and not exponent:
+            if buf.strip():
+                parts.append((sign, buf))
+                sign = ""
+            # consecutive signs multiply: "+ -x" is "-x", "- -x" is "+x"
+            sign = "-" if (sign == "-") != (ch == "-") else "+"
+            buf = ""
+        else:
+            buf += ch
+    if not buf.strip():
+        raise ValueError(f"{text!r} ends with a sign")
+    parts.append((sign, buf))
+    return parts
+
+
+def _parse_side(text: str, where: str) -> list[Term]:
+    text = text.strip()
+    if not text:
+        raise ValueError(f"the {where} of the model is empty")
+    parts = _split_signed(text)
+    terms = []
+    for sign, body in parts:
+        m = _TERM.match(body)
+        if m is None:
+            raise ValueError(
+                f"cannot read the term {sign + body.strip()!r} in the {where}; write "
+                "'[coef *] dK(name)' or '[coef *] name'"
+            )
+        coef = float(m.group("coef").rstrip("* ")) if m.group("coef") else 1.0
+        if sign == "-":
+            coef = -coef
+        if m.group("dn"):
+            terms.append(Term(m.group("dn"), int(m.group("k")), coef))
+        else:
+            terms.append(Term(m.group("n"), 0, coef))
+    return terms
+
+
+def parse_model(model: str) -> tuple[list[Term], list[list[Term]]]:
+    """Parse ``"lhs = rhs"`` into (lhs terms, one list of terms per regressor column).
+
+    >>> lhs, rhs = parse_model("d2(x) = x + -1*d1(x) + 2*u")
+    >>> lhs, [r[0].label() for r in rhs]
+    ([Term(signal='x', order=2, coef=1.0)], ['x', '-d1(x)', '2*u'])
+    """
+    if not isinstance(model, str) or model.count("=") != 1:
+        raise ValueError(f"model={model!r} must be a string 'lhs = rhs' with one '='")
+    left, right = model.split("=")
+    lhs = _parse_side(left, "left-hand side")
+    rhs = [[t] for t in _parse_side(right, "right-hand side")]
+    return lhs, rhs
+
+
+def _as_terms(spec, where: str) -> list[Term]:
+    if isinstance(spec, Term):
+        return [spec]
+    if isinstance(spec, tuple) and spec and isinstance(spec[0], str):
+        return [Term(*spec)]
+    if isinstance(spec, str):
+        return [Term(spec)]
+    out = []
+    for s in spec:
+        out.extend(_as_terms(s, where))
+    if not out:
+        raise ValueError(f"the {where} has no terms")
+    return out
+
+
+def _as_model(model, rhs=None):
+    if rhs is None:
+        if isinstance(model, str):
+            return parse_model(model)
+        lhs, rhs = model
+    else:
+        lhs = model
+    lhs_t = _as_terms(lhs, "left-hand side")
+    cols = [_as_terms(c, "regressor") for c in rhs]
+    if not cols:
+        raise ValueError("the model has no regressors (right-hand side is empty)")
+    for t in lhs_t + [t for c in cols for t in c]:
+        check_int(f"order of {t.signal!r}", t.order, 0)
+    return lhs_t, cols
+
+
+@dataclass(frozen=True, eq=False)
+class Regression:
+    """Filtered regression ``Y = Phi theta``.
+
+    Attributes
+    ----------
+    Y : ndarray (n, n_eq)
+        One equation per differentiator of the bank.
+    Phi : ndarray (n, n_eq, n_params)
+    ts : float
+    start : int
+        First sample where every equation is available (after the longest warm-up).
+    delays : tuple of float
+        Delay (s) of each equation: sample ``k`` of equation ``j`` describes time
+        ``t_k - delays[j]``.
+    names : tuple of str
+        Label of each regressor column (parameter).
+    lhs : str
+        Label of the left-hand side.
+    filters : tuple
+        ``filters[j][order]`` is the FIR filter of equation ``j`` for that derivative order.
+    """
+
+    Y: np.ndarray
+    Phi: np.ndarray
+    ts: float
+    start: int
+    delays: tuple[float, ...]
+    names: tuple[str, ...]
+    lhs: str
+    filters: tuple = field(repr=False, default=())
+
+    @property
+    def n_eq(self) -> int:
+        return self.Y.shape[1]
+
+    @property
+    def y(self) -> np.ndarray:
+        """``(n,)`` left-hand side of a single-differentiator regression."""
+        self._single()
+        return self.Y[:, 0]
+
+    @property
+    def phi(self) -> np.ndarray:
+        """``(n, n_params)`` regressor of a single-differentiator regression."""
+        self._single()
+        return self.Phi[:, 0, :]
+
+    def _single(self):
+        if self.n_eq != 1:
+            raise ValueError(
+                f"this regression has n_eq={self.n_eq} equations (a bank); use Y and Phi"
+            )
+
+    def valid(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(Y, Phi)`` from ``start`` on (warm-up removed)."""
+        return self.Y[self.start:], self.Phi[self.start:]
+
+
+def model_regression(
+    signals: Mapping,
+    model,
+    differentiator,
+    ts: float,
+    *,
+    rhs=None,
+    method: str = "midpoint",
+    normalize: str | None = "poly",
+    nan_policy: str = "raise",
+) -> Regression:
+    """Build ``Y = Phi theta`` from a linear model by filtering measured signals.
+
+    Parameters
+    ----------
+    signals : mapping name -> array (n,)
+        Sampled signals (a dict, or a pandas DataFrame / numpy structured array by column).
+    model : str or (lhs, rhs)
+        ``"d2(x) = x + d1(x) + u"`` (see the module docstring) or term lists:
+        ``lhs`` a :class:`Term` (or ``(signal, order, coef)`` tuple) or list of them,
+        ``rhs`` a list with one term (or list of terms, summed) per regressor column.
+    differentiator : Differentiator or sequence of Differentiator
+        One design (``n_eq = 1``) or a bank (one equation per design).  Each design is
+        discretised for every order the model needs; all terms of an equation share the
+        design's window and delay.
+    ts : float
+        Sampling period (s).
+    method, normalize :
+        Passed to :meth:`Differentiator.discretize`.
+    nan_policy : {"raise", "propagate"}
+        For NaN/inf in the signals (passed to ``FIRFilter.apply``).
+
+    Returns
+    -------
+    Regression
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> from orthodiff import estimation as est
+    >>> ts = 1e-3; t = np.arange(0, 2, ts); w = 7.0
+    >>> d = od.Jacobi.from_cutoff(200.0, alpha=4, beta=4, N=0, ts=ts)
+    >>> reg = est.model_regression({"y": np.sin(w * t)}, "d2(y) = -y", d, ts)
+    >>> theta = est.least_squares(reg.y, reg.phi)
+    >>> round(float(np.sqrt(theta[0])), 4)
+    7.0
+    """
+    ts = check_positive("ts", ts)
+    lhs, cols = _as_model(model, rhs)
+    designs = list(differentiator) if isinstance(differentiator, Sequence) else [differentiator]
+    if not designs:
+        raise ValueError("differentiator is an empty bank")
+    for d in designs:
+        if not hasattr(d, "discretize"):
+            raise ValueError(
+                f"differentiator {d!r} is not a continuous design (od.Jacobi, od.Laguerre, "
+                "od.Hermite)"
+            )
+    needed = {(t.signal, t.order) for t in lhs + [t for c in cols for t in c]}
+    data = {}
+    n = None
+    for name in sorted({s for s, _ in needed}):
+        try:
+            col = signals[name]
+        except (KeyError, IndexError, ValueError):
+            raise ValueError(
+                f"signal {name!r} used by the model is missing; available: "
+                f"{list(signals.keys()) if hasattr(signals, 'keys') else '?'}"
+            ) from None
+        arr = as_float_array(name, col)
+        if arr.ndim != 1:
+            raise ValueError(f"signal {name!r} has shape {arr.shape}; expected (n,)")
+        if n is None:
+            n = arr.size
+        elif arr.size != n:
+            raise ValueError(f"signal {name!r} has {arr.size} samples, others have {n}")
+        data[name] = arr
+    orders = sorted({k for _, k in needed})
+    Ys, Phis, delays, filters, starts = [], [], [], [], []
+    for d in designs:
+        bank = {k: d.discretize(ts, order=k, method=method, normalize=normalize) for k in orders}
+        dl = {round(f.delay, 12) for f in bank.values()}
+        if len(dl) != 1:  # pragma: no cover - a core invariant
+            raise ValueError(f"the filters of {d!r} do not share one delay: {sorted(dl)}")
+        cache = {}
+
+        def filt(term, bank=bank, cache=cache):
+            key = (term.signal, term.order)
+            if key not in cache:
+                cache[key] = bank[term.order].apply(data[term.signal], nan_policy=nan_policy)
+            return term.coef * cache[key]
+
+        Ys.append(sum(filt(t) for t in lhs))
+        Phis.append(np.stack([sum(filt(t) for t in c) for c in cols], axis=1))
+        delays.append(float(next(iter(bank.values())).delay))
+        filters.append(bank)
+        starts.append(max(f.window for f in bank.values()) - 1)
+    Y = np.stack(Ys, axis=1)
+    Phi = np.stack(Phis, axis=1)
+    names = tuple(" + ".join(t.label() for t in c) for c in cols)
+    return Regression(
+        Y=Y, Phi=Phi, ts=ts, start=max(starts), delays=tuple(delays), names=names,
+        lhs=" + ".join(t.label() for t in lhs), filters=tuple(filters),
+    )
+
+
+# ---------------------------------------------------------------------------- identify
+
+METHODS = ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
+
+
+@dataclass(frozen=True, eq=False)
+class Identification:
+    """Result of :func:`identify`.
+
+    ``theta`` are the estimates (for online methods: the mean of the last ``tail``
+    estimates, as in thesis 5.3.3), ``names`` their regressor labels, ``trajectory`` the
+    online estimates (None for ``"ls"``), ``residual_rms`` the RMS of ``Y - Phi theta`` over
+    the valid samples.
+    """
+
+    theta: np.ndarray
+    names: tuple[str, ...]
+    method: str
+    regression: Regression
+    trajectory: np.ndarray | None
+    report: ExcitationReport | None
+    residual_rms: float
+
+    def table(self) -> str:
+        w = max(len(s) for s in self.names)
+        lines = [f"{self.regression.lhs} = sum theta_i * regressor_i   ({self.method})"]
+        lines += [f"  {s:<{w}}  {v: .6g}" for s, v in zip(self.names, self.theta)]
+        lines.append(f"  residual RMS {self.residual_rms:.4g}")
+        return "\n".join(lines)
+
+
+def identify(
+    signals: Mapping,
+    model,
+    ts: float,
+    differentiator,
+    *,
+    method: str = "ls",
+    delays: Sequence[int] | None = None,
+    gain=1.0,
+    p: float = 1.0,
+    tail: int = 100,
+    rtol: float = 1e-9,
+) -> Identification:
+    """Identify the parameters of a linear model from sampled signals.
+
+    Parameters
+    ----------
+    signals : mapping name -> array (n,)
+        E.g. the columns of a CSV file.
+    model : str or (lhs, rhs)
+        See :func:`model_regression`, e.g. ``"d2(phiJ) = phiJ + d1(phiJ) + d1(phiB) + u"``.
+    ts : float
+        Sampling period (s).
+    differentiator : Differentiator or sequence
+        Design(s) used as modulating function(s).
+    method : {"ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic"}
+        ``"ls"``: offline least squares over all valid samples.  The online methods run on
+        the regression extended by ``delays`` (default: multiples of the filter window)
+        unless a bank already gives enough equations.
+    delays : sequence of int, optional
+        Delays in samples for the extension (DREM family, algebraic).
+    gain, p, rtol :
+        Estimator settings (see :class:`GDREM`).
+    tail : int
+        Number of final online estimates averaged into ``theta``.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> from orthodiff import estimation as est
+    >>> ts = 1e-3; t = np.arange(0, 3, ts)
+    >>> u = np.sin(3 * t) + np.sin(11 * t)
+    >>> x = (np.sin(3 * t) - 3 * np.cos(3 * t)) / 10 + (np.sin(11 * t) - 11 * np.cos(11 * t)) / 122
+    >>> d = od.Jacobi.from_cutoff(100.0, alpha=3, beta=3, N=0, ts=ts)
+    >>> res = est.identify({"x": x, "u": u}, "d1(x) = x + u", ts, d)
+    >>> np.round(res.theta, 3).tolist()
+    [-1.0, 1.0]
+    """
+    if method not in METHODS:
+        raise ValueError(f"method={method!r} must be one of {METHODS}")
+    tail = check_int("tail", tail, 1)
+    reg = model_regression(signals, model, differentiator, ts)
+    Y, Phi = reg.valid()
+    n_params = Phi.shape[2]
+    traj = report = None
+    if method == "ls":
+        theta = least_squares(Y, Phi)
+    else:
+        if method == "gradient":
+            est = Gradient(gain)
+        elif method == "algebraic":
+            est = AlgebraicLS(rtol=rtol)
+        elif method == "drem":
+            est = DREM(gain)
+        elif method == "modified-drem":
+            est = ModifiedDREM(gain, p=p, rtol=rtol)
+        else:
+            est = GDREM(gain, p=p, rtol=rtol)
+        if method != "gradient" and reg.n_eq < n_params:
+            if reg.n_eq != 1:
+                raise ValueError(
+                    f"a bank of {reg.n_eq} differentiators gives fewer equations than "
+                    f"n_params={n_params}; add differentiators or use one with delays"
+                )
+            if delays is None:
+                w = max(f.window for f in reg.filters[0].values())
+                delays = [w * j for j in range(1, n_params)]
+            Y, Phi = extend_delay(Y[:, 0], Phi[:, 0, :], delays)
+        traj = est.run(Y, Phi, ts, nan_policy="skip")
+        report = est.report
+        theta = traj[-min(tail, traj.shape[0]):].mean(axis=0)
+    Yv, Phiv = reg.valid()
+    res = Yv - np.einsum("kjp,p->kj", Phiv, theta)
+    rms = float(np.sqrt(np.nanmean(res**2)))
+    return Identification(
+        theta=np.asarray(theta), names=reg.names, method=method, regression=reg,
+        trajectory=traj, report=report, residual_rms=rms,
+    )
