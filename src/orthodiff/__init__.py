@@ -6,6 +6,7 @@
 """
 
 from ._validation import OrthodiffWarning, TruncationWarning, WindowRoundingWarning
+from . import examples, metrics
 from .api import FAMILIES, design, differentiate
 from .discrete.fir import FIRFilter
 from .families import Differentiator, Hermite, Jacobi, Laguerre

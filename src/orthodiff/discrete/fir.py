@@ -156,10 +156,24 @@ class FIRFilter(DiscreteFilter):
         return Cost(multiplications=L, additions=L - 1, coefficients=L, past_inputs=L,
                     past_outputs=0)
 
-    def stream(self):
+    def stream(self, *, nan_policy: str = "raise"):
+        """A sample-by-sample runner (:class:`orthodiff.streaming.FIRStream`); any chunking
+        of ``process``/``step`` reproduces :meth:`apply`, warm-up NaNs included."""
         from ..streaming import FIRStream
 
-        return FIRStream(self)
+        return FIRStream(self, nan_policy=nan_policy)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> FIRFilter:
+        from ..export import fir_from_dict
+
+        return fir_from_dict(d)
+
+    @classmethod
+    def from_json(cls, s: str) -> FIRFilter:
+        import json
+
+        return cls.from_dict(json.loads(s))
 
     def to_dict(self) -> dict:
         from ..export import filter_to_dict

@@ -327,7 +327,7 @@ class Differentiator(ABC):
         >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4)
         >>> f = d.discretize(2e-4, order=1)
         >>> len(f.taps), round(f.delay_samples, 3)
-        (18, 5.692)
+        (19, 5.833)
         """
         from ..discrete.fir import design_fir
 

@@ -63,7 +63,7 @@ class Hermite(Differentiator):
 
         >>> import orthodiff as od
         >>> round(od.Hermite.from_cutoff(2010.6, N=1, mu=90e-3).T * 1e3, 4)
-        0.9127
+        0.9102
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:

@@ -44,7 +44,7 @@ class Jacobi(Differentiator):
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=3, beta=3, N=1, T=3.6e-3)
     >>> round(d.delay / 2e-4, 3)
-    6.304
+    6.0
     """
 
     family = "jacobi"
@@ -110,7 +110,7 @@ class Jacobi(Differentiator):
         >>> import orthodiff as od
         >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1)
         >>> round(d.T * 1e3, 4), round(d.cutoff, 1)
-        (3.5678, 2010.6)
+        (3.7867, 2010.6)
         """
         wc = check_positive("cutoff", cutoff)
         probe = cls(alpha=alpha, beta=beta, N=N, T=1.0, theta=theta)

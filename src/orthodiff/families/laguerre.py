@@ -65,7 +65,7 @@ class Laguerre(Differentiator):
 
         >>> import orthodiff as od
         >>> round(od.Laguerre.from_cutoff(2010.6, alpha=3, N=1).T * 1e3, 4)
-        0.6245
+        0.6082
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:

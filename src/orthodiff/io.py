@@ -1,0 +1,160 @@
+"""Reading and writing sampled signals (CSV with a header, or NPY)."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Table", "read_table", "select_signal", "write_csv", "UNIFORM_RTOL"]
+
+#: a time column counts as uniformly sampled when every step is within this fraction of the
+#: mean step (0.1 % of a sample: room for timestamps printed with few digits)
+UNIFORM_RTOL = 1e-3
+
+
+@dataclass(frozen=True)
+class Table:
+    names: tuple[str, ...]
+    data: np.ndarray  # (n_rows, n_cols) float64
+    path: str
+
+    def column(self, key: str) -> np.ndarray:
+        if key in self.names:
+            return self.data[:, self.names.index(key)]
+        if key.lstrip("-").isdigit() and -len(self.names) <= int(key) < len(self.names):
+            return self.data[:, int(key)]
+        raise ValueError(f"column {key!r} is not in {self.path} (columns: {list(self.names)})")
+
+
+def read_table(path: str) -> Table:
+    """Read a CSV file (first line a header if it is not numeric) or a ``.npy`` array."""
+    if not os.path.exists(path):
+        raise ValueError(f"input file {path!r} does not exist")
+    if path.lower().endswith(".npy"):
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except Exception as exc:  # corrupt file
+            raise ValueError(f"cannot read {path!r} as NPY: {exc}") from None
+        if arr.ndim == 1:
+            arr = arr[:, None]
+        if arr.ndim != 2:
+            raise ValueError(f"{path!r} holds a {arr.ndim}-d array; expected 1-d or 2-d")
+        try:
+            arr = arr.astype(np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"{path!r} does not hold real numbers") from None
+        return Table(tuple(str(i) for i in range(arr.shape[1])), arr, path)
+    with open(path, newline="") as fh:
+        rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+    if not rows:
+        raise ValueError(f"{path!r} is empty")
+
+    def numeric(row):
+        try:
+            [float(c) for c in row]
+            return True
+        except ValueError:
+            return False
+
+    if numeric(rows[0]):
+        names = tuple(str(i) for i in range(len(rows[0])))
+        body = rows
+    else:
+        names = tuple(c.strip() for c in rows[0])
+        body = rows[1:]
+    if not body:
+        raise ValueError(f"{path!r} has a header but no data rows")
+    data = np.empty((len(body), len(names)))
+    for i, r in enumerate(body):
+        if len(r) != len(names):
+            raise ValueError(
+                f"{path!r} line {i + 1 + (len(rows) - len(body))} has {len(r)} fields, "
+                f"expected {len(names)}"
+            )
+        try:
+            data[i] = [float(c) for c in r]
+        except ValueError:
+            raise ValueError(
+                f"{path!r} line {i + 1 + (len(rows) - len(body))} is not numeric: {r}"
+            ) from None
+    return Table(names, data, path)
+
+
+def sampling_period(t: np.ndarray, rtol: float = UNIFORM_RTOL) -> float:
+    """The step of a uniformly sampled, increasing time column, or a ValueError."""
+    t = np.asarray(t, dtype=float)
+    if t.size < 2:
+        raise ValueError("the time column needs at least two samples")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("the time column contains NaN or inf")
+    dt = np.diff(t)
+    ts = float((t[-1] - t[0]) / (t.size - 1))
+    if not ts > 0:
+        raise ValueError("the time column must increase")
+    worst = int(np.argmax(np.abs(dt - ts)))
+    if abs(dt[worst] - ts) > rtol * ts:
+        raise ValueError(
+            f"the time column is not uniformly sampled: step {dt[worst]!r} at row {worst + 1} "
+            f"differs from the mean step {ts!r} by more than {rtol:g} of a step; resample first"
+        )
+    return ts
+
+
+def select_signal(table: Table, column: str | None, time_column: str | None, ts: float | None):
+    """(t, y, ts) from a table and the user's column choices."""
+    if time_column is not None and ts is not None:
+        raise ValueError("give either a time column or ts, not both")
+    if time_column is not None:
+        t = table.column(time_column)
+        ts_found = sampling_period(t)
+    elif ts is not None:
+        if not (isinstance(ts, float) and math.isfinite(ts) and ts > 0):
+            raise ValueError(f"ts={ts!r} must be > 0")
+        ts_found = ts
+        t = None
+    elif "t" in table.names or "time" in table.names:
+        time_column = "t" if "t" in table.names else "time"
+        t = table.column(time_column)
+        ts_found = sampling_period(t)
+    else:
+        raise ValueError(
+            f"{table.path!r} has no time column named 't' or 'time': give --time-column or --ts"
+        )
+    if column is None:
+        rest = [n for n in table.names if n != time_column]
+        if "y" in rest:
+            column = "y"
+        elif len(rest) == 1:
+            column = rest[0]
+        else:
+            raise ValueError(f"choose the signal with --column (columns: {list(rest)})")
+    y = table.column(column)
+    if t is None:
+        t = np.arange(y.size) * ts_found
+    return t, y, ts_found, column
+
+
+def write_csv(path, header: list[str], columns: list[np.ndarray], *, overwrite=False) -> None:
+    """Write columns as CSV; refuses to replace an existing file unless ``overwrite``."""
+    if hasattr(path, "write"):
+        fh = path
+        _write_rows(fh, header, columns)
+        return
+    try:
+        fh = open(path, "w" if overwrite else "x", newline="")
+    except FileExistsError:
+        raise ValueError(f"{path!r} exists; choose another output or pass --force") from None
+    with fh:
+        _write_rows(fh, header, columns)
+
+
+def _write_rows(fh, header, columns):
+    if True:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for row in zip(*columns):
+            w.writerow([repr(float(v)) for v in row])
