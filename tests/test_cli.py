@@ -1,0 +1,151 @@
+"""The command line end to end, through ``main`` with temporary files."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import orthodiff as od
+from orthodiff.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_example_run_prints_summary_and_error(capsys):
+    code, out, err = run(capsys, "differentiate")
+    assert code == 0 and err == ""
+    assert "jacobi differentiator" in out and "window          19 samples" in out
+    assert "SNRout" in out and "SBR 44.13 dB" in out
+
+
+def test_example_json_summary(capsys):
+    code, out, _ = run(capsys, "differentiate", "--json", "--family", "laguerre")
+    s = json.loads(out)
+    assert s["family"] == "laguerre" and s["order"] == 1
+    assert s["delay_samples"] == pytest.approx(s["delay"] / 2e-4)
+    assert s["cutoff"] == pytest.approx(2010.6, rel=1e-4)
+    assert set(s["error"]) == {"rmse_delay_compensated", "snr_out_db", "sbr_db"}
+
+
+def write_signal(path, n=500, ts=1e-3, jitter=0.0, header=("t", "y")):
+    t = np.arange(n) * ts
+    t = t + jitter * np.sin(np.arange(n)) * ts
+    y = 3 * t**2 + 1
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        if header:
+            w.writerow(header)
+        for a, b in zip(t, y):
+            w.writerow([repr(float(a)), repr(float(b))])
+    return t, y
+
+
+def test_csv_round_trip(tmp_path, capsys):
+    src = tmp_path / "sig.csv"
+    t, y = write_signal(src)
+    dst = tmp_path / "out.csv"
+    code, out, err = run(capsys, "differentiate", str(src), "--cutoff", "300", "-o", str(dst),
+                         "--normalize", "doe")
+    assert code == 0, err
+    assert "delay" in out and "wrote" in out
+    rows = list(csv.reader(open(dst)))
+    assert rows[0] == ["time", "signal", "estimate"]
+    data = np.array([[float(v) for v in r] for r in rows[1:]])
+    assert np.allclose(data[:, 0], t) and np.allclose(data[:, 1], y)
+    f = od.design("jacobi", cutoff=300, ts=1e-3).discretize(1e-3, 1, normalize="doe")
+    est = data[:, 2]
+    assert np.all(np.isnan(est[: f.window - 1]))
+    # d/dt (3 t^2 + 1) = 6 t, exact at the delay (degree 2 <= degree of exactness 3)
+    assert np.allclose(est[f.window - 1 :], 6 * (t[f.window - 1 :] - f.delay), rtol=1e-9)
+    # the output exists now: refused without --force, never the input file
+    code, _, err = run(capsys, "differentiate", str(src), "--cutoff", "300", "-o", str(dst))
+    assert code == 1 and "exists" in err and "--force" in err
+    code, _, err = run(capsys, "differentiate", str(src), "--cutoff", "300", "-o", str(src))
+    assert code == 1 and "input file" in err
+    assert np.allclose(np.loadtxt(src, delimiter=",", skiprows=1)[:, 1], y)
+
+
+def test_csv_to_stdout_keeps_summary_on_stderr(tmp_path, capsys):
+    src = tmp_path / "sig.csv"
+    write_signal(src, header=("time", "v"))
+    code, out, err = run(capsys, "differentiate", str(src), "--T", "0.02", "--family",
+                         "jacobi", "--alpha", "2", "--beta", "2", "--N", "0")
+    assert code == 0
+    assert out.splitlines()[0] == "time,signal,estimate" and len(out.splitlines()) == 501
+    assert "jacobi differentiator" in err
+
+
+def test_npy_with_ts(tmp_path, capsys):
+    y = np.sin(np.arange(1000) * 1e-3 * 2 * np.pi * 5)
+    src = tmp_path / "y.npy"
+    np.save(src, y)
+    code, out, err = run(capsys, "differentiate", str(src), "--ts", "1e-3", "--cutoff-hz",
+                         "50", "--json", "-o", str(tmp_path / "o.csv"))
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["ts"] == 1e-3 and s["samples"] == 1000
+
+
+@pytest.mark.parametrize(
+    "args, msg",
+    [
+        (["missing.csv", "--cutoff", "3"], "does not exist"),
+        (["{src}"], "give the bandwidth"),
+        (["{jit}", "--cutoff", "300"], "not uniformly sampled"),
+        (["{src}", "--cutoff", "300", "--column", "z"], "column 'z'"),
+        (["{src}", "--cutoff", "300", "--ts", "1e-3", "--time-column", "t"], "not both"),
+        (["{src}", "--cutoff", "300", "--alpha", "0.5", "--order", "2"], "n-1=1"),
+        (["{short}", "--cutoff", "300"], "fewer than the filter window"),
+        (["{nan}", "--cutoff", "300"], "NaN"),
+        (["{src}", "--cutoff", "-300"], "cutoff=-300"),
+    ],
+)
+def test_errors_are_one_line_exit_1(tmp_path, capsys, args, msg):
+    files = {}
+    files["src"] = tmp_path / "s.csv"
+    write_signal(files["src"])
+    files["jit"] = tmp_path / "j.csv"
+    write_signal(files["jit"], jitter=0.01)
+    files["short"] = tmp_path / "short.csv"
+    write_signal(files["short"], n=5)
+    files["nan"] = tmp_path / "nan.csv"
+    write_signal(files["nan"])
+    lines = open(files["nan"]).read().splitlines()
+    lines[100] = lines[100].split(",")[0] + ",nan"
+    open(files["nan"], "w").write("\n".join(lines) + "\n")
+    argv = ["differentiate"] + [a.format(**files) for a in args]
+    code, out, err = run(capsys, *argv)
+    assert code == 1
+    assert err.startswith("orthodiff: error:") and msg in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_usage_errors_exit_2(capsys):
+    assert run(capsys, "differentiate", "--order", "x")[0] == 2
+    assert run(capsys, "frobnicate")[0] == 2
+    assert run(capsys, "differentiate", "--family", "bessel")[0] == 2
+
+
+def test_design_json(capsys):
+    code, out, _ = run(capsys, "design", "--family", "jacobi", "--cutoff", "2010.6", "--alpha",
+                       "3", "--beta", "3", "--N", "1", "--ts", "2e-4", "--json")
+    assert code == 0
+    s = json.loads(out)
+    f = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4).discretize(2e-4, 1)
+    assert s["window"] == f.window == len(s["taps"])
+    assert np.array_equal(s["taps"], f.taps)
+    assert s["degree_of_exactness"] == 3 and s["theta"] == pytest.approx(1 / 3)
+    for key in ("family", "parameters", "T", "theta", "delay", "delay_samples", "cutoff"):
+        assert key in s
+    code, out, _ = run(capsys, "design", "--family", "hermite", "--cutoff", "2010.6", "--ts",
+                       "2e-4")
+    assert code == 0 and "taps" in out
+    code, _, err = run(capsys, "design", "--cutoff", "3")
+    assert code == 1 and "--ts" in err
