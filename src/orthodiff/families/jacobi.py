@@ -238,20 +238,11 @@ class Jacobi(Differentiator):
         return q ** (1.0 / mu) / self.T
 
     def _frequency_response0(self, w):
-        # Gauss-Jacobi quadrature of the polynomial part against the exponential:
-        # G(w) = int w(u) R(u) exp(-i w T (1-u)/2) du, exact for the polynomial, spectrally
-        # convergent for the exponential once the number of nodes exceeds ~ |w| T / 4.
-        w = np.asarray(w, dtype=float)
-        kappa = float(np.max(np.abs(w))) * self.T / 2.0 if w.size else 0.0
-        M = int(self.N + 0.6 * kappa + 8.0 * kappa ** (1 / 3) + 24)
-        x, wts = _gauss_jacobi(M, self.alpha, self.beta)
-        R = np.zeros_like(x)
-        for m, c in enumerate(self._coeffs):
-            R = R + c * special.eval_jacobi(m, self.alpha, self.beta, x)
-        vals = wts * R
-        phase = np.multiply.outer(w.ravel() * self.T / 2.0, 1.0 - x)
-        g = np.exp(-1j * phase) @ vals
-        return g.reshape(w.shape)
+        # Relative accuracy also in the stop band: window-end (steepest-descent) integrals,
+        # saddle-point polygons and Gauss-Jacobi quadrature, see orthodiff.spectra.
+        from ..spectra import jacobi_frequency_response
+
+        return jacobi_frequency_response(self, w)
 
     def _fir_window(self, ts, order, tol):
         L = round(self.T / ts)
@@ -265,3 +256,33 @@ class Jacobi(Differentiator):
             self._round_window_warning(self.T, L * ts, ts)
             realised = self.with_params(T=L * ts)
         return realised, L
+
+    # ---------------------------------------------------------------- recursive realisation
+    def to_recursive(
+        self,
+        ts: float,
+        order: int = 0,
+        bits: int | None = None,
+        *,
+        input_bits: int = 16,
+        lsb: float | None = None,
+        state_bits: int | None = 64,
+        method: str = "midpoint",
+        normalize: str | None = "poly",
+    ):
+        """Recursive exact-integer realisation (section 3.2.3) for integer alpha and beta.
+
+        Per-sample cost independent of the window; see
+        :func:`orthodiff.discrete.recursive.design_recursive` for the parameters.
+
+        >>> import orthodiff as od
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=3.4e-3).to_recursive(2e-4, order=1)
+        >>> f.window, f.degree, f.cost().past_outputs
+        (17, 6, 7)
+        """
+        from ..discrete.recursive import design_recursive
+
+        return design_recursive(
+            self, ts, order, bits, input_bits=input_bits, lsb=lsb, state_bits=state_bits,
+            method=method, normalize=normalize,
+        )
