@@ -228,6 +228,34 @@ class Differentiator(ABC):
                 return 20 * np.log10(a)
         return a
 
+    def group_delay(self, w) -> np.ndarray:
+        """Group delay ``-d arg G / dw`` in seconds at ``w`` (rad/s); see
+        :func:`orthodiff.spectra.group_delay`.  ``group_delay(0)`` is the kernel's first moment.
+        """
+        from ..spectra import group_delay
+
+        return group_delay(self, w)
+
+    def step_response(self, t) -> np.ndarray:
+        """Step response ``int_0^t g`` at times ``t`` (s), closed forms (2.45), (2.55) and the
+        incomplete-beta form; see :func:`orthodiff.spectra.step_response`."""
+        from ..spectra import step_response
+
+        return step_response(self, t)
+
+    def phase(self, w, n: int = 0, unwrap: bool = True) -> np.ndarray:
+        """Phase of ``(i w)^n G(w)`` in radians (unwrapped); see :func:`orthodiff.spectra.phase`."""
+        from ..spectra import phase
+
+        return phase(self, w, n, unwrap)
+
+    def attenuation(self, w, n: int = 0, db: bool = False):
+        """``w^n |G(w)| / (w_c^n |G(w_c)|)``, the left side of (3.30c); see
+        :func:`orthodiff.spectra.attenuation`."""
+        from ..spectra import attenuation
+
+        return attenuation(self, w, n, db)
+
     @property
     def cutoff_hz(self) -> float:
         """Cutoff frequency in Hz (``cutoff / 2 pi``)."""

@@ -121,6 +121,35 @@ class Jacobi(Differentiator):
             T = L * ts
         return probe.with_params(T=T)
 
+    @classmethod
+    def with_spectral_zero(cls, w_zero: float, k: int = 2, alpha: float = 5.0) -> Jacobi:
+        """alpha = beta, N = 0 design whose k-th spectral zero lies at ``w_zero`` (rad/s).
+
+        ``|G|`` vanishes at the zeros of ``J_{alpha+1/2}(w T / 2)`` (section 3.1.3), so
+        ``T = 2 j_{alpha+1/2, k} / w_zero``.
+
+        >>> import orthodiff as od
+        >>> round(od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5).T * 1e3, 2)  # 4.1.2
+        27.42
+        """
+        from ..spectra import window_for_spectral_zero
+
+        T = window_for_spectral_zero(w_zero, k, alpha)
+        return cls(alpha=alpha, beta=alpha, N=0, T=T)
+
+    def spectral_zeros(self, k: int = 3):
+        """First k zeros (rad/s) of the amplitude spectrum (alpha = beta, N = 0 only)."""
+        from ..spectra import spectral_zeros
+
+        return spectral_zeros(self, k)
+
+    def envelopes(self, w, n: int = 0):
+        """Lower and upper envelopes (3.4) of the amplitude spectrum; see
+        :func:`orthodiff.spectra.envelopes`."""
+        from ..spectra import envelopes
+
+        return envelopes(self, w, n)
+
     # ---------------------------------------------------------------- family hooks
     def params(self) -> dict:
         th = self.theta if self.theta_mode == "custom" else self.theta_mode
