@@ -1,0 +1,286 @@
+"""Residual generators: linear combinations of differentiator outputs of known signals.
+
+A residual is ``r = post( sum_j gain_j * (f_j applied to input_j) )`` where the ``f_j`` are
+discrete realisations (FIR, IIR, recursive, ...) of differentiators that share one delay, and
+``post`` an optional further filter (the notch of 4.1.3).  The collision residual (4.2) is
+``M g''' * y - g' * F``; the bearing residual (4.8a) is ``sum_i p_i g^(i) * y + g^(4) * y``.
+
+Batch (:meth:`LinearResidual.apply`) and streaming (:meth:`LinearResidual.stream`) give the
+same values for any chunking, including the warm-up NaNs of FIR terms.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import as_float_array, check_real
+from ..discrete.base import Cost, DiscreteFilter
+from ..discrete.fir import FIRFilter
+
+__all__ = ["ResidualTerm", "LinearResidual", "ResidualStream"]
+
+
+@dataclass(frozen=True)
+class ResidualTerm:
+    """One term ``gain * filter(input)`` of a residual."""
+
+    filter: DiscreteFilter
+    gain: float = 1.0
+    input: str = "y"
+
+    def __post_init__(self):
+        if not isinstance(self.filter, DiscreteFilter):
+            raise ValueError(f"filter={self.filter!r} must be a DiscreteFilter")
+        object.__setattr__(self, "gain", check_real("gain", self.gain))
+        if not isinstance(self.input, str) or not self.input:
+            raise ValueError(f"input={self.input!r} must be a non-empty signal name")
+
+
+def _fold(term: ResidualTerm) -> ResidualTerm:
+    f = term.filter
+    if isinstance(f, FIRFilter) and term.gain != 1.0:
+        g = FIRFilter(taps=f.taps * term.gain, ts=f.ts, order=f.order, delay=f.delay,
+                      method=f.method, normalize=f.normalize, differentiator=f.differentiator)
+        return ResidualTerm(g, 1.0, term.input)
+    return term
+
+
+def _combine(terms: list[ResidualTerm]) -> list[ResidualTerm]:
+    """Merge FIR terms on the same input with the same window and delay into one FIR."""
+    out: list[ResidualTerm] = []
+    groups: dict[tuple, list[ResidualTerm]] = {}
+    order: list[tuple] = []
+    for t in terms:
+        f = t.filter
+        if isinstance(f, FIRFilter):
+            key = (t.input, f.window, round(f.delay / f.ts, 9))
+            if key not in groups:
+                groups[key] = []
+                order.append(key)
+            groups[key].append(t)
+        else:
+            out.append(t)
+    for key in order:
+        g = groups[key]
+        if len(g) == 1:
+            out.append(g[0])
+            continue
+        taps = sum(t.gain * t.filter.taps for t in g)
+        f0 = g[-1].filter
+        comb = FIRFilter(taps=taps, ts=f0.ts, order=max(t.filter.order for t in g),
+                         delay=f0.delay, method=f0.method, normalize=f0.normalize,
+                         differentiator=f0.differentiator)
+        out.append(ResidualTerm(comb, 1.0, key[0]))
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class LinearResidual:
+    """``r = post(sum_j gain_j * filter_j(input_j))``.
+
+    Parameters
+    ----------
+    terms : sequence of ResidualTerm
+        All filters must have the same sampling period and the same delay (the terms must
+        estimate their derivatives at the same instant).
+    post : DiscreteFilter or None
+        Applied to the sum (e.g. :class:`~orthodiff.detection.NotchFilter`).
+    fold_gains : bool
+        Multiply the gains of FIR terms into their taps (no per-sample multiplication).
+    combine : bool
+        Merge FIR terms acting on the same input with equal windows and delays into one FIR
+        (e.g. the five Jacobi filters of (4.8a) become one).
+    name : str
+        A label.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> from orthodiff.detection import LinearResidual, ResidualTerm
+    >>> d = od.Jacobi(alpha=3, beta=3, N=0, T=5e-3)
+    >>> f1, f2 = d.discretize(1e-4, order=1), d.discretize(1e-4, order=2)
+    >>> res = LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(f1, -1.0, "v")])
+    >>> t = np.arange(400) * 1e-4
+    >>> r = res.apply(t**2, 2 * t)          # y'' - v' = 2 - 2 = 0
+    >>> bool(np.allclose(r[res.warmup:], 0, atol=1e-6))
+    True
+    """
+
+    terms: tuple
+    post: DiscreteFilter | None = None
+    fold_gains: bool = True
+    combine: bool = False
+    name: str = "residual"
+    inputs: tuple = field(init=False)
+    ts: float = field(init=False)
+    delay: float = field(init=False)
+
+    def __post_init__(self):
+        terms = list(self.terms)
+        if not terms:
+            raise ValueError("terms must contain at least one ResidualTerm")
+        for t in terms:
+            if not isinstance(t, ResidualTerm):
+                raise ValueError(f"term {t!r} must be a ResidualTerm")
+        if self.fold_gains:
+            terms = [_fold(t) for t in terms]
+        if self.combine:
+            terms = _combine(terms)
+        ts = terms[0].filter.ts
+        delay = terms[0].filter.delay
+        for t in terms[1:]:
+            if not math.isclose(t.filter.ts, ts, rel_tol=1e-12):
+                raise ValueError(
+                    f"all terms must share one sampling period; got ts={t.filter.ts!r} and "
+                    f"ts={ts!r}"
+                )
+            if abs(t.filter.delay - delay) > 1e-9 * ts:
+                raise ValueError(
+                    f"all terms must share one delay (they estimate derivatives at the same "
+                    f"instant); got delay={t.filter.delay!r} s and delay={delay!r} s"
+                )
+        if self.post is not None:
+            if not isinstance(self.post, DiscreteFilter):
+                raise ValueError(f"post={self.post!r} must be a DiscreteFilter or None")
+            if not math.isclose(self.post.ts, ts, rel_tol=1e-12):
+                raise ValueError(f"post.ts={self.post.ts!r} must equal the terms' ts={ts!r}")
+            delay = delay + self.post.delay
+        names: list[str] = []
+        for t in terms:
+            if t.input not in names:
+                names.append(t.input)
+        object.__setattr__(self, "terms", tuple(terms))
+        object.__setattr__(self, "inputs", tuple(names))
+        object.__setattr__(self, "ts", float(ts))
+        object.__setattr__(self, "delay", float(delay))
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def warmup(self) -> int:
+        """Number of leading NaN outputs (the longest FIR window minus one)."""
+        w = 0
+        for t in self.terms:
+            if isinstance(t.filter, FIRFilter):
+                w = max(w, t.filter.window - 1)
+        return w
+
+    def _signals(self, args, kwargs) -> dict[str, np.ndarray]:
+        if args and kwargs:
+            raise ValueError("give the input signals either positionally or by name, not both")
+        if args:
+            if len(args) != len(self.inputs):
+                raise ValueError(
+                    f"expected {len(self.inputs)} input signals {self.inputs}, got {len(args)}"
+                )
+            kwargs = dict(zip(self.inputs, args))
+        missing = [n for n in self.inputs if n not in kwargs]
+        extra = [n for n in kwargs if n not in self.inputs]
+        if missing or extra:
+            raise ValueError(f"inputs must be exactly {self.inputs}; missing {missing}, "
+                             f"unexpected {extra}")
+        sig = {n: as_float_array(n, kwargs[n]) for n in self.inputs}
+        shapes = {n: s.shape for n, s in sig.items()}
+        if len(set(shapes.values())) != 1:
+            raise ValueError(f"all input signals must have the same shape; got {shapes}")
+        return sig
+
+    # ------------------------------------------------------------------ batch
+    def apply(self, *signals, axis: int = -1, **named) -> np.ndarray:
+        """Residual of the input signals (positional in the order of :attr:`inputs`, or by
+        name); same shape out, NaN during the warm-up."""
+        sig = self._signals(signals, named)
+        acc = None
+        for t in self.terms:
+            out = t.filter.apply(sig[t.input], axis=axis)
+            if t.gain != 1.0:
+                out = t.gain * out
+            acc = out if acc is None else acc + out
+        if self.post is not None:
+            acc = self.post.apply(acc, axis=axis, nan_policy="propagate")
+        return acc
+
+    __call__ = apply
+
+    def stream(self) -> ResidualStream:
+        """Sample-by-sample runner; ``step(*samples)`` / ``process(*chunks)``."""
+        return ResidualStream(self)
+
+    def cost(self) -> Cost:
+        """Sum of the realisations' costs, plus the additions combining the terms and one
+        multiplication (and coefficient) per gain not folded into taps."""
+        mul = add = coef = pin = pout = 0
+        for t in self.terms:
+            c = t.filter.cost()
+            mul += c.multiplications
+            add += c.additions
+            coef += c.coefficients
+            pin += c.past_inputs
+            pout += c.past_outputs
+            if t.gain not in (1.0, -1.0):
+                mul += 1
+                coef += 1
+        add += len(self.terms) - 1
+        if self.post is not None:
+            c = self.post.cost()
+            mul += c.multiplications
+            add += c.additions
+            coef += c.coefficients
+            pin += c.past_inputs
+            pout += c.past_outputs
+        return Cost(multiplications=mul, additions=add, coefficients=coef, past_inputs=pin,
+                    past_outputs=pout)
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{t.gain:+.6g}*{type(t.filter).__name__}(order={t.filter.order})"
+                          f"[{t.input}]" for t in self.terms)
+        post = f", post={self.post!r}" if self.post is not None else ""
+        return f"LinearResidual({self.name!r}: {parts}{post}, delay={self.delay!r})"
+
+
+class ResidualStream:
+    """Streaming runner of a :class:`LinearResidual` (the only mutable state)."""
+
+    def __init__(self, residual: LinearResidual):
+        self.residual = residual
+        self._streams = [t.filter.stream() for t in residual.terms]
+        self._post = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the initial state (warm-up again)."""
+        res = self.residual
+        self._streams = [t.filter.stream() for t in res.terms]
+        if res.post is not None:
+            try:
+                self._post = res.post.stream(nan_policy="propagate")
+            except TypeError:
+                self._post = res.post.stream()
+        self.samples_seen = 0
+
+    def process(self, *chunks: Sequence[float], **named) -> np.ndarray:
+        """Consume one chunk per input (equal lengths); returns the residual chunk."""
+        sig = self.residual._signals(chunks, named)
+        for n, s in sig.items():
+            if s.ndim != 1:
+                raise ValueError(f"chunk {n} must be 1-D, got shape {s.shape}")
+        acc = None
+        for t, s in zip(self.residual.terms, self._streams):
+            out = np.asarray(s.process(sig[t.input]), dtype=float)
+            if t.gain != 1.0:
+                out = t.gain * out
+            acc = out if acc is None else acc + out
+        if self._post is not None:
+            acc = self._post.process(acc)
+        self.samples_seen += acc.size
+        return acc
+
+    def step(self, *samples: float, **named) -> float:
+        """Consume one sample per input; returns one residual value."""
+        if named:
+            arr = {k: [v] for k, v in named.items()}
+            return float(self.process(**arr)[0])
+        return float(self.process(*[[v] for v in samples])[0])
