@@ -1,0 +1,144 @@
+"""How much a discrete realisation distorts its continuous parent: the error norm J of (3.12).
+
+    J = int_0^Omega |H_d(w) - (i w)^n G(w)|^2 dw / int_0^Omega |(i w)^n G(w)|^2 dw
+
+Phase alignment.  ``filt.frequency_response`` has its phase referred to the sample instant and
+the filter's output at ``t_k`` estimates ``y^(n)(t_k - filt.delay)``; the continuous output at
+``t`` estimates ``y^(n)(t - parent.delay)``.  Comparing the two *estimators* means comparing
+``e^{i w filt.delay} H(w)`` with ``e^{i w parent.delay} (i w)^n G(w)``, i.e.::
+
+    H_d(w) = exp(-i w (parent.delay - filt.delay)) * filt.frequency_response(w).
+
+For the mid-point rule ``filt.delay = parent.delay - ts / 2``: the taps sample the kernel at
+lags ``(k + 1/2) ts`` while ``H`` places tap k at lag ``k ts``, so ``H(w) ~ e^{i w ts/2} (i w)^n
+G(w)`` and the factor ``e^{-i w ts / 2}`` removes exactly that half sample.  This is the
+thesis' ``G_d(w) = sum_i w_i e^{-i w (i + theta) ts}`` with ``theta = 1/2``.  Without it the
+half-sample phase error alone gives ``J ~ (w ts / 2)^2`` averaged over the band, about -20 dB
+at Nyquist, which would hide every other effect.
+
+The integrals are evaluated by Gauss-Legendre quadrature in ``w`` with the number of nodes
+doubled until J changes by less than ``rtol`` (relative); the start is chosen from the
+filter's memory (an L-tap FIR response is a trigonometric polynomial of degree L - 1 in
+``w ts``), so one doubling usually confirms convergence.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from .._validation import check_positive
+
+__all__ = ["error_norm", "error_spectrum"]
+
+
+@lru_cache(maxsize=32)
+def _leggauss(M: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = np.polynomial.legendre.leggauss(M)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
+
+
+def _parent(filt):
+    parent = getattr(filt, "differentiator", None)
+    if parent is None:
+        raise ValueError(
+            f"{filt!r} has no continuous parent (filt.differentiator is None); the error norm "
+            "(3.12) compares a discrete filter with its continuous differentiator"
+        )
+    return parent
+
+
+def error_spectrum(filt, w) -> tuple[np.ndarray, np.ndarray]:
+    """Aligned discrete response ``H_d(w)`` and continuous target ``(i w)^n G(w)`` at ``w``.
+
+    >>> import numpy as np, orthodiff as od
+    >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=2e-2).discretize(1e-3, order=1)
+    >>> hd, hc = error_spectrum(f, [10.0])
+    >>> bool(abs(hd[0] - hc[0]) < 1e-3 * abs(hc[0]))
+    True
+    """
+    parent = _parent(filt)
+    w = np.asarray(w, dtype=float)
+    shift = parent.delay - filt.delay
+    hd = np.exp(-1j * w * shift) * np.asarray(filt.frequency_response(w))
+    hc = parent.frequency_response(w, filt.order)
+    return hd, hc
+
+
+def _start_nodes(filt, omega: float) -> int:
+    ts = filt.ts
+    parent = filt.differentiator
+    mem = getattr(filt, "window", None)
+    if mem is None:
+        mem = getattr(filt, "taps", None)
+        mem = None if mem is None else len(mem)
+    span = (mem or 0) * ts
+    T = getattr(parent, "T", 0.0)
+    support = parent.support
+    if math.isfinite(support[1]):
+        span = max(span, support[1] - max(support[0], 0.0))
+    else:
+        span = max(span, abs(parent.delay) + 10 * T)
+    # oscillation e^{i w span} over [0, omega]: about span * omega / pi half periods
+    return int(min(max(32, 0.6 * span * omega + 24), 1 << 16))
+
+
+def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float = 1e-7):
+    """Error norm J of (3.12) of a discrete filter against its continuous parent.
+
+    Parameters
+    ----------
+    filt : DiscreteFilter
+        Any realisation with ``frequency_response``, ``delay``, ``ts``, ``order`` and
+        ``differentiator`` (the continuous design it realises).
+    omega : float, optional
+        Upper frequency Omega of the integrals in rad/s; defaults to Nyquist ``pi / ts``.
+    db : bool
+        Return ``10 log10 J`` (J is a power ratio) instead of J.
+    rtol : float
+        Relative convergence tolerance of the quadrature on J.
+
+    Returns
+    -------
+    float
+        J, or J in dB.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> d = od.Jacobi.from_cutoff(500.0, alpha=35, beta=36, N=0, ts=5e-3)
+    >>> f = d.discretize(5e-3, order=0)
+    >>> round(error_norm(f), 1)
+    -102.2
+    """
+    _parent(filt)
+    ts = filt.ts
+    omega = math.pi / ts if omega is None else check_positive("omega", omega)
+    rtol = check_positive("rtol", rtol)
+    M = _start_nodes(filt, omega)
+    prev = None
+    while True:
+        x, wq = _leggauss(M)
+        w = 0.5 * omega * (x + 1.0)
+        hd, hc = error_spectrum(filt, w)
+        num = float(np.dot(wq, np.abs(hd - hc) ** 2))
+        den = float(np.dot(wq, np.abs(hc) ** 2))
+        if not (den > 0 and math.isfinite(num)):
+            raise ValueError(
+                f"the continuous response of {filt.differentiator!r} vanishes or is not finite "
+                f"on [0, omega={omega!r}]; J (3.12) is undefined"
+            )
+        J = num / den
+        if prev is not None and abs(J - prev) <= rtol * abs(J) + 1e-300:
+            break
+        if M >= 1 << 16:  # pragma: no cover - would need a pathological filter
+            break
+        prev = J
+        M *= 2
+    if db:
+        return 10.0 * math.log10(J) if J > 0 else -math.inf
+    return J

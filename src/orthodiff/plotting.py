@@ -1,0 +1,227 @@
+"""Plots of continuous differentiators and their discrete realisations (matplotlib, optional).
+
+matplotlib is imported only when a function is called (``pip install orthodiff[plot]``).
+Every function takes ``ax=None`` (a new figure is created) and returns the axes it drew on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "plot_amplitude",
+    "plot_phase",
+    "plot_impulse_response",
+    "plot_step_response",
+    "plot_error_spectrum",
+]
+
+
+def _plt():
+    try:
+        import matplotlib.pyplot as plt
+    except ImportError as exc:  # pragma: no cover - exercised only without matplotlib
+        raise ImportError(
+            "orthodiff.plotting needs matplotlib: pip install matplotlib (or orthodiff[plot])"
+        ) from exc
+    return plt
+
+
+def _axes(ax):
+    if ax is None:
+        _, ax = _plt().subplots()
+    return ax
+
+
+def _split(obj):
+    """(continuous parent, discrete filter or None) of a design or a filter."""
+    if hasattr(obj, "frequency_response") and hasattr(obj, "ts") and hasattr(obj, "order"):
+        parent = getattr(obj, "differentiator", None)
+        return parent, obj
+    return obj, None
+
+
+def _default_w(d, filt, w):
+    if w is not None:
+        return np.asarray(w, dtype=float)
+    hi = 100.0 * d.cutoff
+    if filt is not None:
+        hi = math.pi / filt.ts
+    return np.geomspace(1e-2 * d.cutoff, hi, 800)
+
+
+def plot_amplitude(
+    obj,
+    w=None,
+    *,
+    order: int | None = None,
+    ax=None,
+    db: bool = True,
+    approximation: bool = True,
+    envelopes: bool = True,
+    label: str | None = None,
+):
+    """Amplitude spectrum of a continuous differentiator or a discrete filter.
+
+    With a filter, both its (phase-aligned) discrete response and the continuous parent are
+    drawn.  ``approximation`` adds the low-pass approximation (3.2)/(3.7) and the asymptote;
+    ``envelopes`` the bounds (3.4) for Jacobi designs.  ``w`` in rad/s (log axis).
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import orthodiff as od
+    >>> ax = plot_amplitude(od.Jacobi(alpha=3, beta=3, N=1, T=1e-2))
+    """
+    from . import spectra
+
+    d, filt = _split(obj)
+    if d is None:
+        raise ValueError(f"{obj!r} has no continuous parent to plot")
+    n = (filt.order if filt is not None else 0) if order is None else order
+    w = _default_w(d, filt, w)
+    ax = _axes(ax)
+
+    def conv(a):
+        if not db:
+            return a
+        with np.errstate(divide="ignore"):
+            return 20 * np.log10(a)
+
+    ax.plot(w, conv(np.abs(d.frequency_response(w, n))), label=label or f"{d.family} (continuous)")
+    if filt is not None:
+        from .discrete.analysis import error_spectrum
+
+        hd, _ = error_spectrum(filt, w)
+        ax.plot(w, conv(np.abs(hd)), "--", label="discrete")
+        ax.axvline(math.pi / filt.ts, color="0.6", lw=0.8, ls=":", label="Nyquist")
+    if approximation and d.family in ("jacobi", "laguerre"):
+        ax.plot(w, conv(spectra.lowpass_approximation(d, w, n)), ":", label="low-pass approx.")
+        ax.axvline(d.cutoff, color="0.4", lw=0.8, ls="-.", label="cutoff")
+    if envelopes and d.family == "jacobi":
+        lo, up = spectra.envelopes(d, w, n)
+        sel = w > d.cutoff
+        ax.plot(w[sel], conv(up[sel]), color="0.5", lw=0.8, label="envelopes (3.4)")
+        with np.errstate(divide="ignore"):
+            ax.plot(w[sel], conv(lo[sel]), color="0.5", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("amplitude (dB)" if db else "amplitude")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_phase(obj, w=None, *, order: int | None = None, ax=None, label: str | None = None):
+    """Phase spectrum (unwrapped, radians) of a design, or of a filter and its parent.
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import orthodiff as od
+    >>> ax = plot_phase(od.Laguerre(alpha=3, N=1, T=1e-3))
+    """
+    d, filt = _split(obj)
+    if d is None:
+        raise ValueError(f"{obj!r} has no continuous parent to plot")
+    n = (filt.order if filt is not None else 0) if order is None else order
+    if w is None:
+        w = np.linspace(0.0, (math.pi / filt.ts) if filt is not None else 20 * d.cutoff, 2000)
+    w = np.asarray(w, dtype=float)
+    ax = _axes(ax)
+    ax.plot(w, np.unwrap(np.angle(d.frequency_response(w, n))), label=label or "continuous")
+    if filt is not None:
+        from .discrete.analysis import error_spectrum
+
+        hd, _ = error_spectrum(filt, w)
+        ax.plot(w, np.unwrap(np.angle(hd)), "--", label="discrete")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("phase (rad)")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def _time_grid(d, t):
+    if t is not None:
+        return np.asarray(t, dtype=float)
+    lo, hi = d.support
+    if not math.isfinite(hi):
+        hi = max(4.0 * d.delay, 0.0) + 10.0 * d.T
+        if d.family == "hermite":
+            hi = d.mu + 6.0 * d.T
+    lo = max(lo, 0.0)
+    return np.linspace(lo, hi, 1000)
+
+
+def plot_impulse_response(obj, t=None, *, order: int | None = None, ax=None):
+    """Impulse response ``g^(n)(t)`` of a design; with a filter also its taps divided by ts
+    (at the lags they sample).
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> ax = plot_impulse_response(f)
+    """
+    d, filt = _split(obj)
+    if d is None:
+        raise ValueError(f"{obj!r} has no continuous parent to plot")
+    n = (filt.order if filt is not None else 0) if order is None else order
+    t = _time_grid(d, t)
+    ax = _axes(ax)
+    with np.errstate(all="ignore"):
+        ax.plot(t, d.kernel_derivative(t, n), label="continuous")
+    if filt is not None and hasattr(filt, "taps"):
+        lag = np.arange(len(filt.taps)) * filt.ts + (d.delay - filt.delay)
+        ax.plot(lag, np.asarray(filt.taps) / filt.ts, "o", ms=3, label="taps / ts")
+    ax.set_xlabel("lag t (s)")
+    ax.set_ylabel(f"g^({n})(t)")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_step_response(obj, t=None, *, ax=None):
+    """Step response (closed form) of a design; with a filter also the discrete step response
+    (cumulative sum of the order-0 taps, drawn at the lags they realise).
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import orthodiff as od
+    >>> ax = plot_step_response(od.Hermite(N=1, T=1e-3, mu=5e-3))
+    """
+    d, filt = _split(obj)
+    if d is None:
+        raise ValueError(f"{obj!r} has no continuous parent to plot")
+    t = _time_grid(d, t)
+    ax = _axes(ax)
+    ax.plot(t, d.step_response(t), label="continuous")
+    if filt is not None and hasattr(filt, "taps") and filt.order == 0:
+        k = np.arange(len(filt.taps))
+        ax.step(k * filt.ts + (d.delay - filt.delay), np.cumsum(filt.taps), where="post",
+                label="discrete")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("step response")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_error_spectrum(filt, w=None, *, ax=None):
+    """``|H_d(w) - (i w)^n G(w)|`` relative to the continuous response, the integrand of the
+    error norm (3.12), up to Nyquist.
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import orthodiff as od
+    >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=1e-2).discretize(1e-3, order=1)
+    >>> ax = plot_error_spectrum(f)
+    """
+    from .discrete.analysis import error_norm, error_spectrum
+
+    d, filt = _split(filt)
+    if filt is None or d is None:
+        raise ValueError("plot_error_spectrum needs a discrete filter with a continuous parent")
+    w = np.linspace(0.0, math.pi / filt.ts, 2000)[1:] if w is None else np.asarray(w, float)
+    hd, hc = error_spectrum(filt, w)
+    ax = _axes(ax)
+    with np.errstate(divide="ignore"):
+        ax.plot(w, 20 * np.log10(np.abs(hd - hc)), label="|H_d - (iw)^n G|")
+        ax.plot(w, 20 * np.log10(np.abs(hc)), ":", label="|(iw)^n G|")
+    ax.set_title(f"J = {error_norm(filt):.1f} dB")
+    ax.set_xlabel("frequency (rad/s)")
+    ax.set_ylabel("dB")
+    ax.legend(fontsize="small")
+    return ax
