@@ -19,7 +19,7 @@ NAN_POLICIES = ("raise", "propagate")
 
 # Above this many taps an overlap-add FFT convolution beats numpy's direct loop (measured in
 # benchmarks/bench_fir.py on a two-core x86_64 machine).
-_FFT_MIN_TAPS = 96
+_FFT_MIN_TAPS = 128
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,21 +123,31 @@ class FIRFilter(DiscreteFilter):
                 f"samples ({L * self.ts!r} s)"
             )
         x = np.moveaxis(y, ax, -1)
-        bad = ~np.isfinite(x)
-        anybad = bool(bad.any())
-        if anybad and nan_policy == "raise":
-            idx = np.argwhere(bad)[0]
-            raise ValueError(
-                f"y contains NaN or inf (first at index {tuple(int(i) for i in idx)} of the "
-                "signal moved to the last axis); clean the data or pass nan_policy='propagate'"
-            )
-        if anybad:
-            x = np.where(bad, 0.0, x)
-        out = np.full(x.shape, np.nan)
-        out[..., L - 1 :] = _convolve_valid(x, self.taps)
-        if anybad:
-            hit = _convolve_valid(bad.astype(np.float64), np.ones(L)) > 0.5
-            out[..., L - 1 :][hit] = np.nan
+        out = np.empty(x.shape)
+        out[..., : L - 1] = np.nan
+        valid = out[..., L - 1 :]
+        if nan_policy == "raise":
+            # Every sample reaches at least one valid output and NaN * 0 = NaN, so a
+            # non-finite input always shows in the outputs: check the cheap sum first and
+            # the input only when something is off.
+            _convolve_valid(x, self.taps, out=valid)
+            if not np.isfinite(np.add.reduce(valid, axis=None)):
+                bad = ~np.isfinite(x)
+                if bad.any():
+                    idx = np.argwhere(bad)[0]
+                    raise ValueError(
+                        f"y contains NaN or inf (first at index {tuple(int(i) for i in idx)} of "
+                        "the signal moved to the last axis); clean the data or pass "
+                        "nan_policy='propagate'"
+                    )
+        else:
+            bad = ~np.isfinite(x)
+            if bad.any():
+                _convolve_valid(np.where(bad, 0.0, x), self.taps, out=valid)
+                hit = _convolve_valid(bad.astype(np.float64), np.ones(L)) > 0.5
+                valid[hit] = np.nan
+            else:
+                _convolve_valid(x, self.taps, out=valid)
         return np.moveaxis(out, -1, ax)
 
     def frequency_response(self, w) -> np.ndarray:
@@ -193,24 +203,70 @@ class FIRFilter(DiscreteFilter):
         )
 
 
-def _convolve_valid(x: np.ndarray, taps: np.ndarray) -> np.ndarray:
-    """'valid' convolution along the last axis of x (any leading shape)."""
-    from scipy import signal
+def _convolve_valid(x: np.ndarray, taps: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """'valid' convolution along the last axis of x (any leading shape), written into ``out``
+    (shape ``x.shape[:-1] + (n - L + 1,)``) when given.
 
+    Short filters use numpy's direct loop, long ones an overlap-add FFT; large jobs are split
+    into contiguous output segments run on a thread pool (both numpy's convolution and
+    scipy's FFT release the GIL), one segment per core.
+    """
     L = taps.size
-    lead = x.shape[:-1]
     n = x.shape[-1]
-    if L >= _FFT_MIN_TAPS and n >= 4 * L:
-        x2 = x.reshape(-1, n)
-        res = signal.oaconvolve(x2, taps[None, :], mode="valid", axes=-1)
-        return res.reshape(lead + (n - L + 1,))
-    if x.ndim == 1:
-        return np.convolve(x, taps, mode="valid")
-    x2 = x.reshape(-1, n)
-    res = np.empty((x2.shape[0], n - L + 1))
-    for i in range(x2.shape[0]):
-        res[i] = np.convolve(x2[i], taps, mode="valid")
-    return res.reshape(lead + (n - L + 1,))
+    m = n - L + 1
+    rows = x.reshape(-1, n)
+    if out is None:
+        out = np.empty(x.shape[:-1] + (m,))
+    res = out.reshape(-1, m)
+    copy_back = not np.shares_memory(res, out)  # reshape of a strided view had to copy
+    use_fft = L >= _FFT_MIN_TAPS
+    cost = rows.shape[0] * m * (24 if use_fft else L)
+    workers = _workers() if cost >= _PARALLEL_MIN_WORK else 1
+    seg = max(1, -(-m // workers)) if rows.shape[0] < workers else m
+    if use_fft:
+        seg = max(seg, 8 * L)
+    jobs = [(r, s, min(s + seg, m)) for r in range(rows.shape[0]) for s in range(0, m, seg)]
+
+    def run(job):
+        r, s, e = job
+        xs = rows[r, s : e + L - 1]
+        if use_fft and xs.size >= 4 * L:
+            from scipy import signal
+
+            res[r, s:e] = signal.oaconvolve(xs, taps, mode="valid")
+        else:
+            res[r, s:e] = np.convolve(xs, taps, mode="valid")
+
+    if len(jobs) == 1 or workers == 1:
+        for j in jobs:
+            run(j)
+    else:
+        list(_pool().map(run, jobs))
+    if copy_back:
+        out[...] = res.reshape(out.shape)
+    return out
+
+
+_PARALLEL_MIN_WORK = 500_000
+_POOL = None
+
+
+def _workers() -> int:
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _pool():
+    global _POOL
+    if _POOL is None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL = ThreadPoolExecutor(max_workers=_workers(), thread_name_prefix="orthodiff")
+    return _POOL
 
 
 # ---------------------------------------------------------------------- design
