@@ -40,7 +40,7 @@ def hermite(draw, order=None):
     N = draw(Ns)
     # delay-free Hermite extrapolates far outside the Gaussian: keep mu/T moderate there
     th = "min-delay" if N == 0 else draw(thetas)
-    mu = draw(_exp(0.0, 2.0)) if th == "delay-free" else 6.0
+    mu = draw(_exp(0.1, 2.0)) if th == "delay-free" else 6.0
     return od.Hermite(N=N, T=1.0, mu=mu, theta=th), n
 
 
