@@ -1,0 +1,1136 @@
+"""IIR realisation of Laguerre differentiators with integer alpha (thesis section 3.2.2).
+
+Continuous-time transfer function
+---------------------------------
+For integer ``alpha`` the Laplace transform of the lag kernel (2.59) is rational::
+
+    G(s) = sum_{m=0}^{N} L_m^(alpha)(theta) (sT)^m / (1 + sT)^(m+alpha+1)
+         = sum_{p=0}^{N} h_{N-p} (sT)^p / (1 + sT)^abar,      abar = alpha + N + 1,
+
+with ``h_m = sum_{k=0}^{N-m} binom(N-k, m) L_k^(alpha)(theta)`` (3.18), and the n-th derivative
+filter is ``H(s) = s^n G(s)``.  Written with ``d/dt``, ``(d/dt + 1/T)^abar y =
+sum_m h_m T^-(m+alpha+1) d^(N+n-m)/dt^(N+n-m) f`` (3.17).  (The thesis' example (3.16) has the
+opposite sign on its right-hand side; its first-derivative filter must have gain ``+i w`` at low
+frequency, which ``H`` has.)
+
+Discretisation
+--------------
+``method`` is one of ``"bilinear"`` (Tustin, optionally prewarped), ``"euler"`` (forward
+difference), ``"backward_diff"``, ``"zoh"`` and ``"foh"``, with the meaning of
+:func:`scipy.signal.cont2discrete`.  Every method maps the ``abar``-fold pole ``-1/T`` to one
+known ``abar``-fold real pole, so the poles are never computed by root finding: bilinear
+``(1 - ts/2T)/(1 + ts/2T)``, euler ``1 - ts/T``, backward ``1/(1 + ts/T)``, zoh and foh
+``exp(-ts/T)``.  The substitution methods map zeros by the same formula (the ``n`` zeros at
+``s = 0`` go exactly to ``z = 1``, so constants and ramps below the derivative order leak
+exactly nothing); zoh and foh zeros are the finite generalised eigenvalues of the Rosenbrock
+pencil of :func:`scipy.signal.cont2discrete`'s state-space result (backward stable QZ), with the
+structural zeros at ``z = 1`` set exactly.
+
+Realisation
+-----------
+Second-order sections (``sos``, run by :func:`scipy.signal.sosfilt`, transposed direct form II)
+by default: each section carries two of the equal poles and up to two zeros, scaled to equal peak
+gain.  The direct form ``(b, a)`` of (3.19) is kept as :attr:`IIRFilter.ba` (it reproduces the
+coefficients of the thesis' Example 3.6 and section 4.1.3) and can be run with
+``f.with_form("direct")``; for ``abar`` beyond about 8 it loses digits (a 14-fold pole near
+``z = 1``), which is why it is not the default.
+
+Delay
+-----
+The continuous filter estimates ``f^(n)(t - T theta)``.  The discretisation shifts the
+low-frequency phase (``H_d(e^{i w ts}) ~ (i w)^n exp(-i w delay)``) by a method-dependent amount,
+and :attr:`IIRFilter.delay` stores the shifted value:
+
+============== ==================================================================
+bilinear       ``T theta`` (no shift: Tustin's frequency warping is O(w^3));
+               prewarped at ``w0``: ``c T theta`` with ``c = (w0 ts/2)/tan(w0 ts/2)``,
+               and the n-th derivative gain is scaled by ``c^n`` (prewarping is *not*
+               advisable for a differentiator; it is offered for notch-type designs)
+euler          ``T theta - n ts/2``  (``(z - 1)/ts ~ i w exp(+i w ts/2)``)
+backward_diff  ``T theta + n ts/2``  (``(1 - 1/z)/ts ~ i w exp(-i w ts/2)``)
+zoh            ``T theta + ts/2``    (the staircase hold lags by half a sample)
+foh            ``T theta``           (the triangle hold is symmetric)
+============== ==================================================================
+
+zoh and foh also alias: with ``n >= 2`` (zoh) or ``n >= 3`` (foh) they are not exact even on
+polynomials of degree ``n`` (the hold does not reproduce them); prefer bilinear.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy import linalg, signal, special
+
+from .._validation import OrthodiffWarning, as_float_array, check_order, check_positive
+from .base import Cost, DiscreteFilter
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..families.laguerre import Laguerre
+
+__all__ = [
+    "ALIASING_THRESHOLD",
+    "AliasingWarning",
+    "IIRDesignWarning",
+    "IIRFilter",
+    "IIRStream",
+    "InexactHoldWarning",
+    "METHODS",
+    "UnstableIIRWarning",
+    "design_iir",
+    "error_norm_quadrature",
+    "laguerre_h",
+    "laguerre_numerator",
+    "laguerre_state_space",
+    "laguerre_tf",
+    "method_delay",
+]
+
+METHODS = ("bilinear", "euler", "backward_diff", "zoh", "foh")
+FORMS = ("sos", "direct")
+INITIAL = ("zero", "steady")
+NAN_POLICIES = ("raise", "propagate")
+
+#: An :class:`AliasingWarning` is issued when the continuous amplitude at the Nyquist frequency
+#: exceeds this fraction of its maximum over ``[0, pi/ts]`` (-20 dB).
+ALIASING_THRESHOLD = 0.1
+
+
+class IIRDesignWarning(OrthodiffWarning):
+    """Base class of the warnings about a questionable IIR (or state-variable) design."""
+
+
+class UnstableIIRWarning(IIRDesignWarning):
+    """The discretised filter has a pole on or outside the unit circle (e.g. forward Euler with
+    ``ts >= 2 T``): its output grows without bound."""
+
+
+class InexactHoldWarning(IIRDesignWarning):
+    """zoh with order >= 2 or foh with order >= 3: the hold does not reproduce polynomials of
+    the derivative's degree, so a low-frequency leak (e.g. a ramp giving a constant second
+    derivative) spoils the estimate at low frequencies; use bilinear."""
+
+
+class AliasingWarning(IIRDesignWarning):
+    """The continuous response has not decayed at the Nyquist frequency (``T/ts`` too small):
+    the discrete filter cannot follow it and aliases."""
+
+
+# ---------------------------------------------------------------------- continuous model
+
+
+def _check_integer_alpha(d) -> int:
+    a = float(d.alpha)
+    if not float(a).is_integer() or a < 0:
+        raise ValueError(
+            f"alpha={d.alpha!r} must be a non-negative integer for an IIR or state-variable "
+            "realisation: the transfer function (3.17) of a Laguerre differentiator is rational "
+            "only for integer alpha (round alpha, e.g. d.with_params(alpha=round(d.alpha)))"
+        )
+    return int(a)
+
+
+def laguerre_h(d) -> np.ndarray:
+    """The coefficients ``h_m``, m = 0..N, of (3.18) for the realised theta of ``d``.
+
+    >>> import orthodiff as od
+    >>> d = od.Laguerre(alpha=1, N=1, T=1.0, theta=0.5)
+    >>> [float(v) for v in laguerre_h(d)]   # h_0 = L_0 + L_1(0.5), h_1 = binom(1,1) L_0
+    [2.5, 1.0]
+    """
+    N = int(d.N)
+    L = np.array([special.eval_genlaguerre(k, d.alpha, d.theta) for k in range(N + 1)])
+    h = np.zeros(N + 1)
+    for m in range(N + 1):
+        h[m] = sum(math.comb(N - k, m) * L[k] for k in range(N - m + 1))
+    return h
+
+
+def laguerre_numerator(d) -> np.ndarray:
+    """``c_p`` with ``G(s) = sum_p c_p (sT)^p / (1 + sT)^abar`` (so ``c_p = h_{N-p}``)."""
+    return laguerre_h(d)[::-1].copy()
+
+
+def laguerre_tf(d, order: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous ``(num, den)`` of ``s^order G(s)`` in descending powers of s (scipy style).
+
+    >>> import orthodiff as od
+    >>> num, den = laguerre_tf(od.Laguerre(alpha=5, N=0, T=1.0), order=1)
+    >>> [float(v) for v in num], [float(v) for v in den]
+    ([1.0, 0.0], [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0])
+    """
+    alpha = _check_integer_alpha(d)
+    order = check_order(order)
+    d._check_order_rule(order)
+    T = d.T
+    abar = alpha + d.N + 1
+    c = laguerre_numerator(d)
+    num_asc = np.zeros(d.N + order + 1)  # ascending powers of s
+    for p, cp in enumerate(c):
+        num_asc[p + order] = cp * T**p
+    den_asc = np.array([math.comb(abar, j) * T**j for j in range(abar + 1)])
+    return np.trim_zeros(num_asc[::-1], "f"), den_asc[::-1]
+
+
+def laguerre_state_space(d, orders) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous state-variable filter (3.21) with outputs of the derivative ``orders``.
+
+    The state is that of (3.21) rescaled by powers of T (a diagonal similarity, same transfer
+    functions, no ``T^-abar`` entries): ``x~_j = (sT)^j F / (1 + sT)^abar``, ``j = 0..abar-1``,
+    so ``T x~_j' = x~_{j+1}`` and ``T x~_{abar-1}' = f - sum_j binom(abar, j) x~_j``.  Output
+    ``l`` is ``T^-l sum_p c_p x~_{p+l}`` (3.22a with the index corrected), defined for
+    ``l <= alpha``.
+
+    Returns ``(A, B, C, D)`` with ``B`` of shape (abar, 1), ``C`` (len(orders), abar), ``D``
+    (len(orders), 1).
+    """
+    alpha = _check_integer_alpha(d)
+    T = d.T
+    abar = alpha + d.N + 1
+    c = laguerre_numerator(d)
+    A = np.zeros((abar, abar))
+    for j in range(abar - 1):
+        A[j, j + 1] = 1.0 / T
+    A[-1, :] = [-math.comb(abar, j) / T for j in range(abar)]
+    B = np.zeros((abar, 1))
+    B[-1, 0] = 1.0 / T
+    orders = [check_order(o) for o in orders]
+    C = np.zeros((len(orders), abar))
+    for r, l in enumerate(orders):
+        d._check_order_rule(l)
+        for p, cp in enumerate(c):
+            C[r, p + l] += cp / T**l
+    D = np.zeros((len(orders), 1))
+    return A, B, C, D
+
+
+def _continuous_zpk(d, order):
+    """Finite zeros (s), the pole -1/T (multiplicity abar) and the gain of s^order G(s)."""
+    T = d.T
+    c = laguerre_numerator(d)
+    nz = np.flatnonzero(c)
+    if nz.size == 0:  # pragma: no cover - c_0 = h_N = L_0 = 1
+        raise ValueError("the Laguerre numerator vanishes")
+    top = int(nz[-1])
+    u = np.roots(c[: top + 1][::-1]) if top > 0 else np.zeros(0)
+    zeros = np.concatenate([np.zeros(order), u / T])
+    abar = int(round(d.alpha)) + d.N + 1
+    gain = c[top] * T**top / T**abar
+    return zeros.astype(complex), -1.0 / T, abar, gain
+
+
+def method_delay(d, ts: float, order: int, method: str, prewarp: float | None = None) -> float:
+    """The delay (s) a discretisation ``method`` realises (module docstring table)."""
+    tau = d.T * d.theta
+    if method == "bilinear":
+        return tau * _prewarp_factor(ts, prewarp)
+    if method == "euler":
+        return tau - order * ts / 2
+    if method == "backward_diff":
+        return tau + order * ts / 2
+    if method == "zoh":
+        return tau + ts / 2
+    if method == "foh":
+        return tau
+    raise ValueError(f"method={method!r} must be one of {METHODS}")
+
+
+def _prewarp_factor(ts, prewarp) -> float:
+    if prewarp is None:
+        return 1.0
+    h = prewarp * ts / 2
+    return h / math.tan(h)
+
+
+def _check_method(ts, method, prewarp):
+    if method not in METHODS:
+        raise ValueError(f"method={method!r} must be one of {METHODS}")
+    if prewarp is not None:
+        if method != "bilinear":
+            raise ValueError(
+                f"prewarp={prewarp!r} is only meaningful with method='bilinear' "
+                f"(got method={method!r})"
+            )
+        prewarp = check_positive("prewarp", prewarp)
+        if not prewarp < math.pi / ts:
+            raise ValueError(
+                f"prewarp={prewarp!r} rad/s must be below the Nyquist frequency pi/ts="
+                f"{math.pi / ts!r} rad/s"
+            )
+    return prewarp
+
+
+def _check_design(d, ts, orders, method, pole, stacklevel=4):
+    """Warn about unstable poles and aliasing (module constants)."""
+    if abs(pole) >= 1.0:
+        warnings.warn(
+            f"method={method!r} with T/ts={d.T / ts:.4g} gives the pole {pole!r} on or "
+            "outside the unit circle: the discrete filter is unstable (forward Euler needs "
+            "ts < 2 T); use method='bilinear' or a smaller ts",
+            UnstableIIRWarning,
+            stacklevel=stacklevel,
+        )
+    wn = math.pi / ts
+    w = np.linspace(0.0, wn, 2049)
+    for n in orders:
+        amp = np.abs(d.frequency_response(w, n))
+        peak = float(amp.max())
+        if peak > 0 and amp[-1] > ALIASING_THRESHOLD * peak:
+            warnings.warn(
+                f"the order-{n} response of {d!r} is still at {amp[-1] / peak:.3g} of its "
+                f"peak at the Nyquist frequency pi/ts={wn:.6g} rad/s (T/ts={d.T / ts:.4g}): "
+                "the discrete filter aliases; increase T/ts",
+                AliasingWarning,
+                stacklevel=stacklevel,
+            )
+            break
+
+
+def _check_hold(method, order, stacklevel=4):
+    limit = {"zoh": 1, "foh": 2}.get(method)
+    if limit is not None and order > limit:
+        warnings.warn(
+            f"method={method!r} with order={order} > {limit} is not exact on polynomials of "
+            f"degree {order} (the hold does not reproduce them): the order-{order} estimate "
+            "leaks at low frequencies. Use method='bilinear'",
+            InexactHoldWarning,
+            stacklevel=stacklevel,
+        )
+
+
+# ---------------------------------------------------------------------- discretisation
+
+
+def _substitution_zpk(zc, pc, abar, kc, ts, method, prewarp):
+    """Map a continuous zpk by s = f(z^-1); returns zeros, pole, gain, delay (samples) with
+    H(x) = gain * x^delay * prod(1 - z_i x) / (1 - pole x)^abar, x = z^-1."""
+    r = zc.size
+    if method == "bilinear":
+        K = 2.0 / ts if prewarp is None else prewarp / math.tan(prewarp * ts / 2)
+        zd = (K + zc) / (K - zc)
+        pd = (K + pc) / (K - pc)
+        gain = kc * np.prod(K - zc) / (K - pc) ** abar
+        zd = np.concatenate([zd, -np.ones(abar - r)])
+        delay = 0
+    elif method == "euler":
+        zd = 1.0 + zc * ts
+        pd = 1.0 + pc * ts
+        gain = kc * ts ** (abar - r)
+        delay = abar - r
+    else:  # backward_diff
+        zd = 1.0 / (1.0 - zc * ts)
+        pd = 1.0 / (1.0 - pc * ts)
+        gain = kc * np.prod((1.0 - zc * ts) / ts) / ((1.0 - pc * ts) / ts) ** abar
+        delay = 0
+    gain = complex(gain)
+    if abs(gain.imag) > 1e-9 * abs(gain):  # pragma: no cover - conjugate zeros
+        raise ValueError("complex gain in the discretised transfer function")
+    return zd, float(pd.real), float(gain.real), int(delay)
+
+
+def _pencil_zpk(d, order, ts, method):
+    """zoh / foh: state space through cont2discrete, zeros from the Rosenbrock pencil."""
+    A, B, C, D = laguerre_state_space(d, [order])
+    Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), ts, method=method)
+    ns = Ad.shape[0]
+    M = np.block([[Ad, Bd], [Cd, Dd]])
+    Nm = np.zeros_like(M)
+    Nm[:ns, :ns] = np.eye(ns)
+    with np.errstate(all="ignore"):
+        ev = linalg.eigvals(M, Nm)
+    zd = ev[np.isfinite(ev) & (np.abs(ev) < 1e8)]
+    pole = math.exp(-ts / d.T)
+    # structural zeros at z = 1: the hold reproduces constants (zoh) or ramps (foh)
+    # (QZ resolves a cluster of m zeros near 1 only to ~eps^(1/m); the cluster is replaced
+    # by the exact structural ones and the remaining members by their mean, which keeps the
+    # sum of the cluster's zeros)
+    n1 = min(order, 1 if method == "zoh" else 2)
+    if n1:
+        near = np.abs(zd - 1.0) < 1e-4
+        if np.count_nonzero(near) >= n1:
+            cl = zd[near]
+            rest = cl.size - n1
+            fill = [] if rest == 0 else [float(((cl.sum() - n1) / rest).real)] * rest
+            zd = np.concatenate([zd[~near], np.ones(n1), np.array(fill)])
+    zd = _tidy_conjugates(zd)
+    delay = ns - zd.size
+    # gain: match the state-space response at w ts = 0.5
+    z0 = np.exp(0.5j)
+    x0 = 1.0 / z0
+    hss = (Cd @ np.linalg.solve(z0 * np.eye(ns) - Ad, Bd) + Dd)[0, 0]
+    hunit = x0**delay * np.prod(1.0 - zd * x0) / (1.0 - pole * x0) ** ns
+    g = hss / hunit
+    return zd, pole, float(g.real), int(delay)
+
+
+def _tidy_conjugates(z: np.ndarray) -> np.ndarray:
+    z = np.asarray(z, dtype=complex)
+    tol = 1e-9 * np.maximum(1.0, np.abs(z))
+    real = np.abs(z.imag) <= tol
+    zr = z[real].real
+    zc = z[~real]
+    pos = np.sort_complex(zc[zc.imag > 0])
+    neg = np.sort_complex(zc[zc.imag < 0].conj())
+    if pos.size != neg.size or not np.allclose(pos, neg, rtol=1e-6, atol=1e-12):
+        raise ValueError(  # pragma: no cover - real pencils give conjugate pairs
+            f"the discrete zeros {z!r} are not conjugate-symmetric")
+    pos = 0.5 * (pos + neg)
+    return np.concatenate([zr.astype(complex), pos, pos.conj()])
+
+
+def _poly_x(zeros: np.ndarray, delay: int) -> np.ndarray:
+    """Coefficients (ascending powers of x) of x^delay * prod(1 - z_i x), exact for real zeros
+    such as +-1 (integer products in floating point)."""
+    zeros = _tidy_conjugates(zeros)
+    p = np.zeros(delay + 1)
+    p[delay] = 1.0
+    for zr in zeros[zeros.imag == 0].real:
+        p = np.convolve(p, [1.0, -zr])
+    for zc in zeros[zeros.imag > 0]:
+        p = np.convolve(p, [1.0, -2.0 * zc.real, abs(zc) ** 2])
+    return p
+
+
+def _build_sos(zeros, pole, n_poles, gain, delay) -> np.ndarray:
+    """Second-order sections: equal poles, zeros grouped (z = 1 first), equal peak gains."""
+    zeros = _tidy_conjugates(zeros)
+    nsec = (n_poles + 1) // 2
+    caps = [2] * (n_poles // 2) + ([1] if n_poles % 2 else [])
+    # units of numerator: complex pairs (degree 2) and singles (degree 1)
+    pairs = [np.array([1.0, -2.0 * z.real, abs(z) ** 2]) for z in zeros[zeros.imag > 0]]
+    reals = zeros[zeros.imag == 0].real
+    order_key = np.argsort(np.abs(reals - 1.0), kind="stable")  # z = 1 first
+    singles = [np.array([1.0, -r]) for r in reals[order_key]]
+    singles += [np.array([0.0, 1.0])] * delay
+    nums = [np.array([1.0]) for _ in range(nsec)]
+    left = list(caps)
+    j = 0
+    for p in pairs:
+        while j < nsec and left[j] < 2:
+            j += 1
+        if j == nsec:  # pragma: no cover - capacities always suffice
+            raise ValueError("too many zeros for the sections")
+        nums[j] = np.convolve(nums[j], p)
+        left[j] -= 2
+    for s in singles:
+        k = int(np.argmax(left))
+        if left[k] == 0:  # pragma: no cover
+            raise ValueError("too many zeros for the sections")
+        nums[k] = np.convolve(nums[k], s)
+        left[k] -= 1
+    sos = np.zeros((nsec, 6))
+    wgrid = np.exp(-1j * np.linspace(0.0, math.pi, 513))
+    peaks = []
+    for i in range(nsec):
+        b = np.zeros(3)
+        b[: nums[i].size] = nums[i]
+        a = np.array([1.0, -2.0 * pole, pole * pole]) if caps[i] == 2 else np.array(
+            [1.0, -pole, 0.0]
+        )
+        sos[i, :3] = b
+        sos[i, 3:] = a
+        h = np.polyval(b[::-1], wgrid) / np.polyval(a[::-1], wgrid)
+        peaks.append(float(np.max(np.abs(h))) or 1.0)
+    for i in range(nsec):
+        sos[i, :3] /= peaks[i]
+    rest = gain * float(np.prod(peaks))
+    each = abs(rest) ** (1.0 / nsec)
+    sos[:, :3] *= each
+    if rest < 0:
+        sos[0, :3] *= -1.0
+    return sos
+
+
+def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
+               prewarp: float | None = None) -> IIRFilter:
+    """Discretise the Laguerre differentiator ``d`` (integer alpha) as an :class:`IIRFilter`.
+
+    See :meth:`orthodiff.Laguerre.to_iir`.
+    """
+    ts = check_positive("ts", ts)
+    order = check_order(order)
+    _check_integer_alpha(d)
+    d._check_order_rule(order)
+    prewarp = _check_method(ts, method, prewarp)
+    zc, pc, abar, kc = _continuous_zpk(d, order)
+    if method in ("bilinear", "euler", "backward_diff"):
+        zd, pole, gain, delay_steps = _substitution_zpk(zc, pc, abar, kc, ts, method, prewarp)
+    else:
+        zd, pole, gain, delay_steps = _pencil_zpk(d, order, ts, method)
+    _check_design(d, ts, [order], method, pole)
+    _check_hold(method, order)
+    zd = _tidy_conjugates(zd)
+    b = gain * _poly_x(zd, delay_steps)
+    b = np.concatenate([b, np.zeros(abar + 1 - b.size)]) if b.size < abar + 1 else b
+    a = np.array([1.0])
+    for _ in range(abar):
+        a = np.convolve(a, [1.0, -pole])
+    sos = _build_sos(zd, pole, abar, gain, delay_steps)
+    return IIRFilter(
+        sos=sos, b=b, a=a, ts=ts, order=order, delay=method_delay(d, ts, order, method, prewarp),
+        method=method, prewarp=prewarp, zeros=zd, poles=np.full(abar, pole, dtype=complex),
+        gain=gain, delay_steps=delay_steps, differentiator=d,
+    )
+
+
+# ---------------------------------------------------------------------- error norm
+
+
+def error_norm_quadrature(discrete, continuous, omega: float, db: bool = True, panels: int = 64,
+                          nodes: int = 24):
+    """J of (3.12), ``int_0^omega |Hd - Hc|^2 / int_0^omega |Hc|^2``, by composite
+    Gauss-Legendre quadrature (``panels`` x ``nodes`` points).
+
+    ``discrete(w)`` and ``continuous(w)`` return the (already aligned) responses; leading axes
+    (one per output) are kept, so J is an array for several outputs.  ``db``: 10 log10 J.
+    """
+    omega = check_positive("omega", omega)
+    xg, wg = np.polynomial.legendre.leggauss(nodes)
+    edges = np.linspace(0.0, omega, panels + 1)
+    h = np.diff(edges)
+    w = (edges[:-1, None] + 0.5 * h[:, None] * (xg[None, :] + 1.0)).ravel()
+    wt = (0.5 * h[:, None] * wg[None, :]).ravel()
+    hd = np.asarray(discrete(w))
+    hc = np.asarray(continuous(w))
+    num = np.sum(np.abs(hd - hc) ** 2 * wt, axis=-1)
+    den = np.sum(np.abs(hc) ** 2 * wt, axis=-1)
+    J = num / den
+    if db:
+        with np.errstate(divide="ignore"):
+            return 10.0 * np.log10(J)
+    return J
+
+
+# ---------------------------------------------------------------------- the filter
+
+
+def _ro(x, dtype=np.float64):
+    if x is None:
+        return None
+    arr = np.array(x, dtype=dtype, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def _normalize_axis(axis, ndim):
+    try:
+        from numpy.lib.array_utils import normalize_axis_index
+    except ImportError:  # pragma: no cover - numpy < 2
+        from numpy.core.multiarray import normalize_axis_index  # type: ignore
+    try:
+        return int(normalize_axis_index(axis, ndim))
+    except Exception:
+        raise ValueError(f"axis={axis!r} is out of range for y with {ndim} dimensions") from None
+
+
+def _prepare_input(y, axis, nan_policy):
+    if nan_policy not in NAN_POLICIES:
+        raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+    y = as_float_array("y", y)
+    if y.ndim == 0:
+        raise ValueError("y must be an array with at least one dimension")
+    ax = _normalize_axis(axis, y.ndim)
+    if y.shape[ax] == 0:
+        raise ValueError(f"y is empty along axis={axis}")
+    x = np.moveaxis(y, ax, -1)
+    bad = ~np.isfinite(x)
+    poisoned = None
+    if bad.any():
+        if nan_policy == "raise":
+            idx = np.argwhere(bad)[0]
+            raise ValueError(
+                f"y contains NaN or inf (first at index {tuple(int(i) for i in idx)} of the "
+                "signal moved to the last axis); clean the data or pass nan_policy='propagate'"
+            )
+        poisoned = np.cumsum(bad, axis=-1) > 0
+        x = np.where(poisoned, 0.0, x)
+    return np.ascontiguousarray(x), ax, poisoned
+
+
+@dataclass(frozen=True, eq=False)
+class IIRFilter(DiscreteFilter):
+    """A discrete IIR differentiator (second-order sections by default).
+
+    ``out[k]`` estimates ``y^(order)(t_k - delay)`` once the transient from the initial state
+    has decayed (about ``settling_samples()`` samples; the transient of a high-order filter may
+    peak, see the thesis' discussion of (3.17)).  Build it with
+    :meth:`orthodiff.Laguerre.to_iir`.
+
+    Attributes
+    ----------
+    sos : ndarray, shape (n_sections, 6)
+        Second-order sections ``[b0, b1, b2, 1, a1, a2]`` (scipy layout).
+    b, a : ndarray
+        Direct form (3.19): ``sum_i a[i] out[k-i] = sum_i b[i] y[k-i]``, ``a[0] = 1`` (the
+        thesis' ``q_i / p_0`` and ``p_i / p_0``).
+    ts, order, delay
+        Sampling period (s), derivative order, delay (s; see the module docstring).
+    method, prewarp
+        Discretisation method and prewarp frequency (rad/s) or None.
+    form : {"sos", "direct"}
+        The realisation :meth:`apply`, :meth:`stream`, :meth:`frequency_response` and
+        :meth:`to_c` run.
+    zeros, poles, gain, delay_steps
+        ``H(x) = gain x^delay_steps prod(1 - z_i x) / prod(1 - p_i x)``, ``x = z^-1``.
+    differentiator
+        The continuous parent design.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
+    >>> f = d.to_iir(1e-4, order=1)
+    >>> t = np.arange(3000) * 1e-4
+    >>> out = f.apply(2 * t + 1, initial="steady")
+    >>> bool(np.allclose(out[-100:], 2.0))
+    True
+    """
+
+    sos: np.ndarray
+    b: np.ndarray
+    a: np.ndarray
+    ts: float
+    order: int
+    delay: float
+    method: str = "custom"
+    prewarp: float | None = None
+    form: str = "sos"
+    zeros: np.ndarray | None = field(default=None, repr=False)
+    poles: np.ndarray | None = field(default=None, repr=False)
+    gain: float | None = None
+    delay_steps: int = 0
+    differentiator: Laguerre | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        sos = np.array(self.sos, dtype=np.float64, copy=True)
+        if sos.ndim != 2 or sos.shape[1] != 6 or sos.shape[0] == 0:
+            raise ValueError(f"sos must have shape (n_sections, 6), got {sos.shape}")
+        if not np.all(np.isfinite(sos)) or not np.all(sos[:, 3] == 1.0):
+            raise ValueError("sos must be finite with a0 = 1 in every section")
+        b = np.array(self.b, dtype=np.float64, copy=True).ravel()
+        a = np.array(self.a, dtype=np.float64, copy=True).ravel()
+        if b.size == 0 or a.size == 0 or a[0] != 1.0:
+            raise ValueError("the direct form needs non-empty b and a with a[0] = 1")
+        if not (np.all(np.isfinite(b)) and np.all(np.isfinite(a))):
+            raise ValueError("b and a must be finite")
+        if self.form not in FORMS:
+            raise ValueError(f"form={self.form!r} must be one of {FORMS}")
+        object.__setattr__(self, "sos", _ro(sos))
+        object.__setattr__(self, "b", _ro(b))
+        object.__setattr__(self, "a", _ro(a))
+        object.__setattr__(self, "zeros", _ro(self.zeros, complex))
+        object.__setattr__(self, "poles", _ro(self.poles, complex))
+        object.__setattr__(self, "ts", check_positive("ts", self.ts))
+        object.__setattr__(self, "order", check_order(self.order))
+        object.__setattr__(self, "delay", float(self.delay))
+        object.__setattr__(self, "delay_steps", int(self.delay_steps))
+
+    # ------------------------------------------------------------------ views
+    @property
+    def ba(self) -> tuple[np.ndarray, np.ndarray]:
+        """The direct form ``(b, a)`` of (3.19), ``a[0] = 1``."""
+        return self.b, self.a
+
+    @property
+    def zpk(self):
+        """``(zeros, poles, gain)`` in the ``x = z^-1`` convention of the class docstring."""
+        return self.zeros, self.poles, self.gain
+
+    @property
+    def n_sections(self) -> int:
+        return int(self.sos.shape[0])
+
+    @property
+    def filter_order(self) -> int:
+        """Order of the recursion (number of poles): ``alpha + N + 1`` for a Laguerre design."""
+        return int(np.max(np.flatnonzero(self.a))) if np.any(self.a[1:]) else 0
+
+    @property
+    def stable(self) -> bool:
+        p = self.poles if self.poles is not None else np.roots(self.a)
+        return bool(np.all(np.abs(p) < 1.0))
+
+    def with_form(self, form: str) -> IIRFilter:
+        """The same filter run as ``"sos"`` (default) or ``"direct"`` (3.19)."""
+        if form not in FORMS:
+            raise ValueError(f"form={form!r} must be one of {FORMS}")
+        return replace(self, form=form)
+
+    def settling_samples(self, tol: float = 1e-8) -> int:
+        """Samples after which the initial state has decayed by ``tol`` (worst case over the
+        state: ``|p|^k k^(m-1)`` with m the pole multiplicity)."""
+        p = float(np.max(np.abs(self.poles))) if self.poles is not None else float(
+            np.max(np.abs(np.roots(self.a))))
+        if p >= 1:
+            return math.inf  # type: ignore[return-value]
+        m = max(1, self.filter_order)
+        k = np.arange(1, 200000)
+        env = np.exp(k * math.log(max(p, 1e-300)) + (m - 1) * np.log(k) - special.gammaln(m))
+        hit = np.flatnonzero(env < tol)
+        return int(k[hit[0]]) if hit.size else int(k[-1])
+
+    # ------------------------------------------------------------------ application
+    def _zi_unit(self):
+        if self.form == "sos":
+            return signal.sosfilt_zi(np.array(self.sos))
+        return signal.lfilter_zi(self.b, self.a)
+
+    def apply(self, y, axis: int = -1, *, nan_policy: str = "raise",
+              initial: str = "zero") -> np.ndarray:
+        """Filter ``y`` along ``axis``; same shape out, float64.
+
+        Parameters
+        ----------
+        y : array_like
+        axis : int
+        nan_policy : {"raise", "propagate"}
+            ``"raise"`` refuses NaN/inf; ``"propagate"``: the recursion has infinite memory,
+            so every output from the first non-finite sample on is NaN.
+        initial : {"zero", "steady"}
+            ``"zero"``: start from rest.  ``"steady"``: start from the steady state of a
+            constant input equal to the first sample (:func:`scipy.signal.sosfilt_zi`); the
+            output of a derivative filter then starts at 0 instead of with a transient spike.
+        """
+        if initial not in INITIAL:
+            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
+        x, ax, poisoned = _prepare_input(y, axis, nan_policy)
+        zi = None
+        if initial == "steady":
+            unit = self._zi_unit()
+            x0 = x[..., 0]
+            if self.form == "sos":
+                zi = unit.reshape((unit.shape[0],) + (1,) * (x.ndim - 1) + (2,)) * x0[
+                    None, ..., None]
+            else:
+                zi = unit * x0[..., None]
+        out = self._run(x, zi)[0]
+        if poisoned is not None:
+            out = np.where(poisoned, np.nan, out)
+        return np.moveaxis(out, -1, ax)
+
+    def _run(self, x, zi):
+        """Run along the last axis; returns (out, zf) (zf None when zi is None)."""
+        if self.form == "sos":
+            sos = np.array(self.sos)  # scipy's Cython kernel refuses read-only buffers
+            if zi is None:
+                return signal.sosfilt(sos, x, axis=-1), None
+            return signal.sosfilt(sos, x, axis=-1, zi=zi)
+        if zi is None:
+            return signal.lfilter(self.b, self.a, x, axis=-1), None
+        return signal.lfilter(self.b, self.a, x, axis=-1, zi=zi)
+
+    def frequency_response(self, w) -> np.ndarray:
+        """``H(e^{i w ts})`` at w (rad/s) of the active form; phase referred to the sample time
+        (multiply by ``exp(1j * w * delay)`` to align with the continuous response)."""
+        w = as_float_array("w", w)
+        flat = np.atleast_1d(w).ravel() * self.ts
+        if self.form == "sos":
+            _, h = signal.sosfreqz(np.array(self.sos), worN=flat)
+        else:
+            _, h = signal.freqz(self.b, self.a, worN=flat)
+        return np.asarray(h).reshape(w.shape)
+
+    def low_frequency_delay(self, w: float | None = None) -> float:
+        """The delay (s) read off the discrete phase at a low frequency ``w`` (rad/s;
+        default ``1e-3 / (T + ts)``): ``-arg(H_d(w) / (i w)^order) / w``."""
+        if w is None:
+            T = self.differentiator.T if self.differentiator is not None else 0.0
+            w = 1e-3 / (T + self.ts)
+        h = self.frequency_response(np.array([w]))[0] / (1j) ** self.order
+        return float(-np.angle(h) / w)
+
+    def error_norm(self, db: bool = True, omega: float | None = None) -> float:
+        """J of (3.12) against the continuous parent, the discrete response aligned by
+        ``exp(i w (delay - parent.delay))`` (``omega`` defaults to pi/ts).  Uses
+        :func:`orthodiff.discrete.analysis.error_norm` when available, else
+        :func:`error_norm_quadrature`."""
+        try:
+            from .analysis import error_norm as _shared
+        except ImportError:
+            _shared = None
+        if _shared is not None:
+            return _shared(self, omega=omega, db=db)
+        d = self.differentiator
+        if d is None:
+            raise ValueError("this filter carries no continuous parent design")
+        shift = self.delay - d.delay
+        return float(error_norm_quadrature(
+            lambda w: self.frequency_response(w) * np.exp(1j * w * shift),
+            lambda w: d.frequency_response(w, self.order),
+            math.pi / self.ts if omega is None else omega, db=db))
+
+    # ------------------------------------------------------------------ cost
+    def cost(self, form: str | None = None) -> Cost:
+        """Per-sample cost as counted in Table 3.4.
+
+        ``form="direct"`` (3.19), direct form I: one multiplication per non-zero coefficient
+        (``b_i`` and ``a_i``, i >= 1; the thesis' ``p_i/p_0``, ``q_i/p_0``), one addition
+        fewer, the same number of coefficients stored, ``past_inputs`` = degree of b (r_Q),
+        ``past_outputs`` = degree of a (r_P).  For the thesis' Example 3.6 this gives 7
+        multiplications, 6 additions, 7 coefficients, 3 and 3 past values; for the first
+        derivative of section 4.1.3 (q_3 = 0) 12, 11, 12, 6, 6.
+
+        ``form="sos"`` (what :meth:`apply` and :meth:`to_c` run), transposed direct form II:
+        per section one multiplication per non-zero coefficient among b0, b1, b2, a1, a2 and
+        one addition fewer; its state variables (2 per section, 1 for a first-order one) are
+        reported as ``past_outputs`` (``past_inputs = 0``): DF-II keeps no separate input
+        history.
+
+        Default: the active :attr:`form`.
+        """
+        form = self.form if form is None else form
+        if form not in FORMS:
+            raise ValueError(f"form={form!r} must be one of {FORMS}")
+        if form == "direct":
+            nb = int(np.count_nonzero(self.b))
+            na = int(np.count_nonzero(self.a[1:]))
+            rq = int(np.flatnonzero(self.b)[-1]) if nb else 0
+            rp = int(np.flatnonzero(self.a)[-1])
+            return Cost(multiplications=nb + na, additions=max(nb + na - 1, 0),
+                        coefficients=nb + na, past_inputs=rq, past_outputs=rp)
+        mult = add = states = 0
+        for row in self.sos:
+            m = int(np.count_nonzero(row[[0, 1, 2, 4, 5]]))
+            mult += m
+            add += max(m - 1, 0)
+            states += 2 if (row[2] != 0 or row[5] != 0) else (1 if (row[1] or row[4]) else 0)
+        return Cost(multiplications=mult, additions=add, coefficients=mult, past_inputs=0,
+                    past_outputs=states)
+
+    # ------------------------------------------------------------------ streaming & export
+    def stream(self, *, initial: str = "zero", nan_policy: str = "raise") -> IIRStream:
+        """A sample-by-sample runner (:class:`IIRStream`); any chunking equals :meth:`apply`."""
+        return IIRStream(self, initial=initial, nan_policy=nan_policy)
+
+    def to_dict(self) -> dict:
+        from ..export import FORMAT_VERSION, design_to_dict
+
+        def cplx(z):
+            return None if z is None else [[float(v.real), float(v.imag)] for v in z]
+
+        return {
+            "type": "iir",
+            "format_version": FORMAT_VERSION,
+            "sos": [[float(v) for v in row] for row in self.sos],
+            "b": [float(v) for v in self.b],
+            "a": [float(v) for v in self.a],
+            "ts": float(self.ts),
+            "order": int(self.order),
+            "delay": float(self.delay),
+            "method": self.method,
+            "prewarp": None if self.prewarp is None else float(self.prewarp),
+            "form": self.form,
+            "zeros": cplx(self.zeros),
+            "poles": cplx(self.poles),
+            "gain": None if self.gain is None else float(self.gain),
+            "delay_steps": int(self.delay_steps),
+            "differentiator": None if self.differentiator is None else design_to_dict(
+                self.differentiator),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> IIRFilter:
+        """Rebuild from :meth:`to_dict` output (coefficients bit for bit)."""
+        from ..export import _check_type, _require, design_from_dict
+
+        _check_type(d, "iir")
+
+        def cplx(v):
+            if v is None:
+                return None
+            try:
+                return np.array([complex(r, i) for r, i in v])
+            except (TypeError, ValueError):
+                raise ValueError(f"zeros/poles={v!r} must be a list of [re, im] pairs") from None
+
+        parent = d.get("differentiator")
+        try:
+            return cls(
+                sos=np.array(_require(d, "sos", "iir"), dtype=np.float64),
+                b=np.array(_require(d, "b", "iir"), dtype=np.float64),
+                a=np.array(_require(d, "a", "iir"), dtype=np.float64),
+                ts=_require(d, "ts", "iir"), order=_require(d, "order", "iir"),
+                delay=_require(d, "delay", "iir"), method=d.get("method", "custom"),
+                prewarp=d.get("prewarp"), form=d.get("form", "sos"), zeros=cplx(d.get("zeros")),
+                poles=cplx(d.get("poles")), gain=d.get("gain"),
+                delay_steps=d.get("delay_steps", 0),
+                differentiator=None if parent is None else design_from_dict(parent),
+            )
+        except (TypeError,) as exc:
+            raise ValueError(f"iir dict does not describe a filter: {exc}") from None
+
+    def to_c(self, name: str) -> dict[str, str]:
+        """C99 sources of the active form: a cascade of transposed direct-form-II sections
+        (one section of order ``filter_order`` for ``form="direct"``).
+
+        The header declares ``name_state`` (``double z[NAME_NSEC][NAME_SECORDER]``),
+        ``void name_init(name_state *s)`` (rest), ``void name_init_steady(name_state *s,
+        double x0)`` (steady state of a constant input x0, as ``initial="steady"``) and
+        ``double name_step(name_state *s, double x)``.  Same arithmetic as
+        :func:`scipy.signal.sosfilt`; a NaN input propagates to all later outputs.
+        """
+        from ..export import check_c_name
+
+        name = check_c_name(name)
+        if self.form == "sos":
+            secs = [(row[:3], row[3:]) for row in self.sos]
+        else:
+            secs = [(self.b, self.a)]
+        return _df2t_c(name, secs, self._zi_unit(), self._describe())
+
+    def _describe(self) -> str:
+        d = self.differentiator
+        return (f"IIR differentiator of order {self.order}, ts = {self.ts!r} s, delay = "
+                f"{self.delay!r} s, method = {self.method}, form = {self.form}; design: "
+                f"{d!r}")
+
+    def __repr__(self) -> str:
+        return (
+            f"IIRFilter(order={self.order}, ts={self.ts!r}, poles={self.filter_order}, "
+            f"sections={self.n_sections}, delay={self.delay!r} ({self.delay_samples:.4g} "
+            f"samples), method={self.method!r}, form={self.form!r})"
+        )
+
+
+# ---------------------------------------------------------------------- streaming
+
+
+class IIRStream:
+    """Sample-by-sample runner of an :class:`IIRFilter` (transposed direct form II state).
+
+    :meth:`step` runs the sections in pure Python with the arithmetic of
+    :func:`scipy.signal.sosfilt`; :meth:`process` calls ``sosfilt`` (or ``lfilter``) with the
+    carried state.  Any chunking reproduces :meth:`IIRFilter.apply` with the same ``initial``
+    and ``nan_policy``.
+
+    Parameters
+    ----------
+    filt : IIRFilter
+    initial : {"zero", "steady"}
+        ``"steady"``: the state is set from the first sample seen after creation or
+        :meth:`reset`.
+    nan_policy : {"raise", "propagate"}
+        ``"raise"``: a non-finite sample raises ``ValueError`` (state unchanged);
+        ``"propagate"``: it and every later output are NaN until :meth:`reset`.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> f = od.Laguerre(alpha=2, N=0, T=1e-2).to_iir(1e-3, order=1)
+    >>> y = np.sin(np.arange(50) * 1e-2)
+    >>> s = f.stream()
+    >>> out = np.concatenate([s.process(y[:20]), [s.step(y[20])], s.process(y[21:])])
+    >>> bool(np.allclose(out, f.apply(y), rtol=0, atol=1e-12))
+    True
+    """
+
+    def __init__(self, filt: IIRFilter, *, initial: str = "zero", nan_policy: str = "raise"):
+        if initial not in INITIAL:
+            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
+        if nan_policy not in NAN_POLICIES:
+            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        self.filter = filt
+        self.initial = initial
+        self.nan_policy = nan_policy
+        if filt.form == "sos":
+            self._secs = [(list(map(float, r[:3])), list(map(float, r[3:]))) for r in filt.sos]
+        else:
+            self._secs = [(list(map(float, filt.b)), list(map(float, filt.a)))]
+        # pad b and a of each section to the same length
+        self._secs = [_pad_ba(b, a) for b, a in self._secs]
+        self._unit = filt._zi_unit()
+        self.reset()
+
+    def reset(self, x0: float | None = None) -> None:
+        """Back to rest (``initial="zero"``), or to the steady state of the constant ``x0``
+        if given; with ``initial="steady"`` and no ``x0`` the next sample sets the state."""
+        self._poisoned = False
+        self._pending = self.initial == "steady" and x0 is None
+        self._set_state(0.0 if x0 is None else float(x0))
+
+    def _set_state(self, x0: float) -> None:
+        u = np.asarray(self._unit, dtype=float) * x0
+        if self.filter.form == "sos":
+            self._z = [list(map(float, row)) for row in u]
+        else:
+            self._z = [list(map(float, u))]
+
+    @property
+    def state(self) -> np.ndarray:
+        """The DF-II-transposed state (``zi`` of sosfilt / lfilter)."""
+        z = np.array(self._z, dtype=float)
+        return z if self.filter.form == "sos" else z[0]
+
+    def step(self, x) -> float:
+        """Consume one sample, return the estimate."""
+        x = float(x)
+        if not math.isfinite(x):
+            if self.nan_policy == "raise":
+                raise ValueError(
+                    f"x={x!r} is not finite; clean the data or use nan_policy='propagate'")
+            self._poisoned = True
+        if self._poisoned:
+            return math.nan
+        if self._pending:
+            self._set_state(x)
+            self._pending = False
+        for (b, a), z in zip(self._secs, self._z):
+            m = len(z)
+            y = b[0] * x + z[0]
+            for i in range(m - 1):
+                z[i] = b[i + 1] * x - a[i + 1] * y + z[i + 1]
+            z[m - 1] = b[m] * x - a[m] * y
+            x = y
+        return x
+
+    def process(self, chunk) -> np.ndarray:
+        """Consume a 1-D chunk, return its estimates."""
+        x = as_float_array("chunk", chunk)
+        if x.ndim != 1:
+            raise ValueError(f"chunk must be one-dimensional, got shape {x.shape}")
+        if x.size == 0:
+            return np.zeros(0)
+        out = np.full(x.size, np.nan)
+        if self._poisoned:
+            return out
+        bad = ~np.isfinite(x)
+        if bad.any():
+            if self.nan_policy == "raise":
+                i = int(np.flatnonzero(bad)[0])
+                raise ValueError(
+                    f"chunk[{i}]={x[i]!r} is not finite; clean the data or use "
+                    "nan_policy='propagate'")
+            first = int(np.flatnonzero(bad)[0])
+            good = x[:first]
+            if good.size:
+                out[:first] = self.process(good)
+            self._poisoned = True
+            return out
+        if self._pending:
+            self._set_state(float(x[0]))
+            self._pending = False
+        zi = self.state
+        y, zf = self.filter._run(x, zi)
+        if self.filter.form == "sos":
+            self._z = [list(map(float, row)) for row in zf]
+        else:
+            self._z = [list(map(float, zf))]
+        return y
+
+    def __repr__(self) -> str:
+        return f"IIRStream({self.filter!r}, initial={self.initial!r})"
+
+
+def _pad_ba(b, a):
+    m = max(len(b), len(a)) - 1
+    b = list(b) + [0.0] * (m + 1 - len(b))
+    a = list(a) + [0.0] * (m + 1 - len(a))
+    return b, a
+
+
+# ---------------------------------------------------------------------- C export
+
+
+def _fmt(v: float) -> str:
+    return f"{float(v):.17g}"
+
+
+def _df2t_c(name: str, secs, zi_unit, info: str) -> dict[str, str]:
+    secs = [_pad_ba(list(map(float, b)), list(map(float, a))) for b, a in secs]
+    order = max(len(b) - 1 for b, _ in secs)
+    secs = [(b + [0.0] * (order + 1 - len(b)), a + [0.0] * (order + 1 - len(a)))
+            for b, a in secs]
+    zi = np.asarray(zi_unit, dtype=float).reshape(len(secs), order)
+    M = name.upper()
+    ns = len(secs)
+    info = info.replace("*/", "* /")
+    h = f"""/* {name}.h - generated by orthodiff. C99, double precision.
+ * {info}
+ * Cascade of {ns} transposed direct-form-II section(s) of order {order}
+ * (the arithmetic of scipy.signal.sosfilt).  Per step: at most {ns * (2 * order + 1)}
+ * multiplications and {ns * 2 * order} additions; state: {ns * order} doubles.
+ * {name}_init: rest; {name}_init_steady: steady state of the constant input x0.
+ */
+#ifndef {M}_H
+#define {M}_H
+
+#ifdef __cplusplus
+extern "C" {{
+#endif
+
+#define {M}_NSEC {ns}
+#define {M}_SECORDER {order}
+
+typedef struct {{
+    double z[{M}_NSEC][{M}_SECORDER];
+}} {name}_state;
+
+void {name}_init({name}_state *s);
+void {name}_init_steady({name}_state *s, double x0);
+double {name}_step({name}_state *s, double x);
+
+#ifdef __cplusplus
+}}
+#endif
+
+#endif /* {M}_H */
+"""
+    brows = ",\n".join("    {" + ", ".join(_fmt(v) for v in b) + "}" for b, _ in secs)
+    arows = ",\n".join("    {" + ", ".join(_fmt(v) for v in a) + "}" for _, a in secs)
+    zrows = ",\n".join("    {" + ", ".join(_fmt(v) for v in row) + "}" for row in zi)
+    c = f"""/* {name}.c - generated by orthodiff; see {name}.h. C99. */
+#include "{name}.h"
+
+static const double {name}_b[{M}_NSEC][{M}_SECORDER + 1] = {{
+{brows}
+}};
+static const double {name}_a[{M}_NSEC][{M}_SECORDER + 1] = {{
+{arows}
+}};
+/* state for a unit constant input (scipy.signal.sosfilt_zi) */
+static const double {name}_zi[{M}_NSEC][{M}_SECORDER] = {{
+{zrows}
+}};
+
+void {name}_init({name}_state *s)
+{{
+    int i, j;
+    for (i = 0; i < {M}_NSEC; ++i) {{
+        for (j = 0; j < {M}_SECORDER; ++j) {{
+            s->z[i][j] = 0.0;
+        }}
+    }}
+}}
+
+void {name}_init_steady({name}_state *s, double x0)
+{{
+    int i, j;
+    for (i = 0; i < {M}_NSEC; ++i) {{
+        for (j = 0; j < {M}_SECORDER; ++j) {{
+            s->z[i][j] = {name}_zi[i][j] * x0;
+        }}
+    }}
+}}
+
+double {name}_step({name}_state *s, double x)
+{{
+    int i, j;
+    for (i = 0; i < {M}_NSEC; ++i) {{
+        const double *b = {name}_b[i];
+        const double *a = {name}_a[i];
+        double *z = s->z[i];
+        double y = b[0] * x + z[0];
+        for (j = 0; j < {M}_SECORDER - 1; ++j) {{
+            z[j] = b[j + 1] * x - a[j + 1] * y + z[j + 1];
+        }}
+        z[{M}_SECORDER - 1] = b[{M}_SECORDER] * x - a[{M}_SECORDER] * y;
+        x = y;
+    }}
+    return x;
+}}
+"""
+    return {f"{name}.h": h, f"{name}.c": c}

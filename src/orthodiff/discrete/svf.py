@@ -1,0 +1,731 @@
+"""Simultaneous (matched) derivative estimation with a state-variable filter, and the
+high-gain differentiator (thesis section 3.2.2, Corollaries 3.1 and 3.2, (3.21)-(3.26)).
+
+One continuous state-space system (3.21) of dimension ``abar = alpha + N + 1`` driven by f
+yields, through the output rows (3.22a), the estimates of ``f^(l)``, ``l = 0..n``, of one and
+the same Laguerre differentiator ``g = g_{N,T,theta}^(alpha)``: all derivatives are filtered by
+the same filter, so they share delay, amplitude and phase distortion (a set of *matched*
+derivatives).  The state is that of (3.21) rescaled by powers of T (see
+:func:`orthodiff.discrete.iir.laguerre_state_space`); :func:`scipy.signal.cont2discrete` gives
+the discrete system (3.26) ``z[k+1] = A z[k] + B f[k]``, ``out[k] = C z[k] + D f[k]``.
+
+Matching after discretisation: bilinear, zoh and foh keep one common delay for all orders;
+forward/backward Euler shift the order-l output by ``-/+ l ts/2`` (``delays`` shows it and
+``matched`` is then False).
+
+The high-gain differentiator (3.24) with the characteristic polynomial ``(lambda + 1)^n``
+(all roots at -1) is, by Corollary 3.2, a bank of Laguerre differentiators: its state ``x_m``
+(m = 1..n) converges to the order-(m-1) derivative estimate of ``g_{n-m,T,0}^(m-1)``
+(delay-free for m < n, delay ``nT`` for m = n); :meth:`HighGainDifferentiator.laguerre_equivalents`
+returns them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy import signal
+
+from .._validation import as_float_array, check_int, check_order, check_positive
+from .base import Cost, DiscreteFilter
+from .iir import (
+    INITIAL,
+    METHODS,
+    NAN_POLICIES,
+    _check_design,
+    _check_hold,
+    _check_integer_alpha,
+    _check_method,
+    _fmt,
+    _prepare_input,
+    _ro,
+    error_norm_quadrature,
+    laguerre_state_space,
+    method_delay,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..families.laguerre import Laguerre
+
+__all__ = ["HighGainDifferentiator", "StateVariableFilter", "SVFStream", "design_svf"]
+
+_BLOCK = 64
+
+
+def _c2d(ss, ts, method, prewarp):
+    dt = ts if prewarp is None else 2.0 * math.tan(prewarp * ts / 2.0) / prewarp
+    Ad, Bd, Cd, Dd, _ = signal.cont2discrete(ss, dt, method=method)
+    return Ad, Bd[:, 0], Cd, Dd[:, 0]
+
+
+def design_svf(d: Laguerre, ts: float, max_order: int = 1, method: str = "bilinear",
+               prewarp: float | None = None) -> StateVariableFilter:
+    """State-variable filter of a Laguerre differentiator with outputs of orders 0..max_order.
+
+    See :meth:`orthodiff.Laguerre.state_variable_filter`.
+    """
+    ts = check_positive("ts", ts)
+    max_order = check_order(max_order)
+    alpha = _check_integer_alpha(d)
+    if max_order > alpha:
+        raise ValueError(
+            f"max_order={max_order} must not exceed alpha={d.alpha!r}: the state-variable "
+            "filter (3.21)-(3.22a) of a Laguerre differentiator gives the orders 0..alpha "
+            "(alpha > n-1)")
+    prewarp = _check_method(ts, method, prewarp)
+    orders = tuple(range(max_order + 1))
+    ss = laguerre_state_space(d, orders)
+    A, B, C, D = _c2d(ss, ts, method, prewarp)
+    pole = float(_pole_probe(d.T, ts, method, prewarp)[0, 0])
+    _check_design(d, ts, orders, method, pole)
+    _check_hold(method, max_order)
+    delays = tuple(method_delay(d, ts, l, method, prewarp) for l in orders)
+    return StateVariableFilter(
+        A=A, B=B, C=C, D=D, ts=ts, orders=orders, delays=delays, method=method,
+        prewarp=prewarp, continuous=(ss[0], ss[1][:, 0], ss[2], ss[3][:, 0]),
+        continuous_delays=tuple(d.delay for _ in orders), differentiator=d,
+    )
+
+
+def _pole_probe(T, ts, method, prewarp):
+    """The discrete image of the pole -1/T (1x1 system)."""
+    Ad, *_ = _c2d((np.array([[-1.0 / T]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1))),
+                  ts, method, prewarp)
+    return Ad
+
+
+@dataclass(frozen=True, eq=False)
+class StateVariableFilter(DiscreteFilter):
+    """Discrete state-variable filter (3.26) with several outputs.
+
+    ``apply(y)`` returns an array with a NEW LEADING AXIS of length ``len(orders)``:
+    ``out[r, ..., k]`` estimates ``y^(orders[r])(t_k - delays[r])``.  ``frequency_response(w)``
+    likewise has shape ``(len(orders),) + w.shape``; ``stream().step(x)`` returns a vector.
+
+    Attributes
+    ----------
+    A, B, C, D : ndarray
+        ``z[k+1] = A z[k] + B y[k]``, ``out[k] = C z[k] + D y[k]``; shapes (ns, ns), (ns,),
+        (n_out, ns), (n_out,).
+    ts : float
+    orders : tuple of int
+        Derivative order of each output (0..max_order for a Laguerre design).
+    delays : tuple of float
+        Delay (s) of each output; :attr:`delay` is that of the highest order.
+    method, prewarp
+        Discretisation.
+    continuous : tuple
+        The continuous ``(A, B, C, D)`` the filter was discretised from.
+    continuous_delays : tuple of float
+        Delays of the continuous outputs.
+    differentiator
+        The Laguerre parent (None for a high-gain differentiator).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, max_order=2)
+    >>> t = np.arange(4000) * 1e-3
+    >>> out = s.apply(t**2)                      # shape (3, 4000)
+    >>> tau = s.delay
+    >>> bool(np.allclose(out[:, -1], [(t[-1] - tau)**2, 2 * (t[-1] - tau), 2], rtol=1e-6))
+    True
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    ts: float
+    orders: tuple
+    delays: tuple
+    method: str = "custom"
+    prewarp: float | None = None
+    continuous: tuple | None = field(default=None, repr=False)
+    continuous_delays: tuple | None = None
+    differentiator: Laguerre | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        A = np.array(self.A, dtype=float)
+        ns = A.shape[0] if A.ndim == 2 else -1
+        if A.ndim != 2 or A.shape != (ns, ns) or ns == 0:
+            raise ValueError(f"A must be a non-empty square matrix, got shape {A.shape}")
+        B = np.array(self.B, dtype=float).reshape(-1)
+        C = np.atleast_2d(np.array(self.C, dtype=float))
+        D = np.array(self.D, dtype=float).reshape(-1)
+        if B.size != ns or C.shape[1] != ns or D.size != C.shape[0]:
+            raise ValueError(
+                f"inconsistent shapes A {A.shape}, B {B.shape}, C {C.shape}, D {D.shape}")
+        for name, M in (("A", A), ("B", B), ("C", C), ("D", D)):
+            if not np.all(np.isfinite(M)):
+                raise ValueError(f"{name} must be finite")
+        orders = tuple(check_order(o) for o in self.orders)
+        delays = tuple(float(v) for v in self.delays)
+        if len(orders) != C.shape[0] or len(delays) != C.shape[0]:
+            raise ValueError(
+                f"orders={orders} and delays={delays} need one entry per output row of C "
+                f"({C.shape[0]})")
+        for k, v in (("A", A), ("B", B), ("C", C), ("D", D)):
+            object.__setattr__(self, k, _ro(v))
+        object.__setattr__(self, "orders", orders)
+        object.__setattr__(self, "delays", delays)
+        object.__setattr__(self, "ts", check_positive("ts", self.ts))
+        if self.continuous is not None:
+            object.__setattr__(self, "continuous", tuple(_ro(np.asarray(m, dtype=float))
+                                                         for m in self.continuous))
+        if self.continuous_delays is not None:
+            object.__setattr__(self, "continuous_delays",
+                               tuple(float(v) for v in self.continuous_delays))
+        object.__setattr__(self, "_blocks", _block_matrices(A, B, C, D, _BLOCK))
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def order(self) -> int:  # type: ignore[override]
+        """Highest derivative order among the outputs."""
+        return max(self.orders)
+
+    @property
+    def delay(self) -> float:  # type: ignore[override]
+        """Delay (s) of the highest-order output."""
+        return self.delays[self.orders.index(self.order)]
+
+    @property
+    def matched(self) -> bool:
+        """True if all outputs share one delay (to 1e-12 s relative)."""
+        return bool(np.allclose(self.delays, self.delays[0], rtol=1e-12, atol=1e-15))
+
+    @property
+    def n_states(self) -> int:
+        return int(self.A.shape[0])
+
+    @property
+    def n_outputs(self) -> int:
+        return int(self.C.shape[0])
+
+    @property
+    def stable(self) -> bool:
+        return bool(np.max(np.abs(np.linalg.eigvals(self.A))) < 1.0)
+
+    def steady_state(self, x0: float) -> np.ndarray:
+        """State of a constant input ``x0``: ``(I - A)^-1 B x0``."""
+        return np.linalg.solve(np.eye(self.n_states) - self.A, self.B) * float(x0)
+
+    # ------------------------------------------------------------------ application
+    def apply(self, y, axis: int = -1, *, nan_policy: str = "raise",
+              initial: str = "zero") -> np.ndarray:
+        """Run the filter along ``axis``.
+
+        Returns an array of shape ``(len(orders),) + y.shape``: ``out[r]`` is the estimate of
+        the derivative of order ``orders[r]``.  ``initial`` and ``nan_policy`` as in
+        :meth:`orthodiff.discrete.iir.IIRFilter.apply`.
+        """
+        if initial not in INITIAL:
+            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
+        x, ax, poisoned = _prepare_input(y, axis, nan_policy)
+        lead = x.shape[:-1]
+        n = x.shape[-1]
+        x2 = x.reshape(-1, n)
+        if initial == "steady":
+            z0 = np.outer(x2[:, 0], self.steady_state(1.0))
+        else:
+            z0 = np.zeros((x2.shape[0], self.n_states))
+        out, _ = _run_blocks(self._blocks, x2, z0)
+        out = out.reshape((self.n_outputs,) + lead + (n,))
+        if poisoned is not None:
+            out = np.where(poisoned[None], np.nan, out)
+        return np.moveaxis(out, -1, ax + 1)
+
+    def frequency_response(self, w) -> np.ndarray:
+        """``C (e^{i w ts} I - A)^-1 B + D``, shape ``(len(orders),) + w.shape``."""
+        w = as_float_array("w", w)
+        flat = np.atleast_1d(w).ravel()
+        z = np.exp(1j * flat * self.ts)
+        M = z[:, None, None] * np.eye(self.n_states)[None] - self.A[None]
+        sol = np.linalg.solve(M, np.broadcast_to(self.B, (flat.size, self.n_states))[..., None])
+        h = (self.C[None] @ sol)[..., 0] + self.D[None]
+        return h.T.reshape((self.n_outputs,) + w.shape)
+
+    def continuous_frequency_response(self, w) -> np.ndarray:
+        """Response of the continuous parent system, shape ``(len(orders),) + w.shape``."""
+        if self.continuous is None:
+            raise ValueError("this filter carries no continuous parent system")
+        Ac, Bc, Cc, Dc = self.continuous
+        w = as_float_array("w", w)
+        flat = np.atleast_1d(w).ravel()
+        M = 1j * flat[:, None, None] * np.eye(Ac.shape[0])[None] - Ac[None]
+        sol = np.linalg.solve(M, np.broadcast_to(Bc, (flat.size, Ac.shape[0]))[..., None])
+        h = (Cc[None] @ sol)[..., 0] + Dc[None]
+        return h.T.reshape((Cc.shape[0],) + w.shape)
+
+    def error_norm(self, db: bool = True, omega: float | None = None) -> np.ndarray:
+        """J of (3.12) for every output against the continuous parent system (array, one
+        entry per order); the discrete response is aligned by ``exp(i w (delay_r -
+        continuous_delay_r))``.  Gauss-Legendre quadrature on [0, omega] (default pi/ts)."""
+        if self.continuous_delays is None:
+            raise ValueError("this filter carries no continuous parent system")
+        shift = np.array(self.delays) - np.array(self.continuous_delays)
+        return error_norm_quadrature(
+            lambda w: self.frequency_response(w) * np.exp(1j * np.outer(shift, w)),
+            self.continuous_frequency_response, math.pi / self.ts if omega is None else omega,
+            db=db)
+
+    # ------------------------------------------------------------------ cost & streaming
+    def cost(self) -> Cost:
+        """One multiplication per non-zero entry of A, B, C, D, one addition fewer per row of
+        ``[A B]`` and ``[C D]``; the state variables are reported as ``past_outputs``
+        (``past_inputs = 0``)."""
+        AB = np.column_stack([self.A, self.B])
+        CD = np.column_stack([self.C, self.D])
+        nnz = int(np.count_nonzero(AB) + np.count_nonzero(CD))
+        adds = sum(max(int(np.count_nonzero(r)) - 1, 0) for r in np.vstack([AB, CD]))
+        return Cost(multiplications=nnz, additions=adds, coefficients=nnz, past_inputs=0,
+                    past_outputs=self.n_states)
+
+    def stream(self, *, initial: str = "zero", nan_policy: str = "raise") -> SVFStream:
+        """Sample-by-sample runner; ``step`` returns a vector of ``len(orders)`` estimates."""
+        return SVFStream(self, initial=initial, nan_policy=nan_policy)
+
+    # ------------------------------------------------------------------ export
+    def to_dict(self) -> dict:
+        from ..export import FORMAT_VERSION, design_to_dict
+
+        def m(a):
+            return np.asarray(a, dtype=float).tolist()
+
+        return {
+            "type": "svf",
+            "format_version": FORMAT_VERSION,
+            "A": m(self.A), "B": m(self.B), "C": m(self.C), "D": m(self.D),
+            "ts": float(self.ts),
+            "orders": list(self.orders),
+            "delays": list(self.delays),
+            "method": self.method,
+            "prewarp": None if self.prewarp is None else float(self.prewarp),
+            "continuous": None if self.continuous is None else [m(a) for a in self.continuous],
+            "continuous_delays": None if self.continuous_delays is None else list(
+                self.continuous_delays),
+            "differentiator": None if self.differentiator is None else design_to_dict(
+                self.differentiator),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> StateVariableFilter:
+        """Rebuild from :meth:`to_dict` output (matrices bit for bit)."""
+        from ..export import _check_type, _require, design_from_dict
+
+        _check_type(d, "svf")
+        parent = d.get("differentiator")
+        cont = d.get("continuous")
+        try:
+            return cls(
+                A=np.array(_require(d, "A", "svf"), dtype=float),
+                B=np.array(_require(d, "B", "svf"), dtype=float),
+                C=np.array(_require(d, "C", "svf"), dtype=float),
+                D=np.array(_require(d, "D", "svf"), dtype=float),
+                ts=_require(d, "ts", "svf"), orders=tuple(_require(d, "orders", "svf")),
+                delays=tuple(_require(d, "delays", "svf")), method=d.get("method", "custom"),
+                prewarp=d.get("prewarp"),
+                continuous=None if cont is None else tuple(np.array(a, dtype=float)
+                                                           for a in cont),
+                continuous_delays=d.get("continuous_delays"),
+                differentiator=None if parent is None else design_from_dict(parent),
+            )
+        except TypeError as exc:
+            raise ValueError(f"svf dict does not describe a filter: {exc}") from None
+
+    def to_c(self, name: str) -> dict[str, str]:
+        """C99 sources.  Header::
+
+            typedef struct { double z[NAME_NSTATE]; } name_state;
+            void name_init(name_state *s);                    /* rest */
+            void name_init_steady(name_state *s, double x0);  /* constant-input steady state */
+            void name_step_all(name_state *s, double x, double out[NAME_NOUT]);
+            double name_step(name_state *s, double x);
+
+        ``name_step_all`` writes the estimates of all orders (``out[r]`` of order
+        ``NAME_ORDER_r``, listed in the header) and advances the state; ``name_step`` does the
+        same and returns only the highest order (call one or the other per sample, not both).
+        """
+        from ..export import check_c_name
+
+        name = check_c_name(name)
+        return _svf_c(self, name)
+
+    def __repr__(self) -> str:
+        return (f"StateVariableFilter(orders={self.orders}, states={self.n_states}, "
+                f"ts={self.ts!r}, delays={self.delays}, method={self.method!r})")
+
+
+# ---------------------------------------------------------------------- block evaluation
+
+
+def _block_matrices(A, B, C, D, M):
+    ns = A.shape[0]
+    P = [np.eye(ns)]
+    for _ in range(M):
+        P.append(P[-1] @ A)
+    P = np.array(P)  # (M+1, ns, ns)
+    CA = np.einsum("os,isn->ion", C, P[:M])  # (M, nout, ns): C A^i
+    h = np.empty((M, C.shape[0]))
+    h[0] = D
+    h[1:] = np.einsum("ion,n->io", CA[: M - 1], B)  # C A^(i-1) B
+    H = np.zeros((C.shape[0], M, M))
+    for i in range(M):
+        H[:, i, : i + 1] = h[i::-1].T
+    W = np.einsum("isn,n->si", P[:M][::-1], B)  # (ns, M): W[:, j] = A^(M-1-j) B
+    return {"M": M, "P": P, "CA": CA, "H": H, "W": W}
+
+
+def _run_blocks(blk, x, z0):
+    """x (batch, n), z0 (batch, ns) -> out (nout, batch, n), zf (batch, ns)."""
+    M = blk["M"]
+    batch, n = x.shape
+    nb = -(-n // M)
+    pad = nb * M - n
+    xp = np.concatenate([x, np.zeros((batch, pad))], axis=1) if pad else x
+    U = xp.reshape(batch, nb, M)
+    drive = np.einsum("sj,bkj->bks", blk["W"], U)  # (batch, nb, ns)
+    AMt = blk["P"][M].T
+    Z = np.empty((batch, nb, z0.shape[1]))
+    z = np.array(z0, dtype=float)
+    for k in range(nb):
+        Z[:, k] = z
+        z = z @ AMt + drive[:, k]
+    out = np.einsum("ion,bkn->obki", blk["CA"], Z) + np.einsum("oij,bkj->obki", blk["H"], U)
+    out = out.reshape(out.shape[0], batch, nb * M)[:, :, :n]
+    r = n - (nb - 1) * M
+    zl = Z[:, nb - 1]
+    zf = zl @ blk["P"][r].T + U[:, nb - 1, :r] @ blk["W"][:, M - r:].T
+    return out, zf
+
+
+class SVFStream:
+    """Sample-by-sample runner of a :class:`StateVariableFilter`.
+
+    :meth:`step` returns the vector of estimates (one per order), :meth:`process` an array of
+    shape ``(len(orders), len(chunk))``; any chunking equals :meth:`StateVariableFilter.apply`.
+    ``initial`` and ``nan_policy`` as in :class:`orthodiff.discrete.iir.IIRStream`.
+    """
+
+    def __init__(self, filt: StateVariableFilter, *, initial: str = "zero",
+                 nan_policy: str = "raise"):
+        if initial not in INITIAL:
+            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
+        if nan_policy not in NAN_POLICIES:
+            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        self.filter = filt
+        self.initial = initial
+        self.nan_policy = nan_policy
+        self._unit = filt.steady_state(1.0)
+        self.reset()
+
+    def reset(self, x0: float | None = None) -> None:
+        """Back to rest, or to the steady state of the constant ``x0``; with
+        ``initial="steady"`` and no ``x0`` the next sample sets the state."""
+        self._poisoned = False
+        self._pending = self.initial == "steady" and x0 is None
+        self.state = self._unit * (0.0 if x0 is None else float(x0))
+
+    def step(self, x) -> np.ndarray:
+        x = float(x)
+        f = self.filter
+        if not math.isfinite(x):
+            if self.nan_policy == "raise":
+                raise ValueError(
+                    f"x={x!r} is not finite; clean the data or use nan_policy='propagate'")
+            self._poisoned = True
+        if self._poisoned:
+            return np.full(f.n_outputs, np.nan)
+        if self._pending:
+            self.state = self._unit * x
+            self._pending = False
+        out = f.C @ self.state + f.D * x
+        self.state = f.A @ self.state + f.B * x
+        return out
+
+    def process(self, chunk) -> np.ndarray:
+        x = as_float_array("chunk", chunk)
+        f = self.filter
+        if x.ndim != 1:
+            raise ValueError(f"chunk must be one-dimensional, got shape {x.shape}")
+        out = np.full((f.n_outputs, x.size), np.nan)
+        if x.size == 0 or self._poisoned:
+            return out
+        bad = ~np.isfinite(x)
+        if bad.any():
+            first = int(np.flatnonzero(bad)[0])
+            if self.nan_policy == "raise":
+                raise ValueError(
+                    f"chunk[{first}]={x[first]!r} is not finite; clean the data or use "
+                    "nan_policy='propagate'")
+            if first:
+                out[:, :first] = self.process(x[:first])
+            self._poisoned = True
+            return out
+        if self._pending:
+            self.state = self._unit * float(x[0])
+            self._pending = False
+        y, zf = _run_blocks(f._blocks, x[None, :], self.state[None, :])
+        self.state = zf[0]
+        return y[:, 0, :]
+
+    def __repr__(self) -> str:
+        return f"SVFStream({self.filter!r}, initial={self.initial!r})"
+
+
+def _svf_c(f: StateVariableFilter, name: str) -> dict[str, str]:
+    M = name.upper()
+    ns, no = f.n_states, f.n_outputs
+    orders = "\n".join(f"#define {M}_ORDER_{r} {o}  /* delay {f.delays[r]!r} s */"
+                       for r, o in enumerate(f.orders))
+    info = repr(f).replace("*/", "* /")
+    h = f"""/* {name}.h - generated by orthodiff. C99, double precision.
+ * {info}
+ * State-variable filter (3.26): out = C z + D x; z <- A z + B x.
+ * {name}_step_all writes the estimates of all orders into out[{M}_NOUT];
+ * {name}_step returns only the highest order.  Call one of them per sample.
+ */
+#ifndef {M}_H
+#define {M}_H
+
+#ifdef __cplusplus
+extern "C" {{
+#endif
+
+#define {M}_NSTATE {ns}
+#define {M}_NOUT {no}
+{orders}
+
+typedef struct {{
+    double z[{M}_NSTATE];
+}} {name}_state;
+
+void {name}_init({name}_state *s);
+void {name}_init_steady({name}_state *s, double x0);
+void {name}_step_all({name}_state *s, double x, double out[{M}_NOUT]);
+double {name}_step({name}_state *s, double x);
+
+#ifdef __cplusplus
+}}
+#endif
+
+#endif /* {M}_H */
+"""
+
+    def mat(a):
+        return ",\n".join("    {" + ", ".join(_fmt(v) for v in row) + "}" for row in a)
+
+    def vec(v):
+        return "    " + ", ".join(_fmt(x) for x in v)
+
+    top = int(np.argmax(f.orders))
+    c = f"""/* {name}.c - generated by orthodiff; see {name}.h. C99. */
+#include "{name}.h"
+
+static const double {name}_A[{M}_NSTATE][{M}_NSTATE] = {{
+{mat(f.A)}
+}};
+static const double {name}_B[{M}_NSTATE] = {{
+{vec(f.B)}
+}};
+static const double {name}_C[{M}_NOUT][{M}_NSTATE] = {{
+{mat(f.C)}
+}};
+static const double {name}_D[{M}_NOUT] = {{
+{vec(f.D)}
+}};
+/* steady state of a unit constant input, (I - A)^-1 B */
+static const double {name}_zi[{M}_NSTATE] = {{
+{vec(f.steady_state(1.0))}
+}};
+
+void {name}_init({name}_state *s)
+{{
+    int i;
+    for (i = 0; i < {M}_NSTATE; ++i) {{
+        s->z[i] = 0.0;
+    }}
+}}
+
+void {name}_init_steady({name}_state *s, double x0)
+{{
+    int i;
+    for (i = 0; i < {M}_NSTATE; ++i) {{
+        s->z[i] = {name}_zi[i] * x0;
+    }}
+}}
+
+void {name}_step_all({name}_state *s, double x, double out[{M}_NOUT])
+{{
+    int i, j;
+    double zn[{M}_NSTATE];
+    for (i = 0; i < {M}_NOUT; ++i) {{
+        double acc = {name}_D[i] * x;
+        for (j = 0; j < {M}_NSTATE; ++j) {{
+            acc += {name}_C[i][j] * s->z[j];
+        }}
+        out[i] = acc;
+    }}
+    for (i = 0; i < {M}_NSTATE; ++i) {{
+        double acc = {name}_B[i] * x;
+        for (j = 0; j < {M}_NSTATE; ++j) {{
+            acc += {name}_A[i][j] * s->z[j];
+        }}
+        zn[i] = acc;
+    }}
+    for (i = 0; i < {M}_NSTATE; ++i) {{
+        s->z[i] = zn[i];
+    }}
+}}
+
+double {name}_step({name}_state *s, double x)
+{{
+    double out[{M}_NOUT];
+    {name}_step_all(s, x, out);
+    return out[{top}];
+}}
+"""
+    return {f"{name}.h": h, f"{name}.c": c}
+
+
+# ---------------------------------------------------------------------- high-gain
+
+
+@dataclass(frozen=True)
+class HighGainDifferentiator:
+    """The high-gain differentiator (3.24) with ``n`` states and time scale ``T``.
+
+    ``x_1' = x_2 + (a_1/T)(f - x_1), ..., x_n' = (a_n/T^n)(f - x_1)``, i.e. ``A`` has the
+    first column ``-a_k / T^k`` and ones on the superdiagonal, ``b_k = a_k / T^k``, with
+    ``lambda^n + a_1 lambda^(n-1) + ... + a_n`` Hurwitz.  (The thesis' (3.24b)-(3.24c) index
+    the coefficients inconsistently; this is the standard form of Khalil's observer.)  State
+    ``x_k`` estimates ``f^(k-1)``.
+
+    Parameters
+    ----------
+    n : int
+        Number of states (derivatives 0..n-1), >= 1.
+    T : float
+        Time scale (the high-gain parameter epsilon), s.
+    coefficients : tuple of float, optional
+        ``(a_1, ..., a_n)``; default ``binom(n, k)``, i.e. the polynomial ``(lambda + 1)^n``,
+        for which Corollary 3.2 holds.
+
+    Examples
+    --------
+    >>> hg = HighGainDifferentiator(n=3, T=1e-2)
+    >>> [(d.alpha, d.N, d.theta, k) for d, k in hg.laguerre_equivalents()]
+    [(0.0, 2, 0.0, 0), (1.0, 1, 0.0, 1), (2.0, 0, 3.0, 2)]
+    """
+
+    n: int
+    T: float
+    coefficients: tuple | None = None
+
+    def __post_init__(self):
+        n = check_int("n", self.n, 1)
+        object.__setattr__(self, "n", n)
+        object.__setattr__(self, "T", check_positive("T", self.T))
+        if self.coefficients is None:
+            a = tuple(float(math.comb(n, k)) for k in range(1, n + 1))
+        else:
+            a = tuple(float(v) for v in self.coefficients)
+            if len(a) != n:
+                raise ValueError(f"coefficients={self.coefficients!r} must have n={n} entries")
+            roots = np.roots(np.concatenate([[1.0], a]))
+            if not np.all(roots.real < 0):
+                raise ValueError(
+                    f"coefficients={self.coefficients!r}: lambda^n + a_1 lambda^(n-1) + ... + "
+                    "a_n must be Hurwitz (all roots with negative real part)")
+        object.__setattr__(self, "coefficients", a)
+
+    @property
+    def binomial(self) -> bool:
+        """True if the characteristic polynomial is ``(lambda + 1)^n`` (Corollary 3.2)."""
+        return all(math.isclose(a, math.comb(self.n, k + 1), rel_tol=1e-12)
+                   for k, a in enumerate(self.coefficients))
+
+    def state_space(self):
+        """``(A, B, C, D)``: C = I (all states are outputs), D = 0; B has shape (n, 1)."""
+        n, T = self.n, self.T
+        A = np.zeros((n, n))
+        B = np.zeros((n, 1))
+        for k in range(n):
+            A[k, 0] = -self.coefficients[k] / T ** (k + 1)
+            B[k, 0] = self.coefficients[k] / T ** (k + 1)
+            if k + 1 < n:
+                A[k, k + 1] = 1.0
+        return A, B, np.eye(n), np.zeros((n, 1))
+
+    def frequency_response(self, w) -> np.ndarray:
+        """Responses of the states to f, shape ``(n,) + w.shape``."""
+        A, B, C, D = self.state_space()
+        w = as_float_array("w", w)
+        flat = np.atleast_1d(w).ravel()
+        M = 1j * flat[:, None, None] * np.eye(self.n)[None] - A[None]
+        sol = np.linalg.solve(M, np.broadcast_to(B[:, 0], (flat.size, self.n))[..., None])
+        return sol[..., 0].T.reshape((self.n,) + w.shape)
+
+    def laguerre_equivalents(self) -> list:
+        """Corollary 3.2: ``[(Laguerre(alpha=m-1, N=n-m, T, theta=0), m-1) for m = 1..n]``;
+        state ``x_m`` converges to the order-(m-1) estimate of that design (for m = n,
+        N = 0 and the design is the minimal one, delay nT).  Requires the binomial
+        coefficients."""
+        from ..families.laguerre import Laguerre
+
+        if not self.binomial:
+            raise ValueError(
+                f"coefficients={self.coefficients!r}: Corollary 3.2 needs the characteristic "
+                "polynomial (lambda + 1)^n, i.e. a_k = binom(n, k)")
+        out = []
+        for m in range(1, self.n + 1):
+            N = self.n - m
+            theta = 0.0 if N > 0 else "min-delay"
+            out.append((Laguerre(alpha=float(m - 1), N=N, T=self.T, theta=theta), m - 1))
+        return out
+
+    def delays(self) -> tuple:
+        """Low-frequency delay (s) of every state: ``-d/ds [H_m(s)/s^(m-1)]`` at 0."""
+        # H_m(s) = s^(m-1) Q_m(s)/P(s), Q_m(s) = sum_{j=m}^{n} a_j T^-j s^(n-j),
+        # P(s) = s^n + sum_j a_j T^-j s^(n-j); delay = P'(0)/P(0) - Q_m'(0)/Q_m(0)
+        n, T, a = self.n, self.T, self.coefficients
+        P0, P1 = a[n - 1] / T**n, (a[n - 2] / T ** (n - 1) if n >= 2 else 1.0)
+        out = []
+        for m in range(1, n + 1):
+            Q0 = a[n - 1] / T**n
+            Q1 = (a[n - 2] / T ** (n - 1) if m <= n - 1 else 0.0) if n >= 2 else 0.0
+            out.append(P1 / P0 - Q1 / Q0)
+        return tuple(out)
+
+    def simulate(self, t, f, x0=None) -> np.ndarray:
+        """Continuous solution by :func:`scipy.signal.lsim` (input linearly interpolated);
+        returns the states, shape ``(n, len(t))``."""
+        A, B, C, D = self.state_space()
+        t = as_float_array("t", t)
+        f = as_float_array("f", f)
+        _, _, x = signal.lsim((A, B, C, D), f, t, X0=x0)
+        return np.atleast_2d(x.T) if self.n > 1 else x[None, :]
+
+    def discretize(self, ts: float, method: str = "bilinear",
+                   prewarp: float | None = None) -> StateVariableFilter:
+        """Discrete state-variable filter whose outputs are the states (orders 0..n-1) with
+        their own delays (``delays()`` plus the method's shift: not matched)."""
+        ts = check_positive("ts", ts)
+        prewarp = _check_method(ts, method, prewarp)
+        if method not in METHODS:  # pragma: no cover - checked above
+            raise ValueError(method)
+        ss = self.state_space()
+        A, B, C, D = _c2d(ss, ts, method, prewarp)
+        c = 1.0 if prewarp is None else (prewarp * ts / 2) / math.tan(prewarp * ts / 2)
+        shift = {"bilinear": lambda l: 0.0, "euler": lambda l: -l * ts / 2,
+                 "backward_diff": lambda l: l * ts / 2, "zoh": lambda l: ts / 2,
+                 "foh": lambda l: 0.0}[method]
+        cont = self.delays()
+        delays = tuple(c * tau + shift(l) for l, tau in enumerate(cont))
+        return StateVariableFilter(
+            A=A, B=B, C=C, D=D, ts=ts, orders=tuple(range(self.n)), delays=delays,
+            method=method, prewarp=prewarp, continuous=(ss[0], ss[1][:, 0], ss[2], ss[3][:, 0]),
+            continuous_delays=cont, differentiator=None)
