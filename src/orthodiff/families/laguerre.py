@@ -158,3 +158,39 @@ class Laguerre(Differentiator):
         _, end = truncation_lags(self, order, grid, tol)
         L = max(1, math.ceil(end / ts - 1e-9))
         return self, L
+
+    # -- IIR and state-variable realisations (section 3.2.2; orthodiff.discrete.iir / svf)
+    def to_iir(self, ts: float, order: int = 0, method: str = "bilinear",
+               prewarp: float | None = None):
+        """IIR realisation (3.17)-(3.19) for integer alpha, as second-order sections.
+
+        ``method`` in {"bilinear", "euler", "backward_diff", "zoh", "foh"}; ``prewarp``
+        (rad/s, bilinear only).  Returns an :class:`orthodiff.discrete.iir.IIRFilter` whose
+        ``ba`` is the direct form of the thesis (Example 3.6, section 4.1.3) and whose
+        ``delay`` includes the method's shift (see :mod:`orthodiff.discrete.iir`).
+
+        >>> import orthodiff as od
+        >>> f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+        >>> f.filter_order, f.n_sections, round(f.delay * 1e3, 6)
+        (6, 3, 16.8)
+        """
+        from ..discrete.iir import design_iir
+
+        return design_iir(self, ts, order, method, prewarp)
+
+    def state_variable_filter(self, ts: float, max_order: int = 1, method: str = "bilinear",
+                              prewarp: float | None = None):
+        """Matched estimates of the derivatives of orders 0..max_order from one state-variable
+        filter (Corollary 3.1, (3.21)-(3.22), (3.26)); integer alpha >= max_order.
+
+        Returns an :class:`orthodiff.discrete.svf.StateVariableFilter`; its ``apply`` adds a
+        leading axis of length ``max_order + 1``.
+
+        >>> import orthodiff as od
+        >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, max_order=2)
+        >>> s.orders, s.matched
+        ((0, 1, 2), True)
+        """
+        from ..discrete.svf import design_svf
+
+        return design_svf(self, ts, max_order, method, prewarp)
