@@ -331,9 +331,10 @@ def _jacobi_parts(d: Jacobi):
     c0, c1 = _jacobi_kernel_coefficients(a, b, pvals)
     lg = special.gammaln
     # B(a+1, b+1) 2^(a+b+1) / h_m, exactly 1 for m = 0
+    mm = np.maximum(m, 1)
     lw = (
-        np.log(2 * m + a + b + 1) + lg(m + 1) + lg(m + a + b + 1) - lg(m + a + 1) - lg(m + b + 1)
-        - (lg(a + b + 2) - lg(a + 1) - lg(b + 1))
+        np.log(2 * mm + a + b + 1) + lg(mm + 1) + lg(mm + a + b + 1) - lg(mm + a + 1)
+        - lg(mm + b + 1) - (lg(a + b + 2) - lg(a + 1) - lg(b + 1))
     )
     lw[0] = 0.0
     e = pvals * np.exp(lw)
@@ -574,10 +575,11 @@ def envelopes(d: Jacobi, w, n: int = 0) -> tuple[np.ndarray, np.ndarray]:
     n = check_order(n)
     w = np.abs(_freqs(w))
     a0, aT = d._endpoint_coefficients()
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):
         zA = a0 / (w * d.T) ** (d.alpha + 1)
         zB = aT / (w * d.T) ** (d.beta + 1)
-    return w**n * np.abs(zA - zB), w**n * (zA + zB)
+        lo = np.where(w > 0, np.abs(zA - zB), np.inf)
+    return w**n * lo, w**n * (zA + zB)
 
 
 def attenuation(d: Differentiator, w, n: int = 0, db: bool = False, reference=None):
