@@ -39,7 +39,7 @@ def integral(d, f, n=0):
     if d.family == "laguerre":
         top = d.T * (d.alpha + d.N + 20 + 15 * math.sqrt(d.alpha + d.N + 3))
         return integrate.quad(f, 0, top, limit=400, epsabs=1e-13, epsrel=1e-12)[0]
-    
+
 
 @given(any_family)
 def test_kernel_integrates_to_one(case):
@@ -140,7 +140,7 @@ def test_n0_delay_is_the_centre_of_mass():
         od.Laguerre(alpha=1.5, N=0, T=0.5),
         od.Hermite(N=0, T=0.5, mu=4.0),
     ):
-        mean = integral(d, lambda t: t * float(d.kernel(t)))
+        mean = integral(d, lambda t, d=d: t * float(d.kernel(t)))
         assert d.delay == pytest.approx(mean, rel=1e-8)
     assert od.Jacobi(alpha=2.5, beta=0.5, N=0, T=2.0).delay == pytest.approx(2 * 3.5 / 5)
 
@@ -165,7 +165,8 @@ def test_minimal_jacobi_closed_form():
     d = od.Jacobi(alpha=a, beta=b, N=0, T=T)
     t = np.linspace(0.01, 0.79, 9)
     u = 1 - 2 * t / T
-    ref = (1 - u) ** a * (1 + u) ** b / (2 ** (a + b) * T * __import__("scipy").special.beta(a + 1, b + 1))
+    beta_fn = __import__("scipy").special.beta(a + 1, b + 1)
+    ref = (1 - u) ** a * (1 + u) ** b / (2 ** (a + b) * T * beta_fn)
     assert np.allclose(d.kernel(t), ref, rtol=1e-12)
 
 
@@ -269,7 +270,9 @@ def test_realised_values_are_stored_and_inputs_untouched():
     assert np.array_equal(t, keep)
     assert isinstance(d.theta, float) and d.theta_mode == "min-delay"
     assert d.with_params(T=2.0).theta_mode == "min-delay"
-    with pytest.raises(Exception):
+    from dataclasses import FrozenInstanceError
+
+    with pytest.raises(FrozenInstanceError):
         d.T = 3.0  # frozen
 
 

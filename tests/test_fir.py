@@ -252,3 +252,36 @@ def test_differentiate_convenience_matches_explicit_pipeline():
     assert np.max(np.abs(out[ok] - truth[ok])) < 1e-3 * 2 * np.pi * 10
     hz = od.differentiate(y, TS, cutoff_hz=2010.6 / (2 * np.pi), family="laguerre")
     assert hz.shape == y.shape
+
+
+@given(
+    st.sampled_from(["jacobi", "laguerre", "hermite"]),
+    st.integers(0, 2),
+    st.integers(0, 2),
+    st.floats(0.5, 6.0),
+    st.floats(8.0, 60.0),
+    st.sampled_from(["midpoint", "zoh", "foh", "trapezoidal"]),
+)
+def test_exactness_property_over_random_designs(family, order, N, alpha, samples, method):
+    """Every discrete filter is exact for polynomials of degree <= order, whatever the design;
+    with normalize="doe" up to the degree of exactness at its stated delay."""
+    T = samples * TS
+    kw = dict(N=N)
+    if family in ("jacobi", "laguerre"):
+        kw["alpha"] = alpha + order
+    if family == "jacobi":
+        kw["beta"] = 0.7 * alpha + order
+    d = od.design(family, T=T / (4 if family == "laguerre" else 1), ts=TS, order=order, **kw)
+    if method == "trapezoidal" and family == "jacobi":
+        method = "midpoint"  # end points may be singular for alpha - order in (-1, 0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.WindowRoundingWarning)
+        for normalize in ("poly", "doe"):
+            f = d.discretize(TS, order=order, method=method, normalize=normalize)
+            deg = order if normalize == "poly" else f.differentiator.degree_of_exactness(order)
+            m = f.moments(deg)
+            expect = np.zeros(deg + 1)
+            expect[order] = 1.0
+            lag = np.abs(f.delay - np.arange(f.window) * TS)
+            scale = [np.sum(np.abs(f.taps) * lag**j) / math.factorial(j) for j in range(deg + 1)]
+            assert np.all(np.abs(m - expect) <= 1e-9 * np.array(scale) + 1e-300)

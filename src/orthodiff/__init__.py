@@ -5,8 +5,8 @@
 >>> f = d.discretize(2e-4, order=1)
 """
 
-from ._validation import OrthodiffWarning, TruncationWarning, WindowRoundingWarning
 from . import examples, metrics
+from ._validation import OrthodiffWarning, TruncationWarning, WindowRoundingWarning
 from .api import FAMILIES, design, differentiate
 from .discrete.fir import FIRFilter
 from .families import Differentiator, Hermite, Jacobi, Laguerre
@@ -19,6 +19,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "FAMILIES",
+    "examples",
+    "metrics",
     "Chebyshev",
     "Differentiator",
     "FIRFilter",

@@ -27,7 +27,7 @@ class WindowRoundingWarning(OrthodiffWarning):
 
 
 class TruncationWarning(OrthodiffWarning):
-    """An infinite kernel was truncated in a way that deserves attention (e.g. a non-causal part)."""
+    """An infinite kernel was truncated in a way that deserves attention."""
 
 
 def check_real(name: str, value) -> float:

@@ -11,8 +11,6 @@ import math
 import os
 import sys
 
-import numpy as np
-
 EXAMPLE_CUTOFF = 8 * math.pi * 80  # the thesis' omega_0 = 2010.6 rad/s
 
 
@@ -208,14 +206,12 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         return a.func(a)
-    except BrokenPipeError:  # pragma: no cover
-        return 0
     except (ValueError, OSError) as exc:
+        if isinstance(exc, BrokenPipeError):  # pragma: no cover - output piped into head
+            return 0
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"orthodiff: error: {msg}", file=sys.stderr)
         return 1
-    except BrokenPipeError:  # pragma: no cover - output piped into head etc.
-        return 0
     except KeyboardInterrupt:  # pragma: no cover
         return 130
 

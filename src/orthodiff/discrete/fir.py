@@ -82,7 +82,7 @@ class FIRFilter(DiscreteFilter):
         return self.window * self.ts
 
     def moments(self, degree: int) -> np.ndarray:
-        """``sum_i taps[i] (delay - i ts)^j / j!`` for j = 0..degree (exactness: delta_{j,order})."""
+        """``sum_i taps[i] (delay - i ts)^j / j!``, j = 0..degree (exact: ``delta_{j,order}``)."""
         lag = self.delay - np.arange(self.window) * self.ts
         return np.array(
             [np.dot(self.taps, lag**j) / math.factorial(j) for j in range(degree + 1)]

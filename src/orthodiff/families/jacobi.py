@@ -176,7 +176,8 @@ class Jacobi(Differentiator):
         return np.sort(special.roots_jacobi(k, self.alpha, self.beta)[0])
 
     def _wd(self, u, m, l):
-        # DLMF 18.9.16 iterated: d^l[w^(a,b) P_m^(a,b)] = (-2)^l (m+1)_l w^(a-l,b-l) P_{m+l}^(a-l,b-l)
+        # DLMF 18.9.16 iterated:
+        # d^l[w^(a,b) P_m^(a,b)] = (-2)^l (m+1)_l w^(a-l,b-l) P_{m+l}^(a-l,b-l)
         a, b = self.alpha - l, self.beta - l
         inside = (u > -1) & (u < 1)
         uu = np.where(inside, u, 0.0)
