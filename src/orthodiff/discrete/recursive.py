@@ -273,6 +273,9 @@ class RecursiveJacobi(DiscreteFilter):
         Discretisation of the parent FIR filter.
     differentiator : Differentiator or None
         The realised continuous design.
+    quantisation_bound : float or None
+        A-priori bound of ``||integer_taps - taps / scale||_2`` (integer-tap units) from the
+        polynomial rounding, if the taps were quantised by :func:`design_recursive`.
     """
 
     integer_taps: tuple
@@ -287,6 +290,7 @@ class RecursiveJacobi(DiscreteFilter):
     method: str = "custom"
     normalize: str | None = None
     differentiator: Differentiator | None = field(default=None, repr=False)
+    quantisation_bound: float | None = field(default=None, repr=False)
 
     def __post_init__(self):
         q = []
@@ -692,6 +696,7 @@ class RecursiveJacobi(DiscreteFilter):
             "method": self.method,
             "normalize": self.normalize,
             "required_state_bits": int(self._need),
+            "quantisation_bound": self.quantisation_bound,
             "differentiator": None if d is None else design_to_dict(d),
         }
 
@@ -720,6 +725,7 @@ class RecursiveJacobi(DiscreteFilter):
             method=d.get("method", "custom"),
             normalize=d.get("normalize"),
             differentiator=None if parent is None else design_from_dict(parent),
+            quantisation_bound=d.get("quantisation_bound"),
         )
 
     def to_c(self, name: str) -> dict[str, str]:
@@ -983,16 +989,37 @@ def design_recursive(
     _check_polynomial(w, deg, method, normalize)
 
     def build(b: int) -> RecursiveJacobi:
-        q, lam, _, _ = quantize_polynomial_taps(w, deg, b)
+        if sym:
+            # (anti)symmetric taps: round half the target, add the mirror image.  The result is
+            # again an integer polynomial, exactly (anti)symmetric, so both window ends share
+            # their multipliers; the error at most doubles with the doubled scale.
+            q, lam, N, rounded = quantize_polynomial_taps(w, deg, max(b - 1, 0))
+            q = [q[i] + sym * q[L - 1 - i] for i in range(L)]
+            lam = 2 * lam
+            bound = math.sqrt(sum(float(N[j]) for j in rounded))
+        else:
+            q, lam, N, rounded = quantize_polynomial_taps(w, deg, b)
+            bound = 0.5 * math.sqrt(sum(float(N[j]) for j in rounded))
+        if not any(q):
+            raise ValueError(f"bits={b} rounds every tap to zero; use more bits")
         g = math.gcd(*q)  # a common factor carries no information: fewer state bits
         if g > 1:
             q = [v // g for v in q]
             lam = lam / g
+            bound = bound / g
         return RecursiveJacobi(
             integer_taps=tuple(q), scale=float(1 / lam), ts=ts, order=order, delay=fir.delay,
             input_bits=input_bits, lsb=lsb, state_bits=state_bits, bits=b, method=method,
             normalize=normalize, differentiator=fir.differentiator,
+            quantisation_bound=bound,
         )
+
+    wmax = float(np.max(np.abs(w)))
+    sym = 0
+    for sgn in (1, -1):
+        if np.max(np.abs(w - sgn * w[::-1])) <= 1e-12 * wmax:
+            sym = sgn
+            break
 
     if bits is None:
         if state_bits is None:
