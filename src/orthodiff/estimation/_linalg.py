@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import linalg
+from scipy.linalg import lapack
 
-__all__ = ["adjugate", "pivoted_qr", "numerical_rank", "prod_except"]
+__all__ = ["adjugate", "pivoted_qr", "pivoted_qr_solve", "numerical_rank", "prod_except"]
 
 
 def prod_except(s: np.ndarray) -> np.ndarray:
@@ -85,3 +86,33 @@ def pivoted_qr(Phi: np.ndarray, rtol: float):
         return Q, R, piv, 0
     kappa = int(np.sum(d > rtol * d[0]))
     return Q, R, piv, kappa
+
+
+def pivoted_qr_solve(Phi: np.ndarray, y: np.ndarray, rtol: float):
+    """One pivoted QR (LAPACK ``dgeqp3``, the routine behind
+    ``scipy.linalg.qr(pivoting=True)``, called directly to save ~15 us per sample) and the
+    solution for the excited parameters.
+
+    Returns ``(kappa, piv, diag, r2max, sol)``: the numerical rank, the 0-based column
+    permutation, ``|R_ii|``, ``max |R_2|`` (0 when ``kappa`` is full) and the solution
+    ``R_1^{-1} (Q^T y)[:kappa]`` (in pivoted order, None when ``kappa = 0``).
+    """
+    m, n = Phi.shape
+    qr, jpvt, tau, _, info = lapack.dgeqp3(np.array(Phi, dtype=np.float64, order="F"))
+    if info != 0:  # pragma: no cover - LAPACK argument error
+        raise ValueError(f"LAPACK dgeqp3 failed with info={info}")
+    piv = jpvt - 1
+    k = min(m, n)
+    diag = np.abs(np.diagonal(qr)[:k])
+    if k == 0 or diag[0] == 0.0:
+        return 0, piv, diag, 0.0, None
+    kappa = int(np.sum(diag > rtol * diag[0]))
+    r2max = float(np.max(np.abs(np.triu(qr[:kappa, kappa:], 0)))) if kappa < n else 0.0
+    cq, _, info = lapack.dormqr("L", "T", qr, tau, np.asarray(y, dtype=np.float64)[:, None],
+                                lwork=max(1, 64 * m))
+    if info != 0:  # pragma: no cover
+        raise ValueError(f"LAPACK dormqr failed with info={info}")
+    sol, info = lapack.dtrtrs(np.triu(qr[:kappa, :kappa]), cq[:kappa])
+    if info != 0:  # pragma: no cover - R_1 is non-singular by construction
+        raise ValueError(f"LAPACK dtrtrs failed with info={info}")
+    return kappa, piv, diag, r2max, sol[:, 0]

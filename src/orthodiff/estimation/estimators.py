@@ -31,7 +31,7 @@ import numpy as np
 from scipy import linalg
 
 from .._validation import as_float_array, check_positive, check_real
-from ._linalg import adjugate, numerical_rank, pivoted_qr
+from ._linalg import adjugate, numerical_rank, pivoted_qr_solve
 
 __all__ = [
     "Estimator",
@@ -631,16 +631,14 @@ class GDREM(Estimator):
 
     def _step(self, Yk, Phik, ts):
         p = Phik.shape[1]
-        Q, R, piv, kappa = pivoted_qr(Phik, self.rtol)
+        kappa, piv, diag, r2max, sol = pivoted_qr_solve(Phik, Yk, self.rtol)
         adapted = np.zeros(p, dtype=bool)
         rate = np.zeros(p)
         if kappa == 0:
             return self.theta, adapted, rate
-        if kappa < p and np.max(np.abs(R[:kappa, kappa:])) > self.rtol * abs(R[0, 0]):
+        if kappa < p and r2max > self.rtol * diag[0]:
             return self.theta, adapted, rate  # R_2 != 0: K = 0 (5.15b)
-        d = np.abs(np.diag(R)[:kappa])
-        r1 = float(np.prod(d) ** self.p)
-        sol = linalg.solve_triangular(R[:kappa, :kappa], (Q.T @ Yk)[:kappa], check_finite=False)
+        r1 = float(np.prod(diag[:kappa]) ** self.p)
         ex = piv[:kappa]
         theta = self.theta.copy()
         g = self.gamma[ex]

@@ -1,0 +1,250 @@
+"""The worked cases of thesis chapter 5 as data generators (used by tests and examples).
+
+* :func:`example_5_9` - ``Phi = [phi; dphi/dt]`` whose determinant is in L2 but not in L1.
+* :func:`example_5_10` - a damped sinusoid whose extended determinants are in L1.
+* :func:`example_5_11` / :func:`simulation_5_17` - regressors that lose rank.
+* :func:`two_sines` - the frequency-estimation signal (5.18).
+* :class:`FlexibleJoint` - a simulator of the rotary flexible joint (5.23).
+
+Thesis corrections found while reproducing (checked numerically and by hand):
+
+* Example 5.9: with the printed regressor, ``det [phi; phi'] = -sin(t+1)/(t+1) = -sinc(t+1)``,
+  not ``sinc(t)``: ``(t+1) phi_1 = -(t+1) cos(t+1) + cos 1 - sin 1 + sin(t+1)`` has derivative
+  ``(t+1) sin(t+1)``, and ``det = -((t+1) phi_1)' / (t+1)^2``.  The conclusion (in L2, not
+  in L1) is unchanged.
+* Example 5.11: the printed piecewise error dynamics are not those of (5.15) for this
+  ``Phi``; the correct rates are given by :func:`example_5_11_rates`.  The conclusion
+  (``e_1`` decays, ``e_2`` is constant for ``t > 1/2 + h``) holds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from .._validation import check_positive
+
+__all__ = [
+    "example_5_9",
+    "example_5_10",
+    "example_5_11",
+    "example_5_11_rates",
+    "simulation_5_17",
+    "two_sines",
+    "FlexibleJoint",
+    "multisine",
+]
+
+
+def example_5_9(t, theta=(1.0, 1.0)):
+    """Example 5.9: ``Y = Phi theta`` with ``Phi(t) = [phi(t)^T; dphi/dt(t)^T]``.
+
+    Returns ``Y`` ``(n, 2)``, ``Phi`` ``(n, 2, 2)`` and ``det Phi = -sin(t+1)/(t+1)``.
+    """
+    t = np.asarray(t, dtype=float)
+    s = t + 1.0
+    c0 = np.cos(1.0) - np.sin(1.0)
+    F = -s * np.cos(s) + c0 + np.sin(s)  # (t+1) phi_1
+    phi1 = F / s
+    dphi1 = (s * np.sin(s)) / s - F / s**2  # (F' s - F) / s^2 with F' = s sin s
+    phi2 = 1.0 / s
+    dphi2 = -1.0 / s**2
+    Phi = np.stack([np.stack([phi1, phi2], -1), np.stack([dphi1, dphi2], -1)], axis=1)
+    Y = Phi @ np.asarray(theta, dtype=float)
+    return Y, Phi, -np.sin(s) / s
+
+
+def example_5_10(t, d: float, w: float, h: float | None = None):
+    """Example 5.10: ``y = exp(-d t) sin(w t)``, ``-y'' = [2 y', y] [d, w^2 + d^2]^T``.
+
+    Returns ``Y``, ``Phi`` with ``Phi = [phi; phi']`` (``h=None``) or ``[phi(t); phi(t-h)]``
+    (the analytic signal before t = 0), and ``theta``.
+    """
+    t = np.asarray(t, dtype=float)
+
+    def derivs(tt):
+        e, sn, cs = np.exp(-d * tt), np.sin(w * tt), np.cos(w * tt)
+        y0 = e * sn
+        y1 = e * (w * cs - d * sn)
+        y2 = e * ((d * d - w * w) * sn - 2 * d * w * cs)
+        y3 = -d * y2 + e * ((d * d - w * w) * w * cs + 2 * d * w * w * sn)
+        return y0, y1, y2, y3
+
+    theta = np.array([d, w * w + d * d])
+    y0, y1, y2, y3 = derivs(t)
+    row0 = np.stack([2 * y1, y0], -1)
+    if h is None:
+        row1 = np.stack([2 * y2, y1], -1)
+        Y = np.stack([-y2, -y3], -1)
+    else:
+        z0, z1, z2, _ = derivs(t - h)
+        row1 = np.stack([2 * z1, z0], -1)
+        Y = np.stack([-y2, -z2], -1)
+    return Y, np.stack([row0, row1], axis=1), theta
+
+
+def _r_upto(t, t1):
+    return (np.asarray(t) <= t1).astype(float)
+
+
+def example_5_11(t, h: float = 0.5, theta=(1.0, 1.0)):
+    """Example 5.11: ``phi = [1/(t+1), r(t)]``, ``r = 1`` for ``t <= 1/2``; delay ``h``
+    (analytic ``phi(t - h)`` before t = h, as in the thesis)."""
+    t = np.asarray(t, dtype=float)
+    row0 = np.stack([1 / (t + 1), _r_upto(t, 0.5)], -1)
+    row1 = np.stack([1 / (t + 1 - h), _r_upto(t - h, 0.5)], -1)
+    Phi = np.stack([row0, row1], axis=1)
+    return Phi @ np.asarray(theta, dtype=float), Phi
+
+
+def example_5_11_rates(t, h: float = 0.5, p: float = 1.0):
+    """The gDREM rates ``|det R_1|^p f_i`` of Example 5.11 in closed form (our derivation).
+
+    ``t <= 1/2``: full rank, ``|det| = |1/(t+1) - 1/(t+1-h)|`` for both parameters;
+    ``1/2 < t <= 1/2 + h``: full rank, ``|det| = 1/(t+1)``;
+    ``t > 1/2 + h``: rank one, ``R_1 = |column 1| = sqrt((t+1)^-2 + (t+1-h)^-2)`` for
+    parameter 1, nothing for parameter 2.
+    """
+    t = np.asarray(t, dtype=float)
+    a, b = 1 / (t + 1), 1 / (t + 1 - h)
+    full1 = np.abs(a - b)
+    full2 = a
+    col = np.sqrt(a * a + b * b)
+    r1 = np.where(t <= 0.5, full1, np.where(t <= 0.5 + h, full2, col)) ** p
+    r2 = np.where(t <= 0.5, full1, np.where(t <= 0.5 + h, full2, 0.0)) ** p
+    return np.stack([r1, r2], -1)
+
+
+def simulation_5_17(ts: float, t_end: float, theta=(1.0, 1.0)):
+    """The LRE (5.17): ``phi = [1/(t+1), r(t)]``, ``r = 0`` for ``t <= 1.75`` else 1.
+
+    Returns ``t``, ``y`` ``(n,)``, ``phi`` ``(n, 2)``; extend with ``extend_delay(y, phi,
+    [round(0.5 / ts)])`` for the thesis' delay ``h = 1/2`` (zero initial history).
+    """
+    ts = check_positive("ts", ts)
+    t = np.arange(int(round(t_end / ts)) + 1) * ts
+    phi = np.stack([1 / (t + 1), (t > 1.75 + 1e-12).astype(float)], -1)
+    return t, phi @ np.asarray(theta, dtype=float), phi
+
+
+def two_sines(t, a0=1.0, a1=0.5, w1=20 * np.pi, w2=80 * np.pi, ph1=0.3, ph2=1.1):
+    """The signal (5.18): ``a0 sin(w1 t + ph1) + a1 sin(w2 t + ph2)``."""
+    t = np.asarray(t, dtype=float)
+    return a0 * np.sin(w1 * t + ph1) + a1 * np.sin(w2 * t + ph2)
+
+
+def multisine(t, freqs_hz, amplitude=1.0, seed=0):
+    """Sum of sines with random phases, normalised to peak ``amplitude`` (an excitation)."""
+    rng = np.random.default_rng(seed)
+    t = np.asarray(t, dtype=float)
+    ph = rng.uniform(0, 2 * np.pi, len(freqs_hz))
+    grid = np.linspace(0, 1 / min(freqs_hz), 4096) if len(freqs_hz) else t
+
+    def raw(tt):
+        return sum(np.sin(2 * np.pi * f * tt + p) for f, p in zip(freqs_hz, ph))
+
+    peak = max(np.max(np.abs(raw(grid))), 1e-300)
+    return amplitude * raw(t) / peak
+
+
+@dataclass(frozen=True)
+class FlexibleJoint:
+    """Rotary flexible joint (5.23) with states ``x = [phi_J, phi_J', phi_B, phi_B']``::
+
+        phi_J'' = -Theta c phi_J - Theta D phi_J' + K phi_B' - b u
+        phi_B'' =        c phi_J +       D phi_J' - K phi_B' + b u
+
+    ``Theta = 1 + Theta_B/Theta_J``, ``D = d/Theta_B``, ``c = c_T/Theta_B``,
+    ``K = K_u^2/(Theta_B R)``, ``b = K_u/(Theta_B R)``.
+    """
+
+    Theta: float
+    c: float
+    D: float
+    K: float
+    b: float
+
+    @classmethod
+    def from_physical(cls, Theta_B, Theta_J, c_T, d, K_u, R) -> FlexibleJoint:
+        return cls(
+            Theta=1 + Theta_B / Theta_J, c=c_T / Theta_B, D=d / Theta_B,
+            K=K_u**2 / (Theta_B * R), b=K_u / (Theta_B * R),
+        )
+
+    @classmethod
+    def quanser_like(cls) -> FlexibleJoint:
+        """Plausible values for a Quanser SRV02 with rotary flexible joint (our choice):
+        tower inertia 2.1e-3 kg m^2, link 3.5e-3 kg m^2, spring 1.3 N m/rad, joint damping
+        1e-3 N m s/rad, motor constant (through the gears) 0.45 N m/A, armature 2.6 Ohm.
+        Joint resonance about 5 Hz."""
+        return cls.from_physical(2.1e-3, 3.5e-3, 1.3, 1e-3, 0.45, 2.6)
+
+    @property
+    def theta1(self) -> np.ndarray:
+        """Parameters of the first LRE of (5.25): ``[-Theta c, -Theta D, K, -b]``."""
+        return np.array([-self.Theta * self.c, -self.Theta * self.D, self.K, -self.b])
+
+    @property
+    def theta2(self) -> np.ndarray:
+        """Parameters of the second LRE of (5.25): ``[c, D, -K, b]``."""
+        return np.array([self.c, self.D, -self.K, self.b])
+
+    @staticmethod
+    def matrices(theta1, theta2):
+        """State-space ``(A, B)`` of the model with identified rows ``theta1, theta2``
+        (regressor order ``[phi_J, phi_J', phi_B', u]``)."""
+        t1, t2 = np.asarray(theta1, float), np.asarray(theta2, float)
+        A = np.array([
+            [0, 1, 0, 0],
+            [t1[0], t1[1], 0, t1[2]],
+            [0, 0, 0, 1],
+            [t2[0], t2[1], 0, t2[2]],
+        ])
+        B = np.array([0, t1[3], 0, t2[3]])
+        return A, B
+
+    def simulate(self, u, t_end: float, ts: float, x0=(0, 0, 0, 0), substeps: int = 20,
+                 theta1=None, theta2=None):
+        """Simulate with input ``u`` (callable of t, evaluated on a grid ``ts/substeps``
+        and held there: practically continuous), sampled every ``ts``.
+
+        Returns a dict with ``t``, ``u``, ``phiJ``, ``phiB`` (noise-free, at the samples).
+        ``theta1, theta2`` override the model rows (to simulate an identified model).
+        """
+        A, B = self.matrices(
+            self.theta1 if theta1 is None else theta1, self.theta2 if theta2 is None else theta2
+        )
+        h = ts / substeps
+        # exact ZOH discretisation on the fine grid via the augmented matrix exponential
+        M = np.zeros((5, 5))
+        M[:4, :4] = A * h
+        M[:4, 4] = B * h
+        E = linalg.expm(M)
+        Ad, Bd = E[:4, :4], E[:4, 4]
+        n = int(round(t_end / ts)) + 1
+        tf = np.arange((n - 1) * substeps + 1) * h
+        uf = np.asarray(u(tf + h / 2), dtype=float)  # cell-centre value of the smooth input
+        x = np.array(x0, dtype=float)
+        X = np.empty((n, 4))
+        X[0] = x
+        for k in range(1, n):
+            for j in range((k - 1) * substeps, k * substeps):
+                x = Ad @ x + Bd * uf[j]
+            X[k] = x
+        t = np.arange(n) * ts
+        return {"t": t, "u": np.asarray(u(t), dtype=float), "phiJ": X[:, 0], "phiB": X[:, 2],
+                "x": X}
+
+    @staticmethod
+    def measure(sim: dict, *, seed=0, counts_per_rev: int = 4096, u_noise: float = 0.02):
+        """Noisy measurements: angles quantised like a 4096-count encoder (plus the
+        quantisation's dither-free error), voltage with Gaussian noise of ``u_noise`` V."""
+        rng = np.random.default_rng(seed)
+        q = 2 * np.pi / counts_per_rev
+        out = dict(sim)
+        for k in ("phiJ", "phiB"):
+            out[k] = np.round(sim[k] / q) * q
+        out["u"] = sim["u"] + u_noise * rng.standard_normal(sim["u"].shape)
+        return out

@@ -1,0 +1,376 @@
+"""orthodiff.estimation: linear algebra, estimators, extensions, reports, bad inputs."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import linalg
+
+import orthodiff as od
+from orthodiff import estimation as est
+from orthodiff.estimation._linalg import adjugate, pivoted_qr_solve
+
+
+def cofactor_adjugate(M):
+    """Oracle: the definition (n^2 minors)."""
+    n = M.shape[0]
+    C = np.empty((n, n))
+    for i, j in itertools.product(range(n), range(n)):
+        minor = np.delete(np.delete(M, i, 0), j, 1)
+        C[i, j] = (-1) ** (i + j) * (np.linalg.det(minor) if n > 1 else 1.0)
+    return C.T
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 5), st.integers(0, 3), st.integers(0, 10**6))
+def test_adjugate_matches_cofactors_also_when_singular(n, drop, seed):
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(n, n))
+    r = max(n - drop, 0)
+    if r < n:  # force rank r
+        U, s, Vt = np.linalg.svd(M)
+        s[r:] = 0.0
+        M = (U * s) @ Vt
+    A, d = adjugate(M)
+    np.testing.assert_allclose(A, cofactor_adjugate(M), atol=1e-10 * max(1, np.abs(M).max()) ** n)
+    np.testing.assert_allclose(A @ M, d * np.eye(n), atol=1e-10)
+    assert d == pytest.approx(np.linalg.det(M), abs=1e-12)
+
+
+def test_adjugate_batched_and_rank_deficient_limits():
+    M = np.stack([np.eye(3), np.diag([1.0, 2.0, 0.0]), np.diag([1.0, 0.0, 0.0])])
+    A, d = adjugate(M)
+    np.testing.assert_allclose(d, [1, 0, 0])
+    np.testing.assert_allclose(A[1], np.diag([0, 0, 2.0]), atol=1e-15)  # rank n-1: rank one
+    np.testing.assert_allclose(A[2], 0, atol=1e-15)  # rank n-2: zero
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(1, 5), st.integers(0, 3), st.integers(0, 10**6))
+def test_pivoted_qr_solve_agrees_with_scipy(n, extra, seed):
+    rng = np.random.default_rng(seed)
+    m = n + extra
+    A = rng.normal(size=(m, n))
+    y = rng.normal(size=m)
+    kappa, piv, diag, r2max, sol = pivoted_qr_solve(A, y, 1e-12)
+    Q, R, P = linalg.qr(A, mode="economic", pivoting=True)
+    assert kappa == n and r2max == 0.0
+    np.testing.assert_array_equal(piv, P)
+    np.testing.assert_allclose(diag, np.abs(np.diag(R)), rtol=1e-12)
+    x = np.empty(n)
+    x[piv] = sol
+    np.testing.assert_allclose(x, np.linalg.lstsq(A, y, rcond=None)[0], rtol=1e-8, atol=1e-10)
+
+
+# ------------------------------------------------------------------------------- data
+
+
+def pe_regression(n_params, seed, t_end=30.0, ts=1e-2):
+    """Persistently exciting regressor (distinct frequencies) and exact y."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(0, t_end, ts)
+    freqs = 1.0 + np.arange(n_params) * 2.0 + rng.uniform(0, 0.5, n_params)
+    ph = rng.uniform(0, 2 * np.pi, n_params)
+    phi = np.sin(np.outer(t, freqs) + ph)
+    theta = rng.uniform(-2, 2, n_params)
+    return t, phi @ theta, phi, theta
+
+
+ESTIMATORS = [
+    lambda: est.Gradient(5.0),
+    lambda: est.DREM(50.0),
+    lambda: est.ModifiedDREM(20.0, p=1),
+    lambda: est.GDREM(20.0, p=1),
+    lambda: est.AlgebraicLS(),
+]
+
+
+def extended(y, phi, n_params):
+    if n_params == 1:
+        return est.extend_delay(y, phi, delays=[7])[0][:, :1], phi[:, None, :]
+    return est.extend_delay(y, phi, delays=[25 * j for j in range(1, n_params)])
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(1, 3), st.integers(0, 10**6))
+def test_noise_free_convergence_of_every_estimator(n_params, seed):
+    """Noise-free data, convergence conditions met (phi PE, det Phi PE): every estimator
+    reaches theta.  The DREM gains are set from the excitation actually present, so that
+    gamma * int rate = 40 over the horizon (the theory's rate; exp(-40) ~ 4e-18)."""
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(n_params, seed, t_end=20.0, ts=ts)
+    Y, Phi = extended(y, phi, n_params)
+    absdet = est.excitation(Phi, ts).abs_det
+    I1, I2 = ts * absdet.sum(), ts * (absdet**2).sum()
+    for e in (est.Gradient(5.0), est.DREM(40 / I2), est.ModifiedDREM(40 / I1, p=1),
+              est.GDREM(40 / I1, p=1), est.AlgebraicLS()):
+        traj = e.run(y, phi, ts) if isinstance(e, est.Gradient) else e.run(Y, Phi, ts)
+        np.testing.assert_allclose(traj[-1], theta, atol=1e-6, err_msg=repr(e))
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(2, 4), st.integers(0, 10**6))
+def test_algebraic_exact_after_one_window(n_params, seed):
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(n_params, seed, t_end=2.0, ts=ts)
+    delays = [3 * j for j in range(1, n_params)]
+    Y, Phi = est.extend_delay(y, phi, delays=delays)
+    traj = est.AlgebraicLS().run(Y, Phi, ts)
+    k = max(delays)
+    np.testing.assert_array_equal(traj[:k], 0.0)  # zero history: rank deficient, held
+    np.testing.assert_allclose(traj[k:], np.broadcast_to(theta, traj[k:].shape), atol=1e-9)
+    assert est.AlgebraicLS().run(Y, Phi, ts).shape == (t.size, n_params)
+
+
+def test_algebraic_exact_after_one_window_on_filtered_model():
+    """x' = -a x + b u from samples; a bank of Jacobi differentiators as modulating functions:
+    the estimate is exact (to the quadrature error) as soon as the longest window is full."""
+    ts = 1e-3
+    t = np.arange(0, 1.5, ts)
+    a, b = 2.0, 3.0
+    # x' = -a x + b u with u = sin(5t) + cos(13t): closed-form steady state plus transient
+    def resp(w, phase):
+        g = b / (a * a + w * w)
+        return g * (a * np.sin(w * t + phase) - w * np.cos(w * t + phase))
+    x = resp(5.0, 0.0) + resp(13.0, np.pi / 2) + 0.7 * np.exp(-a * t)
+    u = np.sin(5 * t) + np.cos(13 * t)
+    # different windows: the equations of similar differentiators are nearly collinear
+    bank = [od.Jacobi.from_cutoff(wc, alpha=6, beta=6, N=0, ts=ts) for wc in (100, 200, 300)]
+    reg = est.model_regression({"x": x, "u": u}, "d1(x) = x + u", bank, ts)
+    traj = est.AlgebraicLS().run(reg.Y, reg.Phi, ts, nan_policy="skip")
+    assert np.all(traj[: reg.start] == 0.0)
+    np.testing.assert_allclose(traj[reg.start:], np.broadcast_to([-a, b], traj[reg.start:].shape),
+                               rtol=1e-6)
+    assert reg.names == ("x", "u") and reg.n_eq == 3
+
+
+def test_run_equals_repeated_update():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(3, 7, t_end=3.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[11, 23])
+    for make in ESTIMATORS + [lambda: est.Gradient(np.diag([1.0, 2.0, 3.0]))]:
+        a, b = make(), make()
+        if isinstance(a, est.Gradient):
+            traj = a.run(y, phi, ts, initial=[1.0, 1.0, 1.0])
+            b.reset([1.0, 1.0, 1.0])
+            steps = [b.update(y[k], phi[k], ts) for k in range(t.size)]
+        else:
+            traj = a.run(Y, Phi, ts, initial=[1.0, 1.0, 1.0])
+            b.reset([1.0, 1.0, 1.0])
+            steps = [b.update(Y[k], Phi[k], ts) for k in range(t.size)]
+        np.testing.assert_allclose(traj, np.array(steps), rtol=1e-12, atol=1e-13,
+                                   err_msg=repr(a))
+
+
+def test_drem_is_modified_drem_with_p2():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 3, t_end=5.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[17])
+    a = est.DREM(4.0).run(Y, Phi, ts)
+    b = est.ModifiedDREM(4.0, p=2, rtol=0.0).run(Y, Phi, ts)
+    np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-14)
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(2, 3), st.integers(0, 10**6), st.sampled_from([0.5, 1.0, 2.0, 3.0]),
+       st.floats(1e-2, 1e8))
+def test_drem_family_errors_decoupled_monotone_and_as_predicted(n_params, seed, p, gain):
+    """(5.8): each |e_i| is non-increasing; e_i follows prod 1/(1 + ts gamma_i rate) exactly,
+    for any gain (backward Euler is unconditionally stable)."""
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(n_params, seed, t_end=3.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[9 * j for j in range(1, n_params)])
+    gains = gain * np.arange(1, n_params + 1)
+    for e in (est.ModifiedDREM(gains, p=p), est.GDREM(gains, p=p), est.DREM(gains)):
+        traj = e.run(Y, Phi, ts)
+        err = theta - traj
+        assert np.all(np.diff(np.abs(err), axis=0) <= 1e-9 * (1 + np.abs(theta))), repr(e)
+        pred = e.report.predicted_error(theta)
+        np.testing.assert_allclose(err, pred, atol=1e-9 * (1 + np.abs(theta).max()))
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 10**6))
+def test_gradient_error_norm_non_increasing(seed):
+    """(5.4) for Gamma = gamma I, even without persistent excitation."""
+    rng = np.random.default_rng(seed)
+    ts = 1e-2
+    t = np.arange(0, 5, ts)
+    phi = np.stack([np.exp(-t), np.sin(3 * t) * (t < 2)], axis=1)
+    theta = rng.uniform(-3, 3, 2)
+    traj = est.Gradient(float(rng.uniform(0.1, 100))).run(phi @ theta, phi, ts)
+    norm = np.linalg.norm(theta - traj, axis=1)
+    assert np.all(np.diff(norm) <= 1e-12)
+
+
+def test_per_parameter_gains_set_per_parameter_rates():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 11, t_end=0.5, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[5])
+    e = est.ModifiedDREM([1.0, 10.0], p=1)
+    traj = e.run(Y, Phi, ts)
+    err = np.abs(theta - traj[-1]) / np.abs(theta)
+    I = e.report.integral[-1, 0]
+    np.testing.assert_allclose(err, np.exp(-np.cumsum(np.log1p(ts * np.outer(
+        e.report.rate[:, 0], [1.0, 10.0])), axis=0))[-1], rtol=1e-9)
+    assert err[1] < err[0] and I > 0
+
+
+def test_excitation_report_on_regressor_losing_rank_for_an_interval():
+    ts = 1e-2
+    t = np.arange(0, 8, ts)
+    gate = ~((t >= 3) & (t < 5))
+    phi = np.stack([np.sin(2 * t) + 2, np.cos(3 * t) * gate], axis=1)
+    Y, Phi = est.extend_delay(phi @ [1.0, -1.0], phi, delays=[10])
+    rep = est.excitation(Phi, ts)
+    # the second column of both rows vanishes for samples in [3 + 10 ts, 5)
+    lost = (t >= 3 + 10 * ts - 1e-9) & (t < 5 - 1e-9)
+    assert np.all(rep.rank[lost] == 1)
+    assert np.all(rep.abs_det[lost] == 0.0)
+    assert np.all(rep.adapted[lost, 0]) and not np.any(rep.adapted[lost, 1])
+    assert np.all(rep.rank[10:][~lost[10:]] == 2)
+    g = est.GDREM(5.0)
+    traj = g.run(Y, Phi, ts)
+    assert np.all(np.diff(traj[lost, 1]) == 0.0) and np.any(np.diff(traj[lost, 0]) != 0)
+    np.testing.assert_array_equal(g.report.adapted, rep.adapted)
+    d = est.DREM(5.0)
+    d.run(Y, Phi, ts)
+    assert not np.any(d.report.adapted[lost])
+    assert g.report.intervals(1)[1][0] == pytest.approx(5.0)
+    assert "adapted" in g.report.summary()
+
+
+# ------------------------------------------------------------------------------- extensions
+
+
+def test_extensions_keep_the_regression_exact():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(3, 5, t_end=4.0, ts=ts)
+    for Y, Phi in (
+        est.extend_delay(y, phi, delays=[4, 9]),
+        est.extend_lti(y, phi, poles=[1.0, 5.0], ts=ts),
+        est.extend_kreisselmeier(y, phi, ts, a=2.0),
+    ):
+        np.testing.assert_allclose(np.einsum("kjp,p->kj", Phi, theta), Y, atol=1e-12)
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=0.2).discretize(ts, order=1)
+    Y, Phi = est.extend_filters(y, phi, [f])
+    ok = np.isfinite(Y).all(axis=1)
+    assert ok.sum() == t.size - f.window + 1
+    np.testing.assert_allclose(np.einsum("kjp,p->kj", Phi[ok], theta), Y[ok], atol=1e-10)
+
+
+def test_lti_extension_is_backward_euler_of_first_order_filter():
+    ts, lam = 0.1, 3.0
+    u = np.random.default_rng(0).normal(size=50)
+    Y, _ = est.extend_lti(u, u[:, None], poles=[lam], ts=ts)
+    x, ref = 0.0, []
+    for uk in u:
+        x = (x + ts * lam * uk) / (1 + ts * lam)
+        ref.append(x)
+    np.testing.assert_allclose(Y[:, 1], ref, rtol=1e-12)
+
+
+def test_kreisselmeier_is_symmetric_psd():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(3, 2, t_end=3.0, ts=ts)
+    _, Phi = est.extend_kreisselmeier(y, phi, ts)
+    np.testing.assert_allclose(Phi, np.swapaxes(Phi, 1, 2), atol=1e-15)
+    assert np.all(np.linalg.eigvalsh(Phi) > -1e-12)
+
+
+def test_least_squares_and_model_strings():
+    rng = np.random.default_rng(4)
+    phi = rng.normal(size=(200, 3)) * [1e-3, 1.0, 1e3]  # badly scaled columns
+    theta = np.array([5e2, -1.0, 2e-3])
+    np.testing.assert_allclose(est.least_squares(phi @ theta, phi), theta, rtol=1e-10)
+    lhs, rhs = est.parse_model("d2(a) - 0.5*a = 1e-3*b + -d1(a) - c")
+    assert lhs == [est.Term("a", 2, 1.0), est.Term("a", 0, -0.5)]
+    assert [r[0] for r in rhs] == [est.Term("b", 0, 1e-3), est.Term("a", 1, -1.0),
+                                   est.Term("c", 0, -1.0)]
+
+
+def test_identify_offline_and_online():
+    ts = 1e-3
+    t = np.arange(0, 4, ts)
+    u = np.sin(3 * t) + np.sin(11 * t)
+    x = (np.sin(3 * t) - 3 * np.cos(3 * t)) / 10 + (np.sin(11 * t) - 11 * np.cos(11 * t)) / 122
+    d = od.Jacobi.from_cutoff(100.0, alpha=3, beta=3, N=0, ts=ts)
+    sig = {"x": x, "u": u}
+    r_ls = est.identify(sig, "d1(x) = x + u", ts, d)
+    np.testing.assert_allclose(r_ls.theta, [-1, 1], rtol=1e-5)
+    r_g = est.identify(sig, "d1(x) = x + u", ts, d, method="gdrem", gain=1e3)
+    np.testing.assert_allclose(r_g.theta, [-1, 1], rtol=1e-4)
+    assert "d1(x)" in r_ls.table() and r_g.report is not None
+
+
+# ------------------------------------------------------------------------------- bad input
+
+
+def test_bad_inputs_give_clear_errors():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 1, t_end=1.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[5])
+    with pytest.raises(ValueError, match="Phi has shape"):
+        est.GDREM(1.0).run(Y, Phi[:, :, :1].repeat(3, axis=2)[:, :1], ts)
+    with pytest.raises(ValueError, match=r"Y \(n, n_eq\)"):
+        est.DREM(1.0).run(Y[:, :, None], Phi, ts)
+    with pytest.raises(ValueError, match="square"):
+        est.DREM(1.0).run(*est.extend_delay(y, phi, delays=[5, 6]), ts)
+    with pytest.raises(ValueError, match="at least as many equations"):
+        est.GDREM(1.0).run(y, phi, ts)
+    with pytest.raises(ValueError, match="delay 0"):
+        est.extend_delay(y, phi, delays=[0])
+    with pytest.raises(ValueError, match="repeated"):
+        est.extend_delay(y, phi, delays=[3, 3])
+    with pytest.raises(ValueError, match="repeated"):
+        est.extend_lti(y, phi, poles=[2.0, 2.0], ts=ts)
+    with pytest.raises(ValueError, match="shorter than the signal"):
+        est.extend_delay(y, phi, delays=[10**6])
+    for r in (-0.1, 1.0, float("nan")):
+        with pytest.raises(ValueError, match="rtol"):
+            est.GDREM(1.0, rtol=r)
+    with pytest.raises(ValueError, match="p=0"):
+        est.ModifiedDREM(1.0, p=0)
+    with pytest.raises(ValueError, match="gain"):
+        est.DREM(-1.0)
+    with pytest.raises(ValueError, match="n_params=2"):
+        est.DREM([1.0, 2.0, 3.0]).run(Y, Phi, ts)
+    with pytest.raises(ValueError, match="positive definite"):
+        est.Gradient([[1.0, 2.0], [2.0, 1.0]])
+    with pytest.raises(ValueError, match="ts"):
+        est.DREM(1.0).run(Y, Phi, 0.0)
+    # singular extension: identical rows at every sample
+    Ys = np.stack([y, y], 1)
+    Phis = np.stack([phi, phi], 1)
+    with pytest.raises(ValueError, match="singular at every sample"):
+        est.DREM(1.0).run(Ys, Phis, ts)
+    with pytest.raises(ValueError, match="rank deficient at every sample"):
+        est.AlgebraicLS().run(Ys, Phis, ts)
+    with pytest.raises(ValueError, match="rank 0"):
+        est.GDREM(1.0).run(Ys, 0 * Phis, ts)
+    # NaN in the data
+    Yn = Y.copy()
+    Yn[17, 1] = np.nan
+    with pytest.raises(ValueError, match="sample 17"):
+        est.GDREM(1.0).run(Yn, Phi, ts)
+    traj = est.GDREM(1.0).run(Yn, Phi, ts, nan_policy="skip")
+    np.testing.assert_array_equal(traj[17], traj[16])
+    with pytest.raises(ValueError, match="NaN"):
+        est.GDREM(1.0).update(Yn[17], Phi[17], ts)
+    with pytest.raises(ValueError, match="nan_policy"):
+        est.GDREM(1.0).run(Y, Phi, ts, nan_policy="ignore")
+    with pytest.raises(ValueError, match="identically zero"):
+        est.least_squares(y, np.stack([phi[:, 0], 0 * y], 1))
+    with pytest.raises(ValueError, match="signal 'z'"):
+        est.model_regression({"x": y}, "d1(x) = z", od.Jacobi(alpha=2, beta=2, T=0.1), ts)
+    with pytest.raises(ValueError, match="cannot read"):
+        est.parse_model("d1(x) = 2 x")
+    with pytest.raises(ValueError, match="one '='"):
+        est.parse_model("d1(x) + x")
+    with pytest.raises(ValueError, match="NaN"):
+        est.model_regression({"x": np.where(t > 0.5, np.nan, y)}, "d1(x) = x",
+                             od.Jacobi(alpha=2, beta=2, T=0.1), ts)
