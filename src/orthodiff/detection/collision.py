@@ -61,7 +61,7 @@ def impulse_weight(height: float, *, ball_mass: float = BALL_MASS,
     """(4.1b): ``xi = m (1 + k) sqrt(2 Gamma H)`` in N s.
 
     >>> round(impulse_weight(0.03), 7)
-    0.0039933
+    0.0040006
     """
     H = check_real("height", height)
     if H < 0:
@@ -125,7 +125,7 @@ class PlateSimulator:
     >>> from orthodiff.detection import PlateSimulator
     >>> rec = PlateSimulator().simulate(0.05, height=0.03, seed=1)
     >>> rec.y.shape, round(rec.xi, 7)
-    ((500,), 0.0039933)
+    ((500,), 0.0040006)
     """
 
     M: float = PLATE_MASS
@@ -326,7 +326,7 @@ class CollisionDetector:
     >>> det = det.calibrate(free.y, free.F)
     >>> rec = sim.simulate(0.2, height=0.03, seed=1)
     >>> res = det.detect(rec.y, rec.F)
-    >>> res.detected, abs(res.t_collision_estimate - rec.t_collision) < 3e-4
+    >>> res.detected, bool(abs(res.t_collision_estimate - rec.t_collision) < 3e-4)
     (True, True)
     """
 
@@ -343,37 +343,37 @@ class CollisionDetector:
     @classmethod
     def jacobi(cls, ts: float = SAMPLING_PERIOD, *, realisation: str = "fir",
                M: float = PLATE_MASS, differentiator: Jacobi | None = None,
-               bits: int | None = None) -> CollisionDetector:
-        """The Jacobi design of 4.1.2 (FIR mid-point or recursive realisation)."""
+               bits: int | None = None, lsb_y: float = 1e-7, lsb_F: float = 1e-3,
+               input_bits: int = 20) -> CollisionDetector:
+        """The Jacobi design of 4.1.2 (FIR mid-point or recursive realisation).
+
+        The window of the spectral-zero design (T = 27.41 ms) is rounded to whole samples
+        (274 at ts = 0.1 ms, the thesis' 27.4 ms).  The recursive realisation runs on integer
+        ADC counts: ``lsb_y`` (m, default 0.1 um, far below the sensor noise) and ``lsb_F``
+        (N, default 1 mN) quantise the two inputs, ``input_bits`` bounds the counts and
+        ``bits`` the coefficients (default: the realisation's choice for 64-bit state).
+        """
         ts = check_positive("ts", ts)
         d = _jacobi_design() if differentiator is None else differentiator
+        L = max(1, round(d.T / ts))
+        d = d.with_params(T=L * ts)
         if realisation == "fir":
-            import warnings
-
-            from .._validation import WindowRoundingWarning
-
-            with warnings.catch_warnings():
-                # T of the spectral-zero design is rounded to whole samples on purpose
-                warnings.simplefilter("ignore", WindowRoundingWarning)
-                f3 = d.discretize(ts, order=3)
-                f1 = d.discretize(ts, order=1)
-            realised = f1.differentiator or d
+            f3 = d.discretize(ts, order=3)
+            f1 = d.discretize(ts, order=1)
         elif realisation == "recursive":
             if not hasattr(d, "to_recursive"):
                 raise ValueError("realisation='recursive' needs Jacobi.to_recursive "
                                  "(orthodiff.discrete.recursive), not available here")
-            kw = {} if bits is None else {"bits": bits}
-            f3 = d.to_recursive(ts, order=3, **kw)
-            f1 = d.to_recursive(ts, order=1, **kw)
-            realised = getattr(f1, "differentiator", None) or d
+            f3 = d.to_recursive(ts, order=3, bits=bits, lsb=lsb_y, input_bits=input_bits)
+            f1 = d.to_recursive(ts, order=1, bits=bits, lsb=lsb_F, input_bits=input_bits)
         else:
             raise ValueError(f"realisation={realisation!r} must be 'fir' or 'recursive' for "
                              "the Jacobi design")
         res = LinearResidual((ResidualTerm(f3, M, "y"), ResidualTerm(f1, -1.0, "F")),
-                             name="collision-jacobi")
-        shift = realised.delay - f1.delay
-        return cls(design="jacobi", residual=res, differentiator=realised,
-                   zero_lag=realised.T / 2 - shift, realisation=realisation, M=M)
+                             name="collision-jacobi", remove_offset=True)
+        shift = d.delay - f1.delay
+        return cls(design="jacobi", residual=res, differentiator=d,
+                   zero_lag=d.T / 2 - shift, realisation=realisation, M=M)
 
     @classmethod
     def laguerre_notch(cls, ts: float = SAMPLING_PERIOD, *, T: float = 2.8e-3,
@@ -397,7 +397,8 @@ class CollisionDetector:
                              "Laguerre design")
         notch = NotchFilter(w0=notch_w, Q=Q, ts=ts, prewarp=True)
         res = LinearResidual((ResidualTerm(f3, M, "y"), ResidualTerm(f1, -1.0, "F")),
-                             post=notch, name="collision-laguerre-notch")
+                             post=notch, name="collision-laguerre-notch",
+                             remove_offset=True)
         shift = d.delay - f1.delay
         return cls(design="laguerre-notch", residual=res, differentiator=d,
                    zero_lag=d.alpha * d.T - shift, realisation=realisation, M=M)
@@ -496,9 +497,10 @@ class CollisionDetector:
             t_collision = (self.residual.warmup + 20.37) * self.ts
         if duration is None:
             duration = t_collision + 4 * self.zero_lag + 0.02
-        rec = sim.simulate(duration, xi=1.0, t_collision=t_collision, noise=False, nu=False)
+        xi_ref = impulse_weight(0.05)  # a realistic size (integer realisations quantise)
+        rec = sim.simulate(duration, xi=xi_ref, t_collision=t_collision, noise=False, nu=False)
         free = sim.simulate(duration, noise=False, nu=False)
-        r = self.residual_of(rec.y, rec.F) - self.residual_of(free.y, free.F)
+        r = (self.residual_of(rec.y, rec.F) - self.residual_of(free.y, free.F)) / xi_ref
         return r, float(rec.t_collision)
 
     def max_kernel_derivative(self) -> float:

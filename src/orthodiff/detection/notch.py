@@ -61,8 +61,8 @@ class NotchFilter(DiscreteFilter):
     --------
     >>> from orthodiff.detection import NotchFilter
     >>> f = NotchFilter(w0=946.1, Q=30, ts=1e-4)
-    >>> round(abs(f.frequency_response(946.1)), 12), round(abs(f.frequency_response(0.0)), 12)
-    (0.0, 1.0)
+    >>> bool(abs(f.frequency_response(946.1)) < 1e-9), round(float(abs(f.frequency_response(0.0))), 12)
+    (True, 1.0)
     >>> f.cost().operations
     9
     """

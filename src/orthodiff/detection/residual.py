@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -94,6 +95,12 @@ class LinearResidual:
     combine : bool
         Merge FIR terms acting on the same input with equal windows and delays into one FIR
         (e.g. the five Jacobi filters of (4.8a) become one).
+    remove_offset : bool
+        Subtract the first sample of each input before filtering.  Derivative filters ignore
+        constants, so this changes nothing but the start: a recursive (IIR) realisation,
+        which starts from a zero state, then starts as if the signal had always been at its
+        first value (no start-up transient), and floating-point cancellation of large offsets
+        is avoided.  Streams do the same with the first sample they see.
     name : str
         A label.
 
@@ -114,6 +121,7 @@ class LinearResidual:
     post: DiscreteFilter | None = None
     fold_gains: bool = True
     combine: bool = False
+    remove_offset: bool = False
     name: str = "residual"
     inputs: tuple = field(init=False)
     ts: float = field(init=False)
@@ -159,13 +167,20 @@ class LinearResidual:
         object.__setattr__(self, "delay", float(delay))
 
     # ------------------------------------------------------------------ properties
-    @property
+    @cached_property
     def warmup(self) -> int:
-        """Number of leading NaN outputs (the longest FIR window minus one)."""
+        """Number of leading NaN outputs (the longest warm-up of the terms; for FIR terms the
+        window minus one), found by running the terms on zeros."""
         w = 0
         for t in self.terms:
-            if isinstance(t.filter, FIRFilter):
-                w = max(w, t.filter.window - 1)
+            f = t.filter
+            if isinstance(f, FIRFilter):
+                w = max(w, f.window - 1)
+                continue
+            n = int(f.cost().past_inputs) + 8
+            out = np.asarray(f.apply(np.zeros(n)), dtype=float)
+            fin = np.flatnonzero(np.isfinite(out))
+            w = max(w, int(fin[0]) if fin.size else n)
         return w
 
     def _signals(self, args, kwargs) -> dict[str, np.ndarray]:
@@ -183,6 +198,9 @@ class LinearResidual:
             raise ValueError(f"inputs must be exactly {self.inputs}; missing {missing}, "
                              f"unexpected {extra}")
         sig = {n: as_float_array(n, kwargs[n]) for n in self.inputs}
+        for n, v in sig.items():
+            if v.ndim == 0:
+                raise ValueError(f"input {n} must be an array, got a scalar")
         shapes = {n: s.shape for n, s in sig.items()}
         if len(set(shapes.values())) != 1:
             raise ValueError(f"all input signals must have the same shape; got {shapes}")
@@ -193,6 +211,8 @@ class LinearResidual:
         """Residual of the input signals (positional in the order of :attr:`inputs`, or by
         name); same shape out, NaN during the warm-up."""
         sig = self._signals(signals, named)
+        if self.remove_offset:
+            sig = {n: v - np.take(v, [0], axis=axis) for n, v in sig.items()}
         acc = None
         for t in self.terms:
             out = t.filter.apply(sig[t.input], axis=axis)
@@ -254,6 +274,7 @@ class ResidualStream:
         """Back to the initial state (warm-up again)."""
         res = self.residual
         self._streams = [t.filter.stream() for t in res.terms]
+        self._offset = None
         if res.post is not None:
             try:
                 self._post = res.post.stream(nan_policy="propagate")
@@ -267,6 +288,11 @@ class ResidualStream:
         for n, s in sig.items():
             if s.ndim != 1:
                 raise ValueError(f"chunk {n} must be 1-D, got shape {s.shape}")
+        if self.residual.remove_offset:
+            if self._offset is None and next(iter(sig.values())).size:
+                self._offset = {n: float(v[0]) for n, v in sig.items()}
+            if self._offset is not None:
+                sig = {n: v - self._offset[n] for n, v in sig.items()}
         acc = None
         for t, s in zip(self.residual.terms, self._streams):
             out = np.asarray(s.process(sig[t.input]), dtype=float)
