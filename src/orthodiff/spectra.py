@@ -150,6 +150,22 @@ def _far_point(alpha: float, beta: float, degree: int) -> float:
     return _SD_MIN + 3.0 * (max(alpha, beta) + degree)
 
 
+def _cexp_i(phase: np.ndarray) -> np.ndarray:
+    """exp(i phase) for real phase via cos/sin (numpy's complex exp is ~10x slower)."""
+    out = np.empty(phase.shape, dtype=complex)
+    out.real = np.cos(phase)
+    out.imag = np.sin(phase)
+    return out
+
+
+def _cpow1p(p: float, y: np.ndarray) -> np.ndarray:
+    """(1 + i y)^p for real y (principal branch) with real arithmetic."""
+    mag = np.exp(0.5 * p * np.log1p(y * y))
+    out = _cexp_i(p * np.arctan(y))
+    out *= mag
+    return out
+
+
 def _endpoint_terms(a: float, b: float, c0, c1, zf: np.ndarray):
     """The two end-point contributions I0 (lag 0) and I1 (lag T) for z > 0."""
     m = max(a, b) + c0.size
@@ -171,12 +187,12 @@ def _endpoint_terms_m(a: float, b: float, c0, c1, zf: np.ndarray, M: int):
     # end point x = 0 on the path x = -i y
     s, wts = _gauss_laguerre(M, a)
     y = np.multiply.outer(inv, s)
-    h0 = np.exp(b * np.log1p(1j * y)) * _polyval(c0, -1j * y)
+    h0 = _cpow1p(b, y) * _polyval(c0, -1j * y)
     i0 = (h0 @ wts) * np.exp(lg(a + b + 2) - lg(b + 1) - (a + 1) * logz - 0.5j * math.pi * (a + 1))
     # end point x = 1 on the path x = 1 - i y
     s, wts = _gauss_laguerre(M, b)
     y = np.multiply.outer(inv, s)
-    h1 = np.exp(a * np.log1p(-1j * y)) * _polyval(c1, 1j * y)
+    h1 = np.conj(_cpow1p(a, y)) * _polyval(c1, 1j * y)
     i1 = (h1 @ wts) * np.exp(
         lg(a + b + 2) - lg(a + 1) - (b + 1) * logz + 0.5j * math.pi * (b - 1) - 1j * zf
     )
@@ -306,7 +322,7 @@ def jacobi_fourier(alpha: float, beta: float, c0, c1, z, qfun=None) -> np.ndarra
         M = int(deg / 2 + 0.6 * kappa + 8.0 * kappa ** (1 / 3) + 24)
         x, wts = _gauss_jacobi_x(M, a, b)
         q = qfun(x) if qfun is not None else _polyval(c0, x)
-        terms = np.exp(-1j * np.multiply.outer(zn, x)) * (wts * q)
+        terms = _cexp_i(-np.multiply.outer(zn, x)) * (wts * q)
         gj = terms.sum(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             cond_gj = np.abs(terms).sum(axis=1) / np.abs(gj)

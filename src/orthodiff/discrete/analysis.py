@@ -52,6 +52,25 @@ def _parent(filt):
     return parent
 
 
+def _discrete_response(filt, w: np.ndarray, shift: float) -> np.ndarray:
+    """``exp(-i w shift) filt.frequency_response(w)``.
+
+    For a plain FIR filter the sum is formed with real cos/sin (numpy's complex exp is about
+    ten times slower); it equals ``FIRFilter.frequency_response`` term by term.
+    """
+    from .fir import FIRFilter
+
+    if isinstance(filt, FIRFilter) and type(filt).frequency_response is FIRFilter.frequency_response:
+        lag = np.arange(filt.window) * filt.ts + shift
+        ph = np.multiply.outer(w, lag)
+        taps = filt.taps
+        out = np.empty(w.shape, dtype=complex)
+        out.real = np.cos(ph) @ taps
+        out.imag = -(np.sin(ph) @ taps)
+        return out
+    return np.exp(-1j * w * shift) * np.asarray(filt.frequency_response(w))
+
+
 def error_spectrum(filt, w) -> tuple[np.ndarray, np.ndarray]:
     """Aligned discrete response ``H_d(w)`` and continuous target ``(i w)^n G(w)`` at ``w``.
 
@@ -64,7 +83,7 @@ def error_spectrum(filt, w) -> tuple[np.ndarray, np.ndarray]:
     parent = _parent(filt)
     w = np.asarray(w, dtype=float)
     shift = parent.delay - filt.delay
-    hd = np.exp(-1j * w * shift) * np.asarray(filt.frequency_response(w))
+    hd = _discrete_response(filt, w, shift)
     hc = parent.frequency_response(w, filt.order)
     return hd, hc
 
@@ -120,6 +139,7 @@ def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float
     omega = math.pi / ts if omega is None else check_positive("omega", omega)
     rtol = check_positive("rtol", rtol)
     M = _start_nodes(filt, omega)
+    M_max = min(64 * M, 1 << 16)
     prev = None
     while True:
         x, wq = _leggauss(M)
@@ -135,7 +155,7 @@ def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float
         J = num / den
         if prev is not None and abs(J - prev) <= rtol * abs(J) + 1e-300:
             break
-        if M >= 1 << 16:  # pragma: no cover - would need a pathological filter
+        if M >= M_max:  # rtol below the rounding level of J: keep the finest value
             break
         prev = J
         M *= 2
