@@ -248,3 +248,131 @@ class FlexibleJoint:
             out[k] = np.round(sim[k] / q) * q
         out["u"] = sim["u"] + u_noise * rng.standard_normal(sim["u"].shape)
         return out
+
+
+# ---------------------------------------------------------------------------- case studies
+
+#: (alpha, beta) of Table 5.1 per approach
+TABLE_5_1 = {
+    2: [(35, 36), (36, 35)],
+    3: [(35, 37), (36, 36), (37, 35)],
+    6: [(35, 40), (36, 39), (37, 38), (38, 37), (39, 36), (40, 35)],
+}
+
+
+def frequencies_from_theta(theta) -> np.ndarray:
+    """``(omega_1, omega_2)`` from ``theta = [w1^2 + w2^2, w1^2 w2^2]``: the roots of
+    ``lambda^2 + theta_1 lambda + theta_2`` are ``-w_i^2``.  Complex roots (a bad estimate)
+    give ``sqrt(max(-Re lambda, 0))`` for both, so they count in the error, not dropped."""
+    th = np.atleast_2d(np.asarray(theta, dtype=float))
+    a, b = th[:, 0], th[:, 1]
+    disc = a * a - 4 * b
+    sq = np.sqrt(np.maximum(disc, 0.0))
+    l1 = np.where(disc >= 0, (-a + sq) / 2, -a / 2)  # the root closer to zero
+    l2 = np.where(disc >= 0, (-a - sq) / 2, -a / 2)
+    return np.stack([np.sqrt(np.maximum(-l1, 0)), np.sqrt(np.maximum(-l2, 0))], axis=1)
+
+
+def nrms(w_hat, w, k0: int):
+    """Two readings of (5.22) for one frequency, from sample ``k0`` on.
+
+    Returns ``(rms, literal)``: ``rms = sqrt(mean((w - w_hat)^2)) / w`` (dimensionless,
+    what the thesis' values look like) and ``literal = sqrt(sum((w - w_hat)^2 / w))`` as
+    printed (which has units sqrt(rad/s) and grows with the number of samples).
+    """
+    e = np.asarray(w_hat, dtype=float)[k0:] - w
+    return float(np.sqrt(np.mean(e * e)) / w), float(np.sqrt(np.sum(e * e / w)))
+
+
+def frequency_case(noise: float = 0.01, seed: int = 0, *, t_end: float = 1.0, ts: float = 5e-3,
+                   gains=(1500.0,), p: float = 2.0, a0: float = 1.0, a1: float = 0.5):
+    """Case study 5.3.2 on a synthetic two-sine signal (5.18) sampled at ``ts``.
+
+    Jacobi differentiators N = 0, cutoff 500 rad/s, (alpha, beta) of Table 5.1; gDREM with
+    the two (35,36)/(36,35) differentiators and each gain of ``gains`` (p = 2); algebraic
+    approach with N_eq = 2, 3, 6.  Returns a dict ``{label: dict(traj=..., w=..., nrms=...)}``
+    with ``nrms[i] = (rms, literal)`` for omega_i from t = 0.15 s on.
+    """
+    from . import AlgebraicLS, GDREM, model_regression
+    from ..families import Jacobi
+
+    t = np.arange(int(round(t_end / ts)) + 1) * ts
+    w = np.array([20 * np.pi, 80 * np.pi])
+    rng = np.random.default_rng(seed)
+    y = two_sines(t, a0=a0, a1=a1, w1=w[0], w2=w[1]) + noise * rng.standard_normal(t.size)
+    k0 = int(round(0.15 / ts))
+    out = {}
+
+    def record(label, traj, reg):
+        W = frequencies_from_theta(traj)
+        out[label] = dict(traj=traj, w=W, nrms=[nrms(W[:, i], w[i], k0) for i in range(2)],
+                          windows=[f[0].window for f in reg.filters], start=reg.start)
+
+    for neq, ab in TABLE_5_1.items():
+        bank = [Jacobi.from_cutoff(500.0, alpha=a, beta=b, N=0, ts=ts) for a, b in ab]
+        reg = model_regression({"y": y}, "d4(y) = -d2(y) - y", bank, ts)
+        if neq == 2:
+            for g in gains:
+                est = GDREM(g, p=p)
+                record(f"gDREM G={g:g}", est.run(reg.Y, reg.Phi, ts, nan_policy="skip"), reg)
+        record(f"Alg. Neq={neq}", AlgebraicLS().run(reg.Y, reg.Phi, ts, nan_policy="skip"), reg)
+    out["_meta"] = dict(t=t, y=y, w=w, k0=k0)
+    return out
+
+
+def fit_percent(measured, simulated) -> float:
+    """``100 (1 - |y - y_sim| / |y - mean y|)`` (the usual NRMSE fit)."""
+    y = np.asarray(measured, dtype=float)
+    return float(100 * (1 - np.linalg.norm(y - simulated) / np.linalg.norm(y - y.mean())))
+
+
+def flexible_joint_case(*, seed: int = 1, t_id: float = 30.0, t_val: float = 20.0,
+                        ts: float = 0.01, delay: int = 20, joint: FlexibleJoint | None = None):
+    """Case study 5.3.3 on the simulator: identification with one Jacobi differentiator
+    (N = 0, alpha = beta = 40, cutoff 250 rad/s), delay extension (d = 20 samples), gDREM
+    (p = 1, Gamma = diag(1, 0.2, 1, 1)), the gradient estimator with the gains (5.26) and
+    offline least squares; validation on a second input.
+
+    Returns a dict with the true rows, the estimates per method and the validation fits.
+    """
+    from . import GDREM, Gradient, extend_delay, least_squares, model_regression
+    from ..families import Jacobi
+
+    fj = FlexibleJoint.quanser_like() if joint is None else joint
+
+    def u_id(t):
+        return multisine(t, [0.4, 0.9, 1.7, 2.6, 3.9, 5.3, 7.1], amplitude=3.0, seed=3)
+
+    def u_val(t):  # a different trajectory: smoothed steps plus a slow sine
+        t = np.asarray(t, dtype=float)
+        steps = 1.5 * np.tanh(4 * np.sin(2 * np.pi * 0.35 * t)) + 0.8 * np.sin(2 * np.pi * 1.3 * t)
+        return steps
+
+    meas = FlexibleJoint.measure(fj.simulate(u_id, t_id, ts), seed=seed)
+    d = Jacobi.from_cutoff(250.0, alpha=40, beta=40, N=0, ts=ts)
+    out = {"true": (fj.theta1, fj.theta2), "joint": fj, "window": None}
+    est = {"gDREM": [], "gradient": [], "LS": []}
+    traj = {"gDREM": [], "gradient": []}
+    for lhs in ("d2(phiJ)", "d2(phiB)"):
+        reg = model_regression(meas, f"{lhs} = phiJ + d1(phiJ) + d1(phiB) + u", d, ts)
+        out["window"] = reg.filters[0][2].window
+        est["LS"].append(least_squares(reg.y, reg.phi))
+        Y, Phi = extend_delay(reg.y, reg.phi, [delay, 2 * delay, 3 * delay], fill=np.nan)
+        tg = GDREM([1.0, 0.2, 1.0, 1.0], p=1).run(Y, Phi, ts, nan_policy="skip")
+        tr = Gradient([3.2, 0.04, 0.32, 36.0]).run(reg.y, reg.phi, ts, nan_policy="skip")
+        traj["gDREM"].append(tg)
+        traj["gradient"].append(tr)
+        est["gDREM"].append(tg[-100:].mean(axis=0))
+        est["gradient"].append(tr[-100:].mean(axis=0))
+    out["estimates"] = est
+    out["trajectories"] = traj
+    # validation: simulate the identified models on another input from the true initial state
+    val_true = fj.simulate(u_val, t_val, ts)
+    val_meas = FlexibleJoint.measure(val_true, seed=seed + 1)
+    fits = {}
+    for name, (t1, t2) in est.items():
+        sim = fj.simulate(u_val, t_val, ts, theta1=t1, theta2=t2)
+        fits[name] = {k: fit_percent(val_meas[k], sim[k]) for k in ("phiJ", "phiB")}
+    out["fits"] = fits
+    out["validation"] = val_meas
+    return out
