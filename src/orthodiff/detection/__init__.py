@@ -8,6 +8,23 @@ differentiators), :class:`GaussianThreshold` (thresholds from fault-free data),
 Parquet), :mod:`.antialias` (3.3.2).
 """
 
+from .antialias import RC_TABLE_3_7, Reconstruction, invert_filter, rc_case_study
+from .bearing import (
+    FAULT_TYPES,
+    SKF_6203_2RS,
+    SKF_6205_2RS,
+    BearingGeometry,
+    BearingModel,
+    BearingSimulator,
+    MonitorResult,
+    MultiAxisModel,
+    RunToFailureResult,
+    VibrationRecord,
+    envelope_spectrum,
+    identify,
+    run_to_failure,
+    severity_for_diameter,
+)
 from .collision import (
     CollisionDetector,
     CollisionResult,
@@ -22,6 +39,24 @@ from .residual import LinearResidual, ResidualStream, ResidualTerm
 from .threshold import CDFComparison, GaussianThreshold
 
 __all__ = [
+    "FAULT_TYPES",
+    "RC_TABLE_3_7",
+    "SKF_6203_2RS",
+    "SKF_6205_2RS",
+    "BearingGeometry",
+    "BearingModel",
+    "BearingSimulator",
+    "MonitorResult",
+    "MultiAxisModel",
+    "Reconstruction",
+    "RunToFailureResult",
+    "VibrationRecord",
+    "envelope_spectrum",
+    "identify",
+    "invert_filter",
+    "rc_case_study",
+    "run_to_failure",
+    "severity_for_diameter",
     "CDFComparison",
     "CollisionDetector",
     "CollisionResult",

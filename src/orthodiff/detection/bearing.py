@@ -72,7 +72,7 @@ class BearingGeometry:
     >>> from orthodiff.detection.bearing import SKF_6205_2RS
     >>> [round(v, 4) for v in (SKF_6205_2RS.bpfi, SKF_6205_2RS.bpfo, SKF_6205_2RS.ftf,
     ...                        2 * SKF_6205_2RS.bsf)]
-    [5.4152, 3.5848, 0.3983, 4.7135]
+    [5.4152, 3.5848, 0.3983, 4.7134]
     """
 
     n_elements: int

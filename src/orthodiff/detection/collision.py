@@ -479,8 +479,8 @@ class CollisionDetector:
             k0, k1 = k - 1, k
         frac = x[k0] / (x[k0] - x[k1])
         tz = t0 + (k0 + frac) * ts
-        return CollisionResult(True, t0 + kd * ts, tz, tz - self.zero_lag, float(r[kpk]), r,
-                               th)
+        return CollisionResult(True, float(t0 + kd * ts), float(tz), float(tz - self.zero_lag),
+                               float(r[kpk]), r, th)
 
     # ------------------------------------------------------------------ nominal analysis
     def unit_response(self, *, duration: float | None = None, t_collision: float | None = None,
