@@ -1,0 +1,92 @@
+"""Error norm J (3.12): orthodiff against AlgDiff's get_discretizationError, side by side.
+
+Run by hand:  python benchmarks/bench_error_norm.py   (needs `pip install algdiff`)
+
+For each filter the table lists J in dB and the wall time of one evaluation (best of a few
+repeats) for orthodiff.discrete.analysis.error_norm (converged Gauss-Legendre quadrature) and
+for the toolbox (trapezoidal rule on 1000 points, 150-digit mpmath spectra).  Both use the
+mid-point rule, Omega = Nyquist; the toolbox floors T/ts to whole samples, so the orthodiff
+filters are designed on that same number of samples.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import time
+
+import numpy as np
+
+import orthodiff as od
+from orthodiff.discrete.analysis import error_norm
+
+CASES = [
+    # alpha, beta, N, T (s), ts (s), order
+    (35, 36, 0, 22 * 5e-3, 5e-3, 0),   # Table 5.1, 22-sample window
+    (35, 36, 0, 21 * 5e-3, 5e-3, 0),   # the 21 samples the toolbox's flooring gives
+    (3, 3, 1, 18 * 2e-4, 2e-4, 1),
+    (3, 3, 1, 100 * 1e-3, 1e-3, 1),    # 100 taps
+    (2, 5, 2, 100 * 1e-3, 1e-3, 1),
+]
+
+
+def best(fn, repeat):
+    t = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        val = fn()
+        t.append(time.perf_counter() - t0)
+    return val, min(t)
+
+
+def main() -> None:
+    try:
+        if not hasattr(np, "trapz"):  # the toolbox still calls np.trapz (removed in numpy 2.4)
+            np.trapz = np.trapezoid  # type: ignore[attr-defined]
+        from AlgDiff import AlgebraicDifferentiator
+    except ImportError:
+        AlgebraicDifferentiator = None
+    head = f"{'alpha':>5} {'beta':>5} {'N':>2} {'n':>2} {'taps':>5} | {'orthodiff dB':>12} {'ms':>8} | {'AlgDiff dB':>10} {'ms':>9} | speed-up"
+    print(head)
+    print("-" * len(head))
+    for a, b, N, T, ts, n in CASES:
+        d = od.Jacobi(alpha=a, beta=b, N=N, T=T)
+        f = d.discretize(ts, order=n, normalize="moment")  # toolbox-like (3.11) scaling
+        J, t_od = best(lambda: error_norm(f), 20)
+        if AlgebraicDifferentiator is not None:
+            with contextlib.redirect_stdout(io.StringIO()):  # the toolbox prints
+                alg = AlgebraicDifferentiator(ts=ts, alpha=a, beta=b, N=N, T=T, display=False)
+                e, t_ad = best(
+                    lambda: alg.get_discretizationError(n, math.pi / ts, method="mid-point"), 1
+                )
+            jad = 10 * math.log10(e)
+            print(
+                f"{a:>5} {b:>5} {N:>2} {n:>2} {f.window:>5} | {J:>12.2f} {t_od * 1e3:>8.2f} | "
+                f"{jad:>10.2f} {t_ad * 1e3:>9.0f} | {t_ad / t_od:>7.0f}x"
+            )
+        else:
+            print(f"{a:>5} {b:>5} {N:>2} {n:>2} {f.window:>5} | {J:>12.2f} {t_od * 1e3:>8.2f} | (algdiff not installed)")
+
+
+def frequency_responses() -> None:
+    """Time of 1000 continuous-frequency evaluations (w T in [0, zmax])."""
+    print()
+    print(f"{'design':<44} {'w T max':>8} {'ms / 1000 freqs':>16}")
+    designs = [
+        od.Jacobi(alpha=3, beta=3, N=1, T=1.0),
+        od.Jacobi(alpha=2.5, beta=4.3, N=2, T=1.0),
+        od.Jacobi(alpha=35, beta=36, N=0, T=1.0),
+        od.Laguerre(alpha=3, N=1, T=1.0),
+        od.Hermite(N=1, T=1.0, mu=10.0),
+    ]
+    for d in designs:
+        for zmax in (100.0, 2000.0):
+            w = np.linspace(0.0, zmax, 1000)
+            _, t = best(lambda: d.frequency_response(w), 20)
+            print(f"{d!r:<44.44} {zmax:>8.0f} {t * 1e3:>16.2f}")
+
+
+if __name__ == "__main__":
+    main()
+    frequency_responses()
