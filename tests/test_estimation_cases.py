@@ -163,8 +163,8 @@ def test_simulation_5_17_drem_and_gradient(sim_5_17):
     eg, _ = runs["Grad 5"]
     assert abs(eg[-1, 0]) > 0.2 and 0 < eg[-1, 1] < 0.05  # theta_1 pushed off and stuck
     assert np.all(np.diff(np.linalg.norm(eg, axis=1)) <= 1e-12)
-    eg200, _ = runs["Grad 200"]
-    assert np.abs(eg200[-1]).max() < 1e-3
+    eg200, _ = runs["Grad 200"]  # a larger gain does not help the gradient (Fig. 5.2)
+    assert abs(eg200[-1, 0]) > 0.3 and 0 < eg200[-1, 1] < 0.05
 
 
 # ------------------------------------------------------------------------ case study 5.3.2
