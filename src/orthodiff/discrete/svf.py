@@ -661,13 +661,23 @@ class HighGainDifferentiator:
         return A, B, np.eye(n), np.zeros((n, 1))
 
     def frequency_response(self, w) -> np.ndarray:
-        """Responses of the states to f, shape ``(n,) + w.shape``."""
-        A, B, C, D = self.state_space()
+        """Responses of the states to f, shape ``(n,) + w.shape``.
+
+        Closed form (no ill-conditioned solve with the ``T^-n`` entries of A):
+        ``X_m / F = s^(m-1) Q_m(sT) / P(sT)``, ``P(u) = u^n + sum_j a_j u^(n-j)``,
+        ``Q_m(u) = sum_{j>=m} a_j u^(n-j)``.
+        """
         w = as_float_array("w", w)
         flat = np.atleast_1d(w).ravel()
-        M = 1j * flat[:, None, None] * np.eye(self.n)[None] - A[None]
-        sol = np.linalg.solve(M, np.broadcast_to(B[:, 0], (flat.size, self.n))[..., None])
-        return sol[..., 0].T.reshape((self.n,) + w.shape)
+        s = 1j * flat
+        u = s * self.T
+        n, a = self.n, self.coefficients
+        P = u**n + sum(a[j - 1] * u ** (n - j) for j in range(1, n + 1))
+        out = np.empty((n, flat.size), dtype=complex)
+        for m in range(1, n + 1):
+            Q = sum(a[j - 1] * u ** (n - j) for j in range(m, n + 1))
+            out[m - 1] = s ** (m - 1) * Q / P
+        return out.reshape((n,) + w.shape)
 
     def laguerre_equivalents(self) -> list:
         """Corollary 3.2: ``[(Laguerre(alpha=m-1, N=n-m, T, theta=0), m-1) for m = 1..n]``;
