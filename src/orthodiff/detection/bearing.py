@@ -707,10 +707,12 @@ class BearingModel:
         bad = ~np.isfinite(v)
         cs = np.concatenate([[0.0], np.cumsum(np.where(bad, 0.0, v))])
         cb = np.concatenate([[0], np.cumsum(bad)])
-        start = np.searchsorted(phi, phi - phi1, side="right")
+        # samples with phi_j > phi_k - phi_1 (half a step of tolerance: at constant speed with a
+        # whole number of samples per window this is exactly the window of (4.9))
+        start = np.searchsorted(phi, phi - phi1 + 0.5 * dphi, side="right")
         k = np.arange(n)
         out = (cs[k + 1] - cs[start]) / (phi1 * self.kappa(w_est))
-        full = phi - phi[0] >= phi1
+        full = phi - phi[0] >= phi1 - 0.5 * dphi
         out[(cb[k + 1] - cb[start] > 0) | ~full] = np.nan
         return out
 

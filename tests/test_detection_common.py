@@ -1,0 +1,290 @@
+"""Thresholds, notch filter and linear residuals of orthodiff.detection."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import signal, stats
+
+import orthodiff as od
+from orthodiff.detection import (
+    GaussianThreshold,
+    LinearResidual,
+    NotchFilter,
+    ResidualTerm,
+)
+
+# ---------------------------------------------------------------------- thresholds
+
+
+def test_k_for_false_alarm_matches_thesis_numbers():
+    # 4.1.2: k = 5 gives "less than 0.6e-4 %" (two-sided 5.7e-7)
+    assert GaussianThreshold.k_for(5.733e-7, "two") == pytest.approx(5.0, abs=1e-3)
+    # 4.2.3: k = 3 and 4 leave 99.73 % and 99.99 % (two-sided) inside
+    assert GaussianThreshold.k_for(1 - 0.9973, "two") == pytest.approx(3.0, abs=2e-3)
+    assert GaussianThreshold.k_for(6.334e-5, "two") == pytest.approx(4.0, abs=1e-3)
+    assert GaussianThreshold.k_for(stats.norm.sf(4.0), "upper") == pytest.approx(4.0)
+
+
+def test_fit_recovers_gaussian_and_false_alarm_rate():
+    rng = np.random.default_rng(0)
+    th = GaussianThreshold.fit(rng.normal(2.0, 3.0, 200_000), false_alarm=0.01)
+    assert th.mean == pytest.approx(2.0, abs=0.03)
+    assert th.std == pytest.approx(3.0, rel=0.01)
+    assert th.k == pytest.approx(stats.norm.isf(0.005))
+    rate = th.false_alarm_rate(rng.normal(2.0, 3.0, 200_000))
+    assert 0.005 < rate < 0.02  # within a factor of two of the design
+    up = GaussianThreshold.fit(rng.normal(size=200_000), false_alarm=0.01, sided="upper")
+    assert 0.005 < up.false_alarm_rate(rng.normal(size=200_000)) < 0.02
+    assert not up.exceeds([-10.0])[0] and th.exceeds([-100.0])[0]
+
+
+def test_fit_ignores_warmup_nans_and_reports():
+    x = np.r_[np.full(50, np.nan), np.random.default_rng(1).normal(size=1000)]
+    th = GaussianThreshold.fit(x, k=5)
+    assert th.n_samples == 1000
+    assert th.first_alarm(np.r_[0.0, 0.0, 10.0]) == 2
+    assert th.first_alarm(np.zeros(3)) is None
+    assert GaussianThreshold.from_dict(th.to_dict()) == th
+
+
+def test_cdf_comparison_distinguishes_gaussian_from_uniform():
+    rng = np.random.default_rng(2)
+    g = rng.normal(size=20_000)
+    u = rng.uniform(-1, 1, 20_000)
+    cg = GaussianThreshold.fit(g, k=5).cdf_comparison(g)
+    cu = GaussianThreshold.fit(u, k=5).cdf_comparison(u)
+    assert cg.ks_statistic < 0.015 < 0.04 < cu.ks_statistic
+    assert cg.x.size <= 400 and np.all(np.diff(cg.empirical) >= 0)
+
+
+def test_cdf_plot_draws_two_lines():
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    x = np.random.default_rng(3).normal(size=1000)
+    ax = GaussianThreshold.fit(x, k=5).cdf_comparison(x).plot()
+    assert len(ax.lines) == 2
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [dict(k=5, false_alarm=0.01), dict(), dict(k=5, sided="left"), dict(false_alarm=1.5)],
+)
+def test_threshold_bad_arguments(kwargs):
+    with pytest.raises(ValueError):
+        GaussianThreshold.fit(np.random.default_rng(0).normal(size=500), **kwargs)
+
+
+def test_threshold_bad_data():
+    with pytest.raises(ValueError, match="constant"):
+        GaussianThreshold.fit(np.ones(500), k=5)
+    with pytest.raises(ValueError, match="finite samples"):
+        GaussianThreshold.fit(np.ones(10), k=5)
+
+
+# ---------------------------------------------------------------------- notch
+
+
+W0, Q, TS = 946.1, 30.0, 1e-4
+
+
+def thesis_notch(w0=W0, Q=Q, ts=TS):
+    """The coefficients exactly as printed in 4.1.3."""
+    x = w0 * ts / 2
+    s, c = math.sin(x), math.cos(x)
+    p0 = -s * c - Q
+    p = [(4 * c * c * Q - 2 * Q) / p0, (s * c - Q) / p0]
+    q = [-Q / p0, (4 * c * c * Q - 2 * Q) / p0, -Q / p0]
+    return p, q
+
+
+def test_notch_against_thesis_formulas_and_sign_typo():
+    f = NotchFilter(W0, Q, TS)
+    p, q = thesis_notch()
+    np.testing.assert_allclose(f.b, q, rtol=1e-13)
+    # the printed feedback coefficients carry the sign of a1, a2: the recursion
+    # r~_k = sum p_n r~_{k-n} + ... needs p_n = -a_n (as printed it is unstable)
+    np.testing.assert_allclose(f.a[1:], p, rtol=1e-13)
+    printed_poles = np.roots([1.0, -p[0], -p[1]])
+    assert np.max(np.abs(printed_poles)) > 1.0
+    assert np.max(np.abs(np.roots(f.a))) < 1.0
+
+
+def test_notch_against_scipy_bilinear_with_prewarping():
+    f = NotchFilter(W0, Q, TS)
+    wa = 2 / TS * math.tan(W0 * TS / 2)  # prewarped analogue notch frequency
+    b, a = signal.bilinear([1 / wa**2, 0, 1], [1 / wa**2, 1 / (wa * Q), 1], fs=1 / TS)
+    np.testing.assert_allclose(f.b, b / a[0], rtol=1e-12)
+    np.testing.assert_allclose(f.a, a / a[0], rtol=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(w0=st.floats(100.0, 20000.0), Q=st.floats(0.5, 200.0))
+def test_notch_zero_dc_gain_and_bandwidth(w0, Q):
+    f = NotchFilter(w0, Q, TS)
+    assert abs(f.frequency_response(w0)) < 1e-7
+    assert abs(f.frequency_response(0.0)) == pytest.approx(1.0, abs=1e-8)
+    assert abs(f.frequency_response(math.pi / TS)) == pytest.approx(1.0, abs=1e-9)
+    # -3 dB points of the prototype: |H| = 1/sqrt(2) at w0 (sqrt(1 + 1/(4Q^2)) +- 1/(2Q))
+    wl = w0 * (math.sqrt(1 + 1 / (4 * Q * Q)) - 1 / (2 * Q))
+    assert abs(f.continuous_response(wl)) == pytest.approx(1 / math.sqrt(2), rel=1e-9)
+    assert np.max(np.abs(np.roots(f.a))) < 1.0
+
+
+def test_notch_without_prewarp_misplaces_the_zero():
+    f = NotchFilter(5000.0, 10.0, TS, prewarp=False)
+    wz = 2 / TS * math.atan(5000.0 * TS / 2)  # where the plain bilinear map sends it
+    assert abs(f.frequency_response(wz)) < 1e-9
+    assert abs(f.frequency_response(5000.0)) > 1e-3
+
+
+def test_notch_delay_is_low_frequency_group_delay():
+    f = NotchFilter(W0, Q, TS)
+    w, gd = signal.group_delay((f.b, f.a), w=[1e-4])
+    assert f.delay == pytest.approx(gd[0] * TS, rel=1e-4)
+    assert f.delay == pytest.approx(1 / (W0 * Q), rel=1e-3)  # continuous: 1/(w0 Q)
+
+
+def test_notch_cost_matches_section_4_1_3():
+    c = NotchFilter(W0, Q, TS).cost()
+    assert (c.operations, c.coefficients, c.past_inputs, c.past_outputs) == (9, 5, 2, 2)
+
+
+@settings(max_examples=20, deadline=None)
+@given(cuts=st.lists(st.integers(0, 300), min_size=1, max_size=6), lead=st.integers(0, 5))
+def test_notch_stream_equals_apply(cuts, lead):
+    x = np.random.default_rng(4).normal(size=300)
+    x[:lead] = np.nan
+    f = NotchFilter(W0, Q, TS)
+    ref = f.apply(x, nan_policy="propagate")
+    s = f.stream(nan_policy="propagate")
+    parts, prev = [], 0
+    for c in sorted(cuts) + [300]:
+        parts.append(s.process(x[prev:c]))
+        prev = c
+    out = np.concatenate(parts)
+    np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-12, equal_nan=True)
+    assert np.all(np.isnan(out[:lead])) and np.all(np.isfinite(out[lead:]))
+    assert f.stream().step(1.0) == pytest.approx(f.b[0])
+
+
+def test_notch_apply_axis_and_errors():
+    f = NotchFilter(W0, Q, TS)
+    X = np.random.default_rng(5).normal(size=(3, 200))
+    np.testing.assert_allclose(f.apply(X.T, axis=0).T, f.apply(X), rtol=1e-13)
+    with pytest.raises(ValueError, match="NaN"):
+        f.apply(np.r_[np.nan, 1.0])
+    with pytest.raises(ValueError, match="Nyquist"):
+        NotchFilter(40000.0, Q, TS)
+    with pytest.raises(ValueError, match="Q"):
+        NotchFilter(W0, 0.0, TS)
+
+
+def test_notch_json_round_trip():
+    f = NotchFilter(W0, Q, TS)
+    g = NotchFilter.from_dict(f.to_dict())
+    np.testing.assert_array_equal(g.b, f.b)
+    bad = f.to_dict()
+    bad["b"] = [1.0, 0.0, 1.0]
+    with pytest.raises(ValueError, match="does not match"):
+        NotchFilter.from_dict(bad)
+    from orthodiff import export
+
+    if "notch" in getattr(export, "_FILTER_TYPES", {}):
+        h = export.from_json(f.to_json())
+        np.testing.assert_array_equal(h.a, f.a)
+
+
+@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc is not installed")
+def test_notch_c_export_matches_python(tmp_path):
+    f = NotchFilter(W0, Q, TS)
+    src = f.to_c("notch")
+    for name, text in src.items():
+        (tmp_path / name).write_text(text)
+    x = np.random.default_rng(6).normal(size=500)
+    x[:3] = np.nan
+    (tmp_path / "main.c").write_text(
+        '#include <stdio.h>\n#include <stdlib.h>\n#include <math.h>\n#include "notch.h"\n'
+        "int main(void) { notch_state s; double x; notch_init(&s);\n"
+        '  while (scanf("%lf", &x) == 1) printf("%.17g\\n", notch_step(&s, x));\n'
+        "  return 0; }\n"
+    )
+    exe = tmp_path / "run"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Werror", "-o", str(exe),
+                    str(tmp_path / "main.c"), str(tmp_path / "notch.c"), "-lm"], check=True)
+    inp = "\n".join("nan" if np.isnan(v) else repr(float(v)) for v in x)
+    out = subprocess.run([str(exe)], input=inp, capture_output=True, text=True, check=True)
+    got = np.array([float(v) for v in out.stdout.split()])
+    np.testing.assert_allclose(got, f.apply(x, nan_policy="propagate"), rtol=1e-12,
+                               atol=1e-12, equal_nan=True)
+
+
+# ---------------------------------------------------------------------- residuals
+
+
+def _pair(T=5e-3, ts=1e-4):
+    d = od.Jacobi(alpha=3, beta=3, N=0, T=T)
+    return d.discretize(ts, order=1), d.discretize(ts, order=2)
+
+
+def test_residual_annihilates_consistent_signals():
+    f1, f2 = _pair()
+    res = LinearResidual([ResidualTerm(f2, 2.0, "y"), ResidualTerm(f1, -2.0, "v")])
+    t = np.arange(500) * 1e-4
+    y = 3 * t**2 - t + 7
+    r = res.apply(y=y, v=6 * t - 1)
+    assert np.all(np.isnan(r[: res.warmup]))
+    np.testing.assert_allclose(r[res.warmup :], 0.0, atol=1e-8)
+    assert res.inputs == ("y", "v")
+
+
+@settings(max_examples=15, deadline=None)
+@given(cuts=st.lists(st.integers(0, 400), max_size=5))
+def test_residual_stream_equals_batch_with_notch_and_offset(cuts):
+    f1, f2 = _pair()
+    res = LinearResidual([ResidualTerm(f2, 4.0, "y"), ResidualTerm(f1, -1.0, "F")],
+                         post=NotchFilter(W0, Q, 1e-4), remove_offset=True)
+    rng = np.random.default_rng(7)
+    y, F = rng.normal(size=400) + 3.0, rng.normal(size=400) - 40.0
+    ref = res.apply(y, F)
+    s = res.stream()
+    parts, prev = [], 0
+    for c in sorted(cuts) + [400]:
+        parts.append(s.process(y[prev:c], F[prev:c]))
+        prev = c
+    np.testing.assert_allclose(np.concatenate(parts), ref, rtol=1e-10, atol=1e-9,
+                               equal_nan=True)
+
+
+def test_residual_combine_gives_one_fir_equal_to_sum():
+    d = od.Jacobi(alpha=5, beta=5, N=0, T=2e-3)
+    fl = [d.discretize(1e-4, order=i) for i in range(3)]
+    terms = [ResidualTerm(f, g, "y") for f, g in zip(fl, (2.0, -1.0, 0.5))]
+    sep = LinearResidual(terms)
+    comb = LinearResidual(terms, combine=True)
+    assert len(comb.terms) == 1 and comb.cost().operations < sep.cost().operations
+    y = np.random.default_rng(8).normal(size=300)
+    np.testing.assert_allclose(comb.apply(y), sep.apply(y), rtol=1e-10, equal_nan=True)
+
+
+def test_residual_errors():
+    f1, f2 = _pair()
+    g = od.Jacobi(alpha=3, beta=3, N=0, T=8e-3).discretize(1e-4, order=1)
+    with pytest.raises(ValueError, match="delay"):
+        LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(g, 1.0, "F")])
+    h = od.Jacobi(alpha=3, beta=3, N=0, T=5e-3).discretize(2e-4, order=1)
+    with pytest.raises(ValueError, match="sampling period"):
+        LinearResidual([ResidualTerm(f1, 1.0, "y"), ResidualTerm(h, 1.0, "F")])
+    res = LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(f1, -1.0, "F")])
+    with pytest.raises(ValueError, match="same shape"):
+        res.apply(np.zeros(100), np.zeros(99))
+    with pytest.raises(ValueError, match="expected 2"):
+        res.apply(np.zeros(100))
+    with pytest.raises(ValueError, match="DiscreteFilter"):
+        ResidualTerm("not a filter")
