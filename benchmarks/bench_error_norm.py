@@ -23,10 +23,10 @@ from orthodiff.discrete.analysis import error_norm
 
 CASES = [
     # alpha, beta, N, T (s), ts (s), order
-    (35, 36, 0, 22 * 5e-3, 5e-3, 0),   # Table 5.1, 22-sample window
-    (35, 36, 0, 21 * 5e-3, 5e-3, 0),   # the 21 samples the toolbox's flooring gives
+    (35, 36, 0, 22 * 5e-3, 5e-3, 0),  # Table 5.1, 22-sample window
+    (35, 36, 0, 21 * 5e-3, 5e-3, 0),  # the 21 samples the toolbox's flooring gives
     (3, 3, 1, 18 * 2e-4, 2e-4, 1),
-    (3, 3, 1, 100 * 1e-3, 1e-3, 1),    # 100 taps
+    (3, 3, 1, 100 * 1e-3, 1e-3, 1),  # 100 taps
     (2, 5, 2, 100 * 1e-3, 1e-3, 1),
 ]
 
@@ -47,18 +47,24 @@ def main() -> None:
         from AlgDiff import AlgebraicDifferentiator
     except ImportError:
         AlgebraicDifferentiator = None
-    head = f"{'alpha':>5} {'beta':>5} {'N':>2} {'n':>2} {'taps':>5} | {'orthodiff dB':>12} {'ms':>8} | {'AlgDiff dB':>10} {'ms':>9} | speed-up"
+    head = (
+        f"{'alpha':>5} {'beta':>5} {'N':>2} {'n':>2} {'taps':>5} | {'orthodiff dB':>12} "
+        f"{'ms':>8} | {'AlgDiff dB':>10} {'ms':>9} | speed-up"
+    )
     print(head)
     print("-" * len(head))
     for a, b, N, T, ts, n in CASES:
         d = od.Jacobi(alpha=a, beta=b, N=N, T=T)
         f = d.discretize(ts, order=n, normalize="moment")  # toolbox-like (3.11) scaling
-        J, t_od = best(lambda: error_norm(f), 20)
+        J, t_od = best(lambda f=f: error_norm(f), 20)
         if AlgebraicDifferentiator is not None:
             with contextlib.redirect_stdout(io.StringIO()):  # the toolbox prints
                 alg = AlgebraicDifferentiator(ts=ts, alpha=a, beta=b, N=N, T=T, display=False)
                 e, t_ad = best(
-                    lambda: alg.get_discretizationError(n, math.pi / ts, method="mid-point"), 1
+                    lambda alg=alg, n=n, ts=ts: alg.get_discretizationError(
+                        n, math.pi / ts, method="mid-point"
+                    ),
+                    1,
                 )
             jad = 10 * math.log10(e)
             print(
@@ -66,7 +72,10 @@ def main() -> None:
                 f"{jad:>10.2f} {t_ad * 1e3:>9.0f} | {t_ad / t_od:>7.0f}x"
             )
         else:
-            print(f"{a:>5} {b:>5} {N:>2} {n:>2} {f.window:>5} | {J:>12.2f} {t_od * 1e3:>8.2f} | (algdiff not installed)")
+            print(
+                f"{a:>5} {b:>5} {N:>2} {n:>2} {f.window:>5} | {J:>12.2f} {t_od * 1e3:>8.2f} | "
+                "(algdiff not installed)"
+            )
 
 
 def frequency_responses() -> None:
@@ -83,7 +92,7 @@ def frequency_responses() -> None:
     for d in designs:
         for zmax in (100.0, 2000.0):
             w = np.linspace(0.0, zmax, 1000)
-            _, t = best(lambda: d.frequency_response(w), 20)
+            _, t = best(lambda d=d, w=w: d.frequency_response(w), 20)
             print(f"{d!r:<44.44} {zmax:>8.0f} {t * 1e3:>16.2f}")
 
 

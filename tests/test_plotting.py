@@ -44,8 +44,12 @@ def test_amplitude_filter_against_parent_on_given_axes(tmp_path):
 def test_phase_impulse_step_error(tmp_path):
     f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=0)
     for i, fn in enumerate(
-        (plotting.plot_phase, plotting.plot_impulse_response, plotting.plot_step_response,
-         plotting.plot_error_spectrum)
+        (
+            plotting.plot_phase,
+            plotting.plot_impulse_response,
+            plotting.plot_step_response,
+            plotting.plot_error_spectrum,
+        )
     ):
         ax = fn(f)
         assert len(ax.get_lines()) >= 2

@@ -28,14 +28,19 @@ def jacobi_reference(d, z, dps=40):
             if m == 0:
                 return 2 ** (a + b + 1) * mp.beta(a + 1, b + 1)
             return (
-                2 ** (a + b + 1) / (2 * m + a + b + 1) * mp.gamma(m + a + 1) * mp.gamma(m + b + 1)
+                2 ** (a + b + 1)
+                / (2 * m + a + b + 1)
+                * mp.gamma(m + a + 1)
+                * mp.gamma(m + b + 1)
                 / (mp.gamma(m + a + b + 1) * mp.factorial(m))
             )
 
         cs = [mp.jacobi(m, a, b, th) / h(m) for m in range(d.N + 1)]
 
         def Q(x):
-            return 2 ** (a + b + 1) * sum(c * mp.jacobi(m, a, b, 1 - 2 * x) for m, c in enumerate(cs))
+            return 2 ** (a + b + 1) * sum(
+                c * mp.jacobi(m, a, b, 1 - 2 * x) for m, c in enumerate(cs)
+            )
 
         coef = mp.taylor(Q, 0, d.N)
         out = []
@@ -176,7 +181,9 @@ def test_bessel_closed_form_of_symmetric_minimal_jacobi():
         d = od.Jacobi(alpha=a, beta=a, N=0, T=1.0)
         z = np.linspace(0.5, 80, 40)
         closed = (
-            np.exp(-0.5j * z) * special.gamma(a + 1.5) * (4 / z) ** (a + 0.5)
+            np.exp(-0.5j * z)
+            * special.gamma(a + 1.5)
+            * (4 / z) ** (a + 0.5)
             * special.jv(a + 0.5, z / 2)
         )
         np.testing.assert_allclose(d.frequency_response(z), closed, rtol=1e-9, atol=1e-15)
@@ -255,7 +262,10 @@ def test_step_response_equals_cumulative_quadrature(d):
     got = d.step_response(t)
     g = lambda s: d.kernel(np.array([s]))[0]  # noqa: E731
     ref = np.array(
-        [integrate.quad(g, 0.0, min(ti, hi), limit=400, epsabs=1e-13)[0] if ti > 0 else 0.0 for ti in t]
+        [
+            integrate.quad(g, 0.0, min(ti, hi), limit=400, epsabs=1e-13)[0] if ti > 0 else 0.0
+            for ti in t
+        ]
     )
     np.testing.assert_allclose(got, ref, atol=2e-10)
 
@@ -278,7 +288,9 @@ def test_jacobi_asymptote_and_envelopes_bracket_spectrum():
     assert np.all(lo <= amp * (1 + 1e-2)) and np.all(amp <= up * (1 + 1e-2))
     np.testing.assert_allclose(spectra.asymptote(d, w), amp, rtol=0.05)
     # (3.7) equals the asymptote above the cutoff, 1 below; it is (wc / w)^mu
-    np.testing.assert_allclose(spectra.lowpass_approximation(d, w), spectra.asymptote(d, w), rtol=1e-12)
+    np.testing.assert_allclose(
+        spectra.lowpass_approximation(d, w), spectra.asymptote(d, w), rtol=1e-12
+    )
     assert spectra.lowpass_approximation(d, [0.5 * d.cutoff])[0] == 1.0
     assert spectra.asymptote(d, [d.cutoff])[0] == pytest.approx(1.0, rel=1e-12)
 
@@ -295,10 +307,10 @@ def test_symmetric_jacobi_envelopes_touch_the_oscillation():
 def test_laguerre_lowpass_approximation_3_2():
     d = od.Laguerre(alpha=4, N=1, T=1.0)
     w = np.geomspace(100 * d.cutoff, 1e5 * d.cutoff, 10)
-    np.testing.assert_allclose(spectra.lowpass_approximation(d, w), np.abs(d.frequency_response(w)), rtol=0.05)
     np.testing.assert_allclose(
-        spectra.lowpass_approximation(d, w), (d.cutoff / w) ** 5, rtol=1e-12
+        spectra.lowpass_approximation(d, w), np.abs(d.frequency_response(w)), rtol=0.05
     )
+    np.testing.assert_allclose(spectra.lowpass_approximation(d, w), (d.cutoff / w) ** 5, rtol=1e-12)
     assert spectra.lowpass_approximation(d, [0.1], n=1)[0] == pytest.approx(0.1)
 
 
@@ -308,7 +320,9 @@ def test_attenuation_relative_to_cutoff():
     wN = math.pi / 5e-3
     direct = abs(d.frequency_response([wN])[0]) / abs(d.frequency_response([500.0])[0])
     assert d.attenuation(wN) == pytest.approx(direct, rel=1e-12)
-    assert d.attenuation(wN, n=1, db=True) == pytest.approx(20 * math.log10(direct * wN / 500), rel=1e-12)
+    assert d.attenuation(wN, n=1, db=True) == pytest.approx(
+        20 * math.log10(direct * wN / 500), rel=1e-12
+    )
 
 
 def test_hermite_has_no_power_law_asymptote():

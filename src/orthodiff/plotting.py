@@ -192,8 +192,12 @@ def plot_step_response(obj, t=None, *, ax=None):
     ax.plot(t, d.step_response(t), label="continuous")
     if filt is not None and hasattr(filt, "taps") and filt.order == 0:
         k = np.arange(len(filt.taps))
-        ax.step(k * filt.ts + (d.delay - filt.delay), np.cumsum(filt.taps), where="post",
-                label="discrete")
+        ax.step(
+            k * filt.ts + (d.delay - filt.delay),
+            np.cumsum(filt.taps),
+            where="post",
+            label="discrete",
+        )
     ax.set_xlabel("t (s)")
     ax.set_ylabel("step response")
     ax.legend(fontsize="small")

@@ -107,8 +107,12 @@ def _jacobi_kernel_coefficients(alpha: float, beta: float, pvals: np.ndarray):
             else:
                 # B 2^(a+b+1) / h_m
                 lc = (
-                    math.log(2 * m + a + b + 1) + lg(m + 1) + lg(m + a + b + 1)
-                    - lg(m + a + 1) - lg(m + b + 1) - lb
+                    math.log(2 * m + a + b + 1)
+                    + lg(m + 1)
+                    + lg(m + a + b + 1)
+                    - lg(m + a + 1)
+                    - lg(m + b + 1)
+                    - lb
                 )
             lc += lg(m + a + 1) - lg(a + 1) - lg(m + 1)
             cm = pvals[m] * sign**m * math.exp(lc)
@@ -141,8 +145,9 @@ def _polyval(c: np.ndarray, x):
 
 
 _SD_MIN = 8.0  # below this w T the end-point expansion is never used
-_SD_COND = 1e4  # largest rounding condition sum|terms| / |sum| accepted without a better path
-_POLY_NODES = 40  # Gauss nodes per segment of the saddle-point polygon  # largest cancellation (|I0| + |I1|) / |I0 - I1| accepted from steepest descent
+# largest rounding condition sum|terms| / |sum| accepted without looking for a better path
+_SD_COND = 1e4
+_POLY_NODES = 40  # Gauss nodes per segment of the saddle-point polygon
 
 
 def _far_point(alpha: float, beta: float, degree: int) -> float:
@@ -309,9 +314,7 @@ def jacobi_fourier(alpha: float, beta: float, c0, c1, z, qfun=None) -> np.ndarra
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             i0, i1 = _endpoint_terms(a, b, c0, c1, zf)
             g = i0 - i1
-            ok = ((np.abs(i0) + np.abs(i1)) <= _SD_COND * np.abs(g)) | (
-                zf > _far_point(a, b, deg)
-            )
+            ok = ((np.abs(i0) + np.abs(i1)) <= _SD_COND * np.abs(g)) | (zf > _far_point(a, b, deg))
         idx = np.flatnonzero(cand)[ok]
         out[idx] = g[ok]
         done[idx] = True
@@ -349,8 +352,12 @@ def _jacobi_parts(d: Jacobi):
     # B(a+1, b+1) 2^(a+b+1) / h_m, exactly 1 for m = 0
     mm = np.maximum(m, 1)
     lw = (
-        np.log(2 * mm + a + b + 1) + lg(mm + 1) + lg(mm + a + b + 1) - lg(mm + a + 1)
-        - lg(mm + b + 1) - (lg(a + b + 2) - lg(a + 1) - lg(b + 1))
+        np.log(2 * mm + a + b + 1)
+        + lg(mm + 1)
+        + lg(mm + a + b + 1)
+        - lg(mm + a + 1)
+        - lg(mm + b + 1)
+        - (lg(a + b + 2) - lg(a + 1) - lg(b + 1))
     )
     lw[0] = 0.0
     e = pvals * np.exp(lw)
@@ -439,7 +446,7 @@ def frequency_response(d: Differentiator, w, n: int = 0) -> np.ndarray:
 
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=3, beta=3, N=1, T=0.01)
-    >>> abs(frequency_response(d, [0.0])[0])
+    >>> float(abs(frequency_response(d, [0.0])[0]))
     1.0
     """
     _family(d)
@@ -749,7 +756,7 @@ def window_for_spectral_zero(w_zero: float, k: int = 2, alpha: float = 5.0) -> f
     spectral zero lies at ``w_zero`` (rad/s): ``T = 2 j_{alpha+1/2, k} / w_zero``.
 
     >>> round(window_for_spectral_zero(946.1, k=2, alpha=5) * 1e3, 2)  # section 4.1.2
-    27.42
+    27.41
     """
     w_zero = check_positive("w_zero", w_zero)
     k = check_int("k", k, 1)

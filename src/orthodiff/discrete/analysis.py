@@ -60,7 +60,10 @@ def _discrete_response(filt, w: np.ndarray, shift: float) -> np.ndarray:
     """
     from .fir import FIRFilter
 
-    if isinstance(filt, FIRFilter) and type(filt).frequency_response is FIRFilter.frequency_response:
+    if (
+        isinstance(filt, FIRFilter)
+        and type(filt).frequency_response is FIRFilter.frequency_response
+    ):
         lag = np.arange(filt.window) * filt.ts + shift
         ph = np.multiply.outer(w, lag)
         taps = filt.taps
@@ -129,10 +132,9 @@ def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float
     Examples
     --------
     >>> import orthodiff as od
-    >>> d = od.Jacobi.from_cutoff(500.0, alpha=35, beta=36, N=0, ts=5e-3)
-    >>> f = d.discretize(5e-3, order=0)
-    >>> round(error_norm(f), 1)
-    -102.2
+    >>> d = od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3)  # Table 5.1, 22 samples
+    >>> round(error_norm(d.discretize(5e-3)), 1)
+    -91.2
     """
     _parent(filt)
     ts = filt.ts

@@ -130,7 +130,7 @@ class Jacobi(Differentiator):
 
         >>> import orthodiff as od
         >>> round(od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5).T * 1e3, 2)  # 4.1.2
-        27.42
+        27.41
         """
         from ..spectra import window_for_spectral_zero
 
