@@ -52,7 +52,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["HighGainDifferentiator", "StateVariableFilter", "SVFStream", "design_svf"]
 
-_BLOCK = 64
+_BLOCK = 32
 
 
 def _c2d(ss, ts, method, prewarp):
@@ -387,15 +387,21 @@ def _run_blocks(blk, x, z0):
     pad = nb * M - n
     xp = np.concatenate([x, np.zeros((batch, pad))], axis=1) if pad else x
     U = xp.reshape(batch, nb, M)
-    drive = np.einsum("sj,bkj->bks", blk["W"], U)  # (batch, nb, ns)
+    ns = z0.shape[1]
+    nout = blk["H"].shape[0]
+    drive = (U.reshape(batch * nb, M) @ blk["W"].T).reshape(batch, nb, ns)
     AMt = blk["P"][M].T
-    Z = np.empty((batch, nb, z0.shape[1]))
+    Z = np.empty((batch, nb, ns))
     z = np.array(z0, dtype=float)
-    for k in range(nb):
+    for k in range(nb):  # the only sequential part: one small matrix product per block
         Z[:, k] = z
         z = z @ AMt + drive[:, k]
-    out = np.einsum("ion,bkn->obki", blk["CA"], Z) + np.einsum("oij,bkj->obki", blk["H"], U)
-    out = out.reshape(out.shape[0], batch, nb * M)[:, :, :n]
+    # out[o, b, k, i] = (C A^i) z_bk + sum_j h[i - j] u_bkj, as two BLAS products
+    ca = blk["CA"].transpose(1, 0, 2).reshape(nout * M, ns)
+    out = ca @ Z.reshape(batch * nb, ns).T
+    out += blk["H"].reshape(nout * M, M) @ U.reshape(batch * nb, M).T
+    out = out.reshape(nout, M, batch, nb).transpose(0, 2, 3, 1)
+    out = out.reshape(nout, batch, nb * M)[:, :, :n]
     r = n - (nb - 1) * M
     zl = Z[:, nb - 1]
     zf = zl @ blk["P"][r].T + U[:, nb - 1, :r] @ blk["W"][:, M - r:].T
