@@ -1,0 +1,196 @@
+"""Collision detection on the levitated plate (thesis 4.1) with the shipped simulator."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from orthodiff.detection import (
+    CollisionDetector,
+    PlateSimulator,
+    collision_cost_table,
+    height_of_impulse,
+    impulse_weight,
+)
+from orthodiff.detection.collision import BALL_MASS, GRAVITY, RESTITUTION
+
+SIM = PlateSimulator()
+
+
+@pytest.fixture(scope="module")
+def free():
+    return SIM.simulate(8.0, seed=0)
+
+
+@pytest.fixture(scope="module")
+def detectors(free):
+    out = {}
+    for name, real in [("jacobi", "fir"), ("laguerre-notch", "fir"),
+                       ("jacobi", "recursive"), ("laguerre-notch", "iir")]:
+        try:
+            det = CollisionDetector.design_named(name, realisation=real)
+        except ValueError:  # realisation module not available in this installation
+            continue
+        out[(name, real)] = det.calibrate(free.y, free.F)
+    return out
+
+
+@pytest.fixture(scope="module")
+def units(detectors):
+    return {k: d.unit_response() for k, d in detectors.items()}
+
+
+def test_impulse_weight_formula():
+    H = 0.15
+    assert impulse_weight(H) == pytest.approx(BALL_MASS * (1 + RESTITUTION) * math.sqrt(
+        2 * GRAVITY * H))
+    assert height_of_impulse(impulse_weight(0.0123)) == pytest.approx(0.0123)
+    with pytest.raises(ValueError):
+        impulse_weight(-1.0)
+
+
+def test_simulated_physics_is_model_4_1a():
+    rec = SIM.simulate(0.2, height=0.1, seed=3, noise=False, nu=False)
+    # momentum balance over the record: M dv = int (F - M G) dt - xi, with v from y_true
+    ts = rec.ts
+    v0 = (rec.y_true[1] - rec.y_true[0]) / ts
+    v1 = (rec.y_true[-1] - rec.y_true[-2]) / ts
+    # plate hovers at -4.5 mm and is pushed down by the ball
+    assert np.all(np.abs(rec.y_true - SIM.hover) < 2e-4)
+    k = int(rec.t_collision / ts)
+    assert rec.y_true[k + 30] < rec.y_true[k] < rec.y_true[k - 30] + 1e-9
+    assert abs(v0) < 1e-9 and abs(v1) < 0.05
+
+
+def test_jacobi_design_is_the_thesis_one(detectors):
+    det = detectors[("jacobi", "fir")]
+    d = det.differentiator
+    assert (d.alpha, d.beta, d.N) == (5.0, 5.0, 0)
+    assert d.T == pytest.approx(27.4e-3)
+    assert det.residual.terms[0].filter.window == 274
+    assert det.zero_lag == pytest.approx(13.7e-3 - 0.5e-4)  # T/2 minus the mid-point shift
+    # the second spectral zero sits on the eigenmode: |G| there is tiny
+    g = abs(d.frequency_response(946.1))
+    assert g < 2e-3 * abs(d.frequency_response(300.0))
+
+
+def test_collision_free_residual_is_gaussian_and_zero_mean(detectors, free):
+    for det in detectors.values():
+        r = det.residual_of(free.y, free.F)
+        cmp = det.threshold.cdf_comparison(r)
+        assert cmp.ks_statistic < 0.05
+        assert abs(det.threshold.mean) < 0.05 * det.threshold.std
+
+
+def test_hmin_calibration_and_laguerre_beats_jacobi(detectors, units):
+    """Calibration stated in PlateSimulator: H_min near 0.94 cm (Jacobi) and 0.83 cm
+    (Laguerre + notch); the Laguerre design detects smaller heights (thesis 4.1.2)."""
+    hj = detectors[("jacobi", "fir")].hmin_formula()
+    hl = detectors[("laguerre-notch", "fir")].hmin_formula()
+    assert 0.0080 < hj < 0.0108
+    assert 0.0070 < hl < 0.0096
+    assert hl < hj
+    for key, det in detectors.items():
+        # the nominal residual of the realisation reproduces the formula
+        assert det.hmin_simulated(units[key][0]) == pytest.approx(det.hmin_formula(), rel=0.03)
+
+
+def test_detection_times_fig_4_9(detectors, units):
+    heights = np.array([0.01, 0.03, 0.15])
+    tj = detectors[("jacobi", "fir")].detection_times(heights, unit=units[("jacobi", "fir")])
+    tl = detectors[("laguerre-notch", "fir")].detection_times(
+        heights, unit=units[("laguerre-notch", "fir")])
+    assert np.all(np.isfinite(tj)) and np.all(np.isfinite(tl))
+    assert np.all(np.diff(tj) < 0) and np.all(np.diff(tl) < 0)  # higher falls: faster
+    assert np.all(tl < tj)  # the Laguerre design detects earlier
+    # just above H_min the Jacobi detection happens at the peak of g' (thesis: 9.1 ms)
+    det = detectors[("jacobi", "fir")]
+    td = det.detection_times([det.hmin_simulated(units[("jacobi", "fir")][0]) * 1.0001],
+                             unit=units[("jacobi", "fir")])[0]
+    assert td == pytest.approx(9.1e-3, abs=4e-4)
+    below = det.detection_times([0.5 * det.hmin_formula()], unit=units[("jacobi", "fir")])
+    assert np.isnan(below[0])
+
+
+def test_both_designs_estimate_the_same_collision_time(detectors):
+    rec = SIM.simulate(0.3, height=0.15, seed=11)
+    est = {}
+    for key, det in detectors.items():
+        res = det.detect(rec.y, rec.F)
+        assert res.detected
+        assert res.t_detection > rec.t_collision
+        est[key] = res.t_collision_estimate
+        assert abs(res.t_collision_estimate - rec.t_collision) < 4e-4
+    vals = np.array(list(est.values()))
+    assert np.ptp(vals) < 4e-4
+
+
+def test_monte_carlo_detection_probability_brackets_hmin(detectors):
+    det = detectors[("laguerre-notch", "fir")]
+    h = det.hmin_formula()
+    p = det.detection_probability([0.3 * h, 2.5 * h], n_runs=6, seed=2)
+    assert p[0] == 0.0 and p[1] == 1.0
+
+
+def test_false_alarm_rate_within_factor_two(free):
+    det = CollisionDetector.design_named("laguerre-notch", realisation="fir")
+    det = det.calibrate(free.y, free.F, false_alarm=0.02)
+    other = SIM.simulate(8.0, seed=99)
+    rate = det.threshold.false_alarm_rate(det.residual_of(other.y, other.F))
+    assert 0.01 < rate < 0.04
+
+
+def test_no_false_alarm_without_collision(detectors):
+    rec = SIM.simulate(1.0, seed=5)
+    for det in detectors.values():
+        assert not det.detect(rec.y, rec.F).detected
+
+
+def test_reproducible_for_fixed_seed(free):
+    a = CollisionDetector.jacobi().calibrate(free.y, free.F)
+    again = SIM.simulate(8.0, seed=0)
+    b = CollisionDetector.jacobi().calibrate(again.y, again.F)
+    assert a.threshold == b.threshold
+
+
+def test_streaming_residual_equals_batch(detectors):
+    rec = SIM.simulate(0.12, height=0.05, seed=4)
+    for det in detectors.values():
+        ref = det.residual_of(rec.y, rec.F)
+        s = det.residual.stream()
+        cuts = [0, 1, 37, 300, 301, 800, rec.y.size]
+        out = np.concatenate([s.process(rec.y[a:b], rec.F[a:b])
+                              for a, b in zip(cuts[:-1], cuts[1:])])
+        scale = np.nanmax(np.abs(ref))
+        np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9 * scale, equal_nan=True)
+
+
+def test_costs_against_section_4_1_3(detectors):
+    fir = detectors[("jacobi", "fir")]
+    assert sum(t.filter.cost().operations for t in fir.residual.terms) == 1094
+    assert fir.cost().operations == 1095  # + the subtraction forming r
+    assert sum(t.filter.cost().coefficients for t in fir.residual.terms) == 548
+    rows = {(r["design"], r["realisation"]): r for r in collision_cost_table()}
+    for key in [("jacobi", "recursive"), ("laguerre-notch", "iir")]:
+        if rows[key]["available"]:
+            assert rows[key]["operations"] < 0.15 * 1094
+    if rows[("laguerre-notch", "iir")]["available"]:
+        assert rows[("laguerre-notch", "iir")]["post_operations"] == 9
+
+
+def test_bad_inputs(detectors, free):
+    det = detectors[("jacobi", "fir")]
+    with pytest.raises(ValueError, match="must match"):
+        det.residual_of(free.y[:1000], free.F[:999])
+    with pytest.raises(ValueError, match="calibrate"):
+        CollisionDetector.jacobi().detect(free.y[:1000], free.F[:1000])
+    with pytest.raises(ValueError, match="design"):
+        CollisionDetector.design_named("hermite")
+    with pytest.raises(ValueError, match="realisation"):
+        CollisionDetector.jacobi(realisation="iir")
+    with pytest.raises(ValueError, match="t_collision"):
+        SIM.simulate(0.1, height=0.1, t_collision=1.0)
+    with pytest.raises(ValueError, match="ts"):
+        det.unit_response(simulator=PlateSimulator(ts=2e-4))
