@@ -293,8 +293,8 @@ def frequency_case(noise: float = 0.01, seed: int = 0, *, t_end: float = 1.0, ts
     approach with N_eq = 2, 3, 6.  Returns a dict ``{label: dict(traj=..., w=..., nrms=...)}``
     with ``nrms[i] = (rms, literal)`` for omega_i from t = 0.15 s on.
     """
-    from . import AlgebraicLS, GDREM, model_regression
     from ..families import Jacobi
+    from . import GDREM, AlgebraicLS, model_regression
 
     t = np.arange(int(round(t_end / ts)) + 1) * ts
     w = np.array([20 * np.pi, 80 * np.pi])
@@ -335,8 +335,8 @@ def flexible_joint_case(*, seed: int = 1, t_id: float = 30.0, t_val: float = 20.
 
     Returns a dict with the true rows, the estimates per method and the validation fits.
     """
-    from . import GDREM, Gradient, extend_delay, least_squares, model_regression
     from ..families import Jacobi
+    from . import GDREM, Gradient, extend_delay, least_squares, model_regression
 
     fj = FlexibleJoint.quanser_like() if joint is None else joint
 
