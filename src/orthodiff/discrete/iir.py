@@ -860,7 +860,7 @@ class IIRFilter(DiscreteFilter):
                 delay_steps=d.get("delay_steps", 0),
                 differentiator=None if parent is None else design_from_dict(parent),
             )
-        except (TypeError,) as exc:
+        except TypeError as exc:
             raise ValueError(f"iir dict does not describe a filter: {exc}") from None
 
     def to_c(self, name: str) -> dict[str, str]:
