@@ -62,7 +62,8 @@ def main():
         print(f"{n:>3}" + "".join(f"{c:>14.1f}" for c in cells))
 
     print("\nalgebraic approach vs numpy.linalg.lstsq per sample (N_eq = 2 n equations)")
-    print(f"{'n':>3}{'AlgebraicLS.run us/sample':>28}{'lstsq loop us/sample':>24}{'max |diff|':>14}")
+    hdr = f"{'n':>3}{'AlgebraicLS.run us/sample':>28}{'lstsq loop us/sample':>24}"
+    print(hdr + f"{'max |diff|':>14}")
     for n in (2, 4, 8):
         rng = np.random.default_rng(n)
         Phi = rng.normal(size=(n_samples, 2 * n, n))

@@ -7,7 +7,6 @@ and offline least squares; validation on a second input (Fig. 5.9).
 Run: python examples/estimation_flexible_joint.py
 """
 
-import numpy as np
 
 from orthodiff.estimation import cases
 
@@ -22,7 +21,8 @@ def main():
         print(f"\n{lhs} = theta_{i + 1}^T [phiJ, d1(phiJ), d1(phiB), u]")
         print(f"{'':<10}{'true':>12}{'LS':>12}{'gDREM':>12}{'gradient':>12}")
         for j, n in enumerate(names):
-            vals = [r["true"][i][j]] + [r["estimates"][k][i][j] for k in ("LS", "gDREM", "gradient")]
+            vals = [r["true"][i][j]]
+            vals += [r["estimates"][k][i][j] for k in ("LS", "gDREM", "gradient")]
             print(f"{n:<10}" + "".join(f"{v:>12.4g}" for v in vals))
     print("\nvalidation fit (%) = 100 (1 - |y - y_sim| / |y - mean y|) on a second input")
     for k, v in r["fits"].items():

@@ -12,7 +12,6 @@ import orthodiff as od
 from orthodiff import estimation as est
 from orthodiff.estimation import cases
 
-
 # ------------------------------------------------------------------------ Example 5.9
 
 
