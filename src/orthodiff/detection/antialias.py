@@ -55,7 +55,7 @@ class Reconstruction:
 
 
 def invert_filter(a, y, ts: float, differentiator: Differentiator, *, m: int = 0,
-                  method: str = "midpoint") -> Reconstruction:
+                  method: str = "midpoint", normalize: str | None = "poly") -> Reconstruction:
     """Reconstruct ``u^(m)`` of ``sum_i a_i y^(i) = u`` from samples ``y``.
 
     Parameters
@@ -69,6 +69,9 @@ def invert_filter(a, y, ts: float, differentiator: Differentiator, *, m: int = 0
         Admissible for the order ``n + m`` (e.g. Jacobi alpha, beta > n + m - 1).
     m : int
         Derivative order of the reconstructed input.
+    method, normalize : str
+        Passed to :meth:`Differentiator.discretize` (``normalize="doe"`` makes every filter
+        exact up to its degree of exactness).
 
     Examples
     --------
@@ -96,7 +99,7 @@ def invert_filter(a, y, ts: float, differentiator: Differentiator, *, m: int = 0
     for i, c in enumerate(coeffs):
         if c == 0:
             continue
-        f = differentiator.discretize(ts, order=i + m, method=method)
+        f = differentiator.discretize(ts, order=i + m, method=method, normalize=normalize)
         terms.append(ResidualTerm(f, c, "y"))
     res = LinearResidual(tuple(terms), name="anti-aliasing inversion")
     u = res.apply(y)

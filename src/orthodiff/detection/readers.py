@@ -54,7 +54,7 @@ def read_cwru(path, *, fs: float = 12000.0, record: str | None = None) -> Vibrat
     fs = check_positive("fs", fs)
     try:
         mat = loadmat(os.fspath(path), squeeze_me=True)
-    except (OSError, ValueError, NotImplementedError) as exc:
+    except Exception as exc:  # scipy raises MatReadError, OSError, ValueError, ...
         raise ValueError(f"cannot read {path!s} as a MATLAB file: {exc}") from None
     recs: dict[str, dict] = {}
     rpms: dict[str, float] = {}

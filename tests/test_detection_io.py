@@ -1,0 +1,164 @@
+"""Readers for CWRU / FEMTO / Parquet files, the anti-aliasing inversion (3.3.2) and the
+command functions."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.io import savemat
+
+import orthodiff as od
+from orthodiff.detection import BearingSimulator, identify, invert_filter, rc_case_study
+from orthodiff.detection.commands import SIMULATE_CHOICES, bearing_fit, bearing_monitor, collision
+from orthodiff.detection.readers import (
+    read_cwru,
+    read_femto_csv,
+    read_femto_directory,
+    read_parquet,
+    read_record,
+    write_parquet,
+)
+
+SIM = BearingSimulator()
+
+
+def _write_cwru(path, y, rpm=1797, num="097", extra=True):
+    d = {f"X{num}_DE_time": y[:, None], f"X{num}RPM": np.array([[rpm]])}
+    if extra:
+        d[f"X{num}_FE_time"] = (0.5 * y)[:, None]
+    savemat(str(path), d)
+
+
+def test_cwru_reader_and_pipeline(tmp_path):
+    y = SIM.simulate(3.25, seed=0).channel()
+    p = tmp_path / "97.mat"
+    _write_cwru(p, y)
+    rec = read_cwru(p)
+    assert rec.names == ("DE", "FE") and rec.rpm == 1797 and rec.fs == 12000
+    np.testing.assert_array_equal(rec.channel("DE"), y)
+    info = bearing_fit(p, out=tmp_path / "model.json")
+    assert json.loads((tmp_path / "model.json").read_text())["type"] == "bearing-model"
+    fault = tmp_path / "130.mat"
+    _write_cwru(fault, SIM.simulate(1.5, fault="outer-race", seed=4).channel(), num="130")
+    out = bearing_monitor(fault, model=tmp_path / "model.json")
+    assert out["verdict"] == "fault" and info["rpm"] == 1797
+
+
+def test_cwru_reader_errors(tmp_path):
+    p = tmp_path / "bad.mat"
+    savemat(str(p), {"something": np.zeros(3)})
+    with pytest.raises(ValueError, match="no CWRU channels"):
+        read_cwru(p)
+    q = tmp_path / "two.mat"
+    savemat(str(q), {"X098_DE_time": np.zeros((5, 1)), "X099_DE_time": np.ones((5, 1))})
+    assert read_cwru(q, record="099").channel()[0] == 1.0
+    with pytest.raises(ValueError, match="record"):
+        read_cwru(q, record="100")
+    with pytest.raises(ValueError, match="cannot read"):
+        (tmp_path / "x.mat").write_text("not matlab")
+        read_cwru(tmp_path / "x.mat")
+
+
+@pytest.mark.parametrize("delim", [",", ";"])
+def test_femto_csv_reader(tmp_path, delim):
+    rng = np.random.default_rng(0)
+    h, v = rng.normal(size=2560), rng.normal(size=2560)
+    us = np.arange(2560) * 39.0625
+    rows = [f"9{delim}39{delim}39{delim}{u:.1f}{delim}{a:.6f}{delim}{b:.6f}"
+            for u, a, b in zip(us, h, v)]
+    for k in (1, 2):
+        (tmp_path / f"acc_{k:05d}.csv").write_text("\n".join(rows) + "\n")
+    rec = read_femto_csv(tmp_path / "acc_00001.csv")
+    assert rec.fs == 25600 and rec.n_samples == 2560
+    np.testing.assert_allclose(rec.channel("vertical"), v, atol=1e-6)
+    assert rec.meta["time"] == pytest.approx(9 * 3600 + 39 * 60 + 39)
+    assert len(read_femto_directory(tmp_path)) == 2
+    (tmp_path / "acc_bad.csv").write_text("1,2,3\n4,5,6\n")
+    with pytest.raises(ValueError, match="6"):
+        read_femto_csv(tmp_path / "acc_bad.csv")
+
+
+def test_parquet_round_trip(tmp_path):
+    pytest.importorskip("pyarrow")
+    rec = SIM.simulate(0.5, seed=1)
+    p = tmp_path / "rec.parquet"
+    write_parquet(p, rec)
+    back = read_parquet(p)
+    assert back.fs == rec.fs and back.rpm == rec.rpm
+    np.testing.assert_array_equal(back.channel("acc"), rec.channel())
+    assert read_record(p).names == ("acc",)
+
+
+def test_read_record_dispatch_errors(tmp_path):
+    with pytest.raises(ValueError, match="extension"):
+        read_record(tmp_path / "x.wav")
+
+
+# ---------------------------------------------------------------------- anti-aliasing
+
+
+def test_inversion_is_exact_on_polynomial_input():
+    # u = quadratic through tau y' + y = u has the quadratic particular solution
+    ts, tau = 8e-4, 8.2e-3
+    t = np.arange(400) * ts
+    c = (1.0, -2.0, 3.0)
+    u = c[0] + c[1] * t + c[2] * t**2
+    y = u - tau * (c[1] + 2 * c[2] * t) + 2 * tau**2 * c[2]  # tau y' + y = u exactly
+    d = od.Jacobi(alpha=5, beta=5, N=1, T=8.8e-3)
+    rec = invert_filter([1.0, tau], y, ts, d, normalize="doe")
+    ok = np.isfinite(rec.u)
+    tt = t[ok] - rec.delay
+    np.testing.assert_allclose(rec.u[ok], c[0] + c[1] * tt + c[2] * tt**2, atol=1e-7)
+    du = invert_filter([1.0, tau], y, ts, d, m=1, normalize="doe")
+    np.testing.assert_allclose(du.u[ok][5:], c[1] + 2 * c[2] * tt[5:], atol=1e-4)
+
+
+def test_rc_case_study_table_3_7():
+    lag = rc_case_study("laguerre")
+    jac = rc_case_study("jacobi", noise_std=0.01)
+    assert jac["window"] == 11  # Table 3.7
+    assert round(jac["delay_samples"]) == 3 and round(lag["delay_samples"]) == 2
+    assert lag["delay_samples"] < jac["delay_samples"]  # the Laguerre design is faster
+    for r in (lag, jac):
+        assert r["rms_error"] < 0.1 * r["rms_error_raw_output"]
+
+
+def test_inversion_errors():
+    d = od.Jacobi(alpha=5, beta=5, N=1, T=8.8e-3)
+    with pytest.raises(ValueError, match="non-zero"):
+        invert_filter([0.0, 0.0], np.zeros(100), 8e-4, d)
+    with pytest.raises(ValueError, match="family"):
+        rc_case_study("hermite")
+    with pytest.raises(ValueError):
+        invert_filter([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], np.zeros(100), 8e-4, d)
+
+
+# ---------------------------------------------------------------------- commands
+
+
+def test_collision_command_both_designs():
+    for design in ("jacobi", "laguerre-notch"):
+        out = collision(0.03, design, calibration_seconds=3.0)
+        assert out["detected"]
+        assert abs(out["t_collision_estimate"] - out["t_collision"]) < 2e-3  # noise at 3 cm
+        json.dumps(out)
+
+
+def test_monitor_command_on_simulator(tmp_path):
+    m = tmp_path / "m.json"
+    bearing_fit(out=m)
+    verdicts = {s: bearing_monitor(model=m, simulate=s, duration=1.5)["verdict"]
+                for s in SIMULATE_CHOICES}
+    assert verdicts == {"healthy": "healthy", "outer-race": "fault", "inner-race": "fault",
+                        "ball": "fault"}
+    with pytest.raises(ValueError, match="simulate"):
+        bearing_monitor(model=m, simulate="cage")
+
+
+def test_identify_needs_matching_rate_from_files(tmp_path):
+    y = SIM.simulate(0.5, seed=0).channel()
+    m = identify(y[:3000], 12000.0, rpm=1797).calibrate(y[3000:])
+    with pytest.raises(ValueError, match="does not match"):
+        m.monitor(y, fs=48000.0)
