@@ -3,7 +3,17 @@
 >>> import orthodiff as od
 >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4)
 >>> f = d.discretize(2e-4, order=1)
+>>> f.window
+19
+
+The core (families, FIR filters, ``design``/``differentiate``) is imported eagerly; the
+realisations, analysis, applications and plotting load on first use (``od.IIRFilter``,
+``od.spectra``, ``od.estimation``, ``od.detection``, ``od.plotting``, ...).
 """
+
+from __future__ import annotations
+
+import importlib
 
 from . import examples, metrics
 from ._validation import OrthodiffWarning, TruncationWarning, WindowRoundingWarning
@@ -17,10 +27,44 @@ Chebyshev = Jacobi.chebyshev
 
 __version__ = "0.1.0"
 
+_LAZY_MODULES = {
+    "spectra", "plotting", "export", "streaming", "estimation", "detection", "autotune",
+    "io", "cli",
+}
+_LAZY_NAMES = {
+    "error_norm": ("orthodiff.discrete.analysis", "error_norm"),
+    "from_json": ("orthodiff.export", "from_json"),
+    "FIRStream": ("orthodiff.streaming", "FIRStream"),
+    "IIRFilter": ("orthodiff.discrete.iir", "IIRFilter"),
+    "IIRDesignWarning": ("orthodiff.discrete.iir", "IIRDesignWarning"),
+    "UnstableIIRWarning": ("orthodiff.discrete.iir", "UnstableIIRWarning"),
+    "AliasingWarning": ("orthodiff.discrete.iir", "AliasingWarning"),
+    "InexactHoldWarning": ("orthodiff.discrete.iir", "InexactHoldWarning"),
+    "StateVariableFilter": ("orthodiff.discrete.svf", "StateVariableFilter"),
+    "HighGainDifferentiator": ("orthodiff.discrete.svf", "HighGainDifferentiator"),
+    "RecursiveJacobi": ("orthodiff.discrete.recursive", "RecursiveJacobi"),
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY_MODULES:
+        mod = importlib.import_module(f"orthodiff.{name}")
+        globals()[name] = mod
+        return mod
+    if name in _LAZY_NAMES:
+        modname, attr = _LAZY_NAMES[name]
+        value = getattr(importlib.import_module(modname), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'orthodiff' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | _LAZY_MODULES | set(_LAZY_NAMES))
+
+
 __all__ = [
     "FAMILIES",
-    "examples",
-    "metrics",
     "Chebyshev",
     "Differentiator",
     "FIRFilter",
@@ -34,4 +78,7 @@ __all__ = [
     "WindowRoundingWarning",
     "design",
     "differentiate",
+    "examples",
+    "metrics",
+    *sorted(_LAZY_NAMES),
 ]

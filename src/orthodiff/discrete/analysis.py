@@ -36,7 +36,11 @@ __all__ = ["error_norm", "error_spectrum"]
 
 @lru_cache(maxsize=32)
 def _leggauss(M: int) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(M)
+    # scipy switches to an O(M) asymptotic method for large M (numpy's leggauss is an
+    # O(M^3) eigenvalue problem: seconds for M ~ 2000)
+    from scipy.special import roots_legendre
+
+    x, w = roots_legendre(M)
     x.setflags(write=False)
     w.setflags(write=False)
     return x, w

@@ -156,8 +156,9 @@ class FIRFilter(DiscreteFilter):
         Multiplying by ``exp(i w delay)`` aligns its phase with the continuous response.
         """
         w = as_float_array("w", w)
-        k = np.arange(self.window)
-        return np.exp(-1j * np.multiply.outer(w * self.ts, k)) @ self.taps
+        ph = np.multiply.outer(w * self.ts, np.arange(self.window))
+        # real cos/sin products are several times faster than a complex exponential matrix
+        return np.cos(ph) @ self.taps - 1j * (np.sin(ph) @ self.taps)
 
     def cost(self) -> Cost:
         """Direct-form convolution: L multiplications, L - 1 additions, L coefficients and L

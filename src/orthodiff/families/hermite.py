@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize, special
+from scipy import special
 
 from .._validation import TruncationWarning, check_positive
 from .base import Differentiator, _check_N, truncation_lags
@@ -73,6 +73,8 @@ class Hermite(Differentiator):
             return probe.with_params(T=probe.cutoff / wc)
 
         # delay-free: theta = mu / T moves with T; solve cutoff(T) = wc
+        from scipy import optimize
+
         def gap(logT):
             return math.log(probe.with_params(T=math.exp(logT)).cutoff / wc)
 
@@ -149,6 +151,7 @@ class Hermite(Differentiator):
         if below.size == 0:  # pragma: no cover - the Gaussian always wins eventually
             raise ValueError("no -3 dB crossing found for this Hermite differentiator")
         k = below[0]
+        from scipy import optimize
 
         def f(xx):
             return float(np.abs(self._poly_factor(xx)) * math.exp(-(xx**2) / 4)) - _MINUS_3DB
