@@ -115,7 +115,7 @@ def test_detection_times_fig_4_9(detectors, units):
 
 
 def test_both_designs_estimate_the_same_collision_time(detectors):
-    rec = SIM.simulate(0.3, height=0.15, seed=11)
+    rec = SIM.simulate(0.8, height=0.15, seed=11)
     est = {}
     for key, det in detectors.items():
         res = det.detect(rec.y, rec.F)
@@ -156,11 +156,11 @@ def test_reproducible_for_fixed_seed(free):
 
 
 def test_streaming_residual_equals_batch(detectors):
-    rec = SIM.simulate(0.12, height=0.05, seed=4)
+    rec = SIM.simulate(0.45, height=0.05, seed=4)
     for det in detectors.values():
         ref = det.residual_of(rec.y, rec.F)
         s = det.residual.stream()
-        cuts = [0, 1, 37, 300, 301, 800, rec.y.size]
+        cuts = [0, 1, 37, 300, 301, 3600, 3601, rec.y.size]
         out = np.concatenate([s.process(rec.y[a:b], rec.F[a:b])
                               for a, b in zip(cuts[:-1], cuts[1:])])
         scale = np.nanmax(np.abs(ref))

@@ -396,9 +396,14 @@ class CollisionDetector:
             raise ValueError(f"realisation={realisation!r} must be 'iir' or 'fir' for the "
                              "Laguerre design")
         notch = NotchFilter(w0=notch_w, Q=Q, ts=ts, prewarp=True)
+        # start-up of the recursions (the signal was not constant before the first sample):
+        # the Laguerre kernel's effective length, then a decay of the notch's transient to 1 %
+        # (about 0.35 s at ts = 0.1 ms, Q = 30)
+        settle = d.discretize(ts, order=3).window + math.ceil(
+            math.log(0.01) / math.log(math.sqrt(notch.a[2])))
         res = LinearResidual((ResidualTerm(f3, M, "y"), ResidualTerm(f1, -1.0, "F")),
                              post=notch, name="collision-laguerre-notch",
-                             remove_offset=True)
+                             remove_offset=True, settle=settle)
         shift = d.delay - f1.delay
         return cls(design="laguerre-notch", residual=res, differentiator=d,
                    zero_lag=d.alpha * d.T - shift, realisation=realisation, M=M)
@@ -556,9 +561,11 @@ class CollisionDetector:
 
     def detection_probability(self, heights, *, n_runs: int = 20, seed: int = 0,
                               simulator: PlateSimulator | None = None,
-                              duration: float = 0.15) -> np.ndarray:
+                              duration: float | None = None) -> np.ndarray:
         """Monte-Carlo probability of detection for each height (noisy simulations)."""
         th = self._need_threshold()
+        if duration is None:
+            duration = (self.residual.warmup * self.ts + 0.1) / 0.6
         n_runs = check_int("n_runs", n_runs, 1)
         sim = simulator or PlateSimulator(ts=self.ts, M=self.M)
         h = as_float_array("heights", heights).ravel()

@@ -126,7 +126,7 @@ def collision(height: float = 0.03, design: str = "jacobi", *, realisation: str 
     det = CollisionDetector.design_named(design, sim.ts, realisation=realisation)
     free = sim.simulate(calibration_seconds, seed=seed + 1000)
     det = det.calibrate(free.y, free.F)
-    rec = sim.simulate(0.3, height=height, seed=seed)
+    rec = sim.simulate(0.8, height=height, seed=seed)  # collision at 0.48 s, after settling
     res = det.detect(rec.y, rec.F)
     return {"design": design, "realisation": det.realisation, "height": height,
             "detected": res.detected, "t_collision": rec.t_collision,

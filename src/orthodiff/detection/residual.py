@@ -101,6 +101,10 @@ class LinearResidual:
         which starts from a zero state, then starts as if the signal had always been at its
         first value (no start-up transient), and floating-point cancellation of large offsets
         is avoided.  Streams do the same with the first sample they see.
+    settle : int
+        Outputs before this sample index are NaN, like the warm-up of an FIR term: the time a
+        recursive realisation (IIR, notch) needs before its start-up transient (a signal that
+        was not constant before the first sample) has died out.
     name : str
         A label.
 
@@ -122,6 +126,7 @@ class LinearResidual:
     fold_gains: bool = True
     combine: bool = False
     remove_offset: bool = False
+    settle: int = 0
     name: str = "residual"
     inputs: tuple = field(init=False)
     ts: float = field(init=False)
@@ -151,6 +156,8 @@ class LinearResidual:
                     f"all terms must share one delay (they estimate derivatives at the same "
                     f"instant); got delay={t.filter.delay!r} s and delay={delay!r} s"
                 )
+        if isinstance(self.settle, bool) or not isinstance(self.settle, int) or self.settle < 0:
+            raise ValueError(f"settle={self.settle!r} must be an integer >= 0")
         if self.post is not None:
             if not isinstance(self.post, DiscreteFilter):
                 raise ValueError(f"post={self.post!r} must be a DiscreteFilter or None")
@@ -169,9 +176,9 @@ class LinearResidual:
     # ------------------------------------------------------------------ properties
     @cached_property
     def warmup(self) -> int:
-        """Number of leading NaN outputs (the longest warm-up of the terms; for FIR terms the
-        window minus one), found by running the terms on zeros."""
-        w = 0
+        """Number of leading NaN outputs: the longest warm-up of the terms (for FIR terms the
+        window minus one; others found by running them on zeros) or ``settle``."""
+        w = int(self.settle)
         for t in self.terms:
             f = t.filter
             if isinstance(f, FIRFilter):
@@ -221,6 +228,10 @@ class LinearResidual:
             acc = out if acc is None else acc + out
         if self.post is not None:
             acc = self.post.apply(acc, axis=axis, nan_policy="propagate")
+        if self.settle:
+            acc = np.moveaxis(acc, axis, -1).copy()
+            acc[..., : self.settle] = np.nan
+            acc = np.moveaxis(acc, -1, axis)
         return acc
 
     __call__ = apply
@@ -301,6 +312,9 @@ class ResidualStream:
             acc = out if acc is None else acc + out
         if self._post is not None:
             acc = self._post.process(acc)
+        left = self.residual.settle - self.samples_seen
+        if left > 0:
+            acc[:left] = np.nan
         self.samples_seen += acc.size
         return acc
 
