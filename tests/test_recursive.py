@@ -335,7 +335,8 @@ def test_apply_shape_axis_nan_warmup():
     for i in range(3):
         assert np.array_equal(out[:, i], f.apply(X[i]), equal_nan=True)
     ref = f.reference_fir().apply(X.astype(float))
-    assert np.allclose(f.apply(X), ref, equal_nan=True, rtol=1e-9, atol=1e-9 * np.abs(ref[:, 11:]).max())
+    scale = np.abs(ref[:, 11:]).max()
+    assert np.allclose(f.apply(X), ref, equal_nan=True, rtol=1e-9, atol=1e-9 * scale)
     assert f.delay == f.reference_fir().delay and f.delay_samples == pytest.approx(5.5)
 
 

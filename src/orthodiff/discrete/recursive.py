@@ -44,6 +44,11 @@ scale so that the leading coefficient is exactly an integer.  Hence the a-priori
 with ``lambda = 2^bits / 2^ceil(log2 max|w|)`` up to the leading-coefficient adjustment.  The
 realised error is stored on the object (:attr:`RecursiveJacobi.tap_error`).
 
+For (anti)symmetric taps (alpha = beta, N = 0) half the target is rounded and the mirror
+image added: the integer taps are then exactly (anti)symmetric, so the two window ends share
+their multipliers (Example 3.7), at the price of at most twice the error bound.  A common
+factor of the integer taps is divided out (it would only cost state bits).
+
 The integers
 ------------
 The input is quantised to ``input_bits``-bit signed counts (ADC counts): give integer counts
@@ -639,9 +644,9 @@ class RecursiveJacobi(DiscreteFilter):
 
     # ------------------------------------------------------------------ analysis
     def frequency_response(self, w) -> np.ndarray:
-        """``scale * lsb * sum_k Q_k e^{-i w k ts}``: the realised (quantised) filter, in the
-        output units per input unit; evaluated as the equivalent FIR sum (the rational form
-        ``C(z) / (1 - z^-1)^p`` is the same function but ill-conditioned near w = 0)."""
+        """``scale * sum_k Q_k e^{-i w k ts}``: the realised (quantised) filter, output units
+        per input unit (the ``lsb`` cancels); evaluated as the equivalent FIR sum (the rational
+        form ``C(z) / (1 - z^-1)^p`` is the same function but ill-conditioned near w = 0)."""
         from .._validation import as_float_array
 
         w = as_float_array("w", w)
@@ -1036,6 +1041,8 @@ def design_recursive(
                 except StateOverflowError:
                     break
                 res = cand
+                if cand.tap_error(fir)["relative_l2"] <= 1e-15:
+                    break  # the taps are already exact to float precision
                 b += 1
             if res is None:
                 b = max(0, b - 1)
