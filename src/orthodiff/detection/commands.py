@@ -31,7 +31,7 @@ def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
                 k: float = 4.0, seed: int = 0) -> dict:
     """``orthodiff bearing fit``: identify p0..p3 on the first ``identify_seconds`` (0.25 s) of
     a fault-free record, fit the threshold (``k`` std, one-sided) on the rest, and write the
-    model JSON to ``out`` if given.  ``path=None``: 3.25 s of the healthy simulator."""
+    model JSON to ``out`` if given.  ``path=None``: 6.25 s of the healthy simulator."""
     model, info = _fit(path, fs=fs, rpm=rpm, channel=channel, identify_seconds=identify_seconds,
                        k=k, seed=seed)
     if out is not None:
@@ -43,14 +43,14 @@ def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
 def _fit(path, *, fs, rpm, channel, identify_seconds, k, seed):
     """Identify p0..p3 on the first ``identify_seconds`` of a fault-free record and fit the
     threshold on the rest (at least one second is needed in total; the simulator provides
-    3.25 s when ``path`` is None).  Writes the model JSON to ``out`` if given."""
+    6.25 s when ``path`` is None).  Writes the model JSON to ``out`` if given."""
     if path is None:
         sim = BearingSimulator() if fs is None else BearingSimulator(fs=fs)
         if rpm is not None:
             from dataclasses import replace
 
             sim = replace(sim, rpm=rpm)
-        rec = sim.simulate(identify_seconds + 3.0, seed=seed)
+        rec = sim.simulate(identify_seconds + 6.0, seed=seed)
         y, source = rec.channel(), "simulator (healthy)"
     else:
         rec, y = _load(path, fs, rpm, channel)

@@ -61,7 +61,8 @@ class NotchFilter(DiscreteFilter):
     --------
     >>> from orthodiff.detection import NotchFilter
     >>> f = NotchFilter(w0=946.1, Q=30, ts=1e-4)
-    >>> bool(abs(f.frequency_response(946.1)) < 1e-9), round(float(abs(f.frequency_response(0.0))), 12)
+    >>> h0, hr = abs(f.frequency_response(0.0)), abs(f.frequency_response(946.1))
+    >>> bool(hr < 1e-9), round(float(h0), 12)
     (True, 1.0)
     >>> f.cost().operations
     9

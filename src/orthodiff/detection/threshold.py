@@ -19,7 +19,6 @@ available as data (:meth:`GaussianThreshold.cdf_comparison`) and as a plot
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
