@@ -149,3 +149,68 @@ def test_design_json(capsys):
     assert code == 0 and "taps" in out
     code, _, err = run(capsys, "design", "--cutoff", "3")
     assert code == 1 and "--ts" in err
+
+
+@pytest.mark.parametrize(
+    "impl, extra, cls",
+    [
+        ("iir", ["--family", "laguerre", "--alpha", "5", "--N", "0", "--T", "2.8e-3"], "IIRFilter"),
+        ("svf", ["--family", "laguerre", "--alpha", "3", "--cutoff", "2010.6"],
+         "StateVariableFilter"),
+        ("recursive", ["--family", "jacobi", "--alpha", "3", "--beta", "3", "--cutoff", "2010.6"],
+         "RecursiveJacobi"),
+    ],
+)
+def test_design_implementations_and_json_export(tmp_path, capsys, impl, extra, cls):
+    ts = "1e-4" if impl == "iir" else "2e-4"
+    code, out, err = run(capsys, "design", "--ts", ts, "--implementation", impl, *extra, "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["implementation"] == cls and "cost" in s
+    path = tmp_path / "f.json"
+    code, out, err = run(capsys, "design", "--ts", ts, "--implementation", impl, *extra,
+                         "--export", "json", "-o", str(path))
+    assert code == 0, err
+    f = od.from_json(path.read_text())
+    assert type(f).__name__ == cls and f.ts == float(ts)
+
+
+def test_design_export_c_writes_both_files_and_never_overwrites(tmp_path, capsys):
+    args = ["design", "--cutoff", "2010.6", "--ts", "2e-4", "--export", "c", "--name", "jd",
+            "-o", str(tmp_path)]
+    code, out, err = run(capsys, *args)
+    assert code == 0, err
+    assert (tmp_path / "jd.h").read_text().count("jd_step") >= 1
+    assert "jd_init" in (tmp_path / "jd.c").read_text()
+    code, _, err = run(capsys, *args)
+    assert code == 1 and "exists" in err
+    code, _, err = run(capsys, *args[:-1], str(tmp_path / "missing"))
+    assert code == 1 and "existing directory" in err
+
+
+def test_wrong_family_for_implementation(capsys):
+    code, _, err = run(capsys, "design", "--ts", "1e-4", "--cutoff", "300", "--implementation",
+                       "iir")
+    assert code == 1 and "--family laguerre" in err
+    code, _, err = run(capsys, "design", "--ts", "1e-4", "--cutoff", "300", "--implementation",
+                       "iir", "--family", "laguerre", "--alpha", "2.5")
+    assert code == 1 and "alpha" in err
+
+
+def test_response_json_and_plot(tmp_path, capsys):
+    code, out, err = run(capsys, "response", "--family", "jacobi", "--cutoff", "2010.6",
+                         "--points", "50", "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1)
+    w = np.array(s["w"])
+    assert len(w) == 50 and w[0] == pytest.approx(d.cutoff / 100)
+    assert np.allclose(s["amplitude_db"], 20 * np.log10(np.abs(d.frequency_response(w, 1))))
+    assert s["group_delay"][0] == pytest.approx(d.delay, rel=1e-3)
+    png = tmp_path / "r.png"
+    code, out, err = run(capsys, "response", "--family", "laguerre", "--alpha", "5", "--N", "0",
+                         "--cutoff", "300", "--ts", "1e-4", "--implementation", "iir", "--plot",
+                         str(png))
+    assert code == 0, err
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "error norm J" in out

@@ -11,6 +11,8 @@ import math
 import os
 import sys
 
+import numpy as np
+
 EXAMPLE_CUTOFF = 8 * math.pi * 80  # the thesis' omega_0 = 2010.6 rad/s
 
 
@@ -44,6 +46,15 @@ def _add_design_args(p: argparse.ArgumentParser) -> None:
                    help="tap correction (default poly: exact for polynomials of degree <= n)")
     g.add_argument("--tol", type=float, default=1e-4,
                    help="truncation tolerance of infinite kernels (default 1e-4)")
+    g.add_argument("--implementation", default="fir", choices=("fir", "iir", "recursive", "svf"),
+                   help="realisation: FIR (any design), IIR or state-variable filter (Laguerre, "
+                   "integer alpha), recursive (Jacobi, integer alpha and beta)")
+    g.add_argument("--iir-method", default="bilinear",
+                   choices=("bilinear", "euler", "backward_diff", "zoh", "foh"),
+                   help="discretisation of the IIR / state-variable realisation")
+    g.add_argument("--prewarp", type=float, help="bilinear prewarping frequency in rad/s")
+    g.add_argument("--bits", type=int, help="fractional bits of the recursive coefficients")
+    g.add_argument("--lsb", type=float, help="input quantisation step of the recursive filter")
 
 
 def _design_kwargs(a) -> dict:
@@ -65,42 +76,74 @@ def _build(a, ts: float, default_cutoff: float | None = None):
         cutoff = default_cutoff
     d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
                **_design_kwargs(a))
-    f = d.discretize(ts, order=a.order, method=a.method, tol=a.tol,
-                     normalize=None if a.normalize == "none" else a.normalize)
+    normalize = None if a.normalize == "none" else a.normalize
+    impl = getattr(a, "implementation", "fir")
+    if impl == "fir":
+        f = d.discretize(ts, order=a.order, method=a.method, tol=a.tol, normalize=normalize)
+    elif impl in ("iir", "svf"):
+        if d.family != "laguerre":
+            raise ValueError(f"--implementation {impl} needs --family laguerre (got {d.family})")
+        if impl == "iir":
+            f = d.to_iir(ts, order=a.order, method=a.iir_method, prewarp=a.prewarp)
+        else:
+            f = d.state_variable_filter(ts, max_order=a.order, method=a.iir_method,
+                                        prewarp=a.prewarp)
+    else:
+        if d.family != "jacobi":
+            raise ValueError(f"--implementation recursive needs --family jacobi (got {d.family})")
+        kw = {"bits": a.bits} if a.bits is not None else {}
+        if a.lsb is not None:
+            kw["lsb"] = a.lsb
+        f = d.to_recursive(ts, order=a.order, method=a.method, normalize=normalize, **kw)
     return d, f
 
 
 def _summary(d, f) -> dict:
-    r = f.differentiator
-    params = r.params()
-    return {
+    r = getattr(f, "differentiator", None) or d
+    order = getattr(f, "order", None)
+    if order is None:  # a state-variable filter returns orders 0..max_order
+        order = getattr(f, "max_order", None)
+    s = {
         "family": r.family,
-        "parameters": params,
+        "parameters": r.params(),
         "T": r.T,
         "theta": r.theta,
         "theta_mode": r.theta_mode,
         "cutoff": r.cutoff,
         "cutoff_hz": r.cutoff_hz,
-        "order": f.order,
-        "method": f.method,
-        "normalize": f.normalize,
+        "order": order,
+        "implementation": type(f).__name__,
+        "method": getattr(f, "method", None),
+        "normalize": getattr(f, "normalize", None),
         "ts": f.ts,
         "delay": f.delay,
         "delay_samples": f.delay_samples,
-        "window": f.window,
-        "degree_of_exactness": r.degree_of_exactness(f.order),
+        "window": getattr(f, "window", None),
+        "degree_of_exactness": r.degree_of_exactness(order),
     }
+    try:
+        s["cost"] = f.cost().to_dict()
+    except (AttributeError, NotImplementedError):  # pragma: no cover
+        pass
+    return s
 
 
 def _print_summary(s: dict, out) -> None:
     p = ", ".join(f"{k}={v}" for k, v in s["parameters"].items())
-    print(f"{s['family']} differentiator ({p}), order {s['order']}, {s['method']} rule", file=out)
+    how = s["method"] or ""
+    print(f"{s['family']} differentiator ({p}), order {s['order']}, {s['implementation']} "
+          f"{how}", file=out)
     print(f"  realised T      {s['T']:.6g} s   theta {s['theta']:.6g} ({s['theta_mode']})",
           file=out)
     print(f"  cutoff          {s['cutoff']:.6g} rad/s ({s['cutoff_hz']:.6g} Hz)", file=out)
     print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} samples", file=out)
-    print(f"  window          {s['window']} samples   degree of exactness "
-          f"{s['degree_of_exactness']}", file=out)
+    win = f"{s['window']} samples" if s.get("window") is not None else "infinite (recursive)"
+    print(f"  window          {win}   degree of exactness {s['degree_of_exactness']}", file=out)
+    if "cost" in s:
+        c = s["cost"]
+        print(f"  cost per sample {c['multiplications']} mult + {c['additions']} add, storage "
+              f"{c['coefficients']} coefficients, {c['past_inputs']} inputs, "
+              f"{c['past_outputs']} outputs", file=out)
 
 
 def cmd_differentiate(a) -> int:
@@ -162,13 +205,111 @@ def cmd_design(a) -> int:
     if a.ts is None:
         raise ValueError("design needs the sampling period --ts")
     d, f = _build(a, a.ts, default_cutoff=None)
+    if a.export == "json":
+        text = f.to_json()
+        if a.output:
+            _write_new(a.output, text, a.force)
+            print(f"wrote {a.output}")
+        else:
+            print(text)
+        return 0
+    if a.export == "c":
+        files = f.to_c(a.name)
+        folder = a.output or "."
+        if not os.path.isdir(folder):
+            raise ValueError(f"-o {folder!r} must be an existing directory for --export c")
+        for fname, text in files.items():
+            _write_new(os.path.join(folder, fname), text, a.force)
+        print("wrote " + ", ".join(os.path.join(folder, k) for k in files))
+        return 0
     s = _summary(d, f)
-    s["taps"] = f.taps.tolist()
+    taps = getattr(f, "taps", None)
+    if taps is not None:
+        s["taps"] = np.asarray(taps).tolist()
     if a.json:
         print(json.dumps(s))
         return 0
     _print_summary(s, sys.stdout)
-    print("  taps            " + " ".join(f"{v:.6g}" for v in f.taps))
+    if taps is not None:
+        print("  taps            " + " ".join(f"{v:.6g}" for v in np.asarray(taps)))
+    return 0
+
+
+def _write_new(path: str, text: str, force: bool) -> None:
+    try:
+        with open(path, "w" if force else "x") as fh:
+            fh.write(text)
+    except FileExistsError:
+        raise ValueError(f"{path!r} exists; choose another output or pass --force") from None
+
+
+def cmd_response(a) -> int:
+    from . import spectra
+    from .api import design
+
+    cutoff = a.cutoff
+    if cutoff is None and a.cutoff_hz is None and a.T is None:
+        raise ValueError("give the bandwidth: --cutoff (rad/s), --cutoff-hz or --T")
+    d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=a.ts, order=a.order,
+               **_design_kwargs(a))
+    f = None
+    if a.ts is not None:
+        d, f = _build(a, a.ts)
+        d = getattr(f, "differentiator", None) or d
+    wc = d.cutoff
+    wmax = a.wmax if a.wmax is not None else (math.pi / a.ts if a.ts else 100 * wc)
+    wmin = a.wmin if a.wmin is not None else wc / 100
+    if not (0 < wmin < wmax):
+        raise ValueError(f"need 0 < wmin={wmin!r} < wmax={wmax!r}")
+    if a.points < 2:
+        raise ValueError(f"points={a.points!r} must be >= 2")
+    w = np.geomspace(wmin, wmax, a.points)
+    n = a.order
+    h = spectra.frequency_response(d, w, n)
+    out = {
+        "design": _summary(d, f) if f is not None else {"family": d.family,
+                                                          "parameters": d.params(),
+                                                          "T": d.T, "cutoff": wc,
+                                                          "delay": d.delay},
+        "w": w.tolist(),
+        "amplitude_db": (20 * np.log10(np.maximum(np.abs(h), 1e-300))).tolist(),
+        "phase": spectra.phase(d, w, n).tolist(),
+        "group_delay": spectra.group_delay(d, w).tolist(),
+    }
+    if f is not None:
+        hd = f.frequency_response(w)
+        if np.ndim(hd) == 2:  # state-variable filter: one row per order
+            hd = hd[-1]
+        hd = hd * np.exp(1j * w * f.delay - 1j * w * d.delay)
+        out["discrete_amplitude_db"] = (20 * np.log10(np.maximum(np.abs(hd), 1e-300))).tolist()
+        J = f.error_norm()
+        out["error_norm_db"] = float(np.max(J)) if np.ndim(J) else float(J)
+    if a.plot:
+        from . import plotting
+
+        plt = plotting._plt()
+        fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+        plotting.plot_amplitude(f if f is not None else d, w, order=n, ax=axes[0])
+        plotting.plot_phase(f if f is not None else d, w, order=n, ax=axes[1])
+        fig.tight_layout()
+        if os.path.exists(a.plot) and not a.force:
+            raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
+        fig.savefig(a.plot, dpi=120)
+        plt.close(fig)
+        out["plot"] = a.plot
+    if a.json:
+        print(json.dumps(out))
+        return 0
+    print(f"{d.family} differentiator {d.params()}: cutoff {wc:.6g} rad/s, delay {d.delay:.6g} s")
+    if "error_norm_db" in out:
+        print(f"  error norm J of the discrete filter: {out['error_norm_db']:.2f} dB")
+    print(f"  {'w [rad/s]':>12s} {'|G| [dB]':>10s} {'phase [rad]':>12s} {'group delay [s]':>16s}")
+    step = max(1, a.points // 12)
+    for i in range(0, a.points, step):
+        print(f"  {w[i]:12.5g} {out['amplitude_db'][i]:10.2f} {out['phase'][i]:12.4f} "
+              f"{out['group_delay'][i]:16.6g}")
+    if a.plot:
+        print(f"  wrote {a.plot}")
     return 0
 
 
@@ -193,8 +334,25 @@ def build_parser() -> argparse.ArgumentParser:
     g = sub.add_parser("design", help="design a discrete differentiator and print it")
     g.add_argument("--ts", type=float, help="sampling period in seconds")
     g.add_argument("--json", action="store_true", help="print the design as JSON")
+    g.add_argument("--export", choices=("json", "c"),
+                   help="export the filter: JSON (to stdout or -o FILE) or C99 (into -o DIR)")
+    g.add_argument("--name", default="orthodiff_filter", help="C identifier for --export c")
+    g.add_argument("-o", "--output", help="file (json) or existing directory (c)")
+    g.add_argument("--force", action="store_true", help="allow replacing existing files")
     _add_design_args(g)
     g.set_defaults(func=cmd_design)
+    r = sub.add_parser("response", help="frequency response of a design (and its discrete "
+                       "realisation when --ts is given)")
+    r.add_argument("--ts", type=float, help="sampling period: also analyse the discrete filter")
+    r.add_argument("--wmin", type=float, help="lowest frequency in rad/s (default cutoff/100)")
+    r.add_argument("--wmax", type=float, help="highest frequency in rad/s (default Nyquist or "
+                   "100 cutoff)")
+    r.add_argument("--points", type=int, default=400, help="number of frequencies (log grid)")
+    r.add_argument("--plot", help="write amplitude and phase to this PNG (needs matplotlib)")
+    r.add_argument("--force", action="store_true", help="allow replacing an existing plot")
+    r.add_argument("--json", action="store_true", help="print the numbers as JSON")
+    _add_design_args(r)
+    r.set_defaults(func=cmd_response)
     return p
 
 
@@ -214,6 +372,10 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except KeyboardInterrupt:  # pragma: no cover
         return 130
+    except Exception as exc:  # pragma: no cover - a bug: still one line, never a traceback
+        print(f"orthodiff: internal error: {type(exc).__name__}: {exc} (please report)",
+              file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -88,7 +88,8 @@ def plot_amplitude(
         with np.errstate(divide="ignore"):
             return 20 * np.log10(a)
 
-    ax.plot(w, conv(np.abs(d.frequency_response(w, n))), label=label or f"{d.family} (continuous)")
+    cont = conv(np.abs(d.frequency_response(w, n)))
+    ax.plot(w, cont, label=label or f"{d.family} (continuous)")
     if filt is not None:
         from .discrete.analysis import error_spectrum
 
@@ -105,6 +106,12 @@ def plot_amplitude(
         with np.errstate(divide="ignore"):
             ax.plot(w[sel], conv(lo[sel]), color="0.5", lw=0.8)
     ax.set_xscale("log")
+    if db:
+        # zeros of a discrete response (bilinear at Nyquist) or of the envelopes go to -inf:
+        # keep the view on the continuous spectrum
+        finite = cont[np.isfinite(cont)]
+        if finite.size:
+            ax.set_ylim(bottom=max(ax.get_ylim()[0], float(finite.min()) - 40.0))
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("amplitude (dB)" if db else "amplitude")
     ax.legend(fontsize="small")
