@@ -214,3 +214,22 @@ def test_response_json_and_plot(tmp_path, capsys):
     assert code == 0, err
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "error norm J" in out
+
+
+def test_identify_first_order_model_from_csv(tmp_path, capsys):
+    ts = 1e-3
+    t = np.arange(0, 3, ts)
+    u = np.sin(3 * t) + np.sin(11 * t)
+    # x' = -x + u/... : x solves x' = -x + u in steady state (sum of two sines)
+    x = (np.sin(3 * t) - 3 * np.cos(3 * t)) / 10 + (np.sin(11 * t) - 11 * np.cos(11 * t)) / 122
+    path = tmp_path / "s.csv"
+    np.savetxt(path, np.column_stack([t, x, u]), delimiter=",", header="t,x,u", comments="",
+               fmt="%.17g")
+    code, out, err = run(capsys, "identify", str(path), "--model", "d1(x) = x + u", "--cutoff",
+                         "100", "--alpha", "3", "--beta", "3", "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    est = s["models"][0]["parameters"]
+    assert list(est.values()) == pytest.approx([-1.0, 1.0], abs=1e-4)
+    code, _, err = run(capsys, "identify", str(path))
+    assert code == 1 and "--model" in err

@@ -313,6 +313,41 @@ def cmd_response(a) -> int:
     return 0
 
 
+def cmd_identify(a) -> int:
+    from .estimation import identify
+    from .families import Jacobi
+    from .io import read_table, sampling_period
+
+    table = read_table(a.input)
+    if a.ts is not None:
+        ts = a.ts
+    elif "t" in table.names or "time" in table.names:
+        ts = sampling_period(table.column("t" if "t" in table.names else "time"))
+    else:
+        raise ValueError(f"{a.input!r} has no time column 't'/'time': give --ts")
+    if not a.model:
+        raise ValueError("give at least one --model 'lhs = rhs', e.g. 'd1(x) = x + u'")
+    signals = {n: table.column(n) for n in table.names if n not in ("t", "time")}
+    d = Jacobi.from_cutoff(a.cutoff, alpha=a.alpha, beta=a.beta, N=0, ts=ts)
+    results = []
+    for m in a.model:
+        res = identify(signals, m, ts, d, method=a.method, gain=a.gain, p=a.p)
+        results.append(res)
+    if a.json:
+        print(json.dumps({
+            "differentiator": d.params(), "ts": ts,
+            "models": [{"model": m, "method": r.method, "parameters": dict(zip(r.names,
+                        map(float, r.theta))), "residual_rms": r.residual_rms}
+                       for m, r in zip(a.model, results)],
+        }))
+        return 0
+    print(f"{a.input}: {table.data.shape[0]} samples, ts={ts:g} s; modulating function {d!r}")
+    for m, r in zip(a.model, results):
+        print(f"model {m}")
+        print(r.table())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="orthodiff",
@@ -353,6 +388,21 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--json", action="store_true", help="print the numbers as JSON")
     _add_design_args(r)
     r.set_defaults(func=cmd_response)
+    i = sub.add_parser("identify", help="identify a linear model's parameters from a CSV of "
+                       "signals (differentiators as modulating functions)")
+    i.add_argument("input", help="CSV with a header naming the signals (and 't' or 'time')")
+    i.add_argument("--model", action="append",
+                   help="'lhs = rhs', terms dK(name) for the K-th derivative; repeatable")
+    i.add_argument("--ts", type=float, help="sampling period (default: from the time column)")
+    i.add_argument("--cutoff", type=float, default=250.0, help="Jacobi cutoff in rad/s")
+    i.add_argument("--alpha", type=float, default=40.0, help="Jacobi alpha (N = 0)")
+    i.add_argument("--beta", type=float, default=40.0, help="Jacobi beta")
+    i.add_argument("--method", default="ls",
+                   choices=("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic"))
+    i.add_argument("--gain", type=float, default=1.0, help="adaptation gain (online methods)")
+    i.add_argument("--p", type=float, default=1.0, help="exponent p of gDREM / modified DREM")
+    i.add_argument("--json", action="store_true", help="print the estimates as JSON")
+    i.set_defaults(func=cmd_identify)
     return p
 
 
@@ -364,7 +414,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         return a.func(a)
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, ImportError) as exc:
         if isinstance(exc, BrokenPipeError):  # pragma: no cover - output piped into head
             return 0
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
