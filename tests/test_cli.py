@@ -233,3 +233,21 @@ def test_identify_first_order_model_from_csv(tmp_path, capsys):
     assert list(est.values()) == pytest.approx([-1.0, 1.0], abs=1e-4)
     code, _, err = run(capsys, "identify", str(path))
     assert code == 1 and "--model" in err
+
+
+def test_collision_and_bearing_commands(tmp_path, capsys):
+    code, out, err = run(capsys, "collision", "--height", "0.05", "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["detected"] and 0 < s["detection_delay"] < 0.02
+    code, _, err = run(capsys, "collision", "--design", "kalman")
+    assert code == 1 and "design='kalman'" in err
+    model = tmp_path / "m.json"
+    code, out, err = run(capsys, "bearing", "fit", "-o", str(model), "--json")
+    assert code == 0, err and model.exists()
+    code, _, err = run(capsys, "bearing", "fit", "-o", str(model))
+    assert code == 1 and "exists" in err
+    code, out, err = run(capsys, "bearing", "monitor", "--model", str(model), "--simulate",
+                         "outer-race", "--json")
+    assert code == 0, err
+    assert json.loads(out)["ratio_max"] > 1

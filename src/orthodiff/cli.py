@@ -348,6 +348,37 @@ def cmd_identify(a) -> int:
     return 0
 
 
+def _emit(d: dict, as_json: bool) -> int:
+    from .detection.commands import format_report
+
+    print(json.dumps(d) if as_json else format_report(d))
+    return 0
+
+
+def cmd_bearing(a) -> int:
+    from .detection import commands
+
+    if a.bearing_command == "fit":
+        if a.output and os.path.exists(a.output) and not a.force:
+            raise ValueError(f"{a.output!r} exists; choose another output or pass --force")
+        if a.input and a.output and os.path.abspath(a.input) == os.path.abspath(a.output):
+            raise ValueError(f"-o {a.output!r} is the input file; refusing to overwrite it")
+        d = commands.bearing_fit(a.input, fs=a.fs, rpm=a.rpm, channel=a.channel, out=a.output)
+        return _emit(d, a.json)
+    if a.plot and os.path.exists(a.plot) and not a.force:
+        raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
+    d = commands.bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
+                                 fs=a.fs, plot=a.plot)
+    return _emit(d, a.json)
+
+
+def cmd_collision(a) -> int:
+    from .detection import commands
+
+    d = commands.collision(a.height, a.design, realisation=a.realisation, seed=a.seed)
+    return _emit(d, a.json)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="orthodiff",
@@ -403,6 +434,32 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--p", type=float, default=1.0, help="exponent p of gDREM / modified DREM")
     i.add_argument("--json", action="store_true", help="print the estimates as JSON")
     i.set_defaults(func=cmd_identify)
+    b = sub.add_parser("bearing", help="rolling-element-bearing monitoring (thesis 4.2)")
+    bsub = b.add_subparsers(dest="bearing_command", required=True)
+    bf = bsub.add_parser("fit", help="identify the healthy model on 0.25 s and fit a threshold")
+    bm = bsub.add_parser("monitor", help="residual, threshold and verdict for a record")
+    for q in (bf, bm):
+        q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "
+                       "omitted: the bearing simulator")
+        q.add_argument("--fs", type=float, help="sampling frequency in Hz")
+        q.add_argument("--rpm", type=float, help="shaft speed in rpm")
+        q.add_argument("--channel", help="channel name (e.g. DE, FE, BA)")
+        q.add_argument("--json", action="store_true", help="print JSON")
+        q.add_argument("--force", action="store_true", help="allow replacing output files")
+    bf.add_argument("-o", "--output", help="write the model JSON here")
+    bm.add_argument("--model", help="model JSON from 'bearing fit' (default: fit on simulator)")
+    bm.add_argument("--simulate", choices=("healthy", "outer-race", "inner-race", "ball"),
+                    help="monitor a simulated record of this kind")
+    bm.add_argument("--plot", help="write the residual against the threshold to this PNG")
+    b.set_defaults(func=cmd_bearing)
+    co = sub.add_parser("collision", help="collision detection on the simulated levitated plate "
+                        "(thesis 4.1)")
+    co.add_argument("--height", type=float, default=0.03, help="falling height in m")
+    co.add_argument("--design", default="jacobi", help="jacobi or laguerre-notch")
+    co.add_argument("--realisation", help="fir, recursive or iir (default per design)")
+    co.add_argument("--seed", type=int, default=1)
+    co.add_argument("--json", action="store_true", help="print JSON")
+    co.set_defaults(func=cmd_collision)
     return p
 
 

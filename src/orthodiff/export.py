@@ -67,6 +67,7 @@ _FILTER_TYPES = {
     "iir": ("orthodiff.discrete.iir", "IIRFilter"),
     "svf": ("orthodiff.discrete.svf", "StateVariableFilter"),
     "recursive": ("orthodiff.discrete.recursive", "RecursiveJacobi"),
+    "notch": ("orthodiff.detection.notch", "NotchFilter"),
 }
 
 
