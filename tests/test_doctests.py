@@ -14,6 +14,13 @@ MODULES = [
     "orthodiff.families.laguerre",
     "orthodiff.families.hermite",
     "orthodiff.discrete.fir",
+    "orthodiff.discrete.recursive",
+    "orthodiff.discrete.iir",
+    "orthodiff.discrete.svf",
+    "orthodiff.discrete.analysis",
+    "orthodiff.spectra",
+    "orthodiff.streaming",
+    "orthodiff.export",
 ]
 
 

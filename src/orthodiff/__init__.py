@@ -43,6 +43,8 @@ _LAZY_NAMES = {
     "StateVariableFilter": ("orthodiff.discrete.svf", "StateVariableFilter"),
     "HighGainDifferentiator": ("orthodiff.discrete.svf", "HighGainDifferentiator"),
     "RecursiveJacobi": ("orthodiff.discrete.recursive", "RecursiveJacobi"),
+    "StateOverflowError": ("orthodiff.discrete.recursive", "StateOverflowError"),
+    "QuantisationWarning": ("orthodiff.discrete.recursive", "QuantisationWarning"),
 }
 
 

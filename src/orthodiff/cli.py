@@ -55,6 +55,8 @@ def _add_design_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--prewarp", type=float, help="bilinear prewarping frequency in rad/s")
     g.add_argument("--bits", type=int, help="fractional bits of the recursive coefficients")
     g.add_argument("--lsb", type=float, help="input quantisation step of the recursive filter")
+    g.add_argument("--input-bits", type=int, default=16,
+                   help="ADC width of the recursive filter's integer input (default 16)")
 
 
 def _design_kwargs(a) -> dict:
@@ -92,6 +94,7 @@ def _build(a, ts: float, default_cutoff: float | None = None):
         if d.family != "jacobi":
             raise ValueError(f"--implementation recursive needs --family jacobi (got {d.family})")
         kw = {"bits": a.bits} if a.bits is not None else {}
+        kw["input_bits"] = a.input_bits
         if a.lsb is not None:
             kw["lsb"] = a.lsb
         f = d.to_recursive(ts, order=a.order, method=a.method, normalize=normalize, **kw)
