@@ -144,7 +144,7 @@ class Hermite(Differentiator):
     def cutoff(self) -> float:
         """The lowest frequency (rad/s) where the amplitude falls to -3 dB."""
         xmax = 8.0 * math.sqrt(self.N + 1.0) + 4.0 * abs(self.theta) + 20.0
-        x = np.linspace(0.0, xmax, 20001)
+        x = np.linspace(0.0, xmax, 4001)
         with np.errstate(under="ignore"):
             amp = np.abs(self._poly_factor(x)) * np.exp(-(x**2) / 4)
         below = np.nonzero(amp <= _MINUS_3DB)[0]
@@ -161,7 +161,7 @@ class Hermite(Differentiator):
 
     def _fir_window(self, ts, order, tol):
         halfwidth = (math.sqrt(2.0 * (self.N + order) + 1.0) + 9.0) * self.T
-        grid = np.linspace(self.mu - halfwidth, self.mu + halfwidth, 40001)
+        grid = np.linspace(self.mu - halfwidth, self.mu + halfwidth, 8001)
         start, end = truncation_lags(self, order, grid, tol)
         if start < 0:
             raise ValueError(

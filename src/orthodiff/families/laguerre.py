@@ -154,7 +154,7 @@ class Laguerre(Differentiator):
     def _fir_window(self, ts, order, tol):
         n_eff = self.alpha + self.N + order + 1
         umax = n_eff + 14.0 * math.sqrt(n_eff) + 60.0
-        grid = np.linspace(0.0, umax * self.T, 40001)[1:]
+        grid = np.linspace(0.0, umax * self.T, 8001)[1:]
         _, end = truncation_lags(self, order, grid, tol)
         L = max(1, math.ceil(end / ts - 1e-9))
         return self, L
