@@ -68,7 +68,7 @@ FAMILIES = ("jacobi", "laguerre", "hermite")
 PREFER = ("delay", "noise")
 STRATEGIES = ("multistart", "differential_evolution")
 REALIZATIONS = ("fir", "iir")
-_INFEASIBLE = 10.0  # objective offset of infeasible points (feasible objectives lie in [0, ~1])
+_INFEASIBLE = 1e6  # objective offset of infeasible points (feasible ones are delays in samples)
 
 
 class AutotuneWarning(OrthodiffWarning):
@@ -415,7 +415,8 @@ class _Problem:
             viol["max_window"] = fn.window - self.max_window
         obj = self.secondary(cand, fn, d)
         cand.objective = obj
-        skip_j = lazy_best is not None and not viol and obj >= lazy_best
+        # J is only needed where it can decide: not for points already infeasible or worse
+        skip_j = bool(viol) or (lazy_best is not None and obj >= lazy_best)
         if with_j and not skip_j:
             # power-of-two Gauss-Legendre rules (cached) instead of error_norm's refinement:
             # singular kernels (alpha near order - 1) would make that refinement expensive
@@ -425,22 +426,23 @@ class _Problem:
         cand.violations = viol
         cand.feasible = not viol and not math.isnan(cand.error_norm_db)
         if viol:
-            cand.objective = _INFEASIBLE + sum(min(v, 100.0) for v in viol.values()) / 10.0
+            cand.objective = _INFEASIBLE * (1.0 + sum(min(v, 100.0) for v in viol.values()) / 1e3)
         return cand
 
     def secondary(self, cand, fn, d) -> float:
-        scale = self.n * self.ts
+        """The objective on the level set, in samples (delay) or dB (noise gain)."""
+        ts = self.ts
         if self.prefer == "delay":
-            obj = cand.delay / scale
-        else:  # white-noise power gain of the derivative filter, in dB, mapped to [0, 1)
-            g = cand.noise_gain * self.ts ** (2 * self.order)
-            obj = 0.5 + math.atan(10 * math.log10(g) / 20.0) / math.pi
+            obj = cand.delay / ts
+        else:  # white-noise power gain of the derivative filter (taps in units of ts^-n)
+            g = cand.noise_gain * ts ** (2 * self.order)
+            obj = 10 * math.log10(g) + 1000.0  # offset keeps feasible objectives positive
         if self.gd_band is not None:
             w = np.linspace(self.gd_band[0], self.gd_band[1], 33)
             gd = np.asarray(d.group_delay(w), dtype=float)
             cand.group_delay = (float(np.mean(gd)), float(np.var(gd)))
             wm, wv = self.gd_weights
-            obj += wm * cand.group_delay[0] / scale + wv * cand.group_delay[1] / scale**2
+            obj += wm * cand.group_delay[0] / ts + wv * cand.group_delay[1] / ts**2
         return obj
 
 
@@ -1164,8 +1166,19 @@ def _infeasible_message(prob, sols) -> str:
               "max_delay": ("max_delay", prob.max_delay, "s", c.delay),
               "max_window": ("max_window", prob.max_window, "samples", c.window)}
     parts = []
+    if "max_delay" in v:
+        reach = _smallest_admissible_delay(prob)
+        bounds["max_delay"] = ("max_delay", prob.max_delay, "s", reach)
     for k in v:
-        if k in bounds:
+        if k == "max_delay" and bounds[k][3] is None:
+            parts.append(f"max_delay={prob.max_delay!r} s ({prob.max_delay / prob.ts:.3g} "
+                         "samples), or j_max/kn_max: no evaluated design meets both")
+        elif k == "max_delay":
+            name, b, unit, val = bounds[k]
+            parts.append(f"max_delay={b!r} s ({b / prob.ts:.3g} samples): the smallest delay of "
+                         f"an admissible filter found is {val:.4g} s ({val / prob.ts:.4g} "
+                         "samples)")
+        elif k in bounds:
             name, b, unit, val = bounds[k]
             parts.append(f"{name}={b!r} {unit} (best reached {val:.4g} {unit})")
         else:
@@ -1174,6 +1187,19 @@ def _infeasible_message(prob, sols) -> str:
         parts.append(f"the signal of {prob.n} samples may be shorter than any admissible window")
     return (f"no {prob.family} differentiator with kappa_P={prob.kappa:g} satisfies the "
             f"constraints; relax " + ", ".join(parts))
+
+
+def _smallest_admissible_delay(prob):
+    """Smallest delay among evaluated designs that break only the delay bound."""
+    pool = [c for c in prob.cache.values() if c.design is not None
+            and set(c.violations) <= {"max_delay"}]
+    pool.sort(key=lambda c: c.delay)
+    for c in pool:
+        if math.isnan(c.error_norm_db):
+            c.error_norm_db = _quick_error_norm_db(prob.fir(c.shape, c.design.T, prob.order))
+        if c.error_norm_db <= prob.j_max:
+            return c.delay
+    return None
 
 
 def _finish(prob, fam, best, sols, t0, strategy, seed, realization, iir_method, integer_info):
@@ -1191,7 +1217,11 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, iir_method, 
     from .discrete.analysis import error_norm
     from .spectra import attenuation
 
-    J = float(error_norm(fir_n, db=True))
+    # error_norm's refinement targets a relative accuracy that round-off denies far below
+    # -200 dB; a J far below the bound is reported from the capped rule (within ~1e-3 of J)
+    J = _quick_error_norm_db(fir_n)
+    if J > prob.j_max - 20.0:
+        J = float(error_norm(fir_n, db=True))
     kN = float(attenuation(realised, math.pi / ts, order, db=True))
     cons = {
         "j_max": {"value": J, "bound": prob.j_max, "ok": J <= prob.j_max},
