@@ -994,6 +994,8 @@ def _tune_family(fam, *, bounds, t0, common, strategy, seed, n_starts, n_local, 
     # Jacobi: remove the whole-sample mismatch with a one-dimensional solve in the shape
     if fam == "jacobi":
         best = _polish_jacobi(prob, best, box)
+    elif fam == "laguerre" and not integer_alpha:
+        best = _polish_laguerre(prob, best, box)
     integer_info = None
     if integer_alpha:
         integer_info = _integer_report(prob, best, box, strategy, seed, n_starts, n_local,
@@ -1123,11 +1125,27 @@ def _polish_jacobi(prob, best, box):
         if tried:
             break
     if not tried:
-        warnings.warn(f"the Jacobi window is a whole number of samples ({L}); kappa_P reaches "
-                      f"{best.kappa_p:.6g} instead of {prob.kappa:g} (cost {best.cost:.2e})",
-                      AutotuneWarning, stacklevel=4)
         return best
     return min(tried, key=lambda c: (c.cost > 1e-6, c.objective))
+
+
+def _polish_laguerre(prob, best, box):
+    """The window of an infinite kernel is a whole number of samples, so kappa_P(T) jumps
+    (by about the truncated mass) where the window grows; if the root fell on a jump, a tiny
+    change of alpha moves the jump away from the crossing."""
+    if best.cost < 1e-9:
+        return best
+    lo, hi = box[0]
+    a = best.shape[0]
+    for rel in (1e-4, 3e-4, 1e-3, 3e-3, 1e-2):
+        for sgn in (1, -1):
+            v = min(max(a * (1 + sgn * rel), lo), hi)
+            c = prob.evaluate((v,))
+            if c.design is not None and math.isnan(c.error_norm_db):
+                prob.fill(c, c.design.T, c.kappa_p)
+            if c.feasible and c.cost < 1e-9:
+                return c
+    return best
 
 
 def _integer_report(prob, best, box, strategy, seed, n_starts, n_local, maxiter, popsize):
@@ -1240,9 +1258,15 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, iir_method, 
         if "delay" in c and "delay" in locs[0]:
             c["delay_vs_chosen_samples"] = (c["delay"] - locs[0]["delay"]) / ts
         c["objective_vs_chosen"] = c["objective"] - locs[0]["objective"]
+    cost = abs(kp - prob.kappa) / prob.kappa
+    if cost > 1e-6:
+        warnings.warn(
+            f"kappa_P reaches {kp:.7g} instead of {prob.kappa:g} (cost (3.30a) {cost:.2e}): the "
+            f"window is a whole number of samples ({getattr(fir_n, 'window', '?')}) and kappa_P "
+            "jumps where it grows; the constraints hold", AutotuneWarning, stacklevel=3)
     return AutotuneResult(
         family=fam, order=order, kappa=prob.kappa, kappa_p=kp,
-        cost=abs(kp - prob.kappa) / prob.kappa, differentiator=realised, filter=filt,
+        cost=cost, differentiator=realised, filter=filt,
         error_norm_db=J, nyquist_attenuation_db=kN, delay=filt.delay,
         delay_samples=filt.delay / ts, window=getattr(filt, "window", None),
         cutoff=realised.cutoff, evaluations=prob.evaluations,

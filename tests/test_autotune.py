@@ -1,0 +1,332 @@
+"""Automatic tuning (thesis section 3.4): problem (3.30), its options, results, CLI helpers."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import orthodiff as od
+from orthodiff import autotune as at
+from orthodiff.autotune import AutotuneComparison, AutotuneResult, autotune, kappa_p
+from orthodiff.discrete.analysis import error_norm
+from orthodiff.discrete.fir import FIRFilter
+
+FAST = dict(n_starts=3, n_local=1, maxiter=15)
+
+
+@pytest.fixture(scope="module")
+def sig():
+    return od.examples.two_sines()
+
+
+@pytest.fixture(scope="module")
+def lag(sig):
+    return autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99, **FAST)
+
+
+def _independent_kappa(res, y):
+    """kappa_P from the result's design through the public discretize/apply path."""
+    d = res.differentiator
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.OrthodiffWarning)
+        f0 = d.discretize(res.ts, 0) if d.family != "hermite" else None
+    if f0 is None:  # the realised Hermite design starts at lag 0; rebuild from the filter
+        f0 = od.Hermite(N=d.N, T=d.T, mu=d.mu + 1e-9, theta=d.theta_mode).discretize(res.ts, 0)
+    out = f0.apply(y)[f0.window - 1:]
+    # the outputs refer to t_k - delay: compare with the same stretch of y (integer part +
+    # linear interpolation of the cumulative power)
+    c = np.concatenate([[0.0], np.cumsum(y * y)])
+    dly = f0.delay_samples
+    a, b = f0.window - 1 - dly, y.size - dly
+    pa, pb = np.interp([a, b], np.arange(y.size + 1), c)
+    return float(np.mean(out**2) / ((pb - pa) / (b - a)))
+
+
+# ----------------------------------------------------------------------------- kappa_P
+
+
+def test_kappa_p_of_a_pure_delay_is_one(sig):
+    # a pure integer delay keeps all the power: with the delay alignment the ratio is 1
+    # exactly; reporting the wrong delay compares different stretches of the signal
+    ramp = np.linspace(1.0, 2.0, 2000)
+    for y in (sig.y, ramp):
+        for D in (0, 3, 150):
+            taps = np.zeros(D + 1)
+            taps[D] = 1.0
+            f = FIRFilter(taps=taps, ts=sig.ts, order=0, delay=D * sig.ts)
+            assert kappa_p(f, y) == pytest.approx(1.0, abs=1e-12)
+    f = FIRFilter(taps=taps, ts=sig.ts, order=0, delay=0.0)  # the 150-sample delay misreported
+    assert kappa_p(f, ramp) < 0.95
+
+
+def test_kappa_p_decreases_with_the_scale(sig):
+    # Fig. 3.21: kappa_P falls monotonically as T grows (aligned ratio)
+    ks = []
+    for T in np.geomspace(1e-3, 6e-3, 12):
+        d = od.Hermite(N=1, T=T, mu=12 * T)
+        ks.append(kappa_p(d.discretize(sig.ts, 0), sig.y))
+    assert np.all(np.diff(ks) < 0)
+
+
+def test_fast_fir_path_equals_discretize(sig):
+    kw = dict(y=sig.y, ts=sig.ts, order=1, kappa=0.99, N=1, theta="min-delay",
+              method="midpoint", normalize="poly", tol=1e-4, center=False, j_max=-60,
+              kn_max=-50, max_delay=None, disturbances=(), gd_band=None, gd_weights=(1, 1),
+              prefer="delay", max_window=1000, progress=None)
+    for fam, shape, T in (("laguerre", (3.3,), 9.3e-4), ("hermite", (), 2.7e-3),
+                          ("jacobi", (3.0, 5.0), 60 * sig.ts)):
+        prob = at._Problem(family=fam, bounds=[], **kw)
+        for order in (0, 1):
+            fast = prob.fir(shape, T, order)
+            ref = prob.make(shape, T).discretize(sig.ts, order)
+            assert fast.window == ref.window
+            np.testing.assert_allclose(fast.taps, ref.taps, rtol=0, atol=1e-12 * np.abs(
+                ref.taps).max())
+            assert fast.delay == pytest.approx(ref.delay, abs=1e-15)
+
+
+def test_power_cutoff_of_an_ideal_split():
+    # 10 Hz carries 25/26 of the power, 80 Hz 1/26: the 0.99 split lies at 80 Hz
+    ts = 1e-3
+    t = np.arange(1000) * ts
+    y = 5 * np.sin(2 * np.pi * 10 * t) + np.sin(2 * np.pi * 80 * t)
+    assert at._power_cutoff(y, ts, 0.95) == pytest.approx(2 * np.pi * 10, rel=1e-9)
+    assert at._power_cutoff(y, ts, 0.99) == pytest.approx(2 * np.pi * 80, rel=1e-9)
+
+
+# ----------------------------------------------------------------------------- (3.30)
+
+
+def test_laguerre_solves_330(sig, lag):
+    assert isinstance(lag, AutotuneResult)
+    assert lag.cost < 1e-5  # the thesis' level: "always below 1e-5"
+    assert lag.kappa_p == pytest.approx(_independent_kappa(lag, sig.y), abs=1e-12)
+    # constraints at the solution, recomputed with the library's converged error norm
+    assert error_norm(lag.filter) <= -60 + 1e-6
+    assert lag.differentiator.attenuation(np.pi / sig.ts, n=1, db=True) <= -50
+    assert lag.feasible and all(c["ok"] for c in lag.constraints.values())
+    assert lag.delay == lag.filter.delay and lag.window == lag.filter.window
+    assert lag.cutoff == pytest.approx(lag.differentiator.cutoff)
+    assert lag.evaluations > 0 and lag.seconds > 0
+    # J binds: the delay-minimal point of the level set sits on the J boundary
+    assert lag.error_norm_db == pytest.approx(-60, abs=0.5)
+
+
+@pytest.mark.parametrize("family", ["jacobi", "hermite"])
+def test_other_families_reach_kappa(sig, family):
+    r = autotune(sig.y, sig.ts, order=1, family=family, kappa=0.99, **FAST)
+    assert r.cost < 1e-5
+    assert r.feasible
+    assert error_norm(r.filter) <= -60 + 1e-6
+    if family == "jacobi":
+        assert r.window == round(r.differentiator.T / sig.ts)
+    else:
+        assert r.local_solutions and len(r.local_solutions) == 1
+
+
+def test_second_order_and_kappa_098(sig):
+    r99 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.99, **FAST)
+    r98 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.98, **FAST)
+    assert r99.cost < 1e-5 and r98.cost < 1e-5
+    assert r99.differentiator.alpha > 1  # order 2 needs alpha > 1
+    # "reducing the cutoff frequencies is required to attenuate the signals more" (3.4.2)
+    assert r98.cutoff < r99.cutoff and r98.delay > r99.delay
+
+
+def test_tightening_j_max_moves_the_solution(sig, lag):
+    tight = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99, j_max=-70, **FAST)
+    assert tight.error_norm_db <= -70 + 1e-6
+    assert tight.differentiator.alpha > lag.differentiator.alpha  # steeper stop band
+    assert tight.delay > lag.delay  # the price
+
+
+def test_max_delay_bound(sig):
+    free = autotune(sig.y, sig.ts, order=1, family="laguerre", prefer="noise", **FAST)
+    bound = 0.8 * free.delay
+    lim = autotune(sig.y, sig.ts, order=1, family="laguerre", prefer="noise",
+                   max_delay=bound, **FAST)
+    assert lim.delay <= bound * (1 + 1e-9) < free.delay
+    assert lim.constraints["max_delay"]["ok"]
+    g = lambda r: float(np.sum(r.filter.taps ** 2))  # noqa: E731
+    assert g(lim) >= g(free) * (1 - 1e-9)  # the noise-minimal point was cut off
+    with pytest.raises(ValueError, match=r"relax .*max_delay=.*smallest delay of an admissible"):
+        autotune(sig.y, sig.ts, order=1, family="laguerre", max_delay=4 * sig.ts, **FAST)
+
+
+def test_disturbance_attenuation(sig):
+    w = 5000.0  # rad/s, a disturbance in the stop band (the eigenmode of section 4.1)
+    free = autotune(sig.y, sig.ts, order=1, family="laguerre", **FAST)
+    a_free = free.differentiator.attenuation(w, n=1, db=True)
+    bound = a_free - 10.0
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", disturbances=[(w, bound)], **FAST)
+    assert r.differentiator.attenuation(w, n=1, db=True) <= bound + 1e-9
+    assert r.constraints[f"disturbance@{w:g}"]["ok"]
+    assert r.cost < 1e-5
+
+
+def test_group_delay_penalty_reduces_the_variance(sig):
+    band = (0.0, 600.0)
+    w = np.linspace(*band, 33)
+    kw = dict(order=1, family="jacobi", n_starts=6, n_local=2, maxiter=30)
+    base = autotune(sig.y, sig.ts, group_delay_band=band, group_delay_weights=(0, 0), **kw)
+    pen = autotune(sig.y, sig.ts, group_delay_band=band, group_delay_weights=(0, 1e3), **kw)
+    v = lambda r: float(np.var(r.differentiator.group_delay(w)))  # noqa: E731
+    assert v(pen) < v(base)
+    assert pen.cost < 1e-5 and pen.delay >= base.delay  # the delay-minimal point had more
+
+
+def test_integer_alpha_and_iir(sig, lag):
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", realization="iir", **FAST)
+    from orthodiff.discrete.iir import IIRFilter
+
+    assert isinstance(r.filter, IIRFilter)
+    a = r.differentiator.alpha
+    assert a == round(a)
+    assert r.cost < 1e-5
+    info = r.integer
+    cont, rounded = info["continuous_optimum"], info["closest_integer_same_cutoff"]
+    # the continuous problem is a relaxation of the integer one
+    assert cont["objective"] <= info["integer_optimum"]["objective"] + 1e-9
+    # the thesis' hand procedure (closest integer, same cutoff) misses kappa slightly
+    assert rounded["shape"][0] == round(cont["shape"][0])
+    assert 0 < rounded["cost"] < 1e-2
+    assert "iir_error_norm_db" in r.constraints
+
+
+def test_deterministic_for_a_seed(sig):
+    kw = dict(order=1, family="jacobi", n_starts=2, n_local=1, maxiter=10)
+    a = autotune(sig.y, sig.ts, seed=3, **kw)
+    b = autotune(sig.y, sig.ts, seed=3, **kw)
+    assert a.params == b.params and a.kappa_p == b.kappa_p
+    de1 = autotune(sig.y, sig.ts, order=1, family="laguerre", strategy="differential_evolution",
+                   seed=1, maxiter=3, popsize=3, n_local=1)
+    de2 = autotune(sig.y, sig.ts, order=1, family="laguerre", strategy="differential_evolution",
+                   seed=1, maxiter=3, popsize=3, n_local=1)
+    assert de1.params == de2.params and de1.cost < 1e-5
+
+
+def test_local_solutions_are_reported(sig):
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", n_starts=6, n_local=3, maxiter=15)
+    sols = r.local_solutions
+    assert sols[0]["shape"][0] == pytest.approx(r.differentiator.alpha)
+    for s in sols[1:]:
+        assert s["objective_vs_chosen"] >= -1e-9  # the chosen point is the best one found
+
+
+def test_family_all_table_and_json(sig):
+    r = autotune(sig.y, sig.ts, order=1, family="all", **FAST)
+    assert isinstance(r, AutotuneComparison)
+    assert set(r.results) == {"jacobi", "laguerre", "hermite"}
+    assert r.best is min(r, key=lambda x: x.objective)
+    text = repr(r)
+    for row in ("cutoff freq. in rad/s", "delay in samples", "window length", "kappa_P reached"):
+        assert row in text
+    d = json.loads(r.to_json())
+    assert d["best"] == r.best.family
+    one = json.loads(r["laguerre"].to_json())
+    for key in ("kappa_p", "cost", "error_norm_db", "nyquist_attenuation_db", "delay", "window",
+                "cutoff", "evaluations", "seconds", "differentiator", "filter"):
+        assert key in one
+    assert od.Laguerre.from_dict(one["differentiator"]) == r["laguerre"].differentiator
+    assert "J (3.12) in dB" in str(r["laguerre"])
+
+
+def test_kappa_auto_and_center():
+    rng = np.random.default_rng(0)
+    ts = 1e-3
+    t = np.arange(2000) * ts
+    x = 1.0 + np.sin(2 * np.pi * 2 * t)
+    y = x + 0.05 * rng.standard_normal(t.size)
+    k = at.suggest_kappa(y, ts)
+    noise_share = 0.05**2 / np.var(y)
+    assert k == pytest.approx(1 - noise_share, abs=0.3 * noise_share)
+    with warnings.catch_warnings():
+        # a slow signal: kappa_P(T) changes little between window lengths, the root may fall
+        # on a jump (the tuner says so with an AutotuneWarning)
+        warnings.simplefilter("ignore", at.AutotuneWarning)
+        r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, **FAST)
+    assert r.kappa == pytest.approx(k)
+    assert r.cost < 1e-4 and r.feasible
+    # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred
+    with pytest.raises(ValueError, match="max_window"):
+        autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, **FAST)
+    half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, **FAST)
+    assert half.cost < 1e-4
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "y, kw, msg",
+    [
+        (np.zeros(500), {}, "all zero"),
+        (np.full(500, 3.0), {}, "constant"),
+        (np.r_[np.ones(10), np.nan, np.ones(10)], {}, "NaN"),
+        (np.arange(5.0), {}, "shorter than any admissible window"),
+        (None, {"kappa": 0.0}, r"kappa=0.0 must lie in \(0, 1\]"),
+        (None, {"kappa": 1.5}, r"kappa=1.5 must lie in \(0, 1\]"),
+        (None, {"kappa": "big"}, "kappa='big'"),
+        (None, {"family": "chebyshev"}, "family='chebyshev'"),
+        (None, {"family": "jacobi", "integer_alpha": True}, "Laguerre"),
+        (None, {"bounds": {"alpha": (0.5, 3.0)}, "family": "laguerre", "order": 2},
+         "must exceed order-1"),
+        (None, {"disturbances": [(1e9, -40)]}, "Nyquist"),
+    ],
+)
+def test_bad_inputs(sig, y, kw, msg):
+    y = sig.y if y is None else y
+    with pytest.raises(ValueError, match=msg):
+        autotune(y, sig.ts, **{"order": 1, **FAST, **kw})
+
+
+def test_unreachable_kappa_names_the_window(sig):
+    with pytest.raises(ValueError, match="max_window"):
+        autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.05, **FAST)
+
+
+# ----------------------------------------------------------------------------- CLI helpers
+
+
+def _parse(argv):
+    p = argparse.ArgumentParser()
+    at.add_tune_arguments(p)
+    return p.parse_args(argv)
+
+
+def test_cli_tune_json_and_text():
+    a = _parse(["--family", "hermite", "--json"])
+    d = at.cli_tune(a)
+    assert d["family"] == "hermite" and d["cost"] < 1e-5
+    json.dumps(d)
+    a = _parse(["--family", "hermite", "--kappa", "0.98"])
+    text = at.cli_tune(a, stderr=io.StringIO())
+    assert "kappa=0.98" in text and "delay in samples" in text
+    with pytest.raises(ValueError, match="--kappa"):
+        at.cli_tune(_parse(["--kappa", "x"]))
+
+
+class _FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_only_on_a_tty_after_a_second():
+    s = io.StringIO()
+    p = at.TerminalProgress(s, after=1.0)
+    p(10, 5.0)
+    assert s.getvalue() == "" and not p.enabled
+    tty = _FakeTTY()
+    p = at.TerminalProgress(tty, after=1.0)
+    p(10, 0.5)
+    assert tty.getvalue() == ""
+    p(20, 1.5)
+    assert "20 evaluations" in tty.getvalue()
+    p.close()
+    assert tty.getvalue().endswith("\r\033[K")
