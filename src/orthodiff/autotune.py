@@ -44,8 +44,9 @@ import math
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from scipy import optimize
@@ -312,7 +313,7 @@ class _Problem:
             while ga > 0:
                 if a >= uhi:
                     raise _NoScale("long", "")
-                b, gb = a, ga
+                b = a
                 a = min(a + step, uhi)
                 ga = g(a)
             lo_u, hi_u = b, a
@@ -320,7 +321,7 @@ class _Problem:
             while ga <= 0:
                 if a <= ulo:
                     raise _NoScale("short", "")
-                b, gb = a, ga
+                b = a
                 a = max(a - step, ulo)
                 ga = g(a)
             lo_u, hi_u = a, b
@@ -389,7 +390,6 @@ class _Problem:
         return cand
 
     def fill(self, cand, T, kp, lazy_best=None, with_j=True):
-        from .discrete.analysis import error_norm
         from .spectra import attenuation
 
         shape = cand.shape
@@ -668,7 +668,8 @@ class AutotuneComparison:
                  f"(* = chosen), {self.seconds:.2f} s"]
         lines.append("  " + " " * w0 + "  " + "  ".join(h.ljust(w) for h, w in zip(heads, ws)))
         for n_, row in zip(names, table):
-            lines.append("  " + n_.ljust(w0) + "  " + "  ".join(v.ljust(w) for v, w in zip(row, ws)))
+            cells = "  ".join(v.ljust(w) for v, w in zip(row, ws))
+            lines.append("  " + n_.ljust(w0) + "  " + cells)
         return "\n".join(lines)
 
     __str__ = __repr__
@@ -901,7 +902,8 @@ def autotune(
         try:
             w, a = item
         except (TypeError, ValueError):
-            raise ValueError(f"disturbances entry {item!r} must be a pair (w in rad/s, max_db)")
+            raise ValueError(
+                f"disturbances entry {item!r} must be a pair (w in rad/s, max_db)") from None
         w = check_positive("disturbance frequency", w)
         if w >= math.pi / ts:
             raise ValueError(f"disturbance frequency w={w!r} rad/s must lie below the Nyquist "
