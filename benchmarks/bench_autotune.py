@@ -23,7 +23,7 @@ import numpy as np
 
 import orthodiff as od
 from orthodiff import metrics
-from orthodiff.autotune import AutotuneWarning, autotune
+from orthodiff.autotuning import AutotuneWarning, autotune
 
 warnings.simplefilter("ignore", od.OrthodiffWarning)
 

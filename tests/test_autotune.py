@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import orthodiff as od
-from orthodiff import autotune as at
-from orthodiff.autotune import AutotuneComparison, AutotuneResult, autotune, kappa_p
+from orthodiff import autotuning as at
+from orthodiff.autotuning import AutotuneComparison, AutotuneResult, autotune, kappa_p
 from orthodiff.discrete.analysis import error_norm
 from orthodiff.discrete.fir import FIRFilter
 

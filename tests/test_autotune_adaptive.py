@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from orthodiff.adaptive import AdaptiveDifferentiator
-from orthodiff.autotune import kappa_p
+from orthodiff.autotuning import kappa_p
 
 TS = 2e-4
 CHANGE = 4000  # the 80 Hz component drops to 25 Hz here

@@ -21,6 +21,8 @@ MODULES = [
     "orthodiff.spectra",
     "orthodiff.streaming",
     "orthodiff.export",
+    "orthodiff.autotuning",
+    "orthodiff.adaptive",
 ]
 
 

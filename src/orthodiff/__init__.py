@@ -28,10 +28,16 @@ Chebyshev = Jacobi.chebyshev
 __version__ = "0.1.0"
 
 _LAZY_MODULES = {
-    "spectra", "plotting", "export", "streaming", "estimation", "detection", "autotune",
+    "spectra", "plotting", "export", "streaming", "estimation", "detection", "adaptive",
+    "autotuning",
     "io", "cli",
 }
 _LAZY_NAMES = {
+    "autotune": ("orthodiff.autotuning", "autotune"),
+    "AutotuneResult": ("orthodiff.autotuning", "AutotuneResult"),
+    "AutotuneComparison": ("orthodiff.autotuning", "AutotuneComparison"),
+    "AutotuneWarning": ("orthodiff.autotuning", "AutotuneWarning"),
+    "AdaptiveDifferentiator": ("orthodiff.adaptive", "AdaptiveDifferentiator"),
     "error_norm": ("orthodiff.discrete.analysis", "error_norm"),
     "from_json": ("orthodiff.export", "from_json"),
     "FIRStream": ("orthodiff.streaming", "FIRStream"),

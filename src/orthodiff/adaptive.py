@@ -5,7 +5,7 @@ The thesis asks how the automatic tuning of section 3.4 can design adaptive diff
 exceeds a given threshold" (chapter 6).  :class:`AdaptiveDifferentiator` does exactly that:
 
 * it keeps the last ``window`` samples;
-* once the window is full it tunes a filter on it (:func:`orthodiff.autotune.autotune`);
+* once the window is full it tunes a filter on it (:func:`orthodiff.autotuning.autotune`);
 * every ``check_every`` samples it measures kappa_P (3.29) of the current filter's order-0
   companion over the window; when it leaves ``[kappa - band, kappa + band]`` it re-tunes on the
   window (``retune="scale"``: keep the shape, solve the scale again, falling back to a full
@@ -66,7 +66,7 @@ class AdaptiveDifferentiator:
         Samples of the linear cross-fade at a switch (default 64; 0 switches hard).
     retune : {"scale", "full"}
     **tune_kwargs
-        Passed to :func:`orthodiff.autotune.autotune` (``N``, ``j_max``, ``max_delay``, ...).
+        Passed to :func:`orthodiff.autotuning.autotune` (``N``, ``j_max``, ``max_delay``, ...).
 
     Examples
     --------
@@ -85,7 +85,7 @@ class AdaptiveDifferentiator:
     def __init__(self, ts: float, order: int = 1, family: str = "laguerre", kappa: float = 0.99,
                  *, band: float = 0.003, window: int = 2000, check_every: int | None = None,
                  crossfade: int = 64, retune: str = "scale", **tune_kwargs):
-        from .autotune import FAMILIES, _check_kappa
+        from .autotuning import FAMILIES, _check_kappa
 
         self.ts = check_positive("ts", ts)
         self.order = check_order(order)
@@ -176,12 +176,12 @@ class AdaptiveDifferentiator:
         return float(np.dot(taps, recent))
 
     def _measure(self) -> float:
-        from .autotune import kappa_p
+        from .autotuning import kappa_p
 
         return kappa_p(self._filt0, np.asarray(self._hist))
 
     def _tune(self, mode: str, kp_before: float) -> None:
-        from .autotune import autotune
+        from .autotuning import autotune
 
         y = np.asarray(self._hist)
         res = None
@@ -214,7 +214,7 @@ class AdaptiveDifferentiator:
 
     def _rescale(self, y):
         """Same shape, new scale; None if it fails or breaks a constraint."""
-        from .autotune import autotune
+        from .autotuning import autotune
 
         p = self.result.differentiator.params()
         kw = dict(self.tune_kwargs)

@@ -463,6 +463,12 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--seed", type=int, default=1)
     co.add_argument("--json", action="store_true", help="print JSON")
     co.set_defaults(func=cmd_collision)
+    from .autotuning import add_tune_arguments, cmd_tune
+
+    t = sub.add_parser("tune", help="tune a differentiator from the measured signal alone "
+                       "(power ratio kappa_P, thesis 3.4)")
+    add_tune_arguments(t)
+    t.set_defaults(func=cmd_tune)
     return p
 
 

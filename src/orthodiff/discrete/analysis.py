@@ -159,7 +159,8 @@ def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float
                 f"on [0, omega={omega!r}]; J (3.12) is undefined"
             )
         J = num / den
-        if prev is not None and abs(J - prev) <= rtol * abs(J) + 1e-300:
+        # J below 1e-20 (-200 dB) is far beneath any discretisation that matters
+        if prev is not None and abs(J - prev) <= rtol * abs(J) + 1e-20:
             break
         if M >= M_max:  # rtol below the rounding level of J: keep the finest value
             break

@@ -872,7 +872,7 @@ def autotune(
     Examples
     --------
     >>> import orthodiff as od
-    >>> from orthodiff.autotune import autotune
+    >>> from orthodiff.autotuning import autotune
     >>> s = od.examples.two_sines()
     >>> r = autotune(s.y, s.ts, order=1, family="laguerre", kappa=0.99, n_starts=3, n_local=1)
     >>> abs(r.kappa_p - 0.99) < 1e-4 and r.error_norm_db <= -60
