@@ -32,7 +32,7 @@ def main():
     try:
         from AlgDiff import AlgebraicDifferentiator
     except ImportError:  # pragma: no cover
-        raise SystemExit("install the bench extra: pip install '.[bench]'")
+        raise SystemExit("install the bench extra: pip install '.[bench]'") from None
 
     cases = {
         "short (a=b=3, N=1, n=1, wc=2010.6, ts=2e-4)": dict(
@@ -52,28 +52,30 @@ def main():
     rng = np.random.default_rng(0)
     print(f"{'case':46s} {'what':>14s} {'orthodiff':>12s} {'AlgDiff':>12s} {'ratio':>7s}")
     for name, c in cases.items():
-        f = c["ours"]()
-        ref = c["ref"]()
-        k = c["order"]
-        # design: our design + taps against the toolbox's constructor + discretize
-        t_ours = best(lambda: c["ours"](), 20)
+        run_case(name, c["ours"], c["ref"], c["order"], rng)
 
-        def ref_design():
-            r = c["ref"]()
-            r.discretize(k, "mid-point")
 
-        t_ref = best(ref_design, 20)
-        print(f"{name:46s} {'design':>14s} {t_ours * 1e3:10.3f}ms {t_ref * 1e3:10.3f}ms "
-              f"{t_ref / t_ours:7.2f}")
-        ref.discretize(k, "mid-point")
-        for n in (10**5, 10**6, 10**7):
-            y = rng.normal(size=n)
-            t_ours = best(lambda: f.apply(y))
-            t_ref = best(lambda: ref.estimateDer(k, y, method="mid-point"))
-            print(f"{'':46s} {f'apply 1e{int(np.log10(n))}':>14s} {t_ours * 1e3:10.2f}ms "
-                  f"{t_ref * 1e3:10.2f}ms {t_ref / t_ours:7.2f}")
-        print(f"{'':46s} {'taps':>14s} {f.window:>12d} "
-              f"{len(ref._AlgebraicDifferentiator__w[k]['mid-point']):>12d}")
+def run_case(name, ours, make_ref, k, rng):
+    f = ours()
+    ref = make_ref()
+
+    def ref_design():
+        make_ref().discretize(k, "mid-point")
+
+    # design: our design + taps against the toolbox's constructor + discretize
+    t_ours = best(ours, 20)
+    t_ref = best(ref_design, 20)
+    print(f"{name:46s} {'design':>14s} {t_ours * 1e3:10.3f}ms {t_ref * 1e3:10.3f}ms "
+          f"{t_ref / t_ours:7.2f}")
+    ref.discretize(k, "mid-point")
+    for n in (10**5, 10**6, 10**7):
+        y = rng.normal(size=n)
+        t_ours = best(lambda y=y: f.apply(y))
+        t_ref = best(lambda y=y: ref.estimateDer(k, y, method="mid-point"))
+        print(f"{'':46s} {f'apply 1e{int(np.log10(n))}':>14s} {t_ours * 1e3:10.2f}ms "
+              f"{t_ref * 1e3:10.2f}ms {t_ref / t_ours:7.2f}")
+    print(f"{'':46s} {'taps':>14s} {f.window:>12d} "
+          f"{len(ref._AlgebraicDifferentiator__w[k]['mid-point']):>12d}")
 
 
 if __name__ == "__main__":

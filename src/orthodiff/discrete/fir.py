@@ -228,15 +228,21 @@ def _convolve_valid(x: np.ndarray, taps: np.ndarray, out: np.ndarray | None = No
         seg = max(seg, 8 * L)
     jobs = [(r, s, min(s + seg, m)) for r in range(rows.shape[0]) for s in range(0, m, seg)]
 
-    def run(job):
-        r, s, e = job
-        xs = rows[r, s : e + L - 1]
-        if use_fft and xs.size >= 4 * L:
-            from scipy import signal
+    # within a job, work in cache-sized pieces: numpy's convolution returns a new array that
+    # is copied into ``res``, which is cheap while the piece stays in cache
+    inner = max(1 << 18, 8 * L) if use_fft else 1 << 16
 
-            res[r, s:e] = signal.oaconvolve(xs, taps, mode="valid")
-        else:
-            res[r, s:e] = np.convolve(xs, taps, mode="valid")
+    def run(job):
+        r, s0, e0 = job
+        for s in range(s0, e0, inner):
+            e = min(s + inner, e0)
+            xs = rows[r, s : e + L - 1]
+            if use_fft and xs.size >= 4 * L:
+                from scipy import signal
+
+                res[r, s:e] = signal.oaconvolve(xs, taps, mode="valid")
+            else:
+                res[r, s:e] = np.convolve(xs, taps, mode="valid")
 
     if len(jobs) == 1 or workers == 1:
         for j in jobs:
