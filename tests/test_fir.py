@@ -285,3 +285,21 @@ def test_exactness_property_over_random_designs(family, order, N, alpha, samples
             lag = np.abs(f.delay - np.arange(f.window) * TS)
             scale = [np.sum(np.abs(f.taps) * lag**j) / math.factorial(j) for j in range(deg + 1)]
             assert np.all(np.abs(m - expect) <= 1e-9 * np.array(scale) + 1e-300)
+
+
+def test_delay_free_hermite_window_starts_at_lag_zero():
+    """theta = mu / T moves with the truncation shift; the realised design stays delay-free."""
+    d = od.Hermite(N=1, T=1e-3, mu=0.05, theta="delay-free")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        f = d.discretize(TS, order=1, method="trapezoidal")
+    r = f.differentiator
+    assert r.theta_mode == "delay-free" and r.delay == pytest.approx(0, abs=1e-15)
+    assert r.mu < d.mu and f.delay == pytest.approx(0, abs=1e-15)
+    # the kernel's mass before lag 0 is the truncation tolerance
+    t = np.linspace(r.mu - 15 * r.T, 0, 20001)
+    lost = np.trapezoid(np.abs(r.kernel_derivative(t, 1)), t)
+    total = np.trapezoid(np.abs(r.kernel_derivative(np.linspace(r.mu - 15 * r.T, r.mu + 15 * r.T,
+                                                                 200001), 1)),
+                         np.linspace(r.mu - 15 * r.T, r.mu + 15 * r.T, 200001))
+    assert lost / total == pytest.approx(1e-4, rel=0.05)

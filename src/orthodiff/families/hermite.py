@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -160,9 +161,12 @@ class Hermite(Differentiator):
         return xc / self.T
 
     def _fir_window(self, ts, order, tol):
-        halfwidth = (math.sqrt(2.0 * (self.N + order) + 1.0) + 9.0) * self.T
-        grid = np.linspace(self.mu - halfwidth, self.mu + halfwidth, 8001)
-        start, end = truncation_lags(self, order, grid, tol)
+        def window(d):
+            halfwidth = (math.sqrt(2.0 * (d.N + order) + 1.0) + 9.0) * d.T
+            grid = np.linspace(d.mu - halfwidth, d.mu + halfwidth, 8001)
+            return truncation_lags(d, order, grid, tol)
+
+        start, end = window(self)
         if start < 0:
             raise ValueError(
                 f"mu={self.mu!r} is too small: with tol={tol!r} the kernel starts at lag "
@@ -170,16 +174,22 @@ class Hermite(Differentiator):
                 f"{self.mu - start!r}"
             )
         realised = self.with_params(mu=self.mu - start)
-        if realised.theta_mode == "delay-free":
-            realised = self.with_params(mu=self.mu - start, theta=self.theta)
-            import warnings
-
-            warnings.warn(
-                "a delay-free Hermite differentiator keeps its evaluation point when the kernel "
-                "is shifted for the FIR window; the filter predicts ahead by "
-                f"{-realised.delay!r} s (see FIRFilter.delay)",
-                TruncationWarning,
-                stacklevel=4,
-            )
+        if self.theta_mode == "delay-free":
+            # theta = mu / T follows the shifted centre, which reshapes the kernel: iterate
+            # until the truncated window starts at lag 0 (a few steps; the Gaussian envelope
+            # that decides the tails hardly moves)
+            for _ in range(50):
+                start, end = window(realised)
+                if abs(start) <= 1e-6 * ts:
+                    break
+                realised = realised.with_params(mu=realised.mu - start)
+            else:  # pragma: no cover - not seen; keep the prediction explicit
+                warnings.warn(
+                    "the delay-free Hermite window did not settle; the filter keeps "
+                    f"mu={realised.mu!r} (see FIRFilter.delay)",
+                    TruncationWarning,
+                    stacklevel=4,
+                )
+            return realised, max(1, math.ceil((end - start) / ts - 1e-9))
         L = max(1, math.ceil((end - start) / ts - 1e-9))
         return realised, L
