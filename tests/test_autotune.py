@@ -329,3 +329,46 @@ def test_progress_only_on_a_tty_after_a_second():
     assert "20 evaluations" in tty.getvalue()
     p.close()
     assert tty.getvalue().endswith("\r\033[K")
+
+
+# ----------------------------------------------------------------------------- derivative risk
+
+
+def test_derivative_risk_of_white_noise_is_the_noise_gain():
+    # pure white noise: E[R] = s2 * sum(taps^2) (Parseval), the signal terms vanish
+    y = 0.5 * np.random.default_rng(3).standard_normal(2**14)
+    f = od.Jacobi(alpha=2, beta=2, N=1, T=20e-3).discretize(1e-3, order=1)
+    r = at.derivative_risk(f, y)
+    assert r == pytest.approx(0.25 * np.sum(f.taps**2), rel=0.08)
+
+
+@pytest.mark.parametrize("L", [40, 60, 120, 200])
+def test_derivative_risk_plus_derivative_power_is_the_mse(sig, L):
+    # R + mean |D S|^2 is an unbiased estimate of the error at the filter's delay; the
+    # shipped example knows its clean derivative
+    f = od.Jacobi(alpha=2, beta=2, N=1, T=L * sig.ts).discretize(sig.ts, order=1)
+    err = (f.apply(sig.y) - sig.derivative(1, f.delay))[L:]
+    power = np.mean(sig.derivative(1, 0.0) ** 2)
+    est = np.sqrt(at.derivative_risk(f, sig.y) + power)
+    assert est == pytest.approx(np.sqrt(np.mean(err**2)), rel=0.1)
+
+
+def test_kappa_risk_picks_the_smallest_estimated_error(sig):
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="risk", center=True, **FAST)
+    share = 1 - at.suggest_kappa(sig.y, sig.ts)
+    assert [k for k, _ in r.kappa_scan] == pytest.approx(
+        [1 - c * share for c in at.KAPPA_RISK_FACTORS])
+    assert r.risk == min(v for _, v in r.kappa_scan)
+    assert (r.kappa, r.risk) in r.kappa_scan
+    assert r.risk == pytest.approx(at.derivative_risk(r.filter, sig.y))
+    assert "derivative risk" in str(r) and json.loads(r.to_json())["kappa_scan"]
+    auto = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="auto", center=True, **FAST)
+
+    def rmse(res):
+        return np.sqrt(np.mean((res.filter.apply(sig.y) - sig.derivative(1, res.delay))
+                               [res.window:] ** 2))
+
+    # kappa="auto" (= 1 - share) smooths too little for a derivative: 37 vs 18 here
+    assert rmse(r) < 0.6 * rmse(auto)
+    both = autotune(sig.y, sig.ts, order=1, family="all", kappa="risk", center=True, **FAST)
+    assert both.best.risk == min(x.risk for x in both)

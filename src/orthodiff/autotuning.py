@@ -60,6 +60,8 @@ __all__ = [
     "autotune",
     "kappa_p",
     "suggest_kappa",
+    "derivative_risk",
+    "KAPPA_RISK_FACTORS",
     "add_tune_arguments",
     "cli_tune",
     "cmd_tune",
@@ -163,6 +165,65 @@ def suggest_kappa(y, ts: float, *, center: bool = True) -> float:
     # periodogram bins of white noise have the mean floor / ln 2 (exponential distribution)
     noise_share = floor / math.log(2) * Y.size / float(np.sum(Y))
     return float(min(max(1.0 - noise_share, 1e-3), 1.0))
+
+
+def _noise_floor(y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+    """Hann periodogram ``Y`` of ``y``, its white-noise level per bin (the median over the upper
+    half of the band divided by ln 2, as in :func:`suggest_kappa`) and the window."""
+    w = np.hanning(y.size)
+    Y = np.abs(np.fft.rfft(y * w)) ** 2
+    return Y, float(np.median(Y[Y.size // 2:])) / math.log(2), w
+
+
+#: Multiples c of the estimated noise share s tried by ``kappa="risk"`` (kappa = 1 - c s).
+KAPPA_RISK_FACTORS = (1.0, 1.4, 2.0, 2.8, 4.0)
+
+
+def derivative_risk(filt, y, *, center: bool = True) -> float:
+    """Estimated mean-square error of ``filt`` (n-th derivative) at its own delay, from ``y`` alone.
+
+    A frequency-domain unbiased risk estimate (Stein's idea applied bin by bin): with the Hann
+    periodogram ``Y_k`` of the measurement, its white-noise level ``s2`` (the median over the
+    upper half of the band, as in :func:`suggest_kappa`), the filter's response ``H_k`` and the
+    ideal delayed derivative ``D_k = (i w_k)^n exp(-i w_k delay)``,
+
+        R = mean_k [ (|H_k - D_k|^2 - |D_k|^2) (Y_k / sum(w^2) - s2) + s2 |H_k|^2 ].
+
+    ``E[Y_k / sum(w^2)] = S_k + s2`` makes ``R + mean_k |D_k|^2 S_k`` an unbiased estimate of the
+    (Hann-weighted) mean-square error of the estimate against ``y^(n)(t - delay)``; the term
+    ``mean_k |D_k|^2 S_k`` (the power of the true derivative) does not depend on the filter and
+    is left out, since its estimate is dominated by the noise at high frequencies.  ``R`` thus
+    ranks filters by their expected error; it may be negative.  For pure white noise of
+    variance ``s2``, ``E[R] = s2 * sum(taps**2)`` (Parseval).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> y = np.random.default_rng(0).standard_normal(2 ** 14)
+    >>> f = od.Jacobi(alpha=2, beta=2, N=1, T=20e-3).discretize(1e-3, order=1)
+    >>> r = derivative_risk(f, y)
+    >>> bool(abs(r / np.sum(f.taps ** 2) - 1) < 0.1)
+    True
+    """
+    y = _check_signal(y, center)
+    n = y.size
+    if n < 16:
+        raise ValueError(f"y has {n} samples; derivative_risk needs at least 16")
+    order = int(getattr(filt, "order", 0))
+    ts = float(filt.ts)
+    Y, floor, w = _noise_floor(y)
+    sw2 = float(np.sum(w * w))
+    om = 2 * math.pi * np.fft.rfftfreq(n, ts)
+    H = np.asarray(filt.frequency_response(om))
+    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
+    s2 = floor / sw2
+    P = Y / sw2
+    R = (np.abs(H - D) ** 2 - np.abs(D) ** 2) * (P - s2) + s2 * np.abs(H) ** 2
+    wt = np.full(Y.size, 2.0)
+    wt[0] = 1.0
+    if n % 2 == 0:
+        wt[-1] = 1.0
+    return float(np.dot(wt, R) / n)
 
 
 # ----------------------------------------------------------------------------- candidates
@@ -557,6 +618,8 @@ class AutotuneResult:
     integer: dict | None = None
     fir_filter: Any = None
     ts: float = math.nan
+    risk: float | None = None
+    kappa_scan: tuple = ()
 
     @property
     def params(self) -> dict:
@@ -592,6 +655,8 @@ class AutotuneResult:
             "local_solutions": list(self.local_solutions),
             "integer": self.integer,
             "ts": self.ts,
+            "risk": self.risk,
+            "kappa_scan": [list(v) for v in self.kappa_scan],
         }
         return _jsonable(d)
 
@@ -614,6 +679,8 @@ class AutotuneResult:
             ("local solutions", str(len(self.local_solutions))),
             ("evaluations / seconds", f"{self.evaluations} / {self.seconds:.2f}"),
         ]
+        if self.risk is not None:
+            rows.append(("derivative risk (est.)", _fmt(self.risk, ".4g")))
         return rows
 
     def __repr__(self) -> str:
@@ -825,8 +892,13 @@ def autotune(
         derivative filter; kappa_P uses the order-0 filter of the same design).
     family : {"jacobi", "laguerre", "hermite", "all"}
         ``"all"`` tunes the three and returns an :class:`AutotuneComparison`.
-    kappa : float in (0, 1] or "auto"
-        Target power ratio (3.29); ``"auto"`` uses :func:`suggest_kappa`.
+    kappa : float in (0, 1], "auto" or "risk"
+        Target power ratio (3.29); ``"auto"`` uses :func:`suggest_kappa` (one minus the
+        estimated noise share s of the power).  ``"risk"`` tunes for each
+        ``kappa = 1 - c s``, c in :data:`KAPPA_RISK_FACTORS`, and keeps the design (and, with
+        ``family="all"``, the family) of smallest :func:`derivative_risk`, the estimated
+        mean-square error of the derivative at the filter's delay (no truth needed); the
+        result's ``risk`` and ``kappa_scan`` report it.  It costs one tuning per factor.
     N, theta
         Polynomial degree and evaluation point (not optimised).
     j_max, kn_max : float
@@ -879,6 +951,9 @@ def autotune(
     True
     """
     t_start = time.perf_counter()
+    if isinstance(kappa, str) and kappa == "risk":
+        kw = {k: v for k, v in locals().items() if k not in ("t_start", "kappa")}
+        return _autotune_by_risk(kw, t_start)
     ts = check_positive("ts", ts)
     order = check_order(order)
     N = check_int("N", N, 0)
@@ -922,7 +997,7 @@ def autotune(
     y = _check_signal(y, center)
     if isinstance(kappa, str):
         if kappa != "auto":
-            raise ValueError(f"kappa={kappa!r} must be a number in (0, 1] or 'auto'")
+            raise ValueError(f"kappa={kappa!r} must be a number in (0, 1], 'auto' or 'risk'")
         kappa = suggest_kappa(y, ts, center=False)
     kappa = _check_kappa(kappa)
     seed = check_int("seed", seed, 0)
@@ -967,6 +1042,48 @@ def autotune(
         return AutotuneComparison(results=results, best=best,
                                   seconds=time.perf_counter() - t_start)
     return _tune_family(fam, bounds=bounds, t0=t_start, common=common, **opts)
+
+
+def _autotune_by_risk(kw, t_start):
+    """``kappa="risk"``: tune on a grid of kappas, keep the smallest derivative_risk."""
+    import dataclasses
+
+    y = _check_signal(kw["y"], kw["center"])
+    ts = check_positive("ts", kw["ts"])
+    fam = str(kw["family"]).lower()
+    if fam not in FAMILIES + ("all",):
+        raise ValueError(f"family={kw['family']!r} must be one of {FAMILIES + ('all',)}")
+    share = max(1.0 - suggest_kappa(y, ts, center=False), 1e-4)
+    kappas = sorted({1.0 - c * share for c in KAPPA_RISK_FACTORS if 1.0 - c * share > 0.0},
+                    reverse=True)
+    fams = FAMILIES if fam == "all" else (fam,)
+    best: dict = {}
+    scan: dict = {f: [] for f in fams}
+    evals: dict = {f: 0 for f in fams}
+    errors = []
+    for k in kappas:
+        try:
+            res = autotune(**{**kw, "kappa": k})
+        except ValueError as exc:
+            errors.append(f"kappa={k:.6g}: {exc}")
+            continue
+        for r in (res if isinstance(res, AutotuneComparison) else (res,)):
+            rk = derivative_risk(r.filter, y, center=True)
+            scan[r.family].append((k, rk))
+            evals[r.family] += r.evaluations
+            if r.family not in best or rk < best[r.family][0]:
+                best[r.family] = (rk, r)
+    if not best:
+        raise ValueError("kappa='risk': no kappa of the scan " + ", ".join(f"{k:.6g}" for k in
+                         kappas) + " admits a solution: " + "; ".join(errors))
+    sec = time.perf_counter() - t_start
+    out = {f: dataclasses.replace(r, risk=rk, kappa_scan=tuple(scan[f]), seconds=sec,
+                                  evaluations=evals[f])
+           for f, (rk, r) in best.items()}
+    if fam != "all":
+        return out[fam]
+    chosen = min(out.values(), key=lambda r: r.risk)
+    return AutotuneComparison(results=out, best=chosen, seconds=sec)
 
 
 def _tune_family(fam, *, bounds, t0, common, strategy, seed, n_starts, n_local, maxiter,
@@ -1290,7 +1407,7 @@ def add_tune_arguments(p) -> None:
     p.add_argument("--order", type=int, default=1, help="derivative order n (default 1)")
     p.add_argument("--family", default="all", choices=FAMILIES + ("all",))
     p.add_argument("--kappa", default="0.99",
-                   help="target power ratio kappa_P in (0, 1], or 'auto' (default 0.99)")
+                   help="target power ratio kappa_P in (0, 1], 'auto' or 'risk' (default 0.99)")
     p.add_argument("--N", type=int, default=1, help="polynomial degree N (default 1)")
     p.add_argument("--max-delay", type=float, help="largest tolerable delay in seconds")
     p.add_argument("--j-max", type=float, default=-60.0, help="bound on J (3.12) in dB")
@@ -1323,11 +1440,12 @@ def cli_tune(a, stderr=None):
         table = read_table(a.input)
         _, y, ts, _ = select_signal(table, a.column, a.time_column, a.ts)
     kappa = a.kappa
-    if isinstance(kappa, str) and kappa != "auto":
+    if isinstance(kappa, str) and kappa not in ("auto", "risk"):
         try:
             kappa = float(kappa)
         except ValueError:
-            raise ValueError(f"--kappa={a.kappa!r} must be a number in (0, 1] or 'auto'") from None
+            raise ValueError(f"--kappa={a.kappa!r} must be a number in (0, 1], 'auto' or "
+                             "'risk'") from None
     bar = None
     if not a.json:
         bar = TerminalProgress(stderr if stderr is not None else sys.stderr, after=1.0)
