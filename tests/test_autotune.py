@@ -342,15 +342,22 @@ def test_derivative_risk_of_white_noise_is_the_noise_gain():
     assert r == pytest.approx(0.25 * np.sum(f.taps**2), rel=0.08)
 
 
-@pytest.mark.parametrize("L", [40, 60, 120, 200])
-def test_derivative_risk_plus_derivative_power_is_the_mse(sig, L):
+def test_derivative_risk_plus_derivative_power_is_the_mse(sig):
     # R + mean |D S|^2 is an unbiased estimate of the error at the filter's delay; the
-    # shipped example knows its clean derivative
-    f = od.Jacobi(alpha=2, beta=2, N=1, T=L * sig.ts).discretize(sig.ts, order=1)
-    err = (f.apply(sig.y) - sig.derivative(1, f.delay))[L:]
+    # shipped example knows its clean derivative.  R is a small difference of terms of the
+    # size of the derivative power P: it must match the true MSE to ~1 % of P, and rank the
+    # windows like the true error does
     power = np.mean(sig.derivative(1, 0.0) ** 2)
-    est = np.sqrt(at.derivative_risk(f, sig.y) + power)
-    assert est == pytest.approx(np.sqrt(np.mean(err**2)), rel=0.1)
+    mse, risk = [], []
+    for L in (20, 40, 60, 120, 200):
+        f = od.Jacobi(alpha=2, beta=2, N=1, T=L * sig.ts).discretize(sig.ts, order=1)
+        err = (f.apply(sig.y) - sig.derivative(1, f.delay))[L:]
+        mse.append(np.mean(err**2))
+        risk.append(at.derivative_risk(f, sig.y))
+    mse, risk = np.array(mse), np.array(risk)
+    assert np.all(np.abs(risk + power - mse) < 0.015 * power)
+    assert np.argmin(risk) == np.argmin(mse) == 1
+    assert np.all(np.diff(risk[1:]) > 0) and np.all(np.diff(mse[1:]) > 0)
 
 
 def test_kappa_risk_picks_the_smallest_estimated_error(sig):

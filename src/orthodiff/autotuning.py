@@ -168,9 +168,16 @@ def suggest_kappa(y, ts: float, *, center: bool = True) -> float:
 
 
 def _noise_floor(y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
-    """Hann periodogram ``Y`` of ``y``, its white-noise level per bin (the median over the upper
-    half of the band divided by ln 2, as in :func:`suggest_kappa`) and the window."""
-    w = np.hanning(y.size)
+    """Tapered periodogram ``Y`` of ``y``, its white-noise level per bin (the median over the
+    upper half of the band divided by ln 2, as in :func:`suggest_kappa`) and the window.
+
+    The window is a Tukey window with 25 % cosine tapers: flat over most of the record, so the
+    risk weights the samples (nearly) uniformly like an RMSE does, and, like Hann, with a
+    continuous first derivative, so the leakage of a strong low-frequency signal into the
+    high-frequency bins (where the ideal derivative weights it by w^2) falls off as 1/w^6."""
+    from scipy.signal.windows import tukey
+
+    w = tukey(y.size, 0.25)
     Y = np.abs(np.fft.rfft(y * w)) ** 2
     return Y, float(np.median(Y[Y.size // 2:])) / math.log(2), w
 
@@ -182,15 +189,16 @@ KAPPA_RISK_FACTORS = (1.0, 1.4, 2.0, 2.8, 4.0)
 def derivative_risk(filt, y, *, center: bool = True) -> float:
     """Estimated mean-square error of ``filt`` (n-th derivative) at its own delay, from ``y`` alone.
 
-    A frequency-domain unbiased risk estimate (Stein's idea applied bin by bin): with the Hann
-    periodogram ``Y_k`` of the measurement, its white-noise level ``s2`` (the median over the
-    upper half of the band, as in :func:`suggest_kappa`), the filter's response ``H_k`` and the
-    ideal delayed derivative ``D_k = (i w_k)^n exp(-i w_k delay)``,
+    A frequency-domain unbiased risk estimate (Stein's idea applied bin by bin): with the
+    periodogram ``Y_k`` of the measurement tapered by a window ``w`` (Tukey, 25 % cosine
+    tapers), its white-noise level ``s2`` (the median over the upper half of the band, as in
+    :func:`suggest_kappa`), the filter's response ``H_k`` and the ideal delayed derivative
+    ``D_k = (i w_k)^n exp(-i w_k delay)``,
 
         R = mean_k [ (|H_k - D_k|^2 - |D_k|^2) (Y_k / sum(w^2) - s2) + s2 |H_k|^2 ].
 
     ``E[Y_k / sum(w^2)] = S_k + s2`` makes ``R + mean_k |D_k|^2 S_k`` an unbiased estimate of the
-    (Hann-weighted) mean-square error of the estimate against ``y^(n)(t - delay)``; the term
+    (window-weighted) mean-square error of the estimate against ``y^(n)(t - delay)``; the term
     ``mean_k |D_k|^2 S_k`` (the power of the true derivative) does not depend on the filter and
     is left out, since its estimate is dominated by the noise at high frequencies.  ``R`` thus
     ranks filters by their expected error; it may be negative.  For pure white noise of
