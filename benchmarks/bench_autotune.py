@@ -311,6 +311,13 @@ def speed():
                 warnings.simplefilter("ignore", AutotuneWarning)
                 autotune(sig.y, sig.ts, order=n, family=fam)
             print(f"  {fam:9s} order {n}: {time.perf_counter() - t0:6.2f} s")
+    print("  kappa='risk' (one tuning per factor in KAPPA_RISK_FACTORS, order 1):")
+    for fam in ("hermite", "laguerre", "jacobi", "all"):
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", AutotuneWarning)
+            autotune(sig.y, sig.ts, order=1, family=fam, kappa="risk", center=True)
+        print(f"  {fam:9s} order 1: {time.perf_counter() - t0:6.2f} s")
 
 
 if __name__ == "__main__":
