@@ -38,6 +38,8 @@ _LAZY_NAMES = {
     "AutotuneComparison": ("orthodiff.autotuning", "AutotuneComparison"),
     "AutotuneWarning": ("orthodiff.autotuning", "AutotuneWarning"),
     "AdaptiveDifferentiator": ("orthodiff.adaptive", "AdaptiveDifferentiator"),
+    "derivative_risk": ("orthodiff.autotuning", "derivative_risk"),
+    "kappa_p": ("orthodiff.autotuning", "kappa_p"),
     "error_norm": ("orthodiff.discrete.analysis", "error_norm"),
     "from_json": ("orthodiff.export", "from_json"),
     "FIRStream": ("orthodiff.streaming", "FIRStream"),
