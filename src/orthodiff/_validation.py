@@ -15,6 +15,8 @@ __all__ = [
     "check_positive",
     "check_order",
     "check_int",
+    "check_axis",
+    "check_choice",
 ]
 
 
@@ -59,6 +61,22 @@ def check_int(name: str, value, minimum: int = 0) -> int:
 
 def check_order(order) -> int:
     return check_int("order", order, 0)
+
+
+def check_axis(axis, ndim: int) -> int:
+    """The non-negative index of ``axis`` in an array of ``ndim`` dimensions (like numpy's
+    ``normalize_axis_index``, but a ``ValueError`` naming the value)."""
+    if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
+        raise ValueError(f"axis={axis!r} must be an integer")
+    if not -ndim <= axis < ndim:
+        raise ValueError(f"axis={axis!r} is out of range for y with {ndim} dimensions")
+    return int(axis) % ndim
+
+
+def check_choice(name: str, value, choices) -> None:
+    """``value`` must be one of ``choices`` (e.g. a nan_policy)."""
+    if value not in choices:
+        raise ValueError(f"{name}={value!r} must be one of {tuple(choices)}")
 
 
 def as_float_array(name: str, value) -> np.ndarray:

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
-from .._validation import as_float_array, check_positive
+from .._validation import as_float_array, check_axis, check_positive
 from ..discrete.base import Cost, DiscreteFilter
 
 __all__ = ["NotchFilter", "NotchStream"]
@@ -143,8 +143,7 @@ class NotchFilter(DiscreteFilter):
         y = as_float_array("y", y)
         if y.ndim == 0:
             raise ValueError("y must be an array with at least one dimension")
-        if not -y.ndim <= axis < y.ndim:
-            raise ValueError(f"axis={axis!r} is out of range for y with {y.ndim} dimensions")
+        axis = check_axis(axis, y.ndim)
         x = np.moveaxis(y, axis, -1)
         bad = ~np.isfinite(x)
         if bad.any() and nan_policy == "raise":

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-from .._validation import as_float_array, check_order, check_positive
+from .._validation import as_float_array, check_axis, check_choice, check_order, check_positive
 from .base import Cost, DiscreteFilter
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -103,16 +103,11 @@ class FIRFilter(DiscreteFilter):
         >>> bool(np.allclose(out[f.window - 1:], 3))
         True
         """
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         y = as_float_array("y", y)
         if y.ndim == 0:
             raise ValueError("y must be an array with at least one dimension")
-        if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)) or not (
-            -y.ndim <= axis < y.ndim
-        ):
-            raise ValueError(f"axis={axis!r} is out of range for y with {y.ndim} dimensions")
-        ax = int(axis) % y.ndim
+        ax = check_axis(axis, y.ndim)
         n = y.shape[ax]
         L = self.window
         if n == 0:

@@ -66,7 +66,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import linalg, signal, special
 
-from .._validation import OrthodiffWarning, as_float_array, check_order, check_positive
+from .._validation import (
+    OrthodiffWarning,
+    as_float_array,
+    check_axis,
+    check_order,
+    check_positive,
+)
 from .base import Cost, DiscreteFilter
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -516,24 +522,13 @@ def _ro(x, dtype=np.float64):
     return arr
 
 
-def _normalize_axis(axis, ndim):
-    try:
-        from numpy.lib.array_utils import normalize_axis_index
-    except ImportError:  # pragma: no cover - numpy < 2
-        from numpy.core.multiarray import normalize_axis_index  # type: ignore
-    try:
-        return int(normalize_axis_index(axis, ndim))
-    except Exception:
-        raise ValueError(f"axis={axis!r} is out of range for y with {ndim} dimensions") from None
-
-
 def _prepare_input(y, axis, nan_policy):
     if nan_policy not in NAN_POLICIES:
         raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
     y = as_float_array("y", y)
     if y.ndim == 0:
         raise ValueError("y must be an array with at least one dimension")
-    ax = _normalize_axis(axis, y.ndim)
+    ax = check_axis(axis, y.ndim)
     if y.shape[ax] == 0:
         raise ValueError(f"y is empty along axis={axis}")
     x = np.moveaxis(y, ax, -1)

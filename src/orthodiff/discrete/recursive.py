@@ -78,7 +78,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._validation import OrthodiffWarning, check_int, check_order, check_positive
+from .._validation import OrthodiffWarning, check_axis, check_int, check_order, check_positive
 from .base import Cost, DiscreteFilter
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -573,7 +573,7 @@ class RecursiveJacobi(DiscreteFilter):
                 raise ValueError("apply_counts needs integer counts")
             X = Xf.astype(np.int64)
         X = self._check_counts(X)
-        ax = _axis(axis, X.ndim)
+        ax = check_axis(axis, X.ndim)
         Xm = np.asarray(np.moveaxis(X, ax, -1), dtype=self._dtype)
         n = Xm.shape[-1]
         D = self._maxlag
@@ -593,7 +593,7 @@ class RecursiveJacobi(DiscreteFilter):
         quantised-coefficient FIR filter, O(L) per sample): the reference for
         :meth:`apply_counts`.  Exact (int64 when the bound fits, else Python integers)."""
         X = self._check_counts(np.asarray(x).astype(np.int64))
-        ax = _axis(axis, X.ndim)
+        ax = check_axis(axis, X.ndim)
         Xm = np.moveaxis(X, ax, -1)
         lead = Xm.shape[:-1]
         n = Xm.shape[-1]
@@ -623,7 +623,7 @@ class RecursiveJacobi(DiscreteFilter):
         X, bad = self.quantize(y, nan_policy=nan_policy)
         if X.ndim == 0:
             raise ValueError("y must be an array with at least one dimension")
-        ax = _axis(axis, X.ndim)
+        ax = check_axis(axis, X.ndim)
         n = X.shape[ax]
         L = self._L
         if n < L:
@@ -757,16 +757,6 @@ class RecursiveJacobi(DiscreteFilter):
             f"bits={self.bits!r}, input_bits={self.input_bits}, "
             f"state needs {self._need} bits of {self.state_bits})"
         )
-
-
-def _axis(axis, ndim) -> int:
-    try:
-        a = int(axis)
-    except (TypeError, ValueError):
-        raise ValueError(f"axis={axis!r} must be an integer") from None
-    if not -ndim <= a < ndim:
-        raise ValueError(f"axis={axis!r} is out of range for y with {ndim} dimensions")
-    return a % ndim
 
 
 def thesis_recursive_cost(r: int, L: int, q: int = 1) -> Cost:
