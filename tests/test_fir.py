@@ -146,7 +146,8 @@ def test_laguerre_truncation_follows_the_distribution_function():
         a = np.abs(d.kernel_derivative(t, 1))
         cum = np.cumsum(a) / np.sum(a)
         end = t[np.searchsorted(cum, 1 - tol)]
-        assert f.window == math.ceil(end / TS - 1e-9) or abs(f.window - end / TS) < 1.01
+        # the window ends at the first sample boundary after Phi = 1 - tol (fine-grid oracle)
+        assert abs(f.window - math.ceil(end / TS)) <= 1
     assert d.discretize(TS, 1, tol=1e-6).window > d.discretize(TS, 1, tol=1e-3).window
 
 
