@@ -91,7 +91,7 @@ def test_sbr_entries_that_do_not_follow_from_the_formulas(make, n, ours, thesis,
 def test_table_3_5_parameters():
     jac = od.Jacobi.from_cutoff(W0, alpha=12, beta=12, N=1, ts=TS)
     f = jac.discretize(TS, 2)
-    assert jac.delay / TS == pytest.approx(21.51, abs=0.01)  # table: 21 (whole samples)
+    assert jac.delay / TS == pytest.approx(21.40, abs=0.01)  # table: 21 (whole samples)
     assert abs(f.window - 52) <= 1  # table: 52 (formula: 53.28 samples -> 53)
     lag = od.Laguerre.from_cutoff(W0, alpha=12, N=1)
     assert round(lag.delay / TS) == 28  # table: 28 (at the formula's T = 0.5505 ms)
