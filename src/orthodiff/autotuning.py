@@ -886,6 +886,7 @@ def autotune(
     center: bool = False,
     iir_method: str = "bilinear",
     progress: Callable[[int, float], None] | None = None,
+    _warm: tuple = (),
 ):
     """Tune a differentiator from the measured signal alone by solving (3.30).
 
@@ -944,6 +945,8 @@ def autotune(
         otherwise makes every kappa below ``1 - offset share`` unreachable).
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s.
+    _warm : tuple of shapes
+        Internal (used by ``kappa="risk"``): extra starting shapes of the multistart search.
 
     Returns
     -------
@@ -1034,7 +1037,8 @@ def autotune(
                   gd_weights=gdw, prefer=prefer, max_window=max_window, progress=prog)
     opts = dict(strategy=strategy, seed=seed, n_starts=n_starts, n_local=n_local,
                 maxiter=maxiter, popsize=popsize, integer_alpha=integer_alpha or
-                realization == "iir", realization=realization, iir_method=iir_method)
+                realization == "iir", realization=realization, iir_method=iir_method,
+                warm=tuple(_warm))
     if fam == "all":
         results, errors = {}, {}
         for f in FAMILIES:
@@ -1052,8 +1056,26 @@ def autotune(
     return _tune_family(fam, bounds=bounds, t0=t_start, common=common, **opts)
 
 
+#: Effort of the kappa scan of ``kappa="risk"``: every candidate kappa is tuned with these
+#: (capped by the caller's) settings, warm-started from the previous candidate's shape; only the
+#: candidate of smallest risk is then re-tuned with the full settings.
+_RISK_SCAN_EFFORT = dict(n_starts=0, n_local=1, maxiter=10)
+
+
+def _risk_shape(r) -> tuple:
+    locs = r.local_solutions
+    return tuple(locs[0]["shape"]) if locs and "shape" in locs[0] else ()
+
+
 def _autotune_by_risk(kw, t_start):
-    """``kappa="risk"``: tune on a grid of kappas, keep the smallest derivative_risk."""
+    """``kappa="risk"``: tune on a grid of kappas, keep the smallest derivative_risk.
+
+    The scan is cheap: each kappa is tuned with :data:`_RISK_SCAN_EFFORT` (few starts, one
+    short local solve), the search warm-started from the shape found for the previous (larger)
+    kappa, whose level set lies close by; the kappa of smallest risk is then tuned again with
+    the caller's full settings (warm-started from its scan shape) and the better of the two
+    kept.  Families without a shape parameter (Hermite) need no search, hence no refinement.
+    """
     import dataclasses
 
     y = _check_signal(kw["y"], kw["center"])
@@ -1065,29 +1087,64 @@ def _autotune_by_risk(kw, t_start):
     kappas = sorted({1.0 - c * share for c in KAPPA_RISK_FACTORS if 1.0 - c * share > 0.0},
                     reverse=True)
     fams = FAMILIES if fam == "all" else (fam,)
+    n_starts = kw.get("n_starts")
+    full_starts = n_starts if n_starts is not None else 8
+    cheap = dict(n_starts=min(_RISK_SCAN_EFFORT["n_starts"], full_starts),
+                 n_local=min(_RISK_SCAN_EFFORT["n_local"], kw["n_local"]),
+                 maxiter=min(_RISK_SCAN_EFFORT["maxiter"], kw["maxiter"]))
     best: dict = {}
     scan: dict = {f: [] for f in fams}
     evals: dict = {f: 0 for f in fams}
     errors = []
-    for k in kappas:
+
+    def tune(f, k, warm, **effort):
+        with warnings.catch_warnings():
+            # the scan's whole-sample mismatches are not the caller's concern; the final
+            # result is re-checked below
+            warnings.simplefilter("ignore", AutotuneWarning)
+            r = autotune(**{**kw, **effort, "family": f, "kappa": k, "_warm": warm})
+        evals[f] += r.evaluations
+        return r, derivative_risk(r.filter, y, center=True)
+
+    for f in fams:
+        warm: tuple = ()
+        for k in kappas:
+            try:
+                r, rk = tune(f, k, warm, **cheap)
+            except ValueError as exc:
+                errors.append(f"{f}, kappa={k:.6g}: {exc}")
+                continue
+            sh = _risk_shape(r)
+            warm = (sh,) if sh else ()
+            scan[f].append([k, rk])
+            if f not in best or rk < best[f][0]:
+                best[f] = (rk, r, sh)
+        if f not in best or not best[f][2]:
+            continue  # no solution, or nothing to refine (no shape parameters)
+        rk0, r0, sh = best[f]
         try:
-            res = autotune(**{**kw, "kappa": k})
-        except ValueError as exc:
-            errors.append(f"kappa={k:.6g}: {exc}")
+            r, rk = tune(f, r0.kappa, (sh,))
+        except ValueError:  # pragma: no cover - the scan found a feasible point here
             continue
-        for r in (res if isinstance(res, AutotuneComparison) else (res,)):
-            rk = derivative_risk(r.filter, y, center=True)
-            scan[r.family].append((k, rk))
-            evals[r.family] += r.evaluations
-            if r.family not in best or rk < best[r.family][0]:
-                best[r.family] = (rk, r)
+        if rk < rk0:
+            best[f] = (rk, r, _risk_shape(r))
+            for entry in scan[f]:
+                if entry[0] == r0.kappa:
+                    entry[1] = rk
     if not best:
         raise ValueError("kappa='risk': no kappa of the scan " + ", ".join(f"{k:.6g}" for k in
                          kappas) + " admits a solution: " + "; ".join(errors))
     sec = time.perf_counter() - t_start
-    out = {f: dataclasses.replace(r, risk=rk, kappa_scan=tuple(scan[f]), seconds=sec,
-                                  evaluations=evals[f])
-           for f, (rk, r) in best.items()}
+    out = {f: dataclasses.replace(r, risk=rk, kappa_scan=tuple(tuple(e) for e in scan[f]),
+                                  seconds=sec, evaluations=evals[f])
+           for f, (rk, r, _) in best.items()}
+    for r in out.values():
+        if r.cost > 1e-6:
+            warnings.warn(
+                f"{r.family}: kappa_P reaches {r.kappa_p:.7g} instead of {r.kappa:g} (cost "
+                f"(3.30a) {r.cost:.2e}): the window is a whole number of samples ({r.window}) "
+                "and kappa_P jumps where it grows; the constraints hold", AutotuneWarning,
+                stacklevel=3)
     if fam != "all":
         return out[fam]
     chosen = min(out.values(), key=lambda r: r.risk)
@@ -1095,7 +1152,7 @@ def _autotune_by_risk(kw, t_start):
 
 
 def _tune_family(fam, *, bounds, t0, common, strategy, seed, n_starts, n_local, maxiter,
-                 popsize, integer_alpha, realization, iir_method):
+                 popsize, integer_alpha, realization, iir_method, warm=()):
     order = common["order"]
     box = _shape_bounds(fam, order, bounds)
     prob = _Problem(family=fam, bounds=box, **common)
@@ -1113,7 +1170,8 @@ def _tune_family(fam, *, bounds, t0, common, strategy, seed, n_starts, n_local, 
             sols = sorted((prob.evaluate((float(a),)) for a in alphas),
                           key=lambda c: c.objective)
         else:
-            sols = _search(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize)
+            sols = _search(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize,
+                           warm=warm)
     best = sols[0]
     if not best.feasible:
         raise ValueError(_infeasible_message(prob, sols))
@@ -1131,9 +1189,7 @@ def _tune_family(fam, *, bounds, t0, common, strategy, seed, n_starts, n_local, 
                    integer_info)
 
 
-def _search(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize):
-    from scipy.stats import qmc
-
+def _search(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize, warm=()):
     dim = len(box)
     lo = np.array([b[0] for b in box])
     hi = np.array([b[1] for b in box])
@@ -1147,9 +1203,12 @@ def _search(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize):
         return c.objective
 
     starts = [np.array(_initial_shape(prob.family, prob.order, box))]
+    starts += [np.clip(np.asarray(w, dtype=float), lo, hi) for w in warm if len(w) == dim]
     if strategy == "multistart":
         m = n_starts if n_starts is not None else (8 if dim == 2 else 6)
         if m > 0:
+            from scipy.stats import qmc  # imported only when needed (about 1 s cold)
+
             sob = qmc.Sobol(dim, scramble=True, seed=seed)
             pts = sob.random(max(1, 1 << max(0, math.ceil(math.log2(m)))))[:m]
             starts += list(qmc.scale(pts, lo, hi))
