@@ -280,7 +280,7 @@ class _Problem:
 
     def __init__(self, y, ts, order, family, kappa, N, theta, method, normalize, tol, center,
                  j_max, kn_max, max_delay, disturbances, gd_band, gd_weights, prefer, bounds,
-                 max_window, progress):
+                 max_window, progress, kp_cache=None):
         self.y = y
         self.n = y.size
         self.c = np.concatenate([[0.0], np.cumsum(y * y)])
@@ -294,6 +294,9 @@ class _Problem:
         self.evaluations = 0  # kappa_P evaluations
         self.cache: dict = {}
         self.window_cache: dict = {}
+        # (family, shape, window) -> (kappa_P, order-0 FIR) of whole-sample (Jacobi) windows;
+        # independent of kappa, so ``kappa="risk"`` shares it between its candidates
+        self.kp_cache: dict = kp_cache if kp_cache is not None else {}
         self.progress = progress
         self.wk = _power_cutoff(y, ts, kappa)
 
@@ -404,8 +407,12 @@ class _Problem:
 
         def g(L):
             if L not in cache:
-                f0 = self.fir(shape, L * self.ts, 0)
-                cache[L] = (self.kappa_of(f0) - self.kappa, f0)
+                key = (self.family, shape, L)
+                if key not in self.kp_cache:
+                    f0 = self.fir(shape, L * self.ts, 0)
+                    self.kp_cache[key] = (self.kappa_of(f0), f0)
+                kp, f0 = self.kp_cache[key]
+                cache[L] = (kp - self.kappa, f0)
             return cache[L][0]
 
         L0 = min(max(L0, Lmin), Lmax)
@@ -887,6 +894,7 @@ def autotune(
     iir_method: str = "bilinear",
     progress: Callable[[int, float], None] | None = None,
     _warm: tuple = (),
+    _kp_cache: dict | None = None,
 ):
     """Tune a differentiator from the measured signal alone by solving (3.30).
 
@@ -947,6 +955,9 @@ def autotune(
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s.
     _warm : tuple of shapes
         Internal (used by ``kappa="risk"``): extra starting shapes of the multistart search.
+    _kp_cache : dict, optional
+        Internal (used by ``kappa="risk"``): kappa_P of whole-sample windows, shared between
+        runs on the same signal with the same discretisation options.
 
     Returns
     -------
@@ -1034,7 +1045,8 @@ def autotune(
     common = dict(y=y, ts=ts, order=order, kappa=kappa, N=N, theta=theta, method=method,
                   normalize=normalize, tol=tol, center=center, j_max=j_max, kn_max=kn_max,
                   max_delay=max_delay, disturbances=tuple(dist), gd_band=gd_band,
-                  gd_weights=gdw, prefer=prefer, max_window=max_window, progress=prog)
+                  gd_weights=gdw, prefer=prefer, max_window=max_window, progress=prog,
+                  kp_cache=_kp_cache)
     opts = dict(strategy=strategy, seed=seed, n_starts=n_starts, n_local=n_local,
                 maxiter=maxiter, popsize=popsize, integer_alpha=integer_alpha or
                 realization == "iir", realization=realization, iir_method=iir_method,
@@ -1060,6 +1072,9 @@ def autotune(
 #: (capped by the caller's) settings, warm-started from the previous candidate's shape; only the
 #: candidate of smallest risk is then re-tuned with the full settings.
 _RISK_SCAN_EFFORT = dict(n_starts=0, n_local=1, maxiter=10)
+#: Effort of the refinement at the kappa of smallest risk (capped by the caller's settings);
+#: the search is warm-started from the scan's shape.
+_RISK_REFINE_EFFORT = dict(n_local=2, maxiter=40)
 
 
 def _risk_shape(r) -> tuple:
@@ -1092,17 +1107,21 @@ def _autotune_by_risk(kw, t_start):
     cheap = dict(n_starts=min(_RISK_SCAN_EFFORT["n_starts"], full_starts),
                  n_local=min(_RISK_SCAN_EFFORT["n_local"], kw["n_local"]),
                  maxiter=min(_RISK_SCAN_EFFORT["maxiter"], kw["maxiter"]))
+    refine = dict(n_local=min(_RISK_REFINE_EFFORT["n_local"], kw["n_local"]),
+                  maxiter=min(_RISK_REFINE_EFFORT["maxiter"], kw["maxiter"]))
     best: dict = {}
     scan: dict = {f: [] for f in fams}
     evals: dict = {f: 0 for f in fams}
     errors = []
+    kp_cache: dict = {}  # kappa_P of (shape, whole-sample window): shared by the candidates
 
     def tune(f, k, warm, **effort):
         with warnings.catch_warnings():
             # the scan's whole-sample mismatches are not the caller's concern; the final
             # result is re-checked below
             warnings.simplefilter("ignore", AutotuneWarning)
-            r = autotune(**{**kw, **effort, "family": f, "kappa": k, "_warm": warm})
+            r = autotune(**{**kw, **effort, "family": f, "kappa": k, "_warm": warm,
+                                  "_kp_cache": kp_cache})
         evals[f] += r.evaluations
         return r, derivative_risk(r.filter, y, center=True)
 
@@ -1123,7 +1142,7 @@ def _autotune_by_risk(kw, t_start):
             continue  # no solution, or nothing to refine (no shape parameters)
         rk0, r0, sh = best[f]
         try:
-            r, rk = tune(f, r0.kappa, (sh,))
+            r, rk = tune(f, r0.kappa, (sh,), **refine)
         except ValueError:  # pragma: no cover - the scan found a feasible point here
             continue
         if rk < rk0:
