@@ -379,3 +379,24 @@ def test_kappa_risk_picks_the_smallest_estimated_error(sig):
     assert rmse(r) < 0.6 * rmse(auto)
     both = autotune(sig.y, sig.ts, order=1, family="all", kappa="risk", center=True, **FAST)
     assert both.best.risk == min(x.risk for x in both)
+
+
+def test_kappa_risk_is_deterministic_and_refines_only_the_best_kappa(sig, monkeypatch):
+    calls = []
+    orig = at.autotune
+
+    def spy(*a, **kw):
+        if kw.get("kappa") != "risk":
+            calls.append((kw["kappa"], kw.get("n_starts"), kw.get("n_local")))
+        return orig(*a, **kw)
+
+    monkeypatch.setattr(at, "autotune", spy)
+    a = at.autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", center=True, **FAST)
+    n_first = len(calls)
+    b = at.autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", center=True, **FAST)
+    assert a.kappa_scan == b.kappa_scan and np.array_equal(a.filter.taps, b.filter.taps)
+    # one cheap tuning per candidate kappa, then one full tuning at the kappa of least risk
+    first = calls[:n_first]
+    assert len(first) == len(at.KAPPA_RISK_FACTORS) + 1
+    assert all(c[1] == 0 for c in first[:-1]) and first[-1][1] == FAST["n_starts"]
+    assert first[-1][0] == a.kappa == min(a.kappa_scan, key=lambda e: e[1])[0]
