@@ -311,7 +311,8 @@ def speed():
                 warnings.simplefilter("ignore", AutotuneWarning)
                 autotune(sig.y, sig.ts, order=n, family=fam)
             print(f"  {fam:9s} order {n}: {time.perf_counter() - t0:6.2f} s")
-    print("  kappa='risk' (one tuning per factor in KAPPA_RISK_FACTORS, order 1):")
+    print("  kappa='risk' (cheap warm-started scan of KAPPA_RISK_FACTORS + one full tuning at "
+          "the kappa of least risk, order 1):")
     for fam in ("hermite", "laguerre", "jacobi", "all"):
         t0 = time.perf_counter()
         with warnings.catch_warnings():

@@ -915,7 +915,8 @@ def autotune(
         ``kappa = 1 - c s``, c in :data:`KAPPA_RISK_FACTORS`, and keeps the design (and, with
         ``family="all"``, the family) of smallest :func:`derivative_risk`, the estimated
         mean-square error of the derivative at the filter's delay (no truth needed); the
-        result's ``risk`` and ``kappa_scan`` report it.  It costs one tuning per factor.
+        result's ``risk`` and ``kappa_scan`` report it.  The factors are scanned with a cheap,
+        warm-started search; only the kappa of smallest risk is tuned with the full settings.
     N, theta
         Polynomial degree and evaluation point (not optimised).
     j_max, kn_max : float
