@@ -76,7 +76,7 @@ def check_axis(axis, ndim: int) -> int:
 def check_choice(name: str, value, choices) -> None:
     """``value`` must be one of ``choices`` (e.g. a nan_policy)."""
     if value not in choices:
-        raise ValueError(f"{name}={value!r} must be one of {tuple(choices)}")
+        raise ValueError(f"{name}={value!r} must be one of {choices}")
 
 
 def as_float_array(name: str, value) -> np.ndarray:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import OrthodiffWarning, check_int, check_order, check_positive
+from ._validation import OrthodiffWarning, check_choice, check_int, check_order, check_positive
 
 __all__ = ["AdaptiveDifferentiator", "SwitchEvent"]
 
@@ -89,8 +89,7 @@ class AdaptiveDifferentiator:
 
         self.ts = check_positive("ts", ts)
         self.order = check_order(order)
-        if family not in FAMILIES:
-            raise ValueError(f"family={family!r} must be one of {FAMILIES}")
+        check_choice("family", family, FAMILIES)
         self.family = family
         self.kappa = _check_kappa(kappa)
         band = float(band)

@@ -49,9 +49,15 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import optimize
 
-from ._validation import OrthodiffWarning, as_float_array, check_int, check_order, check_positive
+from ._validation import (
+    OrthodiffWarning,
+    as_float_array,
+    check_choice,
+    check_int,
+    check_order,
+    check_positive,
+)
 
 __all__ = [
     "AutotuneResult",
@@ -368,6 +374,8 @@ class _Problem:
 
     def solve_scale(self, shape):
         """T (and its FIR) with kappa_P(shape, T) = kappa; raises _NoScale."""
+        from scipy import optimize  # not at import time: the CLI builds its parser from here
+
         lo, hi = self.T_bounds(shape)
         T0 = self.initial_T(shape)
         if self.family == "jacobi":
@@ -983,12 +991,9 @@ def autotune(
     fam = str(family).lower()
     if fam not in FAMILIES + ("all",):
         raise ValueError(f"family={family!r} must be one of {FAMILIES + ('all',)}")
-    if prefer not in PREFER:
-        raise ValueError(f"prefer={prefer!r} must be one of {PREFER}")
-    if strategy not in STRATEGIES:
-        raise ValueError(f"strategy={strategy!r} must be one of {STRATEGIES}")
-    if realization not in REALIZATIONS:
-        raise ValueError(f"realization={realization!r} must be one of {REALIZATIONS}")
+    check_choice("prefer", prefer, PREFER)
+    check_choice("strategy", strategy, STRATEGIES)
+    check_choice("realization", realization, REALIZATIONS)
     j_max = float(j_max)
     kn_max = float(kn_max)
     if not (math.isfinite(j_max) and math.isfinite(kn_max)):
@@ -1210,6 +1215,8 @@ def _tune_family(fam, *, bounds, t0, common, strategy, seed, n_starts, n_local, 
 
 
 def _search(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize, warm=()):
+    from scipy import optimize
+
     dim = len(box)
     lo = np.array([b[0] for b in box])
     hi = np.array([b[1] for b in box])
@@ -1292,6 +1299,8 @@ def _simplex(s, lo, hi):
 
 def _polish_jacobi(prob, best, box):
     """At a fixed whole-sample window, move beta (then alpha) so that kappa_P = kappa."""
+    from scipy import optimize
+
     if best.cost < 1e-9:
         return best
     a, b = best.shape

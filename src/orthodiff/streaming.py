@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validation import as_float_array
+from ._validation import as_float_array, check_choice
 
 if TYPE_CHECKING:  # pragma: no cover
     from .discrete.fir import FIRFilter
@@ -83,8 +83,7 @@ class FIRStream:
     )
 
     def __init__(self, fir: FIRFilter, *, nan_policy: str = "raise"):
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         taps = getattr(fir, "taps", None)
         if taps is None:
             raise ValueError(f"fir={fir!r} must be an FIRFilter (an object with taps)")

@@ -36,7 +36,14 @@ from functools import cached_property
 import numpy as np
 from scipy import signal
 
-from .._validation import OrthodiffWarning, as_float_array, check_int, check_positive, check_real
+from .._validation import (
+    OrthodiffWarning,
+    as_float_array,
+    check_choice,
+    check_int,
+    check_positive,
+    check_real,
+)
 from ..families.jacobi import Jacobi
 from .threshold import GaussianThreshold
 
@@ -128,8 +135,7 @@ SKF_6203_2RS = BearingGeometry(8, 0.2656 * INCH, 1.122 * INCH, 0.0, "6203-2RS JE
 
 
 def _check_fault(fault):
-    if fault not in FAULT_TYPES:
-        raise ValueError(f"fault={fault!r} must be one of {FAULT_TYPES}")
+    check_choice("fault", fault, FAULT_TYPES)
 
 
 def severity_for_diameter(mil: float) -> float:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._validation import check_choice
 from .bearing import FAULT_TYPES, BearingModel, BearingSimulator, identify
 from .collision import DESIGNS, CollisionDetector, PlateSimulator
 
@@ -120,8 +121,7 @@ def _plot(res, model, path) -> None:
 def collision(height: float = 0.03, design: str = "jacobi", *, realisation: str | None = None,
               seed: int = 1, calibration_seconds: float = 5.0) -> dict:
     """Simulate a ball falling from ``height`` (m) on the plate; detect it with ``design``."""
-    if design not in DESIGNS:
-        raise ValueError(f"design={design!r} must be one of {DESIGNS}")
+    check_choice("design", design, DESIGNS)
     sim = PlateSimulator()
     det = CollisionDetector.design_named(design, sim.ts, realisation=realisation)
     free = sim.simulate(calibration_seconds, seed=seed + 1000)

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
-from .._validation import as_float_array, check_axis, check_positive
+from .._validation import as_float_array, check_axis, check_choice, check_positive
 from ..discrete.base import Cost, DiscreteFilter
 
 __all__ = ["NotchFilter", "NotchStream"]
@@ -138,8 +138,7 @@ class NotchFilter(DiscreteFilter):
         sample; a non-finite sample after that makes every later output NaN (the recursion
         has infinite memory).  ``"raise"`` refuses any non-finite sample.
         """
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         y = as_float_array("y", y)
         if y.ndim == 0:
             raise ValueError("y must be an array with at least one dimension")
@@ -262,8 +261,7 @@ class NotchStream:
     __slots__ = ("filter", "nan_policy", "_z", "_started", "samples_seen")
 
     def __init__(self, notch: NotchFilter, *, nan_policy: str = "raise"):
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         self.filter = notch
         self.nan_policy = nan_policy
         self.reset()

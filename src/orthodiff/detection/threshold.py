@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .._validation import as_float_array, check_positive
+from .._validation import as_float_array, check_choice, check_positive
 
 __all__ = ["GaussianThreshold", "CDFComparison", "SIDES"]
 
@@ -145,8 +145,7 @@ class GaussianThreshold:
         Give exactly one of ``k`` (multiple of the standard deviation) or ``false_alarm``
         (probability per sample of exceeding the threshold under the Gaussian model).
         """
-        if sided not in SIDES:
-            raise ValueError(f"sided={sided!r} must be one of {SIDES}")
+        check_choice("sided", sided, SIDES)
         if (k is None) == (false_alarm is None):
             raise ValueError(f"give exactly one of k={k!r} or false_alarm={false_alarm!r}")
         if false_alarm is not None:
@@ -163,8 +162,7 @@ class GaussianThreshold:
         p = check_positive("false_alarm", false_alarm)
         if p >= 1:
             raise ValueError(f"false_alarm={false_alarm!r} must be a probability in (0, 1)")
-        if sided not in SIDES:
-            raise ValueError(f"sided={sided!r} must be one of {SIDES}")
+        check_choice("sided", sided, SIDES)
         return float(stats.norm.isf(p / 2 if sided == "two" else p))
 
     # ------------------------------------------------------------------ use

@@ -70,6 +70,7 @@ from .._validation import (
     OrthodiffWarning,
     as_float_array,
     check_axis,
+    check_choice,
     check_order,
     check_positive,
 )
@@ -253,8 +254,7 @@ def _prewarp_factor(ts, prewarp) -> float:
 
 
 def _check_method(ts, method, prewarp):
-    if method not in METHODS:
-        raise ValueError(f"method={method!r} must be one of {METHODS}")
+    check_choice("method", method, METHODS)
     if prewarp is not None:
         if method != "bilinear":
             raise ValueError(
@@ -523,8 +523,7 @@ def _ro(x, dtype=np.float64):
 
 
 def _prepare_input(y, axis, nan_policy):
-    if nan_policy not in NAN_POLICIES:
-        raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+    check_choice("nan_policy", nan_policy, NAN_POLICIES)
     y = as_float_array("y", y)
     if y.ndim == 0:
         raise ValueError("y must be an array with at least one dimension")
@@ -651,8 +650,7 @@ class IIRFilter(DiscreteFilter):
 
     def with_form(self, form: str) -> IIRFilter:
         """The same filter run as ``"sos"`` (default) or ``"direct"`` (3.19)."""
-        if form not in FORMS:
-            raise ValueError(f"form={form!r} must be one of {FORMS}")
+        check_choice("form", form, FORMS)
         return replace(self, form=form)
 
     def settling_samples(self, tol: float = 1e-8) -> int:
@@ -690,8 +688,7 @@ class IIRFilter(DiscreteFilter):
             constant input equal to the first sample (:func:`scipy.signal.sosfilt_zi`); the
             output of a derivative filter then starts at 0 instead of with a transient spike.
         """
-        if initial not in INITIAL:
-            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
+        check_choice("initial", initial, INITIAL)
         x, ax, poisoned = _prepare_input(y, axis, nan_policy)
         zi = None
         if initial == "steady":
@@ -778,8 +775,7 @@ class IIRFilter(DiscreteFilter):
         Default: the active :attr:`form`.
         """
         form = self.form if form is None else form
-        if form not in FORMS:
-            raise ValueError(f"form={form!r} must be one of {FORMS}")
+        check_choice("form", form, FORMS)
         if form == "direct":
             nb = int(np.count_nonzero(self.b))
             na = int(np.count_nonzero(self.a[1:]))
@@ -925,10 +921,8 @@ class IIRStream:
     """
 
     def __init__(self, filt: IIRFilter, *, initial: str = "zero", nan_policy: str = "raise"):
-        if initial not in INITIAL:
-            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("initial", initial, INITIAL)
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         self.filter = filt
         self.initial = initial
         self.nan_policy = nan_policy

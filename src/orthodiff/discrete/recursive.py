@@ -78,7 +78,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._validation import OrthodiffWarning, check_axis, check_int, check_order, check_positive
+from .._validation import (
+    OrthodiffWarning,
+    check_axis,
+    check_choice,
+    check_int,
+    check_order,
+    check_positive,
+)
 from .base import Cost, DiscreteFilter
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -490,8 +497,7 @@ class RecursiveJacobi(DiscreteFilter):
         ``X = rint(y / lsb)``.  Counts outside the ``input_bits`` range raise ``ValueError``
         (the state bound assumes the range).
         """
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         arr = np.asarray(y)
         if arr.dtype == np.bool_ or arr.dtype.kind not in "iuf":
             try:
@@ -807,8 +813,7 @@ class RecursiveStream:
     """
 
     def __init__(self, filt: RecursiveJacobi, *, nan_policy: str = "raise"):
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         self.filter = filt
         self.nan_policy = nan_policy
         self._D = filt._maxlag

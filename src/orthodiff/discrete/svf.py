@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import signal
 
-from .._validation import as_float_array, check_int, check_order, check_positive
+from .._validation import as_float_array, check_choice, check_int, check_order, check_positive
 from .base import Cost, DiscreteFilter
 from .iir import (
     INITIAL,
@@ -222,8 +222,7 @@ class StateVariableFilter(DiscreteFilter):
         the derivative of order ``orders[r]``.  ``initial`` and ``nan_policy`` as in
         :meth:`orthodiff.discrete.iir.IIRFilter.apply`.
         """
-        if initial not in INITIAL:
-            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
+        check_choice("initial", initial, INITIAL)
         x, ax, poisoned = _prepare_input(y, axis, nan_policy)
         lead = x.shape[:-1]
         n = x.shape[-1]
@@ -418,10 +417,8 @@ class SVFStream:
 
     def __init__(self, filt: StateVariableFilter, *, initial: str = "zero",
                  nan_policy: str = "raise"):
-        if initial not in INITIAL:
-            raise ValueError(f"initial={initial!r} must be one of {INITIAL}")
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("initial", initial, INITIAL)
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         self.filter = filt
         self.initial = initial
         self.nan_policy = nan_policy

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from .._validation import as_float_array, check_positive, check_real
+from .._validation import as_float_array, check_choice, check_positive, check_real
 from ._linalg import adjugate, numerical_rank, pivoted_qr_solve
 
 __all__ = [
@@ -369,8 +369,7 @@ class Estimator:
             The estimate after each sample; ``self.report`` holds an
             :class:`ExcitationReport`.
         """
-        if nan_policy not in NAN_POLICIES:
-            raise ValueError(f"nan_policy={nan_policy!r} must be one of {NAN_POLICIES}")
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
         ts = _check_ts(ts)
         Y, Phi = as_regression(Y, Phi)
         n, m, p = Phi.shape

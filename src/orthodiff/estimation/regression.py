@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._validation import as_float_array, check_int, check_positive
+from .._validation import as_float_array, check_choice, check_int, check_positive
 from .estimators import (
     DREM,
     GDREM,
@@ -397,8 +397,7 @@ def identify(
     >>> np.round(res.theta, 3).tolist()
     [-1.0, 1.0]
     """
-    if method not in METHODS:
-        raise ValueError(f"method={method!r} must be one of {METHODS}")
+    check_choice("method", method, METHODS)
     tail = check_int("tail", tail, 1)
     reg = model_regression(signals, model, differentiator, ts)
     Y, Phi = reg.valid()

@@ -23,6 +23,7 @@ import numpy as np
 from .._validation import (
     WindowRoundingWarning,
     as_float_array,
+    check_choice,
     check_int,
     check_order,
     check_positive,
@@ -362,13 +363,11 @@ class Differentiator(ABC):
         ts = check_positive("ts", ts)
         order = check_order(order)
         self._check_order_rule(order)
-        if method not in METHODS:
-            raise ValueError(f"method={method!r} must be one of {METHODS}")
+        check_choice("method", method, METHODS)
         tol = check_positive("tol", tol)
         if tol >= 0.5:
             raise ValueError(f"tol={tol!r} must be < 0.5")
-        if normalize not in NORMALIZATIONS:
-            raise ValueError(f"normalize={normalize!r} must be one of {NORMALIZATIONS}")
+        check_choice("normalize", normalize, NORMALIZATIONS)
         realised, cells = self._fir_window(ts, order, tol)
         return design_fir(realised, ts, order, method, cells, normalize, tol)
 
