@@ -196,9 +196,8 @@ def test_notch_json_round_trip():
         NotchFilter.from_dict(bad)
     from orthodiff import export
 
-    if "notch" in getattr(export, "_FILTER_TYPES", {}):
-        h = export.from_json(f.to_json())
-        np.testing.assert_array_equal(h.a, f.a)
+    h = export.from_json(f.to_json())
+    np.testing.assert_array_equal(h.a, f.a)
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc is not installed")

@@ -14,13 +14,9 @@ from hypothesis import strategies as st
 
 import orthodiff as od
 from orthodiff import export
-from orthodiff.export import (
-    ExportMismatchWarning,
-    design_from_dict,
-    fir_from_dict,
-    from_dict,
-    from_json,
-)
+from orthodiff.export import ExportMismatchWarning, from_dict, from_json
+
+design_from_dict = od.Differentiator.from_dict
 
 DESIGNS = [
     od.Jacobi(alpha=3, beta=3, N=1, T=3.6e-3),
@@ -108,7 +104,7 @@ def test_fir_round_trip_bit_exact(f):
     assert (g.ts, g.order, g.delay, g.method, g.normalize) == (
         f.ts, f.order, f.delay, f.method, f.normalize)
     assert g.differentiator == f.differentiator
-    assert fir_from_dict(json.loads(s)).window == f.window
+    assert od.FIRFilter.from_dict(json.loads(s)).window == f.window
     # and the rebuilt filter computes the same thing
     y = np.random.default_rng(0).normal(size=f.window + 20)
     assert np.array_equal(g.apply(y), f.apply(y), equal_nan=True)
@@ -140,40 +136,42 @@ def test_dispatch_errors():
         from_json('{"type": "fir", "taps": [1.0], "ts": -1.0, "order": 0, "delay": 0.0}')
 
 
-@pytest.mark.parametrize("kind", ["iir", "svf", "recursive"])
-def test_dispatch_to_other_realisations(kind, monkeypatch):
-    """Missing module -> ValueError naming it; present module -> its class's from_dict."""
-    import importlib
-    import types
+def test_front_door_finds_every_type_in_a_fresh_interpreter():
+    """from_json works for every registered type without the caller importing its module
+    (the registry imports the providers on the first unknown type)."""
+    import subprocess
+    import sys
 
-    modname, clsname = export._FILTER_TYPES[kind]
-    real_import = importlib.import_module
+    from golden_cases import GOLDEN
 
-    def missing(name, *a, **k):
-        if name == modname:
-            err = ModuleNotFoundError(f"No module named {name!r}")
-            err.name = name
-            raise err
-        return real_import(name, *a, **k)
+    texts = {p.stem: p.read_text() for p in sorted(GOLDEN.glob("*.json"))}
+    code = (
+        "import json, sys, orthodiff as od\n"
+        "texts = json.loads(sys.stdin.read())\n"
+        "out = {k: [type(od.from_json(t)).__name__, od.from_json(t).to_json() == t]\n"
+        "       for k, t in texts.items()}\n"
+        "print(json.dumps(out))\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], input=json.dumps(texts),
+                         capture_output=True, text=True, check=True)
+    out = json.loads(res.stdout)
+    names = {k: v[0] for k, v in out.items()}
+    assert all(v[1] for v in out.values()), out
+    assert names["iir_bilinear"] == "IIRFilter" and names["svf"] == "StateVariableFilter"
+    assert names["recursive"] == "RecursiveJacobi" and names["notch"] == "NotchFilter"
+    assert names["design_hermite"] == "Hermite" and names["fir_midpoint"] == "FIRFilter"
 
-    monkeypatch.setattr(export.importlib, "import_module", missing)
-    with pytest.raises(ValueError, match=modname.replace(".", r"\.")):
-        from_json(json.dumps({"type": kind}))
 
-    fake = types.ModuleType(modname)
-    seen = []
-
-    class Fake:
-        @classmethod
-        def from_dict(cls, d):
-            seen.append(d)
-            return "built"
-
-    setattr(fake, clsname, Fake)
-    monkeypatch.setattr(export.importlib, "import_module",
-                        lambda name, *a, **k: fake if name == modname else real_import(name))
-    assert from_json(json.dumps({"type": kind, "x": 1})) == "built"
-    assert seen == [{"type": kind, "x": 1}]
+def test_deprecated_export_helpers_still_work_and_say_so():
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    with pytest.warns(DeprecationWarning, match="to_dict"):
+        assert export.filter_to_dict(f) == f.to_dict()
+    with pytest.warns(DeprecationWarning, match="from_dict"):
+        assert export.fir_from_dict(f.to_dict()).to_json() == f.to_json()
+    with pytest.warns(DeprecationWarning, match="to_c"):
+        assert export.fir_to_c(f, "x") == f.to_c("x")
+    with pytest.warns(DeprecationWarning, match="from_dict"):
+        assert export.design_from_dict(f.differentiator.to_dict()) == f.differentiator
 
 
 # ---------------------------------------------------------------------- C export

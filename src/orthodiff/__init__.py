@@ -42,7 +42,7 @@ _LAZY_NAMES = {
     "kappa_p": ("orthodiff.autotuning", "kappa_p"),
     "error_norm": ("orthodiff.discrete.analysis", "error_norm"),
     "from_json": ("orthodiff.export", "from_json"),
-    "FIRStream": ("orthodiff.streaming", "FIRStream"),
+    "FIRStream": ("orthodiff.discrete.fir", "FIRStream"),
     "IIRFilter": ("orthodiff.discrete.iir", "IIRFilter"),
     "IIRDesignWarning": ("orthodiff.discrete.iir", "IIRDesignWarning"),
     "UnstableIIRWarning": ("orthodiff.discrete.iir", "UnstableIIRWarning"),

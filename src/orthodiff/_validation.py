@@ -8,6 +8,7 @@ import numbers
 import numpy as np
 
 __all__ = [
+    "NAN_POLICIES",
     "OrthodiffWarning",
     "WindowRoundingWarning",
     "TruncationWarning",
@@ -17,7 +18,14 @@ __all__ = [
     "check_int",
     "check_axis",
     "check_choice",
+    "warn",
 ]
+
+
+#: The NaN policies of every filter's ``apply`` and ``stream``: ``"raise"`` refuses non-finite
+#: input, ``"propagate"`` makes exactly the outputs whose window holds one NaN.  Estimators,
+#: which may drop samples, also accept ``"omit"``.
+NAN_POLICIES = ("raise", "propagate")
 
 
 class OrthodiffWarning(UserWarning):
@@ -30,6 +38,22 @@ class WindowRoundingWarning(OrthodiffWarning):
 
 class TruncationWarning(OrthodiffWarning):
     """An infinite kernel was truncated in a way that deserves attention."""
+
+
+def warn(message: str, category: type[Warning]) -> None:
+    """``warnings.warn`` attributed to the first caller outside orthodiff, however deep in the
+    library the warning arises."""
+    import os
+    import sys
+    import warnings
+
+    pkg = os.path.dirname(os.path.abspath(__file__))
+    level = 1
+    frame = sys._getframe(1)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(pkg):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(message, category, stacklevel=level)
 
 
 def check_real(name: str, value) -> float:

@@ -323,7 +323,7 @@ class _Problem:
         if key not in self.window_cache:
             d1 = self.make(shape, 1.0)
             ts_ref = 1e-6
-            realised, L = d1._fir_window(ts_ref, order, self.tol)
+            realised, L = d1.fir_window(ts_ref, order, self.tol)
             start = d1.mu - realised.mu if self.family == "hermite" else 0.0
             self.window_cache[key] = (L * ts_ref, start)
         return self.window_cache[key]
@@ -335,12 +335,14 @@ class _Problem:
         d = self.make(shape, T)
         if self.family == "jacobi":
             L = round(T / self.ts)
-            return design_fir(d, self.ts, order, self.method, L, self.normalize, self.tol)
+            return design_fir(d, self.ts, order, self.method, normalize=self.normalize,
+                              cells=L)
         span, start = self._unit_window(shape, order)
         L = max(1, math.ceil(span * T / self.ts - 1e-9))
         if self.family == "hermite":
             d = d.with_params(mu=d.mu - start * T)
-        return design_fir(d, self.ts, order, self.method, L, self.normalize, self.tol)
+        return design_fir(d, self.ts, order, self.method, normalize=self.normalize,
+                              cells=L)
 
     def window_of(self, shape, T, order=0) -> int:
         if self.family == "jacobi":

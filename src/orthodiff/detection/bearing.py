@@ -756,11 +756,10 @@ class BearingModel:
 
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
-        from ..export import design_to_dict
 
         return {"type": "bearing-model", "p": list(self.p), "fs": self.fs, "rpm": self.rpm,
                 "revolutions": self.revolutions,
-                "differentiator": design_to_dict(self.differentiator),
+                "differentiator": self.differentiator.to_dict(),
                 "threshold": None if self.threshold is None else self.threshold.to_dict(),
                 "diagnostics": self.diagnostics}
 
@@ -769,13 +768,13 @@ class BearingModel:
 
     @classmethod
     def from_dict(cls, d: dict) -> BearingModel:
-        from ..export import design_from_dict
+        from ..families.base import Differentiator
 
         if not isinstance(d, dict) or d.get("type") != "bearing-model":
             raise ValueError("not a bearing model: the dict needs type='bearing-model'")
         th = d.get("threshold")
         return cls(p=tuple(d["p"]), fs=d["fs"], rpm=d.get("rpm"),
-                   differentiator=design_from_dict(d["differentiator"]),
+                   differentiator=Differentiator.from_dict(d["differentiator"]),
                    revolutions=d.get("revolutions", 3.0),
                    threshold=None if th is None else GaussianThreshold.from_dict(th),
                    diagnostics=d.get("diagnostics", {}))

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
+from .._format import register
 from .._validation import as_float_array, check_axis, check_choice, check_positive
 from ..discrete.base import Cost, DiscreteFilter
 
@@ -34,6 +35,7 @@ __all__ = ["NotchFilter", "NotchStream"]
 NAN_POLICIES = ("raise", "propagate")
 
 
+@register("notch")
 @dataclass(frozen=True, eq=False)
 class NotchFilter(DiscreteFilter):
     """Discrete second-order notch at ``w0`` rad/s with quality factor ``Q``.
@@ -189,7 +191,7 @@ class NotchFilter(DiscreteFilter):
         Semantics equal :class:`NotchStream` with ``nan_policy="propagate"``: outputs are NAN
         until the first finite input, from which the recursion starts at a zero state.
         """
-        from ..export import check_c_name
+        from .._c99 import check_c_name
 
         name = check_c_name(name)
         M = name.upper()

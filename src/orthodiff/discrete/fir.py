@@ -1,4 +1,21 @@
-"""FIR discretisation of a continuous differentiator (thesis 3.2.1) and its batch application."""
+"""FIR realisation (thesis 3.2.1): design, filter, stream, dict and C form.
+
+:func:`design_fir` samples a continuous design on its window (:meth:`fir_window` of the
+family) with one of the quadrature rules :data:`METHODS` and corrects the taps
+(:data:`NORMALIZATIONS`); :class:`FIRFilter` applies them in batch, :class:`FIRStream` sample by
+sample, and both forms serialise to JSON and C99.
+
+Examples
+--------
+>>> import numpy as np, orthodiff as od
+>>> from orthodiff.discrete.fir import design_fir
+>>> f = design_fir(od.Jacobi(alpha=2, beta=2, N=0, T=1e-2), 1e-3, order=1)
+>>> y = 3 * np.arange(40) * 1e-3
+>>> s = f.stream()
+>>> out = np.concatenate([s.process(y[:7]), [s.step(y[7])], s.process(y[8:])])
+>>> bool(np.allclose(out, f.apply(y), equal_nan=True))
+True
+"""
 
 from __future__ import annotations
 
@@ -9,19 +26,42 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-from .._validation import as_float_array, check_axis, check_choice, check_order, check_positive
+from .._c99 import c_comment, c_double_rows, check_c_name
+from .._format import FORMAT_VERSION, check_type, register, require
+from .._validation import (
+    NAN_POLICIES,
+    as_float_array,
+    check_axis,
+    check_choice,
+    check_order,
+    check_positive,
+)
 from .base import Cost, DiscreteFilter
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
 
-NAN_POLICIES = ("raise", "propagate")
+__all__ = [
+    "METHODS",
+    "NORMALIZATIONS",
+    "FIRFilter",
+    "FIRStream",
+    "correct_taps",
+    "design_fir",
+    "raw_taps",
+]
+
+#: Quadrature rules of section 3.2.1.
+METHODS = ("midpoint", "trapezoidal", "zoh", "foh")
+#: Tap corrections (see :func:`design_fir`).
+NORMALIZATIONS = ("poly", "doe", "moment", None)
 
 # Above this many taps an overlap-add FFT convolution beats numpy's direct loop (measured in
 # benchmarks/bench_fir.py on a two-core x86_64 machine).
 _FFT_MIN_TAPS = 128
 
 
+@register("fir")
 @dataclass(frozen=True, eq=False)
 class FIRFilter(DiscreteFilter):
     """A discrete FIR differentiator: ``out[k] = sum_i taps[i] * y[k - i]``.
@@ -162,34 +202,75 @@ class FIRFilter(DiscreteFilter):
         return Cost(multiplications=L, additions=L - 1, coefficients=L, past_inputs=L,
                     past_outputs=0)
 
-    def stream(self, *, nan_policy: str = "raise"):
-        """A sample-by-sample runner (:class:`orthodiff.streaming.FIRStream`); any chunking
-        of ``process``/``step`` reproduces :meth:`apply`, warm-up NaNs included."""
-        from ..streaming import FIRStream
-
+    def stream(self, *, nan_policy: str = "raise") -> FIRStream:
+        """A sample-by-sample runner (:class:`FIRStream`); any chunking of
+        ``process``/``step`` reproduces :meth:`apply`, warm-up NaNs included."""
         return FIRStream(self, nan_policy=nan_policy)
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (``type="fir"``), parent design included.
+
+        >>> import orthodiff as od
+        >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+        >>> sorted(f.to_dict())[:4]
+        ['delay', 'differentiator', 'format_version', 'method']
+        """
+        parent = self.differentiator
+        return {
+            "type": "fir",
+            "format_version": FORMAT_VERSION,
+            "taps": [float(v) for v in self.taps],
+            "ts": float(self.ts),
+            "order": int(self.order),
+            "delay": float(self.delay),
+            "method": self.method,
+            "normalize": self.normalize,
+            "differentiator": None if parent is None else parent.to_dict(),
+        }
 
     @classmethod
     def from_dict(cls, d: dict) -> FIRFilter:
-        from ..export import fir_from_dict
+        """Rebuild from :meth:`to_dict` output (taps bit for bit)."""
+        from ..families.base import Differentiator
 
-        return fir_from_dict(d)
-
-    @classmethod
-    def from_json(cls, s: str) -> FIRFilter:
-        import json
-
-        return cls.from_dict(json.loads(s))
-
-    def to_dict(self) -> dict:
-        from ..export import filter_to_dict
-
-        return filter_to_dict(self)
+        check_type(d, "fir")
+        taps = require(d, "taps", "fir")
+        if not isinstance(taps, (list, tuple)) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in taps
+        ):
+            raise ValueError("taps must be a list of numbers")
+        parent = d.get("differentiator")
+        return cls(
+            taps=np.array(taps, dtype=np.float64),
+            ts=require(d, "ts", "fir"),
+            order=require(d, "order", "fir"),
+            delay=require(d, "delay", "fir"),
+            method=d.get("method", "custom"),
+            normalize=d.get("normalize"),
+            differentiator=None if parent is None else Differentiator.from_dict(parent),
+        )
 
     def to_c(self, name: str) -> dict[str, str]:
-        from ..export import fir_to_c
+        """C99 source of a streaming FIR filter: ``{"name.h": ..., "name.c": ...}``.
 
-        return fir_to_c(self, name)
+        The header declares ``name_state`` (a doubled ring buffer of the last ``NAME_TAPS``
+        samples, ``2 * NAME_TAPS`` doubles, and two counters), ``void name_init(name_state
+        *s)`` and ``double name_step(name_state *s, double x)``.  The taps are a ``static
+        const double`` array printed with ``%.17g`` (they read back to the same float64).
+
+        Semantics match :meth:`FIRStream.step` with ``nan_policy="propagate"``: the first
+        ``NAME_TAPS - 1`` outputs after ``name_init`` are ``NAN`` (warm-up, as in
+        :meth:`apply`); a non-finite input is stored as 0 and makes exactly the outputs whose
+        window contains it ``NAN``.  Each step costs ``NAME_TAPS`` multiplications and
+        additions.  Link with ``-lm`` on platforms where ``isfinite`` needs it.
+
+        >>> import orthodiff as od
+        >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+        >>> src = f.to_c("djac")
+        >>> sorted(src), "double djac_step(djac_state *s, double x);" in src["djac.h"]
+        (['djac.c', 'djac.h'], True)
+        """
+        return _fir_c(self, check_c_name(name))
 
     def __repr__(self) -> str:
         return (
@@ -358,8 +439,74 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
     return taps + corr
 
 
-def design_fir(d, ts, order, method, L, normalize, tol) -> FIRFilter:
-    taps, delay = raw_taps(d, ts, order, method, L)
+def design_fir(
+    d: Differentiator,
+    ts: float,
+    order: int = 0,
+    method: str = "midpoint",
+    *,
+    tol: float = 1e-4,
+    normalize: str | None = "poly",
+    cells: int | None = None,
+) -> FIRFilter:
+    """FIR filter estimating the ``order``-th derivative from samples spaced ``ts``.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The continuous design (Jacobi, Laguerre or Hermite).
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n (validity: Jacobi alpha, beta > n - 1; Laguerre alpha > n - 1).
+    method : {"midpoint", "trapezoidal", "zoh", "foh"}
+        Quadrature rule of section 3.2.1.  ``midpoint`` samples the kernel at cell centres
+        and reduces the delay by half a sample; ``trapezoidal`` samples cell edges; ``zoh``
+        integrates the kernel exactly over each cell (signal held constant around each sample,
+        half-sample shift like midpoint); ``foh`` integrates the kernel exactly against the
+        piecewise-linear interpolant of the samples (no shift).
+    tol : float
+        Truncation tolerance of the distribution function (3.9) for the infinite Laguerre and
+        Hermite kernels (mass left out at each truncated end).  Unused for Jacobi.
+    normalize : {"poly", "doe", "moment", None}
+        ``"poly"`` (default): the smallest change of the taps that makes the filter exact for
+        every polynomial of degree <= order (no offset or ramp leaks into a derivative).
+        ``"doe"``: exact, at the filter's stated delay, for every polynomial up to the degree
+        of exactness.  ``"moment"``: the thesis' (3.11) scaling only (as the reference toolbox
+        does).  ``None``: raw quadrature taps.
+    cells : int or None
+        Number of sampling cells of the window.  ``None`` (default): from
+        ``d.fir_window(ts, order, tol)``, which also realises the design on the grid; given,
+        ``d`` is used as it is over the lags ``[0, cells * ts]`` (for callers that already
+        know the window, such as the tuner).
+
+    Returns
+    -------
+    FIRFilter
+        With ``taps``, ``ts``, ``order``, ``delay`` (seconds), ``delay_samples``, ``apply``.
+        ``differentiator`` is the realised continuous design (window rounded to whole samples
+        for Jacobi, shifted centre for Hermite).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4)
+    >>> f = design_fir(d, 2e-4, order=1)
+    >>> len(f.taps), round(f.delay_samples, 3)
+    (19, 5.833)
+    """
+    ts = check_positive("ts", ts)
+    order = check_order(order)
+    check_choice("method", method, METHODS)
+    check_choice("normalize", normalize, NORMALIZATIONS)
+    if cells is None:
+        d, cells = d.fir_window(ts, order, tol)
+    else:
+        d._check_order_rule(order)
+        if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 1:
+            raise ValueError(f"cells={cells!r} must be an integer >= 1")
+        cells = int(cells)
+    taps, delay = raw_taps(d, ts, order, method, cells)
     if normalize == "moment":
         # (3.11): scale so that the order-th moment equals that of the continuous kernel
         k = np.arange(taps.size)
@@ -375,3 +522,309 @@ def design_fir(d, ts, order, method, L, normalize, tol) -> FIRFilter:
         taps=taps, ts=ts, order=order, delay=delay, method=method, normalize=normalize,
         differentiator=d,
     )
+
+
+# ---------------------------------------------------------------------- C form
+
+
+def _fir_c(fir: FIRFilter, name: str) -> dict[str, str]:
+    taps = fir.taps
+    L = int(taps.size)
+    M = name.upper()
+    guard = f"{M}_H"
+    desc = repr(fir.differentiator) if fir.differentiator is not None else "custom taps"
+    info = c_comment(
+        f"FIR differentiator of order {fir.order}: {L} taps, ts = {fir.ts!r} s,\n"
+        f" * delay = {fir.delay!r} s ({fir.delay / fir.ts:.17g} samples), "
+        f"method = {fir.method}, normalize = {fir.normalize}.\n"
+        f" * Design: {desc}"
+    )
+    h = f"""/* {name}.h - generated by orthodiff.
+ * {info}
+ *
+ * y_hat[k] = sum_{{i=0}}^{{{M}_TAPS-1}} taps[i] * x[k-i] estimates the order-{fir.order}
+ * derivative at t_k - {M}_DELAY.
+ * name_step returns NAN (math.h) during the warm-up: the first {M}_TAPS - 1 outputs after
+ * {name}_init, exactly like orthodiff's FIRFilter.apply.  A non-finite input is stored as 0
+ * and the {M}_TAPS outputs whose window contains it are NAN.
+ * Per step: {M}_TAPS multiplications and additions; state: 2*{M}_TAPS doubles + 2 counters.
+ */
+#ifndef {guard}
+#define {guard}
+
+#ifdef __cplusplus
+extern "C" {{
+#endif
+
+#define {M}_TAPS {L}u
+#define {M}_TS {fir.ts:.17g}
+#define {M}_DELAY {fir.delay:.17g}
+#define {M}_ORDER {fir.order}
+
+typedef struct {{
+    double buf[2u * {M}_TAPS]; /* ring buffer, each sample stored twice */
+    unsigned int pos;         /* slot of the newest sample, 0 .. {M}_TAPS-1 */
+    unsigned int nan_left;    /* outputs still to be returned as NAN */
+}} {name}_state;
+
+void {name}_init({name}_state *s);
+double {name}_step({name}_state *s, double x);
+
+#ifdef __cplusplus
+}}
+#endif
+
+#endif /* {guard} */
+"""
+    coeff = c_double_rows(taps, per_line=3)
+    c = f"""/* {name}.c - generated by orthodiff; see {name}.h. C99. */
+#include <math.h>
+#include "{name}.h"
+
+/* taps[i] multiplies the sample of age i (taps[0]: the newest) */
+static const double {name}_taps[{M}_TAPS] = {{
+{coeff}
+}};
+
+void {name}_init({name}_state *s)
+{{
+    unsigned int i;
+    for (i = 0u; i < 2u * {M}_TAPS; ++i) {{
+        s->buf[i] = 0.0;
+    }}
+    s->pos = {M}_TAPS - 1u;
+    s->nan_left = {M}_TAPS - 1u;
+}}
+
+double {name}_step({name}_state *s, double x)
+{{
+    unsigned int i;
+    const double *w;
+    double acc = 0.0;
+    if (!isfinite(x)) {{
+        x = 0.0;
+        s->nan_left = {M}_TAPS;
+    }}
+    s->pos = (s->pos + 1u == {M}_TAPS) ? 0u : s->pos + 1u;
+    s->buf[s->pos] = x;
+    s->buf[s->pos + {M}_TAPS] = x;
+    if (s->nan_left > 0u) {{
+        s->nan_left -= 1u;
+        return NAN;
+    }}
+    w = s->buf + s->pos + {M}_TAPS; /* w[0] newest, w[-i] age i */
+    for (i = 0u; i < {M}_TAPS; ++i) {{
+        acc += {name}_taps[i] * w[-(long)i];
+    }}
+    return acc;
+}}
+"""
+    return {f"{name}.h": h, f"{name}.c": c}
+
+
+# ---------------------------------------------------------------------- streaming
+
+class FIRStream:
+    """Streaming runner of an :class:`FIRFilter`.
+
+    ``out[k] = sum_i taps[i] * y[k - i]``, NaN while fewer than ``window`` samples have been
+    seen.  The state is a doubled ring buffer of the last ``window`` samples, so that
+    :meth:`step` costs one buffer write and one dot product on a contiguous view, and
+    :meth:`process` is one vectorised convolution of the chunk prefixed with the last
+    ``window - 1`` samples (the same routine :meth:`FIRFilter.apply` uses).
+
+    Parameters
+    ----------
+    fir : FIRFilter
+        The filter to run.
+    nan_policy : {"raise", "propagate"}
+        ``"raise"`` (default): a NaN or inf input raises ``ValueError`` and leaves the state
+        unchanged.  ``"propagate"``: the sample is stored as 0 and exactly the outputs whose
+        window contains it are NaN (the ``window`` outputs starting at that sample), as
+        ``apply(..., nan_policy="propagate")`` does.
+
+    Attributes
+    ----------
+    filter : FIRFilter
+        The filter being run (immutable).
+    samples_seen : int
+        Number of samples consumed since the last :meth:`reset` (history included).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> s = f.stream()
+    >>> s.reset(history=[0.0] * (f.window - 1))   # start as if the past were all zeros
+    >>> round(s.step(0.0), 12)
+    0.0
+    """
+
+    __slots__ = (
+        "_L",
+        "_buf",
+        "_nan_left",
+        "_pos",
+        "_rtaps",
+        "_taps",
+        "filter",
+        "nan_policy",
+        "samples_seen",
+    )
+
+    def __init__(self, fir: FIRFilter, *, nan_policy: str = "raise"):
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
+        taps = getattr(fir, "taps", None)
+        if taps is None:
+            raise ValueError(f"fir={fir!r} must be an FIRFilter (an object with taps)")
+        self.filter = fir
+        self.nan_policy = nan_policy
+        self._L = int(np.size(taps))
+        self._taps = np.asarray(taps, dtype=np.float64)
+        # chronological order (oldest first) for the dot product with the ring buffer view
+        self._rtaps = np.ascontiguousarray(self._taps[::-1])
+        self._buf = np.zeros(2 * self._L)
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    @property
+    def window(self) -> int:
+        """Number of taps of the filter."""
+        return self._L
+
+    @property
+    def ready(self) -> bool:
+        """True once the window is full (the next output is not a warm-up NaN)."""
+        return self.samples_seen >= self._L - 1
+
+    @property
+    def history(self) -> np.ndarray:
+        """The last ``window - 1`` samples, oldest first (zeros stand for samples not yet seen
+        and for non-finite samples under ``nan_policy="propagate"``).  A copy."""
+        p = self._pos
+        return self._buf[p + 2 : p + 1 + self._L].copy()
+
+    def reset(self, history=None) -> None:
+        """Forget everything, optionally pre-loading past samples.
+
+        Parameters
+        ----------
+        history : None, float or array_like
+            ``None``: empty window, so the next ``window - 1`` outputs are NaN (as in
+            :meth:`FIRFilter.apply`).  A 1-D array: samples that came before the next one,
+            oldest first; they are consumed as if streamed (their outputs discarded), so with
+            ``len(history) >= window - 1`` the next output is already valid.  A scalar: the
+            signal has been constant at that value forever (steady-state start, no warm-up).
+            History must be finite.
+        """
+        L = self._L
+        self._buf[:] = 0.0
+        self._pos = L - 1
+        self._nan_left = L - 1
+        self.samples_seen = 0
+        if history is None:
+            return
+        h = as_float_array("history", history)
+        if h.ndim > 1:
+            raise ValueError(f"history must be a scalar or 1-D, got shape {h.shape}")
+        if not np.all(np.isfinite(h)):
+            raise ValueError("history must contain finite samples only")
+        if h.ndim == 0:
+            self._buf[:] = float(h)
+            self._nan_left = 0
+            self.samples_seen = L - 1
+            return
+        self._load(h)
+        self.samples_seen = int(h.size)
+        self._nan_left = max(0, L - 1 - int(h.size))
+
+    def _load(self, ext: np.ndarray) -> None:
+        """Write the last L samples of ``ext`` (a continuation of the stored history) into the
+        ring so that the newest is at ``pos = L - 1``."""
+        L = self._L
+        if ext.size >= L - 1:
+            tail = ext[ext.size - (L - 1) :]
+        else:
+            tail = np.concatenate([self.history[ext.size :], ext])
+        last = np.concatenate([[0.0], tail])  # the oldest slot is overwritten by the next step
+        self._buf[:L] = last
+        self._buf[L:] = last
+        self._pos = L - 1
+
+    # ------------------------------------------------------------------ running
+    def step(self, x) -> float:
+        """Consume one sample and return the filter output for it (NaN during warm-up)."""
+        try:
+            v = float(x)
+        except (TypeError, ValueError):
+            raise ValueError(f"x={x!r} must be a real scalar sample") from None
+        if not math.isfinite(v):
+            if self.nan_policy == "raise":
+                raise ValueError(
+                    f"x={v!r} (sample {self.samples_seen} of the stream) is NaN or inf; clean "
+                    "the data or create the stream with nan_policy='propagate'"
+                )
+            v = 0.0
+            self._nan_left = self._L
+        L = self._L
+        p = self._pos + 1
+        if p == L:
+            p = 0
+        self._pos = p
+        buf = self._buf
+        buf[p] = v
+        buf[p + L] = v
+        self.samples_seen += 1
+        if self._nan_left:
+            self._nan_left -= 1
+            return math.nan
+        return float(np.dot(self._rtaps, buf[p + 1 : p + 1 + L]))
+
+    def process(self, chunk) -> np.ndarray:
+        """Consume a 1-D chunk of samples; returns as many outputs (float64).
+
+        Equal to calling :meth:`step` on each sample, computed as one convolution.
+        """
+        x = as_float_array("chunk", chunk)
+        if x.ndim == 0:
+            raise ValueError("chunk must be 1-D; use step() for a single sample")
+        if x.ndim > 1:
+            raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+        n = x.size
+        if n == 0:
+            return np.empty(0)
+        L = self._L
+        bad = ~np.isfinite(x)
+        anybad = bool(bad.any())
+        if anybad:
+            if self.nan_policy == "raise":
+                i = int(np.argmax(bad))
+                raise ValueError(
+                    f"chunk contains NaN or inf (first at index {i}, sample "
+                    f"{self.samples_seen + i} of the stream); clean the data or create the "
+                    "stream with nan_policy='propagate'"
+                )
+            x = np.where(bad, 0.0, x)
+        ext = np.concatenate([self.history, x])
+        out = _convolve_valid(ext, self._taps)
+        # NaN bookkeeping: output j is NaN if j < nan_left (warm-up or an earlier bad sample)
+        # or if a bad sample lies within the last L samples up to j.
+        nan_left = self._nan_left
+        if nan_left:
+            out[: min(nan_left, n)] = np.nan
+        remaining = max(0, nan_left - n)
+        if anybad:
+            idx = np.arange(n)
+            last_bad = np.maximum.accumulate(np.where(bad, idx, -L - 1))
+            out[idx - last_bad < L] = np.nan
+            lb = int(last_bad[-1])
+            if lb >= 0:
+                remaining = max(remaining, L - (n - lb))
+        self._load(x)
+        self._nan_left = remaining
+        self.samples_seen += n
+        return out
+
+    def __repr__(self) -> str:
+        return (f"FIRStream(window={self._L}, samples_seen={self.samples_seen}, "
+                f"nan_policy={self.nan_policy!r})")

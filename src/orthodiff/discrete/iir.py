@@ -66,6 +66,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import linalg, signal, special
 
+from .._format import register
 from .._validation import (
     OrthodiffWarning,
     as_float_array,
@@ -545,6 +546,7 @@ def _prepare_input(y, axis, nan_policy):
     return np.ascontiguousarray(x), ax, poisoned
 
 
+@register("iir")
 @dataclass(frozen=True, eq=False)
 class IIRFilter(DiscreteFilter):
     """A discrete IIR differentiator (second-order sections by default).
@@ -798,7 +800,7 @@ class IIRFilter(DiscreteFilter):
         return IIRStream(self, initial=initial, nan_policy=nan_policy)
 
     def to_dict(self) -> dict:
-        from ..export import FORMAT_VERSION, design_to_dict
+        from .._format import FORMAT_VERSION
 
         def cplx(z):
             return None if z is None else [[float(v.real), float(v.imag)] for v in z]
@@ -819,16 +821,17 @@ class IIRFilter(DiscreteFilter):
             "poles": cplx(self.poles),
             "gain": None if self.gain is None else float(self.gain),
             "delay_steps": int(self.delay_steps),
-            "differentiator": None if self.differentiator is None else design_to_dict(
-                self.differentiator),
+            "differentiator": (None if self.differentiator is None
+                               else self.differentiator.to_dict()),
         }
 
     @classmethod
     def from_dict(cls, d: dict) -> IIRFilter:
         """Rebuild from :meth:`to_dict` output (coefficients bit for bit)."""
-        from ..export import _check_type, _require, design_from_dict
+        from .._format import check_type, require
+        from ..families.base import Differentiator
 
-        _check_type(d, "iir")
+        check_type(d, "iir")
 
         def cplx(v):
             if v is None:
@@ -841,15 +844,15 @@ class IIRFilter(DiscreteFilter):
         parent = d.get("differentiator")
         try:
             return cls(
-                sos=np.array(_require(d, "sos", "iir"), dtype=np.float64),
-                b=np.array(_require(d, "b", "iir"), dtype=np.float64),
-                a=np.array(_require(d, "a", "iir"), dtype=np.float64),
-                ts=_require(d, "ts", "iir"), order=_require(d, "order", "iir"),
-                delay=_require(d, "delay", "iir"), method=d.get("method", "custom"),
+                sos=np.array(require(d, "sos", "iir"), dtype=np.float64),
+                b=np.array(require(d, "b", "iir"), dtype=np.float64),
+                a=np.array(require(d, "a", "iir"), dtype=np.float64),
+                ts=require(d, "ts", "iir"), order=require(d, "order", "iir"),
+                delay=require(d, "delay", "iir"), method=d.get("method", "custom"),
                 prewarp=d.get("prewarp"), form=d.get("form", "sos"), zeros=cplx(d.get("zeros")),
                 poles=cplx(d.get("poles")), gain=d.get("gain"),
                 delay_steps=d.get("delay_steps", 0),
-                differentiator=None if parent is None else design_from_dict(parent),
+                differentiator=None if parent is None else Differentiator.from_dict(parent),
             )
         except TypeError as exc:
             raise ValueError(f"iir dict does not describe a filter: {exc}") from None
@@ -864,7 +867,7 @@ class IIRFilter(DiscreteFilter):
         ``double name_step(name_state *s, double x)``.  Same arithmetic as
         :func:`scipy.signal.sosfilt`; a NaN input propagates to all later outputs.
         """
-        from ..export import check_c_name
+        from .._c99 import check_c_name
 
         name = check_c_name(name)
         if self.form == "sos":

@@ -78,6 +78,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._format import register
 from .._validation import (
     OrthodiffWarning,
     check_axis,
@@ -245,6 +246,7 @@ def quantize_polynomial_taps(taps, degree: int, bits: int, *, exact_leading: boo
 # ---------------------------------------------------------------------- the filter
 
 
+@register("recursive")
 @dataclass(frozen=True, eq=False)
 class RecursiveJacobi(DiscreteFilter):
     """Exact-integer recursive realisation of an FIR filter whose integer taps are a polynomial
@@ -463,8 +465,9 @@ class RecursiveJacobi(DiscreteFilter):
         d = self.differentiator
         if d is None or self.method == "custom":
             return None
-        return d.discretize(self.ts, order=self.order, method=self.method,
-                            normalize=self.normalize)
+        from .fir import design_fir
+
+        return design_fir(d, self.ts, self.order, self.method, normalize=self.normalize)
 
     def tap_error(self, fir: FIRFilter | None = None) -> dict:
         """Deviation of :attr:`quantised_taps` from the float taps: l1, l2, max and the l2 norm
@@ -689,7 +692,7 @@ class RecursiveJacobi(DiscreteFilter):
 
     def to_dict(self) -> dict:
         """JSON-ready dict (``type="recursive"``); integer taps as JSON integers (exact)."""
-        from ..export import FORMAT_VERSION, design_to_dict
+        from .._format import FORMAT_VERSION
 
         d = self.differentiator
         return {
@@ -708,16 +711,17 @@ class RecursiveJacobi(DiscreteFilter):
             "normalize": self.normalize,
             "required_state_bits": int(self._need),
             "quantisation_bound": self.quantisation_bound,
-            "differentiator": None if d is None else design_to_dict(d),
+            "differentiator": None if d is None else d.to_dict(),
         }
 
     @classmethod
     def from_dict(cls, d: dict) -> RecursiveJacobi:
         """Inverse of :meth:`to_dict`."""
-        from ..export import _check_type, _require, design_from_dict
+        from .._format import check_type, require
+        from ..families.base import Differentiator
 
-        _check_type(d, "recursive")
-        taps = _require(d, "integer_taps", "recursive")
+        check_type(d, "recursive")
+        taps = require(d, "integer_taps", "recursive")
         if not isinstance(taps, (list, tuple)) or not all(
             isinstance(v, int) and not isinstance(v, bool) for v in taps
         ):
@@ -725,17 +729,17 @@ class RecursiveJacobi(DiscreteFilter):
         parent = d.get("differentiator")
         return cls(
             integer_taps=tuple(taps),
-            scale=_require(d, "scale", "recursive"),
-            ts=_require(d, "ts", "recursive"),
-            order=_require(d, "order", "recursive"),
-            delay=_require(d, "delay", "recursive"),
+            scale=require(d, "scale", "recursive"),
+            ts=require(d, "ts", "recursive"),
+            order=require(d, "order", "recursive"),
+            delay=require(d, "delay", "recursive"),
             input_bits=d.get("input_bits", 16),
             lsb=d.get("lsb"),
             state_bits=d.get("state_bits", 64),
             bits=d.get("bits"),
             method=d.get("method", "custom"),
             normalize=d.get("normalize"),
-            differentiator=None if parent is None else design_from_dict(parent),
+            differentiator=None if parent is None else Differentiator.from_dict(parent),
             quantisation_bound=d.get("quantisation_bound"),
         )
 
@@ -960,6 +964,7 @@ def design_recursive(
     RecursiveJacobi
     """
     from ..families.jacobi import Jacobi
+    from .fir import design_fir
 
     if not isinstance(d, Jacobi):
         raise ValueError(f"d={d!r} must be a Jacobi differentiator (section 3.2.3)")
@@ -978,7 +983,7 @@ def design_recursive(
         bits = check_int("bits", bits, 0)
         if bits > 256:
             raise ValueError(f"bits={bits!r} must be <= 256")
-    fir = d.discretize(ts, order=order, method=method, normalize=normalize)
+    fir = design_fir(d, ts, order, method, normalize=normalize)
     w = fir.taps
     L = w.size
     r = int(d.alpha) + int(d.beta) + d.N - order
@@ -1085,7 +1090,7 @@ def _check_polynomial(w: np.ndarray, deg: int, method, normalize) -> None:
 
 
 def _recursive_to_c(f: RecursiveJacobi, name: str) -> dict[str, str]:
-    from ..export import _comment, check_c_name
+    from .._c99 import c_comment, check_c_name
 
     name = check_c_name(name)
     M = name.upper()
@@ -1093,7 +1098,7 @@ def _recursive_to_c(f: RecursiveJacobi, name: str) -> dict[str, str]:
     D = f._maxlag
     R = D + 1
     desc = repr(f.differentiator) if f.differentiator is not None else "custom taps"
-    info = _comment(
+    info = c_comment(
         f"Recursive integer Jacobi differentiator of order {f.order}: window {f._L} samples,\n"
         f" * polynomial degree {f.degree} ({f._p} accumulators), ts = {f.ts!r} s, "
         f"delay = {f.delay!r} s ({f.delay_samples:.17g} samples).\n"

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import signal
 
+from .._format import register
 from .._validation import as_float_array, check_choice, check_int, check_order, check_positive
 from .base import Cost, DiscreteFilter
 from .iir import (
@@ -97,6 +98,7 @@ def _pole_probe(T, ts, method, prewarp):
     return Ad
 
 
+@register("svf")
 @dataclass(frozen=True, eq=False)
 class StateVariableFilter(DiscreteFilter):
     """Discrete state-variable filter (3.26) with several outputs.
@@ -289,7 +291,7 @@ class StateVariableFilter(DiscreteFilter):
 
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
-        from ..export import FORMAT_VERSION, design_to_dict
+        from .._format import FORMAT_VERSION
 
         def m(a):
             return np.asarray(a, dtype=float).tolist()
@@ -306,31 +308,32 @@ class StateVariableFilter(DiscreteFilter):
             "continuous": None if self.continuous is None else [m(a) for a in self.continuous],
             "continuous_delays": None if self.continuous_delays is None else list(
                 self.continuous_delays),
-            "differentiator": None if self.differentiator is None else design_to_dict(
-                self.differentiator),
+            "differentiator": (None if self.differentiator is None
+                               else self.differentiator.to_dict()),
         }
 
     @classmethod
     def from_dict(cls, d: dict) -> StateVariableFilter:
         """Rebuild from :meth:`to_dict` output (matrices bit for bit)."""
-        from ..export import _check_type, _require, design_from_dict
+        from .._format import check_type, require
+        from ..families.base import Differentiator
 
-        _check_type(d, "svf")
+        check_type(d, "svf")
         parent = d.get("differentiator")
         cont = d.get("continuous")
         try:
             return cls(
-                A=np.array(_require(d, "A", "svf"), dtype=float),
-                B=np.array(_require(d, "B", "svf"), dtype=float),
-                C=np.array(_require(d, "C", "svf"), dtype=float),
-                D=np.array(_require(d, "D", "svf"), dtype=float),
-                ts=_require(d, "ts", "svf"), orders=tuple(_require(d, "orders", "svf")),
-                delays=tuple(_require(d, "delays", "svf")), method=d.get("method", "custom"),
+                A=np.array(require(d, "A", "svf"), dtype=float),
+                B=np.array(require(d, "B", "svf"), dtype=float),
+                C=np.array(require(d, "C", "svf"), dtype=float),
+                D=np.array(require(d, "D", "svf"), dtype=float),
+                ts=require(d, "ts", "svf"), orders=tuple(require(d, "orders", "svf")),
+                delays=tuple(require(d, "delays", "svf")), method=d.get("method", "custom"),
                 prewarp=d.get("prewarp"),
                 continuous=None if cont is None else tuple(np.array(a, dtype=float)
                                                            for a in cont),
                 continuous_delays=d.get("continuous_delays"),
-                differentiator=None if parent is None else design_from_dict(parent),
+                differentiator=None if parent is None else Differentiator.from_dict(parent),
             )
         except TypeError as exc:
             raise ValueError(f"svf dict does not describe a filter: {exc}") from None
@@ -348,7 +351,7 @@ class StateVariableFilter(DiscreteFilter):
         ``NAME_ORDER_r``, listed in the header) and advances the state; ``name_step`` does the
         same and returns only the highest order (call one or the other per sample, not both).
         """
-        from ..export import check_c_name
+        from .._c99 import check_c_name
 
         name = check_c_name(name)
         return _svf_c(self, name)

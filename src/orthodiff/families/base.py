@@ -14,28 +14,36 @@ where ``g_lag(t) = |du_dt| g(u(t))`` integrates to one.  Every family provides t
 from __future__ import annotations
 
 import math
-import warnings
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from .._format import (
+    FORMAT_VERSION,
+    check_realised,
+    check_type,
+    dumps,
+    jsonable,
+    loads,
+    lookup,
+    registered_types,
+    require,
+)
 from .._validation import (
     WindowRoundingWarning,
     as_float_array,
-    check_choice,
     check_int,
     check_order,
     check_positive,
     check_real,
+    warn,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..discrete.fir import FIRFilter
 
 THETA_MODES = ("min-delay", "delay-free")
-METHODS = ("midpoint", "trapezoidal", "zoh", "foh")
-NORMALIZATIONS = ("poly", "doe", "moment", None)
 
 
 class Differentiator(ABC):
@@ -110,11 +118,51 @@ class Differentiator(ABC):
 
     @abstractmethod
     def _fir_window(self, ts: float, order: int, tol: float) -> tuple[Differentiator, int]:
-        """Realised design (whose kernel is negligible outside lags [0, L ts]) and L."""
+        """:meth:`fir_window` for validated arguments."""
 
     @abstractmethod
     def params(self) -> dict:
         """The constructor arguments of this design (theta as requested)."""
+
+    # ------------------------------------------------------------------ the sampled window
+    def fir_window(
+        self, ts: float, order: int = 0, tol: float = 1e-4
+    ) -> tuple[Differentiator, int]:
+        """The design an FIR filter of sampling period ``ts`` realises, and its number of cells.
+
+        Parameters
+        ----------
+        ts : float
+            Sampling period in seconds.
+        order : int
+            Derivative order (the truncation of infinite kernels depends on it).
+        tol : float
+            Mass of ``|g^(order)|`` left out at each truncated end (3.9); unused for Jacobi.
+
+        Returns
+        -------
+        realised : Differentiator
+            The design whose kernel is negligible outside the lags ``[0, cells * ts]``: Jacobi
+            with its window rounded to whole samples, Hermite shifted so that the window starts
+            at lag 0, Laguerre unchanged.
+        cells : int
+            Number of sampling cells the window covers.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d, cells = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).fir_window(1e-3)
+        >>> cells, d.T
+        (10, 0.01)
+        """
+        ts = check_positive("ts", ts)
+        order = check_order(order)
+        self._check_order_rule(order)
+        tol = check_positive("tol", tol)
+        if tol >= 0.5:
+            raise ValueError(f"tol={tol!r} must be < 0.5")
+        return self._fir_window(ts, order, tol)
+
 
     # ------------------------------------------------------------------ shared setup
     def _setup_theta(self) -> None:
@@ -270,44 +318,82 @@ class Differentiator(ABC):
 
     # ------------------------------------------------------------------ serialisation
     def to_dict(self) -> dict:
-        """JSON-ready dict (``"type"``, ``"params"``, ``"realised"``); see
-        :func:`orthodiff.export.design_to_dict`."""
-        from ..export import design_to_dict
+        """JSON-ready description of the design.
 
-        return design_to_dict(self)
+        ``params`` holds the constructor arguments (``theta`` as requested: a mode string such
+        as ``"min-delay"``, or a float); ``realised`` holds, for information and as a
+        consistency check on loading, the realised ``theta``, ``theta_mode``, ``delay`` (s) and
+        ``cutoff`` (rad/s, ``None`` if undefined).
 
-    def to_json(self) -> str:
-        """JSON text of :meth:`to_dict`; ``from_json`` reads it back exactly.
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=3, N=1, T=6e-4).to_dict()["params"]
+        {'alpha': 3.0, 'N': 1, 'T': 0.0006, 'theta': 'min-delay'}
+        """
+        try:
+            cutoff = float(self.cutoff)
+        except ValueError:
+            cutoff = None
+        return {
+            "type": self.family,
+            "format_version": FORMAT_VERSION,
+            "params": {k: jsonable(v) for k, v in self.params().items()},
+            "realised": {
+                "theta": float(self.theta),
+                "theta_mode": self.theta_mode,
+                "delay": float(self.delay),
+                "cutoff": cutoff,
+            },
+        }
+
+    def to_json(self, **kwargs) -> str:
+        """JSON text of :meth:`to_dict` (``kwargs`` go to :func:`json.dumps`, e.g.
+        ``indent=2``); ``from_json`` reads it back exactly.
 
         >>> import orthodiff as od
         >>> d = od.Laguerre(alpha=3, N=1, T=6e-4)
         >>> od.Laguerre.from_json(d.to_json()) == d
         True
         """
-        from ..export import to_json
-
-        return to_json(self)
+        return dumps(self.to_dict(), **kwargs)
 
     @classmethod
-    def from_dict(cls, d: dict) -> Differentiator:
-        """Inverse of :meth:`to_dict` (the ``"type"`` must name this class's family)."""
-        from ..export import design_from_dict
+    def from_dict(cls, d: dict, *, check: bool = True) -> Differentiator:
+        """Inverse of :meth:`to_dict`.  Called on a family class, the ``"type"`` must name that
+        family; on :class:`Differentiator`, any family.
 
-        obj = design_from_dict(d)
-        if not isinstance(obj, cls):
-            raise ValueError(f"type={d.get('type')!r} does not describe a {cls.__name__}")
+        With ``check`` (default) the realised theta, delay and cutoff are compared with the
+        stored ones (relative tolerance 1e-9) and an
+        :class:`~orthodiff.export.ExportMismatchWarning` is issued if they differ.
+
+        >>> import orthodiff as od
+        >>> d = od.Jacobi(alpha=2, beta=3, N=1, T=1e-2)
+        >>> od.Differentiator.from_dict(d.to_dict()) == d
+        True
+        """
+        families = tuple(
+            k for k in registered_types() if issubclass(lookup(k), Differentiator)
+        )
+        kind = check_type(d, families)
+        target = lookup(kind)
+        if not issubclass(target, cls):
+            raise ValueError(f"type={kind!r} does not describe a {cls.__name__}")
+        params = require(d, "params", kind)
+        if not isinstance(params, dict):
+            msg = f"params={params!r} must be a dict of constructor arguments"
+            raise ValueError(msg)  # noqa: TRY004
+        try:
+            obj = target(**params)
+        except TypeError as exc:  # unknown or missing keyword
+            raise ValueError(f"params={params!r} do not fit {target.__name__}: {exc}") from None
+        info = d.get("realised")
+        if check and isinstance(info, dict):
+            check_realised(obj, info)
         return obj
 
     @classmethod
     def from_json(cls, s: str) -> Differentiator:
         """Inverse of :meth:`to_json`."""
-        import json
-
-        try:
-            d = json.loads(s)
-        except (TypeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"not valid JSON: {exc}") from None
-        return cls.from_dict(d)
+        return cls.from_dict(loads(s))
 
     # ------------------------------------------------------------------ discretisation
     def discretize(
@@ -360,26 +446,16 @@ class Differentiator(ABC):
         """
         from ..discrete.fir import design_fir
 
-        ts = check_positive("ts", ts)
-        order = check_order(order)
-        self._check_order_rule(order)
-        check_choice("method", method, METHODS)
-        tol = check_positive("tol", tol)
-        if tol >= 0.5:
-            raise ValueError(f"tol={tol!r} must be < 0.5")
-        check_choice("normalize", normalize, NORMALIZATIONS)
-        realised, cells = self._fir_window(ts, order, tol)
-        return design_fir(realised, ts, order, method, cells, normalize, tol)
+        return design_fir(self, ts, order, method, tol=tol, normalize=normalize)
 
     # ------------------------------------------------------------------ helpers
     def _round_window_warning(self, requested: float, realised: float, ts: float) -> None:
         if not math.isclose(requested, realised, rel_tol=1e-9):
-            warnings.warn(
+            warn(
                 f"T={requested!r} is not a whole number of samples of ts={ts!r}; the window "
                 f"was rounded to T={realised!r} ({round(realised / ts)} samples). Pass ts to "
                 "from_cutoff (or a T that is a multiple of ts) to design on the sample grid.",
                 WindowRoundingWarning,
-                stacklevel=4,
             )
 
     def __repr__(self) -> str:

@@ -9,12 +9,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
+from .._format import register
 from .._validation import TruncationWarning, check_positive
 from .base import Differentiator, _check_N, truncation_lags
 
 _MINUS_3DB = 10 ** (-3 / 20)
 
 
+@register("hermite")
 @dataclass(frozen=True, kw_only=True, repr=False)
 class Hermite(Differentiator):
     """Hermite differentiator: Gaussian weight ``exp(-u^2)`` with ``u = (mu - t) / T``.

@@ -9,6 +9,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import special
 
+from .._format import register
 from .._validation import check_positive, check_real
 from .base import Differentiator, _check_N
 
@@ -21,6 +22,7 @@ def _gauss_jacobi(M: int, alpha: float, beta: float) -> tuple[np.ndarray, np.nda
     return x, wts
 
 
+@register("jacobi")
 @dataclass(frozen=True, kw_only=True, repr=False)
 class Jacobi(Differentiator):
     """Jacobi differentiator on the finite window ``[0, T]`` of lags.

@@ -8,10 +8,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
+from .._format import register
 from .._validation import check_positive, check_real
 from .base import Differentiator, _check_N, truncation_lags
 
 
+@register("laguerre")
 @dataclass(frozen=True, kw_only=True, repr=False)
 class Laguerre(Differentiator):
     """Laguerre differentiator on the infinite window of lags ``[0, inf)``.
