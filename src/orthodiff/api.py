@@ -32,8 +32,8 @@ def design(
 
     Defaults (the thesis' Table 3.1 designs): Jacobi ``alpha = beta = max(3, order)``,
     Laguerre ``alpha = max(3, order)``, ``N = 1`` and ``theta = "min-delay"``.  A Hermite
-    ``mu`` left out is set to ``(sqrt(2 (N + order) + 1) + 8) T``, far enough from lag 0 that
-    the non-causal part of the kernel is below 1e-12 of its mass.  With ``ts``, a Jacobi
+    ``mu`` left out is :meth:`Hermite.default_mu` (``(sqrt(2 (N + order) + 1) + 9) T``),
+    far enough from lag 0 that the non-causal part of the kernel is below 1e-12 of its mass.  With ``ts``, a Jacobi
     window is rounded to whole samples (the returned object holds the realised values).
 
     >>> import orthodiff as od
@@ -66,7 +66,7 @@ def design(
         p.pop("mu", None)
         if T is None:
             T = Hermite.from_cutoff(cutoff, N=p["N"], mu=1.0, theta=p["theta"]).T
-        p["mu"] = (math.sqrt(2 * (p["N"] + order) + 1) + 8.0) * T
+        p["mu"] = Hermite.default_mu(T, p["N"], order)
     if T is not None:
         T = check_positive("T", T)
         d = cls(T=T, **p)

@@ -314,8 +314,8 @@ class _Problem:
             return Jacobi(alpha=shape[0], beta=shape[1], N=self.N, T=T, theta=self.theta)
         if self.family == "laguerre":
             return Laguerre(alpha=shape[0], N=self.N, T=T, theta=self.theta)
-        mu = (math.sqrt(2 * (self.N + self.order) + 1) + 9.0) * T
-        return Hermite(N=self.N, T=T, mu=mu, theta=self.theta)
+        return Hermite(N=self.N, T=T, mu=Hermite.default_mu(T, self.N, self.order),
+                       theta=self.theta)
 
     def _unit_window(self, shape, order):
         """(end - start, start) of the truncated kernel in units of T (scale invariant)."""

@@ -31,7 +31,7 @@ import numpy as np
 
 from .._validation import check_positive
 
-__all__ = ["error_norm", "error_spectrum"]
+__all__ = ["error_norm", "error_norm_of_responses", "error_spectrum"]
 
 
 @lru_cache(maxsize=32)
@@ -113,7 +113,14 @@ def _start_nodes(filt, omega: float) -> int:
     return int(min(max(32, 0.6 * span * omega + 24), 1 << 16))
 
 
-def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float = 1e-7):
+def error_norm(
+    filt,
+    omega: float | None = None,
+    db: bool = True,
+    *,
+    rtol: float = 1e-7,
+    max_nodes: int | None = None,
+) -> float:
     """Error norm J of (3.12) of a discrete filter against its continuous parent.
 
     Parameters
@@ -127,6 +134,11 @@ def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float
         Return ``10 log10 J`` (J is a power ratio) instead of J.
     rtol : float
         Relative convergence tolerance of the quadrature on J.
+    max_nodes : int, optional
+        Cap on the number of Gauss-Legendre nodes (default: 64 times the start, at most
+        65536); the value at the cap is returned if ``rtol`` is not reached before.  The tuner
+        uses ``rtol=1e-3, max_nodes=1024`` in its search, where singular kernels would make
+        the full refinement expensive.
 
     Returns
     -------
@@ -141,31 +153,81 @@ def error_norm(filt, omega: float | None = None, db: bool = True, *, rtol: float
     -91.2
     """
     _parent(filt)
-    ts = filt.ts
-    omega = math.pi / ts if omega is None else check_positive("omega", omega)
+    omega = math.pi / filt.ts if omega is None else check_positive("omega", omega)
+    J = error_norm_of_responses(
+        lambda w: error_spectrum(filt, w), omega, rtol=rtol,
+        start_nodes=_start_nodes(filt, omega), max_nodes=max_nodes,
+        what=f"the continuous response of {filt.differentiator!r}",
+    )
+    if db:
+        return 10.0 * math.log10(J) if J > 0 else -math.inf
+    return J
+
+
+def error_norm_of_responses(
+    responses,
+    omega: float,
+    *,
+    rtol: float = 1e-7,
+    start_nodes: int = 32,
+    max_nodes: int | None = None,
+    what: str = "the continuous response",
+):
+    """J of (3.12), ``int_0^omega |Hd - Hc|^2 dw / int_0^omega |Hc|^2 dw``, for responses given
+    as a function: the one quadrature behind every realisation's ``error_norm``.
+
+    Gauss-Legendre rules on ``[0, omega]`` with the number of nodes doubled from
+    ``start_nodes`` until J changes by less than ``rtol`` (relative; J below 1e-20 counts as
+    converged) or ``max_nodes`` is reached.
+
+    Parameters
+    ----------
+    responses : callable
+        ``responses(w) -> (hd, hc)``: the aligned discrete and the continuous responses at the
+        frequencies ``w`` (rad/s).  Leading axes (one per output) are kept: J is then an
+        array, converged in every entry.
+    omega : float
+        Upper frequency of the integrals (rad/s).
+    rtol, start_nodes, max_nodes
+        Convergence tolerance, first rule size and cap (default ``64 * start_nodes``, at most
+        65536).
+    what : str
+        How to name the continuous response in the error raised when it vanishes.
+
+    Returns
+    -------
+    float or ndarray
+        J (not in dB).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> J = error_norm_of_responses(lambda w: (1.1 * np.ones_like(w), np.ones_like(w)), 1.0)
+    >>> round(J, 12)
+    0.01
+    """
+    omega = check_positive("omega", omega)
     rtol = check_positive("rtol", rtol)
-    M = _start_nodes(filt, omega)
-    M_max = min(64 * M, 1 << 16)
+    M = int(min(max(8, start_nodes), 1 << 16))
+    M_max = min(64 * M, 1 << 16) if max_nodes is None else max(M, int(max_nodes))
     prev = None
     while True:
         x, wq = _leggauss(M)
         w = 0.5 * omega * (x + 1.0)
-        hd, hc = error_spectrum(filt, w)
-        num = float(np.dot(wq, np.abs(hd - hc) ** 2))
-        den = float(np.dot(wq, np.abs(hc) ** 2))
-        if not (den > 0 and math.isfinite(num)):
+        with np.errstate(invalid="ignore", over="ignore"):
+            hd, hc = responses(w)
+            num = np.asarray(np.abs(np.asarray(hd) - np.asarray(hc)) ** 2 @ wq)
+            den = np.asarray(np.abs(np.asarray(hc)) ** 2 @ wq)
+        if not (np.all(den > 0) and np.all(np.isfinite(num))):
             raise ValueError(
-                f"the continuous response of {filt.differentiator!r} vanishes or is not finite "
-                f"on [0, omega={omega!r}]; J (3.12) is undefined"
+                f"{what} vanishes or is not finite on [0, omega={omega!r}]; J (3.12) is "
+                "undefined"
             )
         J = num / den
-        # J below 1e-20 (-200 dB) is far beneath any discretisation that matters
-        if prev is not None and abs(J - prev) <= rtol * abs(J) + 1e-20:
+        if prev is not None and np.all(np.abs(J - prev) <= rtol * np.abs(J) + 1e-20):
             break
         if M >= M_max:  # rtol below the rounding level of J: keep the finest value
             break
         prev = J
         M *= 2
-    if db:
-        return 10.0 * math.log10(J) if J > 0 else -math.inf
-    return J
+    return float(J) if J.ndim == 0 else J

@@ -10,7 +10,7 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import TruncationWarning, check_positive
+from .._validation import TruncationWarning, check_order, check_positive
 from .base import Differentiator, _check_N, truncation_lags
 
 _MINUS_3DB = 10 ** (-3 / 20)
@@ -57,6 +57,33 @@ class Hermite(Differentiator):
         object.__setattr__(self, "T", check_positive("T", self.T))
         object.__setattr__(self, "mu", check_positive("mu", self.mu))
         self._setup_theta()
+
+    @staticmethod
+    def default_mu(T: float, N: int = 0, order: int = 0) -> float:
+        """The centre used where none is given: ``(sqrt(2 (N + order) + 1) + 9) T``.
+
+        The Gaussian envelope of ``g^(order)`` is negligible (below 1e-12 of its mass) beyond
+        ``sqrt(2 (N + order) + 1) + 9`` scales from the centre, so the kernel at negative lags
+        (the future) does not matter; the same half-width bounds the truncation grid of
+        :meth:`fir_window`.
+
+        Parameters
+        ----------
+        T : float
+            Scale in seconds.
+        N : int
+            Polynomial degree.
+        order : int
+            Derivative order the design is for.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> round(od.Hermite.default_mu(1e-3, N=1, order=1) * 1e3, 4)
+        11.2361
+        """
+        T = check_positive("T", T)
+        return _halfwidth(_check_N(N), check_order(order)) * T
 
     @classmethod
     def from_cutoff(
@@ -164,7 +191,7 @@ class Hermite(Differentiator):
 
     def _fir_window(self, ts, order, tol):
         def window(d):
-            halfwidth = (math.sqrt(2.0 * (d.N + order) + 1.0) + 9.0) * d.T
+            halfwidth = _halfwidth(d.N, order) * d.T
             grid = np.linspace(d.mu - halfwidth, d.mu + halfwidth, 8001)
             return truncation_lags(d, order, grid, tol)
 
@@ -195,3 +222,8 @@ class Hermite(Differentiator):
             return realised, max(1, math.ceil((end - start) / ts - 1e-9))
         L = max(1, math.ceil((end - start) / ts - 1e-9))
         return realised, L
+
+
+def _halfwidth(N: int, order: int) -> float:
+    """Half-width, in scales T, beyond which the Gaussian envelope of g^(order) is negligible."""
+    return math.sqrt(2.0 * (N + order) + 1.0) + 9.0
