@@ -33,8 +33,9 @@ def design(
     Defaults (the thesis' Table 3.1 designs): Jacobi ``alpha = beta = max(3, order)``,
     Laguerre ``alpha = max(3, order)``, ``N = 1`` and ``theta = "min-delay"``.  A Hermite
     ``mu`` left out is :meth:`Hermite.default_mu` (``(sqrt(2 (N + order) + 1) + 9) T``),
-    far enough from lag 0 that the non-causal part of the kernel is below 1e-12 of its mass.  With ``ts``, a Jacobi
-    window is rounded to whole samples (the returned object holds the realised values).
+    far enough from lag 0 that the non-causal part of the kernel is below 1e-12 of its mass.
+    With ``ts``, a Jacobi window is rounded to whole samples (the returned object holds the
+    realised values).
 
     >>> import orthodiff as od
     >>> od.design("laguerre", cutoff=2010.6, alpha=3, N=1).family
