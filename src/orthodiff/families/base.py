@@ -117,6 +117,24 @@ class Differentiator(ABC):
         """Continuous-time Fourier transform G(w) of the kernel (n = 0)."""
 
     @abstractmethod
+    def _moment_ratio(self, w: np.ndarray) -> np.ndarray:
+        """``F{t g}(w) / G(w)`` in seconds: its real part is the group delay and
+        ``w Im(...)`` the logarithmic slope ``d ln|G| / d ln w`` (closed forms)."""
+
+    @abstractmethod
+    def _step_response(self, t: np.ndarray) -> np.ndarray:
+        """``int_0^t g`` at finite times t (closed form of the family)."""
+
+    @property
+    @abstractmethod
+    def stopband_exponent(self) -> float:
+        """mu of the stop-band decay ``|G(w)| ~ q / (w T)^mu`` (``inf`` for a Gaussian)."""
+
+    @abstractmethod
+    def asymptote_coefficient(self) -> float:
+        """q of the stop-band asymptote ``|G(w)| ~ q / (w T)^mu`` (ValueError if none)."""
+
+    @abstractmethod
     def _fir_window(self, ts: float, order: int, tol: float) -> tuple[Differentiator, int]:
         """:meth:`fir_window` for validated arguments."""
 
@@ -263,9 +281,7 @@ class Differentiator(ABC):
         """
         n = check_order(n)
         self._check_order_rule(n)
-        w = as_float_array("w", w)
-        if not np.all(np.isfinite(w)):
-            raise ValueError("w must contain finite frequencies only")
+        w = _finite_freqs(w)
         g = self._frequency_response0(w)
         return (1j * w) ** n * g
 
@@ -277,33 +293,96 @@ class Differentiator(ABC):
                 return 20 * np.log10(a)
         return a
 
-    def group_delay(self, w) -> np.ndarray:
-        """Group delay ``-d arg G / dw`` in seconds at ``w`` (rad/s); see
-        :func:`orthodiff.spectra.group_delay`.  ``group_delay(0)`` is the kernel's first moment.
-        """
-        from ..spectra import group_delay
+    def phase(self, w, n: int = 0, unwrap: bool = True) -> np.ndarray:
+        """Phase of ``(i w)^n G(w)`` in radians, unwrapped along the last axis by default
+        (sample ``w`` densely enough for the unwrapping: steps well below ``pi / group
+        delay``).
 
-        return group_delay(self, w)
+        >>> import numpy as np, orthodiff as od
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
+        >>> float(np.round(d.phase([0.0, 0.1])[1], 6))  # -w T / 2 for a symmetric kernel
+        -0.05
+        """
+        ph = np.angle(self.frequency_response(w, n))
+        return np.unwrap(ph) if unwrap and ph.ndim else ph
+
+    def group_delay(self, w) -> np.ndarray:
+        """Group delay ``-d arg G / d w`` in seconds at ``w`` (rad/s); the factor ``(i w)^n``
+        adds none.
+
+        Computed in closed form as ``Re(F{t g}(w) / G(w))``, so ``group_delay(0)`` is the
+        first moment of the kernel, equal to ``delay`` whenever the degree of exactness is at
+        least one.
+
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=3, N=1, T=1e-3)
+        >>> bool(abs(d.group_delay([0.0])[0] - d.delay) < 1e-15)
+        True
+        """
+        w = _finite_freqs(w)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+            return np.real(self._moment_ratio(w))
+
+    def local_slope(self, w, n: int = 0) -> np.ndarray:
+        """Slope of the amplitude spectrum of ``(i w)^n G`` in dB per decade at ``w``:
+        ``20 (n + d ln|G| / d ln w)`` (closed form, no finite differences).
+
+        >>> import orthodiff as od
+        >>> round(float(od.Laguerre(alpha=3, N=0, T=1.0).local_slope([1e6])[0]), 3)
+        -80.0
+        """
+        n = check_order(n)
+        w = _finite_freqs(w)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+            return 20.0 * (n + w * np.imag(self._moment_ratio(w)))
+
+    @property
+    def stopband_slope(self) -> float:
+        """Asymptotic stop-band slope of ``|G|`` in dB per decade, ``-20 stopband_exponent``:
+        ``-20 (1 + min(alpha, beta))`` for Jacobi (3.3), ``-20 (1 + alpha)`` for Laguerre
+        (3.2), ``-inf`` for Hermite (Gaussian decay); see
+        :func:`orthodiff.spectra.stopband_slope` for a derivative of order n.
+
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=3, beta=5, N=1, T=1.0).stopband_slope
+        -80.0
+        """
+        return -20.0 * self.stopband_exponent
 
     def step_response(self, t) -> np.ndarray:
-        """Step response ``int_0^t g`` at times ``t`` (s), closed forms (2.45), (2.55) and the
-        incomplete-beta form; see :func:`orthodiff.spectra.step_response`."""
-        from ..spectra import step_response
+        """Step response ``h(t) = int_0^t g`` at times ``t`` (s), the output for a unit step
+        at t = 0; closed forms (2.45), (2.55) and the incomplete-beta form (see each family).
 
-        return step_response(self, t)
+        >>> import orthodiff as od
+        >>> float(od.Jacobi(alpha=2, beta=2, N=0, T=1.0).step_response([0.5])[0])
+        0.5
+        """
+        t = as_float_array("t", t)
+        if not np.all(np.isfinite(t)):
+            raise ValueError("t must contain finite times only (seconds)")
+        return np.where(t < 0, 0.0, self._step_response(t))
 
-    def phase(self, w, n: int = 0, unwrap: bool = True) -> np.ndarray:
-        """Phase of ``(i w)^n G(w)`` in radians (unwrapped); see :func:`orthodiff.spectra.phase`."""
-        from ..spectra import phase
+    def attenuation(self, w, n: int = 0, db: bool = False, reference=None):
+        """Relative attenuation ``w^n |G(w)| / (w_c^n |G(w_c)|)`` (left side of (3.30c)).
 
-        return phase(self, w, n, unwrap)
+        ``reference`` defaults to the cutoff.  With ``w`` the Nyquist frequency ``pi / ts``
+        this is the aliasing measure of the automatic tuning (3.30c).
 
-    def attenuation(self, w, n: int = 0, db: bool = False):
-        """``w^n |G(w)| / (w_c^n |G(w_c)|)``, the left side of (3.30c); see
-        :func:`orthodiff.spectra.attenuation`."""
-        from ..spectra import attenuation
-
-        return attenuation(self, w, n, db)
+        >>> import math, orthodiff as od
+        >>> d = od.Jacobi.from_cutoff(500.0, alpha=3, beta=3, N=0)
+        >>> float(d.attenuation(math.pi / 1e-3, db=True)) < -60
+        True
+        """
+        n = check_order(n)
+        wr = self.cutoff if reference is None else check_positive("reference", reference)
+        w = _finite_freqs(w)
+        num = np.abs(self.frequency_response(np.abs(w), n))
+        den = float(np.abs(self.frequency_response([wr], n))[0])
+        r = num / den
+        if db:
+            with np.errstate(divide="ignore"):
+                r = 20.0 * np.log10(r)
+        return r[()] if np.ndim(r) == 0 else r
 
     @property
     def cutoff_hz(self) -> float:
@@ -461,6 +540,13 @@ class Differentiator(ABC):
     def __repr__(self) -> str:
         p = ", ".join(f"{k}={v!r}" for k, v in self.params().items())
         return f"{type(self).__name__}({p})"
+
+
+def _finite_freqs(w) -> np.ndarray:
+    w = as_float_array("w", w)
+    if not np.all(np.isfinite(w)):
+        raise ValueError("w must contain finite frequencies only (rad/s)")
+    return w
 
 
 def _check_N(N) -> int:

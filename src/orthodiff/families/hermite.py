@@ -189,6 +189,51 @@ class Hermite(Differentiator):
         xc = optimize.brentq(f, x[k - 1], x[k], xtol=1e-15)
         return xc / self.T
 
+    @property
+    def stopband_exponent(self) -> float:
+        """``inf``: the Gaussian stop band decays faster than any power of w."""
+        return math.inf
+
+    def asymptote_coefficient(self) -> float:
+        """A Hermite design has no power-law asymptote: always a ValueError.
+
+        >>> import orthodiff as od
+        >>> od.Hermite(N=0, T=1.0, mu=10.0).asymptote_coefficient()
+        Traceback (most recent call last):
+        ...
+        ValueError: Hermite has a Gaussian stop band, no power-law asymptote ...
+        """
+        raise ValueError(
+            "Hermite has a Gaussian stop band, no power-law asymptote or low-pass "
+            "approximation (section 3.1.1 uses the -3 dB cutoff only)"
+        )
+
+    def _moment_ratio(self, w):
+        # G = e^{-i w mu} e^{-x^2/4} P(x), x = w T
+        x = w * self.T
+        p = np.zeros(x.shape, dtype=complex)
+        dp = np.zeros(x.shape, dtype=complex)
+        for m in range(self.N + 1):
+            hm = float(special.eval_hermite(m, self.theta))
+            p = p + hm * (0.5j * x) ** m / math.factorial(m)
+            if m:
+                dp = dp + hm * 0.5j * (0.5j * x) ** (m - 1) / math.factorial(m - 1)
+        return self.mu + 1j * self.T * dp / p - 0.5j * x * self.T
+
+    def _step_response(self, t):
+        # (2.45) with the squared norm of H_m
+        c = self._coeffs
+        u0 = self.mu / self.T
+        u = (self.mu - t) / self.T
+        h = 0.5 * (special.erf(u0) - special.erf(u))
+        with np.errstate(under="ignore"):
+            for m in range(1, self.N + 1):
+                h = h - c[m] * (
+                    math.exp(-(u0**2)) * special.eval_hermite(m - 1, u0)
+                    - np.exp(-(u**2)) * special.eval_hermite(m - 1, u)
+                )
+        return h
+
     def _fir_window(self, ts, order, tol):
         def window(d):
             halfwidth = _halfwidth(d.N, order) * d.T

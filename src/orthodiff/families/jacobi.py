@@ -10,8 +10,9 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import check_positive, check_real
-from .base import Differentiator, _check_N
+from .._validation import check_int, check_order, check_positive, check_real
+from . import jacobi_fourier as jf
+from .base import Differentiator, _check_N, _finite_freqs
 
 
 @lru_cache(maxsize=64)
@@ -134,23 +135,53 @@ class Jacobi(Differentiator):
         >>> round(od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5).T * 1e3, 2)  # 4.1.2
         27.41
         """
-        from ..spectra import window_for_spectral_zero
-
-        T = window_for_spectral_zero(w_zero, k, alpha)
+        w_zero = check_positive("w_zero", w_zero)
+        k = check_int("k", k, 1)
+        alpha = check_real("alpha", alpha)
+        if alpha <= -1:
+            raise ValueError(f"alpha={alpha!r} must be > -1")
+        T = float(2.0 * jf.bessel_zeros(alpha + 0.5, k)[-1] / w_zero)
         return cls(alpha=alpha, beta=alpha, N=0, T=T)
 
-    def spectral_zeros(self, k: int = 3):
-        """First k zeros (rad/s) of the amplitude spectrum (alpha = beta, N = 0 only)."""
-        from ..spectra import spectral_zeros
+    def spectral_zeros(self, k: int = 3) -> np.ndarray:
+        """The first ``k`` frequencies (rad/s) where ``|G| = 0`` (alpha = beta, N = 0 only).
 
-        return spectral_zeros(self, k)
+        ``G(w) = e^{-i w T / 2} Gamma(alpha + 3/2) (4 / (w T))^(alpha + 1/2)
+        J_{alpha+1/2}(w T / 2)`` (section 3.1.3), so the zeros are ``2 j_{alpha+1/2, k} / T``.
 
-    def envelopes(self, w, n: int = 0):
-        """Lower and upper envelopes (3.4) of the amplitude spectrum; see
-        :func:`orthodiff.spectra.envelopes`."""
-        from ..spectra import envelopes
+        >>> import orthodiff as od
+        >>> d = od.Jacobi(alpha=0, beta=0, N=0, T=1.0)  # sinc: zeros at 2 pi k / T
+        >>> [round(float(z), 6) for z in d.spectral_zeros(2)]
+        [6.283185, 12.566371]
+        """
+        if self.alpha != self.beta or self.N != 0:
+            raise ValueError(
+                f"{self!r}: spectral zeros exist in closed form for Jacobi differentiators with "
+                "alpha = beta and N = 0 only (section 3.1.3)"
+            )
+        return 2.0 * jf.bessel_zeros(self.alpha + 0.5, k) / self.T
 
-        return envelopes(self, w, n)
+    def envelopes(self, w, n: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper envelopes (3.4) of ``|(i w)^n G(w)|``.
+
+        With ``A = a0 / (w T)^(alpha+1)`` and ``B = aT / (w T)^(beta+1)`` the amplitudes of
+        the two window-end contributions (:meth:`endpoint_coefficients`), ``|G|`` lies between
+        ``|A - B|`` and ``A + B`` asymptotically.
+
+        >>> import orthodiff as od
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
+        >>> lo, up = d.envelopes([1e3])
+        >>> bool(lo[0] <= abs(d.frequency_response([1e3])[0]) <= up[0])
+        True
+        """
+        n = check_order(n)
+        w = np.abs(_finite_freqs(w))
+        a0, aT = self.endpoint_coefficients()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            zA = a0 / (w * self.T) ** (self.alpha + 1)
+            zB = aT / (w * self.T) ** (self.beta + 1)
+            lo = np.where(w > 0, np.abs(zA - zB), np.inf)
+        return w**n * lo, w**n * (zA + zB)
 
     # ---------------------------------------------------------------- family hooks
     def params(self) -> dict:
@@ -158,18 +189,7 @@ class Jacobi(Differentiator):
         return dict(alpha=self.alpha, beta=self.beta, N=self.N, T=self.T, theta=th)
 
     def _norm2_log(self, m):
-        a, b = self.alpha, self.beta
-        m = np.asarray(m, dtype=float)
-        lg = special.gammaln
-        base = (a + b + 1) * math.log(2)
-        # m = 0 in the beta-function form, which also covers a + b + 1 = 0 (Chebyshev T)
-        h0 = base + lg(a + 1) + lg(b + 1) - lg(a + b + 2)
-        mm = np.maximum(m, 1.0)
-        hm = (
-            base + lg(mm + a + 1) + lg(mm + b + 1)
-            - lg(mm + 1) - np.log(2 * mm + a + b + 1) - lg(mm + a + b + 1)
-        )
-        return np.where(m == 0, h0, hm)
+        return jf.norm2_log(self.alpha, self.beta, m)
 
     def _poly(self, m, x):
         return special.eval_jacobi(m, self.alpha, self.beta, x)
@@ -227,12 +247,17 @@ class Jacobi(Differentiator):
         return (0.0, self.T)
 
     # ---------------------------------------------------------------- spectra and tuning
-    def _endpoint_coefficients(self) -> tuple[float, float]:
+    def endpoint_coefficients(self) -> tuple[float, float]:
         """Amplitudes a0, aT of the high-frequency terms a0/(wT)^(alpha+1), aT/(wT)^(beta+1).
 
         Near lag 0 the kernel behaves like A t^alpha, near lag T like B (T-t)^beta; a
         Fourier integral of such an end point decays like Gamma(p+1) / |w|^(p+1).  This is
         the asymptote (3.3) of the thesis, derived independently.
+
+        >>> import orthodiff as od
+        >>> a0, aT = od.Jacobi(alpha=3, beta=3, N=0, T=1.0).endpoint_coefficients()
+        >>> round(a0, 6), round(aT, 6)  # Gamma(4) / B(4, 4) = 6 * 140
+        (840.0, 840.0)
         """
         a, b = self.alpha, self.beta
         m = np.arange(self.N + 1)
@@ -247,13 +272,18 @@ class Jacobi(Differentiator):
         return a0, aT
 
     @property
-    def stopband_slope(self) -> float:
-        """Asymptotic slope of the amplitude spectrum in dB/decade: -20 (1 + min(alpha, beta))."""
-        return -20.0 * (1.0 + min(self.alpha, self.beta))
+    def stopband_exponent(self) -> float:
+        """mu = 1 + min(alpha, beta) of the stop-band decay ``|G| ~ q / (w T)^mu`` (3.3)."""
+        return 1.0 + min(self.alpha, self.beta)
 
     def asymptote_coefficient(self) -> float:
-        """q with |G(w)| ~ q / (w T)^mu for large w, mu = 1 + min(alpha, beta) (3.3)."""
-        a0, aT = self._endpoint_coefficients()
+        """q with |G(w)| ~ q / (w T)^mu for large w, mu = 1 + min(alpha, beta) (3.3).
+
+        >>> import orthodiff as od
+        >>> round(od.Jacobi(alpha=3, beta=3, N=0, T=1.0).asymptote_coefficient(), 9)
+        840.0
+        """
+        a0, aT = self.endpoint_coefficients()
         if self.alpha < self.beta:
             return a0
         if self.alpha > self.beta:
@@ -263,7 +293,7 @@ class Jacobi(Differentiator):
     @property
     def cutoff(self) -> float:
         """(3.6): the frequency where the asymptote q / (w T)^mu equals one, in rad/s."""
-        mu = 1.0 + min(self.alpha, self.beta)
+        mu = self.stopband_exponent
         q = self.asymptote_coefficient()
         if q == 0:
             raise ValueError("the asymptote vanishes for these parameters; no cutoff (3.6)")
@@ -271,10 +301,29 @@ class Jacobi(Differentiator):
 
     def _frequency_response0(self, w):
         # Relative accuracy also in the stop band: window-end (steepest-descent) integrals,
-        # saddle-point polygons and Gauss-Jacobi quadrature, see orthodiff.spectra.
-        from ..spectra import jacobi_frequency_response
+        # saddle-point polygons and Gauss-Jacobi quadrature, see families.jacobi_fourier.
+        return jf.frequency_response(self.alpha, self.beta, self.theta, self.N, self.T, w)
 
-        return jacobi_frequency_response(self, w)
+    def _moment_ratio(self, w):
+        p = (self.alpha, self.beta, self.theta, self.N, self.T)
+        return jf.first_moment_transform(*p, w) / jf.frequency_response(*p, w)
+
+    def _step_response(self, t):
+        # regularised incomplete beta function (thesis section 2.4.3, corrected: the sum runs
+        # over m >= 1 and carries a factor 1 / (2 m)):
+        # h(t) = I_x(a+1, b+1) + sum_{m=1}^N c_m / (2m) (1-u)^(a+1) (1+u)^(b+1)
+        #        P_{m-1}^(a+1, b+1)(u), x = t / T, u = 1 - 2x; h = 1 for t >= T
+        a, b, c = self.alpha, self.beta, self._coeffs
+        x = np.clip(t / self.T, 0.0, 1.0)
+        u = 1.0 - 2.0 * x
+        h = special.betainc(a + 1, b + 1, x)
+        if self.N:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                wgt = np.exp((a + 1) * np.log1p(-u) + (b + 1) * np.log1p(u))
+            wgt = np.where((x > 0) & (x < 1), wgt, 0.0)
+            for m in range(1, self.N + 1):
+                h = h + c[m] / (2 * m) * wgt * special.eval_jacobi(m - 1, a + 1, b + 1, u)
+        return np.where(t >= self.T, 1.0, h)
 
     def _fir_window(self, ts, order, tol):
         L = round(self.T / ts)

@@ -132,17 +132,26 @@ class Laguerre(Differentiator):
         return (0.0, math.inf)
 
     @property
-    def stopband_slope(self) -> float:
-        """Asymptotic slope in dB/decade: -20 (alpha + 1)."""
-        return -20.0 * (1.0 + self.alpha)
+    def stopband_exponent(self) -> float:
+        """mu = alpha + 1 of the stop-band decay ``|G| ~ q / (w T)^mu`` (3.1a)."""
+        return 1.0 + self.alpha
+
+    def asymptote_coefficient(self) -> float:
+        """q = ``|sum_n L_n(theta)|`` with ``|G(w)| ~ q / (w T)^(alpha+1)`` for large w (3.1a).
+
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=2, N=0, T=1.0).asymptote_coefficient()
+        1.0
+        """
+        return abs(float(sum(self._poly(m, self.theta) for m in range(self.N + 1))))
 
     @property
     def cutoff(self) -> float:
         """(3.2b): ``|sum_n L_n(theta)|^(1/(alpha+1)) / T`` in rad/s."""
-        s = float(sum(self._poly(m, self.theta) for m in range(self.N + 1)))
-        if s == 0:
+        q = self.asymptote_coefficient()
+        if q == 0:
             raise ValueError("sum of L_n(theta) vanishes; the cutoff (3.2b) is undefined")
-        return abs(s) ** (1.0 / (self.alpha + 1.0)) / self.T
+        return q ** (1.0 / self.stopband_exponent) / self.T
 
     def _frequency_response0(self, w):
         # int_0^inf e^-u u^a L_m(u) e^{-s u} du = Gamma(m+a+1)/m! s^m / (1+s)^(m+a+1), s = i w T
@@ -152,6 +161,34 @@ class Laguerre(Differentiator):
             lm = self._poly(m, self.theta)
             g = g + lm * s**m * np.exp(-(m + self.alpha + 1) * np.log1p(s))
         return g
+
+    def _moment_ratio(self, w):
+        s = 1j * w * self.T
+        g = np.zeros(s.shape, dtype=complex)
+        gs = np.zeros(s.shape, dtype=complex)
+        a = self.alpha
+        for m in range(self.N + 1):
+            lm = float(self._poly(m, self.theta))
+            base = np.exp(-(m + a + 1) * np.log1p(s))  # (1+s)^-(m+a+1)
+            term = lm * s**m * base
+            g = g + term
+            # d/ds [s^m (1+s)^-(m+a+1)] = m s^(m-1) (1+s)^-(m+a+1) - (m+a+1) s^m (1+s)^-(m+a+2)
+            if m:
+                gs = gs + lm * m * s ** (m - 1) * base
+            gs = gs - (m + a + 1) * term / (1 + s)
+        return -self.T * gs / g
+
+    def _step_response(self, t):
+        # (2.55), with x = t / T in the polynomial term and the weight of alpha + 1
+        a, c = self.alpha, self._coeffs
+        x = np.maximum(t / self.T, 0.0)
+        h = special.gammainc(a + 1, x)
+        if self.N:
+            with np.errstate(divide="ignore", under="ignore"):
+                wgt = np.where(x > 0, np.exp((a + 1) * np.log(np.where(x > 0, x, 1.0)) - x), 0.0)
+            for m in range(1, self.N + 1):
+                h = h + c[m] / m * wgt * special.eval_genlaguerre(m - 1, a + 1, x)
+        return h
 
     def _fir_window(self, ts, order, tol):
         n_eff = self.alpha + self.N + order + 1
