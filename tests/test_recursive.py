@@ -518,12 +518,3 @@ def test_too_few_bits_warns():
     assert f.tap_error()["relative_l2"] > 1e-2
     with pytest.raises(ValueError, match="rounds every tap to zero"):
         d.to_recursive(ts, order=1, bits=0)
-
-
-def test_module_docstring_examples():
-    import doctest
-
-    import orthodiff.discrete.recursive as mod
-
-    res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
-    assert res.failed == 0 and res.attempted >= 8

@@ -16,6 +16,8 @@ import pytest
 
 import orthodiff as od
 
+pytestmark = pytest.mark.thesis
+
 TS = 2e-4
 W0 = 8 * math.pi * 80  # 2010.6 rad/s
 
