@@ -36,7 +36,7 @@ def cases():
             "fir_foh_hermite": her.discretize(1e-4, order=2, method="foh"),
             "iir_bilinear": od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1),
             "iir_zoh": od.Laguerre(alpha=3, N=1, T=1e-2).to_iir(1e-3, order=1, method="zoh"),
-            "svf": od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, max_order=2),
+            "svf": od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2),
             "recursive": od.Jacobi(alpha=2, beta=2, N=1, T=2e-2).to_recursive(1e-3, order=1),
             "recursive_lsb": od.Jacobi(alpha=3, beta=3, N=0, T=1e-2).to_recursive(
                 1e-3, order=2, lsb=1e-3),

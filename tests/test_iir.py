@@ -378,14 +378,15 @@ def _j_trapezoid(f, d, omega, aligned=True):
                                                                               w))
 
 
-def test_error_norm_quadrature_against_an_independent_rule():
+def test_error_norm_against_an_independent_rule():
     d = od.Laguerre(alpha=1, N=1, T=1e-2)
     f = d.to_iir(1e-3, order=1)
-    shift = f.delay - d.delay
-    J = error_norm_quadrature(lambda w: f.frequency_response(w) * np.exp(1j * w * shift),
-                              lambda w: d.frequency_response(w, 1), math.pi / f.ts)
-    assert abs(J - _j_trapezoid(f, d, math.pi / f.ts)) < 0.01
-    assert abs(f.error_norm() - J) < 0.05
+    assert abs(f.error_norm() - _j_trapezoid(f, d, math.pi / f.ts)) < 0.01
+    with pytest.warns(DeprecationWarning, match="error_norm_of_responses"):
+        shift = f.delay - d.delay
+        J = error_norm_quadrature(lambda w: f.frequency_response(w) * np.exp(1j * w * shift),
+                                  lambda w: d.frequency_response(w, 1), math.pi / f.ts)
+    assert abs(f.error_norm() - J) < 1e-6
 
 
 def test_error_norms_of_the_schemes_fig_3_10():
@@ -403,10 +404,7 @@ def test_error_norms_of_the_schemes_fig_3_10():
         for m in iir.METHODS:
             f = quiet(d.to_iir, 1e-3, order=1, method=m)
             raw[ratio, m] = _j_trapezoid(f, d, math.pi / f.ts, aligned=False)
-            shift = f.delay - d.delay
-            aligned[ratio, m] = error_norm_quadrature(
-                lambda w, f=f, shift=shift: f.frequency_response(w) * np.exp(1j * w * shift),
-                lambda w, d=d: d.frequency_response(w, 1), math.pi / f.ts)
+            aligned[ratio, m] = f.error_norm()
             assert abs(aligned[ratio, m] - _j_trapezoid(f, d, math.pi / f.ts)) < 0.02
     for ratio in (2, 5, 10, 20):
         others = [raw[ratio, m] for m in ("euler", "backward_diff", "zoh")]

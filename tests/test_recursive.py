@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import orthodiff as od
 from orthodiff.discrete.recursive import (
-    QuantisationWarning,
+    QuantizationWarning,
     RecursiveJacobi,
     StateOverflowError,
     _binomial_gram,
@@ -54,7 +54,7 @@ def test_example_3_7_reproduced_exactly(L):
     # the taps 6 (L-1-2i) / ((L^2-1) T) of the normalised mid-point FIR, here exactly
     assert f.integer_taps == tuple((L - 1 - 2 * i) // g for i in range(L))
     fir = d.discretize(ts, order=1)
-    np.testing.assert_allclose(f.quantised_taps, fir.taps, rtol=1e-13, atol=1e-13 * fir.taps.max())
+    np.testing.assert_allclose(f.quantized_taps, fir.taps, rtol=1e-13, atol=1e-13 * fir.taps.max())
     # the thesis' recursion, literally
     x = [int(v) for v in counts(300)]
     fx = lambda k: x[k] if k >= 0 else 0  # noqa: E731
@@ -125,14 +125,14 @@ def test_section_4_1_3_counts():
     method=st.sampled_from(["midpoint", "zoh"]),
     ib=st.integers(8, 16),
 )
-def test_recursion_equals_quantised_fir_exactly(a, b, N, n, L, normalize, method, ib):
+def test_recursion_equals_quantized_fir_exactly(a, b, N, n, L, normalize, method, ib):
     n = min(n, a, b)
     if method == "zoh" and n == 0:
         method = "midpoint"
     ts = 1e-3
     d = od.Jacobi(alpha=a, beta=b, N=N, T=L * ts)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", QuantisationWarning)
+        warnings.simplefilter("ignore", QuantizationWarning)
         f = d.to_recursive(ts, order=n, input_bits=ib, method=method, normalize=normalize)
     assert f.required_state_bits <= 64
     x = counts(3 * L + 50, ib)
@@ -154,25 +154,25 @@ def test_recursion_equals_quantised_fir_exactly(a, b, N, n, L, normalize, method
     # (dividing by the gcd of the taps only shrinks the error; the float scale adds ~1e-16)
     lam = 1.0 / f.scale
     err = np.linalg.norm(np.array(q, dtype=float) - lam * fir.taps)
-    assert err <= f.quantisation_bound * (1 + 1e-9) + 1e-12 * lam * np.linalg.norm(fir.taps)
+    assert err <= f.quantization_bound * (1 + 1e-9) + 1e-12 * lam * np.linalg.norm(fir.taps)
     if not f.symmetric and math.gcd(*q) == 1:
         deg = min(max(r, extra), L - 1)
-        assert f.quantisation_bound <= babai_bound(fir.taps, deg, f.bits) * (1 + 1e-12)
+        assert f.quantization_bound <= babai_bound(fir.taps, deg, f.bits) * (1 + 1e-12)
 
 
-def test_float_fir_within_quantisation_bound():
+def test_float_fir_within_quantization_bound():
     ts = 2e-4
     d = od.Jacobi(alpha=3, beta=3, N=1, T=17 * ts)
     rel = {}
     for bits in (8, 16, 30):
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", QuantisationWarning)
+            warnings.simplefilter("ignore", QuantizationWarning)
             f = d.to_recursive(ts, order=1, bits=bits)
         fir = f.reference_fir()
         x = counts(2000)
         got = f.apply(x)[16:]
         ref = fir.apply(x.astype(float))[16:]
-        e = np.abs(f.quantised_taps - fir.taps)
+        e = np.abs(f.quantized_taps - fir.taps)
         per_sample = np.convolve(np.abs(x).astype(float), e)[: x.size][16:]
         rounding = 1e-12 * np.convolve(np.abs(x).astype(float), np.abs(fir.taps))[: x.size][16:]
         assert np.all(np.abs(got - ref) <= per_sample + rounding)
@@ -221,7 +221,7 @@ def test_zero_drift_long_run():
     Y2 = f.apply_counts(x2)
     assert np.array_equal(Y2[-1000 + f.window :], Y[f.window : 1000])
     # the same recursion with float64 states drifts (poles at z = 1): why integers are needed
-    c = np.convolve(f.quantised_taps, [1.0])
+    c = np.convolve(f.quantized_taps, [1.0])
     for _ in range(f.integrators):
         c = np.convolve(c, [1.0, -1.0])
     num = np.zeros_like(c)
@@ -299,7 +299,7 @@ def test_error_norm_of_quantised_filter():
     d = od.Jacobi(alpha=3, beta=3, N=1, T=17 * ts)
     fir = d.discretize(ts, order=1)
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", QuantisationWarning)
+        warnings.simplefilter("ignore", QuantizationWarning)
         coarse = d.to_recursive(ts, order=1, bits=6)
     fine = d.to_recursive(ts, order=1)
     parent = fir.differentiator
@@ -312,7 +312,7 @@ def test_error_norm_of_quantised_filter():
     from scipy.integrate import simpson
 
     den = simpson(np.abs(parent.frequency_response(w, 1)) ** 2, x=w)
-    e = coarse.quantised_taps - fir.taps
+    e = coarse.quantized_taps - fir.taps
     Jq = (np.pi / ts) * np.dot(e, e) / den
     assert math.sqrt(J_coarse) <= math.sqrt(J_fir) + math.sqrt(Jq) + 1e-9
     assert math.sqrt(J_coarse) >= abs(math.sqrt(J_fir) - math.sqrt(Jq)) - 1e-9
@@ -513,8 +513,19 @@ def test_bad_samples_rejected():
 def test_too_few_bits_warns():
     ts = 2e-4
     d = od.Jacobi(alpha=3, beta=3, N=1, T=17 * ts)
-    with pytest.warns(QuantisationWarning, match="relative tap error"):
+    with pytest.warns(QuantizationWarning, match="relative tap error"):
         f = d.to_recursive(ts, order=1, bits=6)
     assert f.tap_error()["relative_l2"] > 1e-2
     with pytest.raises(ValueError, match="rounds every tap to zero"):
         d.to_recursive(ts, order=1, bits=0)
+
+
+def test_uk_spellings_are_deprecated_aliases():
+    f = od.Jacobi(alpha=2, beta=2, N=1, T=2e-2).to_recursive(1e-3, order=1)
+    with pytest.warns(DeprecationWarning, match="quantized_taps"):
+        assert np.array_equal(f.quantised_taps, f.quantized_taps)
+    with pytest.warns(DeprecationWarning, match="quantization_bound"):
+        assert f.quantisation_bound == f.quantization_bound > 0
+    with pytest.warns(DeprecationWarning, match="quantized_fir"):
+        assert np.array_equal(f.quantised_fir().taps, f.quantized_fir().taps)
+    assert od.QuantisationWarning is od.QuantizationWarning

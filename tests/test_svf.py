@@ -66,7 +66,7 @@ def test_continuous_svf_outputs_are_the_laguerre_derivative_filters(alpha, N, th
 def test_discrete_svf_equals_the_iir_filters_of_each_order(method):
     d = od.Laguerre(alpha=3, N=1, T=1e-2)
     ts = 5e-4
-    s = quiet(d.state_variable_filter, ts, max_order=2, method=method)
+    s = quiet(d.state_variable_filter, ts, order=2, method=method)
     t = np.arange(2000) * ts
     y = np.sin(9 * t) + 0.3 * np.cos(40 * t) + t
     out = s.apply(y)
@@ -85,7 +85,7 @@ def test_discrete_svf_equals_the_iir_filters_of_each_order(method):
 def test_matched_derivatives_share_one_delay_on_polynomials():
     d = od.Laguerre(alpha=4, N=2, T=5e-3)
     ts = 2.5e-4
-    s = d.state_variable_filter(ts, max_order=3)
+    s = d.state_variable_filter(ts, order=3)
     assert s.matched and s.orders == (0, 1, 2, 3) and s.delay == d.delay
     k = np.arange(4000)
     t = k * ts
@@ -99,7 +99,7 @@ def test_matched_derivatives_share_one_delay_on_polynomials():
 
 def test_apply_shape_axis_initial_and_nan():
     d = od.Laguerre(alpha=2, N=1, T=1e-2)
-    s = d.state_variable_filter(1e-3, max_order=2)
+    s = d.state_variable_filter(1e-3, order=2)
     rng = np.random.default_rng(0)
     y = rng.normal(size=(2, 150, 3)).cumsum(axis=1)
     out = s.apply(y, axis=1)
@@ -119,9 +119,9 @@ def test_apply_shape_axis_initial_and_nan():
 
 def test_bad_input():
     with pytest.raises(ValueError, match="alpha=1.5.*integer"):
-        od.Laguerre(alpha=1.5, N=0, T=1e-2).state_variable_filter(1e-3, max_order=1)
-    with pytest.raises(ValueError, match="max_order=3.*alpha"):
-        od.Laguerre(alpha=2, N=0, T=1e-2).state_variable_filter(1e-3, max_order=3)
+        od.Laguerre(alpha=1.5, N=0, T=1e-2).state_variable_filter(1e-3, order=1)
+    with pytest.raises(ValueError, match="order=3.*alpha"):
+        od.Laguerre(alpha=2, N=0, T=1e-2).state_variable_filter(1e-3, order=3)
     with pytest.raises(ValueError, match="method"):
         od.Laguerre(alpha=2, N=0, T=1e-2).state_variable_filter(1e-3, method="rk4")
     with pytest.warns(iir.UnstableIIRWarning):
@@ -140,18 +140,42 @@ def quiet_alias(fn, *a, **k):
 
 
 def test_error_norm_per_order():
+    """One J per output, each equal to an independent quadrature (scipy.integrate.quad) of the
+    same output's IIR realisation; error_norm() is one float (the highest order)."""
+    from scipy import integrate
+
     d = od.Laguerre(alpha=3, N=1, T=1e-2)
-    s = d.state_variable_filter(5e-4, max_order=2)
-    J = s.error_norm()
+    s = d.state_variable_filter(5e-4, order=2)
+    J = s.error_norms()
     assert J.shape == (3,)
+    assert isinstance(s.error_norm(), float) and s.error_norm() == J[2]
+    assert s.error_norm(order=0) == J[0]
+    with pytest.raises(ValueError, match="order=3"):
+        s.error_norm(order=3)
     for l in range(3):
         f = d.to_iir(5e-4, order=l)
         shift = f.delay - d.delay
-        ref = iir.error_norm_quadrature(
-            lambda w, f=f, shift=shift: f.frequency_response(w) * np.exp(1j * w * shift),
-            lambda w, l=l: d.frequency_response(w, l), math.pi / 5e-4)
-        assert abs(J[l] - ref) < 1e-6
+
+        def hd(w, f=f, shift=shift):
+            return f.frequency_response(np.array([w]))[0] * np.exp(1j * w * shift)
+
+        def hc(w, l=l):
+            return d.frequency_response(np.array([w]), l)[0]
+
+        top = math.pi / 5e-4
+        num = integrate.quad(lambda w: abs(hd(w) - hc(w)) ** 2, 0, top, limit=400)[0]
+        den = integrate.quad(lambda w: abs(hc(w)) ** 2, 0, top, limit=400)[0]
+        ref = 10 * math.log10(num / den)
+        assert abs(J[l] - ref) < 1e-4
+        assert abs(J[l] - f.error_norm()) < 1e-6
     assert J[0] < J[1] < J[2] < -20
+
+
+def test_max_order_is_a_deprecated_name_of_order():
+    d = od.Laguerre(alpha=3, N=1, T=1e-2)
+    with pytest.warns(DeprecationWarning, match="order"):
+        old = d.state_variable_filter(1e-3, max_order=2)
+    assert old.to_json() == d.state_variable_filter(1e-3, order=2).to_json()
 
 
 # ---------------------------------------------------------------------- streaming & export
@@ -162,7 +186,7 @@ def test_error_norm_per_order():
        initial=st.sampled_from(["zero", "steady"]))
 def test_stream_any_chunking_equals_apply(cuts, steps, initial):
     d = od.Laguerre(alpha=3, N=1, T=1e-2)
-    s = quiet(d.state_variable_filter, 1e-3, max_order=3)
+    s = quiet(d.state_variable_filter, 1e-3, order=3)
     y = np.sin(np.arange(400) * 0.03) + 2.0
     ref = s.apply(y, initial=initial)
     r = s.stream(initial=initial)
@@ -185,7 +209,7 @@ def test_stream_any_chunking_equals_apply(cuts, steps, initial):
 
 def test_json_round_trip():
     d = od.Laguerre(alpha=3, N=1, T=1e-2, theta=0.5)
-    s = quiet(d.state_variable_filter, 1e-3, max_order=2, method="zoh")
+    s = quiet(d.state_variable_filter, 1e-3, order=2, method="zoh")
     g = from_json(s.to_json())
     assert isinstance(g, StateVariableFilter)
     for k in "ABCD":
@@ -201,7 +225,7 @@ def test_json_round_trip():
 @pytest.mark.skipif(GCC is None, reason="gcc not available")
 def test_c_export_all_orders_and_highest(tmp_path):
     d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
-    s = d.state_variable_filter(1e-4, max_order=3)
+    s = d.state_variable_filter(1e-4, order=3)
     src = s.to_c("svf3")
     h = src["svf3.h"]
     assert "void svf3_step_all(svf3_state *s, double x, double out[SVF3_NOUT]);" in h

@@ -14,6 +14,7 @@ _LAZY = {
     "HighGainDifferentiator": "svf",
     "RecursiveJacobi": "recursive",
     "StateOverflowError": "recursive",
+    "QuantizationWarning": "recursive",
     "QuantisationWarning": "recursive",
     "error_norm": "analysis",
 }

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from .._validation import as_float_array, check_axis
+
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
 
@@ -41,8 +43,66 @@ class Cost:
         return d
 
 
+def signal_along_axis(y, axis: int = -1, *, window: int = 1, ts: float | None = None):
+    """The apply preamble every realisation shares: ``y`` as float64 with ``axis`` moved last.
+
+    Parameters
+    ----------
+    y : array_like
+        The signal (at least one dimension).
+    axis : int
+        The time axis.
+    window : int
+        The filter's memory in samples: ``y`` must have at least this many along ``axis``.
+    ts : float, optional
+        Sampling period, to state the window in seconds in the error.
+
+    Returns
+    -------
+    x : ndarray
+        float64 view or copy of ``y`` with the time axis last.
+    ax : int
+        The non-negative index of ``axis``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, ax = signal_along_axis(np.zeros((5, 3)), axis=0, window=4)
+    >>> x.shape, ax
+    ((3, 5), 0)
+    >>> signal_along_axis([1.0, 2.0], window=3, ts=0.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: y has 2 samples along axis=-1, fewer than the filter window of 3 samples (1.5 s)
+    """
+    y = as_float_array("y", y)
+    if y.ndim == 0:
+        raise ValueError("y must be an array with at least one dimension")
+    ax = check_axis(axis, y.ndim)
+    n = y.shape[ax]
+    if n == 0:
+        raise ValueError(f"y is empty along axis={axis}; the filter window is {window} samples")
+    if n < window:
+        secs = "" if ts is None else f" ({window * ts!r} s)"
+        raise ValueError(
+            f"y has {n} samples along axis={axis}, fewer than the filter window of {window} "
+            f"samples{secs}"
+        )
+    return np.moveaxis(y, ax, -1), ax
+
+
+def nonfinite_error(bad: np.ndarray, what: str = "y") -> ValueError:
+    """The error for NaN or inf in an input whose time axis is last (``bad`` its mask)."""
+    idx = np.argwhere(bad)[0]
+    return ValueError(
+        f"{what} contains NaN or inf (first at index {tuple(int(i) for i in idx)} of the "
+        "signal moved to the last axis); clean the data or pass nan_policy='propagate'"
+    )
+
+
 class Stream(Protocol):
-    """Sample-by-sample runner: the only mutable state in orthodiff."""
+    """Sample-by-sample runner of a realisation (``f.stream()``): the state a filter needs
+    between samples; every realisation's stream lives next to its filter."""
 
     def step(self, x: float) -> float: ...
 

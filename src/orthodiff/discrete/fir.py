@@ -31,12 +31,11 @@ from .._format import FORMAT_VERSION, check_type, register, require
 from .._validation import (
     NAN_POLICIES,
     as_float_array,
-    check_axis,
     check_choice,
     check_order,
     check_positive,
 )
-from .base import Cost, DiscreteFilter
+from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -144,20 +143,8 @@ class FIRFilter(DiscreteFilter):
         True
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
-        y = as_float_array("y", y)
-        if y.ndim == 0:
-            raise ValueError("y must be an array with at least one dimension")
-        ax = check_axis(axis, y.ndim)
-        n = y.shape[ax]
         L = self.window
-        if n == 0:
-            raise ValueError(f"y is empty along axis={axis}; the filter window is {L} samples")
-        if n < L:
-            raise ValueError(
-                f"y has {n} samples along axis={axis}, fewer than the filter window of {L} "
-                f"samples ({L * self.ts!r} s)"
-            )
-        x = np.moveaxis(y, ax, -1)
+        x, ax = signal_along_axis(y, axis, window=L, ts=self.ts)
         out = np.empty(x.shape)
         out[..., : L - 1] = np.nan
         valid = out[..., L - 1 :]
@@ -169,12 +156,7 @@ class FIRFilter(DiscreteFilter):
             if not np.isfinite(np.add.reduce(valid, axis=None)):
                 bad = ~np.isfinite(x)
                 if bad.any():
-                    idx = np.argwhere(bad)[0]
-                    raise ValueError(
-                        f"y contains NaN or inf (first at index {tuple(int(i) for i in idx)} of "
-                        "the signal moved to the last axis); clean the data or pass "
-                        "nan_policy='propagate'"
-                    )
+                    raise nonfinite_error(bad)
         else:
             bad = ~np.isfinite(x)
             if bad.any():

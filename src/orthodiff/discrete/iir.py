@@ -70,12 +70,12 @@ from .._format import register
 from .._validation import (
     OrthodiffWarning,
     as_float_array,
-    check_axis,
     check_choice,
     check_order,
     check_positive,
 )
-from .base import Cost, DiscreteFilter
+from .analysis import error_norm, error_norm_of_responses
+from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.laguerre import Laguerre
@@ -489,23 +489,13 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
 
 def error_norm_quadrature(discrete, continuous, omega: float, db: bool = True, panels: int = 64,
                           nodes: int = 24):
-    """J of (3.12), ``int_0^omega |Hd - Hc|^2 / int_0^omega |Hc|^2``, by composite
-    Gauss-Legendre quadrature (``panels`` x ``nodes`` points).
-
-    ``discrete(w)`` and ``continuous(w)`` return the (already aligned) responses; leading axes
-    (one per output) are kept, so J is an array for several outputs.  ``db``: 10 log10 J.
-    """
-    omega = check_positive("omega", omega)
-    xg, wg = np.polynomial.legendre.leggauss(nodes)
-    edges = np.linspace(0.0, omega, panels + 1)
-    h = np.diff(edges)
-    w = (edges[:-1, None] + 0.5 * h[:, None] * (xg[None, :] + 1.0)).ravel()
-    wt = (0.5 * h[:, None] * wg[None, :]).ravel()
-    hd = np.asarray(discrete(w))
-    hc = np.asarray(continuous(w))
-    num = np.sum(np.abs(hd - hc) ** 2 * wt, axis=-1)
-    den = np.sum(np.abs(hc) ** 2 * wt, axis=-1)
-    J = num / den
+    """Deprecated: use :func:`orthodiff.discrete.analysis.error_norm_of_responses` (adaptive
+    Gauss-Legendre to a stated tolerance instead of a fixed composite rule)."""
+    warnings.warn("error_norm_quadrature is deprecated; use "
+                  "orthodiff.discrete.analysis.error_norm_of_responses", DeprecationWarning,
+                  stacklevel=2)
+    J = error_norm_of_responses(lambda w: (discrete(w), continuous(w)),
+                                check_positive("omega", omega), start_nodes=panels * nodes)
     if db:
         with np.errstate(divide="ignore"):
             return 10.0 * np.log10(J)
@@ -525,22 +515,12 @@ def _ro(x, dtype=np.float64):
 
 def _prepare_input(y, axis, nan_policy):
     check_choice("nan_policy", nan_policy, NAN_POLICIES)
-    y = as_float_array("y", y)
-    if y.ndim == 0:
-        raise ValueError("y must be an array with at least one dimension")
-    ax = check_axis(axis, y.ndim)
-    if y.shape[ax] == 0:
-        raise ValueError(f"y is empty along axis={axis}")
-    x = np.moveaxis(y, ax, -1)
+    x, ax = signal_along_axis(y, axis)
     bad = ~np.isfinite(x)
     poisoned = None
     if bad.any():
         if nan_policy == "raise":
-            idx = np.argwhere(bad)[0]
-            raise ValueError(
-                f"y contains NaN or inf (first at index {tuple(int(i) for i in idx)} of the "
-                "signal moved to the last axis); clean the data or pass nan_policy='propagate'"
-            )
+            raise nonfinite_error(bad)
         poisoned = np.cumsum(bad, axis=-1) > 0
         x = np.where(poisoned, 0.0, x)
     return np.ascontiguousarray(x), ax, poisoned
@@ -739,23 +719,15 @@ class IIRFilter(DiscreteFilter):
 
     def error_norm(self, db: bool = True, omega: float | None = None) -> float:
         """J of (3.12) against the continuous parent, the discrete response aligned by
-        ``exp(i w (delay - parent.delay))`` (``omega`` defaults to pi/ts).  Uses
-        :func:`orthodiff.discrete.analysis.error_norm` when available, else
-        :func:`error_norm_quadrature`."""
-        try:
-            from .analysis import error_norm as _shared
-        except ImportError:
-            _shared = None
-        if _shared is not None:
-            return _shared(self, omega=omega, db=db)
-        d = self.differentiator
-        if d is None:
-            raise ValueError("this filter carries no continuous parent design")
-        shift = self.delay - d.delay
-        return float(error_norm_quadrature(
-            lambda w: self.frequency_response(w) * np.exp(1j * w * shift),
-            lambda w: d.frequency_response(w, self.order),
-            math.pi / self.ts if omega is None else omega, db=db))
+        ``exp(i w (delay - parent.delay))`` (``omega`` defaults to pi/ts); see
+        :func:`orthodiff.discrete.analysis.error_norm`.
+
+        >>> import orthodiff as od
+        >>> f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+        >>> f.error_norm() < -40
+        True
+        """
+        return error_norm(self, omega=omega, db=db)
 
     # ------------------------------------------------------------------ cost
     def cost(self, form: str | None = None) -> Cost:

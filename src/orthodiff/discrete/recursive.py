@@ -87,7 +87,7 @@ from .._validation import (
     check_order,
     check_positive,
 )
-from .base import Cost, DiscreteFilter
+from .base import Cost, DiscreteFilter, signal_along_axis
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -95,6 +95,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "QuantisationWarning",
+    "QuantizationWarning",
     "RecursiveJacobi",
     "RecursiveStream",
     "StateOverflowError",
@@ -106,8 +107,12 @@ NAN_POLICIES = ("raise", "propagate")
 MAX_STATE_BITS = 64
 
 
-class QuantisationWarning(OrthodiffWarning):
-    """The quantised taps deviate noticeably (> 1 % in l2) from the FIR taps: too few bits."""
+class QuantizationWarning(OrthodiffWarning):
+    """The quantized taps deviate noticeably (> 1 % in l2) from the FIR taps: too few bits."""
+
+
+#: Deprecated spelling of :class:`QuantizationWarning` (the same class), kept for one release.
+QuantisationWarning = QuantizationWarning
 
 
 class StateOverflowError(ValueError):
@@ -287,7 +292,7 @@ class RecursiveJacobi(DiscreteFilter):
         Discretisation of the parent FIR filter.
     differentiator : Differentiator or None
         The realised continuous design.
-    quantisation_bound : float or None
+    quantization_bound : float or None
         A-priori bound of ``||integer_taps - taps / scale||_2`` (integer-tap units) from the
         polynomial rounding, if the taps were quantised by :func:`design_recursive`.
     """
@@ -304,7 +309,7 @@ class RecursiveJacobi(DiscreteFilter):
     method: str = "custom"
     normalize: str | None = None
     differentiator: Differentiator | None = field(default=None, repr=False)
-    quantisation_bound: float | None = field(default=None, repr=False)
+    quantization_bound: float | None = field(default=None, repr=False)
 
     def __post_init__(self):
         q = []
@@ -448,17 +453,37 @@ class RecursiveJacobi(DiscreteFilter):
         return self._need
 
     @property
-    def quantised_taps(self) -> np.ndarray:
+    def quantized_taps(self) -> np.ndarray:
         """Float taps of the filter actually realised: ``integer_taps * scale``."""
         return np.array([float(v) for v in self.integer_taps]) * self.scale
 
-    def quantised_fir(self) -> FIRFilter:
+    def quantized_fir(self) -> FIRFilter:
         """The quantised-coefficient FIR filter as an :class:`FIRFilter` (float taps)."""
         from .fir import FIRFilter
 
-        return FIRFilter(taps=self.quantised_taps, ts=self.ts, order=self.order,
+        return FIRFilter(taps=self.quantized_taps, ts=self.ts, order=self.order,
                          delay=self.delay, method=self.method, normalize=self.normalize,
                          differentiator=self.differentiator)
+
+    @property
+    def quantised_taps(self) -> np.ndarray:
+        """Deprecated spelling of :attr:`quantized_taps`."""
+        warnings.warn("quantised_taps is deprecated; use quantized_taps", DeprecationWarning,
+                      stacklevel=2)
+        return self.quantized_taps
+
+    def quantised_fir(self) -> FIRFilter:
+        """Deprecated spelling of :meth:`quantized_fir`."""
+        warnings.warn("quantised_fir is deprecated; use quantized_fir", DeprecationWarning,
+                      stacklevel=2)
+        return self.quantized_fir()
+
+    @property
+    def quantisation_bound(self) -> float | None:
+        """Deprecated spelling of :attr:`quantization_bound`."""
+        warnings.warn("quantisation_bound is deprecated; use quantization_bound",
+                      DeprecationWarning, stacklevel=2)
+        return self.quantization_bound
 
     def reference_fir(self) -> FIRFilter | None:
         """The float FIR filter this realisation was quantised from (None if unknown)."""
@@ -470,12 +495,12 @@ class RecursiveJacobi(DiscreteFilter):
         return design_fir(d, self.ts, self.order, self.method, normalize=self.normalize)
 
     def tap_error(self, fir: FIRFilter | None = None) -> dict:
-        """Deviation of :attr:`quantised_taps` from the float taps: l1, l2, max and the l2 norm
+        """Deviation of :attr:`quantized_taps` from the float taps: l1, l2, max and the l2 norm
         relative to that of the taps."""
         fir = fir if fir is not None else self.reference_fir()
         if fir is None:
             raise ValueError("no reference FIR filter (the filter was built from custom taps)")
-        e = self.quantised_taps - fir.taps
+        e = self.quantized_taps - fir.taps
         return {
             "l1": float(np.sum(np.abs(e))),
             "l2": float(np.linalg.norm(e)),
@@ -485,7 +510,7 @@ class RecursiveJacobi(DiscreteFilter):
 
     def error_bound(self, fir: FIRFilter | None = None, xmax: float | None = None) -> float:
         """Largest |recursive output - float FIR output| for counts |X| <= xmax (default the
-        input range): ``||quantised_taps - taps||_1 * xmax * lsb``, coefficient part only.
+        input range): ``||quantized_taps - taps||_1 * xmax * lsb``, coefficient part only.
         With float input add ``||taps||_1 * lsb / 2`` for the input rounding."""
         if xmax is None:
             xmax = 2.0 ** (self.input_bits - 1)
@@ -629,17 +654,9 @@ class RecursiveJacobi(DiscreteFilter):
         >>> bool(np.allclose(out[9:], 3e3, rtol=1e-6)), bool(np.isnan(out[:9]).all())
         (True, True)
         """
-        X, bad = self.quantize(y, nan_policy=nan_policy)
-        if X.ndim == 0:
-            raise ValueError("y must be an array with at least one dimension")
-        ax = check_axis(axis, X.ndim)
-        n = X.shape[ax]
         L = self._L
-        if n < L:
-            raise ValueError(
-                f"y has {n} samples along axis={axis}, fewer than the filter window of {L} "
-                f"samples ({L * self.ts!r} s)"
-            )
+        X, bad = self.quantize(y, nan_policy=nan_policy)
+        _, ax = signal_along_axis(X, axis, window=L, ts=self.ts)
         Y = np.moveaxis(self.apply_counts(X, axis=ax), ax, -1)
         out = Y.astype(np.float64) * self._out
         out[..., : L - 1] = np.nan
@@ -660,7 +677,7 @@ class RecursiveJacobi(DiscreteFilter):
 
         w = as_float_array("w", w)
         k = np.arange(self._L)
-        taps = self.quantised_taps
+        taps = self.quantized_taps
         return np.exp(-1j * np.multiply.outer(w * self.ts, k)) @ taps
 
     def cost(self) -> Cost:
@@ -710,7 +727,7 @@ class RecursiveJacobi(DiscreteFilter):
             "method": self.method,
             "normalize": self.normalize,
             "required_state_bits": int(self._need),
-            "quantisation_bound": self.quantisation_bound,
+            "quantisation_bound": self.quantization_bound,  # key kept: format version 1
             "differentiator": None if d is None else d.to_dict(),
         }
 
@@ -740,7 +757,7 @@ class RecursiveJacobi(DiscreteFilter):
             method=d.get("method", "custom"),
             normalize=d.get("normalize"),
             differentiator=None if parent is None else Differentiator.from_dict(parent),
-            quantisation_bound=d.get("quantisation_bound"),
+            quantization_bound=d.get("quantisation_bound"),
         )
 
     def to_c(self, name: str) -> dict[str, str]:
@@ -1016,7 +1033,7 @@ def design_recursive(
             integer_taps=tuple(q), scale=float(1 / lam), ts=ts, order=order, delay=fir.delay,
             input_bits=input_bits, lsb=lsb, state_bits=state_bits, bits=b, method=method,
             normalize=normalize, differentiator=fir.differentiator,
-            quantisation_bound=bound,
+            quantization_bound=bound,
         )
 
     wmax = float(np.max(np.abs(w)))
@@ -1063,7 +1080,7 @@ def design_recursive(
         warnings.warn(
             f"bits={res.bits} leaves a relative tap error of {rel:.3g} (l2): the window of "
             f"{L} taps and degree {deg} need more bits for an accurate integer polynomial",
-            QuantisationWarning,
+            QuantizationWarning,
             stacklevel=3,
         )
     return res

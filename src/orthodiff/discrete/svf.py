@@ -23,6 +23,7 @@ returns them.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -31,6 +32,7 @@ from scipy import signal
 
 from .._format import register
 from .._validation import as_float_array, check_choice, check_int, check_order, check_positive
+from .analysis import error_norm_of_responses
 from .base import Cost, DiscreteFilter
 from .iir import (
     INITIAL,
@@ -43,7 +45,6 @@ from .iir import (
     _fmt,
     _prepare_input,
     _ro,
-    error_norm_quadrature,
     laguerre_state_space,
     method_delay,
 )
@@ -62,18 +63,47 @@ def _c2d(ss, ts, method, prewarp):
     return Ad, Bd[:, 0], Cd, Dd[:, 0]
 
 
-def design_svf(d: Laguerre, ts: float, max_order: int = 1, method: str = "bilinear",
-               prewarp: float | None = None) -> StateVariableFilter:
-    """State-variable filter of a Laguerre differentiator with outputs of orders 0..max_order.
+def design_svf(d: Laguerre, ts: float, order: int = 1, method: str = "bilinear",
+               prewarp: float | None = None, *, max_order: int | None = None
+               ) -> StateVariableFilter:
+    """State-variable filter of a Laguerre differentiator with outputs of orders 0..order.
 
-    See :meth:`orthodiff.Laguerre.state_variable_filter`.
+    Parameters
+    ----------
+    d : Laguerre
+        The design (integer alpha >= order).
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Highest derivative order; the filter estimates the orders 0..order with one state.
+    method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
+        Discretisation of the continuous state space (as in :func:`design_iir`).
+    prewarp : float, optional
+        Frequency (rad/s) where the bilinear map is exact (bilinear only).
+    max_order : int, optional
+        Deprecated name of ``order``.
+
+    Returns
+    -------
+    StateVariableFilter
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> s = design_svf(od.Laguerre(alpha=3, N=1, T=1e-2), 1e-3, order=2)
+    >>> s.orders
+    (0, 1, 2)
     """
+    if max_order is not None:
+        warnings.warn("design_svf(max_order=...) is deprecated; use order=...",
+                      DeprecationWarning, stacklevel=3)
+        order = max_order
     ts = check_positive("ts", ts)
-    max_order = check_order(max_order)
+    max_order = check_order(order)
     alpha = _check_integer_alpha(d)
     if max_order > alpha:
         raise ValueError(
-            f"max_order={max_order} must not exceed alpha={d.alpha!r}: the state-variable "
+            f"order={max_order} must not exceed alpha={d.alpha!r}: the state-variable "
             "filter (3.21)-(3.22a) of a Laguerre differentiator gives the orders 0..alpha "
             "(alpha > n-1)")
     prewarp = _check_method(ts, method, prewarp)
@@ -114,7 +144,7 @@ class StateVariableFilter(DiscreteFilter):
         (n_out, ns), (n_out,).
     ts : float
     orders : tuple of int
-        Derivative order of each output (0..max_order for a Laguerre design).
+        Derivative order of each output (0..order for a Laguerre design).
     delays : tuple of float
         Delay (s) of each output; :attr:`delay` is that of the highest order.
     method, prewarp
@@ -129,7 +159,7 @@ class StateVariableFilter(DiscreteFilter):
     Examples
     --------
     >>> import numpy as np, orthodiff as od
-    >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, max_order=2)
+    >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
     >>> t = np.arange(4000) * 1e-3
     >>> out = s.apply(t**2)                      # shape (3, 4000)
     >>> tau = s.delay
@@ -261,19 +291,45 @@ class StateVariableFilter(DiscreteFilter):
         h = (Cc[None] @ sol)[..., 0] + Dc[None]
         return h.T.reshape((Cc.shape[0],) + w.shape)
 
-    def error_norm(self, db: bool = True, omega: float | None = None) -> np.ndarray:
-        """J of (3.12) for every output against the continuous parent system (array, one
-        entry per order); the discrete response is aligned by ``exp(i w (delay_r -
-        continuous_delay_r))``.  Gauss-Legendre quadrature on [0, omega] (default pi/ts)."""
+    def error_norm(self, db: bool = True, omega: float | None = None, *,
+                   order: int | None = None) -> float:
+        """J of (3.12) of the output of derivative ``order`` (default the highest) against the
+        continuous parent system; the discrete response is aligned by ``exp(i w (delay_r -
+        continuous_delay_r))``.  ``omega`` defaults to pi/ts.  :meth:`error_norms` gives all.
+
+        >>> import orthodiff as od
+        >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(5e-4, order=2)
+        >>> J = s.error_norm()
+        >>> bool(J == s.error_norms()[-1] and J < -20)
+        True
+        """
+        order = self.order if order is None else check_order(order)
+        if order not in self.orders:
+            raise ValueError(f"order={order!r} is not an output of this filter ({self.orders})")
+        return float(self._error_norms(db, omega, rows=[self.orders.index(order)])[0])
+
+    def error_norms(self, db: bool = True, omega: float | None = None) -> np.ndarray:
+        """J of (3.12) for every output (one entry per order of :attr:`orders`)."""
+        return self._error_norms(db, omega, rows=list(range(self.n_outputs)))
+
+    def _error_norms(self, db, omega, rows) -> np.ndarray:
         if self.continuous_delays is None:
             raise ValueError("this filter carries no continuous parent system")
-        shift = np.array(self.delays) - np.array(self.continuous_delays)
-        return error_norm_quadrature(
-            lambda w: self.frequency_response(w) * np.exp(1j * np.outer(shift, w)),
-            self.continuous_frequency_response, math.pi / self.ts if omega is None else omega,
-            db=db)
+        omega = math.pi / self.ts if omega is None else check_positive("omega", omega)
+        shift = (np.array(self.delays) - np.array(self.continuous_delays))[rows]
 
-    # ------------------------------------------------------------------ cost & streaming
+        def responses(w):
+            hd = self.frequency_response(w)[rows] * np.exp(1j * np.outer(shift, w))
+            return hd, self.continuous_frequency_response(w)[rows]
+
+        J = np.atleast_1d(error_norm_of_responses(
+            responses, omega, start_nodes=256,
+            what="the continuous response of the state-variable filter"))
+        if db:
+            with np.errstate(divide="ignore"):
+                return 10.0 * np.log10(J)
+        return J
+
     def cost(self) -> Cost:
         """One multiplication per non-zero entry of A, B, C, D, one addition fewer per row of
         ``[A B]`` and ``[C D]``; the state variables are reported as ``past_outputs``

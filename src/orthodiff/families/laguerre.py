@@ -217,19 +217,19 @@ class Laguerre(Differentiator):
 
         return design_iir(self, ts, order, method, prewarp)
 
-    def state_variable_filter(self, ts: float, max_order: int = 1, method: str = "bilinear",
-                              prewarp: float | None = None):
-        """Matched estimates of the derivatives of orders 0..max_order from one state-variable
-        filter (Corollary 3.1, (3.21)-(3.22), (3.26)); integer alpha >= max_order.
+    def state_variable_filter(self, ts: float, order: int = 1, method: str = "bilinear",
+                              prewarp: float | None = None, *, max_order: int | None = None):
+        """Matched estimates of the derivatives of orders 0..order from one state-variable
+        filter (Corollary 3.1, (3.21)-(3.22), (3.26)); integer alpha >= order.
 
         Returns an :class:`orthodiff.discrete.svf.StateVariableFilter`; its ``apply`` adds a
-        leading axis of length ``max_order + 1``.
+        leading axis of length ``order + 1``.
 
         >>> import orthodiff as od
-        >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, max_order=2)
+        >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
         >>> s.orders, s.matched
         ((0, 1, 2), True)
         """
         from ..discrete.svf import design_svf
 
-        return design_svf(self, ts, max_order, method, prewarp)
+        return design_svf(self, ts, order, method, prewarp, max_order=max_order)
