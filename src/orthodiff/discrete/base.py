@@ -5,13 +5,13 @@ A realisation is immutable.  ``out[k]`` of :meth:`apply` estimates ``y^(order)(t
 
 from __future__ import annotations
 
-import json
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from .._format import dumps, loads
 from .._validation import as_float_array, check_axis
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -112,7 +112,24 @@ class Stream(Protocol):
 
 
 class DiscreteFilter(ABC):
-    """Common interface of discrete differentiators."""
+    """The interface every discrete realisation honours (FIR, IIR, state-variable, recursive,
+    notch): ``out[k]`` of :meth:`apply` estimates ``y^(order)(t_k - delay)``.
+
+    Every realisation is immutable and provides :meth:`apply` (batch, any axis),
+    :meth:`stream` (sample by sample; any chunking equals :meth:`apply`),
+    :meth:`frequency_response`, :meth:`cost`, :meth:`error_norm` (a float),
+    :meth:`to_dict`/:meth:`from_dict`, :meth:`to_json`/:meth:`from_json` (bit-exact round trip)
+    and :meth:`to_c` (C99 with ``name_state``, ``name_init``, ``name_step``).
+    ``tests/test_contract.py`` checks all of it for every realisation.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> f = od.Laguerre(alpha=3, N=1, T=1e-2).to_iir(1e-3, order=1)
+    >>> g = type(f).from_json(f.to_json())
+    >>> g.to_json() == f.to_json(), isinstance(f.error_norm(), float)
+    (True, True)
+    """
 
     ts: float
     order: int
@@ -126,7 +143,8 @@ class DiscreteFilter(ABC):
 
     @abstractmethod
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
-        """Batch application along ``axis``; same shape out."""
+        """Batch application along ``axis``; same shape out (a state-variable filter adds a
+        leading axis, one entry per output order)."""
 
     @abstractmethod
     def frequency_response(self, w) -> np.ndarray:
@@ -143,10 +161,22 @@ class DiscreteFilter(ABC):
 
     @abstractmethod
     def to_dict(self) -> dict:
-        """JSON-ready description with a ``"type"`` key (see :func:`orthodiff.export.from_json`)."""
+        """JSON-ready description with a ``"type"`` key (see :func:`orthodiff.export.from_dict`)."""
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict())
+    @classmethod
+    @abstractmethod
+    def from_dict(cls, d: dict) -> DiscreteFilter:
+        """Inverse of :meth:`to_dict` (coefficients bit for bit)."""
+
+    def to_json(self, **kwargs) -> str:
+        """JSON text of :meth:`to_dict` (``kwargs`` go to :func:`json.dumps`); floats are
+        written as their shortest repr, so :meth:`from_json` rebuilds the filter exactly."""
+        return dumps(self.to_dict(), **kwargs)
+
+    @classmethod
+    def from_json(cls, s: str | bytes) -> DiscreteFilter:
+        """Inverse of :meth:`to_json`; the JSON must describe this class."""
+        return cls.from_dict(loads(s))
 
     @abstractmethod
     def to_c(self, name: str) -> dict[str, str]:
@@ -155,7 +185,7 @@ class DiscreteFilter(ABC):
 
     def error_norm(self, db: bool = True, omega: float | None = None) -> float:
         """The error norm J of (3.12) against the continuous parent ``differentiator``
-        (``omega`` defaults to the Nyquist frequency pi / ts)."""
+        (``omega`` defaults to the Nyquist frequency pi / ts); a float (in dB by default)."""
         from .analysis import error_norm
 
         return error_norm(self, omega=omega, db=db)
