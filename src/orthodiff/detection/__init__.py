@@ -21,7 +21,8 @@ from .bearing import (
     RunToFailureResult,
     VibrationRecord,
     envelope_spectrum,
-    identify,
+    fit_bearing_model,
+    identify as identify,  # deprecated alias of fit_bearing_model (fs in Hz), not in __all__
     run_to_failure,
     severity_for_diameter,
 )
@@ -52,7 +53,7 @@ __all__ = [
     "RunToFailureResult",
     "VibrationRecord",
     "envelope_spectrum",
-    "identify",
+    "fit_bearing_model",
     "invert_filter",
     "rc_case_study",
     "run_to_failure",
