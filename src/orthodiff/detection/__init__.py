@@ -22,9 +22,11 @@ from .bearing import (
     VibrationRecord,
     envelope_spectrum,
     fit_bearing_model,
-    identify as identify,  # deprecated alias of fit_bearing_model (fs in Hz), not in __all__
     run_to_failure,
     severity_for_diameter,
+)
+from .bearing import (
+    identify as identify,  # deprecated alias of fit_bearing_model (fs in Hz), not in __all__
 )
 from .collision import (
     CollisionDetector,

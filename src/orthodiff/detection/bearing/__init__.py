@@ -53,6 +53,8 @@ from .model import (
     MultiAxisModel,
     default_differentiator,
     fit_bearing_model,
+)
+from .model import (
     identify as identify,  # deprecated alias of fit_bearing_model (fs in Hz), not in __all__
 )
 from .records import VibrationRecord
