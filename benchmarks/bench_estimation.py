@@ -70,7 +70,7 @@ def main():
         theta = rng.normal(size=n)
         Y = Phi @ theta + 1e-3 * rng.normal(size=(n_samples, 2 * n))
         t0 = time.perf_counter()
-        a = est.AlgebraicLS().run(Y, Phi, ts)
+        a = est.AlgebraicLS().run(Y, Phi, ts).theta
         ta = (time.perf_counter() - t0) / n_samples * 1e6
         t0 = time.perf_counter()
         b = np.array([np.linalg.lstsq(Phi[k], Y[k], rcond=None)[0] for k in range(n_samples)])

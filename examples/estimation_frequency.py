@@ -20,12 +20,8 @@ def table_5_1():
         for a, b in ab:
             d = od.Jacobi.from_cutoff(500.0, alpha=a, beta=b, N=0, ts=TS)
             f = d.discretize(TS, order=4)
-            try:
-                en = f"{f.error_norm():8.3f} dB"
-            except Exception:  # the analysis module may not be available
-                en = "   n/a"
             print(f"  Neq={neq}  g^({a},{b})  window {f.window:3d}  delay "
-                  f"{f.delay_samples:6.3f}  error norm {en}")
+                  f"{f.delay_samples:6.3f}  error norm {f.error_norm():8.3f} dB")
 
 
 def main():

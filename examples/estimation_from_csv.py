@@ -49,7 +49,8 @@ def main(argv=None):
     ap.add_argument("--cutoff", type=float, default=250.0, help="rad/s")
     ap.add_argument("--alpha", type=float, default=40.0)
     ap.add_argument("--beta", type=float, default=40.0)
-    ap.add_argument("--method", default="ls", choices=est.regression.METHODS)
+    ap.add_argument("--estimator", "--method", dest="estimator", default="ls",
+                    choices=est.ESTIMATORS, help="estimator (--method: its former name)")
     ap.add_argument("--gain", type=float, default=1.0)
     args = ap.parse_args(argv)
     path = args.csv or demo_csv()
@@ -59,7 +60,7 @@ def main(argv=None):
     d = od.Jacobi.from_cutoff(args.cutoff, alpha=args.alpha, beta=args.beta, N=0, ts=args.ts)
     print(f"{path}: {len(next(iter(signals.values())))} samples; {d}")
     for m in models:
-        res = est.identify(signals, m, args.ts, d, method=args.method, gain=args.gain)
+        res = est.identify(signals, m, args.ts, d, estimator=args.estimator, gain=args.gain)
         print(res.table())
 
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import itertools
+import warnings
 
 import numpy as np
 import pytest
@@ -12,7 +14,7 @@ from scipy import linalg
 
 import orthodiff as od
 from orthodiff import estimation as est
-from orthodiff.estimation._linalg import adjugate, pivoted_qr_solve
+from orthodiff.estimation import adjugate
 
 
 def cofactor_adjugate(M):
@@ -51,19 +53,23 @@ def test_adjugate_batched_and_rank_deficient_limits():
 
 @settings(max_examples=30, deadline=None)
 @given(st.integers(1, 5), st.integers(0, 3), st.integers(0, 10**6))
-def test_pivoted_qr_solve_agrees_with_scipy(n, extra, seed):
+def test_gdrem_step_on_a_full_rank_sample_matches_a_pivoted_qr_oracle(n, extra, seed):
+    """One gDREM step from zero on a tall full-rank sample: every parameter moves towards the
+    least-squares solution x by ts g r / (1 + ts g r) with r = |det R_1| = prod |R_ii| of
+    scipy's pivoted QR (the oracle for the LAPACK kernel inside GDREM)."""
     rng = np.random.default_rng(seed)
     m = n + extra
     A = rng.normal(size=(m, n))
     y = rng.normal(size=m)
-    kappa, piv, diag, r2max, sol = pivoted_qr_solve(A, y, 1e-12)
-    Q, R, P = linalg.qr(A, mode="economic", pivoting=True)
-    assert kappa == n and r2max == 0.0
-    np.testing.assert_array_equal(piv, P)
-    np.testing.assert_allclose(diag, np.abs(np.diag(R)), rtol=1e-12)
-    x = np.empty(n)
-    x[piv] = sol
-    np.testing.assert_allclose(x, np.linalg.lstsq(A, y, rcond=None)[0], rtol=1e-8, atol=1e-10)
+    ts, g = 0.1, 3.0
+    res = est.GDREM(g, p=1, rtol=1e-12).run(y[None, :], A[None, :, :], ts)
+    _, R, _ = linalg.qr(A, mode="economic", pivoting=True)
+    r = float(np.prod(np.abs(np.diag(R))))
+    x = np.linalg.lstsq(A, y, rcond=None)[0]
+    np.testing.assert_allclose(res.report.rate[0], np.full(n, r), rtol=1e-12)
+    assert res.report.adapted[0].all() and res.report.rank[0] == n
+    np.testing.assert_allclose(res.final, x * ts * g * r / (1 + ts * g * r), rtol=1e-8,
+                               atol=1e-10)
 
 
 # ------------------------------------------------------------------------------- data
@@ -108,8 +114,8 @@ def test_noise_free_convergence_of_every_estimator(n_params, seed):
     I1, I2 = ts * absdet.sum(), ts * (absdet**2).sum()
     for e in (est.Gradient(5.0), est.DREM(40 / I2), est.ModifiedDREM(40 / I1, p=1),
               est.GDREM(40 / I1, p=1), est.AlgebraicLS()):
-        traj = e.run(y, phi, ts) if isinstance(e, est.Gradient) else e.run(Y, Phi, ts)
-        np.testing.assert_allclose(traj[-1], theta, atol=1e-6, err_msg=repr(e))
+        res = e.run(y, phi, ts) if isinstance(e, est.Gradient) else e.run(Y, Phi, ts)
+        np.testing.assert_allclose(res.final, theta, atol=1e-6, err_msg=repr(e))
 
 
 @settings(max_examples=10, deadline=None)
@@ -119,11 +125,11 @@ def test_algebraic_exact_after_one_window(n_params, seed):
     t, y, phi, theta = pe_regression(n_params, seed, t_end=2.0, ts=ts)
     delays = [3 * j for j in range(1, n_params)]
     Y, Phi = est.extend_delay(y, phi, delays=delays)
-    traj = est.AlgebraicLS().run(Y, Phi, ts)
+    traj = est.AlgebraicLS().run(Y, Phi, ts).theta
     k = max(delays)
     np.testing.assert_array_equal(traj[:k], 0.0)  # zero history: rank deficient, held
     np.testing.assert_allclose(traj[k:], np.broadcast_to(theta, traj[k:].shape), atol=1e-9)
-    assert est.AlgebraicLS().run(Y, Phi, ts).shape == (t.size, n_params)
+    assert traj.shape == (t.size, n_params)
 
 
 def test_algebraic_exact_after_one_window_on_filtered_model():
@@ -140,8 +146,8 @@ def test_algebraic_exact_after_one_window_on_filtered_model():
     u = np.sin(5 * t) + np.cos(13 * t)
     # different windows: the equations of similar differentiators are nearly collinear
     bank = [od.Jacobi.from_cutoff(wc, alpha=6, beta=6, N=0, ts=ts) for wc in (100, 200, 300)]
-    reg = est.model_regression({"x": x, "u": u}, "d1(x) = x + u", bank, ts)
-    traj = est.AlgebraicLS().run(reg.Y, reg.Phi, ts, nan_policy="skip")
+    reg = est.model_regression({"x": x, "u": u}, "d1(x) = x + u", ts, bank)
+    traj = est.AlgebraicLS().run(reg.Y, reg.Phi, ts, nan_policy="omit").theta
     assert np.all(traj[: reg.start] == 0.0)
     np.testing.assert_allclose(traj[reg.start:], np.broadcast_to([-a, b], traj[reg.start:].shape),
                                rtol=1e-6)
@@ -155,11 +161,11 @@ def test_run_equals_repeated_update():
     for make in ESTIMATORS + [lambda: est.Gradient(np.diag([1.0, 2.0, 3.0]))]:
         a, b = make(), make()
         if isinstance(a, est.Gradient):
-            traj = a.run(y, phi, ts, initial=[1.0, 1.0, 1.0])
+            traj = a.run(y, phi, ts, initial=[1.0, 1.0, 1.0]).theta
             b.reset([1.0, 1.0, 1.0])
             steps = [b.update(y[k], phi[k], ts) for k in range(t.size)]
         else:
-            traj = a.run(Y, Phi, ts, initial=[1.0, 1.0, 1.0])
+            traj = a.run(Y, Phi, ts, initial=[1.0, 1.0, 1.0]).theta
             b.reset([1.0, 1.0, 1.0])
             steps = [b.update(Y[k], Phi[k], ts) for k in range(t.size)]
         np.testing.assert_allclose(traj, np.array(steps), rtol=1e-12, atol=1e-13,
@@ -170,8 +176,8 @@ def test_drem_is_modified_drem_with_p2():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 3, t_end=5.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[17])
-    a = est.DREM(4.0).run(Y, Phi, ts)
-    b = est.ModifiedDREM(4.0, p=2, rtol=0.0).run(Y, Phi, ts)
+    a = est.DREM(4.0).run(Y, Phi, ts).theta
+    b = est.ModifiedDREM(4.0, p=2, rtol=0.0).run(Y, Phi, ts).theta
     np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-14)
 
 
@@ -186,10 +192,10 @@ def test_drem_family_errors_decoupled_monotone_and_as_predicted(n_params, seed, 
     Y, Phi = est.extend_delay(y, phi, delays=[9 * j for j in range(1, n_params)])
     gains = gain * np.arange(1, n_params + 1)
     for e in (est.ModifiedDREM(gains, p=p), est.GDREM(gains, p=p), est.DREM(gains)):
-        traj = e.run(Y, Phi, ts)
-        err = theta - traj
+        res = e.run(Y, Phi, ts)
+        err = theta - res.theta
         assert np.all(np.diff(np.abs(err), axis=0) <= 1e-9 * (1 + np.abs(theta))), repr(e)
-        pred = e.report.predicted_error(theta)
+        pred = res.report.predicted_error(theta)
         np.testing.assert_allclose(err, pred, atol=1e-9 * (1 + np.abs(theta).max()))
 
 
@@ -202,7 +208,7 @@ def test_gradient_error_norm_non_increasing(seed):
     t = np.arange(0, 5, ts)
     phi = np.stack([np.exp(-t), np.sin(3 * t) * (t < 2)], axis=1)
     theta = rng.uniform(-3, 3, 2)
-    traj = est.Gradient(float(rng.uniform(0.1, 100))).run(phi @ theta, phi, ts)
+    traj = est.Gradient(float(rng.uniform(0.1, 100))).run(phi @ theta, phi, ts).theta
     norm = np.linalg.norm(theta - traj, axis=1)
     assert np.all(np.diff(norm) <= 1e-12)
 
@@ -211,12 +217,11 @@ def test_per_parameter_gains_set_per_parameter_rates():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 11, t_end=0.5, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[5])
-    e = est.ModifiedDREM([1.0, 10.0], p=1)
-    traj = e.run(Y, Phi, ts)
-    err = np.abs(theta - traj[-1]) / np.abs(theta)
-    I = e.report.integral[-1, 0]
+    res = est.ModifiedDREM([1.0, 10.0], p=1).run(Y, Phi, ts)
+    err = np.abs(theta - res.final) / np.abs(theta)
+    I = res.report.integral[-1, 0]
     np.testing.assert_allclose(err, np.exp(-np.cumsum(np.log1p(ts * np.outer(
-        e.report.rate[:, 0], [1.0, 10.0])), axis=0))[-1], rtol=1e-9)
+        res.report.rate[:, 0], [1.0, 10.0])), axis=0))[-1], rtol=1e-9)
     assert err[1] < err[0] and I > 0
 
 
@@ -233,12 +238,11 @@ def test_excitation_report_on_regressor_losing_rank_for_an_interval():
     assert np.all(rep.abs_det[lost] == 0.0)
     assert np.all(rep.adapted[lost, 0]) and not np.any(rep.adapted[lost, 1])
     assert np.all(rep.rank[10:][~lost[10:]] == 2)
-    g = est.GDREM(5.0)
-    traj = g.run(Y, Phi, ts)
+    g = est.GDREM(5.0).run(Y, Phi, ts)
+    traj = g.theta
     assert np.all(np.diff(traj[lost, 1]) == 0.0) and np.any(np.diff(traj[lost, 0]) != 0)
     np.testing.assert_array_equal(g.report.adapted, rep.adapted)
-    d = est.DREM(5.0)
-    d.run(Y, Phi, ts)
+    d = est.DREM(5.0).run(Y, Phi, ts)
     assert not np.any(d.report.adapted[lost])
     assert g.report.intervals(1)[1][0] == pytest.approx(5.0)
     assert "adapted" in g.report.summary()
@@ -302,9 +306,11 @@ def test_identify_offline_and_online():
     sig = {"x": x, "u": u}
     r_ls = est.identify(sig, "d1(x) = x + u", ts, d)
     np.testing.assert_allclose(r_ls.theta, [-1, 1], rtol=1e-5)
-    r_g = est.identify(sig, "d1(x) = x + u", ts, d, method="gdrem", gain=1e3)
+    r_g = est.identify(sig, "d1(x) = x + u", ts, d, estimator="gdrem", gain=1e3)
     np.testing.assert_allclose(r_g.theta, [-1, 1], rtol=1e-4)
     assert "d1(x)" in r_ls.table() and r_g.report is not None
+    assert r_ls.estimator == "ls" and r_g.estimator == "gdrem" and "(gdrem)" in r_g.table()
+    assert r_ls.trajectory is None and r_g.trajectory.shape[1] == 2
 
 
 # ------------------------------------------------------------------------------- bad input
@@ -357,7 +363,7 @@ def test_bad_inputs_give_clear_errors():
     Yn[17, 1] = np.nan
     with pytest.raises(ValueError, match="sample 17"):
         est.GDREM(1.0).run(Yn, Phi, ts)
-    traj = est.GDREM(1.0).run(Yn, Phi, ts, nan_policy="skip")
+    traj = est.GDREM(1.0).run(Yn, Phi, ts, nan_policy="omit").theta
     np.testing.assert_array_equal(traj[17], traj[16])
     with pytest.raises(ValueError, match="NaN"):
         est.GDREM(1.0).update(Yn[17], Phi[17], ts)
@@ -366,11 +372,198 @@ def test_bad_inputs_give_clear_errors():
     with pytest.raises(ValueError, match="identically zero"):
         est.least_squares(y, np.stack([phi[:, 0], 0 * y], 1))
     with pytest.raises(ValueError, match="signal 'z'"):
-        est.model_regression({"x": y}, "d1(x) = z", od.Jacobi(alpha=2, beta=2, T=0.1), ts)
+        est.model_regression({"x": y}, "d1(x) = z", ts, od.Jacobi(alpha=2, beta=2, T=0.1))
     with pytest.raises(ValueError, match="cannot read"):
         est.parse_model("d1(x) = 2 x")
     with pytest.raises(ValueError, match="one '='"):
         est.parse_model("d1(x) + x")
     with pytest.raises(ValueError, match="NaN"):
-        est.model_regression({"x": np.where(t > 0.5, np.nan, y)}, "d1(x) = x",
-                             od.Jacobi(alpha=2, beta=2, T=0.1), ts)
+        est.model_regression({"x": np.where(t > 0.5, np.nan, y)}, "d1(x) = x", ts,
+                             od.Jacobi(alpha=2, beta=2, T=0.1))
+
+
+# ------------------------------------------------------------------------------- result object
+
+
+@contextlib.contextmanager
+def no_warnings():
+    """Any warning is an error (the new spellings must not warn)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        yield
+
+
+def test_run_returns_a_frozen_result_with_trajectory_final_and_report():
+    import dataclasses
+
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 8, t_end=3.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[13])
+    e = est.GDREM(30.0, p=1)
+    with no_warnings():
+        res = e.run(Y, Phi, ts)
+        assert isinstance(res, est.EstimatorResult)
+        assert res.theta.shape == (t.size, 2)
+        np.testing.assert_array_equal(res.final, res.theta[-1])
+        np.testing.assert_array_equal(e.theta, res.final)  # the state is left at the end
+        res.final[0] = 1e9  # a copy: the trajectory is unchanged
+        assert res.theta[-1, 0] != 1e9
+        assert isinstance(res.report, est.ExcitationReport) and res.report.estimator == "GDREM"
+        assert res.estimator == "GDREM" and res.ts == ts
+        np.testing.assert_allclose(res.t, np.arange(t.size) * ts)
+        np.testing.assert_array_equal(res.tail_mean(5), res.theta[-5:].mean(axis=0))
+        np.testing.assert_array_equal(res.tail_mean(10**6), res.theta.mean(axis=0))
+        assert np.asarray(res) is res.theta  # array protocol: the trajectory, no copy
+        assert np.asarray(res, dtype=np.float32).dtype == np.float32
+        np.testing.assert_allclose(res, res.theta)  # numpy functions take it as an array
+        np.testing.assert_array_equal(theta - res, theta - res.theta)  # ndarray on the left
+        assert "GDREM" in repr(res) and "n_params=2" in repr(res)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            res.theta = None
+        with pytest.raises(ValueError, match="tail"):
+            res.tail_mean(0)
+        second = e.run(Y[:50], Phi[:50], ts)
+        assert second.theta.shape == (50, 2) and res.theta.shape == (t.size, 2)
+
+
+def test_deprecated_array_behaviour_of_the_result_and_estimator_report():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 9, t_end=1.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[7])
+    e = est.DREM(10.0)
+    with pytest.warns(DeprecationWarning, match="DREM.report is deprecated"):
+        assert e.report is None  # before any run
+    res = e.run(Y, Phi, ts)
+    with pytest.warns(DeprecationWarning, match="result.report"):
+        assert e.report is res.report  # the last run's report
+    traj = res.theta
+    checks = [
+        ("indexing", lambda: res[-1], traj[-1]),
+        ("indexing", lambda: res[:, 1], traj[:, 1]),
+        (r"len\(\)", lambda: len(res), len(traj)),
+        (r"\.shape", lambda: res.shape, traj.shape),
+        (r"\.ndim", lambda: res.ndim, 2),
+        ("iteration", lambda: next(iter(res)), traj[0]),
+        ("arithmetic", lambda: 1.0 - res, 1.0 - traj),
+        ("arithmetic", lambda: res - theta.tolist(), traj - theta),
+        ("arithmetic", lambda: 2 * res, 2 * traj),
+        ("arithmetic", lambda: res / 2, traj / 2),
+        ("arithmetic", lambda: -res, -traj),
+        ("arithmetic", lambda: abs(res), np.abs(traj)),
+        ("arithmetic", lambda: res ** 2, traj**2),
+    ]
+    for what, use, expected in checks:
+        with pytest.warns(DeprecationWarning, match=what):
+            got = use()
+        np.testing.assert_array_equal(got, expected)
+
+
+def test_nan_policy_skip_is_a_deprecated_alias_of_omit_with_identical_numbers():
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 4, t_end=2.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[20], fill=np.nan)
+    for make in (lambda: est.GDREM(20.0), lambda: est.DREM(20.0), lambda: est.AlgebraicLS(),
+                 lambda: est.ModifiedDREM(20.0), lambda: est.Gradient(5.0)):
+        with no_warnings():
+            new = make().run(Y, Phi, ts, nan_policy="omit")
+        with pytest.warns(DeprecationWarning, match="nan_policy='omit'"):
+            old = make().run(Y, Phi, ts, nan_policy="skip")
+        np.testing.assert_array_equal(old.theta, new.theta)
+        np.testing.assert_array_equal(old.report.adapted, new.report.adapted)
+        np.testing.assert_array_equal(old.report.rate, new.report.rate)
+        np.testing.assert_array_equal(new.theta[:20], 0.0)  # omitted: held at the start
+    assert est.NAN_POLICIES == ("raise", "omit")
+    with pytest.raises(ValueError, match="nan_policy"):
+        est.least_squares(y, phi, nan_policy="skip")  # least_squares never took "skip"
+
+
+def test_omitted_samples_have_rate_zero_so_the_prediction_holds_through_them():
+    """A held estimate is rate 0 of the decoupled dynamics; the report said NaN there, which
+    made integral and predicted_error NaN for the rest of the run."""
+    ts = 1e-2
+    t, y, phi, theta = pe_regression(2, 6, t_end=3.0, ts=ts)
+    Y, Phi = est.extend_delay(y, phi, delays=[15], fill=np.nan)
+    Y[100:110, 0] = np.nan  # a gap in the middle as well
+    for e in (est.GDREM(30.0), est.DREM(30.0), est.ModifiedDREM(30.0, p=1)):
+        res = e.run(Y, Phi, ts, nan_policy="omit")
+        gap = ~np.isfinite(Y).all(axis=1)
+        assert np.all(res.report.rate[gap] == 0.0) and not res.report.adapted[gap].any()
+        assert np.all(np.isfinite(res.report.integral))
+        np.testing.assert_allclose(theta - res.theta, res.report.predicted_error(theta),
+                                   atol=1e-9)
+    assert np.all(np.isfinite(est.excitation(Phi, ts).integral))
+    # estimators without decoupled dynamics keep NaN rates
+    assert np.isnan(est.Gradient(1.0).run(y, phi, ts).report.rate).all()
+
+
+# ------------------------------------------------------------------------------- vocabulary
+
+
+def _first_order_data(n_seconds=2.0):
+    ts = 1e-3
+    t = np.arange(0, n_seconds, ts)
+    u = np.sin(3 * t) + np.sin(11 * t)
+    x = (np.sin(3 * t) - 3 * np.cos(3 * t)) / 10 + (np.sin(11 * t) - 11 * np.cos(11 * t)) / 122
+    d = od.Jacobi.from_cutoff(100.0, alpha=3, beta=3, N=0, ts=ts)
+    return {"x": x, "u": u}, ts, d
+
+
+def test_model_regression_takes_ts_before_the_differentiator_and_the_old_order_warns():
+    import inspect
+
+    sig, ts, d = _first_order_data()
+    params = list(inspect.signature(est.model_regression).parameters)
+    assert params[:4] == ["signals", "model", "ts", "differentiator"]
+    assert params[:4] == list(inspect.signature(est.identify).parameters)[:4]
+    with no_warnings():
+        new = est.model_regression(sig, "d1(x) = x + u", ts, d)
+        kw = est.model_regression(sig, "d1(x) = x + u", differentiator=d, ts=ts)
+        bank = est.model_regression(sig, "d1(x) = x + u", ts, [d, d])
+    for call in (lambda: est.model_regression(sig, "d1(x) = x + u", d, ts),
+                 lambda: est.model_regression(sig, "d1(x) = x + u", d, ts=ts)):
+        with pytest.warns(DeprecationWarning, match=r"model_regression\(signals, model, ts"):
+            old = call()
+        np.testing.assert_array_equal(old.Y, new.Y)
+        np.testing.assert_array_equal(old.Phi, new.Phi)
+    with pytest.warns(DeprecationWarning):
+        old_bank = est.model_regression(sig, "d1(x) = x + u", [d, d], ts)
+    np.testing.assert_array_equal(old_bank.Phi, bank.Phi)
+    np.testing.assert_array_equal(kw.Phi, new.Phi)
+    with pytest.raises(ValueError, match="ts="):  # two designs: nothing to swap
+        est.model_regression(sig, "d1(x) = x + u", d, d)
+
+
+def test_identify_estimator_keyword_and_deprecated_method_alias():
+    sig, ts, d = _first_order_data()
+    model = "d1(x) = x + u"
+    for name in ("gdrem", "drem", "gradient", "ls"):
+        with no_warnings():
+            new = est.identify(sig, model, ts, d, estimator=name, gain=1e3)
+        with pytest.warns(DeprecationWarning, match=f"estimator='{name}'"):
+            old = est.identify(sig, model, ts, d, method=name, gain=1e3)
+        np.testing.assert_array_equal(old.theta, new.theta)
+        assert old.estimator == new.estimator == name
+        with pytest.warns(DeprecationWarning, match="Identification.estimator"):
+            assert new.method == name
+    with pytest.raises(ValueError, match="contradicts"):
+        est.identify(sig, model, ts, d, estimator="drem", method="gdrem")
+    with pytest.raises(ValueError, match="estimator='lsq'"):
+        est.identify(sig, model, ts, d, estimator="lsq")
+    with pytest.raises(ValueError, match="method='simpson'"):
+        est.identify(sig, model, ts, d, method="simpson")
+    # method= is the FIR quadrature rule, as in discretize and model_regression
+    trap = est.identify(sig, model, ts, d, method="trapezoidal")
+    reg = est.model_regression(sig, model, ts, d, method="trapezoidal")
+    np.testing.assert_array_equal(trap.theta, est.least_squares(*reg.valid()))
+    mid = est.identify(sig, model, ts, d)
+    assert not np.array_equal(trap.theta, mid.theta)
+
+
+def test_estimators_tuple_and_deprecated_methods_constant():
+    from orthodiff.estimation import regression
+
+    assert est.ESTIMATORS == ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
+    with pytest.warns(DeprecationWarning, match="ESTIMATORS"):
+        assert regression.METHODS is est.ESTIMATORS
+    with pytest.raises(AttributeError):
+        regression.NO_SUCH_NAME  # noqa: B018

@@ -23,10 +23,8 @@ def test_example_5_9_det_is_minus_sinc_of_t_plus_1_and_p1_converges_where_drem_s
     np.testing.assert_allclose(d, det, atol=1e-12)  # thesis prints sinc(t): a typo
     np.testing.assert_allclose(det, -np.sinc((t + 1) / np.pi), atol=1e-15)
     gamma = 1.0
-    drem = est.DREM(gamma)
-    e2 = 1.0 - drem.run(Y, Phi, ts)[:, 0]
-    mod = est.ModifiedDREM(gamma, p=1)
-    e1 = 1.0 - mod.run(Y, Phi, ts)[:, 0]
+    e2 = 1.0 - est.DREM(gamma).run(Y, Phi, ts).theta[:, 0]
+    e1 = 1.0 - est.ModifiedDREM(gamma, p=1).run(Y, Phi, ts).theta[:, 0]
     # DREM: e(inf) = exp(-gamma int_1^inf sinc^2) = exp(-gamma (pi/2 - int_0^1 sinc^2)) > 0
     I01 = integrate.quad(lambda s: np.sinc(s / np.pi) ** 2, 0, 1)[0]
     e_inf = np.exp(-gamma * (np.pi / 2 - I01))
@@ -56,9 +54,9 @@ def test_example_5_10_determinants_in_L1_so_no_drem_variant_converges(h):
         I2 = w**2 * np.sin(h * w) ** 2 * np.exp(2 * d_ * h) / d_
         I1 = w * abs(np.sin(h * w)) * np.exp(d_ * h) / d_
     g2, g1 = 1.0 / I2, 1.0 / I1  # gamma * integral = 1 at t = inf
-    drem, mod = est.DREM(g2), est.ModifiedDREM(g1, p=1)
-    e_drem = theta - drem.run(Y, Phi, ts)
-    e_mod = theta - mod.run(Y, Phi, ts)
+    drem, mod = est.DREM(g2).run(Y, Phi, ts), est.ModifiedDREM(g1, p=1).run(Y, Phi, ts)
+    e_drem = theta - drem.theta
+    e_mod = theta - mod.theta
     assert drem.report.integral[-1, 0] == pytest.approx(I2, rel=2e-3)
     assert mod.report.integral[-1, 0] == pytest.approx(I1, rel=2e-3)
     for e in (e_drem, e_mod):
@@ -71,8 +69,8 @@ def test_example_5_10_algebraic_approach_from_samples():
     t = np.arange(0, 8, ts)
     y = np.exp(-d_ * t) * np.sin(w * t)
     bank = [od.Jacobi.from_cutoff(wc, alpha=6, beta=6, N=0, ts=ts) for wc in (15.0, 25.0, 40.0)]
-    reg = est.model_regression({"y": y}, "d2(y) = -2*d1(y) - y", bank, ts)
-    traj = est.AlgebraicLS().run(reg.Y, reg.Phi, ts, nan_policy="skip")
+    reg = est.model_regression({"y": y}, "d2(y) = -2*d1(y) - y", ts, bank)
+    traj = est.AlgebraicLS().run(reg.Y, reg.Phi, ts, nan_policy="omit").theta
     ok = traj[reg.start:]
     np.testing.assert_allclose(ok, np.broadcast_to([d_, w * w + d_ * d_], ok.shape), rtol=2e-5)
     w_hat = np.sqrt(ok[:, 1] - ok[:, 0] ** 2)
@@ -86,8 +84,8 @@ def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     ts, h = 1e-3, 0.5
     t = np.arange(0, 4, ts)
     Y, Phi = cases.example_5_11(t, h)
-    g = est.GDREM([2.0, 3.0], p=1)
-    e = 1.0 - g.run(Y, Phi, ts)
+    g = est.GDREM([2.0, 3.0], p=1).run(Y, Phi, ts)
+    e = 1.0 - g.theta
     np.testing.assert_allclose(g.report.rate, cases.example_5_11_rates(t, h), rtol=1e-12,
                                atol=1e-15)
     after = t > 0.5 + h + 1e-9
@@ -98,8 +96,7 @@ def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     r = cases.example_5_11_rates(t, h)
     I = integrate.cumulative_trapezoid(r, t, axis=0, initial=0)
     np.testing.assert_allclose(e[-1], np.exp(-np.array([2.0, 3.0]) * I[-1]), rtol=5e-3)
-    d = est.DREM([2.0, 3.0])
-    d.run(Y, Phi, ts)
+    d = est.DREM([2.0, 3.0]).run(Y, Phi, ts)
     assert not d.report.adapted[after].any()  # det Phi = 0: standard DREM stops entirely
 
 
@@ -119,7 +116,8 @@ def sim_5_17():
         ("Grad 5", est.Gradient(5.0), (y, phi)),
         ("Grad 200", est.Gradient(200.0), (y, phi)),
     ):
-        runs[name] = (1.0 - e.run(*args, ts), e.report)
+        res = e.run(*args, ts)
+        runs[name] = (1.0 - res.theta, res.report)
     return t, runs
 
 

@@ -6,22 +6,30 @@
   the limit of a singular ``M`` (rank n-1 gives the rank-one adjugate, rank <= n-2 gives 0),
   in O(n^3) instead of the O(n^4) of n^2 cofactor determinants (Stewart 1998 uses QR for
   the same purpose).
-* :func:`pivoted_qr` wraps :func:`scipy.linalg.qr` with ``pivoting=True`` and decides the
-  numerical rank with a relative tolerance on the diagonal of ``R`` (Golub & Van Loan,
-  Sec. 5.4.3).
+* :func:`pivoted_qr_solve` factors ``Phi P = Q R`` with column pivoting (LAPACK ``dgeqp3``),
+  decides the numerical rank with a relative tolerance on the diagonal of ``R`` (Golub & Van
+  Loan, Sec. 5.4.3) and solves for the excited parameters.
+
+The module is private: :func:`adjugate` is public as ``orthodiff.estimation.adjugate``; the
+other kernels are tested through the estimators that use them.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy import linalg
 from scipy.linalg import lapack
 
-__all__ = ["adjugate", "pivoted_qr", "pivoted_qr_solve", "numerical_rank", "prod_except"]
+__all__ = ["adjugate", "pivoted_qr_solve", "numerical_rank", "prod_except"]
 
 
 def prod_except(s: np.ndarray) -> np.ndarray:
-    """``out[..., i] = prod_{j != i} s[..., j]`` without division (prefix/suffix products)."""
+    """``out[..., i] = prod_{j != i} s[..., j]`` without division (prefix/suffix products).
+
+    Examples
+    --------
+    >>> prod_except(np.array([2.0, 3.0, 0.0]))
+    array([0., 0., 6.])
+    """
     s = np.asarray(s, dtype=np.float64)
     n = s.shape[-1]
     ones = np.ones(s.shape[:-1] + (1,))
@@ -34,6 +42,13 @@ def prod_except(s: np.ndarray) -> np.ndarray:
 
 def adjugate(M, *, return_singular_values: bool = False):
     """Adjugate and determinant of one square matrix or a stack ``(..., n, n)``.
+
+    Parameters
+    ----------
+    M : array_like (..., n, n)
+        Square matrix or stack of them.
+    return_singular_values : bool
+        Also return the singular values.
 
     Returns
     -------
@@ -68,24 +83,16 @@ def adjugate(M, *, return_singular_values: bool = False):
 
 
 def numerical_rank(s: np.ndarray, rtol: float) -> np.ndarray:
-    """Rank from singular values (last axis, descending): count of s > rtol * s[0]."""
+    """Rank from singular values (last axis, descending): count of ``s > rtol * s[0]``.
+
+    Examples
+    --------
+    >>> numerical_rank(np.array([[2.0, 1e-12], [0.0, 0.0]]), 1e-9).tolist()
+    [1, 0]
+    """
     s = np.asarray(s)
     top = s[..., :1]
     return np.sum((s > rtol * top) & (s > 0), axis=-1)
-
-
-def pivoted_qr(Phi: np.ndarray, rtol: float):
-    """``Phi P = Q R`` (economic) with the numerical rank ``kappa``.
-
-    ``kappa`` counts the diagonal entries with ``|R_ii| > rtol * |R_00|`` (column pivoting
-    makes them non-increasing); ``kappa = 0`` when ``Phi`` is zero.
-    """
-    Q, R, piv = linalg.qr(Phi, mode="economic", pivoting=True, check_finite=False)
-    d = np.abs(np.diag(R))
-    if d.size == 0 or d[0] == 0.0:
-        return Q, R, piv, 0
-    kappa = int(np.sum(d > rtol * d[0]))
-    return Q, R, piv, kappa
 
 
 def pivoted_qr_solve(Phi: np.ndarray, y: np.ndarray, rtol: float):
@@ -96,6 +103,13 @@ def pivoted_qr_solve(Phi: np.ndarray, y: np.ndarray, rtol: float):
     Returns ``(kappa, piv, diag, r2max, sol)``: the numerical rank, the 0-based column
     permutation, ``|R_ii|``, ``max |R_2|`` (0 when ``kappa`` is full) and the solution
     ``R_1^{-1} (Q^T y)[:kappa]`` (in pivoted order, None when ``kappa = 0``).
+
+    Examples
+    --------
+    >>> kappa, piv, diag, r2max, sol = pivoted_qr_solve(
+    ...     np.array([[0.0, 2.0], [0.0, 0.0]]), np.array([4.0, 0.0]), 1e-9)
+    >>> kappa, piv.tolist(), r2max, sol.tolist()
+    (1, [1, 0], 0.0, [2.0])
     """
     m, n = Phi.shape
     qr, jpvt, tau, _, info = lapack.dgeqp3(np.array(Phi, dtype=np.float64, order="F"))

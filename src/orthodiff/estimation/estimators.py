@@ -5,14 +5,20 @@ All estimators share one interface:
 * ``est.update(Y_k, Phi_k, ts)`` consumes one sample (``Y_k``: ``(n_eq,)``, ``Phi_k``:
   ``(n_eq, n_params)``) and returns the new estimate;
 * ``est.run(Y, Phi, ts, initial=None)`` runs over arrays ``Y``: ``(n, n_eq)``, ``Phi``:
-  ``(n, n_eq, n_params)`` and returns the trajectory ``(n, n_params)`` (the estimate after
-  each sample); it also stores an :class:`ExcitationReport` in ``est.report``.
+  ``(n, n_eq, n_params)`` and returns an :class:`EstimatorResult`: the trajectory
+  ``result.theta`` ``(n, n_params)`` (the estimate after each sample), ``result.final`` and
+  the :class:`ExcitationReport` ``result.report``.
 
-Every continuous-time law ``d theta/dt = L(t) (Y - Phi theta)`` (5.10) is discretised by the
+Every continuous-time law ``d theta/dt = L(t) (Y - Phi theta)`` (5.10) is discretized by the
 backward Euler method, as in section 5.3: ``theta_k = theta_{k-1} + ts L_k (Y_k - Phi_k
 theta_k)``, solved for ``theta_k``.  For the DREM family the error dynamics are decoupled,
 ``e_{i,k} = e_{i,k-1} / (1 + ts gamma_i rate_k)``, so the scheme is unconditionally stable
 for any gain and sampling period.
+
+Missing samples (``NaN``/``inf`` in ``Y`` or ``Phi``, e.g. the warm-up of a FIR filter) follow
+the library's NaN policy words: ``nan_policy="raise"`` (default) refuses them and
+``nan_policy="omit"`` omits them from the update, i.e. holds the estimate there (rate 0 in the
+excitation report).
 
 Notes on the thesis text
 ------------------------
@@ -25,31 +31,55 @@ Notes on the thesis text
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import linalg
 
-from .._validation import as_float_array, check_choice, check_positive, check_real
+from .._validation import (
+    as_float_array,
+    check_choice,
+    check_int,
+    check_positive,
+    check_real,
+    warn,
+)
 from ._linalg import adjugate, numerical_rank, pivoted_qr_solve
 
 __all__ = [
     "Estimator",
+    "EstimatorResult",
     "Gradient",
     "DREM",
     "ModifiedDREM",
     "GDREM",
     "AlgebraicLS",
     "ExcitationReport",
+    "NAN_POLICIES",
+    "as_regression",
     "excitation",
     "least_squares",
 ]
 
-NAN_POLICIES = ("raise", "skip")
+#: The NaN policies of :meth:`Estimator.run` and :func:`least_squares`: ``"raise"`` refuses
+#: non-finite samples, ``"omit"`` leaves them out (an online estimator holds its estimate
+#: there).  ``"skip"``, the former name of ``"omit"``, is accepted by ``run`` with a
+#: ``DeprecationWarning``.
+NAN_POLICIES = ("raise", "omit")
 DEFAULT_RTOL = 1e-9
 
 
 # ---------------------------------------------------------------------------- validation
+
+
+def _check_nan_policy(nan_policy) -> str:
+    if isinstance(nan_policy, str) and nan_policy == "skip":
+        warn("nan_policy='skip' is deprecated; use nan_policy='omit' (the same: the sample is "
+             "omitted from the update and the estimate held)", DeprecationWarning)
+        return "omit"
+    check_choice("nan_policy", nan_policy, NAN_POLICIES)
+    return nan_policy
 
 
 def _check_rtol(rtol) -> float:
@@ -105,7 +135,32 @@ def _check_ts(ts) -> float:
 def as_regression(Y, Phi) -> tuple[np.ndarray, np.ndarray]:
     """Validate and shape a regression: ``Y`` ``(n, n_eq)``, ``Phi`` ``(n, n_eq, n_params)``.
 
-    A plain regression ``y`` ``(n,)``, ``phi`` ``(n, n_params)`` is accepted as ``n_eq = 1``.
+    Parameters
+    ----------
+    Y : array_like (n, n_eq) or (n,)
+        Left-hand sides, one row per sample.
+    Phi : array_like (n, n_eq, n_params) or (n, n_params)
+        Regressors.  A plain regression ``y`` ``(n,)``, ``phi`` ``(n, n_params)`` is taken as
+        ``n_eq = 1``.
+
+    Returns
+    -------
+    Y : ndarray (n, n_eq)
+    Phi : ndarray (n, n_eq, n_params)
+        Float arrays (no copy when the input already is one).
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not match or the regression is empty.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff import estimation as est
+    >>> Y, Phi = est.as_regression(np.zeros(5), np.zeros((5, 3)))
+    >>> Y.shape, Phi.shape
+    ((5, 1), (5, 1, 3))
     """
     Y = as_float_array("Y", Y)
     Phi = as_float_array("Phi", Phi)
@@ -136,7 +191,7 @@ def _finite_rows(Y: np.ndarray, Phi: np.ndarray) -> np.ndarray:
 def _nan_error(k: int) -> ValueError:
     return ValueError(
         f"Y or Phi contains NaN or inf at sample {k} (e.g. the warm-up of a FIR filter): slice "
-        "the data from Regression.start, or pass nan_policy='skip' to hold the estimate there"
+        "the data from Regression.start, or pass nan_policy='omit' to hold the estimate there"
     )
 
 
@@ -147,7 +202,9 @@ def _nan_error(k: int) -> ValueError:
 class ExcitationReport:
     """What an estimator saw and did at each sample.
 
-    Attributes
+    Made by :meth:`Estimator.run` (``result.report``) and :func:`excitation`.
+
+    Parameters
     ----------
     t : ndarray (n,)
         Sample times ``k ts`` (s).
@@ -156,17 +213,33 @@ class ExcitationReport:
         non-finite sample).
     abs_det : ndarray (n,)
         ``|det Phi_k|`` (for ``n_eq > n_params``: the product of the singular values,
-        ``sqrt(det(Phi^T Phi))``).
+        ``sqrt(det(Phi^T Phi))``; 0 for a non-finite sample).
     adapted : ndarray of bool (n, n_params)
         Whether the estimator updated parameter ``i`` at sample ``k``.
     rate : ndarray (n, n_params)
         For the DREM family, the factor ``rate`` of the decoupled error dynamics
         ``de_i/dt = -gamma_i rate e_i``: ``Delta^2`` (DREM), ``|det Phi|^p`` (modified
-        DREM), ``|det R_1|^p f_i`` (gDREM).  NaN for estimators without decoupled dynamics.
+        DREM), ``|det R_1|^p f_i`` (gDREM); 0 at an omitted sample (the estimate is held).
+        NaN for estimators without decoupled dynamics (:class:`Gradient`,
+        :class:`AlgebraicLS`).
     gain : ndarray (n_params,)
         The per-parameter gains ``gamma_i`` (diagonal of the gain matrix for a gradient
         estimator with a full matrix).
-    ts, rtol : float
+    ts : float
+        Sampling period (s).
+    rtol : float
+        Relative rank tolerance used for ``rank``.
+    estimator : str
+        Name of the estimator (``""`` if unknown).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff import estimation as est
+    >>> Phi = np.zeros((4, 2, 2)); Phi[:, 0, 0] = 1.0; Phi[2:, 1, 1] = 1.0
+    >>> rep = est.GDREM(1.0).run(np.zeros((4, 2)), Phi, 0.5).report
+    >>> rep.rank.tolist(), rep.adapted[:, 1].tolist()
+    ([1, 1, 2, 2], [False, False, True, True])
     """
 
     t: np.ndarray
@@ -181,15 +254,51 @@ class ExcitationReport:
 
     @property
     def integral(self) -> np.ndarray:
-        """``int_0^{t_k} rate dt`` per parameter (rectangle rule matching backward Euler)."""
+        """``int_0^{t_k} rate dt`` per parameter, ``(n, n_params)`` (rectangle rule matching
+        backward Euler).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Phi = np.ones((3, 1, 1))
+        >>> est.ModifiedDREM(1.0, p=1).run(np.ones((3, 1)), Phi, 0.5).report.integral.ravel()
+        array([0.5, 1. , 1.5])
+        """
         return np.cumsum(self.rate, axis=0) * self.ts
 
     def predicted_error(self, e0, *, continuous: bool = False) -> np.ndarray:
         """Error trajectory that the decoupled dynamics predict from ``e0 = theta - theta_0``.
 
-        ``continuous=False`` (default) is exact for the backward-Euler scheme on exact data:
-        ``e_k = e_0 prod_j 1 / (1 + ts gamma_i rate_j)``.  ``continuous=True`` gives the
-        continuous-time ``e_0 exp(-gamma_i int rate)`` of Propositions 5.1 and 5.2.
+        Parameters
+        ----------
+        e0 : array_like (n_params,)
+            Initial error ``theta - theta_0`` (true parameters minus the initial estimate).
+        continuous : bool
+            ``False`` (default) is exact for the backward-Euler scheme on exact data:
+            ``e_k = e_0 prod_j 1 / (1 + ts gamma_i rate_j)``.  ``True`` gives the
+            continuous-time ``e_0 exp(-gamma_i int rate)`` of Propositions 5.1 and 5.2.
+
+        Returns
+        -------
+        ndarray (n, n_params)
+            The predicted error after each sample.
+
+        Raises
+        ------
+        ValueError
+            For an estimator without decoupled error dynamics (rate NaN).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Phi = np.ones((3, 1, 1))
+        >>> res = est.ModifiedDREM(2.0, p=1).run(2.0 * np.ones((3, 1)), Phi, 0.5)
+        >>> np.round(res.report.predicted_error([2.0]).ravel(), 12).tolist()
+        [1.0, 0.5, 0.25]
+        >>> (2.0 - res.theta).ravel().tolist()
+        [1.0, 0.5, 0.25]
         """
         e0 = np.asarray(e0, dtype=np.float64)
         if np.all(np.isnan(self.rate)):
@@ -202,7 +311,20 @@ class ExcitationReport:
         return e0 * np.exp(-np.cumsum(np.log1p(self.ts * self.gain * self.rate), axis=0))
 
     def first_adapted(self) -> np.ndarray:
-        """Time (s) at which each parameter is first adapted (NaN if never)."""
+        """Time (s) at which each parameter is first adapted (NaN if never).
+
+        Returns
+        -------
+        ndarray (n_params,)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Phi = np.zeros((4, 2, 2)); Phi[:, 0, 0] = 1.0; Phi[2:, 1, 1] = 1.0
+        >>> est.excitation(Phi, 0.5).first_adapted().tolist()
+        [0.0, 1.0]
+        """
         out = np.full(self.adapted.shape[1], np.nan)
         for i in range(self.adapted.shape[1]):
             idx = np.flatnonzero(self.adapted[:, i])
@@ -211,7 +333,26 @@ class ExcitationReport:
         return out
 
     def intervals(self, i: int) -> list[tuple[float, float]]:
-        """Time intervals ``[t_start, t_end]`` (s) over which parameter ``i`` is adapted."""
+        """Time intervals ``[t_start, t_end]`` (s) over which parameter ``i`` is adapted.
+
+        Parameters
+        ----------
+        i : int
+            Parameter index.
+
+        Returns
+        -------
+        list of (float, float)
+            The first and last sample time of each run of adapted samples.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Phi = np.zeros((6, 1, 1)); Phi[[1, 2, 4], 0, 0] = 1.0
+        >>> est.excitation(Phi, 0.5).intervals(0)
+        [(0.5, 1.0), (2.0, 2.0)]
+        """
         a = self.adapted[:, i].astype(np.int8)
         edges = np.diff(np.concatenate([[0], a, [0]]))
         starts = np.flatnonzero(edges == 1)
@@ -219,7 +360,23 @@ class ExcitationReport:
         return [(float(self.t[s]), float(self.t[e])) for s, e in zip(starts, ends)]
 
     def summary(self) -> str:
-        """A short text table: per parameter, the adapted fraction, first time, rate integral."""
+        """A short text table: per parameter, the adapted fraction, first time, rate integral.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Phi = np.zeros((4, 2, 2)); Phi[:, 0, 0] = 1.0; Phi[2:, 1, 1] = 1.0
+        >>> print(est.excitation(Phi, 0.5).summary())
+        param adapted % first (s)   int rate
+            0     100.0         0          2
+            1      50.0         1          1
+        rank: min 1, max 2; |det Phi|: max 1
+        """
         lines = [f"{'param':>5} {'adapted %':>9} {'first (s)':>9} {'int rate':>10}"]
         integ = self.integral[-1] if self.rate.size else np.zeros(self.adapted.shape[1])
         first = self.first_adapted()
@@ -246,31 +403,269 @@ def _svd_rank_det(Phi: np.ndarray, finite: np.ndarray, rtol: float):
     return rank, absdet
 
 
+# ---------------------------------------------------------------------------- result
+
+
+def _array_use_deprecated(what: str) -> None:
+    warn(f"{what} on the result of Estimator.run is deprecated (run returns an "
+         "EstimatorResult, no longer the trajectory array); use result.theta",
+         DeprecationWarning)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class EstimatorResult:
+    """The outcome of :meth:`Estimator.run`: the estimate after each sample and what the
+    estimator saw.
+
+    Parameters
+    ----------
+    theta : ndarray (n, n_params)
+        The trajectory: ``theta[k]`` is the estimate after sample ``k``.
+    report : ExcitationReport
+        Rank, ``|det Phi|``, adapted parameters and rates at each sample.
+
+    Notes
+    -----
+    *Array protocol.*  ``np.asarray(result)`` is ``result.theta`` (without a copy), so numpy
+    functions and operations with numpy arrays take the result as its trajectory, e.g.
+    ``np.testing.assert_allclose(result, ...)`` or ``theta_true - result``.
+
+    *Deprecated.*  In orthodiff 0.1 ``run`` returned the trajectory array itself.  For one
+    release, indexing (``result[-1]``), ``len``, iteration, ``shape``, ``ndim`` and the
+    arithmetic operators of the result (``1 - result``, ``-result``, ...) still act on
+    ``result.theta``, with a ``DeprecationWarning``.  Use ``result.theta`` or
+    ``result.final``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff import estimation as est
+    >>> phi = np.stack([np.ones(300), np.sin(np.arange(300) / 5)], axis=1)
+    >>> res = est.Gradient(5.0).run(phi @ [1.0, -2.0], phi, 0.1)
+    >>> res.theta.shape, np.round(res.final, 3).tolist()
+    ((300, 2), [1.0, -2.0])
+    >>> np.asarray(res) is res.theta
+    True
+    """
+
+    theta: np.ndarray
+    report: ExcitationReport
+
+    @property
+    def final(self) -> np.ndarray:
+        """The last estimate ``theta[-1]`` (a copy), ``(n_params,)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> est.AlgebraicLS().run([2.0, 4.0], [[1.0], [2.0]], 0.1).final
+        array([2.])
+        """
+        return self.theta[-1].copy()
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times ``k ts`` (s), ``(n,)``.
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> est.AlgebraicLS().run([2.0, 4.0], [[1.0], [2.0]], 0.1).t.tolist()
+        [0.0, 0.1]
+        """
+        return self.report.t
+
+    @property
+    def ts(self) -> float:
+        """Sampling period (s).
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> est.AlgebraicLS().run([2.0, 4.0], [[1.0], [2.0]], 0.1).ts
+        0.1
+        """
+        return self.report.ts
+
+    @property
+    def estimator(self) -> str:
+        """Name of the estimator that produced the result.
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> est.AlgebraicLS().run([2.0, 4.0], [[1.0], [2.0]], 0.1).estimator
+        'AlgebraicLS'
+        """
+        return self.report.estimator
+
+    def tail_mean(self, tail: int = 100) -> np.ndarray:
+        """Mean of the last ``tail`` estimates (all of them if there are fewer), the thesis'
+        (5.3.3) way of reading a converged estimate from a noisy trajectory.
+
+        Parameters
+        ----------
+        tail : int >= 1
+            Number of final samples averaged.
+
+        Returns
+        -------
+        ndarray (n_params,)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> res = est.AlgebraicLS().run([1.0, 2.0, 4.0], [[1.0], [1.0], [1.0]], 0.1)
+        >>> res.tail_mean(2).tolist(), res.tail_mean(10).tolist()
+        ([3.0], [2.3333333333333335])
+        """
+        tail = check_int("tail", tail, 1)
+        return self.theta[-min(tail, self.theta.shape[0]):].mean(axis=0)
+
+    def __repr__(self) -> str:
+        n, p = self.theta.shape
+        final = np.array2string(self.theta[-1], precision=6)
+        return f"EstimatorResult(estimator={self.estimator!r}, n={n}, n_params={p}, final={final})"
+
+    # -- numpy interoperability ------------------------------------------------------------
+    def __array__(self, dtype=None, copy=None):
+        if copy:
+            return np.array(self.theta, dtype=dtype, copy=True)
+        return np.asarray(self.theta, dtype=dtype)
+
+    # -- deprecated array behaviour (run returned the trajectory in 0.1) ------------------
+    def __getitem__(self, key):
+        _array_use_deprecated("indexing")
+        return self.theta[key]
+
+    def __len__(self) -> int:
+        _array_use_deprecated("len()")
+        return self.theta.shape[0]
+
+    def __iter__(self):
+        _array_use_deprecated("iteration")
+        return iter(self.theta)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Deprecated: ``result.theta.shape``."""
+        _array_use_deprecated(".shape")
+        return self.theta.shape
+
+    @property
+    def ndim(self) -> int:
+        """Deprecated: ``result.theta.ndim``."""
+        _array_use_deprecated(".ndim")
+        return self.theta.ndim
+
+
+def _binary(op, reflected: bool):
+    def method(self, other):
+        _array_use_deprecated("arithmetic")
+        if isinstance(other, EstimatorResult):
+            other = other.theta
+        return op(other, self.theta) if reflected else op(self.theta, other)
+    return method
+
+
+for _name, _op in (("add", operator.add), ("sub", operator.sub), ("mul", operator.mul),
+                   ("truediv", operator.truediv), ("pow", operator.pow)):
+    setattr(EstimatorResult, f"__{_name}__", _binary(_op, False))
+    setattr(EstimatorResult, f"__r{_name}__", _binary(_op, True))
+
+
+def _unary(op):
+    def method(self):
+        _array_use_deprecated("arithmetic")
+        return op(self.theta)
+    return method
+
+
+EstimatorResult.__neg__ = _unary(operator.neg)
+EstimatorResult.__pos__ = _unary(operator.pos)
+EstimatorResult.__abs__ = _unary(operator.abs)
+del _name, _op
+
+
 # ---------------------------------------------------------------------------- base class
 
 
 class Estimator:
-    """Common machinery: state, validation, ``update``/``run``/``reset``.
+    """Base class of the online estimators: state, validation, ``update``/``run``/``reset``.
 
     Subclasses implement ``_step(Y_k, Phi_k, ts) -> (theta, adapted, rate)``.
+
+    Parameters
+    ----------
+    gain : float or array
+        Adaptation gain(s) ``gamma_i`` (see each subclass).
+    rtol : float in [0, 1)
+        Relative rank tolerance (default 1e-9).
+
+    Attributes
+    ----------
+    theta : ndarray (n_params,) or None
+        The current estimate (None before the first sample or :meth:`reset`).
+    gamma : ndarray or None
+        The per-parameter gains (or the gain matrix) for the current ``n_params``.
+    last_adapted : ndarray of bool (n_params,) or None
+        Which parameters the last sample updated.
+
+    Examples
+    --------
+    >>> from orthodiff import estimation as est
+    >>> e = est.Gradient(2.0)
+    >>> e.reset([0.0])
+    >>> e.update(2.0, [1.0], 0.5)  # (0 + 0.5 * 2 * 1 * 2) / (1 + 0.5 * 2 * 1 * 1)
+    array([1.])
     """
 
     name = "estimator"
     #: minimal relation between n_eq and n_params: "any", "square" or "tall"
     _shape_rule = "any"
     _allow_matrix_gain = False
+    #: decoupled error dynamics de_i/dt = -gamma_i rate e_i (the DREM family)
+    _decoupled = False
 
     def __init__(self, gain, *, rtol: float = DEFAULT_RTOL):
         self._gain_spec = _check_gain_spec(gain, self._allow_matrix_gain)
         self.rtol = _check_rtol(rtol)
         self.theta: np.ndarray | None = None
         self.gamma: np.ndarray | None = None
-        self.report: ExcitationReport | None = None
         self.last_adapted: np.ndarray | None = None
+        self._report: ExcitationReport | None = None
+
+    @property
+    def report(self) -> ExcitationReport | None:
+        """Deprecated: the :class:`ExcitationReport` of the last :meth:`run` (None before).
+
+        Use ``result = est.run(...)`` and ``result.report``.
+        """
+        warn(f"{type(self).__name__}.report is deprecated; use the result of run: "
+             "result = est.run(...); result.report", DeprecationWarning)
+        return self._report
 
     # -- state -------------------------------------------------------------------------
     def reset(self, initial=None, n_params: int | None = None) -> None:
-        """Start again from ``initial`` (default zeros; ``n_params`` needed without it)."""
+        """Start again from ``initial`` (default zeros; ``n_params`` needed without it).
+
+        Parameters
+        ----------
+        initial : array_like (n_params,), optional
+            Initial estimate.
+        n_params : int, optional
+            Number of parameters (checked against ``initial`` when both are given).
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> e = est.GDREM(1.0)
+        >>> e.reset(n_params=2)
+        >>> e.theta
+        array([0., 0.])
+        """
         if initial is None:
             if n_params is None:
                 raise ValueError("reset needs initial=... or n_params=...")
@@ -295,7 +690,20 @@ class Estimator:
 
     @property
     def gain_diagonal(self) -> np.ndarray:
+        """The per-parameter gains ``gamma_i`` (diagonal of a gain matrix), after
+        :meth:`reset` or the first sample.
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> e = est.Gradient([[2.0, 0.5], [0.5, 3.0]])
+        >>> e.reset(n_params=2)
+        >>> e.gain_diagonal
+        array([2., 3.])
+        """
         g = self.gamma
+        if g is None:
+            raise ValueError("the gains are set by reset() or the first sample")
         return np.diag(g).copy() if g.ndim == 2 else g.copy()
 
     def _check_shape(self, m: int, p: int) -> None:
@@ -316,9 +724,28 @@ class Estimator:
     def update(self, Y, Phi, ts: float) -> np.ndarray:
         """Consume one sample; return the new estimate (a copy).
 
-        ``Y``: ``(n_eq,)`` (or a scalar for ``n_eq = 1``), ``Phi``: ``(n_eq, n_params)`` (or
-        ``(n_params,)`` for ``n_eq = 1``).  The first call without :meth:`reset` starts from
-        zeros.
+        Parameters
+        ----------
+        Y : array_like (n_eq,) or float
+            Left-hand sides of the sample (a scalar for ``n_eq = 1``).
+        Phi : array_like (n_eq, n_params) or (n_params,)
+            Regressor of the sample (``(n_params,)`` for ``n_eq = 1``).
+        ts : float
+            Sampling period (s).
+
+        Returns
+        -------
+        ndarray (n_params,)
+            The estimate after the sample.  The first call without :meth:`reset` starts
+            from zeros.  A non-finite sample raises ``ValueError`` (skip it instead of
+            updating).
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> e = est.AlgebraicLS()
+        >>> e.update([3.0, 1.0], [[1.0, 1.0], [1.0, -1.0]], 0.1)
+        array([2., 1.])
         """
         ts = _check_ts(ts)
         Yk = np.atleast_1d(as_float_array("Y", Y))
@@ -346,30 +773,44 @@ class Estimator:
         return theta.copy()
 
     # -- whole arrays ----------------------------------------------------------------------
-    def run(self, Y, Phi, ts: float, initial=None, *, nan_policy: str = "raise") -> np.ndarray:
-        """Estimate over whole arrays; returns the trajectory ``(n, n_params)``.
+    def run(self, Y, Phi, ts: float, initial=None, *,
+            nan_policy: str = "raise") -> EstimatorResult:
+        """Estimate over whole arrays, starting from ``initial``.
 
         Parameters
         ----------
-        Y : array (n, n_eq)
-        Phi : array (n, n_eq, n_params)
-            A plain regression ``y`` ``(n,)``, ``phi`` ``(n, n_params)`` is taken as
-            ``n_eq = 1``.
+        Y : array_like (n, n_eq)
+            Left-hand sides.
+        Phi : array_like (n, n_eq, n_params)
+            Regressors.  A plain regression ``y`` ``(n,)``, ``phi`` ``(n, n_params)`` is
+            taken as ``n_eq = 1``.
         ts : float
             Sampling period (s).
-        initial : array (n_params,), optional
+        initial : array_like (n_params,), optional
             Initial estimate (default zeros).
-        nan_policy : {"raise", "skip"}
-            ``"skip"`` holds the estimate at samples where ``Y`` or ``Phi`` is not finite
-            (e.g. a FIR warm-up); ``"raise"`` refuses them.
+        nan_policy : {"raise", "omit"}
+            ``"omit"`` leaves samples where ``Y`` or ``Phi`` is not finite (e.g. a FIR
+            warm-up) out of the update, so the estimate is held there; ``"raise"`` refuses
+            them.  ``"skip"`` is a deprecated alias of ``"omit"``.
 
         Returns
         -------
-        ndarray (n, n_params)
-            The estimate after each sample; ``self.report`` holds an
-            :class:`ExcitationReport`.
+        EstimatorResult
+            ``theta`` the estimate after each sample ``(n, n_params)``, ``final`` the last
+            one, ``report`` an :class:`ExcitationReport`.  ``np.asarray(result)`` is the
+            trajectory.  The estimator's state (``theta``) is left at the last estimate.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Y = np.array([[3.0, np.nan], [3.0, 1.0]])
+        >>> Phi = np.array([[[1.0, 1.0], [1.0, -1.0]]] * 2)
+        >>> res = est.AlgebraicLS().run(Y, Phi, 0.1, nan_policy="omit")
+        >>> np.round(res.theta, 12).tolist(), res.report.adapted[:, 0].tolist()
+        ([[0.0, 0.0], [2.0, 1.0]], [False, True])
         """
-        check_choice("nan_policy", nan_policy, NAN_POLICIES)
+        nan_policy = _check_nan_policy(nan_policy)
         ts = _check_ts(ts)
         Y, Phi = as_regression(Y, Phi)
         n, m, p = Phi.shape
@@ -383,11 +824,12 @@ class Estimator:
         rank, absdet = _svd_rank_det(Phi, finite, self.rtol)
         self._check_excitation(rank, p)
         traj, adapted, rate = self._run(Y, Phi, ts, finite)
-        self.report = ExcitationReport(
+        report = ExcitationReport(
             t=np.arange(n) * ts, rank=rank, abs_det=absdet, adapted=adapted, rate=rate,
             gain=self.gain_diagonal, ts=ts, rtol=self.rtol, estimator=self.name,
         )
-        return traj
+        self._report = report
+        return EstimatorResult(theta=traj, report=report)
 
     def _check_excitation(self, rank: np.ndarray, p: int) -> None:
         if rank.max() == 0:
@@ -396,11 +838,15 @@ class Estimator:
                 "regressor"
             )
 
+    def _rates(self, n: int, p: int) -> np.ndarray:
+        """Rates before the run: 0 (held estimate) for decoupled dynamics, else NaN."""
+        return np.zeros((n, p)) if self._decoupled else np.full((n, p), np.nan)
+
     def _run(self, Y, Phi, ts, finite):
         n, m, p = Phi.shape
         traj = np.empty((n, p))
         adapted = np.zeros((n, p), dtype=bool)
-        rate = np.full((n, p), np.nan)
+        rate = self._rates(n, p)
         for k in range(n):
             if finite[k]:
                 self.theta, adapted[k], rate[k] = self._step(Y[k], Phi[k], ts)
@@ -435,6 +881,9 @@ class Gradient(Estimator):
     ----------
     gain : float, array (n_params,) or array (n_params, n_params)
         ``Gamma``: a scalar, per-parameter gains, or a symmetric positive-definite matrix.
+    rtol : float in [0, 1)
+        Relative rank tolerance of the excitation report (default 1e-9); the law itself
+        needs no rank decision.
 
     Examples
     --------
@@ -443,8 +892,8 @@ class Gradient(Estimator):
     >>> t = np.arange(0, 20, 1e-2)
     >>> phi = np.stack([np.sin(t), np.cos(2 * t)], axis=1)
     >>> y = phi @ [1.5, -0.5]
-    >>> traj = est.Gradient(5.0).run(y[:, None], phi[:, None, :], 1e-2)
-    >>> np.round(traj[-1], 4).tolist()
+    >>> res = est.Gradient(5.0).run(y[:, None], phi[:, None, :], 1e-2)
+    >>> np.round(res.final, 4).tolist()
     [1.5, -0.5]
     """
 
@@ -491,13 +940,14 @@ class ModifiedDREM(Estimator):
     >>> t = np.arange(0, 10, 1e-2)
     >>> y, phi = np.sin(t) + 2 * np.cos(t), np.stack([np.sin(t), np.cos(t)], axis=1)
     >>> Y, Phi = est.extend_delay(y, phi, delays=[50])
-    >>> traj = est.ModifiedDREM(10.0, p=1).run(Y, Phi, 1e-2)
-    >>> np.round(traj[-1], 6).tolist()
+    >>> res = est.ModifiedDREM(10.0, p=1).run(Y, Phi, 1e-2)
+    >>> np.round(res.final, 6).tolist()
     [1.0, 2.0]
     """
 
     name = "ModifiedDREM"
     _shape_rule = "square"
+    _decoupled = True
 
     def __init__(self, gain, p: float = 1.0, *, rtol: float = DEFAULT_RTOL):
         super().__init__(gain, rtol=rtol)
@@ -530,7 +980,7 @@ class ModifiedDREM(Estimator):
         n, m, p = Phi.shape
         traj = np.empty((n, p))
         adapted = np.zeros((n, p), dtype=bool)
-        rate = np.full((n, p), np.nan)
+        rate = self._rates(n, p)
         idx = np.flatnonzero(finite)
         adj, det, s = adjugate(Phi[idx], return_singular_values=True)
         adjY = np.einsum("kij,kj->ki", adj, Y[idx])
@@ -562,6 +1012,14 @@ class DREM(ModifiedDREM):
     ``de_i/dt = -gamma_i Delta^2 e_i``: convergence iff ``Delta`` is not square integrable.
     Equal to ``ModifiedDREM(gain, p=2, rtol=0)``.
 
+    Parameters
+    ----------
+    gain : float or array (n_params,)
+        ``Gamma = diag(gamma_i)``.
+    rtol : float in [0, 1)
+        Relative rank tolerance of the excitation report (default 1e-9); (5.7) itself needs
+        no rank decision.
+
     Examples
     --------
     >>> import numpy as np
@@ -569,7 +1027,7 @@ class DREM(ModifiedDREM):
     >>> t = np.arange(0, 10, 1e-2)
     >>> y, phi = np.sin(t) + 2 * np.cos(t), np.stack([np.sin(t), np.cos(t)], axis=1)
     >>> Y, Phi = est.extend_delay(y, phi, delays=[50])
-    >>> np.round(est.DREM(10.0).run(Y, Phi, 1e-2)[-1], 6).tolist()
+    >>> np.round(est.DREM(10.0).run(Y, Phi, 1e-2).final, 6).tolist()
     [1.0, 2.0]
     """
 
@@ -613,13 +1071,14 @@ class GDREM(Estimator):
     >>> t = np.arange(0, 6, 1e-3)
     >>> phi = np.stack([1 / (t + 1), (t > 1.75).astype(float)], axis=1)
     >>> Y, Phi = est.extend_delay(phi @ [1.0, 1.0], phi, delays=[500])
-    >>> traj = est.GDREM(5.0, p=1).run(Y, Phi, 1e-3)
-    >>> bool(traj[1700, 1] == 0.0 and traj[1700, 0] > 0.99)
+    >>> theta = est.GDREM(5.0, p=1).run(Y, Phi, 1e-3).theta
+    >>> bool(theta[1700, 1] == 0.0 and theta[1700, 0] > 0.99)
     True
     """
 
     name = "GDREM"
     _shape_rule = "tall"
+    _decoupled = True
 
     def __init__(self, gain, p: float = 1.0, *, rtol: float = DEFAULT_RTOL):
         super().__init__(gain, rtol=rtol)
@@ -670,7 +1129,7 @@ class AlgebraicLS(Estimator):
     >>> t = np.arange(0, 1, 1e-2)
     >>> y, phi = 3 * np.sin(t) - np.cos(t), np.stack([np.sin(t), np.cos(t)], axis=1)
     >>> Y, Phi = est.extend_delay(y, phi, delays=[5, 10])
-    >>> np.round(est.AlgebraicLS().run(Y, Phi, 1e-2)[10], 9).tolist()
+    >>> np.round(est.AlgebraicLS().run(Y, Phi, 1e-2).theta[10], 9).tolist()
     [3.0, -1.0]
     """
 
@@ -679,9 +1138,6 @@ class AlgebraicLS(Estimator):
 
     def __init__(self, *, rtol: float = DEFAULT_RTOL):
         super().__init__(1.0, rtol=rtol)
-
-    def _repr_extra(self) -> str:
-        return f"rtol={self.rtol!r}"
 
     def __repr__(self) -> str:
         return f"AlgebraicLS(rtol={self.rtol!r})"
@@ -734,6 +1190,22 @@ def excitation(Phi, ts: float, *, p: float = 1.0, rtol: float = DEFAULT_RTOL) ->
 
     ``rank`` and ``abs_det`` from the SVD; ``adapted`` and ``rate`` are what gDREM (pivoted
     QR, exponent ``p``, unit gains) would do: which parameters are excited at each sample.
+    Non-finite samples are omitted (rank 0, nothing adapted, rate 0).
+
+    Parameters
+    ----------
+    Phi : array_like (n, n_eq, n_params)
+        Extended regressor.
+    ts : float
+        Sampling period (s).
+    p : float > 0
+        Exponent of ``|det R_1|`` in the rates.
+    rtol : float in [0, 1)
+        Relative rank tolerance (default 1e-9).
+
+    Returns
+    -------
+    ExcitationReport
 
     Examples
     --------
@@ -747,18 +1219,38 @@ def excitation(Phi, ts: float, *, p: float = 1.0, rtol: float = DEFAULT_RTOL) ->
     Phi = as_float_array("Phi", Phi)
     if Phi.ndim != 3:
         raise ValueError(f"Phi has shape {Phi.shape}; expected (n, n_eq, n_params)")
-    est = GDREM(1.0, p=p, rtol=rtol)
-    est.run(np.zeros(Phi.shape[:2]), Phi, ts, nan_policy="skip")
-    return est.report
+    return GDREM(1.0, p=p, rtol=rtol).run(np.zeros(Phi.shape[:2]), Phi, ts,
+                                          nan_policy="omit").report
 
 
 def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = None) -> np.ndarray:
     """Offline least squares over all samples: ``argmin sum_k |Y_k - Phi_k theta|^2``.
 
-    Stacks every equation of every sample (``y`` ``(n,)``, ``phi`` ``(n, n_params)`` or
-    ``Y`` ``(n, n_eq)``, ``Phi`` ``(n, n_eq, n_params)``), equilibrates the columns and solves
-    by SVD (``scipy.linalg.lstsq``).  ``nan_policy="omit"`` (default) drops samples with
-    non-finite entries (FIR warm-up); ``"raise"`` refuses them.
+    Stacks every equation of every sample, equilibrates the columns and solves by SVD
+    (``scipy.linalg.lstsq``).
+
+    Parameters
+    ----------
+    Y : array_like (n, n_eq) or (n,)
+        Left-hand sides.
+    Phi : array_like (n, n_eq, n_params) or (n, n_params)
+        Regressors (see :func:`as_regression`).
+    nan_policy : {"omit", "raise"}
+        ``"omit"`` (default) drops samples with non-finite entries (FIR warm-up);
+        ``"raise"`` refuses them.
+    rcond : float, optional
+        Cut-off ratio for small singular values (``cond`` of ``scipy.linalg.lstsq``).
+
+    Returns
+    -------
+    ndarray (n_params,)
+        The estimate.
+
+    Raises
+    ------
+    ValueError
+        If the parameters are not identifiable (too few equations, a zero column, rank
+        deficiency).
 
     Examples
     --------
@@ -768,13 +1260,11 @@ def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = Non
     >>> np.round(est.least_squares(phi @ [1.0, -2.0, 0.5], phi), 9).tolist()
     [1.0, -2.0, 0.5]
     """
-    if nan_policy not in ("omit", "raise"):
-        raise ValueError(f"nan_policy={nan_policy!r} must be 'omit' or 'raise'")
+    check_choice("nan_policy", nan_policy, NAN_POLICIES)
     Y, Phi = as_regression(Y, Phi)
     finite = _finite_rows(Y, Phi)
-    if not finite.all():
-        if nan_policy == "raise":
-            raise _nan_error(int(np.flatnonzero(~finite)[0]))
+    if nan_policy == "raise" and not finite.all():
+        raise _nan_error(int(np.flatnonzero(~finite)[0]))
     A = Phi[finite].reshape(-1, Phi.shape[2])
     b = Y[finite].reshape(-1)
     p = A.shape[1]
@@ -788,7 +1278,7 @@ def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = Non
             f"regressor column(s) {np.flatnonzero(scale == 0).tolist()} are identically zero: "
             "those parameters are not identifiable"
         )
-    sol, _, rank, sv = linalg.lstsq(A / scale, b, cond=rcond)
+    sol, _, rank, _ = linalg.lstsq(A / scale, b, cond=rcond)
     if rank < p:
         raise ValueError(
             f"the stacked regressor has numerical rank {rank} < n_params={p}: the parameters "

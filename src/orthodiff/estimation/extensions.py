@@ -41,7 +41,9 @@ def extend_delay(y, phi, delays: Sequence[int], *, fill: float = 0.0):
     Parameters
     ----------
     y : array (n,)
+        Left-hand side of the regression ``y = phi^T theta``.
     phi : array (n, n_params)
+        Regressor (``(n,)`` for one parameter).
     delays : sequence of int
         Delays in samples, distinct integers ``1 <= d < n``.
     fill : float
@@ -97,7 +99,7 @@ def extend_delay(y, phi, delays: Sequence[int], *, fill: float = 0.0):
 
 
 def _lowpass(x: np.ndarray, lam: float, ts: float, gain: float) -> np.ndarray:
-    """Backward-Euler discretisation of ``gain / (s + lam)`` along axis 0, zero initial state:
+    """Backward-Euler discretization of ``gain / (s + lam)`` along axis 0, zero initial state:
     ``x_k = (x_{k-1} + ts gain u_k) / (1 + ts lam)``."""
     c = 1.0 + ts * lam
     return signal.lfilter([ts * gain / c], [1.0, -1.0 / c], x, axis=0)
@@ -110,7 +112,9 @@ def extend_lti(y, phi, poles: Sequence[float], ts: float):
     Parameters
     ----------
     y : array (n,)
+        Left-hand side of the regression ``y = phi^T theta``.
     phi : array (n, n_params)
+        Regressor (``(n,)`` for one parameter).
     poles : sequence of float
         Distinct positive ``lambda_i`` (rad/s).
     ts : float
@@ -154,6 +158,22 @@ def extend_kreisselmeier(y, phi, ts: float, a: float = 1.0):
     (zero initial state, backward Euler).  Gives a square, symmetric positive semi-definite
     ``Phi`` ``(n, n_params, n_params)``.
 
+    Parameters
+    ----------
+    y : array (n,)
+        Left-hand side of the regression ``y = phi^T theta``.
+    phi : array (n, n_params)
+        Regressor (``(n,)`` for one parameter).
+    ts : float
+        Sampling period (s).
+    a : float > 0
+        Forgetting rate (1/s) of the filter.
+
+    Returns
+    -------
+    Y : ndarray (n, n_params)
+    Phi : ndarray (n, n_params, n_params)
+
     Examples
     --------
     >>> import numpy as np
@@ -181,7 +201,18 @@ def extend_filters(y, phi, filters: Sequence, *, include_original: bool = True):
     ``k`` gives the equation ``y^(k) = (phi^(k))^T theta`` (as in Example 5.9, where ``Phi =
     [phi; dphi/dt]``).  Filters of different windows shift their equations in time; that is
     harmless because ``theta`` is constant.  The warm-up samples are NaN: run the estimators
-    with ``nan_policy="skip"``.
+    with ``nan_policy="omit"``.
+
+    Parameters
+    ----------
+    y : array (n,)
+        Left-hand side of the regression ``y = phi^T theta``.
+    phi : array (n, n_params)
+        Regressor (``(n,)`` for one parameter).
+    filters : sequence of filters
+        The discrete filters, one extra equation each.
+    include_original : bool
+        Keep ``y = phi^T theta`` itself as the first equation (default True).
 
     Returns
     -------

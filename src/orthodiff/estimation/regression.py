@@ -4,7 +4,7 @@ A linear differential model such as ``phi_J'' = th1 phi_J + th2 phi_J' + th3 phi
 contains derivatives of measured signals that are not available.  Convolving the whole
 equation with one differentiator kernel ``g`` (a modulating function) replaces every
 ``f^(k)`` by ``hat f^(k) = g^(k) * f``, which is computable: the FIR filters of orders
-``0..k`` discretised from the *same* design share its window and its delay, so the filtered
+``0..k`` discretized from the *same* design share its window and its delay, so the filtered
 equation ``hat lhs = hat phi^T theta`` holds at every sample after the warm-up.
 
 A bank of differentiators (different ``alpha, beta``, or windows) yields several such
@@ -16,10 +16,16 @@ Model strings
 right-hand term is one regressor column (so one unknown parameter).  A term is
 ``[coef *] dK(name)`` or ``[coef *] name``, with an optional sign; ``dK`` is the K-th
 derivative.  ``"d4(y) = -d2(y) - y"`` is (5.19) with ``phi = -[y'', y]``.
+
+:func:`model_regression` builds the filtered regression; :func:`identify` builds it and runs
+one of the :data:`ESTIMATORS` on it.  Both take ``(signals, model, ts, differentiator)`` in
+that order.
 """
 
 from __future__ import annotations
 
+import functools
+import numbers
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -27,7 +33,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._validation import as_float_array, check_choice, check_int, check_positive
+from .._validation import as_float_array, check_choice, check_int, check_positive, warn
+from ..discrete.fir import METHODS as FIR_METHODS
 from .estimators import (
     DREM,
     GDREM,
@@ -39,17 +46,64 @@ from .estimators import (
 )
 from .extensions import extend_delay
 
-__all__ = ["Term", "parse_model", "Regression", "model_regression", "identify", "Identification"]
+__all__ = [
+    "ESTIMATORS",
+    "Term",
+    "parse_model",
+    "Regression",
+    "model_regression",
+    "identify",
+    "Identification",
+]
+
+#: The estimators :func:`identify` can run (its ``estimator=`` argument).
+ESTIMATORS = ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
+
+
+def __getattr__(name: str):
+    if name == "METHODS":
+        warn("orthodiff.estimation.regression.METHODS is deprecated; use "
+             "orthodiff.estimation.ESTIMATORS", DeprecationWarning)
+        return ESTIMATORS
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class Term(NamedTuple):
-    """``coef * d^order/dt^order signal``."""
+    """One term ``coef * d^order/dt^order signal`` of a linear model.
+
+    Parameters
+    ----------
+    signal : str
+        Name of the measured signal.
+    order : int
+        Derivative order (0: the signal itself).
+    coef : float
+        Constant factor.
+
+    Examples
+    --------
+    >>> from orthodiff import estimation as est
+    >>> est.Term("x", 2, -0.5)
+    Term(signal='x', order=2, coef=-0.5)
+    """
 
     signal: str
     order: int = 0
     coef: float = 1.0
 
     def label(self) -> str:
+        """The term as it is written in a model string.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> est.Term("x", 2, -0.5).label(), est.Term("u").label(), est.Term("x", 1, -1).label()
+        ('-0.5*d2(x)', 'u', '-d1(x)')
+        """
         body = f"d{self.order}({self.signal})" if self.order else self.signal
         if self.coef == 1.0:
             return body
@@ -110,6 +164,27 @@ def _parse_side(text: str, where: str) -> list[Term]:
 def parse_model(model: str) -> tuple[list[Term], list[list[Term]]]:
     """Parse ``"lhs = rhs"`` into (lhs terms, one list of terms per regressor column).
 
+    Parameters
+    ----------
+    model : str
+        ``"lhs = rhs"`` with one ``=``; each side a sum of terms ``[coef *] dK(name)`` or
+        ``[coef *] name`` with optional signs (see the module docstring).
+
+    Returns
+    -------
+    lhs : list of Term
+        The left-hand side (summed).
+    rhs : list of list of Term
+        One single-term list per right-hand term, i.e. per regressor column.
+
+    Raises
+    ------
+    ValueError
+        If a term cannot be read or there is not exactly one ``=``.
+
+    Examples
+    --------
+    >>> from orthodiff.estimation import parse_model
     >>> lhs, rhs = parse_model("d2(x) = x + -1*d1(x) + 2*u")
     >>> lhs, [r[0].label() for r in rhs]
     ([Term(signal='x', order=2, coef=1.0)], ['x', '-d1(x)', '2*u'])
@@ -155,14 +230,16 @@ def _as_model(model, rhs=None):
 
 @dataclass(frozen=True, eq=False)
 class Regression:
-    """Filtered regression ``Y = Phi theta``.
+    """Filtered regression ``Y = Phi theta``, made by :func:`model_regression`.
 
-    Attributes
+    Parameters
     ----------
     Y : ndarray (n, n_eq)
         One equation per differentiator of the bank.
     Phi : ndarray (n, n_eq, n_params)
+        The filtered regressors.
     ts : float
+        Sampling period (s).
     start : int
         First sample where every equation is available (after the longest warm-up).
     delays : tuple of float
@@ -172,8 +249,20 @@ class Regression:
         Label of each regressor column (parameter).
     lhs : str
         Label of the left-hand side.
-    filters : tuple
+    filters : tuple of dict
         ``filters[j][order]`` is the FIR filter of equation ``j`` for that derivative order.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> from orthodiff import estimation as est
+    >>> ts = 1e-2; t = np.arange(0, 1, ts)
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=0.2)
+    >>> reg = est.model_regression({"x": t**2, "u": 2 * t}, "d1(x) = u", ts, d)
+    >>> reg.names, reg.lhs, reg.n_eq, reg.start
+    (('u',), 'd1(x)', 1, 19)
+    >>> float(np.round(est.least_squares(*reg.valid()), 9)[0])
+    1.0
     """
 
     Y: np.ndarray
@@ -187,17 +276,45 @@ class Regression:
 
     @property
     def n_eq(self) -> int:
+        """Number of equations per sample (differentiators in the bank).
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff import estimation as est
+        >>> bank = [od.Jacobi(alpha=a, beta=2, N=0, T=0.2) for a in (2, 3)]
+        >>> est.model_regression({"x": np.ones(50)}, "d1(x) = x", 1e-2, bank).n_eq
+        2
+        """
         return self.Y.shape[1]
 
     @property
     def y(self) -> np.ndarray:
-        """``(n,)`` left-hand side of a single-differentiator regression."""
+        """``(n,)`` left-hand side of a single-differentiator regression.
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff import estimation as est
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=0.2)
+        >>> est.model_regression({"x": np.ones(50)}, "d1(x) = x", 1e-2, d).y.shape
+        (50,)
+        """
         self._single()
         return self.Y[:, 0]
 
     @property
     def phi(self) -> np.ndarray:
-        """``(n, n_params)`` regressor of a single-differentiator regression."""
+        """``(n, n_params)`` regressor of a single-differentiator regression.
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff import estimation as est
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=0.2)
+        >>> est.model_regression({"x": np.ones(50)}, "d1(x) = x", 1e-2, d).phi.shape
+        (50, 1)
+        """
         self._single()
         return self.Phi[:, 0, :]
 
@@ -208,15 +325,67 @@ class Regression:
             )
 
     def valid(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(Y, Phi)`` from ``start`` on (warm-up removed)."""
+        """``(Y, Phi)`` from ``start`` on (warm-up removed).
+
+        Returns
+        -------
+        Y : ndarray (n - start, n_eq)
+        Phi : ndarray (n - start, n_eq, n_params)
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff import estimation as est
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=0.2)
+        >>> reg = est.model_regression({"x": np.ones(50)}, "d1(x) = x", 1e-2, d)
+        >>> Y, Phi = reg.valid()
+        >>> Y.shape, bool(np.isfinite(Phi).all())
+        ((31, 1), True)
+        """
         return self.Y[self.start:], self.Phi[self.start:]
 
 
+def _is_design(x) -> bool:
+    """A continuous design, or a non-empty bank of them."""
+    if hasattr(x, "discretize"):
+        return True
+    return (isinstance(x, Sequence) and not isinstance(x, str) and len(x) > 0
+            and all(hasattr(d, "discretize") for d in x))
+
+
+def _is_real(x) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+def _legacy_ts_order(func):
+    """Accept the 0.1 order ``(signals, model, differentiator, ts)`` with a warning.
+
+    The swap is unambiguous: a design (or bank) where ``ts`` belongs, and a real number (or
+    ``ts=``) where the design belongs.
+    """
+
+    @functools.wraps(func)
+    def wrapper(signals, model, *args, **kwargs):
+        old = None
+        if args and _is_design(args[0]):
+            if len(args) >= 2 and _is_real(args[1]) and "differentiator" not in kwargs:
+                old, args = True, (args[1], args[0]) + tuple(args[2:])
+            elif len(args) == 1 and "ts" in kwargs and "differentiator" not in kwargs:
+                old, args = True, (kwargs.pop("ts"), args[0])
+        if old:
+            warn(f"{func.__name__}(signals, model, differentiator, ts) is deprecated; use "
+                 f"{func.__name__}(signals, model, ts, differentiator)", DeprecationWarning)
+        return func(signals, model, *args, **kwargs)
+
+    return wrapper
+
+
+@_legacy_ts_order
 def model_regression(
     signals: Mapping,
     model,
-    differentiator,
     ts: float,
+    differentiator,
     *,
     rhs=None,
     method: str = "midpoint",
@@ -233,14 +402,18 @@ def model_regression(
         ``"d2(x) = x + d1(x) + u"`` (see the module docstring) or term lists:
         ``lhs`` a :class:`Term` (or ``(signal, order, coef)`` tuple) or list of them,
         ``rhs`` a list with one term (or list of terms, summed) per regressor column.
-    differentiator : Differentiator or sequence of Differentiator
-        One design (``n_eq = 1``) or a bank (one equation per design).  Each design is
-        discretised for every order the model needs; all terms of an equation share the
-        design's window and delay.
     ts : float
         Sampling period (s).
-    method, normalize :
-        Passed to :meth:`Differentiator.discretize`.
+    differentiator : Differentiator or sequence of Differentiator
+        One design (``n_eq = 1``) or a bank (one equation per design).  Each design is
+        discretized for every order the model needs; all terms of an equation share the
+        design's window and delay.
+    rhs : list, optional
+        The regressor columns when ``model`` is only the left-hand side.
+    method : {"midpoint", "trapezoidal", "zoh", "foh"}
+        FIR quadrature rule, passed to :meth:`Differentiator.discretize`.
+    normalize : {"poly", "doe", "moment", None}
+        Tap correction, passed to :meth:`Differentiator.discretize`.
     nan_policy : {"raise", "propagate"}
         For NaN/inf in the signals (passed to ``FIRFilter.apply``).
 
@@ -248,13 +421,19 @@ def model_regression(
     -------
     Regression
 
+    Notes
+    -----
+    orthodiff 0.1 took ``(signals, model, differentiator, ts)``; that order (a design where
+    ``ts`` belongs and a number after it, or ``ts=`` by keyword) still works for one release
+    with a ``DeprecationWarning``.
+
     Examples
     --------
     >>> import numpy as np, orthodiff as od
     >>> from orthodiff import estimation as est
     >>> ts = 1e-3; t = np.arange(0, 2, ts); w = 7.0
     >>> d = od.Jacobi.from_cutoff(200.0, alpha=4, beta=4, N=0, ts=ts)
-    >>> reg = est.model_regression({"y": np.sin(w * t)}, "d2(y) = -y", d, ts)
+    >>> reg = est.model_regression({"y": np.sin(w * t)}, "d2(y) = -y", ts, d)
     >>> theta = est.least_squares(reg.y, reg.phi)
     >>> round(float(np.sqrt(theta[0])), 4)
     7.0
@@ -320,33 +499,91 @@ def model_regression(
 
 # ---------------------------------------------------------------------------- identify
 
-METHODS = ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
-
 
 @dataclass(frozen=True, eq=False)
 class Identification:
     """Result of :func:`identify`.
 
-    ``theta`` are the estimates (for online methods: the mean of the last ``tail``
-    estimates, as in thesis 5.3.3), ``names`` their regressor labels, ``trajectory`` the
-    online estimates (None for ``"ls"``), ``residual_rms`` the RMS of ``Y - Phi theta`` over
-    the valid samples.
+    Parameters
+    ----------
+    theta : ndarray (n_params,)
+        The estimates (for online estimators: the mean of the last ``tail`` estimates, as in
+        thesis 5.3.3).
+    names : tuple of str
+        Regressor label of each parameter.
+    estimator : str
+        The estimator that was run (one of :data:`ESTIMATORS`).
+    regression : Regression
+        The filtered regression.
+    trajectory : ndarray (n, n_params) or None
+        The online estimates (None for ``"ls"``).
+    report : ExcitationReport or None
+        The online estimator's report (None for ``"ls"``).
+    residual_rms : float
+        RMS of ``Y - Phi theta`` over the valid samples.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> from orthodiff import estimation as est
+    >>> ts = 1e-2; t = np.arange(0, 1, ts)
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=0.2)
+    >>> res = est.identify({"x": t**2, "u": 2 * t}, "d1(x) = u", ts, d)
+    >>> res.estimator, res.names, np.round(res.theta, 9).tolist()
+    ('ls', ('u',), [1.0])
     """
 
     theta: np.ndarray
     names: tuple[str, ...]
-    method: str
+    estimator: str
     regression: Regression
     trajectory: np.ndarray | None
     report: ExcitationReport | None
     residual_rms: float
 
+    @property
+    def method(self) -> str:
+        """Deprecated: :attr:`estimator`."""
+        warn("Identification.method is deprecated; use Identification.estimator",
+             DeprecationWarning)
+        return self.estimator
+
     def table(self) -> str:
+        """The estimates as a text table, one line per parameter, and the residual RMS.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff import estimation as est
+        >>> ts = 1e-2; t = np.arange(0, 1, ts)
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=0.2)
+        >>> print(est.identify({"x": t**2, "u": 2 * t}, "d1(x) = u", ts, d).table())
+        ... # doctest: +ELLIPSIS
+        d1(x) = sum theta_i * regressor_i   (ls)
+          u   1
+          residual RMS ...
+        """
         w = max(len(s) for s in self.names)
-        lines = [f"{self.regression.lhs} = sum theta_i * regressor_i   ({self.method})"]
+        lines = [f"{self.regression.lhs} = sum theta_i * regressor_i   ({self.estimator})"]
         lines += [f"  {s:<{w}}  {v: .6g}" for s, v in zip(self.names, self.theta)]
         lines.append(f"  residual RMS {self.residual_rms:.4g}")
         return "\n".join(lines)
+
+
+def _make_estimator(estimator: str, gain, p: float, rtol: float):
+    if estimator == "gradient":
+        return Gradient(gain)
+    if estimator == "algebraic":
+        return AlgebraicLS(rtol=rtol)
+    if estimator == "drem":
+        return DREM(gain)
+    if estimator == "modified-drem":
+        return ModifiedDREM(gain, p=p, rtol=rtol)
+    return GDREM(gain, p=p, rtol=rtol)
 
 
 def identify(
@@ -355,7 +592,9 @@ def identify(
     ts: float,
     differentiator,
     *,
-    method: str = "ls",
+    estimator: str = "ls",
+    method: str = "midpoint",
+    normalize: str | None = "poly",
     delays: Sequence[int] | None = None,
     gain=1.0,
     p: float = 1.0,
@@ -374,16 +613,31 @@ def identify(
         Sampling period (s).
     differentiator : Differentiator or sequence
         Design(s) used as modulating function(s).
-    method : {"ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic"}
-        ``"ls"``: offline least squares over all valid samples.  The online methods run on
-        the regression extended by ``delays`` (default: multiples of the filter window)
-        unless a bank already gives enough equations.
+    estimator : {"ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic"}
+        ``"ls"``: offline least squares over all valid samples.  The online estimators run
+        on the regression extended by ``delays`` (default: multiples of the filter window)
+        unless a bank already gives enough equations; the gradient estimator runs on the
+        regression as it is.
+    method : {"midpoint", "trapezoidal", "zoh", "foh"}
+        FIR quadrature rule of the differentiators (as in :func:`model_regression`).  An
+        estimator name here is the deprecated spelling of ``estimator=`` (orthodiff 0.1) and
+        gives a ``DeprecationWarning``.
+    normalize : {"poly", "doe", "moment", None}
+        Tap correction of the differentiators (as in :func:`model_regression`).
     delays : sequence of int, optional
         Delays in samples for the extension (DREM family, algebraic).
-    gain, p, rtol :
-        Estimator settings (see :class:`GDREM`).
-    tail : int
+    gain : float or array
+        Adaptation gain(s) of the online estimators (see :class:`GDREM`).
+    p : float > 0
+        Exponent of gDREM and the modified DREM.
+    tail : int >= 1
         Number of final online estimates averaged into ``theta``.
+    rtol : float in [0, 1)
+        Relative rank tolerance of gDREM, the modified DREM and the algebraic approach.
+
+    Returns
+    -------
+    Identification
 
     Examples
     --------
@@ -396,27 +650,32 @@ def identify(
     >>> res = est.identify({"x": x, "u": u}, "d1(x) = x + u", ts, d)
     >>> np.round(res.theta, 3).tolist()
     [-1.0, 1.0]
+    >>> res = est.identify({"x": x, "u": u}, "d1(x) = x + u", ts, d, estimator="gdrem", gain=1e3)
+    >>> np.round(res.theta, 3).tolist()
+    [-1.0, 1.0]
     """
-    check_choice("method", method, METHODS)
+    if isinstance(method, str) and method in ESTIMATORS:
+        if estimator not in ("ls", method):
+            raise ValueError(
+                f"method={method!r} (the deprecated name of estimator=) contradicts "
+                f"estimator={estimator!r}; give only estimator={method!r}"
+            )
+        warn(f"identify(..., method={method!r}) is deprecated; use estimator={method!r} "
+             "(method= is the FIR quadrature rule, as in discretize)", DeprecationWarning)
+        estimator, method = method, "midpoint"
+    check_choice("estimator", estimator, ESTIMATORS)
+    check_choice("method", method, FIR_METHODS)
     tail = check_int("tail", tail, 1)
-    reg = model_regression(signals, model, differentiator, ts)
+    reg = model_regression(signals, model, ts, differentiator, method=method,
+                           normalize=normalize)
     Y, Phi = reg.valid()
     n_params = Phi.shape[2]
     traj = report = None
-    if method == "ls":
+    if estimator == "ls":
         theta = least_squares(Y, Phi)
     else:
-        if method == "gradient":
-            est = Gradient(gain)
-        elif method == "algebraic":
-            est = AlgebraicLS(rtol=rtol)
-        elif method == "drem":
-            est = DREM(gain)
-        elif method == "modified-drem":
-            est = ModifiedDREM(gain, p=p, rtol=rtol)
-        else:
-            est = GDREM(gain, p=p, rtol=rtol)
-        if method != "gradient" and reg.n_eq < n_params:
+        est = _make_estimator(estimator, gain, p, rtol)
+        if estimator != "gradient" and reg.n_eq < n_params:
             if reg.n_eq != 1:
                 raise ValueError(
                     f"a bank of {reg.n_eq} differentiators gives fewer equations than "
@@ -426,13 +685,13 @@ def identify(
                 w = max(f.window for f in reg.filters[0].values())
                 delays = [w * j for j in range(1, n_params)]
             Y, Phi = extend_delay(Y[:, 0], Phi[:, 0, :], delays)
-        traj = est.run(Y, Phi, ts, nan_policy="skip")
-        report = est.report
-        theta = traj[-min(tail, traj.shape[0]):].mean(axis=0)
+        run = est.run(Y, Phi, ts, nan_policy="omit")
+        traj, report = run.theta, run.report
+        theta = run.tail_mean(tail)
     Yv, Phiv = reg.valid()
     res = Yv - np.einsum("kjp,p->kj", Phiv, theta)
     rms = float(np.sqrt(np.nanmean(res**2)))
     return Identification(
-        theta=np.asarray(theta), names=reg.names, method=method, regression=reg,
+        theta=np.asarray(theta), names=reg.names, estimator=estimator, regression=reg,
         trajectory=traj, report=report, residual_rms=rms,
     )
