@@ -2,7 +2,7 @@
 every 5 ms, with Jacobi differentiators (N = 0, cutoff 500 rad/s, (alpha, beta) of Table
 5.1), gDREM (p = 2) and the algebraic approach; a Table 5.2-like NRMS table.
 
-The lab signal of the thesis is not available: we synthesise a0 = 1 V, a1 = 0.5 V and white
+The lab signal of the thesis is not available: we synthesize a0 = 1 V, a1 = 0.5 V and white
 noise of 0.01 V (five seeds averaged).  Run: python examples/estimation_frequency.py
 """
 
@@ -15,7 +15,7 @@ TS = 5e-3
 
 
 def table_5_1():
-    print("Table 5.1 (realised): window in samples, delay in samples")
+    print("Table 5.1 (realized): window in samples, delay in samples")
     for neq, ab in cases.TABLE_5_1.items():
         for a, b in ab:
             d = od.Jacobi.from_cutoff(500.0, alpha=a, beta=b, N=0, ts=TS)

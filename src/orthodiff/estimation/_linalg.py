@@ -25,6 +25,15 @@ __all__ = ["adjugate", "pivoted_qr_solve", "numerical_rank", "prod_except"]
 def prod_except(s: np.ndarray) -> np.ndarray:
     """``out[..., i] = prod_{j != i} s[..., j]`` without division (prefix/suffix products).
 
+    Parameters
+    ----------
+    s : array_like (..., n)
+        Factors along the last axis.
+
+    Returns
+    -------
+    ndarray (..., n)
+
     Examples
     --------
     >>> prod_except(np.array([2.0, 3.0, 0.0]))
@@ -74,7 +83,7 @@ def adjugate(M, *, return_singular_values: bool = False):
         out = (np.ones_like(M), M[..., 0, 0].copy())
         return out + (np.abs(M[..., 0, :]),) if return_singular_values else out
     U, s, Vt = np.linalg.svd(M)
-    # det(U), det(V) are +-1: their sign from an LU factorisation is exact
+    # det(U), det(V) are +-1: their sign from an LU factorization is exact
     sgn = np.sign(np.linalg.det(U)) * np.sign(np.linalg.det(Vt))
     pe = prod_except(s)
     adj = sgn[..., None, None] * np.einsum("...ij,...i,...ki->...jk", Vt, pe, U)
@@ -84,6 +93,17 @@ def adjugate(M, *, return_singular_values: bool = False):
 
 def numerical_rank(s: np.ndarray, rtol: float) -> np.ndarray:
     """Rank from singular values (last axis, descending): count of ``s > rtol * s[0]``.
+
+    Parameters
+    ----------
+    s : array_like (..., n)
+        Singular values in descending order.
+    rtol : float
+        Relative tolerance.
+
+    Returns
+    -------
+    ndarray of int (...)
 
     Examples
     --------
@@ -100,9 +120,21 @@ def pivoted_qr_solve(Phi: np.ndarray, y: np.ndarray, rtol: float):
     ``scipy.linalg.qr(pivoting=True)``, called directly to save ~15 us per sample) and the
     solution for the excited parameters.
 
-    Returns ``(kappa, piv, diag, r2max, sol)``: the numerical rank, the 0-based column
-    permutation, ``|R_ii|``, ``max |R_2|`` (0 when ``kappa`` is full) and the solution
-    ``R_1^{-1} (Q^T y)[:kappa]`` (in pivoted order, None when ``kappa = 0``).
+    Parameters
+    ----------
+    Phi : ndarray (m, n)
+        The sample's regressor.
+    y : ndarray (m,)
+        The sample's left-hand side.
+    rtol : float
+        Relative rank tolerance on ``|R_ii|``.
+
+    Returns
+    -------
+    tuple
+        ``(kappa, piv, diag, r2max, sol)``: the numerical rank, the 0-based column
+        permutation, ``|R_ii|``, ``max |R_2|`` (0 when ``kappa`` is full) and the solution
+        ``R_1^{-1} (Q^T y)[:kappa]`` (in pivoted order, None when ``kappa = 0``).
 
     Examples
     --------

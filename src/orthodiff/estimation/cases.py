@@ -501,7 +501,7 @@ class FlexibleJoint:
             self.theta1 if theta1 is None else theta1, self.theta2 if theta2 is None else theta2
         )
         h = ts / substeps
-        # exact ZOH discretisation on the fine grid via the augmented matrix exponential
+        # exact ZOH discretization on the fine grid via the augmented matrix exponential
         M = np.zeros((5, 5))
         M[:4, :4] = A * h
         M[:4, 4] = B * h
@@ -765,7 +765,7 @@ def flexible_joint_case(*, seed: int = 1, t_id: float = 30.0, t_val: float = 20.
     def u_id(t):
         return multisine(t, [0.4, 0.9, 1.7, 2.6, 3.9, 5.3, 7.1], amplitude=3.0, seed=3)
 
-    def u_val(t):  # a different trajectory: smoothed steps plus a slow sine
+    def u_val(t):  # a different trajectory: smoothed steps (0.35 Hz) plus a 1.3 Hz sine
         t = np.asarray(t, dtype=float)
         steps = 1.5 * np.tanh(4 * np.sin(2 * np.pi * 0.35 * t)) + 0.8 * np.sin(2 * np.pi * 1.3 * t)
         return steps

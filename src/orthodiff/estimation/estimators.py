@@ -535,7 +535,7 @@ class EstimatorResult:
             return np.array(self.theta, dtype=dtype, copy=True)
         return np.asarray(self.theta, dtype=dtype)
 
-    # -- deprecated array behaviour (run returned the trajectory in 0.1) ------------------
+    # -- deprecated array behavior (run returned the trajectory in 0.1) ------------------
     def __getitem__(self, key):
         _array_use_deprecated("indexing")
         return self.theta[key]
@@ -1045,7 +1045,7 @@ class DREM(ModifiedDREM):
 
 
 class GDREM(Estimator):
-    """Generalised DREM (second modification, (5.14)-(5.15)) with pivoted QR.
+    """Generalized DREM (second modification, (5.14)-(5.15)) with pivoted QR.
 
     At each sample ``Phi Pi = Q R``; ``kappa`` = number of ``|R_ii| > rtol |R_00|``.  If
     ``kappa = n`` or (``kappa > 0`` and ``R_2 = 0``, i.e. every entry of ``R_2`` is at most

@@ -107,7 +107,7 @@ def _lowpass(x: np.ndarray, lam: float, ts: float, gain: float) -> np.ndarray:
 
 def extend_lti(y, phi, poles: Sequence[float], ts: float):
     """Extension by first-order LTI filters ``lambda_i / (s + lambda_i)`` (unit DC gain),
-    discretised by backward Euler with zero initial state (Aranovskiy et al. 2017).
+    discretized by backward Euler with zero initial state (Aranovskiy et al. 2017).
 
     Parameters
     ----------
