@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 from scipy import special
@@ -13,14 +12,6 @@ from .._format import register
 from .._validation import check_int, check_order, check_positive, check_real
 from . import jacobi_fourier as jf
 from .base import Differentiator, _check_N, _finite_freqs
-
-
-@lru_cache(maxsize=64)
-def _gauss_jacobi(M: int, alpha: float, beta: float) -> tuple[np.ndarray, np.ndarray]:
-    x, wts = special.roots_jacobi(M, alpha, beta)
-    x.setflags(write=False)
-    wts.setflags(write=False)
-    return x, wts
 
 
 @register("jacobi")
