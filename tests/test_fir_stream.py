@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 import orthodiff as od
 from orthodiff.discrete.fir import _FFT_MIN_TAPS
-from orthodiff.streaming import FIRStream
+from orthodiff.discrete.fir import FIRStream
 
 
 def _filters():
@@ -206,3 +206,10 @@ def test_stream_is_fresh_and_independent():
     assert math.isnan(b.step(1.0))
     assert a.step(5.0) == pytest.approx(2.0)  # 5 - 3
     assert "FIRStream(window=2" in repr(a)
+
+
+def test_old_import_path_is_the_same_class():
+    import orthodiff.streaming
+
+    assert orthodiff.streaming.FIRStream is FIRStream is od.FIRStream
+    assert type(FILTERS["two"].stream()) is FIRStream
