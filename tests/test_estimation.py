@@ -415,6 +415,9 @@ def test_run_returns_a_frozen_result_with_trajectory_final_and_report():
         np.testing.assert_array_equal(res.tail_mean(10**6), res.theta.mean(axis=0))
         assert np.asarray(res) is res.theta  # array protocol: the trajectory, no copy
         assert np.asarray(res, dtype=np.float32).dtype == np.float32
+        copied = np.array(res)
+        assert copied is not res.theta and np.array_equal(copied, res.theta)
+        assert bool(res)
         np.testing.assert_allclose(res, res.theta)  # numpy functions take it as an array
         np.testing.assert_array_equal(theta - res, theta - res.theta)  # ndarray on the left
         assert "GDREM" in repr(res) and "n_params=2" in repr(res)

@@ -533,7 +533,12 @@ class EstimatorResult:
     def __array__(self, dtype=None, copy=None):
         if copy:
             return np.array(self.theta, dtype=dtype, copy=True)
+        if copy is False and dtype is not None and np.dtype(dtype) != self.theta.dtype:
+            raise ValueError(f"the trajectory is {self.theta.dtype}: dtype={dtype!r} needs a copy")
         return np.asarray(self.theta, dtype=dtype)
+
+    def __bool__(self) -> bool:
+        return True  # a result, not an array (and no deprecated len() on the way)
 
     # -- deprecated array behavior (run returned the trajectory in 0.1) ------------------
     def __getitem__(self, key):
