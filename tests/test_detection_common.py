@@ -138,10 +138,106 @@ def test_notch_zero_dc_gain_and_bandwidth(w0, Q):
 
 
 def test_notch_without_prewarp_misplaces_the_zero():
-    f = NotchFilter(5000.0, 10.0, TS, prewarp=False)
+    f = NotchFilter(5000.0, 10.0, TS, prewarp=None)
     wz = 2 / TS * math.atan(5000.0 * TS / 2)  # where the plain bilinear map sends it
     assert abs(f.frequency_response(wz)) < 1e-9
     assert abs(f.frequency_response(5000.0)) > 1e-3
+
+
+def test_notch_prewarp_is_the_exact_frequency_like_to_iir():
+    """prewarp means what it means in Laguerre.to_iir: the frequency where the bilinear map
+    is exact (default w0), None the plain bilinear transform."""
+    f = NotchFilter(W0, Q, TS)
+    assert f.prewarp == W0
+    assert NotchFilter(W0, Q, TS, prewarp=W0).b.tolist() == f.b.tolist()
+    # plain bilinear: scipy's bilinear transform of the unwarped prototype
+    g = NotchFilter(5000.0, 10.0, TS, prewarp=None)
+    b, a = signal.bilinear([1 / 5000.0**2, 0, 1], [1 / 5000.0**2, 1 / (5000.0 * 10.0), 1],
+                           fs=1 / TS)
+    np.testing.assert_allclose(g.b, b / a[0], rtol=1e-12)
+    np.testing.assert_allclose(g.a, a / a[0], rtol=1e-12)
+    # any other frequency: the discrete response equals the prototype exactly there
+    for wp in (300.0, 5000.0, 20000.0):
+        h = NotchFilter(W0, Q, TS, prewarp=wp)
+        assert h.prewarp == wp
+        assert abs(h.frequency_response(wp) - h.continuous_response(wp)) < 1e-9
+        assert abs(h.frequency_response(W0)) > 1e-4  # the zero moved away from w0
+    with pytest.raises(ValueError, match="Nyquist"):
+        NotchFilter(W0, Q, TS, prewarp=math.pi / TS)
+    with pytest.raises(ValueError, match="prewarp"):
+        NotchFilter(W0, Q, TS, prewarp=-1.0)
+
+
+def test_notch_boolean_prewarp_is_deprecated_and_keeps_its_meaning():
+    with pytest.warns(DeprecationWarning, match="prewarp=True is deprecated"):
+        on = NotchFilter(W0, Q, TS, prewarp=True)
+    with pytest.warns(DeprecationWarning, match="prewarp=None"):
+        off = NotchFilter(W0, Q, TS, prewarp=False)
+    assert on.prewarp == W0 and on.b.tolist() == NotchFilter(W0, Q, TS).b.tolist()
+    assert off.prewarp is None
+    assert off.a.tolist() == NotchFilter(W0, Q, TS, prewarp=None).a.tolist()
+
+
+def test_notch_old_dicts_with_a_boolean_prewarp_still_load(recwarn):
+    new = NotchFilter(W0, Q, TS).to_dict()
+    assert new["prewarp"] == W0
+    old = dict(new, prewarp=True)
+    assert NotchFilter.from_dict(old).prewarp == W0
+    plain = NotchFilter(W0, Q, TS, prewarp=None).to_dict()
+    assert plain["prewarp"] is None
+    assert NotchFilter.from_dict(dict(plain, prewarp=False)).prewarp is None
+    assert NotchFilter.from_dict(plain).b.tolist() == NotchFilter(W0, Q, TS, None).b.tolist()
+    del old["prewarp"]  # the oldest dicts: prewarped at w0
+    assert NotchFilter.from_dict(old).prewarp == W0
+    assert not [w for w in recwarn if issubclass(w.category, DeprecationWarning)]
+
+
+def _notch_error_norm_by_quad(f, omega):
+    """J of (3.12) by adaptive quadrature, the discrete response from the coefficients."""
+    from scipy import integrate
+
+    shift = 1 / (f.w0 * f.Q) - f.delay
+
+    def hd(w):
+        z = np.exp(1j * w * f.ts)
+        return np.exp(-1j * w * shift) * np.polyval(f.b[::-1], 1 / z) / np.polyval(
+            f.a[::-1], 1 / z)
+
+    def hc(w):
+        s = 1j * w / f.w0
+        return (1 + s * s) / (1 + s / f.Q + s * s)
+
+    pts = [f.w0 * (1 + k / (4 * f.Q)) for k in range(-8, 9)]
+    pts = [p for p in pts if 0 < p < omega]
+    kw = dict(points=pts, limit=2000, epsabs=0, epsrel=1e-11)
+    num = integrate.quad(lambda w: abs(hd(w) - hc(w)) ** 2, 0, omega, **kw)[0]
+    den = integrate.quad(lambda w: abs(hc(w)) ** 2, 0, omega, **kw)[0]
+    return num / den, den
+
+
+@pytest.mark.parametrize("w0, q, ts, prewarp", [(W0, Q, TS, "w0"), (W0, Q, TS, None),
+                                                (2 * math.pi * 50, 2.0, 1e-3, "w0"),
+                                                (5000.0, 10.0, TS, 3000.0)])
+def test_notch_error_norm_against_independent_quadrature(w0, q, ts, prewarp):
+    f = NotchFilter(w0, q, ts) if prewarp == "w0" else NotchFilter(w0, q, ts, prewarp=prewarp)
+    for omega in (None, 2 * w0):
+        om = math.pi / ts if omega is None else omega
+        ref, den = _notch_error_norm_by_quad(f, om)
+        assert den > 0.5 * om  # |Hc| ~ 1 away from the notch: the normalisation is sound
+        J = f.error_norm(db=False, omega=omega)
+        assert isinstance(J, float) and 0 < J < 0.1
+        assert J == pytest.approx(ref, rel=1e-6)
+        assert f.error_norm(omega=omega) == pytest.approx(10 * math.log10(ref), abs=1e-5)
+
+
+def test_notch_error_norm_prewarping_lowers_it_for_the_thesis_notch():
+    pre = NotchFilter(W0, Q, TS)
+    plain = NotchFilter(W0, Q, TS, prewarp=None)
+    assert pre.error_norm() < plain.error_norm() - 2.0  # dB, over [0, Nyquist]
+    # near the notch, where prewarping puts the zero right, by much more
+    assert pre.error_norm(omega=2 * W0) < plain.error_norm(omega=2 * W0) - 25.0
+    # a sharper notch at a higher frequency suffers more from the plain bilinear map
+    assert NotchFilter(5000.0, 30.0, TS, prewarp=None).error_norm() > plain.error_norm()
 
 
 def test_notch_delay_is_low_frequency_group_delay():

@@ -5,9 +5,11 @@ Continuous prototype (Tietze et al., 13.8)::
 
     H(s) = (1 + (s/w0)^2) / (1 + s/(w0 Q) + (s/w0)^2)
 
-Bilinear transform ``s = c (z - 1)/(z + 1)``; with ``prewarp=True`` ``c = w0 / tan(w0 ts/2)``,
-which places the discrete zero exactly at ``w0`` (``prewarp=False``: ``c = 2/ts``).  With
-``x = w0 ts / 2`` and ``sc = sin(x) cos(x)`` the coefficients are::
+Bilinear transform ``s = c (z - 1)/(z + 1)``.  ``prewarp`` has the meaning it has in
+:meth:`orthodiff.Laguerre.to_iir`: the frequency ``wp`` (rad/s) where the map is exact,
+``c = wp / tan(wp ts/2)``; the default ``wp = w0`` places the discrete zero exactly at ``w0``
+(4.1.3); ``prewarp=None`` is the plain bilinear transform ``c = 2/ts``.  At ``wp = w0``, with
+``x = w0 ts / 2`` and ``sc = sin(x) cos(x)``, the coefficients are::
 
     b0 = b2 = Q / (Q + sc),   b1 = a1 = Q (2 - 4 cos^2 x) / (Q + sc),   a2 = (Q - sc)/(Q + sc)
 
@@ -27,12 +29,28 @@ import numpy as np
 from scipy import signal
 
 from .._format import register
-from .._validation import as_float_array, check_axis, check_choice, check_positive
+from .._validation import (
+    NAN_POLICIES,
+    as_float_array,
+    check_axis,
+    check_choice,
+    check_positive,
+    warn,
+)
+from ..discrete.analysis import error_norm_of_responses
 from ..discrete.base import Cost, DiscreteFilter
 
 __all__ = ["NotchFilter", "NotchStream"]
 
-NAN_POLICIES = ("raise", "propagate")
+
+class _AtNotchFrequency:
+    """Default of ``NotchFilter.prewarp``: the notch frequency ``w0``."""
+
+    def __repr__(self) -> str:
+        return "w0"
+
+
+_W0 = _AtNotchFrequency()
 
 
 @register("notch")
@@ -48,11 +66,17 @@ class NotchFilter(DiscreteFilter):
         Quality factor (> 0); the -3 dB stopband width is about w0/Q.
     ts : float
         Sampling period in seconds.
-    prewarp : bool
-        Prewarp the bilinear transform at ``w0`` (default, as in 4.1.3).
+    prewarp : float or None
+        The frequency (rad/s, below pi/ts) where the bilinear map is exact, as in
+        :meth:`orthodiff.Laguerre.to_iir`; default the notch frequency ``w0`` (4.1.3), which
+        places the discrete zero exactly at ``w0``; ``None``: the plain bilinear transform
+        (``c = 2/ts``).  The former booleans are accepted with a :class:`DeprecationWarning`
+        (``True`` -> ``w0``, ``False`` -> ``None``).
 
     Attributes
     ----------
+    prewarp : float or None
+        The realised prewarping frequency (rad/s).
     b, a : ndarray
         Numerator and denominator in powers of z^-1 (a[0] = 1), read-only.
     delay : float
@@ -66,14 +90,16 @@ class NotchFilter(DiscreteFilter):
     >>> h0, hr = abs(f.frequency_response(0.0)), abs(f.frequency_response(946.1))
     >>> bool(hr < 1e-9), round(float(h0), 12)
     (True, 1.0)
-    >>> f.cost().operations
-    9
+    >>> f.cost().operations, f.prewarp == f.w0
+    (9, True)
+    >>> bool(f.error_norm() < NotchFilter(946.1, 30, 1e-4, prewarp=None).error_norm())
+    True
     """
 
     w0: float
     Q: float
     ts: float
-    prewarp: bool = True
+    prewarp: float | None = _W0
     b: np.ndarray = field(init=False, repr=False)
     a: np.ndarray = field(init=False, repr=False)
     order: int = field(init=False, default=0)
@@ -84,17 +110,27 @@ class NotchFilter(DiscreteFilter):
         w0 = check_positive("w0", self.w0)
         Q = check_positive("Q", self.Q)
         ts = check_positive("ts", self.ts)
-        if not isinstance(self.prewarp, (bool, np.bool_)):
-            raise ValueError(f"prewarp={self.prewarp!r} must be True or False")
         if w0 * ts >= math.pi:
             raise ValueError(
                 f"w0={w0!r} rad/s must be below the Nyquist frequency pi/ts={math.pi / ts!r}"
             )
-        x = w0 * ts / 2
-        if self.prewarp:
-            t = math.tan(x)
-        else:
+        wp = self.prewarp
+        if isinstance(wp, (bool, np.bool_)):
+            warn(f"prewarp={bool(wp)!r} is deprecated: prewarp is the frequency (rad/s) where "
+                 "the bilinear map is exact, as in Laguerre.to_iir; pass prewarp="
+                 f"{'w0 (the default)' if wp else 'None'}", DeprecationWarning)
+            wp = w0 if wp else None
+        elif wp is _W0:
+            wp = w0
+        if wp is not None:
+            wp = check_positive("prewarp", wp)
+            if not wp < math.pi / ts:
+                raise ValueError(f"prewarp={wp!r} rad/s must be below the Nyquist frequency "
+                                 f"pi/ts={math.pi / ts!r} rad/s")
+        if wp is None:
             t = w0 * ts / 2  # c = 2/ts: s/w0 = (z-1)/((w0 ts/2)(z+1))
+        else:  # c = wp / tan(wp ts/2): s/w0 = (z-1)/(t (z+1)), t = w0 tan(wp ts/2) / wp
+            t = math.tan(wp * ts / 2) * (w0 / wp)
         # with S = s/w0 = (z-1)/(t (z+1)); multiply through by t^2 (z+1)^2 / (1 + t^2)
         n0 = 1.0 + t * t
         b = np.array([n0, 2 * t * t - 2, n0])
@@ -107,27 +143,118 @@ class NotchFilter(DiscreteFilter):
         object.__setattr__(self, "w0", w0)
         object.__setattr__(self, "Q", Q)
         object.__setattr__(self, "ts", ts)
-        object.__setattr__(self, "prewarp", bool(self.prewarp))
+        object.__setattr__(self, "prewarp", wp)
         object.__setattr__(self, "b", b)
         object.__setattr__(self, "a", a)
         object.__setattr__(self, "delay", delay_samples * ts)
 
     # ------------------------------------------------------------------ analysis
+    @property
+    def continuous_delay(self) -> float:
+        """Low-frequency group delay of the continuous prototype, ``1/(w0 Q)`` seconds."""
+        return 1.0 / (self.w0 * self.Q)
+
     def continuous_response(self, w) -> np.ndarray:
-        """The prototype H(i w) of the continuous notch."""
+        """The prototype ``H(i w)`` of the continuous notch at ``w`` in rad/s.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> f = NotchFilter(w0=100.0, Q=2.0, ts=1e-3)
+        >>> float(abs(f.continuous_response(100.0))), float(abs(f.continuous_response(0.0)))
+        (0.0, 1.0)
+        """
         s = 1j * as_float_array("w", w) / self.w0
         return (1 + s * s) / (1 + s / self.Q + s * s)
 
     def frequency_response(self, w) -> np.ndarray:
-        """``H(e^{i w ts})`` at w in rad/s."""
+        """``H(e^{i w ts})`` at ``w`` in rad/s (phase referred to the sample instant).
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> f = NotchFilter(w0=100.0, Q=2.0, ts=1e-3)
+        >>> bool(abs(f.frequency_response(100.0)) < 1e-12)
+        True
+        """
         w = as_float_array("w", w)
         _, h = signal.freqz(self.b, self.a, worN=np.atleast_1d(w).ravel() * self.ts)
         return h.reshape(w.shape)
 
+    def error_norm(self, db: bool = True, omega: float | None = None, *,
+                   rtol: float = 1e-7) -> float:
+        """The error norm J of (3.12) of the discrete notch against its continuous prototype.
+
+        ``J = int_0^omega |Hd - Hc|^2 dw / int_0^omega |Hc|^2 dw`` with ``Hc`` the prototype
+        :meth:`continuous_response` and ``Hd`` the discrete response aligned by the stated
+        delays, ``Hd(w) = exp(-i w (continuous_delay - delay)) frequency_response(w)`` (as
+        :func:`orthodiff.discrete.analysis.error_norm` aligns a differentiator with its
+        parent), computed by :func:`orthodiff.discrete.analysis.error_norm_of_responses`.
+        The denominator is positive although ``Hc`` vanishes at ``w0`` (``|Hc| ~ 1`` away
+        from the notch).
+
+        Prewarping at ``w0`` lowers J for the narrow notch of 4.1.3 (Q = 30); for broad
+        notches (Q ~ 2) the plain bilinear transform can give the lower J, because it keeps
+        the prototype's low-frequency delay ``1/(w0 Q)`` while the prewarped filter's
+        stated delay differs from it slightly and the alignment turns that into a phase
+        error growing with ``w``.
+
+        Parameters
+        ----------
+        db : bool
+            Return ``10 log10 J`` instead of J.
+        omega : float, optional
+            Upper frequency (rad/s); default the Nyquist frequency ``pi / ts``.
+        rtol : float
+            Relative convergence tolerance of the quadrature.
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> f = NotchFilter(w0=946.1, Q=30, ts=1e-4)                  # prewarped at w0
+        >>> g = NotchFilter(w0=946.1, Q=30, ts=1e-4, prewarp=None)     # plain bilinear
+        >>> round(f.error_norm(), 1), round(g.error_norm(), 1), round(f.error_norm(omega=2e3), 1)
+        (-59.9, -57.3, -74.6)
+        """
+        omega = math.pi / self.ts if omega is None else check_positive("omega", omega)
+        shift = self.continuous_delay - self.delay
+        # The notch is only w0/Q wide: the integrals are taken in v, w = w0 + h sinh(v) with
+        # h = w0/(2Q) (an exact change of variables, dw = h cosh(v) dv, which puts the nodes
+        # of the one Gauss-Legendre rule where the notch is; both integrands get the factor).
+        h = self.w0 / (2 * self.Q)
+        v0 = math.asinh(-self.w0 / h)
+        span = math.asinh((omega - self.w0) / h) - v0
+
+        def responses(u):
+            v = v0 + u
+            w = self.w0 + h * np.sinh(v)
+            jac = np.sqrt(h * np.cosh(v))
+            hd = np.exp(-1j * w * shift) * self.frequency_response(w)
+            return jac * hd, jac * self.continuous_response(w)
+
+        J = error_norm_of_responses(responses, span, rtol=rtol, start_nodes=64,
+                                    what="the continuous notch response")
+        if db:
+            return 10.0 * math.log10(J) if J > 0 else -math.inf
+        return J
+
     def cost(self) -> Cost:
-        """5 multiplications, 4 additions, 5 coefficients, 2 past inputs and 2 past outputs
+        """Operations and storage per sample.
+
+        5 multiplications, 4 additions, 5 coefficients, 2 past inputs and 2 past outputs
         (direct form I, as counted in 4.1.3; the transposed form used by :meth:`to_c` stores
-        two state values instead of four)."""
+        two state values instead of four).
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> NotchFilter(w0=100.0, Q=2.0, ts=1e-3).cost().storage
+        9
+        """
         return Cost(multiplications=5, additions=4, coefficients=5, past_inputs=2,
                     past_outputs=2)
 
@@ -162,21 +289,54 @@ class NotchFilter(DiscreteFilter):
         return np.moveaxis(out.reshape(x.shape), -1, axis)
 
     def stream(self, *, nan_policy: str = "raise") -> NotchStream:
+        """A sample-by-sample runner (:class:`NotchStream`); any chunking equals :meth:`apply`.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> f = NotchFilter(w0=100.0, Q=2.0, ts=1e-3)
+        >>> f.stream().step(1.0) == float(f.b[0])
+        True
+        """
         return NotchStream(self, nan_policy=nan_policy)
 
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
+        """JSON-ready description (``"type": "notch"``; ``prewarp`` a frequency or None).
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> d = NotchFilter(w0=100.0, Q=2.0, ts=1e-3).to_dict()
+        >>> d["type"], d["prewarp"]
+        ('notch', 100.0)
+        """
         return {"type": "notch", "w0": self.w0, "Q": self.Q, "ts": self.ts,
                 "prewarp": self.prewarp, "b": self.b.tolist(), "a": self.a.tolist(),
                 "delay": self.delay}
 
     @classmethod
     def from_dict(cls, d: dict) -> NotchFilter:
-        """Rebuild from :meth:`to_dict`; stored coefficients must agree with the design."""
+        """Rebuild from :meth:`to_dict`; stored coefficients must agree with the design.
+
+        Dicts written before ``prewarp`` became a frequency store a boolean (``true``: at
+        ``w0``, ``false``: plain bilinear); they load unchanged, without a warning.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> old = {"type": "notch", "w0": 100.0, "Q": 2.0, "ts": 1e-3, "prewarp": True}
+        >>> NotchFilter.from_dict(old).prewarp
+        100.0
+        """
         if not isinstance(d, dict) or d.get("type") != "notch":
             raise ValueError(f"d must be a dict with type='notch', got {str(d)[:80]}")
         try:
-            f = cls(w0=d["w0"], Q=d["Q"], ts=d["ts"], prewarp=d.get("prewarp", True))
+            w0 = d["w0"]
+            pw = d.get("prewarp", w0)
+            if isinstance(pw, bool):  # format before prewarp was a frequency
+                pw = w0 if pw else None
+            f = cls(w0=w0, Q=d["Q"], ts=d["ts"], prewarp=pw)
         except KeyError as exc:
             raise ValueError(f"notch dict lacks the key {exc.args[0]!r}") from None
         for key in ("b", "a"):
@@ -197,8 +357,9 @@ class NotchFilter(DiscreteFilter):
         M = name.upper()
         b0, b1, b2 = (f"{v:.17g}" for v in self.b)
         _, a1, a2 = (f"{v:.17g}" for v in self.a)
+        pw = "none (plain bilinear)" if self.prewarp is None else f"{self.prewarp!r} rad/s"
         h = f"""/* {name}.h - generated by orthodiff: second-order notch filter.
- * w0 = {self.w0!r} rad/s, Q = {self.Q!r}, ts = {self.ts!r} s, prewarp = {self.prewarp}.
+ * w0 = {self.w0!r} rad/s, Q = {self.Q!r}, ts = {self.ts!r} s, prewarp = {pw}.
  * y[k] = b0 x[k] + b1 x[k-1] + b2 x[k-2] - a1 y[k-1] - a2 y[k-2] (transposed direct form II).
  * Outputs are NAN until the first finite input; the recursion then starts at a zero state.
  */
