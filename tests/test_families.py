@@ -287,3 +287,15 @@ def test_scaling_in_T(case, T):
                        rtol=1e-9, atol=1e-12)
     assert dT.delay == pytest.approx(d.delay * T, rel=1e-12, abs=1e-12 * T)
     assert dT.cutoff == pytest.approx(d.cutoff / T, rel=1e-9)
+
+
+def test_warnings_point_at_the_callers_line():
+    """orthodiff._validation.warn attributes a warning to the first frame outside the package,
+    however deep the library raises it (here: discretize -> design_fir -> fir_window)."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    assert [x.category for x in w] == [od.WindowRoundingWarning]
+    assert w[0].filename == __file__

@@ -48,7 +48,7 @@ def warn(message: str, category: type[Warning]) -> None:
     import warnings
 
     pkg = os.path.dirname(os.path.abspath(__file__))
-    level = 1
+    level = 2  # 1 would be this function, 2 its caller
     frame = sys._getframe(1)
     while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(pkg):
         frame = frame.f_back
