@@ -26,12 +26,41 @@ _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 def check_c_name(name) -> str:
-    """Return ``name`` if it is a valid C identifier (not a keyword), else raise ValueError.
+    """Return ``name`` if it can prefix the generated C symbols, else raise ``ValueError``.
 
+    Every generated file is named ``name.h``/``name.c`` and declares ``name_state``,
+    ``name_init`` and ``name_step``, so ``name`` must be a C identifier that is neither a
+    keyword (:data:`C_KEYWORDS`) nor reserved to the implementation (a leading ``__`` or
+    ``_`` followed by a capital letter).
+
+    Parameters
+    ----------
+    name : str
+        The prefix of the generated symbols and files.
+
+    Returns
+    -------
+    str
+        ``name`` unchanged.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a string of letters, digits and ``_`` starting with a letter or
+        ``_``, is a C keyword, or is reserved.
+
+    Examples
+    --------
+    >>> check_c_name("djac")
+    'djac'
     >>> check_c_name("int")
     Traceback (most recent call last):
     ...
     ValueError: name='int' is a C keyword
+    >>> check_c_name("_State")
+    Traceback (most recent call last):
+    ...
+    ValueError: name='_State' is reserved in C (leading '__' or '_' + capital)
     """
     if not isinstance(name, str) or not _IDENT.match(name):
         raise ValueError(
@@ -46,8 +75,19 @@ def check_c_name(name) -> str:
 
 
 def c_comment(text: str) -> str:
-    """``text`` made safe inside a C block comment (no ``*/``).
+    """``text`` made safe inside a C block comment: every ``*/`` becomes ``* /``.
 
+    Parameters
+    ----------
+    text : str
+        Free text (e.g. a design's repr) to place between ``/*`` and ``*/``.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
     >>> c_comment("a */ b")
     'a * / b'
     """
@@ -55,13 +95,49 @@ def c_comment(text: str) -> str:
 
 
 def c_double(v) -> str:
-    """A float64 as C text that reads back to the same value (``%.17g``)."""
+    """A float64 as C text that reads back to the same value (``%.17g``).
+
+    Seventeen significant digits identify every double, so a coefficient written by the C
+    generators equals the Python one bit for bit once the C compiler parses it.
+
+    Parameters
+    ----------
+    v : float
+        Any value ``float()`` accepts (numpy scalars included); must be finite for valid C.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> c_double(0.1), c_double(2), c_double(1 / 3)
+    ('0.10000000000000001', '2', '0.33333333333333331')
+    >>> float(c_double(0.1)) == 0.1
+    True
+    """
     return f"{float(v):.17g}"
 
 
 def c_double_rows(values, per_line: int = 3, indent: str = "    ") -> str:
     """Comma-separated ``%.17g`` values, ``per_line`` to a line, for an array initialiser.
 
+    Parameters
+    ----------
+    values : iterable of float
+        The coefficients, in the order of the C array.
+    per_line : int
+        Values per output line (>= 1).
+    indent : str
+        Prefix of every line.
+
+    Returns
+    -------
+    str
+        The lines joined by ``",\\n"``, without a trailing comma (ready for ``{ ... }``).
+
+    Examples
+    --------
     >>> print(c_double_rows([1.0, 0.5, 0.25, 2.0], per_line=2))
         1, 0.5,
         0.25, 2

@@ -1,4 +1,18 @@
-"""Shared input checks: every failure is a ``ValueError`` naming the value and the rule."""
+"""Shared input checks, the warning base classes and :func:`warn`.
+
+Every check failure is a ``ValueError`` naming the value and the rule, so callers pass the
+argument's name along with its value.
+
+Examples
+--------
+>>> from orthodiff._validation import check_positive
+>>> check_positive("ts", 1e-3)
+0.001
+>>> check_positive("ts", -1e-3)
+Traceback (most recent call last):
+...
+ValueError: ts=-0.001 must be > 0
+"""
 
 from __future__ import annotations
 
@@ -23,26 +37,94 @@ __all__ = [
 
 
 #: The NaN policies of every filter's ``apply`` and ``stream``: ``"raise"`` refuses non-finite
-#: input, ``"propagate"`` makes exactly the outputs whose window holds one NaN.  Estimators,
-#: which may drop samples, also accept ``"omit"``.
+#: input, ``"propagate"`` makes NaN exactly the outputs that depend on a non-finite sample (its
+#: window for the FIR and recursive Jacobi filters, every later output for the IIR and
+#: state-variable filters, whose memory is infinite).
+#: Estimators, which may drop samples, have their own pair ``("raise", "omit")``
+#: (:data:`orthodiff.estimation.estimators.NAN_POLICIES`).
 NAN_POLICIES = ("raise", "propagate")
 
 
 class OrthodiffWarning(UserWarning):
-    """Base class of the warnings emitted by orthodiff."""
+    """Base class of the warnings emitted by orthodiff.
+
+    Filter on it to silence (or turn into errors) every orthodiff warning at once.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("error", OrthodiffWarning)
+    ...     od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.WindowRoundingWarning: T=0.0105 is not a whole number of samples ...
+    """
 
 
 class WindowRoundingWarning(OrthodiffWarning):
-    """A window was rounded to whole samples; the realised values differ from the request."""
+    """A window was rounded to whole samples; the realised values differ from the request.
+
+    Issued when a Jacobi window ``T`` (s) is not a whole number of sampling periods ``ts``:
+    the FIR filter realises the rounded window, recorded in ``f.differentiator``.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    >>> caught[0].category.__name__, f.window, f.differentiator.T
+    ('WindowRoundingWarning', 10, 0.01)
+    """
 
 
 class TruncationWarning(OrthodiffWarning):
-    """An infinite kernel was truncated in a way that deserves attention."""
+    """An infinite kernel was truncated in a way that deserves attention.
+
+    Issued by the Hermite family when the window of a delay-free design does not settle at
+    lag 0 while its centre ``mu`` is shifted (the filter keeps the last ``mu``; see
+    ``FIRFilter.delay``).  Like every orthodiff warning it can be made an error.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> issubclass(TruncationWarning, OrthodiffWarning)
+    True
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("error", TruncationWarning)
+    ...     warnings.warn("window did not settle", TruncationWarning)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.TruncationWarning: window did not settle
+    """
 
 
 def warn(message: str, category: type[Warning]) -> None:
-    """``warnings.warn`` attributed to the first caller outside orthodiff, however deep in the
-    library the warning arises."""
+    """``warnings.warn`` with a ``stacklevel`` that skips orthodiff's own frames.
+
+    The stack is walked from the caller of ``warn`` outwards while the frames belong to
+    files of the orthodiff package, however deep in the library the warning arises.  Note
+    that the level counted is one short of the first caller outside the package: the warning
+    names the outermost orthodiff frame (e.g. ``families/base.py`` for ``d.discretize(ts)``)
+    rather than the user's line.
+
+    Parameters
+    ----------
+    message : str
+        The warning text.
+    category : type of Warning
+        Usually a subclass of :class:`OrthodiffWarning`.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     warn("T was rounded", WindowRoundingWarning)
+    >>> caught[0].category.__name__, str(caught[0].message)
+    ('WindowRoundingWarning', 'T was rounded')
+    """
     import os
     import sys
     import warnings
@@ -57,7 +139,33 @@ def warn(message: str, category: type[Warning]) -> None:
 
 
 def check_real(name: str, value) -> float:
-    """Return ``value`` as a finite float or raise ``ValueError`` naming it."""
+    """Return ``value`` as a finite float or raise ``ValueError`` naming it.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : numbers.Real
+        Any real number (numpy scalars included); bools are refused.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not a real number (a bool, a string, a complex) or is NaN or inf.
+
+    Examples
+    --------
+    >>> check_real("theta", 1)
+    1.0
+    >>> check_real("theta", float("inf"))
+    Traceback (most recent call last):
+    ...
+    ValueError: theta=inf must be finite
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name}={value!r} must be a real number")
     v = float(value)
@@ -67,6 +175,33 @@ def check_real(name: str, value) -> float:
 
 
 def check_positive(name: str, value) -> float:
+    """Return ``value`` as a finite float > 0 (a period in s, a frequency in rad/s).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : numbers.Real
+        The value to check (as in :func:`check_real`).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If ``value`` fails :func:`check_real` or is <= 0.
+
+    Examples
+    --------
+    >>> check_positive("ts", 1e-3)
+    0.001
+    >>> check_positive("ts", 0)
+    Traceback (most recent call last):
+    ...
+    ValueError: ts=0 must be > 0
+    """
     v = check_real(name, value)
     if v <= 0:
         raise ValueError(f"{name}={value!r} must be > 0")
@@ -74,7 +209,38 @@ def check_positive(name: str, value) -> float:
 
 
 def check_int(name: str, value, minimum: int = 0) -> int:
-    """Integers (and integral floats such as 2.0 are refused: an order is an int)."""
+    """Return ``value`` as an int >= ``minimum``.
+
+    Only integers are accepted (numpy integers included): integral floats such as ``2.0``
+    and bools are refused, since an order or a count is an int.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : numbers.Integral
+        The value to check.
+    minimum : int
+        Smallest admissible value.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not an integer or is below ``minimum``.
+
+    Examples
+    --------
+    >>> check_int("N", 3, 1)
+    3
+    >>> check_int("order", 2.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: order=2.0 must be an integer >= 0
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ValueError(f"{name}={value!r} must be an integer >= {minimum}")
     v = int(value)
@@ -84,12 +250,50 @@ def check_int(name: str, value, minimum: int = 0) -> int:
 
 
 def check_order(order) -> int:
+    """A derivative order: an int >= 0 (``check_int("order", order, 0)``).
+
+    Examples
+    --------
+    >>> check_order(2)
+    2
+    >>> check_order(-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: order=-1 must be an integer >= 0
+    """
     return check_int("order", order, 0)
 
 
 def check_axis(axis, ndim: int) -> int:
     """The non-negative index of ``axis`` in an array of ``ndim`` dimensions (like numpy's
-    ``normalize_axis_index``, but a ``ValueError`` naming the value)."""
+    ``normalize_axis_index``, but a ``ValueError`` naming the value).
+
+    Parameters
+    ----------
+    axis : int
+        The time axis; negative values count from the end.
+    ndim : int
+        Number of dimensions of the signal ``y``.
+
+    Returns
+    -------
+    int
+        ``axis`` in ``0..ndim-1``.
+
+    Raises
+    ------
+    ValueError
+        If ``axis`` is not an integer or not in ``-ndim..ndim-1``.
+
+    Examples
+    --------
+    >>> check_axis(-1, 3)
+    2
+    >>> check_axis(3, 2)
+    Traceback (most recent call last):
+    ...
+    ValueError: axis=3 is out of range for y with 2 dimensions
+    """
     if isinstance(axis, bool) or not isinstance(axis, (int, np.integer)):
         raise ValueError(f"axis={axis!r} must be an integer")
     if not -ndim <= axis < ndim:
@@ -98,12 +302,36 @@ def check_axis(axis, ndim: int) -> int:
 
 
 def check_choice(name: str, value, choices) -> None:
-    """``value`` must be one of ``choices`` (e.g. a nan_policy)."""
+    """``value`` must be one of ``choices`` (e.g. a nan_policy), else ``ValueError``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : object
+        The value to check.
+    choices : tuple
+        The admissible values (shown in the message).
+
+    Raises
+    ------
+    ValueError
+        If ``value not in choices``.
+
+    Examples
+    --------
+    >>> check_choice("nan_policy", "raise", NAN_POLICIES)   # passes silently
+    >>> check_choice("nan_policy", "skip", NAN_POLICIES)
+    Traceback (most recent call last):
+    ...
+    ValueError: nan_policy='skip' must be one of ('raise', 'propagate')
+    """
     if value not in choices:
         raise ValueError(f"{name}={value!r} must be one of {choices}")
 
 
 def as_float_array(name: str, value) -> np.ndarray:
+    """``np.asarray(value, dtype=float64)``, or a ``ValueError`` naming ``name``."""
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
