@@ -16,6 +16,10 @@ imported; this module only dispatches.  Nothing in the core imports it.
 ``"notch"``      :class:`orthodiff.detection.notch.NotchFilter`
 ===============  ==========================================================
 
+The table is what :data:`PROVIDERS` register today; this module names none of the classes
+(the notch filter of the detection application included): a type is found through the
+registry of :mod:`orthodiff._format`.
+
 Floats are written by :mod:`json` with ``repr`` (the shortest string that reads back to the
 same float64), so a round trip is exact: the taps are equal bit for bit.
 
@@ -80,6 +84,27 @@ def _cls_for(kind):
 def from_dict(d: dict):
     """Rebuild any design or filter from its dict, dispatching on ``d["type"]``.
 
+    The class registered for the type (importing :data:`PROVIDERS` if it is not registered
+    yet) rebuilds the object with its own ``from_dict``, which checks the rest of the dict.
+
+    Parameters
+    ----------
+    d : dict
+        ``obj.to_dict()`` output, e.g. read from a JSON file.
+
+    Returns
+    -------
+    object
+        A design (``Jacobi``, ``Laguerre``, ``Hermite``) or a filter (``FIRFilter``,
+        ``IIRFilter``, ...), equal to the one written.
+
+    Raises
+    ------
+    ValueError
+        If ``d`` is not a dict, its type is unknown, or the class refuses its content.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Laguerre(alpha=3, N=1, T=6e-4)
     >>> od.export.from_dict(d.to_dict()) == d
@@ -98,6 +123,23 @@ def from_dict(d: dict):
 def from_json(s: str | bytes):
     """Rebuild a design or filter from a JSON string written by ``to_json()``.
 
+    Parameters
+    ----------
+    s : str or bytes
+        JSON text of one object (``obj.to_json()`` or :func:`to_json`).
+
+    Returns
+    -------
+    object
+        As :func:`from_dict`; floats read back bit for bit.
+
+    Raises
+    ------
+    ValueError
+        If ``s`` is not valid JSON or :func:`from_dict` refuses it.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=3, beta=3, N=1, T=3.6e-3)
     >>> od.from_json(d.to_json()) == d
@@ -109,6 +151,27 @@ def from_json(s: str | bytes):
 def to_json(obj, **kwargs) -> str:
     """``json.dumps(obj.to_dict(), allow_nan=False, **kwargs)`` (e.g. ``indent=2``).
 
+    The same text as ``obj.to_json(**kwargs)``; floats are written as their shortest repr,
+    so :func:`from_json` rebuilds the object exactly.
+
+    Parameters
+    ----------
+    obj : object
+        Anything with a ``to_dict()`` method (a design or a filter).
+    **kwargs
+        Passed to :func:`json.dumps`.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        If ``obj`` has no ``to_dict``, or its dict holds NaN or inf.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> print(od.export.to_json(od.Laguerre(alpha=3, N=0, T=1e-3), indent=1)[:22])
     {
@@ -123,10 +186,35 @@ def to_json(obj, **kwargs) -> str:
 def to_c(obj, name: str) -> dict[str, str]:
     """C99 sources ``{"name.h": ..., "name.c": ...}`` of any realisation (``obj.to_c(name)``).
 
+    Parameters
+    ----------
+    obj : DiscreteFilter
+        A realisation with a C form (FIR, IIR, state-variable, recursive, notch).
+    name : str
+        Prefix of the files and of the C symbols (``name_state``, ``name_init``,
+        ``name_step``); a C identifier that is not a keyword.
+
+    Returns
+    -------
+    dict of str to str
+        File name to source text.
+
+    Raises
+    ------
+    ValueError
+        If ``obj`` has no ``to_c`` (e.g. a continuous design: discretise it first), or
+        ``name`` is not a valid C name.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
     >>> sorted(od.export.to_c(f, "djac"))
     ['djac.c', 'djac.h']
+    >>> od.export.to_c(f.differentiator, "djac")
+    Traceback (most recent call last):
+    ...
+    ValueError: obj=Jacobi(alpha=2.0, beta=2.0, N=0, T=0.01, theta='min-delay') has no C form (to_c)
     """
     method = getattr(obj, "to_c", None)
     if method is None:
@@ -143,13 +231,43 @@ def _deprecated(old: str, new: str) -> None:
 
 
 def design_to_dict(d) -> dict:
-    """Deprecated: ``d.to_dict()``."""
+    """Deprecated: ``d.to_dict()`` (a DeprecationWarning names it).
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     old = design_to_dict(d)
+    >>> old == d.to_dict(), str(caught[0].message)
+    (True, 'orthodiff.export.design_to_dict is deprecated; use d.to_dict()')
+    """
     _deprecated("design_to_dict", "d.to_dict()")
     return d.to_dict()
 
 
 def design_from_dict(d: dict, *, check: bool = True):
-    """Deprecated: ``orthodiff.Differentiator.from_dict(d)``."""
+    """Deprecated: ``orthodiff.Differentiator.from_dict(d, check=check)``.
+
+    Parameters
+    ----------
+    d : dict
+        ``design.to_dict()`` output.
+    check : bool
+        Warn (``ExportMismatchWarning``) if the rebuilt design realises another theta,
+        delay or cutoff than stored.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> d = od.Laguerre(alpha=3, N=1, T=6e-4)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     same = design_from_dict(d.to_dict()) == d
+    >>> same, caught[0].category.__name__
+    (True, 'DeprecationWarning')
+    """
     from .families.base import Differentiator
 
     _deprecated("design_from_dict", "orthodiff.Differentiator.from_dict(d)")
@@ -157,13 +275,35 @@ def design_from_dict(d: dict, *, check: bool = True):
 
 
 def filter_to_dict(fir) -> dict:
-    """Deprecated: ``fir.to_dict()``."""
+    """Deprecated: ``fir.to_dict()``.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     old = filter_to_dict(f)
+    >>> old == f.to_dict(), str(caught[0].message)
+    (True, 'orthodiff.export.filter_to_dict is deprecated; use fir.to_dict()')
+    """
     _deprecated("filter_to_dict", "fir.to_dict()")
     return fir.to_dict()
 
 
 def fir_from_dict(d: dict):
-    """Deprecated: ``orthodiff.FIRFilter.from_dict(d)``."""
+    """Deprecated: ``orthodiff.FIRFilter.from_dict(d)``.
+
+    Examples
+    --------
+    >>> import warnings, numpy as np, orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     g = fir_from_dict(f.to_dict())
+    >>> bool(np.array_equal(g.taps, f.taps)), caught[0].category.__name__
+    (True, 'DeprecationWarning')
+    """
     from .discrete.fir import FIRFilter
 
     _deprecated("fir_from_dict", "orthodiff.FIRFilter.from_dict(d)")
@@ -171,13 +311,32 @@ def fir_from_dict(d: dict):
 
 
 def fir_to_c(fir, name: str) -> dict[str, str]:
-    """Deprecated: ``fir.to_c(name)``."""
+    """Deprecated: ``fir.to_c(name)``.
+
+    Parameters
+    ----------
+    fir : FIRFilter
+        The filter.
+    name : str
+        Prefix of the C files and symbols.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     src = fir_to_c(f, "djac")
+    >>> src == f.to_c("djac"), str(caught[0].message)
+    (True, 'orthodiff.export.fir_to_c is deprecated; use fir.to_c(name)')
+    """
     _deprecated("fir_to_c", "fir.to_c(name)")
     return fir.to_c(name)
 
 
 def check_c_name(name) -> str:
-    """Deprecated: :func:`orthodiff._c99.check_c_name`."""
+    """Former location of :func:`orthodiff._c99.check_c_name` (not in ``__all__``; it does
+    not warn)."""
     from ._c99 import check_c_name as check
 
     return check(name)
