@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+import argparse
 import csv
+import io
 import json
+import warnings
 
 import numpy as np
 import pytest
 
 import orthodiff as od
 from orthodiff.cli import main
+from orthodiff.cli.detection import SIMULATE_CHOICES
+from orthodiff.cli.identify import ESTIMATOR_CHOICES
+from orthodiff.cli.tune import add_tune_arguments, cli_tune
 
 
 def run(capsys, *argv):
@@ -251,3 +257,90 @@ def test_collision_and_bearing_commands(tmp_path, capsys):
                          "outer-race", "--json")
     assert code == 0, err
     assert json.loads(out)["ratio_max"] > 1
+
+
+# ----------------------------------------------------------------------------- tune
+
+
+def _parse_tune(argv):
+    p = argparse.ArgumentParser()
+    add_tune_arguments(p)
+    return p.parse_args(argv)
+
+
+def test_cli_tune_json_and_text():
+    a = _parse_tune(["--family", "hermite", "--json"])
+    d = cli_tune(a)
+    assert d["family"] == "hermite" and d["cost"] < 1e-5
+    json.dumps(d)
+    a = _parse_tune(["--family", "hermite", "--kappa", "0.98"])
+    text = cli_tune(a, stderr=io.StringIO())
+    assert "kappa=0.98" in text and "delay in samples" in text
+    with pytest.raises(ValueError, match="--kappa"):
+        cli_tune(_parse_tune(["--kappa", "x"]))
+
+
+def test_tune_command_passes_the_option_groups(capsys):
+    # the command builds the option objects: no DeprecationWarning, the bounds reach the tuner
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        code, out, err = run(capsys, "tune", "--family", "hermite", "--j-max", "-65",
+                             "--kn-max", "-60", "--seed", "2", "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["constraints"]["j_max"]["bound"] == -65 and s["seed"] == 2
+    assert s["constraints"]["kn_max"]["bound"] == -60
+    assert s["input"].startswith("shipped example")
+
+
+# ----------------------------------------------------------------------------- vocabulary
+
+
+@pytest.mark.parametrize("old", ["--implementation", "--realisation"])
+def test_realization_option_and_its_deprecated_spellings(capsys, old):
+    args = ["design", "--ts", "2e-4", "--family", "jacobi", "--cutoff", "2010.6", "--json"]
+    code, new_out, err = run(capsys, *args, "--realization", "recursive")
+    assert code == 0 and err == ""
+    assert json.loads(new_out)["implementation"] == "RecursiveJacobi"
+    code, old_out, err = run(capsys, *args, old, "recursive")
+    assert code == 0 and old_out == new_out
+    assert err == f"orthodiff: warning: {old} is deprecated; use --realization\n"
+    code, out, _ = run(capsys, "design", "--help")  # the aliases stay out of --help
+    assert code == 0 and "--realization" in out and old not in out
+
+
+def test_collision_realization_alias(capsys):
+    code, new_out, err = run(capsys, "collision", "--realization", "fir", "--json")
+    assert code == 0 and err == ""
+    code, old_out, err = run(capsys, "collision", "--realisation", "fir", "--json")
+    assert code == 0 and old_out == new_out and "--realisation is deprecated" in err
+    assert json.loads(new_out)["realisation"] == "fir"
+
+
+def test_response_of_a_state_variable_filter_reports_one_error_norm(capsys):
+    code, out, err = run(capsys, "response", "--family", "laguerre", "--alpha", "3",
+                         "--cutoff", "2010.6", "--ts", "2e-4", "--order", "1",
+                         "--realization", "svf", "--points", "20", "--json")
+    assert code == 0, err
+    s = json.loads(out)
+    f = od.Laguerre.from_cutoff(2010.6, alpha=3, N=1).state_variable_filter(2e-4, order=1)
+    assert s["error_norm_db"] == pytest.approx(f.error_norm())  # the highest order's J
+    assert s["design"]["implementation"] == "StateVariableFilter"
+
+
+def test_simulate_choices_are_the_fault_types():
+    from orthodiff.detection import FAULT_TYPES
+    from orthodiff.estimation import ESTIMATORS
+
+    assert SIMULATE_CHOICES == ("healthy",) + FAULT_TYPES
+    assert set(ESTIMATOR_CHOICES) == set(ESTIMATORS)
+
+
+def test_python_dash_m_runs_the_cli():
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "orthodiff.cli", "design", "--cutoff", "3"],
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and r.stderr == "orthodiff: error: design needs the sampling " \
+        "period --ts\n"

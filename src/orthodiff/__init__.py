@@ -29,17 +29,17 @@ __version__ = "0.1.0"
 
 _LAZY_MODULES = {
     "spectra", "plotting", "export", "streaming", "estimation", "detection", "adaptive",
-    "autotuning",
+    "tuning", "autotuning",  # autotuning: deprecated alias of tuning
     "io", "cli",
 }
 _LAZY_NAMES = {
-    "autotune": ("orthodiff.autotuning", "autotune"),
-    "AutotuneResult": ("orthodiff.autotuning", "AutotuneResult"),
-    "AutotuneComparison": ("orthodiff.autotuning", "AutotuneComparison"),
-    "AutotuneWarning": ("orthodiff.autotuning", "AutotuneWarning"),
+    "autotune": ("orthodiff.tuning", "autotune"),
+    "AutotuneResult": ("orthodiff.tuning", "AutotuneResult"),
+    "AutotuneComparison": ("orthodiff.tuning", "AutotuneComparison"),
+    "AutotuneWarning": ("orthodiff.tuning", "AutotuneWarning"),
     "AdaptiveDifferentiator": ("orthodiff.adaptive", "AdaptiveDifferentiator"),
-    "derivative_risk": ("orthodiff.autotuning", "derivative_risk"),
-    "kappa_p": ("orthodiff.autotuning", "kappa_p"),
+    "derivative_risk": ("orthodiff.tuning", "derivative_risk"),
+    "kappa_p": ("orthodiff.tuning", "kappa_p"),
     "error_norm": ("orthodiff.discrete.analysis", "error_norm"),
     "from_json": ("orthodiff.export", "from_json"),
     "FIRStream": ("orthodiff.discrete.fir", "FIRStream"),
@@ -52,6 +52,7 @@ _LAZY_NAMES = {
     "HighGainDifferentiator": ("orthodiff.discrete.svf", "HighGainDifferentiator"),
     "RecursiveJacobi": ("orthodiff.discrete.recursive", "RecursiveJacobi"),
     "StateOverflowError": ("orthodiff.discrete.recursive", "StateOverflowError"),
+    "QuantizationWarning": ("orthodiff.discrete.recursive", "QuantizationWarning"),
     "QuantisationWarning": ("orthodiff.discrete.recursive", "QuantisationWarning"),
 }
 

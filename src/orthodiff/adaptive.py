@@ -5,7 +5,7 @@ The thesis asks how the automatic tuning of section 3.4 can design adaptive diff
 exceeds a given threshold" (chapter 6).  :class:`AdaptiveDifferentiator` does exactly that:
 
 * it keeps the last ``window`` samples;
-* once the window is full it tunes a filter on it (:func:`orthodiff.autotuning.autotune`);
+* once the window is full it tunes a filter on it (:func:`orthodiff.tuning.autotune`);
 * every ``check_every`` samples it measures kappa_P (3.29) of the current filter's order-0
   companion over the window; when it leaves ``[kappa - band, kappa + band]`` it re-tunes on the
   window (``retune="scale"``: keep the shape, solve the scale again, falling back to a full
@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -30,10 +30,37 @@ from ._validation import OrthodiffWarning, check_choice, check_int, check_order,
 
 __all__ = ["AdaptiveDifferentiator", "SwitchEvent"]
 
+#: autotune's keywords (other than the ones the differentiator sets itself).
+_TUNE_KEYWORDS = ("N", "theta", "center", "constraints", "search", "realization", "progress")
+
 
 @dataclass(frozen=True)
 class SwitchEvent:
-    """One (re-)tuning: at sample ``index`` (0-based, counted from the first ``step``)."""
+    """One (re-)tuning: at sample ``index`` (0-based, counted from the first ``step``).
+
+    Attributes
+    ----------
+    index : int
+        The sample at which the new filter took over.
+    kappa_p_before, kappa_p_after : float
+        kappa_P (3.29) of the old filter on the window (NaN at the first tuning) and of the
+        new one.
+    params : dict
+        The new design's parameters.
+    delay : float
+        The new filter's delay (s).
+    window : int
+        The new filter's window (samples).
+    mode : {"initial", "scale", "full"}
+        The first tuning, a re-solve of the scale only, or a full search.
+
+    Examples
+    --------
+    >>> e = SwitchEvent(index=999, kappa_p_before=float("nan"), kappa_p_after=0.99,
+    ...                 params={"alpha": 3.0}, delay=2e-3, window=40, mode="initial")
+    >>> e.mode, e.window
+    ('initial', 40)
+    """
 
     index: int
     kappa_p_before: float
@@ -65,18 +92,23 @@ class AdaptiveDifferentiator:
     crossfade : int, optional
         Samples of the linear cross-fade at a switch (default 64; 0 switches hard).
     retune : {"scale", "full"}
+        What a re-tuning solves: the scale at the current shape (falling back to a full search
+        if that breaks a constraint) or a full search.
     **tune_kwargs
-        Passed to :func:`orthodiff.autotuning.autotune` (``N``, ``j_max``, ``max_delay``, ...).
+        Passed to :func:`orthodiff.tuning.autotune`: ``N``, ``theta``, ``center``,
+        ``constraints``, ``search``, ``realization`` (FIR only) and ``progress``; the former
+        flat keywords (``j_max=``, ``n_starts=``, ...) are accepted with a DeprecationWarning.
 
     Examples
     --------
     >>> import numpy as np
     >>> from orthodiff.adaptive import AdaptiveDifferentiator
+    >>> from orthodiff.tuning import SearchOptions
     >>> ts = 2e-4
     >>> t = np.arange(3000) * ts
     >>> y = np.sin(2 * np.pi * 10 * t) + 0.2 * np.sin(2 * np.pi * 80 * t)
     >>> ad = AdaptiveDifferentiator(ts, order=1, family="laguerre", kappa=0.995, window=1000,
-    ...                             n_starts=2, n_local=1, maxiter=15)
+    ...                             search=SearchOptions(n_starts=2, n_local=1, maxiter=15))
     >>> out = ad.process(y)
     >>> bool(np.isnan(out[:999]).all() and np.isfinite(out[1000:]).all())
     True
@@ -85,13 +117,14 @@ class AdaptiveDifferentiator:
     def __init__(self, ts: float, order: int = 1, family: str = "laguerre", kappa: float = 0.99,
                  *, band: float = 0.003, window: int = 2000, check_every: int | None = None,
                  crossfade: int = 64, retune: str = "scale", **tune_kwargs):
-        from .autotuning import FAMILIES, _check_kappa
+        from .tuning.options import resolve_options
+        from .tuning.problem import FAMILIES, check_kappa
 
         self.ts = check_positive("ts", ts)
         self.order = check_order(order)
         check_choice("family", family, FAMILIES)
         self.family = family
-        self.kappa = _check_kappa(kappa)
+        self.kappa = check_kappa(kappa)
         band = float(band)
         if not (0 < band < 1):
             raise ValueError(f"band={band!r} must lie in (0, 1)")
@@ -103,10 +136,16 @@ class AdaptiveDifferentiator:
         if retune not in ("scale", "full"):
             raise ValueError(f"retune={retune!r} must be 'scale' or 'full'")
         self.retune = retune
-        if "realization" in tune_kwargs and tune_kwargs["realization"] != "fir":
+        passed = {k: tune_kwargs.pop(k) for k in _TUNE_KEYWORDS if k in tune_kwargs}
+        constraints, search, realization = resolve_options(
+            passed.pop("constraints", None), passed.pop("search", None),
+            passed.pop("realization", "fir"), tune_kwargs, caller="AdaptiveDifferentiator")
+        if realization.kind != "fir":
             raise ValueError("the adaptive differentiator switches FIR filters "
                              "(realization='fir')")
-        self.tune_kwargs = dict(tune_kwargs)
+        #: The keyword arguments of every :func:`orthodiff.tuning.autotune` call.
+        self.tune_kwargs = {**passed, "constraints": constraints, "search": search,
+                            "realization": realization}
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -134,6 +173,14 @@ class AdaptiveDifferentiator:
 
     # ------------------------------------------------------------------ running
     def step(self, x: float) -> float:
+        """Take one sample; return the derivative estimate (NaN before the first tuning).
+
+        Examples
+        --------
+        >>> ad = AdaptiveDifferentiator(1e-3, window=100)
+        >>> ad.step(0.5)
+        nan
+        """
         x = float(x)
         if not math.isfinite(x):
             raise ValueError(f"sample {self._k} is {x!r}; the adaptive differentiator needs "
@@ -175,12 +222,12 @@ class AdaptiveDifferentiator:
         return float(np.dot(taps, recent))
 
     def _measure(self) -> float:
-        from .autotuning import kappa_p
+        from .tuning import kappa_p
 
         return kappa_p(self._filt0, np.asarray(self._hist))
 
     def _tune(self, mode: str, kp_before: float) -> None:
-        from .autotuning import autotune
+        from .tuning import autotune
 
         y = np.asarray(self._hist)
         res = None
@@ -205,7 +252,7 @@ class AdaptiveDifferentiator:
         d = res.differentiator
         self._filt0 = d.discretize(self.ts, 0, res.fir_filter.method,
                                    normalize=res.fir_filter.normalize,
-                                   tol=self.tune_kwargs.get("tol", 1e-4))
+                                   tol=self.tune_kwargs["realization"].tol)
         self.result = res
         self.events.append(SwitchEvent(index=self._k - 1, kappa_p_before=kp_before,
                                        kappa_p_after=res.kappa_p, params=d.params(),
@@ -213,16 +260,17 @@ class AdaptiveDifferentiator:
 
     def _rescale(self, y):
         """Same shape, new scale; None if it fails or breaks a constraint."""
-        from .autotuning import autotune
+        from .tuning import autotune
 
         p = self.result.differentiator.params()
         kw = dict(self.tune_kwargs)
+        search = kw["search"]
         if self.family == "jacobi":
-            kw["bounds"] = {"alpha": (p["alpha"] - 1e-9, p["alpha"] + 1e-9),
-                            "beta": (p["beta"] - 1e-9, p["beta"] + 1e-9)}
+            search = replace(search, bounds={"alpha": (p["alpha"] - 1e-9, p["alpha"] + 1e-9),
+                                             "beta": (p["beta"] - 1e-9, p["beta"] + 1e-9)})
         elif self.family == "laguerre":
-            kw["bounds"] = {"alpha": (p["alpha"] - 1e-9, p["alpha"] + 1e-9)}
-        kw.update(n_starts=0, n_local=1, maxiter=2)
+            search = replace(search, bounds={"alpha": (p["alpha"] - 1e-9, p["alpha"] + 1e-9)})
+        kw["search"] = replace(search, n_starts=0, n_local=1, maxiter=2)
         try:
             res = autotune(y, self.ts, order=self.order, family=self.family, kappa=self.kappa,
                            **kw)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from orthodiff.adaptive import AdaptiveDifferentiator
-from orthodiff.autotuning import kappa_p
+from orthodiff.tuning import SearchOptions, kappa_p
 
 TS = 2e-4
 CHANGE = 4000  # the 80 Hz component drops to 25 Hz here
-FAST = dict(n_starts=2, n_local=1, maxiter=12)
+FAST = SearchOptions(n_starts=2, n_local=1, maxiter=12)
 
 
 def _signal(n=7000, noise=0.0, seed=1):
@@ -23,7 +23,7 @@ def _signal(n=7000, noise=0.0, seed=1):
 
 def _run(y, **kw):
     ad = AdaptiveDifferentiator(TS, order=1, family="laguerre", kappa=0.99, window=1500,
-                                **FAST, **kw)
+                                search=FAST, **kw)
     return ad, ad.process(y)
 
 
@@ -68,7 +68,8 @@ def test_switch_without_a_jump(clean):
 def test_any_chunking_equals_step_by_step():
     y = _signal(n=5200, noise=0.02)
     _, whole = _run(y)
-    ad = AdaptiveDifferentiator(TS, order=1, family="laguerre", kappa=0.99, window=1500, **FAST)
+    ad = AdaptiveDifferentiator(TS, order=1, family="laguerre", kappa=0.99, window=1500,
+                                search=FAST)
     rng = np.random.default_rng(0)
     cuts = np.sort(rng.choice(np.arange(1, y.size), 12, replace=False))
     parts = [ad.process(c) for c in np.split(y, cuts)]

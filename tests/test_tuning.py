@@ -1,22 +1,38 @@
-"""Automatic tuning (thesis section 3.4): problem (3.30), its options, results, CLI helpers."""
+"""Automatic tuning (thesis section 3.4, orthodiff.tuning): problem (3.30), its option
+objects and deprecated flat keywords, results, progress."""
 
 from __future__ import annotations
 
-import argparse
+import importlib
 import io
 import json
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import orthodiff as od
-from orthodiff import autotuning as at
-from orthodiff.autotuning import AutotuneComparison, AutotuneResult, autotune, kappa_p
 from orthodiff.discrete.analysis import error_norm
 from orthodiff.discrete.fir import FIRFilter
+from orthodiff.tuning import (
+    KAPPA_RISK_FACTORS,
+    AutotuneComparison,
+    AutotuneResult,
+    AutotuneWarning,
+    Constraints,
+    Realization,
+    SearchOptions,
+    TerminalProgress,
+    autotune,
+    derivative_risk,
+    kappa_p,
+    suggest_kappa,
+)
+from orthodiff.tuning.measures import power_cutoff
+from orthodiff.tuning.problem import TuningProblem
 
-FAST = dict(n_starts=3, n_local=1, maxiter=15)
+FAST = SearchOptions(n_starts=3, n_local=1, maxiter=15)
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +42,7 @@ def sig():
 
 @pytest.fixture(scope="module")
 def lag(sig):
-    return autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99, **FAST)
+    return autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99, search=FAST)
 
 
 def _independent_kappa(res, y):
@@ -74,13 +90,9 @@ def test_kappa_p_decreases_with_the_scale(sig):
 
 
 def test_fast_fir_path_equals_discretize(sig):
-    kw = dict(y=sig.y, ts=sig.ts, order=1, kappa=0.99, N=1, theta="min-delay",
-              method="midpoint", normalize="poly", tol=1e-4, center=False, j_max=-60,
-              kn_max=-50, max_delay=None, disturbances=(), gd_band=None, gd_weights=(1, 1),
-              prefer="delay", max_window=1000, progress=None)
     for fam, shape, T in (("laguerre", (3.3,), 9.3e-4), ("hermite", (), 2.7e-3),
                           ("jacobi", (3.0, 5.0), 60 * sig.ts)):
-        prob = at._Problem(family=fam, bounds=[], **kw)
+        prob = TuningProblem(sig.y, sig.ts, 1, fam, 0.99, search=SearchOptions(max_window=1000))
         for order in (0, 1):
             fast = prob.fir(shape, T, order)
             ref = prob.make(shape, T).discretize(sig.ts, order)
@@ -95,8 +107,8 @@ def test_power_cutoff_of_an_ideal_split():
     ts = 1e-3
     t = np.arange(1000) * ts
     y = 5 * np.sin(2 * np.pi * 10 * t) + np.sin(2 * np.pi * 80 * t)
-    assert at._power_cutoff(y, ts, 0.95) == pytest.approx(2 * np.pi * 10, rel=1e-9)
-    assert at._power_cutoff(y, ts, 0.99) == pytest.approx(2 * np.pi * 80, rel=1e-9)
+    assert power_cutoff(y, ts, 0.95) == pytest.approx(2 * np.pi * 10, rel=1e-9)
+    assert power_cutoff(y, ts, 0.99) == pytest.approx(2 * np.pi * 80, rel=1e-9)
 
 
 # ----------------------------------------------------------------------------- (3.30)
@@ -119,7 +131,7 @@ def test_laguerre_solves_330(sig, lag):
 
 @pytest.mark.parametrize("family", ["jacobi", "hermite"])
 def test_other_families_reach_kappa(sig, family):
-    r = autotune(sig.y, sig.ts, order=1, family=family, kappa=0.99, **FAST)
+    r = autotune(sig.y, sig.ts, order=1, family=family, kappa=0.99, search=FAST)
     assert r.cost < 1e-5
     assert r.feasible
     assert error_norm(r.filter) <= -60 + 1e-6
@@ -130,8 +142,8 @@ def test_other_families_reach_kappa(sig, family):
 
 
 def test_second_order_and_kappa_098(sig):
-    r99 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.99, **FAST)
-    r98 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.98, **FAST)
+    r99 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.99, search=FAST)
+    r98 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.98, search=FAST)
     assert r99.cost < 1e-5 and r98.cost < 1e-5
     assert r99.differentiator.alpha > 1  # order 2 needs alpha > 1
     # "reducing the cutoff frequencies is required to attenuate the signals more" (3.4.2)
@@ -139,31 +151,35 @@ def test_second_order_and_kappa_098(sig):
 
 
 def test_tightening_j_max_moves_the_solution(sig, lag):
-    tight = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99, j_max=-70, **FAST)
+    tight = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99,
+                     constraints=Constraints(j_max=-70), search=FAST)
     assert tight.error_norm_db <= -70 + 1e-6
     assert tight.differentiator.alpha > lag.differentiator.alpha  # steeper stop band
     assert tight.delay > lag.delay  # the price
 
 
 def test_max_delay_bound(sig):
-    free = autotune(sig.y, sig.ts, order=1, family="laguerre", prefer="noise", **FAST)
+    noise = replace(FAST, prefer="noise")
+    free = autotune(sig.y, sig.ts, order=1, family="laguerre", search=noise)
     bound = 0.8 * free.delay
-    lim = autotune(sig.y, sig.ts, order=1, family="laguerre", prefer="noise",
-                   max_delay=bound, **FAST)
+    lim = autotune(sig.y, sig.ts, order=1, family="laguerre", search=noise,
+                   constraints=Constraints(max_delay=bound))
     assert lim.delay <= bound * (1 + 1e-9) < free.delay
     assert lim.constraints["max_delay"]["ok"]
     g = lambda r: float(np.sum(r.filter.taps ** 2))  # noqa: E731
     assert g(lim) >= g(free) * (1 - 1e-9)  # the noise-minimal point was cut off
     with pytest.raises(ValueError, match=r"relax .*max_delay=.*smallest delay of an admissible"):
-        autotune(sig.y, sig.ts, order=1, family="laguerre", max_delay=4 * sig.ts, **FAST)
+        autotune(sig.y, sig.ts, order=1, family="laguerre",
+                 constraints=Constraints(max_delay=4 * sig.ts), search=FAST)
 
 
 def test_disturbance_attenuation(sig):
     w = 5000.0  # rad/s, a disturbance in the stop band (the eigenmode of section 4.1)
-    free = autotune(sig.y, sig.ts, order=1, family="laguerre", **FAST)
+    free = autotune(sig.y, sig.ts, order=1, family="laguerre", search=FAST)
     a_free = free.differentiator.attenuation(w, n=1, db=True)
     bound = a_free - 10.0
-    r = autotune(sig.y, sig.ts, order=1, family="laguerre", disturbances=[(w, bound)], **FAST)
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre",
+                 constraints=Constraints(disturbances=[(w, bound)]), search=FAST)
     assert r.differentiator.attenuation(w, n=1, db=True) <= bound + 1e-9
     assert r.constraints[f"disturbance@{w:g}"]["ok"]
     assert r.cost < 1e-5
@@ -172,16 +188,18 @@ def test_disturbance_attenuation(sig):
 def test_group_delay_penalty_reduces_the_variance(sig):
     band = (0.0, 600.0)
     w = np.linspace(*band, 33)
-    kw = dict(order=1, family="jacobi", n_starts=6, n_local=2, maxiter=30)
-    base = autotune(sig.y, sig.ts, group_delay_band=band, group_delay_weights=(0, 0), **kw)
-    pen = autotune(sig.y, sig.ts, group_delay_band=band, group_delay_weights=(0, 1e3), **kw)
+    kw = dict(order=1, family="jacobi", search=SearchOptions(n_starts=6, n_local=2, maxiter=30))
+    base = autotune(sig.y, sig.ts, **kw, constraints=Constraints(group_delay_band=band,
+                                                                 group_delay_weights=(0, 0)))
+    pen = autotune(sig.y, sig.ts, **kw, constraints=Constraints(group_delay_band=band,
+                                                                group_delay_weights=(0, 1e3)))
     v = lambda r: float(np.var(r.differentiator.group_delay(w)))  # noqa: E731
     assert v(pen) < v(base)
     assert pen.cost < 1e-5 and pen.delay >= base.delay  # the delay-minimal point had more
 
 
 def test_integer_alpha_and_iir(sig, lag):
-    r = autotune(sig.y, sig.ts, order=1, family="laguerre", realization="iir", **FAST)
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", realization="iir", search=FAST)
     from orthodiff.discrete.iir import IIRFilter
 
     assert isinstance(r.filter, IIRFilter)
@@ -199,19 +217,20 @@ def test_integer_alpha_and_iir(sig, lag):
 
 
 def test_deterministic_for_a_seed(sig):
-    kw = dict(order=1, family="jacobi", n_starts=2, n_local=1, maxiter=10)
-    a = autotune(sig.y, sig.ts, seed=3, **kw)
-    b = autotune(sig.y, sig.ts, seed=3, **kw)
+    opts = SearchOptions(seed=3, n_starts=2, n_local=1, maxiter=10)
+    a = autotune(sig.y, sig.ts, order=1, family="jacobi", search=opts)
+    b = autotune(sig.y, sig.ts, order=1, family="jacobi", search=opts)
     assert a.params == b.params and a.kappa_p == b.kappa_p
-    de1 = autotune(sig.y, sig.ts, order=1, family="laguerre", strategy="differential_evolution",
-                   seed=1, maxiter=3, popsize=3, n_local=1)
-    de2 = autotune(sig.y, sig.ts, order=1, family="laguerre", strategy="differential_evolution",
-                   seed=1, maxiter=3, popsize=3, n_local=1)
+    de = SearchOptions(strategy="differential_evolution", seed=1, maxiter=3, popsize=3,
+                       n_local=1)
+    de1 = autotune(sig.y, sig.ts, order=1, family="laguerre", search=de)
+    de2 = autotune(sig.y, sig.ts, order=1, family="laguerre", search=de)
     assert de1.params == de2.params and de1.cost < 1e-5
 
 
 def test_local_solutions_are_reported(sig):
-    r = autotune(sig.y, sig.ts, order=1, family="laguerre", n_starts=6, n_local=3, maxiter=15)
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre",
+                 search=SearchOptions(n_starts=6, n_local=3, maxiter=15))
     sols = r.local_solutions
     assert sols[0]["shape"][0] == pytest.approx(r.differentiator.alpha)
     for s in sols[1:]:
@@ -219,7 +238,7 @@ def test_local_solutions_are_reported(sig):
 
 
 def test_family_all_table_and_json(sig):
-    r = autotune(sig.y, sig.ts, order=1, family="all", **FAST)
+    r = autotune(sig.y, sig.ts, order=1, family="all", search=FAST)
     assert isinstance(r, AutotuneComparison)
     assert set(r.results) == {"jacobi", "laguerre", "hermite"}
     assert r.best is min(r, key=lambda x: x.objective)
@@ -242,20 +261,20 @@ def test_kappa_auto_and_center():
     t = np.arange(2000) * ts
     x = 1.0 + np.sin(2 * np.pi * 2 * t)
     y = x + 0.05 * rng.standard_normal(t.size)
-    k = at.suggest_kappa(y, ts)
+    k = suggest_kappa(y, ts)
     noise_share = 0.05**2 / np.var(y)
     assert k == pytest.approx(1 - noise_share, abs=0.3 * noise_share)
     with warnings.catch_warnings():
         # a slow signal: kappa_P(T) changes little between window lengths, the root may fall
         # on a jump (the tuner says so with an AutotuneWarning)
-        warnings.simplefilter("ignore", at.AutotuneWarning)
-        r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, **FAST)
+        warnings.simplefilter("ignore", AutotuneWarning)
+        r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, search=FAST)
     assert r.kappa == pytest.approx(k)
     assert r.cost < 1e-4 and r.feasible
     # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred
     with pytest.raises(ValueError, match="max_window"):
-        autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, **FAST)
-    half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, **FAST)
+        autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, search=FAST)
+    half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, search=FAST)
     assert half.cost < 1e-4
 
 
@@ -273,42 +292,29 @@ def test_kappa_auto_and_center():
         (None, {"kappa": 1.5}, r"kappa=1.5 must lie in \(0, 1\]"),
         (None, {"kappa": "big"}, "kappa='big'"),
         (None, {"family": "chebyshev"}, "family='chebyshev'"),
-        (None, {"family": "jacobi", "integer_alpha": True}, "Laguerre"),
-        (None, {"bounds": {"alpha": (0.5, 3.0)}, "family": "laguerre", "order": 2},
-         "must exceed order-1"),
-        (None, {"disturbances": [(1e9, -40)]}, "Nyquist"),
+        (None, {"family": "jacobi", "constraints": Constraints(integer_alpha=True)}, "Laguerre"),
+        (None, {"search": replace(FAST, bounds={"alpha": (0.5, 3.0)}), "family": "laguerre",
+                "order": 2}, "must exceed order-1"),
+        (None, {"constraints": Constraints(disturbances=[(1e9, -40)])}, "Nyquist"),
+        (None, {"constraints": Constraints(group_delay_band=(0, 1e9))}, "pi/ts"),
+        (None, {"realization": "svf"}, "realization='svf'"),
+        (None, {"jmax": -70}, r"unknown keyword\(s\) \['jmax'\]"),
+        (None, {"search": FAST, "seed": 3}, "search= and the keyword"),
+        (None, {"constraints": {"j_max": -70}}, "must be a Constraints"),
     ],
 )
 def test_bad_inputs(sig, y, kw, msg):
     y = sig.y if y is None else y
     with pytest.raises(ValueError, match=msg):
-        autotune(y, sig.ts, **{"order": 1, **FAST, **kw})
+        autotune(y, sig.ts, **{"order": 1, "search": FAST, **kw})
 
 
 def test_unreachable_kappa_names_the_window(sig):
     with pytest.raises(ValueError, match="max_window"):
-        autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.05, **FAST)
+        autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.05, search=FAST)
 
 
-# ----------------------------------------------------------------------------- CLI helpers
-
-
-def _parse(argv):
-    p = argparse.ArgumentParser()
-    at.add_tune_arguments(p)
-    return p.parse_args(argv)
-
-
-def test_cli_tune_json_and_text():
-    a = _parse(["--family", "hermite", "--json"])
-    d = at.cli_tune(a)
-    assert d["family"] == "hermite" and d["cost"] < 1e-5
-    json.dumps(d)
-    a = _parse(["--family", "hermite", "--kappa", "0.98"])
-    text = at.cli_tune(a, stderr=io.StringIO())
-    assert "kappa=0.98" in text and "delay in samples" in text
-    with pytest.raises(ValueError, match="--kappa"):
-        at.cli_tune(_parse(["--kappa", "x"]))
+# ----------------------------------------------------------------------------- progress
 
 
 class _FakeTTY(io.StringIO):
@@ -318,11 +324,11 @@ class _FakeTTY(io.StringIO):
 
 def test_progress_only_on_a_tty_after_a_second():
     s = io.StringIO()
-    p = at.TerminalProgress(s, after=1.0)
+    p = TerminalProgress(s, after=1.0)
     p(10, 5.0)
     assert s.getvalue() == "" and not p.enabled
     tty = _FakeTTY()
-    p = at.TerminalProgress(tty, after=1.0)
+    p = TerminalProgress(tty, after=1.0)
     p(10, 0.5)
     assert tty.getvalue() == ""
     p(20, 1.5)
@@ -338,7 +344,7 @@ def test_derivative_risk_of_white_noise_is_the_noise_gain():
     # pure white noise: E[R] = s2 * sum(taps^2) (Parseval), the signal terms vanish
     y = 0.5 * np.random.default_rng(3).standard_normal(2**14)
     f = od.Jacobi(alpha=2, beta=2, N=1, T=20e-3).discretize(1e-3, order=1)
-    r = at.derivative_risk(f, y)
+    r = derivative_risk(f, y)
     assert r == pytest.approx(0.25 * np.sum(f.taps**2), rel=0.08)
 
 
@@ -353,7 +359,7 @@ def test_derivative_risk_plus_derivative_power_is_the_mse(sig):
         f = od.Jacobi(alpha=2, beta=2, N=1, T=L * sig.ts).discretize(sig.ts, order=1)
         err = (f.apply(sig.y) - sig.derivative(1, f.delay))[L:]
         mse.append(np.mean(err**2))
-        risk.append(at.derivative_risk(f, sig.y))
+        risk.append(derivative_risk(f, sig.y))
     mse, risk = np.array(mse), np.array(risk)
     assert np.all(np.abs(risk + power - mse) < 0.015 * power)
     assert np.argmin(risk) == np.argmin(mse) == 1
@@ -361,15 +367,17 @@ def test_derivative_risk_plus_derivative_power_is_the_mse(sig):
 
 
 def test_kappa_risk_picks_the_smallest_estimated_error(sig):
-    r = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="risk", center=True, **FAST)
-    share = 1 - at.suggest_kappa(sig.y, sig.ts)
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="risk", center=True,
+                 search=FAST)
+    share = 1 - suggest_kappa(sig.y, sig.ts)
     assert [k for k, _ in r.kappa_scan] == pytest.approx(
-        [1 - c * share for c in at.KAPPA_RISK_FACTORS])
+        [1 - c * share for c in KAPPA_RISK_FACTORS])
     assert r.risk == min(v for _, v in r.kappa_scan)
     assert (r.kappa, r.risk) in r.kappa_scan
-    assert r.risk == pytest.approx(at.derivative_risk(r.filter, sig.y))
+    assert r.risk == pytest.approx(derivative_risk(r.filter, sig.y))
     assert "derivative risk" in str(r) and json.loads(r.to_json())["kappa_scan"]
-    auto = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="auto", center=True, **FAST)
+    auto = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="auto", center=True,
+                    search=FAST)
 
     def rmse(res):
         return np.sqrt(np.mean((res.filter.apply(sig.y) - sig.derivative(1, res.delay))
@@ -377,26 +385,113 @@ def test_kappa_risk_picks_the_smallest_estimated_error(sig):
 
     # kappa="auto" (= 1 - share) smooths too little for a derivative: 37 vs 18 here
     assert rmse(r) < 0.6 * rmse(auto)
-    both = autotune(sig.y, sig.ts, order=1, family="all", kappa="risk", center=True, **FAST)
+    both = autotune(sig.y, sig.ts, order=1, family="all", kappa="risk", center=True,
+                    search=FAST)
     assert both.best.risk == min(x.risk for x in both)
 
 
 def test_kappa_risk_is_deterministic_and_refines_only_the_best_kappa(sig, monkeypatch):
+    # the scan calls the internal tuner once per candidate kappa (and once to refine)
+    from orthodiff.tuning import search as search_module
+
     calls = []
-    orig = at.autotune
+    orig = search_module.tune
 
     def spy(*a, **kw):
-        if kw.get("kappa") != "risk":
-            calls.append((kw["kappa"], kw.get("n_starts"), kw.get("n_local")))
+        if kw["kappa"] != "risk":
+            calls.append((kw["kappa"], kw["search"].n_starts, kw["search"].n_local))
         return orig(*a, **kw)
 
-    monkeypatch.setattr(at, "autotune", spy)
-    a = at.autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", center=True, **FAST)
+    monkeypatch.setattr(search_module, "tune", spy)
+    a = autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", center=True, search=FAST)
     n_first = len(calls)
-    b = at.autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", center=True, **FAST)
+    b = autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", center=True, search=FAST)
     assert a.kappa_scan == b.kappa_scan and np.array_equal(a.filter.taps, b.filter.taps)
     # one cheap tuning per candidate kappa, then one full tuning at the kappa of least risk
     first = calls[:n_first]
-    assert len(first) == len(at.KAPPA_RISK_FACTORS) + 1
-    assert all(c[1] == 0 for c in first[:-1]) and first[-1][1] == FAST["n_starts"]
+    assert len(first) == len(KAPPA_RISK_FACTORS) + 1
+    assert all(c[1] == 0 for c in first[:-1]) and first[-1][1] == FAST.n_starts
     assert first[-1][0] == a.kappa == min(a.kappa_scan, key=lambda e: e[1])[0]
+
+
+# ----------------------------------------------------------------------------- option objects
+
+
+def _same(a, b):
+    """Two results equal in everything but the wall time."""
+    da, db = a.to_dict(), b.to_dict()
+    da.pop("seconds"), db.pop("seconds")
+    return da == db
+
+
+def test_option_objects_check_their_values():
+    assert Constraints().j_max == -60.0 and Constraints().kn_max == -50.0
+    c = Constraints(disturbances=[[5000, -40]], group_delay_weights=[0, 1])
+    assert c.disturbances == ((5000.0, -40.0),) and c.group_delay_weights == (0.0, 1.0)
+    for kw, msg in (({"j_max": float("nan")}, "must be finite"),
+                    ({"max_delay": -1.0}, "max_delay=-1.0 must be > 0"),
+                    ({"disturbances": [5000]}, "must be a pair"),
+                    ({"group_delay_band": (10, 5)}, "0 <= w1 < w2"),
+                    ({"group_delay_weights": (1, -1)}, "two numbers >= 0")):
+        with pytest.raises(ValueError, match=msg):
+            Constraints(**kw)
+    for kw, msg in (({"prefer": "speed"}, "prefer='speed'"),
+                    ({"n_local": 0}, "n_local=0"),
+                    ({"seed": 1.5}, "seed=1.5"),
+                    ({"n_starts": -1}, "n_starts=-1"),
+                    ({"max_window": 0}, "max_window=0")):
+        with pytest.raises(ValueError, match=msg):
+            SearchOptions(**kw)
+    with pytest.raises(ValueError, match="realization='svf'"):
+        Realization("svf")
+    with pytest.raises(Exception, match="cannot assign"):
+        FAST.seed = 4  # frozen
+
+
+def test_deprecated_flat_keywords_give_the_same_result(sig):
+    new = autotune(sig.y, sig.ts, order=1, family="laguerre",
+                   constraints=Constraints(j_max=-62, kn_max=-55),
+                   search=SearchOptions(prefer="noise", seed=2, n_starts=3, n_local=1,
+                                        maxiter=15),
+                   realization=Realization(normalize="doe", tol=2e-4))
+    with pytest.warns(DeprecationWarning) as rec:
+        old = autotune(sig.y, sig.ts, order=1, family="laguerre", j_max=-62, kn_max=-55,
+                       prefer="noise", seed=2, n_starts=3, n_local=1, maxiter=15,
+                       normalize="doe", tol=2e-4)
+    assert _same(new, old)
+    msg = str(rec[0].message)
+    assert len(rec) == 1
+    for part in ("constraints=Constraints(j_max=..., kn_max=...)",
+                 "search=SearchOptions(prefer=..., seed=..., n_starts=...",
+                 "realization=Realization(normalize=..., tol=...)"):
+        assert part in msg
+    # realization="iir" with the former iir_method keyword, and the risk scan
+    with pytest.warns(DeprecationWarning, match="Realization\\(iir_method"):
+        old = autotune(sig.y, sig.ts, family="laguerre", realization="iir",
+                       iir_method="zoh", search=FAST)
+    new = autotune(sig.y, sig.ts, family="laguerre", search=FAST,
+                   realization=Realization("iir", iir_method="zoh"))
+    assert _same(new, old) and new.filter.method == "zoh"
+    with pytest.warns(DeprecationWarning, match="n_starts"):
+        old = autotune(sig.y, sig.ts, family="hermite", kappa="risk", center=True, n_starts=3)
+    new = autotune(sig.y, sig.ts, family="hermite", kappa="risk", center=True,
+                   search=SearchOptions(n_starts=3))
+    assert old.kappa_scan == new.kappa_scan and _same(new, old)
+
+
+def test_public_names_and_the_deprecated_module():
+    import orthodiff.tuning as tuning
+
+    for name in ("autotune", "AutotuneResult", "AutotuneComparison", "AutotuneWarning",
+                 "kappa_p", "derivative_risk"):
+        assert getattr(od, name) is getattr(tuning, name)
+    import orthodiff.autotuning as shim
+
+    with pytest.warns(DeprecationWarning, match="orthodiff.tuning"):
+        importlib.reload(shim)
+    assert shim.autotune is autotune and shim.KAPPA_RISK_FACTORS is KAPPA_RISK_FACTORS
+    from orthodiff.cli import tune as cli_tune_module
+
+    assert shim.cli_tune is cli_tune_module.cli_tune
+    with pytest.raises(AttributeError):
+        shim._Problem  # noqa: B018

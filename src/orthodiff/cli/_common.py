@@ -1,0 +1,216 @@
+"""What the commands share: reading the input signal, the design options and the filter they
+build, the summary of a filter, writing new files and the deprecated option spellings.
+
+Nothing here imports numpy-heavy modules at import time: building the parser stays cheap.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+__all__ = [
+    "EXAMPLE_CUTOFF",
+    "EXAMPLE_INPUT",
+    "REALIZATIONS",
+    "DeprecatedAlias",
+    "add_design_args",
+    "build",
+    "design_kwargs",
+    "new_figure",
+    "print_summary",
+    "read_signal",
+    "summary",
+    "theta",
+    "write_new",
+]
+
+EXAMPLE_CUTOFF = 8 * math.pi * 80  # the thesis' omega_0 = 2010.6 rad/s
+#: How the JSON outputs name the shipped example when no INPUT is given.
+EXAMPLE_INPUT = "shipped example (thesis Example 3.8, synthetic)"
+#: The values of ``--realization``.
+REALIZATIONS = ("fir", "iir", "recursive", "svf")
+
+
+class DeprecatedAlias(argparse.Action):
+    """An option spelling kept for one release: stores like the new option and prints one
+    deprecation line on stderr naming the new spelling (the first option string of the
+    destination's visible option)."""
+
+    def __init__(self, option_strings, dest, new=None, **kw):
+        self.new = new or "--" + dest.replace("_", "-")
+        super().__init__(option_strings, dest, **kw)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"orthodiff: warning: {option_string} is deprecated; use {self.new}",
+              file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+def theta(s: str):
+    """``--theta``: 'min-delay', 'delay-free' or a number."""
+    if s in ("min-delay", "delay-free"):
+        return s
+    try:
+        return float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"theta={s!r} must be a number, 'min-delay' or 'delay-free'"
+        ) from None
+
+
+def add_design_args(p: argparse.ArgumentParser) -> None:
+    """The design and realisation options of ``differentiate``, ``design`` and ``response``."""
+    g = p.add_argument_group("design")
+    g.add_argument("--family", default="jacobi", choices=("jacobi", "laguerre", "hermite"))
+    g.add_argument("--order", type=int, default=1, help="derivative order n (default 1)")
+    c = g.add_mutually_exclusive_group()
+    c.add_argument("--cutoff", type=float, help="cutoff frequency in rad/s")
+    c.add_argument("--cutoff-hz", type=float, help="cutoff frequency in Hz")
+    c.add_argument("--T", type=float, help="window / scale parameter T in seconds")
+    g.add_argument("--alpha", type=float, help="Jacobi/Laguerre alpha (default max(3, order))")
+    g.add_argument("--beta", type=float, help="Jacobi beta (default max(3, order))")
+    g.add_argument("--N", type=int, help="polynomial degree N (default 1)")
+    g.add_argument("--theta", type=theta, help="'min-delay' (default), 'delay-free' or a float")
+    g.add_argument("--mu", type=float, help="Hermite centre mu in seconds (default: automatic)")
+    g.add_argument("--method", default="midpoint",
+                   choices=("midpoint", "trapezoidal", "zoh", "foh"), help="quadrature rule")
+    g.add_argument("--normalize", default="poly", choices=("poly", "doe", "moment", "none"),
+                   help="tap correction (default poly: exact for polynomials of degree <= n)")
+    g.add_argument("--tol", type=float, default=1e-4,
+                   help="truncation tolerance of infinite kernels (default 1e-4)")
+    g.add_argument("--realization", default="fir", choices=REALIZATIONS,
+                   help="realization: FIR (any design), IIR or state-variable filter (Laguerre, "
+                   "integer alpha), recursive (Jacobi, integer alpha and beta)")
+    g.add_argument("--implementation", "--realisation", dest="realization", choices=REALIZATIONS,
+                   action=DeprecatedAlias, help=argparse.SUPPRESS)
+    g.add_argument("--iir-method", default="bilinear",
+                   choices=("bilinear", "euler", "backward_diff", "zoh", "foh"),
+                   help="discretisation of the IIR / state-variable realisation")
+    g.add_argument("--prewarp", type=float, help="bilinear prewarping frequency in rad/s")
+    g.add_argument("--bits", type=int, help="fractional bits of the recursive coefficients")
+    g.add_argument("--lsb", type=float, help="input quantisation step of the recursive filter")
+    g.add_argument("--input-bits", type=int, default=16,
+                   help="ADC width of the recursive filter's integer input (default 16)")
+
+
+def design_kwargs(a) -> dict:
+    """The shape options given on the command line (``alpha``, ``beta``, ``N``, ...)."""
+    return {k: getattr(a, k) for k in ("alpha", "beta", "N", "theta", "mu")
+            if getattr(a, k) is not None}
+
+
+def build(a, ts: float, default_cutoff: float | None = None):
+    """The design of the parsed options ``a`` and its ``--realization`` at ``ts``: (d, f)."""
+    from ..api import design
+
+    cutoff = a.cutoff
+    if cutoff is None and a.cutoff_hz is None and a.T is None:
+        if default_cutoff is None:
+            raise ValueError("give the bandwidth: --cutoff (rad/s), --cutoff-hz or --T")
+        cutoff = default_cutoff
+    d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
+               **design_kwargs(a))
+    normalize = None if a.normalize == "none" else a.normalize
+    kind = a.realization
+    if kind == "fir":
+        f = d.discretize(ts, order=a.order, method=a.method, tol=a.tol, normalize=normalize)
+    elif kind in ("iir", "svf"):
+        if d.family != "laguerre":
+            raise ValueError(f"--realization {kind} needs --family laguerre (got {d.family})")
+        if kind == "iir":
+            f = d.to_iir(ts, order=a.order, method=a.iir_method, prewarp=a.prewarp)
+        else:
+            f = d.state_variable_filter(ts, order=a.order, method=a.iir_method,
+                                        prewarp=a.prewarp)
+    else:
+        if d.family != "jacobi":
+            raise ValueError(f"--realization recursive needs --family jacobi (got {d.family})")
+        kw = {"bits": a.bits} if a.bits is not None else {}
+        kw["input_bits"] = a.input_bits
+        if a.lsb is not None:
+            kw["lsb"] = a.lsb
+        f = d.to_recursive(ts, order=a.order, method=a.method, normalize=normalize, **kw)
+    return d, f
+
+
+def summary(d, f) -> dict:
+    """The JSON-ready description of the filter ``f`` realising the design ``d``."""
+    r = f.differentiator or d
+    return {
+        "family": r.family,
+        "parameters": r.params(),
+        "T": r.T,
+        "theta": r.theta,
+        "theta_mode": r.theta_mode,
+        "cutoff": r.cutoff,
+        "cutoff_hz": r.cutoff_hz,
+        "order": f.order,
+        "implementation": type(f).__name__,
+        "method": getattr(f, "method", None),
+        "normalize": getattr(f, "normalize", None),
+        "ts": f.ts,
+        "delay": f.delay,
+        "delay_samples": f.delay_samples,
+        "window": getattr(f, "window", None),
+        "degree_of_exactness": r.degree_of_exactness(f.order),
+        "cost": f.cost().to_dict(),
+    }
+
+
+def print_summary(s: dict, out) -> None:
+    """The text form of :func:`summary` on ``out``."""
+    p = ", ".join(f"{k}={v}" for k, v in s["parameters"].items())
+    how = s["method"] or ""
+    print(f"{s['family']} differentiator ({p}), order {s['order']}, {s['implementation']} "
+          f"{how}", file=out)
+    print(f"  realised T      {s['T']:.6g} s   theta {s['theta']:.6g} ({s['theta_mode']})",
+          file=out)
+    print(f"  cutoff          {s['cutoff']:.6g} rad/s ({s['cutoff_hz']:.6g} Hz)", file=out)
+    print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} samples", file=out)
+    win = f"{s['window']} samples" if s.get("window") is not None else "infinite (recursive)"
+    print(f"  window          {win}   degree of exactness {s['degree_of_exactness']}", file=out)
+    c = s["cost"]
+    print(f"  cost per sample {c['multiplications']} mult + {c['additions']} add, storage "
+          f"{c['coefficients']} coefficients, {c['past_inputs']} inputs, "
+          f"{c['past_outputs']} outputs", file=out)
+
+
+def new_figure(**kw):
+    """A matplotlib Figure drawn off screen (no pyplot state, no backend switch), for the
+    ``--plot`` options; an ImportError with the install hint if matplotlib is missing."""
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:
+        raise ImportError("--plot needs matplotlib: pip install matplotlib (or "
+                          "orthodiff[plot])") from exc
+    return Figure(**kw)
+
+
+def read_signal(a):
+    """The signal of ``a.input`` (CSV/NPY, ``--column``, ``--time-column``, ``--ts``) or, with
+    no INPUT, the shipped example: ``(example or None, t, y, ts, column)``."""
+    if a.input is None:
+        from ..examples import two_sines
+
+        if a.column or a.time_column:
+            raise ValueError("--column/--time-column need an INPUT file")
+        sig = two_sines()
+        if a.ts is not None and a.ts != sig.ts:
+            raise ValueError(f"the shipped example is sampled at ts={sig.ts}; drop --ts")
+        return sig, sig.t, sig.y, sig.ts, "y"
+    from ..io import read_table, select_signal
+
+    table = read_table(a.input)
+    t, y, ts, column = select_signal(table, a.column, a.time_column, a.ts)
+    return None, t, y, ts, column
+
+
+def write_new(path: str, text: str, force: bool) -> None:
+    """Write ``text`` to ``path``, refusing to replace a file unless ``force``."""
+    try:
+        with open(path, "w" if force else "x") as fh:
+            fh.write(text)
+    except FileExistsError:
+        raise ValueError(f"{path!r} exists; choose another output or pass --force") from None

@@ -1,0 +1,365 @@
+"""``orthodiff bearing fit|monitor`` and ``orthodiff collision``: the commands and the
+functions behind them.
+
+Each function returns a JSON-ready dict (and :func:`format_report` turns one into text), so
+the command only parses arguments.  With no file, the shipped simulators provide the data.
+Sampling rates are given in Hz on the command line (``--fs``, as the data sheets state them)
+and passed to the library as periods ``ts = 1 / fs``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+from .._validation import check_choice, warn
+from ._common import DeprecatedAlias
+
+__all__ = ["SIMULATE_CHOICES", "bearing_fit", "bearing_monitor", "collision", "format_report"]
+
+#: The records ``bearing monitor --simulate`` can make: healthy and the bearing's
+#: ``FAULT_TYPES`` (spelled out so that building the parser imports no detection code).
+SIMULATE_CHOICES = ("healthy", "outer-race", "inner-race", "ball")
+
+
+def _period(fs):
+    return None if fs is None else 1.0 / float(fs)
+
+
+def _load(path, fs, rpm, channel):
+    from ..detection.readers import read_record
+
+    rec = read_record(path, ts=_period(fs), rpm=rpm)
+    return rec, rec.channel(channel)
+
+
+def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
+                channel: str | None = None, out=None, identify_seconds: float = 0.25,
+                k: float = 4.0, seed: int = 0) -> dict:
+    """``orthodiff bearing fit``: identify p0..p3 of a fault-free record and fit the threshold.
+
+    The model (4.7) is identified on the first ``identify_seconds`` of the record and the
+    threshold (``k`` standard deviations, one-sided) fitted on the rest (at least one second);
+    ``path=None`` uses 6.25 s of the healthy simulator.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        CWRU ``.mat``, PRONOSTIA CSV or Parquet record.
+    fs : float, optional
+        Sampling rate in Hz (overrides the file's).
+    rpm : float, optional
+        Shaft speed (required if the file does not state it).
+    channel : str, optional
+        Channel name (e.g. ``"DE"``).
+    out : str or Path, optional
+        Write the model JSON here.
+    identify_seconds, k, seed
+        Identification length, threshold factor and the simulator's seed.
+
+    Returns
+    -------
+    dict
+        ``source``, ``fs``, ``rpm``, ``p``, ``threshold``, ``diagnostics``, ``model`` (the path
+        written, or None).
+
+    Examples
+    --------
+    >>> info = bearing_fit(identify_seconds=0.25)
+    >>> info["source"], len(info["p"]), info["model"]
+    ('simulator (healthy)', 4, None)
+    """
+    model, info = _fit(path, fs=fs, rpm=rpm, channel=channel, identify_seconds=identify_seconds,
+                       k=k, seed=seed)
+    if out is not None:
+        Path(out).write_text(model.to_json(indent=2))
+    info["model"] = None if out is None else str(out)
+    return info
+
+
+def _fit(path, *, fs, rpm, channel, identify_seconds, k, seed):
+    from ..detection.bearing import BearingSimulator, fit_bearing_model
+
+    if path is None:
+        sim = BearingSimulator() if fs is None else BearingSimulator(ts=_period(fs))
+        if rpm is not None:
+            from dataclasses import replace
+
+            sim = replace(sim, rpm=rpm)
+        rec = sim.simulate(identify_seconds + 6.0, seed=seed)
+        y, source = rec.channel(), "simulator (healthy)"
+    else:
+        rec, y = _load(path, fs, rpm, channel)
+        source = str(path)
+    if rec.rpm is None:
+        raise ValueError("the shaft speed is unknown: pass --rpm")
+    n_id = int(round(identify_seconds * rec.fs))
+    if y.size < n_id + int(rec.fs):
+        raise ValueError(f"the fault-free record has {y.size} samples; identification on "
+                         f"{identify_seconds} s plus one second for the threshold needs "
+                         f"{n_id + int(rec.fs)}")
+    model = fit_bearing_model(y[:n_id], rec.ts, rpm=rec.rpm).calibrate(y[n_id:], k=k)
+    return model, {"source": source, "fs": rec.fs, "rpm": rec.rpm, "p": list(model.p),
+                   "threshold": model.threshold.to_dict(), "diagnostics": model.diagnostics}
+
+
+def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
+                    channel: str | None = None, fs: float | None = None, plot=None,
+                    duration: float = 2.0, seed: int = 1) -> dict:
+    """``orthodiff bearing monitor``: residual statistics, threshold and verdict of one record.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A record file; None: the simulator with ``simulate`` in :data:`SIMULATE_CHOICES`.
+    model : str, Path or BearingModel, optional
+        A model JSON from :func:`bearing_fit` or a model; None fits one on the simulator.
+    simulate : str, optional
+        Kind of simulated record (default ``"healthy"``); not with ``path``.
+    channel, fs
+        Channel of the file and sampling rate in Hz (overrides).
+    plot : str or Path, optional
+        Write the residual against the threshold to this PNG (needs matplotlib).
+    duration, seed
+        Length (s) and seed of the simulated record.
+
+    Returns
+    -------
+    dict
+        ``source`` and the fields of the monitor result (``verdict``, ``ratio_max``, ...).
+
+    Examples
+    --------
+    >>> out = bearing_monitor(simulate="outer-race", duration=0.5)
+    >>> out["source"], out["verdict"]
+    ('simulator (outer-race)', 'fault')
+    """
+    from ..detection.bearing import BearingModel, BearingSimulator
+
+    if model is None:
+        mdl, _ = _fit(None, fs=fs, rpm=None, channel=None, identify_seconds=0.25, k=4.0,
+                      seed=0)
+    elif isinstance(model, BearingModel):
+        mdl = model
+    else:
+        mdl = BearingModel.from_json(Path(model).read_text())
+    if path is None:
+        kind = simulate or "healthy"
+        if kind not in SIMULATE_CHOICES:
+            raise ValueError(f"simulate={kind!r} must be one of {SIMULATE_CHOICES}")
+        sim = BearingSimulator(ts=mdl.ts, rpm=mdl.rpm or 1797.0)
+        rec = sim.simulate(duration, fault=None if kind == "healthy" else kind, seed=seed)
+        y, source = rec.channel(), f"simulator ({kind})"
+    else:
+        if simulate is not None:
+            raise ValueError("give a file or --simulate, not both")
+        rec, y = _load(path, fs, mdl.rpm, channel)
+        source = str(path)
+    res = mdl.monitor(y, ts=rec.ts)
+    out = {"source": source, **res.to_dict()}
+    if plot is not None:
+        _plot(res, mdl, plot)
+        out["plot"] = str(plot)
+    return out
+
+
+def _plot(res, model, path) -> None:
+    import numpy as np
+
+    from ._common import new_figure
+
+    fig = new_figure(figsize=(8, 3))
+    ax = fig.subplots()
+    t = np.arange(res.residual.size) * model.ts
+    ax.plot(t, res.residual, label="residual (4.9)")
+    ax.axhline(res.threshold, color="r", ls="--", label="threshold")
+    ax.set_xlabel("time (s)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+def collision(height: float = 0.03, design: str = "jacobi", *, realization: str | None = None,
+              seed: int = 1, calibration_seconds: float = 5.0,
+              realisation: str | None = None) -> dict:
+    """``orthodiff collision``: simulate a ball falling from ``height`` (m) on the levitated
+    plate and detect it with ``design`` (thesis 4.1).
+
+    Parameters
+    ----------
+    height : float
+        Falling height in m.
+    design : {"jacobi", "laguerre-notch"}
+        The detector (see :meth:`CollisionDetector.design_named`).
+    realization : {"fir", "recursive", "iir"}, optional
+        Realisation of the differentiators (default per design).
+    seed : int
+        Seed of the simulated record (the calibration record uses ``seed + 1000``).
+    calibration_seconds : float
+        Length of the collision-free record the threshold is fitted on.
+    realisation : str, optional
+        Deprecated spelling of ``realization``.
+
+    Returns
+    -------
+    dict
+        ``detected``, ``t_collision``, ``t_detection``, ``detection_delay``, ``threshold``,
+        ... (the key ``"realisation"`` names the realisation used).
+
+    Examples
+    --------
+    >>> out = collision(0.05, calibration_seconds=1.0)
+    >>> out["detected"], 0 < out["detection_delay"] < 0.02
+    (True, True)
+    """
+    from ..detection.collision import DESIGNS, CollisionDetector, PlateSimulator
+
+    if realisation is not None:
+        warn("collision(realisation=...) is deprecated: use realization=", DeprecationWarning)
+        if realization is None:
+            realization = realisation
+    check_choice("design", design, DESIGNS)
+    sim = PlateSimulator()
+    det = CollisionDetector.design_named(design, sim.ts, realisation=realization)
+    free = sim.simulate(calibration_seconds, seed=seed + 1000)
+    det = det.calibrate(free.y, free.F)
+    rec = sim.simulate(0.8, height=height, seed=seed)  # collision at 0.48 s, after settling
+    res = det.detect(rec.y, rec.F)
+    return {"design": design, "realisation": det.realisation, "height": height,
+            "detected": res.detected, "t_collision": rec.t_collision,
+            "t_detection": res.t_detection, "t_collision_estimate": res.t_collision_estimate,
+            "detection_delay": None if res.t_detection is None
+            else res.t_detection - rec.t_collision,
+            "threshold": det.threshold.level, "hmin_formula": det.hmin_formula()}
+
+
+def format_report(d: dict) -> str:
+    """Plain ``key: value`` lines (nested dicts flattened with dots).
+
+    Examples
+    --------
+    >>> print(format_report({"a": 0.5, "b": {"c": [1, 2]}, "d": "x"}))
+    a: 0.5
+    b.c: [1, 2]
+    d: x
+    """
+    lines = []
+
+    def walk(prefix, v):
+        if isinstance(v, dict):
+            for k, w in v.items():
+                walk(f"{prefix}{k}.", w)
+        else:
+            val = f"{v:.6g}" if isinstance(v, float) else json.dumps(v) if isinstance(
+                v, (list, tuple)) else str(v)
+            lines.append(f"{prefix[:-1]}: {val}")
+
+    walk("", d)
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- commands
+
+
+def _emit(d: dict, as_json: bool) -> int:
+    print(json.dumps(d) if as_json else format_report(d))
+    return 0
+
+
+def cmd_bearing(a) -> int:
+    """``orthodiff bearing fit|monitor``: prints the report (or JSON); returns the exit code.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options of ``orthodiff bearing fit`` or ``monitor``.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from orthodiff.cli import build_parser
+    >>> a = build_parser().parse_args(["bearing", "monitor", "--simulate", "ball"])
+    >>> a.func is cmd_bearing, a.simulate
+    (True, 'ball')
+    """
+    if a.bearing_command == "fit":
+        if a.output and os.path.exists(a.output) and not a.force:
+            raise ValueError(f"{a.output!r} exists; choose another output or pass --force")
+        if a.input and a.output and os.path.abspath(a.input) == os.path.abspath(a.output):
+            raise ValueError(f"-o {a.output!r} is the input file; refusing to overwrite it")
+        d = bearing_fit(a.input, fs=a.fs, rpm=a.rpm, channel=a.channel, out=a.output)
+        return _emit(d, a.json)
+    if a.plot and os.path.exists(a.plot) and not a.force:
+        raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
+    d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
+                        fs=a.fs, plot=a.plot)
+    return _emit(d, a.json)
+
+
+def cmd_collision(a) -> int:
+    """``orthodiff collision``: prints the report (or JSON); returns the exit code.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options of ``orthodiff collision``.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from orthodiff.cli import build_parser
+    >>> a = build_parser().parse_args(["collision", "--realization", "fir"])
+    >>> a.func is cmd_collision, a.realization, a.height
+    (True, 'fir', 0.03)
+    """
+    d = collision(a.height, a.design, realization=a.realization, seed=a.seed)
+    return _emit(d, a.json)
+
+
+def add_parsers(sub) -> None:
+    """Add ``bearing`` and ``collision`` to the subparsers ``sub``.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_parsers(p.add_subparsers())
+    >>> p.parse_args(["bearing", "fit", "-o", "m.json"]).output
+    'm.json'
+    """
+    b = sub.add_parser("bearing", help="rolling-element-bearing monitoring (thesis 4.2)")
+    bsub = b.add_subparsers(dest="bearing_command", required=True)
+    bf = bsub.add_parser("fit", help="identify the healthy model on 0.25 s and fit a threshold")
+    bm = bsub.add_parser("monitor", help="residual, threshold and verdict for a record")
+    for q in (bf, bm):
+        q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "
+                       "omitted: the bearing simulator")
+        q.add_argument("--fs", type=float, help="sampling frequency in Hz")
+        q.add_argument("--rpm", type=float, help="shaft speed in rpm")
+        q.add_argument("--channel", help="channel name (e.g. DE, FE, BA)")
+        q.add_argument("--json", action="store_true", help="print JSON")
+        q.add_argument("--force", action="store_true", help="allow replacing output files")
+    bf.add_argument("-o", "--output", help="write the model JSON here")
+    bm.add_argument("--model", help="model JSON from 'bearing fit' (default: fit on simulator)")
+    bm.add_argument("--simulate", choices=SIMULATE_CHOICES,
+                    help="monitor a simulated record of this kind")
+    bm.add_argument("--plot", help="write the residual against the threshold to this PNG")
+    b.set_defaults(func=cmd_bearing)
+    co = sub.add_parser("collision", help="collision detection on the simulated levitated plate "
+                        "(thesis 4.1)")
+    co.add_argument("--height", type=float, default=0.03, help="falling height in m")
+    co.add_argument("--design", default="jacobi", help="jacobi or laguerre-notch")
+    co.add_argument("--realization", help="fir, recursive or iir (default per design)")
+    co.add_argument("--realisation", dest="realization", action=DeprecatedAlias,
+                    help=argparse.SUPPRESS)
+    co.add_argument("--seed", type=int, default=1)
+    co.add_argument("--json", action="store_true", help="print JSON")
+    co.set_defaults(func=cmd_collision)

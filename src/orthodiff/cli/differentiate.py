@@ -1,0 +1,109 @@
+"""``orthodiff differentiate``: the derivative of a recorded signal (or the shipped example)."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+from ._common import (
+    EXAMPLE_CUTOFF,
+    EXAMPLE_INPUT,
+    add_design_args,
+    build,
+    print_summary,
+    read_signal,
+    summary,
+)
+
+__all__ = ["add_parser", "cmd_differentiate"]
+
+
+def cmd_differentiate(a) -> int:
+    """``orthodiff differentiate``: estimate the derivative; the CSV goes to ``-o`` or stdout,
+    the summary to stdout (or stderr when the CSV takes stdout).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options of ``orthodiff differentiate``.
+
+    Returns
+    -------
+    int
+        The exit code (0).
+
+    Examples
+    --------
+    >>> from orthodiff.cli import build_parser
+    >>> cmd_differentiate(build_parser().parse_args(["differentiate"]))  # doctest: +ELLIPSIS
+    jacobi differentiator (...), order 1, FIRFilter midpoint
+    ...
+      error vs truth  RMSE ... (at the stated delay), SNRout ... dB, SBR 44.13 dB
+    0
+    """
+    from .. import metrics
+    from ..io import write_csv
+
+    sig, t, y, ts, column = read_signal(a)
+    d, f = build(a, ts, default_cutoff=EXAMPLE_CUTOFF if sig is not None else None)
+    est = f.apply(y, nan_policy=a.nan_policy)
+    s = summary(d, f)
+    s["input"] = a.input or EXAMPLE_INPUT
+    s["column"] = column
+    s["samples"] = int(y.size)
+    if sig is not None:
+        truth = sig.derivative(f.order, f.delay)
+        clean = f.apply(sig.x)
+        L = f.window
+        s["error"] = {
+            "rmse_delay_compensated": metrics.rmse(truth, est, L),
+            "snr_out_db": metrics.snr_out_db(clean, est, L),
+            "sbr_db": metrics.sbr_db(truth, clean, L),
+        }
+    if a.output:
+        if a.input and os.path.abspath(a.output) == os.path.abspath(a.input):
+            raise ValueError(f"-o {a.output!r} is the input file; refusing to overwrite it")
+        write_csv(a.output, ["time", "signal", "estimate"], [t, y, est], overwrite=a.force)
+        s["output"] = a.output
+        info = sys.stdout
+    elif a.input is not None:
+        write_csv(sys.stdout, ["time", "signal", "estimate"], [t, y, est])
+        info = sys.stderr
+    else:
+        info = sys.stdout
+    if a.json:
+        print(json.dumps(s), file=info)
+        return 0
+    print_summary(s, info)
+    if "error" in s:
+        e = s["error"]
+        print(f"  error vs truth  RMSE {e['rmse_delay_compensated']:.4g} (at the stated delay), "
+              f"SNRout {e['snr_out_db']:.2f} dB, SBR {e['sbr_db']:.2f} dB", file=info)
+    if a.output:
+        print(f"  wrote {a.output}", file=info)
+    return 0
+
+
+def add_parser(sub) -> None:
+    """Add ``differentiate`` to the subparsers ``sub``.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_parser(p.add_subparsers())
+    >>> p.parse_args(["differentiate", "--cutoff", "300"]).nan_policy
+    'raise'
+    """
+    d = sub.add_parser("differentiate", help="estimate a derivative of a recorded signal")
+    d.add_argument("input", nargs="?", help="CSV (with header) or NPY; omitted: shipped example")
+    d.add_argument("--column", help="signal column (name or index; default 'y' or the only one)")
+    d.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
+    d.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
+    d.add_argument("-o", "--output", help="write time, signal, estimate as CSV here")
+    d.add_argument("--force", action="store_true", help="allow replacing an existing OUTPUT")
+    d.add_argument("--nan-policy", default="raise", choices=("raise", "propagate"))
+    d.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_design_args(d)
+    d.set_defaults(func=cmd_differentiate)

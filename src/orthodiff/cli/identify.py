@@ -1,0 +1,105 @@
+"""``orthodiff identify``: the parameters of linear models from a CSV of signals, with Jacobi
+differentiators as modulating functions."""
+
+from __future__ import annotations
+
+import json
+
+__all__ = ["ESTIMATOR_CHOICES", "add_parser", "cmd_identify"]
+
+#: The values of ``--method`` (the estimator; spelled out so the parser imports no estimation
+#: code).
+ESTIMATOR_CHOICES = ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
+
+
+def cmd_identify(a) -> int:
+    """``orthodiff identify``: identify every ``--model``; prints one table per model (or
+    JSON).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options of ``orthodiff identify``.
+
+    Returns
+    -------
+    int
+        The exit code (0).
+
+    Examples
+    --------
+    >>> import json, os, tempfile, contextlib, io
+    >>> import numpy as np
+    >>> from orthodiff.cli import build_parser
+    >>> t = np.arange(0, 3, 1e-3)
+    >>> u = np.sin(3 * t) + np.sin(11 * t)       # x' = -x + u in steady state
+    >>> x = ((np.sin(3 * t) - 3 * np.cos(3 * t)) / 10
+    ...      + (np.sin(11 * t) - 11 * np.cos(11 * t)) / 122)
+    >>> path = os.path.join(tempfile.mkdtemp(), "s.csv")
+    >>> np.savetxt(path, np.column_stack([t, x, u]), delimiter=",", header="t,x,u", comments="")
+    >>> a = build_parser().parse_args(["identify", path, "--model", "d1(x) = x + u",
+    ...                                "--cutoff", "100", "--alpha", "3", "--beta", "3", "--json"])
+    >>> out = io.StringIO()
+    >>> with contextlib.redirect_stdout(out):
+    ...     code = cmd_identify(a)
+    >>> est = json.loads(out.getvalue())["models"][0]["parameters"]
+    >>> code, [round(v, 3) for v in est.values()]
+    (0, [-1.0, 1.0])
+    """
+    from ..estimation import identify
+    from ..families import Jacobi
+    from ..io import read_table, sampling_period
+
+    table = read_table(a.input)
+    if a.ts is not None:
+        ts = a.ts
+    elif "t" in table.names or "time" in table.names:
+        ts = sampling_period(table.column("t" if "t" in table.names else "time"))
+    else:
+        raise ValueError(f"{a.input!r} has no time column 't'/'time': give --ts")
+    if not a.model:
+        raise ValueError("give at least one --model 'lhs = rhs', e.g. 'd1(x) = x + u'")
+    signals = {n: table.column(n) for n in table.names if n not in ("t", "time")}
+    d = Jacobi.from_cutoff(a.cutoff, alpha=a.alpha, beta=a.beta, N=0, ts=ts)
+    results = [identify(signals, m, ts, d, estimator=a.method, gain=a.gain, p=a.p)
+               for m in a.model]
+    if a.json:
+        print(json.dumps({
+            "differentiator": d.params(), "ts": ts,
+            "models": [{"model": m, "method": r.estimator, "parameters": dict(zip(r.names,
+                        map(float, r.theta))), "residual_rms": r.residual_rms}
+                       for m, r in zip(a.model, results)],
+        }))
+        return 0
+    print(f"{a.input}: {table.data.shape[0]} samples, ts={ts:g} s; modulating function {d!r}")
+    for m, r in zip(a.model, results):
+        print(f"model {m}")
+        print(r.table())
+    return 0
+
+
+def add_parser(sub) -> None:
+    """Add ``identify`` to the subparsers ``sub``.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_parser(p.add_subparsers())
+    >>> p.parse_args(["identify", "s.csv", "--model", "d1(x) = x"]).method
+    'ls'
+    """
+    i = sub.add_parser("identify", help="identify a linear model's parameters from a CSV of "
+                       "signals (differentiators as modulating functions)")
+    i.add_argument("input", help="CSV with a header naming the signals (and 't' or 'time')")
+    i.add_argument("--model", action="append",
+                   help="'lhs = rhs', terms dK(name) for the K-th derivative; repeatable")
+    i.add_argument("--ts", type=float, help="sampling period (default: from the time column)")
+    i.add_argument("--cutoff", type=float, default=250.0, help="Jacobi cutoff in rad/s")
+    i.add_argument("--alpha", type=float, default=40.0, help="Jacobi alpha (N = 0)")
+    i.add_argument("--beta", type=float, default=40.0, help="Jacobi beta")
+    i.add_argument("--method", default="ls", choices=ESTIMATOR_CHOICES)
+    i.add_argument("--gain", type=float, default=1.0, help="adaptation gain (online methods)")
+    i.add_argument("--p", type=float, default=1.0, help="exponent p of gDREM / modified DREM")
+    i.add_argument("--json", action="store_true", help="print the estimates as JSON")
+    i.set_defaults(func=cmd_identify)

@@ -1,0 +1,151 @@
+"""``orthodiff tune``: tune a differentiator from the measured signal alone (kappa_P, thesis
+3.4) with :func:`orthodiff.tuning.autotune`."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from ._common import EXAMPLE_INPUT, read_signal
+
+__all__ = ["add_parser", "add_tune_arguments", "cli_tune", "cmd_tune"]
+
+#: ``--family`` (the tuner's families and ``all``; spelled out so that the parser imports no
+#: tuning code) and ``--prefer``.
+FAMILY_CHOICES = ("jacobi", "laguerre", "hermite", "all")
+PREFER_CHOICES = ("delay", "noise")
+
+
+def add_tune_arguments(p) -> None:
+    """The arguments of ``orthodiff tune`` (call on the subparser).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_tune_arguments(p)
+    >>> a = p.parse_args(["--family", "laguerre", "--j-max", "-70"])
+    >>> a.family, a.j_max, a.kappa
+    ('laguerre', -70.0, '0.99')
+    """
+    p.add_argument("input", nargs="?", help="CSV (with header) or NPY; omitted: shipped example")
+    p.add_argument("--column", help="signal column (name or index)")
+    p.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
+    p.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
+    p.add_argument("--order", type=int, default=1, help="derivative order n (default 1)")
+    p.add_argument("--family", default="all", choices=FAMILY_CHOICES)
+    p.add_argument("--kappa", default="0.99",
+                   help="target power ratio kappa_P in (0, 1], 'auto' or 'risk' (default 0.99)")
+    p.add_argument("--N", type=int, default=1, help="polynomial degree N (default 1)")
+    p.add_argument("--max-delay", type=float, help="largest tolerable delay in seconds")
+    p.add_argument("--j-max", type=float, default=-60.0, help="bound on J (3.12) in dB")
+    p.add_argument("--kn-max", type=float, default=-50.0,
+                   help="bound on the relative Nyquist attenuation (3.30c) in dB")
+    p.add_argument("--prefer", default="delay", choices=PREFER_CHOICES)
+    p.add_argument("--integer-alpha", action="store_true",
+                   help="Laguerre: integer alpha (IIR-realisable)")
+    p.add_argument("--center", action="store_true", help="remove the mean before the powers")
+    p.add_argument("--seed", type=int, default=0, help="seed of the global search (default 0)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def cli_tune(a, stderr=None):
+    """Run ``orthodiff tune`` for parsed arguments ``a``: the JSON dict (``--json``) or the
+    text to print.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The options of :func:`add_tune_arguments`.
+    stderr : file-like, optional
+        Where the progress indicator goes (default ``sys.stderr``): only for searches longer
+        than a second, only on a TTY and never with ``--json``.
+
+    Returns
+    -------
+    dict or str
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_tune_arguments(p)
+    >>> d = cli_tune(p.parse_args(["--family", "hermite", "--json"]))
+    >>> d["family"], d["cost"] < 1e-5, d["input"]
+    ('hermite', True, 'shipped example (thesis Example 3.8, synthetic)')
+    """
+    from ..tuning import Constraints, SearchOptions, TerminalProgress, autotune
+
+    _, _, y, ts, _ = read_signal(a)
+    kappa = a.kappa
+    if kappa not in ("auto", "risk"):
+        try:
+            kappa = float(kappa)
+        except ValueError:
+            raise ValueError(f"--kappa={a.kappa!r} must be a number in (0, 1], 'auto' or "
+                             "'risk'") from None
+    bar = None
+    if not a.json:
+        bar = TerminalProgress(stderr if stderr is not None else sys.stderr, after=1.0)
+        if not bar.enabled:
+            bar = None
+    fam = a.family
+    if a.integer_alpha and fam == "all":
+        fam = "laguerre"
+    try:
+        res = autotune(y, ts, order=a.order, family=fam, kappa=kappa, N=a.N, center=a.center,
+                       constraints=Constraints(j_max=a.j_max, kn_max=a.kn_max,
+                                               max_delay=a.max_delay,
+                                               integer_alpha=a.integer_alpha),
+                       search=SearchOptions(prefer=a.prefer, seed=a.seed), progress=bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    if a.json:
+        d = res.to_dict()
+        d["input"] = a.input or EXAMPLE_INPUT
+        return d
+    return str(res)
+
+
+def cmd_tune(a) -> int:
+    """``orthodiff tune``: prints the table (or JSON) on stdout; returns the exit code.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options of ``orthodiff tune``.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> from orthodiff.cli import build_parser
+    >>> cmd_tune(build_parser().parse_args(["tune", "--family", "hermite"]))
+    ... # doctest: +ELLIPSIS
+    autotune: hermite differentiator, order 1, kappa=0.99, prefer=delay
+    ...
+    0
+    """
+    out = cli_tune(a)
+    print(json.dumps(out) if isinstance(out, dict) else out)
+    return 0
+
+
+def add_parser(sub) -> None:
+    """Add ``tune`` to the subparsers ``sub``.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> p = argparse.ArgumentParser()
+    >>> add_parser(p.add_subparsers())
+    >>> p.parse_args(["tune"]).family
+    'all'
+    """
+    t = sub.add_parser("tune", help="tune a differentiator from the measured signal alone "
+                       "(power ratio kappa_P, thesis 3.4)")
+    add_tune_arguments(t)
+    t.set_defaults(func=cmd_tune)

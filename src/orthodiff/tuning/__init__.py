@@ -1,0 +1,138 @@
+"""Automatic tuning from the measured signal alone (thesis section 3.4, outlook of chapter 6).
+
+The power ratio (3.29) between the smoothed signal ``f_hat`` (the order-0 filter of a design
+applied to the measurement) and the measurement itself,
+
+    kappa_P(p) = P(f_hat) / P(f),     P(f) = mean of f^2,
+
+is driven to a requested value ``kappa`` (problem (3.30)) under the discretisation constraint
+``J(n, p) <= j_max`` (3.30b, the error norm (3.12) of the n-th derivative FIR filter) and the
+aliasing constraint (3.30c) ``w_N^n |G(w_N)| / (w_c^n |G(w_c)|) <= kn_max``.
+
+Modules
+-------
+:mod:`.measures`
+    kappa_P, :func:`suggest_kappa`, :func:`derivative_risk`, the noise floor, the power cutoff.
+:mod:`.options`
+    The option groups :class:`Constraints`, :class:`SearchOptions`, :class:`Realization`.
+:mod:`.problem`
+    One problem: the candidate designs, their windows, kappa_P and constraints.
+:mod:`.search`
+    The global and local search over the shape, polishing, the ``kappa="risk"`` scan.
+:mod:`.results`
+    :class:`AutotuneResult`, :class:`AutotuneComparison` and their tables.
+:mod:`.progress`
+    :class:`TerminalProgress`.
+"""
+
+from __future__ import annotations
+
+import time
+
+from .measures import KAPPA_RISK_FACTORS, derivative_risk, kappa_p, suggest_kappa
+from .options import Constraints, Realization, SearchOptions, resolve_options
+from .progress import TerminalProgress
+from .results import AutotuneComparison, AutotuneResult, AutotuneWarning
+
+__all__ = [
+    "KAPPA_RISK_FACTORS",
+    "AutotuneComparison",
+    "AutotuneResult",
+    "AutotuneWarning",
+    "Constraints",
+    "Realization",
+    "SearchOptions",
+    "TerminalProgress",
+    "autotune",
+    "derivative_risk",
+    "kappa_p",
+    "suggest_kappa",
+]
+
+
+def autotune(
+    y,
+    ts: float,
+    order: int = 1,
+    family: str = "jacobi",
+    kappa: float | str = 0.99,
+    N: int = 1,
+    theta="min-delay",
+    *,
+    constraints: Constraints | None = None,
+    search: SearchOptions | None = None,
+    realization: str | Realization = "fir",
+    center: bool = False,
+    progress=None,
+    **deprecated,
+):
+    """Tune a differentiator from the measured signal alone by solving (3.30).
+
+    Parameters
+    ----------
+    y : array_like, 1-d
+        The measured signal (finite, not constant).
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n the filter is for (constraints (3.30b,c) are those of the n-th
+        derivative filter; kappa_P uses the order-0 filter of the same design).
+    family : {"jacobi", "laguerre", "hermite", "all"}
+        ``"all"`` tunes the three and returns an :class:`AutotuneComparison`.
+    kappa : float in (0, 1], "auto" or "risk"
+        Target power ratio (3.29); ``"auto"`` uses :func:`suggest_kappa` (one minus the
+        estimated noise share s of the power).  ``"risk"`` tunes for each
+        ``kappa = 1 - c s``, c in :data:`KAPPA_RISK_FACTORS`, and keeps the design (and, with
+        ``family="all"``, the family) of smallest :func:`derivative_risk`, the estimated
+        mean-square error of the derivative at the filter's delay (no truth needed); the
+        result's ``risk`` and ``kappa_scan`` report it.  The factors are scanned with a cheap,
+        warm-started search; only the kappa of smallest risk is tuned with the full settings.
+    N, theta
+        Polynomial degree and evaluation point (not optimised).
+    constraints : Constraints, optional
+        What the filter must satisfy: ``j_max`` (3.30b) and ``kn_max`` (3.30c) in dB,
+        ``max_delay``, ``disturbances``, the group-delay penalty, ``integer_alpha``
+        (default ``Constraints()``: J <= -60 dB, Nyquist attenuation <= -50 dB).
+    search : SearchOptions, optional
+        ``prefer`` (the smallest delay or noise gain on the level set ``kappa_P = kappa``),
+        the global ``strategy``, its ``seed`` and effort, the shape ``bounds`` and
+        ``max_window`` (default ``SearchOptions()``).
+    realization : {"fir", "iir"} or Realization
+        ``"iir"`` (Laguerre, implies integer alpha) returns ``Laguerre.to_iir`` as ``filter``;
+        the constraints are checked on the FIR discretisation, as in section 3.4.2.  A
+        :class:`Realization` also sets the FIR ``method``, ``normalize``, ``tol`` and the
+        ``iir_method``.
+    center : bool
+        Remove the signal's mean before computing powers (the thesis does not; a large offset
+        otherwise makes every kappa below ``1 - offset share`` unreachable).
+    progress : callable, optional
+        ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s (e.g. a
+        :class:`TerminalProgress`).
+    **deprecated
+        The former flat keywords (``j_max=``, ``seed=``, ``method=``, ...), accepted for one
+        release with a DeprecationWarning naming their option group; the result is the same.
+        Any other name is a ValueError.
+
+    Returns
+    -------
+    AutotuneResult or AutotuneComparison
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> from orthodiff.tuning import Constraints, SearchOptions, autotune
+    >>> s = od.examples.two_sines()
+    >>> r = autotune(s.y, s.ts, order=1, family="laguerre", kappa=0.99,
+    ...              constraints=Constraints(j_max=-60),
+    ...              search=SearchOptions(n_starts=0, n_local=1, maxiter=8))
+    >>> abs(r.kappa_p - 0.99) < 1e-4 and r.error_norm_db <= -60
+    True
+    """
+    t_start = time.perf_counter()
+    constraints, search, realization = resolve_options(constraints, search, realization,
+                                                       deprecated)
+    from .search import tune
+
+    return tune(y, ts, order=order, family=family, kappa=kappa, N=N, theta=theta,
+                center=center, constraints=constraints, search=search,
+                realization=realization, progress=progress, t_start=t_start)

@@ -1,0 +1,326 @@
+"""What the tuner measures on the signal: kappa_P (3.29), a data-driven kappa, the estimated
+derivative error (risk), the white-noise floor and the power cutoff.
+
+kappa_P and the delay.  The estimate at sample k refers to the time ``t_k - delay``; P(f) is
+taken over the same stretch of the signal's time axis as P(f_hat) (the cumulative power of the
+measurement is interpolated at the delayed end points).  Without this alignment the ratio of a
+record holding a few periods of a slow sine depends on where the stretch starts and even
+exceeds 1 (the shipped example: kappa_P(T) is then not monotone).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validation import as_float_array, check_positive
+
+__all__ = [
+    "KAPPA_RISK_FACTORS",
+    "aligned_power",
+    "check_signal",
+    "derivative_risk",
+    "kappa_p",
+    "noise_floor",
+    "power_cutoff",
+    "suggest_kappa",
+]
+
+#: Multiples c of the estimated noise share s tried by ``kappa="risk"`` (kappa = 1 - c s).
+KAPPA_RISK_FACTORS = (1.0, 1.4, 2.0, 2.8, 4.0)
+
+
+def check_signal(y, center: bool = False) -> np.ndarray:
+    """The measured signal as a finite, non-constant 1-d float array (mean removed if
+    ``center``), or a ValueError saying why kappa_P (3.29) cannot be computed from it.
+
+    Parameters
+    ----------
+    y : array_like
+        The measurement.
+    center : bool
+        Remove the mean.
+
+    Returns
+    -------
+    ndarray
+
+    Examples
+    --------
+    >>> check_signal([1.0, 2.0, 3.0], center=True)
+    array([-1.,  0.,  1.])
+    >>> check_signal([2.0, 2.0])
+    Traceback (most recent call last):
+    ...
+    ValueError: y is constant (2.0): kappa_P (3.29) is undefined (P(f) = 0) or equal to 1 ...
+    """
+    y = as_float_array("y", y)
+    if y.ndim != 1:
+        raise ValueError(f"y must be one-dimensional (got shape {y.shape})")
+    if not np.all(np.isfinite(y)):
+        i = int(np.argmax(~np.isfinite(y)))
+        raise ValueError(f"y contains NaN or inf (first at index {i}); kappa_P (3.29) needs "
+                         "finite samples: clean or interpolate the data first")
+    if y.size and np.all(y == y[0]):
+        what = "all zero" if y[0] == 0 else f"constant ({float(y[0])!r})"
+        raise ValueError(f"y is {what}: kappa_P (3.29) is undefined (P(f) = 0) or equal to 1 "
+                         "for every filter, so there is nothing to tune against")
+    if center:
+        y = y - y.mean()
+    return y
+
+
+def aligned_power(c: np.ndarray, n: int, L: int, d: float) -> float:
+    """Mean of y^2 over the time stretch the valid estimates ``[L-1, n-1]`` of an L-tap filter
+    with delay ``d`` (samples) refer to; ``c`` is the cumulative power ``[0, cumsum(y**2)]``.
+
+    Parameters
+    ----------
+    c : ndarray
+        ``np.concatenate([[0], np.cumsum(y * y)])`` (n + 1 entries).
+    n, L : int
+        Signal length and filter window (samples).
+    d : float
+        Filter delay in samples (fractional delays interpolate ``c``).
+
+    Returns
+    -------
+    float
+        The aligned P(f), NaN if the stretch is empty.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = np.arange(1.0, 5.0)                 # powers 1, 4, 9, 16
+    >>> c = np.concatenate([[0.0], np.cumsum(y * y)])
+    >>> aligned_power(c, 4, 2, 1.0)             # outputs 1..3 estimate samples 0..2
+    4.666666666666667
+    """
+    a = max(L - 1 - d, 0.0)
+    b = min(n - d, float(n))
+    if not b > a:
+        return float("nan")
+    idx = np.arange(n + 1, dtype=float)
+    return float((np.interp(b, idx, c) - np.interp(a, idx, c)) / (b - a))
+
+
+def kappa_p(filt, y, *, center: bool = False) -> float:
+    """The power ratio (3.29) of an order-0 filter ``filt`` on the signal ``y``.
+
+    ``P(f_hat)`` is the mean square of the valid outputs, ``P(f)`` the mean square of ``y`` over
+    the stretch of time those outputs estimate (shifted by ``filt.delay``, fractional delays by
+    interpolating the cumulative power).
+
+    Parameters
+    ----------
+    filt : FIRFilter or IIRFilter
+        An order-0 (smoothing) filter; an IIR filter's transient is skipped.
+    y : array_like, 1-d
+        The measured signal (finite, not constant).
+    center : bool
+        Remove the mean of ``y`` first.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=60 * s.ts).discretize(s.ts, order=0)
+    >>> round(kappa_p(f, s.y), 4)
+    0.9907
+    """
+    if getattr(filt, "order", 0) != 0:
+        raise ValueError(f"kappa_P (3.29) compares the smoothed signal (order 0) with the signal; "
+                         f"got a filter of order={filt.order}")
+    y = check_signal(y, center)
+    n = y.size
+    taps = getattr(filt, "taps", None)
+    if taps is not None:
+        L = taps.size
+        if n < L + 1:
+            raise ValueError(f"y has {n} samples, fewer than the filter window of {L} + 1")
+        out = np.convolve(y, taps, mode="valid")
+    else:  # IIR: skip the transient
+        L = int(filt.settling_samples()) + 1
+        if n < 2 * L:
+            raise ValueError(f"y has {n} samples, fewer than twice the IIR settling time {L}")
+        out = filt.apply(y, initial="steady")[L - 1:]
+    c = np.concatenate([[0.0], np.cumsum(y * y)])
+    den = aligned_power(c, n, L, filt.delay / filt.ts)
+    return float(np.mean(out * out) / den)
+
+
+def suggest_kappa(y, ts: float, *, center: bool = True) -> float:
+    """A data-driven kappa (the thesis' open question 1): the signal fraction of the power.
+
+    The white-noise floor is estimated as the median of the periodogram over the upper half of
+    the band (where a band-limited signal has no power), and ``kappa = 1 - noise / total``.
+
+    Parameters
+    ----------
+    y : array_like, 1-d
+        The measured signal (at least 16 samples).
+    ts : float
+        Sampling period in seconds.
+    center : bool
+        Remove the mean first (default True: an offset is no noise).
+
+    Returns
+    -------
+    float in [1e-3, 1]
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> 0.99 < suggest_kappa(s.y, s.ts) < 1.0
+    True
+    """
+    check_positive("ts", ts)
+    y = check_signal(y, center)
+    n = y.size
+    if n < 16:
+        raise ValueError(f"y has {n} samples; suggest_kappa needs at least 16")
+    Y = np.abs(np.fft.rfft(y * np.hanning(n))) ** 2
+    floor = float(np.median(Y[Y.size // 2:]))
+    # periodogram bins of white noise have the mean floor / ln 2 (exponential distribution)
+    noise_share = floor / math.log(2) * Y.size / float(np.sum(Y))
+    return float(min(max(1.0 - noise_share, 1e-3), 1.0))
+
+
+def noise_floor(y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+    """Tapered periodogram ``Y`` of ``y``, its white-noise level per bin and the window.
+
+    The level is the median of ``Y`` over the upper half of the band divided by ln 2, as in
+    :func:`suggest_kappa`.  The window is a Tukey window with 25 % cosine tapers: flat over most
+    of the record, so the risk weights the samples (nearly) uniformly like an RMSE does, and,
+    like Hann, with a continuous first derivative, so the leakage of a strong low-frequency
+    signal into the high-frequency bins (where the ideal derivative weights it by w^2) falls off
+    as 1/w^6.
+
+    Parameters
+    ----------
+    y : ndarray, 1-d
+
+    Returns
+    -------
+    Y : ndarray
+        ``|rfft(y * w)|^2``.
+    floor : float
+        White-noise level of one bin of ``Y``.
+    w : ndarray
+        The window.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = np.random.default_rng(0).standard_normal(4096)
+    >>> Y, floor, w = noise_floor(y)
+    >>> bool(abs(floor / np.sum(w ** 2) - 1) < 0.1)    # unit variance
+    True
+    """
+    from scipy.signal.windows import tukey
+
+    w = tukey(y.size, 0.25)
+    Y = np.abs(np.fft.rfft(y * w)) ** 2
+    return Y, float(np.median(Y[Y.size // 2:])) / math.log(2), w
+
+
+def derivative_risk(filt, y, *, center: bool = True) -> float:
+    """Estimated mean-square error of ``filt`` (n-th derivative) at its own delay, from ``y`` alone.
+
+    A frequency-domain unbiased risk estimate (Stein's idea applied bin by bin): with the
+    periodogram ``Y_k`` of the measurement tapered by a window ``w`` (Tukey, 25 % cosine
+    tapers), its white-noise level ``s2`` (the median over the upper half of the band, as in
+    :func:`suggest_kappa`), the filter's response ``H_k`` and the ideal delayed derivative
+    ``D_k = (i w_k)^n exp(-i w_k delay)``,
+
+        R = mean_k [ (|H_k - D_k|^2 - |D_k|^2) (Y_k / sum(w^2) - s2) + s2 |H_k|^2 ].
+
+    ``E[Y_k / sum(w^2)] = S_k + s2`` makes ``R + mean_k |D_k|^2 S_k`` an unbiased estimate of the
+    (window-weighted) mean-square error of the estimate against ``y^(n)(t - delay)``; the term
+    ``mean_k |D_k|^2 S_k`` (the power of the true derivative) does not depend on the filter and
+    is left out, since its estimate is dominated by the noise at high frequencies.  ``R`` thus
+    ranks filters by their expected error; it may be negative.  For pure white noise of
+    variance ``s2``, ``E[R] = s2 * sum(taps**2)`` (Parseval).
+
+    Parameters
+    ----------
+    filt : DiscreteFilter
+        Any filter with ``frequency_response``, ``order``, ``ts`` and ``delay``.
+    y : array_like, 1-d
+        The measured signal (at least 16 samples).
+    center : bool
+        Remove the mean first.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> y = np.random.default_rng(0).standard_normal(2 ** 14)
+    >>> f = od.Jacobi(alpha=2, beta=2, N=1, T=20e-3).discretize(1e-3, order=1)
+    >>> r = derivative_risk(f, y)
+    >>> bool(abs(r / np.sum(f.taps ** 2) - 1) < 0.1)
+    True
+    """
+    y = check_signal(y, center)
+    n = y.size
+    if n < 16:
+        raise ValueError(f"y has {n} samples; derivative_risk needs at least 16")
+    order = int(getattr(filt, "order", 0))
+    ts = float(filt.ts)
+    Y, floor, w = noise_floor(y)
+    sw2 = float(np.sum(w * w))
+    om = 2 * math.pi * np.fft.rfftfreq(n, ts)
+    H = np.asarray(filt.frequency_response(om))
+    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
+    s2 = floor / sw2
+    P = Y / sw2
+    R = (np.abs(H - D) ** 2 - np.abs(D) ** 2) * (P - s2) + s2 * np.abs(H) ** 2
+    wt = np.full(Y.size, 2.0)
+    wt[0] = 1.0
+    if n % 2 == 0:
+        wt[-1] = 1.0
+    return float(np.dot(wt, R) / n)
+
+
+def power_cutoff(y, ts: float, kappa: float) -> float:
+    """The frequency (rad/s) below which a fraction ``kappa`` of the signal's power lies.
+
+    Parameters
+    ----------
+    y : ndarray, 1-d
+    ts : float
+        Sampling period in seconds.
+    kappa : float in (0, 1]
+
+    Returns
+    -------
+    float
+        A bin frequency ``2 pi k / (n ts)``, k at least 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(1000) * 1e-3
+    >>> y = 5 * np.sin(2 * np.pi * 10 * t) + np.sin(2 * np.pi * 80 * t)
+    >>> round(power_cutoff(y, 1e-3, 0.95) / (2 * np.pi), 6)
+    10.0
+    """
+    n = y.size
+    Y = np.abs(np.fft.rfft(y)) ** 2
+    if n % 2 == 0:
+        Y[1:-1] *= 2
+    else:
+        Y[1:] *= 2
+    cum = np.cumsum(Y) / np.sum(Y)
+    k = int(np.searchsorted(cum, kappa))
+    k = min(max(k, 1), Y.size - 1)
+    return 2 * math.pi * k / (n * ts)

@@ -1,0 +1,267 @@
+"""What :func:`orthodiff.tuning.autotune` returns: :class:`AutotuneResult` for one family,
+:class:`AutotuneComparison` for ``family="all"`` (side by side like Tables 3.8-3.10), their
+text tables and JSON form, and :class:`AutotuneWarning`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validation import OrthodiffWarning
+
+__all__ = ["AutotuneComparison", "AutotuneResult", "AutotuneWarning"]
+
+
+class AutotuneWarning(OrthodiffWarning):
+    """The tuner reached its target only approximately (e.g. a whole-sample Jacobi window).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> issubclass(AutotuneWarning, od.OrthodiffWarning)
+    True
+    """
+
+
+def _fmt(v, spec=".4g"):
+    if v is None:
+        return "-"
+    if isinstance(v, float) and math.isnan(v):
+        return "-"
+    return format(v, spec) if isinstance(v, (int, float)) else str(v)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class AutotuneResult:
+    """Outcome of :func:`orthodiff.tuning.autotune` for one family.
+
+    Attributes
+    ----------
+    differentiator : Differentiator
+        The realised continuous design (window rounded, Hermite mu shifted).
+    filter : DiscreteFilter
+        The n-th derivative filter (FIR; IIR for ``realization="iir"``).
+    kappa, kappa_p, cost
+        Requested ratio, reached ratio (3.29) of the realised order-0 filter and (3.30a).
+    error_norm_db, nyquist_attenuation_db
+        J (3.12) of the n-th derivative FIR filter and the left side of (3.30c), in dB.
+    delay, delay_samples, window, cutoff
+        Delay (s and samples), FIR window (samples), cutoff (rad/s, family definition).
+    evaluations, seconds
+        kappa_P evaluations and wall time of the search.
+    local_solutions : tuple of dict
+        The distinct local solutions of the shape search, best first (the chosen one first).
+    constraints : dict
+        name -> {"value", "bound", "ok"} at the solution.
+    integer : dict or None
+        For integer Laguerre alpha: the continuous optimum, the closest-integer design with the
+        same cutoff (the thesis' hand procedure of section 3.4.2) and the integer optimum.
+    risk, kappa_scan
+        For ``kappa="risk"``: the estimated derivative risk of the result and the scanned
+        ``(kappa, risk)`` pairs.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> r = od.autotune(s.y, s.ts, order=1, family="hermite")
+    >>> r.feasible, r.family, r.window == r.filter.window
+    (True, 'hermite', True)
+    >>> print(r)  # doctest: +ELLIPSIS
+    autotune: hermite differentiator, order 1, kappa=0.99, prefer=delay
+      parameters                  N=1, T=..., mu=...
+    ...
+    """
+
+    family: str
+    order: int
+    kappa: float
+    kappa_p: float
+    cost: float
+    differentiator: Any
+    filter: Any
+    error_norm_db: float
+    nyquist_attenuation_db: float
+    delay: float
+    delay_samples: float
+    window: int | None
+    cutoff: float
+    evaluations: int
+    seconds: float
+    local_solutions: tuple = ()
+    constraints: dict = field(default_factory=dict)
+    objective: float = math.nan
+    prefer: str = "delay"
+    strategy: str = "multistart"
+    seed: int = 0
+    integer: dict | None = None
+    fir_filter: Any = None
+    ts: float = math.nan
+    risk: float | None = None
+    kappa_scan: tuple = ()
+
+    @property
+    def params(self) -> dict:
+        """The parameters of the realised design (``differentiator.params()``)."""
+        return self.differentiator.params()
+
+    @property
+    def feasible(self) -> bool:
+        """True if every constraint holds at the solution."""
+        return all(c["ok"] for c in self.constraints.values())
+
+    def to_dict(self) -> dict:
+        """The result as a JSON-ready dict (non-finite numbers as strings or None)."""
+        d = {
+            "type": "autotune",
+            "family": self.family,
+            "order": self.order,
+            "kappa": self.kappa,
+            "kappa_p": self.kappa_p,
+            "cost": self.cost,
+            "differentiator": self.differentiator.to_dict(),
+            "filter": self.filter.to_dict(),
+            "error_norm_db": self.error_norm_db,
+            "nyquist_attenuation_db": self.nyquist_attenuation_db,
+            "delay": self.delay,
+            "delay_samples": self.delay_samples,
+            "window": self.window,
+            "cutoff": self.cutoff,
+            "evaluations": self.evaluations,
+            "seconds": self.seconds,
+            "objective": self.objective,
+            "prefer": self.prefer,
+            "strategy": self.strategy,
+            "seed": self.seed,
+            "constraints": self.constraints,
+            "local_solutions": list(self.local_solutions),
+            "integer": self.integer,
+            "ts": self.ts,
+            "risk": self.risk,
+            "kappa_scan": [list(v) for v in self.kappa_scan],
+        }
+        return _jsonable(d)
+
+    def to_json(self, **kw) -> str:
+        """:meth:`to_dict` as JSON (``kw`` passed to ``json.dumps``)."""
+        return json.dumps(self.to_dict(), **kw)
+
+    def _rows(self) -> list[tuple[str, str]]:
+        p = self.differentiator.params()
+        par = ", ".join(f"{k}={_fmt(v, '.4g') if isinstance(v, float) else v}"
+                        for k, v in p.items() if k != "theta")
+        rows = [
+            ("parameters", par),
+            ("cutoff freq. in rad/s", _fmt(self.cutoff, ".2f")),
+            ("delay in samples", _fmt(self.delay_samples, ".2f")),
+            ("window length (samples)", _fmt(self.window, "d") if self.window else "IIR"),
+            ("kappa_P reached", _fmt(self.kappa_p, ".6f")),
+            ("cost (3.30a)", _fmt(self.cost, ".2e")),
+            ("J (3.12) in dB", _fmt(self.error_norm_db, ".1f")),
+            ("Nyquist att. (3.30c) in dB", _fmt(self.nyquist_attenuation_db, ".1f")),
+            ("local solutions", str(len(self.local_solutions))),
+            ("evaluations / seconds", f"{self.evaluations} / {self.seconds:.2f}"),
+        ]
+        if self.risk is not None:
+            rows.append(("derivative risk (est.)", _fmt(self.risk, ".4g")))
+        return rows
+
+    def __repr__(self) -> str:
+        head = (f"autotune: {self.family} differentiator, order {self.order}, "
+                f"kappa={self.kappa:g}, prefer={self.prefer}")
+        rows = self._rows()
+        w = max(len(r[0]) for r in rows)
+        lines = [head] + [f"  {k:<{w}}  {v}" for k, v in rows]
+        bad = [k for k, c in self.constraints.items() if not c["ok"]]
+        if bad:
+            lines.append(f"  VIOLATED: {', '.join(bad)}")
+        return "\n".join(lines)
+
+    __str__ = __repr__
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class AutotuneComparison:
+    """The results of ``family="all"``, side by side (like Tables 3.8-3.10).
+
+    Attributes
+    ----------
+    results : dict
+        family -> :class:`AutotuneResult` (families without an admissible design are left out).
+    best : AutotuneResult
+        The result of the smallest objective (of the smallest risk for ``kappa="risk"``).
+    seconds : float
+        Wall time of the three tunings.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> fast = od.tuning.SearchOptions(n_starts=0, n_local=1, maxiter=5)
+    >>> c = od.autotune(s.y, s.ts, family="all", search=fast)
+    >>> sorted(c.results), c.best is min(c, key=lambda r: r.objective)
+    (['hermite', 'jacobi', 'laguerre'], True)
+    """
+
+    results: dict
+    best: AutotuneResult
+    seconds: float
+
+    def __getitem__(self, family: str) -> AutotuneResult:
+        return self.results[family]
+
+    def __iter__(self):
+        return iter(self.results.values())
+
+    @property
+    def evaluations(self) -> int:
+        """kappa_P evaluations of all families."""
+        return sum(r.evaluations for r in self.results.values())
+
+    def to_dict(self) -> dict:
+        """The comparison as a JSON-ready dict (``best`` names the chosen family)."""
+        return {"type": "autotune_comparison", "best": self.best.family, "seconds": self.seconds,
+                "results": {k: r.to_dict() for k, r in self.results.items()}}
+
+    def to_json(self, **kw) -> str:
+        """:meth:`to_dict` as JSON."""
+        return json.dumps(self.to_dict(), **kw)
+
+    def __repr__(self) -> str:
+        fams = list(self.results)
+        cols = [self.results[f]._rows() for f in fams]
+        names = [r[0] for r in cols[0]]
+        heads = [f"{f} diff." + (" *" if self.results[f] is self.best else "") for f in fams]
+        table = [[c[i][1] for c in cols] for i in range(len(names))]
+        w0 = max(len(n) for n in names)
+        ws = [max(len(h), *(len(row[j]) for row in table)) for j, h in enumerate(heads)]
+        r0 = self.results[fams[0]]
+        lines = [f"autotune: order {r0.order}, kappa={r0.kappa:g}, prefer={r0.prefer} "
+                 f"(* = chosen), {self.seconds:.2f} s"]
+        lines.append("  " + " " * w0 + "  " + "  ".join(h.ljust(w) for h, w in zip(heads, ws)))
+        for n_, row in zip(names, table):
+            cells = "  ".join(v.ljust(w) for v, w in zip(row, ws))
+            lines.append("  " + n_.ljust(w0) + "  " + cells)
+        return "\n".join(lines)
+
+    __str__ = __repr__
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, (np.floating, float)):
+        f = float(v)
+        return f if math.isfinite(f) else (None if math.isnan(f) else str(f))
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
