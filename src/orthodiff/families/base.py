@@ -49,9 +49,35 @@ THETA_MODES = ("min-delay", "delay-free")
 class Differentiator(ABC):
     """Common behaviour of :class:`Jacobi`, :class:`Laguerre` and :class:`Hermite`.
 
-    Subclasses are frozen dataclasses; the realised evaluation point is ``theta`` (a float) and
-    the way it was requested is ``theta_mode`` (``"min-delay"``, ``"delay-free"`` or
-    ``"custom"``).
+    The abstract base of the three families: it is not instantiated itself.  Subclasses are
+    frozen dataclasses holding the parameters of a continuous differentiator (section 2.2);
+    this class turns the family's closed forms (norms, polynomials, weight derivatives, lag
+    map) into the kernel, its spectra, the delay, the degree of exactness, serialisation and
+    the discrete realisations.  Use ``isinstance(d, Differentiator)`` to accept any family and
+    :meth:`from_dict` to load a design of any family.
+
+    Attributes
+    ----------
+    family : str
+        ``"jacobi"``, ``"laguerre"`` or ``"hermite"`` (class attribute, also the ``"type"`` of
+        :meth:`to_dict`).
+    N : int
+        Polynomial degree of the projection (N = 0: minimal differentiator).
+    T : float
+        Time scale in seconds (the window length for Jacobi).
+    theta : float
+        The realised evaluation point (a mode string given to the constructor is resolved to
+        its float value).
+    theta_mode : str
+        How ``theta`` was requested: ``"min-delay"``, ``"delay-free"`` or ``"custom"`` (a
+        float was given).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> d = od.Laguerre(alpha=1, N=0, T=1.0)
+    >>> isinstance(d, od.Differentiator), d.family, d.theta, d.theta_mode
+    (True, 'laguerre', 2.0, 'min-delay')
     """
 
     family: ClassVar[str]
@@ -105,12 +131,34 @@ class Differentiator(ABC):
     @property
     @abstractmethod
     def support(self) -> tuple[float, float]:
-        """Lag interval on which the kernel is non-zero (may be infinite)."""
+        """Lag interval ``(start, end)`` in seconds outside which the kernel is zero (may be
+        infinite): ``(0, T)`` for Jacobi, ``(0, inf)`` for Laguerre, ``(-inf, inf)`` for
+        Hermite.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).support
+        (0.0, 0.01)
+        """
 
     @property
     @abstractmethod
     def cutoff(self) -> float:
-        """Cutoff frequency in rad/s, per the family's definition of section 3.1."""
+        """Cutoff frequency in rad/s, per the family's definition of section 3.1.
+
+        Jacobi (3.6) and Laguerre (3.2b): where the stop-band asymptote ``q / (w T)^mu``
+        meets 0 dB; Hermite: the -3 dB frequency.  Proportional to ``1 / T``.  A ValueError
+        if the asymptote vanishes (no cutoff).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=1, N=0, T=1.0).cutoff  # q = L_0 = 1, so 1 / T
+        1.0
+        >>> round(od.Jacobi.from_cutoff(500.0, alpha=3, beta=3, N=1).cutoff, 9)
+        500.0
+        """
 
     @abstractmethod
     def _frequency_response0(self, w: np.ndarray) -> np.ndarray:
@@ -128,11 +176,35 @@ class Differentiator(ABC):
     @property
     @abstractmethod
     def stopband_exponent(self) -> float:
-        """mu of the stop-band decay ``|G(w)| ~ q / (w T)^mu`` (``inf`` for a Gaussian)."""
+        """mu of the stop-band decay ``|G(w)| ~ q / (w T)^mu`` (``inf`` for a Gaussian).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=3, N=1, T=1.0).stopband_exponent
+        4.0
+        """
 
     @abstractmethod
     def asymptote_coefficient(self) -> float:
-        """q of the stop-band asymptote ``|G(w)| ~ q / (w T)^mu`` (ValueError if none)."""
+        """q of the stop-band asymptote ``|G(w)| ~ q / (w T)^mu`` (ValueError if none).
+
+        Returns
+        -------
+        float
+            The dimensionless coefficient q (``w`` in rad/s, ``T`` in seconds).
+
+        Raises
+        ------
+        ValueError
+            For Hermite, whose stop band is Gaussian.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=2, N=0, T=1.0).asymptote_coefficient()
+        1.0
+        """
 
     @abstractmethod
     def _fir_window(self, ts: float, order: int, tol: float) -> tuple[Differentiator, int]:
@@ -140,7 +212,17 @@ class Differentiator(ABC):
 
     @abstractmethod
     def params(self) -> dict:
-        """The constructor arguments of this design (theta as requested)."""
+        """The constructor arguments of this design, ``theta`` as requested.
+
+        ``theta`` is the mode string (``"min-delay"``, ``"delay-free"``) if one was given,
+        else the float; ``type(d)(**d.params()) == d``.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=3, N=1, T=1e-3).params()
+        {'alpha': 3.0, 'N': 1, 'T': 0.001, 'theta': 'min-delay'}
+        """
 
     # ------------------------------------------------------------------ the sampled window
     def fir_window(
@@ -165,6 +247,18 @@ class Differentiator(ABC):
             at lag 0, Laguerre unchanged.
         cells : int
             Number of sampling cells the window covers.
+
+        Raises
+        ------
+        ValueError
+            If ``ts`` is not positive, ``order`` is not admissible, ``tol`` is not in
+            ``(0, 0.5)``, a Jacobi window is shorter than half a sample, or a Hermite ``mu``
+            is too small for the truncated kernel to start at lag >= 0.
+
+        Warns
+        -----
+        WindowRoundingWarning
+            If a Jacobi ``T`` is not a whole number of samples (it is rounded).
 
         Examples
         --------
@@ -230,12 +324,35 @@ class Differentiator(ABC):
     # ------------------------------------------------------------------ public API
     @property
     def delay(self) -> float:
-        """Estimation delay in seconds (Corollary 2.3, Table 2.3)."""
+        """Estimation delay in seconds: the lag at which the estimate applies.
+
+        The estimate at time ``t_now`` is that of the derivative at ``t_now - delay``
+        (Corollary 2.3, Table 2.3): ``(1 - theta) T / 2`` for Jacobi, ``theta T`` for Laguerre,
+        ``mu - theta T`` for Hermite.  Zero for ``theta="delay-free"``.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).delay  # symmetric kernel: T / 2
+        0.005
+        >>> od.Laguerre(alpha=1, N=0, T=1.0).delay  # the zero of L_1^(1) is alpha + 1
+        2.0
+        """
         return float(self._delay_of_theta(self.theta))
 
     @property
     def theta_is_zero(self) -> bool:
-        """True if theta is a zero of p_{N+1} (or N = 0): the degree of exactness is raised."""
+        """True if theta is a zero of ``p_{N+1}`` (or N = 0): the degree of exactness is raised
+        by one (section 2.3.1).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=2, beta=2, N=1, T=1.0).theta_is_zero  # min-delay: a zero of P_2
+        True
+        >>> od.Jacobi(alpha=2, beta=2, N=1, T=1.0, theta="delay-free").theta_is_zero
+        False
+        """
         if self.N == 0:
             return True
         z = self._zeros(self.N + 1)
@@ -246,22 +363,101 @@ class Differentiator(ABC):
         """Polynomial degree up to which the n-th derivative is exact up to ``delay``.
 
         Corollary 2.2 plus section 2.3.1: ``n + N + 1`` if ``N = 0`` or theta is a zero of
-        ``p_{N+1}``, else ``n + N``.
+        ``p_{N+1}`` (:attr:`theta_is_zero`), else ``n + N``.  For every polynomial ``y`` of at
+        most that degree the estimate equals ``y^(n)(t_now - delay)`` exactly.
 
+        Parameters
+        ----------
+        n : int
+            Derivative order (>= 0).
+
+        Returns
+        -------
+        int
+            The degree of exactness.
+
+        Raises
+        ------
+        ValueError
+            If ``n`` is negative or not admissible for the family's parameters (Jacobi:
+            alpha, beta > n - 1; Laguerre: alpha > n - 1).
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> od.Jacobi(alpha=3, beta=3, N=1, T=1e-2).degree_of_exactness(1)
         3
+        >>> od.Jacobi(alpha=3, beta=3, N=1, T=1e-2, theta="delay-free").degree_of_exactness(1)
+        2
         """
         n = check_order(n)
         self._check_order_rule(n)
         return n + self.N + (1 if self.theta_is_zero else 0)
 
     def kernel(self, t) -> np.ndarray:
-        """The kernel g(t) of the lag t (seconds), integrating to one."""
+        """The kernel ``g(t)`` at the lags ``t`` (seconds), integrating to one.
+
+        The impulse response of the smoothing (order 0) estimator: the estimate is
+        ``int g(t) y(t_now - t) dt`` (section 2.2, lag form).  Same as
+        ``kernel_derivative(t, 0)``.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Lags in seconds (age of the sample; 0 is the newest).  Outside :attr:`support`
+            the kernel is zero.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``g(t)`` in 1/s, the shape of ``t``.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=0, N=0, T=1.0)  # g(t) = exp(-t)
+        >>> [round(float(v), 6) for v in d.kernel([0.0, 1.0])]
+        [1.0, 0.367879]
+        """
         return self.kernel_derivative(t, 0)
 
     def kernel_derivative(self, t, n: int = 0) -> np.ndarray:
-        """d^n g / dt^n at the lags t; the impulse response of the n-th derivative estimator."""
+        """``d^n g / dt^n`` at the lags ``t``: the impulse response of the n-th derivative
+        estimator.
+
+        The estimate of ``y^(n)(t_now - delay)`` is ``int g^(n)(t) y(t_now - t) dt``
+        (closed forms DLMF 18.9.16, 18.9.24, 18.9.25, no finite differences).
+
+        Parameters
+        ----------
+        t : array_like of float
+            Lags in seconds.
+        n : int
+            Derivative order (>= 0; see :meth:`degree_of_exactness` for the family's rule).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``g^(n)(t)`` in 1/s^(n+1), the shape of ``t`` (``inf`` where the kernel has an
+            integrable singularity at a window end).
+
+        Raises
+        ------
+        ValueError
+            If ``n`` is not admissible for the family's parameters.
+
+        Examples
+        --------
+        Exactness on a cubic (degree of exactness 3): the estimate of ``d/ds s^3`` at
+        ``s = -delay`` is ``3 delay^2``.
+
+        >>> from scipy.integrate import quad
+        >>> import orthodiff as od
+        >>> d = od.Jacobi(alpha=2, beta=2, N=1, T=1.0)
+        >>> est = quad(lambda t: d.kernel_derivative(t, 1) * (-t) ** 3, 0.0, d.T)[0]
+        >>> round(est, 9), round(3 * d.delay**2, 9)
+        (0.290196148, 0.290196148)
+        """
         n = check_order(n)
         self._check_order_rule(n)
         t = as_float_array("t", t)
@@ -275,9 +471,38 @@ class Differentiator(ABC):
         return abs(a) * a**n * acc
 
     def frequency_response(self, w, n: int = 0) -> np.ndarray:
-        """Fourier transform of g^(n), i.e. ``(i w)^n G(w)`` with ``G(w) = int g(t) e^{-iwt} dt``.
+        """Fourier transform of ``g^(n)``: ``(i w)^n G(w)`` with ``G(w) = int g(t) e^{-iwt} dt``.
 
-        ``w`` in rad/s (array in, array out).  ``G(0) = 1``.
+        Closed forms for Laguerre and Hermite (section 3.1); for Jacobi the transform of
+        :mod:`orthodiff.families.jacobi_fourier`, accurate in relative terms also deep in the
+        stop band.  ``G(0) = 1``.
+
+        Parameters
+        ----------
+        w : array_like of float
+            Angular frequencies in rad/s (finite; any sign).
+        n : int
+            Derivative order (>= 0).
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            The response, the shape of ``w``.
+
+        Raises
+        ------
+        ValueError
+            If ``w`` is not finite or ``n`` is not admissible.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=1, N=0, T=1.0)  # G(w) = 1 / (1 + i w)^2
+        >>> complex(d.frequency_response([0.0])[0])
+        (1+0j)
+        >>> z = complex(d.frequency_response([1.0], n=1)[0])  # i / (1 + i)^2 = 1/2
+        >>> round(z.real, 12), round(z.imag, 12)
+        (0.5, 0.0)
         """
         n = check_order(n)
         self._check_order_rule(n)
@@ -286,7 +511,31 @@ class Differentiator(ABC):
         return (1j * w) ** n * g
 
     def amplitude(self, w, n: int = 0, db: bool = False) -> np.ndarray:
-        """|(i w)^n G(w)|, optionally in dB."""
+        """Amplitude ``|(i w)^n G(w)|`` of :meth:`frequency_response`, optionally in dB.
+
+        Parameters
+        ----------
+        w : array_like of float
+            Angular frequencies in rad/s.
+        n : int
+            Derivative order (>= 0).
+        db : bool
+            Return ``20 log10`` of the amplitude (``-inf`` at a zero).
+
+        Returns
+        -------
+        numpy.ndarray
+            The amplitude, the shape of ``w``.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=1, N=0, T=1.0)  # |G(w)| = 1 / (1 + w^2)
+        >>> round(float(d.amplitude([1.0])[0]), 12)
+        0.5
+        >>> round(float(d.amplitude([1.0], db=True)[0]), 4)
+        -6.0206
+        """
         a = np.abs(self.frequency_response(w, n))
         if db:
             with np.errstate(divide="ignore"):
@@ -294,10 +543,26 @@ class Differentiator(ABC):
         return a
 
     def phase(self, w, n: int = 0, unwrap: bool = True) -> np.ndarray:
-        """Phase of ``(i w)^n G(w)`` in radians, unwrapped along the last axis by default
-        (sample ``w`` densely enough for the unwrapping: steps well below ``pi / group
-        delay``).
+        """Phase of ``(i w)^n G(w)`` in radians, unwrapped along the last axis by default.
 
+        Sample ``w`` densely enough for the unwrapping: steps well below ``pi / group delay``.
+
+        Parameters
+        ----------
+        w : array_like of float
+            Angular frequencies in rad/s.
+        n : int
+            Derivative order (>= 0); adds ``n pi / 2`` for ``w > 0``.
+        unwrap : bool
+            Unwrap the phase along the last axis of ``w`` (:func:`numpy.unwrap`).
+
+        Returns
+        -------
+        numpy.ndarray
+            Phase in radians, the shape of ``w``.
+
+        Examples
+        --------
         >>> import numpy as np, orthodiff as od
         >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
         >>> float(np.round(d.phase([0.0, 0.1])[1], 6))  # -w T / 2 for a symmetric kernel
@@ -307,13 +572,25 @@ class Differentiator(ABC):
         return np.unwrap(ph) if unwrap and ph.ndim else ph
 
     def group_delay(self, w) -> np.ndarray:
-        """Group delay ``-d arg G / d w`` in seconds at ``w`` (rad/s); the factor ``(i w)^n``
-        adds none.
+        """Group delay ``-d arg G / d w`` in seconds at ``w``; the factor ``(i w)^n`` of a
+        derivative adds none.
 
         Computed in closed form as ``Re(F{t g}(w) / G(w))``, so ``group_delay(0)`` is the
-        first moment of the kernel, equal to ``delay`` whenever the degree of exactness is at
-        least one.
+        first moment of the kernel, equal to :attr:`delay` whenever the degree of exactness
+        is at least one.
 
+        Parameters
+        ----------
+        w : array_like of float
+            Angular frequencies in rad/s.
+
+        Returns
+        -------
+        numpy.ndarray
+            Group delay in seconds, the shape of ``w`` (NaN or inf at a zero of ``G``).
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> d = od.Laguerre(alpha=3, N=1, T=1e-3)
         >>> bool(abs(d.group_delay([0.0])[0] - d.delay) < 1e-15)
@@ -324,9 +601,25 @@ class Differentiator(ABC):
             return np.real(self._moment_ratio(w))
 
     def local_slope(self, w, n: int = 0) -> np.ndarray:
-        """Slope of the amplitude spectrum of ``(i w)^n G`` in dB per decade at ``w``:
-        ``20 (n + d ln|G| / d ln w)`` (closed form, no finite differences).
+        """Slope of the amplitude spectrum of ``(i w)^n G`` in dB per decade at ``w``.
 
+        ``20 (n + d ln|G| / d ln w)``, in closed form (no finite differences); tends to
+        :attr:`stopband_slope` ``+ 20 n`` in the stop band.
+
+        Parameters
+        ----------
+        w : array_like of float
+            Angular frequencies in rad/s.
+        n : int
+            Derivative order (>= 0).
+
+        Returns
+        -------
+        numpy.ndarray
+            Slope in dB/decade, the shape of ``w``.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> round(float(od.Laguerre(alpha=3, N=0, T=1.0).local_slope([1e6])[0]), 3)
         -80.0
@@ -338,11 +631,14 @@ class Differentiator(ABC):
 
     @property
     def stopband_slope(self) -> float:
-        """Asymptotic stop-band slope of ``|G|`` in dB per decade, ``-20 stopband_exponent``:
+        """Asymptotic stop-band slope of ``|G|`` in dB per decade, ``-20 stopband_exponent``.
+
         ``-20 (1 + min(alpha, beta))`` for Jacobi (3.3), ``-20 (1 + alpha)`` for Laguerre
         (3.2), ``-inf`` for Hermite (Gaussian decay); see
         :func:`orthodiff.spectra.stopband_slope` for a derivative of order n.
 
+        Examples
+        --------
         >>> import orthodiff as od
         >>> od.Jacobi(alpha=3, beta=5, N=1, T=1.0).stopband_slope
         -80.0
@@ -350,12 +646,34 @@ class Differentiator(ABC):
         return -20.0 * self.stopband_exponent
 
     def step_response(self, t) -> np.ndarray:
-        """Step response ``h(t) = int_0^t g`` at times ``t`` (s), the output for a unit step
-        at t = 0; closed forms (2.45), (2.55) and the incomplete-beta form (see each family).
+        """Step response ``h(t) = int_0^t g``: the output for a unit step at t = 0.
 
+        Closed forms: Hermite (2.45), Laguerre (2.55), Jacobi the regularised incomplete beta
+        function (thesis section 2.4.3, corrected: the sum runs over ``m >= 1`` and carries
+        a factor ``1 / (2 m)``).  ``h = 0`` for ``t < 0``; for Jacobi ``h = 1`` for
+        ``t >= T``.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times in seconds after the step (finite).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``h(t)``, the shape of ``t``.
+
+        Raises
+        ------
+        ValueError
+            If ``t`` is not finite.
+
+        Examples
+        --------
         >>> import orthodiff as od
-        >>> float(od.Jacobi(alpha=2, beta=2, N=0, T=1.0).step_response([0.5])[0])
-        0.5
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
+        >>> [float(v) for v in d.step_response([-1.0, 0.5, 2.0])]  # symmetric: 1/2 at T/2
+        [0.0, 0.5, 1.0]
         """
         t = as_float_array("t", t)
         if not np.all(np.isfinite(t)):
@@ -363,15 +681,41 @@ class Differentiator(ABC):
         return np.where(t < 0, 0.0, self._step_response(t))
 
     def attenuation(self, w, n: int = 0, db: bool = False, reference=None):
-        """Relative attenuation ``w^n |G(w)| / (w_c^n |G(w_c)|)`` (left side of (3.30c)).
+        """Relative attenuation ``w^n |G(w)| / (w_r^n |G(w_r)|)`` (left side of (3.30c)).
 
-        ``reference`` defaults to the cutoff.  With ``w`` the Nyquist frequency ``pi / ts``
+        With ``w`` the Nyquist frequency ``pi / ts`` and the default reference (the cutoff)
         this is the aliasing measure of the automatic tuning (3.30c).
 
+        Parameters
+        ----------
+        w : float or array_like of float
+            Angular frequencies in rad/s (the sign is ignored).
+        n : int
+            Derivative order (>= 0).
+        db : bool
+            Return ``20 log10`` of the ratio.
+        reference : float, optional
+            Reference frequency ``w_r`` in rad/s (> 0); default :attr:`cutoff`.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The ratio (or dB), a scalar for a scalar ``w``.
+
+        Raises
+        ------
+        ValueError
+            If ``reference`` is not positive or the cutoff is undefined.
+
+        Examples
+        --------
         >>> import math, orthodiff as od
         >>> d = od.Jacobi.from_cutoff(500.0, alpha=3, beta=3, N=0)
         >>> float(d.attenuation(math.pi / 1e-3, db=True)) < -60
         True
+        >>> lag = od.Laguerre(alpha=1, N=0, T=1.0)  # |G| = 1 / (1 + w^2): 2 / 101
+        >>> round(float(lag.attenuation(10.0, reference=1.0)), 6)
+        0.019802
         """
         n = check_order(n)
         wr = self.cutoff if reference is None else check_positive("reference", reference)
@@ -386,11 +730,46 @@ class Differentiator(ABC):
 
     @property
     def cutoff_hz(self) -> float:
-        """Cutoff frequency in Hz (``cutoff / 2 pi``)."""
+        """Cutoff frequency in Hz (:attr:`cutoff` ``/ 2 pi``).
+
+        Examples
+        --------
+        >>> import math, orthodiff as od
+        >>> round(od.Laguerre(alpha=1, N=0, T=1.0 / (2 * math.pi)).cutoff_hz, 12)
+        1.0
+        """
         return self.cutoff / (2 * math.pi)
 
     def with_params(self, **changes) -> Differentiator:
-        """A new design with some parameters changed (theta keeps its mode)."""
+        """A new design of the same family with some constructor arguments changed.
+
+        ``theta`` keeps its mode: a ``"min-delay"`` or ``"delay-free"`` design is re-resolved
+        for the new parameters (a custom float theta stays that float).
+
+        Parameters
+        ----------
+        **changes
+            Constructor arguments to replace (e.g. ``T=...``, ``N=...``); see
+            :meth:`params` for the names.
+
+        Returns
+        -------
+        Differentiator
+            The new design (the original is frozen and unchanged).
+
+        Raises
+        ------
+        ValueError
+            If a changed value breaks a rule of the family; an unknown name raises TypeError.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Jacobi(alpha=3, beta=3, N=1, T=1e-2)
+        >>> d2 = d.with_params(T=2e-2)
+        >>> d2.theta_mode, round(d2.delay / d.delay, 12)  # the delay scales with T
+        ('min-delay', 2.0)
+        """
         p = self.params()
         p.update(changes)
         return type(self)(**p)
@@ -471,7 +850,18 @@ class Differentiator(ABC):
 
     @classmethod
     def from_json(cls, s: str) -> Differentiator:
-        """Inverse of :meth:`to_json`."""
+        """Inverse of :meth:`to_json`: the design described by the JSON text ``s``.
+
+        Called on a family class the ``"type"`` must name that family; on
+        :class:`Differentiator`, any family (see :meth:`from_dict`, whose checks apply).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.Jacobi(alpha=2, beta=3, N=1, T=1e-2).to_json()
+        >>> od.Differentiator.from_json(s)
+        Jacobi(alpha=2.0, beta=3.0, N=1, T=0.01, theta='min-delay')
+        """
         return cls.from_dict(loads(s))
 
     # ------------------------------------------------------------------ discretisation
@@ -513,15 +903,27 @@ class Differentiator(ABC):
         FIRFilter
             With ``taps``, ``ts``, ``order``, ``delay`` (seconds), ``delay_samples``, ``apply``.
             ``differentiator`` is the realised continuous design (window rounded to whole
-            samples for Jacobi, shifted mean for Hermite).
+            samples for Jacobi, shifted centre ``mu`` for Hermite).
+
+        Raises
+        ------
+        ValueError
+            For a bad ``ts``, ``order``, ``method``, ``tol`` or ``normalize`` (see
+            :meth:`fir_window` and :func:`orthodiff.discrete.fir.design_fir`).
 
         Examples
         --------
-        >>> import orthodiff as od
+        >>> import numpy as np, orthodiff as od
         >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4)
         >>> f = d.discretize(2e-4, order=1)
         >>> len(f.taps), round(f.delay_samples, 3)
         (19, 5.833)
+
+        The default ``normalize="poly"`` makes the filter exact on a ramp: slope 3 comes out.
+
+        >>> y = 3.0 * np.arange(40) * 2e-4
+        >>> round(float(f.apply(y)[-1]), 9)
+        3.0
         """
         from ..discrete.fir import design_fir
 
@@ -554,9 +956,35 @@ def _check_N(N) -> int:
 
 
 def truncation_lags(d: Differentiator, order: int, grid: np.ndarray, tol: float):
-    """Lags where the distribution function (3.9) of |g^(order)| reaches tol and 1 - tol.
+    """Lags where the distribution function (3.9) of ``|g^(order)|`` reaches tol and 1 - tol.
 
-    ``grid`` is an ascending lag grid covering all but a negligible part of the kernel's mass.
+    The truncation rule of the infinite Laguerre and Hermite kernels in :meth:`fir_window`:
+    the distribution function is the cumulative trapezoidal integral of ``|g^(order)|`` on
+    ``grid``, normalised to end at one.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The continuous design.
+    order : int
+        Derivative order of the kernel whose mass is measured.
+    grid : numpy.ndarray
+        Ascending lag grid in seconds covering all but a negligible part of the kernel's mass.
+    tol : float
+        Mass left out at each end (0 < tol < 0.5).
+
+    Returns
+    -------
+    start, end : float
+        Lags in seconds (interpolated on ``grid``).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> d = od.Laguerre(alpha=0, N=0, T=1.0)  # g = exp(-t): mass 1 - tol before -ln(tol)
+    >>> start, end = truncation_lags(d, 0, np.linspace(0.0, 40.0, 40001), 1e-3)
+    >>> round(start, 4), round(end, 2)
+    (0.001, 6.91)
     """
     from scipy.integrate import cumulative_trapezoid
 

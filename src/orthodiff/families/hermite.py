@@ -19,30 +19,43 @@ _MINUS_3DB = 10 ** (-3 / 20)
 @register("hermite")
 @dataclass(frozen=True, kw_only=True, repr=False)
 class Hermite(Differentiator):
-    """Hermite differentiator: Gaussian weight ``exp(-u^2)`` with ``u = (mu - t) / T``.
+    """Hermite differentiator: Gaussian weight ``exp(-u^2)`` with ``u = (mu - t) / T``
+    (section 2.4.1).
 
     The kernel lives on the whole real line of lags and is centred at the lag ``mu``; ``mu``
-    must be large enough that the part at negative lags (the future) is negligible.  The FIR
-    discretisation truncates the kernel symmetrically in mass around ``mu`` and shifts it to
-    start at lag 0; the realised (smaller) ``mu`` and delay are those of the filter.
+    must be large enough that the part at negative lags (the future) is negligible
+    (:meth:`default_mu` gives such a centre).  The FIR discretisation truncates the kernel
+    symmetrically in mass around ``mu`` and shifts it to start at lag 0; the realised
+    (smaller) ``mu`` and delay are those of the filter.  The delay is ``mu - theta T``; the
+    stop band is Gaussian (faster than any power of w), the cutoff is the -3 dB frequency.
 
     Parameters
     ----------
     N : int
-        Polynomial degree.
+        Polynomial degree, >= 0.
     T : float
-        Scale in seconds.
+        Scale in seconds, > 0.
     mu : float
-        Centre of the kernel in seconds.
+        Centre of the kernel in seconds, > 0.
     theta : float or {"min-delay", "delay-free"}
-        Evaluation point (``mu / T`` is delay-free).
+        Evaluation point: ``"min-delay"`` (default) the largest zero of ``H_{N+1}``,
+        ``"delay-free"`` ``mu / T`` (not allowed with N = 0), or a float.  With N = 0 theta
+        is always 0, the zero of ``H_1`` (delay ``mu``).
+
+    Raises
+    ------
+    ValueError
+        If N is not a non-negative integer, T or mu is not positive, or theta is not
+        admissible.
 
     Examples
     --------
     >>> import orthodiff as od
     >>> d = od.Hermite(N=1, T=0.91e-3, mu=90e-3)
-    >>> round((d.mu - d.delay) * 1e3, 4)
+    >>> round((d.mu - d.delay) * 1e3, 4)  # theta T in ms: theta = 1 / sqrt(2)
     0.6435
+    >>> od.Hermite(N=0, T=1e-3, mu=1e-2).delay  # N = 0: the delay is mu
+    0.01
     """
 
     family = "hermite"
@@ -76,6 +89,11 @@ class Hermite(Differentiator):
         order : int
             Derivative order the design is for.
 
+        Returns
+        -------
+        float
+            The centre ``mu`` in seconds.
+
         Examples
         --------
         >>> import orthodiff as od
@@ -89,11 +107,42 @@ class Hermite(Differentiator):
     def from_cutoff(
         cls, cutoff: float, *, N: int = 0, mu: float, theta="min-delay", ts: float | None = None
     ) -> Hermite:
-        """Scale T such that ``|G(cutoff)| = -3 dB`` (section 3.1.1); cutoff in rad/s.
+        """Scale T such that ``|G(cutoff)| = -3 dB`` (section 3.1.1).
 
+        For a fixed theta the cutoff is proportional to ``1 / T``; a delay-free design
+        (``theta = mu / T`` moves with T) is solved for T with Brent's method.
+
+        Parameters
+        ----------
+        cutoff : float
+            Cutoff frequency in rad/s, > 0.
+        N : int
+            Polynomial degree.
+        mu : float
+            Centre of the kernel in seconds (kept as given).
+        theta : float or {"min-delay", "delay-free"}
+            Evaluation point, as for :class:`Hermite`.
+        ts : float, optional
+            Accepted (and checked to be > 0) for symmetry with the other families; T is not
+            rounded.
+
+        Returns
+        -------
+        Hermite
+
+        Raises
+        ------
+        ValueError
+            If ``cutoff`` or ``ts`` is not positive, or the parameters are not admissible.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> round(od.Hermite.from_cutoff(2010.6, N=1, mu=90e-3).T * 1e3, 4)
         0.9102
+        >>> d = od.Hermite.from_cutoff(1000.0, N=1, mu=1e-2, theta="delay-free")
+        >>> round(d.cutoff, 6), d.delay
+        (1000.0, 0.0)
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:
@@ -113,6 +162,12 @@ class Hermite(Differentiator):
         return probe.with_params(T=T)
 
     def params(self) -> dict:
+        """Constructor arguments ``N, T, mu, theta`` (theta as requested).
+
+        >>> import orthodiff as od
+        >>> od.Hermite(N=1, T=1e-3, mu=1e-2).params()
+        {'N': 1, 'T': 0.001, 'mu': 0.01, 'theta': 'min-delay'}
+        """
         th = self.theta if self.theta_mode == "custom" else self.theta_mode
         return dict(N=self.N, T=self.T, mu=self.mu, theta=th)
 
@@ -152,6 +207,7 @@ class Hermite(Differentiator):
 
     @property
     def support(self):
+        """The whole line of lags ``(-inf, inf)``: the kernel is Gaussian."""
         return (-math.inf, math.inf)
 
     def _poly_factor(self, x):
@@ -172,7 +228,13 @@ class Hermite(Differentiator):
 
     @property
     def cutoff(self) -> float:
-        """The lowest frequency (rad/s) where the amplitude falls to -3 dB."""
+        """The lowest frequency (rad/s) where the amplitude ``|G|`` falls to -3 dB.
+
+        >>> import orthodiff as od
+        >>> d = od.Hermite(N=0, T=1e-3, mu=1e-2)  # |G| = exp(-(w T)^2 / 4)
+        >>> round(d.cutoff, 3), round(float(d.amplitude([d.cutoff], db=True)[0]), 9)
+        (1175.394, -3.0)
+        """
         xmax = 8.0 * math.sqrt(self.N + 1.0) + 4.0 * abs(self.theta) + 20.0
         x = np.linspace(0.0, xmax, 4001)
         with np.errstate(under="ignore"):
@@ -191,7 +253,12 @@ class Hermite(Differentiator):
 
     @property
     def stopband_exponent(self) -> float:
-        """``inf``: the Gaussian stop band decays faster than any power of w."""
+        """``inf``: the Gaussian stop band decays faster than any power of w.
+
+        >>> import orthodiff as od
+        >>> od.Hermite(N=0, T=1.0, mu=10.0).stopband_exponent
+        inf
+        """
         return math.inf
 
     def asymptote_coefficient(self) -> float:

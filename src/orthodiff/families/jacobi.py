@@ -17,28 +17,46 @@ from .base import Differentiator, _check_N, _finite_freqs
 @register("jacobi")
 @dataclass(frozen=True, kw_only=True, repr=False)
 class Jacobi(Differentiator):
-    """Jacobi differentiator on the finite window ``[0, T]`` of lags.
+    """Jacobi differentiator on the finite window ``[0, T]`` of lags (section 2.4.3).
 
     The weight is ``(1-u)^alpha (1+u)^beta`` with ``u = 1 - 2 t / T``: ``alpha`` shapes the
-    kernel at the newest samples (lag 0), ``beta`` at the oldest (lag T).
+    kernel at the newest samples (lag 0), ``beta`` at the oldest (lag T).  The estimate of the
+    n-th derivative uses the samples of the last ``T`` seconds only (an FIR filter after
+    :meth:`discretize`); the delay is ``(1 - theta) T / 2`` and the amplitude spectrum falls
+    by ``-20 (1 + min(alpha, beta))`` dB/decade above :attr:`cutoff` (3.3), (3.6).
 
     Parameters
     ----------
     alpha, beta : float
         Real, > -1; for a derivative of order n both must exceed n - 1.
     N : int
-        Polynomial degree of the projection (N = 0: minimal differentiator).
+        Polynomial degree of the projection (N = 0: minimal differentiator), >= 0.
     T : float
-        Window length in seconds.
+        Window length in seconds, > 0.
     theta : float or {"min-delay", "delay-free"}
-        Evaluation point in (-1, 1] (1 is delay-free).
+        Evaluation point: ``"min-delay"`` (default) the largest zero of ``P_{N+1}`` (raised
+        degree of exactness, smallest such delay), ``"delay-free"`` 1 (not allowed with
+        N = 0), or a float, normally in ``(-1, 1]``; a float above 1 gives a negative delay
+        (extrapolation).  With N = 0 theta is always the zero of ``P_1`` (Corollary 2.3).
+
+    Raises
+    ------
+    ValueError
+        If alpha or beta is <= -1, N is not a non-negative integer, T is not positive, or
+        theta is not admissible (see above).
+
+    See Also
+    --------
+    Laguerre, Hermite : the infinite-window families.
 
     Examples
     --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=3, beta=3, N=1, T=3.6e-3)
-    >>> round(d.delay / 2e-4, 3)
-    6.0
+    >>> round(d.delay / 2e-4, 3), d.degree_of_exactness(1)  # delay in samples of 0.2 ms
+    (6.0, 3)
+    >>> od.Jacobi(alpha=3, beta=3, N=1, T=3.6e-3, theta="delay-free").delay
+    0.0
     """
 
     family = "jacobi"
@@ -65,12 +83,61 @@ class Jacobi(Differentiator):
     # ---------------------------------------------------------------- named special cases
     @classmethod
     def legendre(cls, *, N: int = 0, T: float, theta="min-delay") -> Jacobi:
-        """Legendre differentiator: alpha = beta = 0 (Table 2.1)."""
+        """Legendre differentiator: alpha = beta = 0 (Table 2.1), for smoothing (order 0 only).
+
+        Parameters
+        ----------
+        N : int
+            Polynomial degree.
+        T : float
+            Window length in seconds.
+        theta : float or {"min-delay", "delay-free"}
+            Evaluation point, as for :class:`Jacobi`.
+
+        Returns
+        -------
+        Jacobi
+
+        Examples
+        --------
+        >>> import math, orthodiff as od
+        >>> d = od.Jacobi.legendre(N=1, T=1.0)  # theta = 1 / sqrt(3), the zero of P_2
+        >>> round(d.delay - (1 - 1 / math.sqrt(3)) / 2, 12)
+        0.0
+        """
         return cls(alpha=0.0, beta=0.0, N=N, T=T, theta=theta)
 
     @classmethod
     def gegenbauer(cls, lam: float, *, N: int = 0, T: float, theta="min-delay") -> Jacobi:
-        """Gegenbauer differentiator C^(lam): alpha = beta = lam - 1/2 (lam > -1/2, lam != 0)."""
+        """Gegenbauer differentiator ``C^(lam)``: alpha = beta = lam - 1/2 (Table 2.1).
+
+        Parameters
+        ----------
+        lam : float
+            Gegenbauer parameter, > -1/2 and != 0.
+        N : int
+            Polynomial degree.
+        T : float
+            Window length in seconds.
+        theta : float or {"min-delay", "delay-free"}
+            Evaluation point, as for :class:`Jacobi`.
+
+        Returns
+        -------
+        Jacobi
+
+        Raises
+        ------
+        ValueError
+            If ``lam <= -1/2`` or ``lam == 0``.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Jacobi.gegenbauer(1.0, T=1.0)
+        >>> d.alpha, d.beta
+        (0.5, 0.5)
+        """
         lam = check_real("lam", lam)
         if lam <= -0.5 or lam == 0:
             raise ValueError(f"lam={lam!r} must be > -1/2 and != 0 (Table 2.1)")
@@ -78,7 +145,38 @@ class Jacobi(Differentiator):
 
     @classmethod
     def chebyshev(cls, kind: int, *, N: int = 0, T: float, theta="min-delay") -> Jacobi:
-        """Chebyshev differentiator of the first to fourth kind (T, U, V, W of Table 2.1)."""
+        """Chebyshev differentiator of the first to fourth kind (T, U, V, W of Table 2.1).
+
+        ``(alpha, beta)`` is ``(-1/2, -1/2)``, ``(1/2, 1/2)``, ``(-1/2, 1/2)`` and
+        ``(1/2, -1/2)`` for kinds 1 to 4.
+
+        Parameters
+        ----------
+        kind : {1, 2, 3, 4}
+            The kind.
+        N : int
+            Polynomial degree.
+        T : float
+            Window length in seconds.
+        theta : float or {"min-delay", "delay-free"}
+            Evaluation point, as for :class:`Jacobi`.
+
+        Returns
+        -------
+        Jacobi
+
+        Raises
+        ------
+        ValueError
+            If ``kind`` is not 1, 2, 3 or 4.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Jacobi.chebyshev(3, T=1.0)
+        >>> d.alpha, d.beta
+        (-0.5, 0.5)
+        """
         table = {1: (-0.5, -0.5), 2: (0.5, 0.5), 3: (-0.5, 0.5), 4: (0.5, -0.5)}
         if kind not in table:
             raise ValueError(f"kind={kind!r} must be 1, 2, 3 or 4")
@@ -96,11 +194,36 @@ class Jacobi(Differentiator):
         theta="min-delay",
         ts: float | None = None,
     ) -> Jacobi:
-        """Window T from a cutoff frequency (rad/s) by (3.6): where the asymptote meets 0 dB.
+        """Window T from a cutoff frequency by (3.6): where the asymptote meets 0 dB.
 
-        With ``ts`` the window is rounded to the nearest whole number of samples and the
-        realised ``T`` and ``cutoff`` are those of the returned object.
+        The cutoff is proportional to ``1 / T``, so ``T = cutoff(T=1) / cutoff``.
 
+        Parameters
+        ----------
+        cutoff : float
+            Cutoff frequency in rad/s, > 0.
+        alpha, beta : float
+            Weight exponents, as for :class:`Jacobi`.
+        N : int
+            Polynomial degree.
+        theta : float or {"min-delay", "delay-free"}
+            Evaluation point, as for :class:`Jacobi`.
+        ts : float, optional
+            Sampling period in seconds: the window is rounded to the nearest whole number
+            (at least one) of samples, and the realised ``T`` and ``cutoff`` are those of the
+            returned object.
+
+        Returns
+        -------
+        Jacobi
+
+        Raises
+        ------
+        ValueError
+            If ``cutoff`` or ``ts`` is not positive, or the parameters are not admissible.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1)
         >>> round(d.T * 1e3, 4), round(d.cutoff, 1)
@@ -117,14 +240,32 @@ class Jacobi(Differentiator):
 
     @classmethod
     def with_spectral_zero(cls, w_zero: float, k: int = 2, alpha: float = 5.0) -> Jacobi:
-        """alpha = beta, N = 0 design whose k-th spectral zero lies at ``w_zero`` (rad/s).
+        """alpha = beta, N = 0 design whose k-th spectral zero lies at ``w_zero``.
 
         ``|G|`` vanishes at the zeros of ``J_{alpha+1/2}(w T / 2)`` (section 3.1.3), so
-        ``T = 2 j_{alpha+1/2, k} / w_zero``.
+        ``T = 2 j_{alpha+1/2, k} / w_zero``: a notch on a known disturbance frequency.
 
+        Parameters
+        ----------
+        w_zero : float
+            Frequency of the zero in rad/s, > 0.
+        k : int
+            Which zero (1 = the first), >= 1.
+        alpha : float
+            ``alpha = beta``, > -1.
+
+        Returns
+        -------
+        Jacobi
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> round(od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5).T * 1e3, 2)  # 4.1.2
         27.41
+        >>> d = od.Jacobi.with_spectral_zero(1000.0, k=1, alpha=0)  # sinc: T = 2 pi / w_zero
+        >>> bool(abs(d.frequency_response([1000.0])[0]) < 1e-12)
+        True
         """
         w_zero = check_positive("w_zero", w_zero)
         k = check_int("k", k, 1)
@@ -140,6 +281,23 @@ class Jacobi(Differentiator):
         ``G(w) = e^{-i w T / 2} Gamma(alpha + 3/2) (4 / (w T))^(alpha + 1/2)
         J_{alpha+1/2}(w T / 2)`` (section 3.1.3), so the zeros are ``2 j_{alpha+1/2, k} / T``.
 
+        Parameters
+        ----------
+        k : int
+            Number of zeros, >= 1.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``k`` ascending frequencies in rad/s.
+
+        Raises
+        ------
+        ValueError
+            If ``alpha != beta`` or ``N != 0`` (no closed form).
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> d = od.Jacobi(alpha=0, beta=0, N=0, T=1.0)  # sinc: zeros at 2 pi k / T
         >>> [round(float(z), 6) for z in d.spectral_zeros(2)]
@@ -157,8 +315,22 @@ class Jacobi(Differentiator):
 
         With ``A = a0 / (w T)^(alpha+1)`` and ``B = aT / (w T)^(beta+1)`` the amplitudes of
         the two window-end contributions (:meth:`endpoint_coefficients`), ``|G|`` lies between
-        ``|A - B|`` and ``A + B`` asymptotically.
+        ``|A - B|`` and ``A + B`` asymptotically (large ``w T``).
 
+        Parameters
+        ----------
+        w : array_like of float
+            Angular frequencies in rad/s (the sign is ignored).
+        n : int
+            Derivative order (>= 0): both envelopes are multiplied by ``|w|^n``.
+
+        Returns
+        -------
+        lower, upper : numpy.ndarray
+            The envelopes, the shape of ``w`` (at ``w = 0``: ``inf``).
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
         >>> lo, up = d.envelopes([1e3])
@@ -176,6 +348,12 @@ class Jacobi(Differentiator):
 
     # ---------------------------------------------------------------- family hooks
     def params(self) -> dict:
+        """Constructor arguments ``alpha, beta, N, T, theta`` (theta as requested).
+
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=3, beta=3, N=1, T=1e-2).params()
+        {'alpha': 3.0, 'beta': 3.0, 'N': 1, 'T': 0.01, 'theta': 'min-delay'}
+        """
         th = self.theta if self.theta_mode == "custom" else self.theta_mode
         return dict(alpha=self.alpha, beta=self.beta, N=self.N, T=self.T, theta=th)
 
@@ -235,6 +413,7 @@ class Jacobi(Differentiator):
 
     @property
     def support(self):
+        """The window ``(0, T)`` of lags in seconds."""
         return (0.0, self.T)
 
     # ---------------------------------------------------------------- spectra and tuning
@@ -245,6 +424,13 @@ class Jacobi(Differentiator):
         Fourier integral of such an end point decays like Gamma(p+1) / |w|^(p+1).  This is
         the asymptote (3.3) of the thesis, derived independently.
 
+        Returns
+        -------
+        a0, aT : float
+            The dimensionless amplitudes of the contributions of lag 0 and lag T.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> a0, aT = od.Jacobi(alpha=3, beta=3, N=0, T=1.0).endpoint_coefficients()
         >>> round(a0, 6), round(aT, 6)  # Gamma(4) / B(4, 4) = 6 * 140
@@ -264,11 +450,19 @@ class Jacobi(Differentiator):
 
     @property
     def stopband_exponent(self) -> float:
-        """mu = 1 + min(alpha, beta) of the stop-band decay ``|G| ~ q / (w T)^mu`` (3.3)."""
+        """mu = 1 + min(alpha, beta) of the stop-band decay ``|G| ~ q / (w T)^mu`` (3.3).
+
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=3, beta=5, N=1, T=1.0).stopband_exponent
+        4.0
+        """
         return 1.0 + min(self.alpha, self.beta)
 
     def asymptote_coefficient(self) -> float:
-        """q with |G(w)| ~ q / (w T)^mu for large w, mu = 1 + min(alpha, beta) (3.3).
+        """q with ``|G(w)| ~ q / (w T)^mu`` for large w, mu = 1 + min(alpha, beta) (3.3).
+
+        The amplitude of the window end with the smaller exponent (:meth:`endpoint_coefficients`;
+        the larger of the two if ``alpha == beta``).
 
         >>> import orthodiff as od
         >>> round(od.Jacobi(alpha=3, beta=3, N=0, T=1.0).asymptote_coefficient(), 9)
@@ -283,7 +477,14 @@ class Jacobi(Differentiator):
 
     @property
     def cutoff(self) -> float:
-        """(3.6): the frequency where the asymptote q / (w T)^mu equals one, in rad/s."""
+        """(3.6): the frequency where the asymptote ``q / (w T)^mu`` equals one, in rad/s.
+
+        ``q^(1/mu) / T``; a ValueError if ``q = 0``.
+
+        >>> import orthodiff as od
+        >>> round(od.Jacobi(alpha=2, beta=2, N=0, T=1.0).cutoff ** 3, 9)  # q = 60, mu = 3
+        60.0
+        """
         mu = self.stopband_exponent
         q = self.asymptote_coefficient()
         if q == 0:
@@ -344,9 +545,43 @@ class Jacobi(Differentiator):
     ):
         """Recursive exact-integer realisation (section 3.2.3) for integer alpha and beta.
 
-        Per-sample cost independent of the window; see
-        :func:`orthodiff.discrete.recursive.design_recursive` for the parameters.
+        The FIR filter of :meth:`discretize` computed recursively in integer arithmetic:
+        per-sample cost independent of the window, output equal to the FIR output up to the
+        quantisation of the taps.  Shorthand for
+        :func:`orthodiff.discrete.recursive.design_recursive`, which documents the details.
 
+        Parameters
+        ----------
+        ts : float
+            Sampling period in seconds (the window is rounded to whole samples).
+        order : int
+            Derivative order n (alpha, beta > n - 1).
+        bits : int, optional
+            Fractional bits of the taps; ``None``: the largest value whose proven state bound
+            fits ``state_bits``.
+        input_bits : int
+            Signed width of the integer input counts.
+        lsb : float, optional
+            Quantisation step of float input; ``None``: the input is integer counts.
+        state_bits : int or None
+            Word of the states (<= 64); ``None``: Python integers.
+        method, normalize : str
+            As for :meth:`discretize` (the taps must be a polynomial in the tap index:
+            ``"midpoint"`` or ``"zoh"``).
+
+        Returns
+        -------
+        orthodiff.discrete.recursive.RecursiveJacobi
+
+        Raises
+        ------
+        ValueError
+            If alpha or beta is not an integer, or an argument breaks its rule.
+        orthodiff.discrete.recursive.StateOverflowError
+            If the proven state bound exceeds ``state_bits``.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=3.4e-3).to_recursive(2e-4, order=1)
         >>> f.window, f.degree, f.cost().past_outputs

@@ -268,14 +268,39 @@ def _saddle_path(a: float, b: float, c0, zf: np.ndarray):
 def jacobi_fourier(alpha: float, beta: float, c0, c1, z, qfun=None) -> np.ndarray:
     """``int_0^1 x^a (1-x)^b Q(x) e^{-i z x} dx / B(a+1, b+1)`` for real z (any sign).
 
-    ``c0`` and ``c1`` are the monomial coefficients of ``Q`` in ``x`` and in ``1 - x``;
-    ``qfun(x)`` (optional) evaluates ``Q`` at real nodes more accurately than the monomials.
-
     Three evaluations, each exact in exact arithmetic, differ in their rounding condition
     ``sum |terms| / |sum|``: the window-end (steepest-descent) form, a polygon through the
     saddle point, and Gauss-Jacobi quadrature on the real window.  For every frequency the
     best conditioned one that is also converged is used, so the result is accurate in
     relative terms for ``|z|`` up to many thousands (see the module docstring).
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Exponents ``a, b`` of the weight (> -1).
+    c0, c1 : array_like of float
+        Monomial coefficients (ascending powers) of the polynomial ``Q`` in ``x`` and in
+        ``1 - x`` (:func:`kernel_parts` gives them for a Jacobi design).
+    z : array_like of float
+        Dimensionless frequencies ``w T`` (any sign; negative z give the conjugate).
+    qfun : callable, optional
+        ``qfun(x)`` evaluates ``Q`` at real nodes more accurately than the monomials (used by
+        the real-window quadrature); default: the monomials ``c0``.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The integral, the shape of ``z``.
+
+    Examples
+    --------
+    With ``a = b = 0`` and ``Q = 1`` the integral is ``(1 - e^{-iz}) / (iz)``: ``-2i / pi`` at
+    ``z = pi`` and zero at ``z = 2 pi``.
+
+    >>> import math
+    >>> v = jacobi_fourier(0.0, 0.0, [1.0], [1.0], [0.0, math.pi, 2 * math.pi])
+    >>> [round(abs(complex(x)), 6) for x in v], round(2 / math.pi, 6)
+    ([1.0, 0.63662, 0.0], 0.63662)
     """
     z = np.asarray(z, dtype=float)
     c0 = np.asarray(c0, dtype=float)
@@ -325,6 +350,20 @@ def norm2_log(alpha: float, beta: float, m) -> np.ndarray:
     ``m = 0`` in the beta-function form ``2^(a+b+1) B(a+1, b+1)``, which also covers
     ``a + b + 1 = 0`` (Chebyshev T).
 
+    Parameters
+    ----------
+    alpha, beta : float
+        Jacobi parameters (> -1).
+    m : int or array_like of int
+        Degrees (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``log h_m``, the shape of ``m``.
+
+    Examples
+    --------
     >>> import math
     >>> round(math.exp(float(norm2_log(0.0, 0.0, 2))), 12)  # Legendre: 2 / (2m + 1)
     0.4
@@ -343,13 +382,64 @@ def norm2_log(alpha: float, beta: float, m) -> np.ndarray:
 
 
 def norm_ratio_log(alpha: float, beta: float, m) -> np.ndarray:
-    """``log(h_0 / h_m)`` = ``log(2^(a+b+1) B(a+1, b+1) / ||P_m||^2)``, exactly 0 for m = 0."""
+    """``log(h_0 / h_m)`` = ``log(2^(a+b+1) B(a+1, b+1) / ||P_m||^2)``, exactly 0 for m = 0.
+
+    The one implementation of the Jacobi norm ratio (used by the kernel coefficients and the
+    Fourier transform).
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Jacobi parameters (> -1).
+    m : int or array_like of int
+        Degrees (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        The log ratio, the shape of ``m``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [round(float(r), 12) for r in np.exp(norm_ratio_log(0.0, 0.0, [0, 1, 2]))]  # 2m + 1
+    [1.0, 3.0, 5.0]
+    """
     r = norm2_log(alpha, beta, 0) - norm2_log(alpha, beta, m)
     return np.where(np.asarray(m) == 0, 0.0, r)
 
 
 def kernel_parts(alpha: float, beta: float, theta: float, N: int):
-    """(c0, c1, qfun) of the kernel polynomial Q of a Jacobi design (see jacobi_fourier)."""
+    """(c0, c1, qfun) of the kernel polynomial Q of a Jacobi design (see :func:`jacobi_fourier`).
+
+    The lag kernel is ``g(t) = x^a (1-x)^b Q(x) / (T B(a+1, b+1))`` with ``x = t / T``.
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Jacobi parameters (> -1).
+    theta : float
+        The realised evaluation point.
+    N : int
+        Polynomial degree.
+
+    Returns
+    -------
+    c0 : numpy.ndarray
+        Coefficients of ``Q`` in ascending powers of ``x`` (about lag 0).
+    c1 : numpy.ndarray
+        Coefficients of ``Q`` in ascending powers of ``1 - x`` (about lag T).
+    qfun : callable
+        ``qfun(x)`` evaluates ``Q`` at real ``x`` through the Jacobi polynomials.
+
+    Examples
+    --------
+    >>> c0, c1, qfun = kernel_parts(2.0, 2.0, 0.5, 1)
+    >>> [round(float(c), 12) for c in c0], [round(float(c), 12) for c in c1]
+    ([4.5, -7.0], [-2.5, 7.0])
+    >>> round(float(qfun(0.3)), 12)  # 4.5 - 7 x at x = 0.3
+    2.4
+    """
     a, b = float(alpha), float(beta)
     m = np.arange(N + 1)
     pvals = np.array([special.eval_jacobi(int(k), a, b, theta) for k in m], dtype=float)
@@ -368,8 +458,28 @@ def kernel_parts(alpha: float, beta: float, theta: float, N: int):
 
 def frequency_response(alpha, beta, theta, N, T, w) -> np.ndarray:
     """G(w) of the Jacobi differentiator (n = 0) with these parameters, accurate in relative
-    terms.
+    terms (what :meth:`orthodiff.Jacobi.frequency_response` evaluates).
 
+    Parameters
+    ----------
+    alpha, beta : float
+        Jacobi parameters (> -1).
+    theta : float
+        The realised evaluation point.
+    N : int
+        Polynomial degree.
+    T : float
+        Window length in seconds.
+    w : array_like of float
+        Angular frequencies in rad/s.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        ``G(w)``, the shape of ``w``.
+
+    Examples
+    --------
     >>> round(abs(complex(frequency_response(2.0, 2.0, 0.0, 0, 1.0, [0.0])[0])), 12)
     1.0
     """
@@ -379,7 +489,35 @@ def frequency_response(alpha, beta, theta, N, T, w) -> np.ndarray:
 
 
 def first_moment_transform(alpha, beta, theta, N, T, w) -> np.ndarray:
-    """Fourier transform of t g(t) (seconds)."""
+    """Fourier transform of ``t g(t)`` (in seconds) of the Jacobi kernel.
+
+    ``F{t g}(w) / G(w)`` gives the group delay and the local slope in closed form; at
+    ``w = 0`` it is the first moment of the kernel.
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Jacobi parameters (> -1).
+    theta : float
+        The realised evaluation point.
+    N : int
+        Polynomial degree.
+    T : float
+        Window length in seconds.
+    w : array_like of float
+        Angular frequencies in rad/s.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The transform in seconds, the shape of ``w``.
+
+    Examples
+    --------
+    >>> v = complex(first_moment_transform(2.0, 2.0, 0.0, 0, 1.0, [0.0])[0])  # mean lag T / 2
+    >>> round(v.real, 12), round(v.imag, 12)
+    (0.5, 0.0)
+    """
     w = np.asarray(w, dtype=float)
     c0, c1, qfun = kernel_parts(alpha, beta, theta, N)
     c0x = np.concatenate([[0.0], c0])  # x Q(x)
@@ -399,6 +537,25 @@ def bessel_zeros(nu: float, k: int) -> np.ndarray:
     of :func:`scipy.special.jv` on a grid finer than the zero spacing (> pi/2 beyond the
     first zero, which exceeds ``nu``) and refine them with Brent's method.
 
+    Parameters
+    ----------
+    nu : float
+        Order of the Bessel function, > -1.
+    k : int
+        Number of zeros, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        The ``k`` smallest positive zeros, ascending.
+
+    Raises
+    ------
+    ValueError
+        If ``nu <= -1`` or ``k < 1``.
+
+    Examples
+    --------
     >>> [round(float(z), 6) for z in bessel_zeros(0.5, 2)]  # sin(x) / sqrt(x)
     [3.141593, 6.283185]
     """

@@ -16,9 +16,12 @@ from .base import Differentiator, _check_N, truncation_lags
 @register("laguerre")
 @dataclass(frozen=True, kw_only=True, repr=False)
 class Laguerre(Differentiator):
-    """Laguerre differentiator on the infinite window of lags ``[0, inf)``.
+    """Laguerre differentiator on the infinite window of lags ``[0, inf)`` (section 2.4.2).
 
-    The weight is ``u^alpha exp(-u)`` with ``u = t / T``.
+    The weight is ``u^alpha exp(-u)`` with ``u = t / T``: the kernel decays exponentially
+    into the past, so for integer alpha it is a rational filter (:meth:`to_iir`,
+    :meth:`state_variable_filter`); :meth:`discretize` truncates it to an FIR filter.  The
+    delay is ``theta T`` and the cutoff (3.2b) is ``|sum_m L_m(theta)|^(1/(alpha+1)) / T``.
 
     Parameters
     ----------
@@ -26,18 +29,28 @@ class Laguerre(Differentiator):
         Real, > -1; for a derivative of order n it must exceed n - 1.  The stopband slope
         is -20 (alpha + 1) dB/decade.
     N : int
-        Polynomial degree.
+        Polynomial degree, >= 0.
     T : float
-        Time scale in seconds.
+        Time scale in seconds, > 0.
     theta : float or {"min-delay", "delay-free"}
-        Evaluation point in [0, inf) (0 is delay-free).
+        Evaluation point: ``"min-delay"`` (default) the smallest zero of ``L_{N+1}^(alpha)``,
+        ``"delay-free"`` 0 (not allowed with N = 0), or a float, normally in ``[0, inf)``.
+        With N = 0 theta is always the zero ``alpha + 1`` of ``L_1^(alpha)``.
+
+    Raises
+    ------
+    ValueError
+        If alpha is <= -1, N is not a non-negative integer, T is not positive, or theta is
+        not admissible.
 
     Examples
     --------
     >>> import orthodiff as od
     >>> d = od.Laguerre(alpha=3, N=1, T=0.6e-3)
-    >>> round(d.delay * 1e3, 4)
-    1.6584
+    >>> round(d.delay * 1e3, 4), d.degree_of_exactness(1)  # delay in ms
+    (1.6584, 3)
+    >>> od.Laguerre(alpha=3, N=0, T=1e-3).delay  # (alpha + 1) T
+    0.004
     """
 
     family = "laguerre"
@@ -60,14 +73,40 @@ class Laguerre(Differentiator):
     def from_cutoff(
         cls, cutoff: float, *, alpha: float, N: int = 0, theta="min-delay", ts: float | None = None
     ) -> Laguerre:
-        """Scale T from a cutoff frequency in rad/s by (3.2b).
+        """Scale T from a cutoff frequency by (3.2b).
 
-        ``ts`` is accepted for symmetry with the other families; the Laguerre window is
-        truncated at discretisation, so T is not rounded.
+        The cutoff is proportional to ``1 / T``, so ``T = cutoff(T=1) / cutoff``.
 
+        Parameters
+        ----------
+        cutoff : float
+            Cutoff frequency in rad/s, > 0.
+        alpha : float
+            Weight exponent, as for :class:`Laguerre`.
+        N : int
+            Polynomial degree.
+        theta : float or {"min-delay", "delay-free"}
+            Evaluation point, as for :class:`Laguerre`.
+        ts : float, optional
+            Accepted (and checked to be > 0) for symmetry with the other families; the
+            Laguerre window is truncated at discretisation, so T is not rounded.
+
+        Returns
+        -------
+        Laguerre
+
+        Raises
+        ------
+        ValueError
+            If ``cutoff`` or ``ts`` is not positive, the parameters are not admissible, or
+            the cutoff is undefined (``sum_m L_m(theta) = 0``).
+
+        Examples
+        --------
         >>> import orthodiff as od
-        >>> round(od.Laguerre.from_cutoff(2010.6, alpha=3, N=1).T * 1e3, 4)
-        0.6082
+        >>> d = od.Laguerre.from_cutoff(2010.6, alpha=3, N=1)
+        >>> round(d.T * 1e3, 4), round(d.cutoff, 6)
+        (0.6082, 2010.6)
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:
@@ -76,6 +115,12 @@ class Laguerre(Differentiator):
         return probe.with_params(T=probe.cutoff / wc)
 
     def params(self) -> dict:
+        """Constructor arguments ``alpha, N, T, theta`` (theta as requested).
+
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=3, N=1, T=1e-3, theta=0.5).params()
+        {'alpha': 3.0, 'N': 1, 'T': 0.001, 'theta': 0.5}
+        """
         th = self.theta if self.theta_mode == "custom" else self.theta_mode
         return dict(alpha=self.alpha, N=self.N, T=self.T, theta=th)
 
@@ -129,11 +174,17 @@ class Laguerre(Differentiator):
 
     @property
     def support(self):
+        """The lags ``(0, inf)`` in seconds."""
         return (0.0, math.inf)
 
     @property
     def stopband_exponent(self) -> float:
-        """mu = alpha + 1 of the stop-band decay ``|G| ~ q / (w T)^mu`` (3.1a)."""
+        """mu = alpha + 1 of the stop-band decay ``|G| ~ q / (w T)^mu`` (3.1a).
+
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=3, N=1, T=1.0).stopband_exponent
+        4.0
+        """
         return 1.0 + self.alpha
 
     def asymptote_coefficient(self) -> float:
@@ -147,7 +198,15 @@ class Laguerre(Differentiator):
 
     @property
     def cutoff(self) -> float:
-        """(3.2b): ``|sum_n L_n(theta)|^(1/(alpha+1)) / T`` in rad/s."""
+        """(3.2b): ``|sum_n L_n(theta)|^(1/(alpha+1)) / T`` in rad/s.
+
+        Where the asymptote :meth:`asymptote_coefficient` ``/ (w T)^(alpha+1)`` meets 0 dB; a
+        ValueError if the sum vanishes.
+
+        >>> import orthodiff as od
+        >>> od.Laguerre(alpha=1, N=0, T=1e-3).cutoff  # L_0 = 1: 1 / T
+        1000.0
+        """
         q = self.asymptote_coefficient()
         if q == 0:
             raise ValueError("sum of L_n(theta) vanishes; the cutoff (3.2b) is undefined")
@@ -203,11 +262,36 @@ class Laguerre(Differentiator):
                prewarp: float | None = None):
         """IIR realisation (3.17)-(3.19) for integer alpha, as second-order sections.
 
-        ``method`` in {"bilinear", "euler", "backward_diff", "zoh", "foh"}; ``prewarp``
-        (rad/s, bilinear only).  Returns an :class:`orthodiff.discrete.iir.IIRFilter` whose
-        ``ba`` is the direct form of the thesis (Example 3.6, section 4.1.3) and whose
-        ``delay`` includes the method's shift (see :mod:`orthodiff.discrete.iir`).
+        For integer alpha the Laplace transform of the kernel is rational with the
+        ``(alpha + N + 1)``-fold pole ``-1/T``; it is discretised by ``method`` (see
+        :mod:`orthodiff.discrete.iir` for the delays each method adds).
 
+        Parameters
+        ----------
+        ts : float
+            Sampling period in seconds.
+        order : int
+            Derivative order n (alpha > n - 1).
+        method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
+            Discretisation of the continuous transfer function (as in
+            :func:`scipy.signal.cont2discrete`).
+        prewarp : float, optional
+            Frequency in rad/s where the bilinear map is exact (bilinear only; not advisable
+            for a differentiator, it scales the n-th derivative gain).
+
+        Returns
+        -------
+        orthodiff.discrete.iir.IIRFilter
+            Second-order sections; its ``ba`` is the direct form of the thesis (Example 3.6,
+            section 4.1.3) and its ``delay`` (seconds) includes the method's shift.
+
+        Raises
+        ------
+        ValueError
+            If alpha is not an integer, or an argument breaks its rule.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
         >>> f.filter_order, f.n_sections, round(f.delay * 1e3, 6)
@@ -222,9 +306,26 @@ class Laguerre(Differentiator):
         """Matched estimates of the derivatives of orders 0..order from one state-variable
         filter (Corollary 3.1, (3.21)-(3.22), (3.26)); integer alpha >= order.
 
-        Returns an :class:`orthodiff.discrete.svf.StateVariableFilter`; its ``apply`` adds a
-        leading axis of length ``order + 1``.
+        Parameters
+        ----------
+        ts : float
+            Sampling period in seconds.
+        order : int
+            Highest derivative order; orders 0..order are estimated from one state.
+        method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
+            Discretisation of the continuous state space (as in :meth:`to_iir`).
+        prewarp : float, optional
+            Frequency in rad/s where the bilinear map is exact (bilinear only).
+        max_order : int, optional
+            Deprecated name of ``order``.
 
+        Returns
+        -------
+        orthodiff.discrete.svf.StateVariableFilter
+            Its ``apply`` adds a leading axis of length ``order + 1``.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
         >>> s.orders, s.matched
