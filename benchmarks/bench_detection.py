@@ -21,7 +21,7 @@ from orthodiff.detection import (
     PlateSimulator,
     collision_cost_table,
     envelope_spectrum,
-    identify,
+    fit_bearing_model,
     severity_for_diameter,
 )
 
@@ -32,13 +32,13 @@ def bench_collision():
     sim = PlateSimulator()
     free = sim.simulate(10.0, seed=0)
     print("== collision residual: cost and time per sample (10 s at 10 kHz) ==")
-    print(f"{'design':16} {'realisation':10} {'ops':>5} {'thesis':>6} {'storage':>7} "
+    print(f"{'design':16} {'realization':10} {'ops':>5} {'thesis':>6} {'storage':>7} "
           f"{'apply us/sample':>15} {'step us/sample':>14} {'H_min cm':>8}")
-    thesis = {r["realisation"] + r["design"]: r for r in collision_cost_table()}
+    thesis = {r["realization"] + r["design"]: r for r in collision_cost_table()}
     dets = {}
     for design, real in [("jacobi", "fir"), ("jacobi", "recursive"),
                          ("laguerre-notch", "iir"), ("laguerre-notch", "fir")]:
-        det = CollisionDetector.design_named(design, realisation=real)
+        det = CollisionDetector.design_named(design, realization=real)
         t0 = time.perf_counter()
         det = det.calibrate(free.y, free.F)
         ta = (time.perf_counter() - t0) / free.y.size * 1e6
@@ -72,7 +72,7 @@ def bench_collision():
 
 def bench_bearing():
     sim = BearingSimulator()
-    m = identify(sim.simulate(0.25, seed=0).channel(), sim.fs, rpm=sim.rpm)
+    m = fit_bearing_model(sim.simulate(0.25, seed=0).channel(), sim.ts, rpm=sim.rpm)
     cal = sim.simulate(4.0, seed=1).channel()
     m = m.calibrate(cal)
     fr = sim.rpm / 60
@@ -81,7 +81,7 @@ def bench_bearing():
     band = (2000.0, 4000.0)
 
     def env_stat(y, ratio):
-        f, a = envelope_spectrum(y, sim.fs, band=band)
+        f, a = envelope_spectrum(y, ts=sim.ts, band=band)
         tot = 0.0
         for h in (1, 2, 3):
             sel = np.abs(f - h * ratio * fr) < 2.0
@@ -107,7 +107,7 @@ def bench_bearing():
                   f"{res.verdict:>8} {z:7.1f} {'fault' if z > 4 else 'healthy':>11} "
                   f"{100 * (rms / rms0 - 1):9.2f}%")
     n = 120000
-    y = sim.simulate(n / sim.fs, seed=70).channel()
+    y = sim.simulate(n * sim.ts, seed=70).channel()
     t0 = time.perf_counter()
     m.residual(y)
     tb = (time.perf_counter() - t0) / n * 1e6

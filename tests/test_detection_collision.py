@@ -29,10 +29,7 @@ def detectors(free):
     out = {}
     for name, real in [("jacobi", "fir"), ("laguerre-notch", "fir"),
                        ("jacobi", "recursive"), ("laguerre-notch", "iir")]:
-        try:
-            det = CollisionDetector.design_named(name, realisation=real)
-        except ValueError:  # realisation module not available in this installation
-            continue
+        det = CollisionDetector.design_named(name, realization=real)
         out[(name, real)] = det.calibrate(free.y, free.F)
     return out
 
@@ -135,7 +132,7 @@ def test_monte_carlo_detection_probability_brackets_hmin(detectors):
 
 
 def test_false_alarm_rate_within_factor_two(free):
-    det = CollisionDetector.design_named("laguerre-notch", realisation="fir")
+    det = CollisionDetector.design_named("laguerre-notch", realization="fir")
     det = det.calibrate(free.y, free.F, false_alarm=0.02)
     other = SIM.simulate(8.0, seed=99)
     rate = det.threshold.false_alarm_rate(det.residual_of(other.y, other.F))
@@ -172,12 +169,13 @@ def test_costs_against_section_4_1_3(detectors):
     assert sum(t.filter.cost().operations for t in fir.residual.terms) == 1094
     assert fir.cost().operations == 1095  # + the subtraction forming r
     assert sum(t.filter.cost().coefficients for t in fir.residual.terms) == 548
-    rows = {(r["design"], r["realisation"]): r for r in collision_cost_table()}
+    rows = {(r["design"], r["realization"]): r for r in collision_cost_table()}
+    assert set(rows) == set(detectors)
     for key in [("jacobi", "recursive"), ("laguerre-notch", "iir")]:
-        if rows[key]["available"]:
-            assert rows[key]["operations"] < 0.15 * 1094
-    if rows[("laguerre-notch", "iir")]["available"]:
-        assert rows[("laguerre-notch", "iir")]["post_operations"] == 9
+        assert rows[key]["operations"] < 0.15 * 1094
+        assert rows[key]["operations"] == detectors[key].cost().operations
+    assert rows[("laguerre-notch", "iir")]["post_operations"] == 9
+    assert rows[("jacobi", "fir")]["post_operations"] == 0
 
 
 def test_bad_inputs(detectors, free):
@@ -188,9 +186,36 @@ def test_bad_inputs(detectors, free):
         CollisionDetector.jacobi().detect(free.y[:1000], free.F[:1000])
     with pytest.raises(ValueError, match="design"):
         CollisionDetector.design_named("hermite")
-    with pytest.raises(ValueError, match="realisation"):
-        CollisionDetector.jacobi(realisation="iir")
+    with pytest.raises(ValueError, match="realization"):
+        CollisionDetector.jacobi(realization="iir")
+    with pytest.raises(ValueError, match="realization"):
+        CollisionDetector.laguerre_notch(realization="recursive")
     with pytest.raises(ValueError, match="t_collision"):
         SIM.simulate(0.1, height=0.1, t_collision=1.0)
     with pytest.raises(ValueError, match="ts"):
         det.unit_response(simulator=PlateSimulator(ts=2e-4))
+
+
+def test_realization_keyword_and_deprecated_realisation_alias(detectors):
+    det = CollisionDetector.design_named("jacobi")
+    assert det.realization == "fir"
+    assert CollisionDetector.design_named("laguerre-notch").realization == "iir"
+    assert det.to_summary()["realization"] == "fir"
+    y = SIM.simulate(0.4, seed=7)
+    for make in (lambda **k: CollisionDetector.jacobi(**k),
+                 lambda **k: CollisionDetector.laguerre_notch(**k),
+                 lambda **k: CollisionDetector.design_named("laguerre-notch", **k)):
+        new = make(realization="fir")
+        with pytest.warns(DeprecationWarning, match="realization="):
+            old = make(realisation="fir")
+        assert old.realization == "fir" == new.realization
+        np.testing.assert_array_equal(old.residual_of(y.y, y.F), new.residual_of(y.y, y.F))
+    with pytest.warns(DeprecationWarning, match=r"\.realization"):
+        assert det.realisation == "fir"
+
+
+def test_laguerre_notch_is_prewarped_at_the_eigenmode():
+    det = CollisionDetector.laguerre_notch(realization="fir")
+    notch = det.residual.post
+    assert notch.prewarp == notch.w0 == 946.1
+    assert abs(notch.frequency_response(946.1)) < 1e-9

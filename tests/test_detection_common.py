@@ -383,3 +383,25 @@ def test_residual_errors():
         res.apply(np.zeros(100))
     with pytest.raises(ValueError, match="DiscreteFilter"):
         ResidualTerm("not a filter")
+
+
+def test_linear_residual_is_a_residual_generator_not_a_filter():
+    """LinearResidual has several named inputs: it is documented as a residual generator
+    with its own small interface, and refuses to be used where a filter is expected."""
+    from orthodiff.discrete.base import DiscreteFilter
+
+    f1, f2 = _pair()
+    res = LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(f1, -1.0, "F")])
+    assert not isinstance(res, DiscreteFilter)
+    for attr in ("frequency_response", "error_norm", "to_c", "to_dict", "order",
+                 "differentiator"):
+        assert not hasattr(res, attr), attr
+    # its own interface
+    assert res.inputs == ("y", "F") and res.ts == f1.ts and res.delay == f1.delay
+    assert res.cost().operations == f1.cost().operations + f2.cost().operations + 1
+    y = np.random.default_rng(9).normal(size=300)
+    np.testing.assert_array_equal(res(y, y), res.apply(F=y, y=y))
+    with pytest.raises(ValueError, match="DiscreteFilter"):
+        ResidualTerm(res)
+    with pytest.raises(ValueError, match="DiscreteFilter"):
+        LinearResidual([ResidualTerm(f1)], post=res)

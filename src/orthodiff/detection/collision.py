@@ -11,13 +11,17 @@ deviations of the collision-free residual (k = 5 in the thesis).
 Two designs are provided, as in 4.1.2:
 
 * ``"jacobi"``: alpha = beta = 5, N = 0, T = 27.4 ms (the second spectral zero on the plate's
-  eigenmode at 946.1 rad/s), realised as FIR filters (``realisation="fir"``) or as recursive
-  integer filters (``"recursive"``, when :mod:`orthodiff.discrete.recursive` is available);
-  the collision time is the zero crossing after the peak minus the window centre T/2.
+  eigenmode at 946.1 rad/s), realised as FIR filters (``realization="fir"``, the default) or as
+  recursive integer filters (``"recursive"``, :mod:`orthodiff.discrete.recursive`); the
+  collision time is the zero crossing after the peak minus the window centre T/2.
 * ``"laguerre-notch"``: alpha = 5, N = 0, T = 2.8 ms, realised as IIR filters (bilinear,
-  ``realisation="iir"``, when :mod:`orthodiff.discrete.iir` is available) or FIR, followed by the
+  ``realization="iir"``, the default, :mod:`orthodiff.discrete.iir`) or FIR, followed by the
   notch filter (Q = 30, prewarped at 946.1 rad/s); the collision time is the zero crossing
   minus alpha T.
+
+The keyword ``realisation=`` (and the attribute ``CollisionDetector.realisation``) of earlier
+versions is accepted with a :class:`DeprecationWarning`: the public names use US spelling,
+``realization``.
 
 The lab data is not available, so :class:`PlateSimulator` replaces it.  Its disturbance levels
 are calibrated (see the class docstring) so that the Jacobi design's minimal detectable height
@@ -32,7 +36,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import linalg, signal
 
-from .._validation import as_float_array, check_int, check_positive, check_real
+from .._validation import as_float_array, check_int, check_positive, check_real, warn
 from ..discrete.base import Cost
 from ..families.jacobi import Jacobi
 from ..families.laguerre import Laguerre
@@ -54,6 +58,14 @@ EIGENMODE = 946.1  # rad/s, the audible eigenmode of the plate
 SAMPLING_PERIOD = 1e-4  # s
 HOVER_POSITION = -4.5e-3  # m
 DESIGNS = ("jacobi", "laguerre-notch")
+
+
+def _realization(realization, realisation, where: str):
+    """``realization``, or the deprecated UK-spelt keyword ``realisation`` (with a warning)."""
+    if realisation is None:
+        return realization
+    warn(f"{where}(realisation=...) is deprecated; use realization=", DeprecationWarning)
+    return realisation
 
 
 def impulse_weight(height: float, *, ball_mass: float = BALL_MASS,
@@ -288,9 +300,7 @@ class CollisionResult:
 
 
 def _jacobi_design() -> Jacobi:
-    if hasattr(Jacobi, "with_spectral_zero"):
-        return Jacobi.with_spectral_zero(EIGENMODE, k=2, alpha=5)
-    return Jacobi(alpha=5, beta=5, N=0, T=27.4e-3)
+    return Jacobi.with_spectral_zero(EIGENMODE, k=2, alpha=5)
 
 
 @dataclass(frozen=True, eq=False)
@@ -312,8 +322,8 @@ class CollisionDetector:
         Lag (s) between the collision and the zero crossing of the sampled residual:
         T/2 (Jacobi) or alpha T (Laguerre), corrected by the discretisation's shift of the
         delay (half a sample for the mid-point rule).
-    realisation : str
-        ``"fir"``, ``"recursive"`` or ``"iir"``.
+    realization : str
+        ``"fir"``, ``"recursive"`` or ``"iir"`` (``realisation``: deprecated alias).
     threshold : GaussianThreshold or None
         Set by :meth:`calibrate`.
 
@@ -321,7 +331,7 @@ class CollisionDetector:
     --------
     >>> from orthodiff.detection import CollisionDetector, PlateSimulator
     >>> sim = PlateSimulator()
-    >>> det = CollisionDetector.jacobi(realisation="fir")
+    >>> det = CollisionDetector.jacobi(realization="fir")
     >>> free = sim.simulate(2.0, seed=0)
     >>> det = det.calibrate(free.y, free.F)
     >>> rec = sim.simulate(0.2, height=0.03, seed=1)
@@ -334,17 +344,17 @@ class CollisionDetector:
     residual: LinearResidual
     differentiator: object
     zero_lag: float
-    realisation: str
+    realization: str
     M: float = PLATE_MASS
     threshold: GaussianThreshold | None = None
     first_lobe_sign: float = -1.0
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def jacobi(cls, ts: float = SAMPLING_PERIOD, *, realisation: str = "fir",
+    def jacobi(cls, ts: float = SAMPLING_PERIOD, *, realization: str = "fir",
                M: float = PLATE_MASS, differentiator: Jacobi | None = None,
                bits: int | None = None, lsb_y: float = 1e-7, lsb_F: float = 1e-3,
-               input_bits: int = 20) -> CollisionDetector:
+               input_bits: int = 20, realisation: str | None = None) -> CollisionDetector:
         """The Jacobi design of 4.1.2 (FIR mid-point or recursive realisation).
 
         The window of the spectral-zero design (T = 27.41 ms) is rounded to whole samples
@@ -353,49 +363,58 @@ class CollisionDetector:
         (N, default 1 mN) quantise the two inputs, ``input_bits`` bounds the counts and
         ``bits`` the coefficients (default: the realisation's choice for 64-bit state).
         """
+        realization = _realization(realization, realisation, "CollisionDetector.jacobi")
         ts = check_positive("ts", ts)
         d = _jacobi_design() if differentiator is None else differentiator
         L = max(1, round(d.T / ts))
         d = d.with_params(T=L * ts)
-        if realisation == "fir":
+        if realization == "fir":
             f3 = d.discretize(ts, order=3)
             f1 = d.discretize(ts, order=1)
-        elif realisation == "recursive":
-            if not hasattr(d, "to_recursive"):
-                raise ValueError("realisation='recursive' needs Jacobi.to_recursive "
-                                 "(orthodiff.discrete.recursive), not available here")
+        elif realization == "recursive":
             f3 = d.to_recursive(ts, order=3, bits=bits, lsb=lsb_y, input_bits=input_bits)
             f1 = d.to_recursive(ts, order=1, bits=bits, lsb=lsb_F, input_bits=input_bits)
         else:
-            raise ValueError(f"realisation={realisation!r} must be 'fir' or 'recursive' for "
+            raise ValueError(f"realization={realization!r} must be 'fir' or 'recursive' for "
                              "the Jacobi design")
         res = LinearResidual((ResidualTerm(f3, M, "y"), ResidualTerm(f1, -1.0, "F")),
                              name="collision-jacobi", remove_offset=True)
         shift = d.delay - f1.delay
         return cls(design="jacobi", residual=res, differentiator=d,
-                   zero_lag=d.T / 2 - shift, realisation=realisation, M=M)
+                   zero_lag=d.T / 2 - shift, realization=realization, M=M)
 
     @classmethod
     def laguerre_notch(cls, ts: float = SAMPLING_PERIOD, *, T: float = 2.8e-3,
                        alpha: float = 5, Q: float = 30.0, notch_w: float = EIGENMODE,
-                       realisation: str = "iir", M: float = PLATE_MASS,
-                       prewarp: float | None = None) -> CollisionDetector:
-        """The Laguerre + notch design of 4.1.2 (IIR bilinear or FIR realisation)."""
+                       realization: str = "iir", M: float = PLATE_MASS,
+                       prewarp: float | None = None,
+                       realisation: str | None = None) -> CollisionDetector:
+        """The Laguerre + notch design of 4.1.2 (IIR bilinear or FIR realization).
+
+        ``prewarp`` is the prewarping frequency (rad/s) of the IIR filters (None: plain
+        bilinear, as in :meth:`orthodiff.Laguerre.to_iir`); the notch is prewarped at its own
+        frequency ``notch_w``.  ``realisation=`` is a deprecated alias of ``realization=``.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector
+        >>> det = CollisionDetector.laguerre_notch()
+        >>> det.realization, det.residual.post.prewarp, det.cost().operations
+        ('iir', 946.1, 57)
+        """
+        realization = _realization(realization, realisation, "CollisionDetector.laguerre_notch")
         ts = check_positive("ts", ts)
         d = Laguerre(alpha=alpha, N=0, T=T)
-        if realisation == "iir":
-            if not hasattr(d, "to_iir"):
-                raise ValueError("realisation='iir' needs Laguerre.to_iir "
-                                 "(orthodiff.discrete.iir), not available here")
+        if realization == "iir":
             f3 = d.to_iir(ts, order=3, method="bilinear", prewarp=prewarp)
             f1 = d.to_iir(ts, order=1, method="bilinear", prewarp=prewarp)
-        elif realisation == "fir":
+        elif realization == "fir":
             f3 = d.discretize(ts, order=3)
             f1 = d.discretize(ts, order=1)
         else:
-            raise ValueError(f"realisation={realisation!r} must be 'iir' or 'fir' for the "
+            raise ValueError(f"realization={realization!r} must be 'iir' or 'fir' for the "
                              "Laguerre design")
-        notch = NotchFilter(w0=notch_w, Q=Q, ts=ts, prewarp=True)
+        notch = NotchFilter(w0=notch_w, Q=Q, ts=ts)  # prewarped at notch_w
         # start-up of the recursions (the signal was not constant before the first sample):
         # the Laguerre kernel's effective length, then a decay of the notch's transient to 1 %
         # (about 0.35 s at ts = 0.1 ms, Q = 30)
@@ -406,20 +425,50 @@ class CollisionDetector:
                              remove_offset=True, settle=settle)
         shift = d.delay - f1.delay
         return cls(design="laguerre-notch", residual=res, differentiator=d,
-                   zero_lag=d.alpha * d.T - shift, realisation=realisation, M=M)
+                   zero_lag=d.alpha * d.T - shift, realization=realization, M=M)
 
     @classmethod
     def design_named(cls, design: str, ts: float = SAMPLING_PERIOD,
-                     realisation: str | None = None, **kw) -> CollisionDetector:
-        """``"jacobi"`` (default realisation FIR) or ``"laguerre-notch"`` (IIR if available,
-        else FIR)."""
+                     realization: str | None = None, *, realisation: str | None = None,
+                     **kw) -> CollisionDetector:
+        """A design by name.
+
+        Parameters
+        ----------
+        design : str
+            ``"jacobi"`` (default realization FIR) or ``"laguerre-notch"`` (default IIR).
+        ts : float
+            Sampling period in seconds.
+        realization : str, optional
+            ``"fir"`` or ``"recursive"`` (Jacobi), ``"iir"`` or ``"fir"`` (Laguerre).
+        realisation : str, optional
+            Deprecated alias of ``realization``.
+        **kw
+            Passed to :meth:`jacobi` or :meth:`laguerre_notch`.
+
+        Returns
+        -------
+        CollisionDetector
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector
+        >>> CollisionDetector.design_named("laguerre-notch").realization
+        'iir'
+        """
+        realization = _realization(realization, realisation, "CollisionDetector.design_named")
         if design == "jacobi":
-            return cls.jacobi(ts, realisation=realisation or "fir", **kw)
+            return cls.jacobi(ts, realization=realization or "fir", **kw)
         if design == "laguerre-notch":
-            if realisation is None:
-                realisation = "iir" if hasattr(Laguerre, "to_iir") else "fir"
-            return cls.laguerre_notch(ts, realisation=realisation, **kw)
+            return cls.laguerre_notch(ts, realization=realization or "iir", **kw)
         raise ValueError(f"design={design!r} must be one of {DESIGNS}")
+
+    @property
+    def realisation(self) -> str:
+        """Deprecated alias of :attr:`realization`."""
+        warn("CollisionDetector.realisation is deprecated; use .realization",
+             DeprecationWarning)
+        return self.realization
 
     # ------------------------------------------------------------------ use
     @property
@@ -586,7 +635,7 @@ class CollisionDetector:
         return self.residual.cost()
 
     def to_summary(self) -> dict:
-        d = {"design": self.design, "realisation": self.realisation, "ts": self.ts,
+        d = {"design": self.design, "realization": self.realization, "ts": self.ts,
              "differentiator": self.differentiator.params(),
              "family": self.differentiator.family, "zero_lag": self.zero_lag,
              "cost": self.cost().to_dict()}
@@ -596,21 +645,42 @@ class CollisionDetector:
 
 
 def collision_cost_table(ts: float = SAMPLING_PERIOD) -> list[dict]:
-    """Per-sample operations and storage of each available realisation (4.1.3 reports
-    1094 / 130 / 51 operations for FIR Jacobi / recursive Jacobi / IIR Laguerre + notch)."""
+    """Per-sample operations and storage of each realization of the two designs.
+
+    4.1.3 reports 1094 / 130 / 51 operations for FIR Jacobi / recursive Jacobi / IIR
+    Laguerre + notch.
+
+    Parameters
+    ----------
+    ts : float
+        Sampling period in seconds.
+
+    Returns
+    -------
+    list of dict
+        One row per (design, realization): operations of the whole residual, of its filters
+        and of the notch, storage, coefficients, the thesis' count and the full cost.
+
+    Examples
+    --------
+    >>> from orthodiff.detection import collision_cost_table
+    >>> import warnings
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore")       # the recursive filter's quantization note
+    ...     rows = collision_cost_table()
+    >>> [(r["design"], r["realization"], r["operations"]) for r in rows]
+    ... # doctest: +NORMALIZE_WHITESPACE
+    [('jacobi', 'fir', 1095), ('jacobi', 'recursive', 66), ('laguerre-notch', 'iir', 57),
+     ('laguerre-notch', 'fir', 2320)]
+    """
     rows = []
     specs = [("jacobi", "fir", 1094), ("jacobi", "recursive", 130),
              ("laguerre-notch", "iir", 51), ("laguerre-notch", "fir", None)]
     for design, real, thesis in specs:
-        try:
-            det = CollisionDetector.design_named(design, ts, realisation=real)
-        except ValueError as exc:
-            rows.append({"design": design, "realisation": real, "available": False,
-                         "reason": str(exc), "thesis_operations": thesis})
-            continue
+        det = CollisionDetector.design_named(design, ts, realization=real)
         c = det.cost()
         filt = sum(t.filter.cost().operations for t in det.residual.terms)
-        rows.append({"design": design, "realisation": real, "available": True,
+        rows.append({"design": design, "realization": real,
                      "operations": c.operations, "filter_operations": filt,
                      "post_operations": (det.residual.post.cost().operations
                                          if det.residual.post is not None else 0),

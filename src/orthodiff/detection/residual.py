@@ -7,6 +7,15 @@ discrete realisations (FIR, IIR, recursive, ...) of differentiators that share o
 
 Batch (:meth:`LinearResidual.apply`) and streaming (:meth:`LinearResidual.stream`) give the
 same values for any chunking, including the warm-up NaNs of FIR terms.
+
+A :class:`LinearResidual` is a *residual generator*, not a filter: it combines several named
+input signals (``y`` and ``F`` of the collision residual), so it is deliberately not a
+:class:`~orthodiff.discrete.base.DiscreteFilter` and has no single-input frequency response,
+error norm, order, JSON or C form.  Its whole interface is :attr:`~LinearResidual.inputs`,
+:attr:`~LinearResidual.ts`, :attr:`~LinearResidual.delay`, :attr:`~LinearResidual.warmup`,
+:meth:`~LinearResidual.apply` (also as a call), :meth:`~LinearResidual.stream` and
+:meth:`~LinearResidual.cost`; its parts (the terms' filters and ``post``) are filters with the
+full interface.
 """
 
 from __future__ import annotations
@@ -27,7 +36,26 @@ __all__ = ["ResidualTerm", "LinearResidual", "ResidualStream"]
 
 @dataclass(frozen=True)
 class ResidualTerm:
-    """One term ``gain * filter(input)`` of a residual."""
+    """One term ``gain * filter(input)`` of a residual.
+
+    Parameters
+    ----------
+    filter : DiscreteFilter
+        Any realisation (FIR, IIR, recursive, notch, ...); a :class:`LinearResidual` is not
+        one.
+    gain : float
+        Multiplies the filter's output.
+    input : str
+        Name of the input signal the filter is applied to.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> from orthodiff.detection import ResidualTerm
+    >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-3).discretize(1e-4, order=1)
+    >>> ResidualTerm(f, -2.0, "F").gain
+    -2.0
+    """
 
     filter: DiscreteFilter
     gain: float = 1.0
@@ -81,7 +109,12 @@ def _combine(terms: list[ResidualTerm]) -> list[ResidualTerm]:
 
 @dataclass(frozen=True, eq=False)
 class LinearResidual:
-    """``r = post(sum_j gain_j * filter_j(input_j))``.
+    """Residual generator ``r = post(sum_j gain_j * filter_j(input_j))``.
+
+    Not a :class:`~orthodiff.discrete.base.DiscreteFilter` (it has several named inputs): its
+    interface is :attr:`inputs`, :attr:`ts`, :attr:`delay`, :attr:`warmup`, :meth:`apply`
+    (also ``res(...)``), :meth:`stream` and :meth:`cost` (a :class:`Cost` like a filter's).
+    It cannot be used as a term's filter or as ``post``.
 
     Parameters
     ----------
@@ -107,6 +140,16 @@ class LinearResidual:
         was not constant before the first sample) has died out.
     name : str
         A label.
+
+    Attributes
+    ----------
+    inputs : tuple of str
+        The input names, in the order :meth:`apply` takes them positionally.
+    ts : float
+        The common sampling period (s).
+    delay : float
+        The common delay of the terms plus the delay of ``post`` (s): ``r[k]`` refers to
+        ``t_k - delay``.
 
     Examples
     --------
@@ -215,8 +258,31 @@ class LinearResidual:
 
     # ------------------------------------------------------------------ batch
     def apply(self, *signals, axis: int = -1, **named) -> np.ndarray:
-        """Residual of the input signals (positional in the order of :attr:`inputs`, or by
-        name); same shape out, NaN during the warm-up."""
+        """Residual of the input signals; same shape out, NaN during the warm-up.
+
+        Parameters
+        ----------
+        *signals : array_like
+            The inputs in the order of :attr:`inputs` (or give them by name).
+        axis : int
+            Time axis.
+        **named : array_like
+            The inputs by name.
+
+        Returns
+        -------
+        ndarray
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff.detection import LinearResidual, ResidualTerm
+        >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-3).discretize(1e-4, order=1)
+        >>> res = LinearResidual([ResidualTerm(f, 1.0, "y"), ResidualTerm(f, -1.0, "F")])
+        >>> x = np.arange(200.0)
+        >>> bool(np.all(res(F=x, y=x)[res.warmup:] == 0.0))
+        True
+        """
         sig = self._signals(signals, named)
         if self.remove_offset:
             sig = {n: v - np.take(v, [0], axis=axis) for n, v in sig.items()}
@@ -237,12 +303,37 @@ class LinearResidual:
     __call__ = apply
 
     def stream(self) -> ResidualStream:
-        """Sample-by-sample runner; ``step(*samples)`` / ``process(*chunks)``."""
+        """Sample-by-sample runner; ``step(*samples)`` / ``process(*chunks)``.
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff.detection import LinearResidual, ResidualTerm
+        >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-3).discretize(1e-4, order=1)
+        >>> res = LinearResidual([ResidualTerm(f, 2.0, "y")])
+        >>> y = np.sin(np.arange(300) / 20)
+        >>> s = res.stream()
+        >>> out = np.concatenate([s.process(y[:120]), s.process(y[120:])])
+        >>> bool(np.allclose(out, res.apply(y), equal_nan=True))
+        True
+        """
         return ResidualStream(self)
 
     def cost(self) -> Cost:
-        """Sum of the realisations' costs, plus the additions combining the terms and one
-        multiplication (and coefficient) per gain not folded into taps."""
+        """Operations and storage per sample.
+
+        The sum of the filters' costs, plus the additions combining the terms and one
+        multiplication (and coefficient) per gain not folded into taps.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> from orthodiff.detection import LinearResidual, ResidualTerm
+        >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-4).discretize(1e-4, order=1)
+        >>> f.cost().operations, LinearResidual([ResidualTerm(f), ResidualTerm(f, 1.0, "F")]
+        ...                                     ).cost().operations
+        (9, 19)
+        """
         mul = add = coef = pin = pout = 0
         for t in self.terms:
             c = t.filter.cost()
@@ -273,12 +364,26 @@ class LinearResidual:
 
 
 class ResidualStream:
-    """Streaming runner of a :class:`LinearResidual` (the only mutable state)."""
+    """Streaming runner of a :class:`LinearResidual` (mutable: it holds the streams of the
+    terms and of ``post``).
+
+    Parameters
+    ----------
+    residual : LinearResidual
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> from orthodiff.detection import LinearResidual, ResidualTerm
+    >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-4).discretize(1e-4, order=1)
+    >>> s = LinearResidual([ResidualTerm(f, 1.0, "y")]).stream()
+    >>> out = [s.step(k * 1e-4) for k in range(5)]           # y = t: y' = 1
+    >>> round(out[-1], 9), s.samples_seen
+    (1.0, 5)
+    """
 
     def __init__(self, residual: LinearResidual):
         self.residual = residual
-        self._streams = [t.filter.stream() for t in residual.terms]
-        self._post = None
         self.reset()
 
     def reset(self) -> None:
@@ -286,11 +391,8 @@ class ResidualStream:
         res = self.residual
         self._streams = [t.filter.stream() for t in res.terms]
         self._offset = None
-        if res.post is not None:
-            try:
-                self._post = res.post.stream(nan_policy="propagate")
-            except TypeError:
-                self._post = res.post.stream()
+        # post sees the warm-up NaNs of FIR terms, as in LinearResidual.apply
+        self._post = None if res.post is None else res.post.stream(nan_policy="propagate")
         self.samples_seen = 0
 
     def process(self, *chunks: Sequence[float], **named) -> np.ndarray:
