@@ -81,11 +81,37 @@ def _discrete_response(filt, w: np.ndarray, shift: float) -> np.ndarray:
 def error_spectrum(filt, w) -> tuple[np.ndarray, np.ndarray]:
     """Aligned discrete response ``H_d(w)`` and continuous target ``(i w)^n G(w)`` at ``w``.
 
+    ``H_d(w) = exp(-i w (parent.delay - filt.delay)) filt.frequency_response(w)`` (see the
+    module docstring), so ``|H_d - (i w)^n G|`` is the error of the discrete *estimator*,
+    free of the half-sample shift of the mid-point rule.
+
+    Parameters
+    ----------
+    filt : DiscreteFilter
+        A realisation whose ``differentiator`` is its continuous parent.
+    w : array_like
+        Frequencies in rad/s.
+
+    Returns
+    -------
+    hd, hc : ndarray of complex
+        The aligned discrete and the continuous responses, shape of ``w``.
+
+    Raises
+    ------
+    ValueError
+        If ``filt.differentiator`` is None.
+
+    Examples
+    --------
+    The relative error of a 20-tap first-derivative filter at 10 rad/s and at 1000 rad/s
+    (Nyquist is 3142 rad/s):
+
     >>> import numpy as np, orthodiff as od
     >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=2e-2).discretize(1e-3, order=1)
-    >>> hd, hc = error_spectrum(f, [10.0])
-    >>> bool(abs(hd[0] - hc[0]) < 1e-3 * abs(hc[0]))
-    True
+    >>> hd, hc = error_spectrum(f, [10.0, 1000.0])
+    >>> [float(f"{e:.1e}") for e in np.abs(hd - hc) / np.abs(hc)]
+    [2e-07, 0.01]
     """
     parent = _parent(filt)
     w = np.asarray(w, dtype=float)
@@ -145,12 +171,21 @@ def error_norm(
     float
         J, or J in dB.
 
+    Raises
+    ------
+    ValueError
+        If ``filt`` has no continuous parent, ``omega`` is not positive, or the continuous
+        response vanishes on ``[0, omega]`` (J undefined).
+
     Examples
     --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3)  # Table 5.1, 22 samples
     >>> round(error_norm(d.discretize(5e-3)), 1)
     -91.2
+    >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=2e-2).discretize(1e-3, order=1)
+    >>> round(error_norm(f), 1), round(error_norm(f, omega=500.0), 1)   # whole band, 0..500 rad/s
+    (-55.7, -79.6)
     """
     _parent(filt)
     omega = math.pi / filt.ts if omega is None else check_positive("omega", omega)

@@ -1,6 +1,16 @@
-"""The interface every discrete realisation shares (FIR, IIR Laguerre, recursive Jacobi, ...).
+"""The interface every discrete realisation shares (FIR, IIR Laguerre, state-variable,
+recursive Jacobi, notch): :class:`DiscreteFilter`, its :class:`Cost` and :class:`Stream`, and
+the apply preamble (:func:`signal_along_axis`, :func:`nonfinite_error`) they all use.
 
-A realisation is immutable.  ``out[k]`` of :meth:`apply` estimates ``y^(order)(t_k - delay)``.
+A realisation is immutable.  ``out[k]`` of ``apply`` estimates ``y^(order)(t_k - delay)``
+(``delay`` in seconds).
+
+Examples
+--------
+>>> import orthodiff as od
+>>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+>>> isinstance(f, DiscreteFilter), f.cost().operations
+(True, 19)
 """
 
 from __future__ import annotations
@@ -20,7 +30,33 @@ if TYPE_CHECKING:  # pragma: no cover
 
 @dataclass(frozen=True)
 class Cost:
-    """Per-sample arithmetic and storage of a realisation (as counted in Table 3.4)."""
+    """Per-sample arithmetic and storage of a realisation (as counted in Table 3.4).
+
+    Returned by every realisation's ``cost()``; each realisation's docstring says how it
+    counts (e.g. an L-tap FIR filter: L multiplications, L - 1 additions).
+
+    Attributes
+    ----------
+    multiplications : int
+        Multiplications per output sample.
+    additions : int
+        Additions (and subtractions) per output sample.
+    coefficients : int
+        Constants stored.
+    past_inputs : int
+        Input samples kept (the current one included where the realisation says so).
+    past_outputs : int
+        Past outputs or state variables kept.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> c = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1).cost()
+    >>> c.multiplications, c.additions, c.operations, c.storage
+    (10, 9, 19, 20)
+    >>> c.to_dict()["operations"]
+    19
+    """
 
     multiplications: int
     additions: int
@@ -30,13 +66,16 @@ class Cost:
 
     @property
     def operations(self) -> int:
+        """``multiplications + additions`` (the thesis' operation count)."""
         return self.multiplications + self.additions
 
     @property
     def storage(self) -> int:
+        """``coefficients + past_inputs + past_outputs`` (values kept in memory)."""
         return self.coefficients + self.past_inputs + self.past_outputs
 
     def to_dict(self) -> dict:
+        """The five counts and the derived ``operations`` and ``storage``, as a dict."""
         d = asdict(self)
         d["operations"] = self.operations
         d["storage"] = self.storage
@@ -92,7 +131,30 @@ def signal_along_axis(y, axis: int = -1, *, window: int = 1, ts: float | None = 
 
 
 def nonfinite_error(bad: np.ndarray, what: str = "y") -> ValueError:
-    """The error for NaN or inf in an input whose time axis is last (``bad`` its mask)."""
+    """The error for NaN or inf in an input whose time axis is last (``bad`` its mask).
+
+    Returned, not raised, so that the caller's ``raise`` shows in the traceback.
+
+    Parameters
+    ----------
+    bad : ndarray of bool
+        Mask of the non-finite samples (at least one True), time axis last.
+    what : str
+        The name of the input in the message.
+
+    Returns
+    -------
+    ValueError
+        Naming the first non-finite index and the ``nan_policy`` to pass instead.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = np.array([[0.0, 1.0, 2.0], [3.0, np.nan, 5.0]])
+    >>> print(nonfinite_error(~np.isfinite(y)))
+    y contains NaN or inf (first at index (1, 1) of the signal moved to the last axis); clean
+    the data or pass nan_policy='propagate'
+    """
     idx = np.argwhere(bad)[0]
     return ValueError(
         f"{what} contains NaN or inf (first at index {tuple(int(i) for i in idx)} of the "
@@ -102,13 +164,40 @@ def nonfinite_error(bad: np.ndarray, what: str = "y") -> ValueError:
 
 class Stream(Protocol):
     """Sample-by-sample runner of a realisation (``f.stream()``): the state a filter needs
-    between samples; every realisation's stream lives next to its filter."""
+    between samples; every realisation's stream lives next to its filter.
 
-    def step(self, x: float) -> float: ...
+    Feeding a signal through :meth:`step` and :meth:`process` in any chunking gives the same
+    outputs as ``f.apply`` on the whole signal (``tests/test_contract.py`` checks it).
 
-    def process(self, chunk) -> np.ndarray: ...
+    Attributes
+    ----------
+    filter : DiscreteFilter
+        The realisation being run (every stream of orthodiff has it).
+    nan_policy : {"raise", "propagate"}
+        As for ``f.apply``.
 
-    def reset(self, *args, **kwargs) -> None: ...
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> f = od.Laguerre(alpha=2, N=0, T=1e-2).to_iir(1e-3, order=1)
+    >>> y = np.cos(np.arange(30) * 0.1)
+    >>> s = f.stream()
+    >>> out = np.concatenate([s.process(y[:11]), [s.step(y[11])], s.process(y[12:])])
+    >>> bool(np.allclose(out, f.apply(y), rtol=0, atol=1e-12)), s.filter is f
+    (True, True)
+    """
+
+    def step(self, x: float) -> float:
+        """Consume one sample and return its output (a vector for a state-variable filter)."""
+        ...
+
+    def process(self, chunk) -> np.ndarray:
+        """Consume a 1-D chunk and return as many outputs."""
+        ...
+
+    def reset(self, *args, **kwargs) -> None:
+        """Return to the state of a fresh stream (some streams accept a history or ``x0``)."""
+        ...
 
 
 class DiscreteFilter(ABC):
