@@ -45,7 +45,7 @@ __all__ = [
     "window_for_spectral_zero",
 ]
 
-# ---------------------------------------------------------------------------- quadrature rules
+# ---------------------------------------------------------------------------- helpers
 
 
 def _family(d) -> str:
@@ -65,6 +65,28 @@ def _freqs(w) -> np.ndarray:
 def frequency_response(d: Differentiator, w, n: int = 0) -> np.ndarray:
     """``(i w)^n G(w)`` of a continuous differentiator (same as ``d.frequency_response``).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The response, the shape of ``w``; ``G(0) = 1``.
+
+    Raises
+    ------
+    ValueError
+        If ``d`` is not a Jacobi, Laguerre or Hermite design, or an argument breaks its rule.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=3, beta=3, N=1, T=0.01)
     >>> float(abs(frequency_response(d, [0.0])[0]))
@@ -77,10 +99,29 @@ def frequency_response(d: Differentiator, w, n: int = 0) -> np.ndarray:
 def amplitude(d: Differentiator, w, n: int = 0, db: bool = False) -> np.ndarray:
     """``|(i w)^n G(w)|``, optionally in dB (``d.amplitude(w, n, db)``).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+    db : bool
+        Return ``20 log10`` of the amplitude.
+
+    Returns
+    -------
+    numpy.ndarray
+        The amplitude, the shape of ``w``.
+
+    Examples
+    --------
     >>> import orthodiff as od
-    >>> d = od.Laguerre(alpha=3, N=0, T=1e-3)
-    >>> float(amplitude(d, [1e3], db=True)[0]) < 0
-    True
+    >>> d = od.Laguerre(alpha=1, N=0, T=1e-3)  # |G(w)| = 1 / (1 + (w T)^2)
+    >>> round(float(amplitude(d, [1e3])[0]), 12), round(float(amplitude(d, [1e3], db=True)[0]), 4)
+    (0.5, -6.0206)
     """
     _family(d)
     return d.amplitude(w, n, db)
@@ -89,6 +130,26 @@ def amplitude(d: Differentiator, w, n: int = 0, db: bool = False) -> np.ndarray:
 def phase(d: Differentiator, w, n: int = 0, unwrap: bool = True) -> np.ndarray:
     """Phase of ``(i w)^n G(w)`` in radians (``d.phase(w, n, unwrap)``).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+    unwrap : bool
+        Unwrap along the last axis of ``w`` (sample densely: steps well below
+        ``pi / group delay``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Phase in radians, the shape of ``w``.
+
+    Examples
+    --------
     >>> import numpy as np, orthodiff as od
     >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
     >>> float(np.round(phase(d, [0.0, 0.1])[1], 6))  # -w T / 2 for a symmetric kernel
@@ -102,6 +163,21 @@ def group_delay(d: Differentiator, w) -> np.ndarray:
     """Group delay ``-d arg G / d w`` in seconds (``d.group_delay(w)``; the factor
     ``(i w)^n`` adds none); ``group_delay(d, 0)`` is the kernel's first moment.
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+
+    Returns
+    -------
+    numpy.ndarray
+        Group delay in seconds, the shape of ``w``.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Laguerre(alpha=3, N=1, T=1e-3)
     >>> bool(abs(group_delay(d, [0.0])[0] - d.delay) < 1e-15)
@@ -115,6 +191,23 @@ def local_slope(d: Differentiator, w, n: int = 0) -> np.ndarray:
     """Slope of the amplitude spectrum of ``(i w)^n G`` in dB per decade at ``w``
     (``d.local_slope(w, n)``, closed form).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        Slope in dB/decade, the shape of ``w``.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Laguerre(alpha=3, N=0, T=1.0)
     >>> round(float(local_slope(d, [1e6])[0]), 3)
@@ -130,9 +223,26 @@ def stopband_slope(d: Differentiator, n: int = 0) -> float:
     ``-20 (1 + min(alpha, beta) - n)`` for Jacobi (3.3), ``-20 (1 + alpha - n)`` for
     Laguerre (3.2); ``-inf`` for Hermite (Gaussian decay).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    n : int
+        Derivative order (>= 0).
+
+    Returns
+    -------
+    float
+        Slope in dB/decade.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> stopband_slope(od.Jacobi(alpha=3, beta=5, N=1, T=1.0), n=1)
     -60.0
+    >>> stopband_slope(od.Hermite(N=0, T=1.0, mu=10.0))
+    -inf
     """
     n = check_order(n)
     _family(d)
@@ -153,10 +263,33 @@ def asymptote(d: Differentiator, w, n: int = 0) -> np.ndarray:
     with ``mu = alpha + 1``.  For ``alpha = beta`` the larger of the two end-point amplitudes is
     used (the spectrum oscillates between the envelopes of :func:`envelopes`).
 
+    Parameters
+    ----------
+    d : Jacobi or Laguerre
+        The continuous design (Hermite has no power-law asymptote).
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        The asymptote, the shape of ``w`` (``inf`` at ``w = 0``).
+
+    Raises
+    ------
+    ValueError
+        For a Hermite design.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Laguerre(alpha=2, N=0, T=1.0)
     >>> float(asymptote(d, [d.cutoff])[0])
     1.0
+    >>> round(float(asymptote(d, [10.0])[0]), 12)  # (w_c / w)^3 with w_c = 1 rad/s
+    0.001
     """
     n = check_order(n)
     w = np.abs(_freqs(w))
@@ -169,6 +302,22 @@ def lowpass_approximation(d: Differentiator, w, n: int = 0) -> np.ndarray:
     """Piecewise low-pass approximation of ``|(i w)^n G(w)|``: ``w^n`` times 1 in the pass
     band ``|w| <= w_c`` and ``(w_c / |w|)^mu`` above; (3.2) for Laguerre, (3.7) for Jacobi.
 
+    Parameters
+    ----------
+    d : Jacobi or Laguerre
+        The continuous design (a ValueError for Hermite, which has no power-law asymptote).
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        The approximation, the shape of ``w``.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=2, beta=3, N=0, T=1.0)
     >>> [round(float(v), 6) for v in lowpass_approximation(d, [0.5 * d.cutoff, 10 * d.cutoff])]
@@ -186,6 +335,27 @@ def envelopes(d: Jacobi, w, n: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper envelopes (3.4) of ``|(i w)^n G(w)|`` of a Jacobi differentiator
     (``d.envelopes(w, n)``).
 
+    Parameters
+    ----------
+    d : Jacobi
+        The continuous design.
+    w : array_like of float
+        Angular frequencies in rad/s (finite).
+    n : int
+        Derivative order (>= 0).
+
+    Returns
+    -------
+    lower, upper : numpy.ndarray
+        The envelopes, the shape of ``w``.
+
+    Raises
+    ------
+    ValueError
+        If ``d`` is not a Jacobi design.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
     >>> lo, up = envelopes(d, [1e3])
@@ -202,6 +372,27 @@ def attenuation(d: Differentiator, w, n: int = 0, db: bool = False, reference=No
     """Relative attenuation ``w^n |G(w)| / (w_c^n |G(w_c)|)`` (left side of (3.30c);
     ``d.attenuation(w, n, db, reference)``).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    w : float or array_like of float
+        Angular frequencies in rad/s; with ``pi / ts`` the aliasing measure (3.30c).
+    n : int
+        Derivative order (>= 0).
+    db : bool
+        Return ``20 log10`` of the ratio.
+    reference : float, optional
+        Reference frequency in rad/s; default the cutoff ``w_c``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The ratio (or dB), a scalar for a scalar ``w``.
+
+    Examples
+    --------
     >>> import math, orthodiff as od
     >>> d = od.Jacobi.from_cutoff(500.0, alpha=3, beta=3, N=0)
     >>> float(attenuation(d, math.pi / 1e-3, db=True)) < -60
@@ -218,10 +409,28 @@ def step_response(d: Differentiator, t) -> np.ndarray:
     function (thesis section 2.4.3, corrected: the sum runs over ``m >= 1`` and carries a
     factor ``1 / (2 m)``).  ``h = 0`` for ``t < 0`` (and 1 for ``t >= T`` for Jacobi).
 
+    Parameters
+    ----------
+    d : Differentiator
+        A continuous :class:`~orthodiff.Jacobi`, :class:`~orthodiff.Laguerre` or
+        :class:`~orthodiff.Hermite` design.
+    t : array_like of float
+        Times in seconds after the unit step (finite).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``h(t)``, the shape of ``t``.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
     >>> float(step_response(d, [0.5])[0])
     0.5
+    >>> d = od.Laguerre(alpha=1, N=0, T=1.0)  # h(t) = 1 - (1 + t) exp(-t)
+    >>> round(float(step_response(d, [2.0])[0]), 9)
+    0.59399415
     """
     _family(d)
     return d.step_response(t)
@@ -231,6 +440,20 @@ def bessel_zeros(nu: float, k: int) -> np.ndarray:
     """The first ``k`` positive zeros of ``J_nu`` (any real ``nu > -1``); see
     :func:`orthodiff.families.jacobi_fourier.bessel_zeros`.
 
+    Parameters
+    ----------
+    nu : float
+        Order, > -1.
+    k : int
+        Number of zeros, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        The ``k`` smallest positive zeros, ascending.
+
+    Examples
+    --------
     >>> [round(float(z), 6) for z in bessel_zeros(0.5, 2)]  # sin(x) / sqrt(x)
     [3.141593, 6.283185]
     """
@@ -241,6 +464,25 @@ def spectral_zeros(d: Jacobi, k: int = 3) -> np.ndarray:
     """The first ``k`` frequencies (rad/s) where ``|G| = 0`` for a Jacobi design with
     alpha = beta, N = 0 (``d.spectral_zeros(k)``, section 3.1.3).
 
+    Parameters
+    ----------
+    d : Jacobi
+        The design (alpha = beta, N = 0).
+    k : int
+        Number of zeros, >= 1.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``k`` ascending frequencies in rad/s.
+
+    Raises
+    ------
+    ValueError
+        If ``d`` is not a Jacobi design with alpha = beta and N = 0.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=0, beta=0, N=0, T=1.0)  # sinc: zeros at 2 pi k / T
     >>> [round(float(z), 6) for z in spectral_zeros(d, 2)]
@@ -259,6 +501,22 @@ def window_for_spectral_zero(w_zero: float, k: int = 2, alpha: float = 5.0) -> f
     spectral zero lies at ``w_zero`` (rad/s): ``T = 2 j_{alpha+1/2, k} / w_zero``
     (``Jacobi.with_spectral_zero(w_zero, k, alpha).T``).
 
+    Parameters
+    ----------
+    w_zero : float
+        Frequency of the zero in rad/s, > 0.
+    k : int
+        Which zero (1 = the first).
+    alpha : float
+        ``alpha = beta``, > -1.
+
+    Returns
+    -------
+    float
+        The window T in seconds.
+
+    Examples
+    --------
     >>> round(window_for_spectral_zero(946.1, k=2, alpha=5) * 1e3, 2)  # section 4.1.2
     27.41
     """
