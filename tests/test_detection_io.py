@@ -10,8 +10,14 @@ import pytest
 from scipy.io import savemat
 
 import orthodiff as od
-from orthodiff.detection import BearingSimulator, identify, invert_filter, rc_case_study
-from orthodiff.detection.commands import SIMULATE_CHOICES, bearing_fit, bearing_monitor, collision
+from orthodiff.cli.detection import SIMULATE_CHOICES, bearing_fit, bearing_monitor, collision
+from orthodiff.detection import (
+    BearingSimulator,
+    VibrationRecord,
+    fit_bearing_model,
+    invert_filter,
+    rc_case_study,
+)
 from orthodiff.detection.readers import (
     read_cwru,
     read_femto_csv,
@@ -36,7 +42,13 @@ def test_cwru_reader_and_pipeline(tmp_path):
     p = tmp_path / "97.mat"
     _write_cwru(p, y)
     rec = read_cwru(p)
-    assert rec.names == ("DE", "FE") and rec.rpm == 1797 and rec.fs == 12000
+    assert rec.names == ("DE", "FE") and rec.rpm == 1797 and rec.ts == 1 / 12000
+    assert rec.fs == 12000
+    assert read_cwru(p, ts=1 / 48000).ts == 1 / 48000
+    with pytest.warns(DeprecationWarning, match="ts="):
+        assert read_cwru(p, fs=48000.0).ts == 1 / 48000
+    with pytest.warns(DeprecationWarning, match="ts="):
+        assert read_record(p, fs=48000.0).ts == 1 / 48000
     np.testing.assert_array_equal(rec.channel("DE"), y)
     info = bearing_fit(p, out=tmp_path / "model.json")
     assert json.loads((tmp_path / "model.json").read_text())["type"] == "bearing-model"
@@ -71,7 +83,7 @@ def test_femto_csv_reader(tmp_path, delim):
     for k in (1, 2):
         (tmp_path / f"acc_{k:05d}.csv").write_text("\n".join(rows) + "\n")
     rec = read_femto_csv(tmp_path / "acc_00001.csv")
-    assert rec.fs == 25600 and rec.n_samples == 2560
+    assert rec.ts == 1 / 25600 and rec.fs == 25600 and rec.n_samples == 2560
     np.testing.assert_allclose(rec.channel("vertical"), v, atol=1e-6)
     assert rec.meta["time"] == pytest.approx(9 * 3600 + 39 * 60 + 39)
     assert len(read_femto_directory(tmp_path)) == 2
@@ -86,9 +98,38 @@ def test_parquet_round_trip(tmp_path):
     p = tmp_path / "rec.parquet"
     write_parquet(p, rec)
     back = read_parquet(p)
-    assert back.fs == rec.fs and back.rpm == rec.rpm
+    assert back.ts == rec.ts and back.fs == rec.fs and back.rpm == rec.rpm
     np.testing.assert_array_equal(back.channel("acc"), rec.channel())
     assert read_record(p).names == ("acc",)
+    import pyarrow.parquet as pq
+
+    meta = pq.read_schema(p).metadata
+    assert float(meta[b"ts"]) == rec.ts and float(meta[b"fs"]) == 12000.0
+    # the rate given to read_record is checked against the file's (it used to be a no-op)
+    assert read_record(p, ts=rec.ts).ts == rec.ts
+    with pytest.raises(ValueError, match="does not match"):
+        read_record(p, ts=1 / 48000)
+    with pytest.warns(DeprecationWarning, match="ts="):
+        assert read_parquet(p, fs=48000.0).ts == 1 / 48000  # an explicit rate overrides
+
+
+def test_parquet_files_of_the_hz_version_still_read(tmp_path):
+    pa = pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    p = tmp_path / "old.parquet"
+    table = pa.table({"acc": np.arange(5.0)}).replace_schema_metadata(
+        {"fs": "25600.0", "rpm": "1800.0"})  # what write_parquet wrote before ts
+    pq.write_table(table, p)
+    rec = read_parquet(p)
+    assert rec.ts == 1 / 25600 and rec.rpm == 1800.0
+    q = tmp_path / "bare.parquet"
+    pq.write_table(pa.table({"acc": np.arange(5.0)}), q)
+    with pytest.raises(ValueError, match="ts="):
+        read_parquet(q)
+    assert read_record(q, ts=1e-3).ts == 1e-3
+    write_parquet(tmp_path / "r.parquet", VibrationRecord({"x": np.zeros(2)}, ts=1e-3))
+    assert read_parquet(tmp_path / "r.parquet").ts == 1e-3
 
 
 def test_read_record_dispatch_errors(tmp_path):
@@ -159,6 +200,6 @@ def test_monitor_command_on_simulator(tmp_path):
 
 def test_identify_needs_matching_rate_from_files(tmp_path):
     y = SIM.simulate(0.5, seed=0).channel()
-    m = identify(y[:3000], 12000.0, rpm=1797).calibrate(y[3000:])
+    m = fit_bearing_model(y[:3000], 1 / 12000, rpm=1797).calibrate(y[3000:])
     with pytest.raises(ValueError, match="does not match"):
-        m.monitor(y, fs=48000.0)
+        m.monitor(y, ts=1 / 48000)
