@@ -1,4 +1,11 @@
-"""Convenience layer: design a differentiator by family name, and differentiate in one call."""
+"""Convenience layer: design a differentiator by family name, and differentiate in one call.
+
+Examples
+--------
+>>> import orthodiff as od
+>>> sorted(od.FAMILIES)
+['hermite', 'jacobi', 'laguerre']
+"""
 
 from __future__ import annotations
 
@@ -10,6 +17,7 @@ from ._validation import check_order, check_positive
 from .families import Hermite, Jacobi, Laguerre
 from .families.base import Differentiator
 
+#: The family classes by the name :func:`design` and :func:`differentiate` accept.
 FAMILIES = {"jacobi": Jacobi, "laguerre": Laguerre, "hermite": Hermite}
 _PARAMS = {
     "jacobi": ("alpha", "beta", "N", "theta"),
@@ -37,9 +45,46 @@ def design(
     With ``ts``, a Jacobi window is rounded to whole samples (the returned object holds the
     realised values).
 
+    Parameters
+    ----------
+    family : {"jacobi", "laguerre", "hermite"}
+        The family (case-insensitive); see :data:`FAMILIES`.
+    cutoff : float, optional
+        Cutoff frequency in rad/s (the family's definition, section 3.1).
+    cutoff_hz : float, optional
+        Cutoff frequency in Hz.
+    T : float, optional
+        Time scale in seconds (the window length for Jacobi).  Give exactly one of
+        ``cutoff``, ``cutoff_hz`` and ``T``.
+    ts : float, optional
+        Sampling period in seconds; rounds a Jacobi window to whole samples (ignored, apart
+        from its check, by the other families).
+    order : int
+        Derivative order the design is for (>= 0): it sets the default alpha, beta and the
+        default Hermite ``mu``.
+    **params
+        Family parameters: Jacobi ``alpha, beta, N, theta``; Laguerre ``alpha, N, theta``;
+        Hermite ``N, mu, theta``.
+
+    Returns
+    -------
+    Differentiator
+        The continuous design.
+
+    Raises
+    ------
+    ValueError
+        If ``family`` is unknown, a parameter does not belong to the family, not exactly one
+        of ``cutoff``, ``cutoff_hz``, ``T`` is given, or a value breaks its rule.
+
+    Examples
+    --------
     >>> import orthodiff as od
-    >>> od.design("laguerre", cutoff=2010.6, alpha=3, N=1).family
-    'laguerre'
+    >>> d = od.design("laguerre", cutoff=2010.6, alpha=3, N=1)
+    >>> d.family, round(d.cutoff, 6)
+    ('laguerre', 2010.6)
+    >>> od.design("jacobi", T=1.05e-2, ts=1e-3)  # window rounded to 10 samples
+    Jacobi(alpha=3.0, beta=3.0, N=1, T=0.01, theta='min-delay')
     """
     fam = str(family).lower()
     if fam not in FAMILIES:
@@ -101,11 +146,56 @@ def differentiate(
     the first ``window - 1`` outputs are NaN.  Use ``design(...).discretize(...)`` to get the
     filter (and its delay) explicitly.
 
+    Parameters
+    ----------
+    y : array_like of float
+        Uniformly sampled signal.
+    ts : float
+        Sampling period in seconds, > 0.
+    order : int
+        Derivative order (>= 0).
+    family : {"jacobi", "laguerre", "hermite"}
+        The family, as for :func:`design`.
+    cutoff, cutoff_hz, T : float, optional
+        Exactly one: the cutoff in rad/s or Hz, or the time scale in seconds.
+    method : {"midpoint", "trapezoidal", "zoh", "foh"}
+        FIR quadrature rule (:meth:`Differentiator.discretize`).
+    axis : int
+        Axis of ``y`` along which time runs.
+    nan_policy : {"raise", "propagate"}
+        ``"raise"`` refuses NaN or inf in ``y``; ``"propagate"`` makes NaN exactly the
+        outputs whose window holds a non-finite sample (:meth:`FIRFilter.apply`).
+    tol : float
+        Truncation tolerance for the infinite Laguerre and Hermite kernels.
+    normalize : {"poly", "doe", "moment", None}
+        Tap normalisation (:meth:`Differentiator.discretize`).
+    **params
+        Family parameters, as for :func:`design`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The estimates, the shape of ``y``, in units of ``y`` per second^order.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument (see :func:`design` and :meth:`Differentiator.discretize`).
+
+    Examples
+    --------
     >>> import numpy as np, orthodiff as od
     >>> t = np.arange(2000) * 2e-4
     >>> dy = od.differentiate(np.sin(2 * np.pi * 10 * t), 2e-4, cutoff=2010.6)
     >>> dy.shape
     (2000,)
+
+    Exact on a ramp after the first ``window - 1`` (here 9) outputs:
+
+    >>> t = np.arange(20) * 1e-3
+    >>> dy = od.differentiate(3 * t + 1, 1e-3, T=1e-2)
+    >>> int(np.isnan(dy).sum()), round(float(dy[-1]), 9)
+    (9, 3.0)
     """
     ts = check_positive("ts", ts)
     d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)
