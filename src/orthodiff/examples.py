@@ -5,6 +5,13 @@ Gaussian noise scaled so that ``10 log10(sum y^2 / sum (y - x)^2) = 27 dB`` exac
 definition of Example 3.8), drawn from ``numpy.random.default_rng(seed)``.  The thesis used a
 laboratory measurement of this signal; ours is generated, so numbers that depend on the noise
 differ from the thesis while noise-free quantities (SBR) follow from the formulas.
+
+Examples
+--------
+>>> import orthodiff as od
+>>> s = od.examples.two_sines()
+>>> len(s.t), s.amplitudes, s.frequencies_hz
+(2000, (2.15, 0.4), (10.0, 80.0))
 """
 
 from __future__ import annotations
@@ -21,7 +28,36 @@ __all__ = ["ExampleSignal", "two_sines"]
 
 @dataclass(frozen=True, eq=False)
 class ExampleSignal:
-    """A sampled test signal with its exact derivatives."""
+    """A sampled sum of sines with noise, and the exact derivatives of its noise-free part.
+
+    Made by :func:`two_sines`; frozen (compared by identity, as it holds arrays).
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Sample times in seconds, ``k ts``.
+    y : numpy.ndarray
+        The measured (noisy) signal ``x + noise``.
+    x : numpy.ndarray
+        The noise-free signal ``sum_i a_i sin(2 pi f_i t)``.
+    ts : float
+        Sampling period in seconds.
+    amplitudes : tuple of float
+        The amplitudes ``a_i``.
+    frequencies_hz : tuple of float
+        The frequencies ``f_i`` in Hz.
+    snr_db : float
+        The SNR ``10 log10(sum y^2 / sum (y - x)^2)`` in dB the noise was scaled to.
+    seed : int
+        Seed of :func:`numpy.random.default_rng` the noise was drawn with.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> round(float(10 * np.log10(np.sum(s.y**2) / np.sum((s.y - s.x) ** 2))), 9)
+    27.0
+    """
 
     t: np.ndarray
     y: np.ndarray  # measured (noisy)
@@ -33,7 +69,28 @@ class ExampleSignal:
     seed: int
 
     def derivative(self, order: int, delay: float = 0.0) -> np.ndarray:
-        """Exact ``x^(order)(t - delay)`` at the sample times."""
+        """Exact ``x^(order)(t - delay)`` at the sample times: the truth a differentiator of
+        delay ``delay`` (seconds) estimates.
+
+        Parameters
+        ----------
+        order : int
+            Derivative order (>= 0).
+        delay : float
+            Delay in seconds.
+
+        Returns
+        -------
+        numpy.ndarray
+            The derivative, the shape of ``t``.
+
+        Examples
+        --------
+        >>> import math, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> round(float(s.derivative(1)[0]), 6), round(2 * math.pi * (2.15 * 10 + 0.4 * 80), 6)
+        (336.150414, 336.150414)
+        """
         order = check_int("order", order, 0)
         out = np.zeros_like(self.t)
         for a, f in zip(self.amplitudes, self.frequencies_hz):
@@ -53,10 +110,44 @@ def two_sines(
 ) -> ExampleSignal:
     """The two-sine signal of Example 3.8 with white noise at ``snr_db`` (fixed seed).
 
+    The noise is white Gaussian, drawn from ``numpy.random.default_rng(seed)`` and scaled so
+    that ``10 log10(sum y^2 / sum (y - x)^2) = snr_db`` exactly; the same arguments give the
+    same signal.
+
+    Parameters
+    ----------
+    duration : float
+        Length in seconds, > 0 (``round(duration * fs)`` samples, at least 2).
+    fs : float
+        Sampling frequency in Hz, > 0 (``ts = 1 / fs``).
+    snr_db : float
+        Signal-to-noise ratio in dB, > 0.
+    seed : int
+        Seed of the noise.
+    amplitudes : tuple of float
+        Amplitudes of the sines.
+    frequencies_hz : tuple of float
+        Frequencies of the sines in Hz.
+
+    Returns
+    -------
+    ExampleSignal
+
+    Raises
+    ------
+    ValueError
+        If ``duration`` or ``fs`` is not positive, they give fewer than 2 samples, or
+        ``snr_db`` is not > 0.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> s = od.examples.two_sines()
     >>> s.y.shape, s.ts
     ((2000,), 0.0002)
+    >>> s = od.examples.two_sines(duration=0.01, fs=1000.0)
+    >>> s.t.shape, s.ts
+    ((10,), 0.001)
     """
     duration = check_positive("duration", duration)
     fs = check_positive("fs", fs)
