@@ -55,8 +55,9 @@ METHODS = ("midpoint", "trapezoidal", "zoh", "foh")
 #: Tap corrections (see :func:`design_fir`).
 NORMALIZATIONS = ("poly", "doe", "moment", None)
 
-# Above this many taps an overlap-add FFT convolution beats numpy's direct loop (measured in
-# benchmarks/bench_fir.py on a two-core x86_64 machine).
+# From this many taps on, apply uses an overlap-add FFT convolution instead of numpy's direct
+# loop (the crossover was timed on a two-core x86_64 machine; benchmarks/bench_fir.py does not
+# locate it, it times one filter on each side: 19 and 274 taps).
 _FFT_MIN_TAPS = 128
 
 
@@ -84,6 +85,26 @@ class FIRFilter(DiscreteFilter):
         Tap correction applied.
     differentiator : Differentiator or None
         The realised continuous design the taps come from.
+
+    Raises
+    ------
+    ValueError
+        If ``taps`` is empty or not finite, ``ts`` is not positive or ``order`` is not an
+        integer >= 0.
+
+    Examples
+    --------
+    Built from a design with :func:`design_fir` (``d.discretize(ts, order)``), or from any
+    taps: the two-tap backward difference estimates ``y'`` half a sample back.
+
+    >>> import numpy as np
+    >>> f = FIRFilter(taps=[1000.0, -1000.0], ts=1e-3, order=1, delay=5e-4)
+    >>> f.window, f.window_seconds, f.delay_samples
+    (2, 0.002, 0.5)
+    >>> f.apply(3 * np.arange(4) * 1e-3)          # y = 3 t: one warm-up NaN, then y' = 3
+    array([nan,  3.,  3.,  3.])
+    >>> [round(float(m), 12) for m in f.moments(2)]   # exact up to quadratics at t_k - delay
+    [0.0, 1.0, 0.0]
     """
 
     taps: np.ndarray
@@ -118,10 +139,15 @@ class FIRFilter(DiscreteFilter):
 
     @property
     def window_seconds(self) -> float:
+        """Length of the window in seconds, ``window * ts``."""
         return self.window * self.ts
 
     def moments(self, degree: int) -> np.ndarray:
-        """``sum_i taps[i] (delay - i ts)^j / j!``, j = 0..degree (exact: ``delta_{j,order}``)."""
+        """``sum_i taps[i] (delay - i ts)^j / j!``, j = 0..degree (exact: ``delta_{j,order}``).
+
+        The filter is exact, at its delay, for every polynomial of degree <= ``degree`` iff
+        the moments are 1 for ``j = order`` and 0 otherwise.
+        """
         lag = self.delay - np.arange(self.window) * self.ts
         return np.array(
             [np.dot(self.taps, lag**j) / math.factorial(j) for j in range(degree + 1)]
@@ -352,7 +378,52 @@ def _cell_gauss(d: Differentiator, order: int, edges: np.ndarray, weight=None, n
 
 
 def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
-    """Quadrature taps over the lag window [0, L ts] and the delay they realise."""
+    """Quadrature taps over the lag window [0, L ts] and the delay they realise.
+
+    The uncorrected taps of :func:`design_fir` (``normalize=None``): the kernel derivative
+    ``g^(order)`` integrated over ``L`` cells of width ``ts`` by one of the rules of section
+    3.2.1.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The continuous design, used as it is (no window rounding: see ``d.fir_window``).
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n.
+    method : {"midpoint", "trapezoidal", "zoh", "foh"}
+        The quadrature rule (see :func:`design_fir`); not validated here.
+    L : int
+        Number of cells of the window.
+
+    Returns
+    -------
+    taps : ndarray
+        ``L`` taps (midpoint, zoh) or ``L + 1`` taps (trapezoidal, foh), newest sample first.
+    delay : float
+        Delay of the estimate in seconds: ``d.delay``, less half a sample for midpoint and
+        zoh.
+
+    Raises
+    ------
+    ValueError
+        If the rule samples the kernel where its order-n derivative is infinite.
+
+    Examples
+    --------
+    Ten mid-point samples of a first-order Jacobi kernel (window 10 ms, delay 5 ms): the
+    taps sum to about 1 and the delay moves half a sample earlier.
+
+    >>> import orthodiff as od
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2)
+    >>> taps, delay = raw_taps(d, 1e-3, 0, "midpoint", 10)
+    >>> len(taps), round(float(taps.sum()), 4), round(delay / 1e-3, 6)
+    (10, 1.0001, 4.5)
+    >>> taps, delay = raw_taps(d, 1e-3, 0, "trapezoidal", 10)
+    >>> len(taps), round(float(taps.sum()), 4), round(delay / 1e-3, 6)
+    (11, 0.9999, 5.0)
+    """
     delay = d.delay
     k = np.arange(L)
     if method == "midpoint":
@@ -399,7 +470,50 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
 
     Conditions, in a Legendre basis of the scaled lag for conditioning: for
     ``f_j(t) = P_j(c (t - t_e))`` with ``t_e = t_k - delay``, ``sum_i taps[i] f_j(t_k - i ts)``
-    must equal ``f_j^(order)(t_e) = c^order P_j^(order)(0)``.
+    must equal ``f_j^(order)(t_e) = c^order P_j^(order)(0)``.  This is the ``"poly"``
+    (``degree = order``) and ``"doe"`` (degree of exactness) normalisation of
+    :func:`design_fir`.
+
+    Parameters
+    ----------
+    taps : ndarray
+        Taps to correct, newest sample first.
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n the filter estimates.
+    delay : float
+        Delay of the estimate in seconds (the exactness conditions hold at ``t_k - delay``).
+    degree : int
+        Highest polynomial degree to be differentiated exactly.
+
+    Returns
+    -------
+    ndarray
+        The corrected taps (a new array).
+
+    Raises
+    ------
+    ValueError
+        If there are fewer than ``degree + 1`` taps.
+
+    Examples
+    --------
+    Raw mid-point taps of a first derivative have a first moment of 1.025 (a 2.5 % gain
+    error on a ramp); corrected, the filter is exact on constants and ramps:
+
+    >>> import orthodiff as od
+    >>> from orthodiff.discrete.fir import FIRFilter
+    >>> taps, delay = raw_taps(od.Jacobi(alpha=2, beta=2, N=0, T=1e-2), 1e-3, 1, "midpoint", 10)
+    >>> [round(float(m), 5) for m in FIRFilter(taps, 1e-3, 1, delay).moments(1)]
+    [0.0, 1.02465]
+    >>> fixed = correct_taps(taps, 1e-3, 1, delay, 1)
+    >>> [round(float(m), 12) + 0.0 for m in FIRFilter(fixed, 1e-3, 1, delay).moments(1)]
+    [0.0, 1.0]
+    >>> correct_taps(taps[:1], 1e-3, 1, delay, 1)
+    Traceback (most recent call last):
+    ...
+    ValueError: the filter window of 1 taps cannot be exact for polynomials of degree 1; ...
     """
     L = taps.size
     if L < degree + 1:
@@ -459,8 +573,8 @@ def design_fir(
     cells : int or None
         Number of sampling cells of the window.  ``None`` (default): from
         ``d.fir_window(ts, order, tol)``, which also realises the design on the grid; given,
-        ``d`` is used as it is over the lags ``[0, cells * ts]`` (for callers that already
-        know the window, such as the tuner).
+        ``d`` is used as it is over the lags ``[0, cells * ts]`` and ``tol`` is unused (for
+        callers that already know the window, such as the tuner).
 
     Returns
     -------
@@ -468,6 +582,13 @@ def design_fir(
         With ``taps``, ``ts``, ``order``, ``delay`` (seconds), ``delay_samples``, ``apply``.
         ``differentiator`` is the realised continuous design (window rounded to whole samples
         for Jacobi, shifted centre for Hermite).
+
+    Raises
+    ------
+    ValueError
+        If ``ts``, ``order``, ``method``, ``normalize`` or ``cells`` break their rules, the
+        order is not admissible for the design, or the window has too few taps for the
+        normalisation.
 
     Examples
     --------
