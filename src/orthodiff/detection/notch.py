@@ -157,6 +157,16 @@ class NotchFilter(DiscreteFilter):
     def continuous_response(self, w) -> np.ndarray:
         """The prototype ``H(i w)`` of the continuous notch at ``w`` in rad/s.
 
+        Parameters
+        ----------
+        w : float or array_like
+            Frequencies in rad/s.
+
+        Returns
+        -------
+        ndarray
+            Complex response, shaped like ``w``.
+
         Examples
         --------
         >>> from orthodiff.detection import NotchFilter
@@ -169,6 +179,16 @@ class NotchFilter(DiscreteFilter):
 
     def frequency_response(self, w) -> np.ndarray:
         """``H(e^{i w ts})`` at ``w`` in rad/s (phase referred to the sample instant).
+
+        Parameters
+        ----------
+        w : float or array_like
+            Frequencies in rad/s.
+
+        Returns
+        -------
+        ndarray
+            Complex response, shaped like ``w``.
 
         Examples
         --------
@@ -262,10 +282,31 @@ class NotchFilter(DiscreteFilter):
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
         """Filter ``y`` along ``axis`` from a zero state; same shape out.
 
-        ``nan_policy="propagate"``: leading non-finite samples (e.g. the warm-up NaNs of an
-        FIR residual) give NaN and the recursion starts, from a zero state, at the first finite
-        sample; a non-finite sample after that makes every later output NaN (the recursion
-        has infinite memory).  ``"raise"`` refuses any non-finite sample.
+        Parameters
+        ----------
+        y : array_like
+            Input samples.
+        axis : int
+            Time axis.
+        nan_policy : {"raise", "propagate"}
+            ``"propagate"``: leading non-finite samples (e.g. the warm-up NaNs of an FIR
+            residual) give NaN and the recursion starts, from a zero state, at the first
+            finite sample; a non-finite sample after that makes every later output NaN (the
+            recursion has infinite memory).  ``"raise"`` refuses any non-finite sample.
+
+        Returns
+        -------
+        ndarray
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import NotchFilter
+        >>> f = NotchFilter(w0=2 * np.pi * 50, Q=5.0, ts=1e-3)
+        >>> t = np.arange(2000) * 1e-3
+        >>> out = f.apply(np.r_[np.nan, 1 + np.sin(2 * np.pi * 50 * t)], nan_policy="propagate")
+        >>> bool(np.isnan(out[0])), bool(np.allclose(out[-500:], 1.0, atol=1e-6))
+        (True, True)
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
         y = as_float_array("y", y)
@@ -290,6 +331,15 @@ class NotchFilter(DiscreteFilter):
 
     def stream(self, *, nan_policy: str = "raise") -> NotchStream:
         """A sample-by-sample runner (:class:`NotchStream`); any chunking equals :meth:`apply`.
+
+        Parameters
+        ----------
+        nan_policy : {"raise", "propagate"}
+            As :meth:`apply`.
+
+        Returns
+        -------
+        NotchStream
 
         Examples
         --------
@@ -322,6 +372,16 @@ class NotchFilter(DiscreteFilter):
         Dicts written before ``prewarp`` became a frequency store a boolean (``true``: at
         ``w0``, ``false``: plain bilinear); they load unchanged, without a warning.
 
+        Parameters
+        ----------
+        d : dict
+            With ``"type": "notch"``, ``w0``, ``Q``, ``ts`` and optionally ``prewarp``,
+            ``b``, ``a`` (checked against the design).
+
+        Returns
+        -------
+        NotchFilter
+
         Examples
         --------
         >>> from orthodiff.detection import NotchFilter
@@ -350,6 +410,24 @@ class NotchFilter(DiscreteFilter):
 
         Semantics equal :class:`NotchStream` with ``nan_policy="propagate"``: outputs are NAN
         until the first finite input, from which the recursion starts at a zero state.
+
+        Parameters
+        ----------
+        name : str
+            A C identifier: the file names and the prefix of ``name_state``, ``name_init``
+            and ``name_step``.
+
+        Returns
+        -------
+        dict
+            ``{"name.h": ..., "name.c": ...}``.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> src = NotchFilter(w0=100.0, Q=2.0, ts=1e-3).to_c("hum")
+        >>> sorted(src), "double hum_step(hum_state *s, double x);" in src["hum.h"]
+        (['hum.c', 'hum.h'], True)
         """
         from .._c99 import check_c_name
 
@@ -419,6 +497,23 @@ class NotchStream:
     """Sample-by-sample runner of a :class:`NotchFilter` (transposed direct form II).
 
     Any chunking of :meth:`process` / :meth:`step` reproduces :meth:`NotchFilter.apply`.
+
+    Parameters
+    ----------
+    notch : NotchFilter
+    nan_policy : {"raise", "propagate"}
+        As :meth:`NotchFilter.apply`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff.detection import NotchFilter
+    >>> f = NotchFilter(w0=100.0, Q=2.0, ts=1e-3)
+    >>> x = np.random.default_rng(0).normal(size=50)
+    >>> s = f.stream()
+    >>> out = np.r_[s.process(x[:20]), [s.step(v) for v in x[20:]]]
+    >>> bool(np.allclose(out, f.apply(x), rtol=1e-12)), s.samples_seen
+    (True, 50)
     """
 
     __slots__ = ("filter", "nan_policy", "_z", "_started", "samples_seen")
@@ -430,7 +525,23 @@ class NotchStream:
         self.reset()
 
     def reset(self, state=None) -> None:
-        """Zero state (default) or the two transposed-direct-form values ``state``."""
+        """Back to a zero state (default) or to the two transposed-direct-form values.
+
+        Parameters
+        ----------
+        state : array_like, optional
+            Two finite numbers (as :attr:`state` returns); the stream then counts as started.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> s = NotchFilter(w0=100.0, Q=2.0, ts=1e-3).stream()
+        >>> _ = s.step(1.0)
+        >>> saved = s.state
+        >>> s.reset(saved)
+        >>> s.state.tolist() == saved.tolist(), s.samples_seen
+        (True, 0)
+        """
         self._z = np.zeros(2)
         self._started = False
         self.samples_seen = 0
@@ -443,9 +554,28 @@ class NotchStream:
 
     @property
     def state(self) -> np.ndarray:
+        """A copy of the two transposed-direct-form state values."""
         return self._z.copy()
 
     def step(self, x) -> float:
+        """Consume one sample; returns one output.
+
+        Parameters
+        ----------
+        x : float
+            A real sample.
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import NotchFilter
+        >>> f = NotchFilter(w0=100.0, Q=2.0, ts=1e-3)
+        >>> f.stream().step(2.0) == 2.0 * float(f.b[0])
+        True
+        """
         try:
             v = float(x)
         except (TypeError, ValueError):
@@ -453,6 +583,26 @@ class NotchStream:
         return float(self.process(np.array([v]))[0])
 
     def process(self, chunk) -> np.ndarray:
+        """Consume a 1-D chunk; returns the outputs of the chunk.
+
+        Parameters
+        ----------
+        chunk : array_like
+            1-D samples (non-finite ones only with ``nan_policy="propagate"``).
+
+        Returns
+        -------
+        ndarray
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import NotchFilter
+        >>> s = NotchFilter(w0=100.0, Q=2.0, ts=1e-3).stream(nan_policy="propagate")
+        >>> out = s.process([np.nan, 1.0, 1.0])
+        >>> bool(np.isnan(out[0])), bool(np.isfinite(out[1:]).all())
+        (True, True)
+        """
         x = as_float_array("chunk", chunk)
         if x.ndim != 1:
             raise ValueError(f"chunk must be 1-D, got shape {x.shape}")

@@ -58,6 +58,15 @@ class CDFComparison:
         Kolmogorov-Smirnov distance sup |empirical - gaussian| over all samples.
     mean, std : float
         The fitted parameters.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff.detection import GaussianThreshold
+    >>> x = np.random.default_rng(0).normal(size=5000)
+    >>> cmp = GaussianThreshold.fit(x, k=4).cdf_comparison(x, n_points=50)
+    >>> cmp.x.size, bool(cmp.ks_statistic < 0.03)
+    (50, True)
     """
 
     x: np.ndarray
@@ -68,7 +77,29 @@ class CDFComparison:
     std: float
 
     def plot(self, ax=None, *, label: str = "residual"):
-        """Draw both CDFs (matplotlib is imported here, lazily). Returns the axes."""
+        """Draw both CDFs (matplotlib is imported here, lazily).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (default a new figure).
+        label : str
+            Name of the data in the legend.
+
+        Returns
+        -------
+        matplotlib Axes
+
+        Examples
+        --------
+        >>> import numpy as np, matplotlib
+        >>> matplotlib.use("Agg")
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> x = np.random.default_rng(0).normal(size=500)
+        >>> ax = GaussianThreshold.fit(x, k=4).cdf_comparison(x).plot()
+        >>> len(ax.lines)
+        2
+        """
         try:
             import matplotlib.pyplot as plt
         except ImportError as exc:  # pragma: no cover - depends on the installation
@@ -142,8 +173,32 @@ class GaussianThreshold:
     ) -> GaussianThreshold:
         """Fit mean and std to ``fault_free`` (NaNs dropped) and place the threshold.
 
-        Give exactly one of ``k`` (multiple of the standard deviation) or ``false_alarm``
-        (probability per sample of exceeding the threshold under the Gaussian model).
+        Parameters
+        ----------
+        fault_free : array_like
+            Fault-free residual values (NaNs, e.g. filter warm-up, are ignored).
+        k : float, optional
+            Multiple of the standard deviation.
+        false_alarm : float, optional
+            Probability per sample of exceeding the threshold under the Gaussian model
+            (give exactly one of ``k`` and ``false_alarm``).
+        sided : {"two", "upper"}
+            Alarm on ``|r - mean| > k std`` or on ``r - mean > k std``.
+        min_samples : int
+            Fewest finite samples accepted.
+
+        Returns
+        -------
+        GaussianThreshold
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> r = np.r_[np.nan, np.random.default_rng(1).normal(3.0, 0.5, 10_000)]
+        >>> th = GaussianThreshold.fit(r, false_alarm=1e-3, sided="upper")
+        >>> th.n_samples, round(th.k, 3), round(th.mean, 1)
+        (10000, 3.09, 3.0)
         """
         check_choice("sided", sided, SIDES)
         if (k is None) == (false_alarm is None):
@@ -158,7 +213,26 @@ class GaussianThreshold:
 
     @staticmethod
     def k_for(false_alarm: float, sided: str = "two") -> float:
-        """Multiple of std giving the per-sample false-alarm probability under a Gaussian."""
+        """Multiple of std giving the per-sample false-alarm probability under a Gaussian.
+
+        Parameters
+        ----------
+        false_alarm : float
+            Probability in (0, 1).
+        sided : {"two", "upper"}
+            Two-sided or upper tail.
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> k_for = GaussianThreshold.k_for
+        >>> round(k_for(0.0027), 2), round(k_for(0.0027, "upper"), 2)
+        (3.0, 2.78)
+        """
         p = check_positive("false_alarm", false_alarm)
         if p >= 1:
             raise ValueError(f"false_alarm={false_alarm!r} must be a probability in (0, 1)")
@@ -188,7 +262,25 @@ class GaussianThreshold:
         return self.k * self.std
 
     def exceeds(self, r) -> np.ndarray:
-        """Boolean alarms for the residual values ``r`` (NaN never alarms)."""
+        """Boolean alarms for the residual values ``r`` (NaN never alarms).
+
+        Parameters
+        ----------
+        r : array_like
+            Residual values.
+
+        Returns
+        -------
+        ndarray of bool
+            Same shape as ``r``.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> th = GaussianThreshold(mean=0.0, std=1.0, k=3.0)
+        >>> th.exceeds([0.0, -3.5, float("nan"), 4.0]).tolist()
+        [False, True, False, True]
+        """
         r = as_float_array("r", r)
         with np.errstate(invalid="ignore"):
             if self.sided == "two":
@@ -196,18 +288,71 @@ class GaussianThreshold:
             return (r - self.mean) > self.level
 
     def false_alarm_rate(self, fault_free) -> float:
-        """Fraction of the finite samples of ``fault_free`` that raise an alarm."""
+        """Fraction of the finite samples of ``fault_free`` that raise an alarm.
+
+        Parameters
+        ----------
+        fault_free : array_like
+            Fault-free residual values (NaNs ignored).
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> GaussianThreshold(mean=0.0, std=1.0, k=3.0).false_alarm_rate([0, 1, 5, -4])
+        0.5
+        """
         x = _clean("fault_free", fault_free, 1)
         return float(np.mean(self.exceeds(x)))
 
     def first_alarm(self, r) -> int | None:
-        """Index of the first alarm along a 1-D residual, or None."""
+        """Index of the first alarm along a 1-D residual, or None.
+
+        Parameters
+        ----------
+        r : array_like
+            Residual values (flattened).
+
+        Returns
+        -------
+        int or None
+
+        Examples
+        --------
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> th = GaussianThreshold(mean=0.0, std=1.0, k=3.0, sided="upper")
+        >>> th.first_alarm([0.0, -5.0, 3.5, 9.0]), th.first_alarm([0.0])
+        (2, None)
+        """
         a = self.exceeds(np.ravel(r))
         idx = np.flatnonzero(a)
         return int(idx[0]) if idx.size else None
 
     def cdf_comparison(self, fault_free, n_points: int = 400) -> CDFComparison:
-        """Empirical vs fitted CDF of ``fault_free`` (Figs. 4.4, 4.12) as arrays."""
+        """Empirical vs fitted CDF of ``fault_free`` (Figs. 4.4, 4.12) as arrays.
+
+        Parameters
+        ----------
+        fault_free : array_like
+            Fault-free residual values (NaNs ignored).
+        n_points : int
+            Largest number of points kept (the KS statistic uses all samples).
+
+        Returns
+        -------
+        CDFComparison
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> u = np.random.default_rng(2).uniform(-1, 1, 20_000)
+        >>> bool(GaussianThreshold.fit(u, k=4).cdf_comparison(u).ks_statistic > 0.04)
+        True
+        """
         x = np.sort(_clean("fault_free", fault_free, 2))
         n = x.size
         emp = np.arange(1, n + 1) / n
@@ -220,12 +365,39 @@ class GaussianThreshold:
                              mean=self.mean, std=self.std)
 
     def to_dict(self) -> dict:
+        """JSON-ready description (``"type": "gaussian-threshold"``, with the designed
+        false-alarm probability for information).
+
+        Examples
+        --------
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> GaussianThreshold(mean=0.0, std=2.0, k=4.0, sided="upper").to_dict()["std"]
+        2.0
+        """
         return {"type": "gaussian-threshold", "mean": self.mean, "std": self.std, "k": self.k,
                 "sided": self.sided, "n_samples": self.n_samples,
                 "false_alarm": self.false_alarm}
 
     @classmethod
     def from_dict(cls, d: dict) -> GaussianThreshold:
+        """Rebuild from :meth:`to_dict`.
+
+        Parameters
+        ----------
+        d : dict
+            With ``"type": "gaussian-threshold"``.
+
+        Returns
+        -------
+        GaussianThreshold
+
+        Examples
+        --------
+        >>> from orthodiff.detection import GaussianThreshold
+        >>> th = GaussianThreshold(mean=1.0, std=2.0, k=4.0, sided="upper", n_samples=9)
+        >>> GaussianThreshold.from_dict(th.to_dict()) == th
+        True
+        """
         if not isinstance(d, dict) or d.get("type") != "gaussian-threshold":
             raise ValueError(f"d must be a dict with type='gaussian-threshold', got {d!r:.80}")
         return cls(mean=d["mean"], std=d["std"], k=d["k"], sided=d.get("sided", "two"),
