@@ -1,4 +1,14 @@
-"""Reading and writing sampled signals (CSV with a header, or NPY)."""
+"""Reading and writing sampled signals (CSV with a header, or NPY), as used by the CLI.
+
+Examples
+--------
+>>> import io, numpy as np
+>>> from orthodiff.io import write_csv
+>>> buf = io.StringIO()
+>>> write_csv(buf, ["t", "y"], [np.array([0.0, 0.001]), np.array([1.0, 2.5])])
+>>> buf.getvalue().splitlines()
+['t,y', '0.0,1.0', '0.001,2.5']
+"""
 
 from __future__ import annotations
 
@@ -18,11 +28,56 @@ UNIFORM_RTOL = 1e-3
 
 @dataclass(frozen=True)
 class Table:
+    """A table of float columns read by :func:`read_table`.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Column names: the CSV header, or ``"0"``, ``"1"``, ... for a headerless CSV or an
+        NPY array.
+    data : numpy.ndarray
+        ``(n_rows, n_cols)`` float64 values.
+    path : str
+        The file the table came from (used in error messages).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tab = Table(("t", "y"), np.array([[0.0, 1.0], [0.001, 2.0]]), "<memory>")
+    >>> [float(v) for v in tab.column("y")]
+    [1.0, 2.0]
+    """
+
     names: tuple[str, ...]
     data: np.ndarray  # (n_rows, n_cols) float64
     path: str
 
     def column(self, key: str) -> np.ndarray:
+        """The column named ``key``, or at the integer position ``key`` (a string such as
+        ``"0"`` or ``"-1"``) if no column has that name.
+
+        Parameters
+        ----------
+        key : str
+            Column name or position.
+
+        Returns
+        -------
+        numpy.ndarray
+            The column (a view of :attr:`data`).
+
+        Raises
+        ------
+        ValueError
+            If there is no such column.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> tab = Table(("t", "y"), np.array([[0.0, 1.0], [0.001, 2.0]]), "<memory>")
+        >>> [float(v) for v in tab.column("-1")]
+        [1.0, 2.0]
+        """
         if key in self.names:
             return self.data[:, self.names.index(key)]
         if key.lstrip("-").isdigit() and -len(self.names) <= int(key) < len(self.names):
@@ -31,7 +86,36 @@ class Table:
 
 
 def read_table(path: str) -> Table:
-    """Read a CSV file (first line a header if it is not numeric) or a ``.npy`` array."""
+    """Read a CSV file (first line a header if it is not numeric) or a ``.npy`` array.
+
+    Blank lines of a CSV are skipped; every other line must have as many numeric fields as
+    the header.  An NPY file holds a 1-d or 2-d real array (a 1-d array is one column).
+
+    Parameters
+    ----------
+    path : str
+        File name; ``.npy`` (any case) is read with :func:`numpy.load`, anything else as CSV.
+
+    Returns
+    -------
+    Table
+
+    Raises
+    ------
+    ValueError
+        If the file does not exist, is empty, has a ragged or non-numeric row, or holds an
+        array that is not 1-d or 2-d real.
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = os.path.join(tmp, "signal.csv")
+    ...     write_csv(path, ["t", "y"], [np.arange(3) * 1e-3, np.array([1.0, 2.0, 4.0])])
+    ...     tab = read_table(path)
+    >>> tab.names, tab.data.shape
+    (('t', 'y'), (3, 2))
+    """
     if not os.path.exists(path):
         raise ValueError(f"input file {path!r} does not exist")
     if path.lower().endswith(".npy"):
@@ -85,7 +169,31 @@ def read_table(path: str) -> Table:
 
 
 def sampling_period(t: np.ndarray, rtol: float = UNIFORM_RTOL) -> float:
-    """The step of a uniformly sampled, increasing time column, or a ValueError."""
+    """The step of a uniformly sampled, increasing time column, or a ValueError.
+
+    Parameters
+    ----------
+    t : array_like of float
+        Sample times in seconds (at least two, finite, increasing).
+    rtol : float
+        Largest accepted deviation of a step from the mean step, as a fraction of it.
+
+    Returns
+    -------
+    float
+        The mean step ``(t[-1] - t[0]) / (len(t) - 1)`` in seconds.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` has fewer than two samples, is not finite, does not increase, or a step
+        differs from the mean by more than ``rtol``.
+
+    Examples
+    --------
+    >>> sampling_period([0.0, 0.001, 0.002])
+    0.001
+    """
     t = np.asarray(t, dtype=float)
     if t.size < 2:
         raise ValueError("the time column needs at least two samples")
@@ -105,7 +213,48 @@ def sampling_period(t: np.ndarray, rtol: float = UNIFORM_RTOL) -> float:
 
 
 def select_signal(table: Table, column: str | None, time_column: str | None, ts: float | None):
-    """(t, y, ts) from a table and the user's column choices."""
+    """``(t, y, ts, column)`` from a table and the user's column choices (CLI semantics).
+
+    The time base is, in this order: ``time_column``, ``ts``, or a column named ``t`` or
+    ``time``.  The signal is ``column``, else a column named ``y``, else the only column
+    left besides the time column.
+
+    Parameters
+    ----------
+    table : Table
+        The table read by :func:`read_table`.
+    column : str or None
+        Name or position of the signal column.
+    time_column : str or None
+        Name or position of a time column (seconds, uniformly sampled).
+    ts : float or None
+        Sampling period in seconds (a positive float) when there is no time column.
+
+    Returns
+    -------
+    t : numpy.ndarray
+        Sample times in seconds (``k ts`` if the table has no time column).
+    y : numpy.ndarray
+        The signal.
+    ts : float
+        The sampling period in seconds.
+    column : str
+        The name of the signal column used.
+
+    Raises
+    ------
+    ValueError
+        If both ``time_column`` and ``ts`` are given, the time base or the signal column
+        cannot be found, or the time column is not uniformly sampled.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tab = Table(("time", "y", "u"), np.array([[0.0, 1.0, 5.0], [0.01, 2.0, 6.0]]), "<memory>")
+    >>> t, y, ts, column = select_signal(tab, None, None, None)
+    >>> ts, column, [float(v) for v in y]
+    (0.01, 'y', [1.0, 2.0])
+    """
     if time_column is not None and ts is not None:
         raise ValueError("give either a time column or ts, not both")
     if time_column is not None:
@@ -139,7 +288,37 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
 
 
 def write_csv(path, header: list[str], columns: list[np.ndarray], *, overwrite=False) -> None:
-    """Write columns as CSV; refuses to replace an existing file unless ``overwrite``."""
+    """Write columns as CSV with a header; refuses to replace an existing file unless
+    ``overwrite``.
+
+    Values are written with ``repr(float(v))``, so :func:`read_table` reads them back
+    exactly.
+
+    Parameters
+    ----------
+    path : str or file-like
+        File name, or an open text file (anything with ``write``; then ``overwrite`` is
+        not used).
+    header : list of str
+        Column names (the first line).
+    columns : list of array_like
+        The columns, of equal length (rows stop at the shortest).
+    overwrite : bool
+        Replace an existing file.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` exists and ``overwrite`` is false.
+
+    Examples
+    --------
+    >>> import io, numpy as np
+    >>> buf = io.StringIO()
+    >>> write_csv(buf, ["t", "y"], [np.array([0.0, 0.001]), np.array([1.0, 2.5])])
+    >>> buf.getvalue().splitlines()
+    ['t,y', '0.0,1.0', '0.001,2.5']
+    """
     if hasattr(path, "write"):
         fh = path
         _write_rows(fh, header, columns)
