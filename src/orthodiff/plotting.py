@@ -1,7 +1,17 @@
 """Plots of continuous differentiators and their discrete realisations (matplotlib, optional).
 
 matplotlib is imported only when a function is called (``pip install orthodiff[plot]``).
-Every function takes ``ax=None`` (a new figure is created) and returns the axes it drew on.
+Every function takes ``ax=None`` (a new figure is created) and returns the axes it drew on;
+nothing is shown or saved (call ``plt.show()`` or ``ax.figure.savefig(...)`` yourself).
+
+Examples
+--------
+>>> import matplotlib; matplotlib.use("Agg")
+>>> import matplotlib.pyplot as plt, orthodiff as od
+>>> fig, ax = plt.subplots()
+>>> plot_phase(od.Laguerre(alpha=3, N=1, T=1e-3), ax=ax) is ax
+True
+>>> plt.close(fig)
 """
 
 from __future__ import annotations
@@ -66,12 +76,49 @@ def plot_amplitude(
     """Amplitude spectrum of a continuous differentiator or a discrete filter.
 
     With a filter, both its (phase-aligned) discrete response and the continuous parent are
-    drawn.  ``approximation`` adds the low-pass approximation (3.2)/(3.7) and the asymptote;
-    ``envelopes`` the bounds (3.4) for Jacobi designs.  ``w`` in rad/s (log axis).
+    drawn (the discrete response aligned to the parent's delay,
+    :func:`orthodiff.discrete.analysis.error_spectrum`), with a line at Nyquist.
 
+    Parameters
+    ----------
+    obj : Differentiator or filter
+        A continuous design, or a discrete realisation (``FIRFilter``, ``IIRFilter``, ...)
+        whose ``differentiator`` is its continuous parent.
+    w : array_like of float, optional
+        Angular frequencies in rad/s (log axis); default 800 points from ``cutoff / 100`` to
+        ``100 cutoff`` (to Nyquist ``pi / ts`` for a filter).
+    order : int, optional
+        Derivative order; default the filter's order, or 0 for a design.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; default a new figure.
+    db : bool
+        Amplitude in dB.
+    approximation : bool
+        Add the low-pass approximation (3.2)/(3.7) and a line at the cutoff (Jacobi and
+        Laguerre only).
+    envelopes : bool
+        Add the envelopes (3.4) above the cutoff (Jacobi only).
+    label : str, optional
+        Legend label of the continuous curve.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If a filter has no continuous parent.
+
+    Examples
+    --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> import orthodiff as od
-    >>> ax = plot_amplitude(od.Jacobi(alpha=3, beta=3, N=1, T=1e-2))
+    >>> import matplotlib.pyplot as plt, orthodiff as od
+    >>> ax = plot_amplitude(od.Laguerre(alpha=3, N=1, T=1e-3))
+    >>> ax.get_xscale(), [line.get_label() for line in ax.lines]
+    ('log', ['laguerre (continuous)', 'low-pass approx.', 'cutoff'])
+    >>> plt.close(ax.figure)
     """
     from . import spectra
 
@@ -121,9 +168,39 @@ def plot_amplitude(
 def plot_phase(obj, w=None, *, order: int | None = None, ax=None, label: str | None = None):
     """Phase spectrum (unwrapped, radians) of a design, or of a filter and its parent.
 
+    Parameters
+    ----------
+    obj : Differentiator or filter
+        A continuous design, or a discrete realisation (``FIRFilter``, ``IIRFilter``, ...)
+        whose ``differentiator`` is its continuous parent.
+    w : array_like of float, optional
+        Angular frequencies in rad/s (linear axis); default 2000 points from 0 to
+        ``20 cutoff`` (to Nyquist ``pi / ts`` for a filter).
+    order : int, optional
+        Derivative order; default the filter's order, or 0 for a design.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; default a new figure.
+    label : str, optional
+        Legend label of the continuous curve.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If a filter has no continuous parent.
+
+    Examples
+    --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> import orthodiff as od
+    >>> import matplotlib.pyplot as plt, orthodiff as od
     >>> ax = plot_phase(od.Laguerre(alpha=3, N=1, T=1e-3))
+    >>> ax.get_ylabel()
+    'phase (rad)'
+    >>> plt.close(ax.figure)
     """
     d, filt = _split(obj)
     if d is None:
@@ -158,13 +235,41 @@ def _time_grid(d, t):
 
 
 def plot_impulse_response(obj, t=None, *, order: int | None = None, ax=None):
-    """Impulse response ``g^(n)(t)`` of a design; with a filter also its taps divided by ts
-    (at the lags they sample).
+    """Impulse response ``g^(n)(t)`` of a design; with an FIR filter also its taps divided by
+    ts (at the lags they sample).
 
+    Parameters
+    ----------
+    obj : Differentiator or filter
+        A continuous design, or a discrete realisation (``FIRFilter``, ``IIRFilter``, ...)
+        whose ``differentiator`` is its continuous parent.
+    t : array_like of float, optional
+        Lags in seconds; default 1000 points over the support (for an infinite kernel up to
+        ``4 delay + 10 T``; Hermite ``mu + 6 T``).
+    order : int, optional
+        Derivative order; default the filter's order, or 0 for a design.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; default a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If a filter has no continuous parent.
+
+    Examples
+    --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> import orthodiff as od
+    >>> import matplotlib.pyplot as plt, orthodiff as od
     >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
     >>> ax = plot_impulse_response(f)
+    >>> [line.get_label() for line in ax.lines], len(ax.lines[1].get_xdata())  # 10 taps
+    (['continuous', 'taps / ts'], 10)
+    >>> plt.close(ax.figure)
     """
     d, filt = _split(obj)
     if d is None:
@@ -184,12 +289,37 @@ def plot_impulse_response(obj, t=None, *, order: int | None = None, ax=None):
 
 
 def plot_step_response(obj, t=None, *, ax=None):
-    """Step response (closed form) of a design; with a filter also the discrete step response
-    (cumulative sum of the order-0 taps, drawn at the lags they realise).
+    """Step response (closed form) of a design; with an order-0 FIR filter also the discrete
+    step response (cumulative sum of the taps, drawn at the lags they realise).
 
+    Parameters
+    ----------
+    obj : Differentiator or filter
+        A continuous design, or a discrete realisation (``FIRFilter``, ``IIRFilter``, ...)
+        whose ``differentiator`` is its continuous parent.
+    t : array_like of float, optional
+        Times in seconds; default as for :func:`plot_impulse_response`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; default a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If a filter has no continuous parent.
+
+    Examples
+    --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> import orthodiff as od
+    >>> import matplotlib.pyplot as plt, orthodiff as od
     >>> ax = plot_step_response(od.Hermite(N=1, T=1e-3, mu=5e-3))
+    >>> round(float(ax.lines[0].get_ydata()[-1]), 6)  # at mu + 6 T: all of the mass
+    1.0
+    >>> plt.close(ax.figure)
     """
     d, filt = _split(obj)
     if d is None:
@@ -212,13 +342,40 @@ def plot_step_response(obj, t=None, *, ax=None):
 
 
 def plot_error_spectrum(filt, w=None, *, ax=None):
-    """``|H_d(w) - (i w)^n G(w)|`` relative to the continuous response, the integrand of the
-    error norm (3.12), up to Nyquist.
+    """``|H_d(w) - (i w)^n G(w)|`` and ``|(i w)^n G(w)|`` in dB up to Nyquist: the parts of
+    the error norm (3.12), whose value J is the title.
 
+    ``H_d`` is the discrete response aligned to the parent's delay
+    (:func:`orthodiff.discrete.analysis.error_spectrum`).
+
+    Parameters
+    ----------
+    filt : filter
+        A discrete realisation whose ``differentiator`` is its continuous parent.
+    w : array_like of float, optional
+        Angular frequencies in rad/s; default 1999 points in ``(0, pi / ts]``.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; default a new figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    ValueError
+        If ``filt`` is not a discrete filter with a continuous parent.
+
+    Examples
+    --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> import orthodiff as od
+    >>> import matplotlib.pyplot as plt, orthodiff as od
     >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=1e-2).discretize(1e-3, order=1)
     >>> ax = plot_error_spectrum(f)
+    >>> ax.get_title()  # J = error_norm(f), in dB
+    'J = -34.5 dB'
+    >>> plt.close(ax.figure)
     """
     from .discrete.analysis import error_norm, error_spectrum
 
