@@ -1,16 +1,33 @@
 """orthodiff: numerical differentiation with orthogonal-polynomial differentiators.
 
->>> import orthodiff as od
+A differentiator estimates the n-th derivative of a noisy signal, delayed by a known
+``delay`` (seconds), as the convolution with a kernel built from Jacobi, Laguerre or Hermite
+polynomials (the thesis' chapter 2); its cutoff (rad/s) sets the noise suppression.  Design
+a continuous differentiator (:class:`Jacobi`, :class:`Laguerre`, :class:`Hermite`, or
+:func:`design` by family name), then realise it for samples spaced ``ts`` seconds: an FIR
+filter (``d.discretize``), an IIR or state-variable filter (Laguerre ``d.to_iir``,
+``d.state_variable_filter``) or a recursive integer filter (Jacobi ``d.to_recursive``).
+:func:`differentiate` does it all in one call.
+
+The core (families, FIR filters, ``design``/``differentiate``, ``examples``, ``metrics``) is
+imported eagerly; the other realisations, analysis, applications and plotting load on first
+use (``od.IIRFilter``, ``od.spectra``, ``od.tuning``, ``od.estimation``, ``od.detection``,
+``od.plotting``, ...).
+
+Examples
+--------
+>>> import numpy as np, orthodiff as od
 >>> d = od.Jacobi.from_cutoff(2010.6, alpha=3, beta=3, N=1, ts=2e-4)
 >>> f = d.discretize(2e-4, order=1)
->>> f.window
-19
+>>> f.window, round(f.delay_samples, 3)
+(19, 5.833)
 
-The core (families, FIR filters, ``design``/``differentiate``) is imported eagerly; the
-realisations, analysis, applications and plotting load on first use (``od.IIRFilter``,
-``od.spectra``, ``od.estimation``, ``od.detection``, ``od.plotting``, ...).
+Exact on a ramp once the window is full:
+
+>>> t = np.arange(40) * 2e-4
+>>> round(float(f.apply(5.0 * t - 1.0)[-1]), 9)
+5.0
 """
-
 from __future__ import annotations
 
 import importlib
