@@ -783,6 +783,13 @@ class Differentiator(ABC):
         consistency check on loading, the realised ``theta``, ``theta_mode``, ``delay`` (s) and
         ``cutoff`` (rad/s, ``None`` if undefined).
 
+        Returns
+        -------
+        dict
+            ``{"type", "format_version", "params", "realised"}``, JSON-serialisable.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> od.Laguerre(alpha=3, N=1, T=6e-4).to_dict()["params"]
         {'alpha': 3.0, 'N': 1, 'T': 0.0006, 'theta': 'min-delay'}
@@ -807,6 +814,17 @@ class Differentiator(ABC):
         """JSON text of :meth:`to_dict` (``kwargs`` go to :func:`json.dumps`, e.g.
         ``indent=2``); ``from_json`` reads it back exactly.
 
+        Parameters
+        ----------
+        **kwargs
+            Keyword arguments of :func:`json.dumps`.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> d = od.Laguerre(alpha=3, N=1, T=6e-4)
         >>> od.Laguerre.from_json(d.to_json()) == d
@@ -823,6 +841,27 @@ class Differentiator(ABC):
         stored ones (relative tolerance 1e-9) and an
         :class:`~orthodiff.export.ExportMismatchWarning` is issued if they differ.
 
+        Parameters
+        ----------
+        d : dict
+            A dict written by :meth:`to_dict`.
+        check : bool
+            Compare the realised values with the stored ones.
+
+        Returns
+        -------
+        Differentiator
+            A design of the family named by ``d["type"]``.
+
+        Raises
+        ------
+        ValueError
+            If ``d`` is not a differentiator dict (or not of this family), its format
+            version is newer than this orthodiff writes, or its ``params`` do not fit the
+            family.
+
+        Examples
+        --------
         >>> import orthodiff as od
         >>> d = od.Jacobi(alpha=2, beta=3, N=1, T=1e-2)
         >>> od.Differentiator.from_dict(d.to_dict()) == d
