@@ -52,8 +52,9 @@ zoh            ``T theta + ts/2``    (the staircase hold lags by half a sample)
 foh            ``T theta``           (the triangle hold is symmetric)
 ============== ==================================================================
 
-zoh and foh also alias: with ``n >= 2`` (zoh) or ``n >= 3`` (foh) they are not exact even on
-polynomials of degree ``n`` (the hold does not reproduce them); prefer bilinear.
+zoh and foh are also inexact at low frequency: with ``n >= 2`` (zoh) or ``n >= 3`` (foh) they
+are not exact even on polynomials of degree ``n`` (the hold does not reproduce them; an
+:class:`InexactHoldWarning` says so); prefer bilinear.
 """
 
 from __future__ import annotations
@@ -109,23 +110,83 @@ ALIASING_THRESHOLD = 0.1
 
 
 class IIRDesignWarning(OrthodiffWarning):
-    """Base class of the warnings about a questionable IIR (or state-variable) design."""
+    """Base class of the warnings about a questionable IIR (or state-variable) design.
+
+    Its subclasses are issued by :func:`design_iir` and
+    :func:`orthodiff.discrete.svf.design_svf` when the filter is built, before any data.
+
+    Examples
+    --------
+    Forward Euler with ``ts > 2 T`` is both unstable and aliasing; one filter on the base
+    class catches both:
+
+    >>> import warnings, orthodiff as od
+    >>> d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always", IIRDesignWarning)
+    ...     f = d.to_iir(6e-3, order=1, method="euler")
+    >>> sorted(w.category.__name__ for w in caught)
+    ['AliasingWarning', 'UnstableIIRWarning']
+    """
 
 
 class UnstableIIRWarning(IIRDesignWarning):
     """The discretised filter has a pole on or outside the unit circle (e.g. forward Euler with
-    ``ts >= 2 T``): its output grows without bound."""
+    ``ts >= 2 T``): its output grows without bound.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = d.to_iir(6e-3, order=1, method="euler")     # pole 1 - ts/T
+    >>> print(next(w.message for w in caught if w.category is UnstableIIRWarning))
+    method='euler' with T/ts=0.4667 gives the pole -1.1428571428571432 on or outside the unit
+    circle: the discrete filter is unstable (forward Euler needs ts < 2 T); use
+    method='bilinear' or a smaller ts
+    >>> f.stable
+    False
+    """
 
 
 class InexactHoldWarning(IIRDesignWarning):
     """zoh with order >= 2 or foh with order >= 3: the hold does not reproduce polynomials of
     the derivative's degree, so a low-frequency leak (e.g. a ramp giving a constant second
-    derivative) spoils the estimate at low frequencies; use bilinear."""
+    derivative) spoils the estimate at low frequencies; use bilinear.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = d.to_iir(1e-4, order=2, method="zoh")
+    >>> caught[0].category.__name__
+    'InexactHoldWarning'
+    >>> print(caught[0].message)
+    method='zoh' with order=2 > 1 is not exact on polynomials of degree 2 (the hold ...
+    """
 
 
 class AliasingWarning(IIRDesignWarning):
     """The continuous response has not decayed at the Nyquist frequency (``T/ts`` too small):
-    the discrete filter cannot follow it and aliases."""
+    the discrete filter cannot follow it and aliases.
+
+    Issued when the amplitude at ``pi/ts`` exceeds :data:`ALIASING_THRESHOLD` times its
+    maximum over ``[0, pi/ts]``.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = od.Laguerre(alpha=1, N=0, T=1e-3).to_iir(1e-3, order=1)    # T/ts = 1
+    >>> print(caught[0].message)
+    the order-1 response of Laguerre(alpha=1.0, N=0, T=0.001, theta='min-delay') is still at
+    0.578 of its peak at the Nyquist frequency pi/ts=3141.59 rad/s (T/ts=1): the discrete
+    filter aliases; increase T/ts
+    """
 
 
 # ---------------------------------------------------------------------- continuous model
@@ -145,6 +206,10 @@ def _check_integer_alpha(d) -> int:
 def laguerre_h(d) -> np.ndarray:
     """The coefficients ``h_m``, m = 0..N, of (3.18) for the realised theta of ``d``.
 
+    ``h_m = sum_{k=0}^{N-m} binom(N-k, m) L_k^(alpha)(theta)``.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> d = od.Laguerre(alpha=1, N=1, T=1.0, theta=0.5)
     >>> [float(v) for v in laguerre_h(d)]   # h_0 = L_0 + L_1(0.5), h_1 = binom(1,1) L_0
@@ -159,17 +224,51 @@ def laguerre_h(d) -> np.ndarray:
 
 
 def laguerre_numerator(d) -> np.ndarray:
-    """``c_p`` with ``G(s) = sum_p c_p (sT)^p / (1 + sT)^abar`` (so ``c_p = h_{N-p}``)."""
+    """``c_p`` with ``G(s) = sum_p c_p (sT)^p / (1 + sT)^abar`` (so ``c_p = h_{N-p}``).
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> [float(v) for v in laguerre_numerator(od.Laguerre(alpha=1, N=1, T=1.0, theta=0.5))]
+    [1.0, 2.5]
+    """
     return laguerre_h(d)[::-1].copy()
 
 
 def laguerre_tf(d, order: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Continuous ``(num, den)`` of ``s^order G(s)`` in descending powers of s (scipy style).
 
+    ``den = (1 + sT)^abar`` with ``abar = alpha + N + 1``; ``num = s^order sum_p c_p (sT)^p``
+    (:func:`laguerre_numerator`), leading zeros trimmed.
+
+    Parameters
+    ----------
+    d : Laguerre
+        The design; ``alpha`` must be a non-negative integer.
+    order : int
+        Derivative order n (alpha > n - 1).
+
+    Returns
+    -------
+    num, den : ndarray
+        Polynomial coefficients in s, highest power first (as :func:`scipy.signal.freqs`
+        takes them).
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not an integer or the order is not admissible.
+
+    Examples
+    --------
     >>> import orthodiff as od
     >>> num, den = laguerre_tf(od.Laguerre(alpha=5, N=0, T=1.0), order=1)
     >>> [float(v) for v in num], [float(v) for v in den]
     ([1.0, 0.0], [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0])
+    >>> laguerre_tf(od.Laguerre(alpha=1.5, N=0, T=1.0))
+    Traceback (most recent call last):
+    ...
+    ValueError: alpha=1.5 must be a non-negative integer for an IIR or state-variable ...
     """
     alpha = _check_integer_alpha(d)
     order = check_order(order)
@@ -193,8 +292,34 @@ def laguerre_state_space(d, orders) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     ``l`` is ``T^-l sum_p c_p x~_{p+l}`` (3.22a with the index corrected), defined for
     ``l <= alpha``.
 
-    Returns ``(A, B, C, D)`` with ``B`` of shape (abar, 1), ``C`` (len(orders), abar), ``D``
-    (len(orders), 1).
+    Parameters
+    ----------
+    d : Laguerre
+        The design; ``alpha`` must be a non-negative integer.
+    orders : iterable of int
+        The derivative order of each output (each admissible: ``l <= alpha``).
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Shapes (abar, abar), (abar, 1), (len(orders), abar), (len(orders), 1); ``D = 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not an integer or an order is not admissible.
+
+    Examples
+    --------
+    ``alpha = 2, N = 0, T = 1``: three states, the characteristic polynomial ``(s + 1)^3``
+    in the last row of A, outputs ``x~_0`` (order 0) and ``x~_1`` (order 1):
+
+    >>> import orthodiff as od
+    >>> A, B, C, D = laguerre_state_space(od.Laguerre(alpha=2, N=0, T=1.0), [0, 1])
+    >>> A.tolist()
+    [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -3.0, -3.0]]
+    >>> B.ravel().tolist(), C.tolist()
+    ([0.0, 0.0, 1.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     """
     alpha = _check_integer_alpha(d)
     T = d.T
@@ -232,7 +357,41 @@ def _continuous_zpk(d, order):
 
 
 def method_delay(d, ts: float, order: int, method: str, prewarp: float | None = None) -> float:
-    """The delay (s) a discretisation ``method`` realises (module docstring table)."""
+    """The delay (s) a discretisation ``method`` realises (module docstring table).
+
+    Parameters
+    ----------
+    d : Laguerre
+        The design (its ``T`` in s and realised ``theta``: continuous delay ``T theta``).
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n (the Euler shifts are ``-/+ n ts / 2``).
+    method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
+        The discretisation.
+    prewarp : float, optional
+        Bilinear prewarp frequency in rad/s (scales the delay by
+        ``(w0 ts/2) / tan(w0 ts/2)``).
+
+    Returns
+    -------
+    float
+        The delay in seconds.
+
+    Raises
+    ------
+    ValueError
+        If ``method`` is unknown.
+
+    Examples
+    --------
+    The continuous delay is 168 samples; the methods shift it by half samples:
+
+    >>> import orthodiff as od
+    >>> d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
+    >>> {m: round(method_delay(d, 1e-4, 1, m) / 1e-4, 6) for m in METHODS}
+    {'bilinear': 168.0, 'euler': 167.5, 'backward_diff': 168.5, 'zoh': 168.5, 'foh': 168.0}
+    """
     tau = d.T * d.theta
     if method == "bilinear":
         return tau * _prewarp_factor(ts, prewarp)
@@ -456,7 +615,50 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
                prewarp: float | None = None) -> IIRFilter:
     """Discretise the Laguerre differentiator ``d`` (integer alpha) as an :class:`IIRFilter`.
 
-    See :meth:`orthodiff.Laguerre.to_iir`.
+    The function behind :meth:`orthodiff.Laguerre.to_iir`: the ``abar``-fold pole ``-1/T``
+    and the zeros of ``s^order G(s)`` are mapped by ``method`` (module docstring), then
+    grouped into second-order sections.
+
+    Parameters
+    ----------
+    d : Laguerre
+        The design; ``alpha`` must be a non-negative integer.
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n (alpha > n - 1).
+    method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
+        The discretisation.
+    prewarp : float, optional
+        Frequency in rad/s (below Nyquist ``pi/ts``) where the bilinear map is exact;
+        bilinear only.
+
+    Returns
+    -------
+    IIRFilter
+        Second-order sections, with the direct form, the zpk and the method's delay (s).
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not an integer, ``order`` is not admissible, ``method`` is unknown,
+        or ``prewarp`` is given with another method or at or above Nyquist.
+
+    Warns
+    -----
+    UnstableIIRWarning, AliasingWarning, InexactHoldWarning
+        See the classes.
+
+    Examples
+    --------
+    Six poles in three sections; the phase at low frequency gives back the 16.8 ms delay:
+
+    >>> import orthodiff as od
+    >>> f = design_iir(od.Laguerre(alpha=5, N=0, T=2.8e-3), 1e-4, order=1)
+    >>> f.filter_order, f.n_sections, f.stable
+    (6, 3, True)
+    >>> round(f.delay * 1e3, 6), round(f.low_frequency_delay() * 1e3, 6)
+    (16.8, 16.799995)
     """
     ts = check_positive("ts", ts)
     order = check_order(order)
@@ -490,7 +692,33 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
 def error_norm_quadrature(discrete, continuous, omega: float, db: bool = True, panels: int = 64,
                           nodes: int = 24):
     """Deprecated: use :func:`orthodiff.discrete.analysis.error_norm_of_responses` (adaptive
-    Gauss-Legendre to a stated tolerance instead of a fixed composite rule)."""
+    Gauss-Legendre to a stated tolerance instead of a fixed composite rule).
+
+    It now calls that function: ``panels * nodes`` only sets the first rule size.
+
+    Parameters
+    ----------
+    discrete, continuous : callable
+        ``discrete(w)`` and ``continuous(w)``: the aligned responses at ``w`` (rad/s).
+    omega : float
+        Upper frequency of the integrals (rad/s).
+    db : bool
+        Return ``10 log10 J`` instead of J.
+    panels, nodes : int
+        Their product is the number of Gauss-Legendre nodes the refinement starts from.
+
+    Examples
+    --------
+    A 10 % gain error is J = 0.01, i.e. -20 dB:
+
+    >>> import warnings, numpy as np
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     J = error_norm_quadrature(lambda w: 1.1 * np.ones_like(w), np.ones_like, 1.0,
+    ...                               panels=1, nodes=8)
+    >>> round(float(J), 9), caught[0].category.__name__
+    (-20.0, 'DeprecationWarning')
+    """
     warnings.warn("error_norm_quadrature is deprecated; use "
                   "orthodiff.discrete.analysis.error_norm_of_responses", DeprecationWarning,
                   stacklevel=2)
@@ -618,6 +846,7 @@ class IIRFilter(DiscreteFilter):
 
     @property
     def n_sections(self) -> int:
+        """Number of second-order sections (rows of :attr:`sos`)."""
         return int(self.sos.shape[0])
 
     @property
@@ -627,6 +856,8 @@ class IIRFilter(DiscreteFilter):
 
     @property
     def stable(self) -> bool:
+        """True if every pole is strictly inside the unit circle (the stored poles, else the
+        roots of :attr:`a`)."""
         p = self.poles if self.poles is not None else np.roots(self.a)
         return bool(np.all(np.abs(p) < 1.0))
 
@@ -724,8 +955,8 @@ class IIRFilter(DiscreteFilter):
 
         >>> import orthodiff as od
         >>> f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
-        >>> f.error_norm() < -40
-        True
+        >>> round(f.error_norm(), 1)
+        -71.4
         """
         return error_norm(self, omega=omega, db=db)
 
@@ -772,6 +1003,8 @@ class IIRFilter(DiscreteFilter):
         return IIRStream(self, initial=initial, nan_policy=nan_policy)
 
     def to_dict(self) -> dict:
+        """JSON-ready dict (``type="iir"``): sections, direct form, zpk (complex numbers as
+        ``[re, im]`` pairs), method, form and the parent design."""
         from .._format import FORMAT_VERSION
 
         def cplx(z):
@@ -836,8 +1069,15 @@ class IIRFilter(DiscreteFilter):
         The header declares ``name_state`` (``double z[NAME_NSEC][NAME_SECORDER]``),
         ``void name_init(name_state *s)`` (rest), ``void name_init_steady(name_state *s,
         double x0)`` (steady state of a constant input x0, as ``initial="steady"``) and
-        ``double name_step(name_state *s, double x)``.  Same arithmetic as
-        :func:`scipy.signal.sosfilt`; a NaN input propagates to all later outputs.
+        ``double name_step(name_state *s, double x)``.  Same order of operations as
+        :func:`scipy.signal.sosfilt` (form ``"sos"``) or :func:`scipy.signal.lfilter` (form
+        ``"direct"``), as :meth:`apply` runs them; a NaN input propagates to all later
+        outputs.
+
+        >>> import orthodiff as od
+        >>> src = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1).to_c("dlag")
+        >>> "#define DLAG_NSEC 3" in src["dlag.h"], "#define DLAG_SECORDER 2" in src["dlag.h"]
+        (True, True)
         """
         from .._c99 import check_c_name
 
@@ -877,6 +1117,7 @@ class IIRStream:
     Parameters
     ----------
     filt : IIRFilter
+        The filter to run (its active :attr:`~IIRFilter.form`).
     initial : {"zero", "steady"}
         ``"steady"``: the state is set from the first sample seen after creation or
         :meth:`reset`.
