@@ -4,7 +4,9 @@ step responses, low-pass approximations (thesis 3.1) and spectral zeros (3.1.3).
 Every function dispatches through the design's own methods (each family owns its spectra:
 ``frequency_response``, ``group_delay``, ``step_response``, ``stopband_exponent``,
 ``asymptote_coefficient``; the Jacobi transform lives in
-:mod:`orthodiff.families.jacobi_fourier`), so this module knows no family.
+:mod:`orthodiff.families.jacobi_fourier`), so this module holds no family's numerics: it only
+checks that ``d`` is a Jacobi, Laguerre or Hermite design (by its ``family``) and refuses the
+Jacobi-only analyses (envelopes, spectral zeros) for the other families.
 
 Examples
 --------

@@ -1,19 +1,24 @@
 """The Fourier transform of the Jacobi kernel, accurate in relative terms, and the Bessel
 zeros of its spectral zeros (section 3.1.3): numerics owned by :class:`orthodiff.Jacobi`.
 
-The transform is evaluated by quadratures that are each accurate in *relative* terms where
-they are used:
+The transform (:func:`jacobi_fourier`) is evaluated, for each dimensionless frequency
+``z = w T``, by whichever of three quadratures is accurate in *relative* terms there:
 
-* ``w T <= z_split``: Gauss-Jacobi quadrature of the polynomial part against the exponential
-  (the response is not small there, so absolute accuracy is relative accuracy);
-* ``w T > z_split``: the integral over the window ``x = t / T in [0, 1]`` is deformed into the
-  lower half plane, ``int_0^1 = int_0^{-i inf} - int_1^{1 - i inf}``.  Each end-point
-  contribution is a Laplace integral ``int_0^inf y^p h(y) e^{-z y} dy`` with ``h`` smooth,
-  evaluated by generalised Gauss-Laguerre quadrature.  Nothing cancels inside either
-  integral, so the tiny stop-band values (``|G| ~ (w T)^{-1-min(alpha, beta)}``) come out with
-  full relative accuracy; only the sum of the two contributions can cancel, which happens only
-  near the true zeros of ``|G|`` (``alpha`` close to ``beta``); there a polygon through the
-  saddle points is used when it is better conditioned.
+* large ``|z|`` (above ``8 + 2 (max(alpha, beta) + deg Q)``): the integral over the window
+  ``x = t / T in [0, 1]`` is deformed into the lower half plane,
+  ``int_0^1 = int_0^{-i inf} - int_1^{1 - i inf}``.  Each end-point contribution is a
+  Laplace integral ``int_0^inf y^p h(y) e^{-z y} dy`` with ``h`` smooth, evaluated by
+  generalised Gauss-Laguerre quadrature.  Nothing cancels inside either integral, so the tiny
+  stop-band values (``|G| ~ (w T)^{-1-min(alpha, beta)}``) come out with full relative
+  accuracy; only the sum of the two contributions can cancel, which happens only near the
+  true zeros of ``|G|`` (``alpha`` close to ``beta``).  The result is kept where that sum is
+  well conditioned (``sum |terms| / |sum| <= 1e4``) or ``|z|`` is beyond
+  ``8 + 3 (max(alpha, beta) + deg Q)``;
+* elsewhere: Gauss-Jacobi quadrature of the polynomial part against the exponential on the
+  real window (the response is not small there, so absolute accuracy is relative accuracy);
+* where that real-window sum is ill conditioned (``|z| > 8``, large ``alpha, beta``: a nearly
+  Gaussian kernel), a polygon through the saddle points of the integrand, if it is better
+  conditioned.
 
 This replaces the closed form with confluent hypergeometric functions ``1F1(a; b; -i w T)``,
 which ``scipy.special.hyp1f1`` evaluates wrongly for large arguments.
