@@ -603,8 +603,10 @@ class Differentiator(ABC):
     def local_slope(self, w, n: int = 0) -> np.ndarray:
         """Slope of the amplitude spectrum of ``(i w)^n G`` in dB per decade at ``w``.
 
-        ``20 (n + d ln|G| / d ln w)``, in closed form (no finite differences); tends to
-        :attr:`stopband_slope` ``+ 20 n`` in the stop band.
+        ``20 (n + d ln|G| / d ln w)``, in closed form (no finite differences).  At high
+        frequency it approaches :attr:`stopband_slope` ``+ 20 n`` for Laguerre and for Jacobi
+        with ``alpha != beta`` (with ``alpha = beta`` the spectrum has zeros and the slope
+        oscillates).
 
         Parameters
         ----------
