@@ -38,8 +38,21 @@ class Reconstruction:
         Delay in seconds (``delay_samples`` in samples).
     window : int
         Longest FIR window in samples.
+    ts : float
+        Sampling period (s).
+    m : int
+        Derivative order of the reconstructed input.
     residual : LinearResidual
         The filter bank (batch and streaming).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> from orthodiff.detection import invert_filter
+    >>> d = od.Jacobi.from_cutoff(1220.09, alpha=5, beta=5, N=1, ts=8e-4)
+    >>> rec = invert_filter([1.0, 8.2e-3], np.ones(100), 8e-4, d)
+    >>> rec.window, round(rec.delay_samples, 2), rec.m
+    (11, 3.47, 0)
     """
 
     u: np.ndarray
@@ -51,6 +64,7 @@ class Reconstruction:
 
     @property
     def delay_samples(self) -> float:
+        """The delay in samples."""
         return self.delay / self.ts
 
 
@@ -116,6 +130,37 @@ def rc_case_study(family: str = "laguerre", *, tau: float = 8.2e-3, ts: float = 
     alpha = beta = 5 and the cutoffs of Table 3.7.  Returns window, delay (samples and s),
     RMS and maximum error of ``u_hat(t_k)`` against ``u(t_k - delay)``, and the RMS error of
     ``y(t_k)`` itself against ``u(t_k)`` for comparison.
+
+    Parameters
+    ----------
+    family : {"laguerre", "jacobi"}
+        The design of Table 3.7.
+    tau : float
+        Time constant of the RC filter (s).
+    ts : float
+        Sampling period (s).
+    duration : float
+        Length of the record (s).
+    noise_std : float
+        Standard deviation of white noise added to ``y`` (V).
+    seed : int
+        Seed of the noise.
+    cutoff : float, optional
+        Cutoff (rad/s) instead of Table 3.7's.
+
+    Returns
+    -------
+    dict
+        ``family``, ``cutoff``, ``T``, ``window``, ``delay_samples``, ``delay``,
+        ``rms_error``, ``max_error``, ``rms_error_raw_output``, ``thesis`` (Table 3.7's row),
+        ``noise_std``.
+
+    Examples
+    --------
+    >>> from orthodiff.detection import rc_case_study
+    >>> r = rc_case_study("jacobi", duration=0.2)
+    >>> r["window"], bool(r["rms_error"] < 0.1 * r["rms_error_raw_output"])
+    (11, True)
     """
     if family not in RC_TABLE_3_7:
         raise ValueError(f"family={family!r} must be one of {tuple(RC_TABLE_3_7)}")

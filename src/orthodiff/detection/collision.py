@@ -70,8 +70,21 @@ def _realization(realization, realisation, where: str):
 
 def impulse_weight(height: float, *, ball_mass: float = BALL_MASS,
                    restitution: float = RESTITUTION, gravity: float = GRAVITY) -> float:
-    """(4.1b): ``xi = m (1 + k) sqrt(2 Gamma H)`` in N s.
+    """(4.1b): the impulse weight ``xi = m (1 + k) sqrt(2 Gamma H)`` in N s.
 
+    Parameters
+    ----------
+    height : float
+        Falling height H of the ball (m, >= 0).
+    ball_mass, restitution, gravity : float
+        m (kg), the restitution coefficient k and Gamma (m/s^2) (defaults: the thesis').
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
     >>> round(impulse_weight(0.03), 7)
     0.0040006
     """
@@ -83,7 +96,24 @@ def impulse_weight(height: float, *, ball_mass: float = BALL_MASS,
 
 def height_of_impulse(xi: float, *, ball_mass: float = BALL_MASS,
                       restitution: float = RESTITUTION, gravity: float = GRAVITY) -> float:
-    """Inverse of :func:`impulse_weight`."""
+    """Inverse of :func:`impulse_weight`: the falling height (m) of an impulse ``xi`` (N s).
+
+    Parameters
+    ----------
+    xi : float
+        Impulse weight in N s.
+    ball_mass, restitution, gravity : float
+        As :func:`impulse_weight`.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> round(height_of_impulse(impulse_weight(0.0123)), 12)
+    0.0123
+    """
     xi = check_real("xi", xi)
     return (xi / (ball_mass * (1 + restitution))) ** 2 / (2 * gravity)
 
@@ -93,7 +123,28 @@ def height_of_impulse(xi: float, *, ball_mass: float = BALL_MASS,
 
 @dataclass(frozen=True)
 class PlateRecord:
-    """A simulated record: samples ``t``, measured displacement ``y``, known force ``F``."""
+    """A simulated record: samples ``t``, measured displacement ``y``, known force ``F``.
+
+    Attributes
+    ----------
+    t, y, F, y_true : ndarray
+        Sample times (s), measured and true displacement (m), force (N).
+    ts : float
+        Sampling period (s).
+    t_collision : float or None
+        Collision time (s), None without a collision.
+    xi : float
+        Impulse weight (N s).
+    height : float or None
+        Falling height (m) when given.
+
+    Examples
+    --------
+    >>> from orthodiff.detection import PlateSimulator
+    >>> rec = PlateSimulator().simulate(0.1, xi=1e-3, seed=0)
+    >>> rec.t.size, rec.ts, round(rec.t_collision, 5), rec.height
+    (1000, 0.0001, 0.06004, None)
+    """
 
     t: np.ndarray
     y: np.ndarray
@@ -172,7 +223,23 @@ class PlateSimulator:
             raise ValueError(f"eigen_w={self.eigen_w!r} must be below pi/ts")
 
     def impulse(self, height: float) -> float:
-        """(4.1b) for this simulator's ball."""
+        """(4.1b) for this simulator's ball: the impulse weight (N s) of a fall from ``height``.
+
+        Parameters
+        ----------
+        height : float
+            Falling height (m).
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import PlateSimulator, impulse_weight
+        >>> PlateSimulator().impulse(0.03) == impulse_weight(0.03)
+        True
+        """
         return impulse_weight(height, ball_mass=self.ball_mass, restitution=self.restitution,
                               gravity=self.gravity)
 
@@ -217,6 +284,18 @@ class PlateSimulator:
             False: no sensor noise and no eigenmode (nominal signals).
         nu : bool
             False: no model uncertainty.
+
+        Returns
+        -------
+        PlateRecord
+
+        Examples
+        --------
+        >>> from orthodiff.detection import PlateSimulator
+        >>> rec = PlateSimulator().simulate(0.2, height=0.05, seed=3, noise=False, nu=False)
+        >>> k = int(rec.t_collision / rec.ts)
+        >>> bool(rec.y[k + 50] < rec.y[k])          # the ball pushes the plate down
+        True
         """
         duration = check_positive("duration", duration)
         n = int(round(duration / self.ts))
@@ -282,7 +361,35 @@ class PlateSimulator:
 
 @dataclass(frozen=True)
 class CollisionResult:
-    """Outcome of :meth:`CollisionDetector.detect` (times in seconds of the record's clock)."""
+    """Outcome of :meth:`CollisionDetector.detect` (times in seconds of the record's clock).
+
+    Attributes
+    ----------
+    detected : bool
+        Whether the residual crossed the threshold.
+    t_detection : float or None
+        Time of the first alarm.
+    t_zero : float or None
+        The residual's zero crossing next to the alarm (interpolated).
+    t_collision_estimate : float or None
+        ``t_zero`` minus the design's ``zero_lag``.
+    peak : float or None
+        Residual peak of the alarm lobe.
+    residual : ndarray
+        The residual.
+    threshold : GaussianThreshold or None
+        The threshold used.
+
+    Examples
+    --------
+    >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+    >>> sim = PlateSimulator()
+    >>> free = sim.simulate(0.5, seed=0)
+    >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+    >>> res = det.detect(*(lambda r: (r.y, r.F))(sim.simulate(0.2, height=0.1, seed=1)))
+    >>> res.detected, sorted(res.to_dict())[:3]
+    (True, ['detected', 'peak', 't_collision_estimate'])
+    """
 
     detected: bool
     t_detection: float | None
@@ -293,6 +400,15 @@ class CollisionResult:
     threshold: GaussianThreshold | None = None
 
     def to_dict(self) -> dict:
+        """JSON-ready summary (without the residual array).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import CollisionResult
+        >>> CollisionResult(False, None, None, None, None, np.zeros(3)).to_dict()["detected"]
+        False
+        """
         return {"detected": self.detected, "t_detection": self.t_detection,
                 "t_zero": self.t_zero, "t_collision_estimate": self.t_collision_estimate,
                 "peak": self.peak,
@@ -332,7 +448,7 @@ class CollisionDetector:
     >>> from orthodiff.detection import CollisionDetector, PlateSimulator
     >>> sim = PlateSimulator()
     >>> det = CollisionDetector.jacobi(realization="fir")
-    >>> free = sim.simulate(2.0, seed=0)
+    >>> free = sim.simulate(1.0, seed=0)
     >>> det = det.calibrate(free.y, free.F)
     >>> rec = sim.simulate(0.2, height=0.03, seed=1)
     >>> res = det.detect(rec.y, rec.F)
@@ -355,13 +471,39 @@ class CollisionDetector:
                M: float = PLATE_MASS, differentiator: Jacobi | None = None,
                bits: int | None = None, lsb_y: float = 1e-7, lsb_F: float = 1e-3,
                input_bits: int = 20, realisation: str | None = None) -> CollisionDetector:
-        """The Jacobi design of 4.1.2 (FIR mid-point or recursive realisation).
+        """The Jacobi design of 4.1.2 (FIR mid-point or recursive realization).
 
         The window of the spectral-zero design (T = 27.41 ms) is rounded to whole samples
-        (274 at ts = 0.1 ms, the thesis' 27.4 ms).  The recursive realisation runs on integer
-        ADC counts: ``lsb_y`` (m, default 0.1 um, far below the sensor noise) and ``lsb_F``
-        (N, default 1 mN) quantise the two inputs, ``input_bits`` bounds the counts and
-        ``bits`` the coefficients (default: the realisation's choice for 64-bit state).
+        (274 at ts = 0.1 ms, the thesis' 27.4 ms).
+
+        Parameters
+        ----------
+        ts : float
+            Sampling period (s).
+        realization : {"fir", "recursive"}
+            FIR filters (mid-point rule) or recursive integer filters.
+        M : float
+            Plate mass (kg).
+        differentiator : Jacobi, optional
+            Replaces the spectral-zero design (alpha = beta = 5, N = 0).
+        bits, lsb_y, lsb_F, input_bits
+            The recursive realization runs on integer ADC counts: ``lsb_y`` (m, default
+            0.1 um, far below the sensor noise) and ``lsb_F`` (N, default 1 mN) quantize the
+            two inputs, ``input_bits`` bounds the counts and ``bits`` the coefficients
+            (default: the realization's choice for 64-bit state).
+        realisation : str, optional
+            Deprecated alias of ``realization``.
+
+        Returns
+        -------
+        CollisionDetector
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector
+        >>> det = CollisionDetector.jacobi()
+        >>> det.realization, det.residual.terms[0].filter.window, round(det.zero_lag, 5)
+        ('fir', 274, 0.01365)
         """
         realization = _realization(realization, realisation, "CollisionDetector.jacobi")
         ts = check_positive("ts", ts)
@@ -391,9 +533,27 @@ class CollisionDetector:
                        realisation: str | None = None) -> CollisionDetector:
         """The Laguerre + notch design of 4.1.2 (IIR bilinear or FIR realization).
 
-        ``prewarp`` is the prewarping frequency (rad/s) of the IIR filters (None: plain
-        bilinear, as in :meth:`orthodiff.Laguerre.to_iir`); the notch is prewarped at its own
-        frequency ``notch_w``.  ``realisation=`` is a deprecated alias of ``realization=``.
+        Parameters
+        ----------
+        ts : float
+            Sampling period (s).
+        T, alpha : float
+            The Laguerre design (N = 0).
+        Q, notch_w : float
+            Quality factor and frequency (rad/s) of the notch, prewarped at ``notch_w``.
+        realization : {"iir", "fir"}
+            Bilinear IIR filters or FIR filters.
+        M : float
+            Plate mass (kg).
+        prewarp : float, optional
+            Prewarping frequency (rad/s) of the IIR filters (None: plain bilinear, as in
+            :meth:`orthodiff.Laguerre.to_iir`).
+        realisation : str, optional
+            Deprecated alias of ``realization``.
+
+        Returns
+        -------
+        CollisionDetector
 
         Examples
         --------
@@ -473,10 +633,32 @@ class CollisionDetector:
     # ------------------------------------------------------------------ use
     @property
     def ts(self) -> float:
+        """Sampling period (s) of the residual."""
         return self.residual.ts
 
     def residual_of(self, y, F) -> np.ndarray:
-        """The residual (4.2) (notch-filtered for the Laguerre design) of samples y, F."""
+        """The residual (4.2) (notch-filtered for the Laguerre design) of samples y, F.
+
+        Parameters
+        ----------
+        y, F : array_like
+            1-D measured displacement (m) and force (N), equal lengths.
+
+        Returns
+        -------
+        ndarray
+            NaN during the warm-up.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> rec = PlateSimulator().simulate(0.1, seed=0)
+        >>> det = CollisionDetector.jacobi()
+        >>> r = det.residual_of(rec.y, rec.F)
+        >>> r.shape, int(np.isnan(r).sum()) == det.residual.warmup
+        ((1000,), True)
+        """
         y = as_float_array("y", y)
         F = as_float_array("F", F)
         if y.ndim != 1 or F.ndim != 1:
@@ -487,7 +669,30 @@ class CollisionDetector:
 
     def calibrate(self, y, F, *, k: float | None = 5.0,
                   false_alarm: float | None = None) -> CollisionDetector:
-        """A copy with the threshold fitted to the collision-free residual of (y, F)."""
+        """A copy with the threshold fitted to the collision-free residual of (y, F).
+
+        Parameters
+        ----------
+        y, F : array_like
+            Collision-free measured displacement and force.
+        k : float, optional
+            Multiple of the standard deviation (two-sided; thesis k = 5).
+        false_alarm : float, optional
+            Per-sample false-alarm probability (instead of ``k``).
+
+        Returns
+        -------
+        CollisionDetector
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> sim = PlateSimulator()
+        >>> free = sim.simulate(0.5, seed=0)
+        >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+        >>> det.threshold.k, det.threshold.sided
+        (5.0, 'two')
+        """
         r = self.residual_of(y, F)
         kk = None if false_alarm is not None else k
         th = GaussianThreshold.fit(r, k=kk, false_alarm=false_alarm, sided="two")
@@ -500,7 +705,30 @@ class CollisionDetector:
         return self.threshold
 
     def detect(self, y, F, *, t0: float = 0.0) -> CollisionResult:
-        """Detect the first collision in (y, F); times are ``t0 + k ts``."""
+        """Detect the first collision in (y, F); times are ``t0 + k ts``.
+
+        Parameters
+        ----------
+        y, F : array_like
+            Measured displacement and force.
+        t0 : float
+            Time of the first sample.
+
+        Returns
+        -------
+        CollisionResult
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> sim = PlateSimulator()
+        >>> free = sim.simulate(0.5, seed=0)
+        >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+        >>> rec = sim.simulate(0.2, height=0.1, seed=1)
+        >>> res = det.detect(rec.y, rec.F)
+        >>> res.detected, bool(abs(res.t_collision_estimate - rec.t_collision) < 3e-4)
+        (True, True)
+        """
         th = self._need_threshold()
         r = self.residual_of(y, F)
         return self._analyse(r, th, t0)
@@ -542,7 +770,31 @@ class CollisionDetector:
         """Nominal residual of a unit impulse (xi = 1 N s) on a noise-free plate, and t_c.
 
         The residual is linear in xi, so ``xi * unit_response`` is the nominal residual of any
-        height (the collision indicator ``-xi g'(t - t_c)`` through the realisation).
+        height (the collision indicator ``-xi g'(t - t_c)`` through the realization).
+
+        Parameters
+        ----------
+        duration : float, optional
+            Record length (default: long enough for the whole response).
+        t_collision : float, optional
+            Collision time (default: after the warm-up, off the sample grid).
+        simulator : PlateSimulator, optional
+            At the detector's ``ts``.
+
+        Returns
+        -------
+        (ndarray, float)
+            The residual per N s and the collision time.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import CollisionDetector
+        >>> det = CollisionDetector.jacobi()
+        >>> r, tc = det.unit_response()
+        >>> peak = float(np.nanmax(np.abs(r)))
+        >>> bool(abs(peak / det.max_kernel_derivative() - 1) < 0.01)   # the peak of g'
+        True
         """
         sim = simulator or PlateSimulator(ts=self.ts, M=self.M)
         if not math.isclose(sim.ts, self.ts, rel_tol=1e-12):
@@ -558,7 +810,14 @@ class CollisionDetector:
         return r, float(rec.t_collision)
 
     def max_kernel_derivative(self) -> float:
-        """``max_tau |g'(tau)|`` of the continuous differentiator (fine grid + refinement)."""
+        """``max_tau |g'(tau)|`` of the continuous differentiator (fine grid + refinement).
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector
+        >>> round(CollisionDetector.jacobi().max_kernel_derivative())
+        15007
+        """
         d = self.differentiator
         hi = d.T if d.family == "jacobi" else (d.alpha + 12 * math.sqrt(d.alpha + 1) + 20) * d.T
         grid = np.linspace(0.0, hi, 20001)
@@ -573,7 +832,26 @@ class CollisionDetector:
         return max(float(v[i]), -float(opt.fun))
 
     def hmin_formula(self, sigma: float | None = None, k: float | None = None) -> float:
-        """H_min of 4.1.2: ``(k sigma / (m (1 + k_r) max|g'|))^2 / (2 Gamma)`` (m)."""
+        """H_min of 4.1.2: ``(k sigma / (m (1 + k_r) max|g'|))^2 / (2 Gamma)`` (m).
+
+        Parameters
+        ----------
+        sigma, k : float, optional
+            Residual standard deviation and threshold multiple (default: the threshold's).
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> sim = PlateSimulator()
+        >>> free = sim.simulate(0.5, seed=0)
+        >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+        >>> bool(0.005 < det.hmin_formula() < 0.02)
+        True
+        """
         th = self.threshold
         if sigma is None or k is None:
             th = self._need_threshold()
@@ -583,8 +861,27 @@ class CollisionDetector:
         return height_of_impulse(xi)
 
     def hmin_simulated(self, unit: np.ndarray | None = None) -> float:
-        """H_min from the nominal residual of the realisation (discretisation, notch and all):
-        the height whose nominal residual peak equals the threshold."""
+        """H_min from the nominal residual of the realization (discretization, notch and all):
+        the height whose nominal residual peak equals the threshold.
+
+        Parameters
+        ----------
+        unit : ndarray, optional
+            :meth:`unit_response` (computed when not given).
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> sim = PlateSimulator()
+        >>> free = sim.simulate(0.5, seed=0)
+        >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+        >>> bool(abs(det.hmin_simulated() / det.hmin_formula() - 1) < 0.03)
+        True
+        """
         th = self._need_threshold()
         if unit is None:
             unit, _ = self.unit_response()
@@ -594,7 +891,30 @@ class CollisionDetector:
     def detection_times(self, heights, unit: tuple[np.ndarray, float] | None = None
                         ) -> np.ndarray:
         """Detection time ``t_d - t_c`` (s) of the nominal residual for each height (NaN when
-        it never crosses the threshold): the data of Fig. 4.9."""
+        it never crosses the threshold): the data of Fig. 4.9.
+
+        Parameters
+        ----------
+        heights : array_like
+            Falling heights (m).
+        unit : (ndarray, float), optional
+            :meth:`unit_response` (computed when not given).
+
+        Returns
+        -------
+        ndarray
+            Shaped like ``heights``.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> sim = PlateSimulator()
+        >>> free = sim.simulate(0.5, seed=0)
+        >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+        >>> t = det.detection_times([0.001, 0.03, 0.15])
+        >>> bool(np.isnan(t[0])), bool(t[1] > t[2] > 0)
+        (True, True)
+        """
         th = self._need_threshold()
         h = as_float_array("heights", heights)
         if np.any(h < 0):
@@ -611,7 +931,35 @@ class CollisionDetector:
     def detection_probability(self, heights, *, n_runs: int = 20, seed: int = 0,
                               simulator: PlateSimulator | None = None,
                               duration: float | None = None) -> np.ndarray:
-        """Monte-Carlo probability of detection for each height (noisy simulations)."""
+        """Monte-Carlo probability of detection for each height (noisy simulations).
+
+        Parameters
+        ----------
+        heights : array_like
+            Falling heights (m).
+        n_runs : int
+            Simulations per height.
+        seed : int
+            Seed of the simulation seeds.
+        simulator : PlateSimulator, optional
+            At the detector's ``ts``.
+        duration : float, optional
+            Record length (default: warm-up plus 0.1 s after the collision).
+
+        Returns
+        -------
+        ndarray
+            Fraction of the runs with an alarm after the collision.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector, PlateSimulator
+        >>> sim = PlateSimulator()
+        >>> free = sim.simulate(0.5, seed=0)
+        >>> det = CollisionDetector.jacobi().calibrate(free.y, free.F)
+        >>> det.detection_probability([0.1], n_runs=2).tolist()
+        [1.0]
+        """
         th = self._need_threshold()
         if duration is None:
             duration = (self.residual.warmup * self.ts + 0.1) / 0.6
@@ -631,10 +979,27 @@ class CollisionDetector:
         return probs
 
     def cost(self) -> Cost:
-        """Operations and storage per sample of the whole residual."""
+        """Operations and storage per sample of the whole residual.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector
+        >>> CollisionDetector.jacobi().cost().operations      # 1094 (4.1.3) + the subtraction
+        1095
+        """
         return self.residual.cost()
 
     def to_summary(self) -> dict:
+        """JSON-ready description: design, realization, ts, the differentiator's parameters,
+        zero lag, cost and the threshold when set.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import CollisionDetector
+        >>> s = CollisionDetector.laguerre_notch(realization="fir").to_summary()
+        >>> s["design"], s["realization"], s["family"]
+        ('laguerre-notch', 'fir', 'laguerre')
+        """
         d = {"design": self.design, "realization": self.realization, "ts": self.ts,
              "differentiator": self.differentiator.params(),
              "family": self.differentiator.family, "zero_lag": self.zero_lag,

@@ -387,7 +387,19 @@ class ResidualStream:
         self.reset()
 
     def reset(self) -> None:
-        """Back to the initial state (warm-up again)."""
+        """Back to the initial state (warm-up again).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> from orthodiff.detection import LinearResidual, ResidualTerm
+        >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-4).discretize(1e-4, order=1)
+        >>> s = LinearResidual([ResidualTerm(f)]).stream()
+        >>> _ = s.process([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+        >>> s.reset()
+        >>> s.samples_seen, s.step(1.0)
+        (0, nan)
+        """
         res = self.residual
         self._streams = [t.filter.stream() for t in res.terms]
         self._offset = None
@@ -396,7 +408,29 @@ class ResidualStream:
         self.samples_seen = 0
 
     def process(self, *chunks: Sequence[float], **named) -> np.ndarray:
-        """Consume one chunk per input (equal lengths); returns the residual chunk."""
+        """Consume one chunk per input (equal lengths); returns the residual chunk.
+
+        Parameters
+        ----------
+        *chunks : array_like
+            1-D chunks in the order of :attr:`LinearResidual.inputs` (or give them by name).
+        **named : array_like
+            The chunks by input name.
+
+        Returns
+        -------
+        ndarray
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> from orthodiff.detection import LinearResidual, ResidualTerm
+        >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-4).discretize(1e-4, order=1)
+        >>> s = LinearResidual([ResidualTerm(f, 1.0, "y"), ResidualTerm(f, -1.0, "F")]).stream()
+        >>> x = np.arange(10.0)
+        >>> float(s.process(F=x, y=x)[-1])
+        0.0
+        """
         sig = self.residual._signals(chunks, named)
         for n, s in sig.items():
             if s.ndim != 1:
@@ -421,7 +455,28 @@ class ResidualStream:
         return acc
 
     def step(self, *samples: float, **named) -> float:
-        """Consume one sample per input; returns one residual value."""
+        """Consume one sample per input; returns one residual value.
+
+        Parameters
+        ----------
+        *samples : float
+            One sample per input, in the order of :attr:`LinearResidual.inputs`.
+        **named : float
+            The samples by input name.
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> from orthodiff.detection import LinearResidual, ResidualTerm
+        >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-4).discretize(1e-4, order=0)
+        >>> s = LinearResidual([ResidualTerm(f, 1.0, "y"), ResidualTerm(f, 2.0, "F")]).stream()
+        >>> [round(s.step(y=1.0, F=1.0), 12) for _ in range(6)][-1]
+        3.0
+        """
         if named:
             arr = {k: [v] for k, v in named.items()}
             return float(self.process(**arr)[0])

@@ -288,7 +288,15 @@ class MonitorResult:
 
     def to_dict(self) -> dict:
         """JSON-ready summary (without the residual array), with ``ratio_max`` =
-        maximum / threshold."""
+        maximum / threshold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import MonitorResult
+        >>> sorted(MonitorResult("fault", np.ones(2), 0.5, 1.0, 1.0, 1.0, 0.0).to_dict())
+        ['first_alarm', 'fraction_above', 'max', 'mean', 'ratio_max', 'threshold', 'verdict']
+        """
         return {"verdict": self.verdict, "threshold": self.threshold, "mean": self.mean,
                 "max": self.maximum, "fraction_above": self.fraction_above,
                 "first_alarm": self.first_alarm, "ratio_max": self.maximum / self.threshold}
@@ -723,7 +731,16 @@ class BearingModel:
                 "diagnostics": self.diagnostics}
 
     def to_json(self, **kw) -> str:
-        """:meth:`to_dict` as JSON (``kw`` passed to :func:`json.dumps`).
+        """:meth:`to_dict` as JSON.
+
+        Parameters
+        ----------
+        **kw
+            Passed to :func:`json.dumps` (e.g. ``indent=2``).
+
+        Returns
+        -------
+        str
 
         Examples
         --------
@@ -782,6 +799,15 @@ class BearingModel:
     @classmethod
     def from_json(cls, s: str) -> BearingModel:
         """Rebuild from :meth:`to_json` (old files with ``"fs"`` included).
+
+        Parameters
+        ----------
+        s : str
+            JSON text.
+
+        Returns
+        -------
+        BearingModel
 
         Examples
         --------
@@ -842,7 +868,19 @@ class BearingResidualStream:
         self.reset()
 
     def reset(self) -> None:
-        """Back to the initial state (warm-up again)."""
+        """Back to the initial state (warm-up again).
+
+        Examples
+        --------
+        >>> from orthodiff.detection import BearingSimulator, fit_bearing_model
+        >>> sim = BearingSimulator()
+        >>> m = fit_bearing_model(sim.simulate(0.1, seed=0).channel(), sim.ts, rpm=sim.rpm)
+        >>> s = m.stream()
+        >>> _ = s.process(sim.simulate(0.1, seed=1).channel())
+        >>> s.reset()
+        >>> s.samples_seen
+        0
+        """
         self._fir = self.model.rbar_filter.stream()
         self._N = self.model.average_samples
         self._hist = np.full(self._N - 1, np.nan)
@@ -850,7 +888,27 @@ class BearingResidualStream:
         self.samples_seen = 0
 
     def process(self, chunk) -> np.ndarray:
-        """Consume a 1-D chunk; returns the residual samples of the chunk."""
+        """Consume a 1-D chunk; returns the residual samples of the chunk.
+
+        Parameters
+        ----------
+        chunk : array_like
+            1-D acceleration samples.
+
+        Returns
+        -------
+        ndarray
+
+        Examples
+        --------
+        >>> from orthodiff.detection import BearingSimulator, fit_bearing_model
+        >>> sim = BearingSimulator()
+        >>> m = fit_bearing_model(sim.simulate(0.1, seed=0).channel(), sim.ts, rpm=sim.rpm)
+        >>> y = sim.simulate(0.1, seed=1).channel()
+        >>> out = m.stream().process(y)
+        >>> bool(np.allclose(out, m.residual(y), equal_nan=True))
+        True
+        """
         x = as_float_array("chunk", chunk)
         if x.ndim != 1:
             raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
@@ -863,7 +921,25 @@ class BearingResidualStream:
         return out
 
     def step(self, x) -> float:
-        """Consume one sample; returns one residual value."""
+        """Consume one sample; returns one residual value.
+
+        Parameters
+        ----------
+        x : float
+            One acceleration sample.
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> from orthodiff.detection import BearingSimulator, fit_bearing_model
+        >>> sim = BearingSimulator()
+        >>> m = fit_bearing_model(sim.simulate(0.1, seed=0).channel(), sim.ts, rpm=sim.rpm)
+        >>> m.stream().step(0.0)
+        nan
+        """
         return float(self.process(np.array([float(x)]))[0])
 
 
@@ -930,6 +1006,19 @@ class MultiAxisModel:
     def identify(cls, axes, fs: float, **kw) -> MultiAxisModel:
         """Deprecated: :meth:`fit` with the sampling rate ``fs`` in Hz.
 
+        Parameters
+        ----------
+        axes : sequence of array_like
+            Fault-free records, one per axis.
+        fs : float
+            Sampling rate in Hz.
+        **kw
+            The keywords of :func:`fit_bearing_model`.
+
+        Returns
+        -------
+        MultiAxisModel
+
         Examples
         --------
         >>> import warnings
@@ -981,8 +1070,20 @@ class MultiAxisModel:
 
     def calibrate(self, axes, *, k: float | None = 4.0, false_alarm: float | None = None
                   ) -> MultiAxisModel:
-        """A copy with the threshold (one-sided, ``k`` std or a false-alarm probability)
-        fitted to the summed residual of fault-free ``axes``.
+        """A copy with the threshold fitted to the summed residual of fault-free ``axes``.
+
+        Parameters
+        ----------
+        axes : sequence of array_like
+            Fault-free records, one per axis.
+        k : float, optional
+            Multiple of the standard deviation (one-sided).
+        false_alarm : float, optional
+            Per-sample false-alarm probability (instead of ``k``).
+
+        Returns
+        -------
+        MultiAxisModel
 
         Examples
         --------
@@ -1002,14 +1103,24 @@ class MultiAxisModel:
     def monitor(self, axes) -> MonitorResult:
         """Verdict on the summed residual of ``axes`` (after :meth:`calibrate`).
 
+        Parameters
+        ----------
+        axes : sequence of array_like
+            One record per axis.
+
+        Returns
+        -------
+        MonitorResult
+
         Examples
         --------
         >>> from orthodiff.detection import BearingSimulator, MultiAxisModel
         >>> sim = BearingSimulator()
-        >>> axes = [sim.simulate(0.25, seed=i).channel() for i in range(2)]
+        >>> axes = [sim.simulate(0.15, seed=i).channel() for i in range(2)]
         >>> mm = MultiAxisModel.fit(axes, sim.ts, rpm=sim.rpm)
-        >>> mm = mm.calibrate([sim.simulate(1.0, seed=10 + i).channel() for i in range(2)])
-        >>> bad = [sim.simulate(0.5, fault="ball", seed=20 + i).channel() for i in range(2)]
+        >>> mm = mm.calibrate([sim.simulate(0.5, seed=10 + i).channel() for i in range(2)])
+        >>> bad = [sim.simulate(0.3, fault="ball", severity=1e-4, seed=20 + i).channel()
+        ...        for i in range(2)]
         >>> mm.monitor(bad).verdict
         'fault'
         """

@@ -39,10 +39,10 @@ class RunToFailureResult:
     Examples
     --------
     >>> from orthodiff.detection import run_to_failure
-    >>> res = run_to_failure(n_snapshots=10, onset=70.0, growth=0.05, initial_severity=1e-4,
-    ...                      healthy_snapshots=5, ts=1 / 12000, rpm=3600.0)
+    >>> res = run_to_failure(n_snapshots=7, onset=40.0, growth=0.05, initial_severity=1e-4,
+    ...                      healthy_snapshots=4, ts=1 / 12000, rpm=3600.0)
     >>> res.to_dict()["n_snapshots"], res.first_residual_alarm
-    (10, 70.0)
+    (7, 40.0)
     """
 
     times: np.ndarray  # s, snapshot start times
@@ -56,7 +56,17 @@ class RunToFailureResult:
     onset: float
 
     def to_dict(self) -> dict:
-        """JSON-ready summary: onset, first alarms, thresholds, number of snapshots."""
+        """JSON-ready summary: onset, first alarms, thresholds, number of snapshots.
+
+        Examples
+        --------
+        >>> from orthodiff.detection import run_to_failure
+        >>> res = run_to_failure(n_snapshots=7, onset=40.0, growth=0.05, initial_severity=1e-4,
+        ...                      healthy_snapshots=4, ts=1 / 12000, rpm=3600.0)
+        >>> sorted(res.to_dict())    # doctest: +NORMALIZE_WHITESPACE
+        ['first_residual_alarm', 'first_rms_alarm', 'n_snapshots', 'onset', 'rms_threshold',
+         'threshold']
+        """
         return {"onset": self.onset, "first_residual_alarm": self.first_residual_alarm,
                 "first_rms_alarm": self.first_rms_alarm, "threshold": self.threshold.upper,
                 "rms_threshold": self.rms_threshold.upper, "n_snapshots": int(self.times.size)}
@@ -109,8 +119,8 @@ def run_to_failure(*, n_snapshots: int = 360, interval: float = 10.0,
     Examples
     --------
     >>> from orthodiff.detection import run_to_failure
-    >>> res = run_to_failure(n_snapshots=10, onset=70.0, growth=0.05, initial_severity=1e-4,
-    ...                      healthy_snapshots=5, ts=1 / 12000, rpm=3600.0)
+    >>> res = run_to_failure(n_snapshots=7, onset=40.0, growth=0.05, initial_severity=1e-4,
+    ...                      healthy_snapshots=4, ts=1 / 12000, rpm=3600.0)
     >>> bool(res.residual[-1] > res.threshold.upper)
     True
     """
