@@ -15,9 +15,10 @@ forward/backward Euler shift the order-l output by ``-/+ l ts/2`` (``delays`` sh
 
 The high-gain differentiator (3.24) with the characteristic polynomial ``(lambda + 1)^n``
 (all roots at -1) is, by Corollary 3.2, a bank of Laguerre differentiators: its state ``x_m``
-(m = 1..n) converges to the order-(m-1) derivative estimate of ``g_{n-m,T,0}^(m-1)``
-(delay-free for m < n, delay ``nT`` for m = n); :meth:`HighGainDifferentiator.laguerre_equivalents`
-returns them.
+(m = 1..n) converges to the order-(m-1) derivative estimate of the Laguerre design
+``g_{n-m,T,theta}^(m-1)`` with ``theta = 0`` (delay-free) for m < n and, for m = n (N = 0),
+the minimal-delay ``theta = n`` (delay ``nT``);
+:meth:`HighGainDifferentiator.laguerre_equivalents` returns them.
 """
 
 from __future__ import annotations
@@ -86,13 +87,36 @@ def design_svf(d: Laguerre, ts: float, order: int = 1, method: str = "bilinear",
     Returns
     -------
     StateVariableFilter
+        Outputs of orders ``0..order``, each with its delay (s).
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not an integer, ``order > alpha``, or ``method``/``prewarp`` break
+        their rules (as in :func:`design_iir`).
+
+    Warns
+    -----
+    UnstableIIRWarning, AliasingWarning, InexactHoldWarning
+        As :func:`design_iir`.
 
     Examples
     --------
+    Bilinear keeps the outputs matched (one delay, 27.6 ms); forward Euler shifts the
+    order-l output by ``-l ts / 2``:
+
     >>> import orthodiff as od
-    >>> s = design_svf(od.Laguerre(alpha=3, N=1, T=1e-2), 1e-3, order=2)
-    >>> s.orders
-    (0, 1, 2)
+    >>> d = od.Laguerre(alpha=3, N=1, T=1e-2)
+    >>> s = design_svf(d, 1e-3, order=2)
+    >>> s.orders, s.n_states, s.matched, round(s.delay * 1e3, 5)
+    ((0, 1, 2), 5, True, 27.63932)
+    >>> e = design_svf(d, 1e-3, order=2, method="euler")
+    >>> e.matched, [round(t * 1e3, 5) for t in e.delays]
+    (False, [27.63932, 27.13932, 26.63932])
+    >>> design_svf(od.Laguerre(alpha=1, N=1, T=1e-2), 1e-3, order=2)
+    Traceback (most recent call last):
+    ...
+    ValueError: order=2 must not exceed alpha=1.0: the state-variable filter ...
     """
     if max_order is not None:
         warnings.warn("design_svf(max_order=...) is deprecated; use order=...",
@@ -231,14 +255,17 @@ class StateVariableFilter(DiscreteFilter):
 
     @property
     def n_states(self) -> int:
+        """Dimension of the state (``alpha + N + 1`` for a Laguerre design)."""
         return int(self.A.shape[0])
 
     @property
     def n_outputs(self) -> int:
+        """Number of outputs, ``len(orders)``."""
         return int(self.C.shape[0])
 
     @property
     def stable(self) -> bool:
+        """True if every eigenvalue of :attr:`A` is strictly inside the unit circle."""
         return bool(np.max(np.abs(np.linalg.eigvals(self.A))) < 1.0)
 
     def steady_state(self, x0: float) -> np.ndarray:
@@ -347,6 +374,8 @@ class StateVariableFilter(DiscreteFilter):
 
     # ------------------------------------------------------------------ export
     def to_dict(self) -> dict:
+        """JSON-ready dict (``type="svf"``): the matrices as nested lists, orders, delays,
+        method, the continuous system and the parent design."""
         from .._format import FORMAT_VERSION
 
         def m(a):
@@ -470,8 +499,35 @@ class SVFStream:
     """Sample-by-sample runner of a :class:`StateVariableFilter`.
 
     :meth:`step` returns the vector of estimates (one per order), :meth:`process` an array of
-    shape ``(len(orders), len(chunk))``; any chunking equals :meth:`StateVariableFilter.apply`.
-    ``initial`` and ``nan_policy`` as in :class:`orthodiff.discrete.iir.IIRStream`.
+    shape ``(len(orders), len(chunk))``; any chunking equals :meth:`StateVariableFilter.apply`
+    (to rounding: :meth:`process` evaluates blocks of samples at once).
+
+    Parameters
+    ----------
+    filt : StateVariableFilter
+        The filter to run.
+    initial : {"zero", "steady"}
+        ``"steady"``: the state is set from the first sample seen after creation or
+        :meth:`reset` (the steady state of that constant input).
+    nan_policy : {"raise", "propagate"}
+        ``"raise"``: a non-finite sample raises ``ValueError`` (state unchanged);
+        ``"propagate"``: it and every later output are NaN until :meth:`reset`.
+
+    Attributes
+    ----------
+    state : ndarray
+        The current state ``z`` (length ``n_states``).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> f = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
+    >>> y = np.sin(np.arange(40) * 0.05)
+    >>> s = f.stream()
+    >>> parts = [s.process(y[:15]), s.step(y[15])[:, None], s.process(y[16:])]
+    >>> out = np.concatenate(parts, axis=1)
+    >>> out.shape, bool(np.allclose(out, f.apply(y), rtol=0, atol=1e-9))
+    ((3, 40), True)
     """
 
     def __init__(self, filt: StateVariableFilter, *, initial: str = "zero",
@@ -492,6 +548,7 @@ class SVFStream:
         self.state = self._unit * (0.0 if x0 is None else float(x0))
 
     def step(self, x) -> np.ndarray:
+        """Consume one sample; return the ``len(orders)`` estimates (NaN once poisoned)."""
         x = float(x)
         f = self.filter
         if not math.isfinite(x):
@@ -509,6 +566,7 @@ class SVFStream:
         return out
 
     def process(self, chunk) -> np.ndarray:
+        """Consume a 1-D chunk; return its estimates, shape ``(len(orders), len(chunk))``."""
         x = as_float_array("chunk", chunk)
         f = self.filter
         if x.ndim != 1:
@@ -744,8 +802,8 @@ class HighGainDifferentiator:
     def laguerre_equivalents(self) -> list:
         """Corollary 3.2: ``[(Laguerre(alpha=m-1, N=n-m, T, theta=0), m-1) for m = 1..n]``;
         state ``x_m`` converges to the order-(m-1) estimate of that design (for m = n,
-        N = 0 and the design is the minimal one, delay nT).  Requires the binomial
-        coefficients."""
+        N = 0 and the design is the minimal-delay one, ``theta="min-delay"`` = n, delay nT).
+        Requires the binomial coefficients (``ValueError`` otherwise)."""
         from ..families.laguerre import Laguerre
 
         if not self.binomial:
