@@ -28,7 +28,7 @@ import numpy as np
 
 import orthodiff as od
 from orthodiff import metrics
-from orthodiff.autotuning import AutotuneWarning, autotune
+from orthodiff.tuning import AutotuneWarning, autotune
 
 warnings.simplefilter("ignore", od.OrthodiffWarning)
 

@@ -86,3 +86,22 @@ def test_bad_arguments():
     ad = AdaptiveDifferentiator(TS, window=100)
     with pytest.raises(ValueError, match="finite"):
         ad.step(float("nan"))
+
+
+def test_option_objects_and_deprecated_flat_keywords():
+    from orthodiff.tuning import Constraints
+
+    y = _signal(n=2600)
+    ad = AdaptiveDifferentiator(TS, order=1, family="laguerre", kappa=0.99, window=1500,
+                                search=FAST, constraints=Constraints(j_max=-62))
+    assert ad.tune_kwargs["constraints"].j_max == -62 and ad.tune_kwargs["search"] == FAST
+    with pytest.warns(DeprecationWarning, match=r"AdaptiveDifferentiator\(j_max=\.\.\., "
+                      r"n_starts=\.\.\..*search=SearchOptions\(n_starts"):
+        old = AdaptiveDifferentiator(TS, order=1, family="laguerre", kappa=0.99, window=1500,
+                                     j_max=-62, n_starts=2, n_local=1, maxiter=12)
+    assert old.tune_kwargs == ad.tune_kwargs
+    np.testing.assert_array_equal(old.process(y), ad.process(y))
+    with pytest.raises(ValueError, match="FIR"):
+        AdaptiveDifferentiator(TS, realization="iir")
+    with pytest.raises(ValueError, match="unknown keyword"):
+        AdaptiveDifferentiator(TS, windw=10)

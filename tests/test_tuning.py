@@ -495,3 +495,13 @@ def test_public_names_and_the_deprecated_module():
     assert shim.cli_tune is cli_tune_module.cli_tune
     with pytest.raises(AttributeError):
         shim._Problem  # noqa: B018
+
+
+def test_search_error_norm_is_the_library_error_norm_or_inf(sig):
+    from orthodiff.tuning.problem import search_error_norm_db
+
+    f = od.Laguerre(alpha=3.3, N=1, T=9.3e-4).discretize(sig.ts, 1)
+    assert search_error_norm_db(f) == error_norm(f, rtol=1e-3, max_nodes=1024)
+    assert search_error_norm_db(f) == pytest.approx(error_norm(f), abs=1e-3)
+    orphan = FIRFilter(taps=f.taps, ts=sig.ts, order=1, delay=f.delay)  # no continuous parent
+    assert search_error_norm_db(orphan) == np.inf

@@ -10,16 +10,15 @@
 ==========================  ==============================================================
 
 Errors are one line on stderr with exit code 1 (2 for usage errors); never a traceback.
-Building the parser imports no numerical code: ``orthodiff --help`` costs no more than
-``import orthodiff``; each command imports what it needs when it runs.
+Importing this package loads no command module; building the parser loads them but no
+numerical code (``orthodiff --help`` costs no more than ``import orthodiff``); each command
+imports what it needs when it runs.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-
-from . import design, detection, differentiate, identify, tune
 
 __all__ = ["build_parser", "main"]
 
@@ -33,6 +32,8 @@ def build_parser() -> argparse.ArgumentParser:
     >>> a.func.__name__, a.realization, a.family
     ('cmd_design', 'fir', 'jacobi')
     """
+    from . import design, detection, differentiate, identify, tune
+
     p = argparse.ArgumentParser(
         prog="orthodiff",
         description="Derivatives of noisy sampled signals with orthogonal-polynomial "

@@ -222,12 +222,13 @@ def collision(height: float = 0.03, design: str = "jacobi", *, realization: str 
             realization = realisation
     check_choice("design", design, DESIGNS)
     sim = PlateSimulator()
-    det = CollisionDetector.design_named(design, sim.ts, realisation=realization)
+    det = CollisionDetector.design_named(design, sim.ts, realization=realization)
     free = sim.simulate(calibration_seconds, seed=seed + 1000)
     det = det.calibrate(free.y, free.F)
     rec = sim.simulate(0.8, height=height, seed=seed)  # collision at 0.48 s, after settling
     res = det.detect(rec.y, rec.F)
-    return {"design": design, "realisation": det.realisation, "height": height,
+    # the key keeps its former spelling: the command's JSON output is unchanged
+    return {"design": design, "realisation": det.realization, "height": height,
             "detected": res.detected, "t_collision": rec.t_collision,
             "t_detection": res.t_detection, "t_collision_estimate": res.t_collision_estimate,
             "detection_delay": None if res.t_detection is None
