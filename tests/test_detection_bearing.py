@@ -242,8 +242,11 @@ def test_sampling_in_seconds_reproduces_the_former_results_in_hz():
 def test_deprecated_fs_gives_exactly_the_ts_results():
     y = SIM.simulate(0.3, seed=4).channel()
     new = fit_bearing_model(y, SIM.ts, rpm=SIM.rpm)
+    import orthodiff.detection as det
+
+    assert det.identify is identify and "identify" not in det.__all__
     with pytest.warns(DeprecationWarning, match="fit_bearing_model"):
-        old = identify(y, 12000.0, rpm=SIM.rpm)
+        old = det.identify(y, 12000.0, rpm=SIM.rpm)
     assert old.p == new.p and old.ts == new.ts == 1 / 12000
     np.testing.assert_array_equal(old.residual(y), new.residual(y))
     with pytest.warns(DeprecationWarning, match="ts="):

@@ -243,7 +243,7 @@ class PlateSimulator:
         return impulse_weight(height, ball_mass=self.ball_mass, restitution=self.restitution,
                               gravity=self.gravity)
 
-    def _discretisation(self):
+    def _discretization(self):
         M, tau = self.M, self.current_lag
         A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0 / M], [0.0, 0.0, -1.0 / tau]])
         B = np.array([[0.0, 0.0], [0.0, 1.0], [1.0 / tau, 0.0]])  # inputs: F_cmd, (nu/M - G)
@@ -325,7 +325,7 @@ class PlateSimulator:
             meas = np.zeros(n)
         nu_v = (self.nu_mean + self.nu_amp * np.sin(2 * math.pi * self.nu_freq * t)) if nu \
             else np.zeros(n)
-        A, Phi, Gam = self._discretisation()
+        A, Phi, Gam = self._discretization()
         M, G = self.M, self.gravity
         wc, zc = self.control_bandwidth, self.control_damping
         kp, kd, ki = M * wc**2, 2 * zc * wc * M, M * wc**3 / 4.0
@@ -731,9 +731,9 @@ class CollisionDetector:
         """
         th = self._need_threshold()
         r = self.residual_of(y, F)
-        return self._analyse(r, th, t0)
+        return self._analyze(r, th, t0)
 
-    def _analyse(self, r: np.ndarray, th: GaussianThreshold, t0: float) -> CollisionResult:
+    def _analyze(self, r: np.ndarray, th: GaussianThreshold, t0: float) -> CollisionResult:
         ts = self.ts
         kd = th.first_alarm(r)
         if kd is None:
