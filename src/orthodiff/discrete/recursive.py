@@ -42,7 +42,8 @@ scale so that the leading coefficient is exactly an integer.  Hence the a-priori
     ||Q / lambda - w||_2 <= (1/2) sqrt(sum_{j < degree} ||b_j*||^2) / lambda,
 
 with ``lambda = 2^bits / 2^ceil(log2 max|w|)`` up to the leading-coefficient adjustment.  The
-realised error is stored on the object (:attr:`RecursiveJacobi.tap_error`).
+bound is stored on the object (:attr:`RecursiveJacobi.quantization_bound`);
+:meth:`RecursiveJacobi.tap_error` measures the realised error against the float taps.
 
 For (anti)symmetric taps (alpha = beta, N = 0) half the target is rounded and the mirror
 image added: the integer taps are then exactly (anti)symmetric, so the two window ends share
@@ -108,7 +109,28 @@ MAX_STATE_BITS = 64
 
 
 class QuantizationWarning(OrthodiffWarning):
-    """The quantized taps deviate noticeably (> 1 % in l2) from the FIR taps: too few bits."""
+    """The quantized taps deviate noticeably (> 1 % in l2) from the FIR taps: too few bits.
+
+    Issued by :func:`design_recursive` (``d.to_recursive``) after rounding.
+    ``QuantisationWarning`` is the same class under its deprecated spelling.
+
+    Examples
+    --------
+    Three fractional bits leave a 10-tap, degree-3 polynomial 59 % off:
+
+    >>> import warnings, orthodiff as od
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=10e-3)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = d.to_recursive(1e-3, order=1, bits=3)
+    >>> caught[0].category is QuantizationWarning is QuantisationWarning
+    True
+    >>> print(caught[0].message)
+    bits=3 leaves a relative tap error of 0.586 (l2): the window of 10 taps and degree 3 need
+    more bits for an accurate integer polynomial
+    >>> f.integer_taps
+    (9, 7, 5, 3, 1, -1, -3, -5, -7, -9)
+    """
 
 
 #: Deprecated spelling of :class:`QuantizationWarning` (the same class), kept for one release.
@@ -117,7 +139,19 @@ QuantisationWarning = QuantizationWarning
 
 class StateOverflowError(ValueError):
     """The proven bound of a recursion state exceeds the chosen integer word (raised before any
-    data is processed)."""
+    data is processed).
+
+    A ``ValueError``, so the house rule "bad input is a ValueError" holds.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=10e-3)
+    >>> d.to_recursive(1e-3, order=1, bits=20, state_bits=16)
+    Traceback (most recent call last):
+    ...
+    orthodiff.discrete.recursive.StateOverflowError: the recursion state needs 39 bits ...
+    """
 
 
 # ---------------------------------------------------------------------- integer helpers
@@ -295,6 +329,28 @@ class RecursiveJacobi(DiscreteFilter):
     quantization_bound : float or None
         A-priori bound of ``||integer_taps - taps / scale||_2`` (integer-tap units) from the
         polynomial rounding, if the taps were quantised by :func:`design_recursive`.
+
+    Raises
+    ------
+    ValueError
+        If the taps are not integers or all zero, an argument breaks its rule, or
+        (:class:`StateOverflowError`) the proven state bound needs more than ``state_bits``.
+
+    Examples
+    --------
+    Any integer taps that are a polynomial in k run as a recursion; these four (degree 1)
+    need two accumulators and four numerator coefficients, at lags 0, 1, 4 and 5:
+
+    >>> import numpy as np
+    >>> f = RecursiveJacobi(integer_taps=(3, 1, -1, -3), scale=100.0, ts=1e-3, order=1,
+    ...                     delay=1.5e-3)
+    >>> f.degree, f.integrators, f.numerator, f.required_state_bits
+    (1, 2, {0: 3, 1: -5, 4: 5, 5: -3}, 21)
+    >>> x = np.array([0, 5, 10, 15, 20, 25])       # a ramp of 5 counts per sample
+    >>> f.apply_counts(x), f.fir_counts(x)           # the recursion is the FIR filter, exactly
+    (array([ 0, 15, 35, 50, 50, 50]), array([ 0, 15, 35, 50, 50, 50]))
+    >>> f.apply(x)                                   # 5 counts / 1 ms, after the warm-up
+    array([  nan,   nan,   nan, 5000., 5000., 5000.])
     """
 
     integer_taps: tuple
@@ -705,6 +761,8 @@ class RecursiveJacobi(DiscreteFilter):
 
     # ------------------------------------------------------------------ streaming/export
     def stream(self, *, nan_policy: str = "raise") -> RecursiveStream:
+        """A sample-by-sample runner (:class:`RecursiveStream`); any chunking equals
+        :meth:`apply` exactly."""
         return RecursiveStream(self, nan_policy=nan_policy)
 
     def to_dict(self) -> dict:
@@ -797,6 +855,21 @@ def thesis_recursive_cost(r: int, L: int, q: int = 1) -> Cost:
     includes the ``r+1`` binomials of the direct-form denominator; the past measurements do
     not include the current one.
 
+    Parameters
+    ----------
+    r : int
+        Polynomial degree of the kernel on its window, ``alpha + beta + N - n`` (>= 0).
+    L : int
+        Window length in samples (>= 1).
+    q : int
+        The thesis' q (1 for integer alpha and beta).
+
+    Returns
+    -------
+    Cost
+
+    Examples
+    --------
     >>> c = thesis_recursive_cost(6, 17)     # Table 3.4: alpha = beta = 3, N = 1, n = 1
     >>> c.coefficients, c.operations, c.past_inputs, c.past_outputs
     (21, 28, 23, 7)
@@ -824,6 +897,24 @@ class RecursiveStream:
     accumulators); :meth:`process` runs the vectorised recursion on a chunk with the stored
     history and states.
 
+    Parameters
+    ----------
+    filt : RecursiveJacobi
+        The filter to run.
+    nan_policy : {"raise", "propagate"}
+        ``"raise"``: a non-finite sample raises ``ValueError``; ``"propagate"``: it counts as
+        0 and the ``window`` outputs whose window contains it are NaN, as in
+        :meth:`RecursiveJacobi.apply`.
+
+    Attributes
+    ----------
+    filter : RecursiveJacobi
+        The filter being run.
+    samples_seen : int
+        Samples consumed since the last :meth:`reset` (history included).
+
+    Examples
+    --------
     >>> import numpy as np, orthodiff as od
     >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=10e-3).to_recursive(1e-3, order=1)
     >>> x = np.arange(40) * 5
@@ -979,6 +1070,38 @@ def design_recursive(
     Returns
     -------
     RecursiveJacobi
+        Whose :meth:`~RecursiveJacobi.quantized_fir` is the realised FIR filter and
+        :meth:`~RecursiveJacobi.tap_error` its deviation from the float taps.
+
+    Raises
+    ------
+    ValueError
+        If ``d`` is not a Jacobi design with integer alpha and beta, the taps of ``method``
+        are not a polynomial in the tap index, or an argument breaks its rule;
+        :class:`StateOverflowError` (a ValueError) if no ``bits`` keeps the states inside
+        ``state_bits``.
+
+    Warns
+    -----
+    QuantizationWarning
+        If the quantized taps are more than 1 % (l2) off the float taps.
+
+    Examples
+    --------
+    Table 3.4's design (alpha = beta = 3, N = 1, 17 samples): with the default ``bits`` the
+    integer taps equal the float taps to rounding, and the recursion costs 35 operations per
+    sample whatever the window length (a 17-tap FIR filter costs 33, a 170-tap one 339):
+
+    >>> import orthodiff as od
+    >>> f = design_recursive(od.Jacobi(alpha=3, beta=3, N=1, T=17e-3), 1e-3, order=1)
+    >>> f.window, f.degree, f.bits, f.required_state_bits
+    (17, 6, 45, 64)
+    >>> f.tap_error()["relative_l2"] < 1e-12, f.cost().operations
+    (True, 35)
+    >>> design_recursive(od.Jacobi(alpha=2.5, beta=2, N=0, T=10e-3), 1e-3, order=1)
+    Traceback (most recent call last):
+    ...
+    ValueError: alpha=2.5 must be an integer for the recursive realisation: ...
     """
     from ..families.jacobi import Jacobi
     from .fir import design_fir
