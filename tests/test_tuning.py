@@ -460,7 +460,7 @@ def test_deprecated_flat_keywords_give_the_same_result(sig):
                        normalize="doe", tol=2e-4)
     assert _same(new, old)
     msg = str(rec[0].message)
-    assert len(rec) == 1
+    assert len(rec) == 1 and rec[0].filename == __file__  # the caller's line
     for part in ("constraints=Constraints(j_max=..., kn_max=...)",
                  "search=SearchOptions(prefer=..., seed=..., n_starts=...",
                  "realization=Realization(normalize=..., tol=...)"):
