@@ -183,6 +183,19 @@ class PlateSimulator:
     Laguerre T = 2 ms design where the thesis reports 2.3 cm: the real disturbance is not
     exactly this two-component spectrum.
 
+    Parameters
+    ----------
+    M, gravity, ts, hover : float
+        Plate mass (kg), gravity (m/s^2), sampling period (s) and hover position (m).
+    ball_mass, restitution : float
+        The falling ball (kg) and its restitution coefficient (0..1).
+    noise_std, eigen_w, eigen_std, eigen_damping : float
+        Sensor noise (m), the eigenmode's frequency (rad/s), level (m) and damping ratio.
+    nu_mean, nu_amp, nu_freq : float
+        The slow uncertainty ``nu`` (N, N, Hz).
+    current_lag, control_bandwidth, control_damping, derivative_filter : float
+        Current-loop lag (s), the PID's bandwidth (rad/s), damping and derivative filter (s).
+
     Examples
     --------
     >>> from orthodiff.detection import PlateSimulator
