@@ -111,7 +111,11 @@ def design(
     if fam == "hermite" and p.get("mu") is None:
         p.pop("mu", None)
         if T is None:
-            T = Hermite.from_cutoff(cutoff, N=p["N"], mu=1.0, theta=p["theta"]).T
+            # mu = default_mu(T) = h T keeps the kernel's shape (also theta = mu / T of a
+            # delay-free design), so the cutoff scales as 1 / T: probe at T = 1
+            probe = Hermite(N=p["N"], T=1.0, mu=Hermite.default_mu(1.0, p["N"], order),
+                            theta=p["theta"])
+            T = probe.cutoff / check_positive("cutoff", cutoff)
         p["mu"] = Hermite.default_mu(T, p["N"], order)
     if T is not None:
         T = check_positive("T", T)

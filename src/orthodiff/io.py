@@ -13,11 +13,12 @@ Examples
 from __future__ import annotations
 
 import csv
-import math
 import os
 from dataclasses import dataclass
 
 import numpy as np
+
+from ._validation import check_positive
 
 __all__ = ["Table", "read_table", "select_signal", "write_csv", "UNIFORM_RTOL"]
 
@@ -261,8 +262,7 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
         t = table.column(time_column)
         ts_found = sampling_period(t)
     elif ts is not None:
-        if not (isinstance(ts, float) and math.isfinite(ts) and ts > 0):
-            raise ValueError(f"ts={ts!r} must be > 0")
+        ts = check_positive("ts", ts)
         ts_found = ts
         t = None
     elif "t" in table.names or "time" in table.names:
@@ -332,8 +332,7 @@ def write_csv(path, header: list[str], columns: list[np.ndarray], *, overwrite=F
 
 
 def _write_rows(fh, header, columns):
-    if True:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for row in zip(*columns):
-            w.writerow([repr(float(v)) for v in row])
+    w = csv.writer(fh)
+    w.writerow(header)
+    for row in zip(*columns):
+        w.writerow([repr(float(v)) for v in row])

@@ -10,7 +10,7 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import TruncationWarning, check_order, check_positive
+from .._validation import TruncationWarning, check_order, check_positive, warn
 from .base import Differentiator, _check_N, truncation_lags
 
 _MINUS_3DB = 10 ** (-3 / 20)
@@ -325,11 +325,10 @@ class Hermite(Differentiator):
                     break
                 realised = realised.with_params(mu=realised.mu - start)
             else:  # pragma: no cover - not seen; keep the prediction explicit
-                warnings.warn(
+                warn(
                     "the delay-free Hermite window did not settle; the filter keeps "
                     f"mu={realised.mu!r} (see FIRFilter.delay)",
                     TruncationWarning,
-                    stacklevel=4,
                 )
             return realised, max(1, math.ceil((end - start) / ts - 1e-9))
         L = max(1, math.ceil((end - start) / ts - 1e-9))
