@@ -164,9 +164,9 @@ class FIRFilter(DiscreteFilter):
         >>> import numpy as np, orthodiff as od
         >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
         >>> t = np.arange(100) * 1e-3
-        >>> out = f.apply(3 * t + 100)
-        >>> bool(np.allclose(out[f.window - 1:], 3))
-        True
+        >>> out = f.apply(3 * t + 100)             # y' = 3; the 10-tap window warms up
+        >>> int(np.isnan(out).sum()), round(float(out[-1]), 9)
+        (9, 3.0)
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
         L = self.window

@@ -790,8 +790,10 @@ class IIRFilter(DiscreteFilter):
     >>> f = d.to_iir(1e-4, order=1)
     >>> t = np.arange(3000) * 1e-4
     >>> out = f.apply(2 * t + 1, initial="steady")
-    >>> bool(np.allclose(out[-100:], 2.0))
-    True
+    >>> n = f.settling_samples(); n               # the start transient has decayed by 1e-8
+    1396
+    >>> round(float(np.abs(out[n:] - 2.0).max()), 6)
+    0.0
     """
 
     sos: np.ndarray

@@ -64,9 +64,9 @@ Examples
 >>> f.degree, f.integrators, sorted(f.numerator)
 (1, 2, [0, 1, 20, 21])
 >>> x = np.arange(200) * 7                      # a ramp in ADC counts
->>> y = f.apply(x)
->>> bool(np.allclose(y[f.window - 1:], 7 * 1e3, rtol=1e-5))
-True
+>>> y = f.apply(x)                               # 7 counts per 1 ms: 7000 counts/s
+>>> round(float(y[-1]), 6)
+7000.0
 """
 
 from __future__ import annotations

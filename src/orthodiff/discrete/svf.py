@@ -186,9 +186,11 @@ class StateVariableFilter(DiscreteFilter):
     >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
     >>> t = np.arange(4000) * 1e-3
     >>> out = s.apply(t**2)                      # shape (3, 4000)
+    >>> [round(float(v), 6) for v in out[:, -1]]  # y, y', y'' at t - delay, one delay
+    [15.771706, 7.942721, 2.0]
     >>> tau = s.delay
-    >>> bool(np.allclose(out[:, -1], [(t[-1] - tau)**2, 2 * (t[-1] - tau), 2], rtol=1e-6))
-    True
+    >>> round(float(t[-1] - tau) ** 2, 6), round(2 * float(t[-1] - tau), 6)
+    (15.771706, 7.942721)
     """
 
     A: np.ndarray
@@ -326,9 +328,8 @@ class StateVariableFilter(DiscreteFilter):
 
         >>> import orthodiff as od
         >>> s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(5e-4, order=2)
-        >>> J = s.error_norm()
-        >>> bool(J == s.error_norms()[-1] and J < -20)
-        True
+        >>> round(s.error_norm(), 1), [round(float(J), 1) for J in s.error_norms()]
+        (-39.2, [-66.8, -55.3, -39.2])
         """
         order = self.order if order is None else check_order(order)
         if order not in self.orders:
