@@ -1,4 +1,9 @@
-"""Leaf helpers of the C99 code generators (every realisation writes its own C with these).
+"""Leaf helpers of the C99 code generators: C names, comments and float64 literals.
+
+Every realisation writes its own C and checks its ``name`` with :func:`check_c_name`; the FIR
+and recursive generators also use :func:`c_comment` and :func:`c_double_rows`, while the IIR,
+state-variable and notch generators still format their numbers themselves (the same
+``%.17g`` as :func:`c_double`).
 
 Examples
 --------
