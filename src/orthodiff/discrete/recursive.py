@@ -1054,7 +1054,8 @@ def design_recursive(
     bits : int or None
         Fractional bits of the taps, which are scaled to ``|Q_k| <= 2^bits`` (up to the
         leading-coefficient adjustment).  ``None``: the largest value whose proven state bound
-        fits ``state_bits`` (or 48 with ``state_bits=None``).
+        fits ``state_bits``, or the first at which the integer taps already equal the float
+        taps to a relative l2 error of 1e-15 (48 with ``state_bits=None``).
     input_bits : int
         Signed width of the input counts (ADC word); the state bound assumes
         ``|X| <= 2^(input_bits-1)``.
@@ -1064,8 +1065,9 @@ def design_recursive(
         Word of the states (<= 64); a design whose bound exceeds it raises
         :class:`StateOverflowError` here, before any data.  ``None``: Python integers.
     method, normalize : str
-        Passed to ``discretize``; the resulting taps must be a polynomial in the tap index
-        (true for ``"midpoint"`` and ``"zoh"``, with any normalisation).
+        Passed to :func:`~orthodiff.discrete.fir.design_fir`; the resulting taps must be a
+        polynomial in the tap index (true for ``"midpoint"`` and ``"zoh"``, with any
+        normalisation).
 
     Returns
     -------
