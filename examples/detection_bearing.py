@@ -7,10 +7,10 @@ fault-free data, then monitor records with each fault type.  With CWRU data inst
 Run: python examples/detection_bearing.py
 """
 
-from orthodiff.detection import FAULT_TYPES, BearingSimulator, identify, run_to_failure
+from orthodiff.detection import FAULT_TYPES, BearingSimulator, fit_bearing_model, run_to_failure
 
 sim = BearingSimulator()  # 6205-2RS JEM SKF, 1797 rpm, 12 kHz
-model = identify(sim.simulate(0.25, seed=0).channel(), sim.fs, rpm=sim.rpm)
+model = fit_bearing_model(sim.simulate(0.25, seed=0).channel(), sim.ts, rpm=sim.rpm)
 model = model.calibrate(sim.simulate(6.0, seed=1).channel(), k=4)
 print(model.threshold)
 for fault in (None,) + FAULT_TYPES:

@@ -10,8 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import orthodiff as od
-from orthodiff.discrete.fir import _FFT_MIN_TAPS
-from orthodiff.discrete.fir import FIRStream
+from orthodiff.discrete.fir import _FFT_MIN_TAPS, FIRStream
 
 
 def _filters():
