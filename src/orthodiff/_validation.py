@@ -101,13 +101,12 @@ class TruncationWarning(OrthodiffWarning):
 
 
 def warn(message: str, category: type[Warning]) -> None:
-    """``warnings.warn`` with a ``stacklevel`` that skips orthodiff's own frames.
+    """``warnings.warn`` attributed to the first caller outside orthodiff, however deep in the
+    library the warning arises.
 
-    The stack is walked from the caller of ``warn`` outwards while the frames belong to
-    files of the orthodiff package, however deep in the library the warning arises.  Note
-    that the level counted is one short of the first caller outside the package: the warning
-    names the outermost orthodiff frame (e.g. ``families/base.py`` for ``d.discretize(ts)``)
-    rather than the user's line.
+    The stack is walked from the caller of ``warn`` outwards past every frame of a file of
+    the orthodiff package; the warning names the first frame beyond them (the user's line),
+    so filters by module and the default "once per location" rule apply to user code.
 
     Parameters
     ----------
@@ -122,8 +121,17 @@ def warn(message: str, category: type[Warning]) -> None:
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
     ...     warn("T was rounded", WindowRoundingWarning)
-    >>> caught[0].category.__name__, str(caught[0].message)
-    ('WindowRoundingWarning', 'T was rounded')
+    >>> caught[0].category.__name__, str(caught[0].message), caught[0].filename
+    ('WindowRoundingWarning', 'T was rounded', '<doctest ...>')
+
+    From deep inside a design call, the warning still names the caller's line:
+
+    >>> import orthodiff as od
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    >>> caught[0].filename
+    '<doctest ...>'
     """
     import os
     import sys
