@@ -73,7 +73,7 @@ def tables(quick: bool):
                 d, w, wc, s1, s2 = th[fam]
                 print(f"{fam:9s} {ps:34s} {r.delay_samples:5.1f}|{d:<5d} {r.window:4d}|{w:<4d} "
                       f"{r.cutoff:7.1f}|{wc:<7.1f} {snr:6.2f}|{s1:<6.2f} {sbr:6.2f}|{s2:<6.2f} "
-                      f"{r.cost:8.1e} {sec:6.2f}")
+                      f"{r.kappa_cost:8.1e} {sec:6.2f}")
 
 
 def _pynumdiff_problems():

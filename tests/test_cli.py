@@ -271,7 +271,7 @@ def _parse_tune(argv):
 def test_cli_tune_json_and_text():
     a = _parse_tune(["--family", "hermite", "--json"])
     d = cli_tune(a)
-    assert d["family"] == "hermite" and d["cost"] < 1e-5
+    assert d["family"] == "hermite" and d["kappa_cost"] < 1e-5
     json.dumps(d)
     a = _parse_tune(["--family", "hermite", "--kappa", "0.98"])
     text = cli_tune(a, stderr=io.StringIO())

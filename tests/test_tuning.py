@@ -116,7 +116,7 @@ def test_power_cutoff_of_an_ideal_split():
 
 def test_laguerre_solves_330(sig, lag):
     assert isinstance(lag, AutotuneResult)
-    assert lag.cost < 1e-5  # the thesis' level: "always below 1e-5"
+    assert lag.kappa_cost < 1e-5  # the thesis' level: "always below 1e-5"
     assert lag.kappa_p == pytest.approx(_independent_kappa(lag, sig.y), abs=1e-12)
     # constraints at the solution, recomputed with the library's converged error norm
     assert error_norm(lag.filter) <= -60 + 1e-6
@@ -132,7 +132,7 @@ def test_laguerre_solves_330(sig, lag):
 @pytest.mark.parametrize("family", ["jacobi", "hermite"])
 def test_other_families_reach_kappa(sig, family):
     r = autotune(sig.y, sig.ts, order=1, family=family, kappa=0.99, search=FAST)
-    assert r.cost < 1e-5
+    assert r.kappa_cost < 1e-5
     assert r.feasible
     assert error_norm(r.filter) <= -60 + 1e-6
     if family == "jacobi":
@@ -144,7 +144,7 @@ def test_other_families_reach_kappa(sig, family):
 def test_second_order_and_kappa_098(sig):
     r99 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.99, search=FAST)
     r98 = autotune(sig.y, sig.ts, order=2, family="laguerre", kappa=0.98, search=FAST)
-    assert r99.cost < 1e-5 and r98.cost < 1e-5
+    assert r99.kappa_cost < 1e-5 and r98.kappa_cost < 1e-5
     assert r99.differentiator.alpha > 1  # order 2 needs alpha > 1
     # "reducing the cutoff frequencies is required to attenuate the signals more" (3.4.2)
     assert r98.cutoff < r99.cutoff and r98.delay > r99.delay
@@ -182,7 +182,7 @@ def test_disturbance_attenuation(sig):
                  constraints=Constraints(disturbances=[(w, bound)]), search=FAST)
     assert r.differentiator.attenuation(w, n=1, db=True) <= bound + 1e-9
     assert r.constraints[f"disturbance@{w:g}"]["ok"]
-    assert r.cost < 1e-5
+    assert r.kappa_cost < 1e-5
 
 
 def test_group_delay_penalty_reduces_the_variance(sig):
@@ -195,7 +195,7 @@ def test_group_delay_penalty_reduces_the_variance(sig):
                                                                 group_delay_weights=(0, 1e3)))
     v = lambda r: float(np.var(r.differentiator.group_delay(w)))  # noqa: E731
     assert v(pen) < v(base)
-    assert pen.cost < 1e-5 and pen.delay >= base.delay  # the delay-minimal point had more
+    assert pen.kappa_cost < 1e-5 and pen.delay >= base.delay  # the delay-minimal point had more
 
 
 def test_integer_alpha_and_iir(sig, lag):
@@ -205,14 +205,14 @@ def test_integer_alpha_and_iir(sig, lag):
     assert isinstance(r.filter, IIRFilter)
     a = r.differentiator.alpha
     assert a == round(a)
-    assert r.cost < 1e-5
+    assert r.kappa_cost < 1e-5
     info = r.integer
     cont, rounded = info["continuous_optimum"], info["closest_integer_same_cutoff"]
     # the continuous problem is a relaxation of the integer one
     assert cont["objective"] <= info["integer_optimum"]["objective"] + 1e-9
     # the thesis' hand procedure (closest integer, same cutoff) misses kappa slightly
     assert rounded["shape"][0] == round(cont["shape"][0])
-    assert 0 < rounded["cost"] < 1e-2
+    assert 0 < rounded["kappa_cost"] < 1e-2
     assert "iir_error_norm_db" in r.constraints
 
 
@@ -225,7 +225,7 @@ def test_deterministic_for_a_seed(sig):
                        n_local=1)
     de1 = autotune(sig.y, sig.ts, order=1, family="laguerre", search=de)
     de2 = autotune(sig.y, sig.ts, order=1, family="laguerre", search=de)
-    assert de1.params == de2.params and de1.cost < 1e-5
+    assert de1.params == de2.params and de1.kappa_cost < 1e-5
 
 
 def test_local_solutions_are_reported(sig):
@@ -248,8 +248,8 @@ def test_family_all_table_and_json(sig):
     d = json.loads(r.to_json())
     assert d["best"] == r.best.family
     one = json.loads(r["laguerre"].to_json())
-    for key in ("kappa_p", "cost", "error_norm_db", "nyquist_attenuation_db", "delay", "window",
-                "cutoff", "evaluations", "seconds", "differentiator", "filter"):
+    for key in ("kappa_p", "kappa_cost", "error_norm_db", "nyquist_attenuation_db", "delay",
+                "window", "cutoff", "evaluations", "seconds", "differentiator", "filter"):
         assert key in one
     assert od.Laguerre.from_dict(one["differentiator"]) == r["laguerre"].differentiator
     assert "J (3.12) in dB" in str(r["laguerre"])
@@ -270,12 +270,12 @@ def test_kappa_auto_and_center():
         warnings.simplefilter("ignore", AutotuneWarning)
         r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, search=FAST)
     assert r.kappa == pytest.approx(k)
-    assert r.cost < 1e-4 and r.feasible
+    assert r.kappa_cost < 1e-4 and r.feasible
     # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred
     with pytest.raises(ValueError, match="max_window"):
         autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, search=FAST)
     half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, search=FAST)
-    assert half.cost < 1e-4
+    assert half.kappa_cost < 1e-4
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -505,3 +505,10 @@ def test_search_error_norm_is_the_library_error_norm_or_inf(sig):
     assert search_error_norm_db(f) == pytest.approx(error_norm(f), abs=1e-3)
     orphan = FIRFilter(taps=f.taps, ts=sig.ts, order=1, delay=f.delay)  # no continuous parent
     assert search_error_norm_db(orphan) == np.inf
+
+
+def test_cost_is_a_deprecated_name_of_kappa_cost(sig):
+    r = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.99)
+    with pytest.warns(DeprecationWarning, match="kappa_cost"):
+        assert r.cost == r.kappa_cost < 1e-5
+    assert "cost" not in r.to_dict() and r.to_dict()["kappa_cost"] == r.kappa_cost

@@ -71,7 +71,7 @@ def cli_tune(a, stderr=None):
     >>> p = argparse.ArgumentParser()
     >>> add_tune_arguments(p)
     >>> d = cli_tune(p.parse_args(["--family", "hermite", "--json"]))
-    >>> d["family"], d["cost"] < 1e-5, d["input"]
+    >>> d["family"], d["kappa_cost"] < 1e-5, d["input"]
     ('hermite', True, 'shipped example (thesis Example 3.8, synthetic)')
     """
     from ..tuning import Constraints, SearchOptions, TerminalProgress, autotune

@@ -170,7 +170,7 @@ class Candidate:
         The shape parameters (Jacobi ``(alpha, beta)``, Laguerre ``(alpha,)``, Hermite ``()``).
     design : Differentiator or None
         The realised design at the scale solving kappa_P = kappa (None: no scale found).
-    kappa_p, cost
+    kappa_p, kappa_cost
         The reached ratio (3.29) and the cost (3.30a).
     delay, window, error_norm_db, nyquist_db, noise_gain, disturbance_db, group_delay
         The quantities of the n-th derivative FIR filter the constraints and the objective use
@@ -190,7 +190,7 @@ class Candidate:
     shape: tuple
     design: Any = None
     kappa_p: float = math.nan
-    cost: float = math.inf
+    kappa_cost: float = math.inf
     delay: float = math.inf
     window: int = 0
     error_norm_db: float = math.nan
@@ -213,7 +213,7 @@ class Candidate:
         """
         d = self.design
         out = {"shape": [float(v) for v in self.shape], "objective": self.objective,
-               "feasible": self.feasible, "kappa_p": self.kappa_p, "cost": self.cost}
+               "feasible": self.feasible, "kappa_p": self.kappa_p, "kappa_cost": self.kappa_cost}
         if d is not None:
             out.update(T=d.T, delay=self.delay, delay_samples=self.delay / ts, window=self.window,
                        error_norm_db=self.error_norm_db, nyquist_attenuation_db=self.nyquist_db)
@@ -492,7 +492,7 @@ class TuningProblem:
         fn = self.fir(shape, T, self.order)
         d = fn.differentiator
         cand.design, cand.kappa_p = d, kp
-        cand.cost = abs(kp - self.kappa) / self.kappa
+        cand.kappa_cost = abs(kp - self.kappa) / self.kappa
         cand.delay, cand.window = fn.delay, fn.window
         cand.noise_gain = float(np.dot(fn.taps, fn.taps))
         wn = math.pi / self.ts

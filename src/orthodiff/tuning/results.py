@@ -46,8 +46,10 @@ class AutotuneResult:
         The realised continuous design (window rounded, Hermite mu shifted).
     filter : DiscreteFilter
         The n-th derivative filter (FIR; IIR for ``realization="iir"``).
-    kappa, kappa_p, cost
-        Requested ratio, reached ratio (3.29) of the realised order-0 filter and (3.30a).
+    kappa, kappa_p, kappa_cost
+        Requested ratio, reached ratio (3.29) of the realised order-0 filter, and the cost
+        (3.30a) ``|kappa_P - kappa| / kappa`` (a scalar; ``filter.cost()`` is the filter's
+        operation count).
     error_norm_db, nyquist_attenuation_db
         J (3.12) of the n-th derivative FIR filter and the left side of (3.30c), in dB.
     delay, delay_samples, window, cutoff
@@ -82,7 +84,7 @@ class AutotuneResult:
     order: int
     kappa: float
     kappa_p: float
-    cost: float
+    kappa_cost: float
     differentiator: Any
     filter: Any
     error_norm_db: float
@@ -111,6 +113,15 @@ class AutotuneResult:
         return self.differentiator.params()
 
     @property
+    def cost(self) -> float:
+        """Deprecated name of :attr:`kappa_cost` (``cost`` is an operation count on filters)."""
+        import warnings
+
+        warnings.warn("AutotuneResult.cost is deprecated; use kappa_cost", DeprecationWarning,
+                      stacklevel=2)
+        return self.kappa_cost
+
+    @property
     def feasible(self) -> bool:
         """True if every constraint holds at the solution."""
         return all(c["ok"] for c in self.constraints.values())
@@ -123,7 +134,7 @@ class AutotuneResult:
             "order": self.order,
             "kappa": self.kappa,
             "kappa_p": self.kappa_p,
-            "cost": self.cost,
+            "kappa_cost": self.kappa_cost,
             "differentiator": self.differentiator.to_dict(),
             "filter": self.filter.to_dict(),
             "error_norm_db": self.error_norm_db,
@@ -161,7 +172,7 @@ class AutotuneResult:
             ("delay in samples", _fmt(self.delay_samples, ".2f")),
             ("window length (samples)", _fmt(self.window, "d") if self.window else "IIR"),
             ("kappa_P reached", _fmt(self.kappa_p, ".6f")),
-            ("cost (3.30a)", _fmt(self.cost, ".2e")),
+            ("cost (3.30a)", _fmt(self.kappa_cost, ".2e")),
             ("J (3.12) in dB", _fmt(self.error_norm_db, ".1f")),
             ("Nyquist att. (3.30c) in dB", _fmt(self.nyquist_attenuation_db, ".1f")),
             ("local solutions", str(len(self.local_solutions))),

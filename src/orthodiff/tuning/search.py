@@ -80,7 +80,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     >>> import orthodiff as od
     >>> s = od.examples.two_sines()
     >>> r = tune(s.y, s.ts, 1, "hermite", 0.99)
-    >>> r.family, r.cost < 1e-5
+    >>> r.family, r.kappa_cost < 1e-5
     ('hermite', True)
     """
     t_start = time.perf_counter() if t_start is None else t_start
@@ -236,10 +236,11 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
                                   seconds=sec, evaluations=evals[f])
            for f, (rk, r, _) in best.items()}
     for r in out.values():
-        if r.cost > 1e-6:
+        if r.kappa_cost > 1e-6:
             warn(f"{r.family}: kappa_P reaches {r.kappa_p:.7g} instead of {r.kappa:g} (cost "
-                 f"(3.30a) {r.cost:.2e}): the window is a whole number of samples ({r.window}) "
-                 "and kappa_P jumps where it grows; the constraints hold", AutotuneWarning)
+                 f"(3.30a) {r.kappa_cost:.2e}): the window is a whole number of samples "
+                 f"({r.window}) and kappa_P jumps where it grows; the constraints hold",
+                 AutotuneWarning)
     if fam != "all":
         return out[fam]
     chosen = min(out.values(), key=lambda r: r.risk)
@@ -371,7 +372,7 @@ def _polish_jacobi(prob, best, box):
     """At a fixed whole-sample window, move beta (then alpha) so that kappa_P = kappa."""
     from scipy import optimize
 
-    if best.cost < 1e-9:
+    if best.kappa_cost < 1e-9:
         return best
     a, b = best.shape
     L = round(best.design.T / prob.ts)
@@ -411,14 +412,14 @@ def _polish_jacobi(prob, best, box):
             break
     if not tried:
         return best
-    return min(tried, key=lambda c: (c.cost > 1e-6, c.objective))
+    return min(tried, key=lambda c: (c.kappa_cost > 1e-6, c.objective))
 
 
 def _polish_laguerre(prob, best, box):
     """The window of an infinite kernel is a whole number of samples, so kappa_P(T) jumps
     (by about the truncated mass) where the window grows; if the root fell on a jump, a tiny
     change of alpha moves the jump away from the crossing."""
-    if best.cost < 1e-9:
+    if best.kappa_cost < 1e-9:
         return best
     lo, hi = box[0]
     a = best.shape[0]
@@ -428,7 +429,7 @@ def _polish_laguerre(prob, best, box):
             c = prob.evaluate((v,))
             if c.design is not None and math.isnan(c.error_norm_db):
                 prob.fill(c, c.design.T, c.kappa_p)
-            if c.feasible and c.cost < 1e-9:
+            if c.feasible and c.kappa_cost < 1e-9:
                 return c
     return best
 
@@ -551,7 +552,7 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
              "kappa_P jumps where it grows; the constraints hold", AutotuneWarning)
     return AutotuneResult(
         family=fam, order=order, kappa=prob.kappa, kappa_p=kp,
-        cost=cost, differentiator=realised, filter=filt,
+        kappa_cost=cost, differentiator=realised, filter=filt,
         error_norm_db=J, nyquist_attenuation_db=kN, delay=filt.delay,
         delay_samples=filt.delay / ts, window=getattr(filt, "window", None),
         cutoff=realised.cutoff, evaluations=prob.evaluations,
