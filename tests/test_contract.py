@@ -171,3 +171,12 @@ def test_c_source_compiles_and_equals_apply(tmp_path, name):
     np.testing.assert_array_equal(np.isnan(out), np.isnan(ref))
     ok = ~np.isnan(ref)
     assert np.max(np.abs(out[ok] - ref[ok])) <= 1e-9 * np.max(np.abs(ref[ok]))
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+def test_the_error_norm_function_and_method_agree(name):
+    """od.error_norm(f) is f.error_norm() for every realisation (the notch and the
+    state-variable filter define J their own way; the others against their parent design)."""
+    f = REALISATIONS[name]
+    assert od.error_norm(f) == f.error_norm()
+    assert od.error_norm(f, db=False) == pytest.approx(10 ** (f.error_norm() / 10), rel=1e-12)

@@ -335,8 +335,17 @@ def fir_to_c(fir, name: str) -> dict[str, str]:
 
 
 def check_c_name(name) -> str:
-    """Former location of :func:`orthodiff._c99.check_c_name` (not in ``__all__``; it does
-    not warn)."""
+    """Deprecated: :func:`orthodiff._c99.check_c_name` (the C helpers are a leaf module).
+
+    >>> import warnings, orthodiff as od
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     od.export.check_c_name("djac")
+    'djac'
+    >>> w[0].category.__name__
+    'DeprecationWarning'
+    """
     from ._c99 import check_c_name as check
 
+    _deprecated("check_c_name", "orthodiff._c99.check_c_name")
     return check(name)

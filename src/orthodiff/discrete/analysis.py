@@ -149,6 +149,10 @@ def error_norm(
 ) -> float:
     """Error norm J of (3.12) of a discrete filter against its continuous parent.
 
+    A realisation with its own definition of J (the notch filter against its analog
+    prototype, the state-variable filter for its highest order) is handed to its
+    ``error_norm(db=, omega=)``; every other one is compared with its parent design here.
+
     Parameters
     ----------
     filt : DiscreteFilter
@@ -187,6 +191,11 @@ def error_norm(
     >>> round(error_norm(f), 1), round(error_norm(f, omega=500.0), 1)   # whole band, 0..500 rad/s
     (-55.7, -79.6)
     """
+    from .base import DiscreteFilter
+
+    own = getattr(type(filt), "error_norm", None)
+    if isinstance(filt, DiscreteFilter) and own is not DiscreteFilter.error_norm:
+        return own(filt, db=db, omega=omega)
     _parent(filt)
     omega = math.pi / filt.ts if omega is None else check_positive("omega", omega)
     J = error_norm_of_responses(

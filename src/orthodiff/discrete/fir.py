@@ -605,7 +605,7 @@ def design_fir(
     if cells is None:
         d, cells = d.fir_window(ts, order, tol)
     else:
-        d._check_order_rule(order)
+        d.check_order(order)
         if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 1:
             raise ValueError(f"cells={cells!r} must be an integer >= 1")
         cells = int(cells)

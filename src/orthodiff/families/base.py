@@ -359,6 +359,37 @@ class Differentiator(ABC):
         scale = max(1.0, float(np.max(np.abs(z))))
         return bool(np.min(np.abs(z - self.theta)) <= 1e-10 * scale)
 
+    def check_order(self, order) -> int:
+        """``order`` as an int if this design can estimate that derivative, else ValueError.
+
+        The rule of the family: Jacobi needs ``alpha, beta > order - 1``, Laguerre
+        ``alpha > order - 1`` (the kernel's n-th derivative must be integrable); Hermite
+        takes any order.
+
+        Parameters
+        ----------
+        order : int
+            Derivative order (>= 0).
+
+        Returns
+        -------
+        int
+            The validated order.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> od.Jacobi(alpha=2, beta=2, N=0, T=1.0).check_order(2)
+        2
+        >>> od.Jacobi(alpha=1, beta=2, N=0, T=1.0).check_order(3)
+        Traceback (most recent call last):
+        ...
+        ValueError: alpha=1.0, beta=2.0: a Jacobi differentiator of order n=3 needs ...
+        """
+        order = check_order(order)
+        self._check_order_rule(order)
+        return order
+
     def degree_of_exactness(self, n: int = 0) -> int:
         """Polynomial degree up to which the n-th derivative is exact up to ``delay``.
 
