@@ -239,6 +239,12 @@ def test_identify_first_order_model_from_csv(tmp_path, capsys):
     assert list(est.values()) == pytest.approx([-1.0, 1.0], abs=1e-4)
     code, _, err = run(capsys, "identify", str(path))
     assert code == 1 and "--model" in err
+    args = ("identify", str(path), "--model", "d1(x) = x + u", "--cutoff", "100", "--alpha", "3",
+            "--beta", "3", "--json")
+    code, new, err = run(capsys, *args, "--estimator", "gdrem")
+    assert code == 0 and err == ""
+    code, old, err = run(capsys, *args, "--method", "gdrem")
+    assert code == 0 and old == new and "--method is deprecated; use --estimator" in err
 
 
 def test_collision_and_bearing_commands(tmp_path, capsys):

@@ -3,12 +3,12 @@ differentiators as modulating functions."""
 
 from __future__ import annotations
 
+import argparse
 import json
 
 __all__ = ["ESTIMATOR_CHOICES", "add_parser", "cmd_identify"]
 
-#: The values of ``--method`` (the estimator; spelled out so the parser imports no estimation
-#: code).
+#: The values of ``--estimator`` (spelled out so the parser imports no estimation code).
 ESTIMATOR_CHOICES = ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
 
 
@@ -61,7 +61,7 @@ def cmd_identify(a) -> int:
         raise ValueError("give at least one --model 'lhs = rhs', e.g. 'd1(x) = x + u'")
     signals = {n: table.column(n) for n in table.names if n not in ("t", "time")}
     d = Jacobi.from_cutoff(a.cutoff, alpha=a.alpha, beta=a.beta, N=0, ts=ts)
-    results = [identify(signals, m, ts, d, estimator=a.method, gain=a.gain, p=a.p)
+    results = [identify(signals, m, ts, d, estimator=a.estimator, gain=a.gain, p=a.p)
                for m in a.model]
     if a.json:
         print(json.dumps({
@@ -86,9 +86,11 @@ def add_parser(sub) -> None:
     >>> import argparse
     >>> p = argparse.ArgumentParser()
     >>> add_parser(p.add_subparsers())
-    >>> p.parse_args(["identify", "s.csv", "--model", "d1(x) = x"]).method
+    >>> p.parse_args(["identify", "s.csv", "--model", "d1(x) = x"]).estimator
     'ls'
     """
+    from ._common import DeprecatedAlias
+
     i = sub.add_parser("identify", help="identify a linear model's parameters from a CSV of "
                        "signals (differentiators as modulating functions)")
     i.add_argument("input", help="CSV with a header naming the signals (and 't' or 'time')")
@@ -98,7 +100,10 @@ def add_parser(sub) -> None:
     i.add_argument("--cutoff", type=float, default=250.0, help="Jacobi cutoff in rad/s")
     i.add_argument("--alpha", type=float, default=40.0, help="Jacobi alpha (N = 0)")
     i.add_argument("--beta", type=float, default=40.0, help="Jacobi beta")
-    i.add_argument("--method", default="ls", choices=ESTIMATOR_CHOICES)
+    i.add_argument("--estimator", default="ls", choices=ESTIMATOR_CHOICES,
+                   help="the estimator (orthodiff.estimation.ESTIMATORS)")
+    i.add_argument("--method", dest="estimator", action=DeprecatedAlias, new="--estimator",
+                   choices=ESTIMATOR_CHOICES, help=argparse.SUPPRESS)
     i.add_argument("--gain", type=float, default=1.0, help="adaptation gain (online methods)")
     i.add_argument("--p", type=float, default=1.0, help="exponent p of gDREM / modified DREM")
     i.add_argument("--json", action="store_true", help="print the estimates as JSON")
