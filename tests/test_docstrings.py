@@ -63,7 +63,8 @@ def _problems(mod):
         if ">>>" not in doc:
             out.append(f"{where}: no example")
         is_exc = inspect.isclass(obj) and issubclass(obj, BaseException)
-        if not is_exc and _n_params(obj) > 1 and not (
+        is_protocol = inspect.isclass(obj) and getattr(obj, "_is_protocol", False)
+        if not (is_exc or is_protocol) and _n_params(obj) > 1 and not (
                 "Parameters\n" in doc or "Attributes\n" in doc):
             out.append(f"{where}: no Parameters section")
         if inspect.isclass(obj) and not is_exc:
