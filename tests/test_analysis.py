@@ -70,6 +70,7 @@ def test_error_norm_quadrature_converged_under_refinement():
     assert a == pytest.approx(b, rel=1e-7)
 
 
+@pytest.mark.thesis
 def test_table_5_1_and_reference_toolbox_values():
     # alpha=35, beta=36, N=0, wc=500 rad/s, ts=5 ms, mid-point. The toolbox's
     # get_discretizationError gives -91.2 dB with a 22-sample window and -82.3 dB with the

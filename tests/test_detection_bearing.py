@@ -65,6 +65,7 @@ def test_identification_is_exact_on_model_consistent_data():
     assert m.diagnostics["relative_fit_error"] < 1e-9
 
 
+@pytest.mark.thesis
 def test_every_smallest_fault_detected_and_healthy_below(model):
     """The thesis' claim on the simulator: the 7-mil faults of every type are detected with
     parameters identified on 0.25 s, and fault-free runs stay below the threshold, while the

@@ -61,6 +61,7 @@ def test_simulated_physics_is_model_4_1a():
     assert abs(v0) < 1e-9 and abs(v1) < 0.05
 
 
+@pytest.mark.thesis
 def test_jacobi_design_is_the_thesis_one(detectors):
     det = detectors[("jacobi", "fir")]
     d = det.differentiator
@@ -81,6 +82,7 @@ def test_collision_free_residual_is_gaussian_and_zero_mean(detectors, free):
         assert abs(det.threshold.mean) < 0.05 * det.threshold.std
 
 
+@pytest.mark.thesis
 def test_hmin_calibration_and_laguerre_beats_jacobi(detectors, units):
     """Calibration stated in PlateSimulator: H_min near 0.94 cm (Jacobi) and 0.83 cm
     (Laguerre + notch); the Laguerre design detects smaller heights (thesis 4.1.2)."""
@@ -94,6 +96,7 @@ def test_hmin_calibration_and_laguerre_beats_jacobi(detectors, units):
         assert det.hmin_simulated(units[key][0]) == pytest.approx(det.hmin_formula(), rel=0.03)
 
 
+@pytest.mark.thesis
 def test_detection_times_fig_4_9(detectors, units):
     heights = np.array([0.01, 0.03, 0.15])
     tj = detectors[("jacobi", "fir")].detection_times(heights, unit=units[("jacobi", "fir")])
@@ -164,6 +167,7 @@ def test_streaming_residual_equals_batch(detectors):
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-9 * scale, equal_nan=True)
 
 
+@pytest.mark.thesis
 def test_costs_against_section_4_1_3(detectors):
     fir = detectors[("jacobi", "fir")]
     assert sum(t.filter.cost().operations for t in fir.residual.terms) == 1094

@@ -23,6 +23,7 @@ from orthodiff.detection import (
 # ---------------------------------------------------------------------- thresholds
 
 
+@pytest.mark.thesis
 def test_k_for_false_alarm_matches_thesis_numbers():
     # 4.1.2: k = 5 gives "less than 0.6e-4 %" (two-sided 5.7e-7)
     assert GaussianThreshold.k_for(5.733e-7, "two") == pytest.approx(5.0, abs=1e-3)
@@ -104,6 +105,7 @@ def thesis_notch(w0=W0, Q=Q, ts=TS):
     return p, q
 
 
+@pytest.mark.thesis
 def test_notch_against_thesis_formulas_and_sign_typo():
     f = NotchFilter(W0, Q, TS)
     p, q = thesis_notch()
@@ -247,6 +249,7 @@ def test_notch_delay_is_low_frequency_group_delay():
     assert f.delay == pytest.approx(1 / (W0 * Q), rel=1e-3)  # continuous: 1/(w0 Q)
 
 
+@pytest.mark.thesis
 def test_notch_cost_matches_section_4_1_3():
     c = NotchFilter(W0, Q, TS).cost()
     assert (c.operations, c.coefficients, c.past_inputs, c.past_outputs) == (9, 5, 2, 2)

@@ -156,6 +156,7 @@ def test_inversion_is_exact_on_polynomial_input():
     np.testing.assert_allclose(du.u[ok][5:], c[1] + 2 * c[2] * tt[5:], atol=1e-4)
 
 
+@pytest.mark.thesis
 def test_rc_case_study_table_3_7():
     lag = rc_case_study("laguerre")
     jac = rc_case_study("jacobi", noise_std=0.01)

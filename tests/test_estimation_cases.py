@@ -15,6 +15,7 @@ from orthodiff.estimation import cases
 # ------------------------------------------------------------------------ Example 5.9
 
 
+@pytest.mark.thesis
 def test_example_5_9_det_is_minus_sinc_of_t_plus_1_and_p1_converges_where_drem_stalls():
     ts, T = 1e-2, 200.0
     t = np.arange(0, T + ts / 2, ts)
@@ -42,6 +43,7 @@ def test_example_5_9_det_is_minus_sinc_of_t_plus_1_and_p1_converges_where_drem_s
 # ------------------------------------------------------------------------ Example 5.10
 
 
+@pytest.mark.thesis
 @pytest.mark.parametrize("h", [None, 0.3])
 def test_example_5_10_determinants_in_L1_so_no_drem_variant_converges(h):
     d_, w = 0.5, 3.0
@@ -63,6 +65,7 @@ def test_example_5_10_determinants_in_L1_so_no_drem_variant_converges(h):
         np.testing.assert_allclose(e[-1] / theta, np.exp(-1.0), rtol=5e-3)  # stalls at 1/e
 
 
+@pytest.mark.thesis
 def test_example_5_10_algebraic_approach_from_samples():
     d_, w = 0.5, 3.0
     ts = 1e-3
@@ -80,6 +83,7 @@ def test_example_5_10_algebraic_approach_from_samples():
 # ------------------------------------------------------------------------ Example 5.11
 
 
+@pytest.mark.thesis
 def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     ts, h = 1e-3, 0.5
     t = np.arange(0, 4, ts)
@@ -127,6 +131,7 @@ def _int_det2(t_end):
     return a + b
 
 
+@pytest.mark.thesis
 def test_simulation_5_17_gdrem_adapts_theta2_only_after_1_75(sim_5_17):
     t, runs = sim_5_17
     e, rep = runs["gDREM 5"]
@@ -144,6 +149,7 @@ def test_simulation_5_17_gdrem_adapts_theta2_only_after_1_75(sim_5_17):
     np.testing.assert_allclose(e, rep.predicted_error([1.0, 1.0]), atol=1e-12)
 
 
+@pytest.mark.thesis
 def test_simulation_5_17_drem_and_gradient(sim_5_17):
     t, runs = sim_5_17
     e, rep = runs["DREM 5"]
@@ -167,6 +173,7 @@ def test_simulation_5_17_drem_and_gradient(sim_5_17):
 # ------------------------------------------------------------------------ case study 5.3.2
 
 
+@pytest.mark.thesis
 def test_frequency_estimation_noise_free_is_exact():
     out = cases.frequency_case(noise=0.0, gains=(1500.0,))
     w = out["_meta"]["w"]
@@ -182,6 +189,7 @@ def test_frequency_estimation_noise_free_is_exact():
     assert out["Alg. Neq=6"]["windows"] == [23] * 6
 
 
+@pytest.mark.thesis
 def test_frequency_estimation_nrms_table_ordering():
     acc = {}
     for seed in range(5):
@@ -202,6 +210,7 @@ def test_frequency_estimation_nrms_table_ordering():
 # ------------------------------------------------------------------------ case study 5.3.3
 
 
+@pytest.mark.thesis
 def test_flexible_joint_identification_and_validation():
     r = cases.flexible_joint_case()
     assert r["window"] == 24  # thesis: 25 coefficients

@@ -280,6 +280,7 @@ def test_c_header_declares_the_interface():
 # ---------------------------------------------------------------------- cost (thesis counts)
 
 
+@pytest.mark.thesis
 def test_cost_matches_thesis_text_and_section_4_1_3():
     """Thesis (3.11) text and (3.28): a window of L taps needs L multiplications, L - 1
     additions (2L - 1 operations), L coefficients and L past values.  Section 4.1.3: the Jacobi
@@ -295,6 +296,7 @@ def test_cost_matches_thesis_text_and_section_4_1_3():
     assert c1.past_outputs == 0
 
 
+@pytest.mark.thesis
 @pytest.mark.parametrize("L, ops, past", [(28, 55, 28), (55, 109, 55)])
 def test_cost_reproduces_table_3_4_fir_operations(L, ops, past):
     """Table 3.4, rows C, Hermite (window 28) and Laguerre (window 55): 55 and 109 arithmetic

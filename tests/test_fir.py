@@ -113,6 +113,7 @@ def test_midpoint_taps_are_kernel_samples_at_cell_centres():
     assert np.allclose(f.taps, TS * d.kernel_derivative((k + 0.5) * TS, 1), rtol=1e-14)
 
 
+@pytest.mark.thesis
 def test_example_3_7_taps():
     """Example 3.7: alpha = beta = 1, N = 0, first derivative, mid-point rule:
     w_i = 6 (L - 1 - 2 i) / (L^2 T) (times ts from the quadrature, T = L ts)."""

@@ -83,6 +83,7 @@ def test_first_derivative_has_gain_plus_i_w_sign_of_3_16_corrected():
 # ---------------------------------------------------------------------- thesis coefficients
 
 
+@pytest.mark.thesis
 @pytest.mark.parametrize("T,ts,theta", [(1e-2, 1e-3, 0.6), (3e-3, 1e-3, 2.2), (0.5, 0.01, 1.0)])
 def test_example_3_6_bilinear_coefficients(T, ts, theta):
     d = od.Laguerre(alpha=1, N=1, T=T, theta=theta)
@@ -104,6 +105,7 @@ def test_example_3_6_bilinear_coefficients(T, ts, theta):
     assert c.operations == 13
 
 
+@pytest.mark.thesis
 def test_section_4_1_3_coefficients_and_costs():
     T, ts = 2.8e-3, 1e-4
     d = od.Laguerre(alpha=5, N=0, T=T)
@@ -389,6 +391,7 @@ def test_error_norm_against_an_independent_rule():
     assert abs(f.error_norm() - J) < 1e-6
 
 
+@pytest.mark.thesis
 def test_error_norms_of_the_schemes_fig_3_10():
     """Example 3.6 (N = 1, alpha = 1, first derivative), ts = 1 ms, T/ts = 2..20.
 

@@ -37,6 +37,7 @@ def babai_bound(taps, degree, bits):
 # ---------------------------------------------------------------------- Example 3.7
 
 
+@pytest.mark.thesis
 @pytest.mark.parametrize("L", [5, 20, 37])
 def test_example_3_7_reproduced_exactly(L):
     """alpha = beta = 1, N = 0, first derivative: z_k = d1 (f_k - f_{k-L-1})
@@ -74,6 +75,7 @@ def test_example_3_7_reproduced_exactly(L):
 # ---------------------------------------------------------------------- Table 3.4 and 4.1.3
 
 
+@pytest.mark.thesis
 def test_table_3_4_counts():
     """Jacobi alpha = beta = 3, N = 1, first derivative, window 17 samples (Table 3.1)."""
     ts = 2e-4
@@ -90,6 +92,7 @@ def test_table_3_4_counts():
     assert not f.symmetric
 
 
+@pytest.mark.thesis
 def test_section_4_1_3_counts():
     """alpha = beta = 5, N = 0, T = 27.4 ms, ts = 0.1 ms: first and third derivative."""
     ts = 1e-4

@@ -351,6 +351,7 @@ def test_bessel_zeros_integer_and_half_integer_orders():
         spectra.bessel_zeros(1.5, 0)
 
 
+@pytest.mark.thesis
 def test_with_spectral_zero_section_4_1_2():
     d = od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5)
     assert (d.alpha, d.beta, d.N) == (5.0, 5.0, 0)

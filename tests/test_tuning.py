@@ -114,6 +114,7 @@ def test_power_cutoff_of_an_ideal_split():
 # ----------------------------------------------------------------------------- (3.30)
 
 
+@pytest.mark.thesis
 def test_laguerre_solves_330(sig, lag):
     assert isinstance(lag, AutotuneResult)
     assert lag.kappa_cost < 1e-5  # the thesis' level: "always below 1e-5"
@@ -237,6 +238,7 @@ def test_local_solutions_are_reported(sig):
         assert s["objective_vs_chosen"] >= -1e-9  # the chosen point is the best one found
 
 
+@pytest.mark.thesis
 def test_family_all_table_and_json(sig):
     r = autotune(sig.y, sig.ts, order=1, family="all", search=FAST)
     assert isinstance(r, AutotuneComparison)
