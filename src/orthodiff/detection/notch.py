@@ -32,13 +32,12 @@ from .._format import register
 from .._validation import (
     NAN_POLICIES,
     as_float_array,
-    check_axis,
     check_choice,
     check_positive,
     warn,
 )
 from ..discrete.analysis import error_norm_of_responses
-from ..discrete.base import Cost, DiscreteFilter
+from ..discrete.base import Cost, DiscreteFilter, signal_along_axis
 
 __all__ = ["NotchFilter", "NotchStream"]
 
@@ -309,11 +308,7 @@ class NotchFilter(DiscreteFilter):
         (True, True)
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
-        y = as_float_array("y", y)
-        if y.ndim == 0:
-            raise ValueError("y must be an array with at least one dimension")
-        axis = check_axis(axis, y.ndim)
-        x = np.moveaxis(y, axis, -1)
+        x, axis = signal_along_axis(y, axis)
         bad = ~np.isfinite(x)
         if bad.any() and nan_policy == "raise":
             raise ValueError(
