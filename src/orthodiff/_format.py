@@ -13,7 +13,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 from typing import Any
@@ -318,6 +317,8 @@ def dumps(d: dict, **kwargs) -> str:
     ...
     ValueError: Out of range float values are not JSON compliant...
     """
+    import json
+
     return json.dumps(d, allow_nan=False, **kwargs)
 
 
@@ -348,6 +349,8 @@ def loads(s) -> Any:
     ...
     ValueError: not valid JSON: Expecting property name enclosed in double quotes: ...
     """
+    import json
+
     try:
         return json.loads(s)
     except (TypeError, json.JSONDecodeError) as exc:

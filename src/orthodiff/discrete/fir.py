@@ -26,7 +26,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-from .._c99 import c_comment, c_double_rows, check_c_name
 from .._format import FORMAT_VERSION, check_type, register, require
 from .._validation import (
     NAN_POLICIES,
@@ -278,6 +277,8 @@ class FIRFilter(DiscreteFilter):
         >>> sorted(src), "double djac_step(djac_state *s, double x);" in src["djac.h"]
         (['djac.c', 'djac.h'], True)
         """
+        from .._c99 import check_c_name
+
         return _fir_c(self, check_c_name(name))
 
     def __repr__(self) -> str:
@@ -631,6 +632,8 @@ def design_fir(
 
 
 def _fir_c(fir: FIRFilter, name: str) -> dict[str, str]:
+    from .._c99 import c_comment, c_double_rows
+
     taps = fir.taps
     L = int(taps.size)
     M = name.upper()

@@ -10,7 +10,6 @@ from scipy import special
 
 from .._format import register
 from .._validation import check_int, check_order, check_positive, check_real
-from . import jacobi_fourier as jf
 from .base import Differentiator, _check_N, _finite_freqs
 
 
@@ -267,6 +266,8 @@ class Jacobi(Differentiator):
         >>> bool(abs(d.frequency_response([1000.0])[0]) < 1e-12)
         True
         """
+        from . import jacobi_fourier as jf
+
         w_zero = check_positive("w_zero", w_zero)
         k = check_int("k", k, 1)
         alpha = check_real("alpha", alpha)
@@ -303,6 +304,8 @@ class Jacobi(Differentiator):
         >>> [round(float(z), 6) for z in d.spectral_zeros(2)]
         [6.283185, 12.566371]
         """
+        from . import jacobi_fourier as jf
+
         if self.alpha != self.beta or self.N != 0:
             raise ValueError(
                 f"{self!r}: spectral zeros exist in closed form for Jacobi differentiators with "
@@ -358,6 +361,8 @@ class Jacobi(Differentiator):
         return dict(alpha=self.alpha, beta=self.beta, N=self.N, T=self.T, theta=th)
 
     def _norm2_log(self, m):
+        from . import jacobi_fourier as jf
+
         return jf.norm2_log(self.alpha, self.beta, m)
 
     def _poly(self, m, x):
@@ -494,9 +499,13 @@ class Jacobi(Differentiator):
     def _frequency_response0(self, w):
         # Relative accuracy also in the stop band: window-end (steepest-descent) integrals,
         # saddle-point polygons and Gauss-Jacobi quadrature, see families.jacobi_fourier.
+        from . import jacobi_fourier as jf
+
         return jf.frequency_response(self.alpha, self.beta, self.theta, self.N, self.T, w)
 
     def _moment_ratio(self, w):
+        from . import jacobi_fourier as jf
+
         p = (self.alpha, self.beta, self.theta, self.N, self.T)
         return jf.first_moment_transform(*p, w) / jf.frequency_response(*p, w)
 
