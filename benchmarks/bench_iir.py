@@ -81,7 +81,7 @@ def main(n: int = 10_000_000) -> None:
     for order in (1, 3):
         sos = d.to_iir(ts, order=order)
         direct = sos.with_form("direct")
-        svf = d.state_variable_filter(ts, max_order=order)
+        svf = d.state_variable_filter(ts, order=order)
         fir = d.discretize(ts, order=order)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

@@ -22,7 +22,7 @@ import warnings
 import numpy as np
 
 import orthodiff as od
-from orthodiff.discrete.recursive import QuantisationWarning
+from orthodiff.discrete.recursive import QuantizationWarning
 
 CASES = [
     # label, alpha, beta, N, order, L, ts, kwargs
@@ -98,7 +98,7 @@ def main(n: int = 10_000_000) -> None:
         d = od.Jacobi(alpha=a, beta=b, N=N, T=L * ts)
         fir = d.discretize(ts, order=order)
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", QuantisationWarning)
+            warnings.simplefilter("ignore", QuantizationWarning)
             f = d.to_recursive(ts, order=order, **kw)
         ib = f.input_bits
         x = rng.integers(-(2 ** (ib - 1)), 2 ** (ib - 1), n)
