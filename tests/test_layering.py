@@ -243,6 +243,25 @@ def test_module_level_imports_have_no_cycle():
     assert cycle == []
 
 
+def test_leaf_helpers_import_only_leaf_helpers():
+    def rule(mod, target, name, local, func):
+        if mod in LEAVES and target != "argparse" and target not in LEAVES:
+            return "a leaf helper is a leaf: it imports no other orthodiff module"
+        return None
+
+    assert _violations(rule) == []
+
+
+def test_nothing_imports_the_command_line():
+    def rule(mod, target, name, local, func):
+        if _within(target, "orthodiff.cli") and not _within(mod, "orthodiff.cli") and \
+                mod != "orthodiff":
+            return "the command line is the top layer; nothing below imports it"
+        return None
+
+    assert _violations(rule) == []
+
+
 def test_only_the_cli_package_uses_argparse():
     def rule(mod, target, name, local, func):
         if target == "argparse" and not _within(mod, "orthodiff.cli"):

@@ -492,9 +492,6 @@ def test_public_names_and_the_deprecated_module():
     with pytest.warns(DeprecationWarning, match="orthodiff.tuning"):
         importlib.reload(shim)
     assert shim.autotune is autotune and shim.KAPPA_RISK_FACTORS is KAPPA_RISK_FACTORS
-    from orthodiff.cli import tune as cli_tune_module
-
-    assert shim.cli_tune is cli_tune_module.cli_tune
     with pytest.raises(AttributeError):
         shim._Problem  # noqa: B018
 

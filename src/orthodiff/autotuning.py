@@ -48,21 +48,8 @@ __all__ = [
     "suggest_kappa",
     "derivative_risk",
     "KAPPA_RISK_FACTORS",
-    "add_tune_arguments",  # noqa: F822 - served by __getattr__ from orthodiff.cli.tune
-    "cli_tune",  # noqa: F822
-    "cmd_tune",  # noqa: F822
 ]
-
-_CLI = ("add_tune_arguments", "cli_tune", "cmd_tune")
 
 warnings.warn("orthodiff.autotuning is deprecated: import from orthodiff.tuning (autotune, "
               "kappa_p, ...) or orthodiff.cli.tune (the 'orthodiff tune' command)",
               DeprecationWarning, stacklevel=2)
-
-
-def __getattr__(name: str):
-    if name in _CLI:
-        from .cli import tune
-
-        return getattr(tune, name)
-    raise AttributeError(f"module 'orthodiff.autotuning' has no attribute {name!r}")
