@@ -25,7 +25,31 @@ from hypothesis import strategies as st
 import orthodiff as od
 from orthodiff.discrete.base import Cost, DiscreteFilter
 
+
+def _variants():
+    """Realisations beyond the golden cases: the other forms and options of each slice."""
+    import warnings
+
+    from orthodiff.detection import NotchFilter
+    from orthodiff.discrete.svf import HighGainDifferentiator
+
+    lag = od.Laguerre(alpha=3, N=2, T=7e-3, theta=0.4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return {
+            "iir_direct_zoh": lag.to_iir(1e-3, order=1, method="zoh").with_form("direct"),
+            "iir_prewarp": lag.to_iir(1e-3, order=2, prewarp=200.0),
+            "svf_zoh": od.Laguerre(alpha=3, N=1, T=1e-2, theta=0.5).state_variable_filter(
+                1e-3, order=2, method="zoh"),
+            "svf_high_gain": HighGainDifferentiator(n=3, T=1e-2).discretize(1e-3),
+            "fir_custom": od.FIRFilter(taps=[0.1, 1 / 3, -2e-300, 7.0], ts=1e-3, order=0,
+                                       delay=1.5e-3),
+            "notch_plain": NotchFilter(w0=300.0, Q=5.0, ts=1e-3, prewarp=None),
+        }
+
+
 REALISATIONS = {k: v for k, v in cases().items() if not k.startswith("design_")}
+REALISATIONS.update(_variants())
 GCC = shutil.which("gcc")
 
 
@@ -55,7 +79,7 @@ def test_every_realisation_is_in_the_contract():
     assert kinds == {"FIRFilter", "IIRFilter", "StateVariableFilter", "RecursiveJacobi",
                      "NotchFilter"}
     methods = {f.method for f in REALISATIONS.values() if isinstance(f, od.FIRFilter)}
-    assert methods == {"midpoint", "trapezoidal", "zoh", "foh"}
+    assert methods == {"midpoint", "trapezoidal", "zoh", "foh", "custom"}
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
@@ -64,8 +88,13 @@ def test_interface(name):
     assert isinstance(f, DiscreteFilter)
     c = f.cost()
     assert isinstance(c, Cost) and c.operations > 0 and c.storage > 0
-    J = f.error_norm()
-    assert isinstance(J, float) and not math.isnan(J) and J < 0
+    if f.differentiator is None and not hasattr(f, "continuous_delays") and \
+            not hasattr(f, "continuous_delay"):
+        with pytest.raises(ValueError, match="parent"):  # custom taps: nothing to compare with
+            f.error_norm()
+    else:
+        J = f.error_norm()
+        assert isinstance(J, float) and not math.isnan(J) and J < 0
     assert f.delay_samples == pytest.approx(f.delay / f.ts)
     y = _signal(f, _length(f))
     out = f.apply(y)
@@ -178,5 +207,7 @@ def test_the_error_norm_function_and_method_agree(name):
     """od.error_norm(f) is f.error_norm() for every realisation (the notch and the
     state-variable filter define J their own way; the others against their parent design)."""
     f = REALISATIONS[name]
+    if name == "fir_custom":
+        pytest.skip("custom taps have no continuous parent")
     assert od.error_norm(f) == f.error_norm()
     assert od.error_norm(f, db=False) == pytest.approx(10 ** (f.error_norm() / 10), rel=1e-12)

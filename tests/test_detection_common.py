@@ -285,18 +285,12 @@ def test_notch_apply_axis_and_errors():
         NotchFilter(W0, 0.0, TS)
 
 
-def test_notch_json_round_trip():
-    f = NotchFilter(W0, Q, TS)
-    g = NotchFilter.from_dict(f.to_dict())
-    np.testing.assert_array_equal(g.b, f.b)
-    bad = f.to_dict()
+def test_notch_from_dict_refuses_inconsistent_coefficients():
+    """The round trip itself is in tests/test_contract.py."""
+    bad = NotchFilter(W0, Q, TS).to_dict()
     bad["b"] = [1.0, 0.0, 1.0]
     with pytest.raises(ValueError, match="does not match"):
         NotchFilter.from_dict(bad)
-    from orthodiff import export
-
-    h = export.from_json(f.to_json())
-    np.testing.assert_array_equal(h.a, f.a)
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc is not installed")

@@ -25,7 +25,6 @@ from orthodiff.discrete.iir import (
     laguerre_h,
     laguerre_tf,
 )
-from orthodiff.export import from_json
 
 GCC = shutil.which("gcc")
 
@@ -474,19 +473,8 @@ def test_stream_nan_reset_and_state():
 # ---------------------------------------------------------------------- export
 
 
-def test_json_round_trip_is_exact():
-    d = od.Laguerre(alpha=3, N=2, T=7e-3, theta=0.4)
-    for f in (d.to_iir(1e-3, order=2), d.to_iir(1e-3, order=1, method="zoh").with_form("direct"),
-              d.to_iir(1e-3, order=1, prewarp=200.0)):
-        g = from_json(f.to_json())
-        assert isinstance(g, IIRFilter)
-        assert np.array_equal(g.sos, f.sos) and np.array_equal(g.b, f.b)
-        assert np.array_equal(g.a, f.a) and np.array_equal(g.zeros, f.zeros)
-        assert (g.delay, g.method, g.form, g.prewarp, g.order) == (
-            f.delay, f.method, f.form, f.prewarp, f.order)
-        assert g.differentiator == f.differentiator
-        y = np.sin(np.arange(64) * 0.1)
-        assert np.array_equal(g.apply(y), f.apply(y))
+def test_from_dict_names_the_missing_entry():
+    """The round trip itself is in tests/test_contract.py (every realisation and form)."""
     with pytest.raises(ValueError, match="sos"):
         IIRFilter.from_dict({"type": "iir", "b": [1.0], "a": [1.0], "ts": 1.0, "order": 0,
                              "delay": 0.0})

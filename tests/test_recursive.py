@@ -401,20 +401,12 @@ def test_stream_reset_history_and_counts():
 # ---------------------------------------------------------------------- export
 
 
-def test_json_round_trip():
-    from orthodiff.export import from_json
-
+def test_json_holds_exact_integers():
+    """The round trip itself is in tests/test_contract.py; here: the taps are JSON integers."""
     ts = 2e-4
     f = od.Jacobi(alpha=3, beta=3, N=1, T=17 * ts).to_recursive(ts, order=1, lsb=1e-3)
-    s = f.to_json()
-    d = json.loads(s)
+    d = json.loads(f.to_json())
     assert d["type"] == "recursive" and all(isinstance(v, int) for v in d["integer_taps"])
-    g = from_json(s)
-    assert isinstance(g, RecursiveJacobi)
-    assert g.integer_taps == f.integer_taps and g.scale == f.scale and g.lsb == f.lsb
-    assert g.differentiator == f.differentiator
-    y = counts(100) * 1e-3
-    assert np.array_equal(g.apply(y), f.apply(y), equal_nan=True)
     assert RecursiveJacobi.from_dict(f.to_dict()).numerator == f.numerator
 
 

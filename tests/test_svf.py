@@ -16,8 +16,7 @@ from scipy import integrate
 import orthodiff as od
 from orthodiff.discrete import iir
 from orthodiff.discrete.iir import laguerre_h, laguerre_state_space
-from orthodiff.discrete.svf import HighGainDifferentiator, StateVariableFilter
-from orthodiff.export import from_json
+from orthodiff.discrete.svf import HighGainDifferentiator
 
 GCC = shutil.which("gcc")
 
@@ -205,21 +204,6 @@ def test_stream_any_chunking_equals_apply(cuts, steps, initial):
     out = np.concatenate(pieces, axis=1)
     scale = np.max(np.abs(ref), axis=1, keepdims=True)
     assert np.all(np.abs(out - ref) <= 1e-12 * scale)
-
-
-def test_json_round_trip():
-    d = od.Laguerre(alpha=3, N=1, T=1e-2, theta=0.5)
-    s = quiet(d.state_variable_filter, 1e-3, order=2, method="zoh")
-    g = from_json(s.to_json())
-    assert isinstance(g, StateVariableFilter)
-    for k in "ABCD":
-        assert np.array_equal(getattr(g, k), getattr(s, k))
-    assert g.orders == s.orders and g.delays == s.delays and g.differentiator == d
-    y = np.cos(np.arange(80) * 0.1)
-    assert np.array_equal(g.apply(y), s.apply(y))
-    hg = HighGainDifferentiator(n=3, T=1e-2).discretize(1e-3)
-    g2 = from_json(hg.to_json())
-    assert np.array_equal(g2.A, hg.A) and g2.differentiator is None
 
 
 @pytest.mark.skipif(GCC is None, reason="gcc not available")
