@@ -1,5 +1,4 @@
-"""Readers for CWRU / FEMTO / Parquet files, the anti-aliasing inversion (3.3.2) and the
-command functions."""
+"""orthodiff.detection.readers: CWRU .mat, FEMTO/PRONOSTIA CSV and Parquet records."""
 
 from __future__ import annotations
 
@@ -9,14 +8,10 @@ import numpy as np
 import pytest
 from scipy.io import savemat
 
-import orthodiff as od
-from orthodiff.cli.detection import SIMULATE_CHOICES, bearing_fit, bearing_monitor, collision
+from orthodiff.cli.detection import bearing_fit, bearing_monitor
 from orthodiff.detection import (
     BearingSimulator,
     VibrationRecord,
-    fit_bearing_model,
-    invert_filter,
-    rc_case_study,
 )
 from orthodiff.detection.readers import (
     read_cwru,
@@ -135,72 +130,3 @@ def test_parquet_files_of_the_hz_version_still_read(tmp_path):
 def test_read_record_dispatch_errors(tmp_path):
     with pytest.raises(ValueError, match="extension"):
         read_record(tmp_path / "x.wav")
-
-
-# ---------------------------------------------------------------------- anti-aliasing
-
-
-def test_inversion_is_exact_on_polynomial_input():
-    # u = quadratic through tau y' + y = u has the quadratic particular solution
-    ts, tau = 8e-4, 8.2e-3
-    t = np.arange(400) * ts
-    c = (1.0, -2.0, 3.0)
-    u = c[0] + c[1] * t + c[2] * t**2
-    y = u - tau * (c[1] + 2 * c[2] * t) + 2 * tau**2 * c[2]  # tau y' + y = u exactly
-    d = od.Jacobi(alpha=5, beta=5, N=1, T=8.8e-3)
-    rec = invert_filter([1.0, tau], y, ts, d, normalize="doe")
-    ok = np.isfinite(rec.u)
-    tt = t[ok] - rec.delay
-    np.testing.assert_allclose(rec.u[ok], c[0] + c[1] * tt + c[2] * tt**2, atol=1e-7)
-    du = invert_filter([1.0, tau], y, ts, d, m=1, normalize="doe")
-    np.testing.assert_allclose(du.u[ok][5:], c[1] + 2 * c[2] * tt[5:], atol=1e-4)
-
-
-@pytest.mark.thesis
-def test_rc_case_study_table_3_7():
-    lag = rc_case_study("laguerre")
-    jac = rc_case_study("jacobi", noise_std=0.01)
-    assert jac["window"] == 11  # Table 3.7
-    assert round(jac["delay_samples"]) == 3 and round(lag["delay_samples"]) == 2
-    assert lag["delay_samples"] < jac["delay_samples"]  # the Laguerre design is faster
-    for r in (lag, jac):
-        assert r["rms_error"] < 0.1 * r["rms_error_raw_output"]
-
-
-def test_inversion_errors():
-    d = od.Jacobi(alpha=5, beta=5, N=1, T=8.8e-3)
-    with pytest.raises(ValueError, match="non-zero"):
-        invert_filter([0.0, 0.0], np.zeros(100), 8e-4, d)
-    with pytest.raises(ValueError, match="family"):
-        rc_case_study("hermite")
-    with pytest.raises(ValueError):
-        invert_filter([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], np.zeros(100), 8e-4, d)
-
-
-# ---------------------------------------------------------------------- commands
-
-
-def test_collision_command_both_designs():
-    for design in ("jacobi", "laguerre-notch"):
-        out = collision(0.03, design, calibration_seconds=3.0)
-        assert out["detected"]
-        assert abs(out["t_collision_estimate"] - out["t_collision"]) < 2e-3  # noise at 3 cm
-        json.dumps(out)
-
-
-def test_monitor_command_on_simulator(tmp_path):
-    m = tmp_path / "m.json"
-    bearing_fit(out=m)
-    verdicts = {s: bearing_monitor(model=m, simulate=s, duration=1.5)["verdict"]
-                for s in SIMULATE_CHOICES}
-    assert verdicts == {"healthy": "healthy", "outer-race": "fault", "inner-race": "fault",
-                        "ball": "fault"}
-    with pytest.raises(ValueError, match="simulate"):
-        bearing_monitor(model=m, simulate="cage")
-
-
-def test_identify_needs_matching_rate_from_files(tmp_path):
-    y = SIM.simulate(0.5, seed=0).channel()
-    m = fit_bearing_model(y[:3000], 1 / 12000, rpm=1797).calibrate(y[3000:])
-    with pytest.raises(ValueError, match="does not match"):
-        m.monitor(y, ts=1 / 48000)

@@ -1,4 +1,5 @@
-"""Thresholds, notch filter and linear residuals of orthodiff.detection."""
+"""orthodiff.detection.notch: the prewarped notch filter of 4.1.3 (coefficients, error norm,
+streaming, export)."""
 
 from __future__ import annotations
 
@@ -10,87 +11,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy import signal, stats
+from scipy import signal
 
-import orthodiff as od
-from orthodiff.detection import (
-    GaussianThreshold,
-    LinearResidual,
-    NotchFilter,
-    ResidualTerm,
-)
-
-# ---------------------------------------------------------------------- thresholds
-
-
-@pytest.mark.thesis
-def test_k_for_false_alarm_matches_thesis_numbers():
-    # 4.1.2: k = 5 gives "less than 0.6e-4 %" (two-sided 5.7e-7)
-    assert GaussianThreshold.k_for(5.733e-7, "two") == pytest.approx(5.0, abs=1e-3)
-    # 4.2.3: k = 3 and 4 leave 99.73 % and 99.99 % (two-sided) inside
-    assert GaussianThreshold.k_for(1 - 0.9973, "two") == pytest.approx(3.0, abs=2e-3)
-    assert GaussianThreshold.k_for(6.334e-5, "two") == pytest.approx(4.0, abs=1e-3)
-    assert GaussianThreshold.k_for(stats.norm.sf(4.0), "upper") == pytest.approx(4.0)
-
-
-def test_fit_recovers_gaussian_and_false_alarm_rate():
-    rng = np.random.default_rng(0)
-    th = GaussianThreshold.fit(rng.normal(2.0, 3.0, 200_000), false_alarm=0.01)
-    assert th.mean == pytest.approx(2.0, abs=0.03)
-    assert th.std == pytest.approx(3.0, rel=0.01)
-    assert th.k == pytest.approx(stats.norm.isf(0.005))
-    rate = th.false_alarm_rate(rng.normal(2.0, 3.0, 200_000))
-    assert 0.005 < rate < 0.02  # within a factor of two of the design
-    up = GaussianThreshold.fit(rng.normal(size=200_000), false_alarm=0.01, sided="upper")
-    assert 0.005 < up.false_alarm_rate(rng.normal(size=200_000)) < 0.02
-    assert not up.exceeds([-10.0])[0] and th.exceeds([-100.0])[0]
-
-
-def test_fit_ignores_warmup_nans_and_reports():
-    x = np.r_[np.full(50, np.nan), np.random.default_rng(1).normal(size=1000)]
-    th = GaussianThreshold.fit(x, k=5)
-    assert th.n_samples == 1000
-    assert th.first_alarm(np.r_[0.0, 0.0, 10.0]) == 2
-    assert th.first_alarm(np.zeros(3)) is None
-    assert GaussianThreshold.from_dict(th.to_dict()) == th
-
-
-def test_cdf_comparison_distinguishes_gaussian_from_uniform():
-    rng = np.random.default_rng(2)
-    g = rng.normal(size=20_000)
-    u = rng.uniform(-1, 1, 20_000)
-    cg = GaussianThreshold.fit(g, k=5).cdf_comparison(g)
-    cu = GaussianThreshold.fit(u, k=5).cdf_comparison(u)
-    assert cg.ks_statistic < 0.015 < 0.04 < cu.ks_statistic
-    assert cg.x.size <= 400 and np.all(np.diff(cg.empirical) >= 0)
-
-
-def test_cdf_plot_draws_two_lines():
-    mpl = pytest.importorskip("matplotlib")
-    mpl.use("Agg")
-    x = np.random.default_rng(3).normal(size=1000)
-    ax = GaussianThreshold.fit(x, k=5).cdf_comparison(x).plot()
-    assert len(ax.lines) == 2
-
-
-@pytest.mark.parametrize(
-    "kwargs",
-    [dict(k=5, false_alarm=0.01), dict(), dict(k=5, sided="left"), dict(false_alarm=1.5)],
-)
-def test_threshold_bad_arguments(kwargs):
-    with pytest.raises(ValueError):
-        GaussianThreshold.fit(np.random.default_rng(0).normal(size=500), **kwargs)
-
-
-def test_threshold_bad_data():
-    with pytest.raises(ValueError, match="constant"):
-        GaussianThreshold.fit(np.ones(500), k=5)
-    with pytest.raises(ValueError, match="finite samples"):
-        GaussianThreshold.fit(np.ones(10), k=5)
-
-
-# ---------------------------------------------------------------------- notch
-
+from orthodiff.detection import NotchFilter
 
 W0, Q, TS = 946.1, 30.0, 1e-4
 
@@ -315,90 +238,3 @@ def test_notch_c_export_matches_python(tmp_path):
     got = np.array([float(v) for v in out.stdout.split()])
     np.testing.assert_allclose(got, f.apply(x, nan_policy="propagate"), rtol=1e-12,
                                atol=1e-12, equal_nan=True)
-
-
-# ---------------------------------------------------------------------- residuals
-
-
-def _pair(T=5e-3, ts=1e-4):
-    d = od.Jacobi(alpha=3, beta=3, N=0, T=T)
-    return d.discretize(ts, order=1), d.discretize(ts, order=2)
-
-
-def test_residual_annihilates_consistent_signals():
-    f1, f2 = _pair()
-    res = LinearResidual([ResidualTerm(f2, 2.0, "y"), ResidualTerm(f1, -2.0, "v")])
-    t = np.arange(500) * 1e-4
-    y = 3 * t**2 - t + 7
-    r = res.apply(y=y, v=6 * t - 1)
-    assert np.all(np.isnan(r[: res.warmup]))
-    np.testing.assert_allclose(r[res.warmup :], 0.0, atol=1e-8)
-    assert res.inputs == ("y", "v")
-
-
-@settings(max_examples=15, deadline=None)
-@given(cuts=st.lists(st.integers(0, 400), max_size=5))
-def test_residual_stream_equals_batch_with_notch_and_offset(cuts):
-    f1, f2 = _pair()
-    res = LinearResidual([ResidualTerm(f2, 4.0, "y"), ResidualTerm(f1, -1.0, "F")],
-                         post=NotchFilter(W0, Q, 1e-4), remove_offset=True)
-    rng = np.random.default_rng(7)
-    y, F = rng.normal(size=400) + 3.0, rng.normal(size=400) - 40.0
-    ref = res.apply(y, F)
-    s = res.stream()
-    parts, prev = [], 0
-    for c in sorted(cuts) + [400]:
-        parts.append(s.process(y[prev:c], F[prev:c]))
-        prev = c
-    np.testing.assert_allclose(np.concatenate(parts), ref, rtol=1e-10, atol=1e-9,
-                               equal_nan=True)
-
-
-def test_residual_combine_gives_one_fir_equal_to_sum():
-    d = od.Jacobi(alpha=5, beta=5, N=0, T=2e-3)
-    fl = [d.discretize(1e-4, order=i) for i in range(3)]
-    terms = [ResidualTerm(f, g, "y") for f, g in zip(fl, (2.0, -1.0, 0.5))]
-    sep = LinearResidual(terms)
-    comb = LinearResidual(terms, combine=True)
-    assert len(comb.terms) == 1 and comb.cost().operations < sep.cost().operations
-    y = np.random.default_rng(8).normal(size=300)
-    np.testing.assert_allclose(comb.apply(y), sep.apply(y), rtol=1e-10, equal_nan=True)
-
-
-def test_residual_errors():
-    f1, f2 = _pair()
-    g = od.Jacobi(alpha=3, beta=3, N=0, T=8e-3).discretize(1e-4, order=1)
-    with pytest.raises(ValueError, match="delay"):
-        LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(g, 1.0, "F")])
-    h = od.Jacobi(alpha=3, beta=3, N=0, T=5e-3).discretize(2e-4, order=1)
-    with pytest.raises(ValueError, match="sampling period"):
-        LinearResidual([ResidualTerm(f1, 1.0, "y"), ResidualTerm(h, 1.0, "F")])
-    res = LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(f1, -1.0, "F")])
-    with pytest.raises(ValueError, match="same shape"):
-        res.apply(np.zeros(100), np.zeros(99))
-    with pytest.raises(ValueError, match="expected 2"):
-        res.apply(np.zeros(100))
-    with pytest.raises(ValueError, match="DiscreteFilter"):
-        ResidualTerm("not a filter")
-
-
-def test_linear_residual_is_a_residual_generator_not_a_filter():
-    """LinearResidual has several named inputs: it is documented as a residual generator
-    with its own small interface, and refuses to be used where a filter is expected."""
-    from orthodiff.discrete.base import DiscreteFilter
-
-    f1, f2 = _pair()
-    res = LinearResidual([ResidualTerm(f2, 1.0, "y"), ResidualTerm(f1, -1.0, "F")])
-    assert not isinstance(res, DiscreteFilter)
-    for attr in ("frequency_response", "error_norm", "to_c", "to_dict", "order",
-                 "differentiator"):
-        assert not hasattr(res, attr), attr
-    # its own interface
-    assert res.inputs == ("y", "F") and res.ts == f1.ts and res.delay == f1.delay
-    assert res.cost().operations == f1.cost().operations + f2.cost().operations + 1
-    y = np.random.default_rng(9).normal(size=300)
-    np.testing.assert_array_equal(res(y, y), res.apply(F=y, y=y))
-    with pytest.raises(ValueError, match="DiscreteFilter"):
-        ResidualTerm(res)
-    with pytest.raises(ValueError, match="DiscreteFilter"):
-        LinearResidual([ResidualTerm(f1)], post=res)
