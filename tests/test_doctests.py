@@ -18,6 +18,7 @@ import doctest
 import importlib
 import pkgutil
 import sys
+import warnings
 
 import pytest
 
@@ -132,9 +133,18 @@ def run_doctests(name):
     return sum(len(t.examples) for t in tests), runner, "".join(report)
 
 
+#: Deprecated modules whose import warns by design.
+DEPRECATED_MODULES = {"orthodiff.autotuning"}
+
+
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
-    found, runner, report = run_doctests(name)
+    """Every example passes, and none uses a deprecated name without saying so (an example
+    that shows a deprecated alias records its warning with ``warnings.catch_warnings``)."""
+    with warnings.catch_warnings():
+        if name not in DEPRECATED_MODULES:
+            warnings.simplefilter("error", DeprecationWarning)
+        found, runner, report = run_doctests(name)
     if runner.missing and runner.other_failures == 0:
         _skip_for(sorted(runner.missing)[0], f"an example of {name}")
     assert runner.failures == 0, f"{runner.failures} failing example(s) in {name}:\n{report}"
