@@ -9,10 +9,10 @@ filter (``d.discretize``), an IIR or state-variable filter (Laguerre ``d.to_iir`
 ``d.state_variable_filter``) or a recursive integer filter (Jacobi ``d.to_recursive``).
 :func:`differentiate` does it all in one call.
 
-The core (families, FIR filters, ``design``/``differentiate``, ``examples``, ``metrics``) is
-imported eagerly; the other realisations, analysis, applications and plotting load on first
-use (``od.IIRFilter``, ``od.spectra``, ``od.tuning``, ``od.estimation``, ``od.detection``,
-``od.plotting``, ...).
+The core (families, ``design``/``differentiate``, ``examples``, ``metrics``) is imported
+eagerly; the realisations (FIR included), analysis, applications and plotting load on first
+use (``od.FIRFilter``, ``od.IIRFilter``, ``od.spectra``, ``od.tuning``, ``od.estimation``,
+``od.detection``, ``od.plotting``, ...).
 
 Examples
 --------
@@ -35,7 +35,6 @@ import importlib
 from . import examples, metrics
 from ._validation import OrthodiffWarning, TruncationWarning, WindowRoundingWarning
 from .api import FAMILIES, design, differentiate
-from .discrete.fir import FIRFilter
 from .families import Differentiator, Hermite, Jacobi, Laguerre
 
 Legendre = Jacobi.legendre
@@ -59,6 +58,7 @@ _LAZY_NAMES = {
     "kappa_p": ("orthodiff.tuning", "kappa_p"),
     "error_norm": ("orthodiff.discrete.analysis", "error_norm"),
     "from_json": ("orthodiff.export", "from_json"),
+    "FIRFilter": ("orthodiff.discrete.fir", "FIRFilter"),
     "FIRStream": ("orthodiff.discrete.fir", "FIRStream"),
     "IIRFilter": ("orthodiff.discrete.iir", "IIRFilter"),
     "IIRDesignWarning": ("orthodiff.discrete.iir", "IIRDesignWarning"),
@@ -95,7 +95,6 @@ __all__ = [
     "FAMILIES",
     "Chebyshev",
     "Differentiator",
-    "FIRFilter",
     "Gegenbauer",
     "Hermite",
     "Jacobi",
