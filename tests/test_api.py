@@ -8,13 +8,12 @@ import pytest
 import orthodiff as od
 
 
-@pytest.mark.parametrize("theta", ["min-delay", "delay-free", 0.3])
-@pytest.mark.parametrize("N", [0, 1, 2])
-def test_hermite_design_meets_the_requested_cutoff(theta, N):
+@pytest.mark.parametrize("N, theta", [(0, "min-delay")] + [
+    (N, theta) for N in (1, 2) for theta in ("min-delay", "delay-free", 0.3)])
+def test_hermite_design_meets_the_requested_cutoff(N, theta):
     """With the default centre mu = Hermite.default_mu(T), the realised -3 dB cutoff is the one
-    asked for, whatever theta (a delay-free theta = mu / T moves with mu)."""
-    if N == 0 and theta != "min-delay":
-        pytest.skip("N = 0 has only the min-delay evaluation point")
+    asked for, whatever theta (a delay-free theta = mu / T moves with mu; N = 0 has only the
+    min-delay evaluation point)."""
     d = od.design("hermite", cutoff=1000.0, N=N, theta=theta, order=1)
     assert d.cutoff == pytest.approx(1000.0, rel=1e-9)
     assert d.mu == pytest.approx(od.Hermite.default_mu(d.T, N, 1), rel=1e-12)

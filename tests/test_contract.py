@@ -207,7 +207,10 @@ def test_the_error_norm_function_and_method_agree(name):
     """od.error_norm(f) is f.error_norm() for every realisation (the notch and the
     state-variable filter define J their own way; the others against their parent design)."""
     f = REALISATIONS[name]
-    if name == "fir_custom":
-        pytest.skip("custom taps have no continuous parent")
+    if name == "fir_custom":  # custom taps have no continuous parent: both refuse alike
+        for fn in (od.error_norm, type(f).error_norm):
+            with pytest.raises(ValueError, match="no continuous parent"):
+                fn(f)
+        return
     assert od.error_norm(f) == f.error_norm()
     assert od.error_norm(f, db=False) == pytest.approx(10 ** (f.error_norm() / 10), rel=1e-12)
