@@ -511,3 +511,18 @@ def test_cost_is_a_deprecated_name_of_kappa_cost(sig):
     with pytest.warns(DeprecationWarning, match="kappa_cost"):
         assert r.cost == r.kappa_cost < 1e-5
     assert "cost" not in r.to_dict() and r.to_dict()["kappa_cost"] == r.kappa_cost
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(j_max="x"), "j_max='x' must be a real number"),
+    (dict(kn_max=float("nan")), "kn_max=nan must be finite"),
+    (dict(group_delay_band=(1.0,)), "must be a pair"),
+    (dict(group_delay_band=(5.0, 1.0)), "0 <= w1 < w2"),
+    (dict(disturbances=[(100.0, "a")]), "max_db='a'"),
+    (dict(group_delay_weights=("a", 1)), "group_delay_weights='a'"),
+])
+def test_constraints_name_the_bad_value(kw, match):
+    from orthodiff.tuning import Constraints
+
+    with pytest.raises(ValueError, match=match):
+        Constraints(**kw)

@@ -9,10 +9,9 @@ tuner.  ``dataclasses.replace`` derives a variant: ``replace(SearchOptions(), se
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields, replace
 
-from .._validation import check_choice, check_int, check_positive, warn
+from .._validation import check_choice, check_int, check_positive, check_real, warn
 
 __all__ = [
     "PREFER",
@@ -65,7 +64,7 @@ class Constraints:
     >>> Constraints(j_max=float("inf"))
     Traceback (most recent call last):
     ...
-    ValueError: j_max=inf and kn_max=-50.0 must be finite (dB)
+    ValueError: j_max=inf must be finite
     """
 
     j_max: float = -60.0
@@ -77,9 +76,7 @@ class Constraints:
     integer_alpha: bool = False
 
     def __post_init__(self):
-        j_max, kn_max = float(self.j_max), float(self.kn_max)
-        if not (math.isfinite(j_max) and math.isfinite(kn_max)):
-            raise ValueError(f"j_max={j_max!r} and kn_max={kn_max!r} must be finite (dB)")
+        j_max, kn_max = check_real("j_max", self.j_max), check_real("kn_max", self.kn_max)
         max_delay = self.max_delay
         if max_delay is not None:
             max_delay = check_positive("max_delay", max_delay)
@@ -90,14 +87,20 @@ class Constraints:
             except (TypeError, ValueError):
                 raise ValueError(
                     f"disturbances entry {item!r} must be a pair (w in rad/s, max_db)") from None
-            dist.append((check_positive("disturbance frequency", w), float(a)))
+            dist.append((check_positive("disturbance frequency", w),
+                         check_real("disturbance max_db", a)))
         band = self.group_delay_band
         if band is not None:
-            w1, w2 = (float(v) for v in band)
+            try:
+                w1, w2 = band
+            except (TypeError, ValueError):
+                raise ValueError(f"group_delay_band={band!r} must be a pair (w1, w2) in rad/s") \
+                    from None
+            w1, w2 = check_real("group_delay_band w1", w1), check_real("group_delay_band w2", w2)
             if not (0 <= w1 < w2):
                 raise ValueError(f"group_delay_band={band!r} must satisfy 0 <= w1 < w2")
             band = (w1, w2)
-        gdw = tuple(float(v) for v in self.group_delay_weights)
+        gdw = tuple(check_real("group_delay_weights", v) for v in self.group_delay_weights)
         if len(gdw) != 2 or min(gdw) < 0:
             raise ValueError(f"group_delay_weights={self.group_delay_weights!r} must be two "
                              "numbers >= 0")
