@@ -526,3 +526,17 @@ def test_constraints_name_the_bad_value(kw, match):
 
     with pytest.raises(ValueError, match=match):
         Constraints(**kw)
+
+
+@pytest.mark.parametrize("cls, kw, match", [
+    ("Realization", dict(method="simpson"), "method='simpson'"),
+    ("Realization", dict(normalize="x"), "normalize='x'"),
+    ("Realization", dict(tol=2), "tol=2"),
+    ("Realization", dict(iir_method="tustin"), "iir_method='tustin'"),
+    ("SearchOptions", dict(bounds=5), "bounds=5"),
+])
+def test_option_objects_check_their_values_at_construction(cls, kw, match):
+    import orthodiff.tuning as tuning
+
+    with pytest.raises(ValueError, match=match):
+        getattr(tuning, cls)(**kw)

@@ -172,6 +172,9 @@ class SearchOptions:
         if self.max_window is not None:
             values["max_window"] = check_int("max_window", self.max_window, 1)
         if self.bounds is not None:
+            if not isinstance(self.bounds, dict):
+                raise ValueError(f"bounds={self.bounds!r} must be a dict of shape bounds, e.g. "
+                                 "{'alpha': (1.0, 10.0)}")
             values["bounds"] = dict(self.bounds)
         for name, value in values.items():
             object.__setattr__(self, name, value)
@@ -205,7 +208,17 @@ class Realization:
     iir_method: str = "bilinear"
 
     def __post_init__(self):
+        from ..discrete import iir
+        from ..discrete.fir import METHODS, NORMALIZATIONS
+
         check_choice("realization", self.kind, REALIZATIONS)
+        check_choice("method", self.method, METHODS)
+        check_choice("normalize", self.normalize, NORMALIZATIONS)
+        check_choice("iir_method", self.iir_method, iir.METHODS)
+        tol = check_positive("tol", self.tol)
+        if tol >= 0.5:
+            raise ValueError(f"tol={self.tol!r} must be < 0.5")
+        object.__setattr__(self, "tol", tol)
 
 
 #: The flat keywords of the former ``autotune`` signature and the option group they moved to
