@@ -214,3 +214,30 @@ def test_the_error_norm_function_and_method_agree(name):
         return
     assert od.error_norm(f) == f.error_norm()
     assert od.error_norm(f, db=False) == pytest.approx(10 ** (f.error_norm() / 10), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+@settings(max_examples=5, deadline=None)
+@given(data=st.data())
+def test_nan_policies_agree_between_stream_and_batch(name, data):
+    """A NaN sample: "raise" refuses it in apply and in the stream; "propagate" marks the same
+    outputs NaN in both, for any chunking; reset() gives a fresh stream."""
+    f = REALISATIONS[name]
+    y = _signal(f, _length(f), seed=4)
+    y[data.draw(st.integers(0, y.size - 1), label="NaN position")] = np.nan
+    with pytest.raises(ValueError, match="NaN|nan|finite"):
+        f.apply(y)
+    with pytest.raises(ValueError, match="NaN|nan|finite"):
+        f.stream().process(y)
+    ref = f.apply(y, nan_policy="propagate")
+    cut = data.draw(st.integers(0, y.size - 1), label="cut")
+    s = f.stream(nan_policy="propagate")
+    out = np.concatenate([np.asarray(s.process(y[:cut])), np.asarray(s.step(y[cut]))[..., None],
+                          np.asarray(s.process(y[cut + 1:]))], axis=-1)
+    np.testing.assert_array_equal(np.isnan(out), np.isnan(ref))
+    ok = ~np.isnan(ref)
+    assert np.max(np.abs(out[ok] - ref[ok]), initial=0.0) <= _tol(f, ref)
+    s.reset()
+    again = np.asarray(s.process(y))
+    np.testing.assert_array_equal(np.isnan(again), np.isnan(ref))
+    assert np.max(np.abs(again[ok] - ref[ok]), initial=0.0) <= _tol(f, ref)
