@@ -389,3 +389,19 @@ def test_phase_of_symmetric_kernel_is_linear():
     d = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
     w = np.linspace(0, 5, 50)  # before the first zero at 2 j_{2.5,1} ~ 11.5
     np.testing.assert_allclose(d.phase(w), -w / 2, atol=1e-12)
+
+
+def test_with_spectral_zero_on_the_sample_grid():
+    """ts rounds the window to whole samples (no WindowRoundingWarning downstream); the realised
+    zero moves by less than half a sample's share of the window."""
+    import warnings
+
+    exact = od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5)
+    d = od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5, ts=1e-4)
+    assert round(d.T / 1e-4) == 274 and d.T == 274 * 1e-4
+    z = float(d.spectral_zeros(2)[-1])
+    assert z == pytest.approx(946.1 * exact.T / d.T, rel=1e-12)
+    assert abs(z - 946.1) / 946.1 < 0.5 / 274
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d.to_recursive(1e-4, order=3)

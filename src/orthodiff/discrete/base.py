@@ -115,10 +115,40 @@ def signal_along_axis(y, axis: int = -1, *, window: int = 1, ts: float | None = 
     ValueError: y has 2 samples along axis=-1, fewer than the filter window of 3 samples (1.5 s)
     """
     y = as_float_array("y", y)
-    if y.ndim == 0:
+    ax = check_signal_shape(y.shape, axis, window=window, ts=ts)
+    return np.moveaxis(y, ax, -1), ax
+
+
+def check_signal_shape(shape: tuple, axis: int = -1, *, window: int = 1,
+                       ts: float | None = None) -> int:
+    """The checks of :func:`signal_along_axis` on a shape alone (for inputs that are not
+    converted to float, such as integer counts).
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The input's shape.
+    axis : int
+        The time axis.
+    window : int
+        The filter's memory in samples.
+    ts : float, optional
+        Sampling period, to state the window in seconds in the error.
+
+    Returns
+    -------
+    int
+        The non-negative index of ``axis``.
+
+    Examples
+    --------
+    >>> check_signal_shape((4, 10), axis=-1, window=10)
+    1
+    """
+    if len(shape) == 0:
         raise ValueError("y must be an array with at least one dimension")
-    ax = check_axis(axis, y.ndim)
-    n = y.shape[ax]
+    ax = check_axis(axis, len(shape))
+    n = shape[ax]
     if n == 0:
         raise ValueError(f"y is empty along axis={axis}; the filter window is {window} samples")
     if n < window:
@@ -127,7 +157,7 @@ def signal_along_axis(y, axis: int = -1, *, window: int = 1, ts: float | None = 
             f"y has {n} samples along axis={axis}, fewer than the filter window of {window} "
             f"samples{secs}"
         )
-    return np.moveaxis(y, ax, -1), ax
+    return ax
 
 
 def nonfinite_error(bad: np.ndarray, what: str = "y") -> ValueError:

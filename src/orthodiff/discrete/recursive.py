@@ -88,7 +88,7 @@ from .._validation import (
     check_order,
     check_positive,
 )
-from .base import Cost, DiscreteFilter, signal_along_axis
+from .base import Cost, DiscreteFilter, check_signal_shape
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -712,7 +712,7 @@ class RecursiveJacobi(DiscreteFilter):
         """
         L = self._L
         X, bad = self.quantize(y, nan_policy=nan_policy)
-        _, ax = signal_along_axis(X, axis, window=L, ts=self.ts)
+        ax = check_signal_shape(X.shape, axis, window=L, ts=self.ts)
         Y = np.moveaxis(self.apply_counts(X, axis=ax), ax, -1)
         out = Y.astype(np.float64) * self._out
         out[..., : L - 1] = np.nan

@@ -238,7 +238,8 @@ class Jacobi(Differentiator):
         return probe.with_params(T=T)
 
     @classmethod
-    def with_spectral_zero(cls, w_zero: float, k: int = 2, alpha: float = 5.0) -> Jacobi:
+    def with_spectral_zero(cls, w_zero: float, k: int = 2, alpha: float = 5.0, *,
+                           ts: float | None = None) -> Jacobi:
         """alpha = beta, N = 0 design whose k-th spectral zero lies at ``w_zero``.
 
         ``|G|`` vanishes at the zeros of ``J_{alpha+1/2}(w T / 2)`` (section 3.1.3), so
@@ -252,6 +253,10 @@ class Jacobi(Differentiator):
             Which zero (1 = the first), >= 1.
         alpha : float
             ``alpha = beta``, > -1.
+        ts : float, optional
+            Sampling period: the window is rounded to the nearest whole number of samples (as in
+            :meth:`from_cutoff`), which moves the zero by at most half a sample's share; the
+            realised zero is ``spectral_zeros(k)[-1]``.
 
         Returns
         -------
@@ -262,6 +267,9 @@ class Jacobi(Differentiator):
         >>> import orthodiff as od
         >>> round(od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5).T * 1e3, 2)  # 4.1.2
         27.41
+        >>> d = od.Jacobi.with_spectral_zero(946.1, k=2, alpha=5, ts=1e-4)  # on the grid
+        >>> round(d.T / 1e-4, 9), round(float(d.spectral_zeros(2)[-1]), 1)
+        (274.0, 946.5)
         >>> d = od.Jacobi.with_spectral_zero(1000.0, k=1, alpha=0)  # sinc: T = 2 pi / w_zero
         >>> bool(abs(d.frequency_response([1000.0])[0]) < 1e-12)
         True
@@ -274,6 +282,9 @@ class Jacobi(Differentiator):
         if alpha <= -1:
             raise ValueError(f"alpha={alpha!r} must be > -1")
         T = float(2.0 * jf.bessel_zeros(alpha + 0.5, k)[-1] / w_zero)
+        if ts is not None:
+            ts = check_positive("ts", ts)
+            T = max(1, round(T / ts)) * ts
         return cls(alpha=alpha, beta=alpha, N=0, T=T)
 
     def spectral_zeros(self, k: int = 3) -> np.ndarray:
