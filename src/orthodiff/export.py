@@ -76,7 +76,8 @@ def _cls_for(kind):
         cls = _format.lookup(kind) if isinstance(kind, str) else None
     if cls is None:
         raise ValueError(
-            f"type={kind!r} is unknown; it must be one of {_format.registered_types()}"
+            f"type={_format.short_repr(kind)} is unknown; it must be one of "
+            f"{_format.registered_types()}"
         )
     return cls
 
@@ -101,7 +102,11 @@ def from_dict(d: dict):
     Raises
     ------
     ValueError
-        If ``d`` is not a dict, its type is unknown, or the class refuses its content.
+        If ``d`` is not a dict, is not JSON data within :data:`orthodiff._format.LIMITS`
+        (:func:`orthodiff._format.check_document`), its type is unknown, or the class refuses
+        its content; every entry is checked (type, range, size) before anything is allocated,
+        and realised data (taps, sections, matrices, delay) stored with a design must be
+        those the design realises (see the class's ``from_dict``).
 
     Examples
     --------
@@ -117,7 +122,18 @@ def from_dict(d: dict):
     if not isinstance(d, dict):
         msg = f"expected a dict with a 'type' key, got {type(d).__name__}"
         raise ValueError(msg)  # noqa: TRY004 - the house rule: bad input is a ValueError
-    return _cls_for(d.get("type")).from_dict(d)
+    _format.check_document(d)
+    kind = d.get("type")
+    cls = _cls_for(kind)
+    try:
+        return cls.from_dict(d)
+    except (TypeError, KeyError, IndexError, AttributeError, OverflowError, RecursionError,
+            MemoryError) as exc:
+        # every from_dict checks its entries; this is the net for a rule one of them missed
+        raise ValueError(
+            f"type={kind!r} document is malformed ({type(exc).__name__}: "
+            f"{_format.short_repr(str(exc), 200)})"
+        ) from None
 
 
 def from_json(s: str | bytes):

@@ -237,25 +237,62 @@ class FIRFilter(DiscreteFilter):
 
     @classmethod
     def from_dict(cls, d: dict) -> FIRFilter:
-        """Rebuild from :meth:`to_dict` output (taps bit for bit)."""
+        """Rebuild from :meth:`to_dict` output (taps bit for bit).
+
+        Every entry is checked before anything is allocated: ``taps`` a list of at most
+        ``orthodiff._format.LIMITS["taps"]`` finite numbers, ``order`` an integer up to
+        ``LIMITS["order"]``, ``ts`` and ``delay`` finite numbers, ``method`` one of
+        :data:`METHODS` or ``"custom"``, ``normalize`` one of :data:`NORMALIZATIONS`.  When
+        the document holds a design and a method other than ``"custom"``, the taps and delay
+        are recomputed from it (:func:`design_fir` on the stored number of cells) and must
+        agree to ``MISMATCH_RTOL`` (1e-6) of the largest tap (of ``ts`` for the delay), else
+        ValueError; beyond ``REALISED_RTOL`` (1e-9) an ``ExportMismatchWarning``.
+
+        Raises
+        ------
+        ValueError
+            If an entry is missing, of the wrong type or out of bounds, or the taps or delay
+            are not those of the stored design.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1).to_dict()
+        >>> d["delay"] = 0.123
+        >>> FIRFilter.from_dict(d)
+        Traceback (most recent call last):
+        ...
+        ValueError: fir: the stored delay=0.123 is not what the stored design realises ...
+        """
+        from .._format import LIMITS, check_realised_arrays, get_int, get_number, get_str
+        from .._format import get_vector
         from ..families.base import Differentiator
 
         check_type(d, "fir")
-        taps = require(d, "taps", "fir")
-        if not isinstance(taps, (list, tuple)) or not all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) for v in taps
-        ):
-            raise ValueError("taps must be a list of numbers")
+        taps = get_vector(d, "taps", "fir", LIMITS["taps"])
+        ts = get_number(d, "ts", "fir")
+        order = get_int(d, "order", "fir", 0, LIMITS["order"])
+        delay = get_number(d, "delay", "fir")
+        method = get_str(d, "method", "fir", (*METHODS, "custom"), "custom")
+        normalize = get_str(d, "normalize", "fir", NORMALIZATIONS, None)
         parent = d.get("differentiator")
-        return cls(
-            taps=np.array(taps, dtype=np.float64),
-            ts=require(d, "ts", "fir"),
-            order=require(d, "order", "fir"),
-            delay=require(d, "delay", "fir"),
-            method=d.get("method", "custom"),
-            normalize=d.get("normalize"),
-            differentiator=None if parent is None else Differentiator.from_dict(parent),
-        )
+        design = None if parent is None else Differentiator.from_dict(parent)
+        f = cls(taps=taps, ts=ts, order=order, delay=delay, method=method,
+                normalize=normalize, differentiator=design)
+        if design is not None and method != "custom":
+            cells = taps.size - 1 if method in ("trapezoidal", "foh") else taps.size
+            hint = ('set "method": "custom" to load taps that do not come from the design, or '
+                    "discretise the design again")
+            if cells < 1:
+                raise ValueError(f"fir: {taps.size} tap(s) cannot be a {method} window; {hint}")
+            import warnings
+
+            with warnings.catch_warnings():  # the design's own warnings were given at design
+                warnings.simplefilter("ignore")
+                g = design_fir(design, f.ts, order, method, normalize=normalize, cells=cells)
+            check_realised_arrays("fir", [("taps", f.taps, g.taps, None),
+                                          ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
+        return f
 
     def to_c(self, name: str) -> dict[str, str]:
         """C99 source of a streaming FIR filter: ``{"name.h": ..., "name.c": ...}``.

@@ -21,14 +21,17 @@ import numpy as np
 
 from .._format import (
     FORMAT_VERSION,
+    LIMITS,
     check_realised,
     check_type,
     dumps,
+    get_int,
     jsonable,
     loads,
     lookup,
     registered_types,
     require,
+    short_repr,
 )
 from .._validation import (
     WindowRoundingWarning,
@@ -890,8 +893,9 @@ class Differentiator(ABC):
         ------
         ValueError
             If ``d`` is not a differentiator dict (or not of this family), its format
-            version is newer than this orthodiff writes, or its ``params`` do not fit the
-            family.
+            version is newer than this orthodiff writes, its ``params`` do not fit the
+            family (``N`` at most ``orthodiff._format.LIMITS["N"]`` = 1000, checked before
+            the design is built), or its ``realised`` entry is not a dict of numbers.
 
         Examples
         --------
@@ -909,14 +913,21 @@ class Differentiator(ABC):
             raise ValueError(f"type={kind!r} does not describe a {cls.__name__}")
         params = require(d, "params", kind)
         if not isinstance(params, dict):
-            msg = f"params={params!r} must be a dict of constructor arguments"
+            msg = f"params={short_repr(params)} must be a dict of constructor arguments"
             raise ValueError(msg)  # noqa: TRY004
+        if "N" in params:  # bounded before the constructor allocates N + 1 coefficients
+            get_int(params, "N", f"{kind} params", 0, LIMITS["N"])
         try:
             obj = target(**params)
         except TypeError as exc:  # unknown or missing keyword
-            raise ValueError(f"params={params!r} do not fit {target.__name__}: {exc}") from None
+            raise ValueError(
+                f"params={short_repr(params)} do not fit {target.__name__}: {exc}"
+            ) from None
         info = d.get("realised")
-        if check and isinstance(info, dict):
+        if info is not None and not isinstance(info, dict):
+            msg = f"realised={short_repr(info)} must be a dict (theta, delay, cutoff) or null"
+            raise ValueError(msg)  # noqa: TRY004
+        if check and info is not None:
             check_realised(obj, info)
         return obj
 
