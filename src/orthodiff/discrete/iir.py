@@ -1023,35 +1023,115 @@ class IIRFilter(DiscreteFilter):
 
     @classmethod
     def from_dict(cls, d: dict) -> IIRFilter:
-        """Rebuild from :meth:`to_dict` output (coefficients bit for bit)."""
-        from .._format import check_type, require
+        """Rebuild from :meth:`to_dict` output (coefficients bit for bit).
+
+        Every entry is checked before anything is allocated: ``sos`` at most
+        ``orthodiff._format.LIMITS["sections"]`` rows of 6 finite numbers, ``b``, ``a``,
+        ``zeros`` and ``poles`` no longer than the sections allow, ``order`` up to
+        ``LIMITS["order"]``.  When the document holds a design and a method other than
+        ``"custom"``, the filter is designed again (:func:`design_iir`) and ``sos``, ``b``,
+        ``a`` and ``delay`` must agree to ``MISMATCH_RTOL`` (1e-6, relative to the largest
+        coefficient; to ``ts`` for the delay), else ValueError (beyond ``REALISED_RTOL``,
+        1e-9, an ``ExportMismatchWarning``).
+
+        Warns
+        -----
+        UnstableIIRWarning
+            If a pole of the loaded filter is on or outside the unit circle, as
+            :meth:`orthodiff.Laguerre.to_iir` warns.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=2, N=0, T=1e-2).to_iir(1e-3, order=1).to_dict()
+        >>> d["sos"][0][0] *= 2
+        >>> IIRFilter.from_dict(d)
+        Traceback (most recent call last):
+        ...
+        ValueError: iir: the stored sos=... is not what the stored design realises ...
+        """
+        from .._format import (
+            LIMITS,
+            check_realised_arrays,
+            check_type,
+            get_int,
+            get_matrix,
+            get_number,
+            get_str,
+            get_vector,
+        )
+        from .._validation import warn
         from ..families.base import Differentiator
 
         check_type(d, "iir")
+        nsec = LIMITS["sections"]
+        ncoef = 2 * nsec + 1
+        order = get_int(d, "order", "iir", 0, LIMITS["order"])
 
-        def cplx(v):
+        def cplx(key):
+            v = d.get(key)
             if v is None:
                 return None
-            try:
-                return np.array([complex(r, i) for r, i in v])
-            except (TypeError, ValueError):
-                raise ValueError(f"zeros/poles={v!r} must be a list of [re, im] pairs") from None
+            pairs = get_matrix(d, key, "iir", ncoef + order, 2, cols=2)
+            return pairs[:, 0] + 1j * pairs[:, 1]
 
+        sos = get_matrix(d, "sos", "iir", nsec, 6, cols=6)
+        ts = get_number(d, "ts", "iir")
+        method = get_str(d, "method", "iir", (*METHODS, "custom"), "custom")
         parent = d.get("differentiator")
-        try:
-            return cls(
-                sos=np.array(require(d, "sos", "iir"), dtype=np.float64),
-                b=np.array(require(d, "b", "iir"), dtype=np.float64),
-                a=np.array(require(d, "a", "iir"), dtype=np.float64),
-                ts=require(d, "ts", "iir"), order=require(d, "order", "iir"),
-                delay=require(d, "delay", "iir"), method=d.get("method", "custom"),
-                prewarp=d.get("prewarp"), form=d.get("form", "sos"), zeros=cplx(d.get("zeros")),
-                poles=cplx(d.get("poles")), gain=d.get("gain"),
-                delay_steps=d.get("delay_steps", 0),
-                differentiator=None if parent is None else Differentiator.from_dict(parent),
-            )
-        except TypeError as exc:
-            raise ValueError(f"iir dict does not describe a filter: {exc}") from None
+        design = None if parent is None else Differentiator.from_dict(parent)
+        f = cls(
+            sos=sos,
+            b=get_vector(d, "b", "iir", ncoef),
+            a=get_vector(d, "a", "iir", ncoef),
+            ts=ts, order=order, delay=get_number(d, "delay", "iir"), method=method,
+            prewarp=get_number(d, "prewarp", "iir", None, none=True),
+            form=get_str(d, "form", "iir", FORMS, "sos"),
+            zeros=cplx("zeros"), poles=cplx("poles"),
+            gain=get_number(d, "gain", "iir", None, none=True),
+            delay_steps=get_int(d, "delay_steps", "iir", 0, ncoef, 0),
+            differentiator=design,
+        )
+        if design is not None and method != "custom":
+            hint = ('set "method": "custom" to load coefficients that do not come from the '
+                    "design, or design the filter again")
+            alpha, N = getattr(design, "alpha", None), design.N
+            if design.family != "laguerre" or not float(alpha).is_integer() or alpha < 0:
+                raise ValueError(f"iir: the stored design {design!r} has no IIR realisation "
+                                 f"(a Laguerre design with integer alpha >= 0); {hint}")
+            if int(alpha) + N + 1 != f.a.size - 1:  # checked before designing: cheap
+                raise ValueError(
+                    f"iir: the stored design has {int(alpha) + N + 1} poles (alpha + N + 1), "
+                    f"the stored a has {f.a.size - 1}; {hint}")
+            import warnings
+
+            try:
+                with warnings.catch_warnings():  # the design's warnings: see below
+                    warnings.simplefilter("ignore")
+                    g = design_iir(design, f.ts, order, method, f.prewarp)
+            except ValueError as exc:
+                raise ValueError(f"iir: the stored design cannot be realised: {exc}; "
+                                 f"{hint}") from None
+            check_realised_arrays("iir", [
+                ("sos", f.sos, g.sos, None), ("b", f.b, g.b, None), ("a", f.a, g.a, None),
+                ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
+        # the largest pole magnitude of the active form (the stored poles if any)
+        if f.poles is not None and f.poles.size:
+            radius = float(np.max(np.abs(f.poles)))
+        elif f.form == "sos":
+            a1, a2 = f.sos[:, 4], f.sos[:, 5]
+            disc = np.sqrt((a1 * a1 - 4 * a2).astype(complex))
+            radius = float(np.max(np.abs(np.concatenate([-a1 + disc, -a1 - disc]))) / 2)
+        elif f.a.size > 1 and np.any(f.a[1:]):
+            radius = float(np.max(np.abs(np.roots(f.a))))
+        else:
+            radius = 0.0
+        if not radius < 1.0:
+            warn(f"the loaded IIR filter has a pole of magnitude {radius:.6g} on or outside "
+                 "the unit circle: the discrete filter is unstable (its output grows without "
+                 "bound); design it again with method='bilinear' or a smaller ts",
+                 UnstableIIRWarning)
+        return f
 
     def to_c(self, name: str) -> dict[str, str]:
         """C99 sources of the active form: a cascade of transposed direct-form-II sections
