@@ -57,7 +57,9 @@ _REGISTRY: dict[str, type] = {}
 #: hundred MB); ``depth``, ``string_chars`` and ``int_bits`` every value in it (an integer
 #: of up to 1023 bits converts to a finite float); the others the parameters that size the
 #: arrays a filter or design allocates: the polynomial degree ``N`` of a design, a derivative
-#: ``order``, the ``taps`` of an FIR or recursive filter, the ``sections`` of an IIR filter
+#: ``order``, the ``taps`` of an FIR filter, the ``integer_taps`` of a recursive filter (whose
+#: sequence must be a polynomial of at most ``degree`` in the tap index: loading costs
+#: ``integer_taps * degree`` exact integer operations), the ``sections`` of an IIR filter
 #: (its direct form has at most ``2 * sections`` poles) and the ``states`` of a
 #: state-variable filter.
 LIMITS = {
@@ -69,6 +71,8 @@ LIMITS = {
     "N": 1000,
     "order": 64,
     "taps": 2**21,
+    "integer_taps": 2**16,
+    "degree": 128,
     "sections": 512,
     "states": 256,
 }

@@ -791,32 +791,96 @@ class RecursiveJacobi(DiscreteFilter):
 
     @classmethod
     def from_dict(cls, d: dict) -> RecursiveJacobi:
-        """Inverse of :meth:`to_dict`."""
-        from .._format import check_type, require
-        from ..families.base import Differentiator
+        """Inverse of :meth:`to_dict`.
 
-        check_type(d, "recursive")
-        taps = require(d, "integer_taps", "recursive")
-        if not isinstance(taps, (list, tuple)) or not all(
-            isinstance(v, int) and not isinstance(v, bool) for v in taps
-        ):
-            raise ValueError("integer_taps must be a list of integers")
-        parent = d.get("differentiator")
-        return cls(
-            integer_taps=tuple(taps),
-            scale=require(d, "scale", "recursive"),
-            ts=require(d, "ts", "recursive"),
-            order=require(d, "order", "recursive"),
-            delay=require(d, "delay", "recursive"),
-            input_bits=d.get("input_bits", 16),
-            lsb=d.get("lsb"),
-            state_bits=d.get("state_bits", 64),
-            bits=d.get("bits"),
-            method=d.get("method", "custom"),
-            normalize=d.get("normalize"),
-            differentiator=None if parent is None else Differentiator.from_dict(parent),
-            quantization_bound=d.get("quantisation_bound"),
+        Every entry is checked before the recursion is built: ``integer_taps`` at most
+        ``orthodiff._format.LIMITS["integer_taps"]`` integers forming a polynomial sequence of
+        degree below ``LIMITS["degree"]``, ``order`` up to ``LIMITS["order"]``, numbers finite.
+        When the document holds a design and a method other than ``"custom"``, the filter
+        is designed again (:func:`design_recursive` with the stored bits) and the integer taps,
+        scale and delay must agree to ``MISMATCH_RTOL`` (1e-6), else ValueError.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).to_recursive(1e-3, order=1)
+        >>> d = f.to_dict()
+        >>> d["delay"] = 1.0
+        >>> RecursiveJacobi.from_dict(d)
+        Traceback (most recent call last):
+        ...
+        ValueError: recursive: the stored delay=1.0 is not what the stored design realises ...
+        """
+        from .._format import (
+            LIMITS,
+            check_realised_arrays,
+            check_type,
+            get_int,
+            get_number,
+            get_str,
+            get_vector,
         )
+        from ..families.base import Differentiator
+        from .fir import METHODS, NORMALIZATIONS
+
+        what = "recursive"
+        check_type(d, what)
+        taps = get_vector(d, "integer_taps", what, LIMITS["integer_taps"], integer=True)
+        # the recursion needs the degree of the tap sequence: bound it before the constructor
+        # runs its exact integer differences (each costs a pass over the taps)
+        diff = np.array(taps, dtype=object)
+        for _ in range(LIMITS["degree"]):
+            if not diff.size or not diff.any():
+                break
+            diff = diff[1:] - diff[:-1]
+        else:
+            if diff.size and diff.any():
+                raise ValueError(
+                    f"{what}: integer_taps is not a polynomial sequence of degree < "
+                    f"{LIMITS['degree']} (LIMITS['degree']): it has no recursive realisation")
+        method = get_str(d, "method", what, (*METHODS, "custom"), "custom")
+        normalize = get_str(d, "normalize", what, NORMALIZATIONS, None)
+        kw = {
+            "ts": get_number(d, "ts", what),
+            "order": get_int(d, "order", what, 0, LIMITS["order"]),
+            "input_bits": get_int(d, "input_bits", what, 2, 63, 16),
+            "lsb": get_number(d, "lsb", what, None, none=True),
+            "state_bits": get_int(d, "state_bits", what, 8, MAX_STATE_BITS, 64, none=True),
+            "bits": get_int(d, "bits", what, 0, LIMITS["int_bits"], None, none=True),
+        }
+        parent = d.get("differentiator")
+        design = None if parent is None else Differentiator.from_dict(parent)
+        f = cls(
+            integer_taps=tuple(taps),
+            scale=get_number(d, "scale", what),
+            delay=get_number(d, "delay", what),
+            method=method,
+            normalize=normalize,
+            differentiator=design,
+            quantization_bound=get_number(d, "quantisation_bound", what, None, none=True),
+            **kw,
+        )
+        if design is not None and method != "custom":
+            hint = ('set "method": "custom" to load integer taps that do not come from the '
+                    "design, or design the filter again")
+            cells = design.T / f.ts if design.family == "jacobi" else math.inf
+            if not cells <= len(taps) + 1:  # checked before designing: the window's size
+                raise ValueError(
+                    f"{what}: the stored design {design!r} has a window of {cells:.6g} samples "
+                    f"at ts={f.ts!r}, the stored integer_taps {len(taps)}; {hint}")
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    g = design_recursive(design, method=method, normalize=normalize, **kw)
+            except ValueError as exc:
+                raise ValueError(f"{what}: the stored design cannot be realised: {exc}; "
+                                 f"{hint}") from None
+            check_realised_arrays(what, [
+                ("integer_taps", np.array(f.integer_taps, dtype=float),
+                 np.array(g.integer_taps, dtype=float), None),
+                ("scale", f.scale, g.scale, None),
+                ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
+        return f
 
     def to_c(self, name: str) -> dict[str, str]:
         """C99 sources ``{"name.h", "name.c"}`` of the integer recursion.

@@ -400,29 +400,103 @@ class StateVariableFilter(DiscreteFilter):
 
     @classmethod
     def from_dict(cls, d: dict) -> StateVariableFilter:
-        """Rebuild from :meth:`to_dict` output (matrices bit for bit)."""
-        from .._format import check_type, require
-        from ..families.base import Differentiator
+        """Rebuild from :meth:`to_dict` output (matrices bit for bit).
 
-        check_type(d, "svf")
-        parent = d.get("differentiator")
+        Every entry is checked before anything is allocated: at most
+        ``orthodiff._format.LIMITS["states"]`` states and ``LIMITS["order"] + 1`` outputs,
+        rectangular matrices of finite numbers, orders up to ``LIMITS["order"]``.  When the
+        document holds a design and a method other than ``"custom"``, the filter is designed
+        again (:func:`design_svf`) and ``A``, ``B``, ``C``, ``D`` and the delays must agree to
+        ``MISMATCH_RTOL`` (1e-6, relative to each matrix's largest entry; to ``ts`` for the
+        delays), else ValueError (beyond ``REALISED_RTOL``, 1e-9, an
+        ``ExportMismatchWarning``).  An unstable loaded filter (an eigenvalue of ``A`` on or
+        outside the unit circle) warns :class:`~orthodiff.discrete.iir.UnstableIIRWarning`.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=2, N=0, T=1e-2).state_variable_filter(1e-3, order=1).to_dict()
+        >>> d["delays"] = [0.5, 0.5]
+        >>> StateVariableFilter.from_dict(d)
+        Traceback (most recent call last):
+        ...
+        ValueError: svf: the stored delays=[0.5, 0.5] is not what the stored design realises ...
+        """
+        from .._format import (
+            LIMITS,
+            check_realised_arrays,
+            check_type,
+            get_int,
+            get_matrix,
+            get_number,
+            get_str,
+            get_vector,
+        )
+        from .._validation import warn
+        from ..families.base import Differentiator
+        from .iir import UnstableIIRWarning
+
+        what = "svf"
+        check_type(d, what)
+        ns, no = LIMITS["states"], LIMITS["order"] + 1
+        orders = get_vector(d, "orders", what, no, integer=True)
+        for i, o in enumerate(orders):
+            get_int({f"orders[{i}]": o}, f"orders[{i}]", what, 0, LIMITS["order"])
+        method = get_str(d, "method", what, (*METHODS, "custom"), "custom")
+
+        def system(src, key):
+            return (get_matrix(src, "A", key, ns, ns), get_vector(src, "B", key, ns),
+                    get_matrix(src, "C", key, no, ns), get_vector(src, "D", key, no))
+
+        A, B, C, D = system(d, what)
         cont = d.get("continuous")
-        try:
-            return cls(
-                A=np.array(require(d, "A", "svf"), dtype=float),
-                B=np.array(require(d, "B", "svf"), dtype=float),
-                C=np.array(require(d, "C", "svf"), dtype=float),
-                D=np.array(require(d, "D", "svf"), dtype=float),
-                ts=require(d, "ts", "svf"), orders=tuple(require(d, "orders", "svf")),
-                delays=tuple(require(d, "delays", "svf")), method=d.get("method", "custom"),
-                prewarp=d.get("prewarp"),
-                continuous=None if cont is None else tuple(np.array(a, dtype=float)
-                                                           for a in cont),
-                continuous_delays=d.get("continuous_delays"),
-                differentiator=None if parent is None else Differentiator.from_dict(parent),
-            )
-        except TypeError as exc:
-            raise ValueError(f"svf dict does not describe a filter: {exc}") from None
+        if cont is not None:
+            if not isinstance(cont, (list, tuple)) or len(cont) != 4:
+                raise ValueError(f"{what}: continuous must be null or the list [A, B, C, D] "
+                                 "of the continuous system")
+            cont = system(dict(zip("ABCD", cont)), f"{what} continuous")
+        parent = d.get("differentiator")
+        design = None if parent is None else Differentiator.from_dict(parent)
+        f = cls(
+            A=A, B=B, C=C, D=D, ts=get_number(d, "ts", what), orders=tuple(orders),
+            delays=tuple(get_vector(d, "delays", what, no)), method=method,
+            prewarp=get_number(d, "prewarp", what, None, none=True), continuous=cont,
+            continuous_delays=(None if d.get("continuous_delays") is None else tuple(
+                get_vector(d, "continuous_delays", what, no))),
+            differentiator=design,
+        )
+        if design is not None and method != "custom":
+            hint = ('set "method": "custom" to load matrices that do not come from the '
+                    "design, or design the filter again")
+            alpha, N = getattr(design, "alpha", None), design.N
+            if design.family != "laguerre" or not float(alpha).is_integer() or alpha < 0:
+                raise ValueError(f"{what}: the stored design {design!r} has no state-variable "
+                                 f"realisation (a Laguerre design with integer alpha); {hint}")
+            if int(alpha) + N + 1 != f.n_states:  # checked before designing: cheap
+                raise ValueError(
+                    f"{what}: the stored design has {int(alpha) + N + 1} states (alpha + N + "
+                    f"1), the stored A has {f.n_states}; {hint}")
+            if f.orders != tuple(range(f.order + 1)):
+                raise ValueError(f"{what}: orders={list(f.orders)} must be 0..{f.order} for a "
+                                 f"filter designed from a Laguerre design; {hint}")
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    g = design_svf(design, f.ts, f.order, method, f.prewarp)
+            except ValueError as exc:
+                raise ValueError(f"{what}: the stored design cannot be realised: {exc}; "
+                                 f"{hint}") from None
+            check_realised_arrays(what, [
+                ("A", f.A, g.A, None), ("B", f.B, g.B, None), ("C", f.C, g.C, None),
+                ("D", f.D, g.D, None), ("delays", np.array(f.delays), np.array(g.delays), f.ts)],
+                custom_hint=hint)
+        radius = float(np.max(np.abs(np.linalg.eigvals(f.A))))
+        if not radius < 1.0:
+            warn(f"the loaded state-variable filter has an eigenvalue of A of magnitude "
+                 f"{radius:.6g} on or outside the unit circle: it is unstable (its output grows "
+                 "without bound); design it again with method='bilinear' or a smaller ts",
+                 UnstableIIRWarning)
+        return f
 
     def to_c(self, name: str) -> dict[str, str]:
         """C99 sources.  Header::
