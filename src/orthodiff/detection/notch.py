@@ -384,20 +384,31 @@ class NotchFilter(DiscreteFilter):
         >>> NotchFilter.from_dict(old).prewarp
         100.0
         """
+        from .._format import check_realised_arrays, check_type, get_number, get_vector
+
         if not isinstance(d, dict) or d.get("type") != "notch":
-            raise ValueError(f"d must be a dict with type='notch', got {str(d)[:80]}")
-        try:
-            w0 = d["w0"]
-            pw = d.get("prewarp", w0)
-            if isinstance(pw, bool):  # format before prewarp was a frequency
-                pw = w0 if pw else None
-            f = cls(w0=w0, Q=d["Q"], ts=d["ts"], prewarp=pw)
-        except KeyError as exc:
-            raise ValueError(f"notch dict lacks the key {exc.args[0]!r}") from None
+            raise ValueError(f"d must be a dict with type='notch', got {type(d).__name__} "
+                             f"with type={d.get('type') if isinstance(d, dict) else None!r}")
+        check_type(d, "notch")
+        w0 = get_number(d, "w0", "notch")
+        pw = d.get("prewarp", w0)
+        if isinstance(pw, bool):  # format before prewarp was a frequency
+            pw = w0 if pw else None
+        else:
+            pw = get_number(d, "prewarp", "notch", w0, none=True)
+        f = cls(w0=w0, Q=get_number(d, "Q", "notch"), ts=get_number(d, "ts", "notch"),
+                prewarp=pw)
         for key in ("b", "a"):
-            if key in d and not np.allclose(d[key], getattr(f, key), rtol=1e-12, atol=0):
-                raise ValueError(f"stored {key}={d[key]!r} does not match the design "
-                                 f"{getattr(f, key).tolist()!r}")
+            if key in d:
+                v = get_vector(d, key, "notch", 3, min_len=3)
+                if not np.allclose(v, getattr(f, key), rtol=1e-12, atol=0):
+                    raise ValueError(f"stored {key}={v.tolist()!r} does not match the design "
+                                     f"{getattr(f, key).tolist()!r}")
+        if "delay" in d:
+            check_realised_arrays("notch", [("delay", get_number(d, "delay", "notch"), f.delay,
+                                             f.ts)],
+                                  custom_hint="the delay follows from w0, Q, ts and prewarp; "
+                                  "remove it or write the design's value")
         return f
 
     def to_c(self, name: str) -> dict[str, str]:

@@ -277,6 +277,10 @@ class FIRFilter(DiscreteFilter):
         normalize = get_str(d, "normalize", "fir", NORMALIZATIONS, None)
         parent = d.get("differentiator")
         design = None if parent is None else Differentiator.from_dict(parent)
+        if design is not None and "method" not in d:
+            raise ValueError('fir: a document with a differentiator needs its "method" (the '
+                             'realisation is checked against the design; "custom" for data '
+                             'that do not come from it)')
         f = cls(taps=taps, ts=ts, order=order, delay=delay, method=method,
                 normalize=normalize, differentiator=design)
         if design is not None and method != "custom":

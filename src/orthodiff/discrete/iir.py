@@ -1080,6 +1080,10 @@ class IIRFilter(DiscreteFilter):
         method = get_str(d, "method", "iir", (*METHODS, "custom"), "custom")
         parent = d.get("differentiator")
         design = None if parent is None else Differentiator.from_dict(parent)
+        if design is not None and "method" not in d:
+            raise ValueError('iir: a document with a differentiator needs its "method" (the '
+                             'realisation is checked against the design; "custom" for data '
+                             'that do not come from it)')
         f = cls(
             sos=sos,
             b=get_vector(d, "b", "iir", ncoef),
@@ -1112,9 +1116,16 @@ class IIRFilter(DiscreteFilter):
             except ValueError as exc:
                 raise ValueError(f"iir: the stored design cannot be realised: {exc}; "
                                  f"{hint}") from None
-            check_realised_arrays("iir", [
-                ("sos", f.sos, g.sos, None), ("b", f.b, g.b, None), ("a", f.a, g.a, None),
-                ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
+            pairs = [("sos", f.sos, g.sos, None), ("b", f.b, g.b, None), ("a", f.a, g.a, None),
+                     ("delay", f.delay, g.delay, f.ts),
+                     ("delay_steps", f.delay_steps, g.delay_steps, 1.0)]
+            if f.gain is not None:
+                pairs.append(("gain", f.gain, g.gain, None))
+            for key in ("zeros", "poles"):  # compared as sets: sorted
+                mine, theirs = getattr(f, key), getattr(g, key)
+                if mine is not None:
+                    pairs.append((key, np.sort_complex(mine), np.sort_complex(theirs), None))
+            check_realised_arrays("iir", pairs, custom_hint=hint)
         # the largest pole magnitude of the active form (the stored poles if any)
         if f.poles is not None and f.poles.size:
             radius = float(np.max(np.abs(f.poles)))

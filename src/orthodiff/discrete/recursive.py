@@ -850,6 +850,10 @@ class RecursiveJacobi(DiscreteFilter):
         }
         parent = d.get("differentiator")
         design = None if parent is None else Differentiator.from_dict(parent)
+        if design is not None and "method" not in d:
+            raise ValueError('recursive: a document with a differentiator needs its "method" (the '
+                             'realisation is checked against the design; "custom" for data '
+                             'that do not come from it)')
         f = cls(
             integer_taps=tuple(taps),
             scale=get_number(d, "scale", what),
@@ -860,6 +864,10 @@ class RecursiveJacobi(DiscreteFilter):
             quantization_bound=get_number(d, "quantisation_bound", what, None, none=True),
             **kw,
         )
+        need = get_int(d, "required_state_bits", what, 0, LIMITS["int_bits"], None, none=True)
+        if need is not None and need != f._need:
+            raise ValueError(f"{what}: required_state_bits={need} is not what the integer taps "
+                             f"need ({f._need} bits); remove the entry or write {f._need}")
         if design is not None and method != "custom":
             hint = ('set "method": "custom" to load integer taps that do not come from the '
                     "design, or design the filter again")
@@ -879,6 +887,8 @@ class RecursiveJacobi(DiscreteFilter):
                 ("integer_taps", np.array(f.integer_taps, dtype=float),
                  np.array(g.integer_taps, dtype=float), None),
                 ("scale", f.scale, g.scale, None),
+                *([] if f.quantization_bound is None or g.quantization_bound is None else [
+                    ("quantisation_bound", f.quantization_bound, g.quantization_bound, None)]),
                 ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
         return f
 

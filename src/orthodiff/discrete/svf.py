@@ -457,6 +457,10 @@ class StateVariableFilter(DiscreteFilter):
             cont = system(dict(zip("ABCD", cont)), f"{what} continuous")
         parent = d.get("differentiator")
         design = None if parent is None else Differentiator.from_dict(parent)
+        if design is not None and "method" not in d:
+            raise ValueError('svf: a document with a differentiator needs its "method" (the '
+                             'realisation is checked against the design; "custom" for data '
+                             'that do not come from it)')
         f = cls(
             A=A, B=B, C=C, D=D, ts=get_number(d, "ts", what), orders=tuple(orders),
             delays=tuple(get_vector(d, "delays", what, no)), method=method,
