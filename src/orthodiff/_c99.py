@@ -16,8 +16,19 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["C_KEYWORDS", "check_c_name", "c_comment", "c_double", "c_double_rows"]
+__all__ = [
+    "C_KEYWORDS",
+    "MAX_C_NAME",
+    "RESERVED_FILE_NAMES",
+    "STANDARD_HEADERS",
+    "check_c_name",
+    "c_comment",
+    "c_double",
+    "c_double_rows",
+]
 
+#: Keywords of C99, C11 and C23 (those of C11 that start with ``_`` + a capital letter are
+#: also refused as reserved identifiers).
 C_KEYWORDS = frozenset(
     [
         "auto", "break", "case", "char", "const", "continue", "default", "do", "double",
@@ -25,8 +36,40 @@ C_KEYWORDS = frozenset(
         "register", "restrict", "return", "short", "signed", "sizeof", "static", "struct",
         "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "_Bool",
         "_Complex", "_Imaginary",
+        # C11
+        "_Alignas", "_Alignof", "_Atomic", "_Generic", "_Noreturn", "_Static_assert",
+        "_Thread_local",
+        # C23
+        "alignas", "alignof", "bool", "constexpr", "false", "nullptr", "static_assert",
+        "thread_local", "true", "typeof", "typeof_unqual",
     ]
 )
+
+#: The headers of the C standard library (C99, C11, C23): a generated ``name.h`` of one of
+#: these names next to the code would hide the system header from ``#include <name.h>``
+#: (compared case-insensitively: some file systems fold case).
+STANDARD_HEADERS = frozenset(
+    [
+        "assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646",
+        "limits", "locale", "math", "setjmp", "signal", "stdalign", "stdarg", "stdatomic",
+        "stdbit", "stdbool", "stdckdint", "stddef", "stdint", "stdio", "stdlib",
+        "stdnoreturn", "string", "tgmath", "threads", "time", "uchar", "wchar", "wctype",
+    ]
+)
+
+#: Device names that Windows refuses as file names whatever the extension (``con.h``).
+RESERVED_FILE_NAMES = frozenset(
+    ["con", "prn", "aux", "nul"] + [f"com{i}" for i in range(1, 10)]
+    + [f"lpt{i}" for i in range(1, 10)]
+)
+
+#: Longest accepted ``name``: with the longest suffix the generators append
+#: (``_init_steady``, ``_step_counts``: 12 characters) every generated identifier and macro
+#: stays within the 63 significant initial characters C99 guarantees for internal
+#: identifiers and macro names (5.2.4.1).  External identifiers are guaranteed only 31; every
+#: current toolchain (gcc, clang, MSVC) distinguishes far longer names, so only names of at
+#: most 19 characters are portable to a strict C99 linker.
+MAX_C_NAME = 51
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -34,9 +77,12 @@ def check_c_name(name) -> str:
     """Return ``name`` if it can prefix the generated C symbols, else raise ``ValueError``.
 
     Every generated file is named ``name.h``/``name.c`` and declares ``name_state``,
-    ``name_init`` and ``name_step``, so ``name`` must be a C identifier that is neither a
-    keyword (:data:`C_KEYWORDS`) nor reserved to the implementation (a leading ``__`` or
-    ``_`` followed by a capital letter).
+    ``name_init`` and ``name_step``, so ``name`` must be a C identifier of at most
+    :data:`MAX_C_NAME` (51) characters that is neither a keyword (:data:`C_KEYWORDS`) nor
+    reserved to the implementation (a leading ``__`` or ``_`` followed by a capital letter),
+    nor, compared case-insensitively, the name of a standard C header
+    (:data:`STANDARD_HEADERS`: a ``math.h`` next to the code hides the system one) or of a
+    Windows device (:data:`RESERVED_FILE_NAMES`).
 
     Parameters
     ----------
@@ -52,7 +98,7 @@ def check_c_name(name) -> str:
     ------
     ValueError
         If ``name`` is not a string of letters, digits and ``_`` starting with a letter or
-        ``_``, is a C keyword, or is reserved.
+        ``_``, is too long, is a C keyword, is reserved, or names a standard header.
 
     Examples
     --------
@@ -61,21 +107,45 @@ def check_c_name(name) -> str:
     >>> check_c_name("int")
     Traceback (most recent call last):
     ...
-    ValueError: name='int' is a C keyword
+    ValueError: name='int' is a C keyword; choose another prefix (e.g. 'int_filter')
     >>> check_c_name("_State")
     Traceback (most recent call last):
     ...
-    ValueError: name='_State' is reserved in C (leading '__' or '_' + capital)
+    ValueError: name='_State' is reserved in C (leading '__' or '_' + capital); drop the leading '_'
+    >>> check_c_name("Math")
+    Traceback (most recent call last):
+    ...
+    ValueError: name='Math' would write Math.h, which hides the standard header <math.h> (file names are compared case-insensitively); choose another prefix (e.g. 'Math_filter')
     """
-    if not isinstance(name, str) or not _IDENT.match(name):
+    if not isinstance(name, str):
+        raise ValueError(f"name={name!r} must be a string (a C identifier)")
+    if len(name) > MAX_C_NAME:
+        raise ValueError(
+            f"name={name[:20]!r}... has {len(name)} characters; at most {MAX_C_NAME} are "
+            "allowed (every generated identifier must stay within the 63 significant "
+            "characters C99 guarantees)"
+        )
+    if not _IDENT.match(name):
         raise ValueError(
             f"name={name!r} must be a C identifier (a letter or '_' followed by letters, digits "
             "or '_')"
         )
     if name in C_KEYWORDS:
-        raise ValueError(f"name={name!r} is a C keyword")
+        raise ValueError(f"name={name!r} is a C keyword; choose another prefix (e.g. "
+                         f"'{name}_filter')")
     if name.startswith("__") or (name.startswith("_") and name[1:2].isupper()):
-        raise ValueError(f"name={name!r} is reserved in C (leading '__' or '_' + capital)")
+        raise ValueError(f"name={name!r} is reserved in C (leading '__' or '_' + capital); "
+                         "drop the leading '_'")
+    low = name.lower()
+    if low in STANDARD_HEADERS:
+        raise ValueError(
+            f"name={name!r} would write {name}.h, which hides the standard header <{low}.h> "
+            "(file names are compared case-insensitively); choose another prefix (e.g. "
+            f"'{name}_filter')"
+        )
+    if low in RESERVED_FILE_NAMES:
+        raise ValueError(f"name={name!r} is a device name on Windows ({name}.h cannot be "
+                         f"created there); choose another prefix (e.g. '{name}_filter')")
     return name
 
 
