@@ -289,6 +289,11 @@ class FIRFilter(DiscreteFilter):
                     "discretise the design again")
             if cells < 1:
                 raise ValueError(f"fir: {taps.size} tap(s) cannot be a {method} window; {hint}")
+            # a realised Jacobi window is a whole number of samples: compare before designing
+            ratio = design.T / f.ts if design.family == "jacobi" else cells
+            if not (math.isfinite(ratio) and round(ratio) == cells):
+                raise ValueError(f"fir: the stored design's window has {ratio:.6g} cells of "
+                                 f"ts={f.ts!r} s, the stored taps make {cells}; {hint}")
             import warnings
 
             with warnings.catch_warnings():  # the design's own warnings were given at design
