@@ -202,6 +202,17 @@ def short_repr(v, limit: int = 80) -> str:
     """A bounded ``repr`` for messages: nested values and long strings or lists are elided
     (:mod:`reprlib`), so a hostile document never makes a huge or recursive message.
 
+    Parameters
+    ----------
+    v : object
+        Any value.
+    limit : int
+        Longest result, in characters.
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> short_repr(list(range(100)))
@@ -388,6 +399,22 @@ def get_int(d: dict, key: str, what: str, lo: int, hi: int, default=_REQUIRED, *
             none: bool = False):
     """``d[key]`` as an int in ``[lo, hi]`` (``default`` if absent; ``None`` with ``none``).
 
+    Parameters
+    ----------
+    d, key, what, default, none
+        As in :func:`get_number`.
+    lo, hi : int
+        The admissible range (bools and integral floats are not integers).
+
+    Returns
+    -------
+    int or None
+
+    Raises
+    ------
+    ValueError
+        If the entry is missing, not an integer, or out of range.
+
     Examples
     --------
     >>> get_int({"order": 1}, "order", "fir", 0, 64)
@@ -413,6 +440,22 @@ def get_int(d: dict, key: str, what: str, lo: int, hi: int, default=_REQUIRED, *
 def get_str(d: dict, key: str, what: str, choices=None, default=_REQUIRED, *,
             none: bool = False):
     """``d[key]`` as a string (one of ``choices`` if given; ``None`` allowed with ``none``).
+
+    Parameters
+    ----------
+    d, key, what, default, none
+        As in :func:`get_number`.
+    choices : iterable of str, optional
+        The admissible values.
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    ValueError
+        If the entry is missing, not a string, or not one of ``choices``.
 
     Examples
     --------
@@ -440,6 +483,24 @@ def get_vector(d: dict, key: str, what: str, max_len: int, *, min_len: int = 1,
                integer: bool = False, default=_REQUIRED, none: bool = False):
     """``d[key]``, a list of ``min_len..max_len`` numbers, as a float64 array (a list of
     ints with ``integer``); the length is checked before anything is allocated.
+
+    Parameters
+    ----------
+    d, key, what, default, none
+        As in :func:`get_number`.
+    max_len, min_len : int
+        The admissible number of entries.
+    integer : bool
+        Entries must be integers (returned as a list of Python ints, exact).
+
+    Returns
+    -------
+    ndarray or list of int or None
+
+    Raises
+    ------
+    ValueError
+        If the entry is missing, not a list, of the wrong length, or holds a non-number.
 
     Examples
     --------
@@ -479,6 +540,25 @@ def get_matrix(d: dict, key: str, what: str, max_rows: int, max_cols: int, *,
                cols: int | None = None, default=_REQUIRED, none: bool = False):
     """``d[key]``, a list of equal-length lists of numbers, as a 2-D float64 array (at most
     ``max_rows`` x ``max_cols``, or exactly ``cols`` columns).
+
+    Parameters
+    ----------
+    d, key, what, default, none
+        As in :func:`get_number`.
+    max_rows, max_cols : int
+        The largest admissible shape.
+    cols : int, optional
+        The exact number of columns.
+
+    Returns
+    -------
+    ndarray or None
+
+    Raises
+    ------
+    ValueError
+        If the entry is missing, not a non-empty list of equal-length lists of numbers, or
+        too large.
 
     Examples
     --------

@@ -23,6 +23,17 @@ registry of :mod:`orthodiff._format`.
 Floats are written by :mod:`json` with ``repr`` (the shortest string that reads back to the
 same float64), so a round trip is exact: the taps are equal bit for bit.
 
+Reading is safe on untrusted text: every malformed document is a ValueError naming the key
+and the rule, and sizes are bounded before anything is allocated
+(:data:`orthodiff._format.LIMITS`: at most 2**26 characters and 2**22 values of text, nesting
+32, strings 256 characters, integers below 2**1023, design degree N <= 1000, derivative
+order <= 64, 2**21 FIR taps, 2**16 recursive integer taps of polynomial degree < 128, 512 IIR
+sections, 256 state-variable states).  Data realised from a stored design (taps, sections,
+matrices, integer taps, delay) are recomputed from it and must agree to a relative 1e-6
+(ValueError; an :class:`ExportMismatchWarning` beyond 1e-9) unless the document declares
+``"method": "custom"``; a loaded unstable IIR or state-variable filter warns
+(``UnstableIIRWarning``) as ``to_iir`` does.
+
 Examples
 --------
 >>> import numpy as np, orthodiff as od
@@ -152,7 +163,8 @@ def from_json(s: str | bytes):
     Raises
     ------
     ValueError
-        If ``s`` is not valid JSON or :func:`from_dict` refuses it.
+        If ``s`` is not text, not valid JSON (``NaN`` and ``Infinity`` included), longer or
+        deeper than :data:`orthodiff._format.LIMITS` allow, or :func:`from_dict` refuses it.
 
     Examples
     --------
@@ -208,7 +220,9 @@ def to_c(obj, name: str) -> dict[str, str]:
         A realisation with a C form (FIR, IIR, state-variable, recursive, notch).
     name : str
         Prefix of the files and of the C symbols (``name_state``, ``name_init``,
-        ``name_step``); a C identifier that is not a keyword.
+        ``name_step``): a C identifier of at most 51 characters, neither a keyword nor
+        reserved, nor (case-insensitively) the name of a standard C header such as ``math``
+        (see :func:`orthodiff._c99.check_c_name`).
 
     Returns
     -------
