@@ -115,7 +115,7 @@ def check_c_name(name) -> str:
     >>> check_c_name("Math")
     Traceback (most recent call last):
     ...
-    ValueError: name='Math' would write Math.h, which hides the standard header <math.h> (file names are compared case-insensitively); choose another prefix (e.g. 'Math_filter')
+    ValueError: name='Math' would write Math.h, which hides the standard header <math.h> ...
     """
     if not isinstance(name, str):
         raise ValueError(f"name={name!r} must be a string (a C identifier)")

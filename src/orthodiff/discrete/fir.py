@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-from .._format import FORMAT_VERSION, check_type, register, require
+from .._format import FORMAT_VERSION, check_type, register
 from .._validation import (
     NAN_POLICIES,
     as_float_array,
@@ -264,8 +264,14 @@ class FIRFilter(DiscreteFilter):
         ...
         ValueError: fir: the stored delay=0.123 is not what the stored design realises ...
         """
-        from .._format import LIMITS, check_realised_arrays, get_int, get_number, get_str
-        from .._format import get_vector
+        from .._format import (
+            LIMITS,
+            check_realised_arrays,
+            get_int,
+            get_number,
+            get_str,
+            get_vector,
+        )
         from ..families.base import Differentiator
 
         check_type(d, "fir")
