@@ -23,7 +23,7 @@ import orthodiff as od
 from orthodiff import _format
 from orthodiff._c99 import MAX_C_NAME, STANDARD_HEADERS, check_c_name
 from orthodiff.cli import main
-from orthodiff.discrete.iir import AliasingWarning, UnstableIIRWarning
+from orthodiff.discrete.iir import AliasingWarning, IIRFilter, UnstableIIRWarning
 from orthodiff.export import ExportMismatchWarning
 
 GOLDEN_DOCS = {p.stem: p.read_text() for p in sorted(GOLDEN.glob("*.json"))}
@@ -279,12 +279,12 @@ def test_an_unstable_iir_warns_on_loading_as_to_iir_does():
     with pytest.warns(UnstableIIRWarning, match="on or outside the unit circle"):
         g = od.from_json(text)
     assert g.to_json() == text
-    custom = od.discrete.IIRFilter(sos=[[1, 0, 0, 1, -1.5, 0]], b=[1, 0], a=[1, -1.5], ts=1e-3,
+    custom = IIRFilter(sos=[[1, 0, 0, 1, -1.5, 0]], b=[1, 0], a=[1, -1.5], ts=1e-3,
                                    order=0, delay=0.0)
     with pytest.warns(UnstableIIRWarning, match="magnitude 1.5"):
         od.from_json(custom.to_json())
-    with pytest.warns(UnstableIIRWarning, match="magnitude 1.5"):
-        od.from_json(custom.with_form("direct").to_json())
+    with pytest.warns(UnstableIIRWarning, match="pole on or outside the unit circle"):
+        od.from_json(custom.with_form("direct").to_json())  # a Schur-Cohn test, no roots
 
 
 def test_an_unstable_state_variable_filter_warns_on_loading():

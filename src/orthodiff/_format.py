@@ -71,10 +71,10 @@ LIMITS = {
     "N": 1000,
     "order": 64,
     "taps": 2**21,
-    "integer_taps": 2**16,
+    "integer_taps": 2**14,
     "degree": 128,
-    "sections": 512,
-    "states": 256,
+    "sections": 64,
+    "states": 128,
 }
 
 #: Relative agreement (to the largest magnitude of each array) of realised data with the
@@ -296,15 +296,13 @@ def check_document(d, what: str = "document") -> None:
             if count + len(v) > budget:
                 raise ValueError(f"{path} holds {len(v)} values; the limit is "
                                  f"LIMITS['items']={budget}")
-            # scalars are checked here, without a stack entry each
+            kinds = set(map(type, v))
+            if (kinds <= {float} and all(map(math.isfinite, v))) or (
+                    kinds == {int} and max(map(abs, v)) < big):  # numbers only: at C speed
+                count += len(v)
+                continue
             for i, item in enumerate(v):
-                if isinstance(item, float):
-                    if not math.isfinite(item):
-                        raise ValueError(f"{path}[{i}]={item!r} must be a finite number (JSON "
-                                         "has no NaN or infinity)")
-                    count += 1
-                else:
-                    stack.append((item, f"{path}[{i}]", depth + 1))
+                stack.append((item, f"{path}[{i}]", depth + 1))
         elif isinstance(v, str):
             if len(v) > max_chars:
                 raise ValueError(f"{path}={short_repr(v)} is longer than {max_chars} "
@@ -520,7 +518,8 @@ def get_vector(d: dict, key: str, what: str, max_len: int, *, min_len: int = 1,
         need = f"{min_len}" if min_len == max_len else f"{min_len} to {max_len}"
         raise ValueError(f"{what}: {key} has {len(v)} entries; it must have {need}")
     ok = (lambda x: isinstance(x, int) and not isinstance(x, bool)) if integer else _is_number
-    for i, x in enumerate(v):
+    fast = {int} if integer else {int, float}
+    for i, x in enumerate(v if not set(map(type, v)) <= fast else ()):  # else all fine
         if not ok(x):
             kind = ("an integer", "integers") if integer else ("a number", "numbers")
             raise ValueError(f"{what}: {key}[{i}]={short_repr(x)} must be {kind[0]} ({key} is "
@@ -830,9 +829,10 @@ def loads(s) -> Any:
     that is not JSON, too long, too deeply nested or holding NaN/Infinity.
 
     The text is at most ``LIMITS["document_chars"]`` characters with at most
-    ``LIMITS["items"]`` values (counted before parsing); the decoded value passes
-    :func:`check_document`.  ``NaN``, ``Infinity`` and ``-Infinity`` (which :mod:`json`
-    would accept but are not JSON, and which orthodiff never writes) are refused.
+    ``LIMITS["items"]`` values (counted before parsing); the value it decodes is checked by
+    :func:`check_document` when a ``from_dict`` reads it (through :func:`check_type`).
+    ``NaN``, ``Infinity`` and ``-Infinity`` (which :mod:`json` would accept but are not JSON,
+    and which orthodiff never writes) are refused.
 
     Parameters
     ----------
@@ -887,5 +887,4 @@ def loads(s) -> Any:
                          "(LIMITS['depth'])") from None
     except (TypeError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError included
         raise ValueError(f"not valid JSON: {str(exc)[:200]}") from None
-    check_document(out)
     return out

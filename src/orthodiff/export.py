@@ -27,8 +27,8 @@ Reading is safe on untrusted text: every malformed document is a ValueError nami
 and the rule, and sizes are bounded before anything is allocated
 (:data:`orthodiff._format.LIMITS`: at most 2**26 characters and 2**22 values of text, nesting
 32, strings 256 characters, integers below 2**1023, design degree N <= 1000, derivative
-order <= 64, 2**21 FIR taps, 2**16 recursive integer taps of polynomial degree < 128, 512 IIR
-sections, 256 state-variable states).  Data realised from a stored design (taps, sections,
+order <= 64, 2**21 FIR taps, 2**14 recursive integer taps of polynomial degree < 128, 64 IIR
+sections, 128 state-variable states).  Data realised from a stored design (taps, sections,
 matrices, integer taps, delay) are recomputed from it and must agree to a relative 1e-6
 (ValueError; an :class:`ExportMismatchWarning` beyond 1e-9) unless the document declares
 ``"method": "custom"``; a loaded unstable IIR or state-variable filter warns
@@ -133,7 +133,6 @@ def from_dict(d: dict):
     if not isinstance(d, dict):
         msg = f"expected a dict with a 'type' key, got {type(d).__name__}"
         raise ValueError(msg)  # noqa: TRY004 - the house rule: bad input is a ValueError
-    _format.check_document(d)
     kind = d.get("type")
     cls = _cls_for(kind)
     try:

@@ -302,9 +302,14 @@ class FIRFilter(DiscreteFilter):
                                  f"ts={f.ts!r} s, the stored taps make {cells}; {hint}")
             import warnings
 
-            with warnings.catch_warnings():  # the design's own warnings were given at design
-                warnings.simplefilter("ignore")
-                g = design_fir(design, f.ts, order, method, normalize=normalize, cells=cells)
+            try:
+                with warnings.catch_warnings():  # the design's warnings were given at design
+                    warnings.simplefilter("ignore")
+                    g = design_fir(design, f.ts, order, method, normalize=normalize,
+                                   cells=cells)
+            except (ValueError, ArithmeticError) as exc:  # OverflowError included
+                raise ValueError(f"fir: the stored design cannot be realised: {exc}; "
+                                 f"{hint}") from None
             check_realised_arrays("fir", [("taps", f.taps, g.taps, None),
                                           ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
         return f

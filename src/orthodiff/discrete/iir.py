@@ -1113,7 +1113,7 @@ class IIRFilter(DiscreteFilter):
                 with warnings.catch_warnings():  # the design's warnings: see below
                     warnings.simplefilter("ignore")
                     g = design_iir(design, f.ts, order, method, f.prewarp)
-            except ValueError as exc:
+            except (ValueError, ArithmeticError) as exc:  # OverflowError included
                 raise ValueError(f"iir: the stored design cannot be realised: {exc}; "
                                  f"{hint}") from None
             pairs = [("sos", f.sos, g.sos, None), ("b", f.b, g.b, None), ("a", f.a, g.a, None),
@@ -1133,15 +1133,19 @@ class IIRFilter(DiscreteFilter):
             a1, a2 = f.sos[:, 4], f.sos[:, 5]
             disc = np.sqrt((a1 * a1 - 4 * a2).astype(complex))
             radius = float(np.max(np.abs(np.concatenate([-a1 + disc, -a1 - disc]))) / 2)
-        elif f.a.size > 1 and np.any(f.a[1:]):
-            radius = float(np.max(np.abs(np.roots(f.a))))
-        else:
-            radius = 0.0
+        else:  # Schur-Cohn step-down: O(n^2), where np.roots costs O(n^3) for n <= 1024
+            radius, a = 0.0, f.a.copy()
+            for m in range(a.size - 1, 0, -1):
+                k = a[m]
+                if not abs(k) < 1.0:
+                    radius = math.nan  # a pole on or outside the unit circle
+                    break
+                a = (a[:m] - k * a[m:0:-1]) / (1.0 - k * k)
         if not radius < 1.0:
-            warn(f"the loaded IIR filter has a pole of magnitude {radius:.6g} on or outside "
-                 "the unit circle: the discrete filter is unstable (its output grows without "
-                 "bound); design it again with method='bilinear' or a smaller ts",
-                 UnstableIIRWarning)
+            size = "" if math.isnan(radius) else f"of magnitude {radius:.6g} "
+            warn(f"the loaded IIR filter has a pole {size}on or outside the unit circle: the "
+                 "discrete filter is unstable (its output grows without bound); design it "
+                 "again with method='bilinear' or a smaller ts", UnstableIIRWarning)
         return f
 
     def to_c(self, name: str) -> dict[str, str]:

@@ -880,7 +880,7 @@ class RecursiveJacobi(DiscreteFilter):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     g = design_recursive(design, method=method, normalize=normalize, **kw)
-            except ValueError as exc:
+            except (ValueError, ArithmeticError) as exc:  # OverflowError included
                 raise ValueError(f"{what}: the stored design cannot be realised: {exc}; "
                                  f"{hint}") from None
             check_realised_arrays(what, [

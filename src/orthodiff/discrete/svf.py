@@ -487,7 +487,7 @@ class StateVariableFilter(DiscreteFilter):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     g = design_svf(design, f.ts, f.order, method, f.prewarp)
-            except ValueError as exc:
+            except (ValueError, ArithmeticError) as exc:  # OverflowError included
                 raise ValueError(f"{what}: the stored design cannot be realised: {exc}; "
                                  f"{hint}") from None
             check_realised_arrays(what, [
