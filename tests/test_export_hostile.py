@@ -323,6 +323,17 @@ MUTATIONS = ["delete", "list", "dict", "string", "long string", "null", "bool", 
              "1e300", "-1", "0", "NaN", "huge int", "negative", "int", "empty list"]
 
 
+def _scaled(old, factor):
+    """old * factor for a number (inf if that overflows: written as the Infinity literal),
+    else factor."""
+    if not isinstance(old, (int, float)) or isinstance(old, bool):
+        return factor
+    try:
+        return old * factor
+    except OverflowError:
+        return math.inf
+
+
 def _mutate(d, path, how):
     if not path:
         return {"type": d.get("type")} if how == "delete" else d
@@ -340,8 +351,7 @@ def _mutate(d, path, how):
     new = {
         "list": [old], "dict": {"x": old}, "string": str(old)[:20], "long string": "s" * 5000,
         "null": None, "bool": True, "deep": json.loads("[" * 50 + "1" + "]" * 50),
-        "1e300": old * 1e300 if isinstance(old, (int, float)) and not isinstance(old, bool)
-        else 1e300,
+        "1e300": _scaled(old, 1e300),
         "-1": -1, "0": 0, "NaN": _NAN, "huge int": 10**400, "int": 7,
         "negative": -old if isinstance(old, (int, float)) else -3.5, "empty list": [],
     }[how]

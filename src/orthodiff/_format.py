@@ -776,7 +776,7 @@ def check_realised(obj, info: dict, stacklevel: int = 3) -> None:
                              "or null")
         try:
             now = float(getattr(obj, key))
-        except ValueError:
+        except (ValueError, ArithmeticError):  # undefined, or overflows for extreme params
             now = math.nan
         if not math.isclose(now, float(stored), rel_tol=1e-9, abs_tol=1e-300):
             warnings.warn(

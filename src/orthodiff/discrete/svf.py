@@ -494,7 +494,10 @@ class StateVariableFilter(DiscreteFilter):
                 ("A", f.A, g.A, None), ("B", f.B, g.B, None), ("C", f.C, g.C, None),
                 ("D", f.D, g.D, None), ("delays", np.array(f.delays), np.array(g.delays), f.ts)],
                 custom_hint=hint)
-        radius = float(np.max(np.abs(np.linalg.eigvals(f.A))))
+        scale = float(np.max(np.abs(f.A)))  # eigenvalues of A / scale: no overflow in LAPACK
+        with np.errstate(over="ignore"):
+            radius = 0.0 if scale == 0 else scale * float(
+                np.max(np.abs(np.linalg.eigvals(f.A / scale))))
         if not radius < 1.0:
             warn(f"the loaded state-variable filter has an eigenvalue of A of magnitude "
                  f"{radius:.6g} on or outside the unit circle: it is unstable (its output grows "
