@@ -235,6 +235,17 @@ def test_fir_taps_off_by_rounding_load_with_a_warning_and_custom_taps_load_silen
     assert list(f.taps) == [1.0, -1.0] and f.delay == 123.0
 
 
+@pytest.mark.parametrize("bits", [12, 20, None])
+def test_a_quantized_fir_loads_back_whatever_its_bits(bits):
+    r = od.Jacobi(alpha=2, beta=2, N=1, T=2e-2).to_recursive(1e-3, order=1, bits=bits)
+    q = r.quantized_fir()
+    assert q.method == "custom" and q.differentiator == r.differentiator
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        g = od.from_json(q.to_json())
+    assert np.array_equal(g.taps, q.taps)
+
+
 def test_a_document_with_a_design_must_state_its_method():
     d = doc("fir_midpoint")
     del d["method"]
@@ -246,6 +257,7 @@ def test_a_document_with_a_design_must_state_its_method():
     ("iir_bilinear", "sos", (0, 0)), ("iir_zoh", "b", (1,)), ("iir_zoh", "a", (2,)),
     ("iir_zoh", "delay", ()), ("iir_zoh", "gain", ()), ("iir_zoh", "poles", (0, 0)),
     ("svf", "A", (1, 1)), ("svf", "C", (2, 0)), ("svf", "delays", (0,)),
+    ("svf", "continuous", (0, 4, 0)), ("svf", "continuous_delays", (1,)),
     ("recursive", "integer_taps", (3,)), ("recursive", "scale", ()),
     ("recursive_lsb", "delay", ()), ("notch", "delay", ()), ("notch", "b", (0,)),
 ])

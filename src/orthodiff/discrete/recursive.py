@@ -514,11 +514,16 @@ class RecursiveJacobi(DiscreteFilter):
         return np.array([float(v) for v in self.integer_taps]) * self.scale
 
     def quantized_fir(self) -> FIRFilter:
-        """The quantised-coefficient FIR filter as an :class:`FIRFilter` (float taps)."""
+        """The quantised-coefficient FIR filter as an :class:`FIRFilter` (float taps).
+
+        Its ``method`` is ``"custom"``: the quantised taps are not those the design gives
+        (so its JSON loads without being checked against the design, which it keeps for
+        :meth:`~FIRFilter.error_norm`); ``normalize`` is the recursion's.
+        """
         from .fir import FIRFilter
 
         return FIRFilter(taps=self.quantized_taps, ts=self.ts, order=self.order,
-                         delay=self.delay, method=self.method, normalize=self.normalize,
+                         delay=self.delay, method="custom", normalize=self.normalize,
                          differentiator=self.differentiator)
 
     @property
@@ -871,7 +876,11 @@ class RecursiveJacobi(DiscreteFilter):
         if design is not None and method != "custom":
             hint = ('set "method": "custom" to load integer taps that do not come from the '
                     "design, or design the filter again")
-            cells = design.T / f.ts if design.family == "jacobi" else math.inf
+            if design.family != "jacobi":
+                raise ValueError(f"{what}: the stored design {design!r} has no recursive "
+                                 f"realisation (a Jacobi design with integer alpha and beta); "
+                                 f"{hint}")
+            cells = design.T / f.ts
             if not cells <= len(taps) + 1:  # checked before designing: the window's size
                 raise ValueError(
                     f"{what}: the stored design {design!r} has a window of {cells:.6g} samples "

@@ -490,10 +490,16 @@ class StateVariableFilter(DiscreteFilter):
             except (ValueError, ArithmeticError) as exc:  # OverflowError included
                 raise ValueError(f"{what}: the stored design cannot be realised: {exc}; "
                                  f"{hint}") from None
-            check_realised_arrays(what, [
-                ("A", f.A, g.A, None), ("B", f.B, g.B, None), ("C", f.C, g.C, None),
-                ("D", f.D, g.D, None), ("delays", np.array(f.delays), np.array(g.delays), f.ts)],
-                custom_hint=hint)
+            pairs = [("A", f.A, g.A, None), ("B", f.B, g.B, None), ("C", f.C, g.C, None),
+                     ("D", f.D, g.D, None),
+                     ("delays", np.array(f.delays), np.array(g.delays), f.ts)]
+            if f.continuous is not None and g.continuous is not None:
+                pairs += [(f"continuous {k}", m, n, None)
+                          for k, m, n in zip("ABCD", f.continuous, g.continuous)]
+            if f.continuous_delays is not None and g.continuous_delays is not None:
+                pairs.append(("continuous_delays", np.array(f.continuous_delays),
+                              np.array(g.continuous_delays), f.ts))
+            check_realised_arrays(what, pairs, custom_hint=hint)
         scale = float(np.max(np.abs(f.A)))  # eigenvalues of A / scale: no overflow in LAPACK
         with np.errstate(over="ignore"):
             radius = 0.0 if scale == 0 else scale * float(
