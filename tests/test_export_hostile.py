@@ -257,7 +257,7 @@ def test_a_document_with_a_design_must_state_its_method():
     ("iir_bilinear", "sos", (0, 0)), ("iir_zoh", "b", (1,)), ("iir_zoh", "a", (2,)),
     ("iir_zoh", "delay", ()), ("iir_zoh", "gain", ()), ("iir_zoh", "poles", (0, 0)),
     ("svf", "A", (1, 1)), ("svf", "C", (2, 0)), ("svf", "delays", (0,)),
-    ("svf", "continuous", (0, 4, 0)), ("svf", "continuous_delays", (1,)),
+    ("svf", "continuous", (0, 4, 1)), ("svf", "continuous_delays", (1,)),
     ("recursive", "integer_taps", (3,)), ("recursive", "scale", ()),
     ("recursive_lsb", "delay", ()), ("notch", "delay", ()), ("notch", "b", (0,)),
 ])
