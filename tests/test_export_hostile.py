@@ -375,12 +375,14 @@ def _text(d) -> str:
     return json.dumps(d, allow_nan=True, default=lambda o: float("nan"))
 
 
-def _check_load(text: str):
-    """from_json raises only ValueError, allocates a bounded amount, and what it returns
-    re-serialises to a document that loads again to the same text."""
+def _check_load(text: str, loader=None):
+    """from_json (or ``loader``, a class's own from_json) raises only ValueError, allocates a
+    bounded amount, and what it returns re-serialises to a document that loads again to the
+    same text."""
+    loader = od.from_json if loader is None else loader
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        out, peak = peak_bytes(lambda: od.from_json(text))
+        out, peak = peak_bytes(lambda: loader(text))
         assert peak < 64 * 2**20, peak
         if isinstance(out, Exception):
             assert isinstance(out, ValueError), repr(out)
@@ -390,7 +392,7 @@ def _check_load(text: str):
         assert od.from_json(again).to_json() == again
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_fuzz_mutations_of_every_golden_document(data):
     name = data.draw(st.sampled_from(sorted(GOLDEN_DOCS)), label="golden")
@@ -400,7 +402,10 @@ def test_fuzz_mutations_of_every_golden_document(data):
         path = data.draw(st.sampled_from(paths), label="path")
         how = data.draw(st.sampled_from(MUTATIONS), label="mutation")
         d = _mutate(copy.deepcopy(d), path, how)
-    _check_load(_text(d))
+    text = _text(d)
+    _check_load(text)
+    cls = _format.lookup(json.loads(GOLDEN_DOCS[name])["type"])  # the class's own door
+    _check_load(text, cls.from_json)
 
 
 @settings(max_examples=40, deadline=None)

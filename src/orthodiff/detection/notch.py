@@ -384,11 +384,18 @@ class NotchFilter(DiscreteFilter):
         >>> NotchFilter.from_dict(old).prewarp
         100.0
         """
-        from .._format import check_realised_arrays, check_type, get_number, get_vector
+        from .._format import (
+            check_realised_arrays,
+            check_type,
+            get_number,
+            get_vector,
+            short_repr,
+        )
 
         if not isinstance(d, dict) or d.get("type") != "notch":
+            kind = short_repr(d.get("type")) if isinstance(d, dict) else None
             raise ValueError(f"d must be a dict with type='notch', got {type(d).__name__} "
-                             f"with type={d.get('type') if isinstance(d, dict) else None!r}")
+                             f"with type={kind}")
         check_type(d, "notch")
         w0 = get_number(d, "w0", "notch")
         pw = d.get("prewarp", w0)
