@@ -302,6 +302,11 @@ class FIRFilter(DiscreteFilter):
                                  f"ts={f.ts!r} s, the stored taps make {cells}; {hint}")
             import warnings
 
+            # the delay raw_taps gives (midpoint and zoh: half a sample less): compared
+            # before designing, it refuses a tampered delay or design at no cost
+            shift = f.ts / 2 if method in ("midpoint", "zoh") else 0.0
+            check_realised_arrays("fir", [("delay", f.delay, design.delay - shift, f.ts)],
+                                  custom_hint=hint)
             try:
                 with warnings.catch_warnings():  # the design's warnings were given at design
                     warnings.simplefilter("ignore")
@@ -310,8 +315,7 @@ class FIRFilter(DiscreteFilter):
             except (ValueError, ArithmeticError) as exc:  # OverflowError included
                 raise ValueError(f"fir: the stored design cannot be realised: {exc}; "
                                  f"{hint}") from None
-            check_realised_arrays("fir", [("taps", f.taps, g.taps, None),
-                                          ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
+            check_realised_arrays("fir", [("taps", f.taps, g.taps, None)], custom_hint=hint)
         return f
 
     def to_c(self, name: str) -> dict[str, str]:
