@@ -219,6 +219,14 @@ def test_fir_delay_and_taps_must_come_from_the_stored_design():
         load(d)
 
 
+def test_a_laguerre_fir_longer_than_any_tolerance_gives_is_refused_before_designing():
+    d = doc("fir_zoh_moment")
+    d["taps"] = d["taps"] * 100
+    with pytest.raises(ValueError, match="window has at most .* cells of ts=0.0001 s .any tol.,"
+                                         " the stored taps make"):
+        load(d)
+
+
 def test_fir_taps_off_by_rounding_load_with_a_warning_and_custom_taps_load_silently():
     d = doc("fir_midpoint")
     d["taps"][3] *= 1 + 1e-8  # another version's rounding: a warning, the stored taps kept

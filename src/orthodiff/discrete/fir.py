@@ -295,8 +295,15 @@ class FIRFilter(DiscreteFilter):
                     "discretise the design again")
             if cells < 1:
                 raise ValueError(f"fir: {taps.size} tap(s) cannot be a {method} window; {hint}")
-            # a realised Jacobi window is a whole number of samples: compare before designing
+            # a realised Jacobi window is a whole number of samples; a Laguerre window is at
+            # most the one of the smallest tolerance: compare before designing
             ratio = design.T / f.ts if design.family == "jacobi" else cells
+            if design.family == "laguerre":
+                most = design.fir_window(f.ts, order, 1e-300)[1]
+                if cells > most:
+                    raise ValueError(f"fir: the stored design's window has at most {most} cells "
+                                     f"of ts={f.ts!r} s (any tol), the stored taps make "
+                                     f"{cells}; {hint}")
             if not (math.isfinite(ratio) and round(ratio) == cells):
                 raise ValueError(f"fir: the stored design's window has {ratio:.6g} cells of "
                                  f"ts={f.ts!r} s, the stored taps make {cells}; {hint}")
