@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-__all__ = ["adjugate", "pivoted_qr_solve", "numerical_rank", "prod_except"]
+__all__ = ["adjugate", "pivoted_qr_solve", "numerical_rank", "prod_except", "column_svd",
+           "rank_tolerance"]
 
 
 def prod_except(s: np.ndarray) -> np.ndarray:
@@ -113,6 +114,66 @@ def numerical_rank(s: np.ndarray, rtol: float) -> np.ndarray:
     s = np.asarray(s)
     top = s[..., :1]
     return np.sum((s > rtol * top) & (s > 0), axis=-1)
+
+
+def rank_tolerance(shape: tuple[int, int], s_max: float, rcond: float | None = None) -> float:
+    """The singular-value cut-off of a ``(M, N)`` matrix: ``rcond * s_max``, by default
+    ``max(M, N) * eps * s_max`` (numpy's ``matrix_rank`` and ``lstsq(rcond=None)`` rule: the
+    rounding error of the factorisation itself, not machine epsilon alone).
+
+    Parameters
+    ----------
+    shape : (int, int)
+        Shape of the matrix.
+    s_max : float
+        Its largest singular value.
+    rcond : float, optional
+        Relative cut-off instead of the default.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> bool(rank_tolerance((1000, 3), 2.0) == 1000 * np.finfo(float).eps * 2.0)
+    True
+    """
+    rel = max(shape) * np.finfo(np.float64).eps if rcond is None else float(rcond)
+    return rel * float(s_max)
+
+
+def column_svd(A: np.ndarray):
+    """SVD of ``A`` ``(M, N)`` after scaling its columns to unit norm (zero columns stay zero).
+
+    The column scaling makes the rank decision independent of the units of the regressors.
+    Tall matrices are reduced to their ``R`` factor first, so only ``A`` itself is stored.
+
+    Parameters
+    ----------
+    A : ndarray (M, N)
+        The matrix (finite).
+
+    Returns
+    -------
+    tuple
+        ``(scale, s, Vt)``: the column norms ``(N,)``, the singular values of the scaled
+        matrix in descending order ``(min(M, N),)`` and its right singular vectors
+        ``(min(M, N), N)``.
+
+    Examples
+    --------
+    >>> scale, s, Vt = column_svd(np.array([[1.0, 2.0], [2.0, 4.0], [0.0, 0.0]]))
+    >>> scale.round(6).tolist(), s.round(6).tolist()
+    ([2.236068, 4.472136], [1.414214, 0.0])
+    """
+    A = np.asarray(A, dtype=np.float64)
+    scale = np.linalg.norm(A, axis=0)
+    As = A / np.where(scale > 0, scale, 1.0)
+    if As.shape[0] > 2 * As.shape[1]:
+        As = np.linalg.qr(As, mode="r")
+    _, s, Vt = np.linalg.svd(As, full_matrices=False)
+    return scale, s, Vt
 
 
 def pivoted_qr_solve(Phi: np.ndarray, y: np.ndarray, rtol: float):

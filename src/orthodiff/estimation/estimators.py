@@ -35,9 +35,9 @@ import operator
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg
 
 from .._validation import (
+    OrthodiffWarning,
     as_float_array,
     check_choice,
     check_int,
@@ -45,7 +45,7 @@ from .._validation import (
     check_real,
     warn,
 )
-from ._linalg import adjugate, numerical_rank, pivoted_qr_solve
+from ._linalg import adjugate, column_svd, numerical_rank, pivoted_qr_solve, rank_tolerance
 
 __all__ = [
     "Estimator",
@@ -56,8 +56,11 @@ __all__ = [
     "GDREM",
     "AlgebraicLS",
     "ExcitationReport",
+    "IdentifiabilityError",
     "NAN_POLICIES",
+    "NotAdaptedWarning",
     "as_regression",
+    "check_identifiable",
     "excitation",
     "least_squares",
 ]
@@ -68,6 +71,51 @@ __all__ = [
 #: ``DeprecationWarning``.
 NAN_POLICIES = ("raise", "omit")
 DEFAULT_RTOL = 1e-9
+
+
+# ---------------------------------------------------------------------------- errors
+
+
+class IdentifiabilityError(ValueError):
+    """The regression cannot determine every parameter: too few equations, a regressor that
+    is identically zero, or regressors that are (nearly) collinear over the whole record.
+
+    Raised by :func:`least_squares`, :func:`check_identifiable` and
+    :func:`~orthodiff.estimation.identify`; the message names the regressors involved and the
+    singular values.  A subclass of ``ValueError``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff import estimation as est
+    >>> x = np.sin(np.arange(50.0))
+    >>> try:
+    ...     est.least_squares(2 * x, np.stack([x, x], axis=1), names=["x", "w"])
+    ... except est.IdentifiabilityError as exc:
+    ...     print(str(exc)[:57])
+    the regressors 'x', 'w' are (nearly) collinear: x - w = 0
+    """
+
+
+class NotAdaptedWarning(OrthodiffWarning):
+    """An online estimator left parameters at their initial value: they were never adapted
+    (the regressor, its rank or determinant never passed the estimator's threshold) or only
+    in combination with others (the stacked regressor is rank deficient).
+
+    :meth:`Estimator.run` warns with this category; the result says which parameters
+    (:attr:`ExcitationReport.not_adapted`, :attr:`EstimatorResult.not_adapted`).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import numpy as np
+    >>> from orthodiff import estimation as est
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     res = est.GDREM(1.0).run(np.zeros((3, 2)), np.ones((3, 2, 2)), 0.1)
+    >>> caught[0].category.__name__, res.not_adapted.tolist()
+    ('NotAdaptedWarning', [True, True])
+    """
 
 
 # ---------------------------------------------------------------------------- validation
@@ -195,6 +243,150 @@ def _nan_error(k: int) -> ValueError:
     )
 
 
+def _column_label(names, i: int) -> str:
+    return f"column {i}" if names is None else str(names[i])
+
+
+def _check_names(names, p: int):
+    if names is None:
+        return None
+    names = [str(n) for n in names]
+    if len(names) != p:
+        raise ValueError(f"names has {len(names)} entries for n_params={p} regressor columns")
+    return names
+
+
+def _null_space(scale, s, Vt, tol):
+    """Unit vectors of the numerical null space (``s <= tol``) of a column-scaled matrix with
+    at least as many rows as columns, as relations between the original columns, ``(k, p)``."""
+    null = Vt[s <= tol]
+    # the scaled relation sum_i c_i A_i / scale_i = 0 in the original regressors
+    orig = null / np.where(scale > 0, scale, 1.0)
+    norm = np.linalg.norm(orig, axis=1, keepdims=True)
+    return orig / np.where(norm > 0, norm, 1.0)
+
+
+def _involved(null: np.ndarray) -> np.ndarray:
+    """The parameters with a noticeable share (> 1 %) in a null-space direction."""
+    if null.shape[0] == 0:
+        return np.zeros(null.shape[1], dtype=bool)
+    return np.linalg.norm(null, axis=0) > 1e-2
+
+
+def _relation(v: np.ndarray, names) -> str:
+    keep = np.flatnonzero(np.abs(v) > 1e-2 * np.max(np.abs(v)))
+    v = v / v[keep[0]]  # the first regressor of the relation with coefficient 1
+    parts = []
+    for i in keep:
+        c, lab = float(v[i]), _column_label(names, int(i))
+        mag = "" if abs(abs(c) - 1) < 5e-4 else f"{abs(c):.4g}*"
+        parts.append(("- " if c < 0 else "+ ") + mag + lab)
+    text = " ".join(parts)
+    return text[2:] if text.startswith("+ ") else "-" + text[2:]
+
+
+def _identifiability(A: np.ndarray, names, rcond):
+    """``(rank, s, tol, null)`` of the stacked regressor ``A`` ``(M, p)``."""
+    p = A.shape[1]
+    if A.shape[0] < p:  # zero rows complete the basis of the null space
+        A = np.vstack([A, np.zeros((p - A.shape[0], p))])
+    scale, s, Vt = column_svd(A)
+    tol = rank_tolerance(A.shape, s[0] if s.size else 0.0, rcond)
+    rank = int(np.sum(s > tol)) if s.size and s[0] > 0 else 0
+    null = _null_space(scale, s, Vt, tol) if rank < p else np.zeros((0, p))
+    return rank, s, tol, null
+
+
+def _identifiability_message(rank, s, tol, null, names, p, rcond) -> str:
+    inv = np.flatnonzero(_involved(null))
+    labels = ", ".join(repr(_column_label(names, int(i))) for i in inv)
+    rule = ("max(M, N) * eps * s_max" if rcond is None else f"rcond * s_max, rcond={rcond:g}")
+    svals = ", ".join(f"{v:.3g}" for v in s)
+    if null.shape[0] == 1 and inv.size > 1:
+        what = f"the regressors {labels} are (nearly) collinear: {_relation(null[0], names)} = 0"
+    elif inv.size == 1:
+        what = f"the regressor {labels} is (nearly) zero or a combination of the others"
+    else:
+        what = f"the regressors {labels} are (nearly) linearly dependent"
+    return (
+        f"{what} over the whole record, so the parameters are not identifiable: the "
+        f"column-normalised regressor has rank {rank} < n_params={p} (singular values "
+        f"{svals}; tolerance {rule} = {tol:.3g}); remove one of them from the model, or "
+        "excite the system so that they differ"
+    )
+
+
+def check_identifiable(Phi, *, names=None, rcond: float | None = None) -> np.ndarray:
+    """Check that the stacked regressor determines every parameter; return its singular values.
+
+    Every equation of every finite sample is stacked into one ``(M, n_params)`` matrix whose
+    columns are scaled to unit norm; its numerical rank counts the singular values above
+    ``max(M, N) * eps * s_max`` (numpy's ``matrix_rank`` rule) or ``rcond * s_max``.
+
+    Parameters
+    ----------
+    Phi : array_like (n, n_eq, n_params) or (n, n_params)
+        Regressors; samples with a non-finite entry are left out.
+    names : sequence of str, optional
+        The regressors' labels for the message (default ``column 0``, ...).
+    rcond : float, optional
+        Relative cut-off instead of ``max(M, N) * eps``.
+
+    Returns
+    -------
+    ndarray
+        The singular values of the column-normalised stacked regressor, descending.
+
+    Raises
+    ------
+    IdentifiabilityError
+        If there are fewer finite equations than parameters, a column is zero, or the rank
+        is below ``n_params``: the message names the (nearly) collinear regressors and the
+        singular values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from orthodiff import estimation as est
+    >>> t = np.arange(100) * 0.1
+    >>> est.check_identifiable(np.stack([np.sin(t), np.cos(t)], axis=1)).round(3).tolist()
+    [1.012, 0.987]
+    >>> try:
+    ...     est.check_identifiable(np.stack([t, 3 * t], axis=1), names=["x", "w"])
+    ... except est.IdentifiabilityError as exc:
+    ...     print(str(exc)[:64])
+    the regressors 'x', 'w' are (nearly) collinear: x - 0.3333*w = 0
+    """
+    Phi = as_float_array("Phi", Phi)
+    if Phi.ndim == 2:
+        Phi = Phi[:, None, :]
+    if Phi.ndim != 3 or Phi.shape[2] == 0:
+        raise ValueError(f"Phi has shape {Phi.shape}; expected (n, n_eq, n_params)")
+    finite = np.isfinite(Phi).all(axis=(1, 2))
+    A = Phi[finite].reshape(-1, Phi.shape[2])
+    return _check_stacked(A, _check_names(names, A.shape[1]), rcond)
+
+
+def _check_stacked(A: np.ndarray, names, rcond) -> np.ndarray:
+    p = A.shape[1]
+    if A.shape[0] < p:
+        raise IdentifiabilityError(
+            f"only {A.shape[0]} finite equations for n_params={p} parameters; need at least "
+            f"{p} (a longer record, or fewer regressors)"
+        )
+    zero = np.flatnonzero(np.linalg.norm(A, axis=0) == 0)
+    if zero.size:
+        labels = ", ".join(repr(_column_label(names, int(i))) for i in zero)
+        raise IdentifiabilityError(
+            f"regressor column(s) {zero.tolist()} ({labels}) are identically zero: those "
+            "parameters are not identifiable; remove them from the model or excite them"
+        )
+    rank, s, tol, null = _identifiability(A, names, rcond)
+    if rank < p:
+        raise IdentifiabilityError(_identifiability_message(rank, s, tol, null, names, p, rcond))
+    return s
+
+
 # ---------------------------------------------------------------------------- report
 
 
@@ -231,6 +423,13 @@ class ExcitationReport:
         Relative rank tolerance used for ``rank``.
     estimator : str
         Name of the estimator (``""`` if unknown).
+    singular_values : ndarray or None
+        Singular values of the stacked regressor (every equation of every finite sample,
+        columns scaled to unit norm), descending; None if not computed.
+    null_space : ndarray (k, n_params) or None
+        Unit relations ``sum_i c_i Phi_i = 0`` between the regressor columns that hold over
+        the whole run (singular values ``<= max(M, N) eps s_max``): the estimate never moves
+        along them.  Empty ``(0, n_params)`` for an identifiable regression.
 
     Examples
     --------
@@ -251,6 +450,99 @@ class ExcitationReport:
     ts: float
     rtol: float
     estimator: str = ""
+    singular_values: np.ndarray | None = None
+    null_space: np.ndarray | None = None
+
+    @property
+    def never_adapted(self) -> np.ndarray:
+        """Parameters the estimator never updated, bool ``(n_params,)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> Phi = np.zeros((4, 2, 2)); Phi[:, 0, 0] = 1.0
+        >>> est.excitation(Phi, 0.5).never_adapted.tolist()
+        [False, True]
+        """
+        return ~self.adapted.any(axis=0)
+
+    @property
+    def not_adapted(self) -> np.ndarray:
+        """Parameters the run did not determine, bool ``(n_params,)``: never updated, or
+        updated only in a combination with others that the stacked regressor cannot split
+        (a relation in :attr:`null_space`), so their estimate depends on the initial value.
+
+        Examples
+        --------
+        >>> import warnings
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> x = np.sin(np.arange(200) / 10)
+        >>> phi = np.stack([x, x, np.ones(200)], axis=1)    # a duplicated regressor
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", est.NotAdaptedWarning)
+        ...     rep = est.Gradient(1.0).run(phi @ [1.0, 1.0, 2.0], phi, 0.1).report
+        >>> rep.never_adapted.tolist(), rep.not_adapted.tolist()
+        ([False, False, False], [True, True, False])
+        """
+        out = self.never_adapted
+        if self.null_space is not None and self.null_space.shape[0]:
+            out = out | (np.linalg.norm(self.null_space, axis=0) > 1e-2)
+        return out
+
+    def diagnostic(self, names=None) -> str | None:
+        """Why parameters were not adapted (see :attr:`not_adapted`), or None if all were.
+
+        Parameters
+        ----------
+        names : sequence of str, optional
+            Labels of the parameters (default ``column 0``, ...).
+
+        Returns
+        -------
+        str or None
+
+        Examples
+        --------
+        >>> import warnings
+        >>> import numpy as np
+        >>> from orthodiff import estimation as est
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", est.NotAdaptedWarning)
+        ...     rep = est.GDREM(1.0).run(np.zeros((3, 2)), np.ones((3, 2, 2)), 0.1).report
+        >>> print(rep.diagnostic(["a", "b"]))  # doctest: +ELLIPSIS
+        GDREM never adapted 'a', 'b': no sample excited them enough ...
+        """
+        p = self.adapted.shape[1]
+        names = None if names is None else _check_names(names, p)
+        bad = self.not_adapted
+        if not bad.any():
+            return None
+        never = np.flatnonzero(self.never_adapted)
+        who = self.estimator or "the estimator"
+        parts = []
+        if never.size:
+            labels = ", ".join(repr(_column_label(names, int(i))) for i in never)
+            det = float(np.max(self.abs_det)) if self.abs_det.size else 0.0
+            parts.append(
+                f"{who} never adapted {labels}: no sample excited them enough (largest "
+                f"numerical rank of Phi_k {int(self.rank.max()) if self.rank.size else 0} "
+                f"of n_params={p}, largest |det Phi_k| {det:.3g}, rtol={self.rtol:g}), so "
+                "they stay at their initial value"
+            )
+        if self.null_space is not None and self.null_space.shape[0]:
+            rel = "; ".join(f"{_relation(v, names)} = 0" for v in self.null_space)
+            inv = np.flatnonzero(_involved(self.null_space) & ~self.never_adapted)
+            if inv.size:
+                labels = ", ".join(repr(_column_label(names, int(i))) for i in inv)
+                parts.append(
+                    f"{who} adapted {labels} only in combination: the regressors satisfy "
+                    f"{rel} over the whole run, so their estimates depend on the initial value"
+                )
+        parts.append("remove a regressor, excite the system more, or extend the regression "
+                     "differently (other delays or filters)")
+        return "; ".join(parts)
 
     @property
     def integral(self) -> np.ndarray:
@@ -500,6 +792,20 @@ class EstimatorResult:
         """
         return self.report.estimator
 
+    @property
+    def not_adapted(self) -> np.ndarray:
+        """Parameters the run did not determine, bool ``(n_params,)``
+        (:attr:`ExcitationReport.not_adapted`): their estimate is the initial value, or
+        depends on it.
+
+        Examples
+        --------
+        >>> from orthodiff import estimation as est
+        >>> est.AlgebraicLS().run([2.0, 4.0], [[1.0], [2.0]], 0.1).not_adapted.tolist()
+        [False]
+        """
+        return self.report.not_adapted
+
     def tail_mean(self, tail: int = 100) -> np.ndarray:
         """Mean of the last ``tail`` estimates (all of them if there are fewer), the thesis'
         (5.3.3) way of reading a converged estimate from a noisy trajectory.
@@ -633,6 +939,8 @@ class Estimator:
     _allow_matrix_gain = False
     #: decoupled error dynamics de_i/dt = -gamma_i rate e_i (the DREM family)
     _decoupled = False
+    #: run() warns (NotAdaptedWarning) about parameters it did not determine
+    _warn_not_adapted = True
 
     def __init__(self, gain, *, rtol: float = DEFAULT_RTOL):
         self._gain_spec = _check_gain_spec(gain, self._allow_matrix_gain)
@@ -779,7 +1087,7 @@ class Estimator:
 
     # -- whole arrays ----------------------------------------------------------------------
     def run(self, Y, Phi, ts: float, initial=None, *,
-            nan_policy: str = "raise") -> EstimatorResult:
+            nan_policy: str = "raise", names=None) -> EstimatorResult:
         """Estimate over whole arrays, starting from ``initial``.
 
         Parameters
@@ -797,6 +1105,8 @@ class Estimator:
             ``"omit"`` leaves samples where ``Y`` or ``Phi`` is not finite (e.g. a FIR
             warm-up) out of the update, so the estimate is held there; ``"raise"`` refuses
             them.  ``"skip"`` is a deprecated alias of ``"omit"``.
+        names : sequence of str, optional
+            Labels of the parameters, used in the :class:`NotAdaptedWarning`.
 
         Returns
         -------
@@ -804,6 +1114,12 @@ class Estimator:
             ``theta`` the estimate after each sample ``(n, n_params)``, ``final`` the last
             one, ``report`` an :class:`ExcitationReport`.  ``np.asarray(result)`` is the
             trajectory.  The estimator's state (``theta``) is left at the last estimate.
+
+        Warns
+        -----
+        NotAdaptedWarning
+            If parameters were never adapted, or only in a combination the regressor cannot
+            split (``result.not_adapted`` says which; ``result.report.diagnostic()`` why).
 
         Examples
         --------
@@ -819,6 +1135,7 @@ class Estimator:
         ts = _check_ts(ts)
         Y, Phi = as_regression(Y, Phi)
         n, m, p = Phi.shape
+        names = _check_names(names, p)
         self._check_shape(m, p)
         finite = _finite_rows(Y, Phi)
         if nan_policy == "raise" and not finite.all():
@@ -829,11 +1146,17 @@ class Estimator:
         rank, absdet = _svd_rank_det(Phi, finite, self.rtol)
         self._check_excitation(rank, p)
         traj, adapted, rate = self._run(Y, Phi, ts, finite)
+        _, s_st, _, null = _identifiability(Phi[finite].reshape(-1, p), None, None)
         report = ExcitationReport(
             t=np.arange(n) * ts, rank=rank, abs_det=absdet, adapted=adapted, rate=rate,
             gain=self.gain_diagonal, ts=ts, rtol=self.rtol, estimator=self.name,
+            singular_values=s_st, null_space=null,
         )
         self._report = report
+        if self._warn_not_adapted:
+            msg = report.diagnostic(names)
+            if msg is not None:
+                warn(msg, NotAdaptedWarning)
         return EstimatorResult(theta=traj, report=report)
 
     def _check_excitation(self, rank: np.ndarray, p: int) -> None:
@@ -1002,7 +1325,7 @@ class ModifiedDREM(Estimator):
 
     def _check_excitation(self, rank, p):
         if rank.max() < p:
-            raise ValueError(
+            raise IdentifiabilityError(
                 f"Phi is singular at every sample (largest numerical rank {int(rank.max())} < "
                 f"n_params={p}): the regressor extension generates no independent equations "
                 f"and {self.name} would never adapt; choose other delays/filters or use GDREM"
@@ -1181,7 +1504,7 @@ class AlgebraicLS(Estimator):
 
     def _check_excitation(self, rank, p):
         if rank.max() < p:
-            raise ValueError(
+            raise IdentifiabilityError(
                 f"Phi is rank deficient at every sample (largest numerical rank "
                 f"{int(rank.max())} < n_params={p}): the equations never determine theta"
             )
@@ -1224,15 +1547,20 @@ def excitation(Phi, ts: float, *, p: float = 1.0, rtol: float = DEFAULT_RTOL) ->
     Phi = as_float_array("Phi", Phi)
     if Phi.ndim != 3:
         raise ValueError(f"Phi has shape {Phi.shape}; expected (n, n_eq, n_params)")
-    return GDREM(1.0, p=p, rtol=rtol).run(np.zeros(Phi.shape[:2]), Phi, ts,
-                                          nan_policy="omit").report
+    est = GDREM(1.0, p=p, rtol=rtol)
+    est._warn_not_adapted = False  # a report of the excitation, not an estimate
+    return est.run(np.zeros(Phi.shape[:2]), Phi, ts, nan_policy="omit").report
 
 
-def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = None) -> np.ndarray:
+def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = None,
+                  names=None) -> np.ndarray:
     """Offline least squares over all samples: ``argmin sum_k |Y_k - Phi_k theta|^2``.
 
-    Stacks every equation of every sample, equilibrates the columns and solves by SVD
-    (``scipy.linalg.lstsq``).
+    Stacks every equation of every sample, scales the columns to unit norm and solves by SVD.
+    A rank-deficient stacked regressor is an error (:class:`IdentifiabilityError`): the rank
+    counts the singular values above ``max(M, N) * eps * s_max`` (numpy's ``matrix_rank``
+    rule for an ``(M, N)`` matrix), not above machine epsilon, so a duplicated regressor is
+    refused instead of splitting its parameter into two huge opposite values.
 
     Parameters
     ----------
@@ -1244,7 +1572,9 @@ def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = Non
         ``"omit"`` (default) drops samples with non-finite entries (FIR warm-up);
         ``"raise"`` refuses them.
     rcond : float, optional
-        Cut-off ratio for small singular values (``cond`` of ``scipy.linalg.lstsq``).
+        Relative cut-off for small singular values instead of ``max(M, N) * eps``.
+    names : sequence of str, optional
+        Labels of the regressor columns, used in the error message.
 
     Returns
     -------
@@ -1253,9 +1583,9 @@ def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = Non
 
     Raises
     ------
-    ValueError
+    IdentifiabilityError
         If the parameters are not identifiable (too few equations, a zero column, rank
-        deficiency).
+        deficiency); the message names the regressors and the singular values.
 
     Examples
     --------
@@ -1272,21 +1602,8 @@ def least_squares(Y, Phi, *, nan_policy: str = "omit", rcond: float | None = Non
         raise _nan_error(int(np.flatnonzero(~finite)[0]))
     A = Phi[finite].reshape(-1, Phi.shape[2])
     b = Y[finite].reshape(-1)
-    p = A.shape[1]
-    if A.shape[0] < p:
-        raise ValueError(
-            f"only {A.shape[0]} finite equations for n_params={p} parameters; need at least {p}"
-        )
+    names = _check_names(names, A.shape[1])
+    _check_stacked(A, names, rcond)
     scale = np.linalg.norm(A, axis=0)
-    if np.any(scale == 0):
-        raise ValueError(
-            f"regressor column(s) {np.flatnonzero(scale == 0).tolist()} are identically zero: "
-            "those parameters are not identifiable"
-        )
-    sol, _, rank, _ = linalg.lstsq(A / scale, b, cond=rcond)
-    if rank < p:
-        raise ValueError(
-            f"the stacked regressor has numerical rank {rank} < n_params={p}: the parameters "
-            "are not identifiable from these data"
-        )
+    sol, *_ = np.linalg.lstsq(A / scale, b, rcond=None)
     return sol / scale

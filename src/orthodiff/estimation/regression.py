@@ -33,15 +33,18 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._validation import NAN_POLICIES as FILTER_NAN_POLICIES
 from .._validation import as_float_array, check_choice, check_int, check_positive, warn
 from ..discrete.fir import METHODS as FIR_METHODS
 from .estimators import (
     DREM,
     GDREM,
+    NAN_POLICIES,
     AlgebraicLS,
     ExcitationReport,
     Gradient,
     ModifiedDREM,
+    check_identifiable,
     least_squares,
 )
 from .extensions import extend_delay
@@ -438,6 +441,17 @@ def model_regression(
     >>> round(float(np.sqrt(theta[0])), 4)
     7.0
     """
+    check_choice("nan_policy", nan_policy, FILTER_NAN_POLICIES)
+    return _build_regression(
+        signals, model, ts, differentiator, rhs=rhs, method=method, normalize=normalize,
+        nan_policy=nan_policy,
+        nan_hint="pass nan_policy='propagate' (the equations whose filter window holds such "
+        "a sample become NaN)")
+
+
+def _build_regression(signals, model, ts, differentiator, *, rhs, method, normalize,
+                      nan_policy: str, nan_hint: str) -> Regression:
+    """:func:`model_regression`; ``nan_hint`` is the remedy the NaN error of the caller names."""
     ts = check_positive("ts", ts)
     lhs, cols = _as_model(model, rhs)
     designs = list(differentiator) if isinstance(differentiator, Sequence) else [differentiator]
@@ -467,6 +481,13 @@ def model_regression(
             n = arr.size
         elif arr.size != n:
             raise ValueError(f"signal {name!r} has {arr.size} samples, others have {n}")
+        bad = ~np.isfinite(arr)
+        if nan_policy == "raise" and bad.any():
+            raise ValueError(
+                f"signal {name!r} contains NaN or inf at sample {int(np.argmax(bad))} "
+                f"(counted from 0; {int(bad.sum())} of {arr.size} samples are not finite); "
+                f"clean the data or {nan_hint}"
+            )
         data[name] = arr
     orders = sorted({k for _, k in needed})
     Ys, Phis, delays, filters, starts = [], [], [], [], []
@@ -521,6 +542,10 @@ class Identification:
         The online estimator's report (None for ``"ls"``).
     residual_rms : float
         RMS of ``Y - Phi theta`` over the valid samples.
+    not_adapted : tuple of str
+        The parameters an online estimator did not determine (never adapted, or only in a
+        combination the regressor cannot split): their ``theta`` is the initial value or
+        depends on it.  Empty for ``"ls"`` and for a run that adapted every parameter.
 
     Examples
     --------
@@ -540,6 +565,7 @@ class Identification:
     trajectory: np.ndarray | None
     report: ExcitationReport | None
     residual_rms: float
+    not_adapted: tuple[str, ...] = ()
 
     @property
     def method(self) -> str:
@@ -569,7 +595,9 @@ class Identification:
         """
         w = max(len(s) for s in self.names)
         lines = [f"{self.regression.lhs} = sum theta_i * regressor_i   ({self.estimator})"]
-        lines += [f"  {s:<{w}}  {v: .6g}" for s, v in zip(self.names, self.theta)]
+        lines += [f"  {s:<{w}}  {v: .6g}" + ("   (not adapted: initial value)"
+                                              if s in self.not_adapted else "")
+                  for s, v in zip(self.names, self.theta)]
         lines.append(f"  residual RMS {self.residual_rms:.4g}")
         return "\n".join(lines)
 
@@ -600,6 +628,7 @@ def identify(
     p: float = 1.0,
     tail: int = 100,
     rtol: float = 1e-9,
+    nan_policy: str = "raise",
 ) -> Identification:
     """Identify the parameters of a linear model from sampled signals.
 
@@ -634,10 +663,27 @@ def identify(
         Number of final online estimates averaged into ``theta``.
     rtol : float in [0, 1)
         Relative rank tolerance of gDREM, the modified DREM and the algebraic approach.
+    nan_policy : {"raise", "omit"}
+        ``"raise"`` (default) refuses NaN or inf in the signals; ``"omit"`` leaves out the
+        equations whose filter window holds such a sample.
 
     Returns
     -------
     Identification
+
+    Raises
+    ------
+    IdentifiabilityError
+        For every estimator, if the filtered regression is rank deficient over the whole
+        record (e.g. a duplicated regressor, ``d1(x) = x + w + u`` with ``w = x``): the rank
+        counts the singular values above ``max(M, N) * eps * s_max`` of the stacked,
+        column-normalised regressor; the message names the collinear regressors.
+
+    Warns
+    -----
+    NotAdaptedWarning
+        If an online estimator left parameters at their initial value (listed in
+        :attr:`Identification.not_adapted`).
 
     Examples
     --------
@@ -665,15 +711,22 @@ def identify(
         estimator, method = method, "midpoint"
     check_choice("estimator", estimator, ESTIMATORS)
     check_choice("method", method, FIR_METHODS)
+    check_choice("nan_policy", nan_policy, NAN_POLICIES)
     tail = check_int("tail", tail, 1)
-    reg = model_regression(signals, model, ts, differentiator, method=method,
-                           normalize=normalize)
+    reg = _build_regression(
+        signals, model, ts, differentiator, rhs=None, method=method, normalize=normalize,
+        nan_policy="raise" if nan_policy == "raise" else "propagate",
+        nan_hint="pass nan_policy='omit' (the equations whose filter window holds such a "
+        "sample are left out)")
     Y, Phi = reg.valid()
     n_params = Phi.shape[2]
     traj = report = None
+    not_adapted: tuple[str, ...] = ()
     if estimator == "ls":
-        theta = least_squares(Y, Phi)
+        theta = least_squares(Y, Phi, names=reg.names)
     else:
+        # no estimator separates regressors that are collinear over the whole record
+        check_identifiable(Phi, names=reg.names)
         est = _make_estimator(estimator, gain, p, rtol)
         if estimator != "gradient" and reg.n_eq < n_params:
             if reg.n_eq != 1:
@@ -685,13 +738,14 @@ def identify(
                 w = max(f.window for f in reg.filters[0].values())
                 delays = [w * j for j in range(1, n_params)]
             Y, Phi = extend_delay(Y[:, 0], Phi[:, 0, :], delays)
-        run = est.run(Y, Phi, ts, nan_policy="omit")
+        run = est.run(Y, Phi, ts, nan_policy="omit", names=reg.names)
         traj, report = run.theta, run.report
         theta = run.tail_mean(tail)
+        not_adapted = tuple(nm for nm, bad in zip(reg.names, run.not_adapted) if bad)
     Yv, Phiv = reg.valid()
     res = Yv - np.einsum("kjp,p->kj", Phiv, theta)
     rms = float(np.sqrt(np.nanmean(res**2)))
     return Identification(
         theta=np.asarray(theta), names=reg.names, estimator=estimator, regression=reg,
-        trajectory=traj, report=report, residual_rms=rms,
+        trajectory=traj, report=report, residual_rms=rms, not_adapted=not_adapted,
     )
