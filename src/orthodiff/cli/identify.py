@@ -5,8 +5,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
-__all__ = ["ESTIMATOR_CHOICES", "add_parser", "cmd_identify"]
+__all__ = ["ESTIMATOR_CHOICES", "EXIT_NOT_ADAPTED", "add_parser", "cmd_identify"]
+
+#: Exit code when an online estimator did not adapt every parameter: the printed values of
+#: those parameters are their initial values, not estimates (a script must not take them).
+EXIT_NOT_ADAPTED = 3
 
 #: The values of ``--estimator`` (spelled out so the parser imports no estimation code).
 ESTIMATOR_CHOICES = ("ls", "gdrem", "drem", "modified-drem", "gradient", "algebraic")
@@ -24,7 +29,8 @@ def cmd_identify(a) -> int:
     Returns
     -------
     int
-        The exit code (0).
+        The exit code: 0, or :data:`EXIT_NOT_ADAPTED` (3) when an online estimator left
+        parameters at their initial value (the table marks them, stderr says why).
 
     Examples
     --------
@@ -46,7 +52,11 @@ def cmd_identify(a) -> int:
     >>> code, [round(v, 3) for v in est.values()]
     (0, [-1.0, 1.0])
     """
-    from ..estimation import identify
+    import warnings
+
+    import numpy as np
+
+    from ..estimation import NotAdaptedWarning, identify, parse_model
     from ..families import Jacobi
     from ..io import read_table, sampling_period
 
@@ -60,22 +70,45 @@ def cmd_identify(a) -> int:
     if not a.model:
         raise ValueError("give at least one --model 'lhs = rhs', e.g. 'd1(x) = x + u'")
     signals = {n: table.column(n) for n in table.names if n not in ("t", "time")}
+    if a.nan_policy == "raise":
+        for m in a.model:
+            lhs, cols = parse_model(m)
+            for name in sorted({t.signal for t in lhs + [t for c in cols for t in c]}):
+                bad = ~np.isfinite(signals[name]) if name in signals else np.zeros(0, bool)
+                if bad.any():
+                    raise ValueError(
+                        f"column {name!r} of {a.input} contains NaN or inf at sample "
+                        f"{int(np.argmax(bad))} (counted from 0 at the file's first sample; "
+                        f"{int(bad.sum())} of {bad.size} are not finite); clean the data or "
+                        "pass --nan-policy omit"
+                    )
     d = Jacobi.from_cutoff(a.cutoff, alpha=a.alpha, beta=a.beta, N=0, ts=ts)
-    results = [identify(signals, m, ts, d, estimator=a.estimator, gain=a.gain, p=a.p)
-               for m in a.model]
+    with warnings.catch_warnings():  # said once below, with the command's words
+        warnings.simplefilter("ignore", NotAdaptedWarning)
+        results = [identify(signals, m, ts, d, estimator=a.estimator, gain=a.gain, p=a.p,
+                            nan_policy=a.nan_policy) for m in a.model]
+    code = 0
+    for m, r in zip(a.model, results):
+        if r.not_adapted:
+            code = EXIT_NOT_ADAPTED
+            print(f"orthodiff: warning: model {m!r}: {r.report.diagnostic(r.names)}; the "
+                  f"values printed for {', '.join(r.not_adapted)} are initial values, not "
+                  f"estimates (exit code {EXIT_NOT_ADAPTED}; --estimator ls solves over the whole "
+                  "record at once)", file=sys.stderr)
     if a.json:
         print(json.dumps({
             "differentiator": d.params(), "ts": ts,
             "models": [{"model": m, "method": r.estimator, "parameters": dict(zip(r.names,
-                        map(float, r.theta))), "residual_rms": r.residual_rms}
+                        map(float, r.theta))), "residual_rms": r.residual_rms,
+                        "not_adapted": list(r.not_adapted)}
                        for m, r in zip(a.model, results)],
         }))
-        return 0
+        return code
     print(f"{a.input}: {table.data.shape[0]} samples, ts={ts:g} s; modulating function {d!r}")
     for m, r in zip(a.model, results):
         print(f"model {m}")
         print(r.table())
-    return 0
+    return code
 
 
 def add_parser(sub) -> None:
@@ -92,7 +125,11 @@ def add_parser(sub) -> None:
     from ._common import DeprecatedAlias
 
     i = sub.add_parser("identify", help="identify a linear model's parameters from a CSV of "
-                       "signals (differentiators as modulating functions)")
+                       "signals (differentiators as modulating functions)",
+                       epilog=f"exit status: 0 estimates printed, 1 error (e.g. regressors that "
+                       f"are collinear over the whole record), 2 usage error, "
+                       f"{EXIT_NOT_ADAPTED} an online estimator left parameters at their "
+                       "initial value (marked in the table)")
     i.add_argument("input", help="CSV with a header naming the signals (and 't' or 'time')")
     i.add_argument("--model", action="append",
                    help="'lhs = rhs', terms dK(name) for the K-th derivative; repeatable")
@@ -106,5 +143,8 @@ def add_parser(sub) -> None:
                    choices=ESTIMATOR_CHOICES, help=argparse.SUPPRESS)
     i.add_argument("--gain", type=float, default=1.0, help="adaptation gain (online methods)")
     i.add_argument("--p", type=float, default=1.0, help="exponent p of gDREM / modified DREM")
+    i.add_argument("--nan-policy", default="raise", choices=("raise", "omit"),
+                   help="NaN/inf in a signal: raise (default) refuses it, omit leaves out the "
+                   "equations whose filter window holds it")
     i.add_argument("--json", action="store_true", help="print the estimates as JSON")
     i.set_defaults(func=cmd_identify)
