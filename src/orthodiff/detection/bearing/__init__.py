@@ -24,6 +24,8 @@ still reads it).  One module per job:
 :mod:`.scenario`    :func:`run_to_failure`: the PRONOSTIA-like scenario of Fig. 4.19
 :mod:`.envelope`    :func:`envelope_spectrum`: the classical baseline
 :mod:`.units`       the ``ts``/``fs`` conversion of the deprecation period
+:mod:`.validity`    :func:`check_record`: dead, constant, stuck, clipped or non-finite
+                    records, which :meth:`BearingModel.monitor` calls ``"invalid"``
 ==================  =========================================================================
 
 Examples
@@ -60,11 +62,12 @@ from .model import (
 from .records import VibrationRecord
 from .scenario import RunToFailureResult, run_to_failure
 from .simulator import NOISE_KINDS, BearingSimulator
+from .validity import check_record
 
 __all__ = [
     "BearingGeometry", "SKF_6205_2RS", "SKF_6203_2RS", "FAULT_TYPES", "VibrationRecord",
     "BearingSimulator", "BearingModel", "MultiAxisModel", "MonitorResult", "fit_bearing_model",
     "run_to_failure", "RunToFailureResult", "severity_for_diameter", "BearingWarning",
     "envelope_spectrum", "BearingResidualStream", "default_differentiator", "NOISE_KINDS",
-    "INCH",
+    "INCH", "check_record",
 ]

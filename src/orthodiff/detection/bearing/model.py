@@ -32,6 +32,7 @@ from ...families.jacobi import Jacobi
 from ..residual import LinearResidual, ResidualTerm
 from ..threshold import GaussianThreshold
 from .units import accepts_fs, sampling_period
+from .validity import check_record
 
 __all__ = ["BearingWarning", "default_differentiator", "fit_bearing_model", "identify",
            "MonitorResult", "BearingModel", "BearingResidualStream", "MultiAxisModel"]
@@ -111,11 +112,22 @@ def _segments(data) -> list[np.ndarray]:
         segs = [arr]
     out = []
     for i, s in enumerate(segs):
-        a = as_float_array(f"segment {i}", s)
+        what = "data" if len(segs) == 1 else f"segment {i}"
+        a = as_float_array(what, s)
         if a.ndim != 1:
-            raise ValueError(f"segment {i} must be 1-D, got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"segment {i} contains NaN or inf")
+            raise ValueError(f"{what} must be 1-D, got shape {a.shape}")
+        bad = ~np.isfinite(a)
+        if bad.any():
+            raise ValueError(
+                f"{what} contains NaN or inf at sample {int(np.argmax(bad))} (counted from 0 "
+                f"at the start of the {what}; {int(bad.sum())} of {a.size} are not finite); "
+                "the fit needs finite fault-free data: clean the data or cut the gap into "
+                "separate segments"
+            )
+        reason = check_record(a)
+        if reason is not None:
+            raise ValueError(f"unidentifiable model: {what} is not a usable fault-free record: "
+                             f"{reason}")
         out.append(a)
     return out
 
@@ -257,9 +269,12 @@ class MonitorResult:
     Attributes
     ----------
     verdict : str
-        ``"fault"`` if the residual ever exceeds the threshold, else ``"healthy"``.
+        ``"fault"`` if the residual ever exceeds the threshold, else ``"healthy"``;
+        ``"invalid"`` if the record is unusable (dead, constant, stuck, clipped or
+        non-finite: :func:`~orthodiff.detection.bearing.check_record`), with the ``reason``
+        and no statistics (NaN, ``first_alarm`` None).
     residual : ndarray
-        The residual (4.9) (NaN during the warm-up).
+        The residual (4.9) (NaN during the warm-up; all NaN for an invalid record).
     threshold : float
         The upper threshold.
     mean, maximum : float
@@ -268,6 +283,8 @@ class MonitorResult:
         Fraction of the finite samples above the threshold.
     first_alarm : float or None
         Time (s from the first sample) of the first alarm.
+    reason : str or None
+        Why the record is invalid (None for a verdict on a valid record).
 
     Examples
     --------
@@ -285,6 +302,20 @@ class MonitorResult:
     maximum: float
     fraction_above: float
     first_alarm: float | None
+    reason: str | None = None
+
+    @property
+    def valid(self) -> bool:
+        """False for the verdict ``"invalid"`` (an unusable record).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from orthodiff.detection import MonitorResult
+        >>> MonitorResult("healthy", np.zeros(3), 2.0, 0.5, 1.0, 0.0, None).valid
+        True
+        """
+        return self.verdict != "invalid"
 
     def to_dict(self) -> dict:
         """JSON-ready summary (without the residual array), with ``ratio_max`` =
@@ -295,11 +326,19 @@ class MonitorResult:
         >>> import numpy as np
         >>> from orthodiff.detection import MonitorResult
         >>> sorted(MonitorResult("fault", np.ones(2), 0.5, 1.0, 1.0, 1.0, 0.0).to_dict())
-        ['first_alarm', 'fraction_above', 'max', 'mean', 'ratio_max', 'threshold', 'verdict']
+        ... # doctest: +NORMALIZE_WHITESPACE
+        ['first_alarm', 'fraction_above', 'max', 'mean', 'ratio_max', 'reason', 'threshold',
+         'verdict']
+
+        The statistics of an invalid record are None (JSON ``null``), not NaN.
         """
-        return {"verdict": self.verdict, "threshold": self.threshold, "mean": self.mean,
-                "max": self.maximum, "fraction_above": self.fraction_above,
-                "first_alarm": self.first_alarm, "ratio_max": self.maximum / self.threshold}
+        def num(v):
+            return None if v is None or not math.isfinite(v) else v
+
+        return {"verdict": self.verdict, "threshold": self.threshold, "mean": num(self.mean),
+                "max": num(self.maximum), "fraction_above": num(self.fraction_above),
+                "first_alarm": self.first_alarm,
+                "ratio_max": num(self.maximum / self.threshold), "reason": self.reason}
 
 
 @accepts_fs
@@ -426,19 +465,30 @@ class BearingModel:
                              "needs the shaft speed (fit_bearing_model(..., rpm=...))")
         return max(1, int(round(self.revolutions * self.fs * 60.0 / self.rpm)))
 
-    def _check(self, y, ts=None, fs=None):
-        y = as_float_array("y", y)
-        if y.ndim != 1:
-            raise ValueError(f"y must be 1-D, got shape {y.shape}")
+    def _check_period(self, ts, fs) -> None:
         if ts is not None or fs is not None:
             ts = sampling_period(ts, fs, where="BearingModel")
             if not math.isclose(ts, self.ts, rel_tol=1e-9):
                 raise ValueError(f"ts={ts!r} s ({1 / ts!r} Hz) does not match the model's "
                                  f"ts={self.ts!r} s ({self.fs!r} Hz); fit a model at this "
                                  "sampling period")
+
+    def _check(self, y, ts=None, fs=None):
+        y = as_float_array("y", y)
+        if y.ndim != 1:
+            raise ValueError(f"y must be 1-D, got shape {y.shape}")
+        self._check_period(ts, fs)
         need = self.filters[0].window
         if y.size < need:
             raise ValueError(f"y has {y.size} samples, fewer than the window of {need}")
+        bad = ~np.isfinite(y)
+        if bad.any():
+            raise ValueError(
+                f"y contains NaN or inf at sample {int(np.argmax(bad))} (counted from 0; "
+                f"{int(bad.sum())} of {y.size} are not finite); the bearing residual needs a "
+                "finite record: clean the data, or cut it at the gap (monitor() reports such a "
+                "record as invalid)"
+            )
         return y
 
     # ------------------------------------------------------------------ residuals
@@ -661,6 +711,12 @@ class BearingModel:
         >>> m.calibrate(sim.simulate(0.5, seed=1).channel()).threshold.k
         4.0
         """
+        for i, seg in enumerate(_records(fault_free)):
+            reason = check_record(seg)
+            if reason is not None:
+                what = "fault_free" if not _is_segment_list(fault_free) else \
+                    f"fault_free segment {i}"
+                raise ValueError(f"{what} is not a usable fault-free record: {reason}")
         r = self._residual_any(fault_free, angle, speed)
         kk = None if false_alarm is not None else k
         th = GaussianThreshold.fit(r, k=kk, false_alarm=false_alarm, sided="upper",
@@ -668,7 +724,7 @@ class BearingModel:
         return replace(self, threshold=th)
 
     def _residual_any(self, y, angle, speed):
-        if isinstance(y, (list, tuple)) and y and np.ndim(y[0]) == 1:
+        if _is_segment_list(y):
             return np.concatenate([self._residual_any(s, None, None) for s in y])
         if angle is None and speed is None:
             return self.residual(y)
@@ -692,7 +748,10 @@ class BearingModel:
         Returns
         -------
         MonitorResult
-            ``"fault"`` if the residual ever exceeds the threshold, else ``"healthy"``.
+            ``"fault"`` if the residual ever exceeds the threshold, else ``"healthy"``;
+            ``"invalid"`` with its ``reason`` for a dead, constant, stuck, clipped or
+            non-finite record (:func:`~orthodiff.detection.bearing.check_record`), which a
+            residual cannot judge.
 
         Examples
         --------
@@ -705,6 +764,14 @@ class BearingModel:
         """
         if self.threshold is None:
             raise ValueError("the model has no threshold; call calibrate(fault_free) first")
+        self._check_period(ts, fs)
+        segs = _records(y)
+        for i, seg in enumerate(segs):
+            reason = check_record(seg)
+            if reason is not None:
+                if _is_segment_list(y):
+                    reason = f"segment {i}: {reason}"
+                return _invalid(sum(np.size(s) for s in segs), self.threshold, reason)
         if ts is not None or fs is not None:
             self._check(y, ts, fs)
         r = self._residual_any(y, angle, speed)
@@ -822,6 +889,21 @@ class BearingModel:
         except (TypeError, json.JSONDecodeError) as exc:
             raise ValueError(f"not valid JSON: {exc}") from None
         return cls.from_dict(d)
+
+
+def _is_segment_list(y) -> bool:
+    return isinstance(y, (list, tuple)) and bool(y) and np.ndim(y[0]) == 1
+
+
+def _records(y) -> list:
+    """The 1-D records of ``y`` (one record, or a list of segments)."""
+    return list(y) if _is_segment_list(y) else [y]
+
+
+def _invalid(n: int, th: GaussianThreshold, reason: str) -> MonitorResult:
+    return MonitorResult(verdict="invalid", residual=np.full(n, np.nan), threshold=th.upper,
+                         mean=math.nan, maximum=math.nan, fraction_above=math.nan,
+                         first_alarm=None, reason=reason)
 
 
 def _verdict(r: np.ndarray, th: GaussianThreshold, ts: float) -> MonitorResult:
@@ -1126,4 +1208,10 @@ class MultiAxisModel:
         """
         if self.threshold is None:
             raise ValueError("the model has no threshold; call calibrate(fault_free_axes)")
+        if len(axes) != len(self.models):
+            raise ValueError(f"got {len(axes)} axes for a model of {len(self.models)} axes")
+        for i, a in enumerate(axes):
+            reason = check_record(a)
+            if reason is not None:
+                return _invalid(np.size(a), self.threshold, f"axis {i}: {reason}")
         return _verdict(self.residual(axes), self.threshold, self.models[0].ts)
