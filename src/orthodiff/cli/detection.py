@@ -12,12 +12,18 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 from pathlib import Path
 
 from .._validation import check_choice, warn
 from ._common import DeprecatedAlias
 
-__all__ = ["SIMULATE_CHOICES", "bearing_fit", "bearing_monitor", "collision", "format_report"]
+__all__ = ["EXIT_INVALID", "SIMULATE_CHOICES", "bearing_fit", "bearing_monitor", "collision",
+           "format_report"]
+
+#: Exit code of ``bearing monitor`` for an invalid record (dead, constant, stuck, clipped or
+#: non-finite): no healthy/fault verdict is possible.
+EXIT_INVALID = 3
 
 #: The records ``bearing monitor --simulate`` can make: healthy and the bearing's
 #: ``FAULT_TYPES`` (spelled out so that building the parser imports no detection code).
@@ -33,6 +39,39 @@ def _load(path, fs, rpm, channel):
 
     rec = read_record(path, ts=_period(fs), rpm=rpm)
     return rec, rec.channel(channel)
+
+
+def _csv_line(path, k: int) -> int | None:
+    """The 1-based line of the file holding data row ``k`` of a header-less CSV read with
+    numpy's rules (blank and ``#`` lines skipped), or None."""
+    try:
+        with open(path) as fh:
+            row = -1
+            for number, line in enumerate(fh, 1):
+                text = line.strip()
+                if text and not text.startswith("#"):
+                    row += 1
+                    if row == k:
+                        return number
+    except (OSError, UnicodeDecodeError):
+        return None
+    return None
+
+
+def _nonfinite(rec, y, path):
+    """``(first, count, where)`` of the non-finite samples of ``y`` read from ``path``
+    (None if all are finite): ``where`` counts from the file's first sample and names the
+    CSV line when the record is a FEMTO CSV."""
+    import numpy as np
+
+    bad = ~np.isfinite(y)
+    if not bad.any():
+        return None
+    k = int(np.argmax(bad))
+    where = f"sample {k} (counted from 0 at the first sample of {path}"
+    line = _csv_line(path, k) if rec.meta.get("source") == "femto" else None
+    where += f", line {line})" if line is not None else ")"
+    return k, int(bad.sum()), where
 
 
 def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
@@ -91,8 +130,18 @@ def _fit(path, *, fs, rpm, channel, identify_seconds, k, seed):
         rec = sim.simulate(identify_seconds + 6.0, seed=seed)
         y, source = rec.channel(), "simulator (healthy)"
     else:
+        from ..detection.bearing import check_record
+
         rec, y = _load(path, fs, rpm, channel)
         source = str(path)
+        bad = _nonfinite(rec, y, path)
+        if bad is not None:
+            raise ValueError(f"the fault-free record contains NaN or inf at {bad[2]}; "
+                             f"{bad[1]} of {y.size} samples are not finite; bearing fit needs "
+                             "finite data: clean the file or cut the gap")
+        reason = check_record(y)
+        if reason is not None:
+            raise ValueError(f"{path} is not a usable fault-free record: {reason}")
     if rec.rpm is None:
         raise ValueError("the shaft speed is unknown: pass --rpm")
     n_id = int(round(identify_seconds * rec.fs))
@@ -128,7 +177,9 @@ def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
     Returns
     -------
     dict
-        ``source`` and the fields of the monitor result (``verdict``, ``ratio_max``, ...).
+        ``source`` and the fields of the monitor result (``verdict``, ``ratio_max``, ...,
+        ``reason``).  The verdict ``"invalid"`` (with ``reason``, no statistics and no plot)
+        for a dead, constant, stuck, clipped or non-finite record.
 
     Examples
     --------
@@ -159,7 +210,10 @@ def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
         source = str(path)
     res = mdl.monitor(y, ts=rec.ts)
     out = {"source": source, **res.to_dict()}
-    if plot is not None:
+    bad = None if path is None else _nonfinite(rec, y, path)
+    if bad is not None:  # the sample counted from the file, and its line
+        out["reason"] = f"{bad[1]} of {y.size} samples are NaN or inf (first at {bad[2]})"
+    if plot is not None and res.valid:
         _plot(res, mdl, plot)
         out["plot"] = str(plot)
     return out
@@ -299,7 +353,19 @@ def cmd_bearing(a) -> int:
         raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
     d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
                         fs=a.fs, plot=a.plot)
-    return _emit(d, a.json)
+    if d["verdict"] != "invalid":
+        if not a.json:  # the text report of a verdict has no reason line
+            d = {k: v for k, v in d.items() if k != "reason"}
+        return _emit(d, a.json)
+    if a.json:
+        print(json.dumps(d))
+    else:
+        print(f"invalid: {d['reason']}")
+        print(f"source: {d['source']}")
+    if a.plot:
+        print(f"orthodiff: note: no plot for an invalid record ({a.plot} not written)",
+              file=sys.stderr)
+    return EXIT_INVALID
 
 
 def cmd_collision(a) -> int:
@@ -339,7 +405,12 @@ def add_parsers(sub) -> None:
     b = sub.add_parser("bearing", help="rolling-element-bearing monitoring (thesis 4.2)")
     bsub = b.add_subparsers(dest="bearing_command", required=True)
     bf = bsub.add_parser("fit", help="identify the healthy model on 0.25 s and fit a threshold")
-    bm = bsub.add_parser("monitor", help="residual, threshold and verdict for a record")
+    bm = bsub.add_parser(
+        "monitor", help="residual, threshold and verdict for a record",
+        epilog="verdicts: healthy, fault (exit status 0) or, for a record that cannot be judged, "
+        f"'invalid: <reason>' (exit status {EXIT_INVALID}): all zero (dead sensor), constant, "
+        "fewer than 4 distinct values, clipped (>= 1 %% of the samples at the minimum or the "
+        "maximum, with a run of >= 2 there) or NaN/inf; 1 is an error, 2 a usage error")
     for q in (bf, bm):
         q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "
                        "omitted: the bearing simulator")
