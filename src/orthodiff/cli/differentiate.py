@@ -42,11 +42,18 @@ def cmd_differentiate(a) -> int:
       error vs truth  RMSE ... (at the stated delay), SNRout ... dB, SBR 44.13 dB
     0
     """
+    import numpy as np
+
     from .. import metrics
     from ..io import write_csv
 
     sig, t, y, ts, column = read_signal(a)
     d, f = build(a, ts, default_cutoff=EXAMPLE_CUTOFF if sig is not None else None)
+    bad = ~np.isfinite(y) if a.nan_policy == "raise" else None
+    if bad is not None and bad.any():  # the command's flag, not the library's keyword
+        raise ValueError(f"column {column!r} contains NaN or inf at sample {int(np.argmax(bad))} "
+                         f"(counted from 0 at the first sample; {int(bad.sum())} of {bad.size} "
+                         "are not finite); clean the data or pass --nan-policy propagate")
     est = f.apply(y, nan_policy=a.nan_policy)
     s = summary(d, f)
     s["input"] = a.input or EXAMPLE_INPUT

@@ -233,7 +233,8 @@ class LinearResidual:
             w = max(w, int(fin[0]) if fin.size else n)
         return w
 
-    def _signals(self, args, kwargs) -> dict[str, np.ndarray]:
+    def _signals(self, args, kwargs, sample_offset: int | None = None
+                 ) -> dict[str, np.ndarray]:
         if args and kwargs:
             raise ValueError("give the input signals either positionally or by name, not both")
         if args:
@@ -254,6 +255,21 @@ class LinearResidual:
         shapes = {n: s.shape for n, s in sig.items()}
         if len(set(shapes.values())) != 1:
             raise ValueError(f"all input signals must have the same shape; got {shapes}")
+        for n, v in sig.items():
+            bad = ~np.isfinite(v)
+            if bad.any():
+                idx = tuple(int(k) for k in np.argwhere(bad)[0])
+                pos = str(idx[0]) if len(idx) == 1 else str(idx)
+                if sample_offset is not None and len(idx) == 1:
+                    where, fix = (f"sample {sample_offset + idx[0]} of the stream, counted "
+                                  "from 0", "interpolate the gap, or reset() the stream after it")
+                else:
+                    where, fix = f"index {pos}", "interpolate the gap, or cut the record there"
+                raise ValueError(
+                    f"input {n!r} contains NaN or inf (first at {where}; {int(bad.sum())} of "
+                    f"{v.size} values are not finite); a residual needs finite signals: clean "
+                    f"the data ({fix})"
+                )
         return sig
 
     # ------------------------------------------------------------------ batch
@@ -431,7 +447,7 @@ class ResidualStream:
         >>> float(s.process(F=x, y=x)[-1])
         0.0
         """
-        sig = self.residual._signals(chunks, named)
+        sig = self.residual._signals(chunks, named, sample_offset=self.samples_seen)
         for n, s in sig.items():
             if s.ndim != 1:
                 raise ValueError(f"chunk {n} must be 1-D, got shape {s.shape}")
