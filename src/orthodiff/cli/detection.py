@@ -409,7 +409,7 @@ def add_parsers(sub) -> None:
         "monitor", help="residual, threshold and verdict for a record",
         epilog="verdicts: healthy, fault (exit status 0) or, for a record that cannot be judged, "
         f"'invalid: <reason>' (exit status {EXIT_INVALID}): all zero (dead sensor), constant, "
-        "fewer than 4 distinct values, clipped (>= 1 %% of the samples at the minimum or the "
+        "fewer than 4 distinct values, clipped (>= 1 % of the samples at the minimum or the "
         "maximum, with a run of >= 2 there) or NaN/inf; 1 is an error, 2 a usage error")
     for q in (bf, bm):
         q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "

@@ -120,7 +120,8 @@ def _segments(data) -> list[np.ndarray]:
         if bad.any():
             raise ValueError(
                 f"{what} contains NaN or inf at sample {int(np.argmax(bad))} (counted from 0 "
-                f"at the start of the {what}; {int(bad.sum())} of {a.size} are not finite); "
+                f"at the start of {'the data' if len(segs) == 1 else what}; "
+                f"{int(bad.sum())} of {a.size} are not finite); "
                 "the fit needs finite fault-free data: clean the data or cut the gap into "
                 "separate segments"
             )
