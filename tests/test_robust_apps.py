@@ -415,3 +415,12 @@ def test_bearing_fit_counts_the_nan_from_the_start_of_the_file(tmp_path, capsys)
     code, _, err = run(capsys, "bearing", "fit", path, "--rpm", 1800, "--channel",
                        "horizontal")
     assert code == 1 and f"sample {k} " in err and f"line {k + 1})" in err
+
+
+def test_bearing_residual_stream_counts_the_sample_and_suggests_no_missing_option():
+    m = fit_bearing_model(SIM.simulate(0.25, seed=0).channel(), SIM.ts, rpm=SIM.rpm)
+    s = m.stream()
+    s.process(np.ones(100))
+    with pytest.raises(ValueError, match=r"sample 105 of the stream") as info:
+        s.process(np.r_[np.ones(5), np.inf])
+    assert "nan_policy" not in str(info.value)

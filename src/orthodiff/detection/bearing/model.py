@@ -995,6 +995,13 @@ class BearingResidualStream:
         x = as_float_array("chunk", chunk)
         if x.ndim != 1:
             raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+        bad = ~np.isfinite(x)
+        if bad.any():
+            raise ValueError(
+                f"sample {self.samples_seen + int(np.argmax(bad))} of the stream (counted from "
+                "0) is NaN or inf; the bearing residual needs finite samples: clean the data, "
+                "or reset() the stream after the gap"
+            )
         rb = np.abs(self._fir.process(x))
         ext = np.concatenate([self._hist, rb])
         N = self._N
