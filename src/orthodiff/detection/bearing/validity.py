@@ -63,6 +63,18 @@ def _longest_run(mask: np.ndarray) -> int:
     return int(np.max(np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)))
 
 
+def _levels(y: np.ndarray, k: int) -> np.ndarray | None:
+    """The distinct values of ``y`` if there are fewer than ``k``, else None (O(k n), no sort
+    of the record)."""
+    if np.unique(y[:4096]).size >= k:  # a live record shows its levels at once
+        return None
+    found, rest = [], y
+    while rest.size and len(found) < k:
+        found.append(rest[0])
+        rest = rest[rest != rest[0]]
+    return np.sort(np.array(found)) if rest.size == 0 and len(found) < k else None
+
+
 def check_record(y, *, clip_fraction: float = CLIP_FRACTION, clip_run: int = CLIP_RUN,
                  min_levels: int = MIN_LEVELS) -> str | None:
     """Why the record ``y`` is unusable for a residual test, or None if it is usable.
@@ -123,8 +135,8 @@ def check_record(y, *, clip_fraction: float = CLIP_FRACTION, clip_run: int = CLI
     if hi - lo <= _FLAT_RTOL * level:
         return (f"flat record: the peak-to-peak range {hi - lo:.3g} is below {_FLAT_RTOL:g} of "
                 f"its level {level:.6g} (a dead sensor with an offset)")
-    values = np.unique(y)
-    if values.size < min_levels:
+    values = _levels(y, min_levels)
+    if values is not None:
         shown = ", ".join(f"{v:.6g}" for v in values)
         return (f"stuck record: only {values.size} distinct values ({shown}) in {n} samples "
                 f"(fewer than min_levels={min_levels}; a stuck sensor or an ADC toggling "
