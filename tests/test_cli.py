@@ -240,7 +240,7 @@ def test_identify_first_order_model_from_csv(tmp_path, capsys):
     code, _, err = run(capsys, "identify", str(path))
     assert code == 1 and "--model" in err
     args = ("identify", str(path), "--model", "d1(x) = x + u", "--cutoff", "100", "--alpha", "3",
-            "--beta", "3", "--json")
+            "--beta", "3", "--json", "--gain", "1e3")  # gain 1 adapts too little: exit 3
     code, new, err = run(capsys, *args, "--estimator", "gdrem")
     assert code == 0 and err == ""
     code, old, err = run(capsys, *args, "--method", "gdrem")

@@ -387,9 +387,11 @@ def test_bad_inputs_give_clear_errors():
 
 @contextlib.contextmanager
 def no_warnings():
-    """Any warning is an error (the new spellings must not warn)."""
+    """Any warning is an error (the new spellings must not warn), except the NotAdaptedWarning
+    of runs too short to converge, which is about the data."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        warnings.simplefilter("ignore", est.NotAdaptedWarning)
         yield
 
 

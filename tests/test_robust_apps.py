@@ -178,7 +178,7 @@ def test_gdrem_that_never_adapts_warns_and_flags_but_least_squares_identifies():
         res = est.identify(sig, "d1(x) = x + u", TS, D, estimator="gdrem", gain=1e3)
     assert res.not_adapted == ("x", "u")
     assert np.all(res.theta == 0.0)
-    assert res.table().count("(not adapted: initial value)") == 2
+    assert res.table().count("(not adapted)") == 2
 
 
 def test_cli_identify_duplicated_regressor_exits_1_naming_the_regressors(tmp_path, capsys):
@@ -199,9 +199,55 @@ def test_cli_identify_not_adapted_exits_3_with_a_warning(tmp_path, capsys):
     code, out, err = run(capsys, *args, "--estimator", "gdrem", "--json")
     assert code == EXIT_NOT_ADAPTED == 3
     assert json.loads(out)["models"][0]["not_adapted"] == ["x", "u"]
-    assert "warning" in err and "initial values, not estimates" in err
+    assert "warning" in err and "are not estimates" in err
     code, out, err = run(capsys, *args, "--estimator", "gdrem")
     assert code == 3 and out.count("not adapted") == 2
+
+
+@pytest.mark.parametrize("estimator", ["gdrem", "drem", "modified-drem", "gradient"])
+def test_an_estimator_that_adapted_too_little_says_so(estimator):
+    """The CLI's default gain 1 leaves most of the initial error: flagged, not printed as an
+    estimate (it gave -0.27, 0.27 for -1, 1 with exit status 0)."""
+    with pytest.warns(est.NotAdaptedWarning, match="adapted too little") as rec:
+        res = est.identify({"x": X, "u": U}, "d1(x) = x + u", TS, D, estimator=estimator,
+                           gain=1.0)
+    assert res.not_adapted == ("x", "u")
+    assert "raise the gain" in str(rec[0].message)
+    err = np.abs(res.trajectory[-1] - [-1.0, 1.0])
+    assert np.all(err > 0.01)  # the flag is true: the estimate is still far off
+
+
+@settings(max_examples=20, deadline=None)
+@given(gain=st.floats(0.1, 1e4), cls=st.sampled_from([est.DREM, est.ModifiedDREM, est.GDREM,
+                                                     est.Gradient]))
+def test_remaining_error_is_what_the_run_leaves(gain, cls):
+    """For the DREM family the predicted remaining error is exact on exact data; for the
+    gradient law it bounds each parameter's error by |e_0|."""
+    t = np.arange(0, 4, 1e-2)
+    phi = np.stack([np.sin(t), np.cos(2 * t)], axis=1)
+    theta = np.array([1.5, -0.5])
+    y = phi @ theta
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", est.NotAdaptedWarning)
+        if cls is est.Gradient:
+            res = cls(gain).run(y, phi, 1e-2)
+        else:
+            res = cls(gain).run(*est.extend_delay(y, phi, delays=[50]), 1e-2)
+    err = np.abs(theta - res.final)
+    rem = res.report.remaining
+    if cls is est.Gradient:
+        assert np.all(err <= rem * np.linalg.norm(theta) * (1 + 1e-9) + 1e-12)
+    else:
+        np.testing.assert_allclose(err, rem * np.abs(theta), rtol=1e-6, atol=1e-12)
+    assert res.not_adapted.tolist() == (rem > 0.01).tolist()
+
+
+def test_cli_identify_default_gain_too_small_exits_3(tmp_path, capsys):
+    src = write_csv(tmp_path / "s.csv", {"t": T, "x": X, "u": U})
+    code, out, err = run(capsys, "identify", src, "--model", "d1(x) = x + u", "--cutoff", 100,
+                         "--alpha", 3, "--beta", 3, "--estimator", "gdrem")
+    assert code == 3 and "adapted too little" in err and "raise the gain" in err
+    assert out.count("(not adapted)") == 2
 
 
 # ================================================================ item 8: invalid records

@@ -10,7 +10,8 @@ import sys
 __all__ = ["ESTIMATOR_CHOICES", "EXIT_NOT_ADAPTED", "add_parser", "cmd_identify"]
 
 #: Exit code when an online estimator did not adapt every parameter: the printed values of
-#: those parameters are their initial values, not estimates (a script must not take them).
+#: those parameters are at or near their initial values, not estimates (a script must not
+#: take them).
 EXIT_NOT_ADAPTED = 3
 
 #: The values of ``--estimator`` (spelled out so the parser imports no estimation code).
@@ -30,7 +31,7 @@ def cmd_identify(a) -> int:
     -------
     int
         The exit code: 0, or :data:`EXIT_NOT_ADAPTED` (3) when an online estimator left
-        parameters at their initial value (the table marks them, stderr says why).
+        parameters at or near their initial value (the table marks them, stderr says why).
 
     Examples
     --------
@@ -92,9 +93,9 @@ def cmd_identify(a) -> int:
         if r.not_adapted:
             code = EXIT_NOT_ADAPTED
             print(f"orthodiff: warning: model {m!r}: {r.report.diagnostic(r.names)}; the "
-                  f"values printed for {', '.join(r.not_adapted)} are initial values, not "
-                  f"estimates (exit code {EXIT_NOT_ADAPTED}; --estimator ls solves over the whole "
-                  "record at once)", file=sys.stderr)
+                  f"values printed for {', '.join(r.not_adapted)} are not estimates (at or "
+                  f"near their initial values; exit code {EXIT_NOT_ADAPTED}; --estimator ls "
+                  "solves over the whole record at once)", file=sys.stderr)
     if a.json:
         print(json.dumps({
             "differentiator": d.params(), "ts": ts,
@@ -128,8 +129,8 @@ def add_parser(sub) -> None:
                        "signals (differentiators as modulating functions)",
                        epilog=f"exit status: 0 estimates printed, 1 error (e.g. regressors that "
                        f"are collinear over the whole record), 2 usage error, "
-                       f"{EXIT_NOT_ADAPTED} an online estimator left parameters at their "
-                       "initial value (marked in the table)")
+                       f"{EXIT_NOT_ADAPTED} an online estimator left parameters at or near "
+                       "their initial value (marked in the table; e.g. too small a --gain)")
     i.add_argument("input", help="CSV with a header naming the signals (and 't' or 'time')")
     i.add_argument("--model", action="append",
                    help="'lhs = rhs', terms dK(name) for the K-th derivative; repeatable")

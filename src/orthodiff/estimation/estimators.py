@@ -71,6 +71,10 @@ __all__ = [
 #: ``DeprecationWarning``.
 NAN_POLICIES = ("raise", "omit")
 DEFAULT_RTOL = 1e-9
+#: A parameter counts as adapted when the error left of its initial error at the end of a run
+#: (predicted from the regressor and the gain, exact for backward Euler on exact data) is at
+#: most this fraction.
+CONVERGED_FRACTION = 0.01
 
 
 # ---------------------------------------------------------------------------- errors
@@ -430,6 +434,12 @@ class ExcitationReport:
         Unit relations ``sum_i c_i Phi_i = 0`` between the regressor columns that hold over
         the whole run (singular values ``<= max(M, N) eps s_max``): the estimate never moves
         along them.  Empty ``(0, n_params)`` for an identifiable regression.
+    remaining : ndarray (n_params,) or None
+        The fraction of the initial error ``|theta - theta_0|`` left after the run, as the
+        error dynamics predict from the regressor and the gains (exact for backward Euler on
+        exact data): ``prod_k 1 / (1 + ts gamma_i rate_k)`` for the DREM family, the row
+        norms of ``prod_k (I + ts Gamma Phi_k^T Phi_k)^{-1}`` for :class:`Gradient`, 0 or 1
+        for :class:`AlgebraicLS` (solved or never solved); None if not computed.
 
     Examples
     --------
@@ -452,6 +462,7 @@ class ExcitationReport:
     estimator: str = ""
     singular_values: np.ndarray | None = None
     null_space: np.ndarray | None = None
+    remaining: np.ndarray | None = None
 
     @property
     def never_adapted(self) -> np.ndarray:
@@ -469,9 +480,11 @@ class ExcitationReport:
 
     @property
     def not_adapted(self) -> np.ndarray:
-        """Parameters the run did not determine, bool ``(n_params,)``: never updated, or
+        """Parameters the run did not determine, bool ``(n_params,)``: never updated,
         updated only in a combination with others that the stacked regressor cannot split
-        (a relation in :attr:`null_space`), so their estimate depends on the initial value.
+        (a relation in :attr:`null_space`), or updated too little (more than
+        ``CONVERGED_FRACTION`` = 1 % of the initial error :attr:`remaining`), so their
+        estimate is, or depends on, the initial value.
 
         Examples
         --------
@@ -489,6 +502,8 @@ class ExcitationReport:
         out = self.never_adapted
         if self.null_space is not None and self.null_space.shape[0]:
             out = out | (np.linalg.norm(self.null_space, axis=0) > 1e-2)
+        if self.remaining is not None:
+            out = out | (self.remaining > CONVERGED_FRACTION)
         return out
 
     def diagnostic(self, names=None) -> str | None:
@@ -540,6 +555,19 @@ class ExcitationReport:
                     f"{who} adapted {labels} only in combination: the regressors satisfy "
                     f"{rel} over the whole run, so their estimates depend on the initial value"
                 )
+        if self.remaining is not None:
+            slow = np.flatnonzero((self.remaining > CONVERGED_FRACTION) & ~self.never_adapted
+                                  & ~_involved(self.null_space if self.null_space is not None
+                                               else np.zeros((0, p))))
+            if slow.size:
+                left = ", ".join(f"{_column_label(names, int(i))!r} keeps up to "
+                                 f"{100 * self.remaining[i]:.3g} %" for i in slow)
+                parts.append(
+                    f"{who} adapted too little: {left} of its initial error at the end (more "
+                    f"than {100 * CONVERGED_FRACTION:g} %), so the estimates are still near the "
+                    "initial value; raise the gain or record longer"
+                )
+                return "; ".join(parts)
         parts.append("remove a regressor, excite the system more, or extend the regression "
                      "differently (other delays or filters)")
         return "; ".join(parts)
@@ -1151,6 +1179,7 @@ class Estimator:
             t=np.arange(n) * ts, rank=rank, abs_det=absdet, adapted=adapted, rate=rate,
             gain=self.gain_diagonal, ts=ts, rtol=self.rtol, estimator=self.name,
             singular_values=s_st, null_space=null,
+            remaining=self._remaining(Phi[finite], adapted, rate, ts),
         )
         self._report = report
         if self._warn_not_adapted:
@@ -1165,6 +1194,13 @@ class Estimator:
                 "Phi is zero (rank 0) at every sample: nothing can be estimated from this "
                 "regressor"
             )
+
+    def _remaining(self, Phi, adapted, rate, ts) -> np.ndarray | None:
+        """The fraction of the initial error left after the run (see ExcitationReport)."""
+        if self._decoupled:
+            g = self.gain_diagonal
+            return np.exp(-np.sum(np.log1p(ts * g * rate), axis=0))
+        return None
 
     def _rates(self, n: int, p: int) -> np.ndarray:
         """Rates before the run: 0 (held estimate) for decoupled dynamics, else NaN."""
@@ -1227,6 +1263,20 @@ class Gradient(Estimator):
 
     name = "Gradient"
     _allow_matrix_gain = True
+
+    def _remaining(self, Phi, adapted, rate, ts):
+        # e_k = (I + ts Gamma Phi_k^T Phi_k)^{-1} e_{k-1}: the ordered product by pairs
+        p = Phi.shape[2]
+        G = self.gamma if self.gamma.ndim == 2 else np.diag(self.gamma)
+        if Phi.shape[0] == 0:
+            return np.ones(p)
+        A = np.einsum("kji,kjl->kil", Phi, Phi)
+        B = np.linalg.inv(np.eye(p) + ts * np.einsum("ij,kjl->kil", G, A))
+        while B.shape[0] > 1:
+            if B.shape[0] % 2:
+                B = np.concatenate([B, np.eye(p)[None]], axis=0)
+            B = B[1::2] @ B[0::2]  # the later factor on the left
+        return np.linalg.norm(B[0], axis=1)
 
     def _step(self, Yk, Phik, ts):
         G = self.gamma if self.gamma.ndim == 2 else np.diag(self.gamma)
@@ -1463,6 +1513,9 @@ class AlgebraicLS(Estimator):
 
     name = "AlgebraicLS"
     _shape_rule = "tall"
+
+    def _remaining(self, Phi, adapted, rate, ts):
+        return np.where(adapted.any(axis=0), 0.0, 1.0)  # finite time: solved or not
 
     def __init__(self, *, rtol: float = DEFAULT_RTOL):
         super().__init__(1.0, rtol=rtol)

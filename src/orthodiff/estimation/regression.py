@@ -595,7 +595,7 @@ class Identification:
         """
         w = max(len(s) for s in self.names)
         lines = [f"{self.regression.lhs} = sum theta_i * regressor_i   ({self.estimator})"]
-        lines += [f"  {s:<{w}}  {v: .6g}" + ("   (not adapted: initial value)"
+        lines += [f"  {s:<{w}}  {v: .6g}" + ("   (not adapted)"
                                               if s in self.not_adapted else "")
                   for s, v in zip(self.names, self.theta)]
         lines.append(f"  residual RMS {self.residual_rms:.4g}")
