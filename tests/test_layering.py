@@ -205,8 +205,9 @@ def test_no_private_names_across_packages():
         if target not in LEAVES and any(p.startswith("_") and p != "__init__"
                                         for p in target.split(".")[1:]):
             return "private module of another package"
-        if name and name.startswith("_"):
-            return "private name of another package"
+        if name and name.startswith("_") and not (name.startswith("__") and
+                                                  name.endswith("__")):
+            return "private name of another package"  # dunders (__version__) are public
         return None
 
     assert _violations(rule) == []
@@ -254,8 +255,9 @@ def test_leaf_helpers_import_only_leaf_helpers():
 
 def test_nothing_imports_the_command_line():
     def rule(mod, target, name, local, func):
+        # orthodiff (lazily) and orthodiff.__main__ (``python -m orthodiff``) are entry points
         if _within(target, "orthodiff.cli") and not _within(mod, "orthodiff.cli") and \
-                mod != "orthodiff":
+                mod not in ("orthodiff", "orthodiff.__main__"):
             return "the command line is the top layer; nothing below imports it"
         return None
 

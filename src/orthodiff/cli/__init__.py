@@ -33,13 +33,17 @@ def build_parser() -> argparse.ArgumentParser:
     ('cmd_design', 'fir', 'jacobi')
     """
     from . import design, detection, differentiate, identify, tune
+    from ._help import HelpFormatter, version
 
     p = argparse.ArgumentParser(
         prog="orthodiff",
         description="Derivatives of noisy sampled signals with orthogonal-polynomial "
-        "differentiators (Jacobi, Laguerre, Hermite).",
+        "differentiators (Jacobi, Laguerre, Hermite). Run 'orthodiff COMMAND --help' for the "
+        "options of a command.",
+        formatter_class=HelpFormatter,
     )
-    sub = p.add_subparsers(dest="command", required=True)
+    p.add_argument("--version", action="version", version=f"%(prog)s {version()}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     differentiate.add_parser(sub)
     design.add_parsers(sub)
     identify.add_parser(sub)

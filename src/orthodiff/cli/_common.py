@@ -62,24 +62,30 @@ def theta(s: str):
 
 def add_design_args(p: argparse.ArgumentParser) -> None:
     """The design and realisation options of ``differentiate``, ``design`` and ``response``."""
-    g = p.add_argument_group("design")
-    g.add_argument("--family", default="jacobi", choices=("jacobi", "laguerre", "hermite"))
-    g.add_argument("--order", type=int, default=1, help="derivative order n (default 1)")
+    g = p.add_argument_group(
+        "bandwidth", "One of --cutoff, --cutoff-hz, --T is required (only 'differentiate' "
+        "without INPUT has a default: the shipped example's 2010.6 rad/s).")
     c = g.add_mutually_exclusive_group()
-    c.add_argument("--cutoff", type=float, help="cutoff frequency in rad/s")
+    c.add_argument("--cutoff", type=float,
+                   help="cutoff frequency in rad/s (required unless --cutoff-hz or --T)")
     c.add_argument("--cutoff-hz", type=float, help="cutoff frequency in Hz")
     c.add_argument("--T", type=float, help="window / scale parameter T in seconds")
+    g = p.add_argument_group("design")
+    g.add_argument("--family", default="jacobi", choices=("jacobi", "laguerre", "hermite"),
+                   help="differentiator family")
+    g.add_argument("--order", type=int, default=1, help="derivative order n")
     g.add_argument("--alpha", type=float, help="Jacobi/Laguerre alpha (default max(3, order))")
     g.add_argument("--beta", type=float, help="Jacobi beta (default max(3, order))")
-    g.add_argument("--N", type=int, help="polynomial degree N (default 1)")
+    g.add_argument("--N", type=int, help="polynomial degree N (default: 1)")
     g.add_argument("--theta", type=theta, help="'min-delay' (default), 'delay-free' or a float")
     g.add_argument("--mu", type=float, help="Hermite centre mu in seconds (default: automatic)")
     g.add_argument("--method", default="midpoint",
-                   choices=("midpoint", "trapezoidal", "zoh", "foh"), help="quadrature rule")
+                   choices=("midpoint", "trapezoidal", "zoh", "foh"),
+                   help="quadrature rule of the FIR discretisation")
     g.add_argument("--normalize", default="poly", choices=("poly", "doe", "moment", "none"),
-                   help="tap correction (default poly: exact for polynomials of degree <= n)")
+                   help="tap correction (poly: exact for polynomials of degree <= n)")
     g.add_argument("--tol", type=float, default=1e-4,
-                   help="truncation tolerance of infinite kernels (default 1e-4)")
+                   help="truncation tolerance of infinite kernels")
     g.add_argument("--realization", default="fir", choices=REALIZATIONS,
                    help="realization: FIR (any design), IIR or state-variable filter (Laguerre, "
                    "integer alpha), recursive (Jacobi, integer alpha and beta)")
@@ -92,7 +98,7 @@ def add_design_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--bits", type=int, help="fractional bits of the recursive coefficients")
     g.add_argument("--lsb", type=float, help="input quantisation step of the recursive filter")
     g.add_argument("--input-bits", type=int, default=16,
-                   help="ADC width of the recursive filter's integer input (default 16)")
+                   help="ADC width of the recursive filter's integer input")
 
 
 def design_kwargs(a) -> dict:
@@ -108,7 +114,10 @@ def build(a, ts: float, default_cutoff: float | None = None):
     cutoff = a.cutoff
     if cutoff is None and a.cutoff_hz is None and a.T is None:
         if default_cutoff is None:
-            raise ValueError("give the bandwidth: --cutoff (rad/s), --cutoff-hz or --T")
+            cmd = getattr(a, "command", None) or "this command"
+            raise ValueError(f"give the bandwidth: one of --cutoff (rad/s), --cutoff-hz or --T is "
+                             f"required by {cmd}" + (" with an INPUT file (only the shipped "
+                             "example has a default)" if cmd == "differentiate" else ""))
         cutoff = default_cutoff
     d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
                **design_kwargs(a))
@@ -183,8 +192,8 @@ def new_figure(**kw):
     try:
         from matplotlib.figure import Figure
     except ImportError as exc:
-        raise ImportError("--plot needs matplotlib: pip install matplotlib (or "
-                          "orthodiff[plot])") from exc
+        raise ImportError('--plot needs matplotlib, which is not installed: pip install '
+                          '"orthodiff[plot]"') from exc
     return Figure(**kw)
 
 

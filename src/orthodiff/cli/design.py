@@ -100,7 +100,8 @@ def cmd_response(a) -> int:
     from ..api import design
 
     if a.cutoff is None and a.cutoff_hz is None and a.T is None:
-        raise ValueError("give the bandwidth: --cutoff (rad/s), --cutoff-hz or --T")
+        raise ValueError("give the bandwidth: one of --cutoff (rad/s), --cutoff-hz or --T is "
+                         "required by response")
     f = None
     if a.ts is None:
         d = design(a.family, cutoff=a.cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=None,
@@ -135,7 +136,10 @@ def cmd_response(a) -> int:
         hd = hd * np.exp(1j * w * f.delay - 1j * w * d.delay)
         out["discrete_amplitude_db"] = (20 * np.log10(np.maximum(np.abs(hd), 1e-300))).tolist()
         out["error_norm_db"] = float(f.error_norm())
-    if a.plot:
+    from ._help import matplotlib_missing
+
+    plot_error = matplotlib_missing() if a.plot else None
+    if a.plot and plot_error is None:
         from .. import plotting
         from ._common import new_figure
 
@@ -150,7 +154,7 @@ def cmd_response(a) -> int:
         out["plot"] = a.plot
     if a.json:
         print(json.dumps(out))
-        return 0
+        return _plot_missing(a.plot, plot_error)
     print(f"{d.family} differentiator {d.params()}: cutoff {wc:.6g} rad/s, delay {d.delay:.6g} s")
     if "error_norm_db" in out:
         print(f"  error norm J of the discrete filter: {out['error_norm_db']:.2f} dB")
@@ -159,9 +163,19 @@ def cmd_response(a) -> int:
     for i in range(0, a.points, step):
         print(f"  {w[i]:12.5g} {out['amplitude_db'][i]:10.2f} {out['phase'][i]:12.4f} "
               f"{out['group_delay'][i]:16.6g}")
-    if a.plot:
+    if a.plot and plot_error is None:
         print(f"  wrote {a.plot}")
-    return 0
+    return _plot_missing(a.plot, plot_error)
+
+
+def _plot_missing(path, error) -> int:
+    """The exit code after the results are printed: 1 (and one line on stderr) if the plot
+    asked for could not be drawn."""
+    if error is None:
+        return 0
+    print(f"orthodiff: error: {error} ({path!r} was not written; the results above are "
+          "complete)", file=sys.stderr)
+    return 1
 
 
 def add_parsers(sub) -> None:
@@ -175,7 +189,15 @@ def add_parsers(sub) -> None:
     >>> p.parse_args(["response", "--cutoff", "300"]).points
     400
     """
-    g = sub.add_parser("design", help="design a discrete differentiator and print it")
+    from ._help import HelpFormatter
+
+    g = sub.add_parser(
+        "design", help="design a discrete differentiator and print it",
+        formatter_class=HelpFormatter,
+        description="Design a differentiator for the sampling period --ts and print its "
+        "realisation (parameters, delay, window, cost, taps), as JSON with --json, or export "
+        "it as JSON or C99 (--export). --ts and the bandwidth (--cutoff, --cutoff-hz or --T) "
+        "are required.")
     g.add_argument("--ts", type=float, help="sampling period in seconds")
     g.add_argument("--json", action="store_true", help="print the design as JSON")
     g.add_argument("--export", choices=("json", "c"),
@@ -185,12 +207,17 @@ def add_parsers(sub) -> None:
     g.add_argument("--force", action="store_true", help="allow replacing existing files")
     add_design_args(g)
     g.set_defaults(func=cmd_design)
-    r = sub.add_parser("response", help="frequency response of a design (and its discrete "
-                       "realisation when --ts is given)")
+    r = sub.add_parser(
+        "response", help="frequency response of a design (and its discrete realisation when "
+        "--ts is given)", formatter_class=HelpFormatter,
+        description="Amplitude, phase and group delay of a continuous design on a log grid of "
+        "frequencies; with --ts also the discrete realisation's amplitude and its error norm J "
+        "(3.12). The bandwidth (--cutoff, --cutoff-hz or --T) is required; --plot needs "
+        "matplotlib (pip install \"orthodiff[plot]\").")
     r.add_argument("--ts", type=float, help="sampling period: also analyse the discrete filter")
-    r.add_argument("--wmin", type=float, help="lowest frequency in rad/s (default cutoff/100)")
-    r.add_argument("--wmax", type=float, help="highest frequency in rad/s (default Nyquist or "
-                   "100 cutoff)")
+    r.add_argument("--wmin", type=float, help="lowest frequency in rad/s (default: cutoff/100)")
+    r.add_argument("--wmax", type=float, help="highest frequency in rad/s (default: Nyquist "
+                   "pi/ts, or 100 cutoff without --ts)")
     r.add_argument("--points", type=int, default=400, help="number of frequencies (log grid)")
     r.add_argument("--plot", help="write amplitude and phase to this PNG (needs matplotlib)")
     r.add_argument("--force", action="store_true", help="allow replacing an existing plot")

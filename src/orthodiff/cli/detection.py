@@ -297,9 +297,19 @@ def cmd_bearing(a) -> int:
         return _emit(d, a.json)
     if a.plot and os.path.exists(a.plot) and not a.force:
         raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
+    from ._help import matplotlib_missing
+
+    plot_error = matplotlib_missing() if a.plot else None
     d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
-                        fs=a.fs, plot=a.plot)
-    return _emit(d, a.json)
+                        fs=a.fs, plot=a.plot if plot_error is None else None)
+    _emit(d, a.json)
+    if plot_error is not None:  # the verdict is printed all the same
+        import sys
+
+        print(f"orthodiff: error: {plot_error} ({a.plot!r} was not written; the verdict above "
+              "is complete)", file=sys.stderr)
+        return 1
+    return 0
 
 
 def cmd_collision(a) -> int:
@@ -336,10 +346,26 @@ def add_parsers(sub) -> None:
     >>> p.parse_args(["bearing", "fit", "-o", "m.json"]).output
     'm.json'
     """
-    b = sub.add_parser("bearing", help="rolling-element-bearing monitoring (thesis 4.2)")
-    bsub = b.add_subparsers(dest="bearing_command", required=True)
-    bf = bsub.add_parser("fit", help="identify the healthy model on 0.25 s and fit a threshold")
-    bm = bsub.add_parser("monitor", help="residual, threshold and verdict for a record")
+    from ._help import HelpFormatter
+
+    b = sub.add_parser("bearing", help="rolling-element-bearing monitoring (thesis 4.2)",
+                       formatter_class=HelpFormatter,
+                       description="Model-based monitoring of rolling-element bearings (thesis "
+                       "4.2): 'fit' identifies the healthy model and its threshold, 'monitor' "
+                       "gives the verdict for a record.")
+    bsub = b.add_subparsers(dest="bearing_command", required=True, metavar="SUBCOMMAND")
+    bf = bsub.add_parser("fit", help="identify the healthy model on 0.25 s and fit a threshold",
+                         formatter_class=HelpFormatter,
+                         description="Identify the healthy bearing model (4.7) on the first "
+                         "0.25 s of a fault-free record and fit the residual threshold on the "
+                         "rest (at least one second); without RECORD the bearing simulator "
+                         "provides one. Writes the model JSON to -o.")
+    bm = bsub.add_parser("monitor", help="residual, threshold and verdict for a record",
+                         formatter_class=HelpFormatter,
+                         description="Residual statistics, threshold and verdict (healthy or "
+                         "fault) for a record, with a model from 'bearing fit' (default: one "
+                         "fitted on the simulator); without RECORD a simulated one (--simulate). "
+                         "--plot needs matplotlib (pip install \"orthodiff[plot]\").")
     for q in (bf, bm):
         q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "
                        "omitted: the bearing simulator")
@@ -355,12 +381,15 @@ def add_parsers(sub) -> None:
     bm.add_argument("--plot", help="write the residual against the threshold to this PNG")
     b.set_defaults(func=cmd_bearing)
     co = sub.add_parser("collision", help="collision detection on the simulated levitated plate "
-                        "(thesis 4.1)")
+                        "(thesis 4.1)", formatter_class=HelpFormatter,
+                        description="Simulate a ball falling on the levitated plate and detect "
+                        "the collision with a Jacobi design or a Laguerre IIR filter with a "
+                        "notch (thesis 4.1); prints the detection time and delay.")
     co.add_argument("--height", type=float, default=0.03, help="falling height in m")
     co.add_argument("--design", default="jacobi", help="jacobi or laguerre-notch")
     co.add_argument("--realization", help="fir, recursive or iir (default per design)")
     co.add_argument("--realisation", dest="realization", action=DeprecatedAlias,
                     help=argparse.SUPPRESS)
-    co.add_argument("--seed", type=int, default=1)
+    co.add_argument("--seed", type=int, default=1, help="seed of the simulated record")
     co.add_argument("--json", action="store_true", help="print JSON")
     co.set_defaults(func=cmd_collision)

@@ -96,14 +96,24 @@ def add_parser(sub) -> None:
     >>> p.parse_args(["differentiate", "--cutoff", "300"]).nan_policy
     'raise'
     """
-    d = sub.add_parser("differentiate", help="estimate a derivative of a recorded signal")
+    from ._help import HelpFormatter
+
+    d = sub.add_parser(
+        "differentiate", help="estimate a derivative of a recorded signal",
+        formatter_class=HelpFormatter,
+        description="Estimate the n-th derivative of a recorded signal (CSV with a header, or "
+        "NPY) with a Jacobi, Laguerre or Hermite differentiator. Without -o the CSV (time, "
+        "signal, estimate) goes to stdout and the summary to stderr. Without INPUT the shipped "
+        "example is used and the error against its known derivative is printed. The bandwidth "
+        "(--cutoff, --cutoff-hz or --T) is required with an INPUT file.")
     d.add_argument("input", nargs="?", help="CSV (with header) or NPY; omitted: shipped example")
     d.add_argument("--column", help="signal column (name or index; default 'y' or the only one)")
     d.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
     d.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
     d.add_argument("-o", "--output", help="write time, signal, estimate as CSV here")
     d.add_argument("--force", action="store_true", help="allow replacing an existing OUTPUT")
-    d.add_argument("--nan-policy", default="raise", choices=("raise", "propagate"))
+    d.add_argument("--nan-policy", default="raise", choices=("raise", "propagate"),
+                   help="NaN in the signal: refuse (raise) or mark the outputs it reaches NaN")
     d.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_design_args(d)
     d.set_defaults(func=cmd_differentiate)

@@ -90,12 +90,18 @@ def add_parser(sub) -> None:
     'ls'
     """
     from ._common import DeprecatedAlias
+    from ._help import HelpFormatter
 
-    i = sub.add_parser("identify", help="identify a linear model's parameters from a CSV of "
-                       "signals (differentiators as modulating functions)")
+    i = sub.add_parser(
+        "identify", help="identify a linear model's parameters from a CSV of signals "
+        "(differentiators as modulating functions)", formatter_class=HelpFormatter,
+        description="Identify the parameters of each --model (e.g. 'd1(x) = x + u') from a CSV "
+        "of sampled signals, with a Jacobi differentiator (N = 0) of cutoff --cutoff as the "
+        "modulating function; prints one table per model (or JSON).")
     i.add_argument("input", help="CSV with a header naming the signals (and 't' or 'time')")
     i.add_argument("--model", action="append",
-                   help="'lhs = rhs', terms dK(name) for the K-th derivative; repeatable")
+                   help="'lhs = rhs', terms dK(name) for the K-th derivative; repeatable, "
+                   "at least one is required")
     i.add_argument("--ts", type=float, help="sampling period (default: from the time column)")
     i.add_argument("--cutoff", type=float, default=250.0, help="Jacobi cutoff in rad/s")
     i.add_argument("--alpha", type=float, default=40.0, help="Jacobi alpha (N = 0)")

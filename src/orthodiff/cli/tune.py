@@ -32,20 +32,24 @@ def add_tune_arguments(p) -> None:
     p.add_argument("--column", help="signal column (name or index)")
     p.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
     p.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
-    p.add_argument("--order", type=int, default=1, help="derivative order n (default 1)")
-    p.add_argument("--family", default="all", choices=FAMILY_CHOICES)
+    p.add_argument("--order", type=int, default=1, help="derivative order n")
+    p.add_argument("--family", default="all", choices=FAMILY_CHOICES,
+                   help="family to tune; 'all' tunes the three and marks the best")
     p.add_argument("--kappa", default="0.99",
-                   help="target power ratio kappa_P in (0, 1], 'auto' or 'risk' (default 0.99)")
-    p.add_argument("--N", type=int, default=1, help="polynomial degree N (default 1)")
+                   help="target power ratio kappa_P in (0, 1], 'auto' (one minus the "
+                   "estimated noise share) or 'risk' (the smallest estimated derivative RMSE)")
+    p.add_argument("--N", type=int, default=1, help="polynomial degree N")
     p.add_argument("--max-delay", type=float, help="largest tolerable delay in seconds")
     p.add_argument("--j-max", type=float, default=-60.0, help="bound on J (3.12) in dB")
     p.add_argument("--kn-max", type=float, default=-50.0,
                    help="bound on the relative Nyquist attenuation (3.30c) in dB")
-    p.add_argument("--prefer", default="delay", choices=PREFER_CHOICES)
+    p.add_argument("--prefer", default="delay", choices=PREFER_CHOICES,
+                   help="what to minimise among the designs reaching kappa: the delay or the "
+                   "white-noise gain")
     p.add_argument("--integer-alpha", action="store_true",
                    help="Laguerre: integer alpha (IIR-realisable)")
     p.add_argument("--center", action="store_true", help="remove the mean before the powers")
-    p.add_argument("--seed", type=int, default=0, help="seed of the global search (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the global search")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -145,7 +149,15 @@ def add_parser(sub) -> None:
     >>> p.parse_args(["tune"]).family
     'all'
     """
-    t = sub.add_parser("tune", help="tune a differentiator from the measured signal alone "
-                       "(power ratio kappa_P, thesis 3.4)")
+    from ._help import HelpFormatter
+
+    t = sub.add_parser(
+        "tune", help="tune a differentiator from the measured signal alone (power ratio "
+        "kappa_P, thesis 3.4)", formatter_class=HelpFormatter,
+        description="Tune a differentiator from the measured signal alone: the design whose "
+        "smoothed signal keeps the fraction --kappa of the signal's power (kappa_P, thesis "
+        "(3.29)-(3.30)) with the smallest delay (or noise gain, --prefer) under the bounds on "
+        "J and the Nyquist attenuation. No cutoff is needed. Prints the table (or JSON); long "
+        "searches show a progress bar on stderr when it is a terminal.")
     add_tune_arguments(t)
     t.set_defaults(func=cmd_tune)

@@ -1,0 +1,162 @@
+"""The command line's own surface (issue 10, items 14 and 21): ``--version``, ``python -m
+orthodiff``, every command's help (a description, the defaults, when ``--cutoff`` is required),
+``--plot`` without matplotlib, and the progress bar of long work (only on a terminal's stderr,
+never on stdout or in ``--json`` output)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import orthodiff
+from orthodiff.cli import build_parser, main
+
+SRC = str(Path(orthodiff.__file__).resolve().parents[1])
+
+
+def _env(**extra):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
+    env.update(extra)
+    return env
+
+
+def _run(*args, code=None, **kw):
+    """Run ``python -m orthodiff ARGS`` (or ``python -c CODE ARGS``) with this checkout."""
+    cmd = [sys.executable] + (["-c", code] if code else ["-m", "orthodiff"]) + list(args)
+    return subprocess.run(cmd, capture_output=True, text=True, env=_env(), timeout=120, **kw)
+
+
+def _parsers(parser=None, prefix=()):
+    """(command path, parser) of every subcommand, nested ones (``bearing fit``) included."""
+    parser = parser or build_parser()
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield prefix + (name,), sub
+                yield from _parsers(sub, prefix + (name,))
+
+
+COMMANDS = [" ".join(path) for path, _ in _parsers()]
+
+
+# ----------------------------------------------------------------------------- version, -m
+
+
+def test_version_is_the_package_version(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"orthodiff {orthodiff.__version__}"
+
+
+def test_python_m_orthodiff_is_the_command():
+    r = _run("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"orthodiff {orthodiff.__version__}"
+    r = _run("design", "--ts", "2e-4", "--cutoff", "2010.6", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["window"] == 19
+
+
+# ----------------------------------------------------------------------------- help texts
+
+
+def test_the_commands_are_all_found():
+    assert {"differentiate", "design", "response", "identify", "tune", "collision",
+            "bearing fit", "bearing monitor"} <= set(COMMANDS)
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_every_command_has_a_description(command):
+    parser = dict((" ".join(p), s) for p, s in _parsers())[command]
+    assert parser.description and len(parser.description.split()) >= 8
+    # the description is shown by --help, not only stored
+    assert " ".join(parser.description.split()[:5]) in " ".join(parser.format_help().split())
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_every_default_value_is_shown_in_the_help(command):
+    parser = dict((" ".join(p), s) for p, s in _parsers())[command]
+    text = " ".join(parser.format_help().split())
+    shown = 0
+    for action in parser._actions:
+        d = action.default
+        if (not action.option_strings or action.help == argparse.SUPPRESS or d is None
+                or d is argparse.SUPPRESS or isinstance(d, bool)):
+            continue
+        assert f"(default: {d})" in text, f"{command} {action.option_strings[0]}: default {d!r}"
+        shown += 1
+    if command in ("tune", "design", "identify", "collision"):
+        assert shown >= 2  # these commands have defaults: the test looked at them
+
+
+@pytest.mark.parametrize("command", ["differentiate", "design", "response"])
+def test_the_help_says_when_the_bandwidth_is_required(command):
+    parser = dict((" ".join(p), s) for p, s in _parsers())[command]
+    text = " ".join(parser.format_help().split())
+    assert "One of --cutoff, --cutoff-hz, --T is required" in text
+    assert "(required unless --cutoff-hz or --T)" in text
+
+
+@pytest.mark.parametrize(
+    "args, rule",
+    [
+        (["design", "--ts", "2e-4"], "required by design"),
+        (["response"], "required by response"),
+        (["differentiate", "{csv}"], "required by differentiate with an INPUT file"),
+    ],
+)
+def test_a_missing_bandwidth_says_it_is_required(tmp_path, capsys, args, rule):
+    import numpy as np
+
+    csv = tmp_path / "s.csv"
+    t = np.arange(200) * 1e-3
+    np.savetxt(csv, np.column_stack([t, np.sin(t)]), delimiter=",", header="t,y", comments="")
+    code = main([a.format(csv=csv) for a in args])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1
+    assert "--cutoff (rad/s), --cutoff-hz or --T" in err and rule in err
+
+
+# ----------------------------------------------------------------------------- --plot
+
+
+BLOCK_MATPLOTLIB = (
+    "import sys; sys.modules['matplotlib'] = None; "  # 'import matplotlib' raises ImportError
+    "from orthodiff.cli import main; sys.exit(main(sys.argv[1:]))"
+)
+
+
+def test_response_plot_without_matplotlib_prints_the_result_and_the_hint(tmp_path):
+    png = tmp_path / "r.png"
+    r = _run("response", "--cutoff", "300", "--points", "4", "--plot", str(png),
+             code=BLOCK_MATPLOTLIB)
+    assert r.returncode == 1
+    assert "jacobi differentiator" in r.stdout and "group delay" in r.stdout  # the result
+    assert r.stderr.count("\n") == 1 and 'pip install "orthodiff[plot]"' in r.stderr
+    assert "not written" in r.stderr and not png.exists()
+    # --json: the JSON is complete and names no plot
+    r = _run("response", "--cutoff", "300", "--points", "4", "--plot", str(png), "--json",
+             code=BLOCK_MATPLOTLIB)
+    assert r.returncode == 1 and "plot" not in json.loads(r.stdout)
+    assert 'pip install "orthodiff[plot]"' in r.stderr and not png.exists()
+
+
+def test_bearing_monitor_plot_without_matplotlib_still_gives_the_verdict(tmp_path):
+    png = tmp_path / "b.png"
+    r = _run("bearing", "monitor", "--simulate", "outer-race", "--plot", str(png), "--json",
+             code=BLOCK_MATPLOTLIB)
+    assert r.returncode == 1
+    assert json.loads(r.stdout)["verdict"] == "fault"
+    assert 'pip install "orthodiff[plot]"' in r.stderr and not png.exists()
+
+
+def test_the_blocker_really_blocks_matplotlib():
+    # the two tests above are only meaningful if the wrapper hides an installed matplotlib
+    r = _run(code="import sys; sys.modules['matplotlib'] = None\n"
+                  "try:\n    import matplotlib.figure\nexcept ImportError:\n    sys.exit(3)")
+    assert r.returncode == 3
