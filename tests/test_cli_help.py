@@ -6,6 +6,7 @@ never on stdout or in ``--json`` output)."""
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import subprocess
@@ -160,3 +161,97 @@ def test_the_blocker_really_blocks_matplotlib():
     r = _run(code="import sys; sys.modules['matplotlib'] = None\n"
                   "try:\n    import matplotlib.figure\nexcept ImportError:\n    sys.exit(3)")
     assert r.returncode == 3
+
+
+# ----------------------------------------------------------------------------- progress bar
+
+
+def _with_delay(delay, block=""):
+    """A ``python -c`` wrapper running ``orthodiff`` with the progress bar's delay set (the
+    real one, 2 s, would make the test slow) and optionally a module made unimportable."""
+    hide = f"sys.modules[{block!r}] = None; " if block else ""
+    return (f"import sys; {hide}import orthodiff.cli.tune as t; t.PROGRESS_DELAY = {delay}; "
+            "from orthodiff.cli import main; sys.exit(main(sys.argv[1:]))")
+
+
+def _run_with_terminal_stderr(args, code):
+    """Run with stderr on a pseudo-terminal and stdout on a pipe: (exit code, stdout, what
+    the terminal received)."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    master, slave = pty.openpty()
+    # a new pseudo-terminal is 0 x 0; tqdm fits its line to the width: give it 24 x 100
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    proc = subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.PIPE,
+                            stderr=slave, env=_env())
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # EIO: the child closed the terminal
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    out = proc.stdout.read().decode()
+    proc.stdout.close()
+    return proc.wait(timeout=120), out, b"".join(chunks).decode(errors="replace")
+
+
+def test_tune_draws_a_progress_bar_on_a_terminal_stderr_only():
+    code, out, tty = _run_with_terminal_stderr(["tune", "--family", "hermite"], _with_delay(0))
+    assert code == 0
+    assert "tuning:" in tty and "evaluations" in tty  # the tqdm bar
+    assert out.startswith("autotune: hermite differentiator")
+    assert "\r" not in out and "evaluations/s" not in out and "tuning:" not in out
+
+
+def test_tune_json_stays_pure_json_with_a_terminal_stderr():
+    code, out, tty = _run_with_terminal_stderr(["tune", "--family", "hermite", "--json"],
+                                               _with_delay(0))
+    assert code == 0
+    assert json.loads(out)["family"] == "hermite"  # nothing but the JSON on stdout
+    assert "\r" not in out and "evaluations" not in out.replace('"evaluations"', "")
+
+
+class _FakeTerminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+@pytest.fixture
+def no_delay(monkeypatch):
+    import orthodiff.cli.tune as tune_cli
+
+    monkeypatch.setattr(tune_cli, "PROGRESS_DELAY", 0.0)
+
+
+def test_tune_shows_no_progress_when_stderr_is_not_a_terminal(capsys, no_delay):
+    assert main(["tune", "--family", "hermite"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "" and out.startswith("autotune: hermite differentiator")
+
+
+def test_the_real_delay_keeps_short_searches_silent(monkeypatch, capsys):
+    # with the shipped 2 s delay a search of a fraction of a second draws nothing
+    term = _FakeTerminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert main(["tune", "--family", "hermite"]) == 0
+    assert term.getvalue() == "" and capsys.readouterr().out.startswith("autotune:")
+
+
+def test_tune_without_tqdm_runs_and_says_once_how_to_get_the_bar(monkeypatch, capsys,
+                                                                 no_delay):
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    term = _FakeTerminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert main(["tune", "--family", "hermite", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["family"] == "hermite"
+    text = term.getvalue()
+    assert "evaluations" not in text
+    assert text.count('pip install "orthodiff[progress]"') == 1 and text.count("\n") == 1

@@ -33,6 +33,7 @@ from orthodiff.tuning.measures import power_cutoff
 from orthodiff.tuning.problem import TuningProblem
 
 FAST = SearchOptions(n_starts=3, n_local=1, maxiter=15)
+TINY = SearchOptions(n_starts=0, n_local=1, maxiter=5)
 
 
 @pytest.fixture(scope="module")
@@ -325,18 +326,46 @@ class _FakeTTY(io.StringIO):
 
 
 def test_progress_only_on_a_tty_after_a_second():
+    # TerminalProgress is a tqdm bar (delay=after) drawn only on a terminal, erased at close
+    import time
+
     s = io.StringIO()
-    p = TerminalProgress(s, after=1.0)
+    p = TerminalProgress(s, after=0.0)
     p(10, 5.0)
+    p.close()
     assert s.getvalue() == "" and not p.enabled
     tty = _FakeTTY()
-    p = TerminalProgress(tty, after=1.0)
-    p(10, 0.5)
-    assert tty.getvalue() == ""
-    p(20, 1.5)
-    assert "20 evaluations" in tty.getvalue()
+    p = TerminalProgress(tty, after=0.3)
+    assert p.enabled and p.available
+    p(10, 0.1)
+    assert tty.getvalue() == ""  # not yet: short runs show nothing
+    time.sleep(0.35)
+    p(20, 0.4)
+    assert "tuning: 20 evaluations" in tty.getvalue()
     p.close()
-    assert tty.getvalue().endswith("\r\033[K")
+    last = tty.getvalue().rsplit("\r", 2)
+    assert last[-1] == "" and last[-2].strip() == ""  # the line is blanked, the cursor home
+    p.close()  # idempotent
+
+
+def test_terminal_progress_without_tqdm_is_silent(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    tty = _FakeTTY()
+    with TerminalProgress(tty, after=0.0) as p:
+        p(10, 5.0)
+    assert tty.getvalue() == "" and not p.enabled and not p.available
+
+
+def test_the_progress_count_keeps_running_through_the_risk_scan(sig):
+    # kappa="risk" tunes several kappas: the callback sees one rising count, not a restart
+    seen = []
+    r = autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", search=TINY,
+                 progress=lambda n, t: seen.append((n, t)))
+    counts, times = [n for n, _ in seen], [t for _, t in seen]
+    assert len(counts) >= 2 and counts == sorted(counts) and times == sorted(times)
+    assert counts[-1] <= r.evaluations
 
 
 # ----------------------------------------------------------------------------- derivative risk

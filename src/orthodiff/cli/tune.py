@@ -14,6 +14,11 @@ __all__ = ["add_parser", "add_tune_arguments", "cli_tune", "cmd_tune"]
 #: tuning code) and ``--prefer``.
 FAMILY_CHOICES = ("jacobi", "laguerre", "hermite", "all")
 PREFER_CHOICES = ("delay", "noise")
+#: Seconds of silence before the progress bar appears (and after which, without tqdm, one line
+#: says how to get it).
+PROGRESS_DELAY = 2.0
+#: How to get the progress bar.
+PROGRESS_HINT = 'pip install "orthodiff[progress]"'
 
 
 def add_tune_arguments(p) -> None:
@@ -62,8 +67,11 @@ def cli_tune(a, stderr=None):
     a : argparse.Namespace
         The options of :func:`add_tune_arguments`.
     stderr : file-like, optional
-        Where the progress indicator goes (default ``sys.stderr``): only for searches longer
-        than a second, only on a TTY and never with ``--json``.
+        Where the progress bar goes (default ``sys.stderr``): only if it is a terminal, only
+        for searches longer than :data:`PROGRESS_DELAY` seconds and erased when they end, so
+        it never mixes with the result on stdout (``--json`` included).  Without tqdm the
+        search runs silently; if it lasted that long, one line on the terminal says how to
+        get the bar (:data:`PROGRESS_HINT`).
 
     Returns
     -------
@@ -88,11 +96,11 @@ def cli_tune(a, stderr=None):
         except ValueError:
             raise ValueError(f"--kappa={a.kappa!r} must be a number in (0, 1], 'auto' or "
                              "'risk'") from None
-    bar = None
-    if not a.json:
-        bar = TerminalProgress(stderr if stderr is not None else sys.stderr, after=1.0)
-        if not bar.enabled:
-            bar = None
+    import time
+
+    err = stderr if stderr is not None else sys.stderr
+    bar = TerminalProgress(err, after=PROGRESS_DELAY)
+    t0 = time.perf_counter()
     fam = a.family
     if a.integer_alpha and fam == "all":
         fam = "laguerre"
@@ -101,10 +109,13 @@ def cli_tune(a, stderr=None):
                        constraints=Constraints(j_max=a.j_max, kn_max=a.kn_max,
                                                max_delay=a.max_delay,
                                                integer_alpha=a.integer_alpha),
-                       search=SearchOptions(prefer=a.prefer, seed=a.seed), progress=bar)
+                       search=SearchOptions(prefer=a.prefer, seed=a.seed),
+                       progress=bar if bar.enabled else None)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
+    if not bar.available and time.perf_counter() - t0 >= PROGRESS_DELAY:
+        print(f"orthodiff: note: {PROGRESS_HINT} shows a progress bar during long searches",
+              file=err)
     if a.json:
         d = res.to_dict()
         d["input"] = a.input or EXAMPLE_INPUT

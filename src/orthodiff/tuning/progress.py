@@ -1,6 +1,6 @@
 """Progress reports of a tuning run: :class:`Throttle` limits how often the tuner calls the
 user's ``progress(evaluations, elapsed_seconds)``; :class:`TerminalProgress` is such a callback
-drawing a one-line indicator on a terminal (used by ``orthodiff tune``)."""
+drawing a tqdm progress bar on a terminal (used by ``orthodiff tune``)."""
 
 from __future__ import annotations
 
@@ -47,15 +47,20 @@ class Throttle:
 
 
 class TerminalProgress:
-    """A progress indicator on ``stream`` (stderr) shown only after ``after`` seconds and only
-    if the stream is a TTY; ``close()`` erases it.  Use as ``autotune(..., progress=p)``.
+    """A progress bar (`tqdm <https://tqdm.github.io>`_, optional extra ``progress``) on
+    ``stream`` (stderr), drawn only if the stream is a terminal and only once the work has
+    lasted ``after`` seconds; ``close()`` (or leaving a ``with`` block) erases it.  Use as
+    ``autotune(..., progress=p)``: it is called as ``p(evaluations, elapsed_seconds)``.
+
+    Without tqdm, or when ``stream`` is not a terminal, it stays silent (``enabled`` is
+    False; ``available`` says whether tqdm could be imported).
 
     Parameters
     ----------
     stream : file-like, optional
         Where to draw (default ``sys.stderr``); nothing is written unless ``stream.isatty()``.
     after : float
-        Seconds of silence before the indicator appears (short runs show nothing).
+        Seconds of silence before the bar appears (short runs show nothing; tqdm's ``delay``).
     label : str
         Text in front of the counter.
 
@@ -69,23 +74,41 @@ class TerminalProgress:
 
     def __init__(self, stream=None, after: float = 1.0, label: str = "tuning"):
         self.stream = sys.stderr if stream is None else stream
-        self.after = after
+        self.after = float(after)
         self.label = label
         self.shown = False
+        self.available = True
+        self._bar = None
         isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(isatty and isatty())
+        if isatty and isatty():
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                self.available = False
+            else:
+                # total unknown: a counter with the rate and the elapsed time; leave=False
+                # erases the line at close, so nothing remains between the outputs
+                self._bar = tqdm(total=None, file=self.stream, delay=self.after,
+                                 desc=self.label, unit=" evaluations", leave=False,
+                                 mininterval=0.1, dynamic_ncols=True)
+        self.enabled = self._bar is not None
 
     def __call__(self, evaluations: int, elapsed: float) -> None:
-        if not self.enabled or elapsed < self.after:
+        if self._bar is None:
             return
-        spin = "|/-\\"[evaluations // 4 % 4]
-        self.stream.write(f"\r{self.label} {spin} {evaluations} evaluations, {elapsed:.1f} s")
-        self.stream.flush()
-        self.shown = True
+        self._bar.update(max(0, int(evaluations) - self._bar.n))
+        if elapsed >= self.after:
+            self.shown = True
 
     def close(self) -> None:
-        """Erase the indicator (if it was drawn)."""
-        if self.shown:
-            self.stream.write("\r\033[K")
-            self.stream.flush()
-            self.shown = False
+        """Erase the bar (if it was drawn) and release it; calling it again does nothing."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        self.shown = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

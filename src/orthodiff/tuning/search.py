@@ -124,7 +124,9 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     if integer_alpha and fam != "laguerre":
         raise ValueError(f"integer_alpha/realization='iir' apply to the Laguerre family "
                          f"(IIR realisation of section 3.2.2), not family={family!r}")
-    prog = Throttle(progress) if progress is not None else None
+    # one Throttle per user call: the kappa="risk" scan passes its own, so the count and the
+    # clock the user's callback sees keep running from candidate to candidate
+    prog = progress if isinstance(progress, Throttle) or progress is None else Throttle(progress)
     common = dict(y=y, ts=ts, order=order, kappa=kappa, N=N, theta=theta, center=center,
                   constraints=constraints, progress=prog, kp_cache=kp_cache)
     opts = dict(search=search, realization=realization, integer_alpha=integer_alpha,
@@ -174,6 +176,8 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
 
     y_raw = y
     y = check_signal(y, center)
+    if progress is not None and not isinstance(progress, Throttle):
+        progress = Throttle(progress)
     fam = family
     share = max(1.0 - suggest_kappa(y, ts, center=False), 1e-4)
     kappas = sorted({1.0 - c * share for c in KAPPA_RISK_FACTORS if 1.0 - c * share > 0.0},
