@@ -48,6 +48,8 @@ def lag(sig):
 
 def _independent_kappa(res, y):
     """kappa_P from the result's design through the public discretize/apply path."""
+    if res.centered:  # the powers about the mean, as the result says it took them
+        y = y - np.mean(y)
     d = res.differentiator
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", od.OrthodiffWarning)
@@ -359,13 +361,17 @@ def test_terminal_progress_without_tqdm_is_silent(monkeypatch):
 
 
 def test_the_progress_count_keeps_running_through_the_risk_scan(sig):
-    # kappa="risk" tunes several kappas: the callback sees one rising count, not a restart
+    # kappa="risk" tunes several kappas: the callback sees one count rising by one per
+    # kappa_P evaluation up to the result's total, not a restart per kappa (a Throttle
+    # without interval passes every evaluation on)
+    from orthodiff.tuning.progress import Throttle
+
     seen = []
     r = autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", search=TINY,
-                 progress=lambda n, t: seen.append((n, t)))
-    counts, times = [n for n, _ in seen], [t for _, t in seen]
-    assert len(counts) >= 2 and counts == sorted(counts) and times == sorted(times)
-    assert counts[-1] <= r.evaluations
+                 progress=Throttle(lambda n, t: seen.append((n, t)), interval=0.0))
+    assert [n for n, _ in seen] == list(range(1, r.evaluations + 1))
+    times = [t for _, t in seen]
+    assert times == sorted(times)
 
 
 # ----------------------------------------------------------------------------- derivative risk
@@ -406,7 +412,7 @@ def test_kappa_risk_picks_the_smallest_estimated_error(sig):
     assert r.risk == min(v for _, v in r.kappa_scan)
     assert (r.kappa, r.risk) in r.kappa_scan
     assert r.risk == pytest.approx(derivative_risk(r.filter, sig.y))
-    assert "derivative risk" in str(r) and json.loads(r.to_json())["kappa_scan"]
+    assert "est. RMSE of d1y/dt1" in str(r) and json.loads(r.to_json())["kappa_scan"]
     auto = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="auto", center=True,
                     search=FAST)
 

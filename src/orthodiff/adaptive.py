@@ -224,7 +224,8 @@ class AdaptiveDifferentiator:
     def _measure(self) -> float:
         from .tuning import kappa_p
 
-        return kappa_p(self._filt0, np.asarray(self._hist))
+        # the powers as the tuner took them (about the mean for derivatives by default)
+        return kappa_p(self._filt0, np.asarray(self._hist), center=self.result.centered)
 
     def _tune(self, mode: str, kp_before: float) -> None:
         from .tuning import autotune

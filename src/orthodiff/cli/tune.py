@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 
@@ -47,13 +48,17 @@ def add_tune_arguments(p) -> None:
     p.add_argument("--max-delay", type=float, help="largest tolerable delay in seconds")
     p.add_argument("--j-max", type=float, default=-60.0, help="bound on J (3.12) in dB")
     p.add_argument("--kn-max", type=float, default=-50.0,
-                   help="bound on the relative Nyquist attenuation (3.30c) in dB")
+                   help="bound on the realised filter's relative attenuation at Nyquist "
+                   "(3.30c) in dB")
     p.add_argument("--prefer", default="delay", choices=PREFER_CHOICES,
                    help="what to minimise among the designs reaching kappa: the delay or the "
                    "white-noise gain")
     p.add_argument("--integer-alpha", action="store_true",
                    help="Laguerre: integer alpha (IIR-realisable)")
-    p.add_argument("--center", action="store_true", help="remove the mean before the powers")
+    p.add_argument("--center", action=argparse.BooleanOptionalAction, default=None,
+                   help="take the powers of kappa_P about the signal's mean (default: yes for "
+                   "--order >= 1, where an offset has no derivative; no for --order 0, the "
+                   "thesis' raw powers)")
     p.add_argument("--seed", type=int, default=0, help="seed of the global search")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 

@@ -12,7 +12,8 @@ aliasing constraint (3.30c) ``w_N^n |G(w_N)| / (w_c^n |G(w_c)|) <= kn_max``.
 Modules
 -------
 :mod:`.measures`
-    kappa_P, :func:`suggest_kappa`, :func:`derivative_risk`, the noise floor, the power cutoff.
+    kappa_P, :func:`suggest_kappa`, :func:`derivative_risk`, :func:`derivative_rmse`,
+    :func:`derivative_power`, the noise floor, the power cutoff.
 :mod:`.options`
     The option groups :class:`Constraints`, :class:`SearchOptions`, :class:`Realization`.
 :mod:`.problem`
@@ -29,7 +30,14 @@ from __future__ import annotations
 
 import time
 
-from .measures import KAPPA_RISK_FACTORS, derivative_risk, kappa_p, suggest_kappa
+from .measures import (
+    KAPPA_RISK_FACTORS,
+    derivative_power,
+    derivative_risk,
+    derivative_rmse,
+    kappa_p,
+    suggest_kappa,
+)
 from .options import Constraints, Realization, SearchOptions, resolve_options
 from .progress import TerminalProgress
 from .results import AutotuneComparison, AutotuneResult, AutotuneWarning
@@ -44,7 +52,9 @@ __all__ = [
     "SearchOptions",
     "TerminalProgress",
     "autotune",
+    "derivative_power",
     "derivative_risk",
+    "derivative_rmse",
     "kappa_p",
     "suggest_kappa",
 ]
@@ -62,7 +72,7 @@ def autotune(
     constraints: Constraints | None = None,
     search: SearchOptions | None = None,
     realization: str | Realization = "fir",
-    center: bool = False,
+    center: bool | None = None,
     progress=None,
     **deprecated,
 ):
@@ -83,14 +93,17 @@ def autotune(
         Target power ratio (3.29); ``"auto"`` uses :func:`suggest_kappa` (one minus the
         estimated noise share s of the power).  ``"risk"`` tunes for each
         ``kappa = 1 - c s``, c in :data:`KAPPA_RISK_FACTORS`, and keeps the design (and, with
-        ``family="all"``, the family) of smallest :func:`derivative_risk`, the estimated
-        mean-square error of the derivative at the filter's delay (no truth needed); the
-        result's ``risk`` and ``kappa_scan`` report it.  The factors are scanned with a cheap,
-        warm-started search; only the kappa of smallest risk is tuned with the full settings.
+        ``family="all"``, the family) of the smallest :func:`derivative_rmse`, the estimated
+        root-mean-square error of the derivative at the filter's delay (no truth needed); the
+        result's ``rmse`` reports it, ``risk`` and ``kappa_scan`` the ranking score
+        :func:`derivative_risk` (which ranks alike but may be negative).  The factors are
+        scanned with a cheap, warm-started search; only the kappa of the smallest estimated
+        error is tuned with the full settings.
     N, theta
         Polynomial degree and evaluation point (not optimised).
     constraints : Constraints, optional
-        What the filter must satisfy: ``j_max`` (3.30b) and ``kn_max`` (3.30c) in dB,
+        What the filter must satisfy: ``j_max`` (3.30b) and ``kn_max`` (3.30c, on the realised
+        filter's response) in dB,
         ``max_delay``, ``disturbances``, the group-delay penalty, ``integer_alpha``
         (default ``Constraints()``: J <= -60 dB, Nyquist attenuation <= -50 dB).
     search : SearchOptions, optional
@@ -102,9 +115,17 @@ def autotune(
         the constraints are checked on the FIR discretisation, as in section 3.4.2.  A
         :class:`Realization` also sets the FIR ``method``, ``normalize``, ``tol`` and the
         ``iir_method``.
-    center : bool
-        Remove the signal's mean before computing powers (the thesis does not; a large offset
-        otherwise makes every kappa below ``1 - offset share`` unreachable).
+    center : bool or None
+        Take the powers of kappa_P about the signal's mean.  None (default): yes for
+        ``order >= 1`` and no for ``order = 0``.  A constant offset has no derivative (the
+        n-th derivative filter annihilates it), so a derivative's tuning must not depend on
+        it; on raw powers (the thesis' (3.29), ``center=False``) the offset passes the
+        smoothing filter, every kappa below its share of the power is unreachable and the
+        others smooth the variation less than they say.  For order 0 the offset is part of
+        the estimate and the thesis' raw powers are kept; a mean holding more than half the
+        power is then reported with an :class:`AutotuneWarning` suggesting ``center=True``.
+        Failures on raw powers name the offset and suggest ``center=True`` when it holds a
+        tenth of the power or more.  The result's ``centered`` says what was done.
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s (e.g. a
         :class:`TerminalProgress`).

@@ -1,5 +1,5 @@
 """What the tuner measures on the signal: kappa_P (3.29), a data-driven kappa, the estimated
-derivative error (risk), the white-noise floor and the power cutoff.
+derivative error (risk, RMSE), the white-noise floor and the power cutoff.
 
 kappa_P and the delay.  The estimate at sample k refers to the time ``t_k - delay``; P(f) is
 taken over the same stretch of the signal's time axis as P(f_hat) (the cumulative power of the
@@ -20,7 +20,9 @@ __all__ = [
     "KAPPA_RISK_FACTORS",
     "aligned_power",
     "check_signal",
+    "derivative_power",
     "derivative_risk",
+    "derivative_rmse",
     "kappa_p",
     "noise_floor",
     "power_cutoff",
@@ -244,8 +246,10 @@ def derivative_risk(filt, y, *, center: bool = True) -> float:
     ``E[Y_k / sum(w^2)] = S_k + s2`` makes ``R + mean_k |D_k|^2 S_k`` an unbiased estimate of the
     (window-weighted) mean-square error of the estimate against ``y^(n)(t - delay)``; the term
     ``mean_k |D_k|^2 S_k`` (the power of the true derivative) does not depend on the filter and
-    is left out, since its estimate is dominated by the noise at high frequencies.  ``R`` thus
-    ranks filters by their expected error; it may be negative.  For pure white noise of
+    is left out, since its unbiased estimate is dominated by the noise at high frequencies.
+    ``R`` thus ranks filters by their expected error but is no error itself: it may be
+    negative.  :func:`derivative_rmse` adds a thresholded estimate of the left-out term
+    (:func:`derivative_power`) and reports a root-mean-square error.  For pure white noise of
     variance ``s2``, ``E[R] = s2 * sum(taps**2)`` (Parseval).
 
     Parameters
@@ -270,25 +274,123 @@ def derivative_risk(filt, y, *, center: bool = True) -> float:
     >>> bool(abs(r / np.sum(f.taps ** 2) - 1) < 0.1)
     True
     """
+    R, _, _ = _risk_terms(filt, y, center)
+    return R
+
+
+def _spectrum(y, center, what):
     y = check_signal(y, center)
     n = y.size
     if n < 16:
-        raise ValueError(f"y has {n} samples; derivative_risk needs at least 16")
-    order = int(getattr(filt, "order", 0))
-    ts = float(filt.ts)
+        raise ValueError(f"y has {n} samples; {what} needs at least 16")
     Y, floor, w = noise_floor(y)
     sw2 = float(np.sum(w * w))
-    om = 2 * math.pi * np.fft.rfftfreq(n, ts)
-    H = np.asarray(filt.frequency_response(om))
-    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
-    s2 = floor / sw2
-    P = Y / sw2
-    R = (np.abs(H - D) ** 2 - np.abs(D) ** 2) * (P - s2) + s2 * np.abs(H) ** 2
-    wt = np.full(Y.size, 2.0)
+    wt = np.full(Y.size, 2.0)  # one-sided spectrum: the inner bins count twice
     wt[0] = 1.0
     if n % 2 == 0:
         wt[-1] = 1.0
-    return float(np.dot(wt, R) / n)
+    return n, Y / sw2, floor / sw2, wt
+
+
+def _risk_terms(filt, y, center):
+    """(R, the noise part s2 mean|H|^2, n) of :func:`derivative_risk`."""
+    n, P, s2, wt = _spectrum(y, center, "derivative_risk")
+    order = int(getattr(filt, "order", 0))
+    om = 2 * math.pi * np.fft.rfftfreq(n, float(filt.ts))
+    H = np.asarray(filt.frequency_response(om))
+    if H.ndim == 2:  # a state-variable filter answers for each of its orders: the highest
+        H = H[-1]
+    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
+    H2 = np.abs(H) ** 2
+    R = (np.abs(H - D) ** 2 - np.abs(D) ** 2) * (P - s2) + s2 * H2
+    return float(np.dot(wt, R) / n), float(s2 * np.dot(wt, H2) / n), n
+
+
+def derivative_power(y, ts: float, order: int = 1, *, center: bool = True) -> float:
+    """Estimated mean square of the n-th derivative of the clean signal, from ``y`` alone.
+
+    The term :func:`derivative_risk` leaves out, ``mean_k |D_k|^2 S_k`` with
+    ``|D_k|^2 = w_k^(2n)``, estimated by hard thresholding of the tapered periodogram: a bin
+    counts as signal (``S_k = P_k - s2``) only where ``P_k > 2 ln(m) s2`` (m bins), a level
+    that white noise, whose bins are exponential with mean ``s2``, exceeds in about ``1/m``
+    bins in all; the other bins count as noise (``S_k = 0``).  Signal components buried in the
+    noise are missed, so the estimate errs low.
+
+    Parameters
+    ----------
+    y : array_like, 1-d
+        The measured signal (at least 16 samples).
+    ts : float
+        Sampling period in seconds.
+    order : int
+        Derivative order n (0: the power of the clean signal).
+    center : bool
+        Remove the mean first (default True: a constant has no derivative).
+
+    Returns
+    -------
+    float
+        In (units of y / s^n)^2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(4000) * 1e-3
+    >>> y = np.sin(2 * np.pi * 5 * t) + 0.05 * np.random.default_rng(0).standard_normal(4000)
+    >>> p = derivative_power(y, 1e-3, 1)        # exact: (2 pi 5)^2 / 2 = 493.5
+    >>> bool(abs(p / 493.5 - 1) < 0.02)
+    True
+    """
+    check_positive("ts", ts)
+    order = int(order)
+    if order < 0:
+        raise ValueError(f"order={order!r} must be >= 0")
+    n, P, s2, wt = _spectrum(y, center, "derivative_power")
+    om = 2 * math.pi * np.fft.rfftfreq(n, float(ts))
+    tau = 2.0 * math.log(max(P.size, 2))
+    S = np.where(P > tau * s2, P - s2, 0.0)
+    return float(np.dot(wt, om ** (2 * order) * S) / n)
+
+
+def derivative_rmse(filt, y, *, center: bool = True) -> float:
+    """Estimated root-mean-square error of ``filt`` (n-th derivative) at its own delay, from
+    ``y`` alone: ``sqrt(R + derivative_power)``.
+
+    ``R`` is :func:`derivative_risk` (an unbiased estimate of the mean-square error minus the
+    filter-independent power of the true derivative), :func:`derivative_power` estimates that
+    power; the square root is taken of the sum, bounded below by the estimated noise part of
+    the error, ``s2 mean |H|^2`` (the error is never smaller than the noise the filter
+    passes).  Filters on the same signal rank alike by ``R`` and by this RMSE.  On the shipped
+    example and on sines in white noise it lies within about 20 % of the true RMSE of
+    well-tuned filters (more for filters far from the optimum, whose error is dominated by the
+    estimated derivative power).
+
+    Parameters
+    ----------
+    filt : DiscreteFilter
+        Any filter with ``frequency_response``, ``order``, ``ts`` and ``delay``.
+    y : array_like, 1-d
+        The measured signal (at least 16 samples).
+    center : bool
+        Remove the mean first.
+
+    Returns
+    -------
+    float
+        In units of y / s^n.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=40 * s.ts).discretize(s.ts, order=1)
+    >>> true = np.sqrt(np.mean((f.apply(s.y) - s.derivative(1, f.delay))[40:] ** 2))
+    >>> bool(abs(derivative_rmse(f, s.y) / true - 1) < 0.1)
+    True
+    """
+    R, noise, _ = _risk_terms(filt, y, center)
+    power = derivative_power(y, filt.ts, int(getattr(filt, "order", 0)), center=center)
+    return math.sqrt(max(R + power, noise, 0.0))
 
 
 def power_cutoff(y, ts: float, kappa: float) -> float:

@@ -28,6 +28,7 @@ __all__ = [
     "TuningProblem",
     "check_kappa",
     "initial_shape",
+    "realised_attenuation_db",
     "search_error_norm_db",
     "shape_bounds",
 ]
@@ -135,6 +136,44 @@ def initial_shape(family: str, order: int, box) -> tuple:
     """
     s = [max(3.0, float(order))] * len(box)
     return tuple(min(max(v, b[0]), b[1]) for v, b in zip(s, box))
+
+
+def realised_attenuation_db(filt, w: float, reference: float) -> float:
+    """``20 log10 |H(w)| / |H(reference)|`` of a discrete filter ``filt``: the aliasing
+    measure (3.30c) of the realised filter at ``w = pi / ts`` with the cutoff as reference.
+
+    The thesis states (3.30c) for the continuous response ``w^n G(w)``; the sampled, truncated
+    and tap-corrected filter is what aliases, and where the continuous response falls off
+    fast (a Gaussian Hermite kernel: thousands of dB at Nyquist) the realised one stays some
+    tens of dB down.
+
+    Parameters
+    ----------
+    filt : DiscreteFilter
+        With ``frequency_response`` (a state-variable filter: its highest order).
+    w, reference : float
+        Frequencies in rad/s.
+
+    Returns
+    -------
+    float
+        dB; ``-inf`` for an exact zero (e.g. a bilinear IIR filter at Nyquist).
+
+    Examples
+    --------
+    >>> import math, orthodiff as od
+    >>> d = od.Hermite(N=1, T=2.7e-3, mu=8.6e-3)       # the shipped example's tuning
+    >>> f = d.discretize(2e-4, order=1)
+    >>> cont = float(d.attenuation(math.pi / 2e-4, 1, db=True))
+    >>> real = realised_attenuation_db(f, math.pi / 2e-4, d.cutoff)
+    >>> round(cont), round(real)             # the continuous design, the 84 taps
+    (-3846, -102)
+    """
+    H = np.abs(np.asarray(filt.frequency_response(np.array([float(w), float(reference)]))))
+    if H.ndim == 2:
+        H = H[-1]
+    with np.errstate(divide="ignore"):
+        return float(20.0 * np.log10(H[0] / H[1]))
 
 
 def search_error_norm_db(fn) -> float:
@@ -496,7 +535,7 @@ class TuningProblem:
         cand.delay, cand.window = fn.delay, fn.window
         cand.noise_gain = float(np.dot(fn.taps, fn.taps))
         wn = math.pi / self.ts
-        cand.nyquist_db = float(attenuation(d, wn, self.order, db=True))
+        cand.nyquist_db = realised_attenuation_db(fn, wn, d.cutoff)
         cand.disturbance_db = tuple(float(attenuation(d, w, self.order, db=True))
                                     for w, _ in self.disturbances)
         viol = {}

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -51,11 +51,14 @@ class AutotuneResult:
         (3.30a) ``|kappa_P - kappa| / kappa`` (a scalar; ``filter.cost()`` is the filter's
         operation count).
     error_norm_db, nyquist_attenuation_db
-        J (3.12) of the n-th derivative FIR filter and the left side of (3.30c), in dB.
+        J (3.12) of the n-th derivative FIR filter, and the aliasing measure (3.30c) of the
+        realised filter ``|H(pi/ts)| / |H(w_c)|``, in dB (the filter returned, not the
+        continuous design: a Gaussian Hermite kernel has thousands of dB at Nyquist, its
+        truncated, sampled realisation some tens).
     delay, delay_samples, window, cutoff
         Delay (s and samples), FIR window (samples), cutoff (rad/s, family definition).
     evaluations, seconds
-        kappa_P evaluations and wall time of the search.
+        kappa_P evaluations and wall time of this family's search.
     local_solutions : tuple of dict
         The distinct local solutions of the shape search, best first (the chosen one first).
     constraints : dict
@@ -63,9 +66,17 @@ class AutotuneResult:
     integer : dict or None
         For integer Laguerre alpha: the continuous optimum, the closest-integer design with the
         same cutoff (the thesis' hand procedure of section 3.4.2) and the integer optimum.
+    rmse : float or None
+        For ``kappa="risk"``: the estimated root-mean-square error of the derivative estimate
+        at the filter's delay (:func:`~orthodiff.tuning.derivative_rmse`, units of y / s^n),
+        what ``kappa`` and (with ``family="all"``) the family were chosen by.
     risk, kappa_scan
-        For ``kappa="risk"``: the estimated derivative risk of the result and the scanned
-        ``(kappa, risk)`` pairs.
+        For ``kappa="risk"``: the ranking score :func:`~orthodiff.tuning.derivative_risk` of
+        the result (the estimated mean-square error minus a filter-independent term; it ranks
+        like ``rmse`` but may be negative) and the scanned ``(kappa, risk)`` pairs.
+    centered : bool
+        Whether the powers of kappa_P were taken after removing the signal's mean (``center``
+        of :func:`~orthodiff.tuning.autotune`).
 
     Examples
     --------
@@ -106,6 +117,8 @@ class AutotuneResult:
     ts: float = math.nan
     risk: float | None = None
     kappa_scan: tuple = ()
+    rmse: float | None = None
+    centered: bool = False
 
     @property
     def params(self) -> dict:
@@ -125,6 +138,30 @@ class AutotuneResult:
     def feasible(self) -> bool:
         """True if every constraint holds at the solution."""
         return all(c["ok"] for c in self.constraints.values())
+
+    def apply(self, y, *args, **kwargs):
+        """The derivative estimate of ``y``: ``self.filter.apply(y, ...)``.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> r = od.autotune(s.y, s.ts, order=1, family="hermite")
+        >>> import numpy as np
+        >>> bool(np.array_equal(r.apply(s.y), r.filter.apply(s.y), equal_nan=True))
+        True
+        """
+        return self.filter.apply(y, *args, **kwargs)
+
+    @property
+    def criterion(self) -> str:
+        """How the result was chosen, in words (the header of its table)."""
+        among = ("the smallest delay" if self.prefer == "delay"
+                 else "the smallest white-noise gain")
+        if self.risk is not None:
+            return (f"kappa chosen by the smallest estimated derivative RMSE of "
+                    f"{len(self.kappa_scan)} kappas; among the designs reaching it, {among}")
+        return f"prefer={self.prefer} ({among} among the designs reaching kappa)"
 
     def to_dict(self) -> dict:
         """The result as a JSON-ready dict (non-finite numbers as strings or None)."""
@@ -155,6 +192,8 @@ class AutotuneResult:
             "ts": self.ts,
             "risk": self.risk,
             "kappa_scan": [list(v) for v in self.kappa_scan],
+            "rmse": self.rmse,
+            "centered": self.centered,
         }
         return _jsonable(d)
 
@@ -174,17 +213,24 @@ class AutotuneResult:
             ("kappa_P reached", _fmt(self.kappa_p, ".6f")),
             ("cost (3.30a)", _fmt(self.kappa_cost, ".2e")),
             ("J (3.12) in dB", _fmt(self.error_norm_db, ".1f")),
-            ("Nyquist att. (3.30c) in dB", _fmt(self.nyquist_attenuation_db, ".1f")),
+            ("Nyquist att. (realised) in dB", _fmt(self.nyquist_attenuation_db, ".1f")),
             ("local solutions", str(len(self.local_solutions))),
             ("evaluations / seconds", f"{self.evaluations} / {self.seconds:.2f}"),
         ]
-        if self.risk is not None:
-            rows.append(("derivative risk (est.)", _fmt(self.risk, ".4g")))
+        if self.rmse is not None:
+            rows.insert(0, ("kappa (chosen)", _fmt(self.kappa, ".6g")))
+            rows.append((f"est. RMSE of d{self.order}y/dt{self.order}", _fmt(self.rmse, ".4g")))
+        if self.centered:
+            rows.append(("powers taken", "about the mean (centred)"))
         return rows
 
     def __repr__(self) -> str:
-        head = (f"autotune: {self.family} differentiator, order {self.order}, "
-                f"kappa={self.kappa:g}, prefer={self.prefer}")
+        if self.risk is not None:
+            head = (f"autotune: {self.family} differentiator, order {self.order}, "
+                    f"kappa={self.kappa:g}: {self.criterion}")
+        else:
+            head = (f"autotune: {self.family} differentiator, order {self.order}, "
+                    f"kappa={self.kappa:g}, prefer={self.prefer}")
         rows = self._rows()
         w = max(len(r[0]) for r in rows)
         lines = [head] + [f"  {k:<{w}}  {v}" for k, v in rows]
@@ -200,14 +246,21 @@ class AutotuneResult:
 class AutotuneComparison:
     """The results of ``family="all"``, side by side (like Tables 3.8-3.10).
 
+    It can be used like the :class:`AutotuneResult` of the chosen family: every attribute of
+    a single result that the comparison does not define itself (``differentiator``,
+    ``filter``, ``apply``, ``delay``, ``kappa_p``, ``params``, ...) is that of :attr:`best`.
+
     Attributes
     ----------
     results : dict
         family -> :class:`AutotuneResult` (families without an admissible design are left out).
     best : AutotuneResult
-        The result of the smallest objective (of the smallest risk for ``kappa="risk"``).
+        The result of the smallest objective (the ``prefer`` criterion: the smallest delay or
+        noise gain), or for ``kappa="risk"`` of the smallest estimated derivative RMSE.
     seconds : float
-        Wall time of the three tunings.
+        Wall time of the three tunings together (each result's ``seconds`` is its own).
+    evaluations : int
+        kappa_P evaluations of the three together.
 
     Examples
     --------
@@ -217,11 +270,27 @@ class AutotuneComparison:
     >>> c = od.autotune(s.y, s.ts, family="all", search=fast)
     >>> sorted(c.results), c.best is min(c, key=lambda r: r.objective)
     (['hermite', 'jacobi', 'laguerre'], True)
+    >>> c.differentiator is c.best.differentiator and c.filter is c.best.filter
+    True
     """
 
     results: dict
     best: AutotuneResult
     seconds: float
+
+    #: What the comparison hands on to :attr:`best` (the single result's interface).
+    DELEGATED = frozenset(
+        [f.name for f in fields(AutotuneResult)]
+        + ["params", "feasible", "cost", "criterion", "apply"])
+
+    def __getattr__(self, name: str):
+        # called only for names the comparison does not have itself
+        if name in AutotuneComparison.DELEGATED and "best" in self.__dict__:
+            return getattr(self.best, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | AutotuneComparison.DELEGATED)
 
     def __getitem__(self, family: str) -> AutotuneResult:
         return self.results[family]
@@ -251,9 +320,17 @@ class AutotuneComparison:
         table = [[c[i][1] for c in cols] for i in range(len(names))]
         w0 = max(len(n) for n in names)
         ws = [max(len(h), *(len(row[j]) for row in table)) for j, h in enumerate(heads)]
-        r0 = self.results[fams[0]]
-        lines = [f"autotune: order {r0.order}, kappa={r0.kappa:g}, prefer={r0.prefer} "
-                 f"(* = chosen), {self.seconds:.2f} s"]
+        r0 = self.best
+        if r0.risk is not None:
+            among = ("the smallest delay" if r0.prefer == "delay"
+                     else "the smallest white-noise gain")
+            lines = [f"autotune: order {r0.order}, kappa='risk' (* = chosen), "
+                     f"{self.seconds:.2f} s in all",
+                     "  each family at the kappa of its smallest estimated derivative RMSE, * "
+                     f"the smallest of all; among the designs reaching a kappa, {among}"]
+        else:
+            lines = [f"autotune: order {r0.order}, kappa={r0.kappa:g}, prefer={r0.prefer} "
+                     f"(* = chosen), {self.seconds:.2f} s in all"]
         lines.append("  " + " " * w0 + "  " + "  ".join(h.ljust(w) for h, w in zip(heads, ws)))
         for n_, row in zip(names, table):
             cells = "  ".join(v.ljust(w) for v, w in zip(row, ws))

@@ -33,7 +33,14 @@ from dataclasses import replace
 import numpy as np
 
 from .._validation import OrthodiffWarning, check_int, check_order, check_positive, warn
-from .measures import KAPPA_RISK_FACTORS, check_signal, derivative_risk, kappa_p, suggest_kappa
+from .measures import (
+    KAPPA_RISK_FACTORS,
+    _risk_terms,
+    check_signal,
+    derivative_power,
+    kappa_p,
+    suggest_kappa,
+)
 from .options import Constraints, Realization, SearchOptions
 from .problem import (
     FAMILIES,
@@ -41,6 +48,7 @@ from .problem import (
     TuningProblem,
     check_kappa,
     initial_shape,
+    realised_attenuation_db,
     search_error_norm_db,
     shape_bounds,
 )
@@ -50,7 +58,7 @@ from .results import AutotuneComparison, AutotuneResult, AutotuneWarning
 __all__ = ["tune"]
 
 
-def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", center=False,
+def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", center=None,
          constraints: Constraints | None = None, search: SearchOptions | None = None,
          realization: Realization | None = None, progress=None, *, warm=(), kp_cache=None,
          t_start=None):
@@ -91,10 +99,12 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     fam = str(family).lower()
     if fam not in FAMILIES + ("all",):
         raise ValueError(f"family={family!r} must be one of {FAMILIES + ('all',)}")
+    order = check_order(order)
+    center_given = center is not None
+    center = resolve_center(center, order)
     if isinstance(kappa, str) and kappa == "risk":
         return _tune_by_risk(y, ts, order, fam, N, theta, center, constraints, search,
-                             realization, progress, t_start)
-    order = check_order(order)
+                             realization, progress, t_start, center_given)
     N = check_int("N", N, 0)
     for w, _ in constraints.disturbances:
         if w >= math.pi / ts:
@@ -104,6 +114,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     if band is not None and band[1] > math.pi / ts:
         raise ValueError(f"group_delay_band={band!r} must satisfy 0 <= w1 < w2 <= "
                          f"pi/ts={math.pi / ts!r}")
+    offset = _offset(y) if not center else None
     y = check_signal(y, center)
     if isinstance(kappa, str):
         if kappa != "auto":
@@ -141,11 +152,93 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
                 errors[f] = str(exc)
         if not results:
             raise ValueError("no family admits a solution: " +
-                             "; ".join(f"{k}: {v}" for k, v in errors.items()))
+                             "; ".join(f"{k}: {v}" for k, v in errors.items()) +
+                             _offset_hint(offset, kappa, order))
+        _warn_offset(offset, kappa, order, center_given)
         best = min(results.values(), key=lambda r: r.objective)
         return AutotuneComparison(results=results, best=best,
                                   seconds=time.perf_counter() - t_start)
-    return _tune_family(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
+    try:
+        res = _tune_family(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
+    except ValueError as exc:
+        hint = _offset_hint(offset, kappa, order)
+        if not hint:
+            raise
+        raise ValueError(str(exc) + hint) from None
+    _warn_offset(offset, kappa, order, center_given)
+    return res
+
+
+def resolve_center(center, order: int) -> bool:
+    """``center`` of :func:`orthodiff.tuning.autotune`: None (the default) centres for
+    derivatives (order >= 1) and not for smoothing (order 0).
+
+    A constant offset has no derivative: the n-th derivative filter (n >= 1) annihilates it
+    exactly, so its tuning should not depend on it, yet the offset's power enters both powers
+    of kappa_P (3.29) and passes the order-0 filter unchanged (every kappa below the offset's
+    share of the power is unreachable, and the others mean less smoothing of the variation
+    than they say).  For order 0 the offset is part of what is estimated and the thesis' raw
+    powers are kept.
+
+    Parameters
+    ----------
+    center : bool or None
+    order : int
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> resolve_center(None, 1), resolve_center(None, 0), resolve_center(False, 2)
+    (True, False, False)
+    """
+    if center is None:
+        return order >= 1
+    if not isinstance(center, (bool, np.bool_)):
+        raise TypeError(f"center={center!r} must be True, False or None (None: centre for "
+                        "order >= 1)")
+    return bool(center)
+
+
+#: The offset's share of the power above which a tuning on raw powers says so.
+OFFSET_SHARE_NOTE = 0.1
+
+
+def _offset(y):
+    """(mean, the mean's share of the power) of the raw signal, or None if not computable."""
+    try:
+        v = check_signal(y, False)
+    except ValueError:
+        return None
+    m = float(np.mean(v))
+    p = float(np.mean(v * v))
+    return (m, m * m / p) if p > 0 else None
+
+
+def _offset_hint(offset, kappa, order) -> str:
+    """The sentence a failure on raw powers gains when the signal's mean holds much of them."""
+    if offset is None or offset[1] < OFFSET_SHARE_NOTE:
+        return ""
+    m, share = offset
+    why = (f"kappa={kappa:g} is below that share and cannot be reached while the mean counts"
+           if share >= kappa else "every smoothing filter keeps it, so kappa_P stays near it")
+    return (f"; the signal's mean ({m:.6g}) holds {share:.4%} of its power and {why}: pass "
+            "center=True (orthodiff tune: --center) to measure the powers about the mean"
+            + (" (an offset has no derivative)" if order >= 1 else ""))
+
+
+def _warn_offset(offset, kappa, order, center_given) -> None:
+    """Order 0 on raw powers by default: say when the mean dominates kappa_P."""
+    if center_given or offset is None or offset[1] < 0.5:
+        return
+    m, share = offset
+    warn(f"the signal's mean ({m:.6g}) holds {share:.1%} of its power and passes the smoothing "
+         f"filter: kappa={kappa:g} removes {(1 - kappa) / (1 - share):.3g} of the power of the "
+         f"variation about the mean, not {1 - kappa:.3g}; pass center=True to tune on the "
+         "variation (center=False keeps the thesis' raw powers and this message away)",
+         AutotuneWarning)
 
 
 #: Effort of the kappa scan of ``kappa="risk"``: every candidate kappa is tuned with these
@@ -157,14 +250,19 @@ _RISK_SCAN_EFFORT = dict(n_starts=0, n_local=1, maxiter=10)
 _RISK_REFINE_EFFORT = dict(n_local=2, maxiter=40)
 
 
+def _no_progress(evaluations, seconds) -> None:
+    """The callback of a Throttle that only counts."""
+
+
 def _risk_shape(r) -> tuple:
     locs = r.local_solutions
     return tuple(locs[0]["shape"]) if locs and "shape" in locs[0] else ()
 
 
 def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, realization,
-                  progress, t_start):
-    """``kappa="risk"``: tune on a grid of kappas, keep the smallest derivative_risk.
+                  progress, t_start, center_given=True):
+    """``kappa="risk"``: tune on a grid of kappas, keep the smallest estimated derivative RMSE
+    (:func:`~orthodiff.tuning.derivative_rmse`; it ranks like ``derivative_risk``).
 
     The scan is cheap: each kappa is tuned with :data:`_RISK_SCAN_EFFORT` (few starts, one
     short local solve), the search warm-started from the shape found for the previous (larger)
@@ -176,8 +274,10 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
 
     y_raw = y
     y = check_signal(y, center)
-    if progress is not None and not isinstance(progress, Throttle):
-        progress = Throttle(progress)
+    # one Throttle for the whole scan: the user's callback sees one rising count, and the
+    # count gives each family's evaluations, those of kappas without a solution included
+    if not isinstance(progress, Throttle):
+        progress = Throttle(progress if progress is not None else _no_progress)
     fam = family
     share = max(1.0 - suggest_kappa(y, ts, center=False), 1e-4)
     kappas = sorted({1.0 - c * share for c in KAPPA_RISK_FACTORS if 1.0 - c * share > 0.0},
@@ -192,10 +292,20 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     best: dict = {}
     scan: dict = {f: [] for f in fams}
     evals: dict = {f: 0 for f in fams}
+    secs: dict = {f: 0.0 for f in fams}  # each family's own time (scan, refinement, risks)
     errors = []
     kp_cache: dict = {}  # kappa_P of (shape, whole-sample window): shared by the candidates
+    power = derivative_power(y, ts, order, center=True)  # filter-independent: estimated once
 
     def one(f, k, warm, effort):
+        t0, n0 = time.perf_counter(), progress.count
+        try:
+            return _one(f, k, warm, effort)
+        finally:
+            secs[f] += time.perf_counter() - t0
+            evals[f] += progress.count - n0
+
+    def _one(f, k, warm, effort):
         with warnings.catch_warnings():
             # the scan's whole-sample mismatches are not the caller's concern; the final
             # result is re-checked below
@@ -204,8 +314,10 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
                      center=center, constraints=constraints, search=effort,
                      realization=realization, progress=progress, warm=warm,
                      kp_cache=kp_cache)
-        evals[f] += r.evaluations
-        return r, derivative_risk(r.filter, y, center=True)
+        risk, noise, _ = _risk_terms(r.filter, y, True)
+        # derivative_rmse: sqrt(risk + the derivative's power), at least the noise part
+        rmse = math.sqrt(max(risk + power, noise, 0.0))
+        return r, (rmse, risk)
 
     for f in fams:
         warm: tuple = ()
@@ -217,8 +329,8 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
                 continue
             sh = _risk_shape(r)
             warm = (sh,) if sh else ()
-            scan[f].append([k, rk])
-            if f not in best or rk < best[f][0]:
+            scan[f].append([k, rk[1]])
+            if f not in best or rk < best[f][0]:  # the smallest RMSE (ties: risk)
                 best[f] = (rk, r, sh)
         if f not in best or not best[f][2]:
             continue  # no solution, or nothing to refine (no shape parameters)
@@ -231,23 +343,26 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
             best[f] = (rk, r, _risk_shape(r))
             for entry in scan[f]:
                 if entry[0] == r0.kappa:
-                    entry[1] = rk
+                    entry[1] = rk[1]
     if not best:
         raise ValueError("kappa='risk': no kappa of the scan " + ", ".join(f"{k:.6g}" for k in
                          kappas) + " admits a solution: " + "; ".join(errors))
-    sec = time.perf_counter() - t_start
-    out = {f: dataclasses.replace(r, risk=rk, kappa_scan=tuple(tuple(e) for e in scan[f]),
-                                  seconds=sec, evaluations=evals[f])
+    out = {f: dataclasses.replace(r, risk=rk[1], rmse=rk[0], seconds=secs[f],
+                                  kappa_scan=tuple(tuple(e) for e in scan[f]),
+                                  evaluations=evals[f])
            for f, (rk, r, _) in best.items()}
+    sec = time.perf_counter() - t_start
     for r in out.values():
         if r.kappa_cost > 1e-6:
             warn(f"{r.family}: kappa_P reaches {r.kappa_p:.7g} instead of {r.kappa:g} (cost "
                  f"(3.30a) {r.kappa_cost:.2e}): the window is a whole number of samples "
                  f"({r.window}) and kappa_P jumps where it grows; the constraints hold",
                  AutotuneWarning)
+    _warn_offset(_offset(y_raw) if not center else None, min(kappas), order, center_given)
     if fam != "all":
-        return out[fam]
-    chosen = min(out.values(), key=lambda r: r.risk)
+        # one family: its time is the user's call (the scan's set-up included)
+        return dataclasses.replace(out[fam], seconds=sec)
+    chosen = min(out.values(), key=lambda r: (r.rmse, r.risk))
     return AutotuneComparison(results=out, best=chosen, seconds=sec)
 
 
@@ -531,10 +646,12 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
     J = search_error_norm_db(fir_n)
     if J > prob.j_max - 20.0:
         J = float(error_norm(fir_n, db=True))
-    kN = float(attenuation(realised, math.pi / ts, order, db=True))
+    # (3.30c) of the filter returned (its aliasing), beside the continuous design's value
+    kN = realised_attenuation_db(filt, math.pi / ts, realised.cutoff)
     cons = {
         "j_max": {"value": J, "bound": prob.j_max, "ok": J <= prob.j_max},
-        "kn_max": {"value": kN, "bound": prob.kn_max, "ok": kN <= prob.kn_max},
+        "kn_max": {"value": kN, "bound": prob.kn_max, "ok": kN <= prob.kn_max,
+                   "continuous": float(attenuation(realised, math.pi / ts, order, db=True))},
     }
     if prob.max_delay is not None:
         cons["max_delay"] = {"value": filt.delay, "bound": prob.max_delay,
@@ -562,5 +679,5 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
         cutoff=realised.cutoff, evaluations=prob.evaluations,
         seconds=time.perf_counter() - t0, local_solutions=tuple(locs), constraints=cons,
         objective=best.objective, prefer=prob.prefer, strategy=strategy, seed=seed,
-        integer=integer_info, fir_filter=fir_n, ts=ts,
+        integer=integer_info, fir_filter=fir_n, ts=ts, centered=bool(prob.center),
     )
