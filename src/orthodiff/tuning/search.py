@@ -151,9 +151,8 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
             except ValueError as exc:
                 errors[f] = str(exc)
         if not results:
-            raise ValueError("no family admits a solution: " +
-                             "; ".join(f"{k}: {v}" for k, v in errors.items()) +
-                             _offset_hint(offset, kappa, order))
+            raise ValueError(_offset_hint("no family admits a solution: " + "; ".join(
+                f"{k}: {v}" for k, v in errors.items()), offset, kappa, order))
         _warn_offset(offset, kappa, order, center_given)
         best = min(results.values(), key=lambda r: r.objective)
         return AutotuneComparison(results=results, best=best,
@@ -161,10 +160,10 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     try:
         res = _tune_family(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
     except ValueError as exc:
-        hint = _offset_hint(offset, kappa, order)
-        if not hint:
+        msg = _offset_hint(str(exc), offset, kappa, order)
+        if msg == str(exc):
             raise
-        raise ValueError(str(exc) + hint) from None
+        raise ValueError(msg) from None
     _warn_offset(offset, kappa, order, center_given)
     return res
 
@@ -217,16 +216,21 @@ def _offset(y):
     return (m, m * m / p) if p > 0 else None
 
 
-def _offset_hint(offset, kappa, order) -> str:
-    """The sentence a failure on raw powers gains when the signal's mean holds much of them."""
+def _offset_hint(msg, offset, kappa, order) -> str:
+    """The message of a failure on raw powers, told what the signal's mean does to kappa_P
+    when it holds much of the power: every smoothing filter keeps the mean (its DC gain is
+    1), so kappa_P stays above about the mean's share."""
     if offset is None or offset[1] < OFFSET_SHARE_NOTE:
-        return ""
+        return msg
     m, share = offset
-    why = (f"kappa={kappa:g} is below that share and cannot be reached while the mean counts"
-           if share >= kappa else "every smoothing filter keeps it, so kappa_P stays near it")
-    return (f"; the signal's mean ({m:.6g}) holds {share:.4%} of its power and {why}: pass "
-            "center=True (orthodiff tune: --center) to measure the powers about the mean"
-            + (" (an offset has no derivative)" if order >= 1 else ""))
+    fix = ("pass center=True (orthodiff tune: --center) to take the powers about the mean"
+           + (" (a constant offset has no derivative)" if order >= 1 else ""))
+    if share >= kappa:  # the offset alone explains the failure: say that, not "raise kappa"
+        return (f"kappa={kappa:g} cannot be reached on the raw powers (center=False): the "
+                f"signal's mean ({m:.6g}) holds {share:.4%} of its power and every smoothing "
+                f"filter keeps it, so kappa_P stays above about {share:.6g}; {fix}")
+    return (f"{msg}; the signal's mean ({m:.6g}) holds {share:.2%} of its power, which every "
+            f"smoothing filter keeps (kappa_P stays above about {share:.4g}): {fix}")
 
 
 def _warn_offset(offset, kappa, order, center_given) -> None:
