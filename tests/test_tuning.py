@@ -276,8 +276,9 @@ def test_kappa_auto_and_center():
         r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, search=FAST)
     assert r.kappa == pytest.approx(k)
     assert r.kappa_cost < 1e-4 and r.feasible
-    # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred
-    with pytest.raises(ValueError, match="max_window"):
+    # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred (and the
+    # message says so)
+    with pytest.raises(ValueError, match=r"holds 66.*center=True"):
         autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, search=FAST)
     half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, search=FAST)
     assert half.kappa_cost < 1e-4
