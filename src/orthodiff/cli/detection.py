@@ -358,13 +358,14 @@ def add_parsers(sub) -> None:
                          formatter_class=HelpFormatter,
                          description="Identify the healthy bearing model (4.7) on the first "
                          "0.25 s of a fault-free record and fit the residual threshold on the "
-                         "rest (at least one second); without RECORD the bearing simulator "
-                         "provides one. Writes the model JSON to -o.")
+                         "rest (at least one second); without an input record the bearing "
+                         "simulator provides one. Writes the model JSON to -o.")
     bm = bsub.add_parser("monitor", help="residual, threshold and verdict for a record",
                          formatter_class=HelpFormatter,
                          description="Residual statistics, threshold and verdict (healthy or "
                          "fault) for a record, with a model from 'bearing fit' (default: one "
-                         "fitted on the simulator); without RECORD a simulated one (--simulate). "
+                         "fitted on the simulator); without an input record a simulated one "
+                         "(--simulate). "
                          "--plot needs matplotlib (pip install \"orthodiff[plot]\").")
     for q in (bf, bm):
         q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "

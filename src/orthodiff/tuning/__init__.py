@@ -128,7 +128,9 @@ def autotune(
         tenth of the power or more.  The result's ``centered`` says what was done.
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s (e.g. a
-        :class:`TerminalProgress`).
+        :class:`TerminalProgress`, a tqdm bar on a terminal); a
+        :class:`~orthodiff.tuning.progress.Throttle` is used as given (its own interval).
+        The count runs on through every family and every kappa of ``kappa="risk"``.
     **deprecated
         The former flat keywords (``j_max=``, ``seed=``, ``method=``, ...), accepted for one
         release with a DeprecationWarning naming their option group; the result is the same.

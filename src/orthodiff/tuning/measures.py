@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .._validation import as_float_array, check_positive
+from .._validation import as_float_array, check_order, check_positive
 
 __all__ = [
     "KAPPA_RISK_FACTORS",
@@ -342,9 +342,7 @@ def derivative_power(y, ts: float, order: int = 1, *, center: bool = True) -> fl
     True
     """
     check_positive("ts", ts)
-    order = int(order)
-    if order < 0:
-        raise ValueError(f"order={order!r} must be >= 0")
+    order = check_order(order)
     n, P, s2, wt = _spectrum(y, center, "derivative_power")
     om = 2 * math.pi * np.fft.rfftfreq(n, float(ts))
     tau = 2.0 * math.log(max(P.size, 2))
