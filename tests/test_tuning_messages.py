@@ -213,7 +213,9 @@ def test_the_risk_table_states_the_criterion_it_uses(risk_all):
     for r in risk_all:
         assert r.risk == min(v for _, v in r.kappa_scan)
     one = risk_all["laguerre"]
-    assert "kappa chosen by the smallest estimated derivative RMSE" in str(one).splitlines()[0]
+    head = str(one).splitlines()
+    assert "kappa='risk'" in head[0] and "prefer=" not in head[0]
+    assert "kappa chosen by the smallest estimated derivative RMSE" in head[1]
 
 
 def test_each_family_reports_its_own_time(sig, risk_all):

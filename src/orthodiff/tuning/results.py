@@ -227,7 +227,7 @@ class AutotuneResult:
     def __repr__(self) -> str:
         if self.risk is not None:
             head = (f"autotune: {self.family} differentiator, order {self.order}, "
-                    f"kappa={self.kappa:g}: {self.criterion}")
+                    f"kappa={self.kappa:g} (kappa='risk')\n  {self.criterion}")
         else:
             head = (f"autotune: {self.family} differentiator, order {self.order}, "
                     f"kappa={self.kappa:g}, prefer={self.prefer}")

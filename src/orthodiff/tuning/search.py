@@ -240,8 +240,9 @@ def _warn_offset(offset, kappa, order, center_given) -> None:
     m, share = offset
     warn(f"the signal's mean ({m:.6g}) holds {share:.1%} of its power and passes the smoothing "
          f"filter: kappa={kappa:g} removes {(1 - kappa) / (1 - share):.3g} of the power of the "
-         f"variation about the mean, not {1 - kappa:.3g}; pass center=True to tune on the "
-         "variation (center=False keeps the thesis' raw powers and this message away)",
+         f"variation about the mean, not {1 - kappa:.3g}; pass center=True (orthodiff tune: "
+         "--center) to tune on the variation (center=False, --no-center, keeps the thesis' "
+         "raw powers and this message away)",
          AutotuneWarning)
 
 
