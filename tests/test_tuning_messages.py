@@ -250,9 +250,10 @@ def test_derivative_rmse_tracks_the_true_error(sigma, L, seed):
     truth = w1 * np.cos(w1 * tt) + 0.3 * w2 * np.cos(w2 * tt)
     true = np.sqrt(np.mean((f.apply(y) - truth)[L:] ** 2))
     est = derivative_rmse(f, y)
-    assert 0.5 * true < est < 2.0 * true
-    # never below the noise the filter passes, never negative
-    assert est**2 >= derivative_risk(f, y) + derivative_power(y, ts, 1) - 1e-9 * est**2
+    assert 0.6 * true < est < 1.5 * true  # 0.76 .. 1.20 over 540 records of this grid
+    # the risk plus the derivative's power (a constant of the signal), raised where that falls
+    # below the noise the filter passes
+    assert est**2 >= derivative_risk(f, y) + derivative_power(y, ts, 1) - 1e-12 * true**2
 
 
 def test_the_nyquist_attenuation_is_the_realised_filters(sig):
