@@ -358,7 +358,8 @@ def derivative_rmse(filt, y, *, center: bool = True) -> float:
     filter-independent power of the true derivative), :func:`derivative_power` estimates that
     power; the square root is taken of the sum, bounded below by the estimated noise part of
     the error, ``s2 mean |H|^2`` (the error is never smaller than the noise the filter
-    passes).  Filters on the same signal rank alike by ``R`` and by this RMSE.  On the shipped
+    passes).  Filters on the same signal rank alike by ``R`` and by this RMSE wherever the
+    bound does not apply (``kappa="risk"`` ranks by the RMSE, ties by ``R``).  On the shipped
     example and on sines in white noise it lies within about 20 % of the true RMSE of
     well-tuned filters (more for filters far from the optimum, whose error is dominated by the
     estimated derivative power).
