@@ -33,6 +33,7 @@ from orthodiff.tuning.measures import power_cutoff
 from orthodiff.tuning.problem import TuningProblem
 
 FAST = SearchOptions(n_starts=3, n_local=1, maxiter=15)
+TINY = SearchOptions(n_starts=0, n_local=1, maxiter=5)
 
 
 @pytest.fixture(scope="module")
@@ -47,6 +48,8 @@ def lag(sig):
 
 def _independent_kappa(res, y):
     """kappa_P from the result's design through the public discretize/apply path."""
+    if res.centered:  # the powers about the mean, as the result says it took them
+        y = y - np.mean(y)
     d = res.differentiator
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", od.OrthodiffWarning)
@@ -273,8 +276,9 @@ def test_kappa_auto_and_center():
         r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, search=FAST)
     assert r.kappa == pytest.approx(k)
     assert r.kappa_cost < 1e-4 and r.feasible
-    # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred
-    with pytest.raises(ValueError, match="max_window"):
+    # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred (and the
+    # message says so)
+    with pytest.raises(ValueError, match=r"holds 66.*center=True"):
         autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, search=FAST)
     half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, search=FAST)
     assert half.kappa_cost < 1e-4
@@ -325,18 +329,50 @@ class _FakeTTY(io.StringIO):
 
 
 def test_progress_only_on_a_tty_after_a_second():
+    # TerminalProgress is a tqdm bar (delay=after) drawn only on a terminal, erased at close
+    import time
+
     s = io.StringIO()
-    p = TerminalProgress(s, after=1.0)
+    p = TerminalProgress(s, after=0.0)
     p(10, 5.0)
+    p.close()
     assert s.getvalue() == "" and not p.enabled
     tty = _FakeTTY()
-    p = TerminalProgress(tty, after=1.0)
-    p(10, 0.5)
-    assert tty.getvalue() == ""
-    p(20, 1.5)
-    assert "20 evaluations" in tty.getvalue()
+    p = TerminalProgress(tty, after=0.3)
+    assert p.enabled and p.available
+    p(10, 0.1)
+    assert tty.getvalue() == ""  # not yet: short runs show nothing
+    time.sleep(0.35)
+    p(20, 0.4)
+    assert "tuning: 20 evaluations" in tty.getvalue()
     p.close()
-    assert tty.getvalue().endswith("\r\033[K")
+    last = tty.getvalue().rsplit("\r", 2)
+    assert last[-1] == "" and last[-2].strip() == ""  # the line is blanked, the cursor home
+    p.close()  # idempotent
+
+
+def test_terminal_progress_without_tqdm_is_silent(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    tty = _FakeTTY()
+    with TerminalProgress(tty, after=0.0) as p:
+        p(10, 5.0)
+    assert tty.getvalue() == "" and not p.enabled and not p.available
+
+
+def test_the_progress_count_keeps_running_through_the_risk_scan(sig):
+    # kappa="risk" tunes several kappas: the callback sees one count rising by one per
+    # kappa_P evaluation up to the result's total, not a restart per kappa (a Throttle
+    # without interval passes every evaluation on)
+    from orthodiff.tuning.progress import Throttle
+
+    seen = []
+    r = autotune(sig.y, sig.ts, order=1, family="jacobi", kappa="risk", search=TINY,
+                 progress=Throttle(lambda n, t: seen.append((n, t)), interval=0.0))
+    assert [n for n, _ in seen] == list(range(1, r.evaluations + 1))
+    times = [t for _, t in seen]
+    assert times == sorted(times)
 
 
 # ----------------------------------------------------------------------------- derivative risk
@@ -377,7 +413,7 @@ def test_kappa_risk_picks_the_smallest_estimated_error(sig):
     assert r.risk == min(v for _, v in r.kappa_scan)
     assert (r.kappa, r.risk) in r.kappa_scan
     assert r.risk == pytest.approx(derivative_risk(r.filter, sig.y))
-    assert "derivative risk" in str(r) and json.loads(r.to_json())["kappa_scan"]
+    assert "est. RMSE of d1y/dt1" in str(r) and json.loads(r.to_json())["kappa_scan"]
     auto = autotune(sig.y, sig.ts, order=1, family="laguerre", kappa="auto", center=True,
                     search=FAST)
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 
@@ -14,6 +15,11 @@ __all__ = ["add_parser", "add_tune_arguments", "cli_tune", "cmd_tune"]
 #: tuning code) and ``--prefer``.
 FAMILY_CHOICES = ("jacobi", "laguerre", "hermite", "all")
 PREFER_CHOICES = ("delay", "noise")
+#: Seconds of silence before the progress bar appears (and after which, without tqdm, one line
+#: says how to get it).
+PROGRESS_DELAY = 2.0
+#: How to get the progress bar.
+PROGRESS_HINT = 'pip install "orthodiff[progress]"'
 
 
 def add_tune_arguments(p) -> None:
@@ -32,20 +38,28 @@ def add_tune_arguments(p) -> None:
     p.add_argument("--column", help="signal column (name or index)")
     p.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
     p.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
-    p.add_argument("--order", type=int, default=1, help="derivative order n (default 1)")
-    p.add_argument("--family", default="all", choices=FAMILY_CHOICES)
+    p.add_argument("--order", type=int, default=1, help="derivative order n")
+    p.add_argument("--family", default="all", choices=FAMILY_CHOICES,
+                   help="family to tune; 'all' tunes the three and marks the best")
     p.add_argument("--kappa", default="0.99",
-                   help="target power ratio kappa_P in (0, 1], 'auto' or 'risk' (default 0.99)")
-    p.add_argument("--N", type=int, default=1, help="polynomial degree N (default 1)")
+                   help="target power ratio kappa_P in (0, 1], 'auto' (one minus the "
+                   "estimated noise share) or 'risk' (the smallest estimated derivative RMSE)")
+    p.add_argument("--N", type=int, default=1, help="polynomial degree N")
     p.add_argument("--max-delay", type=float, help="largest tolerable delay in seconds")
     p.add_argument("--j-max", type=float, default=-60.0, help="bound on J (3.12) in dB")
     p.add_argument("--kn-max", type=float, default=-50.0,
-                   help="bound on the relative Nyquist attenuation (3.30c) in dB")
-    p.add_argument("--prefer", default="delay", choices=PREFER_CHOICES)
+                   help="bound on the realised filter's relative attenuation at Nyquist "
+                   "(3.30c) in dB")
+    p.add_argument("--prefer", default="delay", choices=PREFER_CHOICES,
+                   help="what to minimise among the designs reaching kappa: the delay or the "
+                   "white-noise gain")
     p.add_argument("--integer-alpha", action="store_true",
                    help="Laguerre: integer alpha (IIR-realisable)")
-    p.add_argument("--center", action="store_true", help="remove the mean before the powers")
-    p.add_argument("--seed", type=int, default=0, help="seed of the global search (default 0)")
+    p.add_argument("--center", action=argparse.BooleanOptionalAction, default=None,
+                   help="take the powers of kappa_P about the signal's mean (default: yes for "
+                   "--order >= 1, where an offset has no derivative; no for --order 0, the "
+                   "thesis' raw powers)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the global search")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -58,8 +72,11 @@ def cli_tune(a, stderr=None):
     a : argparse.Namespace
         The options of :func:`add_tune_arguments`.
     stderr : file-like, optional
-        Where the progress indicator goes (default ``sys.stderr``): only for searches longer
-        than a second, only on a TTY and never with ``--json``.
+        Where the progress bar goes (default ``sys.stderr``): only if it is a terminal, only
+        for searches longer than :data:`PROGRESS_DELAY` seconds and erased when they end, so
+        it never mixes with the result on stdout (``--json`` included).  Without tqdm the
+        search runs silently; if it lasted that long, one line on the terminal says how to
+        get the bar (:data:`PROGRESS_HINT`).
 
     Returns
     -------
@@ -84,11 +101,11 @@ def cli_tune(a, stderr=None):
         except ValueError:
             raise ValueError(f"--kappa={a.kappa!r} must be a number in (0, 1], 'auto' or "
                              "'risk'") from None
-    bar = None
-    if not a.json:
-        bar = TerminalProgress(stderr if stderr is not None else sys.stderr, after=1.0)
-        if not bar.enabled:
-            bar = None
+    import time
+
+    err = stderr if stderr is not None else sys.stderr
+    bar = TerminalProgress(err, after=PROGRESS_DELAY)
+    t0 = time.perf_counter()
     fam = a.family
     if a.integer_alpha and fam == "all":
         fam = "laguerre"
@@ -97,10 +114,13 @@ def cli_tune(a, stderr=None):
                        constraints=Constraints(j_max=a.j_max, kn_max=a.kn_max,
                                                max_delay=a.max_delay,
                                                integer_alpha=a.integer_alpha),
-                       search=SearchOptions(prefer=a.prefer, seed=a.seed), progress=bar)
+                       search=SearchOptions(prefer=a.prefer, seed=a.seed),
+                       progress=bar if bar.enabled else None)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
+    if not bar.available and time.perf_counter() - t0 >= PROGRESS_DELAY:
+        print(f"orthodiff: note: {PROGRESS_HINT} shows a progress bar during long searches",
+              file=err)
     if a.json:
         d = res.to_dict()
         d["input"] = a.input or EXAMPLE_INPUT
@@ -145,7 +165,15 @@ def add_parser(sub) -> None:
     >>> p.parse_args(["tune"]).family
     'all'
     """
-    t = sub.add_parser("tune", help="tune a differentiator from the measured signal alone "
-                       "(power ratio kappa_P, thesis 3.4)")
+    from ._help import HelpFormatter
+
+    t = sub.add_parser(
+        "tune", help="tune a differentiator from the measured signal alone (power ratio "
+        "kappa_P, thesis 3.4)", formatter_class=HelpFormatter,
+        description="Tune a differentiator from the measured signal alone: the design whose "
+        "smoothed signal keeps the fraction --kappa of the signal's power (kappa_P, thesis "
+        "(3.29)-(3.30)) with the smallest delay (or noise gain, --prefer) under the bounds on "
+        "J and the Nyquist attenuation. No cutoff is needed. Prints the table (or JSON); long "
+        "searches show a progress bar on stderr when it is a terminal.")
     add_tune_arguments(t)
     t.set_defaults(func=cmd_tune)
