@@ -32,6 +32,11 @@ __all__ = [
     "check_int",
     "check_axis",
     "check_choice",
+    "check_sample",
+    "check_chunk",
+    "as_signal",
+    "signal_dtype",
+    "overflow_error",
     "warn",
 ]
 
@@ -345,3 +350,314 @@ def as_float_array(name: str, value) -> np.ndarray:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be an array of real numbers ({exc})") from None
     return arr
+
+
+# ---------------------------------------------------------------------- signals and samples
+#
+# One rule for every signal orthodiff filters (batch ``apply`` and every stream's ``step`` and
+# ``process``): a sample is a real number.  Python int and float, numpy integer and floating
+# scalars, and arrays of those dtypes are accepted; bool, str, bytes, None, complex, datetime,
+# timedelta, object and masked arrays are a ``TypeError`` naming the value (or dtype) and the
+# rule.  Batch ``apply`` of the linear float realisations also takes complex arrays (it filters
+# the real and the imaginary part).  Non-finite samples follow the caller's ``nan_policy``:
+# under ``"raise"`` a ``ValueError`` names the sample number, counted from the start of the
+# stream (or its last ``reset``), and the value.
+
+_REAL_RULE = ("a sample must be a real number (int, float or a numpy integer/floating scalar; "
+              "not bool, str, bytes, None or complex)")
+_NAN_HINT = "clean the data or create the stream with nan_policy='propagate'"
+
+
+def _dtype_advice(dtype: np.dtype) -> str:
+    kind = dtype.kind
+    if kind == "b":
+        return "booleans are not samples: pass y.astype(float) if 0/1 values are meant"
+    if kind == "M":
+        return ("datetime64 values are time stamps, not samples: pass the measured values "
+                "(and their spacing as ts)")
+    if kind == "m":
+        return "convert durations to seconds first, e.g. y / np.timedelta64(1, 's')"
+    if kind in "US":
+        return "parse the text first, e.g. np.asarray(y, dtype=float)"
+    if kind == "O":
+        return ("convert with np.asarray(y, dtype=float) (pandas: "
+                ".to_numpy(dtype=float, na_value=np.nan))")
+    if kind == "c":
+        return "filter y.real and y.imag separately"
+    return "pass an array of real numbers"
+
+
+def _masked_error(name: str, value) -> TypeError:
+    n = int(np.ma.count_masked(value))
+    return TypeError(
+        f"{name} is a numpy masked array ({n} masked samples): masks are not read; pass "
+        f"{name}.filled(np.nan) with nan_policy='propagate' to treat masked samples as "
+        f"missing, or {name}.filled(value) to replace them"
+    )
+
+
+def signal_dtype(name: str, dtype, *, complex_ok: bool = False) -> np.dtype:
+    """Check the dtype of a signal: real (integer or floating), or complex if ``complex_ok``.
+
+    Parameters
+    ----------
+    name : str
+        The signal's name, for the message.
+    dtype : numpy dtype
+        The dtype of the array the caller built.
+    complex_ok : bool
+        Accept complex dtypes (the linear float realisations filter both parts).
+
+    Returns
+    -------
+    numpy.dtype
+
+    Raises
+    ------
+    TypeError
+        For bool, datetime64, timedelta64, str, bytes, object, structured dtypes (and complex
+        unless ``complex_ok``), naming the dtype and what to pass instead.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> signal_dtype("y", np.float32)
+    dtype('float32')
+    >>> signal_dtype("y", np.dtype("datetime64[s]"))
+    Traceback (most recent call last):
+    ...
+    TypeError: y has dtype datetime64[s]; a signal must hold real numbers ...: datetime64 values
+    are time stamps, not samples: pass the measured values (and their spacing as ts)
+    """
+    dtype = np.dtype(dtype)
+    if dtype.kind in "iuf" or (complex_ok and dtype.kind == "c"):
+        return dtype
+    rule = ("real or complex numbers (integer, floating or complex dtypes)" if complex_ok
+            else "real numbers (integer or floating dtypes)")
+    raise TypeError(
+        f"{name} has dtype {dtype}; a signal must hold {rule}: {_dtype_advice(dtype)}")
+
+
+def as_signal(name: str, value, *, complex_ok: bool = False) -> np.ndarray:
+    """``value`` as a numpy array of a real (or, with ``complex_ok``, complex) dtype, without
+    converting it: the batch half of the sample rule (see :func:`check_sample`).
+
+    Parameters
+    ----------
+    name : str
+        The signal's name, for the message.
+    value : array_like
+        The signal (numpy array, list, pandas or xarray object ...).
+    complex_ok : bool
+        Accept complex input.
+
+    Returns
+    -------
+    ndarray
+        ``np.asarray(value)`` (a view where numpy allows it).
+
+    Raises
+    ------
+    TypeError
+        For a masked array (the message suggests ``.filled(np.nan)`` and
+        ``nan_policy='propagate'``) and for every dtype :func:`signal_dtype` refuses, e.g. a
+        list of strings or of ``None``.
+    ValueError
+        For a ragged nested sequence.
+
+    Examples
+    --------
+    >>> as_signal("y", [1, 2, 3]).dtype
+    dtype('int64')
+    >>> as_signal("y", ["1.0", "2.0"])
+    Traceback (most recent call last):
+    ...
+    TypeError: y has dtype <U3; a signal must hold real numbers ...: parse the text first, ...
+    """
+    if isinstance(value, np.ma.MaskedArray):
+        raise _masked_error(name, value)
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{name}={value!r} is text; {_REAL_RULE}: "
+                        f"{_dtype_advice(np.dtype('U'))}")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a rectangular array of numbers ({exc})") from None
+    signal_dtype(name, arr.dtype, complex_ok=complex_ok)
+    return arr
+
+
+def check_sample(x, index: int, *, nan_policy: str = "raise", hint: str = _NAN_HINT,
+                 keep_int: bool = False):
+    """One stream sample under the sample rule: a real number, finite unless ``nan_policy``
+    is ``"propagate"``.
+
+    Parameters
+    ----------
+    x : object
+        The sample handed to ``step``.
+    index : int
+        Its number in the stream, counted from 0 at the stream's start (or last ``reset``).
+    nan_policy : {"raise", "propagate"}
+        ``"raise"``: NaN or inf is a ``ValueError``; ``"propagate"``: returned as is.
+    hint : str
+        What to do about a non-finite sample (ends the message).
+    keep_int : bool
+        Return integers as Python ``int`` (exact, for integer realisations).
+
+    Returns
+    -------
+    float or int
+
+    Raises
+    ------
+    TypeError
+        If ``x`` is not a real number (bool, str, bytes, None, complex, a list, an array of
+        more than one element ...): the message names the value, its type and the rule.
+    ValueError
+        If ``x`` is NaN or inf under ``nan_policy="raise"`` (naming the sample number and the
+        value), or an integer too large for a float.
+
+    Examples
+    --------
+    >>> check_sample(3, 0), check_sample(2.5, 1)
+    (3.0, 2.5)
+    >>> check_sample("1.0", 7)
+    Traceback (most recent call last):
+    ...
+    TypeError: sample 7 of the stream is '1.0' (str); a sample must be a real number (int, float
+    or a numpy integer/floating scalar; not bool, str, bytes, None or complex): convert it with
+    float(...) first
+    >>> check_sample(float("nan"), 12)
+    Traceback (most recent call last):
+    ...
+    ValueError: sample 12 of the stream is nan; clean the data or create the stream with
+    nan_policy='propagate'
+    """
+    if isinstance(x, np.ndarray) and x.ndim == 0 and not isinstance(x, np.ma.MaskedArray) \
+            and x.dtype.kind in "iuf":
+        x = x[()]
+    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+        if isinstance(x, (bool, np.bool_)):
+            advice = "booleans are not samples: pass float(x) if 0/1 is meant"
+        elif isinstance(x, (str, bytes)):
+            advice = "convert it with float(...) first"
+        elif isinstance(x, numbers.Complex) and not isinstance(x, (bool, np.bool_)):
+            advice = "streams take real samples: run one stream on x.real and one on x.imag"
+        elif isinstance(x, np.ma.MaskedArray) or x is np.ma.masked:
+            advice = "pass np.nan for a missing sample (with nan_policy='propagate')"
+        elif isinstance(x, (list, tuple, np.ndarray)):
+            advice = "pass one number to step(), or the whole chunk to process()"
+        elif x is None:
+            advice = "pass np.nan for a missing sample (with nan_policy='propagate')"
+        else:
+            advice = "pass a float"
+        raise TypeError(f"sample {index} of the stream is {x!r} ({type(x).__name__}); "
+                        f"{_REAL_RULE}: {advice}")
+    if keep_int and isinstance(x, numbers.Integral):
+        return int(x)
+    try:
+        v = float(x)
+    except OverflowError:
+        raise ValueError(f"sample {index} of the stream is {x!r}, too large for a float "
+                         f"(largest {np.finfo(np.float64).max:.6g})") from None
+    if nan_policy == "raise" and not math.isfinite(v):
+        raise ValueError(f"sample {index} of the stream is {v!r}; {hint}")
+    return v
+
+
+def check_chunk(chunk, start: int, *, nan_policy: str = "raise", hint: str = _NAN_HINT,
+                keep_int: bool = False) -> np.ndarray:
+    """A chunk of stream samples under the sample rule (see :func:`check_sample`): a 1-D array
+    of real numbers, finite unless ``nan_policy`` is ``"propagate"``.
+
+    Parameters
+    ----------
+    chunk : array_like
+        The samples handed to ``process``.
+    start : int
+        The stream number of ``chunk[0]`` (samples consumed since the start or last reset).
+    nan_policy : {"raise", "propagate"}
+        As for :func:`check_sample`.
+    hint : str
+        What to do about a non-finite sample.
+    keep_int : bool
+        Return integer input unconverted (else float64).
+
+    Returns
+    -------
+    ndarray
+        1-D, float64 (or the integer dtype with ``keep_int``).
+
+    Raises
+    ------
+    TypeError
+        For a masked array or a dtype that is not real (strings, None, bool, complex,
+        datetime64, object ...), naming the dtype.
+    ValueError
+        For a chunk that is not 1-D, or a non-finite sample under ``nan_policy="raise"``
+        (naming its stream number, its index in the chunk and its value).
+
+    Examples
+    --------
+    >>> check_chunk([1, 2, 3], 0)
+    array([1., 2., 3.])
+    >>> check_chunk([1.0, float("inf")], 40)
+    Traceback (most recent call last):
+    ...
+    ValueError: sample 41 of the stream (chunk[1]) is inf; clean the data or create the stream
+    with nan_policy='propagate'
+    """
+    x = as_signal("chunk", chunk)
+    if x.ndim == 0:
+        raise ValueError("chunk must be 1-D; use step() for a single sample")
+    if x.ndim > 1:
+        raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+    if not (keep_int and x.dtype.kind in "iu"):
+        x = np.asarray(x, dtype=np.float64)
+        if nan_policy == "raise":
+            bad = ~np.isfinite(x)
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise ValueError(f"sample {start + i} of the stream (chunk[{i}]) is "
+                                 f"{float(x[i])!r}; {hint}")
+    return x
+
+
+def overflow_error(peak: float, gain: float, dtype=np.float64, what: str = "y") -> ValueError:
+    """The error for finite input whose filter outputs overflow ``dtype``.
+
+    Returned, not raised, so that the caller's ``raise`` shows in the traceback.
+
+    Parameters
+    ----------
+    peak : float
+        ``max |y|`` over the finite samples.
+    gain : float
+        The filter's worst-case amplification (the l1 norm of its impulse response).
+    dtype : numpy dtype
+        The output dtype (float64, or float32 for float32 input).
+    what : str
+        The input's name.
+
+    Returns
+    -------
+    ValueError
+        Naming the magnitude, the gain and the limit ``finfo(dtype).max / gain``.
+
+    Examples
+    --------
+    >>> print(overflow_error(1e308, 20.0))
+    y has samples up to 1e+308 in magnitude and the filter outputs overflow float64: the filter
+    amplifies by up to 20 (the l1 norm of its impulse response), so |y| below 8.99e+306 keeps
+    every output finite; rescale y (e.g. change its units)
+    """
+    dt = np.dtype(dtype)
+    limit = float(np.finfo(dt).max) / gain if gain > 0 else math.inf
+    extra = "" if dt == np.float64 else f" (or pass {what}.astype(np.float64))"
+    return ValueError(
+        f"{what} has samples up to {peak:.6g} in magnitude and the filter outputs overflow "
+        f"{dt}: the filter amplifies by up to {gain:.6g} (the l1 norm of its impulse "
+        f"response), so |{what}| below {limit:.3g} keeps every output finite; rescale {what} "
+        f"(e.g. change its units){extra}"
+    )

@@ -27,8 +27,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ._validation import OrthodiffWarning, check_choice, check_int, check_order, check_positive
+from ._validation import check_chunk, check_sample
 
 __all__ = ["AdaptiveDifferentiator", "SwitchEvent"]
+
+_FINITE_HINT = "the adaptive differentiator needs finite samples (it has no nan_policy)"
 
 #: autotune's keywords (other than the ones the differentiator sets itself).
 _TUNE_KEYWORDS = ("N", "theta", "center", "constraints", "search", "realization", "progress")
@@ -181,10 +184,7 @@ class AdaptiveDifferentiator:
         >>> ad.step(0.5)
         nan
         """
-        x = float(x)
-        if not math.isfinite(x):
-            raise ValueError(f"sample {self._k} is {x!r}; the adaptive differentiator needs "
-                             "finite samples")
+        x = check_sample(x, self._k, hint=_FINITE_HINT)
         self._hist.append(x)
         self._k += 1
         if self._filt is None:
@@ -209,7 +209,7 @@ class AdaptiveDifferentiator:
 
     def process(self, chunk) -> np.ndarray:
         """Run :meth:`step` over a chunk (the same per-sample logic: chunking never matters)."""
-        arr = np.asarray(chunk, dtype=np.float64).ravel()
+        arr = check_chunk(chunk, self._k, hint=_FINITE_HINT)
         return np.array([self.step(v) for v in arr])
 
     # ------------------------------------------------------------------ internals

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._validation import check_order, check_positive
+from ._validation import as_signal, check_order, check_positive
 from .families import Hermite, Jacobi, Laguerre
 from .families.base import Differentiator
 
@@ -179,10 +179,13 @@ def differentiate(
     Returns
     -------
     numpy.ndarray
-        The estimates, the shape of ``y``, in units of ``y`` per second^order.
+        The estimates, the shape of ``y``, in units of ``y`` per second^order: float32 for
+        float32 ``y``, complex for complex ``y``, else float64 (:meth:`FIRFilter.apply`).
 
     Raises
     ------
+    TypeError
+        If ``y`` is not numeric (bool, datetime64, text, object or masked arrays).
     ValueError
         For a bad argument (see :func:`design` and :meth:`Differentiator.discretize`).
 
@@ -201,6 +204,7 @@ def differentiate(
     >>> int(np.isnan(dy).sum()), round(float(dy[-1]), 9)
     (9, 3.0)
     """
+    y = as_signal("y", y, complex_ok=True)  # the input rule of FIRFilter.apply, checked first
     ts = check_positive("ts", ts)
     d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)
     f = d.discretize(ts, order=order, method=method, tol=tol, normalize=normalize)

@@ -37,7 +37,14 @@ from .._validation import (
     warn,
 )
 from ..discrete.analysis import error_norm_of_responses
-from ..discrete.base import Cost, DiscreteFilter, signal_along_axis
+from .._validation import check_chunk, check_sample
+from ..discrete.base import (
+    Cost,
+    DiscreteFilter,
+    check_output_finite,
+    signal_along_axis,
+    signal_apply,
+)
 
 __all__ = ["NotchFilter", "NotchStream"]
 
@@ -278,8 +285,11 @@ class NotchFilter(DiscreteFilter):
                     past_outputs=2)
 
     # ------------------------------------------------------------------ application
+    @signal_apply(complex_ok=True, keep_float32=True)
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
-        """Filter ``y`` along ``axis`` from a zero state; same shape out.
+        """Filter ``y`` along ``axis`` from a zero state; same shape out (float32 for float32
+        ``y``, complex for complex ``y``, else float64; other dtypes and overflowing input are
+        refused, see :func:`orthodiff.discrete.base.signal_apply`).
 
         Parameters
         ----------
@@ -316,7 +326,9 @@ class NotchFilter(DiscreteFilter):
                 "NaNs are then treated as a warm-up)"
             )
         if not bad.any():
-            return np.moveaxis(signal.lfilter(self.b, self.a, x, axis=-1), -1, axis)
+            out = signal.lfilter(self.b, self.a, x, axis=-1)
+            check_output_finite(out, x, self)
+            return np.moveaxis(out, -1, axis)
         flat = x.reshape(-1, x.shape[-1])
         out = np.full(flat.shape, np.nan)
         for i, row in enumerate(flat):
@@ -571,10 +583,7 @@ class NotchStream:
         >>> f.stream().step(2.0) == 2.0 * float(f.b[0])
         True
         """
-        try:
-            v = float(x)
-        except (TypeError, ValueError):
-            raise ValueError(f"x={x!r} must be a real scalar sample") from None
+        v = check_sample(x, self.samples_seen, nan_policy=self.nan_policy)
         return float(self.process(np.array([v]))[0])
 
     def process(self, chunk) -> np.ndarray:
@@ -598,19 +607,11 @@ class NotchStream:
         >>> bool(np.isnan(out[0])), bool(np.isfinite(out[1:]).all())
         (True, True)
         """
-        x = as_float_array("chunk", chunk)
-        if x.ndim != 1:
-            raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+        x = check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy)
         out = np.full(x.shape, np.nan)
         if x.size == 0:
             return out
         finite = np.isfinite(x)
-        if not finite.all() and self.nan_policy == "raise":
-            i = int(np.flatnonzero(~finite)[0])
-            raise ValueError(
-                f"sample {self.samples_seen + i} of the stream is NaN or inf; clean the data "
-                "or create the stream with nan_policy='propagate'"
-            )
         start = 0
         if not self._started:
             idx = np.flatnonzero(finite)
@@ -618,8 +619,11 @@ class NotchStream:
                 self.samples_seen += x.size
                 return out
             start = int(idx[0])
-            self._started = True
         f = self.filter
-        out[start:], self._z = signal.lfilter(f.b, f.a, x[start:], zi=self._z)
+        res, z = signal.lfilter(f.b, f.a, x[start:], zi=self._z)
+        if finite[start:].all():
+            check_output_finite(res, x[start:], f, what="chunk")
+        out[start:], self._z = res, z
+        self._started = True
         self.samples_seen += x.size
         return out

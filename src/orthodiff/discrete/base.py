@@ -1,6 +1,17 @@
 """The interface every discrete realisation shares (FIR, IIR Laguerre, state-variable,
 recursive Jacobi, notch): :class:`DiscreteFilter`, its :class:`Cost` and :class:`Stream`, and
-the apply preamble (:func:`signal_along_axis`, :func:`nonfinite_error`) they all use.
+the apply preamble (:func:`signal_apply`, :func:`signal_along_axis`, :func:`nonfinite_error`,
+:func:`check_output_finite`) they all use.
+
+The input rule of every realisation (batch and streams alike): a sample is a real number.
+``apply`` takes any array of an integer or floating dtype (and, for the linear float
+realisations FIR, IIR, state-variable and notch, a complex one: the real and imaginary parts
+are filtered separately); bool, datetime64, timedelta64, str, bytes, object and masked arrays
+are a ``TypeError`` naming the dtype.  float32 input gives float32 output (computed in float64
+and rounded once; the recursive integer realisation returns float64, its integer outputs carry
+up to 64 bits); every other real dtype gives float64.  Finite input whose outputs overflow is a
+``ValueError`` naming the magnitude and the limit.  A stream's ``step`` and ``process`` follow
+:func:`orthodiff._validation.check_sample` and :func:`orthodiff._validation.check_chunk`.
 
 A realisation is immutable.  ``out[k]`` of ``apply`` estimates ``y^(order)(t_k - delay)``
 (``delay`` in seconds).
@@ -15,6 +26,8 @@ Examples
 
 from __future__ import annotations
 
+import functools
+import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Protocol
@@ -22,7 +35,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from .._format import dumps, loads
-from .._validation import as_float_array, check_axis
+from .._validation import as_signal, check_axis, overflow_error
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -103,6 +116,15 @@ def signal_along_axis(y, axis: int = -1, *, window: int = 1, ts: float | None = 
     ax : int
         The non-negative index of ``axis``.
 
+    Raises
+    ------
+    TypeError
+        If ``y`` is not an array of real numbers (see
+        :func:`orthodiff._validation.as_signal`): complex input is filtered part by part by
+        :func:`signal_apply`, never reduced to its real part here.
+    ValueError
+        If ``y`` is shorter than ``window`` along ``axis``.
+
     Examples
     --------
     >>> import numpy as np
@@ -114,9 +136,134 @@ def signal_along_axis(y, axis: int = -1, *, window: int = 1, ts: float | None = 
     ...
     ValueError: y has 2 samples along axis=-1, fewer than the filter window of 3 samples (1.5 s)
     """
-    y = as_float_array("y", y)
+    y = as_signal("y", y)
     ax = check_signal_shape(y.shape, axis, window=window, ts=ts)
-    return np.moveaxis(y, ax, -1), ax
+    return np.moveaxis(np.asarray(y, dtype=np.float64), ax, -1), ax
+
+
+def signal_apply(*, complex_ok: bool = True, keep_float32: bool = True):
+    """Decorator of a realisation's ``apply(self, y, axis=-1, **options)``: the input rule
+    shared by every realisation, in one place.
+
+    The wrapped ``apply`` receives ``y`` as a real ndarray (integer or floating dtype).  The
+    wrapper
+
+    - refuses bool, datetime64, timedelta64, str, bytes, object and masked arrays with a
+      ``TypeError`` naming the dtype (:func:`orthodiff._validation.as_signal`);
+    - filters complex input as ``apply(y.real) + 1j * apply(y.imag)`` when ``complex_ok``
+      (exact for a linear filter), else refuses it with a ``TypeError``;
+    - returns float32 for float32 input when ``keep_float32`` (computed in float64, rounded
+      once; an output beyond the float32 range is a ``ValueError``), complex64 for complex64;
+    - turns a ``MemoryError`` or ``OverflowError`` raised inside numpy into a ``ValueError``
+      naming the shape of ``y``.
+
+    Parameters
+    ----------
+    complex_ok : bool
+        The realisation is linear with real coefficients (FIR, IIR, state-variable, notch).
+    keep_float32 : bool
+        Round the output to float32 for float32 input (False: always float64, e.g. for the
+        recursive integer realisation).
+
+    Returns
+    -------
+    callable
+        The decorator.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> y = np.arange(30.0) * 1e-3
+    >>> f.apply(y.astype(np.float32)).dtype, f.apply(y + 1j * y).dtype
+    (dtype('float32'), dtype('complex128'))
+    >>> f.apply(y > 0.01)
+    Traceback (most recent call last):
+    ...
+    TypeError: y has dtype bool; a signal must hold real or complex numbers ...: booleans are not
+    samples: pass y.astype(float) if 0/1 values are meant
+    """
+
+    def decorate(apply):
+        @functools.wraps(apply)
+        def wrapper(self, y, *args, **kwargs):
+            arr = as_signal("y", y, complex_ok=complex_ok)
+            if arr.dtype.kind == "c":
+                re = wrapper(self, arr.real, *args, **kwargs)
+                im = wrapper(self, arr.imag, *args, **kwargs)
+                out = np.empty(re.shape, dtype=np.result_type(re.dtype, np.complex64))
+                out.real = re
+                out.imag = im
+                return out
+            try:
+                out = apply(self, arr, *args, **kwargs)
+            except (MemoryError, OverflowError) as exc:
+                gib = arr.size * 8 / 2**30
+                raise ValueError(
+                    f"y of shape {arr.shape} ({arr.size} samples, {gib:.3g} GiB as float64) "
+                    f"is too large for this filter's output and work arrays ({type(exc).__name__}:"
+                    f" {exc}); filter it in pieces: f.stream().process(chunk) along time, or "
+                    "slices along the other axes"
+                ) from None
+            if keep_float32 and arr.dtype == np.float32:
+                out = _to_float32(self, out, arr)
+            return out
+
+        return wrapper
+
+    return decorate
+
+
+def _to_float32(f, out: np.ndarray, y: np.ndarray) -> np.ndarray:
+    with np.errstate(over="ignore", invalid="ignore"):
+        o32 = out.astype(np.float32)
+    if not np.isfinite(np.add.reduce(o32, axis=None, dtype=np.float64)):
+        lost = np.isfinite(out) & ~np.isfinite(o32)
+        if lost.any():
+            fin = y[np.isfinite(y)]
+            peak = float(np.max(np.abs(fin))) if fin.size else math.nan
+            raise overflow_error(peak, f._l1_gain(), np.float32)
+    return o32
+
+
+def check_output_finite(raw: np.ndarray, x: np.ndarray, f, what: str = "y") -> None:
+    """Raise the overflow error if ``raw``, the outputs a filter computed from finite input
+    ``x`` (non-finite samples already replaced), are not all finite.
+
+    Parameters
+    ----------
+    raw : ndarray
+        Outputs (warm-up excluded), before any NaN marking.
+    x : ndarray
+        The input they came from.
+    f : DiscreteFilter
+        The filter (its gain goes into the message).
+    what : str
+        The input's name.
+
+    Raises
+    ------
+    ValueError
+        Naming ``max |x|``, the filter's gain and the largest safe magnitude
+        (:func:`orthodiff._validation.overflow_error`).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> check_output_finite(np.array([1.0, 2.0]), np.array([0.0, 1.0]), f)  # passes
+    >>> f.apply(np.full(20, 1e308))
+    Traceback (most recent call last):
+    ...
+    ValueError: y has samples up to 1e+308 in magnitude and the filter outputs overflow ...
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.add.reduce(raw, axis=None)
+    if np.isfinite(total) or np.isfinite(raw).all():
+        return
+    fin = x[np.isfinite(x)]
+    peak = float(np.max(np.abs(fin))) if fin.size else math.nan
+    raise overflow_error(peak, f._l1_gain(), what=what)
 
 
 def check_signal_shape(shape: tuple, axis: int = -1, *, window: int = 1,
@@ -259,6 +406,19 @@ class DiscreteFilter(ABC):
     def delay_samples(self) -> float:
         """Delay in samples (may be fractional)."""
         return self.delay / self.ts
+
+    def _l1_gain(self) -> float:
+        """``sum |h_k|`` of the impulse response (the largest output per unit input), for the
+        overflow messages; the largest over the outputs of a multi-output filter."""
+        W = int(getattr(self, "window", 1))
+        settle = getattr(self, "settling_samples", None)
+        n = W + (min(int(settle()), 100_000) if callable(settle) else 4096)
+        imp = np.zeros(W - 1 + n)
+        imp[W - 1] = 1.0
+        with np.errstate(all="ignore"):
+            h = np.abs(np.asarray(self.apply(imp), dtype=np.float64))[..., W - 1:]
+        h = np.nan_to_num(h, nan=0.0).reshape(-1, h.shape[-1])
+        return float(np.max(h.sum(axis=-1)))
 
     @abstractmethod
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:

@@ -34,7 +34,15 @@ from .._validation import (
     check_order,
     check_positive,
 )
-from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
+from .._validation import check_chunk, check_sample
+from .base import (
+    Cost,
+    DiscreteFilter,
+    check_output_finite,
+    nonfinite_error,
+    signal_along_axis,
+    signal_apply,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -152,13 +160,18 @@ class FIRFilter(DiscreteFilter):
             [np.dot(self.taps, lag**j) / math.factorial(j) for j in range(degree + 1)]
         )
 
+    @signal_apply(complex_ok=True, keep_float32=True)
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
-        """Filter ``y`` along ``axis``; same shape out, float64.
+        """Filter ``y`` along ``axis``; same shape out: float32 for float32 ``y`` (computed in
+        float64, rounded once), complex for complex ``y`` (the parts filtered separately),
+        float64 otherwise.
 
         The first ``window - 1`` outputs along ``axis`` are NaN (warm-up: the window is not yet
         full).  ``nan_policy="raise"`` (default) refuses NaN or inf in ``y``;
         ``"propagate"`` makes exactly the outputs whose window contains a non-finite sample
-        NaN and computes the others.
+        NaN and computes the others.  bool, datetime, text, object and masked arrays are a
+        ``TypeError``; finite ``y`` whose outputs overflow is a ``ValueError``
+        (:func:`orthodiff.discrete.base.signal_apply`).
 
         >>> import numpy as np, orthodiff as od
         >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
@@ -178,18 +191,24 @@ class FIRFilter(DiscreteFilter):
             # non-finite input always shows in the outputs: check the cheap sum first and
             # the input only when something is off.
             _convolve_valid(x, self.taps, out=valid)
-            if not np.isfinite(np.add.reduce(valid, axis=None)):
+            with np.errstate(over="ignore", invalid="ignore"):
+                total = np.add.reduce(valid, axis=None)
+            if not np.isfinite(total):
                 bad = ~np.isfinite(x)
                 if bad.any():
                     raise nonfinite_error(bad)
+                check_output_finite(valid, x, self)
         else:
             bad = ~np.isfinite(x)
             if bad.any():
-                _convolve_valid(np.where(bad, 0.0, x), self.taps, out=valid)
+                x = np.where(bad, 0.0, x)
+                _convolve_valid(x, self.taps, out=valid)
+                check_output_finite(valid, x, self)
                 hit = _convolve_valid(bad.astype(np.float64), np.ones(L)) > 0.5
                 valid[hit] = np.nan
             else:
                 _convolve_valid(x, self.taps, out=valid)
+                check_output_finite(valid, x, self)
         return np.moveaxis(out, -1, ax)
 
     def frequency_response(self, w) -> np.ndarray:
@@ -859,43 +878,44 @@ class FIRStream:
 
     # ------------------------------------------------------------------ running
     def step(self, x) -> float:
-        """Consume one sample and return the filter output for it (NaN during warm-up)."""
-        try:
-            v = float(x)
-        except (TypeError, ValueError):
-            raise ValueError(f"x={x!r} must be a real scalar sample") from None
+        """Consume one sample and return the filter output for it (NaN during warm-up).
+
+        ``x`` must be a real number (:func:`orthodiff._validation.check_sample`: str, bool,
+        None, complex are a ``TypeError``); a non-finite one is a ``ValueError`` naming its
+        sample number under ``nan_policy="raise"``.  On any error the state is unchanged.
+        """
+        v = check_sample(x, self.samples_seen, nan_policy=self.nan_policy)
+        nan_left = self._nan_left
         if not math.isfinite(v):
-            if self.nan_policy == "raise":
-                raise ValueError(
-                    f"x={v!r} (sample {self.samples_seen} of the stream) is NaN or inf; clean "
-                    "the data or create the stream with nan_policy='propagate'"
-                )
             v = 0.0
-            self._nan_left = self._L
+            nan_left = self._L
         L = self._L
         p = self._pos + 1
         if p == L:
             p = 0
-        self._pos = p
         buf = self._buf
+        old = buf[p], buf[p + L]
         buf[p] = v
         buf[p + L] = v
+        if nan_left:
+            out = math.nan
+            nan_left -= 1
+        else:
+            out = float(np.dot(self._rtaps, buf[p + 1 : p + 1 + L]))
+            if not math.isfinite(out):  # finite samples, overflowing output: undo the write
+                buf[p], buf[p + L] = old
+                check_output_finite(np.array([out]), np.array([v]), self.filter, what="x")
+        self._pos = p
+        self._nan_left = nan_left
         self.samples_seen += 1
-        if self._nan_left:
-            self._nan_left -= 1
-            return math.nan
-        return float(np.dot(self._rtaps, buf[p + 1 : p + 1 + L]))
+        return out
 
     def process(self, chunk) -> np.ndarray:
         """Consume a 1-D chunk of samples; returns as many outputs (float64).
 
         Equal to calling :meth:`step` on each sample, computed as one convolution.
         """
-        x = as_float_array("chunk", chunk)
-        if x.ndim == 0:
-            raise ValueError("chunk must be 1-D; use step() for a single sample")
-        if x.ndim > 1:
-            raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+        x = check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy)
         n = x.size
         if n == 0:
             return np.empty(0)
@@ -903,16 +923,10 @@ class FIRStream:
         bad = ~np.isfinite(x)
         anybad = bool(bad.any())
         if anybad:
-            if self.nan_policy == "raise":
-                i = int(np.argmax(bad))
-                raise ValueError(
-                    f"chunk contains NaN or inf (first at index {i}, sample "
-                    f"{self.samples_seen + i} of the stream); clean the data or create the "
-                    "stream with nan_policy='propagate'"
-                )
             x = np.where(bad, 0.0, x)
         ext = np.concatenate([self.history, x])
         out = _convolve_valid(ext, self._taps)
+        check_output_finite(out, x, self.filter, what="chunk")
         # NaN bookkeeping: output j is NaN if j < nan_left (warm-up or an earlier bad sample)
         # or if a bad sample lies within the last L samples up to j.
         nan_left = self._nan_left

@@ -77,7 +77,15 @@ from .._validation import (
     check_positive,
 )
 from .analysis import error_norm_of_responses
-from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
+from .._validation import check_chunk, check_sample
+from .base import (
+    Cost,
+    DiscreteFilter,
+    check_output_finite,
+    nonfinite_error,
+    signal_along_axis,
+    signal_apply,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.laguerre import Laguerre
@@ -888,9 +896,13 @@ class IIRFilter(DiscreteFilter):
             return signal.sosfilt_zi(np.array(self.sos))
         return signal.lfilter_zi(self.b, self.a)
 
+    @signal_apply(complex_ok=True, keep_float32=True)
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise",
               initial: str = "zero") -> np.ndarray:
-        """Filter ``y`` along ``axis``; same shape out, float64.
+        """Filter ``y`` along ``axis``; same shape out: float32 for float32 ``y`` (computed in
+        float64, rounded once), complex for complex ``y`` (the parts filtered separately),
+        float64 otherwise; other dtypes and finite input that overflows are refused
+        (:func:`orthodiff.discrete.base.signal_apply`).
 
         Parameters
         ----------
@@ -916,6 +928,7 @@ class IIRFilter(DiscreteFilter):
             else:
                 zi = unit * x0[..., None]
         out = self._run(x, zi)[0]
+        check_output_finite(out, x, self)
         if poisoned is not None:
             out = np.where(poisoned, np.nan, out)
         return np.moveaxis(out, -1, ax)
@@ -1111,8 +1124,20 @@ class IIRStream:
         ``"steady"``: the state is set from the first sample seen after creation or
         :meth:`reset`.
     nan_policy : {"raise", "propagate"}
-        ``"raise"``: a non-finite sample raises ``ValueError`` (state unchanged);
-        ``"propagate"``: it and every later output are NaN until :meth:`reset`.
+        ``"raise"``: a non-finite sample raises ``ValueError`` naming its sample number
+        (state unchanged); ``"propagate"``: it and every later output are NaN until
+        :meth:`reset`.
+
+    Attributes
+    ----------
+    samples_seen : int
+        Samples consumed since creation or the last :meth:`reset` (the sample numbers of the
+        error messages count from there).
+
+    Notes
+    -----
+    Samples follow the rule of every stream (:func:`orthodiff._validation.check_sample`): a
+    real number; str, bytes, bool, None and complex are a ``TypeError``.
 
     Examples
     --------
@@ -1146,6 +1171,7 @@ class IIRStream:
         if given; with ``initial="steady"`` and no ``x0`` the next sample sets the state."""
         self._poisoned = False
         self._pending = self.initial == "steady" and x0 is None
+        self.samples_seen = 0
         self._set_state(0.0 if x0 is None else float(x0))
 
     def _set_state(self, x0: float) -> None:
@@ -1162,66 +1188,77 @@ class IIRStream:
         return z if self.filter.form == "sos" else z[0]
 
     def step(self, x) -> float:
-        """Consume one sample, return the estimate."""
-        x = float(x)
+        """Consume one sample, return the estimate (state unchanged on any error)."""
+        x = check_sample(x, self.samples_seen, nan_policy=self.nan_policy)
         if not math.isfinite(x):
-            if self.nan_policy == "raise":
-                raise ValueError(
-                    f"x={x!r} is not finite; clean the data or use nan_policy='propagate'")
             self._poisoned = True
         if self._poisoned:
+            self.samples_seen += 1
             return math.nan
+        saved = (self._pending, self._z)
         if self._pending:
             self._set_state(x)
             self._pending = False
+        x0 = x
         if self._lf:  # scipy.signal.lfilter's order of operations
             b, a = self._secs[0]
-            z = self._z[0]
+            z = list(self._z[0])
             m = len(z)
             y = z[0] + b[0] * x
             for i in range(m - 1):
                 z[i] = z[i + 1] + x * b[i + 1] - y * a[i + 1]
             z[m - 1] = x * b[m] - y * a[m]
-            return y
-        for (b, a), z in zip(self._secs, self._z):  # scipy.signal.sosfilt's
-            y = b[0] * x + z[0]
-            z[0] = b[1] * x - a[1] * y + z[1]
-            z[1] = b[2] * x - a[2] * y
-            x = y
-        return x
+            new = [z]
+        else:
+            new = []
+            for (b, a), z in zip(self._secs, self._z):  # scipy.signal.sosfilt's
+                y = b[0] * x + z[0]
+                new.append([b[1] * x - a[1] * y + z[1], b[2] * x - a[2] * y])
+                x = y
+            y = x
+        if not math.isfinite(y):  # finite sample, overflowing output: keep the old state
+            self._pending, self._z = saved
+            check_output_finite(np.array([y]), np.array([x0]), self.filter, what="x")
+        self._z = new
+        self.samples_seen += 1
+        return y
 
     def process(self, chunk) -> np.ndarray:
-        """Consume a 1-D chunk, return its estimates."""
-        x = as_float_array("chunk", chunk)
-        if x.ndim != 1:
-            raise ValueError(f"chunk must be one-dimensional, got shape {x.shape}")
+        """Consume a 1-D chunk of real samples, return its estimates (state unchanged on any
+        error)."""
+        x = check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy)
         if x.size == 0:
             return np.zeros(0)
         out = np.full(x.size, np.nan)
         if self._poisoned:
+            self.samples_seen += x.size
             return out
         bad = ~np.isfinite(x)
         if bad.any():
-            if self.nan_policy == "raise":
-                i = int(np.flatnonzero(bad)[0])
-                raise ValueError(
-                    f"chunk[{i}]={x[i]!r} is not finite; clean the data or use "
-                    "nan_policy='propagate'")
             first = int(np.flatnonzero(bad)[0])
             good = x[:first]
             if good.size:
                 out[:first] = self.process(good)
             self._poisoned = True
+            self.samples_seen += x.size - first
             return out
-        if self._pending:
+        pending = self._pending
+        if pending:
             self._set_state(float(x[0]))
-            self._pending = False
         zi = self.state
         y, zf = self.filter._run(x, zi)
+        try:
+            check_output_finite(y, x, self.filter, what="chunk")
+        except ValueError:
+            if pending:
+                self._set_state(0.0)
+            raise
+        self._pending = False
         if self.filter.form == "sos":
             self._z = [list(map(float, row)) for row in zf]
         else:
             self._z = [list(map(float, zf))]
+        self.samples_seen += x.size
         return y
 
     def __repr__(self) -> str:

@@ -88,7 +88,8 @@ from .._validation import (
     check_order,
     check_positive,
 )
-from .base import Cost, DiscreteFilter, check_signal_shape
+from .._validation import as_signal, check_chunk, check_sample
+from .base import Cost, DiscreteFilter, check_signal_shape, signal_apply
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -582,12 +583,7 @@ class RecursiveJacobi(DiscreteFilter):
         (the state bound assumes the range).
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
-        arr = np.asarray(y)
-        if arr.dtype == np.bool_ or arr.dtype.kind not in "iuf":
-            try:
-                arr = np.asarray(arr, dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"y must be an array of real numbers ({exc})") from None
+        arr = as_signal("y", y)  # real numbers only (TypeError for bool, str, complex, ...)
         lo, hi = -(2 ** (self.input_bits - 1)), 2 ** (self.input_bits - 1) - 1
         bad = None
         if arr.dtype.kind in "iu" and self.lsb is None:
@@ -696,8 +692,12 @@ class RecursiveJacobi(DiscreteFilter):
             out = np.stack([np.convolve(row.astype(object), q)[:n] for row in X2])
         return np.moveaxis(out.reshape(lead + (n,)), -1, ax)
 
+    @signal_apply(complex_ok=False, keep_float32=False)
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
-        """Filter ``y`` along ``axis``; same shape out, float64.
+        """Filter ``y`` along ``axis``; same shape out, float64 for every input dtype (float32
+        included: the exact integer outputs carry up to 64 bits, more than float32 holds).
+        Complex, bool, datetime, text, object and masked input is a ``TypeError``
+        (:func:`orthodiff.discrete.base.signal_apply`).
 
         ``y`` is quantised by :meth:`quantize` (integer counts, or ``rint(y / lsb)``).  The
         first ``window - 1`` outputs are NaN (warm-up); with ``nan_policy="propagate"`` a
@@ -974,18 +974,38 @@ class RecursiveStream:
         self.samples_seen += 1
         return v
 
+    def _sample(self, x):
+        """One sample under the stream rule, quantised: (count, non-finite?)."""
+        v = check_sample(x, self.samples_seen, nan_policy=self.nan_policy, keep_int=True)
+        f = self.filter
+        if isinstance(v, int) and f.lsb is None:
+            lo, hi = -(2 ** (f.input_bits - 1)), 2 ** (f.input_bits - 1) - 1
+            if not lo <= v <= hi:
+                raise ValueError(f._range_msg(v, lo, hi))
+            return v, False
+        if f.lsb is None and math.isfinite(v) and v != round(v):
+            raise ValueError(
+                f"sample {self.samples_seen} of the stream is {v!r}, not an integer; the "
+                "recursive realisation runs on integer ADC counts: pass counts, or set lsb "
+                "(the quantisation step) in to_recursive(...) to quantise float samples")
+        X, bad = f.quantize(np.array([float(v)]), nan_policy=self.nan_policy)
+        return int(X[0]), bad is not None
+
     def step_counts(self, x) -> int:
         """Consume one sample; return the exact integer output Y (also during warm-up)."""
-        X, bad = self.filter.quantize(np.asarray([x]), nan_policy=self.nan_policy)
-        Y = self._advance(int(X[0]), bad is not None)
+        Y = self._advance(*self._sample(x))
         if self._nan_left > 0:
             self._nan_left -= 1
         return Y
 
     def step(self, x) -> float:
-        """Consume one sample; the float output (NaN during warm-up or near a NaN sample)."""
-        X, bad = self.filter.quantize(np.asarray([x]), nan_policy=self.nan_policy)
-        Y = self._advance(int(X[0]), bad is not None)
+        """Consume one sample; the float output (NaN during warm-up or near a NaN sample).
+
+        ``x`` follows the rule of every stream (:func:`orthodiff._validation.check_sample`):
+        a real number (str, bytes, bool, None, complex are a ``TypeError``); a non-finite one
+        is a ``ValueError`` naming its sample number under ``nan_policy="raise"``.
+        """
+        Y = self._advance(*self._sample(x))
         if self._nan_left > 0:
             self._nan_left -= 1
             return math.nan
@@ -994,9 +1014,8 @@ class RecursiveStream:
     def process(self, chunk) -> np.ndarray:
         """Consume a 1-D chunk; float outputs equal to :meth:`RecursiveJacobi.apply`."""
         f = self.filter
-        X, bad = f.quantize(np.atleast_1d(np.asarray(chunk)), nan_policy=self.nan_policy)
-        if X.ndim != 1:
-            raise ValueError(f"chunk must be 1-D, got shape {X.shape}")
+        x = check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy, keep_int=True)
+        X, bad = f.quantize(x, nan_policy=self.nan_policy)
         n = X.size
         if n == 0:
             return np.zeros(0)

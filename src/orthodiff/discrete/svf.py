@@ -35,7 +35,8 @@ from .._c99 import c_comment, c_double, check_c_name
 from .._format import register
 from .._validation import as_float_array, check_choice, check_int, check_order, check_positive
 from .analysis import error_norm_of_responses
-from .base import Cost, DiscreteFilter
+from .._validation import check_chunk, check_sample
+from .base import Cost, DiscreteFilter, check_output_finite, signal_apply
 from .iir import (
     INITIAL,
     METHODS,
@@ -275,13 +276,16 @@ class StateVariableFilter(DiscreteFilter):
         return np.linalg.solve(np.eye(self.n_states) - self.A, self.B) * float(x0)
 
     # ------------------------------------------------------------------ application
+    @signal_apply(complex_ok=True, keep_float32=True)
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise",
               initial: str = "zero") -> np.ndarray:
         """Run the filter along ``axis``.
 
         Returns an array of shape ``(len(orders),) + y.shape``: ``out[r]`` is the estimate of
         the derivative of order ``orders[r]``.  ``initial`` and ``nan_policy`` as in
-        :meth:`orthodiff.discrete.iir.IIRFilter.apply`.
+        :meth:`orthodiff.discrete.iir.IIRFilter.apply`; float32 ``y`` gives float32, complex
+        ``y`` complex output, other dtypes and overflowing input are refused
+        (:func:`orthodiff.discrete.base.signal_apply`).
         """
         check_choice("initial", initial, INITIAL)
         x, ax, poisoned = _prepare_input(y, axis, nan_policy)
@@ -293,6 +297,7 @@ class StateVariableFilter(DiscreteFilter):
         else:
             z0 = np.zeros((x2.shape[0], self.n_states))
         out, _ = _run_blocks(self._blocks, x2, z0)
+        check_output_finite(out, x2, self)
         out = out.reshape((self.n_outputs,) + lead + (n,))
         if poisoned is not None:
             out = np.where(poisoned[None], np.nan, out)
@@ -509,13 +514,21 @@ class SVFStream:
         ``"steady"``: the state is set from the first sample seen after creation or
         :meth:`reset` (the steady state of that constant input).
     nan_policy : {"raise", "propagate"}
-        ``"raise"``: a non-finite sample raises ``ValueError`` (state unchanged);
-        ``"propagate"``: it and every later output are NaN until :meth:`reset`.
+        ``"raise"``: a non-finite sample raises ``ValueError`` naming its sample number
+        (state unchanged); ``"propagate"``: it and every later output are NaN until
+        :meth:`reset`.
 
     Attributes
     ----------
     state : ndarray
         The current state ``z`` (length ``n_states``).
+    samples_seen : int
+        Samples consumed since creation or the last :meth:`reset`.
+
+    Notes
+    -----
+    Samples follow the rule of every stream (:func:`orthodiff._validation.check_sample`): a
+    real number; str, bytes, bool, None and complex are a ``TypeError``.
 
     Examples
     --------
@@ -544,51 +557,51 @@ class SVFStream:
         ``initial="steady"`` and no ``x0`` the next sample sets the state."""
         self._poisoned = False
         self._pending = self.initial == "steady" and x0 is None
+        self.samples_seen = 0
         self.state = self._unit * (0.0 if x0 is None else float(x0))
 
     def step(self, x) -> np.ndarray:
         """Consume one sample; return the ``len(orders)`` estimates (NaN once poisoned)."""
-        x = float(x)
+        x = check_sample(x, self.samples_seen, nan_policy=self.nan_policy)
         f = self.filter
         if not math.isfinite(x):
-            if self.nan_policy == "raise":
-                raise ValueError(
-                    f"x={x!r} is not finite; clean the data or use nan_policy='propagate'")
             self._poisoned = True
         if self._poisoned:
+            self.samples_seen += 1
             return np.full(f.n_outputs, np.nan)
-        if self._pending:
-            self.state = self._unit * x
-            self._pending = False
-        out = f.C @ self.state + f.D * x
-        self.state = f.A @ self.state + f.B * x
+        state = self._unit * x if self._pending else self.state
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = f.C @ state + f.D * x
+            new = f.A @ state + f.B * x
+        if not (np.isfinite(out).all() and np.isfinite(new).all()):
+            check_output_finite(np.r_[out, new], np.array([x]), f, what="x")
+        self._pending = False
+        self.state = new
+        self.samples_seen += 1
         return out
 
     def process(self, chunk) -> np.ndarray:
         """Consume a 1-D chunk; return its estimates, shape ``(len(orders), len(chunk))``."""
-        x = as_float_array("chunk", chunk)
+        x = check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy)
         f = self.filter
-        if x.ndim != 1:
-            raise ValueError(f"chunk must be one-dimensional, got shape {x.shape}")
         out = np.full((f.n_outputs, x.size), np.nan)
         if x.size == 0 or self._poisoned:
+            self.samples_seen += x.size
             return out
         bad = ~np.isfinite(x)
         if bad.any():
             first = int(np.flatnonzero(bad)[0])
-            if self.nan_policy == "raise":
-                raise ValueError(
-                    f"chunk[{first}]={x[first]!r} is not finite; clean the data or use "
-                    "nan_policy='propagate'")
             if first:
                 out[:, :first] = self.process(x[:first])
             self._poisoned = True
+            self.samples_seen += x.size - first
             return out
-        if self._pending:
-            self.state = self._unit * float(x[0])
-            self._pending = False
-        y, zf = _run_blocks(f._blocks, x[None, :], self.state[None, :])
+        state = self._unit * float(x[0]) if self._pending else self.state
+        y, zf = _run_blocks(f._blocks, x[None, :], state[None, :])
+        check_output_finite(y, x, f, what="chunk")
+        self._pending = False
         self.state = zf[0]
+        self.samples_seen += x.size
         return y[:, 0, :]
 
     def __repr__(self) -> str:
