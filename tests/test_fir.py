@@ -219,7 +219,7 @@ def test_apply_input_errors_and_nan_policy():
         f.apply(y, nan_policy="skip")
     with pytest.raises(ValueError, match="axis=3"):
         f.apply(y, axis=3)
-    with pytest.raises(ValueError, match="y must be"):
+    with pytest.raises(TypeError, match="y has dtype <U1"):
         f.apply(["a", "b"])
     assert np.array_equal(bad[np.isfinite(bad)], y[np.isfinite(bad)])  # input untouched
 

@@ -131,9 +131,9 @@ def test_nan_raises_by_default_and_keeps_state():
     y = np.arange(60.0) * 0.1
     s = f.stream()
     first = s.process(y[:30])
-    with pytest.raises(ValueError, match="NaN or inf"):
+    with pytest.raises(ValueError, match="sample 30 of the stream is nan"):
         s.step(math.nan)
-    with pytest.raises(ValueError, match=r"first at index 2"):
+    with pytest.raises(ValueError, match=r"sample 32 of the stream \(chunk\[2\]\) is inf"):
         s.process([1.0, 2.0, np.inf, 3.0])
     assert s.samples_seen == 30
     rest = s.process(y[30:])
@@ -143,9 +143,9 @@ def test_nan_raises_by_default_and_keeps_state():
 def test_bad_inputs():
     f = FILTERS["two"]
     s = f.stream()
-    with pytest.raises(ValueError, match="scalar"):
+    with pytest.raises(TypeError, match="real number.*one number to step"):
         s.step([1.0, 2.0])
-    with pytest.raises(ValueError, match="scalar"):
+    with pytest.raises(TypeError, match="real number"):
         s.step("abc")
     with pytest.raises(ValueError, match="1-D"):
         s.process(np.zeros((2, 3)))

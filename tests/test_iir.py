@@ -463,7 +463,7 @@ def test_stream_nan_reset_and_state():
     np.testing.assert_array_equal(np.isnan(ob), np.isnan(f.apply(yb, nan_policy="propagate")))
     np.testing.assert_allclose(a, ob[:40], atol=1e-13)
     r = f.stream()
-    with pytest.raises(ValueError, match="not finite"):
+    with pytest.raises(ValueError, match="sample 0 of the stream is nan"):
         r.step(np.nan)
     r.reset(x0=2.0)  # steady state of the constant 2
     assert abs(r.step(2.0)) < 1e-12

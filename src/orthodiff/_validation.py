@@ -26,6 +26,7 @@ __all__ = [
     "OrthodiffWarning",
     "WindowRoundingWarning",
     "TruncationWarning",
+    "SampleTypeError",
     "check_real",
     "check_positive",
     "check_order",
@@ -368,6 +369,25 @@ _REAL_RULE = ("a sample must be a real number (int, float or a numpy integer/flo
 _NAN_HINT = "clean the data or create the stream with nan_policy='propagate'"
 
 
+class SampleTypeError(TypeError, ValueError):
+    """A signal or sample that is not a real number (str, bool, None, complex, datetime64,
+    object or masked input): a ``TypeError``.
+
+    It is also a ``ValueError`` because earlier versions raised ``ValueError`` for such input;
+    code that catches either keeps working.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> try:
+    ...     f.stream().step("1.0")
+    ... except TypeError as exc:
+    ...     print(type(exc).__name__, isinstance(exc, ValueError))
+    SampleTypeError True
+    """
+
+
 def _dtype_advice(dtype: np.dtype) -> str:
     kind = dtype.kind
     if kind == "b":
@@ -387,9 +407,9 @@ def _dtype_advice(dtype: np.dtype) -> str:
     return "pass an array of real numbers"
 
 
-def _masked_error(name: str, value) -> TypeError:
+def _masked_error(name: str, value) -> SampleTypeError:
     n = int(np.ma.count_masked(value))
-    return TypeError(
+    return SampleTypeError(
         f"{name} is a numpy masked array ({n} masked samples): masks are not read; pass "
         f"{name}.filled(np.nan) with nan_policy='propagate' to treat masked samples as "
         f"missing, or {name}.filled(value) to replace them"
@@ -434,7 +454,7 @@ def signal_dtype(name: str, dtype, *, complex_ok: bool = False) -> np.dtype:
         return dtype
     rule = ("real or complex numbers (integer, floating or complex dtypes)" if complex_ok
             else "real numbers (integer or floating dtypes)")
-    raise TypeError(
+    raise SampleTypeError(
         f"{name} has dtype {dtype}; a signal must hold {rule}: {_dtype_advice(dtype)}")
 
 
@@ -477,7 +497,7 @@ def as_signal(name: str, value, *, complex_ok: bool = False) -> np.ndarray:
     if isinstance(value, np.ma.MaskedArray):
         raise _masked_error(name, value)
     if isinstance(value, (str, bytes)):
-        raise TypeError(f"{name}={value!r} is text; {_REAL_RULE}: "
+        raise SampleTypeError(f"{name}={value!r} is text; {_REAL_RULE}: "
                         f"{_dtype_advice(np.dtype('U'))}")
     try:
         arr = np.asarray(value)
@@ -552,7 +572,7 @@ def check_sample(x, index: int, *, nan_policy: str = "raise", hint: str = _NAN_H
             advice = "pass np.nan for a missing sample (with nan_policy='propagate')"
         else:
             advice = "pass a float"
-        raise TypeError(f"sample {index} of the stream is {x!r} ({type(x).__name__}); "
+        raise SampleTypeError(f"sample {index} of the stream is {x!r} ({type(x).__name__}); "
                         f"{_REAL_RULE}: {advice}")
     if keep_int and isinstance(x, numbers.Integral):
         return int(x)

@@ -621,7 +621,7 @@ class NotchStream:
             start = int(idx[0])
         f = self.filter
         res, z = signal.lfilter(f.b, f.a, x[start:], zi=self._z)
-        if finite[start:].all():
+        if finite[start:].all() and np.isfinite(self._z).all():  # else NaN by policy
             check_output_finite(res, x[start:], f, what="chunk")
         out[start:], self._z = res, z
         self._started = True
