@@ -446,8 +446,9 @@ def signal_dtype(name: str, dtype, *, complex_ok: bool = False) -> np.dtype:
     >>> signal_dtype("y", np.dtype("datetime64[s]"))
     Traceback (most recent call last):
     ...
-    TypeError: y has dtype datetime64[s]; a signal must hold real numbers ...: datetime64 values
-    are time stamps, not samples: pass the measured values (and their spacing as ts)
+    orthodiff._validation.SampleTypeError: y has dtype datetime64[s]; a signal must hold real
+    numbers ...: datetime64 values are time stamps, not samples: pass the measured values (and
+    their spacing as ts)
     """
     dtype = np.dtype(dtype)
     if dtype.kind in "iuf" or (complex_ok and dtype.kind == "c"):
@@ -492,7 +493,8 @@ def as_signal(name: str, value, *, complex_ok: bool = False) -> np.ndarray:
     >>> as_signal("y", ["1.0", "2.0"])
     Traceback (most recent call last):
     ...
-    TypeError: y has dtype <U3; a signal must hold real numbers ...: parse the text first, ...
+    orthodiff._validation.SampleTypeError: y has dtype <U3; a signal must hold real numbers ...:
+    parse the text first, ...
     """
     if isinstance(value, np.ma.MaskedArray):
         raise _masked_error(name, value)
@@ -545,9 +547,9 @@ def check_sample(x, index: int, *, nan_policy: str = "raise", hint: str = _NAN_H
     >>> check_sample("1.0", 7)
     Traceback (most recent call last):
     ...
-    TypeError: sample 7 of the stream is '1.0' (str); a sample must be a real number (int, float
-    or a numpy integer/floating scalar; not bool, str, bytes, None or complex): convert it with
-    float(...) first
+    orthodiff._validation.SampleTypeError: sample 7 of the stream is '1.0' (str); a sample must
+    be a real number (int, float or a numpy integer/floating scalar; not bool, str, bytes, None
+    or complex): convert it with float(...) first
     >>> check_sample(float("nan"), 12)
     Traceback (most recent call last):
     ...

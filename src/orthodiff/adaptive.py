@@ -26,8 +26,15 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ._validation import OrthodiffWarning, check_choice, check_int, check_order, check_positive
-from ._validation import check_chunk, check_sample
+from ._validation import (
+    OrthodiffWarning,
+    check_choice,
+    check_chunk,
+    check_int,
+    check_order,
+    check_positive,
+    check_sample,
+)
 
 __all__ = ["AdaptiveDifferentiator", "SwitchEvent"]
 

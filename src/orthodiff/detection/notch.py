@@ -33,11 +33,12 @@ from .._validation import (
     NAN_POLICIES,
     as_float_array,
     check_choice,
+    check_chunk,
     check_positive,
+    check_sample,
     warn,
 )
 from ..discrete.analysis import error_norm_of_responses
-from .._validation import check_chunk, check_sample
 from ..discrete.base import (
     Cost,
     DiscreteFilter,

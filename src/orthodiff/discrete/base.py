@@ -180,8 +180,8 @@ def signal_apply(*, complex_ok: bool = True, keep_float32: bool = True):
     >>> f.apply(y > 0.01)
     Traceback (most recent call last):
     ...
-    TypeError: y has dtype bool; a signal must hold real or complex numbers ...: booleans are not
-    samples: pass y.astype(float) if 0/1 values are meant
+    orthodiff._validation.SampleTypeError: y has dtype bool; a signal must hold real or complex
+    numbers ...: booleans are not samples: pass y.astype(float) if 0/1 values are meant
     """
 
     def decorate(apply):
@@ -196,11 +196,13 @@ def signal_apply(*, complex_ok: bool = True, keep_float32: bool = True):
                 out.imag = im
                 return out
             try:
-                out = apply(self, arr, *args, **kwargs)
+                # overflow is detected on the outputs (check_output_finite), not warned about
+                with np.errstate(over="ignore", invalid="ignore"):
+                    out = apply(self, arr, *args, **kwargs)
             except (MemoryError, OverflowError) as exc:
                 gib = arr.size * 8 / 2**30
                 raise ValueError(
-                    f"y of shape {arr.shape} ({arr.size} samples, {gib:.3g} GiB as float64) "
+                    f"y of shape {arr.shape} ({arr.size} samples, {gib:,.1f} GiB as float64) "
                     f"is too large for this filter's output and work arrays ({type(exc).__name__}:"
                     f" {exc}); filter it in pieces: f.stream().process(chunk) along time, or "
                     "slices along the other axes"

@@ -31,10 +31,11 @@ from .._validation import (
     NAN_POLICIES,
     as_float_array,
     check_choice,
+    check_chunk,
     check_order,
     check_positive,
+    check_sample,
 )
-from .._validation import check_chunk, check_sample
 from .base import (
     Cost,
     DiscreteFilter,

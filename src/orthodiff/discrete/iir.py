@@ -73,11 +73,12 @@ from .._validation import (
     OrthodiffWarning,
     as_float_array,
     check_choice,
+    check_chunk,
     check_order,
     check_positive,
+    check_sample,
 )
 from .analysis import error_norm_of_responses
-from .._validation import check_chunk, check_sample
 from .base import (
     Cost,
     DiscreteFilter,

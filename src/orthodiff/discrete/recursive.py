@@ -82,13 +82,15 @@ import numpy as np
 from .._format import register
 from .._validation import (
     OrthodiffWarning,
+    as_signal,
     check_axis,
     check_choice,
+    check_chunk,
     check_int,
     check_order,
     check_positive,
+    check_sample,
 )
-from .._validation import as_signal, check_chunk, check_sample
 from .base import Cost, DiscreteFilter, check_signal_shape, signal_apply
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -603,7 +605,8 @@ class RecursiveJacobi(DiscreteFilter):
             bad = ~fin
             a = np.where(fin, a, 0.0)
         if self.lsb is not None:
-            a = np.rint(a / self.lsb)
+            with np.errstate(over="ignore"):  # huge values fail the range check below
+                a = np.rint(a / self.lsb)
         elif not np.array_equal(a, np.rint(a)):
             idx = tuple(int(i) for i in np.argwhere(a != np.rint(a))[0])
             raise ValueError(

@@ -33,9 +33,16 @@ from scipy import signal
 
 from .._c99 import c_comment, c_double, check_c_name
 from .._format import register
-from .._validation import as_float_array, check_choice, check_int, check_order, check_positive
+from .._validation import (
+    as_float_array,
+    check_choice,
+    check_chunk,
+    check_int,
+    check_order,
+    check_positive,
+    check_sample,
+)
 from .analysis import error_norm_of_responses
-from .._validation import check_chunk, check_sample
 from .base import Cost, DiscreteFilter, check_output_finite, signal_apply
 from .iir import (
     INITIAL,
@@ -597,7 +604,8 @@ class SVFStream:
             self.samples_seen += x.size - first
             return out
         state = self._unit * float(x[0]) if self._pending else self.state
-        y, zf = _run_blocks(f._blocks, x[None, :], state[None, :])
+        with np.errstate(over="ignore", invalid="ignore"):
+            y, zf = _run_blocks(f._blocks, x[None, :], state[None, :])
         check_output_finite(y, x, f, what="chunk")
         self._pending = False
         self.state = zf[0]
