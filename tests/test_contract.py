@@ -7,7 +7,9 @@ recursive Jacobi, notch): the interface of :class:`orthodiff.discrete.base.Discr
 - the JSON round trip is bit-exact, through the front door and through the class itself;
 - the C99 source compiles with ``gcc -std=c99 -Wall -Werror -pedantic`` and its ``name_step``
   equals ``apply`` sample by sample;
-- ``cost()`` is a :class:`Cost`, ``error_norm()`` one float.
+- ``cost()`` is a :class:`Cost`, ``error_norm()`` one float;
+- every stream takes samples by one rule (a real number; TypeError otherwise, ValueError naming
+  the sample number for NaN/inf under ``nan_policy="raise"``), its state unchanged on an error.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
+from decimal import Decimal
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -241,3 +245,107 @@ def test_nan_policies_agree_between_stream_and_batch(name, data):
     again = np.asarray(s.process(y))
     np.testing.assert_array_equal(np.isnan(again), np.isnan(ref))
     assert np.max(np.abs(again[ok] - ref[ok]), initial=0.0) <= _tol(f, ref)
+
+
+# ---------------------------------------------------------------------- the sample rule
+#
+# One rule for every stream (orthodiff._validation.check_sample / check_chunk): a sample is a
+# real number (int, float, numpy integer or floating scalar, 0-d real array); bool, str, bytes,
+# None, complex, lists, datetime, masked values are a TypeError naming the sample number and the
+# value; NaN/inf under nan_policy="raise" a ValueError naming the sample number (counted from
+# the start of the stream or its last reset) and the value.  The state is unchanged on an error.
+
+BAD_SAMPLES = ["1.0", b"1", None, True, np.bool_(False), 1 + 2j, np.complex64(1.0), [1.0],
+               (1.0,), np.array([1.0, 2.0]), object(), Decimal("1.5"),
+               np.datetime64("2020-01-01"), np.ma.masked]
+BAD_CHUNKS = {
+    "list of str": (["1.0", "2.0"], "dtype <U3"),
+    "object": (np.array([1.0, None]), "dtype object"),
+    "bool": (np.array([True, False]), "dtype bool"),
+    "complex": (np.array([1 + 1j, 2.0]), "dtype complex128"),
+    "datetime64": (np.arange(2).astype("datetime64[s]"), "dtype datetime64"),
+    "masked": (np.ma.masked_array([1.0, 2.0], mask=[0, 1]), r"masked array.*filled\(np.nan\)"),
+}
+
+
+def _fed(f, s, y, k):
+    """Feed y[:k] into s: half as a chunk, the rest sample by sample; return the outputs."""
+    h = k // 2
+    parts = [np.asarray(s.process(y[:h]))]
+    parts += [np.asarray(s.step(v))[..., None] for v in y[h:k]]
+    return np.concatenate(parts, axis=-1)
+
+
+def _assert_stream_equals(out, ref, f):
+    np.testing.assert_array_equal(np.isnan(out), np.isnan(ref))
+    ok = ~np.isnan(ref)
+    assert np.max(np.abs(out[ok] - ref[ok]), initial=0.0) <= _tol(f, ref)
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+def test_a_sample_that_is_not_a_real_number_is_a_type_error_naming_it(name):
+    f = REALISATIONS[name]
+    y = _signal(f, _length(f), seed=5)
+    ref = f.apply(y)
+    s = f.stream()
+    k = 17
+    head = _fed(f, s, y, k)
+    for bad in BAD_SAMPLES:
+        with pytest.raises(TypeError, match=rf"^sample {k} of the stream is .* \(\w+\); a "
+                                            "sample must be a real number"):
+            s.step(bad)
+    for chunk, pattern in BAD_CHUNKS.values():
+        with pytest.raises(TypeError, match=pattern):
+            s.process(chunk)
+    assert s.samples_seen == k  # nothing consumed, the state unchanged
+    _assert_stream_equals(np.concatenate([head, np.asarray(s.process(y[k:]))], axis=-1), ref, f)
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+def test_every_real_number_kind_is_a_sample(name):
+    f = REALISATIONS[name]
+    y = _signal(f, _length(f), seed=6)
+    v = float(np.rint(y[40]))
+    goods = [int(v), v, np.float32(v), np.int16(v), np.float64(v), np.array(v),
+             np.array(int(v), dtype=np.int32), Fraction(int(v))]
+    outs = []
+    for g in goods:
+        s = f.stream()
+        s.process(y[:40])
+        outs.append(np.asarray(s.step(g)))
+        assert s.samples_seen == 41
+    for o in outs[1:]:
+        np.testing.assert_array_equal(o, outs[0])
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+@settings(max_examples=6, deadline=None)
+@given(data=st.data())
+def test_a_non_finite_sample_is_named_by_its_number_from_the_start_or_reset(name, data):
+    f = REALISATIONS[name]
+    y = _signal(f, _length(f), seed=7)
+    ref = f.apply(y)
+    k = data.draw(st.integers(0, 60), label="samples before")
+    j = data.draw(st.integers(0, 5), label="index in the chunk")
+    bad = data.draw(st.sampled_from([math.nan, math.inf, -math.inf]), label="value")
+    s = f.stream()
+    head = _fed(f, s, y, k) if k else np.zeros(np.shape(ref)[:-1] + (0,))
+    chunk = y[k:k + 6].copy()
+    chunk[j] = bad
+    with pytest.raises(ValueError, match=rf"^sample {k + j} of the stream \(chunk\[{j}\]\) is "
+                                         rf"{bad!r}; .*nan_policy='propagate'"):
+        s.process(chunk)
+    with pytest.raises(ValueError, match=rf"^sample {k} of the stream is {bad!r}; "):
+        s.step(bad)
+    assert s.samples_seen == k
+    _assert_stream_equals(np.concatenate([head, np.asarray(s.process(y[k:]))], axis=-1), ref, f)
+    s.reset()
+    assert s.samples_seen == 0
+    with pytest.raises(ValueError, match=rf"^sample 0 of the stream is {bad!r}; "):
+        s.step(bad)
+    p = f.stream(nan_policy="propagate")
+    yb = y.copy()
+    yb[k + j] = bad
+    _fed(f, p, yb, k + j + 1)
+    p.process(yb[k + j + 1:])
+    assert p.samples_seen == y.size  # non-finite samples are counted like the others
