@@ -273,3 +273,37 @@ def test_the_adaptive_differentiator_takes_samples_by_the_stream_rule():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert np.isnan(ad.process([2.0, 3.0])).all()
+
+
+# ---------------------------------------------------------------------- application streams
+
+
+def test_residual_streams_and_apply_take_samples_by_the_same_rule():
+    from orthodiff.detection import LinearResidual, ResidualTerm
+
+    f = od.Jacobi(alpha=3, beta=3, N=0, T=5e-4).discretize(1e-4, order=1)
+    r = LinearResidual([ResidualTerm(f, 1.0, "y"), ResidualTerm(f, -1.0, "F")])
+    s = r.stream()
+    s.step(y=1.0, F=1.0)
+    for bad in ("1.0", None, True, 1j):
+        with pytest.raises(TypeError, match="sample 1 of the stream"):
+            s.step(y=bad, F=1.0)
+    with pytest.raises(TypeError, match="y has dtype <U3"):
+        r.apply(y=["1.0"] * 20, F=np.ones(20))
+    with pytest.raises(TypeError, match="F has dtype complex128"):
+        r.apply(y=np.ones(20), F=np.ones(20) * 1j)
+    assert s.samples_seen == 1
+
+
+def test_the_bearing_residual_stream_takes_samples_by_the_stream_rule():
+    from orthodiff.detection import BearingSimulator, fit_bearing_model
+
+    sim = BearingSimulator()
+    m = fit_bearing_model(sim.simulate(0.1, seed=0).channel(), sim.ts, rpm=sim.rpm)
+    s = m.stream()
+    s.process(np.zeros(5))
+    with pytest.raises(TypeError, match="sample 5 of the stream is '0.5'"):
+        s.step("0.5")
+    with pytest.raises(TypeError, match="dtype complex128"):
+        s.process(np.zeros(3, complex))
+    assert s.samples_seen == 5

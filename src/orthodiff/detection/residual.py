@@ -27,7 +27,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .._validation import as_float_array, check_real
+from .._validation import as_signal, check_real, check_sample
 from ..discrete.base import Cost, DiscreteFilter
 from ..discrete.fir import FIRFilter
 
@@ -247,7 +247,8 @@ class LinearResidual:
         if missing or extra:
             raise ValueError(f"inputs must be exactly {self.inputs}; missing {missing}, "
                              f"unexpected {extra}")
-        sig = {n: as_float_array(n, kwargs[n]) for n in self.inputs}
+        # the sample rule of every filter: real numbers (TypeError for text, bool, complex ...)
+        sig = {n: np.asarray(as_signal(n, kwargs[n]), dtype=np.float64) for n in self.inputs}
         for n, v in sig.items():
             if v.ndim == 0:
                 raise ValueError(f"input {n} must be an array, got a scalar")
@@ -477,7 +478,9 @@ class ResidualStream:
         >>> [round(s.step(y=1.0, F=1.0), 12) for _ in range(6)][-1]
         3.0
         """
+        k = self.samples_seen  # type rule here; NaN/inf is left to the terms' policy
         if named:
-            arr = {k: [v] for k, v in named.items()}
+            arr = {n: [check_sample(v, k, nan_policy="propagate")] for n, v in named.items()}
             return float(self.process(**arr)[0])
-        return float(self.process(*[[v] for v in samples])[0])
+        return float(self.process(*[[check_sample(v, k, nan_policy="propagate")]
+                                    for v in samples])[0])

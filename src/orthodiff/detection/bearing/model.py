@@ -23,8 +23,10 @@ from ..._validation import (
     OrthodiffWarning,
     WindowRoundingWarning,
     as_float_array,
+    check_chunk,
     check_positive,
     check_real,
+    check_sample,
     warn,
 )
 from ...families.base import Differentiator
@@ -909,9 +911,8 @@ class BearingResidualStream:
         >>> bool(np.allclose(out, m.residual(y), equal_nan=True))
         True
         """
-        x = as_float_array("chunk", chunk)
-        if x.ndim != 1:
-            raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+        # the sample rule of every stream (types); NaN/inf is reported by the filter stream
+        x = check_chunk(chunk, self.samples_seen, nan_policy="propagate")
         rb = np.abs(self._fir.process(x))
         ext = np.concatenate([self._hist, rb])
         N = self._N
@@ -940,7 +941,8 @@ class BearingResidualStream:
         >>> m.stream().step(0.0)
         nan
         """
-        return float(self.process(np.array([float(x)]))[0])
+        v = check_sample(x, self.samples_seen, nan_policy="propagate")
+        return float(self.process(np.array([v]))[0])
 
 
 @dataclass(frozen=True, eq=False)
