@@ -556,6 +556,14 @@ def check_sample(x, index: int, *, nan_policy: str = "raise", hint: str = _NAN_H
     ValueError: sample 12 of the stream is nan; clean the data or create the stream with
     nan_policy='propagate'
     """
+    t = type(x)
+    if t is float or t is np.float64 or (t is int and not keep_int):  # the fast path
+        try:
+            v = float(x)
+        except OverflowError:
+            v = None  # reported below
+        if v is not None and (nan_policy != "raise" or v - v == 0.0):
+            return v
     if isinstance(x, np.ndarray) and x.ndim == 0 and not isinstance(x, np.ma.MaskedArray) \
             and x.dtype.kind in "iuf":
         x = x[()]

@@ -585,7 +585,7 @@ class NotchStream:
         True
         """
         v = check_sample(x, self.samples_seen, nan_policy=self.nan_policy)
-        return float(self.process(np.array([v]))[0])
+        return float(self._feed(np.array([v]))[0])
 
     def process(self, chunk) -> np.ndarray:
         """Consume a 1-D chunk; returns the outputs of the chunk.
@@ -608,7 +608,10 @@ class NotchStream:
         >>> bool(np.isnan(out[0])), bool(np.isfinite(out[1:]).all())
         (True, True)
         """
-        x = check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy)
+        return self._feed(check_chunk(chunk, self.samples_seen, nan_policy=self.nan_policy))
+
+    def _feed(self, x: np.ndarray) -> np.ndarray:
+        """Run checked float64 samples (the state is unchanged if the outputs overflow)."""
         out = np.full(x.shape, np.nan)
         if x.size == 0:
             return out

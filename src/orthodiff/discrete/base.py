@@ -259,10 +259,14 @@ def check_output_finite(raw: np.ndarray, x: np.ndarray, f, what: str = "y") -> N
     ...
     ValueError: y has samples up to 1e+308 in magnitude and the filter outputs overflow ...
     """
-    with np.errstate(over="ignore", invalid="ignore"):
-        total = np.add.reduce(raw, axis=None)
-    if np.isfinite(total) or np.isfinite(raw).all():
-        return
+    if raw.size <= 256:  # a step or a short chunk: the direct test is the cheapest
+        if np.isfinite(raw).all():
+            return
+    else:  # a sum is cheaper than a mask; the mask only when the sum is not finite
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = np.add.reduce(raw, axis=None)
+        if np.isfinite(total) or np.isfinite(raw).all():
+            return
     fin = x[np.isfinite(x)]
     peak = float(np.max(np.abs(fin))) if fin.size else math.nan
     raise overflow_error(peak, f._l1_gain(), what=what)

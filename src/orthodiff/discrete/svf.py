@@ -577,10 +577,10 @@ class SVFStream:
             self.samples_seen += 1
             return np.full(f.n_outputs, np.nan)
         state = self._unit * x if self._pending else self.state
-        with np.errstate(over="ignore", invalid="ignore"):
-            out = f.C @ state + f.D * x
-            new = f.A @ state + f.B * x
-        if not (np.isfinite(out).all() and np.isfinite(new).all()):
+        out = f.C @ state + f.D * x
+        new = f.A @ state + f.B * x
+        # finite sample: only overflow makes the sum non-finite (Python's sum is the cheapest)
+        if not math.isfinite(sum(out.tolist()) + sum(new.tolist())):
             check_output_finite(np.r_[out, new], np.array([x]), f, what="x")
         self._pending = False
         self.state = new
