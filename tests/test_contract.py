@@ -14,6 +14,7 @@ recursive Jacobi, notch): the interface of :class:`orthodiff.discrete.base.Discr
 
 from __future__ import annotations
 
+import inspect
 import math
 import shutil
 import subprocess
@@ -349,3 +350,20 @@ def test_a_non_finite_sample_is_named_by_its_number_from_the_start_or_reset(name
     _fed(f, p, yb, k + j + 1)
     p.process(yb[k + j + 1:])
     assert p.samples_seen == y.size  # non-finite samples are counted like the others
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+def test_reset_arguments_are_checked_like_samples(name):
+    """A steady-state value or a history handed to reset() must be real numbers too."""
+    f = REALISATIONS[name]
+    s = f.stream()
+    params = inspect.signature(s.reset).parameters
+    if "x0" in params:
+        for bad in ("1.0", True, 1j, math.nan):
+            with pytest.raises(ValueError, match="x0="):
+                s.reset(x0=bad)
+    if "history" in params:
+        for bad in (["1.0", "2.0"], np.array([True, False]), np.array([1j, 2.0])):
+            with pytest.raises(TypeError, match="dtype"):
+                s.reset(history=bad)
+    assert s.samples_seen == 0

@@ -352,12 +352,24 @@ class Stream(Protocol):
     Feeding a signal through :meth:`step` and :meth:`process` in any chunking gives the same
     outputs as ``f.apply`` on the whole signal (``tests/test_contract.py`` checks it).
 
+    Every stream takes samples by one rule (:func:`orthodiff._validation.check_sample`,
+    :func:`orthodiff._validation.check_chunk`): a sample is a real number (int, float, a numpy
+    integer or floating scalar or 0-d array; a chunk a 1-D array of those dtypes).  bool, str,
+    bytes, None, complex, lists given to ``step``, datetime, object and masked values are a
+    ``TypeError`` naming the sample number and the value (or the dtype); NaN or inf under
+    ``nan_policy="raise"`` is a ``ValueError`` naming the sample number, counted from the start
+    of the stream or its last ``reset``, and the value.  After any error the state is as before
+    the call, so the stream can go on.  Outputs are float64 whatever the input dtype.
+
     Attributes
     ----------
     filter : DiscreteFilter
         The realisation being run (every stream of orthodiff has it).
     nan_policy : {"raise", "propagate"}
         As for ``f.apply``.
+    samples_seen : int
+        Samples consumed since the start or the last ``reset`` (a history given to ``reset``
+        included); the sample numbers of the error messages count from there.
 
     Examples
     --------
@@ -368,7 +380,19 @@ class Stream(Protocol):
     >>> out = np.concatenate([s.process(y[:11]), [s.step(y[11])], s.process(y[12:])])
     >>> bool(np.allclose(out, f.apply(y), rtol=0, atol=1e-12)), s.filter is f
     (True, True)
+    >>> s.step("1.0")
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.SampleTypeError: sample 30 of the stream is '1.0' (str); a sample must
+    be a real number ...: convert it with float(...) first
+    >>> s.process([1.0, float("nan")])
+    Traceback (most recent call last):
+    ...
+    ValueError: sample 31 of the stream (chunk[1]) is nan; clean the data or create the stream
+    with nan_policy='propagate'
     """
+
+    samples_seen: int
 
     def step(self, x: float) -> float:
         """Consume one sample and return its output (a vector for a state-variable filter)."""

@@ -30,6 +30,7 @@ from .._format import FORMAT_VERSION, check_type, register, require
 from .._validation import (
     NAN_POLICIES,
     as_float_array,
+    as_signal,
     check_choice,
     check_chunk,
     check_order,
@@ -850,7 +851,7 @@ class FIRStream:
         self.samples_seen = 0
         if history is None:
             return
-        h = as_float_array("history", history)
+        h = np.asarray(as_signal("history", history), dtype=np.float64)
         if h.ndim > 1:
             raise ValueError(f"history must be a scalar or 1-D, got shape {h.shape}")
         if not np.all(np.isfinite(h)):

@@ -76,6 +76,7 @@ from .._validation import (
     check_chunk,
     check_order,
     check_positive,
+    check_real,
     check_sample,
 )
 from .analysis import error_norm_of_responses
@@ -1173,7 +1174,7 @@ class IIRStream:
         self._poisoned = False
         self._pending = self.initial == "steady" and x0 is None
         self.samples_seen = 0
-        self._set_state(0.0 if x0 is None else float(x0))
+        self._set_state(0.0 if x0 is None else check_real("x0", x0))
 
     def _set_state(self, x0: float) -> None:
         u = np.asarray(self._unit, dtype=float) * x0

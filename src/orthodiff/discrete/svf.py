@@ -40,6 +40,7 @@ from .._validation import (
     check_int,
     check_order,
     check_positive,
+    check_real,
     check_sample,
 )
 from .analysis import error_norm_of_responses
@@ -565,7 +566,7 @@ class SVFStream:
         self._poisoned = False
         self._pending = self.initial == "steady" and x0 is None
         self.samples_seen = 0
-        self.state = self._unit * (0.0 if x0 is None else float(x0))
+        self.state = self._unit * (0.0 if x0 is None else check_real("x0", x0))
 
     def step(self, x) -> np.ndarray:
         """Consume one sample; return the ``len(orders)`` estimates (NaN once poisoned)."""
