@@ -367,3 +367,14 @@ def test_reset_arguments_are_checked_like_samples(name):
             with pytest.raises(TypeError, match="dtype"):
                 s.reset(history=bad)
     assert s.samples_seen == 0
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+def test_an_integer_sample_beyond_the_float_range_is_a_value_error(name):
+    f = REALISATIONS[name]
+    s = f.stream()
+    s.process(_signal(f, 3))
+    with pytest.raises(ValueError, match="sample 3 of the stream.*(401 digits|outside the "
+                                         "input_bits)"):
+        s.step(10**400)
+    assert s.samples_seen == 3

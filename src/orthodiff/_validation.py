@@ -578,7 +578,7 @@ def check_sample(x, index: int, *, nan_policy: str = "raise", hint: str = _NAN_H
             advice = "pass np.nan for a missing sample (with nan_policy='propagate')"
         elif isinstance(x, (list, tuple, np.ndarray)):
             advice = "pass one number to step(), or the whole chunk to process()"
-        elif x is None:
+        elif x is None or type(x).__name__ == "NAType":  # None, pandas.NA
             advice = "pass np.nan for a missing sample (with nan_policy='propagate')"
         else:
             advice = "pass a float"
@@ -589,8 +589,9 @@ def check_sample(x, index: int, *, nan_policy: str = "raise", hint: str = _NAN_H
     try:
         v = float(x)
     except OverflowError:
-        raise ValueError(f"sample {index} of the stream is {x!r}, too large for a float "
-                         f"(largest {np.finfo(np.float64).max:.6g})") from None
+        raise ValueError(f"sample {index} of the stream is an integer of {len(str(abs(x)))} "
+                         f"digits, too large for a float (largest "
+                         f"{np.finfo(np.float64).max:.6g})") from None
     if nan_policy == "raise" and not math.isfinite(v):
         raise ValueError(f"sample {index} of the stream is {v!r}; {hint}")
     return v

@@ -984,8 +984,13 @@ class RecursiveStream:
         if isinstance(v, int) and f.lsb is None:
             lo, hi = -(2 ** (f.input_bits - 1)), 2 ** (f.input_bits - 1) - 1
             if not lo <= v <= hi:
-                raise ValueError(f._range_msg(v, lo, hi))
+                msg = f._range_msg(v, lo, hi) if abs(v) < 10**20 else f._range_msg(
+                    0, lo, hi).replace("input count 0", f"an integer of {len(str(abs(v)))} "
+                                                        "digits")
+                raise ValueError(f"sample {self.samples_seen} of the stream: {msg}")
             return v, False
+        if isinstance(v, int):  # with an lsb: a float sample (a ValueError if it overflows)
+            v = check_sample(v, self.samples_seen, nan_policy=self.nan_policy)
         if f.lsb is None and math.isfinite(v) and v != round(v):
             raise ValueError(
                 f"sample {self.samples_seen} of the stream is {v!r}, not an integer; the "
