@@ -442,7 +442,7 @@ class DiscreteFilter(ABC):
         overflow messages; the largest over the outputs of a multi-output filter."""
         W = int(getattr(self, "window", 1))
         settle = getattr(self, "settling_samples", None)
-        n = W + (min(int(settle()), 100_000) if callable(settle) else 4096)
+        n = W + int(min(settle() if callable(settle) else 4096, 100_000))  # inf if unstable
         imp = np.zeros(W - 1 + n)
         imp[W - 1] = 1.0
         with np.errstate(all="ignore"):
