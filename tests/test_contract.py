@@ -298,6 +298,10 @@ def test_a_sample_that_is_not_a_real_number_is_a_type_error_naming_it(name):
     for chunk, pattern in BAD_CHUNKS.values():
         with pytest.raises(TypeError, match=pattern):
             s.process(chunk)
+    with pytest.raises(ValueError, match=r"chunk must be 1-D, got shape \(2, 3\)"):
+        s.process(np.zeros((2, 3)))  # a shape is a value: ValueError for every stream kind
+    with pytest.raises(ValueError, match=r"chunk must be 1-D; use step\(\)"):
+        s.process(1.0)
     assert s.samples_seen == k  # nothing consumed, the state unchanged
     _assert_stream_equals(np.concatenate([head, np.asarray(s.process(y[k:]))], axis=-1), ref, f)
 
