@@ -23,8 +23,10 @@ from ..._validation import (
     OrthodiffWarning,
     WindowRoundingWarning,
     as_float_array,
+    check_chunk,
     check_positive,
     check_real,
+    check_sample,
     warn,
 )
 from ...families.base import Differentiator
@@ -992,9 +994,8 @@ class BearingResidualStream:
         >>> bool(np.allclose(out, m.residual(y), equal_nan=True))
         True
         """
-        x = as_float_array("chunk", chunk)
-        if x.ndim != 1:
-            raise ValueError(f"chunk must be 1-D, got shape {x.shape}")
+        # the sample rule of every stream (types, shape); NaN/inf named here, with no option
+        x = check_chunk(chunk, self.samples_seen, nan_policy="propagate")
         bad = ~np.isfinite(x)
         if bad.any():
             raise ValueError(
@@ -1030,7 +1031,8 @@ class BearingResidualStream:
         >>> m.stream().step(0.0)
         nan
         """
-        return float(self.process(np.array([float(x)]))[0])
+        v = check_sample(x, self.samples_seen, nan_policy="propagate")
+        return float(self.process(np.array([v]))[0])
 
 
 @dataclass(frozen=True, eq=False)
