@@ -1,0 +1,471 @@
+"""Readers: a CSV in the dialects real files have, an NPY array or a Parquet table -> Table.
+
+The CSV rules (the same for every engine):
+
+* The file is UTF-8 (a byte-order mark, as Excel's "CSV UTF-8" writes it, is skipped); lines
+  end with ``\\n`` or ``\\r\\n``.
+* Blank lines and lines starting with ``#`` before the first data line are a preamble; a
+  ``#`` line anywhere else is a comment; blank lines at the end are ignored.
+* The separator is ``,``, ``;`` or a tab, sniffed from the first two lines; with ``;`` or a
+  tab, a decimal comma (``1,5``) is recognised.
+* The first line is a header unless all its fields are numbers; quoted names are unquoted,
+  a first name left empty is pandas' unnamed index (``DataFrame.to_csv()``).  A headerless
+  file right after a ``#`` line with as many names (``numpy.savetxt(..., header=...)``)
+  takes its names from there; otherwise the columns are named ``"0"``, ``"1"``, ...
+* Every data line has one field per column; a field is a number (``1.5``, ``-2e-3``,
+  ``nan``, ``inf``; surrounding blanks and quotes are allowed) or blank.  A blank field, or a
+  blank line inside the data, is a missing value: a :class:`MissingValueError` naming the
+  line (the line of the file, counted from 1 with header and comments), or NaN with
+  ``missing="nan"``.  No line is ever skipped or shifted.
+
+The engines only make this fast: ``pyarrow`` (``pyarrow.csv``, multi-threaded; the
+``parquet`` extra) or ``numpy`` (:func:`numpy.loadtxt`'s C reader).  A file a fast engine
+cannot read with certainty (a blank or malformed field, a comment inside the data, a line
+count that does not match) is read again by the exact, slower reader, which also words the
+errors.
+
+Examples
+--------
+>>> import os, tempfile
+>>> path = os.path.join(tempfile.mkdtemp(), "excel.csv")
+>>> with open(path, "wb") as fh:
+...     _ = fh.write("\\ufefft;y\\r\\n0;1,5\\r\\n0,001;2,5\\r\\n".encode("utf-8"))
+>>> tab = read_table(path)
+>>> tab.names, tab.data.tolist()
+(('t', 'y'), [[0.0, 1.5], [0.001, 2.5]])
+"""
+
+from __future__ import annotations
+
+import codecs
+import io as _stdio
+import math
+import os
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_choice
+from .table import MissingValueError, Table
+
+__all__ = ["ENGINES", "MISSING", "read_table"]
+
+#: The values of ``engine``: ``"auto"`` is ``"pyarrow"`` when pyarrow is installed, else
+#: ``"numpy"``.
+ENGINES = ("auto", "pyarrow", "numpy")
+#: The values of ``missing``: what a blank field becomes.
+MISSING = ("raise", "nan")
+
+_HEAD = 1 << 16
+_CHUNK = 1 << 24
+_ASCII_WS = b" \t\r\n\f\v"
+_NUM = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)",
+                  re.IGNORECASE)
+_PARQUET_HINT = "pip install pyarrow (or orthodiff[parquet])"
+
+
+def have_pyarrow() -> bool:
+    """True if ``pyarrow.csv`` can be imported (the fast CSV engine and Parquet).
+
+    Examples
+    --------
+    >>> isinstance(have_pyarrow(), bool)
+    True
+    """
+    try:
+        import pyarrow.csv  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
+    """Read a CSV file, an NPY array or a Parquet table (told apart by their content).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    engine : {"auto", "pyarrow", "numpy"}
+        The fast CSV parser (see the module notes); every engine gives the same table.
+    missing : {"raise", "nan"}
+        A blank CSV field (or a null in Parquet): a :class:`MissingValueError` naming the
+        line, or NaN.
+
+    Returns
+    -------
+    Table
+        Float64 columns (contiguous each).  An NPY array is one column per column of a
+        2-d array (a 1-d array is one column) named ``"0"``, ``"1"``, ... (a structured array
+        keeps its field names).
+
+    Raises
+    ------
+    ValueError
+        If the file does not exist, is a directory, an NPZ/ZIP archive or another binary
+        file, is not UTF-8, has no data, a ragged or non-numeric line (the message names
+        the line), or a blank field (:class:`MissingValueError`, with ``missing="raise"``).
+    ImportError
+        For a Parquet file, or ``engine="pyarrow"``, without pyarrow.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "pandas.csv")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write(",t,y\\n0,0.0,1.0\\n1,0.001,\\n")      # NaN written by pandas
+    >>> read_table(path, missing="nan").data.tolist()
+    [[0.0, 0.0, 1.0], [1.0, 0.001, nan]]
+    >>> try:
+    ...     read_table(path)
+    ... except ValueError as exc:
+    ...     print(str(exc).split(";")[0])
+    '...pandas.csv' line 3: the field of column 'y' is blank (a missing value)
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path={path!r} must be a file name (str or os.PathLike)")
+    check_choice("engine", engine, ENGINES)
+    check_choice("missing", missing, MISSING)
+    name = os.fspath(path)
+    if not os.path.exists(name):
+        raise ValueError(f"input file {name!r} does not exist")
+    if os.path.isdir(name):
+        raise ValueError(f"input {name!r} is a directory; give a CSV, NPY or Parquet file")
+    try:
+        with open(name, "rb") as fh:
+            head = fh.read(_HEAD)
+    except OSError as exc:
+        raise ValueError(f"cannot read {name!r}: {exc.strerror or exc}") from None
+    low = name.lower()
+    if head.startswith(b"\x93NUMPY"):
+        return _read_npy(name)
+    if head.startswith((b"PK\x03\x04", b"PK\x05\x06")):
+        raise ValueError(f"{name!r} is a ZIP archive (an .npz holds several arrays), not a "
+                         "table; save the one array with numpy.save (.npy) or as CSV")
+    if head.startswith(b"PAR1"):
+        return _read_parquet(name, missing)
+    if low.endswith(".npy"):
+        raise ValueError(f"{name!r} is not an NPY file (it has no NPY header)")
+    if low.endswith(".parquet"):
+        raise ValueError(f"{name!r} is not a Parquet file (it has no PAR1 header)")
+    if head.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise ValueError(f"{name!r} is UTF-16 text; save it as UTF-8 CSV (Excel: CSV UTF-8)")
+    if b"\x00" in head:
+        raise ValueError(f"{name!r} is a binary file, not CSV text (it holds NUL bytes); "
+                         "give a CSV, NPY or Parquet file")
+    return _read_csv(name, head, engine, missing)
+
+
+# ----------------------------------------------------------------------------------- NPY
+
+
+def _read_npy(path: str) -> Table:
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except Exception as exc:  # a corrupt or object array: numpy's own words
+        raise ValueError(f"cannot read {path!r} as NPY: {exc}") from None
+    if arr.dtype.names:
+        names = tuple(arr.dtype.names)
+        try:
+            cols = [np.asarray(arr[n], dtype=np.float64).ravel() for n in names]
+        except (TypeError, ValueError):
+            raise ValueError(f"{path!r} holds fields that are not real numbers") from None
+        return Table(names, _stack(cols), path)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2:
+        raise ValueError(f"{path!r} holds a {arr.ndim}-d array; expected 1-d or 2-d")
+    if arr.dtype.kind not in "biuf":
+        raise ValueError(f"{path!r} holds {arr.dtype} values, not real numbers")
+    return Table(tuple(str(i) for i in range(arr.shape[1])),
+                 np.asfortranarray(arr, dtype=np.float64), path)
+
+
+def _stack(cols) -> np.ndarray:
+    n = cols[0].size if cols else 0
+    data = np.empty((n, len(cols)), order="F")
+    for i, c in enumerate(cols):
+        data[:, i] = c
+    return data
+
+
+# ------------------------------------------------------------------------------- Parquet
+
+
+def _read_parquet(path: str, missing: str) -> Table:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError as exc:
+        raise ImportError(f"reading the Parquet file {path!r} needs pyarrow: "
+                          f"{_PARQUET_HINT}") from exc
+    try:
+        tab = pq.read_table(path)
+    except (pa.ArrowException, OSError) as exc:
+        raise ValueError(f"cannot read {path!r} as Parquet: {exc}") from None
+    cols, first = [], None
+    for name, col in zip(tab.column_names, tab.columns):
+        try:
+            col = col.cast(pa.float64())
+        except (pa.ArrowException, TypeError):
+            raise ValueError(f"column {name!r} of {path!r} holds {col.type}, not real "
+                             "numbers") from None
+        if col.null_count and missing == "raise":
+            row = int(np.argmax(col.is_null().to_numpy(zero_copy_only=False)))
+            if first is None or row < first[0]:
+                first = (row, name)
+        cols.append(col.to_numpy(zero_copy_only=False))
+    if first is not None:
+        raise MissingValueError(path, first[0] + 1, first[1], where="row")
+    if not cols or tab.num_rows == 0:
+        raise ValueError(f"{path!r} holds no rows")
+    return Table(tuple(tab.column_names), _stack(cols), path)
+
+
+# ----------------------------------------------------------------------------------- CSV
+
+
+@dataclass(frozen=True)
+class _Dialect:
+    delimiter: str
+    decimal: str
+    names: tuple
+    offset: int  # byte offset of the first data line
+    first_line: int  # its 1-based line number in the file
+
+
+def _decode(raw: bytes, path: str, lineno: int) -> str:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path!r} line {lineno} is not UTF-8 text (byte "
+                         f"0x{raw[exc.start]:02x}); save the file as UTF-8") from None
+
+
+def _outside_quotes(text: str, ch: str) -> int:
+    n, quoted = 0, False
+    for c in text:
+        if c == '"':
+            quoted = not quoted
+        elif c == ch and not quoted:
+            n += 1
+    return n
+
+
+def _field(f: str) -> str:
+    f = f.strip()
+    if len(f) >= 2 and f[0] == f[-1] == '"':
+        f = f[1:-1].strip()
+    return f
+
+
+def _is_number(f: str, decimal: str) -> bool:
+    return _NUM.fullmatch(f.replace(",", ".") if decimal == "," else f) is not None
+
+
+def _split_header(text: str, delimiter: str) -> list[str]:
+    import csv
+
+    return [c.strip() for c in next(csv.reader([text], delimiter=delimiter, quotechar='"'))]
+
+
+def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
+    start = len(codecs.BOM_UTF8) if head.startswith(codecs.BOM_UTF8) else 0
+    pieces = head[start:].split(b"\n")
+    if not whole:
+        pieces.pop()  # a partial line
+    pos, comment, found = start, None, []  # found: (lineno, offset, text)
+    for i, raw in enumerate(pieces):
+        text = _decode(raw, path, i + 1)
+        if text.endswith("\r"):
+            text = text[:-1]
+        s = text.strip()
+        if s and not s.startswith("#"):
+            found.append((i + 1, pos, text, len(raw) + 1))
+            if len(found) == 2:
+                break
+        elif not found and s.startswith("#"):
+            comment = s[1:]
+        pos += len(raw) + 1
+    if not found:
+        if not head.strip(_ASCII_WS):
+            raise ValueError(f"{path!r} is empty")
+        if whole:
+            raise ValueError(f"{path!r} holds no data (only blank or comment lines)")
+        raise ValueError(f"the first {_HEAD // 1024} KiB of {path!r} hold no complete data "
+                         "line")
+    first = found[0][2]
+    second = found[1][2] if len(found) > 1 else None
+    delimiter = ","
+    counts = {d: _outside_quotes(first, d) for d in (";", "\t", ",")}
+    consistent = [d for d in counts if counts[d] and (
+        second is None or _outside_quotes(second, d) == counts[d])]
+    if consistent:
+        delimiter = consistent[0]
+    elif any(counts.values()):
+        delimiter = max(counts, key=counts.get)
+    fields = [_field(f) for f in first.split(delimiter)]
+    header = any(f and not _is_number(f, "," if delimiter != "," else ".") for f in fields)
+    data_lines = ([second] if second is not None else []) if header else [first]
+    decimal = "," if delimiter != "," and any("," in x for x in data_lines) else "."
+    if header:
+        names = tuple(_split_header(first, delimiter))
+        lineno, offset = found[0][0] + 1, found[0][1] + found[0][3]
+    else:
+        names = tuple(str(i) for i in range(len(fields)))
+        if comment is not None:
+            guess = _split_header(comment, delimiter)
+            if (len(guess) == len(fields) and all(guess)
+                    and not any(_is_number(g, decimal) for g in guess)):
+                names = tuple(guess)
+        lineno, offset = found[0][0], found[0][1]
+    return _Dialect(delimiter, decimal, names, offset, lineno)
+
+
+def _scan(path: str, offset: int) -> tuple[int, bool]:
+    """(lines from ``offset`` to the last one with non-blank bytes, any lone CR)."""
+    newlines = 0
+    last = 0  # lines up to and including the last non-blank byte
+    crs = crlfs = 0
+    prev_cr = False
+    with open(path, "rb") as fh:
+        fh.seek(offset)
+        while True:
+            chunk = fh.read(_CHUNK)
+            if not chunk:
+                break
+            if prev_cr and chunk.startswith(b"\n"):
+                crlfs += 1
+            crs += chunk.count(b"\r")
+            crlfs += chunk.count(b"\r\n")
+            prev_cr = chunk.endswith(b"\r")
+            body = chunk.rstrip(_ASCII_WS)
+            if body:
+                last = newlines + body.count(b"\n") + 1
+            newlines += chunk.count(b"\n")
+    return last, crs != crlfs
+
+
+def _read_csv(path: str, head: bytes, engine: str, missing: str) -> Table:
+    size = os.path.getsize(path)
+    d = _sniff(path, head, whole=len(head) >= size)
+    expected, lone_cr = _scan(path, d.offset)
+    if expected == 0:
+        raise ValueError(f"{path!r} has a header but no data lines")
+    if engine == "auto":
+        engine = "pyarrow" if have_pyarrow() else "numpy"
+    data = None
+    if not lone_cr:
+        if engine == "pyarrow":
+            data = _fast_arrow(path, d, expected, missing)
+        else:
+            data = _fast_numpy(path, d, expected)
+    if data is None:
+        data = _read_exact(path, d, missing)
+    return Table(d.names, data, path)
+
+
+def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
+    try:
+        import pyarrow as pa
+        import pyarrow.csv as pc
+    except ImportError as exc:
+        raise ImportError(f"engine='pyarrow' needs pyarrow: {_PARQUET_HINT}") from exc
+    cols = [f"c{i}" for i in range(len(d.names))]
+    try:
+        with pa.memory_map(path) as mm:
+            mm.seek(d.offset)
+            tab = pc.read_csv(
+                mm,
+                read_options=pc.ReadOptions(column_names=cols),
+                parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char='"',
+                                              ignore_empty_lines=True),
+                convert_options=pc.ConvertOptions(
+                    column_types={c: pa.float64() for c in cols}, null_values=[""],
+                    strings_can_be_null=False, quoted_strings_can_be_null=True,
+                    decimal_point=d.decimal),
+            )
+    except (pa.ArrowException, OSError, ValueError):
+        return None
+    if tab.num_rows != expected:  # a skipped blank line or a merged quoted line
+        return None
+    data = np.empty((expected, len(cols)), order="F")
+    first = None
+    for i, col in enumerate(tab.columns):
+        if col.null_count and missing == "raise":
+            row = int(np.argmax(col.is_null().to_numpy(zero_copy_only=False)))
+            if first is None or row < first[0]:
+                first = (row, d.names[i])
+        data[:, i] = col.to_numpy(zero_copy_only=False)
+    del tab
+    if first is not None:
+        # the rows are the file's lines one to one (the count matched, no comment inside)
+        raise MissingValueError(path, d.first_line + first[0], first[1])
+    return data
+
+
+def _fast_numpy(path: str, d: _Dialect, expected: int):
+    with open(path, "rb") as fh:
+        fh.seek(d.offset)
+        src = fh
+        if d.decimal == ",":
+            src = _stdio.BytesIO(fh.read().replace(b",", b"."))
+        try:
+            arr = np.loadtxt(src, delimiter=d.delimiter, comments=None, quotechar='"',
+                             ndmin=2, dtype=np.float64, encoding="utf-8")
+        except (ValueError, UnicodeDecodeError):  # a blank or malformed field
+            return None
+    if arr.shape != (expected, len(d.names)):
+        return None
+    return np.asfortranarray(arr)
+
+
+def _read_exact(path: str, d: _Dialect, missing: str) -> np.ndarray:
+    with open(path, "rb") as fh:
+        fh.seek(d.offset)
+        raw = fh.read()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = d.first_line + raw.count(b"\n", 0, exc.start)
+        raise ValueError(f"{path!r} line {line} is not UTF-8 text (byte "
+                         f"0x{raw[exc.start]:02x}); save the file as UTF-8") from None
+    del raw
+    lines = text.split("\n")
+    del text
+    last = len(lines) - 1
+    while last >= 0 and not lines[last].strip():
+        last -= 1
+    ncol, delim, names = len(d.names), d.delimiter, d.names
+    rows = []
+    nan = math.nan
+    for i in range(last + 1):
+        line = lines[i]
+        if line.endswith("\r"):
+            line = line[:-1]
+        s = line.strip()
+        if s.startswith("#"):
+            continue
+        lineno = d.first_line + i
+        fields = line.split(delim) if s else [""] * ncol
+        if len(fields) != ncol:
+            raise ValueError(f"{path!r} line {lineno} has {len(fields)} fields, expected "
+                             f"{ncol} (columns: {list(names)}, separator {delim!r})")
+        vals = []
+        for j, f in enumerate(fields):
+            f = _field(f)
+            if not f:
+                if missing == "raise":
+                    raise MissingValueError(path, lineno, names[j])
+                vals.append(nan)
+                continue
+            g = f.replace(",", ".") if d.decimal == "," else f
+            if _NUM.fullmatch(g) is None:
+                raise ValueError(f"{path!r} line {lineno}, column {names[j]!r}: {f[:40]!r} "
+                                 "is not a number")
+            vals.append(float(g))
+        rows.append(vals)
+    if not rows:
+        raise ValueError(f"{path!r} has a header but no data lines")
+    return np.asfortranarray(np.array(rows, dtype=np.float64).reshape(len(rows), ncol))

@@ -1,0 +1,310 @@
+"""The table a reader returns, the choice of signal and time base from it, and the sampling
+period of a time column.
+
+Examples
+--------
+>>> import numpy as np
+>>> tab = Table(("t", "y"), np.array([[0.0, 1.0], [0.001, 2.0]]), "<memory>")
+>>> t, y, ts, column = select_signal(tab, None, None, None)
+>>> ts, column
+(0.001, 'y')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_positive
+
+__all__ = ["UNIFORM_RTOL", "MissingValueError", "Table", "sampling_period", "select_signal",
+           "time_resolution"]
+
+#: a time column counts as uniformly sampled when no time stamp is further than this fraction
+#: of a step from the least-squares grid ``t0 + k ts`` (or than the printed resolution of the
+#: time stamps, whichever is larger: loggers round their clocks)
+UNIFORM_RTOL = 1e-3
+
+
+class MissingValueError(ValueError):
+    """A blank field (a missing value) where a number was expected.
+
+    Attributes ``path``, ``line`` (1-based line of the file, header and comments counted;
+    for Parquet the 1-based row), ``column`` (the column's name) and ``where`` (``"line"`` or
+    ``"row"``) let a caller word its own advice.
+
+    Examples
+    --------
+    >>> err = MissingValueError("s.csv", 7, "y")
+    >>> err.line, str(err).split(":")[0]
+    (7, "'s.csv' line 7")
+    """
+
+    def __init__(self, path: str, line: int, column: str, where: str = "line"):
+        self.path, self.line, self.column, self.where = path, line, column, where
+        super().__init__(
+            f"{path!r} {where} {line}: the field of column {column!r} is blank (a missing "
+            "value); fill it in, or read blank fields as NaN with missing='nan'")
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of float columns read by :func:`read_table`.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Column names: the CSV header, or ``"0"``, ``"1"``, ... for a headerless CSV or an
+        NPY array.
+    data : numpy.ndarray
+        ``(n_rows, n_cols)`` float64 values.
+    path : str
+        The file the table came from (used in error messages).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tab = Table(("t", "y"), np.array([[0.0, 1.0], [0.001, 2.0]]), "<memory>")
+    >>> [float(v) for v in tab.column("y")]
+    [1.0, 2.0]
+    """
+
+    names: tuple[str, ...]
+    data: np.ndarray  # (n_rows, n_cols) float64
+    path: str
+
+    def column(self, key: str) -> np.ndarray:
+        """The column named ``key``, or at the integer position ``key`` (a string such as
+        ``"0"`` or ``"-1"``) if no column has that name.
+
+        Parameters
+        ----------
+        key : str
+            Column name or position.
+
+        Returns
+        -------
+        numpy.ndarray
+            The column (a view of :attr:`data`).
+
+        Raises
+        ------
+        ValueError
+            If there is no such column.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> tab = Table(("t", "y"), np.array([[0.0, 1.0], [0.001, 2.0]]), "<memory>")
+        >>> [float(v) for v in tab.column("-1")]
+        [1.0, 2.0]
+        """
+        if key in self.names:
+            return self.data[:, self.names.index(key)]
+        if key.lstrip("-").isdigit() and -len(self.names) <= int(key) < len(self.names):
+            return self.data[:, int(key)]
+        raise ValueError(f"column {key!r} is not in {self.path} (columns: {list(self.names)})")
+
+
+def time_resolution(t) -> float:
+    """The resolution the time stamps ``t`` were printed with: the largest ``10**-d``
+    (``d = 0 .. 12``) of which every value is a whole multiple, to float rounding; 0.0 if
+    there is none (the stamps carry full float precision).
+
+    Parameters
+    ----------
+    t : array_like of float
+        Finite time stamps.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> time_resolution([0.0, 0.000333, 0.000667, 0.001])   # a 3 kHz log in microseconds
+    1e-06
+    >>> time_resolution([0.0, 1 / 3])
+    0.0
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    if t.size == 0 or not np.all(np.isfinite(t)):
+        return 0.0
+    big = float(np.max(np.abs(t)))
+    probe = t[:: max(1, t.size // 1000)]
+    for d in range(13):
+        q = 10.0**d
+        # a value printed with d decimals is an integer n / 10**d, stored to within an ulp
+        tol = 1e-6 + 8 * np.finfo(float).eps * big * q
+        if tol > 1e-2:
+            break
+        if np.max(np.abs(probe * q - np.rint(probe * q))) <= tol:
+            x = t * q
+            if np.max(np.abs(x - np.rint(x))) <= tol:
+                return 10.0**-d
+    return 0.0
+
+
+def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = None) -> float:
+    """The step of a uniformly sampled, increasing time column, or a ValueError.
+
+    The step is fitted by least squares (``t_k ~ t0 + k ts``).  The column counts as
+    uniform when no time stamp is further from that grid than ``rtol`` of a step or than the
+    printed ``resolution`` of the stamps (a 3 kHz logger writing microseconds has steps of
+    333 and 334 us), whichever is larger; a resolution of half a step or more cannot tell
+    a skipped sample and is not used.
+
+    Parameters
+    ----------
+    t : array_like of float
+        Sample times in seconds (at least two, finite, strictly increasing).
+    rtol : float
+        Largest accepted distance of a time stamp from the fitted grid, as a fraction of ts.
+    resolution : float, optional
+        The resolution (s) the stamps were printed with; default :func:`time_resolution`.
+
+    Returns
+    -------
+    float
+        The least-squares step in seconds.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` has fewer than two samples, is not finite, does not increase, or a time
+        stamp is too far from the fitted grid (the message gives the sample, the distance
+        and the tolerance).
+
+    Examples
+    --------
+    >>> round(sampling_period([0.0, 0.001, 0.002]), 12)
+    0.001
+    >>> t = [round(k / 3000, 6) for k in range(100)]          # steps of 333 and 334 us
+    >>> round(sampling_period(t) * 1e6, 3)
+    333.333
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    if t.size < 2:
+        raise ValueError(f"the time column needs at least two samples (it has {t.size})")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise ValueError(f"the time column is not finite at sample {int(bad[0])} "
+                         f"({float(t[bad[0]])}); every time stamp must be a number")
+    dt = np.diff(t)
+    down = np.flatnonzero(dt <= 0)
+    if down.size:
+        k = int(down[0])
+        raise ValueError(f"the time column must increase: sample {k + 1} ({float(t[k + 1]):.9g}"
+                         f" s) does not come after sample {k} ({float(t[k]):.9g} s)")
+    del dt
+    n = t.size
+    tc = t - t[0]
+    k = np.arange(n, dtype=float)
+    k -= (n - 1) / 2
+    ts = float(np.dot(k, tc) / np.dot(k, k))
+    mid = float(np.mean(tc))
+    k *= ts
+    tc -= mid
+    tc -= k  # residuals from the least-squares grid
+    del k
+    worst = int(np.argmax(np.abs(tc)))
+    off = float(abs(tc[worst]))
+    res = time_resolution(t) if resolution is None else float(resolution)
+    slack = 8 * np.finfo(float).eps * float(np.max(np.abs(t)))
+    tol = rtol * ts
+    what = f"{rtol:g} of a step"
+    if 0 < res < ts / 2 and res > tol:
+        tol, what = res, f"the printed resolution {res:g} s"
+    if off > tol + slack:
+        coarse = ""
+        if res >= ts / 2:
+            coarse = (f" (the stamps are printed to {res:g} s, too coarse for a step of "
+                      f"{ts:.6g} s)")
+        raise ValueError(
+            f"the time column is not uniformly sampled: sample {worst} ({float(t[worst]):.9g} "
+            f"s) is {off:.3g} s off the least-squares grid t0 + k*ts with ts = {ts:.6g} s, "
+            f"more than {what}{coarse}; resample the signal, or give the sampling period "
+            f"instead (ts=..., --ts on the command line)")
+    if not math.isfinite(ts) or ts <= 0:  # pragma: no cover - excluded by the checks above
+        raise ValueError("the time column must increase")
+    return ts
+
+
+def select_signal(table: Table, column: str | None, time_column: str | None, ts: float | None):
+    """``(t, y, ts, column)`` from a table and the user's column choices (CLI semantics).
+
+    The time base is, in this order: ``time_column``, ``ts``, or a column named ``t`` or
+    ``time``.  The signal is ``column``, else a column named ``y``, else the only column
+    left besides the time column.
+
+    Parameters
+    ----------
+    table : Table
+        The table read by :func:`read_table`.
+    column : str or None
+        Name or position of the signal column.
+    time_column : str or None
+        Name or position of a time column (seconds, uniformly sampled).
+    ts : float or None
+        Sampling period in seconds (a positive float) when there is no time column.
+
+    Returns
+    -------
+    t : numpy.ndarray
+        Sample times in seconds (``k ts`` if the table has no time column).
+    y : numpy.ndarray
+        The signal.
+    ts : float
+        The sampling period in seconds.
+    column : str
+        The name of the signal column used.
+
+    Raises
+    ------
+    ValueError
+        If both ``time_column`` and ``ts`` are given, the time base or the signal column
+        cannot be found, or the time column is not uniformly sampled.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tab = Table(("time", "y", "u"), np.array([[0.0, 1.0, 5.0], [0.01, 2.0, 6.0]]), "<memory>")
+    >>> t, y, ts, column = select_signal(tab, None, None, None)
+    >>> ts, column, [float(v) for v in y]
+    (0.01, 'y', [1.0, 2.0])
+    """
+    if time_column is not None and ts is not None:
+        raise ValueError("give either a time column or ts, not both")
+    if time_column is not None:
+        t = table.column(time_column)
+        ts_found = sampling_period(t)
+    elif ts is not None:
+        ts = check_positive("ts", ts)
+        ts_found = ts
+        t = None
+    elif "t" in table.names or "time" in table.names:
+        time_column = "t" if "t" in table.names else "time"
+        t = table.column(time_column)
+        ts_found = sampling_period(t)
+    else:
+        raise ValueError(
+            f"{table.path!r} has no time column named 't' or 'time': give --time-column or --ts"
+        )
+    if column is None:
+        tname = time_column
+        if tname is not None and tname not in table.names:  # given by position
+            tname = table.names[int(tname)]
+        # a column without a name is pandas' unnamed index (DataFrame.to_csv())
+        rest = [n for n in table.names if n != tname and n != ""]
+        if "y" in rest:
+            column = "y"
+        elif len(rest) == 1:
+            column = rest[0]
+        else:
+            raise ValueError(f"choose the signal with --column (columns: {list(rest)})")
+    y = table.column(column)
+    if t is None:
+        t = np.arange(y.size) * ts_found
+    return t, y, ts_found, column

@@ -1,0 +1,284 @@
+"""Writers: columns to CSV, NPY or Parquet, chosen by the file's extension, written to a
+temporary file next to the target and renamed at the end (an error leaves no partial file,
+an existing file is replaced only when asked).
+
+Examples
+--------
+>>> import os, tempfile, numpy as np
+>>> from orthodiff.io import read_table
+>>> path = os.path.join(tempfile.mkdtemp(), "out.npy")
+>>> write_table(path, ["t", "y"], [np.array([0.0, 0.001]), np.array([1.0, 2.5])])
+>>> read_table(path).data.tolist()
+[[0.0, 1.0], [0.001, 2.5]]
+"""
+
+from __future__ import annotations
+
+import io as _stdio
+import os
+import tempfile
+
+import numpy as np
+
+from .._validation import check_choice
+
+__all__ = ["OUTPUT_FORMATS", "OutputExistsError", "output_format", "write_atomic",
+           "write_csv", "write_table"]
+
+#: The extensions :func:`write_table` understands and the format each one writes.
+OUTPUT_FORMATS = {".csv": "csv", ".npy": "npy", ".parquet": "parquet"}
+_ROWS = 1 << 16  # rows per chunk of the numpy CSV writer
+
+
+class OutputExistsError(FileExistsError, ValueError):
+    """The output file exists and replacing it was not asked for (``overwrite=False``).
+
+    Both a :class:`FileExistsError` and a :class:`ValueError` (what :func:`write_csv`
+    raised before).
+
+    Examples
+    --------
+    >>> issubclass(OutputExistsError, ValueError), issubclass(OutputExistsError, OSError)
+    (True, True)
+    """
+
+
+def output_format(path) -> str:
+    """The format :func:`write_table` writes to ``path``: ``"csv"``, ``"npy"`` or
+    ``"parquet"``, from its extension (any case).
+
+    Raises
+    ------
+    ValueError
+        For another extension (the message names it and the supported ones).
+
+    Examples
+    --------
+    >>> output_format("result.PARQUET")
+    'parquet'
+    """
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    if ext not in OUTPUT_FORMATS:
+        raise ValueError(f"cannot write {os.fspath(path)!r}: the extension {ext or '(none)'!r} "
+                         f"is not one of {', '.join(OUTPUT_FORMATS)}")
+    return OUTPUT_FORMATS[ext]
+
+
+def write_atomic(path, write, *, overwrite: bool = False, binary: bool = False) -> None:
+    """Call ``write(fh)`` on a temporary file in the directory of ``path``, then rename it
+    to ``path``: an exception leaves no partial file and ``path`` unchanged.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target file.
+    write : callable
+        Called with the open temporary file (text with ``"\\n"`` line endings, or binary).
+    overwrite : bool
+        Replace an existing ``path`` (else :class:`OutputExistsError`; the check and the
+        rename are one step, so a file created meanwhile is not replaced either).
+    binary : bool
+        Open the temporary file in binary mode.
+
+    Raises
+    ------
+    OutputExistsError
+        If ``path`` exists and ``overwrite`` is false.
+    ValueError
+        If ``path`` is a directory or its directory does not exist.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "note.txt")
+    >>> write_atomic(path, lambda fh: fh.write("hello\\n"))
+    >>> open(path).read(), sorted(os.listdir(os.path.dirname(path)))
+    ('hello\\n', ['note.txt'])
+    """
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise ValueError(f"{path!r} is a directory; give a file name")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ValueError(f"cannot write {path!r}: the directory {folder!r} does not exist")
+    if os.path.lexists(path) and not overwrite:
+        raise OutputExistsError(f"{path!r} exists; choose another output or pass "
+                                "overwrite=True")
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".",
+                               suffix=".part")
+    try:
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        with (os.fdopen(fd, "wb") if binary else
+              os.fdopen(fd, "w", encoding="utf-8", newline="\n")) as fh:
+            write(fh)
+        if overwrite:
+            os.replace(tmp, path)
+        else:
+            try:
+                os.link(tmp, path)  # fails if path appeared meanwhile
+            except FileExistsError:
+                raise OutputExistsError(f"{path!r} exists; choose another output or pass "
+                                        "overwrite=True") from None
+            except OSError:  # no hard links on this file system
+                if os.path.lexists(path):
+                    raise OutputExistsError(f"{path!r} exists; choose another output or "
+                                            "pass overwrite=True") from None
+                os.replace(tmp, path)
+            else:
+                os.unlink(tmp)
+    except BaseException:
+        if os.path.lexists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _columns(header, columns) -> list[np.ndarray]:
+    header = [str(h) for h in header]
+    cols = [np.asarray(c, dtype=np.float64).ravel() for c in columns]
+    if len(header) != len(cols):
+        raise ValueError(f"{len(header)} names for {len(cols)} columns")
+    if cols and any(c.size != cols[0].size for c in cols):
+        raise ValueError(f"the columns differ in length: {[c.size for c in cols]}")
+    return cols
+
+
+def _write_csv_binary(fh, header, cols, engine) -> None:
+    """The CSV to the binary file ``fh``: a header line, then one line per row, ``\\n``."""
+    import csv
+
+    buf = _stdio.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(header)
+    fh.write(buf.getvalue().encode("utf-8"))
+    if not cols or cols[0].size == 0:
+        return
+    if engine == "auto":
+        from .readers import have_pyarrow
+
+        engine = "pyarrow" if have_pyarrow() else "numpy"
+    if engine == "pyarrow":
+        import pyarrow as pa
+        import pyarrow.csv as pc
+
+        tab = pa.table({f"c{i}": c for i, c in enumerate(cols)})
+        fh.flush()
+        pc.write_csv(tab, fh, pc.WriteOptions(include_header=False, quoting_style="none"))
+        return
+    n = cols[0].size
+    for a in range(0, n, _ROWS):
+        parts = [map(repr, c[a:a + _ROWS].tolist()) for c in cols]
+        fh.write(("\n".join(map(",".join, zip(*parts))) + "\n").encode("ascii"))
+
+
+def write_csv(path, header, columns, *, overwrite: bool = False, engine: str = "auto") -> None:
+    """Write columns as CSV: a header line, then one line per row, ``\\n`` line endings.
+
+    Numbers are written in their shortest form that reads back to the same float (NaN as
+    ``nan``), so :func:`~orthodiff.io.read_table` restores the columns bit for bit.
+
+    Parameters
+    ----------
+    path : str, os.PathLike or file-like
+        File name (written atomically, see :func:`write_atomic`), or an open file (text or
+        binary; ``overwrite`` is then not used).
+    header : list of str
+        Column names.
+    columns : list of array_like
+        The columns, of equal length.
+    overwrite : bool
+        Replace an existing file.
+    engine : {"auto", "pyarrow", "numpy"}
+        Who formats the numbers (``"auto"``: pyarrow when installed); the values read back
+        the same either way.
+
+    Raises
+    ------
+    OutputExistsError
+        If ``path`` exists and ``overwrite`` is false (a ``ValueError`` too).
+    ValueError
+        If the columns differ in length or there are not as many names as columns.
+
+    Examples
+    --------
+    >>> import io, numpy as np
+    >>> buf = io.StringIO()
+    >>> write_csv(buf, ["t", "y"], [np.array([0.0, 0.001]), np.array([1.0, np.nan])],
+    ...           engine="numpy")
+    >>> buf.getvalue().splitlines()
+    ['t,y', '0.0,1.0', '0.001,nan']
+    """
+    check_choice("engine", engine, ("auto", "pyarrow", "numpy"))
+    cols = _columns(header, columns)
+    header = [str(h) for h in header]
+    if hasattr(path, "write"):
+        if isinstance(path, _stdio.TextIOBase):
+            buf = _stdio.BytesIO()
+            _write_csv_binary(buf, header, cols, engine)
+            path.write(buf.getvalue().decode("utf-8"))
+        else:
+            _write_csv_binary(path, header, cols, engine)
+        return
+    write_atomic(path, lambda fh: _write_csv_binary(fh, header, cols, engine),
+                 overwrite=overwrite, binary=True)
+
+
+def write_table(path, header, columns, *, overwrite: bool = False,
+                engine: str = "auto") -> None:
+    """Write columns to ``path`` in the format of its extension (:data:`OUTPUT_FORMATS`):
+    CSV (:func:`write_csv`), NPY (one float64 ``(rows, columns)`` array; the names are not
+    stored) or Parquet (float64 columns with the names; needs pyarrow).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file (written atomically).
+    header : list of str
+        Column names.
+    columns : list of array_like
+        The columns, of equal length.
+    overwrite : bool
+        Replace an existing file.
+    engine : {"auto", "pyarrow", "numpy"}
+        The CSV writer (see :func:`write_csv`).
+
+    Raises
+    ------
+    ValueError
+        For an unknown extension, an existing file without ``overwrite``
+        (:class:`OutputExistsError`), or columns of different lengths.
+    ImportError
+        For Parquet without pyarrow (the message says how to install it).
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np
+    >>> path = os.path.join(tempfile.mkdtemp(), "out.txt")
+    >>> try:
+    ...     write_table(path, ["y"], [np.ones(3)])
+    ... except ValueError as exc:
+    ...     print(exc)                                        # doctest: +ELLIPSIS
+    cannot write '...out.txt': the extension '.txt' is not one of .csv, .npy, .parquet
+    """
+    fmt = output_format(path)
+    if fmt == "csv":
+        write_csv(path, header, columns, overwrite=overwrite, engine=engine)
+        return
+    cols = _columns(header, columns)
+    if fmt == "npy":
+        data = np.empty((cols[0].size if cols else 0, len(cols)))
+        for i, c in enumerate(cols):
+            data[:, i] = c
+        write_atomic(path, lambda fh: np.save(fh, data, allow_pickle=False),
+                     overwrite=overwrite, binary=True)
+        return
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError as exc:
+        raise ImportError(f"writing Parquet ({os.fspath(path)!r}) needs pyarrow: pip install "
+                          "pyarrow (or orthodiff[parquet])") from exc
+    tab = pa.table({str(h): c for h, c in zip(header, cols)})
+    if len(tab.column_names) != len(cols):
+        raise ValueError(f"the column names must differ for Parquet: {list(header)}")
+    write_atomic(path, lambda fh: pq.write_table(tab, fh), overwrite=overwrite, binary=True)
