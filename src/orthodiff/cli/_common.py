@@ -1,5 +1,6 @@
 """What the commands share: reading the input signal, the design options and the filter they
-build, the summary of a filter, writing new files and the deprecated option spellings.
+build, the summary of a filter, writing new files (atomically, never onto an input) and the
+deprecated option spellings.
 
 Nothing here imports numpy-heavy modules at import time: building the parser stays cheap.
 """
@@ -19,11 +20,15 @@ __all__ = [
     "build",
     "design_kwargs",
     "new_figure",
+    "check_not_input",
     "print_summary",
+    "read_input",
     "read_signal",
+    "save_figure",
     "summary",
     "theta",
     "write_new",
+    "write_output",
 ]
 
 EXAMPLE_CUTOFF = 8 * math.pi * 80  # the thesis' omega_0 = 2010.6 rad/s
@@ -200,17 +205,62 @@ def read_signal(a):
         if a.ts is not None and a.ts != sig.ts:
             raise ValueError(f"the shipped example is sampled at ts={sig.ts}; drop --ts")
         return sig, sig.t, sig.y, sig.ts, "y"
-    from ..io import read_table, select_signal
+    from ..io import select_signal
 
-    table = read_table(a.input)
+    table = read_input(a.input, nan_policy=getattr(a, "nan_policy", None))
     t, y, ts, column = select_signal(table, a.column, a.time_column, a.ts)
     return None, t, y, ts, column
 
 
-def write_new(path: str, text: str, force: bool) -> None:
-    """Write ``text`` to ``path``, refusing to replace a file unless ``force``."""
+def read_input(path: str, nan_policy: str | None = None):
+    """:func:`orthodiff.io.read_table` of ``path``; blank fields are NaN with ``--nan-policy
+    propagate``, else an error naming the line (and the option, where the command has it)."""
+    from ..io import MissingValueError, read_table
+
     try:
-        with open(path, "w" if force else "x") as fh:
-            fh.write(text)
-    except FileExistsError:
+        return read_table(path, missing="nan" if nan_policy == "propagate" else "raise")
+    except MissingValueError as exc:
+        hint = ("fill it in, or pass --nan-policy propagate to read blank fields as NaN"
+                if nan_policy is not None else "fill it in (this command needs every value)")
+        raise ValueError(f"{exc.path!r} {exc.where} {exc.line}: the field of column "
+                         f"{exc.column!r} is blank (a missing value); {hint}") from None
+
+
+def check_not_input(path: str, inputs) -> None:
+    """Refuse an output ``path`` that is one of the ``inputs`` (the same file also through a
+    symbolic or hard link, whatever ``--force`` says)."""
+    import os
+
+    if not os.path.exists(path):
+        return
+    for inp in inputs:
+        if inp is not None and os.path.exists(inp) and os.path.samefile(path, inp):
+            same = "" if os.path.abspath(path) == os.path.abspath(inp) else (
+                f" (the same file as the input {inp!r}, through a link)")
+            raise ValueError(f"-o {path!r} is the input file{same}; refusing to overwrite it "
+                             "(--force never replaces an input)")
+
+
+def write_output(path: str, write, force: bool, inputs=(), binary: bool = False) -> None:
+    """Write a new file with ``write(fh)`` atomically (a temporary file renamed at the end),
+    never onto an input, replacing an existing file only with ``force``."""
+    from ..io import OutputExistsError, write_atomic
+
+    check_not_input(path, inputs)
+    try:
+        write_atomic(path, write, overwrite=force, binary=binary)
+    except OutputExistsError:
         raise ValueError(f"{path!r} exists; choose another output or pass --force") from None
+
+
+def write_new(path: str, text: str, force: bool, inputs=()) -> None:
+    """Write ``text`` to ``path`` (:func:`write_output`)."""
+    write_output(path, lambda fh: fh.write(text), force, inputs)
+
+
+def save_figure(fig, path: str, force: bool, inputs=(), **kw) -> None:
+    """``fig.savefig`` to ``path`` (:func:`write_output`; the format from the extension)."""
+    import os
+
+    fmt = os.path.splitext(path)[1][1:].lower() or "png"
+    write_output(path, lambda fh: fig.savefig(fh, format=fmt, **kw), force, inputs, binary=True)

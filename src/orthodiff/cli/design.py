@@ -8,7 +8,15 @@ import math
 import os
 import sys
 
-from ._common import add_design_args, build, design_kwargs, print_summary, summary, write_new
+from ._common import (
+    add_design_args,
+    build,
+    design_kwargs,
+    print_summary,
+    save_figure,
+    summary,
+    write_new,
+)
 
 __all__ = ["add_parsers", "cmd_design", "cmd_response"]
 
@@ -53,8 +61,12 @@ def cmd_design(a) -> int:
         folder = a.output or "."
         if not os.path.isdir(folder):
             raise ValueError(f"-o {folder!r} must be an existing directory for --export c")
-        for fname, text in files.items():
-            write_new(os.path.join(folder, fname), text, a.force)
+        paths = {os.path.join(folder, fname): text for fname, text in files.items()}
+        taken = [p for p in paths if os.path.lexists(p)]
+        if taken and not a.force:  # before writing any: never half an export
+            raise ValueError(f"{taken[0]!r} exists; choose another output or pass --force")
+        for p, text in paths.items():
+            write_new(p, text, a.force)
         print("wrote " + ", ".join(os.path.join(folder, k) for k in files))
         return 0
     s = summary(d, f)
@@ -144,9 +156,7 @@ def cmd_response(a) -> int:
         plotting.plot_amplitude(f if f is not None else d, w, order=n, ax=axes[0])
         plotting.plot_phase(f if f is not None else d, w, order=n, ax=axes[1])
         fig.tight_layout()
-        if os.path.exists(a.plot) and not a.force:
-            raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
-        fig.savefig(a.plot, dpi=120)
+        save_figure(fig, a.plot, a.force, dpi=120)
         out["plot"] = a.plot
     if a.json:
         print(json.dumps(out))

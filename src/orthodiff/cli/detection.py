@@ -37,7 +37,7 @@ def _load(path, fs, rpm, channel):
 
 def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
                 channel: str | None = None, out=None, identify_seconds: float = 0.25,
-                k: float = 4.0, seed: int = 0) -> dict:
+                k: float = 4.0, seed: int = 0, overwrite: bool = True) -> dict:
     """``orthodiff bearing fit``: identify p0..p3 of a fault-free record and fit the threshold.
 
     The model (4.7) is identified on the first ``identify_seconds`` of the record and the
@@ -55,9 +55,11 @@ def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
     channel : str, optional
         Channel name (e.g. ``"DE"``).
     out : str or Path, optional
-        Write the model JSON here.
+        Write the model JSON here (atomically: a temporary file renamed at the end).
     identify_seconds, k, seed
         Identification length, threshold factor and the simulator's seed.
+    overwrite : bool
+        Replace an existing ``out`` (else an ``OutputExistsError``, a ValueError).
 
     Returns
     -------
@@ -74,7 +76,10 @@ def bearing_fit(path=None, *, fs: float | None = None, rpm: float | None = None,
     model, info = _fit(path, fs=fs, rpm=rpm, channel=channel, identify_seconds=identify_seconds,
                        k=k, seed=seed)
     if out is not None:
-        Path(out).write_text(model.to_json(indent=2))
+        from ..io import write_atomic
+
+        text = model.to_json(indent=2)
+        write_atomic(out, lambda fh: fh.write(text), overwrite=overwrite)
     info["model"] = None if out is None else str(out)
     return info
 
@@ -107,7 +112,7 @@ def _fit(path, *, fs, rpm, channel, identify_seconds, k, seed):
 
 def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
                     channel: str | None = None, fs: float | None = None, plot=None,
-                    duration: float = 2.0, seed: int = 1) -> dict:
+                    duration: float = 2.0, seed: int = 1, overwrite: bool = True) -> dict:
     """``orthodiff bearing monitor``: residual statistics, threshold and verdict of one record.
 
     Parameters
@@ -124,6 +129,8 @@ def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
         Write the residual against the threshold to this PNG (needs matplotlib).
     duration, seed
         Length (s) and seed of the simulated record.
+    overwrite : bool
+        Replace an existing ``plot`` file (else an ``OutputExistsError``, a ValueError).
 
     Returns
     -------
@@ -160,12 +167,12 @@ def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
     res = mdl.monitor(y, ts=rec.ts)
     out = {"source": source, **res.to_dict()}
     if plot is not None:
-        _plot(res, mdl, plot)
+        _plot(res, mdl, plot, overwrite)
         out["plot"] = str(plot)
     return out
 
 
-def _plot(res, model, path) -> None:
+def _plot(res, model, path, overwrite=True) -> None:
     import numpy as np
 
     from ._common import new_figure
@@ -178,7 +185,10 @@ def _plot(res, model, path) -> None:
     ax.set_xlabel("time (s)")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path)
+    from ..io import write_atomic
+
+    fmt = os.path.splitext(str(path))[1][1:].lower() or "png"
+    write_atomic(path, lambda fh: fig.savefig(fh, format=fmt), overwrite=overwrite, binary=True)
 
 
 def collision(height: float = 0.03, design: str = "jacobi", *, realization: str | None = None,
@@ -289,17 +299,24 @@ def cmd_bearing(a) -> int:
     (True, 'ball')
     """
     if a.bearing_command == "fit":
-        if a.output and os.path.exists(a.output) and not a.force:
-            raise ValueError(f"{a.output!r} exists; choose another output or pass --force")
-        if a.input and a.output and os.path.abspath(a.input) == os.path.abspath(a.output):
-            raise ValueError(f"-o {a.output!r} is the input file; refusing to overwrite it")
-        d = bearing_fit(a.input, fs=a.fs, rpm=a.rpm, channel=a.channel, out=a.output)
+        if a.output:  # before the work; never an input, even through a link
+            _check_output(a.output, a.force, [a.input])
+        d = bearing_fit(a.input, fs=a.fs, rpm=a.rpm, channel=a.channel, out=a.output,
+                        overwrite=a.force)
         return _emit(d, a.json)
-    if a.plot and os.path.exists(a.plot) and not a.force:
-        raise ValueError(f"{a.plot!r} exists; choose another output or pass --force")
+    if a.plot:
+        _check_output(a.plot, a.force, [a.input, a.model])
     d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
-                        fs=a.fs, plot=a.plot)
+                        fs=a.fs, plot=a.plot, overwrite=a.force)
     return _emit(d, a.json)
+
+
+def _check_output(path, force, inputs) -> None:
+    from ._common import check_not_input
+
+    check_not_input(path, inputs)
+    if os.path.lexists(path) and not force:
+        raise ValueError(f"{path!r} exists; choose another output or pass --force")
 
 
 def cmd_collision(a) -> int:

@@ -11,6 +11,7 @@ from ._common import (
     EXAMPLE_INPUT,
     add_design_args,
     build,
+    check_not_input,
     print_summary,
     read_signal,
     summary,
@@ -20,8 +21,10 @@ __all__ = ["add_parser", "cmd_differentiate"]
 
 
 def cmd_differentiate(a) -> int:
-    """``orthodiff differentiate``: estimate the derivative; the CSV goes to ``-o`` or stdout,
-    the summary to stdout (or stderr when the CSV takes stdout).
+    """``orthodiff differentiate``: estimate the derivative; the table goes to ``-o`` (CSV,
+    NPY or Parquet by the extension; ``-`` or no ``-o`` with an INPUT: CSV on stdout), the
+    summary to stdout (or stderr when the CSV takes stdout).  With ``--json`` stdout holds the
+    JSON summary only.
 
     Parameters
     ----------
@@ -43,8 +46,16 @@ def cmd_differentiate(a) -> int:
     0
     """
     from .. import metrics
-    from ..io import write_csv
+    from ..io import OutputExistsError, output_format, write_csv, write_table
 
+    to_file = a.output is not None and a.output != "-"
+    if a.output == "-" and a.json:
+        raise ValueError("-o - and --json both write to stdout: give -o FILE with --json")
+    if to_file:  # refuse before the work: an unknown format, an input, an existing file
+        output_format(a.output)
+        check_not_input(a.output, [a.input])
+        if os.path.lexists(a.output) and not a.force:
+            raise ValueError(f"{a.output!r} exists; choose another output or pass --force")
     sig, t, y, ts, column = read_signal(a)
     d, f = build(a, ts, default_cutoff=EXAMPLE_CUTOFF if sig is not None else None)
     est = f.apply(y, nan_policy=a.nan_policy)
@@ -61,17 +72,21 @@ def cmd_differentiate(a) -> int:
             "snr_out_db": metrics.snr_out_db(clean, est, L),
             "sbr_db": metrics.sbr_db(truth, clean, L),
         }
-    if a.output:
-        if a.input and os.path.abspath(a.output) == os.path.abspath(a.input):
-            raise ValueError(f"-o {a.output!r} is the input file; refusing to overwrite it")
-        write_csv(a.output, ["time", "signal", "estimate"], [t, y, est], overwrite=a.force)
+    header, cols = ["time", "signal", "estimate"], [t, y, est]
+    info = sys.stdout
+    if to_file:
+        check_not_input(a.output, [a.input])
+        try:
+            write_table(a.output, header, cols, overwrite=a.force)
+        except OutputExistsError:
+            raise ValueError(f"{a.output!r} exists; choose another output or pass "
+                             "--force") from None
         s["output"] = a.output
-        info = sys.stdout
-    elif a.input is not None:
-        write_csv(sys.stdout, ["time", "signal", "estimate"], [t, y, est])
+    elif a.output == "-" or (a.input is not None and not a.json):
+        sys.stdout.flush()  # the CSV goes to the bytes below the text layer: "\n" endings
+        write_csv(getattr(sys.stdout, "buffer", sys.stdout), header, cols)
+        sys.stdout.flush()
         info = sys.stderr
-    else:
-        info = sys.stdout
     if a.json:
         print(json.dumps(s), file=info)
         return 0
@@ -80,7 +95,7 @@ def cmd_differentiate(a) -> int:
         e = s["error"]
         print(f"  error vs truth  RMSE {e['rmse_delay_compensated']:.4g} (at the stated delay), "
               f"SNRout {e['snr_out_db']:.2f} dB, SBR {e['sbr_db']:.2f} dB", file=info)
-    if a.output:
+    if to_file:
         print(f"  wrote {a.output}", file=info)
     return 0
 
@@ -101,9 +116,13 @@ def add_parser(sub) -> None:
     d.add_argument("--column", help="signal column (name or index; default 'y' or the only one)")
     d.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
     d.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
-    d.add_argument("-o", "--output", help="write time, signal, estimate as CSV here")
-    d.add_argument("--force", action="store_true", help="allow replacing an existing OUTPUT")
+    d.add_argument("-o", "--output", help="write time, signal, estimate here: .csv, .npy or "
+                   ".parquet by the extension, '-' for CSV on stdout (the default with an "
+                   "INPUT, unless --json)")
+    d.add_argument("--force", action="store_true",
+                   help="allow replacing an existing OUTPUT (never an input file)")
     d.add_argument("--nan-policy", default="raise", choices=("raise", "propagate"))
-    d.add_argument("--json", action="store_true", help="print the summary as JSON")
+    d.add_argument("--json", action="store_true",
+                   help="print the summary as JSON on stdout (and nothing else there)")
     add_design_args(d)
     d.set_defaults(func=cmd_differentiate)

@@ -48,9 +48,10 @@ def cmd_identify(a) -> int:
     """
     from ..estimation import identify
     from ..families import Jacobi
-    from ..io import read_table, sampling_period
+    from ..io import sampling_period
+    from ._common import read_input
 
-    table = read_table(a.input)
+    table = read_input(a.input)
     if a.ts is not None:
         ts = a.ts
     elif "t" in table.names or "time" in table.names:
