@@ -58,7 +58,7 @@ ENGINES = ("auto", "pyarrow", "numpy")
 MISSING = ("raise", "nan")
 
 _HEAD = 1 << 16
-_CHUNK = 1 << 24
+_CHUNK = 1 << 20
 _ASCII_WS = b" \t\r\n\f\v"
 _NUM = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)",
                   re.IGNORECASE)
@@ -324,27 +324,36 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
 
 
 def _scan(path: str, offset: int) -> tuple[int, bool]:
-    """(lines from ``offset`` to the last one with non-blank bytes, any lone CR)."""
-    newlines = 0
-    last = 0  # lines up to and including the last non-blank byte
-    crs = crlfs = 0
-    prev_cr = False
+    """(lines from ``offset`` to the last one with non-blank bytes, any lone CR in them)."""
+    size = os.path.getsize(path)
     with open(path, "rb") as fh:
-        fh.seek(offset)
-        while True:
-            chunk = fh.read(_CHUNK)
-            if not chunk:
+        end, last = size, None
+        while end > offset:  # the last non-blank byte, from the end
+            start = max(offset, end - _HEAD)
+            fh.seek(start)
+            body = fh.read(end - start).rstrip(_ASCII_WS)
+            if body:
+                last = start + len(body)
                 break
+            end = start
+        if last is None:
+            return 0, False
+        fh.seek(offset)
+        left, newlines, crs, crlfs, prev_cr = last - offset, 0, 0, 0, False
+        while left > 0:
+            chunk = fh.read(min(_CHUNK, left))
+            if not chunk:  # pragma: no cover - the file shrank meanwhile
+                break
+            left -= len(chunk)
+            newlines += chunk.count(b"\n")
             if prev_cr and chunk.startswith(b"\n"):
                 crlfs += 1
-            crs += chunk.count(b"\r")
-            crlfs += chunk.count(b"\r\n")
+            c = chunk.count(b"\r")
+            if c:
+                crs += c
+                crlfs += chunk.count(b"\r\n")
             prev_cr = chunk.endswith(b"\r")
-            body = chunk.rstrip(_ASCII_WS)
-            if body:
-                last = newlines + body.count(b"\n") + 1
-            newlines += chunk.count(b"\n")
-    return last, crs != crlfs
+    return newlines + 1, crs != crlfs
 
 
 def _read_csv(path: str, head: bytes, engine: str, missing: str) -> Table:
@@ -374,10 +383,10 @@ def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
         raise ImportError(f"engine='pyarrow' needs pyarrow: {_PARQUET_HINT}") from exc
     cols = [f"c{i}" for i in range(len(d.names))]
     try:
-        with pa.memory_map(path) as mm:
-            mm.seek(d.offset)
+        with pa.OSFile(path, "r") as fh:
+            fh.seek(d.offset)
             tab = pc.read_csv(
-                mm,
+                fh,
                 read_options=pc.ReadOptions(column_names=cols),
                 parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char='"',
                                               ignore_empty_lines=True),

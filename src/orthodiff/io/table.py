@@ -26,6 +26,7 @@ __all__ = ["UNIFORM_RTOL", "MissingValueError", "Table", "sampling_period", "sel
 #: of a step from the least-squares grid ``t0 + k ts`` (or than the printed resolution of the
 #: time stamps, whichever is larger: loggers round their clocks)
 UNIFORM_RTOL = 1e-3
+_BLOCK = 1 << 16
 
 
 class MissingValueError(ValueError):
@@ -132,7 +133,7 @@ def time_resolution(t) -> float:
     t = np.asarray(t, dtype=float).ravel()
     if t.size == 0 or not np.all(np.isfinite(t)):
         return 0.0
-    big = float(np.max(np.abs(t)))
+    big = max(abs(float(t.min())), abs(float(t.max())))
     probe = t[:: max(1, t.size // 1000)]
     for d in range(13):
         q = 10.0**d
@@ -140,10 +141,10 @@ def time_resolution(t) -> float:
         tol = 1e-6 + 8 * np.finfo(float).eps * big * q
         if tol > 1e-2:
             break
-        if np.max(np.abs(probe * q - np.rint(probe * q))) <= tol:
-            x = t * q
-            if np.max(np.abs(x - np.rint(x))) <= tol:
-                return 10.0**-d
+        if np.max(np.abs(probe * q - np.rint(probe * q))) <= tol and all(
+                np.max(np.abs(x - np.rint(x))) <= tol
+                for x in (t[i:i + _BLOCK] * q for i in range(0, t.size, _BLOCK))):
+            return 10.0**-d
     return 0.0
 
 
@@ -192,27 +193,39 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
     if bad.size:
         raise ValueError(f"the time column is not finite at sample {int(bad[0])} "
                          f"({float(t[bad[0]])}); every time stamp must be a number")
-    dt = np.diff(t)
-    down = np.flatnonzero(dt <= 0)
-    if down.size:
-        k = int(down[0])
-        raise ValueError(f"the time column must increase: sample {k + 1} ({float(t[k + 1]):.9g}"
-                         f" s) does not come after sample {k} ({float(t[k]):.9g} s)")
-    del dt
-    n = t.size
-    tc = t - t[0]
-    k = np.arange(n, dtype=float)
-    k -= (n - 1) / 2
-    ts = float(np.dot(k, tc) / np.dot(k, k))
-    mid = float(np.mean(tc))
-    k *= ts
-    tc -= mid
-    tc -= k  # residuals from the least-squares grid
-    del k
-    worst = int(np.argmax(np.abs(tc)))
-    off = float(abs(tc[worst]))
+    n, t0 = t.size, float(t[0])
+    # in blocks (no temporary of the column's size): increase, then the least-squares fit
+    # t_k - t0 = a + ts (k - (n-1)/2) and the largest residual
+    skt = st = 0.0
+    big_step, big_at = 0.0, 1
+    for i in range(0, n, _BLOCK):
+        b = t[i:i + _BLOCK + 1]
+        steps = np.diff(b)
+        if steps.size:
+            j = int(np.argmax(steps))
+            if steps[j] > big_step:
+                big_step, big_at = float(steps[j]), i + j + 1
+        down = np.flatnonzero(steps <= 0)
+        if down.size:
+            k = i + int(down[0])
+            raise ValueError(f"the time column must increase: sample {k + 1} "
+                             f"({float(t[k + 1]):.9g} s) does not come after sample {k} "
+                             f"({float(t[k]):.9g} s)")
+        b = b[:_BLOCK] - t0
+        kc = np.arange(i, i + b.size, dtype=float) - (n - 1) / 2
+        skt += float(np.dot(kc, b))
+        st += float(b.sum())
+    ts = skt / (n * (n * n - 1) / 12)  # sum of (k - (n-1)/2)**2
+    mid = st / n
+    worst, off = 0, -1.0
+    for i in range(0, n, _BLOCK):
+        r = np.abs(t[i:i + _BLOCK] - t0 - mid - ts * (np.arange(i, min(i + _BLOCK, n))
+                                                     - (n - 1) / 2))
+        j = int(np.argmax(r))
+        if r[j] > off:
+            worst, off = i + j, float(r[j])
     res = time_resolution(t) if resolution is None else float(resolution)
-    slack = 8 * np.finfo(float).eps * float(np.max(np.abs(t)))
+    slack = 8 * np.finfo(float).eps * max(abs(t0), abs(float(t[-1])))
     tol = rtol * ts
     what = f"{rtol:g} of a step"
     if 0 < res < ts / 2 and res > tol:
@@ -225,7 +238,8 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
         raise ValueError(
             f"the time column is not uniformly sampled: sample {worst} ({float(t[worst]):.9g} "
             f"s) is {off:.3g} s off the least-squares grid t0 + k*ts with ts = {ts:.6g} s, "
-            f"more than {what}{coarse}; resample the signal, or give the sampling period "
+            f"more than {what}{coarse}; the largest step is {big_step:.6g} s, up to sample "
+            f"{big_at}; resample the signal, or give the sampling period "
             f"instead (ts=..., --ts on the command line)")
     if not math.isfinite(ts) or ts <= 0:  # pragma: no cover - excluded by the checks above
         raise ValueError("the time column must increase")

@@ -28,6 +28,7 @@ __all__ = ["OUTPUT_FORMATS", "OutputExistsError", "output_format", "write_atomic
 #: The extensions :func:`write_table` understands and the format each one writes.
 OUTPUT_FORMATS = {".csv": "csv", ".npy": "npy", ".parquet": "parquet"}
 _ROWS = 1 << 16  # rows per chunk of the numpy CSV writer
+_ARROW_ROWS = 1 << 19  # rows per block of the pyarrow CSV writer
 
 
 class OutputExistsError(FileExistsError, ValueError):
@@ -161,9 +162,26 @@ def _write_csv_binary(fh, header, cols, engine) -> None:
         import pyarrow as pa
         import pyarrow.csv as pc
 
+        from collections import deque
+        from concurrent.futures import ThreadPoolExecutor
+
         tab = pa.table({f"c{i}": c for i, c in enumerate(cols)})
-        fh.flush()
-        pc.write_csv(tab, fh, pc.WriteOptions(include_header=False, quoting_style="none"))
+        opts = pc.WriteOptions(include_header=False, quoting_style="none")
+
+        def text(a):  # pyarrow formats without the GIL: blocks in parallel, written in order
+            out = pa.BufferOutputStream()
+            pc.write_csv(tab.slice(a, _ARROW_ROWS), out, opts)
+            return out.getvalue()
+
+        workers = max(1, min(4, os.cpu_count() or 1))
+        with ThreadPoolExecutor(workers) as ex:
+            pending = deque()
+            for a in range(0, tab.num_rows, _ARROW_ROWS):
+                pending.append(ex.submit(text, a))
+                if len(pending) > workers:
+                    fh.write(pending.popleft().result())
+            while pending:
+                fh.write(pending.popleft().result())
         return
     n = cols[0].size
     for a in range(0, n, _ROWS):
