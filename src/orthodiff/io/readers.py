@@ -4,10 +4,11 @@ The CSV rules (the same for every engine):
 
 * The file is UTF-8 (a byte-order mark, as Excel's "CSV UTF-8" writes it, is skipped); lines
   end with ``\\n`` or ``\\r\\n``.
-* Blank lines and lines starting with ``#`` before the first data line are a preamble; a
-  ``#`` line anywhere else is a comment; blank lines at the end are ignored.
+* Lines starting with ``#`` are comments; blank lines at the end of the file, and before a
+  header, are ignored (in a headerless file, blank lines before the first number are
+  missing samples, like blank lines inside the data).
 * The separator is ``,``, ``;`` or a tab, sniffed from the first two lines; with ``;`` or a
-  tab, a decimal comma (``1,5``) is recognised.
+  tab (or a single named column), a decimal comma (``1,5``) is read as a decimal point.
 * The first line is a header unless all its fields are numbers; quoted names are unquoted,
   a first name left empty is pandas' unnamed index (``DataFrame.to_csv()``).  A headerless
   file right after a ``#`` line with as many names (``numpy.savetxt(..., header=...)``)
@@ -267,7 +268,11 @@ def _is_number(f: str, decimal: str) -> bool:
 def _split_header(text: str, delimiter: str) -> list[str]:
     import csv
 
-    return [c.strip() for c in next(csv.reader([text], delimiter=delimiter, quotechar='"'))]
+    try:
+        return [c.strip() for c in next(csv.reader([text], delimiter=delimiter,
+                                                   quotechar='"'))]
+    except csv.Error:  # e.g. a carriage return inside: the plain rule
+        return [_field(c) for c in text.split(delimiter)]
 
 
 def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
@@ -276,6 +281,7 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
     if not whole:
         pieces.pop()  # a partial line
     pos, comment, found = start, None, []  # found: (lineno, offset, text)
+    blank = None  # the first of the blank lines right before the first data line
     for i, raw in enumerate(pieces):
         text = _decode(raw, path, i + 1)
         if text.endswith("\r"):
@@ -283,10 +289,12 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
         s = text.strip()
         if s and not s.startswith("#"):
             found.append((i + 1, pos, text, len(raw) + 1))
-            if len(found) == 2:
+            if len(found) == 50:
                 break
         elif not found and s.startswith("#"):
-            comment = s[1:]
+            comment, blank = s[1:], None
+        elif not found and blank is None:
+            blank = (i + 1, pos)
         pos += len(raw) + 1
     if not found:
         if not head.strip(_ASCII_WS):
@@ -307,7 +315,9 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
         delimiter = max(counts, key=counts.get)
     fields = [_field(f) for f in first.split(delimiter)]
     header = any(f and not _is_number(f, "," if delimiter != "," else ".") for f in fields)
-    data_lines = ([second] if second is not None else []) if header else [first]
+    data_lines = [x[2] for x in found[1 if header else 0:]]
+    if header and not any(counts.values()) and any("," in x for x in data_lines):
+        delimiter = ";"  # one named column of decimal commas: "y", "1,5", ...
     decimal = "," if delimiter != "," and any("," in x for x in data_lines) else "."
     if header:
         names = tuple(_split_header(first, delimiter))
@@ -320,6 +330,8 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
                     and not any(_is_number(g, decimal) for g in guess)):
                 names = tuple(guess)
         lineno, offset = found[0][0], found[0][1]
+        if blank is not None:  # headerless: blank lines before the data are missing samples
+            lineno, offset = blank
     return _Dialect(delimiter, decimal, names, offset, lineno)
 
 
@@ -447,6 +459,7 @@ def _read_exact(path: str, d: _Dialect, missing: str) -> np.ndarray:
     while last >= 0 and not lines[last].strip():
         last -= 1
     ncol, delim, names = len(d.names), d.delimiter, d.names
+    comma = delim != ","  # a decimal comma is welcome wherever it cannot be the separator
     rows = []
     nan = math.nan
     for i in range(last + 1):
@@ -458,9 +471,10 @@ def _read_exact(path: str, d: _Dialect, missing: str) -> np.ndarray:
             continue
         lineno = d.first_line + i
         fields = line.split(delim) if s else [""] * ncol
+        cr = " (it holds a carriage return \\r that ends no line)" if "\r" in line else ""
         if len(fields) != ncol:
             raise ValueError(f"{path!r} line {lineno} has {len(fields)} fields, expected "
-                             f"{ncol} (columns: {list(names)}, separator {delim!r})")
+                             f"{ncol} (columns: {list(names)}, separator {delim!r}){cr}")
         vals = []
         for j, f in enumerate(fields):
             f = _field(f)
@@ -469,10 +483,10 @@ def _read_exact(path: str, d: _Dialect, missing: str) -> np.ndarray:
                     raise MissingValueError(path, lineno, names[j])
                 vals.append(nan)
                 continue
-            g = f.replace(",", ".") if d.decimal == "," else f
+            g = f.replace(",", ".") if comma else f
             if _NUM.fullmatch(g) is None:
                 raise ValueError(f"{path!r} line {lineno}, column {names[j]!r}: {f[:40]!r} "
-                                 "is not a number")
+                                 f"is not a number{cr}")
             vals.append(float(g))
         rows.append(vals)
     if not rows:
