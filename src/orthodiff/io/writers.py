@@ -159,11 +159,11 @@ def _write_csv_binary(fh, header, cols, engine) -> None:
 
         engine = "pyarrow" if have_pyarrow() else "numpy"
     if engine == "pyarrow":
-        import pyarrow as pa
-        import pyarrow.csv as pc
-
         from collections import deque
         from concurrent.futures import ThreadPoolExecutor
+
+        import pyarrow as pa
+        import pyarrow.csv as pc
 
         tab = pa.table({f"c{i}": c for i, c in enumerate(cols)})
         opts = pc.WriteOptions(include_header=False, quoting_style="none")
