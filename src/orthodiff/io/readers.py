@@ -202,26 +202,25 @@ def _read_parquet(path: str, missing: str) -> Table:
         raise ImportError(f"reading the Parquet file {path!r} needs pyarrow: "
                           f"{_PARQUET_HINT}") from exc
     try:
-        tab = pq.read_table(path)
+        with pq.ParquetFile(path) as pf:  # (pq.read_table would import pandas)
+            tab = pf.read()
     except (pa.ArrowException, OSError) as exc:
         raise ValueError(f"cannot read {path!r} as Parquet: {exc}") from None
-    cols, first = [], None
-    for name, col in zip(tab.column_names, tab.columns):
+    if not tab.num_columns or tab.num_rows == 0:
+        raise ValueError(f"{path!r} holds no rows")
+    data, first = np.empty((tab.num_rows, tab.num_columns), order="F"), None
+    for i, (name, col) in enumerate(zip(tab.column_names, tab.columns)):
         try:
             col = col.cast(pa.float64())
         except (pa.ArrowException, TypeError):
             raise ValueError(f"column {name!r} of {path!r} holds {col.type}, not real "
                              "numbers") from None
-        if col.null_count and missing == "raise":
-            row = int(np.argmax(col.is_null().to_numpy(zero_copy_only=False)))
-            if first is None or row < first[0]:
-                first = (row, name)
-        cols.append(col.to_numpy(zero_copy_only=False))
+        row = _arrow_into(col, data[:, i])
+        if row is not None and missing == "raise" and (first is None or row < first[0]):
+            first = (row, name)
     if first is not None:
         raise MissingValueError(path, first[0] + 1, first[1], where="row")
-    if not cols or tab.num_rows == 0:
-        raise ValueError(f"{path!r} holds no rows")
-    return Table(tuple(tab.column_names), _stack(cols), path)
+    return Table(tuple(tab.column_names), data, path)
 
 
 # ----------------------------------------------------------------------------------- CSV
@@ -414,16 +413,32 @@ def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
     data = np.empty((expected, len(cols)), order="F")
     first = None
     for i, col in enumerate(tab.columns):
-        if col.null_count and missing == "raise":
-            row = int(np.argmax(col.is_null().to_numpy(zero_copy_only=False)))
-            if first is None or row < first[0]:
-                first = (row, d.names[i])
-        data[:, i] = col.to_numpy(zero_copy_only=False)
+        row = _arrow_into(col, data[:, i])
+        if row is not None and missing == "raise" and (first is None or row < first[0]):
+            first = (row, d.names[i])
     del tab
     if first is not None:
         # the rows are the file's lines one to one (the count matched, no comment inside)
         raise MissingValueError(path, d.first_line + first[0], first[1])
     return data
+
+
+def _arrow_into(col, out: np.ndarray):
+    """Copy the float64 ChunkedArray ``col`` into ``out`` (nulls as NaN) straight from its
+    buffers (``to_numpy`` would import pandas); the index of its first null, or None."""
+    at, first = 0, None
+    for ch in col.chunks:
+        n = len(ch)
+        valid, values = ch.buffers()[:2]
+        out[at:at + n] = np.frombuffer(values, dtype=np.float64, count=n, offset=8 * ch.offset)
+        if ch.null_count:
+            bits = np.unpackbits(np.frombuffer(valid, dtype=np.uint8), bitorder="little")
+            null = np.flatnonzero(bits[ch.offset:ch.offset + n] == 0)
+            out[at + null] = np.nan
+            if first is None:
+                first = at + int(null[0])
+        at += n
+    return first
 
 
 def _fast_numpy(path: str, d: _Dialect, expected: int):

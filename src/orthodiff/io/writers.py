@@ -145,6 +145,16 @@ def _columns(header, columns) -> list[np.ndarray]:
     return cols
 
 
+def _arrow_table(names, cols):
+    """A pyarrow Table viewing the float64 columns (``pa.array`` would import pandas)."""
+    import pyarrow as pa
+
+    cols = [np.ascontiguousarray(c, dtype=np.float64) for c in cols]
+    arrays = [pa.Array.from_buffers(pa.float64(), c.size, [None, pa.py_buffer(c)])
+              for c in cols]
+    return pa.Table.from_arrays(arrays, names=list(names))
+
+
 def _write_csv_binary(fh, header, cols, engine) -> None:
     """The CSV to the binary file ``fh``: a header line, then one line per row, ``\\n``."""
     import csv
@@ -165,7 +175,7 @@ def _write_csv_binary(fh, header, cols, engine) -> None:
         import pyarrow as pa
         import pyarrow.csv as pc
 
-        tab = pa.table({f"c{i}": c for i, c in enumerate(cols)})
+        tab = _arrow_table([f"c{i}" for i in range(len(cols))], cols)
         opts = pc.WriteOptions(include_header=False, quoting_style="none")
 
         def text(a):  # pyarrow formats without the GIL: blocks in parallel, written in order
@@ -296,7 +306,8 @@ def write_table(path, header, columns, *, overwrite: bool = False,
     except ImportError as exc:
         raise ImportError(f"writing Parquet ({os.fspath(path)!r}) needs pyarrow: pip install "
                           "pyarrow (or orthodiff[parquet])") from exc
-    tab = pa.table({str(h): c for h, c in zip(header, cols)})
-    if len(tab.column_names) != len(cols):
-        raise ValueError(f"the column names must differ for Parquet: {list(header)}")
+    names = [str(h) for h in header]
+    if len(set(names)) != len(names):
+        raise ValueError(f"the column names must differ for Parquet: {names}")
+    tab = _arrow_table(names, cols)
     write_atomic(path, lambda fh: pq.write_table(tab, fh), overwrite=overwrite, binary=True)
