@@ -2,9 +2,10 @@
 
 Every measurement runs in a fresh interpreter with numpy and pyarrow already imported: the
 wall and CPU time (all threads) of the operation alone, and the peak resident memory of that
-process (``VmHWM``) with the part the operation added on top of the imports and the data.  The input is a two-column record ``t, y`` (what ``orthodiff
-differentiate`` reads); the output three columns ``time, signal, estimate`` (what it writes).
-The last row is ``orthodiff differentiate big.csv -o out.csv`` end to end.
+process (``VmHWM``) with the part the operation added on top of the imports and the data.
+The input is a two-column record ``t, y`` (what ``orthodiff differentiate`` reads); the
+output three columns ``time, signal, estimate`` (what it writes).  The last row is
+``orthodiff differentiate in.csv -o out.csv`` end to end (imports included).
 
     python benchmarks/bench_io.py                 # 1e6 rows
     python benchmarks/bench_io.py --rows 1e7      # the target: < 5 s, < 1 GB end to end

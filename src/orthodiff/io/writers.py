@@ -301,7 +301,6 @@ def write_table(path, header, columns, *, overwrite: bool = False,
                      overwrite=overwrite, binary=True)
         return
     try:
-        import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError as exc:
         raise ImportError(f"writing Parquet ({os.fspath(path)!r}) needs pyarrow: pip install "
