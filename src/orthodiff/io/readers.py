@@ -163,7 +163,8 @@ def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
 
 def _read_npy(path: str) -> Table:
     try:
-        arr = np.load(path, allow_pickle=False)
+        # mapped, then copied once into the table's column-major array
+        arr = np.load(path, allow_pickle=False, mmap_mode="r")
     except Exception as exc:  # a corrupt or object array: numpy's own words
         raise ValueError(f"cannot read {path!r} as NPY: {exc}") from None
     if arr.dtype.names:
@@ -179,8 +180,9 @@ def _read_npy(path: str) -> Table:
         raise ValueError(f"{path!r} holds a {arr.ndim}-d array; expected 1-d or 2-d")
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"{path!r} holds {arr.dtype} values, not real numbers")
-    return Table(tuple(str(i) for i in range(arr.shape[1])),
-                 np.asfortranarray(arr, dtype=np.float64), path)
+    data = np.asfortranarray(arr, dtype=np.float64)  # one pass over the mapped file
+    del arr
+    return Table(tuple(str(i) for i in range(data.shape[1])), data, path)
 
 
 def _stack(cols) -> np.ndarray:
@@ -382,7 +384,7 @@ def _read_csv(path: str, head: bytes, engine: str, missing: str) -> Table:
         else:
             data = _fast_numpy(path, d, expected)
     if data is None:
-        data = _read_exact(path, d, missing)
+        data = _read_exact(path, d, missing, expected)
     return Table(d.names, data, path)
 
 
@@ -393,12 +395,15 @@ def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
     except ImportError as exc:
         raise ImportError(f"engine='pyarrow' needs pyarrow: {_PARQUET_HINT}") from exc
     cols = [f"c{i}" for i in range(len(d.names))]
+    # streamed in blocks into the table's own array: no second copy of the data in memory
+    data = np.empty((expected, len(cols)), order="F")
+    first, at = None, 0
     try:
         with pa.OSFile(path, "r") as fh:
             fh.seek(d.offset)
-            tab = pc.read_csv(
+            reader = pc.open_csv(
                 fh,
-                read_options=pc.ReadOptions(column_names=cols),
+                read_options=pc.ReadOptions(column_names=cols, block_size=1 << 22),
                 parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char='"',
                                               ignore_empty_lines=True),
                 convert_options=pc.ConvertOptions(
@@ -406,18 +411,20 @@ def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
                     strings_can_be_null=False, quoted_strings_can_be_null=True,
                     decimal_point=d.decimal),
             )
+            for batch in reader:
+                n = batch.num_rows
+                if at + n > expected:
+                    return None
+                for i in range(len(cols)):
+                    row = _arrow_into(batch.column(i), data[at:at + n, i])
+                    if row is not None and (first is None or at + row < first[0]):
+                        first = (at + row, d.names[i])
+                at += n
     except (pa.ArrowException, OSError, ValueError):
         return None
-    if tab.num_rows != expected:  # a skipped blank line or a merged quoted line
+    if at != expected:  # a skipped blank line or a merged quoted line
         return None
-    data = np.empty((expected, len(cols)), order="F")
-    first = None
-    for i, col in enumerate(tab.columns):
-        row = _arrow_into(col, data[:, i])
-        if row is not None and missing == "raise" and (first is None or row < first[0]):
-            first = (row, d.names[i])
-    del tab
-    if first is not None:
+    if first is not None and missing == "raise":
         # the rows are the file's lines one to one (the count matched, no comment inside)
         raise MissingValueError(path, d.first_line + first[0], first[1])
     return data
@@ -427,7 +434,7 @@ def _arrow_into(col, out: np.ndarray):
     """Copy the float64 ChunkedArray ``col`` into ``out`` (nulls as NaN) straight from its
     buffers (``to_numpy`` would import pandas); the index of its first null, or None."""
     at, first = 0, None
-    for ch in col.chunks:
+    for ch in getattr(col, "chunks", [col]):
         n = len(ch)
         valid, values = ch.buffers()[:2]
         out[at:at + n] = np.frombuffer(values, dtype=np.float64, count=n, offset=8 * ch.offset)
@@ -457,53 +464,59 @@ def _fast_numpy(path: str, d: _Dialect, expected: int):
     return np.asfortranarray(arr)
 
 
-def _read_exact(path: str, d: _Dialect, missing: str) -> np.ndarray:
-    with open(path, "rb") as fh:
-        fh.seek(d.offset)
-        raw = fh.read()
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = d.first_line + raw.count(b"\n", 0, exc.start)
-        raise ValueError(f"{path!r} line {line} is not UTF-8 text (byte "
-                         f"0x{raw[exc.start]:02x}); save the file as UTF-8") from None
-    del raw
-    lines = text.split("\n")
-    del text
-    last = len(lines) - 1
-    while last >= 0 and not lines[last].strip():
-        last -= 1
+def _read_exact(path: str, d: _Dialect, missing: str, expected: int) -> np.ndarray:
+    """The reference reader of the rules above, line by line into one array (at most
+    ``expected`` rows: the lines up to the last non-blank byte)."""
     ncol, delim, names = len(d.names), d.delimiter, d.names
     comma = delim != ","  # a decimal comma is welcome wherever it cannot be the separator
-    rows = []
+    data = np.empty((expected, ncol), order="F")
     nan = math.nan
-    for i in range(last + 1):
-        line = lines[i]
-        if line.endswith("\r"):
-            line = line[:-1]
-        s = line.strip()
-        if s.startswith("#"):
-            continue
-        lineno = d.first_line + i
-        fields = line.split(delim) if s else [""] * ncol
-        cr = " (it holds a carriage return \\r that ends no line)" if "\r" in line else ""
-        if len(fields) != ncol:
-            raise ValueError(f"{path!r} line {lineno} has {len(fields)} fields, expected "
-                             f"{ncol} (columns: {list(names)}, separator {delim!r}){cr}")
-        vals = []
-        for j, f in enumerate(fields):
-            f = _field(f)
-            if not f:
-                if missing == "raise":
-                    raise MissingValueError(path, lineno, names[j])
-                vals.append(nan)
+    r, blanks = 0, []  # blank lines wait until a later line shows they are not trailing
+    with open(path, "rb") as fh:
+        fh.seek(d.offset)
+        for i, raw in enumerate(fh):
+            if i >= expected:
+                break
+            lineno = d.first_line + i
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise ValueError(f"{path!r} line {lineno} is not UTF-8 text (byte "
+                                 f"0x{raw[exc.start]:02x}); save the file as UTF-8") from None
+            if line.endswith("\n"):
+                line = line[:-1]
+            if line.endswith("\r"):
+                line = line[:-1]
+            s = line.strip()
+            if not s:
+                blanks.append(lineno)
                 continue
-            g = f.replace(",", ".") if comma else f
-            if _NUM.fullmatch(g) is None:
-                raise ValueError(f"{path!r} line {lineno}, column {names[j]!r}: {f[:40]!r} "
-                                 f"is not a number{cr}")
-            vals.append(float(g))
-        rows.append(vals)
-    if not rows:
+            if s.startswith("#"):
+                continue
+            for b in blanks:  # not trailing: each is a row of missing values
+                if missing == "raise":
+                    raise MissingValueError(path, b, names[0])
+                data[r] = nan
+                r += 1
+            blanks = []
+            fields = line.split(delim)
+            cr = " (it holds a carriage return \\r that ends no line)" if "\r" in line else ""
+            if len(fields) != ncol:
+                raise ValueError(f"{path!r} line {lineno} has {len(fields)} fields, expected "
+                                 f"{ncol} (columns: {list(names)}, separator {delim!r}){cr}")
+            for j, f in enumerate(fields):
+                f = _field(f)
+                if not f:
+                    if missing == "raise":
+                        raise MissingValueError(path, lineno, names[j])
+                    data[r, j] = nan
+                    continue
+                g = f.replace(",", ".") if comma else f
+                if _NUM.fullmatch(g) is None:
+                    raise ValueError(f"{path!r} line {lineno}, column {names[j]!r}: "
+                                     f"{f[:40]!r} is not a number{cr}")
+                data[r, j] = float(g)
+            r += 1
+    if r == 0:
         raise ValueError(f"{path!r} has a header but no data lines")
-    return np.asfortranarray(np.array(rows, dtype=np.float64).reshape(len(rows), ncol))
+    return data[:r] if r < expected else data

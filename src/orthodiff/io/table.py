@@ -32,9 +32,18 @@ _BLOCK = 1 << 16
 class MissingValueError(ValueError):
     """A blank field (a missing value) where a number was expected.
 
-    Attributes ``path``, ``line`` (1-based line of the file, header and comments counted;
-    for Parquet the 1-based row), ``column`` (the column's name) and ``where`` (``"line"`` or
-    ``"row"``) let a caller word its own advice.
+    The attributes (the parameters) let a caller word its own advice.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    line : int
+        The 1-based line of the file (header and comments counted); for Parquet the row.
+    column : str
+        The column's name.
+    where : {"line", "row"}
+        What ``line`` counts.
 
     Examples
     --------

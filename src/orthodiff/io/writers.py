@@ -48,6 +48,15 @@ def output_format(path) -> str:
     """The format :func:`write_table` writes to ``path``: ``"csv"``, ``"npy"`` or
     ``"parquet"``, from its extension (any case).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file.
+
+    Returns
+    -------
+    str
+
     Raises
     ------
     ValueError
