@@ -203,36 +203,39 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
         raise ValueError(f"the time column is not finite at sample {int(bad[0])} "
                          f"({float(t[bad[0]])}); every time stamp must be a number")
     n, t0 = t.size, float(t[0])
-    # in blocks (no temporary of the column's size): increase, then the least-squares fit
-    # t_k - t0 = a + ts (k - (n-1)/2) and the largest residual
-    skt = st = 0.0
+    # in blocks (no temporary of the column's size): increase, the largest step, and the
+    # sums of the least-squares fit t_k - t0 = a + ts k
+    base = np.arange(min(n, _BLOCK), dtype=float)
+    s1 = sk = 0.0
     big_step, big_at = 0.0, 1
     for i in range(0, n, _BLOCK):
-        b = t[i:i + _BLOCK + 1]
-        steps = np.diff(b)
+        steps = np.diff(t[i:i + _BLOCK + 1])
         if steps.size:
+            if steps.min() <= 0:
+                k = i + int(np.flatnonzero(steps <= 0)[0])
+                raise ValueError(f"the time column must increase: sample {k + 1} "
+                                 f"({float(t[k + 1]):.9g} s) does not come after sample {k} "
+                                 f"({float(t[k]):.9g} s)")
             j = int(np.argmax(steps))
             if steps[j] > big_step:
                 big_step, big_at = float(steps[j]), i + j + 1
-        down = np.flatnonzero(steps <= 0)
-        if down.size:
-            k = i + int(down[0])
-            raise ValueError(f"the time column must increase: sample {k + 1} "
-                             f"({float(t[k + 1]):.9g} s) does not come after sample {k} "
-                             f"({float(t[k]):.9g} s)")
-        b = b[:_BLOCK] - t0
-        kc = np.arange(i, i + b.size, dtype=float) - (n - 1) / 2
-        skt += float(np.dot(kc, b))
-        st += float(b.sum())
-    ts = skt / (n * (n * n - 1) / 12)  # sum of (k - (n-1)/2)**2
-    mid = st / n
+        b = t[i:i + _BLOCK] - t0
+        sb = float(b.sum())
+        s1 += sb
+        b *= base[:b.size]  # (not np.dot: BLAS per block costs more than the sum)
+        sk += float(b.sum()) + i * sb  # sum of k (t_k - t0)
+    kbar = (n - 1) / 2
+    ts = (sk - kbar * s1) / (n * (n * n - 1) / 12)  # sum of (k - kbar)**2
+    c = t0 + s1 / n - ts * kbar  # the grid: c + ts k
+    g = ts * base
     worst, off = 0, -1.0
     for i in range(0, n, _BLOCK):
-        r = np.abs(t[i:i + _BLOCK] - t0 - mid - ts * (np.arange(i, min(i + _BLOCK, n))
-                                                     - (n - 1) / 2))
-        j = int(np.argmax(r))
-        if r[j] > off:
-            worst, off = i + j, float(r[j])
+        r = t[i:i + _BLOCK] - (c + ts * i)
+        r -= g[:r.size]
+        hi, lo = float(r.max()), float(r.min())
+        if max(hi, -lo) > off:
+            j = int(np.argmax(r)) if hi >= -lo else int(np.argmin(r))
+            worst, off = i + j, max(hi, -lo)
     res = time_resolution(t) if resolution is None else float(resolution)
     slack = 8 * np.finfo(float).eps * max(abs(t0), abs(float(t[-1])))
     tol = rtol * ts

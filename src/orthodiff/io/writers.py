@@ -249,12 +249,14 @@ def write_csv(path, header, columns, *, overwrite: bool = False, engine: str = "
     cols = _columns(header, columns)
     header = [str(h) for h in header]
     if hasattr(path, "write"):
-        if isinstance(path, _stdio.TextIOBase):
+        mode = getattr(path, "mode", "")
+        if isinstance(path, (_stdio.RawIOBase, _stdio.BufferedIOBase)) or (
+                isinstance(mode, str) and "b" in mode):
+            _write_csv_binary(path, header, cols, engine)
+        else:  # a text stream: the same text, decoded
             buf = _stdio.BytesIO()
             _write_csv_binary(buf, header, cols, engine)
             path.write(buf.getvalue().decode("utf-8"))
-        else:
-            _write_csv_binary(path, header, cols, engine)
         return
     write_atomic(path, lambda fh: _write_csv_binary(fh, header, cols, engine),
                  overwrite=overwrite, binary=True)
