@@ -70,8 +70,7 @@ def test_each_dialect_reads_the_same_with_each_engine(tmp_path, name, engine):
     tab = read_table(put(tmp_path, "f.csv", text), engine=engine)
     assert tab.names == names
     np.testing.assert_array_equal(tab.data, np.array(rows, dtype=float))
-    assert tab.data.dtype == np.float64 and all(
-        tab.column(n).flags.c_contiguous for n in names if n)
+    assert tab.data.dtype == np.float64
 
 
 def test_excel_bom_file_finds_the_time_column(tmp_path):

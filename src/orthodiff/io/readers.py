@@ -97,7 +97,7 @@ def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
     Returns
     -------
     Table
-        Float64 columns (contiguous each).  An NPY array is one column per column of a
+        Float64 columns.  An NPY array is one column per column of a
         2-d array (a 1-d array is one column) named ``"0"``, ``"1"``, ... (a structured array
         keeps its field names).
 
@@ -163,8 +163,7 @@ def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
 
 def _read_npy(path: str) -> Table:
     try:
-        # mapped, then copied once into the table's column-major array
-        arr = np.load(path, allow_pickle=False, mmap_mode="r")
+        arr = np.load(path, allow_pickle=False)
     except Exception as exc:  # a corrupt or object array: numpy's own words
         raise ValueError(f"cannot read {path!r} as NPY: {exc}") from None
     if arr.dtype.names:
@@ -180,8 +179,7 @@ def _read_npy(path: str) -> Table:
         raise ValueError(f"{path!r} holds a {arr.ndim}-d array; expected 1-d or 2-d")
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"{path!r} holds {arr.dtype} values, not real numbers")
-    data = np.asfortranarray(arr, dtype=np.float64)  # one pass over the mapped file
-    del arr
+    data = arr.astype(np.float64, copy=False)  # float64 files are not copied
     return Table(tuple(str(i) for i in range(data.shape[1])), data, path)
 
 
@@ -403,7 +401,8 @@ def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
             fh.seek(d.offset)
             reader = pc.open_csv(
                 fh,
-                read_options=pc.ReadOptions(column_names=cols, block_size=1 << 22),
+                # 1 MiB blocks: the reader's read-ahead stays ~40 MB (4 MiB: ~150 MB)
+                read_options=pc.ReadOptions(column_names=cols, block_size=1 << 20),
                 parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char='"',
                                               ignore_empty_lines=True),
                 convert_options=pc.ConvertOptions(
@@ -461,7 +460,7 @@ def _fast_numpy(path: str, d: _Dialect, expected: int):
             return None
     if arr.shape != (expected, len(d.names)):
         return None
-    return np.asfortranarray(arr)
+    return arr  # row-major as loadtxt made it: a column-major copy would double the memory
 
 
 def _read_exact(path: str, d: _Dialect, missing: str, expected: int) -> np.ndarray:
