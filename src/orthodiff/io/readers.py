@@ -203,24 +203,30 @@ def _read_parquet(path: str, missing: str) -> Table:
                           f"{_PARQUET_HINT}") from exc
     try:
         with pq.ParquetFile(path) as pf:  # (pq.read_table would import pandas)
-            tab = pf.read()
+            names = tuple(pf.schema_arrow.names)
+            n = pf.metadata.num_rows
+            if not names or n == 0:
+                raise ValueError(f"{path!r} holds no rows")
+            data, first, at = np.empty((n, len(names)), order="F"), None, 0
+            # row group by row group into the table's array: no second copy in memory
+            for batch in pf.iter_batches(batch_size=1 << 20):
+                m = batch.num_rows
+                for i, name in enumerate(names):
+                    col = batch.column(i)
+                    try:
+                        col = col.cast(pa.float64())
+                    except (pa.ArrowException, TypeError):
+                        raise ValueError(f"column {name!r} of {path!r} holds {col.type}, not "
+                                         "real numbers") from None
+                    row = _arrow_into(col, data[at:at + m, i])
+                    if row is not None and (first is None or at + row < first[0]):
+                        first = (at + row, name)
+                at += m
     except (pa.ArrowException, OSError) as exc:
         raise ValueError(f"cannot read {path!r} as Parquet: {exc}") from None
-    if not tab.num_columns or tab.num_rows == 0:
-        raise ValueError(f"{path!r} holds no rows")
-    data, first = np.empty((tab.num_rows, tab.num_columns), order="F"), None
-    for i, (name, col) in enumerate(zip(tab.column_names, tab.columns)):
-        try:
-            col = col.cast(pa.float64())
-        except (pa.ArrowException, TypeError):
-            raise ValueError(f"column {name!r} of {path!r} holds {col.type}, not real "
-                             "numbers") from None
-        row = _arrow_into(col, data[:, i])
-        if row is not None and missing == "raise" and (first is None or row < first[0]):
-            first = (row, name)
-    if first is not None:
+    if first is not None and missing == "raise":
         raise MissingValueError(path, first[0] + 1, first[1], where="row")
-    return Table(tuple(tab.column_names), data, path)
+    return Table(names, data, path)
 
 
 # ----------------------------------------------------------------------------------- CSV
