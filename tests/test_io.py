@@ -374,14 +374,21 @@ def _reference_rows(raw: bytes, ncol: int):
     lines = [ln[:-1] if ln.endswith("\r") else ln for ln in text.split("\n")]
     while lines and not lines[-1].strip():
         lines.pop()
-    body = [ln for ln in lines if not ln.strip().startswith("#")]
-    while body and not body[0].strip():
-        body.pop(0)
+    content = [i for i, ln in enumerate(lines) if ln.strip() and not ln.strip().startswith("#")]
+    if not content:
+        return []
+    c0 = content[0]
+    comments = [i for i in range(c0) if lines[i].strip().startswith("#")]
+    keep = comments[-1] + 1 if comments else 0  # blank lines after the last comment
+    bodies = {  # headerless: those blank lines are missing samples; with a header: not
+        0: [ln for ln in lines[keep:] if not ln.strip().startswith("#")],
+        1: [ln for ln in lines[c0 + 1:] if not ln.strip().startswith("#")],
+    }
     out = []
     for sep, dec in ((",", "."), (";", "."), ("\t", "."), (";", ","), ("\t", ",")):
-        for start in (0, 1):  # headerless or with a header
+        for body in bodies.values():  # headerless or with a header
             rows, ok = [], True
-            for ln in body[start:]:
+            for ln in body:
                 fields = ln.split(sep) if ln.strip() else [""] * ncol
                 if len(fields) != ncol:
                     ok = False
@@ -467,7 +474,7 @@ def test_fuzz_mutated_files_never_shift_or_drop_a_sample(tmp_path, f, data):
     kind = data.draw(st.sampled_from(["none", "blank", "delete", "duplicate", "junk",
                                       "separators", "one_separator"]))
     cells = [list(r) for r in f["cells"]]
-    sep = f["sep"]
+    sep, junk = f["sep"], ""
     expect = f["data"].copy()
     if kind == "blank":
         cells[i][j] = ""
@@ -498,6 +505,14 @@ def test_fuzz_mutated_files_never_shift_or_drop_a_sample(tmp_path, f, data):
         except ValueError:
             assert kind not in ("none", "blank", "separators") or (
                 kind == "blank" and n == 1 and k == 1), (engine, kind, text)
+            continue
+        if (kind in ("delete", "duplicate", "one_separator") and not (f["header"] or n > 1)
+                or kind == "junk" and (set(junk) & set(",;\t#\"") or (
+                    not f["header"] and i == 0))):  # (junk may make the first line a header)
+            # a single headerless line is a table of its own; junk with a separator, a
+            # comment mark or a quote may make another valid table: then it must be exactly
+            # the one the rules read
+            _check_reader(path, raw)
             continue
         if kind in ("none", "separators", "blank"):
             if kind == "blank" and k == 1 and i == n - 1:  # a trailing blank line is no row

@@ -409,7 +409,8 @@ def _fast_arrow(path: str, d: _Dialect, expected: int, missing: str):
                 fh,
                 # 1 MiB blocks: the reader's read-ahead stays ~40 MB (4 MiB: ~150 MB)
                 read_options=pc.ReadOptions(column_names=cols, block_size=1 << 20),
-                parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char='"',
+                # no quoting: a quoted or half-quoted number is left to the exact reader
+                parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char=False,
                                               ignore_empty_lines=True),
                 convert_options=pc.ConvertOptions(
                     column_types={c: pa.float64() for c in cols}, null_values=[""],
@@ -460,7 +461,7 @@ def _fast_numpy(path: str, d: _Dialect, expected: int):
         if d.decimal == ",":
             src = _stdio.BytesIO(fh.read().replace(b",", b"."))
         try:
-            arr = np.loadtxt(src, delimiter=d.delimiter, comments=None, quotechar='"',
+            arr = np.loadtxt(src, delimiter=d.delimiter, comments=None, quotechar=None,
                              ndmin=2, dtype=np.float64, encoding="utf-8")
         except (ValueError, UnicodeDecodeError):  # a blank or malformed field
             return None
