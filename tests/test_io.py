@@ -130,8 +130,9 @@ def test_blank_line_of_a_one_column_file_is_a_missing_sample(tmp_path, engine):
 def test_blank_line_inside_a_multi_column_file_is_a_row_of_missing_values(tmp_path, engine):
     path = put(tmp_path, "m.csv", "t,y\n0,1\n   \n0.002,3\n")
     assert read_table(path, engine=engine, missing="nan").data.shape == (3, 2)
-    with pytest.raises(MissingValueError, match="line 3"):
+    with pytest.raises(MissingValueError, match="line 3 is blank") as exc:
         read_table(path, engine=engine)
+    assert exc.value.column is None
 
 
 # ------------------------------------------------------------------------------ bad input

@@ -222,8 +222,7 @@ def read_input(path: str, nan_policy: str | None = None):
     except MissingValueError as exc:
         hint = ("fill it in, or pass --nan-policy propagate to read blank fields as NaN"
                 if nan_policy is not None else "fill it in (this command needs every value)")
-        raise ValueError(f"{exc.path!r} {exc.where} {exc.line}: the field of column "
-                         f"{exc.column!r} is blank (a missing value); {hint}") from None
+        raise ValueError(f"{exc.what}; {hint}") from None
 
 
 def check_not_input(path: str, inputs) -> None:

@@ -501,7 +501,7 @@ def _read_exact(path: str, d: _Dialect, missing: str, expected: int) -> np.ndarr
                 continue
             for b in blanks:  # not trailing: each is a row of missing values
                 if missing == "raise":
-                    raise MissingValueError(path, b, names[0])
+                    raise MissingValueError(path, b, None if ncol > 1 else names[0])
                 data[r] = nan
                 r += 1
             blanks = []

@@ -40,8 +40,8 @@ class MissingValueError(ValueError):
         The file.
     line : int
         The 1-based line of the file (header and comments counted); for Parquet the row.
-    column : str
-        The column's name.
+    column : str or None
+        The column's name; None for a blank line (every field missing).
     where : {"line", "row"}
         What ``line`` counts.
 
@@ -52,11 +52,19 @@ class MissingValueError(ValueError):
     (7, "'s.csv' line 7")
     """
 
-    def __init__(self, path: str, line: int, column: str, where: str = "line"):
+    def __init__(self, path: str, line: int, column: str | None, where: str = "line"):
         self.path, self.line, self.column, self.where = path, line, column, where
-        super().__init__(
-            f"{path!r} {where} {line}: the field of column {column!r} is blank (a missing "
-            "value); fill it in, or read blank fields as NaN with missing='nan'")
+        super().__init__(f"{self.what}; fill it in, or read blank fields as NaN with "
+                         "missing='nan'")
+
+    @property
+    def what(self) -> str:
+        """The finding without the advice, e.g. ``"'s.csv' line 7 is blank (a missing
+        sample)"``."""
+        if self.column is None:
+            return f"{self.path!r} {self.where} {self.line} is blank (a missing sample)"
+        return (f"{self.path!r} {self.where} {self.line}: the field of column "
+                f"{self.column!r} is blank (a missing value)")
 
 
 @dataclass(frozen=True)
