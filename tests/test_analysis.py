@@ -45,7 +45,7 @@ def reference_J(filt, omega=None):
 
 
 FILTERS = [
-    lambda: od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3).discretize(5e-3),
+    lambda: od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3).discretize(5e-3, order=0),
     lambda: od.Jacobi(alpha=3, beta=3, N=1, T=3.6e-3).discretize(2e-4, order=1),
     lambda: od.Jacobi(alpha=2, beta=2, N=1, T=20e-3).discretize(1e-3, order=2, normalize="moment"),
     lambda: od.Laguerre(alpha=3, N=1, T=0.6e-3).discretize(2e-4, order=1),
@@ -78,14 +78,14 @@ def test_table_5_1_and_reference_toolbox_values():
     ts = 5e-3
     d = od.Jacobi.from_cutoff(500.0, alpha=35, beta=36, N=0)
     assert d.T / ts == pytest.approx(21.394, abs=1e-3)
-    j22 = error_norm(d.with_params(T=22 * ts).discretize(ts))
-    j21 = error_norm(d.with_params(T=21 * ts).discretize(ts))
+    j22 = error_norm(d.with_params(T=22 * ts).discretize(ts, order=0))
+    j21 = error_norm(d.with_params(T=21 * ts).discretize(ts, order=0))
     assert j22 == pytest.approx(-91.2, abs=0.1)
     assert j21 == pytest.approx(-82.3, abs=0.1)
     # the thesis' -99.3 dB is not reproduced by (3.12): it is 8 dB lower
     assert j22 > -99.3 + 5
     # mirrored parameters give the same norm (Table 5.1 lists equal values)
-    j22m = error_norm(od.Jacobi(alpha=36, beta=35, N=0, T=22 * ts).discretize(ts))
+    j22m = error_norm(od.Jacobi(alpha=36, beta=35, N=0, T=22 * ts).discretize(ts, order=0))
     assert j22m == pytest.approx(j22, abs=1e-6)
 
 
@@ -100,7 +100,7 @@ def test_normalisations_all_evaluate(normalize):
 
 def test_half_sample_alignment_is_what_makes_the_midpoint_rule_accurate():
     d = od.Jacobi(alpha=4, beta=4, N=0, T=40e-3)
-    f = d.discretize(1e-3)
+    f = d.discretize(1e-3, order=0)
     hd, hc = error_spectrum(f, np.array([5.0, 20.0]))
     np.testing.assert_allclose(hd, hc, rtol=1e-5)
     # dropping the half-sample shift leaves a phase error ~ w ts / 2
@@ -122,7 +122,7 @@ def test_error_norm_bad_inputs():
     f = FIRFilter(taps=[0.5, 0.5], ts=1e-3, order=0, delay=0.5e-3)
     with pytest.raises(ValueError, match="no continuous parent"):
         error_norm(f)
-    g = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3)
+    g = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=0)
     with pytest.raises(ValueError, match="omega"):
         error_norm(g, omega=-1.0)
 

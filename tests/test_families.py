@@ -296,6 +296,6 @@ def test_warnings_point_at_the_callers_line():
 
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
-        od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+        od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     assert [x.category for x in w] == [od.WindowRoundingWarning]
     assert w[0].filename == __file__

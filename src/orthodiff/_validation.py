@@ -33,6 +33,8 @@ __all__ = [
     "check_axis",
     "check_choice",
     "warn",
+    "ORDER_NOT_GIVEN",
+    "order_or_default",
 ]
 
 
@@ -55,7 +57,7 @@ class OrthodiffWarning(UserWarning):
     >>> import warnings, orthodiff as od
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("error", OrthodiffWarning)
-    ...     od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    ...     od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     Traceback (most recent call last):
     ...
     orthodiff._validation.WindowRoundingWarning: T=0.0105 is not a whole number of samples ...
@@ -73,7 +75,7 @@ class WindowRoundingWarning(OrthodiffWarning):
     >>> import warnings, orthodiff as od
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
-    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     >>> caught[0].category.__name__, f.window, f.differentiator.T
     ('WindowRoundingWarning', 10, 0.01)
     """
@@ -129,7 +131,7 @@ def warn(message: str, category: type[Warning]) -> None:
     >>> import orthodiff as od
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
-    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     >>> caught[0].filename
     '<doctest ...>'
     """
@@ -336,6 +338,75 @@ def check_choice(name: str, value, choices) -> None:
     """
     if value not in choices:
         raise ValueError(f"{name}={value!r} must be one of {choices}")
+
+
+class _OrderNotGiven:
+    """The type of :data:`ORDER_NOT_GIVEN` (one instance, falsy, shown as its name)."""
+
+    _instance = None
+
+    def __new__(cls):
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self) -> str:
+        return "ORDER_NOT_GIVEN"
+
+    def __reduce__(self):
+        return (_OrderNotGiven, ())
+
+
+#: Default of ``order`` in the designers whose historical default was 0 (``discretize``,
+#: ``to_iir``, ``to_recursive``, ``fir_window`` and the ``design_*`` functions behind them):
+#: omitting ``order`` is deprecated, see :func:`order_or_default`.
+ORDER_NOT_GIVEN = _OrderNotGiven()
+
+
+def order_or_default(order, where: str):
+    """``order`` itself, or 0 with a ``DeprecationWarning`` when it was omitted.
+
+    ``discretize``, ``to_iir`` and ``to_recursive`` used to default to ``order=0`` (the
+    smoother) while :func:`orthodiff.differentiate` defaults to 1 (the first derivative); the
+    default is deprecated so that the order is always stated.
+
+    Parameters
+    ----------
+    order : int or ORDER_NOT_GIVEN
+        The caller's argument (validated later by :func:`check_order`).
+    where : str
+        The function's name, for the message.
+
+    Returns
+    -------
+    object
+        ``order`` unchanged, or 0 if it is :data:`ORDER_NOT_GIVEN`.
+
+    Warns
+    -----
+    DeprecationWarning
+        If ``order`` is :data:`ORDER_NOT_GIVEN`.
+
+    Examples
+    --------
+    >>> order_or_default(1, "discretize")
+    1
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     order_or_default(ORDER_NOT_GIVEN, "discretize")
+    0
+    >>> print(caught[0].message)  # doctest: +ELLIPSIS
+    discretize(): pass order= explicitly: order=0 is the smoother, order=1 the first ...
+    """
+    if order is ORDER_NOT_GIVEN:
+        warn(
+            f"{where}(): pass order= explicitly: order=0 is the smoother, order=1 the first "
+            "derivative; the default will be removed",
+            DeprecationWarning,
+        )
+        return 0
+    return order
 
 
 def as_float_array(name: str, value) -> np.ndarray:

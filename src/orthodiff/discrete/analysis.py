@@ -185,7 +185,7 @@ def error_norm(
     --------
     >>> import orthodiff as od
     >>> d = od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3)  # Table 5.1, 22 samples
-    >>> round(error_norm(d.discretize(5e-3)), 1)
+    >>> round(error_norm(d.discretize(5e-3, order=0)), 1)
     -91.2
     >>> f = od.Jacobi(alpha=3, beta=3, N=0, T=2e-2).discretize(1e-3, order=1)
     >>> round(error_norm(f), 1), round(error_norm(f, omega=500.0), 1)   # whole band, 0..500 rad/s

@@ -29,10 +29,12 @@ from numpy.polynomial import legendre as npleg
 from .._format import FORMAT_VERSION, check_type, register, require
 from .._validation import (
     NAN_POLICIES,
+    ORDER_NOT_GIVEN,
     as_float_array,
     check_choice,
     check_order,
     check_positive,
+    order_or_default,
 )
 from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
 
@@ -539,7 +541,7 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
 def design_fir(
     d: Differentiator,
     ts: float,
-    order: int = 0,
+    order: int = ORDER_NOT_GIVEN,
     method: str = "midpoint",
     *,
     tol: float = 1e-4,
@@ -556,6 +558,8 @@ def design_fir(
         Sampling period in seconds.
     order : int
         Derivative order n (validity: Jacobi alpha, beta > n - 1; Laguerre alpha > n - 1).
+        Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+        with a ``DeprecationWarning``).
     method : {"midpoint", "trapezoidal", "zoh", "foh"}
         Quadrature rule of section 3.2.1.  ``midpoint`` samples the kernel at cell centres
         and reduces the delay by half a sample; ``trapezoidal`` samples cell edges; ``zoh``
@@ -599,6 +603,7 @@ def design_fir(
     >>> len(f.taps), round(f.delay_samples, 3)
     (19, 5.833)
     """
+    order = order_or_default(order, "design_fir")
     ts = check_positive("ts", ts)
     order = check_order(order)
     check_choice("method", method, METHODS)

@@ -70,11 +70,13 @@ from scipy import linalg, signal, special
 from .._c99 import c_comment, c_double, check_c_name
 from .._format import register
 from .._validation import (
+    ORDER_NOT_GIVEN,
     OrthodiffWarning,
     as_float_array,
     check_choice,
     check_order,
     check_positive,
+    order_or_default,
 )
 from .analysis import error_norm_of_responses
 from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
@@ -612,7 +614,7 @@ def _build_sos(zeros, pole, n_poles, gain, delay) -> np.ndarray:
     return sos
 
 
-def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
+def design_iir(d: Laguerre, ts: float, order: int = ORDER_NOT_GIVEN, method: str = "bilinear",
                prewarp: float | None = None) -> IIRFilter:
     """Discretise the Laguerre differentiator ``d`` (integer alpha) as an :class:`IIRFilter`.
 
@@ -628,6 +630,8 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
         Sampling period in seconds.
     order : int
         Derivative order n (alpha > n - 1).
+        Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+        with a ``DeprecationWarning``).
     method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
         The discretisation.
     prewarp : float, optional
@@ -661,6 +665,7 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
     >>> round(f.delay * 1e3, 6), round(f.low_frequency_delay() * 1e3, 6)
     (16.8, 16.799995)
     """
+    order = order_or_default(order, "design_iir")
     ts = check_positive("ts", ts)
     order = check_order(order)
     _check_integer_alpha(d)

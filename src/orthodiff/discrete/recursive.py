@@ -81,12 +81,14 @@ import numpy as np
 
 from .._format import register
 from .._validation import (
+    ORDER_NOT_GIVEN,
     OrthodiffWarning,
     check_axis,
     check_choice,
     check_int,
     check_order,
     check_positive,
+    order_or_default,
 )
 from .base import Cost, DiscreteFilter, check_signal_shape
 
@@ -1032,7 +1034,7 @@ class RecursiveStream:
 def design_recursive(
     d: Differentiator,
     ts: float,
-    order: int = 0,
+    order: int = ORDER_NOT_GIVEN,
     bits: int | None = None,
     *,
     input_bits: int = 16,
@@ -1051,6 +1053,8 @@ def design_recursive(
         Sampling period (s); the window is rounded to whole samples as in ``discretize``.
     order : int
         Derivative order n (alpha, beta > n - 1).
+        Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+        with a ``DeprecationWarning``).
     bits : int or None
         Fractional bits of the taps, which are scaled to ``|Q_k| <= 2^bits`` (up to the
         leading-coefficient adjustment).  ``None``: the largest value whose proven state bound
@@ -1108,6 +1112,7 @@ def design_recursive(
     from ..families.jacobi import Jacobi
     from .fir import design_fir
 
+    order = order_or_default(order, "design_recursive")
     if not isinstance(d, Jacobi):
         raise ValueError(f"d={d!r} must be a Jacobi differentiator (section 3.2.3)")
     for nm in ("alpha", "beta"):

@@ -31,12 +31,14 @@ from .._format import (
     require,
 )
 from .._validation import (
+    ORDER_NOT_GIVEN,
     WindowRoundingWarning,
     as_float_array,
     check_int,
     check_order,
     check_positive,
     check_real,
+    order_or_default,
     warn,
 )
 
@@ -226,7 +228,7 @@ class Differentiator(ABC):
 
     # ------------------------------------------------------------------ the sampled window
     def fir_window(
-        self, ts: float, order: int = 0, tol: float = 1e-4
+        self, ts: float, order: int = ORDER_NOT_GIVEN, tol: float = 1e-4
     ) -> tuple[Differentiator, int]:
         """The design an FIR filter of sampling period ``ts`` realises, and its number of cells.
 
@@ -236,6 +238,8 @@ class Differentiator(ABC):
             Sampling period in seconds.
         order : int
             Derivative order (the truncation of infinite kernels depends on it).
+            Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+            with a ``DeprecationWarning``).
         tol : float
             Mass of ``|g^(order)|`` left out at each truncated end (3.9); unused for Jacobi.
 
@@ -263,10 +267,11 @@ class Differentiator(ABC):
         Examples
         --------
         >>> import orthodiff as od
-        >>> d, cells = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).fir_window(1e-3)
+        >>> d, cells = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).fir_window(1e-3, order=0)
         >>> cells, d.T
         (10, 0.01)
         """
+        order = order_or_default(order, "fir_window")
         ts = check_positive("ts", ts)
         order = check_order(order)
         self._check_order_rule(order)
@@ -940,7 +945,7 @@ class Differentiator(ABC):
     def discretize(
         self,
         ts: float,
-        order: int = 0,
+        order: int = ORDER_NOT_GIVEN,
         method: str = "midpoint",
         *,
         tol: float = 1e-4,
@@ -954,6 +959,8 @@ class Differentiator(ABC):
             Sampling period in seconds.
         order : int
             Derivative order n (validity: Jacobi alpha, beta > n - 1; Laguerre alpha > n - 1).
+            Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+            with a ``DeprecationWarning``).
         method : {"midpoint", "trapezoidal", "zoh", "foh"}
             Quadrature rule of section 3.2.1.  ``midpoint`` samples the kernel at cell centres
             and reduces the delay by half a sample; ``trapezoidal`` samples cell edges;
@@ -999,6 +1006,7 @@ class Differentiator(ABC):
         """
         from ..discrete.fir import design_fir
 
+        order = order_or_default(order, "discretize")
         return design_fir(self, ts, order, method, tol=tol, normalize=normalize)
 
     # ------------------------------------------------------------------ helpers

@@ -9,7 +9,14 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import check_int, check_order, check_positive, check_real
+from .._validation import (
+    ORDER_NOT_GIVEN,
+    check_int,
+    check_order,
+    check_positive,
+    check_real,
+    order_or_default,
+)
 from .base import Differentiator, _check_N, _finite_freqs
 
 
@@ -554,7 +561,7 @@ class Jacobi(Differentiator):
     def to_recursive(
         self,
         ts: float,
-        order: int = 0,
+        order: int = ORDER_NOT_GIVEN,
         bits: int | None = None,
         *,
         input_bits: int = 16,
@@ -576,6 +583,8 @@ class Jacobi(Differentiator):
             Sampling period in seconds (the window is rounded to whole samples).
         order : int
             Derivative order n (alpha, beta > n - 1).
+            Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+            with a ``DeprecationWarning``).
         bits : int, optional
             Fractional bits of the taps; ``None``: the largest value whose proven state bound
             fits ``state_bits``.
@@ -609,6 +618,7 @@ class Jacobi(Differentiator):
         """
         from ..discrete.recursive import design_recursive
 
+        order = order_or_default(order, "to_recursive")
         return design_recursive(
             self, ts, order, bits, input_bits=input_bits, lsb=lsb, state_bits=state_bits,
             method=method, normalize=normalize,

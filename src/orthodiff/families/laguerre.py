@@ -9,7 +9,7 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import check_positive, check_real
+from .._validation import ORDER_NOT_GIVEN, check_positive, check_real, order_or_default
 from .base import Differentiator, _check_N, truncation_lags
 
 
@@ -258,7 +258,7 @@ class Laguerre(Differentiator):
         return self, L
 
     # -- IIR and state-variable realisations (section 3.2.2; orthodiff.discrete.iir / svf)
-    def to_iir(self, ts: float, order: int = 0, method: str = "bilinear",
+    def to_iir(self, ts: float, order: int = ORDER_NOT_GIVEN, method: str = "bilinear",
                prewarp: float | None = None):
         """IIR realisation (3.17)-(3.19) for integer alpha, as second-order sections.
 
@@ -272,6 +272,8 @@ class Laguerre(Differentiator):
             Sampling period in seconds.
         order : int
             Derivative order n (alpha > n - 1).
+            Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+            with a ``DeprecationWarning``).
         method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
             Discretisation of the continuous transfer function (as in
             :func:`scipy.signal.cont2discrete`).
@@ -299,6 +301,7 @@ class Laguerre(Differentiator):
         """
         from ..discrete.iir import design_iir
 
+        order = order_or_default(order, "to_iir")
         return design_iir(self, ts, order, method, prewarp)
 
     def state_variable_filter(self, ts: float, order: int = 1, method: str = "bilinear",

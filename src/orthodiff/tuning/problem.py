@@ -146,7 +146,7 @@ def search_error_norm_db(fn) -> float:
     Examples
     --------
     >>> import orthodiff as od
-    >>> f = od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3).discretize(5e-3)
+    >>> f = od.Jacobi(alpha=35, beta=36, N=0, T=22 * 5e-3).discretize(5e-3, order=0)
     >>> round(search_error_norm_db(f), 1)
     -91.2
     """
