@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import warnings
 
+import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import orthodiff as od
 from orthodiff.discrete.fir import design_fir
@@ -47,3 +50,123 @@ def test_omitting_order_is_deprecated_and_keeps_the_smoother(name):
         warnings.simplefilter("error", DeprecationWarning)
         want = explicit()
     assert _same(got, want)
+
+
+# ----------------------------------------------------------------- item 1: huge windows
+def _run(code: str, limit_mb: int = 1500):
+    """Run ``code`` in a fresh interpreter with bounded memory (a crash is a return code)."""
+    import subprocess
+    import sys
+
+    prelude = (
+        "import resource\n"
+        f"resource.setrlimit(resource.RLIMIT_AS, ({limit_mb} << 20, {limit_mb} << 20))\n"
+        "import warnings\nwarnings.simplefilter('ignore')\n"
+        "import numpy as np, orthodiff as od\n"
+    )
+    return subprocess.run([sys.executable, "-c", prelude + code], capture_output=True,
+                          text=True, timeout=120)
+
+
+HUGE = {
+    "discretize": "od.Jacobi(alpha=3, beta=3, N=1, T=6.0).discretize(1e-6, order=1)",
+    "differentiate": "od.differentiate(np.sin(np.arange(2000) * 2e-4), 2e-4, cutoff=1e-3)",
+    "to_recursive": "od.Jacobi(alpha=5, beta=5, N=0, T=1e3).to_recursive(1e-4, order=1, "
+                    "lsb=1e-3)",
+    "laguerre": "od.Laguerre(alpha=3, N=1, T=1.0).discretize(1e-7, order=1)",
+    "hermite": "od.Hermite(N=1, T=1.0, mu=30.0).discretize(1e-6, order=1)",
+}
+
+
+def test_huge_windows_are_a_value_error_naming_T_ts_and_the_window():
+    """Each reproduction of issue 10 item 1, in one fresh interpreter under a 1.5 GB address
+    space limit: a ValueError, not a segfault or a MemoryError."""
+    code = "".join(f"try:\n    {c}\n    print({n!r}, 'OK')\nexcept ValueError as e:\n"
+                   f"    print({n!r}, 'VE', e)\n" for n, c in HUGE.items())
+    r = _run(code)
+    assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
+    out = dict(line.split(" ", 1) for line in r.stdout.splitlines())
+    assert sorted(out) == sorted(HUGE), r.stdout
+    for name, msg in out.items():
+        assert msg.startswith("VE "), (name, msg)
+        assert "T=" in msg and "ts=" in msg and "window" in msg, msg
+        if name == "differentiate":
+            assert "y has 2000 samples" in msg and "fewer than the filter window" in msg
+        elif name == "to_recursive":
+            assert "has 10000000 samples, more than MAX_RECURSIVE_TAPS=65536" in msg, msg
+        else:
+            assert "MAX_TAPS=1048576" in msg, msg
+
+
+def test_window_limit_is_checked_before_any_allocation(monkeypatch):
+    from orthodiff import _validation
+    from orthodiff.families.jacobi import Jacobi
+
+    calls = []
+    monkeypatch.setattr(Jacobi, "kernel_derivative",
+                        lambda self, t, n=0: calls.append(len(t)) or 0 * t)
+    with pytest.raises(_validation.WindowTooLongError, match=r"T=6\.0 s\) at ts=1e-06 s "
+                       r"spans 6 s = 6e\+06 samples, more than MAX_TAPS=1048576") as exc:
+        od.Jacobi(alpha=3, beta=3, N=1, T=6.0).discretize(1e-6, order=1)
+    assert calls == [] and exc.value.cells == 6e6
+    with pytest.raises(ValueError, match="MAX_TAPS"):
+        design_fir(JAC, 1e-6, order=1, cells=_validation.MAX_TAPS + 1)
+
+
+def test_recursive_window_limit_is_checked_before_the_design(monkeypatch):
+    from orthodiff.discrete import recursive
+
+    monkeypatch.setattr(recursive, "MAX_RECURSIVE_TAPS", 100)
+    with pytest.raises(ValueError, match=r"has 101 samples, more than MAX_RECURSIVE_TAPS=100"):
+        od.Jacobi(alpha=3, beta=3, N=1, T=101e-3).to_recursive(1e-3, order=1)
+    assert od.Jacobi(alpha=3, beta=3, N=1, T=100e-3).to_recursive(1e-3, order=1).window == 100
+
+
+def test_differentiate_checks_the_window_against_the_signal_first():
+    y = np.zeros(50)
+    with pytest.raises(ValueError, match=r"y has 50 samples along axis=-1, fewer than the "
+                       r"filter window of 51 samples \(T=0\.05 s at ts=0\.001 s\)"):
+        od.differentiate(y, 1e-3, T=5e-2, method="trapezoidal")
+    assert od.differentiate(np.arange(51.0), 1e-3, T=5e-2)[-1] == pytest.approx(1e3)
+    # along another axis of a 2-D signal
+    with pytest.raises(ValueError, match=r"y has 3 samples along axis=0"):
+        od.differentiate(np.zeros((3, 100)), 1e-3, T=5e-3, axis=0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(alpha=st.integers(0, 6), beta=st.integers(0, 6), N=st.integers(0, 3),
+       order=st.integers(0, 2), L=st.integers(8, 80),
+       method=st.sampled_from(["midpoint", "trapezoidal", "zoh", "foh"]),
+       normalize=st.sampled_from(["poly", "doe"]))
+def test_qr_tap_correction_equals_the_least_squares_one(alpha, beta, N, order, L, method,
+                                                        normalize):
+    """The least-norm correction through the QR of the tall Legendre matrix equals numpy's
+    lstsq on the wide system (the former algorithm) to rounding."""
+    from numpy.polynomial import legendre as npleg
+
+    from orthodiff.discrete.fir import correct_taps, raw_taps
+
+    assume(alpha > order - 1 and beta > order - 1)
+    ts = 1e-3
+    d = od.Jacobi(alpha=alpha, beta=beta, N=N, T=L * ts)
+    taps, delay = raw_taps(d, ts, order, method, L)
+    assume(np.all(np.isfinite(taps)))
+    degree = order if normalize == "poly" else d.degree_of_exactness(order)
+    assume(taps.size >= degree + 1)
+    got = correct_taps(taps, ts, order, delay, degree)
+    c = 1.0 / (taps.size * ts)
+    A = npleg.legvander(c * (delay - np.arange(taps.size) * ts), degree).T
+    b = np.array([c**order * npleg.legval(0.0, npleg.legder(np.eye(degree + 1)[j], order))
+                  if order <= j else 0.0 for j in range(degree + 1)])
+    want = taps + np.linalg.lstsq(A, b - A @ taps, rcond=None)[0]
+    scale = np.max(np.abs(want))
+    assert np.max(np.abs(got - want)) <= 1e-11 * scale
+    assert np.allclose(A @ got, b, rtol=0, atol=1e-9 * np.max(np.abs(A)) * np.sum(np.abs(got)))
+
+
+def test_long_window_is_exact_on_polynomials_without_lstsq():
+    """A 2e5-tap window designs in bounded memory and stays exact (constant and ramp)."""
+    f = od.Jacobi(alpha=3, beta=3, N=1, T=0.2).discretize(1e-6, order=1)
+    assert f.window == 200_000
+    m = f.moments(1)
+    assert abs(m[0]) < 1e-9 and m[1] == pytest.approx(1.0, abs=1e-9)

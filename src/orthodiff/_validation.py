@@ -35,6 +35,9 @@ __all__ = [
     "warn",
     "ORDER_NOT_GIVEN",
     "order_or_default",
+    "MAX_TAPS",
+    "WindowTooLongError",
+    "check_window_cells",
 ]
 
 
@@ -407,6 +410,88 @@ def order_or_default(order, where: str):
         )
         return 0
     return order
+
+
+#: Largest FIR window, in sampling cells, that a design may have (2**20 = 1,048,576; the
+#: trapezoidal and foh rules have one tap more than cells).  Designing such a window takes
+#: about 0.8 s and 150 MB (midpoint), applying it costs a million multiply-adds per output
+#: sample; a longer window means a cutoff below 1e-6 of the Nyquist frequency, which is
+#: better served by decimating the signal first.  Checked before anything is allocated.
+MAX_TAPS = 2**20
+
+
+class WindowTooLongError(ValueError):
+    """An FIR window longer than :data:`MAX_TAPS` sampling cells (refused before allocation).
+
+    A ``ValueError``; ``cells`` (float), ``T`` and ``ts`` (seconds) say what was asked.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> try:
+    ...     od.Jacobi(alpha=3, beta=3, N=1, T=6.0).discretize(1e-6, order=1)
+    ... except WindowTooLongError as exc:
+    ...     print(exc.cells, exc.T, exc.ts, isinstance(exc, ValueError))
+    6000000.0 6.0 1e-06 True
+    """
+
+    def __init__(self, message: str, *, cells: float, T: float, ts: float):
+        super().__init__(message)
+        self.cells, self.T, self.ts = cells, T, ts
+
+
+def check_window_cells(cells: float, *, design, T: float, ts: float, span: float,
+                       limit: int | None = MAX_TAPS) -> int:
+    """The number of sampling cells of an FIR window as an int, if it is at most ``limit``
+    (:data:`MAX_TAPS`); else a ``ValueError`` naming the design, ``T``, ``ts`` and the window.
+
+    :func:`orthodiff.discrete.fir.design_fir` calls it before the taps are computed, so that
+    a window of millions of samples is refused without allocating it; ``fir_window``, which
+    only counts the cells, calls it with ``limit=None`` (finite counts only).
+
+    Parameters
+    ----------
+    cells : float
+        The window length in sampling periods (``span / ts``, possibly not yet rounded).
+    design : object
+        The continuous design (its repr is shown).
+    T : float
+        Its time scale in seconds.
+    ts : float
+        The sampling period in seconds.
+    span : float
+        The lags the window covers, in seconds.
+    limit : int or None
+        Largest admissible count; ``None``: any finite count.
+
+    Returns
+    -------
+    int
+        ``cells`` rounded to the nearest integer.
+
+    Raises
+    ------
+    WindowTooLongError
+        (a ``ValueError``) if ``cells`` exceeds ``limit`` or is not finite.
+
+    Examples
+    --------
+    >>> check_window_cells(19.0, design="Jacobi(...)", T=3.8e-3, ts=2e-4, span=3.8e-3)
+    19
+    >>> check_window_cells(6e6, design="Jacobi(...)", T=6.0, ts=1e-6, span=6.0)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.WindowTooLongError: the FIR window of Jacobi(...) (T=6.0 s) ...
+    """
+    if not (math.isfinite(cells) and (limit is None or cells <= limit + 0.5)):
+        rule = "not a finite count" if limit is None else f"more than MAX_TAPS={limit}"
+        raise WindowTooLongError(
+            f"the FIR window of {design} (T={T!r} s) at ts={ts!r} s spans {span:.6g} s = "
+            f"{cells:.6g} samples, {rule}: shorten the window (a smaller T, i.e. a higher "
+            "cutoff) or sample more slowly (decimate to a larger ts)",
+            cells=float(cells), T=T, ts=ts,
+        )
+    return round(cells)
 
 
 def as_float_array(name: str, value) -> np.ndarray:

@@ -201,7 +201,21 @@ def differentiate(
     >>> int(np.isnan(dy).sum()), round(float(dy[-1]), 9)
     (9, 3.0)
     """
+    from .discrete.fir import design_fir
+
     ts = check_positive("ts", ts)
     d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)
-    f = d.discretize(ts, order=order, method=method, tol=tol, normalize=normalize)
+    # the window (counted, not computed), checked against the signal before any tap exists
+    realised, cells = d.fir_window(ts, order=order, tol=tol)
+    n_taps = cells + (method in ("trapezoidal", "foh"))
+    shape = np.shape(y) if hasattr(y, "shape") or isinstance(y, (list, tuple)) else ()
+    if isinstance(axis, (int, np.integer)) and -len(shape) <= axis < len(shape):
+        n = shape[axis]
+        if n_taps > n:
+            raise ValueError(
+                f"y has {n} samples along axis={axis}, fewer than the filter window of "
+                f"{n_taps} samples (T={realised.T!r} s at ts={ts!r} s): record a longer "
+                "signal, or shorten the window (a higher cutoff or a smaller T)"
+            )
+    f = design_fir(realised, ts, order, method, normalize=normalize, cells=cells)
     return f.apply(y, axis=axis, nan_policy=nan_policy)

@@ -28,12 +28,14 @@ from numpy.polynomial import legendre as npleg
 
 from .._format import FORMAT_VERSION, check_type, register, require
 from .._validation import (
+    MAX_TAPS,
     NAN_POLICIES,
     ORDER_NOT_GIVEN,
     as_float_array,
     check_choice,
     check_order,
     check_positive,
+    check_window_cells,
     order_or_default,
 )
 from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
@@ -42,6 +44,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
 
 __all__ = [
+    "MAX_TAPS",
     "METHODS",
     "NORMALIZATIONS",
     "FIRFilter",
@@ -372,12 +375,17 @@ def _cell_gauss(d: Differentiator, order: int, edges: np.ndarray, weight=None, n
     xg, wg = np.polynomial.legendre.leggauss(nodes)
     s = 0.5 * (xg + 1.0)
     wg = 0.5 * wg
-    a = edges[:-1, None]
-    h = (edges[1:] - edges[:-1])[:, None]
-    vals = d.kernel_derivative(a + h * s[None, :], order)
-    if weight is not None:
-        vals = vals * weight(s)[None, :]
-    return (vals * wg[None, :]).sum(axis=1) * h[:, 0]
+    out = np.empty(edges.size - 1)
+    block = 1 << 15  # cells per block: the (cells, nodes) temporaries stay a few MB
+    for i in range(0, out.size, block):
+        e = edges[i:i + block + 1]
+        a = e[:-1, None]
+        h = (e[1:] - e[:-1])[:, None]
+        vals = d.kernel_derivative(a + h * s[None, :], order)
+        if weight is not None:
+            vals = vals * weight(s)[None, :]
+        out[i:i + block] = (vals * wg[None, :]).sum(axis=1) * h[:, 0]
+    return out
 
 
 def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
@@ -477,6 +485,10 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
     (``degree = order``) and ``"doe"`` (degree of exactness) normalisation of
     :func:`design_fir`.
 
+    The ``degree + 1`` conditions ``V.T @ taps = b`` on the ``L`` taps are solved for the
+    least-norm correction through the QR factorisation of the tall ``(L, degree + 1)``
+    Legendre matrix ``V``: memory ``O(L degree)``, no factorisation of the wide system.
+
     Parameters
     ----------
     taps : ndarray
@@ -527,15 +539,18 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
         )
     c = 1.0 / (L * ts)
     x = c * (delay - np.arange(L) * ts)
-    A = npleg.legvander(x, degree).T  # (degree+1, L)
+    V = npleg.legvander(x, degree)  # (L, degree+1): the conditions are V.T @ taps = b
     b = np.empty(degree + 1)
     for j in range(degree + 1):
         e = np.zeros(j + 1)
         e[j] = 1.0
         b[j] = c**order * npleg.legval(0.0, npleg.legder(e, order)) if order <= j else 0.0
-    resid = b - A @ taps
-    corr, *_ = np.linalg.lstsq(A, resid, rcond=None)
-    return taps + corr
+    resid = b - V.T @ taps
+    # least-norm solution of V.T @ corr = resid through the QR factorisation of the tall V
+    # (V = Q R): corr = Q R^-T resid, only (degree+1)-sized triangular work besides Q
+    Q, R = np.linalg.qr(V)
+    y = np.linalg.solve(R.T, resid)
+    return taps + Q @ y
 
 
 def design_fir(
@@ -592,8 +607,9 @@ def design_fir(
     ------
     ValueError
         If ``ts``, ``order``, ``method``, ``normalize`` or ``cells`` break their rules, the
-        order is not admissible for the design, or the window has too few taps for the
-        normalisation.
+        order is not admissible for the design, the window has too few taps for the
+        normalisation, or more than :data:`MAX_TAPS` cells (``2**20``; refused before any
+        tap is computed).
 
     Examples
     --------
@@ -614,7 +630,8 @@ def design_fir(
         d.check_order(order)
         if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 1:
             raise ValueError(f"cells={cells!r} must be an integer >= 1")
-        cells = int(cells)
+    # refused before any tap is computed (a window of millions of samples)
+    cells = check_window_cells(int(cells), design=d, T=d.T, ts=ts, span=int(cells) * ts)
     taps, delay = raw_taps(d, ts, order, method, cells)
     if normalize == "moment":
         # (3.11): scale so that the order-th moment equals that of the continuous kernel

@@ -102,6 +102,7 @@ __all__ = [
     "RecursiveJacobi",
     "RecursiveStream",
     "StateOverflowError",
+    "MAX_RECURSIVE_TAPS",
     "design_recursive",
     "thesis_recursive_cost",
 ]
@@ -1031,6 +1032,13 @@ class RecursiveStream:
 # ---------------------------------------------------------------------- design
 
 
+#: Largest window (samples) of :func:`design_recursive`: 2**16 = 65,536.  The exact integer
+#: design is linear in the window with Python integers (about 8 s at the limit, on a laptop
+#: core), and long windows of a polynomial of high degree need more bits than a 64-bit state
+#: offers (:class:`QuantizationWarning` reports the tap error).
+MAX_RECURSIVE_TAPS = 2**16
+
+
 def design_recursive(
     d: Differentiator,
     ts: float,
@@ -1083,7 +1091,9 @@ def design_recursive(
     ------
     ValueError
         If ``d`` is not a Jacobi design with integer alpha and beta, the taps of ``method``
-        are not a polynomial in the tap index, or an argument breaks its rule;
+        are not a polynomial in the tap index, the window has more than
+        :data:`MAX_RECURSIVE_TAPS` samples (checked before any tap is computed), or an
+        argument breaks its rule;
         :class:`StateOverflowError` (a ValueError) if no ``bits`` keeps the states inside
         ``state_bits``.
 
@@ -1130,7 +1140,16 @@ def design_recursive(
         bits = check_int("bits", bits, 0)
         if bits > 256:
             raise ValueError(f"bits={bits!r} must be <= 256")
-    fir = design_fir(d, ts, order, method, normalize=normalize)
+    realised, cells = d.fir_window(ts, order)  # no allocation: the window is checked first
+    if cells > MAX_RECURSIVE_TAPS:
+        raise ValueError(
+            f"the window of {d!r} (T={d.T!r} s) at ts={ts!r} s has {cells} samples, more than "
+            f"MAX_RECURSIVE_TAPS={MAX_RECURSIVE_TAPS} for the recursive realisation (its exact "
+            "integer design costs seconds per 10^4 taps, and its taps lose accuracy in a "
+            "64-bit state): shorten the window (a smaller T) or sample more slowly (a larger "
+            "ts), or use discretize for a long FIR filter"
+        )
+    fir = design_fir(realised, ts, order, method, normalize=normalize, cells=cells)
     w = fir.taps
     L = w.size
     r = int(d.alpha) + int(d.beta) + d.N - order

@@ -9,7 +9,13 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import TruncationWarning, check_order, check_positive, warn
+from .._validation import (
+    TruncationWarning,
+    check_order,
+    check_positive,
+    check_window_cells,
+    warn,
+)
 from .base import Differentiator, _check_N, truncation_lags
 
 _MINUS_3DB = 10 ** (-3 / 20)
@@ -329,7 +335,11 @@ class Hermite(Differentiator):
                     f"mu={realised.mu!r} (see FIRFilter.delay)",
                     TruncationWarning,
                 )
+            check_window_cells((end - start) / ts, design=realised, T=self.T, ts=ts,
+                               span=end - start, limit=None)
             return realised, max(1, math.ceil((end - start) / ts - 1e-9))
+        check_window_cells((end - start) / ts, design=realised, T=self.T, ts=ts,
+                           span=end - start, limit=None)
         L = max(1, math.ceil((end - start) / ts - 1e-9))
         return realised, L
 

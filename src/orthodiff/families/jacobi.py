@@ -15,6 +15,7 @@ from .._validation import (
     check_order,
     check_positive,
     check_real,
+    check_window_cells,
     order_or_default,
 )
 from .base import Differentiator, _check_N, _finite_freqs
@@ -545,7 +546,8 @@ class Jacobi(Differentiator):
         return np.where(t >= self.T, 1.0, h)
 
     def _fir_window(self, ts, order, tol):
-        L = round(self.T / ts)
+        L = check_window_cells(self.T / ts, design=self, T=self.T, ts=ts, span=self.T,
+                               limit=None)
         if L < 1:
             raise ValueError(
                 f"T={self.T!r} is shorter than half a sample of ts={ts!r}; the window needs at "

@@ -9,7 +9,13 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import ORDER_NOT_GIVEN, check_positive, check_real, order_or_default
+from .._validation import (
+    ORDER_NOT_GIVEN,
+    check_positive,
+    check_real,
+    check_window_cells,
+    order_or_default,
+)
 from .base import Differentiator, _check_N, truncation_lags
 
 
@@ -254,6 +260,7 @@ class Laguerre(Differentiator):
         umax = n_eff + 14.0 * math.sqrt(n_eff) + 60.0
         grid = np.linspace(0.0, umax * self.T, 8001)[1:]
         _, end = truncation_lags(self, order, grid, tol)
+        check_window_cells(end / ts, design=self, T=self.T, ts=ts, span=end, limit=None)
         L = max(1, math.ceil(end / ts - 1e-9))
         return self, L
 
