@@ -238,9 +238,10 @@ def test_discretize_argument_errors():
         od.Jacobi(alpha=3, beta=3, N=0, T=2 * TS).discretize(TS, order=2)
     with pytest.raises(ValueError, match="infinite"):
         od.Jacobi(alpha=0.5, beta=2, N=0, T=10 * TS).discretize(TS, order=1, method="trapezoidal")
-    taps = od.Jacobi(alpha=2, beta=2, N=1, T=10 * TS).discretize(TS, 1).taps
-    with pytest.raises(ValueError):
-        taps[0] = 1.0  # read-only
+    f = od.Jacobi(alpha=2, beta=2, N=1, T=10 * TS).discretize(TS, 1)
+    taps = f.taps  # a writable copy: changing it leaves the filter as it was
+    taps[0] = 1.0
+    assert f.taps[0] != 1.0
 
 
 def test_differentiate_convenience_matches_explicit_pipeline():

@@ -170,3 +170,84 @@ def test_long_window_is_exact_on_polynomials_without_lstsq():
     assert f.window == 200_000
     m = f.moments(1)
     assert abs(m[0]) < 1e-9 and m[1] == pytest.approx(1.0, abs=1e-9)
+
+
+# ----------------------------------------------------------------- item 18: arrays for scipy
+X = np.sin(np.arange(600) * 0.05) + 0.1 * np.cos(np.arange(600) * 0.7)
+
+
+def test_fir_taps_work_in_scipy_signal_and_cannot_change_the_filter():
+    from scipy import signal
+
+    f = od.Jacobi(alpha=3, beta=3, N=1, T=2e-3).discretize(1e-4, order=1)
+    L = f.window
+    assert np.allclose(signal.lfilter(f.taps, 1.0, X)[L - 1:], f.apply(X)[L - 1:], rtol=1e-12,
+                       atol=1e-9)
+    assert np.allclose(signal.convolve(X, f.taps, mode="valid"), f.apply(X)[L - 1:])
+    w, h = signal.freqz(f.taps, worN=8)
+    assert np.allclose(h, f.frequency_response(w / f.ts))
+    taps = f.taps
+    taps[:] = 0.0
+    assert np.any(f.taps != 0.0) and f.taps is not f.taps
+
+
+def test_iir_sos_b_a_zeros_poles_work_in_scipy_signal():
+    from scipy import signal
+
+    f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+    want = f.apply(X)
+    assert np.allclose(signal.sosfilt(f.sos, X), want, rtol=1e-10, atol=1e-8)  # was read-only
+    assert np.allclose(signal.sosfilt(f.sos, X, zi=signal.sosfilt_zi(f.sos) * 0)[0], want,
+                       rtol=1e-10, atol=1e-8)
+    assert signal.sosfiltfilt(f.sos, X).shape == X.shape
+    # the direct form of a 6-pole filter loses digits to rounding (why the sections exist)
+    assert np.allclose(signal.lfilter(f.b, f.a, X), want, rtol=0, atol=1e-4 * abs(want).max())
+    _, h = signal.sosfreqz(f.sos, worN=[0.1, 0.5])
+    assert np.allclose(h, f.frequency_response(np.array([0.1, 0.5]) / f.ts))
+    # zeros and poles are in x = z^-1; as z-plane roots they are the reciprocals
+    sos = signal.zpk2sos(1 / f.zeros[f.zeros != 0], 1 / f.poles, 1.0)
+    assert sos.shape[1] == 6 and np.all(np.isfinite(sos))
+    s = f.sos
+    s[:] = 0.0
+    assert np.any(f.sos != 0.0)
+
+
+def test_svf_matrices_work_in_scipy_signal():
+    from scipy import signal
+
+    s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
+    _, out, _ = signal.dlsim((s.A, s.B[:, None], s.C, s.D[:, None], s.ts), X)
+    assert np.allclose(out.T, s.apply(X), rtol=1e-9, atol=1e-9)
+    Ac, Bc, Cc, Dc = s.continuous
+    Ad, Bd, *_ = signal.cont2discrete((Ac, Bc.reshape(-1, 1), Cc, Dc.reshape(len(Cc), -1)),
+                                      s.ts, method="bilinear")
+    assert Ad.shape == s.A.shape
+    A = s.A
+    A[:] = 0.0
+    assert np.any(s.A != 0.0)
+
+
+def test_recursive_realisation_arrays_work_in_scipy_signal():
+    from scipy import signal
+
+    r = od.Jacobi(alpha=3, beta=3, N=1, T=3.4e-3).to_recursive(2e-4, order=1)
+    q = r.quantized_fir()
+    L = q.window
+    counts = np.round(X * 1000).astype(np.int64)
+    want = r.apply(counts)[L - 1:]
+    assert np.allclose(signal.lfilter(q.taps, 1.0, counts)[L - 1:], want, rtol=1e-9, atol=1e-6)
+    assert np.allclose(np.convolve(counts, r.integer_taps, "valid") * r.scale, want,
+                       rtol=1e-9, atol=1e-6)
+
+
+def test_stored_arrays_stay_read_only():
+    from orthodiff.discrete.base import stored
+
+    f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+    g = od.Jacobi(alpha=3, beta=3, N=1, T=2e-3).discretize(1e-4, order=1)
+    s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
+    arrays = [stored(f, k) for k in ("sos", "b", "a", "zeros", "poles")]
+    arrays += [stored(g, "taps")] + [stored(s, k) for k in "ABCD"] + list(stored(s, "continuous"))
+    assert all(not a.flags.writeable for a in arrays)
+    with pytest.raises(AttributeError):
+        g.taps = np.zeros(3)  # frozen

@@ -308,3 +308,92 @@ class DiscreteFilter(ABC):
         from .analysis import error_norm
 
         return error_norm(self, omega=omega, db=db)
+
+
+# ---------------------------------------------------------------------- array attributes
+class _CopyOnRead:
+    """Data descriptor of an array attribute of a frozen realisation (see
+    :func:`copy_on_read`)."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, objtype=None):
+        if obj is None:
+            return self
+        v = obj.__dict__[self.name]
+        if v is None:
+            return None
+        if isinstance(v, tuple):
+            return tuple(np.array(a) for a in v)
+        return np.array(v)
+
+    def __set__(self, obj, value):
+        # reached only through object.__setattr__ (the frozen dataclass refuses f.x = ...)
+        obj.__dict__[self.name] = value
+
+
+def copy_on_read(*names: str):
+    """Class decorator for frozen dataclass realisations: reading one of the array attributes
+    ``names`` gives a fresh writable copy of the stored read-only array.
+
+    The filter keeps its coefficients read-only (what it computes with cannot change), while
+    ``scipy.signal.sosfilt(f.sos, x)`` and every other function that wants a writable buffer
+    take the attribute as it is.  A tuple of arrays is copied element-wise.  The realisation's
+    own code reads the stored array with :func:`stored` (no copy).  Apply it on top of
+    ``@dataclass``.
+
+    Parameters
+    ----------
+    *names : str
+        The dataclass fields holding arrays (or tuples of arrays).
+
+    Returns
+    -------
+    callable
+        The class decorator.
+
+    Examples
+    --------
+    >>> import scipy.signal, numpy as np, orthodiff as od
+    >>> f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+    >>> f.sos.flags.writeable, stored(f, "sos").flags.writeable
+    (True, False)
+    >>> y = scipy.signal.sosfilt(f.sos, np.ones(5))
+    >>> f.sos is f.sos                         # a fresh copy each time
+    False
+    """
+
+    def decorate(cls):
+        for name in names:
+            setattr(cls, name, _CopyOnRead(name))
+        return cls
+
+    return decorate
+
+
+def stored(obj, name: str):
+    """The stored (read-only, not copied) array attribute ``name`` of ``obj``: for the
+    realisations' own code, where :func:`copy_on_read` would copy on every read.
+
+    Parameters
+    ----------
+    obj : object
+        A realisation.
+    name : str
+        The attribute.
+
+    Returns
+    -------
+    ndarray or tuple of ndarray
+        The array (or arrays) itself.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    >>> t = stored(f, "taps")
+    >>> t.flags.writeable, bool((t == f.taps).all())
+    (False, True)
+    """
+    return obj.__dict__[name]

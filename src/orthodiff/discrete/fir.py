@@ -38,7 +38,14 @@ from .._validation import (
     check_window_cells,
     order_or_default,
 )
-from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
+from .base import (
+    Cost,
+    DiscreteFilter,
+    copy_on_read,
+    nonfinite_error,
+    signal_along_axis,
+    stored,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -66,6 +73,7 @@ _FFT_MIN_TAPS = 128
 
 
 @register("fir")
+@copy_on_read("taps")
 @dataclass(frozen=True, eq=False)
 class FIRFilter(DiscreteFilter):
     """A discrete FIR differentiator: ``out[k] = sum_i taps[i] * y[k - i]``.
@@ -76,7 +84,9 @@ class FIRFilter(DiscreteFilter):
     Attributes
     ----------
     taps : ndarray
-        Filter coefficients (read-only), newest sample first.
+        Filter coefficients, newest sample first: each read gives a fresh writable copy
+        (``scipy.signal.lfilter(f.taps, 1, x)`` works as it is; the filter's own taps are
+        read-only and cannot be changed through it).
     ts : float
         Sampling period in seconds.
     order : int
@@ -139,7 +149,7 @@ class FIRFilter(DiscreteFilter):
     @property
     def window(self) -> int:
         """Number of taps (the filter's memory in samples)."""
-        return int(self.taps.size)
+        return int(stored(self, "taps").size)
 
     @property
     def window_seconds(self) -> float:
@@ -154,7 +164,8 @@ class FIRFilter(DiscreteFilter):
         """
         lag = self.delay - np.arange(self.window) * self.ts
         return np.array(
-            [np.dot(self.taps, lag**j) / math.factorial(j) for j in range(degree + 1)]
+            [np.dot(stored(self, "taps"), lag**j) / math.factorial(j)
+             for j in range(degree + 1)]
         )
 
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
@@ -174,6 +185,7 @@ class FIRFilter(DiscreteFilter):
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
         L = self.window
+        taps = stored(self, "taps")
         x, ax = signal_along_axis(y, axis, window=L, ts=self.ts)
         out = np.empty(x.shape)
         out[..., : L - 1] = np.nan
@@ -182,7 +194,7 @@ class FIRFilter(DiscreteFilter):
             # Every sample reaches at least one valid output and NaN * 0 = NaN, so a
             # non-finite input always shows in the outputs: check the cheap sum first and
             # the input only when something is off.
-            _convolve_valid(x, self.taps, out=valid)
+            _convolve_valid(x, taps, out=valid)
             if not np.isfinite(np.add.reduce(valid, axis=None)):
                 bad = ~np.isfinite(x)
                 if bad.any():
@@ -190,11 +202,11 @@ class FIRFilter(DiscreteFilter):
         else:
             bad = ~np.isfinite(x)
             if bad.any():
-                _convolve_valid(np.where(bad, 0.0, x), self.taps, out=valid)
+                _convolve_valid(np.where(bad, 0.0, x), taps, out=valid)
                 hit = _convolve_valid(bad.astype(np.float64), np.ones(L)) > 0.5
                 valid[hit] = np.nan
             else:
-                _convolve_valid(x, self.taps, out=valid)
+                _convolve_valid(x, taps, out=valid)
         return np.moveaxis(out, -1, ax)
 
     def frequency_response(self, w) -> np.ndarray:

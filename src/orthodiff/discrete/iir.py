@@ -79,7 +79,13 @@ from .._validation import (
     order_or_default,
 )
 from .analysis import error_norm_of_responses
-from .base import Cost, DiscreteFilter, nonfinite_error, signal_along_axis
+from .base import (
+    Cost,
+    DiscreteFilter,
+    copy_on_read,
+    nonfinite_error,
+    signal_along_axis,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.laguerre import Laguerre
@@ -761,6 +767,7 @@ def _prepare_input(y, axis, nan_policy):
 
 
 @register("iir")
+@copy_on_read("sos", "b", "a", "zeros", "poles")
 @dataclass(frozen=True, eq=False)
 class IIRFilter(DiscreteFilter):
     """A discrete IIR differentiator (second-order sections by default).
@@ -788,6 +795,10 @@ class IIRFilter(DiscreteFilter):
         ``H(x) = gain x^delay_steps prod(1 - z_i x) / prod(1 - p_i x)``, ``x = z^-1``.
     differentiator
         The continuous parent design.
+
+    Each read of ``sos``, ``b``, ``a``, ``zeros`` or ``poles`` gives a fresh writable copy,
+    so that ``scipy.signal.sosfilt(f.sos, x)`` works as it is; the filter's own arrays are
+    read-only.
 
     Examples
     --------

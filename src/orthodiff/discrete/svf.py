@@ -35,7 +35,7 @@ from .._c99 import c_comment, c_double, check_c_name
 from .._format import register
 from .._validation import as_float_array, check_choice, check_int, check_order, check_positive
 from .analysis import error_norm_of_responses
-from .base import Cost, DiscreteFilter
+from .base import Cost, DiscreteFilter, copy_on_read
 from .iir import (
     INITIAL,
     METHODS,
@@ -153,6 +153,7 @@ def _pole_probe(T, ts, method, prewarp):
 
 
 @register("svf")
+@copy_on_read("A", "B", "C", "D", "continuous")
 @dataclass(frozen=True, eq=False)
 class StateVariableFilter(DiscreteFilter):
     """Discrete state-variable filter (3.26) with several outputs.
@@ -165,7 +166,8 @@ class StateVariableFilter(DiscreteFilter):
     ----------
     A, B, C, D : ndarray
         ``z[k+1] = A z[k] + B y[k]``, ``out[k] = C z[k] + D y[k]``; shapes (ns, ns), (ns,),
-        (n_out, ns), (n_out,).
+        (n_out, ns), (n_out,).  Each read (like one of ``continuous``) gives a fresh
+        writable copy for scipy.signal; the filter's own matrices are read-only.
     ts : float
     orders : tuple of int
         Derivative order of each output (0..order for a Laguerre design).
