@@ -31,11 +31,34 @@ import numpy as np
 
 from .._validation import check_positive
 
-__all__ = ["error_norm", "error_norm_of_responses", "error_spectrum"]
+__all__ = ["error_norm", "error_norm_of_responses", "error_spectrum", "fir_response"]
+
+#: Largest Gauss-Legendre rule :func:`error_norm_of_responses` starts from or refines to by
+#: default (its nodes and the responses on them take about 100 MB).
+MAX_NODES = 1 << 22
+
+
+_GLOBAL_MAX = 1024  # largest global Gauss-Legendre rule (its nodes cost O(M^2) to compute)
+_PANEL = 32  # nodes per panel of the composite rule beyond
+
+
+def _leggauss(M: int) -> tuple[np.ndarray, np.ndarray]:
+    """An ``M``-node rule on [-1, 1]: Gauss-Legendre up to 1024 nodes; beyond, the composite
+    rule of ``ceil(M / 32)`` equal panels of 32 Gauss-Legendre nodes (scipy computes an
+    ``M``-node rule in ``O(M^2)``: 2.4 s for 8192 nodes)."""
+    if M <= _GLOBAL_MAX:
+        return _leggauss_cached(M)
+    P = -(-M // _PANEL)
+    x, wq = _leggauss_cached(_PANEL)
+    h = 2.0 / P
+    left = -1.0 + h * np.arange(P)
+    nodes = (left[:, None] + 0.5 * h * (x[None, :] + 1.0)).ravel()
+    weights = np.tile(0.5 * h * wq, P)
+    return nodes, weights
 
 
 @lru_cache(maxsize=32)
-def _leggauss(M: int) -> tuple[np.ndarray, np.ndarray]:
+def _leggauss_cached(M: int) -> tuple[np.ndarray, np.ndarray]:
     # scipy switches to an O(M) asymptotic method for large M (numpy's leggauss is an
     # O(M^3) eigenvalue problem: seconds for M ~ 2000)
     from scipy.special import roots_legendre
@@ -44,6 +67,96 @@ def _leggauss(M: int) -> tuple[np.ndarray, np.ndarray]:
     x.setflags(write=False)
     w.setflags(write=False)
     return x, w
+
+
+# From this many taps and frequencies on, fir_response interpolates an FFT instead of summing
+# directly (the direct sum costs taps * frequencies cos/sin pairs).
+_FFT_MIN = 128
+_OVERSAMPLE = 8  # FFT length / taps
+_STENCIL = 40  # Lagrange points per interpolated frequency
+_BLOCK = 1 << 20  # elements of the temporaries of one block of frequencies
+
+
+def fir_response(taps, ts: float, w, shift: float = 0.0) -> np.ndarray:
+    """``sum_k taps[k] exp(-i w (k ts + shift))`` at the frequencies ``w`` (rad/s), in
+    ``O(L log L + M)`` time and bounded memory for ``L`` taps and ``M`` frequencies.
+
+    Small cases are summed directly (in blocks of frequencies).  From 128 taps and 128
+    frequencies on, the response is computed by one real FFT of the taps zero-padded to
+    about ``8 L`` points (the response on a uniform grid of ``[0, 2 pi)`` in ``w ts``) and
+    interpolated to each frequency by barycentric Lagrange interpolation on the 40 nearest
+    grid points.  The response is a trigonometric polynomial of degree ``L - 1``, so with
+    this oversampling the interpolation error, about ``(pi / 8)^40 sum |taps|``, is far below
+    the rounding of the direct sum (both are near ``1e-14 sum |taps|``).
+
+    Parameters
+    ----------
+    taps : array_like of float
+        FIR coefficients, newest sample first.
+    ts : float
+        Sampling period in seconds.
+    w : array_like of float
+        Frequencies in rad/s (any shape, any sign).
+    shift : float
+        An extra delay in seconds (``exp(-i w shift)``).
+
+    Returns
+    -------
+    ndarray of complex
+        The shape of ``w``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> taps = np.random.default_rng(0).standard_normal(500)
+    >>> w = np.linspace(0.0, np.pi / 1e-3, 1000)
+    >>> direct = np.exp(-1j * np.multiply.outer(w, np.arange(500) * 1e-3)) @ taps
+    >>> bool(np.abs(fir_response(taps, 1e-3, w) - direct).max() < 1e-12 * np.abs(taps).sum())
+    True
+    """
+    taps = np.asarray(taps, dtype=np.float64).ravel()
+    w = np.asarray(w, dtype=np.float64)
+    flat = w.ravel()
+    L, M = taps.size, flat.size
+    out = np.empty(M, dtype=complex)
+    if L < _FFT_MIN or M < _FFT_MIN:
+        lag = np.arange(L) * ts + shift
+        step = max(1, _BLOCK // max(L, 1))
+        for i in range(0, M, step):
+            ph = np.multiply.outer(flat[i:i + step], lag)
+            out.real[i:i + step] = np.cos(ph) @ taps
+            out.imag[i:i + step] = -(np.sin(ph) @ taps)
+        return out.reshape(w.shape)
+    from math import comb
+
+    from scipy import fft as sfft
+
+    p = _STENCIL
+    K = sfft.next_fast_len(max(_OVERSAMPLE * L, 4 * p), real=True)
+    R = sfft.rfft(taps, K)  # R[j] = response at w ts = 2 pi j / K, j = 0..K/2
+    bary = np.array([(-1.0) ** j * comb(p - 1, j) for j in range(p)])
+    bary /= np.abs(bary).max()
+    offsets = np.arange(p) - (p // 2 - 1)
+    step = max(1, _BLOCK // p)
+    for i in range(0, M, step):
+        x = flat[i:i + step] * (ts * K / (2.0 * np.pi))  # position in grid units
+        idx = np.floor(x).astype(np.int64)[:, None] + offsets[None, :]
+        d = x[:, None] - idx
+        m = np.mod(idx, K)
+        upper = m > K // 2  # the real taps' response is conjugate symmetric
+        f = R[np.where(upper, K - m, m)]
+        f = np.where(upper, np.conj(f), f)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = bary / d
+            v = (c * f).sum(axis=1) / c.sum(axis=1)
+        on = d == 0.0  # a frequency on a grid point (one per row at most): its value
+        hit = on.any(axis=1)
+        if hit.any():
+            v[hit] = f[on]
+        out[i:i + step] = v
+    if shift:
+        out *= np.exp(-1j * flat * shift)
+    return out.reshape(w.shape)
 
 
 def _parent(filt):
@@ -59,22 +172,17 @@ def _parent(filt):
 def _discrete_response(filt, w: np.ndarray, shift: float) -> np.ndarray:
     """``exp(-i w shift) filt.frequency_response(w)``.
 
-    For a plain FIR filter the sum is formed with real cos/sin (numpy's complex exp is about
-    ten times slower); it equals ``FIRFilter.frequency_response`` term by term.
+    For a plain FIR filter the shift goes into the lags of :func:`fir_response` (the same
+    function as ``FIRFilter.frequency_response``).
     """
+    from .base import stored
     from .fir import FIRFilter
 
     if (
         isinstance(filt, FIRFilter)
         and type(filt).frequency_response is FIRFilter.frequency_response
     ):
-        lag = np.arange(filt.window) * filt.ts + shift
-        ph = np.multiply.outer(w, lag)
-        taps = filt.taps
-        out = np.empty(w.shape, dtype=complex)
-        out.real = np.cos(ph) @ taps
-        out.imag = -(np.sin(ph) @ taps)
-        return out
+        return fir_response(stored(filt, "taps"), filt.ts, w, shift)
     return np.exp(-1j * w * shift) * np.asarray(filt.frequency_response(w))
 
 
@@ -136,7 +244,7 @@ def _start_nodes(filt, omega: float) -> int:
     else:
         span = max(span, abs(parent.delay) + 10 * T)
     # oscillation e^{i w span} over [0, omega]: about span * omega / pi half periods
-    return int(min(max(32, 0.6 * span * omega + 24), 1 << 16))
+    return int(min(max(32, 0.6 * span * omega + 24), MAX_NODES))
 
 
 def error_norm(
@@ -166,7 +274,10 @@ def error_norm(
         Relative convergence tolerance of the quadrature on J.
     max_nodes : int, optional
         Cap on the number of Gauss-Legendre nodes (default: 64 times the start, at most
-        65536); the value at the cap is returned if ``rtol`` is not reached before.  The tuner
+        65536 or four times the start, whichever is larger, and at most :data:`MAX_NODES`);
+        the value at the cap is returned if ``rtol`` is not reached before.  The start grows
+        with the window (about two nodes per tap), so a long FIR filter gets enough nodes;
+        its response costs ``O(L log L)`` (:func:`fir_response`).  The tuner
         uses ``rtol=1e-3, max_nodes=1024`` in its search, where singular kernels would make
         the full refinement expensive.
 
@@ -233,8 +344,8 @@ def error_norm_of_responses(
     omega : float
         Upper frequency of the integrals (rad/s).
     rtol, start_nodes, max_nodes
-        Convergence tolerance, first rule size and cap (default ``64 * start_nodes``, at most
-        65536).
+        Convergence tolerance, first rule size (at most :data:`MAX_NODES`) and cap (default
+        ``64 * start_nodes``, at most ``max(65536, 4 * start_nodes)`` and :data:`MAX_NODES`).
     what : str
         How to name the continuous response in the error raised when it vanishes.
 
@@ -252,8 +363,11 @@ def error_norm_of_responses(
     """
     omega = check_positive("omega", omega)
     rtol = check_positive("rtol", rtol)
-    M = int(min(max(8, start_nodes), 1 << 16))
-    M_max = min(64 * M, 1 << 16) if max_nodes is None else max(M, int(max_nodes))
+    M = int(min(max(8, start_nodes), MAX_NODES))
+    if max_nodes is None:  # 64 times the start, at most 65536, but two doublings at least
+        M_max = min(64 * M, max(1 << 16, 4 * M), MAX_NODES)
+    else:
+        M_max = max(M, int(max_nodes))
     prev = None
     while True:
         x, wq = _leggauss(M)

@@ -214,10 +214,10 @@ class FIRFilter(DiscreteFilter):
 
         Multiplying by ``exp(i w delay)`` aligns its phase with the continuous response.
         """
-        w = as_float_array("w", w)
-        ph = np.multiply.outer(w * self.ts, np.arange(self.window))
-        # real cos/sin products are several times faster than a complex exponential matrix
-        return np.cos(ph) @ self.taps - 1j * (np.sin(ph) @ self.taps)
+        from .analysis import fir_response
+
+        # O(L log L) for long windows, bounded memory (orthodiff.discrete.analysis)
+        return fir_response(stored(self, "taps"), self.ts, as_float_array("w", w))
 
     def cost(self) -> Cost:
         """Direct-form convolution: L multiplications, L - 1 additions, L coefficients and L

@@ -733,11 +733,9 @@ class RecursiveJacobi(DiscreteFilter):
         per input unit (the ``lsb`` cancels); evaluated as the equivalent FIR sum (the rational
         form ``C(z) / (1 - z^-1)^p`` is the same function but ill-conditioned near w = 0)."""
         from .._validation import as_float_array
+        from .analysis import fir_response
 
-        w = as_float_array("w", w)
-        k = np.arange(self._L)
-        taps = self.quantized_taps
-        return np.exp(-1j * np.multiply.outer(w * self.ts, k)) @ taps
+        return fir_response(self.quantized_taps, self.ts, as_float_array("w", w))
 
     def cost(self) -> Cost:
         """Operations and storage per sample of this realisation.
