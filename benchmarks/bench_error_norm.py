@@ -7,6 +7,11 @@ repeats) for orthodiff.discrete.analysis.error_norm (converged Gauss-Legendre qu
 for the toolbox (trapezoidal rule on 1000 points, 150-digit mpmath spectra).  Both use the
 mid-point rule, Omega = Nyquist; the toolbox floors T/ts to whole samples, so the orthodiff
 filters are designed on that same number of samples.
+
+`scaling()` times error_norm on long windows (100 to 100,000 taps) against the former
+algorithm (one global Gauss-Legendre rule from scipy's O(M^2) roots_legendre and the full
+frequencies-x-taps phase matrix, O(L^2) time and memory; skipped where it would exceed a
+minute or 2 GB): `python benchmarks/bench_error_norm.py scaling`.
 """
 
 from __future__ import annotations
@@ -96,6 +101,64 @@ def frequency_responses() -> None:
             print(f"{d!r:<44.44} {zmax:>8.0f} {t * 1e3:>16.2f}")
 
 
+def _former_error_norm(f, budget_s: float = 60.0):
+    """J as error_norm computed it before issue 10 (global rule, direct response)."""
+    from scipy.special import roots_legendre
+
+    parent = f.differentiator
+    omega = math.pi / f.ts
+    shift = parent.delay - f.delay
+    M = int(min(max(32, 0.6 * f.window * f.ts * omega + 24), 1 << 16))
+    M_max = min(64 * M, 1 << 16)
+    lag = np.arange(f.window) * f.ts + shift
+    taps = f.taps
+    prev = None
+    t0 = time.perf_counter()
+    while True:
+        x, wq = roots_legendre(M)
+        w = 0.5 * omega * (x + 1.0)
+        hd = np.empty(w.size, dtype=complex)
+        step = max(1, (1 << 24) // f.window)  # in blocks: same arithmetic, bounded memory
+        for i in range(0, w.size, step):
+            ph = np.multiply.outer(w[i:i + step], lag)
+            hd[i:i + step] = np.cos(ph) @ taps - 1j * (np.sin(ph) @ taps)
+        hc = parent.frequency_response(w, f.order)
+        J = (np.abs(hd - hc) ** 2 @ wq) / (np.abs(hc) ** 2 @ wq)
+        if (prev is not None and abs(J - prev) <= 1e-7 * J) or M >= M_max:
+            return 10 * math.log10(J)
+        if time.perf_counter() - t0 > budget_s:
+            return None
+        prev, M = J, 2 * M
+
+
+def scaling() -> None:
+    """error_norm at 100 .. 100,000 taps, now and with the former O(L^2) evaluation (one
+    call each, Gauss-Legendre caches cleared: what a first call costs)."""
+    from orthodiff.discrete import analysis
+
+    print(f"{'taps':>7} | {'J now (dB)':>12} {'s now':>8} | {'J before (dB)':>13} "
+          f"{'s before':>9}")
+    for L in (100, 1000, 10_000, 100_000):
+        f = od.Jacobi(alpha=3, beta=3, N=1, T=L * 1e-3).discretize(1e-3, order=1)
+        analysis._leggauss_cached.cache_clear()
+        J, t_now = best(lambda f=f: error_norm(f), 1)
+        if L <= 10_000:
+            t0 = time.perf_counter()
+            Jb = _former_error_norm(f, budget_s=300.0)
+            t_before = time.perf_counter() - t0
+            before = (f"{Jb:>13.6f} {t_before:>9.2f}" if Jb is not None
+                      else f"{'(> 300 s)':>13} {'':>9}")
+        else:
+            before = f"{'(O(L^2): hours)':>23}"
+        print(f"{L:>7} | {J:>12.6f} {t_now:>8.3f} | {before}", flush=True)
+
+
 if __name__ == "__main__":
-    main()
-    frequency_responses()
+    import sys
+
+    if sys.argv[1:] == ["scaling"]:
+        scaling()
+    else:
+        main()
+        frequency_responses()
+        scaling()
