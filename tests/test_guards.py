@@ -251,3 +251,56 @@ def test_stored_arrays_stay_read_only():
     assert all(not a.flags.writeable for a in arrays)
     with pytest.raises(AttributeError):
         g.taps = np.zeros(3)  # frozen
+
+
+# ----------------------------------------------------------------- item 6: above Nyquist
+@pytest.mark.parametrize("make", [
+    lambda: od.Jacobi.from_cutoff(5000.0, alpha=3, beta=3, N=1, ts=1e-3),
+    lambda: od.Laguerre.from_cutoff(5000.0, alpha=3, N=1, ts=1e-3),
+    lambda: od.Hermite.from_cutoff(5000.0, N=1, mu=1e-2, ts=1e-3),
+    lambda: od.design("laguerre", cutoff=5000.0, ts=1e-3),
+    lambda: od.differentiate(np.arange(100.0), 1e-3, cutoff=5000.0),
+    lambda: od.differentiate(np.arange(100.0), 1e-3, cutoff=5000.0, family="hermite"),
+])
+def test_a_cutoff_above_nyquist_says_so(make):
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    with pytest.raises(CutoffAboveNyquistError, match=r"^cutoff 5000 rad/s is above pi/ts = "
+                       r"3141\.59 rad/s, the Nyquist frequency of ts=0\.001 s"):
+        make()
+
+
+def test_cutoff_hz_above_nyquist_names_both_units():
+    with pytest.raises(ValueError, match=r"cutoff_hz=600 Hz \(3769\.91 rad/s\) is above pi/ts "
+                       r"= 3141\.59 rad/s"):
+        od.differentiate(np.arange(100.0), 1e-3, cutoff_hz=600)
+    # just below Nyquist is a (short) filter, not this error
+    assert od.design("jacobi", cutoff_hz=400, ts=1e-3).T > 0
+
+
+def test_a_window_too_short_beyond_nyquist_says_why():
+    with pytest.raises(ValueError, match=r"the design's cutoff 7613\.51 rad/s \(Jacobi\(.*T=0\.001"
+                       r".*\) is above pi/ts = 3141\.59 rad/s"):
+        od.Jacobi(alpha=3, beta=3, N=1, T=1e-3).discretize(1e-3, order=1)
+    # below Nyquist, a window too short keeps its own message
+    with pytest.raises(ValueError, match="cannot be exact for polynomials of degree 2"):
+        d = od.Jacobi(alpha=3, beta=3, N=0, T=2e-3)
+        assert d.cutoff < np.pi / 1e-3
+        d.discretize(1e-3, order=2)
+
+
+def test_cli_hints_at_the_units_of_the_time_column(tmp_path, capsys):
+    from orthodiff.cli import main
+
+    t = np.arange(400) * 0.2  # a time column written in milliseconds
+    p = tmp_path / "ms.csv"
+    np.savetxt(p, np.c_[t, np.sin(t / 50)], delimiter=",", header="t,x", comments="")
+    code = main(["differentiate", str(p), "--cutoff", "2000", "-o", str(tmp_path / "o.csv")])
+    err = capsys.readouterr().err
+    assert code != 0
+    assert "cutoff 2000 rad/s is above pi/ts = 15.708 rad/s" in err
+    assert "(is the time column in seconds?)" in err
+    assert not (tmp_path / "o.csv").exists()
+    code = main(["design", "--ts", "1e-3", "--cutoff", "20000"])
+    err = capsys.readouterr().err
+    assert code != 0 and "(is --ts in seconds?)" in err

@@ -38,6 +38,8 @@ __all__ = [
     "MAX_TAPS",
     "WindowTooLongError",
     "check_window_cells",
+    "CutoffAboveNyquistError",
+    "check_cutoff_below_nyquist",
 ]
 
 
@@ -492,6 +494,53 @@ def check_window_cells(cells: float, *, design, T: float, ts: float, span: float
             cells=float(cells), T=T, ts=ts,
         )
     return round(cells)
+
+
+class CutoffAboveNyquistError(ValueError):
+    """A cutoff above the Nyquist frequency ``pi / ts`` of the sampling period (a
+    ``ValueError``); the CLI adds a hint about the units of the time column.
+
+    Examples
+    --------
+    >>> issubclass(CutoffAboveNyquistError, ValueError)
+    True
+    """
+
+
+def check_cutoff_below_nyquist(cutoff: float, ts: float, *, given: str | None = None) -> None:
+    """Refuse a cutoff (rad/s) above the Nyquist frequency ``pi / ts`` of ``ts`` (s).
+
+    Parameters
+    ----------
+    cutoff : float
+        The cutoff in rad/s.
+    ts : float
+        The sampling period in seconds.
+    given : str, optional
+        How the user gave it, for the message (e.g. ``"cutoff_hz=2000 Hz"``); default
+        ``"cutoff X rad/s"``.
+
+    Raises
+    ------
+    CutoffAboveNyquistError
+        If ``cutoff > pi / ts``.
+
+    Examples
+    --------
+    >>> check_cutoff_below_nyquist(2000.0, 1e-3)     # below pi / ts = 3141.6 rad/s
+    >>> check_cutoff_below_nyquist(5000.0, 1e-3)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.CutoffAboveNyquistError: cutoff 5000 rad/s is above pi/ts = 3141.59 ...
+    """
+    nyq = math.pi / ts
+    if cutoff > nyq:
+        what = given if given is not None else f"cutoff {cutoff:.6g} rad/s"
+        raise CutoffAboveNyquistError(
+            f"{what} is above pi/ts = {nyq:.6g} rad/s, the Nyquist frequency of ts={ts!r} s: "
+            "no filter on this sampling grid reaches it; lower the cutoff (a longer window T) "
+            "or sample faster (a smaller ts)"
+        )
 
 
 def as_float_array(name: str, value) -> np.ndarray:

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._validation import check_order, check_positive
+from ._validation import check_cutoff_below_nyquist, check_order, check_positive
 from .families import Hermite, Jacobi, Laguerre
 from .families.base import Differentiator
 
@@ -100,6 +100,11 @@ def design(
         raise ValueError("give exactly one of cutoff (rad/s), cutoff_hz (Hz) or T (s)")
     if cutoff_hz is not None:
         cutoff = 2 * math.pi * check_positive("cutoff_hz", cutoff_hz)
+    if cutoff is not None and ts is not None:
+        given = (f"cutoff_hz={cutoff_hz!r} Hz ({cutoff:.6g} rad/s)" if cutoff_hz is not None
+                 else None)
+        check_cutoff_below_nyquist(check_positive("cutoff", cutoff),
+                                   check_positive("ts", ts), given=given)
     p = dict(params)
     p.setdefault("N", 1)
     p.setdefault("theta", "min-delay")

@@ -110,8 +110,15 @@ def build(a, ts: float, default_cutoff: float | None = None):
         if default_cutoff is None:
             raise ValueError("give the bandwidth: --cutoff (rad/s), --cutoff-hz or --T")
         cutoff = default_cutoff
-    d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
-               **design_kwargs(a))
+    from .._validation import CutoffAboveNyquistError
+
+    try:
+        d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
+                   **design_kwargs(a))
+    except CutoffAboveNyquistError as exc:  # most often a time column in milliseconds
+        hint = ("is the time column in seconds?" if getattr(a, "input", None) is not None
+                and getattr(a, "ts", None) is None else "is --ts in seconds?")
+        raise ValueError(f"{exc} ({hint})") from None
     normalize = None if a.normalize == "none" else a.normalize
     kind = a.realization
     if kind == "fir":

@@ -33,6 +33,7 @@ from .._validation import (
     ORDER_NOT_GIVEN,
     as_float_array,
     check_choice,
+    check_cutoff_below_nyquist,
     check_order,
     check_positive,
     check_window_cells,
@@ -644,6 +645,13 @@ def design_fir(
             raise ValueError(f"cells={cells!r} must be an integer >= 1")
     # refused before any tap is computed (a window of millions of samples)
     cells = check_window_cells(int(cells), design=d, T=d.T, ts=ts, span=int(cells) * ts)
+    degree = {"poly": order, "doe": None}.get(normalize, 0)
+    if degree is None:
+        degree = d.degree_of_exactness(order)
+    if cells + (method in ("trapezoidal", "foh")) < degree + 1 and d.cutoff > math.pi / ts:
+        # a window too short to be exact: say why when the design is beyond Nyquist
+        check_cutoff_below_nyquist(d.cutoff, ts, given=f"the design's cutoff {d.cutoff:.6g} "
+                                   f"rad/s ({d!r})")
     taps, delay = raw_taps(d, ts, order, method, cells)
     if normalize == "moment":
         # (3.11): scale so that the order-th moment equals that of the continuous kernel
@@ -652,10 +660,8 @@ def design_fir(
         if phi == 0:
             raise ValueError("the order-th moment of the taps vanishes; cannot normalise (3.11)")
         taps = taps / phi
-    elif normalize == "poly":
-        taps = correct_taps(taps, ts, order, delay, order)
-    elif normalize == "doe":
-        taps = correct_taps(taps, ts, order, delay, d.degree_of_exactness(order))
+    elif normalize in ("poly", "doe"):
+        taps = correct_taps(taps, ts, order, delay, degree)
     return FIRFilter(
         taps=taps, ts=ts, order=order, delay=delay, method=method, normalize=normalize,
         differentiator=d,

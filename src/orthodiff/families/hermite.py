@@ -11,6 +11,7 @@ from scipy import special
 from .._format import register
 from .._validation import (
     TruncationWarning,
+    check_cutoff_below_nyquist,
     check_order,
     check_positive,
     check_window_cells,
@@ -151,7 +152,7 @@ class Hermite(Differentiator):
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:
-            check_positive("ts", ts)
+            check_cutoff_below_nyquist(wc, check_positive("ts", ts))
         probe = cls(N=N, T=1.0, mu=mu, theta=theta)
         if probe.theta_mode != "delay-free":
             return probe.with_params(T=probe.cutoff / wc)

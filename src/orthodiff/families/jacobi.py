@@ -11,6 +11,7 @@ from scipy import special
 from .._format import register
 from .._validation import (
     ORDER_NOT_GIVEN,
+    check_cutoff_below_nyquist,
     check_int,
     check_order,
     check_positive,
@@ -241,6 +242,7 @@ class Jacobi(Differentiator):
         T = probe.cutoff / wc  # cutoff is proportional to 1/T
         if ts is not None:
             ts = check_positive("ts", ts)
+            check_cutoff_below_nyquist(wc, ts)
             L = max(1, round(T / ts))
             T = L * ts
         return probe.with_params(T=T)

@@ -11,6 +11,7 @@ from scipy import special
 from .._format import register
 from .._validation import (
     ORDER_NOT_GIVEN,
+    check_cutoff_below_nyquist,
     check_positive,
     check_real,
     check_window_cells,
@@ -116,7 +117,7 @@ class Laguerre(Differentiator):
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:
-            check_positive("ts", ts)
+            check_cutoff_below_nyquist(wc, check_positive("ts", ts))
         probe = cls(alpha=alpha, N=N, T=1.0, theta=theta)
         return probe.with_params(T=probe.cutoff / wc)
 
