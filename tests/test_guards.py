@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -304,3 +305,99 @@ def test_cli_hints_at_the_units_of_the_time_column(tmp_path, capsys):
     code = main(["design", "--ts", "1e-3", "--cutoff", "20000"])
     err = capsys.readouterr().err
     assert code != 0 and "(is --ts in seconds?)" in err
+
+
+# ----------------------------------------------------------------- item 5: absurd designs
+def _design_warnings(make):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        make()
+    return [w for w in caught if issubclass(w.category, od.DesignWarning)]
+
+
+REFUSED = {  # the issue's cases whose cutoff is above pi/ts: no filter on the grid
+    "alpha=200 on 19 taps": lambda: od.Jacobi(alpha=200, beta=3, N=1, T=19 * 2e-4).discretize(
+        2e-4, order=1),
+    "N=50 on 19 taps": lambda: od.Jacobi(alpha=3, beta=3, N=50, T=19 * 2e-4).discretize(
+        2e-4, order=1),
+    "Laguerre T=1e-12, 1 tap": lambda: od.Laguerre(alpha=3, N=1, T=1e-12).discretize(
+        2e-4, order=0),
+    "to_recursive": lambda: od.Jacobi(alpha=30, beta=3, N=1, T=5 * 2e-4).to_recursive(
+        2e-4, order=1),
+    "differentiate": lambda: od.differentiate(np.zeros(100), 2e-4, T=1e-12,
+                                              family="laguerre"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REFUSED))
+def test_designs_beyond_the_grid_are_refused(name):
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    with pytest.raises(CutoffAboveNyquistError, match=r"the design's cutoff .* rad/s \(.*\) is "
+                       r"above pi/ts = .* rad/s.*lower the cutoff \(a longer window T\) or "
+                       r"sample faster"):
+        REFUSED[name]()
+
+
+def test_under_sampled_kernel_warns_with_the_measured_error():
+    ws = _design_warnings(lambda: od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4).discretize(
+        2e-4, order=1))
+    assert len(ws) == 1
+    msg = str(ws[0].message)
+    assert ws[0].filename == __file__
+    assert "the 19-tap FIR realisation of Jacobi(alpha=30.0" in msg
+    assert "differs from the continuous design by 23% of its peak response" in msg
+    assert "Use a longer window" in msg
+    # the measured fact behind it: the realised response is 23 % off at the cutoff
+    from orthodiff.discrete.analysis import error_spectrum
+
+    f = design_fir(od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4), 2e-4, order=1, check=False)
+    wc = f.differentiator.cutoff
+    hd, hc = error_spectrum(f, [wc])
+    assert abs(hd[0] - hc[0]) / abs(hc[0]) > 0.2
+
+
+def test_ill_conditioned_tap_correction_warns():
+    ws = _design_warnings(lambda: od.Jacobi(alpha=50, beta=50, N=1, T=100 * 2e-4).discretize(
+        2e-4, order=50))
+    assert len(ws) == 1
+    msg = str(ws[0].message)
+    assert "the tap correction is ill-conditioned, its 51 moment conditions" in msg
+    assert "lower the derivative order (order=50)" in msg
+
+
+def test_the_tuner_path_with_known_cells_is_not_checked():
+    d = od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4)
+    assert _design_warnings(lambda: design_fir(d, 2e-4, order=1, cells=19)) == []
+    assert len(_design_warnings(lambda: design_fir(d, 2e-4, order=1, cells=19,
+                                                   check=True))) == 1
+
+
+@settings(max_examples=100, deadline=None)
+@given(family=st.sampled_from(["jacobi", "laguerre", "hermite"]), order=st.integers(0, 2),
+       N=st.integers(0, 2), a=st.floats(0, 6), b=st.floats(0, 6), size=st.floats(0, 1),
+       method=st.sampled_from(["midpoint", "trapezoidal", "zoh", "foh"]),
+       normalize=st.sampled_from(["poly", "doe", "moment", None]))
+def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, normalize):
+    """Kernels with bounded derivatives (alpha, beta >= order + 1) resolved by the grid
+    (Jacobi: 20..200 taps; Laguerre and Hermite: T of 3..20 samples) realise their design
+    within a few per cent (at most 7 % in a scan of 1500 such designs): no DesignWarning."""
+    ts = 1e-3
+    if family == "jacobi":
+        d = od.Jacobi(alpha=order + 1 + a, beta=order + 1 + b, N=N, T=round(20 + 180 * size) * ts)
+    elif family == "laguerre":
+        d = od.Laguerre(alpha=order + 1 + a, N=N, T=(3 + 17 * size) * ts)
+    else:
+        T = (3 + 17 * size) * ts
+        d = od.Hermite(N=N, T=T, mu=od.Hermite.default_mu(T, N, order))
+    assert _design_warnings(lambda: d.discretize(ts, order=order, method=method,
+                                                 normalize=normalize)) == []
+
+
+def test_jacobi_cutoff_of_large_alpha_does_not_overflow():
+    d = od.Jacobi(alpha=200, beta=3, N=1, T=1.0)
+    a0, aT = d.endpoint_coefficients()
+    assert a0 == math.inf and math.isfinite(aT)
+    assert d.cutoff == pytest.approx(aT ** (1 / 4))
+    both = od.Jacobi(alpha=200, beta=200, N=0, T=1.0).cutoff  # q = inf, q^(1/mu) is not
+    assert math.isfinite(both) and both > od.Jacobi(alpha=150, beta=150, N=0, T=1.0).cutoff

@@ -33,7 +33,12 @@ from __future__ import annotations
 import importlib
 
 from . import examples, metrics
-from ._validation import OrthodiffWarning, TruncationWarning, WindowRoundingWarning
+from ._validation import (
+    DesignWarning,
+    OrthodiffWarning,
+    TruncationWarning,
+    WindowRoundingWarning,
+)
 from .api import FAMILIES, design, differentiate
 from .families import Differentiator, Hermite, Jacobi, Laguerre
 
@@ -100,6 +105,7 @@ __all__ = [
     "Jacobi",
     "Laguerre",
     "Legendre",
+    "DesignWarning",
     "OrthodiffWarning",
     "TruncationWarning",
     "WindowRoundingWarning",

@@ -26,6 +26,7 @@ __all__ = [
     "OrthodiffWarning",
     "WindowRoundingWarning",
     "TruncationWarning",
+    "DesignWarning",
     "check_real",
     "check_positive",
     "check_order",
@@ -104,6 +105,27 @@ class TruncationWarning(OrthodiffWarning):
     Traceback (most recent call last):
     ...
     orthodiff._validation.TruncationWarning: window did not settle
+    """
+
+
+class DesignWarning(OrthodiffWarning):
+    """A realisation does not do what its continuous design says.
+
+    Issued by :func:`orthodiff.discrete.fir.design_fir` (``discretize``, ``to_recursive``)
+    from measured facts of the realised filter: its frequency response differs from the
+    continuous design's by more than 10 % of the peak in the pass band (a kernel under-sampled
+    by the window: alpha or beta far above the window's resolution, N not small against the
+    number of taps), or the tap correction leaves its moment conditions violated (an
+    ill-conditioned correction: a high derivative order).  The message says what to change.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4).discretize(2e-4, order=1)
+    >>> caught[0].category.__name__
+    'DesignWarning'
     """
 
 

@@ -222,5 +222,5 @@ def differentiate(
                 f"{n_taps} samples (T={realised.T!r} s at ts={ts!r} s): record a longer "
                 "signal, or shorten the window (a higher cutoff or a smaller T)"
             )
-    f = design_fir(realised, ts, order, method, normalize=normalize, cells=cells)
+    f = design_fir(realised, ts, order, method, normalize=normalize, cells=cells, check=True)
     return f.apply(y, axis=axis, nan_policy=nan_policy)

@@ -31,6 +31,7 @@ from .._validation import (
     MAX_TAPS,
     NAN_POLICIES,
     ORDER_NOT_GIVEN,
+    DesignWarning,
     as_float_array,
     check_choice,
     check_cutoff_below_nyquist,
@@ -38,6 +39,7 @@ from .._validation import (
     check_positive,
     check_window_cells,
     order_or_default,
+    warn,
 )
 from .base import (
     Cost,
@@ -488,6 +490,20 @@ def _finite_edges(d, order, edges) -> bool:
     return bool(np.all(np.isfinite(v)))
 
 
+def _moment_conditions(L: int, ts: float, order: int, delay: float, degree: int):
+    """``(V, b)``: the filter is exact for polynomials of degree <= ``degree`` at ``delay``
+    iff ``V.T @ taps = b`` (Legendre basis of the lag scaled to the window)."""
+    c = 1.0 / (L * ts)
+    x = c * (delay - np.arange(L) * ts)
+    V = npleg.legvander(x, degree)  # (L, degree+1)
+    b = np.empty(degree + 1)
+    for j in range(degree + 1):
+        e = np.zeros(j + 1)
+        e[j] = 1.0
+        b[j] = c**order * npleg.legval(0.0, npleg.legder(e, order)) if order <= j else 0.0
+    return V, b
+
+
 def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: int) -> np.ndarray:
     """Smallest (Euclidean) change of ``taps`` that makes the filter exact, at ``delay``, for
     every polynomial of degree <= ``degree``.
@@ -550,14 +566,7 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
             f"{degree}; it needs at least {degree + 1} taps (lengthen the window or lower "
             "the normalisation degree)"
         )
-    c = 1.0 / (L * ts)
-    x = c * (delay - np.arange(L) * ts)
-    V = npleg.legvander(x, degree)  # (L, degree+1): the conditions are V.T @ taps = b
-    b = np.empty(degree + 1)
-    for j in range(degree + 1):
-        e = np.zeros(j + 1)
-        e[j] = 1.0
-        b[j] = c**order * npleg.legval(0.0, npleg.legder(e, order)) if order <= j else 0.0
+    V, b = _moment_conditions(L, ts, order, delay, degree)
     resid = b - V.T @ taps
     # least-norm solution of V.T @ corr = resid through the QR factorisation of the tall V
     # (V = Q R): corr = Q R^-T resid, only (degree+1)-sized triangular work besides Q
@@ -575,6 +584,7 @@ def design_fir(
     tol: float = 1e-4,
     normalize: str | None = "poly",
     cells: int | None = None,
+    check: bool | None = None,
 ) -> FIRFilter:
     """FIR filter estimating the ``order``-th derivative from samples spaced ``ts``.
 
@@ -608,6 +618,14 @@ def design_fir(
         ``d.fir_window(ts, order, tol)``, which also realises the design on the grid; given,
         ``d`` is used as it is over the lags ``[0, cells * ts]`` and ``tol`` is unused (for
         callers that already know the window, such as the tuner).
+    check : bool or None
+        Check the design against the grid and the realised filter against the design:
+        refuse a design whose cutoff is above the Nyquist frequency ``pi / ts``, and warn
+        (:class:`~orthodiff._validation.DesignWarning`) when the realised response differs
+        from the continuous one by more than :data:`PASSBAND_TOLERANCE` of its peak in the
+        pass band or the tap correction's moment conditions hold only to more than
+        :data:`MOMENT_TOLERANCE`.  ``None`` (default): check unless ``cells`` is given (the
+        tuner has its own criteria).
 
     Returns
     -------
@@ -637,6 +655,7 @@ def design_fir(
     order = check_order(order)
     check_choice("method", method, METHODS)
     check_choice("normalize", normalize, NORMALIZATIONS)
+    given_cells = cells
     if cells is None:
         d, cells = d.fir_window(ts, order, tol)
     else:
@@ -645,6 +664,9 @@ def design_fir(
             raise ValueError(f"cells={cells!r} must be an integer >= 1")
     # refused before any tap is computed (a window of millions of samples)
     cells = check_window_cells(int(cells), design=d, T=d.T, ts=ts, span=int(cells) * ts)
+    check = (given_cells is None) if check is None else bool(check)
+    if check:
+        wc = _check_refused(d, ts)
     degree = {"poly": order, "doe": None}.get(normalize, 0)
     if degree is None:
         degree = d.degree_of_exactness(order)
@@ -662,10 +684,76 @@ def design_fir(
         taps = taps / phi
     elif normalize in ("poly", "doe"):
         taps = correct_taps(taps, ts, order, delay, degree)
-    return FIRFilter(
+    f = FIRFilter(
         taps=taps, ts=ts, order=order, delay=delay, method=method, normalize=normalize,
         differentiator=d,
     )
+    if check:
+        _check_realised(f, degree if normalize in ("poly", "doe") else None, wc)
+    return f
+
+
+#: :func:`design_fir` warns (:class:`DesignWarning`) when the realised response differs
+#: from the continuous design's by more than this fraction of its peak in the pass band
+#: ``[0, cutoff]`` (a sound design stays far below: 3e-4 for the thesis' 19-tap Jacobi filter).
+PASSBAND_TOLERANCE = 0.1
+#: ... or when the tap correction's moment conditions hold only to this relative residual.
+MOMENT_TOLERANCE = 1e-6
+
+
+def _cutoff(d) -> float | None:
+    try:
+        return float(d.cutoff)
+    except (ValueError, OverflowError, ZeroDivisionError):
+        return None
+
+
+def _check_refused(d, ts: float) -> float | None:
+    """A design whose cutoff is above Nyquist cannot be realised on the grid: refuse it.
+    Returns the cutoff (None if the design has none)."""
+    wc = _cutoff(d)
+    if wc is not None and wc > math.pi / ts:
+        check_cutoff_below_nyquist(wc, ts, given=f"the design's cutoff {wc:.6g} rad/s ({d!r})")
+    return wc
+
+
+def _check_realised(f: FIRFilter, degree: int | None, wc: float | None) -> None:
+    """Warn when the FIR filter ``f`` does not realise its design (measured, see
+    :data:`PASSBAND_TOLERANCE` and :data:`MOMENT_TOLERANCE`)."""
+    from .analysis import error_spectrum
+
+    d, L = f.differentiator, f.window
+    taps = stored(f, "taps")
+    where = f"the {L}-tap FIR realisation of {d!r} at ts={f.ts!r} s"
+    if degree is not None:
+        V, b = _moment_conditions(L, f.ts, f.order, f.delay, degree)
+        with np.errstate(all="ignore"):
+            scale = np.max(np.abs(b))  # (c^order: 1e163 for order 50) keep the norms finite
+            res = float(np.linalg.norm((V.T @ taps - b) / scale) / np.linalg.norm(b / scale))
+        if not res <= MOMENT_TOLERANCE:
+            warn(
+                f"{where}: the tap correction is ill-conditioned, its {degree + 1} moment "
+                f"conditions (exactness for polynomials of degree <= {degree}) hold only to "
+                f"{res:.1e} (relative); lower the derivative order (order={f.order}) or the "
+                "normalisation degree (normalize='poly' rather than 'doe'), or lengthen the "
+                "window",
+                DesignWarning,
+            )
+            return
+    wc = math.pi / f.ts if wc is None else min(wc, math.pi / f.ts)
+    w = wc * np.arange(1, 13) / 12.0
+    with np.errstate(all="ignore"):
+        hd, hc = error_spectrum(f, w)
+        err = float(np.max(np.abs(hd - hc)) / np.max(np.abs(hc)))
+    if not err <= PASSBAND_TOLERANCE:
+        warn(
+            f"{where} differs from the continuous design by {err:.0%} of its peak response in "
+            f"the pass band [0, {wc:.4g}] rad/s: the kernel is under-sampled (the window "
+            "holds too few samples for its shape). Use a longer window (more taps: a larger "
+            "T or lower cutoff, or a smaller ts), or a kernel the grid resolves (moderate "
+            "alpha, beta and N; method='zoh' integrates a kernel singular at a window end)",
+            DesignWarning,
+        )
 
 
 # ---------------------------------------------------------------------- C form

@@ -1147,7 +1147,8 @@ def design_recursive(
             "64-bit state): shorten the window (a smaller T) or sample more slowly (a larger "
             "ts), or use discretize for a long FIR filter"
         )
-    fir = design_fir(realised, ts, order, method, normalize=normalize, cells=cells)
+    fir = design_fir(realised, ts, order, method, normalize=normalize, cells=cells,
+                     check=True)
     w = fir.taps
     L = w.size
     r = int(d.alpha) + int(d.beta) + d.N - order

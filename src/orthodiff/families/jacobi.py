@@ -470,9 +470,25 @@ class Jacobi(Differentiator):
         s1 = float(np.dot(self._coeffs, p1))
         sm1 = float(np.dot(self._coeffs, pm1))
         base = (a + b + 1) * math.log(2)
-        a0 = math.exp(base + lg(a + 1)) * abs(s1)
-        aT = math.exp(base + lg(b + 1)) * abs(sm1)
-        return a0, aT
+
+        def amp(x, s):  # inf where the amplitude overflows (alpha or beta in the hundreds)
+            return math.exp(x) * abs(s) if x < 709.0 else math.inf
+
+        return amp(base + lg(a + 1), s1), amp(base + lg(b + 1), sm1)
+
+    def _log_endpoint_coefficients(self) -> tuple[float, float]:
+        """log of :meth:`endpoint_coefficients` (-inf for a vanishing one), without overflow."""
+        a, b = self.alpha, self.beta
+        m = np.arange(self.N + 1)
+        lg = special.gammaln
+        p1 = np.exp(lg(m + a + 1) - lg(m + 1) - lg(a + 1))  # P_m(1)
+        pm1 = (-1.0) ** m * np.exp(lg(m + b + 1) - lg(m + 1) - lg(b + 1))  # P_m(-1)
+        s1 = abs(float(np.dot(self._coeffs, p1)))
+        sm1 = abs(float(np.dot(self._coeffs, pm1)))
+        base = (a + b + 1) * math.log(2)
+        la0 = base + float(lg(a + 1)) + math.log(s1) if s1 > 0 else -math.inf
+        laT = base + float(lg(b + 1)) + math.log(sm1) if sm1 > 0 else -math.inf
+        return la0, laT
 
     @property
     def stopband_exponent(self) -> float:
@@ -515,6 +531,11 @@ class Jacobi(Differentiator):
         q = self.asymptote_coefficient()
         if q == 0:
             raise ValueError("the asymptote vanishes for these parameters; no cutoff (3.6)")
+        if math.isinf(q):  # q overflows a float, q^(1/mu) does not: take logs
+            la0, laT = self._log_endpoint_coefficients()
+            a, b = self.alpha, self.beta
+            lq = la0 if a < b else laT if a > b else max(la0, laT)
+            return math.exp(lq / mu) / self.T
         return q ** (1.0 / mu) / self.T
 
     def _frequency_response0(self, w):
