@@ -401,3 +401,28 @@ def test_jacobi_cutoff_of_large_alpha_does_not_overflow():
     assert d.cutoff == pytest.approx(aT ** (1 / 4))
     both = od.Jacobi(alpha=200, beta=200, N=0, T=1.0).cutoff  # q = inf, q^(1/mu) is not
     assert math.isfinite(both) and both > od.Jacobi(alpha=150, beta=150, N=0, T=1.0).cutoff
+
+
+def test_notch_coefficients_work_in_scipy_signal():
+    from scipy import signal
+
+    from orthodiff.detection import NotchFilter
+
+    n = NotchFilter(w0=2 * np.pi * 50, Q=2.0, ts=1e-3)
+    y = signal.lfilter(n.b, n.a, X)
+    assert np.allclose(y, n.apply(X), rtol=1e-10, atol=1e-12)
+    assert signal.filtfilt(n.b, n.a, X).shape == X.shape
+    assert np.allclose(signal.sosfilt(signal.tf2sos(n.b, n.a), X), y, atol=1e-10)
+
+
+def test_cli_identify_with_a_tiny_cutoff_is_an_error_not_a_crash(tmp_path, capsys):
+    from orthodiff.cli import main
+
+    t = np.arange(2000) * 2e-4
+    p = tmp_path / "s.csv"
+    np.savetxt(p, np.c_[t, np.sin(50 * t), np.cos(50 * t)], delimiter=",", header="t,x,u",
+               comments="")
+    code = main(["identify", str(p), "--model", "d1(x) = x + u", "--cutoff", "0.001"])
+    err = capsys.readouterr().err
+    assert code != 0
+    assert "T=" in err and "ts=0.0002 s" in err and "samples" in err
