@@ -140,6 +140,8 @@ def fir_response(taps, ts: float, w, shift: float = 0.0) -> np.ndarray:
     step = max(1, _BLOCK // p)
     for i in range(0, M, step):
         x = flat[i:i + step] * (ts * K / (2.0 * np.pi))  # position in grid units
+        bad = ~np.isfinite(x)  # NaN for a non-finite frequency, as the direct sum gives
+        x = np.where(bad, 0.0, x)
         idx = np.floor(x).astype(np.int64)[:, None] + offsets[None, :]
         d = x[:, None] - idx
         m = np.mod(idx, K)
@@ -153,6 +155,7 @@ def fir_response(taps, ts: float, w, shift: float = 0.0) -> np.ndarray:
         hit = on.any(axis=1)
         if hit.any():
             v[hit] = f[on]
+        v[bad] = complex(np.nan, np.nan)
         out[i:i + step] = v
     if shift:
         out *= np.exp(-1j * flat * shift)
