@@ -426,3 +426,13 @@ def test_cli_identify_with_a_tiny_cutoff_is_an_error_not_a_crash(tmp_path, capsy
     err = capsys.readouterr().err
     assert code != 0
     assert "T=" in err and "ts=0.0002 s" in err and "samples" in err
+
+
+def test_n_not_small_against_the_window_warns_and_a_longer_window_does_not():
+    ws = _design_warnings(lambda: od.Jacobi(alpha=3, beta=3, N=20, T=50e-3).discretize(
+        1e-3, order=1))
+    assert len(ws) == 1 and "the 50-tap FIR realisation" in str(ws[0].message)
+    assert "by 24% of its peak response" in str(ws[0].message)
+    # the same kernel on three times the window is resolved
+    assert _design_warnings(lambda: od.Jacobi(alpha=3, beta=3, N=20, T=150e-3).discretize(
+        1e-3, order=1)) == []
