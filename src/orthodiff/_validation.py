@@ -27,6 +27,7 @@ __all__ = [
     "WindowRoundingWarning",
     "TruncationWarning",
     "SampleTypeError",
+    "DesignWarning",
     "check_real",
     "check_positive",
     "check_order",
@@ -39,6 +40,13 @@ __all__ = [
     "signal_dtype",
     "overflow_error",
     "warn",
+    "ORDER_NOT_GIVEN",
+    "order_or_default",
+    "MAX_TAPS",
+    "WindowTooLongError",
+    "check_window_cells",
+    "CutoffAboveNyquistError",
+    "check_cutoff_below_nyquist",
 ]
 
 
@@ -61,7 +69,7 @@ class OrthodiffWarning(UserWarning):
     >>> import warnings, orthodiff as od
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("error", OrthodiffWarning)
-    ...     od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    ...     od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     Traceback (most recent call last):
     ...
     orthodiff._validation.WindowRoundingWarning: T=0.0105 is not a whole number of samples ...
@@ -79,7 +87,7 @@ class WindowRoundingWarning(OrthodiffWarning):
     >>> import warnings, orthodiff as od
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
-    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     >>> caught[0].category.__name__, f.window, f.differentiator.T
     ('WindowRoundingWarning', 10, 0.01)
     """
@@ -103,6 +111,27 @@ class TruncationWarning(OrthodiffWarning):
     Traceback (most recent call last):
     ...
     orthodiff._validation.TruncationWarning: window did not settle
+    """
+
+
+class DesignWarning(OrthodiffWarning):
+    """A realisation does not do what its continuous design says.
+
+    Issued by :func:`orthodiff.discrete.fir.design_fir` (``discretize``, ``to_recursive``)
+    from measured facts of the realised filter: its frequency response differs from the
+    continuous design's by more than 10 % of the peak in the pass band (a kernel under-sampled
+    by the window: alpha or beta far above the window's resolution, N not small against the
+    number of taps), or the tap correction leaves its moment conditions violated (an
+    ill-conditioned correction: a high derivative order).  The message says what to change.
+
+    Examples
+    --------
+    >>> import warnings, orthodiff as od
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     f = od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4).discretize(2e-4, order=1)
+    >>> caught[0].category.__name__
+    'DesignWarning'
     """
 
 
@@ -135,7 +164,7 @@ def warn(message: str, category: type[Warning]) -> None:
     >>> import orthodiff as od
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
-    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3)
+    ...     f = od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2).discretize(1e-3, order=0)
     >>> caught[0].filename
     '<doctest ...>'
     """
@@ -342,6 +371,204 @@ def check_choice(name: str, value, choices) -> None:
     """
     if value not in choices:
         raise ValueError(f"{name}={value!r} must be one of {choices}")
+
+
+class _OrderNotGiven:
+    """The type of :data:`ORDER_NOT_GIVEN` (one instance, falsy, shown as its name)."""
+
+    _instance = None
+
+    def __new__(cls):
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self) -> str:
+        return "ORDER_NOT_GIVEN"
+
+    def __reduce__(self):
+        return (_OrderNotGiven, ())
+
+
+#: Default of ``order`` in the designers whose historical default was 0 (``discretize``,
+#: ``to_iir``, ``to_recursive``, ``fir_window`` and the ``design_*`` functions behind them):
+#: omitting ``order`` is deprecated, see :func:`order_or_default`.
+ORDER_NOT_GIVEN = _OrderNotGiven()
+
+
+def order_or_default(order, where: str):
+    """``order`` itself, or 0 with a ``DeprecationWarning`` when it was omitted.
+
+    ``discretize``, ``to_iir`` and ``to_recursive`` used to default to ``order=0`` (the
+    smoother) while :func:`orthodiff.differentiate` defaults to 1 (the first derivative); the
+    default is deprecated so that the order is always stated.
+
+    Parameters
+    ----------
+    order : int or ORDER_NOT_GIVEN
+        The caller's argument (validated later by :func:`check_order`).
+    where : str
+        The function's name, for the message.
+
+    Returns
+    -------
+    object
+        ``order`` unchanged, or 0 if it is :data:`ORDER_NOT_GIVEN`.
+
+    Warns
+    -----
+    DeprecationWarning
+        If ``order`` is :data:`ORDER_NOT_GIVEN`.
+
+    Examples
+    --------
+    >>> order_or_default(1, "discretize")
+    1
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     order_or_default(ORDER_NOT_GIVEN, "discretize")
+    0
+    >>> print(caught[0].message)  # doctest: +ELLIPSIS
+    discretize(): pass order= explicitly: order=0 is the smoother, order=1 the first ...
+    """
+    if order is ORDER_NOT_GIVEN:
+        warn(
+            f"{where}(): pass order= explicitly: order=0 is the smoother, order=1 the first "
+            "derivative; the default will be removed",
+            DeprecationWarning,
+        )
+        return 0
+    return order
+
+
+#: Largest FIR window, in sampling cells, that a design may have (2**20 = 1,048,576; the
+#: trapezoidal and foh rules have one tap more than cells).  Designing such a window takes
+#: about 0.8 s and 150 MB (midpoint), applying it costs a million multiply-adds per output
+#: sample; a longer window means a cutoff below 1e-6 of the Nyquist frequency, which is
+#: better served by decimating the signal first.  Checked before anything is allocated.
+MAX_TAPS = 2**20
+
+
+class WindowTooLongError(ValueError):
+    """An FIR window longer than :data:`MAX_TAPS` sampling cells (refused before allocation).
+
+    A ``ValueError``; ``cells`` (float), ``T`` and ``ts`` (seconds) say what was asked.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> try:
+    ...     od.Jacobi(alpha=3, beta=3, N=1, T=6.0).discretize(1e-6, order=1)
+    ... except WindowTooLongError as exc:
+    ...     print(exc.cells, exc.T, exc.ts, isinstance(exc, ValueError))
+    6000000.0 6.0 1e-06 True
+    """
+
+    def __init__(self, message: str, *, cells: float, T: float, ts: float):
+        super().__init__(message)
+        self.cells, self.T, self.ts = cells, T, ts
+
+
+def check_window_cells(cells: float, *, design, T: float, ts: float, span: float,
+                       limit: int | None = MAX_TAPS) -> int:
+    """The number of sampling cells of an FIR window as an int, if it is at most ``limit``
+    (:data:`MAX_TAPS`); else a ``ValueError`` naming the design, ``T``, ``ts`` and the window.
+
+    :func:`orthodiff.discrete.fir.design_fir` calls it before the taps are computed, so that
+    a window of millions of samples is refused without allocating it; ``fir_window``, which
+    only counts the cells, calls it with ``limit=None`` (finite counts only).
+
+    Parameters
+    ----------
+    cells : float
+        The window length in sampling periods (``span / ts``, possibly not yet rounded).
+    design : object
+        The continuous design (its repr is shown).
+    T : float
+        Its time scale in seconds.
+    ts : float
+        The sampling period in seconds.
+    span : float
+        The lags the window covers, in seconds.
+    limit : int or None
+        Largest admissible count; ``None``: any finite count.
+
+    Returns
+    -------
+    int
+        ``cells`` rounded to the nearest integer.
+
+    Raises
+    ------
+    WindowTooLongError
+        (a ``ValueError``) if ``cells`` exceeds ``limit`` or is not finite.
+
+    Examples
+    --------
+    >>> check_window_cells(19.0, design="Jacobi(...)", T=3.8e-3, ts=2e-4, span=3.8e-3)
+    19
+    >>> check_window_cells(6e6, design="Jacobi(...)", T=6.0, ts=1e-6, span=6.0)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.WindowTooLongError: the FIR window of Jacobi(...) (T=6.0 s) ...
+    """
+    if not (math.isfinite(cells) and (limit is None or cells <= limit + 0.5)):
+        rule = "not a finite count" if limit is None else f"more than MAX_TAPS={limit}"
+        raise WindowTooLongError(
+            f"the FIR window of {design} (T={T!r} s) at ts={ts!r} s spans {span:.6g} s = "
+            f"{cells:.6g} samples, {rule}: shorten the window (a smaller T, i.e. a higher "
+            "cutoff) or sample more slowly (decimate to a larger ts)",
+            cells=float(cells), T=T, ts=ts,
+        )
+    return round(cells)
+
+
+class CutoffAboveNyquistError(ValueError):
+    """A cutoff above the Nyquist frequency ``pi / ts`` of the sampling period (a
+    ``ValueError``); the CLI adds a hint about the units of the time column.
+
+    Examples
+    --------
+    >>> issubclass(CutoffAboveNyquistError, ValueError)
+    True
+    """
+
+
+def check_cutoff_below_nyquist(cutoff: float, ts: float, *, given: str | None = None) -> None:
+    """Refuse a cutoff (rad/s) above the Nyquist frequency ``pi / ts`` of ``ts`` (s).
+
+    Parameters
+    ----------
+    cutoff : float
+        The cutoff in rad/s.
+    ts : float
+        The sampling period in seconds.
+    given : str, optional
+        How the user gave it, for the message (e.g. ``"cutoff_hz=2000 Hz"``); default
+        ``"cutoff X rad/s"``.
+
+    Raises
+    ------
+    CutoffAboveNyquistError
+        If ``cutoff > pi / ts``.
+
+    Examples
+    --------
+    >>> check_cutoff_below_nyquist(2000.0, 1e-3)     # below pi / ts = 3141.6 rad/s
+    >>> check_cutoff_below_nyquist(5000.0, 1e-3)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.CutoffAboveNyquistError: cutoff 5000 rad/s is above pi/ts = 3141.59 ...
+    """
+    nyq = math.pi / ts
+    if cutoff > nyq:
+        what = given if given is not None else f"cutoff {cutoff:.6g} rad/s"
+        raise CutoffAboveNyquistError(
+            f"{what} is above pi/ts = {nyq:.6g} rad/s, the Nyquist frequency of ts={ts!r} s: "
+            "no filter on this sampling grid reaches it; lower the cutoff (a longer window T) "
+            "or sample faster (a smaller ts)"
+        )
 
 
 def as_float_array(name: str, value) -> np.ndarray:

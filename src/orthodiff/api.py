@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._validation import as_signal, check_order, check_positive
+from ._validation import as_signal, check_cutoff_below_nyquist, check_order, check_positive
 from .families import Hermite, Jacobi, Laguerre
 from .families.base import Differentiator
 
@@ -100,6 +100,11 @@ def design(
         raise ValueError("give exactly one of cutoff (rad/s), cutoff_hz (Hz) or T (s)")
     if cutoff_hz is not None:
         cutoff = 2 * math.pi * check_positive("cutoff_hz", cutoff_hz)
+    if cutoff is not None and ts is not None:
+        given = (f"cutoff_hz={cutoff_hz!r} Hz ({cutoff:.6g} rad/s)" if cutoff_hz is not None
+                 else None)
+        check_cutoff_below_nyquist(check_positive("cutoff", cutoff),
+                                   check_positive("ts", ts), given=given)
     p = dict(params)
     p.setdefault("N", 1)
     p.setdefault("theta", "min-delay")
@@ -204,8 +209,22 @@ def differentiate(
     >>> int(np.isnan(dy).sum()), round(float(dy[-1]), 9)
     (9, 3.0)
     """
+    from .discrete.fir import design_fir
+
     y = as_signal("y", y, complex_ok=True)  # the input rule of FIRFilter.apply, checked first
     ts = check_positive("ts", ts)
     d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)
-    f = d.discretize(ts, order=order, method=method, tol=tol, normalize=normalize)
+    # the window (counted, not computed), checked against the signal before any tap exists
+    realised, cells = d.fir_window(ts, order=order, tol=tol)
+    n_taps = cells + (method in ("trapezoidal", "foh"))
+    shape = np.shape(y) if hasattr(y, "shape") or isinstance(y, (list, tuple)) else ()
+    if isinstance(axis, (int, np.integer)) and -len(shape) <= axis < len(shape):
+        n = shape[axis]
+        if n_taps > n:
+            raise ValueError(
+                f"y has {n} samples along axis={axis}, fewer than the filter window of "
+                f"{n_taps} samples (T={realised.T!r} s at ts={ts!r} s): record a longer "
+                "signal, or shorten the window (a higher cutoff or a smaller T)"
+            )
+    f = design_fir(realised, ts, order, method, normalize=normalize, cells=cells, check=True)
     return f.apply(y, axis=axis, nan_policy=nan_policy)

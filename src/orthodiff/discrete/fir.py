@@ -28,28 +28,38 @@ from numpy.polynomial import legendre as npleg
 
 from .._format import FORMAT_VERSION, check_type, register
 from .._validation import (
+    MAX_TAPS,
     NAN_POLICIES,
+    ORDER_NOT_GIVEN,
+    DesignWarning,
     as_float_array,
     as_signal,
     check_choice,
     check_chunk,
+    check_cutoff_below_nyquist,
     check_order,
     check_positive,
     check_sample,
+    check_window_cells,
+    order_or_default,
+    warn,
 )
 from .base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
+    copy_on_read,
     nonfinite_error,
     signal_along_axis,
     signal_apply,
+    stored,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
 
 __all__ = [
+    "MAX_TAPS",
     "METHODS",
     "NORMALIZATIONS",
     "FIRFilter",
@@ -71,6 +81,7 @@ _FFT_MIN_TAPS = 128
 
 
 @register("fir")
+@copy_on_read("taps")
 @dataclass(frozen=True, eq=False)
 class FIRFilter(DiscreteFilter):
     """A discrete FIR differentiator: ``out[k] = sum_i taps[i] * y[k - i]``.
@@ -81,7 +92,9 @@ class FIRFilter(DiscreteFilter):
     Attributes
     ----------
     taps : ndarray
-        Filter coefficients (read-only), newest sample first.
+        Filter coefficients, newest sample first: each read gives a fresh writable copy
+        (``scipy.signal.lfilter(f.taps, 1, x)`` works as it is; the filter's own taps are
+        read-only and cannot be changed through it).
     ts : float
         Sampling period in seconds.
     order : int
@@ -144,7 +157,7 @@ class FIRFilter(DiscreteFilter):
     @property
     def window(self) -> int:
         """Number of taps (the filter's memory in samples)."""
-        return int(self.taps.size)
+        return int(stored(self, "taps").size)
 
     @property
     def window_seconds(self) -> float:
@@ -159,7 +172,8 @@ class FIRFilter(DiscreteFilter):
         """
         lag = self.delay - np.arange(self.window) * self.ts
         return np.array(
-            [np.dot(self.taps, lag**j) / math.factorial(j) for j in range(degree + 1)]
+            [np.dot(stored(self, "taps"), lag**j) / math.factorial(j)
+             for j in range(degree + 1)]
         )
 
     @signal_apply(complex_ok=True, keep_float32=True)
@@ -184,6 +198,7 @@ class FIRFilter(DiscreteFilter):
         """
         check_choice("nan_policy", nan_policy, NAN_POLICIES)
         L = self.window
+        taps = stored(self, "taps")
         x, ax = signal_along_axis(y, axis, window=L, ts=self.ts)
         out = np.empty(x.shape)
         out[..., : L - 1] = np.nan
@@ -192,7 +207,7 @@ class FIRFilter(DiscreteFilter):
             # Every sample reaches at least one valid output and NaN * 0 = NaN, so a
             # non-finite input always shows in the outputs: check the cheap sum first and
             # the input only when something is off.
-            _convolve_valid(x, self.taps, out=valid)
+            _convolve_valid(x, taps, out=valid)
             with np.errstate(over="ignore", invalid="ignore"):
                 total = np.add.reduce(valid, axis=None)
             if not np.isfinite(total):
@@ -204,12 +219,12 @@ class FIRFilter(DiscreteFilter):
             bad = ~np.isfinite(x)
             if bad.any():
                 x = np.where(bad, 0.0, x)
-                _convolve_valid(x, self.taps, out=valid)
+                _convolve_valid(x, taps, out=valid)
                 check_output_finite(valid, x, self)
                 hit = _convolve_valid(bad.astype(np.float64), np.ones(L)) > 0.5
                 valid[hit] = np.nan
             else:
-                _convolve_valid(x, self.taps, out=valid)
+                _convolve_valid(x, taps, out=valid)
                 check_output_finite(valid, x, self)
         return np.moveaxis(out, -1, ax)
 
@@ -218,10 +233,10 @@ class FIRFilter(DiscreteFilter):
 
         Multiplying by ``exp(i w delay)`` aligns its phase with the continuous response.
         """
-        w = as_float_array("w", w)
-        ph = np.multiply.outer(w * self.ts, np.arange(self.window))
-        # real cos/sin products are several times faster than a complex exponential matrix
-        return np.cos(ph) @ self.taps - 1j * (np.sin(ph) @ self.taps)
+        from .analysis import fir_response
+
+        # O(L log L) for long windows, bounded memory (orthodiff.discrete.analysis)
+        return fir_response(stored(self, "taps"), self.ts, as_float_array("w", w))
 
     def cost(self) -> Cost:
         """Direct-form convolution: L multiplications, L - 1 additions, L coefficients and L
@@ -459,12 +474,17 @@ def _cell_gauss(d: Differentiator, order: int, edges: np.ndarray, weight=None, n
     xg, wg = np.polynomial.legendre.leggauss(nodes)
     s = 0.5 * (xg + 1.0)
     wg = 0.5 * wg
-    a = edges[:-1, None]
-    h = (edges[1:] - edges[:-1])[:, None]
-    vals = d.kernel_derivative(a + h * s[None, :], order)
-    if weight is not None:
-        vals = vals * weight(s)[None, :]
-    return (vals * wg[None, :]).sum(axis=1) * h[:, 0]
+    out = np.empty(edges.size - 1)
+    block = 1 << 15  # cells per block: the (cells, nodes) temporaries stay a few MB
+    for i in range(0, out.size, block):
+        e = edges[i:i + block + 1]
+        a = e[:-1, None]
+        h = (e[1:] - e[:-1])[:, None]
+        vals = d.kernel_derivative(a + h * s[None, :], order)
+        if weight is not None:
+            vals = vals * weight(s)[None, :]
+        out[i:i + block] = (vals * wg[None, :]).sum(axis=1) * h[:, 0]
+    return out
 
 
 def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
@@ -554,6 +574,20 @@ def _finite_edges(d, order, edges) -> bool:
     return bool(np.all(np.isfinite(v)))
 
 
+def _moment_conditions(L: int, ts: float, order: int, delay: float, degree: int):
+    """``(V, b)``: the filter is exact for polynomials of degree <= ``degree`` at ``delay``
+    iff ``V.T @ taps = b`` (Legendre basis of the lag scaled to the window)."""
+    c = 1.0 / (L * ts)
+    x = c * (delay - np.arange(L) * ts)
+    V = npleg.legvander(x, degree)  # (L, degree+1)
+    b = np.empty(degree + 1)
+    for j in range(degree + 1):
+        e = np.zeros(j + 1)
+        e[j] = 1.0
+        b[j] = c**order * npleg.legval(0.0, npleg.legder(e, order)) if order <= j else 0.0
+    return V, b
+
+
 def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: int) -> np.ndarray:
     """Smallest (Euclidean) change of ``taps`` that makes the filter exact, at ``delay``, for
     every polynomial of degree <= ``degree``.
@@ -563,6 +597,10 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
     must equal ``f_j^(order)(t_e) = c^order P_j^(order)(0)``.  This is the ``"poly"``
     (``degree = order``) and ``"doe"`` (degree of exactness) normalisation of
     :func:`design_fir`.
+
+    The ``degree + 1`` conditions ``V.T @ taps = b`` on the ``L`` taps are solved for the
+    least-norm correction through the QR factorisation of the tall ``(L, degree + 1)``
+    Legendre matrix ``V``: memory ``O(L degree)``, no factorisation of the wide system.
 
     Parameters
     ----------
@@ -612,28 +650,25 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
             f"{degree}; it needs at least {degree + 1} taps (lengthen the window or lower "
             "the normalisation degree)"
         )
-    c = 1.0 / (L * ts)
-    x = c * (delay - np.arange(L) * ts)
-    A = npleg.legvander(x, degree).T  # (degree+1, L)
-    b = np.empty(degree + 1)
-    for j in range(degree + 1):
-        e = np.zeros(j + 1)
-        e[j] = 1.0
-        b[j] = c**order * npleg.legval(0.0, npleg.legder(e, order)) if order <= j else 0.0
-    resid = b - A @ taps
-    corr, *_ = np.linalg.lstsq(A, resid, rcond=None)
-    return taps + corr
+    V, b = _moment_conditions(L, ts, order, delay, degree)
+    resid = b - V.T @ taps
+    # least-norm solution of V.T @ corr = resid through the QR factorisation of the tall V
+    # (V = Q R): corr = Q R^-T resid, only (degree+1)-sized triangular work besides Q
+    Q, R = np.linalg.qr(V)
+    y = np.linalg.solve(R.T, resid)
+    return taps + Q @ y
 
 
 def design_fir(
     d: Differentiator,
     ts: float,
-    order: int = 0,
+    order: int = ORDER_NOT_GIVEN,
     method: str = "midpoint",
     *,
     tol: float = 1e-4,
     normalize: str | None = "poly",
     cells: int | None = None,
+    check: bool | None = None,
 ) -> FIRFilter:
     """FIR filter estimating the ``order``-th derivative from samples spaced ``ts``.
 
@@ -645,6 +680,8 @@ def design_fir(
         Sampling period in seconds.
     order : int
         Derivative order n (validity: Jacobi alpha, beta > n - 1; Laguerre alpha > n - 1).
+        Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+        with a ``DeprecationWarning``).
     method : {"midpoint", "trapezoidal", "zoh", "foh"}
         Quadrature rule of section 3.2.1.  ``midpoint`` samples the kernel at cell centres
         and reduces the delay by half a sample; ``trapezoidal`` samples cell edges; ``zoh``
@@ -665,6 +702,14 @@ def design_fir(
         ``d.fir_window(ts, order, tol)``, which also realises the design on the grid; given,
         ``d`` is used as it is over the lags ``[0, cells * ts]`` and ``tol`` is unused (for
         callers that already know the window, such as the tuner).
+    check : bool or None
+        Check the design against the grid and the realised filter against the design:
+        refuse a design whose cutoff is above the Nyquist frequency ``pi / ts``, and warn
+        (:class:`~orthodiff._validation.DesignWarning`) when the realised response differs
+        from the continuous one by more than :data:`PASSBAND_TOLERANCE` of its peak in the
+        pass band or the tap correction's moment conditions hold only to more than
+        :data:`MOMENT_TOLERANCE`.  ``None`` (default): check unless ``cells`` is given (the
+        tuner has its own criteria).
 
     Returns
     -------
@@ -677,8 +722,9 @@ def design_fir(
     ------
     ValueError
         If ``ts``, ``order``, ``method``, ``normalize`` or ``cells`` break their rules, the
-        order is not admissible for the design, or the window has too few taps for the
-        normalisation.
+        order is not admissible for the design, the window has too few taps for the
+        normalisation, or more than :data:`MAX_TAPS` cells (``2**20``; refused before any
+        tap is computed).
 
     Examples
     --------
@@ -688,17 +734,30 @@ def design_fir(
     >>> len(f.taps), round(f.delay_samples, 3)
     (19, 5.833)
     """
+    order = order_or_default(order, "design_fir")
     ts = check_positive("ts", ts)
     order = check_order(order)
     check_choice("method", method, METHODS)
     check_choice("normalize", normalize, NORMALIZATIONS)
+    given_cells = cells
     if cells is None:
         d, cells = d.fir_window(ts, order, tol)
     else:
         d.check_order(order)
         if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 1:
             raise ValueError(f"cells={cells!r} must be an integer >= 1")
-        cells = int(cells)
+    # refused before any tap is computed (a window of millions of samples)
+    cells = check_window_cells(int(cells), design=d, T=d.T, ts=ts, span=int(cells) * ts)
+    check = (given_cells is None) if check is None else bool(check)
+    if check:
+        wc = _check_refused(d, ts)
+    degree = {"poly": order, "doe": None}.get(normalize, 0)
+    if degree is None:
+        degree = d.degree_of_exactness(order)
+    if cells + (method in ("trapezoidal", "foh")) < degree + 1 and d.cutoff > math.pi / ts:
+        # a window too short to be exact: say why when the design is beyond Nyquist
+        check_cutoff_below_nyquist(d.cutoff, ts, given=f"the design's cutoff {d.cutoff:.6g} "
+                                   f"rad/s ({d!r})")
     taps, delay = raw_taps(d, ts, order, method, cells)
     if normalize == "moment":
         # (3.11): scale so that the order-th moment equals that of the continuous kernel
@@ -707,14 +766,78 @@ def design_fir(
         if phi == 0:
             raise ValueError("the order-th moment of the taps vanishes; cannot normalise (3.11)")
         taps = taps / phi
-    elif normalize == "poly":
-        taps = correct_taps(taps, ts, order, delay, order)
-    elif normalize == "doe":
-        taps = correct_taps(taps, ts, order, delay, d.degree_of_exactness(order))
-    return FIRFilter(
+    elif normalize in ("poly", "doe"):
+        taps = correct_taps(taps, ts, order, delay, degree)
+    f = FIRFilter(
         taps=taps, ts=ts, order=order, delay=delay, method=method, normalize=normalize,
         differentiator=d,
     )
+    if check:
+        _check_realised(f, degree if normalize in ("poly", "doe") else None, wc)
+    return f
+
+
+#: :func:`design_fir` warns (:class:`DesignWarning`) when the realised response differs
+#: from the continuous design's by more than this fraction of its peak in the pass band
+#: ``[0, cutoff]`` (a sound design stays far below: 3e-4 for the thesis' 19-tap Jacobi filter).
+PASSBAND_TOLERANCE = 0.1
+#: ... or when the tap correction's moment conditions hold only to this relative residual.
+MOMENT_TOLERANCE = 1e-6
+
+
+def _cutoff(d) -> float | None:
+    try:
+        return float(d.cutoff)
+    except (ValueError, OverflowError, ZeroDivisionError):
+        return None
+
+
+def _check_refused(d, ts: float) -> float | None:
+    """A design whose cutoff is above Nyquist cannot be realised on the grid: refuse it.
+    Returns the cutoff (None if the design has none)."""
+    wc = _cutoff(d)
+    if wc is not None and wc > math.pi / ts:
+        check_cutoff_below_nyquist(wc, ts, given=f"the design's cutoff {wc:.6g} rad/s ({d!r})")
+    return wc
+
+
+def _check_realised(f: FIRFilter, degree: int | None, wc: float | None) -> None:
+    """Warn when the FIR filter ``f`` does not realise its design (measured, see
+    :data:`PASSBAND_TOLERANCE` and :data:`MOMENT_TOLERANCE`)."""
+    from .analysis import error_spectrum
+
+    d, L = f.differentiator, f.window
+    taps = stored(f, "taps")
+    where = f"the {L}-tap FIR realisation of {d!r} at ts={f.ts!r} s"
+    if degree is not None:
+        V, b = _moment_conditions(L, f.ts, f.order, f.delay, degree)
+        with np.errstate(all="ignore"):
+            scale = np.max(np.abs(b))  # (c^order: 1e163 for order 50) keep the norms finite
+            res = float(np.linalg.norm((V.T @ taps - b) / scale) / np.linalg.norm(b / scale))
+        if not res <= MOMENT_TOLERANCE:
+            warn(
+                f"{where}: the tap correction is ill-conditioned, its {degree + 1} moment "
+                f"conditions (exactness for polynomials of degree <= {degree}) hold only to "
+                f"{res:.1e} (relative); lower the derivative order (order={f.order}) or the "
+                "normalisation degree (normalize='poly' rather than 'doe'), or lengthen the "
+                "window",
+                DesignWarning,
+            )
+            return
+    wc = math.pi / f.ts if wc is None else min(wc, math.pi / f.ts)
+    w = wc * np.arange(1, 13) / 12.0
+    with np.errstate(all="ignore"):
+        hd, hc = error_spectrum(f, w)
+        err = float(np.max(np.abs(hd - hc)) / np.max(np.abs(hc)))
+    if not err <= PASSBAND_TOLERANCE:
+        warn(
+            f"{where} differs from the continuous design by {err:.0%} of its peak response in "
+            f"the pass band [0, {wc:.4g}] rad/s: the kernel is under-sampled (the window "
+            "holds too few samples for its shape). Use a longer window (more taps: a larger "
+            "T or lower cutoff, or a smaller ts), or a kernel the grid resolves (moderate "
+            "alpha, beta and N; method='zoh' integrates a kernel singular at a window end)",
+            DesignWarning,
+        )
 
 
 # ---------------------------------------------------------------------- C form

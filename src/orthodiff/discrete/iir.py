@@ -70,6 +70,7 @@ from scipy import linalg, signal, special
 from .._c99 import c_comment, c_double, check_c_name
 from .._format import register
 from .._validation import (
+    ORDER_NOT_GIVEN,
     OrthodiffWarning,
     as_float_array,
     check_choice,
@@ -78,12 +79,14 @@ from .._validation import (
     check_positive,
     check_real,
     check_sample,
+    order_or_default,
 )
 from .analysis import error_norm_of_responses
 from .base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
+    copy_on_read,
     nonfinite_error,
     signal_along_axis,
     signal_apply,
@@ -622,7 +625,7 @@ def _build_sos(zeros, pole, n_poles, gain, delay) -> np.ndarray:
     return sos
 
 
-def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
+def design_iir(d: Laguerre, ts: float, order: int = ORDER_NOT_GIVEN, method: str = "bilinear",
                prewarp: float | None = None) -> IIRFilter:
     """Discretise the Laguerre differentiator ``d`` (integer alpha) as an :class:`IIRFilter`.
 
@@ -638,6 +641,8 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
         Sampling period in seconds.
     order : int
         Derivative order n (alpha > n - 1).
+        Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+        with a ``DeprecationWarning``).
     method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
         The discretisation.
     prewarp : float, optional
@@ -671,6 +676,7 @@ def design_iir(d: Laguerre, ts: float, order: int = 0, method: str = "bilinear",
     >>> round(f.delay * 1e3, 6), round(f.low_frequency_delay() * 1e3, 6)
     (16.8, 16.799995)
     """
+    order = order_or_default(order, "design_iir")
     ts = check_positive("ts", ts)
     order = check_order(order)
     _check_integer_alpha(d)
@@ -766,6 +772,7 @@ def _prepare_input(y, axis, nan_policy):
 
 
 @register("iir")
+@copy_on_read("sos", "b", "a", "zeros", "poles")
 @dataclass(frozen=True, eq=False)
 class IIRFilter(DiscreteFilter):
     """A discrete IIR differentiator (second-order sections by default).
@@ -793,6 +800,10 @@ class IIRFilter(DiscreteFilter):
         ``H(x) = gain x^delay_steps prod(1 - z_i x) / prod(1 - p_i x)``, ``x = z^-1``.
     differentiator
         The continuous parent design.
+
+    Each read of ``sos``, ``b``, ``a``, ``zeros`` or ``poles`` gives a fresh writable copy,
+    so that ``scipy.signal.sosfilt(f.sos, x)`` works as it is; the filter's own arrays are
+    read-only.
 
     Examples
     --------

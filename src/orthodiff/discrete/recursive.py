@@ -81,6 +81,7 @@ import numpy as np
 
 from .._format import register
 from .._validation import (
+    ORDER_NOT_GIVEN,
     OrthodiffWarning,
     as_signal,
     check_axis,
@@ -90,6 +91,7 @@ from .._validation import (
     check_order,
     check_positive,
     check_sample,
+    order_or_default,
 )
 from .base import Cost, DiscreteFilter, check_signal_shape, signal_apply
 
@@ -103,6 +105,7 @@ __all__ = [
     "RecursiveJacobi",
     "RecursiveStream",
     "StateOverflowError",
+    "MAX_RECURSIVE_TAPS",
     "design_recursive",
     "thesis_recursive_cost",
 ]
@@ -738,11 +741,9 @@ class RecursiveJacobi(DiscreteFilter):
         per input unit (the ``lsb`` cancels); evaluated as the equivalent FIR sum (the rational
         form ``C(z) / (1 - z^-1)^p`` is the same function but ill-conditioned near w = 0)."""
         from .._validation import as_float_array
+        from .analysis import fir_response
 
-        w = as_float_array("w", w)
-        k = np.arange(self._L)
-        taps = self.quantized_taps
-        return np.exp(-1j * np.multiply.outer(w * self.ts, k)) @ taps
+        return fir_response(self.quantized_taps, self.ts, as_float_array("w", w))
 
     def cost(self) -> Cost:
         """Operations and storage per sample of this realisation.
@@ -1139,10 +1140,17 @@ class RecursiveStream:
 # ---------------------------------------------------------------------- design
 
 
+#: Largest window (samples) of :func:`design_recursive`: 2**16 = 65,536.  The exact integer
+#: design is linear in the window with Python integers (about 8 s at the limit, on a laptop
+#: core), and long windows of a polynomial of high degree need more bits than a 64-bit state
+#: offers (:class:`QuantizationWarning` reports the tap error).
+MAX_RECURSIVE_TAPS = 2**16
+
+
 def design_recursive(
     d: Differentiator,
     ts: float,
-    order: int = 0,
+    order: int = ORDER_NOT_GIVEN,
     bits: int | None = None,
     *,
     input_bits: int = 16,
@@ -1161,6 +1169,8 @@ def design_recursive(
         Sampling period (s); the window is rounded to whole samples as in ``discretize``.
     order : int
         Derivative order n (alpha, beta > n - 1).
+        Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+        with a ``DeprecationWarning``).
     bits : int or None
         Fractional bits of the taps, which are scaled to ``|Q_k| <= 2^bits`` (up to the
         leading-coefficient adjustment).  ``None``: the largest value whose proven state bound
@@ -1189,7 +1199,9 @@ def design_recursive(
     ------
     ValueError
         If ``d`` is not a Jacobi design with integer alpha and beta, the taps of ``method``
-        are not a polynomial in the tap index, or an argument breaks its rule;
+        are not a polynomial in the tap index, the window has more than
+        :data:`MAX_RECURSIVE_TAPS` samples (checked before any tap is computed), or an
+        argument breaks its rule;
         :class:`StateOverflowError` (a ValueError) if no ``bits`` keeps the states inside
         ``state_bits``.
 
@@ -1218,6 +1230,7 @@ def design_recursive(
     from ..families.jacobi import Jacobi
     from .fir import design_fir
 
+    order = order_or_default(order, "design_recursive")
     if not isinstance(d, Jacobi):
         raise ValueError(f"d={d!r} must be a Jacobi differentiator (section 3.2.3)")
     for nm in ("alpha", "beta"):
@@ -1235,7 +1248,17 @@ def design_recursive(
         bits = check_int("bits", bits, 0)
         if bits > 256:
             raise ValueError(f"bits={bits!r} must be <= 256")
-    fir = design_fir(d, ts, order, method, normalize=normalize)
+    realised, cells = d.fir_window(ts, order)  # no allocation: the window is checked first
+    if cells > MAX_RECURSIVE_TAPS:
+        raise ValueError(
+            f"the window of {d!r} (T={d.T!r} s) at ts={ts!r} s has {cells} samples, more than "
+            f"MAX_RECURSIVE_TAPS={MAX_RECURSIVE_TAPS} for the recursive realisation (its exact "
+            "integer design costs seconds per 10^4 taps, and its taps lose accuracy in a "
+            "64-bit state): shorten the window (a smaller T) or sample more slowly (a larger "
+            "ts), or use discretize for a long FIR filter"
+        )
+    fir = design_fir(realised, ts, order, method, normalize=normalize, cells=cells,
+                     check=True)
     w = fir.taps
     L = w.size
     r = int(d.alpha) + int(d.beta) + d.N - order

@@ -44,7 +44,7 @@ from .._validation import (
     check_sample,
 )
 from .analysis import error_norm_of_responses
-from .base import Cost, DiscreteFilter, check_output_finite, signal_apply
+from .base import Cost, DiscreteFilter, check_output_finite, copy_on_read, signal_apply
 from .iir import (
     INITIAL,
     METHODS,
@@ -162,6 +162,7 @@ def _pole_probe(T, ts, method, prewarp):
 
 
 @register("svf")
+@copy_on_read("A", "B", "C", "D", "continuous")
 @dataclass(frozen=True, eq=False)
 class StateVariableFilter(DiscreteFilter):
     """Discrete state-variable filter (3.26) with several outputs.
@@ -174,7 +175,8 @@ class StateVariableFilter(DiscreteFilter):
     ----------
     A, B, C, D : ndarray
         ``z[k+1] = A z[k] + B y[k]``, ``out[k] = C z[k] + D y[k]``; shapes (ns, ns), (ns,),
-        (n_out, ns), (n_out,).
+        (n_out, ns), (n_out,).  Each read (like one of ``continuous``) gives a fresh
+        writable copy for scipy.signal; the filter's own matrices are read-only.
     ts : float
     orders : tuple of int
         Derivative order of each output (0..order for a Laguerre design).

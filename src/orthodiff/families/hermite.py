@@ -9,7 +9,14 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import TruncationWarning, check_order, check_positive, warn
+from .._validation import (
+    TruncationWarning,
+    check_cutoff_below_nyquist,
+    check_order,
+    check_positive,
+    check_window_cells,
+    warn,
+)
 from .base import Differentiator, _check_N, truncation_lags
 
 _MINUS_3DB = 10 ** (-3 / 20)
@@ -145,7 +152,7 @@ class Hermite(Differentiator):
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:
-            check_positive("ts", ts)
+            check_cutoff_below_nyquist(wc, check_positive("ts", ts))
         probe = cls(N=N, T=1.0, mu=mu, theta=theta)
         if probe.theta_mode != "delay-free":
             return probe.with_params(T=probe.cutoff / wc)
@@ -329,7 +336,11 @@ class Hermite(Differentiator):
                     f"mu={realised.mu!r} (see FIRFilter.delay)",
                     TruncationWarning,
                 )
+            check_window_cells((end - start) / ts, design=realised, T=self.T, ts=ts,
+                               span=end - start, limit=None)
             return realised, max(1, math.ceil((end - start) / ts - 1e-9))
+        check_window_cells((end - start) / ts, design=realised, T=self.T, ts=ts,
+                           span=end - start, limit=None)
         L = max(1, math.ceil((end - start) / ts - 1e-9))
         return realised, L
 

@@ -9,7 +9,16 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import check_int, check_order, check_positive, check_real
+from .._validation import (
+    ORDER_NOT_GIVEN,
+    check_cutoff_below_nyquist,
+    check_int,
+    check_order,
+    check_positive,
+    check_real,
+    check_window_cells,
+    order_or_default,
+)
 from .base import Differentiator, _check_N, _finite_freqs
 
 
@@ -233,6 +242,7 @@ class Jacobi(Differentiator):
         T = probe.cutoff / wc  # cutoff is proportional to 1/T
         if ts is not None:
             ts = check_positive("ts", ts)
+            check_cutoff_below_nyquist(wc, ts)
             L = max(1, round(T / ts))
             T = L * ts
         return probe.with_params(T=T)
@@ -460,9 +470,25 @@ class Jacobi(Differentiator):
         s1 = float(np.dot(self._coeffs, p1))
         sm1 = float(np.dot(self._coeffs, pm1))
         base = (a + b + 1) * math.log(2)
-        a0 = math.exp(base + lg(a + 1)) * abs(s1)
-        aT = math.exp(base + lg(b + 1)) * abs(sm1)
-        return a0, aT
+
+        def amp(x, s):  # inf where the amplitude overflows (alpha or beta in the hundreds)
+            return math.exp(x) * abs(s) if x < 709.0 else math.inf
+
+        return amp(base + lg(a + 1), s1), amp(base + lg(b + 1), sm1)
+
+    def _log_endpoint_coefficients(self) -> tuple[float, float]:
+        """log of :meth:`endpoint_coefficients` (-inf for a vanishing one), without overflow."""
+        a, b = self.alpha, self.beta
+        m = np.arange(self.N + 1)
+        lg = special.gammaln
+        p1 = np.exp(lg(m + a + 1) - lg(m + 1) - lg(a + 1))  # P_m(1)
+        pm1 = (-1.0) ** m * np.exp(lg(m + b + 1) - lg(m + 1) - lg(b + 1))  # P_m(-1)
+        s1 = abs(float(np.dot(self._coeffs, p1)))
+        sm1 = abs(float(np.dot(self._coeffs, pm1)))
+        base = (a + b + 1) * math.log(2)
+        la0 = base + float(lg(a + 1)) + math.log(s1) if s1 > 0 else -math.inf
+        laT = base + float(lg(b + 1)) + math.log(sm1) if sm1 > 0 else -math.inf
+        return la0, laT
 
     @property
     def stopband_exponent(self) -> float:
@@ -505,6 +531,11 @@ class Jacobi(Differentiator):
         q = self.asymptote_coefficient()
         if q == 0:
             raise ValueError("the asymptote vanishes for these parameters; no cutoff (3.6)")
+        if math.isinf(q):  # q overflows a float, q^(1/mu) does not: take logs
+            la0, laT = self._log_endpoint_coefficients()
+            a, b = self.alpha, self.beta
+            lq = la0 if a < b else laT if a > b else max(la0, laT)
+            return math.exp(lq / mu) / self.T
         return q ** (1.0 / mu) / self.T
 
     def _frequency_response0(self, w):
@@ -538,7 +569,8 @@ class Jacobi(Differentiator):
         return np.where(t >= self.T, 1.0, h)
 
     def _fir_window(self, ts, order, tol):
-        L = round(self.T / ts)
+        L = check_window_cells(self.T / ts, design=self, T=self.T, ts=ts, span=self.T,
+                               limit=None)
         if L < 1:
             raise ValueError(
                 f"T={self.T!r} is shorter than half a sample of ts={ts!r}; the window needs at "
@@ -554,7 +586,7 @@ class Jacobi(Differentiator):
     def to_recursive(
         self,
         ts: float,
-        order: int = 0,
+        order: int = ORDER_NOT_GIVEN,
         bits: int | None = None,
         *,
         input_bits: int = 16,
@@ -576,6 +608,8 @@ class Jacobi(Differentiator):
             Sampling period in seconds (the window is rounded to whole samples).
         order : int
             Derivative order n (alpha, beta > n - 1).
+            Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+            with a ``DeprecationWarning``).
         bits : int, optional
             Fractional bits of the taps; ``None``: the largest value whose proven state bound
             fits ``state_bits``.
@@ -609,6 +643,7 @@ class Jacobi(Differentiator):
         """
         from ..discrete.recursive import design_recursive
 
+        order = order_or_default(order, "to_recursive")
         return design_recursive(
             self, ts, order, bits, input_bits=input_bits, lsb=lsb, state_bits=state_bits,
             method=method, normalize=normalize,

@@ -9,7 +9,14 @@ import numpy as np
 from scipy import special
 
 from .._format import register
-from .._validation import check_positive, check_real
+from .._validation import (
+    ORDER_NOT_GIVEN,
+    check_cutoff_below_nyquist,
+    check_positive,
+    check_real,
+    check_window_cells,
+    order_or_default,
+)
 from .base import Differentiator, _check_N, truncation_lags
 
 
@@ -110,7 +117,7 @@ class Laguerre(Differentiator):
         """
         wc = check_positive("cutoff", cutoff)
         if ts is not None:
-            check_positive("ts", ts)
+            check_cutoff_below_nyquist(wc, check_positive("ts", ts))
         probe = cls(alpha=alpha, N=N, T=1.0, theta=theta)
         return probe.with_params(T=probe.cutoff / wc)
 
@@ -254,11 +261,12 @@ class Laguerre(Differentiator):
         umax = n_eff + 14.0 * math.sqrt(n_eff) + 60.0
         grid = np.linspace(0.0, umax * self.T, 8001)[1:]
         _, end = truncation_lags(self, order, grid, tol)
+        check_window_cells(end / ts, design=self, T=self.T, ts=ts, span=end, limit=None)
         L = max(1, math.ceil(end / ts - 1e-9))
         return self, L
 
     # -- IIR and state-variable realisations (section 3.2.2; orthodiff.discrete.iir / svf)
-    def to_iir(self, ts: float, order: int = 0, method: str = "bilinear",
+    def to_iir(self, ts: float, order: int = ORDER_NOT_GIVEN, method: str = "bilinear",
                prewarp: float | None = None):
         """IIR realisation (3.17)-(3.19) for integer alpha, as second-order sections.
 
@@ -272,6 +280,8 @@ class Laguerre(Differentiator):
             Sampling period in seconds.
         order : int
             Derivative order n (alpha > n - 1).
+            Always pass it: omitting it is deprecated (it falls back to 0, the smoother,
+            with a ``DeprecationWarning``).
         method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
             Discretisation of the continuous transfer function (as in
             :func:`scipy.signal.cont2discrete`).
@@ -299,6 +309,7 @@ class Laguerre(Differentiator):
         """
         from ..discrete.iir import design_iir
 
+        order = order_or_default(order, "to_iir")
         return design_iir(self, ts, order, method, prewarp)
 
     def state_variable_filter(self, ts: float, order: int = 1, method: str = "bilinear",

@@ -1,0 +1,438 @@
+"""Guards against absurd or dangerous designs (issue 10, items 1, 5, 6, 18)."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import orthodiff as od
+from orthodiff.discrete.fir import design_fir
+from orthodiff.discrete.iir import design_iir
+from orthodiff.discrete.recursive import design_recursive
+
+# ----------------------------------------------------------------- item 5: order must be explicit
+JAC = od.Jacobi(alpha=3, beta=3, N=1, T=2e-3)
+LAG = od.Laguerre(alpha=3, N=1, T=1e-3)
+TS = 1e-4
+
+OMITTED = {
+    "discretize": (lambda: JAC.discretize(TS), lambda: JAC.discretize(TS, order=0)),
+    "fir_window": (lambda: JAC.fir_window(TS), lambda: JAC.fir_window(TS, order=0)),
+    "to_iir": (lambda: LAG.to_iir(TS), lambda: LAG.to_iir(TS, order=0)),
+    "to_recursive": (lambda: JAC.to_recursive(TS), lambda: JAC.to_recursive(TS, order=0)),
+    "design_fir": (lambda: design_fir(JAC, TS), lambda: design_fir(JAC, TS, order=0)),
+    "design_iir": (lambda: design_iir(LAG, TS), lambda: design_iir(LAG, TS, order=0)),
+    "design_recursive": (lambda: design_recursive(JAC, TS),
+                         lambda: design_recursive(JAC, TS, order=0)),
+}
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, tuple):
+        return a[1] == b[1] and a[0] == b[0]
+    return a.to_dict() == b.to_dict()
+
+
+@pytest.mark.parametrize("name", sorted(OMITTED))
+def test_omitting_order_is_deprecated_and_keeps_the_smoother(name):
+    omitted, explicit = OMITTED[name]
+    with pytest.warns(DeprecationWarning, match=r"pass order= explicitly: order=0 is the "
+                      r"smoother, order=1 the first derivative") as rec:
+        got = omitted()
+    assert len([w for w in rec if w.category is DeprecationWarning]) == 1
+    assert rec[0].filename == __file__  # attributed to the caller's line, not the library
+    assert str(rec[0].message).startswith(f"{name}():")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        want = explicit()
+    assert _same(got, want)
+
+
+# ----------------------------------------------------------------- item 1: huge windows
+def _run(code: str, limit_mb: int = 1500):
+    """Run ``code`` in a fresh interpreter with bounded memory (a crash is a return code)."""
+    import subprocess
+    import sys
+
+    prelude = (
+        "import resource\n"
+        f"resource.setrlimit(resource.RLIMIT_AS, ({limit_mb} << 20, {limit_mb} << 20))\n"
+        "import warnings\nwarnings.simplefilter('ignore')\n"
+        "import numpy as np, orthodiff as od\n"
+    )
+    return subprocess.run([sys.executable, "-c", prelude + code], capture_output=True,
+                          text=True, timeout=120)
+
+
+HUGE = {
+    "discretize": "od.Jacobi(alpha=3, beta=3, N=1, T=6.0).discretize(1e-6, order=1)",
+    "differentiate": "od.differentiate(np.sin(np.arange(2000) * 2e-4), 2e-4, cutoff=1e-3)",
+    "to_recursive": "od.Jacobi(alpha=5, beta=5, N=0, T=1e3).to_recursive(1e-4, order=1, "
+                    "lsb=1e-3)",
+    "laguerre": "od.Laguerre(alpha=3, N=1, T=1.0).discretize(1e-7, order=1)",
+    "hermite": "od.Hermite(N=1, T=1.0, mu=30.0).discretize(1e-6, order=1)",
+}
+
+
+def test_huge_windows_are_a_value_error_naming_T_ts_and_the_window():
+    """Each reproduction of issue 10 item 1, in one fresh interpreter under a 1.5 GB address
+    space limit: a ValueError, not a segfault or a MemoryError."""
+    code = "".join(f"try:\n    {c}\n    print({n!r}, 'OK')\nexcept ValueError as e:\n"
+                   f"    print({n!r}, 'VE', e)\n" for n, c in HUGE.items())
+    r = _run(code)
+    assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
+    out = dict(line.split(" ", 1) for line in r.stdout.splitlines())
+    assert sorted(out) == sorted(HUGE), r.stdout
+    for name, msg in out.items():
+        assert msg.startswith("VE "), (name, msg)
+        assert "T=" in msg and "ts=" in msg and "window" in msg, msg
+        if name == "differentiate":
+            assert "y has 2000 samples" in msg and "fewer than the filter window" in msg
+        elif name == "to_recursive":
+            assert "has 10000000 samples, more than MAX_RECURSIVE_TAPS=65536" in msg, msg
+        else:
+            assert "MAX_TAPS=1048576" in msg, msg
+
+
+def test_window_limit_is_checked_before_any_allocation(monkeypatch):
+    from orthodiff import _validation
+    from orthodiff.families.jacobi import Jacobi
+
+    calls = []
+    monkeypatch.setattr(Jacobi, "kernel_derivative",
+                        lambda self, t, n=0: calls.append(len(t)) or 0 * t)
+    with pytest.raises(_validation.WindowTooLongError, match=r"T=6\.0 s\) at ts=1e-06 s "
+                       r"spans 6 s = 6e\+06 samples, more than MAX_TAPS=1048576") as exc:
+        od.Jacobi(alpha=3, beta=3, N=1, T=6.0).discretize(1e-6, order=1)
+    assert calls == [] and exc.value.cells == 6e6
+    with pytest.raises(ValueError, match="MAX_TAPS"):
+        design_fir(JAC, 1e-6, order=1, cells=_validation.MAX_TAPS + 1)
+
+
+def test_recursive_window_limit_is_checked_before_the_design(monkeypatch):
+    from orthodiff.discrete import recursive
+
+    monkeypatch.setattr(recursive, "MAX_RECURSIVE_TAPS", 100)
+    with pytest.raises(ValueError, match=r"has 101 samples, more than MAX_RECURSIVE_TAPS=100"):
+        od.Jacobi(alpha=3, beta=3, N=1, T=101e-3).to_recursive(1e-3, order=1)
+    assert od.Jacobi(alpha=3, beta=3, N=1, T=100e-3).to_recursive(1e-3, order=1).window == 100
+
+
+def test_differentiate_checks_the_window_against_the_signal_first():
+    y = np.zeros(50)
+    with pytest.raises(ValueError, match=r"y has 50 samples along axis=-1, fewer than the "
+                       r"filter window of 51 samples \(T=0\.05 s at ts=0\.001 s\)"):
+        od.differentiate(y, 1e-3, T=5e-2, method="trapezoidal")
+    assert od.differentiate(np.arange(51.0), 1e-3, T=5e-2)[-1] == pytest.approx(1e3)
+    # along another axis of a 2-D signal
+    with pytest.raises(ValueError, match=r"y has 3 samples along axis=0"):
+        od.differentiate(np.zeros((3, 100)), 1e-3, T=5e-3, axis=0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(alpha=st.integers(0, 6), beta=st.integers(0, 6), N=st.integers(0, 3),
+       order=st.integers(0, 2), L=st.integers(8, 80),
+       method=st.sampled_from(["midpoint", "trapezoidal", "zoh", "foh"]),
+       normalize=st.sampled_from(["poly", "doe"]))
+def test_qr_tap_correction_equals_the_least_squares_one(alpha, beta, N, order, L, method,
+                                                        normalize):
+    """The least-norm correction through the QR of the tall Legendre matrix equals numpy's
+    lstsq on the wide system (the former algorithm) to rounding."""
+    from numpy.polynomial import legendre as npleg
+
+    from orthodiff.discrete.fir import correct_taps, raw_taps
+
+    assume(alpha > order - 1 and beta > order - 1)
+    ts = 1e-3
+    d = od.Jacobi(alpha=alpha, beta=beta, N=N, T=L * ts)
+    taps, delay = raw_taps(d, ts, order, method, L)
+    assume(np.all(np.isfinite(taps)))
+    degree = order if normalize == "poly" else d.degree_of_exactness(order)
+    assume(taps.size >= degree + 1)
+    got = correct_taps(taps, ts, order, delay, degree)
+    c = 1.0 / (taps.size * ts)
+    A = npleg.legvander(c * (delay - np.arange(taps.size) * ts), degree).T
+    b = np.array([c**order * npleg.legval(0.0, npleg.legder(np.eye(degree + 1)[j], order))
+                  if order <= j else 0.0 for j in range(degree + 1)])
+    want = taps + np.linalg.lstsq(A, b - A @ taps, rcond=None)[0]
+    scale = np.max(np.abs(want))
+    assert np.max(np.abs(got - want)) <= 1e-11 * scale
+    assert np.allclose(A @ got, b, rtol=0, atol=1e-9 * np.max(np.abs(A)) * np.sum(np.abs(got)))
+
+
+def test_long_window_is_exact_on_polynomials_without_lstsq():
+    """A 2e5-tap window designs in bounded memory and stays exact (constant and ramp)."""
+    f = od.Jacobi(alpha=3, beta=3, N=1, T=0.2).discretize(1e-6, order=1)
+    assert f.window == 200_000
+    m = f.moments(1)
+    assert abs(m[0]) < 1e-9 and m[1] == pytest.approx(1.0, abs=1e-9)
+
+
+# ----------------------------------------------------------------- item 18: arrays for scipy
+X = np.sin(np.arange(600) * 0.05) + 0.1 * np.cos(np.arange(600) * 0.7)
+
+
+def test_fir_taps_work_in_scipy_signal_and_cannot_change_the_filter():
+    from scipy import signal
+
+    f = od.Jacobi(alpha=3, beta=3, N=1, T=2e-3).discretize(1e-4, order=1)
+    L = f.window
+    assert np.allclose(signal.lfilter(f.taps, 1.0, X)[L - 1:], f.apply(X)[L - 1:], rtol=1e-12,
+                       atol=1e-9)
+    assert np.allclose(signal.convolve(X, f.taps, mode="valid"), f.apply(X)[L - 1:])
+    w, h = signal.freqz(f.taps, worN=8)
+    assert np.allclose(h, f.frequency_response(w / f.ts))
+    taps = f.taps
+    taps[:] = 0.0
+    assert np.any(f.taps != 0.0) and f.taps is not f.taps
+
+
+def test_iir_sos_b_a_zeros_poles_work_in_scipy_signal():
+    from scipy import signal
+
+    f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+    want = f.apply(X)
+    assert np.allclose(signal.sosfilt(f.sos, X), want, rtol=1e-10, atol=1e-8)  # was read-only
+    assert np.allclose(signal.sosfilt(f.sos, X, zi=signal.sosfilt_zi(f.sos) * 0)[0], want,
+                       rtol=1e-10, atol=1e-8)
+    assert signal.sosfiltfilt(f.sos, X).shape == X.shape
+    # the direct form of a 6-pole filter loses digits to rounding (why the sections exist)
+    assert np.allclose(signal.lfilter(f.b, f.a, X), want, rtol=0, atol=1e-4 * abs(want).max())
+    _, h = signal.sosfreqz(f.sos, worN=[0.1, 0.5])
+    assert np.allclose(h, f.frequency_response(np.array([0.1, 0.5]) / f.ts))
+    # zeros and poles are in x = z^-1; as z-plane roots they are the reciprocals
+    sos = signal.zpk2sos(1 / f.zeros[f.zeros != 0], 1 / f.poles, 1.0)
+    assert sos.shape[1] == 6 and np.all(np.isfinite(sos))
+    s = f.sos
+    s[:] = 0.0
+    assert np.any(f.sos != 0.0)
+
+
+def test_svf_matrices_work_in_scipy_signal():
+    from scipy import signal
+
+    s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
+    _, out, _ = signal.dlsim((s.A, s.B[:, None], s.C, s.D[:, None], s.ts), X)
+    assert np.allclose(out.T, s.apply(X), rtol=1e-9, atol=1e-9)
+    Ac, Bc, Cc, Dc = s.continuous
+    Ad, Bd, *_ = signal.cont2discrete((Ac, Bc.reshape(-1, 1), Cc, Dc.reshape(len(Cc), -1)),
+                                      s.ts, method="bilinear")
+    assert Ad.shape == s.A.shape
+    A = s.A
+    A[:] = 0.0
+    assert np.any(s.A != 0.0)
+
+
+def test_recursive_realisation_arrays_work_in_scipy_signal():
+    from scipy import signal
+
+    r = od.Jacobi(alpha=3, beta=3, N=1, T=3.4e-3).to_recursive(2e-4, order=1)
+    q = r.quantized_fir()
+    L = q.window
+    counts = np.round(X * 1000).astype(np.int64)
+    want = r.apply(counts)[L - 1:]
+    assert np.allclose(signal.lfilter(q.taps, 1.0, counts)[L - 1:], want, rtol=1e-9, atol=1e-6)
+    assert np.allclose(np.convolve(counts, r.integer_taps, "valid") * r.scale, want,
+                       rtol=1e-9, atol=1e-6)
+
+
+def test_stored_arrays_stay_read_only():
+    from orthodiff.discrete.base import stored
+
+    f = od.Laguerre(alpha=5, N=0, T=2.8e-3).to_iir(1e-4, order=1)
+    g = od.Jacobi(alpha=3, beta=3, N=1, T=2e-3).discretize(1e-4, order=1)
+    s = od.Laguerre(alpha=3, N=1, T=1e-2).state_variable_filter(1e-3, order=2)
+    arrays = [stored(f, k) for k in ("sos", "b", "a", "zeros", "poles")]
+    arrays += [stored(g, "taps")] + [stored(s, k) for k in "ABCD"] + list(stored(s, "continuous"))
+    assert all(not a.flags.writeable for a in arrays)
+    with pytest.raises(AttributeError):
+        g.taps = np.zeros(3)  # frozen
+
+
+# ----------------------------------------------------------------- item 6: above Nyquist
+@pytest.mark.parametrize("make", [
+    lambda: od.Jacobi.from_cutoff(5000.0, alpha=3, beta=3, N=1, ts=1e-3),
+    lambda: od.Laguerre.from_cutoff(5000.0, alpha=3, N=1, ts=1e-3),
+    lambda: od.Hermite.from_cutoff(5000.0, N=1, mu=1e-2, ts=1e-3),
+    lambda: od.design("laguerre", cutoff=5000.0, ts=1e-3),
+    lambda: od.differentiate(np.arange(100.0), 1e-3, cutoff=5000.0),
+    lambda: od.differentiate(np.arange(100.0), 1e-3, cutoff=5000.0, family="hermite"),
+])
+def test_a_cutoff_above_nyquist_says_so(make):
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    with pytest.raises(CutoffAboveNyquistError, match=r"^cutoff 5000 rad/s is above pi/ts = "
+                       r"3141\.59 rad/s, the Nyquist frequency of ts=0\.001 s"):
+        make()
+
+
+def test_cutoff_hz_above_nyquist_names_both_units():
+    with pytest.raises(ValueError, match=r"cutoff_hz=600 Hz \(3769\.91 rad/s\) is above pi/ts "
+                       r"= 3141\.59 rad/s"):
+        od.differentiate(np.arange(100.0), 1e-3, cutoff_hz=600)
+    # just below Nyquist is a (short) filter, not this error
+    assert od.design("jacobi", cutoff_hz=400, ts=1e-3).T > 0
+
+
+def test_a_window_too_short_beyond_nyquist_says_why():
+    with pytest.raises(ValueError, match=r"the design's cutoff 7613\.51 rad/s \(Jacobi\(.*T=0\.001"
+                       r".*\) is above pi/ts = 3141\.59 rad/s"):
+        od.Jacobi(alpha=3, beta=3, N=1, T=1e-3).discretize(1e-3, order=1)
+    # below Nyquist, a window too short keeps its own message
+    with pytest.raises(ValueError, match="cannot be exact for polynomials of degree 2"):
+        d = od.Jacobi(alpha=3, beta=3, N=0, T=2e-3)
+        assert d.cutoff < np.pi / 1e-3
+        d.discretize(1e-3, order=2)
+
+
+def test_cli_hints_at_the_units_of_the_time_column(tmp_path, capsys):
+    from orthodiff.cli import main
+
+    t = np.arange(400) * 0.2  # a time column written in milliseconds
+    p = tmp_path / "ms.csv"
+    np.savetxt(p, np.c_[t, np.sin(t / 50)], delimiter=",", header="t,x", comments="")
+    code = main(["differentiate", str(p), "--cutoff", "2000", "-o", str(tmp_path / "o.csv")])
+    err = capsys.readouterr().err
+    assert code != 0
+    assert "cutoff 2000 rad/s is above pi/ts = 15.708 rad/s" in err
+    assert "(is the time column in seconds?)" in err
+    assert not (tmp_path / "o.csv").exists()
+    code = main(["design", "--ts", "1e-3", "--cutoff", "20000"])
+    err = capsys.readouterr().err
+    assert code != 0 and "(is --ts in seconds?)" in err
+
+
+# ----------------------------------------------------------------- item 5: absurd designs
+def _design_warnings(make):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        make()
+    return [w for w in caught if issubclass(w.category, od.DesignWarning)]
+
+
+REFUSED = {  # the issue's cases whose cutoff is above pi/ts: no filter on the grid
+    "alpha=200 on 19 taps": lambda: od.Jacobi(alpha=200, beta=3, N=1, T=19 * 2e-4).discretize(
+        2e-4, order=1),
+    "N=50 on 19 taps": lambda: od.Jacobi(alpha=3, beta=3, N=50, T=19 * 2e-4).discretize(
+        2e-4, order=1),
+    "Laguerre T=1e-12, 1 tap": lambda: od.Laguerre(alpha=3, N=1, T=1e-12).discretize(
+        2e-4, order=0),
+    "to_recursive": lambda: od.Jacobi(alpha=30, beta=3, N=1, T=5 * 2e-4).to_recursive(
+        2e-4, order=1),
+    "differentiate": lambda: od.differentiate(np.zeros(100), 2e-4, T=1e-12,
+                                              family="laguerre"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REFUSED))
+def test_designs_beyond_the_grid_are_refused(name):
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    with pytest.raises(CutoffAboveNyquistError, match=r"the design's cutoff .* rad/s \(.*\) is "
+                       r"above pi/ts = .* rad/s.*lower the cutoff \(a longer window T\) or "
+                       r"sample faster"):
+        REFUSED[name]()
+
+
+def test_under_sampled_kernel_warns_with_the_measured_error():
+    ws = _design_warnings(lambda: od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4).discretize(
+        2e-4, order=1))
+    assert len(ws) == 1
+    msg = str(ws[0].message)
+    assert ws[0].filename == __file__
+    assert "the 19-tap FIR realisation of Jacobi(alpha=30.0" in msg
+    assert "differs from the continuous design by 23% of its peak response" in msg
+    assert "Use a longer window" in msg
+    # the measured fact behind it: the realised response is 23 % off at the cutoff
+    from orthodiff.discrete.analysis import error_spectrum
+
+    f = design_fir(od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4), 2e-4, order=1, check=False)
+    wc = f.differentiator.cutoff
+    hd, hc = error_spectrum(f, [wc])
+    assert abs(hd[0] - hc[0]) / abs(hc[0]) > 0.2
+
+
+def test_ill_conditioned_tap_correction_warns():
+    ws = _design_warnings(lambda: od.Jacobi(alpha=50, beta=50, N=1, T=100 * 2e-4).discretize(
+        2e-4, order=50))
+    assert len(ws) == 1
+    msg = str(ws[0].message)
+    assert "the tap correction is ill-conditioned, its 51 moment conditions" in msg
+    assert "lower the derivative order (order=50)" in msg
+
+
+def test_the_tuner_path_with_known_cells_is_not_checked():
+    d = od.Jacobi(alpha=30, beta=3, N=1, T=19 * 2e-4)
+    assert _design_warnings(lambda: design_fir(d, 2e-4, order=1, cells=19)) == []
+    assert len(_design_warnings(lambda: design_fir(d, 2e-4, order=1, cells=19,
+                                                   check=True))) == 1
+
+
+@settings(max_examples=100, deadline=None)
+@given(family=st.sampled_from(["jacobi", "laguerre", "hermite"]), order=st.integers(0, 2),
+       N=st.integers(0, 2), a=st.floats(0, 6), b=st.floats(0, 6), size=st.floats(0, 1),
+       method=st.sampled_from(["midpoint", "trapezoidal", "zoh", "foh"]),
+       normalize=st.sampled_from(["poly", "doe", "moment", None]))
+def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, normalize):
+    """Kernels with bounded derivatives (alpha, beta >= order + 1) resolved by the grid
+    (Jacobi: 20..200 taps; Laguerre and Hermite: T of 3..20 samples) realise their design
+    within a few per cent (at most 7 % in a scan of 1500 such designs): no DesignWarning."""
+    ts = 1e-3
+    if family == "jacobi":
+        d = od.Jacobi(alpha=order + 1 + a, beta=order + 1 + b, N=N, T=round(20 + 180 * size) * ts)
+    elif family == "laguerre":
+        d = od.Laguerre(alpha=order + 1 + a, N=N, T=(3 + 17 * size) * ts)
+    else:
+        T = (3 + 17 * size) * ts
+        d = od.Hermite(N=N, T=T, mu=od.Hermite.default_mu(T, N, order))
+    assert _design_warnings(lambda: d.discretize(ts, order=order, method=method,
+                                                 normalize=normalize)) == []
+
+
+def test_jacobi_cutoff_of_large_alpha_does_not_overflow():
+    d = od.Jacobi(alpha=200, beta=3, N=1, T=1.0)
+    a0, aT = d.endpoint_coefficients()
+    assert a0 == math.inf and math.isfinite(aT)
+    assert d.cutoff == pytest.approx(aT ** (1 / 4))
+    both = od.Jacobi(alpha=200, beta=200, N=0, T=1.0).cutoff  # q = inf, q^(1/mu) is not
+    assert math.isfinite(both) and both > od.Jacobi(alpha=150, beta=150, N=0, T=1.0).cutoff
+
+
+def test_notch_coefficients_work_in_scipy_signal():
+    from scipy import signal
+
+    from orthodiff.detection import NotchFilter
+
+    n = NotchFilter(w0=2 * np.pi * 50, Q=2.0, ts=1e-3)
+    y = signal.lfilter(n.b, n.a, X)
+    assert np.allclose(y, n.apply(X), rtol=1e-10, atol=1e-12)
+    assert signal.filtfilt(n.b, n.a, X).shape == X.shape
+    assert np.allclose(signal.sosfilt(signal.tf2sos(n.b, n.a), X), y, atol=1e-10)
+
+
+def test_cli_identify_with_a_tiny_cutoff_is_an_error_not_a_crash(tmp_path, capsys):
+    from orthodiff.cli import main
+
+    t = np.arange(2000) * 2e-4
+    p = tmp_path / "s.csv"
+    np.savetxt(p, np.c_[t, np.sin(50 * t), np.cos(50 * t)], delimiter=",", header="t,x,u",
+               comments="")
+    code = main(["identify", str(p), "--model", "d1(x) = x + u", "--cutoff", "0.001"])
+    err = capsys.readouterr().err
+    assert code != 0
+    assert "T=" in err and "ts=0.0002 s" in err and "samples" in err
+
+
+def test_n_not_small_against_the_window_warns_and_a_longer_window_does_not():
+    ws = _design_warnings(lambda: od.Jacobi(alpha=3, beta=3, N=20, T=50e-3).discretize(
+        1e-3, order=1))
+    assert len(ws) == 1 and "the 50-tap FIR realisation" in str(ws[0].message)
+    assert "by 24% of its peak response" in str(ws[0].message)
+    # the same kernel on three times the window is resolved
+    assert _design_warnings(lambda: od.Jacobi(alpha=3, beta=3, N=20, T=150e-3).discretize(
+        1e-3, order=1)) == []
