@@ -546,3 +546,15 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+@pytest.mark.parametrize("ts", [2e-4, 1e-3, 0.1, 1 / 3000, 1 / 48000])
+@pytest.mark.parametrize("t0", [0.0, 12.5, 1e6])
+def test_the_step_of_an_exact_grid_is_the_step_it_was_written_with(ts, t0):
+    # the least-squares step of t0 + k*ts carries rounding in its last bits; what is returned
+    # (and shown in messages) is the grid's own step to within the rounding of the stamps
+    t = t0 + np.arange(2000) * ts
+    got = sampling_period(t)
+    assert abs(got - ts) <= 8 * np.finfo(float).eps * abs(t[-1]) / 1999
+    if ts in (2e-4, 1e-3, 0.1):
+        assert got == ts

@@ -263,6 +263,14 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
             f"instead (ts=..., --ts on the command line)")
     if not math.isfinite(ts) or ts <= 0:  # pragma: no cover - excluded by the checks above
         raise ValueError("the time column must increase")
+    # The shortest decimal step whose grid is the fitted one to within the rounding of the
+    # stamps (or 1 % of the largest residual) at the last sample: 2e-4, not the least-squares
+    # 2.0000000000000006e-4 of a column written from k * 2e-4.
+    room = max(0.01 * off, slack) / max(n - 1, 1)
+    for digits in range(1, 18):
+        short = float(f"{ts:.{digits}g}")
+        if abs(short - ts) <= room:
+            return short
     return ts
 
 
