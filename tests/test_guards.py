@@ -436,3 +436,119 @@ def test_n_not_small_against_the_window_warns_and_a_longer_window_does_not():
     # the same kernel on three times the window is resolved
     assert _design_warnings(lambda: od.Jacobi(alpha=3, beta=3, N=20, T=150e-3).discretize(
         1e-3, order=1)) == []
+
+
+# ----------------------------------------------------------------- item 6: every realisation
+# A design whose cutoff is above pi/ts is refused by every realisation with the FIR's error,
+# before any work; bilinear (prewarped or not) maps the whole axis below Nyquist, so it would
+# build a filter, but one that squeezes the design's pass band: refused the same way.
+LAG_FAST = od.Laguerre(alpha=3, N=1, T=1e-5)  # cutoff 1.2e5 rad/s
+ABOVE = r"the design's cutoff 122284 rad/s \(Laguerre\(alpha=3\.0, N=1, T=1e-05, " \
+        r"theta='min-delay'\)\) is above pi/ts = 3141\.59 rad/s, the Nyquist frequency of " \
+        r"ts=0\.001 s: no filter on this sampling grid reaches it; lower the cutoff"
+IIR_METHODS = ["bilinear", "euler", "backward_diff", "zoh", "foh"]
+REALISATIONS = {
+    **{f"to_iir {m}": (lambda m=m: LAG_FAST.to_iir(1e-3, order=1, method=m))
+       for m in IIR_METHODS},
+    "to_iir prewarped": lambda: LAG_FAST.to_iir(1e-3, order=1, prewarp=1000.0),
+    "to_iir prewarped near Nyquist": lambda: LAG_FAST.to_iir(1e-3, order=1, prewarp=3000.0),
+    **{f"state_variable_filter {m}": (
+        lambda m=m: LAG_FAST.state_variable_filter(1e-3, order=2, method=m))
+       for m in IIR_METHODS},
+    "state_variable_filter prewarped": lambda: LAG_FAST.state_variable_filter(
+        1e-3, order=1, prewarp=1000.0),
+    "design_iir": lambda: design_iir(LAG_FAST, 1e-3, order=0),
+    "discretize": lambda: LAG_FAST.discretize(1e-3, order=1),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REALISATIONS))
+def test_every_laguerre_realisation_refuses_a_cutoff_above_nyquist(name, monkeypatch):
+    from orthodiff._validation import CutoffAboveNyquistError
+    from orthodiff.discrete import iir, svf
+
+    def work(*args, **kwargs):  # the first step of the IIR / SVF design: never reached
+        raise AssertionError("the design was started before the Nyquist check")
+
+    monkeypatch.setattr(iir, "_continuous_zpk", work)
+    monkeypatch.setattr(svf, "laguerre_state_space", work)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # refused before any warning about the design
+        with pytest.raises(CutoffAboveNyquistError, match=ABOVE):
+            REALISATIONS[name]()
+
+
+@settings(max_examples=30, deadline=None)
+@given(alpha=st.integers(1, 6), N=st.integers(0, 3), ratio=st.floats(0.3, 3.0),
+       method=st.sampled_from(IIR_METHODS), svf=st.booleans())
+def test_iir_and_svf_refuse_exactly_the_designs_above_nyquist(alpha, N, ratio, method, svf):
+    """Over shapes and cutoffs around Nyquist (cutoff = ratio * pi/ts): built iff the cutoff
+    is at most pi/ts, as the FIR realisation decides."""
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    ts = 1e-3
+    d = od.Laguerre.from_cutoff(ratio * math.pi / ts, alpha=alpha, N=N)
+    assume(abs(d.cutoff * ts / math.pi - 1.0) > 1e-9)
+    make = ((lambda: d.state_variable_filter(ts, order=1, method=method)) if svf
+            else (lambda: d.to_iir(ts, order=1, method=method)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # aliasing or unstable designs below Nyquist warn
+        if d.cutoff > math.pi / ts:
+            with pytest.raises(CutoffAboveNyquistError, match="is above pi/ts"):
+                make()
+        else:
+            assert make().ts == ts
+
+
+def test_below_nyquist_the_same_designs_are_built_with_or_without_prewarping():
+    d = od.Laguerre(alpha=3, N=1, T=3e-3)  # cutoff 407.6 rad/s < pi/ts = 3141.6 rad/s
+    f = d.to_iir(1e-3, order=1, prewarp=1000.0)
+    s = d.state_variable_filter(1e-3, order=1, prewarp=1000.0)
+    assert f.prewarp == s.prewarp == 1000.0 and f.stable
+    # the boundary: a cutoff at pi/ts is allowed, 0.1 % above it is not
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an aliasing design
+        at = od.Laguerre.from_cutoff(math.pi / 1e-3 * (1 - 1e-12), alpha=3, N=1)
+        assert at.to_iir(1e-3, order=1).ts == 1e-3
+        with pytest.raises(CutoffAboveNyquistError):
+            od.Laguerre.from_cutoff(math.pi / 1e-3 * 1.001, alpha=3, N=1).to_iir(1e-3, order=1)
+
+
+def test_recursive_and_jacobi_windows_under_half_a_sample_say_above_nyquist():
+    from orthodiff._validation import CutoffAboveNyquistError
+
+    d = od.Jacobi(alpha=3, beta=3, N=1, T=1e-4)  # a tenth of a sample of 1 ms
+    for make in (lambda: d.to_recursive(1e-3, order=1), lambda: d.discretize(1e-3, order=1),
+                 lambda: d.fir_window(1e-3, order=1)):
+        with pytest.raises(CutoffAboveNyquistError, match=r"the design's cutoff 76135\.1 rad/s "
+                           r"\(Jacobi\(.*T=0\.0001.*\) is above pi/ts = 3141\.59 rad/s"):
+            make()
+    # a design whose cutoff is below pi/ts is still built recursively
+    assert od.Jacobi(alpha=1, beta=1, N=0, T=10e-3).to_recursive(1e-3, order=1).window == 10
+
+
+@pytest.mark.parametrize("kind", ["iir", "svf"])
+def test_a_stored_iir_or_svf_design_above_the_nyquist_of_its_ts_is_refused(kind):
+    import json
+
+    d = od.Laguerre(alpha=3, N=1, T=1e-3)
+    f = d.to_iir(1e-4, order=1) if kind == "iir" else d.state_variable_filter(1e-4, order=1)
+    doc = f.to_dict()
+    doc["ts"] = 0.1  # pi/ts = 31.4 rad/s, far below the design's 1222.8 rad/s
+    with pytest.raises(ValueError, match=rf"^{kind}: the stored design cannot be realised: the "
+                       r"design's cutoff 1222\.84 rad/s .* is above pi/ts = 31\.4159 rad/s"):
+        od.from_json(json.dumps(doc))
+
+
+@pytest.mark.parametrize("realization", ["iir", "svf"])
+def test_cli_realisation_of_a_T_above_nyquist_hints_at_the_units(realization, capsys):
+    from orthodiff.cli import main
+
+    code = main(["design", "--family", "laguerre", "--alpha", "3", "--T", "1e-5", "--ts",
+                 "1e-3", "--realization", realization])
+    out, err = capsys.readouterr()
+    assert code == 1 and out == ""
+    assert err.startswith("orthodiff: error: the design's cutoff 122284 rad/s")
+    assert err.rstrip().endswith("(is --ts in seconds?)")

@@ -47,6 +47,7 @@ __all__ = [
     "check_window_cells",
     "CutoffAboveNyquistError",
     "check_cutoff_below_nyquist",
+    "check_design_below_nyquist",
 ]
 
 
@@ -569,6 +570,49 @@ def check_cutoff_below_nyquist(cutoff: float, ts: float, *, given: str | None = 
             "no filter on this sampling grid reaches it; lower the cutoff (a longer window T) "
             "or sample faster (a smaller ts)"
         )
+
+
+def check_design_below_nyquist(d, ts: float) -> float | None:
+    """Refuse a continuous design ``d`` whose cutoff ``d.cutoff`` (rad/s) is above the Nyquist
+    frequency ``pi / ts``: no realisation on this sampling grid (FIR, IIR with or without
+    prewarping, state-variable, recursive) reproduces it.  Every realisation calls it before
+    computing anything.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The design (any object with a ``cutoff`` property in rad/s).
+    ts : float
+        The sampling period in seconds (> 0).
+
+    Returns
+    -------
+    float or None
+        The design's cutoff, or None if it has none (e.g. ``sum_m L_m(theta) = 0`` for a
+        custom Laguerre theta): such a design is not refused here.
+
+    Raises
+    ------
+    CutoffAboveNyquistError
+        If ``d.cutoff > pi / ts``; the message names the cutoff, the design and ``pi/ts``.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> round(check_design_below_nyquist(od.Laguerre(alpha=3, N=1, T=1e-3), 1e-3), 2)
+    1222.84
+    >>> check_design_below_nyquist(od.Laguerre(alpha=3, N=1, T=1e-4), 1e-3)
+    Traceback (most recent call last):
+    ...
+    orthodiff._validation.CutoffAboveNyquistError: the design's cutoff 12228.4 rad/s ...
+    """
+    try:
+        wc = float(d.cutoff)
+    except (ValueError, OverflowError, ZeroDivisionError):
+        return None
+    if wc > math.pi / ts:
+        check_cutoff_below_nyquist(wc, ts, given=f"the design's cutoff {wc:.6g} rad/s ({d!r})")
+    return wc
 
 
 def as_float_array(name: str, value) -> np.ndarray:

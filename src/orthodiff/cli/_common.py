@@ -129,10 +129,17 @@ def build(a, ts: float, default_cutoff: float | None = None):
     try:
         d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
                    **design_kwargs(a))
+        # a design given by --T is checked against pi/ts by its realisation: the same hint
+        f = _realise(a, d, ts)
     except CutoffAboveNyquistError as exc:  # most often a time column in milliseconds
         hint = ("is the time column in seconds?" if getattr(a, "input", None) is not None
                 and getattr(a, "ts", None) is None else "is --ts in seconds?")
         raise ValueError(f"{exc} ({hint})") from None
+    return d, f
+
+
+def _realise(a, d, ts: float):
+    """The ``--realization`` of the design ``d`` at ``ts``."""
     normalize = None if a.normalize == "none" else a.normalize
     kind = a.realization
     if kind == "fir":
@@ -153,7 +160,7 @@ def build(a, ts: float, default_cutoff: float | None = None):
         if a.lsb is not None:
             kw["lsb"] = a.lsb
         f = d.to_recursive(ts, order=a.order, method=a.method, normalize=normalize, **kw)
-    return d, f
+    return f
 
 
 def summary(d, f) -> dict:

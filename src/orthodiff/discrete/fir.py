@@ -37,6 +37,7 @@ from .._validation import (
     check_choice,
     check_chunk,
     check_cutoff_below_nyquist,
+    check_design_below_nyquist,
     check_order,
     check_positive,
     check_sample,
@@ -785,20 +786,10 @@ PASSBAND_TOLERANCE = 0.1
 MOMENT_TOLERANCE = 1e-6
 
 
-def _cutoff(d) -> float | None:
-    try:
-        return float(d.cutoff)
-    except (ValueError, OverflowError, ZeroDivisionError):
-        return None
-
-
 def _check_refused(d, ts: float) -> float | None:
     """A design whose cutoff is above Nyquist cannot be realised on the grid: refuse it.
     Returns the cutoff (None if the design has none)."""
-    wc = _cutoff(d)
-    if wc is not None and wc > math.pi / ts:
-        check_cutoff_below_nyquist(wc, ts, given=f"the design's cutoff {wc:.6g} rad/s ({d!r})")
-    return wc
+    return check_design_below_nyquist(d, ts)
 
 
 def _check_realised(f: FIRFilter, degree: int | None, wc: float | None) -> None:

@@ -75,6 +75,7 @@ from .._validation import (
     as_float_array,
     check_choice,
     check_chunk,
+    check_design_below_nyquist,
     check_order,
     check_positive,
     check_real,
@@ -659,6 +660,12 @@ def design_iir(d: Laguerre, ts: float, order: int = ORDER_NOT_GIVEN, method: str
     ValueError
         If ``alpha`` is not an integer, ``order`` is not admissible, ``method`` is unknown,
         or ``prewarp`` is given with another method or at or above Nyquist.
+    orthodiff._validation.CutoffAboveNyquistError
+        (a ``ValueError``) If the design's cutoff is above ``pi/ts``, as for every
+        realisation.  Also with ``method="bilinear"``: Tustin maps the whole frequency axis
+        below Nyquist, so a filter exists, but it squeezes the pass band into
+        ``[0, pi/ts)`` (``w -> (2/ts) atan(w ts/2)``, prewarped or not), so the realised
+        filter does not have the design's cutoff, gain or delay.
 
     Warns
     -----
@@ -682,6 +689,7 @@ def design_iir(d: Laguerre, ts: float, order: int = ORDER_NOT_GIVEN, method: str
     _check_integer_alpha(d)
     d.check_order(order)
     prewarp = _check_method(ts, method, prewarp)
+    check_design_below_nyquist(d, ts)  # before any work, whatever the method (see Raises)
     zc, pc, abar, kc = _continuous_zpk(d, order)
     if method in ("bilinear", "euler", "backward_diff"):
         zd, pole, gain, delay_steps = _substitution_zpk(zc, pc, abar, kc, ts, method, prewarp)

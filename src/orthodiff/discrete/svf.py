@@ -37,6 +37,7 @@ from .._validation import (
     as_float_array,
     check_choice,
     check_chunk,
+    check_design_below_nyquist,
     check_int,
     check_order,
     check_positive,
@@ -103,6 +104,9 @@ def design_svf(d: Laguerre, ts: float, order: int = 1, method: str = "bilinear",
     ValueError
         If ``alpha`` is not an integer, ``order > alpha``, or ``method``/``prewarp`` break
         their rules (as in :func:`design_iir`).
+    orthodiff._validation.CutoffAboveNyquistError
+        (a ``ValueError``) If the design's cutoff is above ``pi/ts`` (as in
+        :func:`design_iir`).
 
     Warns
     -----
@@ -140,6 +144,7 @@ def design_svf(d: Laguerre, ts: float, order: int = 1, method: str = "bilinear",
             "filter (3.21)-(3.22a) of a Laguerre differentiator gives the orders 0..alpha "
             "(alpha > n-1)")
     prewarp = _check_method(ts, method, prewarp)
+    check_design_below_nyquist(d, ts)  # before any work, as design_iir
     orders = tuple(range(max_order + 1))
     ss = laguerre_state_space(d, orders)
     A, B, C, D = _c2d(ss, ts, method, prewarp)

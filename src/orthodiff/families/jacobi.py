@@ -12,6 +12,7 @@ from .._format import register
 from .._validation import (
     ORDER_NOT_GIVEN,
     check_cutoff_below_nyquist,
+    check_design_below_nyquist,
     check_int,
     check_order,
     check_positive,
@@ -572,6 +573,7 @@ class Jacobi(Differentiator):
         L = check_window_cells(self.T / ts, design=self, T=self.T, ts=ts, span=self.T,
                                limit=None)
         if L < 1:
+            check_design_below_nyquist(self, ts)  # the usual cause: say so, as realisations do
             raise ValueError(
                 f"T={self.T!r} is shorter than half a sample of ts={ts!r}; the window needs at "
                 "least one sample"
