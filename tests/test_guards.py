@@ -552,3 +552,61 @@ def test_cli_realisation_of_a_T_above_nyquist_hints_at_the_units(realization, ca
     assert code == 1 and out == ""
     assert err.startswith("orthodiff: error: the design's cutoff 122284 rad/s")
     assert err.rstrip().endswith("(is --ts in seconds?)")
+
+
+# ----------------------------------------------------------------- item 1: identify's window
+def _signals(n, ts=1e-3):
+    t = np.arange(n) * ts
+    return {"x": np.sin(3 * t), "u": np.cos(3 * t)}
+
+
+@pytest.mark.parametrize("T, method, L", [(0.5, "midpoint", 500), (0.2, "trapezoidal", 201),
+                                          (1e5, "midpoint", 100_000_000)])
+def test_identify_checks_the_window_against_the_signals_before_designing(T, method, L,
+                                                                        monkeypatch):
+    from orthodiff import estimation as est
+    from orthodiff.families.base import Differentiator
+
+    def work(*args, **kwargs):
+        raise AssertionError("a filter was designed before the window was checked")
+
+    monkeypatch.setattr(Differentiator, "discretize", work)
+    d = od.Jacobi(alpha=3, beta=3, N=0, T=T)
+    msg = (rf"^the signals have 200 samples, fewer than the filter window of {L} samples "
+           rf"\(T={T!r} s, ts=0\.001 s\) of Jacobi\(alpha=3\.0, .*\): record a longer signal, "
+           r"or shorten the window")
+    for estimator in ("ls", "gdrem"):
+        with pytest.raises(ValueError, match=msg):
+            est.identify(_signals(200), "d1(x) = x + u", 1e-3, d, estimator=estimator,
+                         method=method)
+    with pytest.raises(ValueError, match=msg):
+        est.model_regression(_signals(200), "d1(x) = x + u", 1e-3, d, method=method)
+
+
+def test_identify_names_the_longest_filter_of_a_bank_and_accepts_a_window_that_fits():
+    from orthodiff import estimation as est
+
+    fits, long = od.Jacobi(alpha=3, beta=3, N=0, T=0.1), od.Laguerre(alpha=3, N=0, T=0.02)
+    with pytest.raises(ValueError, match=r"fewer than the filter window of 334 samples "
+                       r"\(T=0\.02 s, ts=0\.001 s\) of the order-1 filter of Laguerre\("):
+        est.identify(_signals(300), "d1(x) = x + u", 1e-3, [fits, long])
+    # a window of exactly n samples fits: one equation
+    r = est.model_regression(_signals(200), "d1(x) = x + u", 1e-3,
+                             od.Jacobi(alpha=3, beta=3, N=0, T=0.2))
+    assert r.start == 199
+
+
+def test_cli_identify_with_a_window_longer_than_the_file_says_so(tmp_path, capsys):
+    from orthodiff.cli import main
+
+    t = np.arange(2000) * 2e-4
+    p = tmp_path / "s.csv"
+    np.savetxt(p, np.c_[t, np.sin(50 * t), np.cos(50 * t)], delimiter=",", header="t,x,u",
+               comments="")
+    for cutoff, L in (("0.001", 299114529), ("30", 9970)):
+        code = main(["identify", str(p), "--model", "d1(x) = x + u", "--cutoff", cutoff])
+        out, err = capsys.readouterr()
+        assert code == 1 and out == ""
+        assert err.startswith(f"orthodiff: error: the signals have 2000 samples, fewer than "
+                              f"the filter window of {L} samples (T=")
+        assert "ts=0.0002 s) of Jacobi(alpha=40.0" in err and "MAX_TAPS" not in err

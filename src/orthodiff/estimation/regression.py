@@ -490,6 +490,7 @@ def _build_regression(signals, model, ts, differentiator, *, rhs, method, normal
             )
         data[name] = arr
     orders = sorted({k for _, k in needed})
+    _check_windows_fit(designs, orders, n, ts, method)
     Ys, Phis, delays, filters, starts = [], [], [], [], []
     for d in designs:
         bank = {k: d.discretize(ts, order=k, method=method, normalize=normalize) for k in orders}
@@ -516,6 +517,27 @@ def _build_regression(signals, model, ts, differentiator, *, rhs, method, normal
         Y=Y, Phi=Phi, ts=ts, start=max(starts), delays=tuple(delays), names=names,
         lhs=" + ".join(t.label() for t in lhs), filters=tuple(filters),
     )
+
+
+def _check_windows_fit(designs, orders, n: int, ts: float, method) -> None:
+    """Refuse a differentiator whose FIR window is longer than the ``n`` samples of the
+    signals, before any tap is computed: the window is counted by ``fir_window`` (as in
+    :func:`orthodiff.differentiate`), so a window of millions of samples costs nothing here."""
+    check_choice("method", method, FIR_METHODS)
+    extra = int(method in ("trapezoidal", "foh"))  # these rules have one tap more than cells
+    for d in designs:
+        windows = {k: d.fir_window(ts, order=k) for k in orders}
+        k = max(orders, key=lambda o: windows[o][1])
+        realised, cells = windows[k]
+        if cells + extra > n:
+            which = (f"the order-{k} filter of {realised!r}"
+                     if len({c for _, c in windows.values()}) > 1 else f"{realised!r}")
+            raise ValueError(
+                f"the signals have {n} samples, fewer than the filter window of "
+                f"{cells + extra} samples (T={realised.T!r} s, ts={ts!r} s) of {which}: "
+                "record a longer signal, or shorten the window (a higher cutoff or a "
+                "smaller T)"
+            )
 
 
 # ---------------------------------------------------------------------------- identify
@@ -678,6 +700,9 @@ def identify(
         record (e.g. a duplicated regressor, ``d1(x) = x + w + u`` with ``w = x``): the rank
         counts the singular values above ``max(M, N) * eps * s_max`` of the stacked,
         column-normalised regressor; the message names the collinear regressors.
+    ValueError
+        If a differentiator's filter window is longer than the signals (checked before any
+        filter is designed), or an argument breaks its rule.
 
     Warns
     -----
