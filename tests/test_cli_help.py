@@ -255,3 +255,82 @@ def test_tune_without_tqdm_runs_and_says_once_how_to_get_the_bar(monkeypatch, ca
     text = term.getvalue()
     assert "evaluations" not in text
     assert text.count('pip install "orthodiff[progress]"') == 1 and text.count("\n") == 1
+
+
+# ----------------------------------------------------------------- library warnings on stderr
+#: a design whose 19-tap FIR filter is 23 % off in the pass band: a DesignWarning
+UNDER_SAMPLED = ["design", "--ts", "2e-4", "--T", "3.8e-3", "--alpha", "30", "--beta", "3",
+                 "--N", "1"]
+DESIGN_WARNING = ("orthodiff: warning: the 19-tap FIR realisation of Jacobi(alpha=30.0, "
+                  "beta=3.0, N=1, T=0.0038, theta='min-delay') at ts=0.0002 s differs from the "
+                  "continuous design by 23% of its peak response in the pass band")
+
+
+def _warning_lines(err):
+    return [line for line in err.splitlines() if line.startswith("orthodiff: warning:")]
+
+
+@pytest.mark.parametrize("json_flag", [[], ["--json"]])
+def test_a_library_warning_is_one_line_on_stderr_and_nothing_on_stdout(json_flag, capsys):
+    assert main(UNDER_SAMPLED + json_flag) == 0
+    out, err = capsys.readouterr()
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(DESIGN_WARNING)
+    assert lines[0].endswith("(DesignWarning)")
+    assert "Warning" not in out and "orthodiff: warning" not in out
+    if json_flag:
+        assert json.loads(out)["parameters"]["alpha"] == 30.0  # stdout is the JSON only
+    else:
+        assert out.startswith("jacobi differentiator (alpha=30.0")
+
+
+def test_python_m_orthodiff_shows_the_warning_without_file_and_line():
+    r = _run(*UNDER_SAMPLED, "--json")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.startswith(DESIGN_WARNING) and r.stderr.count("\n") == 1
+    assert "runpy" not in r.stderr and ".py:" not in r.stderr
+    assert json.loads(r.stdout)["order"] == 1
+
+
+def test_each_warning_is_shown_once_per_call(tmp_path, capsys):
+    import warnings
+
+    import numpy as np
+
+    t = np.arange(2000) * 2e-4
+    p = tmp_path / "s.csv"
+    np.savetxt(p, np.c_[t, np.sin(50 * t), np.cos(50 * t)], delimiter=",", header="t,x,u",
+               comments="")
+    # two models: the same under-sampled differentiator warns twice in the library
+    argv = ["identify", str(p), "--model", "d1(x) = x + u", "--model", "d1(x) = x + u",
+            "--cutoff", "9000", "--alpha", "30", "--beta", "3", "--json"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")  # the caller's filter shows every repetition
+        for _ in range(2):  # and a second call shows it again: once per call
+            assert main(argv) == 0
+            out, err = capsys.readouterr()
+            assert len(json.loads(out)["models"]) == 2
+            (line,) = _warning_lines(err)
+            assert line.startswith("orthodiff: warning: the 18-tap FIR realisation of Jacobi(")
+            assert line.endswith("(DesignWarning)")
+
+
+def test_main_restores_the_callers_warning_state(capsys):
+    import warnings
+
+    def mine(*args, **kwargs):  # pragma: no cover - never called
+        raise AssertionError
+
+    with warnings.catch_warnings():
+        warnings.showwarning = mine
+        warnings.simplefilter("error", DeprecationWarning)
+        filters = list(warnings.filters)
+        for argv in (UNDER_SAMPLED, ["design", "--cutoff", "3"]):  # success and an error
+            main(argv)
+            assert warnings.showwarning is mine and warnings.filters == filters
+        capsys.readouterr()
+    # the caller's filters still decide: an ignored category is not shown
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(UNDER_SAMPLED) == 0
+        assert capsys.readouterr().err == ""

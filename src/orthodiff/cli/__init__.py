@@ -18,7 +18,9 @@ imports what it needs when it runs.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
+import warnings
 
 __all__ = ["build_parser", "main"]
 
@@ -66,6 +68,13 @@ def main(argv: list[str] | None = None) -> int:
         The exit code: 0 on success, 1 for an error (one line ``orthodiff: error: ...`` on
         stderr), 2 for a usage error (argparse's message).
 
+    Notes
+    -----
+    Warnings of the library during the command are shown once each, as one line
+    ``orthodiff: warning: <message> (<Category>)`` on stderr (never on stdout, so ``--json``
+    output stays JSON); the warning filters and ``warnings.showwarning`` of the caller are
+    restored when ``main`` returns.
+
     Examples
     --------
     >>> main(["design", "--ts", "2e-4", "--cutoff", "2010.6", "--export", "json"])
@@ -75,6 +84,33 @@ def main(argv: list[str] | None = None) -> int:
     >>> main(["design", "--cutoff", "3"])
     1
     """
+    with warnings.catch_warnings():  # restores the caller's filters and showwarning on exit
+        warnings.showwarning = _one_line_warnings()
+        return _run(argv)
+
+
+def _one_line_warnings():
+    """A ``warnings.showwarning`` that writes each warning once, as one line on stderr:
+    ``orthodiff: warning: <message> (<Category>)`` (the message's line breaks become
+    spaces; no file name or line number, which name library code, not the user's input).
+    The filters stay the caller's (``-W``, ``PYTHONWARNINGS``); a warning repeated with the
+    same category and text is shown only the first time."""
+    seen: set = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = re.sub(r"\s*\n\s*", " ", str(message).strip())
+        if (category, text) in seen:
+            return
+        seen.add((category, text))
+        try:
+            print(f"orthodiff: warning: {text} ({category.__name__})", file=sys.stderr)
+        except OSError:  # pragma: no cover - stderr closed: a warning must not end the run
+            pass
+
+    return show
+
+
+def _run(argv) -> int:
     parser = build_parser()
     try:
         a = parser.parse_args(argv)
