@@ -8,7 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy import linalg
 
@@ -62,9 +62,16 @@ def test_gdrem_step_on_a_full_rank_sample_matches_a_pivoted_qr_oracle(n, extra, 
     A = rng.normal(size=(m, n))
     y = rng.normal(size=m)
     ts, g = 0.1, 3.0
-    res = est.GDREM(g, p=1, rtol=1e-12).run(y[None, :], A[None, :, :], ts)
+    res, warned = run_recording(est.GDREM(g, p=1, rtol=1e-12), y[None, :], A[None, :, :], ts)
     _, R, _ = linalg.qr(A, mode="economic", pivoting=True)
     r = float(np.prod(np.abs(np.diag(R))))
+    # one step leaves 1 / (1 + ts g r) of every initial error: the run says so above 1 %
+    assert bool(warned) == (1 / (1 + ts * g * r) > LEFT_WARNS), warned
+    assert all("adapted too little" in m for m in warned)
+    # a gain with ts g r = 1000 leaves 0.1 %: no warning
+    _, warned = run_recording(est.GDREM(1e3 / (ts * r), p=1, rtol=1e-12), y[None, :],
+                              A[None, :, :], ts)
+    assert warned == []
     x = np.linalg.lstsq(A, y, rcond=None)[0]
     np.testing.assert_allclose(res.report.rate[0], np.full(n, r), rtol=1e-12)
     assert res.report.adapted[0].all() and res.report.rank[0] == n
@@ -73,6 +80,22 @@ def test_gdrem_step_on_a_full_rank_sample_matches_a_pivoted_qr_oracle(n, extra, 
 
 
 # ------------------------------------------------------------------------------- data
+
+
+#: The documented rule of NotAdaptedWarning: a run that leaves more than 1 % of an initial
+#: error warns (est.estimators.CONVERGED_FRACTION; a literal here, so a changed rule shows).
+LEFT_WARNS = 0.01
+
+
+def run_recording(estimator, *args, **kwargs):
+    """``estimator.run(*args, **kwargs)`` and the messages of the NotAdaptedWarnings it
+    emitted, for tests whose runs may or may not converge (over a hypothesis range): they
+    compare the warning with the numbers.  Any other warning is an error."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("error")
+        warnings.simplefilter("always", est.NotAdaptedWarning)
+        res = estimator.run(*args, **kwargs)
+    return res, [str(w.message) for w in caught]
 
 
 def pe_regression(n_params, seed, t_end=30.0, ts=1e-2):
@@ -86,9 +109,9 @@ def pe_regression(n_params, seed, t_end=30.0, ts=1e-2):
     return t, phi @ theta, phi, theta
 
 
-ESTIMATORS = [
+ESTIMATORS = [  # gains that converge (to < 1 %) on pe_regression(3, ..., t_end=10)
     lambda: est.Gradient(5.0),
-    lambda: est.DREM(50.0),
+    lambda: est.DREM(500.0),
     lambda: est.ModifiedDREM(20.0, p=1),
     lambda: est.GDREM(20.0, p=1),
     lambda: est.AlgebraicLS(),
@@ -156,7 +179,7 @@ def test_algebraic_exact_after_one_window_on_filtered_model():
 
 def test_run_equals_repeated_update():
     ts = 1e-2
-    t, y, phi, theta = pe_regression(3, 7, t_end=3.0, ts=ts)
+    t, y, phi, theta = pe_regression(3, 7, t_end=10.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[11, 23])
     for make in ESTIMATORS + [lambda: est.Gradient(np.diag([1.0, 2.0, 3.0]))]:
         a, b = make(), make()
@@ -176,48 +199,67 @@ def test_drem_is_modified_drem_with_p2():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 3, t_end=5.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[17])
-    a = est.DREM(4.0).run(Y, Phi, ts).theta
-    b = est.ModifiedDREM(4.0, p=2, rtol=0.0).run(Y, Phi, ts).theta
+    a = est.DREM(20.0).run(Y, Phi, ts).theta
+    b = est.ModifiedDREM(20.0, p=2, rtol=0.0).run(Y, Phi, ts).theta
     np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-14)
 
 
 @settings(max_examples=10, deadline=None)
 @given(st.integers(2, 3), st.integers(0, 10**6), st.sampled_from([0.5, 1.0, 2.0, 3.0]),
        st.floats(1e-2, 1e8))
+@example(2, 0, 1.0, 1e-2)  # stalls: warns
+@example(2, 0, 1.0, 1e4)  # converges: silent
 def test_drem_family_errors_decoupled_monotone_and_as_predicted(n_params, seed, p, gain):
     """(5.8): each |e_i| is non-increasing; e_i follows prod 1/(1 + ts gamma_i rate) exactly,
-    for any gain (backward Euler is unconditionally stable)."""
+    for any gain (backward Euler is unconditionally stable); the run warns exactly when an
+    error is left above 1 % of its initial value (small gains)."""
     ts = 1e-2
     t, y, phi, theta = pe_regression(n_params, seed, t_end=3.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[9 * j for j in range(1, n_params)])
     gains = gain * np.arange(1, n_params + 1)
     for e in (est.ModifiedDREM(gains, p=p), est.GDREM(gains, p=p), est.DREM(gains)):
-        res = e.run(Y, Phi, ts)
+        res, warned = run_recording(e, Y, Phi, ts)
         err = theta - res.theta
         assert np.all(np.diff(np.abs(err), axis=0) <= 1e-9 * (1 + np.abs(theta))), repr(e)
         pred = res.report.predicted_error(theta)
         np.testing.assert_allclose(err, pred, atol=1e-9 * (1 + np.abs(theta).max()))
+        left = np.max(np.abs(err[-1] / theta))  # initial estimate 0: initial error theta
+        assert bool(warned) == (left > LEFT_WARNS), (repr(e), left, warned)
 
 
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 10**6))
+@example(8)  # gain 31.9: the one range of gains where the transient excitation suffices
+@example(0)
 def test_gradient_error_norm_non_increasing(seed):
-    """(5.4) for Gamma = gamma I, even without persistent excitation."""
+    """(5.4) for Gamma = gamma I, even without persistent excitation.  The regressor is
+    excited for a while only, so most gains leave errors above 1 %: the run warns exactly
+    when some parameter's worst-case error (a row of the error transition matrix, measured
+    by runs from unit initial errors) is left above 1 %."""
     rng = np.random.default_rng(seed)
     ts = 1e-2
     t = np.arange(0, 5, ts)
     phi = np.stack([np.exp(-t), np.sin(3 * t) * (t < 2)], axis=1)
     theta = rng.uniform(-3, 3, 2)
-    traj = est.Gradient(float(rng.uniform(0.1, 100))).run(phi @ theta, phi, ts).theta
-    norm = np.linalg.norm(theta - traj, axis=1)
+    gain = float(rng.uniform(0.1, 100))
+    res, warned = run_recording(est.Gradient(gain), phi @ theta, phi, ts)
+    norm = np.linalg.norm(theta - res.theta, axis=1)
     assert np.all(np.diff(norm) <= 1e-12)
+    transition = np.stack([theta - run_recording(est.Gradient(gain), phi @ theta, phi, ts,
+                                                 initial=theta - unit)[0].final
+                           for unit in np.eye(2)], axis=1)
+    worst = np.linalg.norm(transition, axis=1).max()
+    assert bool(warned) == (worst > LEFT_WARNS), (gain, worst, warned)
 
 
 def test_per_parameter_gains_set_per_parameter_rates():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 11, t_end=0.5, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[5])
-    res = est.ModifiedDREM([1.0, 10.0], p=1).run(Y, Phi, ts)
+    # a short run, so that both errors are still large enough to compare: it says so
+    with pytest.warns(est.NotAdaptedWarning, match=r"ModifiedDREM adapted too little: "
+                      r"'column 0' keeps up to 98 %, 'column 1' keeps up to 81.5 %"):
+        res = est.ModifiedDREM([1.0, 10.0], p=1).run(Y, Phi, ts)
     err = np.abs(theta - res.final) / np.abs(theta)
     I = res.report.integral[-1, 0]
     np.testing.assert_allclose(err, np.exp(-np.cumsum(np.log1p(ts * np.outer(
@@ -363,8 +405,9 @@ def test_bad_inputs_give_clear_errors():
     Yn[17, 1] = np.nan
     with pytest.raises(ValueError, match="sample 17"):
         est.GDREM(1.0).run(Yn, Phi, ts)
-    traj = est.GDREM(1.0).run(Yn, Phi, ts, nan_policy="omit").theta
+    traj = est.GDREM(100.0).run(Yn, Phi, ts, nan_policy="omit").theta
     np.testing.assert_array_equal(traj[17], traj[16])
+    assert np.all(traj[18] != traj[17]) and np.all(traj[16] != traj[15])  # it moves elsewhere
     with pytest.raises(ValueError, match="NaN"):
         est.GDREM(1.0).update(Yn[17], Phi[17], ts)
     with pytest.raises(ValueError, match="nan_policy"):
@@ -387,11 +430,9 @@ def test_bad_inputs_give_clear_errors():
 
 @contextlib.contextmanager
 def no_warnings():
-    """Any warning is an error (the new spellings must not warn), except the NotAdaptedWarning
-    of runs too short to converge, which is about the data."""
+    """Any warning is an error: the new spellings must not warn, and the runs converge."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        warnings.simplefilter("ignore", est.NotAdaptedWarning)
         yield
 
 
@@ -401,7 +442,7 @@ def test_run_returns_a_frozen_result_with_trajectory_final_and_report():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 8, t_end=3.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[13])
-    e = est.GDREM(30.0, p=1)
+    e = est.GDREM(300.0, p=1)  # converges also on the 50 samples of the second run
     with no_warnings():
         res = e.run(Y, Phi, ts)
         assert isinstance(res, est.EstimatorResult)
@@ -435,7 +476,7 @@ def test_deprecated_array_behaviour_of_the_result_and_estimator_report():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 9, t_end=1.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[7])
-    e = est.DREM(10.0)
+    e = est.DREM(1000.0)
     with pytest.warns(DeprecationWarning, match="DREM.report is deprecated"):
         assert e.report is None  # before any run
     res = e.run(Y, Phi, ts)
@@ -467,8 +508,8 @@ def test_nan_policy_skip_is_a_deprecated_alias_of_omit_with_identical_numbers():
     ts = 1e-2
     t, y, phi, theta = pe_regression(2, 4, t_end=2.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[20], fill=np.nan)
-    for make in (lambda: est.GDREM(20.0), lambda: est.DREM(20.0), lambda: est.AlgebraicLS(),
-                 lambda: est.ModifiedDREM(20.0), lambda: est.Gradient(5.0)):
+    for make in (lambda: est.GDREM(200.0), lambda: est.DREM(200.0), lambda: est.AlgebraicLS(),
+                 lambda: est.ModifiedDREM(200.0), lambda: est.Gradient(50.0)):
         with no_warnings():
             new = make().run(Y, Phi, ts, nan_policy="omit")
         with pytest.warns(DeprecationWarning, match="nan_policy='omit'"):
@@ -497,8 +538,8 @@ def test_omitted_samples_have_rate_zero_so_the_prediction_holds_through_them():
         np.testing.assert_allclose(theta - res.theta, res.report.predicted_error(theta),
                                    atol=1e-9)
     assert np.all(np.isfinite(est.excitation(Phi, ts).integral))
-    # estimators without decoupled dynamics keep NaN rates
-    assert np.isnan(est.Gradient(1.0).run(y, phi, ts).report.rate).all()
+    # estimators without decoupled dynamics keep NaN rates, also on omitted samples
+    assert np.isnan(est.Gradient(50.0).run(Y, Phi, ts, nan_policy="omit").report.rate).all()
 
 
 # ------------------------------------------------------------------------------- vocabulary
