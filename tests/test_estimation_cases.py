@@ -24,8 +24,13 @@ def test_example_5_9_det_is_minus_sinc_of_t_plus_1_and_p1_converges_where_drem_s
     np.testing.assert_allclose(d, det, atol=1e-12)  # thesis prints sinc(t): a typo
     np.testing.assert_allclose(det, -np.sinc((t + 1) / np.pi), atol=1e-15)
     gamma = 1.0
-    e2 = 1.0 - est.DREM(gamma).run(Y, Phi, ts).theta[:, 0]
-    e1 = 1.0 - est.ModifiedDREM(gamma, p=1).run(Y, Phi, ts).theta[:, 0]
+    with pytest.warns(est.NotAdaptedWarning, match=r"^DREM adapted too little: 'column 0' "
+                      r"keeps up to 51 %"):
+        e2 = 1.0 - est.DREM(gamma).run(Y, Phi, ts).theta[:, 0]
+    # p = 1 converges, but only like T^(-2/pi): 2.9 % is left at T = 200, and the run says so
+    with pytest.warns(est.NotAdaptedWarning, match=r"^ModifiedDREM adapted too little: "
+                      r"'column 0' keeps up to 2.89 %"):
+        e1 = 1.0 - est.ModifiedDREM(gamma, p=1).run(Y, Phi, ts).theta[:, 0]
     # DREM: e(inf) = exp(-gamma int_1^inf sinc^2) = exp(-gamma (pi/2 - int_0^1 sinc^2)) > 0
     I01 = integrate.quad(lambda s: np.sinc(s / np.pi) ** 2, 0, 1)[0]
     e_inf = np.exp(-gamma * (np.pi / 2 - I01))
@@ -56,7 +61,12 @@ def test_example_5_10_determinants_in_L1_so_no_drem_variant_converges(h):
         I2 = w**2 * np.sin(h * w) ** 2 * np.exp(2 * d_ * h) / d_
         I1 = w * abs(np.sin(h * w)) * np.exp(d_ * h) / d_
     g2, g1 = 1.0 / I2, 1.0 / I1  # gamma * integral = 1 at t = inf
-    drem, mod = est.DREM(g2).run(Y, Phi, ts), est.ModifiedDREM(g1, p=1).run(Y, Phi, ts)
+    with pytest.warns(est.NotAdaptedWarning, match=r"^DREM adapted too little: 'column 0' "
+                      r"keeps up to 36.8 %, 'column 1' keeps up to 36.8 %"):  # 1/e
+        drem = est.DREM(g2).run(Y, Phi, ts)
+    with pytest.warns(est.NotAdaptedWarning, match=r"^ModifiedDREM adapted too little: "
+                      r"'column 0' keeps up to 36.8 %, 'column 1' keeps up to 36.8 %"):
+        mod = est.ModifiedDREM(g1, p=1).run(Y, Phi, ts)
     e_drem = theta - drem.theta
     e_mod = theta - mod.theta
     assert drem.report.integral[-1, 0] == pytest.approx(I2, rel=2e-3)
@@ -88,7 +98,10 @@ def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     ts, h = 1e-3, 0.5
     t = np.arange(0, 4, ts)
     Y, Phi = cases.example_5_11(t, h)
-    g = est.GDREM([2.0, 3.0], p=1).run(Y, Phi, ts)
+    # e1 converges (1.8 % left at t = 4), e2 freezes at 17.8 %: the run says both
+    with pytest.warns(est.NotAdaptedWarning, match=r"^GDREM adapted too little: 'column 0' "
+                      r"keeps up to 1.81 %, 'column 1' keeps up to 17.8 %"):
+        g = est.GDREM([2.0, 3.0], p=1).run(Y, Phi, ts)
     e = 1.0 - g.theta
     np.testing.assert_allclose(g.report.rate, cases.example_5_11_rates(t, h), rtol=1e-12,
                                atol=1e-15)
@@ -100,7 +113,8 @@ def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     r = cases.example_5_11_rates(t, h)
     I = integrate.cumulative_trapezoid(r, t, axis=0, initial=0)
     np.testing.assert_allclose(e[-1], np.exp(-np.array([2.0, 3.0]) * I[-1]), rtol=5e-3)
-    d = est.DREM([2.0, 3.0]).run(Y, Phi, ts)
+    with pytest.warns(est.NotAdaptedWarning, match=r"^DREM adapted too little"):
+        d = est.DREM([2.0, 3.0]).run(Y, Phi, ts)
     assert not d.report.adapted[after].any()  # det Phi = 0: standard DREM stops entirely
 
 
@@ -113,14 +127,20 @@ def sim_5_17():
     t, y, phi = cases.simulation_5_17(ts, 20.0)
     Y, Phi = est.extend_delay(y, phi, delays=[round(0.5 / ts)])
     runs = {}
-    for name, e, args in (
-        ("gDREM 5", est.GDREM(5.0, p=1), (Y, Phi)),
-        ("DREM 5", est.DREM(5.0), (Y, Phi)),
-        ("DREM 200", est.DREM(200.0), (Y, Phi)),
-        ("Grad 5", est.Gradient(5.0), (y, phi)),
-        ("Grad 200", est.Gradient(200.0), (y, phi)),
+    # what each run leaves of the initial error (its NotAdaptedWarning); DREM 200 converges
+    for name, e, args, left in (
+        ("gDREM 5", est.GDREM(5.0, p=1), (Y, Phi), r"'column 1' keeps up to 18 %"),
+        ("DREM 5", est.DREM(5.0), (Y, Phi), r"'column 0' keeps up to 65.8 %"),
+        ("DREM 200", est.DREM(200.0), (Y, Phi), None),
+        ("Grad 5", est.Gradient(5.0), (y, phi), r"'column 0' keeps up to 32.5 %"),
+        ("Grad 200", est.Gradient(200.0), (y, phi), r"'column 0' keeps up to 34.1 %"),
     ):
-        res = e.run(*args, ts)
+        if left is None:
+            res = e.run(*args, ts)
+        else:
+            with pytest.warns(est.NotAdaptedWarning, match=f"^{e.name} adapted too little: "
+                              f"{left}"):
+                res = e.run(*args, ts)
         runs[name] = (1.0 - res.theta, res.report)
     return t, runs
 
@@ -212,7 +232,12 @@ def test_frequency_estimation_nrms_table_ordering():
 
 @pytest.mark.thesis
 def test_flexible_joint_identification_and_validation():
-    r = cases.flexible_joint_case()
+    # the gradient never settles here (Fig. 5.8); gDREM leaves 2 % of theta_2's initial error
+    with pytest.warns(est.NotAdaptedWarning, match=r"^Gradient adapted too little: 'column 0' "
+                      r"keeps up to 87.5 %"), \
+            pytest.warns(est.NotAdaptedWarning, match=r"^GDREM adapted too little: 'column 1' "
+                         r"keeps up to 2.02 %"):
+        r = cases.flexible_joint_case()
     assert r["window"] == 24  # thesis: 25 coefficients
     for i in range(2):
         true = r["true"][i]
