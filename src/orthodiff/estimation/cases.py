@@ -204,7 +204,7 @@ def example_5_11_rates(t, h: float = 0.5, p: float = 1.0):
     >>> t = np.array([0.0, 0.75, 2.0])
     >>> Y, Phi = cases.example_5_11(t)
     >>> from orthodiff import estimation as est
-    >>> rate = est.GDREM(1.0).run(Y, Phi, 0.1).report.rate
+    >>> rate = est.GDREM(1e3).run(Y, Phi, 0.1).report.rate    # the rates do not depend on the gain
     >>> bool(np.allclose(rate, cases.example_5_11_rates(t)))
     True
     """
@@ -752,8 +752,17 @@ def flexible_joint_case(*, seed: int = 1, t_id: float = 30.0, t_val: float = 20.
 
     Examples
     --------
+    A short run (3 s instead of 30 s) leaves the online estimators far from converged, and
+    the gradient estimator does not settle even on the full run (Fig. 5.8): they say so with
+    a :class:`~orthodiff.estimation.NotAdaptedWarning`.
+
+    >>> import warnings
     >>> from orthodiff.estimation import cases
-    >>> r = cases.flexible_joint_case(t_id=3.0, t_val=1.0)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     r = cases.flexible_joint_case(t_id=3.0, t_val=1.0)
+    >>> sorted({(w.category.__name__, str(w.message).split()[0]) for w in caught})
+    [('NotAdaptedWarning', 'GDREM'), ('NotAdaptedWarning', 'Gradient')]
     >>> r["window"], sorted(r["estimates"]), r["fits"]["LS"]["phiB"] > 95
     (24, ['LS', 'gDREM', 'gradient'], True)
     """

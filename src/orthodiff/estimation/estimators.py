@@ -446,7 +446,7 @@ class ExcitationReport:
     >>> import numpy as np
     >>> from orthodiff import estimation as est
     >>> Phi = np.zeros((4, 2, 2)); Phi[:, 0, 0] = 1.0; Phi[2:, 1, 1] = 1.0
-    >>> rep = est.GDREM(1.0).run(np.zeros((4, 2)), Phi, 0.5).report
+    >>> rep = est.GDREM(20.0).run(np.zeros((4, 2)), Phi, 0.5).report
     >>> rep.rank.tolist(), rep.adapted[:, 1].tolist()
     ([1, 1, 2, 2], [False, False, True, True])
     """
@@ -582,7 +582,7 @@ class ExcitationReport:
         >>> import numpy as np
         >>> from orthodiff import estimation as est
         >>> Phi = np.ones((3, 1, 1))
-        >>> est.ModifiedDREM(1.0, p=1).run(np.ones((3, 1)), Phi, 0.5).report.integral.ravel()
+        >>> est.ModifiedDREM(100.0, p=1).run(np.ones((3, 1)), Phi, 0.5).report.integral.ravel()
         array([0.5, 1. , 1.5])
         """
         return np.cumsum(self.rate, axis=0) * self.ts
@@ -614,11 +614,11 @@ class ExcitationReport:
         >>> import numpy as np
         >>> from orthodiff import estimation as est
         >>> Phi = np.ones((3, 1, 1))
-        >>> res = est.ModifiedDREM(2.0, p=1).run(2.0 * np.ones((3, 1)), Phi, 0.5)
+        >>> res = est.ModifiedDREM(18.0, p=1).run(2.0 * np.ones((3, 1)), Phi, 0.5)
         >>> np.round(res.report.predicted_error([2.0]).ravel(), 12).tolist()
-        [1.0, 0.5, 0.25]
-        >>> (2.0 - res.theta).ravel().tolist()
-        [1.0, 0.5, 0.25]
+        [0.2, 0.02, 0.002]
+        >>> np.round(2.0 - res.theta, 12).ravel().tolist()
+        [0.2, 0.02, 0.002]
         """
         e0 = np.asarray(e0, dtype=np.float64)
         if np.all(np.isnan(self.rate)):
@@ -1449,9 +1449,11 @@ class GDREM(Estimator):
     >>> t = np.arange(0, 6, 1e-3)
     >>> phi = np.stack([1 / (t + 1), (t > 1.75).astype(float)], axis=1)
     >>> Y, Phi = est.extend_delay(phi @ [1.0, 1.0], phi, delays=[500])
-    >>> theta = est.GDREM(5.0, p=1).run(Y, Phi, 1e-3).theta
+    >>> theta = est.GDREM(30.0, p=1).run(Y, Phi, 1e-3).theta
     >>> bool(theta[1700, 1] == 0.0 and theta[1700, 0] > 0.99)
     True
+    >>> np.round(theta[-1], 3).tolist()
+    [1.0, 1.0]
     """
 
     name = "GDREM"
