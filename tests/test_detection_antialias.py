@@ -50,5 +50,7 @@ def test_inversion_errors():
         invert_filter([0.0, 0.0], np.zeros(100), 8e-4, d)
     with pytest.raises(ValueError, match="family"):
         rc_case_study("hermite")
-    with pytest.raises(ValueError):
-        invert_filter([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0], np.zeros(100), 8e-4, d)
+    # order 6 is not admissible for alpha = beta = 5 (zero coefficients skip the lower orders,
+    # so no filter is built before the error)
+    with pytest.raises(ValueError, match=r"order n=6 needs alpha > n-1=5"):
+        invert_filter([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], np.zeros(100), 8e-4, d)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+import orthodiff as od
 from orthodiff.detection import (
     CollisionDetector,
     PlateSimulator,
@@ -17,6 +18,10 @@ from orthodiff.detection import (
 from orthodiff.detection.collision import BALL_MASS, GRAVITY, RESTITUTION
 
 SIM = PlateSimulator()
+
+#: The thesis' recursive Jacobi realisation (64-bit state: 37-bit coefficients) keeps 3 % of
+#: tap error on its 274 taps of degree 9, and says so; the tests below assert it.
+QUANTIZATION_NOTE = r"bits=37 leaves a relative tap error of 0\.0295 \(l2\): the window of 274"
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +34,11 @@ def detectors(free):
     out = {}
     for name, real in [("jacobi", "fir"), ("laguerre-notch", "fir"),
                        ("jacobi", "recursive"), ("laguerre-notch", "iir")]:
-        det = CollisionDetector.design_named(name, realization=real)
+        if real == "recursive":
+            with pytest.warns(od.QuantizationWarning, match=QUANTIZATION_NOTE):
+                det = CollisionDetector.design_named(name, realization=real)
+        else:
+            det = CollisionDetector.design_named(name, realization=real)
         out[(name, real)] = det.calibrate(free.y, free.F)
     return out
 
@@ -173,7 +182,9 @@ def test_costs_against_section_4_1_3(detectors):
     assert sum(t.filter.cost().operations for t in fir.residual.terms) == 1094
     assert fir.cost().operations == 1095  # + the subtraction forming r
     assert sum(t.filter.cost().coefficients for t in fir.residual.terms) == 548
-    rows = {(r["design"], r["realization"]): r for r in collision_cost_table()}
+    with pytest.warns(od.QuantizationWarning, match=QUANTIZATION_NOTE):
+        table = collision_cost_table()
+    rows = {(r["design"], r["realization"]): r for r in table}
     assert set(rows) == set(detectors)
     for key in [("jacobi", "recursive"), ("laguerre-notch", "iir")]:
         assert rows[key]["operations"] < 0.15 * 1094

@@ -141,9 +141,11 @@ DEPRECATED_MODULES = {"orthodiff.autotuning"}
 def test_docstring_examples(name):
     """Every example passes, and none uses a deprecated name without saying so (an example
     that shows a deprecated alias records its warning with ``warnings.catch_warnings``)."""
+    if name in DEPRECATED_MODULES:  # its import warns (also when another test imported it)
+        with pytest.warns(DeprecationWarning, match=f"{name} is deprecated"):
+            importlib.reload(importlib.import_module(name))
     with warnings.catch_warnings():
-        if name not in DEPRECATED_MODULES:
-            warnings.simplefilter("error", DeprecationWarning)
+        warnings.simplefilter("error", DeprecationWarning)
         found, runner, report = run_doctests(name)
     if runner.missing and runner.other_failures == 0:
         _skip_for(sorted(runner.missing)[0], f"an example of {name}")

@@ -35,6 +35,13 @@ def poly_signal(deg, seed, n=400, ts=TS):
     return t, np.polynomial.Polynomial(coef)
 
 
+#: (design, order, method) whose realisation is far from the continuous design: the
+#: trapezoidal rule under-samples the second derivative of Laguerre(alpha=2.3) on 51 taps
+#: (25 % off in the pass band).  It says so (DesignWarning), and it is still exact for
+#: polynomials, which the test below checks.
+UNDER_SAMPLED = {(3, 2, "trapezoidal"): "51-tap FIR realisation of Laguerre.* by 25% "}
+
+
 @pytest.mark.parametrize("method", ["midpoint", "trapezoidal", "zoh", "foh"])
 @pytest.mark.parametrize("di", range(6))
 @pytest.mark.parametrize("order", [0, 1, 2])
@@ -44,7 +51,11 @@ def test_exact_for_polynomials_up_to_the_order(method, di, order):
         d.family == "jacobi" and min(d.alpha, d.beta) <= order - 1
     ):
         pytest.skip("order not admissible")
-    f = d.discretize(TS, order=order, method=method)
+    off = UNDER_SAMPLED.get((di, order, method))
+    with (pytest.warns(od.DesignWarning, match=off) if off else warnings.catch_warnings()):
+        if not off:
+            warnings.simplefilter("error", od.DesignWarning)
+        f = d.discretize(TS, order=order, method=method)
     for deg in range(order + 1):
         t, p = poly_signal(deg, 7 * deg + order, n=f.window + 50)
         y = p(t)
@@ -85,7 +96,7 @@ def test_doe_correction_is_small():
 def test_moment_normalisation_leaks_an_offset_like_the_toolbox():
     """(3.11) alone fixes only the n-th moment: a ramp plus a large offset then leaks into
     the derivative estimate (the toolbox's failure); "poly" does not leak."""
-    d = od.Jacobi(alpha=1.5, beta=2.5, N=1, T=5 * TS)
+    d = od.Jacobi(alpha=1.5, beta=2.5, N=1, T=10 * TS)  # 10 taps: resolved, no DesignWarning
     t = np.arange(50) * TS
     y = t / TS + 100.0  # unit ramp in samples, offset 100
     leak = d.discretize(TS, order=1, normalize="moment")

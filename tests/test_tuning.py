@@ -523,10 +523,10 @@ def test_public_names_and_the_deprecated_module():
     for name in ("autotune", "AutotuneResult", "AutotuneComparison", "AutotuneWarning",
                  "kappa_p", "derivative_risk"):
         assert getattr(od, name) is getattr(tuning, name)
-    import orthodiff.autotuning as shim
-
     with pytest.warns(DeprecationWarning, match="orthodiff.tuning"):
-        importlib.reload(shim)
+        import orthodiff.autotuning as shim
+
+        importlib.reload(shim)  # warns again (the first import may have been another test's)
     assert shim.autotune is autotune and shim.KAPPA_RISK_FACTORS is KAPPA_RISK_FACTORS
     with pytest.raises(AttributeError):
         shim._Problem  # noqa: B018
