@@ -227,12 +227,14 @@ def test_remaining_error_is_what_the_run_leaves(gain, cls):
     phi = np.stack([np.sin(t), np.cos(2 * t)], axis=1)
     theta = np.array([1.5, -0.5])
     y = phi @ theta
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", est.NotAdaptedWarning)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", est.NotAdaptedWarning)
         if cls is est.Gradient:
             res = cls(gain).run(y, phi, 1e-2)
         else:
             res = cls(gain).run(*est.extend_delay(y, phi, delays=[50]), 1e-2)
+    # the run warns exactly when it leaves a parameter not adapted
+    assert [w.category for w in caught] == [est.NotAdaptedWarning] * bool(res.not_adapted.any())
     err = np.abs(theta - res.final)
     rem = res.report.remaining
     if cls is est.Gradient:
