@@ -270,6 +270,8 @@ def _warning_lines(err):
     return [line for line in err.splitlines() if line.startswith("orthodiff: warning:")]
 
 
+# the suite makes orthodiff warnings errors (pyproject); here the CLI must show one
+@pytest.mark.filterwarnings("default::orthodiff.OrthodiffWarning")
 @pytest.mark.parametrize("json_flag", [[], ["--json"]])
 def test_a_library_warning_is_one_line_on_stderr_and_nothing_on_stdout(json_flag, capsys):
     assert main(UNDER_SAMPLED + json_flag) == 0
