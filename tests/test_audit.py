@@ -1,0 +1,143 @@
+"""Tests that fail on the wrong answers a mutation audit found unnoticed (issue 15).
+
+Each group names the one-line change ("mutation") it was checked to kill by applying it to the
+source by hand, and the independent fact it checks it against: a quadrature by
+``scipy.integrate.quad``, a worst case found by search, the spectrum itself, scipy's group delay
+of the composed filter, or the decay of an impulse response run through ``scipy.signal``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy import integrate, signal
+
+import orthodiff as od
+from orthodiff.discrete.analysis import error_norm
+
+TS = 1e-3
+
+
+# ------------------------------------------------------------------ quadrature rules of the taps
+# Mutations killed: the trapezoidal end weights not halved (``taps[0] *= 0.5`` /
+# ``taps[-1] *= 0.5`` deleted), the mid-point rule sampling cell edges instead of centres, the
+# zoh cell integrals shifted or of the wrong sign, the foh hat weights swapped (``rising`` and
+# ``falling`` exchanged).  normalize=None: the tap correction would absorb a wrong rule into
+# the moment conditions and hide it.
+#
+# Independent fact: each tap is the rule's weight of the kernel derivative g^(n) over the lag
+# window, computed here by scipy.integrate.quad (zoh: the integral over the cell; foh: against
+# the hat function of the sample) or by the point rule it names (midpoint: cell centres;
+# trapezoidal: cell edges, the two end weights halved), and the trapezoidal taps lie within the
+# rule's own error bound (ts^2 / 3 max|g^(n+1)|) of the exact hat integral.  The designs have
+# alpha = order, so that g^(n) does not vanish at lag 0 and the end weights matter.
+
+def _designs(order):
+    return [
+        od.Jacobi(alpha=order, beta=order + 1, N=1, T=16 * TS),
+        od.Laguerre(alpha=order, N=1, T=4 * TS),
+        od.Hermite(N=1, T=3 * TS, mu=60 * TS),
+    ]
+
+
+def _hat_integral(d, n, k, L):
+    """int g^(n)(t) hat_k(t) dt over the window [0, L ts], hat_k(t) = max(0, 1 - |t/ts - k|)."""
+    total = 0.0
+    for a, b, up in ((k - 1, k, True), (k, k + 1, False)):
+        if a < 0 or b > L:
+            continue
+
+        def f(t, a=a, up=up):
+            s = t / TS - a
+            return float(d.kernel_derivative(np.array([t]), n)[0]) * (s if up else 1.0 - s)
+
+        total += integrate.quad(f, a * TS, b * TS, epsabs=0.0, epsrel=1e-11, limit=200)[0]
+    return total
+
+
+@pytest.mark.parametrize("order", [0, 1, 2])
+@pytest.mark.parametrize("family", ["jacobi", "laguerre", "hermite"])
+def test_raw_taps_follow_their_quadrature_rule(family, order):
+    d0 = _designs(order)[["jacobi", "laguerre", "hermite"].index(family)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # every design here is well sampled
+        fs = {m: d0.discretize(TS, order=order, method=m, normalize=None)
+              for m in ("midpoint", "trapezoidal", "zoh", "foh")}
+    d = fs["midpoint"].differentiator  # the realised design (Hermite: shifted centre)
+    L = fs["midpoint"].window
+    g = lambda t: d.kernel_derivative(np.asarray(t, dtype=float), order)  # noqa: E731
+    scale = float(np.max(np.abs(TS * g(np.linspace(0, L * TS, 20 * L + 1)))))
+    k = np.arange(L)
+    # the point rules: cell centres; cell edges with the end weights halved
+    np.testing.assert_allclose(fs["midpoint"].taps, TS * g((k + 0.5) * TS), rtol=1e-13,
+                               atol=1e-13 * scale)
+    w = np.ones(L + 1)
+    w[[0, -1]] = 0.5
+    np.testing.assert_allclose(fs["trapezoidal"].taps, w * TS * g(np.arange(L + 1) * TS),
+                               rtol=1e-13, atol=1e-13 * scale)
+    # zoh: the exact integral of g^(n) over each cell
+    zoh = [integrate.quad(lambda t: float(g([t])[0]), i * TS, (i + 1) * TS, epsabs=0.0,
+                          epsrel=1e-11, limit=200)[0] for i in range(L)]
+    np.testing.assert_allclose(fs["zoh"].taps, zoh, rtol=1e-8, atol=1e-10 * scale)
+    # foh: the exact integral against the hat function of each sample
+    hat = np.array([_hat_integral(d, order, i, L) for i in range(L + 1)])
+    np.testing.assert_allclose(fs["foh"].taps, hat, rtol=1e-8, atol=1e-10 * scale)
+    # the trapezoid rule is the hat integral with g^(n) frozen at the sample: within
+    # ts^2/3 max|g^(n+1)| (interior, ts^2/6 at the ends) of it, the Lipschitz constant measured
+    # as the largest slope of g^(n) on a fine grid of each sample's support
+    fine = np.linspace(0.0, L * TS, 400 * L + 1)
+    slope = np.abs(np.diff(g(fine))) / np.diff(fine)
+    lip = np.array([slope[max(0, 400 * (i - 1)): 400 * (i + 1)].max() for i in range(L + 1)])
+    reach = np.where((np.arange(L + 1) == 0) | (np.arange(L + 1) == L), 1 / 6, 1 / 3)
+    gap = np.abs(fs["trapezoidal"].taps - hat)
+    assert np.all(gap <= 1.01 * reach * TS**2 * lip + 1e-12 * scale), (gap, reach * TS**2 * lip)
+    # the delays: half a sample earlier for the cell rules centred on the cell (midpoint, zoh)
+    for m, shift in (("midpoint", TS / 2), ("zoh", TS / 2), ("trapezoidal", 0), ("foh", 0)):
+        assert fs[m].delay == pytest.approx(d.delay - shift, rel=1e-12, abs=1e-15)
+        assert fs[m].window == L + (m in ("trapezoidal", "foh"))
+
+
+def _laguerre_alpha1_continuous(w):
+    """(i w) G(w) of Laguerre(alpha=1, N=1, T=5 ts) from its kernel samples alone.
+
+    On [0, inf) the kernel is p(t) exp(-t/T) with p a polynomial of degree alpha + N = 2;
+    p is fitted (exactly, degree 4 allowed) to samples of ``kernel``, and each t^m exp(-t/T)
+    has the Fourier transform m! / (1/T + i w)^(m+1).
+    """
+    d = od.Laguerre(alpha=1, N=1, T=5 * TS)
+    t = np.linspace(0.0, 20 * d.T, 200)
+    p = np.polynomial.Polynomial.fit(t / d.T, d.kernel(t) * np.exp(t / d.T), 4).convert()
+    c = p.coef
+    assert np.allclose(c[3:], 0.0, atol=1e-9 * np.max(np.abs(c)))  # really degree 2
+    assert abs(c[0]) <= 1e-9 * np.max(np.abs(c))  # g(0) = 0: (i w) G is the transform of g'
+    s = 1.0 / d.T + 1j * w
+    G = sum(cm / d.T**m * math.factorial(m) / s ** (m + 1) for m, cm in enumerate(c[:3]))
+    return 1j * w * G
+
+
+@pytest.mark.parametrize("normalize, pinned", [(None, -14.90), ("poly", -14.88)])
+def test_laguerre_trapezoidal_error_norm_is_derived_independently(normalize, pinned):
+    """J (3.12) of Laguerre(alpha=1, N=1, T=5 ts), order 1, trapezoidal: -14.9 dB.
+
+    Mutation killed: the trapezoidal end weights not halved (J goes to -4.7 dB).  Independent
+    derivation: the FIR response of the taps summed directly, the continuous response as the
+    Fourier transform of the kernel's fitted closed form (polynomial times exponential), and J
+    as the ratio of the two integrals over [0, pi/ts] by Gauss-Legendre (400 nodes, converged
+    to 1e-3 dB here); the pinned value is this derivation rounded to 0.01 dB.
+    """
+    d = od.Laguerre(alpha=1, N=1, T=5 * TS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.DesignWarning)  # the kernel jumps at lag 0
+        f = d.discretize(TS, order=1, method="trapezoidal", normalize=normalize)
+    x, wq = np.polynomial.legendre.leggauss(400)
+    omega = math.pi / TS
+    w = 0.5 * omega * (x + 1)
+    k = np.arange(f.window)
+    hd = np.exp(-1j * np.outer(w, k * TS)) @ f.taps * np.exp(1j * w * (d.delay - f.delay))
+    hc = _laguerre_alpha1_continuous(w)
+    J = float(np.abs(hd - hc) ** 2 @ wq / (np.abs(hc) ** 2 @ wq))
+    assert 10 * math.log10(J) == pytest.approx(pinned, abs=0.01)
+    assert error_norm(f) == pytest.approx(10 * math.log10(J), abs=0.01)
