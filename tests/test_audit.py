@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy import integrate, signal
+from scipy import integrate
 
 import orthodiff as od
 from orthodiff.discrete.analysis import error_norm
@@ -141,3 +142,90 @@ def test_laguerre_trapezoidal_error_norm_is_derived_independently(normalize, pin
     J = float(np.abs(hd - hc) ** 2 @ wq / (np.abs(hc) ** 2 @ wq))
     assert 10 * math.log10(J) == pytest.approx(pinned, abs=0.01)
     assert error_norm(f) == pytest.approx(10 * math.log10(J), abs=0.01)
+
+
+# ------------------------------------------------------------------ recursive bounds are tight
+# Mutations killed: ``RecursiveJacobi.error_bound`` multiplied by 100; the quantisation bound of
+# the (anti)symmetric designs multiplied by 10 (or summed over both parities, as before issue
+# 15: 0.37 integer units where the rounding is exact).  Independent facts: the worst-case input
+# of an FIR error sum_i e_i x[k-i] with |x| <= xmax is x[k-i] = xmax sign(e_i), which the
+# recursion is run on; and the realised tap error of a search over the tap bits reaches the
+# a-priori quantisation bound to within the stated factor.
+
+_RECURSIVE_DESIGNS = [
+    (od.Jacobi(alpha=2, beta=3, N=0, T=15 * TS), 1),  # no symmetry
+    (od.Jacobi(alpha=3, beta=3, N=1, T=17 * TS), 1),  # no symmetry (N = 1)
+    (od.Jacobi(alpha=2, beta=2, N=0, T=15 * TS), 0),  # symmetric taps
+    (od.Jacobi(alpha=3, beta=3, N=0, T=17 * TS), 1),  # antisymmetric taps
+    (od.Jacobi(alpha=3, beta=3, N=0, T=17 * TS), 2),  # symmetric taps
+]
+
+
+def _recursive(d, order, bits, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.QuantizationWarning)  # few bits on purpose
+        return d.to_recursive(TS, order=order, bits=bits, **kw)
+
+
+@pytest.mark.parametrize("d, order", _RECURSIVE_DESIGNS)
+def test_recursive_error_bound_is_reached_by_the_worst_case_input(d, order):
+    for bits in (10, 14):
+        f = _recursive(d, order, bits, input_bits=12)
+        fir = f.reference_fir()
+        e = f.quantized_taps - fir.taps
+        xmax = 2 ** 11
+        x = np.zeros(3 * f.window)
+        k = 2 * f.window  # the output whose window holds the worst-case input
+        # the counts' range is [-xmax, xmax - 1]: the bound's xmax is reached to 1/xmax
+        x[k - np.arange(f.window)] = np.where(e > 0, xmax - 1, -xmax)
+        realised = abs(f.apply(x)[k] - fir.apply(x)[k])
+        bound = f.error_bound()
+        assert bound == pytest.approx(np.sum(np.abs(e)) * xmax, rel=1e-12)
+        assert 0.99 * bound <= realised <= bound * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("d, order", _RECURSIVE_DESIGNS)
+def test_quantization_bound_is_reached_within_a_factor_two(d, order):
+    ratios = []
+    for bits in range(6, 36):
+        f = _recursive(d, order, bits)
+        fir = f.reference_fir()
+        lam = 1.0 / f.scale
+        realised = float(np.linalg.norm(np.array(f.integer_taps, dtype=float) - lam * fir.taps))
+        # the a-priori bound holds (the float scale adds ~1e-16 relative)
+        assert realised <= f.quantization_bound * (1 + 1e-9) + 1e-12 * lam * np.linalg.norm(
+            fir.taps)
+        ratios.append(realised / f.quantization_bound)
+    assert f.symmetric == (d.alpha == d.beta and d.N == 0)
+    # Babai rounding errors d_j are spread over [-1/2, 1/2]: thirty roundings come close to
+    # the worst case (measured: 0.84-0.93 over these designs)
+    assert max(ratios) >= 0.5, ratios
+
+
+def test_quantization_bound_of_an_exactly_rounded_antisymmetric_design_is_zero():
+    """Jacobi(1, 1, N=0), order 1: linear antisymmetric taps.  The only rounded component
+    (the constant) is symmetric and cancels with the mirror image: the integer taps are the
+    exact multiple of the float taps and the bound says so."""
+    f = _recursive(od.Jacobi(alpha=1, beta=1, N=0, T=20 * TS), 1, 8)
+    lam = 1.0 / f.scale
+    assert f.symmetric
+    assert np.allclose(np.array(f.integer_taps) / lam, f.reference_fir().taps, rtol=1e-14)
+    assert f.quantization_bound <= 1e-9
+
+
+def test_documents_with_the_looser_symmetric_bound_still_load():
+    """A document written before the parity-aware bound (quantisation_bound 1.10 for the
+    golden recursive_lsb design, now 0.745) still loads and keeps its value (a larger bound is
+    still a bound); a stored bound below the proven one is refused."""
+    import json
+
+    from orthodiff.export import from_dict
+
+    d = json.loads((Path(__file__).parent / "golden" / "recursive_lsb.json").read_text())
+    proven = d["quantisation_bound"]
+    assert proven == pytest.approx(0.7447825789175044, rel=1e-12)
+    d["quantisation_bound"] = 1.1009583893136017  # the value written before issue 15
+    assert from_dict(d).quantization_bound == 1.1009583893136017
+    d["quantisation_bound"] = 0.5 * proven
+    with pytest.raises(ValueError, match="quantisation_bound"):
+        from_dict(d)

@@ -47,7 +47,10 @@ bound is stored on the object (:attr:`RecursiveJacobi.quantization_bound`);
 
 For (anti)symmetric taps (alpha = beta, N = 0) half the target is rounded and the mirror
 image added: the integer taps are then exactly (anti)symmetric, so the two window ends share
-their multipliers (Example 3.7), at the price of at most twice the error bound.  A common
+their multipliers (Example 3.7).  The error is the half's error plus its mirror image: the
+Gram polynomial ``b_j*`` has the parity ``(-1)^j``, so the components of the other parity
+cancel and the others double, ``||Q / lambda - w||_2 <= sqrt(sum_{j < degree, (-1)^j = s}
+||b_j*||^2) / lambda`` for the symmetry sign ``s``.  A common
 factor of the integer taps is divided out (it would only cost state bits).
 
 The integers
@@ -900,7 +903,10 @@ class RecursiveJacobi(DiscreteFilter):
                 ("integer_taps", np.array(f.integer_taps, dtype=float),
                  np.array(g.integer_taps, dtype=float), None),
                 ("scale", f.scale, g.scale, None),
-                *([] if f.quantization_bound is None or g.quantization_bound is None else [
+                # a stored bound above the proven one is still a bound (documents written
+                # before the symmetric designs' bound counted only the surviving parity)
+                *([] if f.quantization_bound is None or g.quantization_bound is None
+                  or f.quantization_bound > g.quantization_bound else [
                     ("quantisation_bound", f.quantization_bound, g.quantization_bound, None)]),
                 ("delay", f.delay, g.delay, f.ts)], custom_hint=hint)
         return f
@@ -1276,7 +1282,13 @@ def design_recursive(
             q, lam, N, rounded = quantize_polynomial_taps(w, deg, max(b - 1, 0))
             q = [q[i] + sym * q[L - 1 - i] for i in range(L)]
             lam = 2 * lam
-            bound = math.sqrt(sum(float(N[j]) for j in rounded))
+            # the half's error sum_j d_j b_j* (|d_j| <= 1/2) plus its mirror image: the Gram
+            # polynomial b_j* has the parity (-1)^j, so the components of the other parity
+            # cancel and the others double; the part of w of the other parity (float
+            # rounding) is orthogonal to all of it
+            odd = 0.5 * float(np.linalg.norm(w - sym * w[::-1]))
+            bound = math.sqrt(sum(float(N[j]) for j in rounded if (-1) ** j == sym)
+                              + (float(lam) * odd) ** 2)
         else:
             q, lam, N, rounded = quantize_polynomial_taps(w, deg, b)
             bound = 0.5 * math.sqrt(sum(float(N[j]) for j in rounded))
