@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy import integrate
+from scipy import integrate, signal
 
 import orthodiff as od
 from orthodiff.discrete.analysis import error_norm
@@ -229,3 +229,74 @@ def test_documents_with_the_looser_symmetric_bound_still_load():
     d["quantisation_bound"] = 0.5 * proven
     with pytest.raises(ValueError, match="quantisation_bound"):
         from_dict(d)
+
+
+# ------------------------------------------------------------------ the lower spectral envelope
+# Mutations killed: the lower envelope (3.4) halved (or the upper doubled) in
+# ``Jacobi.envelopes``.  Independent fact: the amplitude |(i w)^n G(w)| itself (closed form,
+# checked against Fourier integrals of the kernel in test_spectra.py) touches the envelopes:
+# at every local minimum of |G| / lower and local maximum of |G| / upper for w T in [60, 150]
+# (the asymptotic range, 14 touching points each) the ratio is within 3 % of 1.
+
+@pytest.mark.parametrize("d, n", [
+    (od.Jacobi(alpha=2, beta=3, N=0, T=2e-3), 0),
+    (od.Jacobi(alpha=3, beta=4, N=1, T=2e-3), 2),
+    (od.Jacobi(alpha=2.5, beta=1.5, N=2, T=5e-2), 1),
+    (od.Jacobi(alpha=3, beta=3, N=1, T=1.0), 1),  # alpha = beta: lower > 0 since theta != 0
+])
+def test_spectral_envelopes_touch_the_amplitude(d, n):
+    from orthodiff.spectra import envelopes
+
+    w = np.linspace(60.0, 150.0, 9001) / d.T
+    amp = np.abs(d.frequency_response(w, n))
+    lower, upper = envelopes(d, w, n)
+    np.testing.assert_array_equal((lower, upper), d.envelopes(w, n))
+    rl, ru = amp / lower, amp / upper
+    at_min = signal.argrelextrema(rl, np.less)[0]
+    at_max = signal.argrelextrema(ru, np.greater)[0]
+    assert at_min.size >= 10 and at_max.size >= 10
+    assert np.all(np.abs(rl[at_min] - 1) <= 0.03), rl[at_min]
+    assert np.all(np.abs(ru[at_max] - 1) <= 0.03), ru[at_max]
+    # and between the touching points the amplitude stays inside (asymptotically)
+    assert np.all(rl >= 0.97) and np.all(ru <= 1.03)
+
+
+# ------------------------------------------------------------------ residual delay with a notch
+# Mutation killed: ``LinearResidual.delay`` ignoring ``post.delay`` (0.35 samples for the
+# thesis' notch at 946.1 rad/s, Q = 30, ts = 0.1 ms).  Independent fact:
+# scipy.signal.group_delay of the composed transfer function notch(z) * gain H(z) of each
+# input at 1e-4 rad/sample (for the IIR cascade the sum over its second-order sections), where
+# the group delay of a differentiator exact beyond its order (normalize="doe", N = 1; the IIR
+# realisation of such a design) is its delay to O(w^2) (3e-4 samples here).  (The thesis'
+# collision residual uses normalize="poly", whose own low-frequency group delay differs from
+# its delay by 0.2 samples: not a clean oracle.)
+
+@pytest.mark.parametrize("realization", ["fir", "iir"])
+def test_residual_delay_includes_the_notch_delay(realization):
+    from orthodiff.detection import LinearResidual, NotchFilter, ResidualTerm
+
+    ts = 1e-4
+    d = od.Laguerre(alpha=3, N=1, T=1.5e-3)
+    if realization == "fir":
+        f1, f2 = (d.discretize(ts, order=n, normalize="doe") for n in (1, 2))
+    else:
+        f1, f2 = (d.to_iir(ts, order=n) for n in (1, 2))
+    notch = NotchFilter(w0=946.1, Q=30.0, ts=ts)
+    # one derivative order per input (a mix of orders has no constant low-frequency delay)
+    res = LinearResidual([ResidualTerm(f2, 1.5, "y"), ResidualTerm(f1, -2.0, "v")],
+                         post=notch, fold_gains=False)
+    assert notch.delay > 0.3 * ts  # the mutation would show
+    w = [1e-4]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # H(1) = 0: a derivative filter
+        notch_gd = signal.group_delay((notch.b, notch.a), w=w)[1][0]
+        for t in res.terms:
+            f = t.filter
+            if realization == "fir":
+                (b, a), sections = (np.convolve(notch.b, f.taps), notch.a), []
+            else:  # a cascade: the group delays of its sections add (well conditioned)
+                (b, a), sections = (notch.b, notch.a), list(f.sos)
+            gd = signal.group_delay((b, a), w=w)[1][0] + sum(
+                signal.group_delay((sec[:3], sec[3:]), w=w)[1][0] for sec in sections)
+            assert gd == pytest.approx(res.delay / ts, abs=0.01), (t.input, gd)
+    assert notch_gd == pytest.approx(notch.delay / ts, abs=1e-3)
