@@ -300,3 +300,29 @@ def test_residual_delay_includes_the_notch_delay(realization):
                 signal.group_delay((sec[:3], sec[3:]), w=w)[1][0] for sec in sections)
             assert gd == pytest.approx(res.delay / ts, abs=0.01), (t.input, gd)
     assert notch_gd == pytest.approx(notch.delay / ts, abs=1e-3)
+
+
+# ------------------------------------------------------------------ IIR settling, repeated poles
+# Mutation killed: ``IIRFilter.settling_samples`` ignoring the pole multiplicity (``m = 1``:
+# 516 instead of 1396 samples for the 6-fold pole below).  Independent fact: the impulse
+# response of the recursion 1 / (1 - p z^-1)^m, run by scipy.signal.sosfilt, with the pole
+# p = (2T - ts) / (2T + ts) the bilinear image of -1/T and m = alpha + N + 1 (the Laguerre
+# kernel's Laplace transform, 3.17): the stated settling index is where that response falls
+# below the tolerance for good, to within two samples.
+
+@pytest.mark.parametrize("alpha, N, T, order", [(5, 0, 2.8e-3, 1), (3, 1, 1.5e-3, 2),
+                                                (1, 0, 1e-3, 0), (2, 2, 0.7e-3, 1)])
+def test_iir_settling_follows_the_impulse_response_of_the_repeated_pole(alpha, N, T, order):
+    ts = 1e-4
+    f = od.Laguerre(alpha=alpha, N=N, T=T).to_iir(ts, order=order)
+    m = alpha + N + 1
+    p = (2 * T - ts) / (2 * T + ts)
+    assert f.filter_order == m
+    sos = signal.zpk2sos([], [p] * m, 1.0)
+    for tol in (1e-4, 1e-8, 1e-12):
+        K = f.settling_samples(tol)
+        x = np.zeros(2 * K + 50)
+        x[0] = 1.0
+        h = signal.sosfilt(sos, x)
+        last = int(np.flatnonzero(np.abs(h) >= tol)[-1])  # the last sample still above tol
+        assert abs(K - (last + 1)) <= 2, (tol, K, last + 1)
