@@ -256,7 +256,12 @@ def test_collision_and_bearing_commands(tmp_path, capsys):
     assert code == 1 and "design='kalman'" in err
     model = tmp_path / "m.json"
     code, out, err = run(capsys, "bearing", "fit", "-o", str(model), "--json")
-    assert code == 0, err and model.exists()
+    assert code == 0, err
+    info = json.loads(out)
+    assert info["model"] == str(model)
+    saved = json.loads(model.read_text())  # the model file was written, and is the fitted one
+    assert saved["type"] == "bearing-model"
+    assert saved["p"] == info["p"] and saved["threshold"] == info["threshold"]
     code, _, err = run(capsys, "bearing", "fit", "-o", str(model))
     assert code == 1 and "exists" in err
     code, out, err = run(capsys, "bearing", "monitor", "--model", str(model), "--simulate",
