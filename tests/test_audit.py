@@ -326,3 +326,74 @@ def test_iir_settling_follows_the_impulse_response_of_the_repeated_pole(alpha, N
         h = signal.sosfilt(sos, x)
         last = int(np.flatnonzero(np.abs(h) >= tol)[-1])  # the last sample still above tol
         assert abs(K - (last + 1)) <= 2, (tol, K, last + 1)
+
+
+# ------------------------------------------------------------------ exact FIR window counts
+# Mutation killed: a FIR window one sample longer (``+ 1`` on the cell count of any family's
+# ``_fir_window``), which the former +-1 tolerance of test_fir.py accepted.  Independent fact:
+# the documented rule applied to an independent computation of its input: Jacobi
+# round(T / ts) cells; Laguerre ceil(end / ts) cells with end the lag where the distribution
+# function (3.9) of |g^(n)| reaches 1 - tol; Hermite ceil((end - start) / ts) with start and end
+# where it reaches tol and 1 - tol; the distribution function by scipy.integrate.quad and the
+# lags by brentq.  Every method has one tap per cell (midpoint, zoh) or one more (the edge
+# rules trapezoidal, foh).  Cases whose count sits within 0.05 of a whole number are skipped
+# (there the rule's own quadrature grid may tip it; none of the fixed cases do).
+
+def _mass_lag(d, order, lo, hi, frac):
+    """The lag in [lo, hi] where the mass of |g^(n)| to its left is ``frac`` of the total
+    (quad on pieces of a T each, so that no peak is missed)."""
+    from scipy.optimize import brentq
+
+    a = lambda t: float(abs(d.kernel_derivative(np.array([t]), order)[0]))  # noqa: E731
+    edges = np.linspace(lo, hi, int(round((hi - lo) / d.T)) + 1)
+    piece = np.array([integrate.quad(a, x0, x1, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+                      for x0, x1 in zip(edges[:-1], edges[1:])])
+    cum = np.concatenate([[0.0], np.cumsum(piece)])
+    total = cum[-1]
+    i = int(np.searchsorted(cum, frac * total)) - 1  # the piece holding the lag
+
+    def excess(t):
+        if frac < 0.5:
+            return cum[i] + integrate.quad(a, edges[i], t, epsabs=0.0, epsrel=1e-12)[0] \
+                - frac * total
+        # the short tail to the right, not the bulk to the left
+        return (1 - frac) * total - (total - cum[i + 1]) - integrate.quad(
+            a, t, edges[i + 1], epsabs=0.0, epsrel=1e-12)[0]
+
+    return brentq(excess, edges[i], edges[i + 1], xtol=1e-12 * abs(hi))
+
+
+def _taps_per_method(d, order, cells, tol=1e-4):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # under-sampled corners of the ranges
+        for m in ("midpoint", "zoh", "trapezoidal", "foh"):
+            f = d.discretize(TS, order=order, method=m, tol=tol)
+            assert f.window == cells + (m in ("trapezoidal", "foh")), (m, f.window, cells)
+
+
+@pytest.mark.parametrize("ratio", [3.2, 3.7, 16.45, 16.55, 27.9, 100.3])
+def test_jacobi_window_is_the_nearest_whole_number_of_samples(ratio):
+    d = od.Jacobi(alpha=2, beta=3, N=1, T=ratio * TS)
+    _taps_per_method(d, 1, round(ratio))
+
+
+@pytest.mark.parametrize("alpha, N, T, order, tol", [
+    (0, 0, 2.3 * TS, 0, 1e-4), (1, 1, 4.0 * TS, 1, 1e-4), (2.5, 2, 1.7 * TS, 2, 1e-3),
+    (3, 1, 0.6 * TS, 1, 1e-6), (1.5, 0, 5.2 * TS, 1, 1e-4)])
+def test_laguerre_window_ends_where_the_distribution_function_reaches_one_minus_tol(
+        alpha, N, T, order, tol):
+    d = od.Laguerre(alpha=alpha, N=N, T=T)
+    end = _mass_lag(d, order, 0.0, 200 * T, 1 - tol) / TS
+    assert 0.05 <= end - math.floor(end) <= 0.95, end
+    _taps_per_method(d, order, math.ceil(end), tol)
+
+
+@pytest.mark.parametrize("N, T, order, tol", [
+    (0, 2.2 * TS, 0, 1e-4), (1, 3.0 * TS, 1, 1e-4), (2, 1.3 * TS, 2, 1e-3), (1, 0.8 * TS, 1, 1e-6)])
+def test_hermite_window_spans_the_distribution_function_from_tol_to_one_minus_tol(
+        N, T, order, tol):
+    d = od.Hermite(N=N, T=T, mu=80 * T)
+    lo, hi = d.mu - 14 * T, d.mu + 14 * T
+    span = (_mass_lag(d, order, lo, hi, 1 - tol) - _mass_lag(d, order, lo, hi, tol)) / TS
+    assert 0.05 <= span - math.floor(span) <= 0.95, span
+    _taps_per_method(d, order, math.ceil(span), tol)

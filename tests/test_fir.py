@@ -145,10 +145,13 @@ def test_laguerre_truncation_follows_the_distribution_function():
         f = d.discretize(TS, order=1, tol=tol, normalize=None)
         t = np.linspace(0, 200 * d.T, 400001)
         a = np.abs(d.kernel_derivative(t, 1))
-        cum = np.cumsum(a) / np.sum(a)
-        end = t[np.searchsorted(cum, 1 - tol)]
-        # the window ends at the first sample boundary after Phi = 1 - tol (fine-grid oracle)
-        assert abs(f.window - math.ceil(end / TS)) <= 1
+        cum = np.concatenate([[0.0], np.cumsum((a[1:] + a[:-1]) / 2 * np.diff(t))])
+        end = np.interp(1 - tol, cum / cum[-1], t) / TS  # in samples, to ~1e-6
+        # the window ends at the first sample boundary after Phi = 1 - tol (a grid 50 times
+        # finer than the rule's): exactly, since no end is within 0.005 samples of a boundary
+        # (42.993, 52.919, 70.692 samples); tests/test_audit.py checks it against quad
+        assert 0.005 <= end - math.floor(end) <= 0.995, end
+        assert f.window == math.ceil(end)
     assert d.discretize(TS, 1, tol=1e-6).window > d.discretize(TS, 1, tol=1e-3).window
 
 
