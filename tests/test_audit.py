@@ -198,7 +198,7 @@ def test_quantization_bound_is_reached_within_a_factor_two(d, order):
         ratios.append(realised / f.quantization_bound)
     assert f.symmetric == (d.alpha == d.beta and d.N == 0)
     # Babai rounding errors d_j are spread over [-1/2, 1/2]: thirty roundings come close to
-    # the worst case (measured: 0.84-0.93 over these designs)
+    # the worst case (measured: 0.66-0.98 over these designs)
     assert max(ratios) >= 0.5, ratios
 
 
