@@ -1,0 +1,399 @@
+"""Tests that fail on the wrong answers a mutation audit found unnoticed (issue 15).
+
+Each group names the one-line change ("mutation") it was checked to kill by applying it to the
+source by hand, and the independent fact it checks it against: a quadrature by
+``scipy.integrate.quad``, a worst case found by search, the spectrum itself, scipy's group delay
+of the composed filter, or the decay of an impulse response run through ``scipy.signal``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import integrate, signal
+
+import orthodiff as od
+from orthodiff.discrete.analysis import error_norm
+
+TS = 1e-3
+
+
+# ------------------------------------------------------------------ quadrature rules of the taps
+# Mutations killed: the trapezoidal end weights not halved (``taps[0] *= 0.5`` /
+# ``taps[-1] *= 0.5`` deleted), the mid-point rule sampling cell edges instead of centres, the
+# zoh cell integrals shifted or of the wrong sign, the foh hat weights swapped (``rising`` and
+# ``falling`` exchanged).  normalize=None: the tap correction would absorb a wrong rule into
+# the moment conditions and hide it.
+#
+# Independent fact: each tap is the rule's weight of the kernel derivative g^(n) over the lag
+# window, computed here by scipy.integrate.quad (zoh: the integral over the cell; foh: against
+# the hat function of the sample) or by the point rule it names (midpoint: cell centres;
+# trapezoidal: cell edges, the two end weights halved), and the trapezoidal taps lie within the
+# rule's own error bound (ts^2 / 3 max|g^(n+1)|) of the exact hat integral.  The designs have
+# alpha = order, so that g^(n) does not vanish at lag 0 and the end weights matter.
+
+def _designs(order):
+    return [
+        od.Jacobi(alpha=order, beta=order + 1, N=1, T=16 * TS),
+        od.Laguerre(alpha=order, N=1, T=4 * TS),
+        od.Hermite(N=1, T=3 * TS, mu=60 * TS),
+    ]
+
+
+def _hat_integral(d, n, k, L):
+    """int g^(n)(t) hat_k(t) dt over the window [0, L ts], hat_k(t) = max(0, 1 - |t/ts - k|)."""
+    total = 0.0
+    for a, b, up in ((k - 1, k, True), (k, k + 1, False)):
+        if a < 0 or b > L:
+            continue
+
+        def f(t, a=a, up=up):
+            s = t / TS - a
+            return float(d.kernel_derivative(np.array([t]), n)[0]) * (s if up else 1.0 - s)
+
+        total += integrate.quad(f, a * TS, b * TS, epsabs=0.0, epsrel=1e-11, limit=200)[0]
+    return total
+
+
+@pytest.mark.parametrize("order", [0, 1, 2])
+@pytest.mark.parametrize("family", ["jacobi", "laguerre", "hermite"])
+def test_raw_taps_follow_their_quadrature_rule(family, order):
+    d0 = _designs(order)[["jacobi", "laguerre", "hermite"].index(family)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # every design here is well sampled
+        fs = {m: d0.discretize(TS, order=order, method=m, normalize=None)
+              for m in ("midpoint", "trapezoidal", "zoh", "foh")}
+    d = fs["midpoint"].differentiator  # the realised design (Hermite: shifted centre)
+    L = fs["midpoint"].window
+    g = lambda t: d.kernel_derivative(np.asarray(t, dtype=float), order)  # noqa: E731
+    scale = float(np.max(np.abs(TS * g(np.linspace(0, L * TS, 20 * L + 1)))))
+    k = np.arange(L)
+    # the point rules: cell centres; cell edges with the end weights halved
+    np.testing.assert_allclose(fs["midpoint"].taps, TS * g((k + 0.5) * TS), rtol=1e-13,
+                               atol=1e-13 * scale)
+    w = np.ones(L + 1)
+    w[[0, -1]] = 0.5
+    np.testing.assert_allclose(fs["trapezoidal"].taps, w * TS * g(np.arange(L + 1) * TS),
+                               rtol=1e-13, atol=1e-13 * scale)
+    # zoh: the exact integral of g^(n) over each cell
+    zoh = [integrate.quad(lambda t: float(g([t])[0]), i * TS, (i + 1) * TS, epsabs=0.0,
+                          epsrel=1e-11, limit=200)[0] for i in range(L)]
+    np.testing.assert_allclose(fs["zoh"].taps, zoh, rtol=1e-8, atol=1e-10 * scale)
+    # foh: the exact integral against the hat function of each sample
+    hat = np.array([_hat_integral(d, order, i, L) for i in range(L + 1)])
+    np.testing.assert_allclose(fs["foh"].taps, hat, rtol=1e-8, atol=1e-10 * scale)
+    # the trapezoid rule is the hat integral with g^(n) frozen at the sample: within
+    # ts^2/3 max|g^(n+1)| (interior, ts^2/6 at the ends) of it, the Lipschitz constant measured
+    # as the largest slope of g^(n) on a fine grid of each sample's support
+    fine = np.linspace(0.0, L * TS, 400 * L + 1)
+    slope = np.abs(np.diff(g(fine))) / np.diff(fine)
+    lip = np.array([slope[max(0, 400 * (i - 1)): 400 * (i + 1)].max() for i in range(L + 1)])
+    reach = np.where((np.arange(L + 1) == 0) | (np.arange(L + 1) == L), 1 / 6, 1 / 3)
+    gap = np.abs(fs["trapezoidal"].taps - hat)
+    assert np.all(gap <= 1.01 * reach * TS**2 * lip + 1e-12 * scale), (gap, reach * TS**2 * lip)
+    # the delays: half a sample earlier for the cell rules centred on the cell (midpoint, zoh)
+    for m, shift in (("midpoint", TS / 2), ("zoh", TS / 2), ("trapezoidal", 0), ("foh", 0)):
+        assert fs[m].delay == pytest.approx(d.delay - shift, rel=1e-12, abs=1e-15)
+        assert fs[m].window == L + (m in ("trapezoidal", "foh"))
+
+
+def _laguerre_alpha1_continuous(w):
+    """(i w) G(w) of Laguerre(alpha=1, N=1, T=5 ts) from its kernel samples alone.
+
+    On [0, inf) the kernel is p(t) exp(-t/T) with p a polynomial of degree alpha + N = 2;
+    p is fitted (exactly, degree 4 allowed) to samples of ``kernel``, and each t^m exp(-t/T)
+    has the Fourier transform m! / (1/T + i w)^(m+1).
+    """
+    d = od.Laguerre(alpha=1, N=1, T=5 * TS)
+    t = np.linspace(0.0, 20 * d.T, 200)
+    p = np.polynomial.Polynomial.fit(t / d.T, d.kernel(t) * np.exp(t / d.T), 4).convert()
+    c = p.coef
+    assert np.allclose(c[3:], 0.0, atol=1e-9 * np.max(np.abs(c)))  # really degree 2
+    assert abs(c[0]) <= 1e-9 * np.max(np.abs(c))  # g(0) = 0: (i w) G is the transform of g'
+    s = 1.0 / d.T + 1j * w
+    G = sum(cm / d.T**m * math.factorial(m) / s ** (m + 1) for m, cm in enumerate(c[:3]))
+    return 1j * w * G
+
+
+@pytest.mark.parametrize("normalize, pinned", [(None, -14.90), ("poly", -14.88)])
+def test_laguerre_trapezoidal_error_norm_is_derived_independently(normalize, pinned):
+    """J (3.12) of Laguerre(alpha=1, N=1, T=5 ts), order 1, trapezoidal: -14.9 dB.
+
+    Mutation killed: the trapezoidal end weights not halved (J goes to -4.7 dB).  Independent
+    derivation: the FIR response of the taps summed directly, the continuous response as the
+    Fourier transform of the kernel's fitted closed form (polynomial times exponential), and J
+    as the ratio of the two integrals over [0, pi/ts] by Gauss-Legendre (400 nodes, converged
+    to 1e-3 dB here); the pinned value is this derivation rounded to 0.01 dB.
+    """
+    d = od.Laguerre(alpha=1, N=1, T=5 * TS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.DesignWarning)  # the kernel jumps at lag 0
+        f = d.discretize(TS, order=1, method="trapezoidal", normalize=normalize)
+    x, wq = np.polynomial.legendre.leggauss(400)
+    omega = math.pi / TS
+    w = 0.5 * omega * (x + 1)
+    k = np.arange(f.window)
+    hd = np.exp(-1j * np.outer(w, k * TS)) @ f.taps * np.exp(1j * w * (d.delay - f.delay))
+    hc = _laguerre_alpha1_continuous(w)
+    J = float(np.abs(hd - hc) ** 2 @ wq / (np.abs(hc) ** 2 @ wq))
+    assert 10 * math.log10(J) == pytest.approx(pinned, abs=0.01)
+    assert error_norm(f) == pytest.approx(10 * math.log10(J), abs=0.01)
+
+
+# ------------------------------------------------------------------ recursive bounds are tight
+# Mutations killed: ``RecursiveJacobi.error_bound`` multiplied by 100; the quantisation bound of
+# the (anti)symmetric designs multiplied by 10 (or summed over both parities, as before issue
+# 15: 0.37 integer units where the rounding is exact).  Independent facts: the worst-case input
+# of an FIR error sum_i e_i x[k-i] with |x| <= xmax is x[k-i] = xmax sign(e_i), which the
+# recursion is run on; and the realised tap error of a search over the tap bits reaches the
+# a-priori quantisation bound to within the stated factor.
+
+_RECURSIVE_DESIGNS = [
+    (od.Jacobi(alpha=2, beta=3, N=0, T=15 * TS), 1),  # no symmetry
+    (od.Jacobi(alpha=3, beta=3, N=1, T=17 * TS), 1),  # no symmetry (N = 1)
+    (od.Jacobi(alpha=2, beta=2, N=0, T=15 * TS), 0),  # symmetric taps
+    (od.Jacobi(alpha=3, beta=3, N=0, T=17 * TS), 1),  # antisymmetric taps
+    (od.Jacobi(alpha=3, beta=3, N=0, T=17 * TS), 2),  # symmetric taps
+]
+
+
+def _recursive(d, order, bits, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.QuantizationWarning)  # few bits on purpose
+        return d.to_recursive(TS, order=order, bits=bits, **kw)
+
+
+@pytest.mark.parametrize("d, order", _RECURSIVE_DESIGNS)
+def test_recursive_error_bound_is_reached_by_the_worst_case_input(d, order):
+    for bits in (10, 14):
+        f = _recursive(d, order, bits, input_bits=12)
+        fir = f.reference_fir()
+        e = f.quantized_taps - fir.taps
+        xmax = 2 ** 11
+        x = np.zeros(3 * f.window)
+        k = 2 * f.window  # the output whose window holds the worst-case input
+        # the counts' range is [-xmax, xmax - 1]: the bound's xmax is reached to 1/xmax
+        x[k - np.arange(f.window)] = np.where(e > 0, xmax - 1, -xmax)
+        realised = abs(f.apply(x)[k] - fir.apply(x)[k])
+        bound = f.error_bound()
+        assert bound == pytest.approx(np.sum(np.abs(e)) * xmax, rel=1e-12)
+        assert 0.99 * bound <= realised <= bound * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("d, order", _RECURSIVE_DESIGNS)
+def test_quantization_bound_is_reached_within_a_factor_two(d, order):
+    ratios = []
+    for bits in range(6, 36):
+        f = _recursive(d, order, bits)
+        fir = f.reference_fir()
+        lam = 1.0 / f.scale
+        realised = float(np.linalg.norm(np.array(f.integer_taps, dtype=float) - lam * fir.taps))
+        # the a-priori bound holds (the float scale adds ~1e-16 relative)
+        assert realised <= f.quantization_bound * (1 + 1e-9) + 1e-12 * lam * np.linalg.norm(
+            fir.taps)
+        ratios.append(realised / f.quantization_bound)
+    assert f.symmetric == (d.alpha == d.beta and d.N == 0)
+    # Babai rounding errors d_j are spread over [-1/2, 1/2]: thirty roundings come close to
+    # the worst case (measured: 0.66-0.98 over these designs)
+    assert max(ratios) >= 0.5, ratios
+
+
+def test_quantization_bound_of_an_exactly_rounded_antisymmetric_design_is_zero():
+    """Jacobi(1, 1, N=0), order 1: linear antisymmetric taps.  The only rounded component
+    (the constant) is symmetric and cancels with the mirror image: the integer taps are the
+    exact multiple of the float taps and the bound says so."""
+    f = _recursive(od.Jacobi(alpha=1, beta=1, N=0, T=20 * TS), 1, 8)
+    lam = 1.0 / f.scale
+    assert f.symmetric
+    assert np.allclose(np.array(f.integer_taps) / lam, f.reference_fir().taps, rtol=1e-14)
+    assert f.quantization_bound <= 1e-9
+
+
+def test_documents_with_the_looser_symmetric_bound_still_load():
+    """A document written before the parity-aware bound (quantisation_bound 1.10 for the
+    golden recursive_lsb design, now 0.745) still loads and keeps its value (a larger bound is
+    still a bound); a stored bound below the proven one is refused."""
+    import json
+
+    from orthodiff.export import from_dict
+
+    d = json.loads((Path(__file__).parent / "golden" / "recursive_lsb.json").read_text())
+    proven = d["quantisation_bound"]
+    assert proven == pytest.approx(0.7447825789175044, rel=1e-12)
+    d["quantisation_bound"] = 1.1009583893136017  # the value written before issue 15
+    assert from_dict(d).quantization_bound == 1.1009583893136017
+    d["quantisation_bound"] = 0.5 * proven
+    with pytest.raises(ValueError, match="quantisation_bound"):
+        from_dict(d)
+
+
+# ------------------------------------------------------------------ the lower spectral envelope
+# Mutations killed: the lower envelope (3.4) halved (or the upper doubled) in
+# ``Jacobi.envelopes``.  Independent fact: the amplitude |(i w)^n G(w)| itself (closed form,
+# checked against Fourier integrals of the kernel in test_spectra.py) touches the envelopes:
+# at every local minimum of |G| / lower and local maximum of |G| / upper for w T in [60, 150]
+# (the asymptotic range, 14 touching points each) the ratio is within 3 % of 1.
+
+@pytest.mark.parametrize("d, n", [
+    (od.Jacobi(alpha=2, beta=3, N=0, T=2e-3), 0),
+    (od.Jacobi(alpha=3, beta=4, N=1, T=2e-3), 2),
+    (od.Jacobi(alpha=2.5, beta=1.5, N=2, T=5e-2), 1),
+    (od.Jacobi(alpha=3, beta=3, N=1, T=1.0), 1),  # alpha = beta: lower > 0 since theta != 0
+])
+def test_spectral_envelopes_touch_the_amplitude(d, n):
+    from orthodiff.spectra import envelopes
+
+    w = np.linspace(60.0, 150.0, 9001) / d.T
+    amp = np.abs(d.frequency_response(w, n))
+    lower, upper = envelopes(d, w, n)
+    np.testing.assert_array_equal((lower, upper), d.envelopes(w, n))
+    rl, ru = amp / lower, amp / upper
+    at_min = signal.argrelextrema(rl, np.less)[0]
+    at_max = signal.argrelextrema(ru, np.greater)[0]
+    assert at_min.size >= 10 and at_max.size >= 10
+    assert np.all(np.abs(rl[at_min] - 1) <= 0.03), rl[at_min]
+    assert np.all(np.abs(ru[at_max] - 1) <= 0.03), ru[at_max]
+    # and between the touching points the amplitude stays inside (asymptotically)
+    assert np.all(rl >= 0.97) and np.all(ru <= 1.03)
+
+
+# ------------------------------------------------------------------ residual delay with a notch
+# Mutation killed: ``LinearResidual.delay`` ignoring ``post.delay`` (0.35 samples for the
+# thesis' notch at 946.1 rad/s, Q = 30, ts = 0.1 ms).  Independent fact:
+# scipy.signal.group_delay of the composed transfer function notch(z) * gain H(z) of each
+# input at 1e-4 rad/sample (for the IIR cascade the sum over its second-order sections), where
+# the group delay of a differentiator exact beyond its order (normalize="doe", N = 1; the IIR
+# realisation of such a design) is its delay to O(w^2) (3e-4 samples here).  (The thesis'
+# collision residual uses normalize="poly", whose own low-frequency group delay differs from
+# its delay by 0.2 samples: not a clean oracle.)
+
+@pytest.mark.parametrize("realization", ["fir", "iir"])
+def test_residual_delay_includes_the_notch_delay(realization):
+    from orthodiff.detection import LinearResidual, NotchFilter, ResidualTerm
+
+    ts = 1e-4
+    d = od.Laguerre(alpha=3, N=1, T=1.5e-3)
+    if realization == "fir":
+        f1, f2 = (d.discretize(ts, order=n, normalize="doe") for n in (1, 2))
+    else:
+        f1, f2 = (d.to_iir(ts, order=n) for n in (1, 2))
+    notch = NotchFilter(w0=946.1, Q=30.0, ts=ts)
+    # one derivative order per input (a mix of orders has no constant low-frequency delay)
+    res = LinearResidual([ResidualTerm(f2, 1.5, "y"), ResidualTerm(f1, -2.0, "v")],
+                         post=notch, fold_gains=False)
+    assert notch.delay > 0.3 * ts  # the mutation would show
+    w = [1e-4]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # H(1) = 0: a derivative filter
+        notch_gd = signal.group_delay((notch.b, notch.a), w=w)[1][0]
+        for t in res.terms:
+            f = t.filter
+            if realization == "fir":
+                (b, a), sections = (np.convolve(notch.b, f.taps), notch.a), []
+            else:  # a cascade: the group delays of its sections add (well conditioned)
+                (b, a), sections = (notch.b, notch.a), list(f.sos)
+            gd = signal.group_delay((b, a), w=w)[1][0] + sum(
+                signal.group_delay((sec[:3], sec[3:]), w=w)[1][0] for sec in sections)
+            assert gd == pytest.approx(res.delay / ts, abs=0.01), (t.input, gd)
+    assert notch_gd == pytest.approx(notch.delay / ts, abs=1e-3)
+
+
+# ------------------------------------------------------------------ IIR settling, repeated poles
+# Mutation killed: ``IIRFilter.settling_samples`` ignoring the pole multiplicity (``m = 1``:
+# 516 instead of 1396 samples for the 6-fold pole below).  Independent fact: the impulse
+# response of the recursion 1 / (1 - p z^-1)^m, run by scipy.signal.sosfilt, with the pole
+# p = (2T - ts) / (2T + ts) the bilinear image of -1/T and m = alpha + N + 1 (the Laguerre
+# kernel's Laplace transform, 3.17): the stated settling index is where that response falls
+# below the tolerance for good, to within two samples.
+
+@pytest.mark.parametrize("alpha, N, T, order", [(5, 0, 2.8e-3, 1), (3, 1, 1.5e-3, 2),
+                                                (1, 0, 1e-3, 0), (2, 2, 0.7e-3, 1)])
+def test_iir_settling_follows_the_impulse_response_of_the_repeated_pole(alpha, N, T, order):
+    ts = 1e-4
+    f = od.Laguerre(alpha=alpha, N=N, T=T).to_iir(ts, order=order)
+    m = alpha + N + 1
+    p = (2 * T - ts) / (2 * T + ts)
+    assert f.filter_order == m
+    sos = signal.zpk2sos([], [p] * m, 1.0)
+    for tol in (1e-4, 1e-8, 1e-12):
+        K = f.settling_samples(tol)
+        x = np.zeros(2 * K + 50)
+        x[0] = 1.0
+        h = signal.sosfilt(sos, x)
+        last = int(np.flatnonzero(np.abs(h) >= tol)[-1])  # the last sample still above tol
+        assert abs(K - (last + 1)) <= 2, (tol, K, last + 1)
+
+
+# ------------------------------------------------------------------ exact FIR window counts
+# Mutation killed: a FIR window one sample longer (``+ 1`` on the cell count of any family's
+# ``_fir_window``), which the former +-1 tolerance of test_fir.py accepted.  Independent fact:
+# the documented rule applied to an independent computation of its input: Jacobi
+# round(T / ts) cells; Laguerre ceil(end / ts) cells with end the lag where the distribution
+# function (3.9) of |g^(n)| reaches 1 - tol; Hermite ceil((end - start) / ts) with start and end
+# where it reaches tol and 1 - tol; the distribution function by scipy.integrate.quad and the
+# lags by brentq.  Every method has one tap per cell (midpoint, zoh) or one more (the edge
+# rules trapezoidal, foh).  Cases whose count sits within 0.05 of a whole number are skipped
+# (there the rule's own quadrature grid may tip it; none of the fixed cases do).
+
+def _mass_lag(d, order, lo, hi, frac):
+    """The lag in [lo, hi] where the mass of |g^(n)| to its left is ``frac`` of the total
+    (quad on pieces of a T each, so that no peak is missed)."""
+    from scipy.optimize import brentq
+
+    a = lambda t: float(abs(d.kernel_derivative(np.array([t]), order)[0]))  # noqa: E731
+    edges = np.linspace(lo, hi, int(round((hi - lo) / d.T)) + 1)
+    piece = np.array([integrate.quad(a, x0, x1, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+                      for x0, x1 in zip(edges[:-1], edges[1:])])
+    cum = np.concatenate([[0.0], np.cumsum(piece)])
+    total = cum[-1]
+    i = int(np.searchsorted(cum, frac * total)) - 1  # the piece holding the lag
+
+    def excess(t):
+        if frac < 0.5:
+            return cum[i] + integrate.quad(a, edges[i], t, epsabs=0.0, epsrel=1e-12)[0] \
+                - frac * total
+        # the short tail to the right, not the bulk to the left
+        return (1 - frac) * total - (total - cum[i + 1]) - integrate.quad(
+            a, t, edges[i + 1], epsabs=0.0, epsrel=1e-12)[0]
+
+    return brentq(excess, edges[i], edges[i + 1], xtol=1e-12 * abs(hi))
+
+
+def _taps_per_method(d, order, cells, tol=1e-4):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # under-sampled corners of the ranges
+        for m in ("midpoint", "zoh", "trapezoidal", "foh"):
+            f = d.discretize(TS, order=order, method=m, tol=tol)
+            assert f.window == cells + (m in ("trapezoidal", "foh")), (m, f.window, cells)
+
+
+@pytest.mark.parametrize("ratio", [3.2, 3.7, 16.45, 16.55, 27.9, 100.3])
+def test_jacobi_window_is_the_nearest_whole_number_of_samples(ratio):
+    d = od.Jacobi(alpha=2, beta=3, N=1, T=ratio * TS)
+    _taps_per_method(d, 1, round(ratio))
+
+
+@pytest.mark.parametrize("alpha, N, T, order, tol", [
+    (0, 0, 2.3 * TS, 0, 1e-4), (1, 1, 4.0 * TS, 1, 1e-4), (2.5, 2, 1.7 * TS, 2, 1e-3),
+    (3, 1, 0.6 * TS, 1, 1e-6), (1.5, 0, 5.2 * TS, 1, 1e-4)])
+def test_laguerre_window_ends_where_the_distribution_function_reaches_one_minus_tol(
+        alpha, N, T, order, tol):
+    d = od.Laguerre(alpha=alpha, N=N, T=T)
+    end = _mass_lag(d, order, 0.0, 200 * T, 1 - tol) / TS
+    assert 0.05 <= end - math.floor(end) <= 0.95, end
+    _taps_per_method(d, order, math.ceil(end), tol)
+
+
+@pytest.mark.parametrize("N, T, order, tol", [
+    (0, 2.2 * TS, 0, 1e-4), (1, 3.0 * TS, 1, 1e-4), (2, 1.3 * TS, 2, 1e-3), (1, 0.8 * TS, 1, 1e-6)])
+def test_hermite_window_spans_the_distribution_function_from_tol_to_one_minus_tol(
+        N, T, order, tol):
+    d = od.Hermite(N=N, T=T, mu=80 * T)
+    lo, hi = d.mu - 14 * T, d.mu + 14 * T
+    span = (_mass_lag(d, order, lo, hi, 1 - tol) - _mass_lag(d, order, lo, hi, tol)) / TS
+    assert 0.05 <= span - math.floor(span) <= 0.95, span
+    _taps_per_method(d, order, math.ceil(span), tol)
