@@ -6,6 +6,7 @@ import argparse
 import csv
 import io
 import json
+import math
 import warnings
 
 import numpy as np
@@ -27,7 +28,19 @@ def run(capsys, *argv):
 def test_example_run_prints_summary_and_error(capsys):
     code, out, err = run(capsys, "differentiate")
     assert code == 0 and err == ""
-    assert "jacobi differentiator" in out and "window          19 samples" in out
+    # the default job is Table 3.1's Jacobi differentiator (alpha = beta = 3, N = 1,
+    # w0 = 8 pi 80 rad/s, ts = 0.2 ms): (3.6) gives T = 3360^(1/4) / w0 = 18.93 samples,
+    # rounded to 19 (tests/test_families.py checks q / Gamma(mu) = 3360)
+    window = round(3360**0.25 / (8 * math.pi * 80) / 2e-4)
+    assert window == 19
+    assert "jacobi differentiator" in out and f"window          {window} samples" in out
+    # SBR 44.13 dB: docs/thesis_tables.md, Table 3.1 "Jacobi ours" (thesis: 44.08 dB), pinned
+    # in tests/test_tables.py::test_sbr_matches_thesis; the CLI must print the same number
+    sig = od.examples.two_sines()
+    f = od.Jacobi.from_cutoff(8 * math.pi * 80, alpha=3, beta=3, N=1, ts=2e-4).discretize(
+        2e-4, order=1)
+    s = od.metrics.sbr_db(sig.derivative(1, f.delay), f.apply(sig.x), f.window)
+    assert f"{s:.2f}" == "44.13"
     assert "SNRout" in out and "SBR 44.13 dB" in out
 
 

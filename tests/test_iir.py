@@ -390,6 +390,28 @@ def test_error_norm_against_an_independent_rule():
     assert abs(f.error_norm() - J) < 1e-6
 
 
+def _bilinear_laguerre_j_closed_form(ratio, ts=1e-3):
+    """Raw J (3.12) of the bilinear Laguerre filter of Example 3.6 without orthodiff.
+
+    Continuous first-derivative response of N = 1, alpha = 1 (theta = 3 - sqrt(3), the smallest
+    zero of L_2^(1) = (x^2 - 6x + 6)/2; L_1^(1)(x) = 2 - x):
+    G(s) = s [1/(1+sT)^2 + L_1(theta) sT/(1+sT)^3]; the bilinear filter is G at
+    s = (2/ts) j tan(w ts / 2); J by adaptive quadrature on [0, pi/ts].
+    """
+    from scipy.integrate import quad
+
+    T, th = ratio * ts, 3 - math.sqrt(3)
+
+    def G(s):
+        u = s * T
+        return s * (1 / (1 + u) ** 2 + (2 - th) * u / (1 + u) ** 3)
+
+    num = quad(lambda w: abs(G(2j / ts * math.tan(w * ts / 2)) - G(1j * w)) ** 2, 0,
+               math.pi / ts, limit=400)[0]
+    den = quad(lambda w: abs(G(1j * w)) ** 2, 0, math.pi / ts, limit=400)[0]
+    return 10 * math.log10(num / den)
+
+
 @pytest.mark.thesis
 def test_error_norms_of_the_schemes_fig_3_10():
     """Example 3.6 (N = 1, alpha = 1, first derivative), ts = 1 ms, T/ts = 2..20.
@@ -415,7 +437,9 @@ def test_error_norms_of_the_schemes_fig_3_10():
         assert aligned[ratio, "zoh"] < aligned[ratio, "bilinear"]
     assert raw[2, "euler"] > max(raw[2, m] for m in iir.METHODS if m != "euler") + 4
     assert raw[2, "euler"] > 0.0  # the error exceeds the signal
-    assert abs(raw[10, "bilinear"] - (-18.4)) < 0.2
+    # -18.41 dB: Fig. 3.10 (T/ts = 10) has no printed value; derived independently below
+    assert raw[10, "bilinear"] == pytest.approx(_bilinear_laguerre_j_closed_form(10), abs=0.01)
+    assert raw[10, "bilinear"] == pytest.approx(-18.41, abs=0.01)
     for m in iir.METHODS:
         assert raw[20, m] < raw[5, m] and aligned[20, m] < aligned[5, m]
 

@@ -157,6 +157,20 @@ def test_sbr_matches_thesis(make, n, thesis, sig):
 
 
 @pytest.mark.parametrize(
+    "make, n, ours",
+    [
+        (lambda: od.Jacobi.from_cutoff(W0, alpha=3, beta=3, N=1, ts=TS), 1, 44.13),  # 3.1
+        (lambda: od.Jacobi.from_cutoff(W0, alpha=12, beta=12, N=1, ts=TS), 2, 28.54),  # 3.5
+        (lambda: od.Hermite.from_cutoff(W0, N=1, mu=91e-3), 2, 38.72),  # 3.5
+    ],
+)
+def test_sbr_equals_the_ours_column_of_docs(make, n, ours, sig):
+    """The "ours" SBR of docs/thesis_tables.md to its printed digits (the CLI prints 44.13)."""
+    _, s = sbr(make(), n, sig)
+    assert s == pytest.approx(ours, abs=0.005)
+
+
+@pytest.mark.parametrize(
     "alpha, n, T, ours",
     [
         (3, 1, None, 27.85),  # Table 3.1: thesis 24.82 (docs/thesis_tables.md)
