@@ -11,3 +11,15 @@ if "matplotlib" in sys.modules:  # imported before this file (by a plugin): swit
 settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True)
 settings.register_profile("dev", max_examples=10, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "needs_gcc: compiles C with gcc (skipped without gcc, "
+                            "a failure when ORTHODIFF_CI is set)")
+
+
+def pytest_runtest_setup(item):
+    if item.get_closest_marker("needs_gcc") is not None:
+        from needs import gcc
+
+        gcc()

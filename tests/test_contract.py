@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import inspect
 import math
-import shutil
 import subprocess
 from decimal import Decimal
 from fractions import Fraction
 
+import needs
 import numpy as np
 import pytest
 from golden_cases import cases
@@ -55,7 +55,7 @@ def _variants():
 
 REALISATIONS = {k: v for k, v in cases().items() if not k.startswith("design_")}
 REALISATIONS.update(_variants())
-GCC = shutil.which("gcc")
+GCC = needs.GCC
 
 
 def _signal(f, n: int, seed: int = 0) -> np.ndarray:
@@ -176,7 +176,7 @@ int main(int argc, char **argv) {
 """
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
 def test_c_source_compiles_and_equals_apply(tmp_path, name):
     f = REALISATIONS[name]

@@ -4,7 +4,6 @@ streaming, export)."""
 from __future__ import annotations
 
 import math
-import shutil
 import subprocess
 
 import numpy as np
@@ -216,7 +215,7 @@ def test_notch_from_dict_refuses_inconsistent_coefficients():
         NotchFilter.from_dict(bad)
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc is not installed")
+@pytest.mark.needs_gcc
 def test_notch_c_export_matches_python(tmp_path):
     f = NotchFilter(W0, Q, TS)
     src = f.to_c("notch")

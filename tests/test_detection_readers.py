@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import needs
 import numpy as np
 import pytest
 from scipy.io import savemat
@@ -88,7 +89,7 @@ def test_femto_csv_reader(tmp_path, delim):
 
 
 def test_parquet_round_trip(tmp_path):
-    pytest.importorskip("pyarrow")
+    needs.module("pyarrow")
     rec = SIM.simulate(0.5, seed=1)
     p = tmp_path / "rec.parquet"
     write_parquet(p, rec)
@@ -109,7 +110,7 @@ def test_parquet_round_trip(tmp_path):
 
 
 def test_parquet_files_of_the_hz_version_still_read(tmp_path):
-    pa = pytest.importorskip("pyarrow")
+    pa = needs.module("pyarrow")
     import pyarrow.parquet as pq
 
     p = tmp_path / "old.parquet"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import needs
 import numpy as np
 import pytest
 from scipy import stats
@@ -52,7 +53,7 @@ def test_cdf_comparison_distinguishes_gaussian_from_uniform():
 
 
 def test_cdf_plot_draws_two_lines():
-    mpl = pytest.importorskip("matplotlib")
+    mpl = needs.module("matplotlib")
     mpl.use("Agg")
     x = np.random.default_rng(3).normal(size=1000)
     ax = GaussianThreshold.fit(x, k=5).cdf_comparison(x).plot()

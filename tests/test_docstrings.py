@@ -13,6 +13,7 @@ import importlib
 import inspect
 import pkgutil
 
+import needs
 import pytest
 
 import orthodiff
@@ -92,5 +93,5 @@ def test_public_names_are_documented_with_an_example(name):
     try:
         mod = importlib.import_module(name)
     except ModuleNotFoundError as exc:  # an optional extra that is not installed
-        pytest.skip(f"{name} needs {exc.name}")
+        needs.missing(f"module {exc.name!r} (for {name})", "pip install '.[test]'")
     assert _problems(mod) == []

@@ -20,6 +20,7 @@ import pkgutil
 import sys
 import warnings
 
+import needs
 import pytest
 
 import orthodiff
@@ -89,8 +90,8 @@ def _missing_extra(exc):
 
 
 def _skip_for(top, where):
-    pytest.skip(f"{where} needs {top!r}, not installed "
-                f"(pip install 'orthodiff[{OPTIONAL_EXTRAS[top]}]')")
+    needs.missing(f"module {top!r} (for {where})",
+                  f"pip install 'orthodiff[{OPTIONAL_EXTRAS[top]}]'")
 
 
 class _Runner(doctest.DocTestRunner):

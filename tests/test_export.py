@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import warnings
 
+import needs
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -176,7 +176,7 @@ def test_deprecated_export_helpers_still_work_and_say_so():
 
 # ---------------------------------------------------------------------- C export
 
-GCC = shutil.which("gcc")
+GCC = needs.GCC
 
 MAIN_C = r"""
 #include <stdio.h>
@@ -226,7 +226,7 @@ def _run(tmp_path, exe, y):
     return np.array([float(t) for t in outp.read_text().split()])
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("f, name", [(FIRS[0], "jac18"), (FIRS[3], "herm"),
                                      (od.Jacobi(alpha=5, beta=5, N=0, T=27.4e-3)
                                       .discretize(1e-4, order=3), "coll_g3"),
@@ -249,7 +249,7 @@ def test_c_export_matches_python(tmp_path, f, name):
     assert np.array_equal(back.view(np.uint64), f.taps.view(np.uint64))
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 def test_c_export_nonfinite_input_matches_propagate(tmp_path):
     f = FIRS[0]
     exe = _build(tmp_path, f, "jprop")

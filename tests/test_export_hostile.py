@@ -8,11 +8,11 @@ from __future__ import annotations
 import copy
 import json
 import math
-import shutil
 import subprocess
 import tracemalloc
 import warnings
 
+import needs
 import numpy as np
 import pytest
 from golden_cases import GOLDEN
@@ -27,7 +27,7 @@ from orthodiff.discrete.iir import AliasingWarning, IIRFilter, UnstableIIRWarnin
 from orthodiff.export import ExportMismatchWarning
 
 GOLDEN_DOCS = {p.stem: p.read_text() for p in sorted(GOLDEN.glob("*.json"))}
-GCC = shutil.which("gcc")
+GCC = needs.GCC
 
 
 def doc(name: str) -> dict:
@@ -496,7 +496,7 @@ def test_the_direct_form_header_names_the_arithmetic_it_runs():
     assert "lfilter_zi" in direct["x.c"] and "sosfilt" not in direct["x.c"]
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("form", ["fir", "direct"])
 def test_the_longest_name_compiles_with_gcc(tmp_path, form):
     name = "n" * (MAX_C_NAME - 1) + "Q"

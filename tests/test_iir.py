@@ -4,10 +4,10 @@ exactness, convergence to the FIR filter, error norms, streaming, JSON and C exp
 from __future__ import annotations
 
 import math
-import shutil
 import subprocess
 import warnings
 
+import needs
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -26,7 +26,7 @@ from orthodiff.discrete.iir import (
     laguerre_tf,
 )
 
-GCC = shutil.which("gcc")
+GCC = needs.GCC
 
 
 def quiet(fn, *a, **k):
@@ -504,7 +504,7 @@ def test_from_dict_names_the_missing_entry():
                              "delay": 0.0})
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("form", ["sos", "direct"])
 def test_c_export_matches_python_sample_by_sample(tmp_path, form):
     d = od.Laguerre(alpha=5, N=0, T=2.8e-3)

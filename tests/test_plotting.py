@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import needs
 import pytest
 
 import orthodiff as od
 from orthodiff import plotting
 
-matplotlib = pytest.importorskip("matplotlib")
+matplotlib = needs.module("matplotlib")
 matplotlib.use("Agg")
-plt = pytest.importorskip("matplotlib.pyplot")
+plt = needs.module("matplotlib.pyplot")
 
 
 @pytest.fixture(autouse=True)

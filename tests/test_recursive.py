@@ -2,7 +2,6 @@
 
 import json
 import math
-import shutil
 import subprocess
 import warnings
 
@@ -410,7 +409,7 @@ def test_json_holds_exact_integers():
     assert RecursiveJacobi.from_dict(f.to_dict()).numerator == f.numerator
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("case", ["table34", "example37"])
 def test_c_export_matches_python(tmp_path, case):
     if case == "table34":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import needs
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -13,7 +14,7 @@ from scipy import integrate, special
 import orthodiff as od
 from orthodiff import spectra
 
-mp = pytest.importorskip("mpmath")
+mp = needs.module("mpmath")
 
 # ----------------------------------------------------------------------------- references
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-import shutil
 import subprocess
 import warnings
 
+import needs
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -18,7 +18,7 @@ from orthodiff.discrete import iir
 from orthodiff.discrete.iir import laguerre_h, laguerre_state_space
 from orthodiff.discrete.svf import HighGainDifferentiator
 
-GCC = shutil.which("gcc")
+GCC = needs.GCC
 
 
 def quiet(fn, *a, **k):
@@ -206,7 +206,7 @@ def test_stream_any_chunking_equals_apply(cuts, steps, initial):
     assert np.all(np.abs(out - ref) <= 1e-12 * scale)
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 def test_c_export_all_orders_and_highest(tmp_path):
     d = od.Laguerre(alpha=5, N=0, T=2.8e-3)
     s = d.state_variable_filter(1e-4, order=3)

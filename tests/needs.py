@@ -1,0 +1,42 @@
+"""Optional requirements of the tests: gcc and the modules of the ``test`` extra.
+
+Outside CI a missing requirement skips the test that needs it (a contributor without gcc can
+still run the rest).  In CI (``ORTHODIFF_CI`` set to anything but ``""``/``"0"``; ``.ci/run``
+exports it) every test must run, so a missing requirement fails the test instead of hiding it.
+Mark gcc tests with ``@pytest.mark.needs_gcc`` (tests/conftest.py checks it); import optional
+modules with :func:`module`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import shutil
+
+import pytest
+
+IN_CI = os.environ.get("ORTHODIFF_CI", "") not in ("", "0")
+GCC = shutil.which("gcc")
+
+
+def missing(what: str, how: str):
+    """Skip (locally) or fail (in CI) because ``what`` is not available."""
+    msg = f"{what} is not available ({how})"
+    if IN_CI:
+        pytest.fail(f"{msg}; ORTHODIFF_CI is set, so every test must run", pytrace=False)
+    pytest.skip(msg, allow_module_level=True)
+
+
+def module(name: str):
+    """Import ``name`` (an optional module of the ``test`` extra) or skip/fail."""
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError:
+        missing(f"module {name!r}", "pip install '.[test]'")
+
+
+def gcc() -> str:
+    """The path of gcc, or skip/fail."""
+    if GCC is None:
+        missing("gcc", "install a C99 compiler named gcc")
+    return GCC
