@@ -8,8 +8,12 @@ os.environ["MPLBACKEND"] = "Agg"
 if "matplotlib" in sys.modules:  # imported before this file (by a plugin): switch it too
     sys.modules["matplotlib"].use("Agg")
 
-settings.register_profile("ci", max_examples=25, deadline=None, derandomize=True)
-settings.register_profile("dev", max_examples=10, deadline=None)
+# Random examples on every run (no derandomize): a failure prints the seed and the
+# @reproduce_failure blob (print_blob) to replay it; the example database keeps it locally.
+settings.register_profile("ci", max_examples=25, deadline=None, print_blob=True)
+settings.register_profile("dev", max_examples=10, deadline=None, print_blob=True)
+# by hand, before a release: HYPOTHESIS_PROFILE=thorough python -m pytest
+settings.register_profile("thorough", max_examples=300, deadline=None, print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 

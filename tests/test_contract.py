@@ -113,7 +113,7 @@ def test_interface(name):
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(data=st.data())
 def test_stream_equals_batch_for_any_chunking(name, data):
     f = REALISATIONS[name]
@@ -222,7 +222,7 @@ def test_the_error_norm_function_and_method_agree(name):
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(data=st.data())
 def test_nan_policies_agree_between_stream_and_batch(name, data):
     """A NaN sample: "raise" refuses it in apply and in the stream; "propagate" marks the same
@@ -324,7 +324,7 @@ def test_every_real_number_kind_is_a_sample(name):
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(data=st.data())
 def test_a_non_finite_sample_is_named_by_its_number_from_the_start_or_reset(name, data):
     f = REALISATIONS[name]

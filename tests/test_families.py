@@ -20,25 +20,28 @@ def integral(d, f, n=0):
     """int f(t) dt over the kernel's support by adaptive quadrature (independent of the
     closed forms in the library).  For Jacobi, f is assumed to carry the end-point factors
     t^(alpha-n) (T-t)^(beta-n) of the order-n kernel, which QUADPACK's algebraic weight
-    handles exactly."""
-    lo, hi = d.support
+    handles exactly.  Integrates in the scaled time u = (t - start) / T with the integrand
+    T^(n+1) f (dimensionless for an order-n kernel), so the tolerances hold at every T."""
+    T = d.T
+    s = T ** (n + 1)
     if d.family == "jacobi":
         a, b = d.alpha - n, d.beta - n
 
-        def smooth(t):
-            t = min(max(t, 1e-12 * d.T), d.T * (1 - 1e-12))  # QAWS may touch the ends
-            return f(t) / (t**a * (d.T - t) ** b)
+        def smooth(u):
+            u = min(max(u, 1e-12), 1 - 1e-12)  # QAWS may touch the ends
+            return s * f(T * u) / (u**a * (1 - u) ** b)
 
         return integrate.quad(
-            smooth, lo, hi, weight="alg", wvar=(a, b), limit=400, epsabs=1e-13, epsrel=1e-12
-        )[0]
+            smooth, 0.0, 1.0, weight="alg", wvar=(a, b), limit=400, epsabs=1e-13, epsrel=1e-12
+        )[0] / T**n
     if d.family == "hermite":
-        c, s = d.mu, d.T
-        pts = [c - 12 * s, c + 12 * s]
-        return integrate.quad(f, pts[0], pts[1], limit=400, epsabs=1e-13, epsrel=1e-12)[0]
+        c = d.mu
+        return integrate.quad(lambda u: s * f(c + T * u), -12.0, 12.0, limit=400, epsabs=1e-13,
+                              epsrel=1e-12)[0] / T**n
     if d.family == "laguerre":
-        top = d.T * (d.alpha + d.N + 20 + 15 * math.sqrt(d.alpha + d.N + 3))
-        return integrate.quad(f, 0, top, limit=400, epsabs=1e-13, epsrel=1e-12)[0]
+        top = d.alpha + d.N + 20 + 15 * math.sqrt(d.alpha + d.N + 3)
+        return integrate.quad(lambda u: s * f(T * u), 0, top, limit=400, epsabs=1e-13,
+                              epsrel=1e-12)[0] / T**n
 
 
 @given(any_family)
@@ -61,8 +64,10 @@ def test_kernel_derivative_matches_numerical_differentiation(case):
     h = 1e-5 * d.T
     num = (d.kernel_derivative(ts + h, n - 1) - d.kernel_derivative(ts - h, n - 1)) / (2 * h)
     ana = d.kernel_derivative(ts, n)
-    scale = np.max(np.abs(d.kernel_derivative(np.linspace(*((0.05, 0.95) if hi < 10 else (
-        (d.mu - 3, d.mu + 3) if d.family == "hermite" else (0.1, 10))), 200) * d.T, n)))
+    span = {"jacobi": np.linspace(0.05, 0.95, 200) * d.T,
+            "laguerre": np.linspace(0.1, 10.0, 200) * d.T}.get(
+        d.family, d.mu + d.T * np.linspace(-3.0, 3.0, 200) if d.family == "hermite" else None)
+    scale = np.max(np.abs(d.kernel_derivative(span, n)))
     assert np.allclose(ana, num, rtol=1e-5, atol=1e-6 * scale)
 
 
@@ -72,11 +77,13 @@ def test_polynomials_up_to_degree_of_exactness_are_exact_at_the_delay(case, seed
     deg = d.degree_of_exactness(n)
     rng = np.random.default_rng(seed)
     coef = rng.uniform(-1, 1, deg + 1)
-    p = np.polynomial.Polynomial(coef)
-    t_now = 0.37
+    q = np.polynomial.Polynomial(coef)  # in the scaled time t / T
+    p = np.polynomial.Polynomial(coef / d.T ** np.arange(deg + 1))  # p(t) = q(t / T)
+    t_now = 0.37 * d.T
     est = integral(d, lambda tau: float(d.kernel_derivative(tau, n)) * p(t_now - tau), n)
     truth = p.deriv(n)(t_now - d.delay) if n else p(t_now - d.delay)
-    mag = max(1.0, float(np.sum(np.abs(p.deriv(n).coef))) * (1 + abs(t_now) + abs(d.delay)) ** deg)
+    mag = max(1.0, float(np.sum(np.abs(q.deriv(n).coef))) * (
+        1 + abs(t_now / d.T) + abs(d.delay / d.T)) ** deg) / d.T**n
     assert est == pytest.approx(truth, abs=1e-7 * mag)
 
 
@@ -85,10 +92,10 @@ def test_one_degree_more_is_not_exact(case):
     """The degree of exactness is sharp: t^(deg+1) is not reproduced (Corollary 2.2)."""
     d, n = case
     deg = d.degree_of_exactness(n) + 1
-    p = np.polynomial.Polynomial([0] * deg + [1])
+    p = np.polynomial.Polynomial([0] * deg + [d.T**-deg])  # (t / T)^deg
     est = integral(d, lambda tau: float(d.kernel_derivative(tau, n)) * p(0.0 - tau), n)
     truth = p.deriv(n)(-d.delay) if n else p(-d.delay)
-    assert abs(est - truth) > 1e-6
+    assert abs(est - truth) > 1e-6 / d.T**n
 
 
 @given(any_family, st.sampled_from([0.0, 0.3, 1.0, 3.0, 10.0, 40.0]))
@@ -99,7 +106,7 @@ def test_frequency_response_matches_numerical_fourier_integral(case, wT):
     im = -integral(d, lambda t: float(d.kernel_derivative(t, n)) * math.sin(w * t), n)
     ana = complex(d.frequency_response(np.array([w]), n)[0])
     mag = integral(d, lambda t: abs(float(d.kernel_derivative(t, n))), n)
-    assert abs(ana - complex(re, im)) <= 1e-7 * max(mag, 1.0)
+    assert abs(ana - complex(re, im)) <= 1e-7 * max(mag, d.T**-n)
 
 
 @given(any_family)
@@ -107,7 +114,9 @@ def test_frequency_response_low_frequency_gain(case):
     d, n = case
     w = 1e-4 / d.T
     g = d.frequency_response(np.array([w]), n)[0]
-    assert g == pytest.approx((1j * w) ** n, rel=1e-3)
+    assert g == pytest.approx((1j * w) ** n, rel=1e-3 + 2 * w * abs(d.delay))
+    # exact at the delay up to the degree of exactness: G(w) e^(i w delay) = (i w)^n + o(w^n)
+    assert g * np.exp(1j * w * d.delay) == pytest.approx((1j * w) ** n, rel=1e-6)
 
 
 def test_degree_of_exactness_follows_corollary_2_2():
@@ -281,11 +290,11 @@ def test_scaling_in_T(case, T):
     """g_T(t) = g_1(t / T) / T and delay_T = T delay_1 (the time transformation of Table 2.2)."""
     d, n = case
     kw = {"mu": d.mu * T} if d.family == "hermite" else {}
-    dT = d.with_params(T=T, **kw)
-    t = np.linspace(0.05, 0.95, 7)
+    dT = d.with_params(T=d.T * T, **kw)
+    t = np.linspace(0.05, 0.95, 7) * d.T
     assert np.allclose(dT.kernel_derivative(t * T, n) * T ** (n + 1), d.kernel_derivative(t, n),
-                       rtol=1e-9, atol=1e-12)
-    assert dT.delay == pytest.approx(d.delay * T, rel=1e-12, abs=1e-12 * T)
+                       rtol=1e-9, atol=1e-12 / d.T ** (n + 1))
+    assert dT.delay == pytest.approx(d.delay * T, rel=1e-12, abs=1e-12 * T * d.T)
     assert dT.cutoff == pytest.approx(d.cutoff / T, rel=1e-9)
 
 

@@ -69,7 +69,7 @@ def test_float32_in_float32_out_equal_to_the_float64_result_rounded(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(data=st.data())
 def test_every_real_dtype_and_shape_is_filtered_as_its_float64_values(name, data):
     f = REALISATIONS[name]
