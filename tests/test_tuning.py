@@ -66,6 +66,50 @@ def _independent_kappa(res, y):
     return float(np.mean(out**2) / ((pb - pa) / (b - a)))
 
 
+def _dtft(taps, ts, w):
+    k = np.arange(taps.size)
+    return np.exp(-1j * np.outer(w, k * ts)) @ taps
+
+
+def _independent_nyquist_db(res):
+    """(3.30c) of the realised filter from its taps: |H| at Nyquist from numpy's FFT (the bin
+    M/2 of an even-length zero-padded transform), over |H| at the cutoff (a direct sum)."""
+    taps, ts = res.filter.taps, res.ts
+    M = 2 * taps.size
+    h_nyq = abs(np.fft.rfft(taps, M)[M // 2])
+    h_ref = abs(_dtft(taps, ts, np.array([res.differentiator.cutoff]))[0])
+    return 20 * np.log10(h_nyq / h_ref)
+
+
+def _continuous_response(d, n, w):
+    """G^(n)(w) without the spectra module: Laguerre from the Laplace transform
+    int e^-u u^a L_m(u) e^(-s u) du = Gamma(m+a+1)/m! s^m / (1+s)^(m+a+1); Jacobi by
+    Gauss-Jacobi quadrature of the closed-form kernel derivative over the window."""
+    from scipy import special
+
+    if d.family == "laguerre":
+        s = 1j * w * d.T
+        g = sum(special.eval_genlaguerre(m, d.alpha, d.theta) * s**m
+                * (1 + s) ** (-(m + d.alpha + 1)) for m in range(d.N + 1))
+        return (1j * w) ** n * g
+    assert d.family == "jacobi"
+    a, b = d.alpha - n, d.beta - n
+    u, wq = special.roots_jacobi(300, a, b)  # u = 1 - 2 t / T
+    t = d.T * (1 - u) / 2
+    smooth = d.kernel_derivative(t, n) / ((1 - u) ** a * (1 + u) ** b) * d.T / 2
+    return np.exp(-1j * np.outer(w, t)) @ (wq * smooth)
+
+
+def _independent_error_norm_db(res, points=4001):
+    """J (3.12) of the realised FIR filter: its DTFT from the taps, aligned to the continuous
+    design's delay, against G^(n) from _continuous_response; trapezoid rule on [0, pi/ts]."""
+    f, d, ts = res.filter, res.differentiator, res.ts
+    w = np.linspace(0.0, np.pi / ts, points)
+    hd = _dtft(f.taps, ts, w) * np.exp(1j * w * (f.delay - d.delay))
+    hc = _continuous_response(d, f.order, w)
+    return 10 * np.log10(np.trapezoid(np.abs(hd - hc) ** 2, w) / np.trapezoid(np.abs(hc) ** 2, w))
+
+
 # ----------------------------------------------------------------------------- kappa_P
 
 
@@ -122,8 +166,13 @@ def test_laguerre_solves_330(sig, lag):
     assert isinstance(lag, AutotuneResult)
     assert lag.kappa_cost < 1e-5  # the thesis' level: "always below 1e-5"
     assert lag.kappa_p == pytest.approx(_independent_kappa(lag, sig.y), abs=1e-12)
-    # constraints at the solution, recomputed with the library's converged error norm
+    # constraints at the solution, recomputed from the returned filter without the tuner:
+    # J from the taps' DTFT against the closed-form Laplace transform, Nyquist by FFT
+    J = _independent_error_norm_db(lag)
+    assert J <= -60 + 1e-3 and J == pytest.approx(lag.error_norm_db, abs=1e-3)
     assert error_norm(lag.filter) <= -60 + 1e-6
+    kn = _independent_nyquist_db(lag)
+    assert kn <= -50 and kn == pytest.approx(lag.nyquist_attenuation_db, abs=1e-9)
     assert lag.differentiator.attenuation(np.pi / sig.ts, n=1, db=True) <= -50
     assert lag.feasible and all(c["ok"] for c in lag.constraints.values())
     assert lag.delay == lag.filter.delay and lag.window == lag.filter.window
@@ -138,6 +187,13 @@ def test_other_families_reach_kappa(sig, family):
     r = autotune(sig.y, sig.ts, order=1, family=family, kappa=0.99, search=FAST)
     assert r.kappa_cost < 1e-5
     assert r.feasible
+    # the self-reported feasibility, recomputed: kappa_P from its definition, Nyquist
+    # attenuation from the taps by FFT, J (Jacobi) by Gauss-Jacobi quadrature of the kernel
+    assert abs(_independent_kappa(r, sig.y) - 0.99) / 0.99 < 1e-5
+    assert _independent_nyquist_db(r) <= -50
+    if family == "jacobi":
+        J = _independent_error_norm_db(r)
+        assert J <= -60 + 1e-3 and J == pytest.approx(r.error_norm_db, abs=1e-3)
     assert error_norm(r.filter) <= -60 + 1e-6
     if family == "jacobi":
         assert r.window == round(r.differentiator.T / sig.ts)
@@ -260,6 +316,25 @@ def test_family_all_table_and_json(sig):
     assert "J (3.12) in dB" in str(r["laguerre"])
 
 
+def test_suggest_kappa_estimates_the_noise_share_without_bias():
+    """1 - suggest_kappa estimates the white-noise share of the power.  Over seeds 0..399
+    (2000 samples, noise 0.05 on 1 + sin(2 pi 2 t)) the relative error of the share has mean
+    +0.2 %, standard deviation 7.8 % and worst case 24 %: the mean of 400 runs is
+    within 3 sigma / sqrt(400) = 1.2 % of zero, the spread within 10 %."""
+    ts = 1e-3
+    t = np.arange(2000) * ts
+    x = 1.0 + np.sin(2 * np.pi * 2 * t)
+    rel = []
+    for seed in range(400):
+        y = x + 0.05 * np.random.default_rng(seed).standard_normal(t.size)
+        share = 0.05**2 / np.var(y)
+        rel.append(((1 - suggest_kappa(y, ts)) - share) / share)
+    rel = np.array(rel)
+    assert abs(rel.mean()) < 0.012
+    assert rel.std() < 0.10
+    assert np.abs(rel).max() < 0.30
+
+
 def test_kappa_auto_and_center():
     rng = np.random.default_rng(0)
     ts = 1e-3
@@ -268,7 +343,9 @@ def test_kappa_auto_and_center():
     y = x + 0.05 * rng.standard_normal(t.size)
     k = suggest_kappa(y, ts)
     noise_share = 0.05**2 / np.var(y)
-    assert k == pytest.approx(1 - noise_share, abs=0.3 * noise_share)
+    # the worst relative error of the estimated share over seeds 0..399 is 24 % (the
+    # statistics: test_suggest_kappa_estimates_the_noise_share_without_bias)
+    assert k == pytest.approx(1 - noise_share, abs=0.25 * noise_share)
     with warnings.catch_warnings():
         # a slow signal: kappa_P(T) changes little between window lengths, the root may fall
         # on a jump (the tuner says so with an AutotuneWarning)
@@ -276,6 +353,9 @@ def test_kappa_auto_and_center():
         r = autotune(y, ts, order=1, family="laguerre", kappa="auto", center=True, search=FAST)
     assert r.kappa == pytest.approx(k)
     assert r.kappa_cost < 1e-4 and r.feasible
+    assert abs(_independent_kappa(r, y) - k) / k < 1e-4
+    assert _independent_nyquist_db(r) <= -50
+    assert _independent_error_norm_db(r) <= -60 + 1e-3
     # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred (and the
     # message says so)
     with pytest.raises(ValueError, match=r"holds 66.*center=True"):
