@@ -200,6 +200,31 @@ def test_from_cutoff_realises_the_cutoff(family, N):
     wc = 2010.6
     d = od.design(family, cutoff=wc, N=N, order=1)
     assert d.cutoff == pytest.approx(wc, rel=1e-10)
+    # the definition, on the spectrum of the returned design (not through .cutoff):
+    if family == "hermite":  # section 3.1.1: |G(wc)| = -3 dB
+        assert abs(d.frequency_response([wc])[0]) == pytest.approx(10 ** (-3 / 20), rel=1e-10)
+        return
+    # Laguerre (3.2b) / Jacobi (3.6): the stop-band asymptote q / (w T)^mu meets 0 dB at wc,
+    # i.e. |G(w)| (w / wc)^mu -> 1.  A symmetric Jacobi kernel has that asymptote at both
+    # window ends (q at lag 0, q' <= q at lag T); they interfere, so over one period 2 pi / T
+    # the product swings between q + q' and q - q' (in units of q): their mean is 1.
+    mu = d.stopband_exponent
+    w = 1e3 * wc + np.linspace(0.0, 2 * np.pi / d.T, 4001)
+    r = np.abs(d.frequency_response(w)) * (w / wc) ** mu
+    if family == "laguerre":
+        assert r == pytest.approx(np.ones_like(r), rel=1e-5)
+    else:
+        assert (r.max() + r.min()) / 2 == pytest.approx(1.0, rel=1e-3)
+
+
+@pytest.mark.parametrize("N", [0, 1, 3])
+def test_asymmetric_jacobi_from_cutoff_meets_its_asymptote(N):
+    """alpha < beta: the lag-0 end alone sets the asymptote, |G(w)| (w / wc)^mu -> 1."""
+    wc = 2010.6
+    d = od.Jacobi.from_cutoff(wc, alpha=2, beta=4, N=N)
+    w = 1e3 * wc
+    assert abs(d.frequency_response([w])[0]) * 1e3**d.stopband_exponent == pytest.approx(
+        1.0, rel=1e-5)
 
 
 def test_cutoff_definitions():
