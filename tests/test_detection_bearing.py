@@ -46,12 +46,26 @@ def test_geometry_matches_cwru_defect_frequencies():
     assert g.frequencies(1797 / 60)["bpfo"] == pytest.approx(3.5848 * 29.95, rel=1e-4)
 
 
-def test_simulated_impacts_follow_the_geometry():
+def test_simulated_impacts_follow_the_textbook_fault_frequencies():
+    """Impact rates against the textbook formulas from the raw dimensions (not the geometry's
+    own properties): with f_r the shaft frequency, n balls of diameter d on pitch diameter D
+    and contact angle phi, BPFO = n/2 f_r (1 - d/D cos phi), BPFI = n/2 f_r (1 + d/D cos phi),
+    BSF = D/(2 d) f_r (1 - (d/D cos phi)^2); a ball defect strikes both races, 2 BSF."""
+    g = SIM.geometry
+    assert SIM.speed_variation == 0  # constant speed: the rates are constant
+    f_r = SIM.rpm / 60
+    c = g.ball_diameter / g.pitch_diameter * math.cos(g.contact_angle)
+    textbook = {"outer-race": g.n_elements / 2 * f_r * (1 - c),
+                "inner-race": g.n_elements / 2 * f_r * (1 + c),
+                "ball": 2 * g.pitch_diameter / (2 * g.ball_diameter) * f_r * (1 - c**2)}
+    assert set(textbook) == set(FAULT_TYPES)
     for fault in FAULT_TYPES:
         rec = SIM.simulate(1.0, fault=fault, seed=3)
         times = np.array(rec.meta["impact_times"])
-        rate = (times.size - 1) / (times[-1] - times[0])
-        assert rate == pytest.approx(SIM.geometry.impact_ratio(fault) * SIM.rpm / 60, rel=0.01)
+        # the slip jitters each impact by at most slip/2 of a period: fit the period
+        period = np.polyfit(np.arange(times.size), times, 1)[0]
+        assert 1 / period == pytest.approx(textbook[fault], rel=1e-3)
+        assert np.abs(np.diff(times) * textbook[fault] - 1).max() <= SIM.slip + 1e-9
 
 
 def test_identification_is_exact_on_model_consistent_data():

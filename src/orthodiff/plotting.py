@@ -168,6 +168,11 @@ def plot_amplitude(
 def plot_phase(obj, w=None, *, order: int | None = None, ax=None, label: str | None = None):
     """Phase spectrum (unwrapped, radians) of a design, or of a filter and its parent.
 
+    A filter's phase is drawn aligned to its parent's delay (the response of
+    :func:`orthodiff.discrete.analysis.error_spectrum`, i.e. ``arg H(w) - w (parent.delay -
+    filt.delay)``): the half-sample lag of the mid-point rule is taken out, so the two curves
+    differ only by the discretisation error.
+
     Parameters
     ----------
     obj : Differentiator or filter
