@@ -82,14 +82,49 @@ def test_collision_free_residual_is_gaussian_and_zero_mean(detectors, free):
         assert abs(det.threshold.mean) < 0.05 * det.threshold.std
 
 
+def _residual_std_from_the_disturbance_spectra(det, sim=SIM):
+    """sigma of the collision-free residual without simulating: sensor noise (white,
+    noise_std) and the eigenmode (AR(2) poles at eigen_w with eigen_damping, std eigen_std)
+    through the y path of the residual (FIR taps by FFT, times the notch if any)."""
+    ts, M = sim.ts, 2**20
+    term = det.residual.terms[0]
+    assert term.input == "y"
+    w = np.arange(M // 2 + 1) * (2 * np.pi / (M * ts))
+    H = term.gain * np.fft.rfft(term.filter.taps, M)
+    if det.residual.post is not None:
+        H = H * det.residual.post.frequency_response(w)
+    rr = math.exp(-sim.eigen_damping * sim.eigen_w * ts)
+    A = 1 - 2 * rr * math.cos(sim.eigen_w * ts) * np.exp(-1j * w * ts) + rr**2 * np.exp(
+        -2j * w * ts)
+    Se = 1 / np.abs(A) ** 2
+    H2 = np.abs(H) ** 2
+    var = sim.noise_std**2 * np.trapezoid(H2, w) / w[-1] + sim.eigen_std**2 * np.trapezoid(
+        H2 * Se, w) / np.trapezoid(Se, w)
+    return math.sqrt(var)
+
+
+@pytest.mark.thesis
+def test_hmin_of_the_disturbance_model_is_the_thesis_value(detectors):
+    """PlateSimulator's calibration claim, derived: the residual sigma of its two disturbance
+    spectra, in the formula of 4.1.2 (k = 5), gives the thesis' 0.94 cm (Jacobi) and 0.83 cm
+    (Laguerre + notch)."""
+    for key, nominal in ((("jacobi", "fir"), 0.0094), (("laguerre-notch", "fir"), 0.0083)):
+        det = detectors[key]
+        sigma = _residual_std_from_the_disturbance_spectra(det)
+        assert det.hmin_formula(sigma=sigma, k=5.0) == pytest.approx(nominal, rel=2e-3)
+
+
 @pytest.mark.thesis
 def test_hmin_calibration_and_laguerre_beats_jacobi(detectors, units):
     """Calibration stated in PlateSimulator: H_min near 0.94 cm (Jacobi) and 0.83 cm
     (Laguerre + notch); the Laguerre design detects smaller heights (thesis 4.1.2)."""
     hj = detectors[("jacobi", "fir")].hmin_formula()
     hl = detectors[("laguerre-notch", "fir")].hmin_formula()
-    assert 0.0080 < hj < 0.0108
-    assert 0.0070 < hl < 0.0096
+    # estimated from one 8 s record: over seeds 0..11 H_min has mean 0.919 cm, sd 0.038 cm
+    # (Jacobi) and mean 0.805 cm, sd 0.023 cm (Laguerre); the bands are mean +- 3 sd (the
+    # population values 0.94 / 0.83 cm: test_hmin_of_the_disturbance_model_is_the_thesis_value)
+    assert 0.0080 < hj < 0.0104
+    assert 0.0073 < hl < 0.0088
     assert hl < hj
     for key, det in detectors.items():
         # the nominal residual of the realisation reproduces the formula
@@ -130,8 +165,10 @@ def test_both_designs_estimate_the_same_collision_time(detectors):
 def test_monte_carlo_detection_probability_brackets_hmin(detectors):
     det = detectors[("laguerre-notch", "fir")]
     h = det.hmin_formula()
-    p = det.detection_probability([0.1 * h, 2.5 * h], n_runs=6, seed=2)
-    assert p[0] <= 0.2 and p[1] == 1.0
+    # 12 runs (0.06 s each): all detected at 2.5 H_min puts the detection probability above
+    # 0.78 (one-sided 95 %, 0.05^(1/12)); at most 2 of 12 at 0.1 H_min puts it below 0.44 (Clopper-Pearson)
+    p = det.detection_probability([0.1 * h, 2.5 * h], n_runs=12, seed=2)
+    assert p[0] <= 2 / 12 and p[1] == 1.0
 
 
 def test_false_alarm_rate_within_factor_two(free):
