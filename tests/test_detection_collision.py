@@ -166,7 +166,8 @@ def test_monte_carlo_detection_probability_brackets_hmin(detectors):
     det = detectors[("laguerre-notch", "fir")]
     h = det.hmin_formula()
     # 12 runs (0.06 s each): all detected at 2.5 H_min puts the detection probability above
-    # 0.78 (one-sided 95 %, 0.05^(1/12)); at most 2 of 12 at 0.1 H_min puts it below 0.44 (Clopper-Pearson)
+    # 0.78 (one-sided 95 %, 0.05^(1/12)); at most 2 of 12 at 0.1 H_min puts it below 0.44
+    # (Clopper-Pearson)
     p = det.detection_probability([0.1 * h, 2.5 * h], n_runs=12, seed=2)
     assert p[0] <= 2 / 12 and p[1] == 1.0
 

@@ -103,6 +103,16 @@ JACOBI_CASES = [
 ]
 
 
+def reference_envelope(d, z):
+    """Local envelope of the reference spectrum, independent of orthodiff.spectra: at high
+    frequency the two window ends contribute e^(-i w t_end) terms that interfere with period
+    2 pi / T, so |G(z)|^2 + |G(z + pi)|^2 (T = 1, half a period apart) is the squared
+    envelope (cos^2 + sin^2 of the beat) where the spectrum itself passes through zeros."""
+    z = np.asarray(z, dtype=float)
+    return np.sqrt(np.abs(jacobi_reference(d, z)) ** 2 + np.abs(jacobi_reference(d, z + np.pi))
+                   ** 2)
+
+
 @pytest.mark.parametrize("kw", JACOBI_CASES)
 def test_jacobi_response_matches_mpmath_relative(kw):
     d = od.Jacobi(T=1.0, **kw)
@@ -111,8 +121,9 @@ def test_jacobi_response_matches_mpmath_relative(kw):
     got = d.frequency_response(z)  # T = 1: w = z
     scale = np.abs(ref)
     if d.alpha == d.beta:
-        # the spectrum has zeros: measure against the local envelope there
-        _, up = spectra.envelopes(d, z)
+        # the spectrum has zeros: measure against the local envelope there (from mpmath,
+        # not from the library's envelopes)
+        up = reference_envelope(d, z)
         scale = np.maximum(scale, 1e-4 * np.where(z > 30, up, 0.0))
     rel = np.abs(got - ref) / scale
     assert rel.max() < 1e-8, (rel.max(), z[np.argmax(rel)])
@@ -137,7 +148,7 @@ def test_jacobi_response_symmetry_and_scaling():
     assert d.frequency_response([0.0])[0] == pytest.approx(1.0, abs=1e-14)
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(
     a=st.floats(-0.9, 40).map(lambda v: round(v, 3)),
     b=st.floats(-0.9, 40).map(lambda v: round(v, 3)),
@@ -148,8 +159,8 @@ def test_jacobi_response_hypothesis(a, b, N, z):
     d = od.Jacobi(alpha=a, beta=b, N=N, T=1.0)
     ref = jacobi_reference(d, [z])[0]
     got = d.frequency_response([z])[0]
-    _, up = spectra.envelopes(d, [max(z, 1.0)])
-    scale = max(abs(ref), 1e-4 * up[0] if z > 30 and abs(a - b) < 1 else 0.0)
+    up = reference_envelope(d, [max(z, 1.0)]) if z > 30 and abs(a - b) < 1 else [0.0]
+    scale = max(abs(ref), 1e-4 * up[0])
     assert abs(got - ref) <= 1e-8 * scale
 
 
