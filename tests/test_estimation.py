@@ -186,17 +186,26 @@ def test_drem_is_modified_drem_with_p2():
        st.floats(1e-2, 1e8))
 def test_drem_family_errors_decoupled_monotone_and_as_predicted(n_params, seed, p, gain):
     """(5.8): each |e_i| is non-increasing; e_i follows prod 1/(1 + ts gamma_i rate) exactly,
-    for any gain (backward Euler is unconditionally stable)."""
+    for any gain (backward Euler is unconditionally stable).  The rate is recomputed from its
+    definition, not taken from the report: Delta^2 (DREM) and |det Phi|^p (modified DREM;
+    gDREM, whose R_1 is Phi for a square regressor of full rank), with Delta = det Phi from
+    numpy; 0 where Phi is numerically singular (smallest singular value <= 1e-9 largest)."""
     ts = 1e-2
     t, y, phi, theta = pe_regression(n_params, seed, t_end=3.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[9 * j for j in range(1, n_params)])
     gains = gain * np.arange(1, n_params + 1)
+    delta = np.linalg.det(Phi)
+    sv = np.linalg.svd(Phi, compute_uv=False)
+    regular = sv[:, -1] > 1e-9 * sv[:, 0]
     for e in (est.ModifiedDREM(gains, p=p), est.GDREM(gains, p=p), est.DREM(gains)):
         res = e.run(Y, Phi, ts)
         err = theta - res.theta
         assert np.all(np.diff(np.abs(err), axis=0) <= 1e-9 * (1 + np.abs(theta))), repr(e)
-        pred = res.report.predicted_error(theta)
+        rate = np.where(regular, np.abs(delta) ** (2.0 if isinstance(e, est.DREM) else p), 0.0)
+        pred = theta * np.cumprod(1 / (1 + ts * np.outer(rate, gains)), axis=0)  # e_0 = theta
         np.testing.assert_allclose(err, pred, atol=1e-9 * (1 + np.abs(theta).max()))
+        np.testing.assert_allclose(res.report.predicted_error(theta), pred,
+                                   atol=1e-9 * (1 + np.abs(theta).max()))
 
 
 @settings(max_examples=10, deadline=None)

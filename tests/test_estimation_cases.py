@@ -83,6 +83,17 @@ def test_example_5_10_algebraic_approach_from_samples():
 # ------------------------------------------------------------------------ Example 5.11
 
 
+def _rates_5_11(t, h):
+    """gDREM rates (p = 1) of Example 5.11 written out: |det Phi| = |1/(t+1) - 1/(t+1-h)| for
+    t <= 1/2, 1/(t+1) up to 1/2 + h (both parameters); then rank one, R_1 = the norm of the
+    first column, sqrt((t+1)^-2 + (t+1-h)^-2), for parameter 1 only."""
+    eps = 1e-9
+    full = np.where(t <= 0.5 + eps, np.abs(1 / (t + 1) - 1 / (t + 1 - h)), 1 / (t + 1))
+    rank1 = np.sqrt((t + 1) ** -2.0 + (t + 1 - h) ** -2.0)
+    early = t <= 0.5 + h + eps
+    return np.stack([np.where(early, full, rank1), np.where(early, full, 0.0)], axis=1)
+
+
 @pytest.mark.thesis
 def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     ts, h = 1e-3, 0.5
@@ -95,9 +106,14 @@ def test_example_5_11_gdrem_adapts_e1_and_freezes_e2_after_t_1():
     after = t > 0.5 + h + 1e-9
     assert np.all(e[after, 1] == e[np.argmax(after) - 1, 1])  # constant for t > 1
     assert np.all(np.diff(e[:, 0]) < 0)  # e1 keeps decreasing
+    # continuous-time prediction from the closed-form rates (quadrature, not the report), and
+    # the discrete trajectory from the same rates
+    r = _rates_5_11(t, h)
+    np.testing.assert_allclose(r, cases.example_5_11_rates(t, h), rtol=1e-12, atol=1e-15)
+    pred = np.stack([_backward_euler_error(t, r[:, i], gam, ts)
+                     for i, gam in enumerate((2.0, 3.0))], axis=1)
+    np.testing.assert_allclose(e, pred, atol=1e-12)
     np.testing.assert_allclose(e, g.report.predicted_error([1.0, 1.0]), atol=1e-12)
-    # continuous-time prediction from the closed-form rates (quadrature, not the report)
-    r = cases.example_5_11_rates(t, h)
     I = integrate.cumulative_trapezoid(r, t, axis=0, initial=0)
     np.testing.assert_allclose(e[-1], np.exp(-np.array([2.0, 3.0]) * I[-1]), rtol=5e-3)
     d = est.DREM([2.0, 3.0]).run(Y, Phi, ts)
@@ -125,6 +141,19 @@ def sim_5_17():
     return t, runs
 
 
+def _abs_det_5_17(t):
+    """|det Phi| of (5.17) with the 0.5 s delay, in closed form (the comment of the gDREM
+    test): 0 up to 1.75 s, 1/(t + 0.5) up to 2.25 s, then 0.5 / ((t + 1)(t + 0.5))."""
+    eps = 1e-9
+    return np.where(t <= 1.75 + eps, 0.0, np.where(t <= 2.25 + eps, 1 / (t + 0.5),
+                                                   0.5 / ((t + 1) * (t + 0.5))))
+
+
+def _backward_euler_error(t, rate, gain, ts):
+    """e_k / e_0 = prod_j 1 / (1 + ts gamma rate_j): the discretised decoupled law (5.8)."""
+    return np.cumprod(1 / (1 + ts * gain * rate))
+
+
 def _int_det2(t_end):
     a = integrate.quad(lambda s: 1 / (s + 0.5) ** 2, 1.75, 2.25)[0]
     b = integrate.quad(lambda s: (0.5 / ((s + 1) * (s + 0.5))) ** 2, 2.25, t_end)[0]
@@ -146,6 +175,10 @@ def test_simulation_5_17_gdrem_adapts_theta2_only_after_1_75(sim_5_17):
     pred20 = np.exp(-5 * np.log(3.25 * 20.5 / (2.25 * 21)))
     assert e[-1, 1] == pytest.approx(pred20, rel=1e-2)
     assert e[-1, 1] > (2.25 / 3.25) ** 5 > 0.15  # only partial convergence: det is in L1
+    # the whole trajectory of e2 from the closed-form |det| (not the report's rate)
+    ts = t[1] - t[0]
+    np.testing.assert_allclose(e[:, 1], _backward_euler_error(t, _abs_det_5_17(t), 5.0, ts),
+                               atol=1e-12)
     np.testing.assert_allclose(e, rep.predicted_error([1.0, 1.0]), atol=1e-12)
 
 
@@ -161,6 +194,10 @@ def test_simulation_5_17_drem_and_gradient(sim_5_17):
     # what the text says about Fig. 5.2
     e200, rep200 = runs["DREM 200"]
     assert np.exp(-200 * _int_det2(20.0)) < np.abs(e200[-1]).max() < 1e-6  # 8.7e-8 vs 5.1e-8:
+    ts = t[1] - t[0]
+    for gain, err in ((5.0, e), (200.0, e200)):  # DREM's rate is Delta^2, closed form
+        pred = _backward_euler_error(t, _abs_det_5_17(t) ** 2, gain, ts)
+        np.testing.assert_allclose(err, np.stack([pred, pred], axis=1), rtol=1e-6, atol=1e-13)
     np.testing.assert_allclose(e200, rep200.predicted_error([1.0, 1.0]), rtol=1e-9, atol=1e-13)
     # (backward Euler's prod 1/(1 + x) decays a little slower than exp(-sum x) at ts*x = 0.08)
     eg, _ = runs["Grad 5"]
