@@ -118,7 +118,7 @@ def test_noise_free_convergence_of_every_estimator(n_params, seed):
         np.testing.assert_allclose(res.final, theta, atol=1e-6, err_msg=repr(e))
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.integers(2, 4), st.integers(0, 10**6))
 def test_algebraic_exact_after_one_window(n_params, seed):
     ts = 1e-2
@@ -208,7 +208,7 @@ def test_drem_family_errors_decoupled_monotone_and_as_predicted(n_params, seed, 
                                    atol=1e-9 * (1 + np.abs(theta).max()))
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10**6))
 def test_gradient_error_norm_non_increasing(seed):
     """(5.4) for Gamma = gamma I, even without persistent excitation."""

@@ -285,7 +285,7 @@ def test_prewarped_delay_and_gain():
 # ---------------------------------------------------------------------- time domain
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(alpha=st.integers(1, 6), N=st.integers(0, 2), n=st.integers(0, 3),
        method=st.sampled_from(["bilinear", "euler", "backward_diff"]),
        theta=st.sampled_from(["min-delay", "delay-free"]), seed=st.integers(0, 2**16))

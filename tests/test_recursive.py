@@ -116,7 +116,7 @@ def test_section_4_1_3_counts():
 # ---------------------------------------------------------------------- exactness
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(
     a=st.integers(1, 4),
     b=st.integers(1, 4),
@@ -361,7 +361,7 @@ def test_nan_policy():
 # ---------------------------------------------------------------------- streaming
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(cuts=st.lists(st.integers(0, 200), min_size=0, max_size=6), nan_at=st.integers(-1, 199))
 def test_stream_equals_apply_any_chunking(cuts, nan_at):
     ts = 2e-4

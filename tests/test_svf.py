@@ -180,7 +180,7 @@ def test_max_order_is_a_deprecated_name_of_order():
 # ---------------------------------------------------------------------- streaming & export
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(cuts=st.lists(st.integers(0, 400), max_size=5), steps=st.integers(0, 4),
        initial=st.sampled_from(["zero", "steady"]))
 def test_stream_any_chunking_equals_apply(cuts, steps, initial):
