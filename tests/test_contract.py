@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import inspect
 import math
-import shutil
 import subprocess
 from decimal import Decimal
 from fractions import Fraction
 
+import needs
 import numpy as np
 import pytest
 from golden_cases import cases
@@ -55,7 +55,7 @@ def _variants():
 
 REALISATIONS = {k: v for k, v in cases().items() if not k.startswith("design_")}
 REALISATIONS.update(_variants())
-GCC = shutil.which("gcc")
+GCC = needs.GCC
 
 
 def _signal(f, n: int, seed: int = 0) -> np.ndarray:
@@ -113,7 +113,7 @@ def test_interface(name):
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(data=st.data())
 def test_stream_equals_batch_for_any_chunking(name, data):
     f = REALISATIONS[name]
@@ -176,7 +176,7 @@ int main(int argc, char **argv) {
 """
 
 
-@pytest.mark.skipif(GCC is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
 def test_c_source_compiles_and_equals_apply(tmp_path, name):
     f = REALISATIONS[name]
@@ -222,7 +222,7 @@ def test_the_error_norm_function_and_method_agree(name):
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
-@settings(max_examples=5, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(data=st.data())
 def test_nan_policies_agree_between_stream_and_batch(name, data):
     """A NaN sample: "raise" refuses it in apply and in the stream; "propagate" marks the same
@@ -324,7 +324,7 @@ def test_every_real_number_kind_is_a_sample(name):
 
 
 @pytest.mark.parametrize("name", sorted(REALISATIONS))
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(data=st.data())
 def test_a_non_finite_sample_is_named_by_its_number_from_the_start_or_reset(name, data):
     f = REALISATIONS[name]

@@ -141,7 +141,7 @@ def test_noise_free_convergence_of_every_estimator(n_params, seed):
         np.testing.assert_allclose(res.final, theta, atol=1e-6, err_msg=repr(e))
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.integers(2, 4), st.integers(0, 10**6))
 def test_algebraic_exact_after_one_window(n_params, seed):
     ts = 1e-2
@@ -212,22 +212,31 @@ def test_drem_is_modified_drem_with_p2():
 def test_drem_family_errors_decoupled_monotone_and_as_predicted(n_params, seed, p, gain):
     """(5.8): each |e_i| is non-increasing; e_i follows prod 1/(1 + ts gamma_i rate) exactly,
     for any gain (backward Euler is unconditionally stable); the run warns exactly when an
-    error is left above 1 % of its initial value (small gains)."""
+    error is left above 1 % of its initial value (small gains).  The rate is recomputed from
+    its definition, not taken from the report: Delta^2 (DREM) and |det Phi|^p (modified DREM;
+    gDREM, whose R_1 is Phi for a square regressor of full rank), with Delta = det Phi from
+    numpy; 0 where Phi is numerically singular (smallest singular value <= 1e-9 largest)."""
     ts = 1e-2
     t, y, phi, theta = pe_regression(n_params, seed, t_end=3.0, ts=ts)
     Y, Phi = est.extend_delay(y, phi, delays=[9 * j for j in range(1, n_params)])
     gains = gain * np.arange(1, n_params + 1)
+    delta = np.linalg.det(Phi)
+    sv = np.linalg.svd(Phi, compute_uv=False)
+    regular = sv[:, -1] > 1e-9 * sv[:, 0]
     for e in (est.ModifiedDREM(gains, p=p), est.GDREM(gains, p=p), est.DREM(gains)):
         res, warned = run_recording(e, Y, Phi, ts)
         err = theta - res.theta
         assert np.all(np.diff(np.abs(err), axis=0) <= 1e-9 * (1 + np.abs(theta))), repr(e)
-        pred = res.report.predicted_error(theta)
+        rate = np.where(regular, np.abs(delta) ** (2.0 if isinstance(e, est.DREM) else p), 0.0)
+        pred = theta * np.cumprod(1 / (1 + ts * np.outer(rate, gains)), axis=0)  # e_0 = theta
         np.testing.assert_allclose(err, pred, atol=1e-9 * (1 + np.abs(theta).max()))
+        np.testing.assert_allclose(res.report.predicted_error(theta), pred,
+                                   atol=1e-9 * (1 + np.abs(theta).max()))
         left = np.max(np.abs(err[-1] / theta))  # initial estimate 0: initial error theta
         assert bool(warned) == (left > LEFT_WARNS), (repr(e), left, warned)
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10**6))
 @example(8)  # gain 31.9: the one range of gains where the transient excitation suffices
 @example(0)

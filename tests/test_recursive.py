@@ -2,7 +2,6 @@
 
 import json
 import math
-import shutil
 import subprocess
 import warnings
 
@@ -117,7 +116,7 @@ def test_section_4_1_3_counts():
 # ---------------------------------------------------------------------- exactness
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(
     a=st.integers(1, 4),
     b=st.integers(1, 4),
@@ -362,7 +361,7 @@ def test_nan_policy():
 # ---------------------------------------------------------------------- streaming
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(cuts=st.lists(st.integers(0, 200), min_size=0, max_size=6), nan_at=st.integers(-1, 199))
 def test_stream_equals_apply_any_chunking(cuts, nan_at):
     ts = 2e-4
@@ -410,7 +409,7 @@ def test_json_holds_exact_integers():
     assert RecursiveJacobi.from_dict(f.to_dict()).numerator == f.numerator
 
 
-@pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not available")
+@pytest.mark.needs_gcc
 @pytest.mark.parametrize("case", ["table34", "example37"])
 def test_c_export_matches_python(tmp_path, case):
     if case == "table34":
