@@ -331,6 +331,10 @@ def _parse_modules(items: list[str]) -> list[tuple[str, list[str]]]:
                              f"COVERAGE or give them as {module}=tests/test_a.py,tests/test_b.py")
         if not (ROOT / module).is_file():
             raise SystemExit(f"tools/mutation.py: {module!r} is not a file under {ROOT}")
+        missing = [t for t in chosen[-1][1] if not (ROOT / t).is_file()]
+        if missing:
+            raise SystemExit(f"tools/mutation.py: test files {missing} of {module!r} do not "
+                             f"exist under {ROOT}")
     return chosen
 
 
