@@ -10,7 +10,7 @@ import warnings
 import needs
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy import integrate, signal
 
@@ -286,6 +286,7 @@ def test_prewarped_delay_and_gain():
 
 
 @settings(max_examples=40, deadline=None)
+@example(alpha=3, N=2, n=3, method="bilinear", theta="delay-free", seed=119)  # rounding-bound
 @given(alpha=st.integers(1, 6), N=st.integers(0, 2), n=st.integers(0, 3),
        method=st.sampled_from(["bilinear", "euler", "backward_diff"]),
        theta=st.sampled_from(["min-delay", "delay-free"]), seed=st.integers(0, 2**16))
@@ -304,11 +305,18 @@ def test_polynomial_exactness_in_steady_state(alpha, N, n, method, theta, seed):
     t = k * ts
     tc = t[-1] / 2
     p = np.polynomial.Polynomial(c, domain=[tc - 1, tc + 1], window=[-1, 1])
-    out = f.apply(p(t))
+    x = p(t)
+    out = f.apply(x)
     ref = p.deriv(n)(t - f.delay) if n else p(t - f.delay)
     tail = slice(-200, None)
     scale = np.max(np.abs(ref[tail])) + 1.0
-    assert np.max(np.abs(out[tail] - ref[tail])) < 1e-7 * scale
+    # plus the rounding of the input through the filter's gain: float64 sections carry an error
+    # of about eps * sum|h| * max|x| (sum|h| ~ 1e8 for a third derivative at T/ts = 20)
+    impulse = np.zeros(t.size)
+    impulse[0] = 1.0
+    gain = np.sum(np.abs(signal.sosfilt(f.sos, impulse)))
+    rounding = 20 * np.finfo(float).eps * gain * np.max(np.abs(x))
+    assert np.max(np.abs(out[tail] - ref[tail])) < 1e-7 * scale + rounding
 
 
 def test_iir_output_converges_to_the_fir_output():

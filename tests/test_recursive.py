@@ -116,6 +116,8 @@ def test_section_4_1_3_counts():
 # ---------------------------------------------------------------------- exactness
 
 
+# any design, also an under-sampled one (a short window for N = 2): the identity is exact
+@pytest.mark.filterwarnings("ignore::orthodiff.DesignWarning")
 @settings(max_examples=40, deadline=None)
 @given(
     a=st.integers(1, 4),
