@@ -28,7 +28,7 @@ FILTERS = _filters()
 
 def _scale(f, y):
     """Natural rounding scale of an output: sum |taps| * max |y|."""
-    return float(np.sum(np.abs(f.taps)) * max(1.0, np.max(np.abs(y[np.isfinite(y)]))))
+    return float(np.sum(np.abs(f.taps)) * max(1.0, np.max(np.abs(y[np.isfinite(y)]), initial=0.0)))
 
 
 def _assert_same(out, ref, f, y, rtol=1e-12):
