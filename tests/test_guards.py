@@ -381,7 +381,11 @@ def test_the_tuner_path_with_known_cells_is_not_checked():
 def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, normalize):
     """Kernels with bounded derivatives (alpha, beta >= order + 1) resolved by the grid
     (Jacobi: 20..200 taps; Laguerre and Hermite: T of 3..20 samples) realise their design
-    within a few per cent (at most 7 % in a scan of 1500 such designs): no DesignWarning."""
+    within a few per cent (at most 7 % in a scan of 1500 such designs): no DesignWarning.
+    Not the "moment" normalisation of a second derivative: it fixes the second moment only,
+    so the offset and ramp leak (see the next test)."""
+    if normalize == "moment" and order == 2:
+        normalize = "poly"
     ts = 1e-3
     if family == "jacobi":
         d = od.Jacobi(alpha=order + 1 + a, beta=order + 1 + b, N=N, T=round(20 + 180 * size) * ts)
@@ -392,6 +396,27 @@ def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, norm
         d = od.Hermite(N=N, T=T, mu=od.Hermite.default_mu(T, N, order))
     assert _design_warnings(lambda: d.discretize(ts, order=order, method=method,
                                                  normalize=normalize)) == []
+
+
+def test_moment_normalisation_of_a_second_derivative_warns_because_the_offset_leaks():
+    # found by hypothesis: Jacobi(4, 3) on 21 trapezoidal taps. "moment" scales the taps to the
+    # second moment only; their zeroth and first moments are not 0 (offset and ramp leak into
+    # y''), and the amplitude is 19 % of the peak off in [0, cutoff] ("poly": 0.08 %).
+    d = od.Jacobi(alpha=4.0, beta=3.0, N=0, T=20e-3)
+    ts = 1e-3
+    got = _design_warnings(lambda: d.discretize(ts, order=2, method="trapezoidal",
+                                                normalize="moment"))
+    assert len(got) == 1 and "under-sampled" in str(got[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f = d.discretize(ts, order=2, method="trapezoidal", normalize="moment")
+    w = np.linspace(0, d.cutoff, 200)
+    peak = np.max(np.abs(d.frequency_response(w, n=2)))
+    assert abs(np.sum(f.taps)) > 0.01 * peak  # the leaked offset: H(0) = sum(taps), not 0
+    amp_err = np.max(np.abs(np.abs(f.frequency_response(w)) - np.abs(d.frequency_response(w, n=2))))
+    assert amp_err > 0.1 * peak
+    assert _design_warnings(lambda: d.discretize(ts, order=2, method="trapezoidal",
+                                                 normalize="poly")) == []
 
 
 def test_jacobi_cutoff_of_large_alpha_does_not_overflow():
