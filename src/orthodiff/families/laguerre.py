@@ -11,6 +11,7 @@ from scipy import special
 from .._format import register
 from .._validation import (
     ORDER_NOT_GIVEN,
+    as_float_array,
     check_cutoff_below_nyquist,
     check_positive,
     check_real,
@@ -154,6 +155,31 @@ class Laguerre(Differentiator):
             lim = c * special.eval_genlaguerre(m + l, a, 0.0)
             v = 0.0 if a > 0 else (lim if a == 0 else math.copysign(math.inf, lim))
             val = np.where(at0, v, val)
+        return val
+
+    def kernel_derivative(self, t, n: int = 0) -> np.ndarray:
+        """``d^n g / dt^n`` at the lags ``t`` (see :meth:`Differentiator.kernel_derivative`).
+
+        At ``t = 0`` with ``alpha < n`` the kernel derivative has an integrable singularity
+        ``~ u^(alpha-n) sum_m c_m (m+1)_n L_{m+n}^(alpha-n)(0)``: its value there is the
+        infinity of the sign of that sum (not the NaN of ``inf - inf`` when the
+        coefficients ``c_m`` have mixed signs).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=1.5, N=1, T=1.0, theta=5.0)  # c_0 > 0 > c_1
+        >>> float(d.kernel_derivative([0.0], 2)[0])
+        -inf
+        """
+        val = super().kernel_derivative(t, n)
+        a = self.alpha - n
+        at0 = as_float_array("t", t) == 0
+        if a < 0 and np.any(at0 & np.isnan(val)):
+            lead = sum(c * special.poch(m + 1, n) * special.eval_genlaguerre(m + n, a, 0.0)
+                       for m, c in enumerate(self._coeffs))
+            if lead != 0:
+                val = np.where(at0, math.copysign(math.inf, lead), val)
         return val
 
     def _u_of_lag(self, t):
