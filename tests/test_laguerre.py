@@ -1,0 +1,468 @@
+"""Laguerre differentiator facts the mutation audit of ``families/laguerre.py`` found untested
+(docs/mutation.md, holes LH1-LH8 and the ``_fir_window``, ``to_iir`` and
+``state_variable_filter`` paths).
+
+Every reference here is computed independently of the package's internals: the kernel and its
+derivatives by the Leibniz rule on ``u^alpha * exp(-u) * P(u)`` with ``P`` built from
+``scipy.special.genlaguerre`` polynomial coefficients (the package uses DLMF 18.9.24 and
+``eval_genlaguerre``), the asymptote by the identity ``sum_{m<=N} L_m^(a) = L_N^(a+1)``
+(DLMF 18.18.37... the partial-sum identity, checked numerically below), the window by the
+distribution function (3.9) integrated with ``scipy.integrate.quad``, and the IIR and
+state-variable realisations by ``scipy.signal.cont2discrete`` of the closed-form transfer
+function ``s^n sum_m L_m(theta) (sT)^m / (1 + sT)^(m + alpha + 1)``.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy import integrate, optimize, signal, special
+
+import orthodiff as od
+from orthodiff._validation import CutoffAboveNyquistError
+
+# ---------------------------------------------------------------------------- references
+
+
+def _theta_value(alpha, N, theta):
+    if N == 0 or theta == "min-delay":
+        return float(np.min(special.roots_genlaguerre(N + 1, alpha)[0]))
+    if theta == "delay-free":
+        return 0.0
+    return float(theta)
+
+
+def _P(alpha, N, theta):
+    """``P(u) = sum_m c_m L_m^(alpha)(u)``, ``c_m = L_m(theta) m! / Gamma(m + alpha + 1)``,
+    as a numpy poly1d (so that ``g(t) = u^alpha e^-u P(u) / T``)."""
+    th = _theta_value(alpha, N, theta)
+    P = np.poly1d([0.0])
+    for m in range(N + 1):
+        Lm = np.poly1d(special.genlaguerre(m, alpha).coeffs)
+        cm = Lm(th) * math.factorial(m) / math.gamma(m + alpha + 1)
+        P = P + cm * Lm
+    return P
+
+
+def _falling(a, k):
+    out = 1.0
+    for i in range(k):
+        out *= a - i
+    return out
+
+
+def kernel_ref_fn(alpha, N, theta, T, n):
+    """``t -> d^n/dt^n`` of ``u^alpha e^-u P(u) / T`` (u = t / T) by the Leibniz rule, t > 0:
+    ``d^j [e^-u P(u)] = e^-u sum_i C(j, i) (-1)^(j-i) P^(i)(u)``."""
+    P = _P(alpha, N, theta)
+    parts = []
+    for k in range(n + 1):
+        j = n - k
+        Q = np.poly1d([0.0])
+        for i in range(j + 1):
+            Q = Q + math.comb(j, i) * (-1) ** (j - i) * (P.deriv(i) if i else P)
+        parts.append((math.comb(n, k) * _falling(alpha, k), alpha - k, Q))
+
+    def f(t):
+        u = np.asarray(t, dtype=float) / T
+        total = sum(c * u ** e * Q(u) for c, e, Q in parts)
+        return total * np.exp(-u) / T ** (n + 1)
+
+    return f
+
+
+def kernel_ref(alpha, N, theta, T, t, n):
+    return kernel_ref_fn(alpha, N, theta, T, n)(t)
+
+
+def kernel_ref_at0(alpha, N, theta, T, n):
+    """Right-hand limit at t = 0: 0 if alpha > n, n! P(0) / T^(n+1) if alpha = n, else the
+    infinity of the sign of P(0) (the Leibniz term k = n dominates, falling(alpha, n) > 0)."""
+    P0 = _P(alpha, N, theta)(0.0)
+    if alpha > n:
+        return 0.0
+    if alpha == n:
+        return math.factorial(n) * P0 / T ** (n + 1)
+    return math.copysign(math.inf, P0)
+
+
+def transfer_function(alpha, N, theta, T, n):
+    """Numerator and denominator (descending powers of s) of ``s^n G(s)``, integer alpha."""
+    th = _theta_value(alpha, N, theta)
+    one_plus = np.poly1d([T, 1.0])
+    num = np.poly1d([0.0])
+    for m in range(N + 1):
+        num = num + special.eval_genlaguerre(m, alpha, th) * np.poly1d([T, 0.0]) ** m \
+            * one_plus ** (N - m)
+    num = num * np.poly1d([1.0, 0.0]) ** n
+    den = one_plus ** (N + int(alpha) + 1)
+    return num.coeffs, den.coeffs
+
+
+def discrete_reference(alpha, N, theta, T, n, ts, w, method="bilinear", prewarp=None):
+    """``H(e^{i w ts})`` of ``cont2discrete`` of the closed-form transfer function; a
+    prewarped bilinear map is Tustin with the effective period ``2 tan(w0 ts / 2) / w0``."""
+    num, den = transfer_function(alpha, N, theta, T, n)
+    dt = ts if prewarp is None else 2.0 * math.tan(prewarp * ts / 2.0) / prewarp
+    bd, ad, _ = signal.cont2discrete((num, den), dt, method=method)
+    _, h = signal.freqz(np.ravel(bd), ad, worN=np.asarray(w) * ts)
+    return h
+
+
+CASES_AT0 = [  # (alpha, N, theta, n): alpha - n > 0, = 0 and < 0
+    (3.0, 1, "min-delay", 1),
+    (2.5, 2, "delay-free", 2),
+    (1.0, 0, "min-delay", 1),
+    (2.0, 2, "delay-free", 2),
+    (0.0, 1, 0.5, 0),
+    (1.5, 0, "min-delay", 2),
+    (0.5, 1, "min-delay", 1),
+    (-0.5, 1, "delay-free", 0),
+    (1.5, 1, 5.0, 2),  # c_0 > 0 > c_1: the singularity is -inf (was NaN, inf - inf)
+]
+
+
+# ------------------------------------------------------------------ kernel at the window ends
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "n"), CASES_AT0)
+def test_kernel_derivative_at_lag_zero_is_the_right_hand_limit(alpha, N, theta, n):
+    T = 2e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = d.kernel_derivative([0.0], n)[0]
+        scalar = d.kernel_derivative(0.0, n)
+    ref = kernel_ref_at0(alpha, N, theta, T, n)
+    assert float(scalar) == got or (math.isnan(got) and math.isnan(scalar))
+    if math.isinf(ref):
+        assert got == ref
+    else:
+        assert got == pytest.approx(ref, rel=1e-12, abs=0.0)
+        # and it is the limit of the closed form from the right
+        near = float(kernel_ref(alpha, N, theta, T, [1e-12 * T], n)[0])
+        assert ref == pytest.approx(near, rel=1e-6, abs=1e-4 / T ** (n + 1))
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "n"), CASES_AT0)
+def test_kernel_derivative_is_zero_at_negative_lags(alpha, N, theta, n):
+    T = 2e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    t = np.array([-0.5 * T, -T, -1e-12 * T, -1e3 * T])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = d.kernel_derivative(t, n)
+    assert np.array_equal(got, np.zeros(4))
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "n"), CASES_AT0)
+def test_kernel_derivative_at_lag_T_and_inside_matches_leibniz(alpha, N, theta, n):
+    T = 2e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    t = np.array([T, 0.3 * T, 2.7 * T, 11.0 * T])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = d.kernel_derivative(t, n)
+    ref = kernel_ref(alpha, N, theta, T, t, n)
+    scale = np.max(np.abs(ref))
+    np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12 * scale)
+
+
+def test_kernel_of_laguerre_zero_is_the_exponential_at_both_sides_of_zero():
+    # alpha = 0, N = 0: g(t) = exp(-t/T) / T for t >= 0, 0 before; g' = -g.
+    T = 0.5
+    d = od.Laguerre(alpha=0, N=0, T=T)
+    t = np.array([-1.0, 0.0, T, 3.0])
+    g = np.where(t >= 0, np.exp(-t / T) / T, 0.0)
+    np.testing.assert_allclose(d.kernel(t), g, rtol=1e-14, atol=0)
+    # alpha = 1, N = 0: g(t) = u e^-u / T, g'(0+) = 1 / T^2, g'(T) = 0
+    d1 = od.Laguerre(alpha=1, N=0, T=T)
+    np.testing.assert_allclose(d1.kernel_derivative([0.0, T], 1), [1 / T**2, 0.0], atol=1e-15)
+
+
+# ------------------------------------------------------------------ parameter rules
+
+
+@pytest.mark.parametrize("alpha", [-1, -1.0, -1.5, -2, -1e9])
+def test_alpha_at_or_below_minus_one_is_refused_naming_alpha(alpha):
+    with pytest.raises(ValueError, match=rf"^alpha={alpha!r} must be > -1$"):
+        od.Laguerre(alpha=alpha, N=0, T=1.0)
+
+
+def test_alpha_just_above_minus_one_is_accepted():
+    d = od.Laguerre(alpha=-0.999, N=0, T=1.0)
+    assert d.alpha == -0.999
+    assert d.delay == pytest.approx(0.001)  # the zero alpha + 1 of L_1
+
+
+@pytest.mark.parametrize("alpha", ["x", float("nan"), float("inf"), True, 1j])
+def test_alpha_not_a_finite_real_is_refused_naming_alpha(alpha):
+    with pytest.raises(ValueError, match=r"^alpha=.* must be (a real number|finite)$"):
+        od.Laguerre(alpha=alpha, N=0, T=1.0)
+
+
+@pytest.mark.parametrize("N", [-1, 1.0, "1", None])
+def test_N_not_a_non_negative_integer_is_refused_naming_N(N):
+    with pytest.raises(ValueError, match=r"^N="):
+        od.Laguerre(alpha=1, N=N, T=1.0)
+
+
+@pytest.mark.parametrize("T", [0, -1e-3, float("inf"), "1"])
+def test_T_not_positive_is_refused_naming_T(T):
+    with pytest.raises(ValueError, match=r"^T="):
+        od.Laguerre(alpha=1, N=0, T=T)
+
+
+@pytest.mark.parametrize("theta", ["min_delay", "delay free", float("nan")])
+def test_theta_not_admissible_is_refused_naming_theta(theta):
+    with pytest.raises(ValueError, match=r"^theta="):
+        od.Laguerre(alpha=1, N=1, T=1.0, theta=theta)
+
+
+@pytest.mark.parametrize(("alpha", "n"), [(0.0, 1), (1.0, 2), (2.0, 3), (0.5, 2)])
+def test_order_rule_alpha_must_exceed_n_minus_one(alpha, n):
+    d = od.Laguerre(alpha=alpha, N=0, T=1.0)
+    with pytest.raises(ValueError, match=rf"order n={n} needs alpha > n-1={n - 1}"):
+        d.kernel_derivative([0.3], n)
+    with pytest.raises(ValueError, match=rf"alpha > n-1={n - 1}"):
+        d.check_order(n)
+    # just above the bound the order is admissible
+    ok = od.Laguerre(alpha=n - 1 + 1e-3, N=0, T=1.0)
+    assert ok.check_order(n) == n
+    assert np.isfinite(ok.kernel_derivative([0.3], n)[0])
+
+
+def test_order_zero_is_admissible_for_every_alpha():
+    assert od.Laguerre(alpha=-0.5, N=0, T=1.0).check_order(0) == 0
+
+
+# ------------------------------------------------------------------ stored types, params
+
+
+def test_parameters_are_stored_as_python_float_and_int():
+    d = od.Laguerre(alpha=np.int64(3), N=np.int64(1), T=np.float32(1e-3))
+    assert type(d.alpha) is float and d.alpha == 3.0
+    assert type(d.N) is int and d.N == 1
+    assert type(d.T) is float and d.T == float(np.float32(1e-3))
+    p = d.params()
+    assert (type(p["alpha"]), type(p["N"]), type(p["T"])) == (float, int, float)
+
+
+@pytest.mark.parametrize(("theta", "mode"), [(0.5, "custom"), ("min-delay", "min-delay"),
+                                             ("delay-free", "delay-free")])
+def test_params_round_trip_keeps_theta_as_requested(theta, mode):
+    d = od.Laguerre(alpha=2.5, N=2, T=3e-3, theta=theta)
+    p = d.params()
+    assert p == {"alpha": 2.5, "N": 2, "T": 3e-3, "theta": theta}
+    assert d.theta_mode == mode
+    again = od.Laguerre(**p)
+    assert again == d and again.theta_mode == mode
+
+
+# ------------------------------------------------------------------ from_cutoff
+
+
+def test_from_cutoff_defaults_are_N0_and_min_delay():
+    d = od.Laguerre.from_cutoff(2010.6, alpha=3)
+    assert d.N == 0 and d.theta_mode == "min-delay"
+    # N = 0: q = |L_0| = 1, so T = 1 / cutoff (3.2b), and the delay is (alpha + 1) T
+    assert d.T == pytest.approx(1.0 / 2010.6, rel=1e-14)
+    assert d.delay == pytest.approx(4.0 / 2010.6, rel=1e-14)
+
+
+@pytest.mark.parametrize("theta", ["delay-free", "min-delay", 0.7])
+def test_from_cutoff_passes_N_and_theta_through(theta):
+    alpha, N, wc = 3.0, 2, 2010.6
+    d = od.Laguerre.from_cutoff(wc, alpha=alpha, N=N, theta=theta)
+    assert d.N == N
+    assert d.theta_mode == ("custom" if isinstance(theta, float) else theta)
+    th = _theta_value(alpha, N, theta)
+    q = abs(sum(special.eval_genlaguerre(m, alpha, th) for m in range(N + 1)))
+    assert d.T == pytest.approx(q ** (1.0 / (alpha + 1.0)) / wc, rel=1e-12)
+
+
+def test_from_cutoff_checks_ts_against_nyquist():
+    # pi / 1e-3 = 3141.59 rad/s
+    ok = od.Laguerre.from_cutoff(3000.0, alpha=3, N=1, ts=1e-3)
+    assert ok == od.Laguerre.from_cutoff(3000.0, alpha=3, N=1)  # ts does not round T
+    with pytest.raises(CutoffAboveNyquistError, match=r"^cutoff 4000 rad/s is above pi/ts"):
+        od.Laguerre.from_cutoff(4000.0, alpha=3, ts=1e-3)
+
+
+@pytest.mark.parametrize(("kwargs", "pattern"), [
+    ({"cutoff": -1.0}, r"^cutoff=-1.0 must be > 0$"),
+    ({"cutoff": 0}, r"^cutoff=0 must be > 0$"),
+    ({"cutoff": 100.0, "ts": -1.0}, r"^ts=-1.0 must be > 0$"),
+    ({"cutoff": 100.0, "ts": "1ms"}, r"^ts='1ms' must be a real number$"),
+    ({"cutoff": 100.0, "alpha": -1}, r"^alpha=-1 must be > -1$"),
+])
+def test_from_cutoff_bad_input_names_the_parameter(kwargs, pattern):
+    kwargs = {"alpha": 3, **kwargs}
+    cutoff = kwargs.pop("cutoff")
+    with pytest.raises(ValueError, match=pattern):
+        od.Laguerre.from_cutoff(cutoff, **kwargs)
+
+
+# ------------------------------------------------------------------ asymptote, step response
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta"), [
+    (1.0, 1, "delay-free"), (3.0, 2, "delay-free"), (2.5, 3, 0.7), (0.5, 1, 2.0),
+    (3.0, 2, "min-delay"),
+])
+def test_asymptote_coefficient_is_the_partial_sum_identity(alpha, N, theta):
+    # sum_{m=0}^N L_m^(a)(x) = L_N^(a+1)(x) (DLMF 18.18.37 with the generating function);
+    # G(s) ~ sum_m L_m(theta) / (sT)^(alpha+1) as s -> inf.
+    d = od.Laguerre(alpha=alpha, N=N, T=1e-3, theta=theta)
+    th = _theta_value(alpha, N, theta)
+    q = abs(special.eval_genlaguerre(N, alpha + 1, th))
+    assert d.asymptote_coefficient() == pytest.approx(q, rel=1e-12)
+    assert d.cutoff == pytest.approx(q ** (1 / (alpha + 1)) / 1e-3, rel=1e-12)
+    wT = 1e7
+    amp = float(d.amplitude([wT / d.T])[0])
+    assert amp * wT ** (alpha + 1) == pytest.approx(q, rel=1e-5)
+
+
+def test_asymptote_coefficient_delay_free_alpha1_N1_is_three():
+    # L_0 + L_1^(1)(0) = 1 + 2 = 3 (the min-delay theta would hide L_2, which vanishes there)
+    assert od.Laguerre(alpha=1, N=1, T=1.0, theta="delay-free").asymptote_coefficient() == 3.0
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta"), [(2.0, 1, "min-delay"), (0.5, 2, "delay-free"),
+                                                   (3.0, 3, 1.0), (1.0, 0, "min-delay")])
+def test_step_response_is_zero_at_zero_and_the_integral_of_the_kernel(alpha, N, theta):
+    T = 1e-2
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.array_equal(d.step_response([-T, 0.0]), [0.0, 0.0])
+        t = np.array([0.2 * T, T, 3.3 * T, 9.0 * T])
+        got = d.step_response(t)
+    g = kernel_ref_fn(alpha, N, theta, T, 0)
+    ref = [integrate.quad(lambda s: float(g(s)), 0.0, ti,
+                          epsabs=1e-13, epsrel=1e-12, limit=200)[0] for ti in t]
+    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
+
+
+# ------------------------------------------------------------------ FIR window
+
+
+def _window_end(alpha, N, theta, T, order, tol):
+    """The lag where the distribution function (3.9) of |g^(order)| reaches 1 - tol, by quad
+    of the Leibniz reference (the package uses a cumulative trapezoid on a grid)."""
+    g = kernel_ref_fn(alpha, N, theta, T, order)
+    f = lambda s: abs(float(g(s)))  # noqa: E731
+    kw = dict(limit=400, epsabs=0.0, epsrel=1e-10)
+    total = integrate.quad(f, 0.0, 200 * T, **kw)[0]
+    tail = lambda x: integrate.quad(f, x, 200 * T, **kw)[0] / total - tol  # noqa: E731
+    return optimize.brentq(tail, 1e-6 * T, 100 * T, xtol=1e-10 * T)
+
+
+def test_fir_window_of_the_exponential_kernel_is_minus_log_tol():
+    # alpha = 0, N = 0, order 0: mass after t is exp(-t / T), so the end is -T ln(tol)
+    d = od.Laguerre(alpha=0, N=0, T=1e-3)
+    realised, cells = d.fir_window(1e-4, order=0, tol=1e-4)
+    assert realised is d
+    assert cells == math.ceil(-1e-3 * math.log(1e-4) / 1e-4)  # 92.1 -> 93
+    _, cells3 = d.fir_window(1e-4, order=0, tol=1e-3)
+    assert cells3 == math.ceil(-1e-3 * math.log(1e-3) / 1e-4)  # 69.1 -> 70
+
+
+def test_fir_window_of_the_first_derivative_alpha1_closed_form():
+    # alpha = 1, N = 0: |g'| = |1 - u| e^-u / T^2, total mass 2/e, tail after x > 1 is x e^-x
+    T, ts, tol = 1e-3, 1.1e-4, 1e-4
+    x = optimize.brentq(lambda x: x * math.exp(-x) - tol * 2 / math.e, 2.0, 60.0, xtol=1e-15)
+    _, cells = od.Laguerre(alpha=1, N=0, T=T).fir_window(ts, order=1, tol=tol)
+    assert 0.05 < x * T / ts % 1 < 0.95  # not at a rounding boundary (109.1 cells)
+    assert cells == math.ceil(x * T / ts)
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "order", "ts"), [
+    (3.0, 1, "min-delay", 1, 1.1e-4),
+    (2.5, 2, "delay-free", 2, 2.1e-4),
+    (5.0, 0, "min-delay", 0, 3.7e-4),
+])
+def test_fir_window_counts_match_the_distribution_function(alpha, N, theta, order, ts):
+    T, tol = 1e-3, 1e-4
+    end = _window_end(alpha, N, theta, T, order, tol)
+    frac = end / ts % 1
+    assert 0.02 < frac < 0.98, frac  # the count is decided, whatever the grid
+    _, cells = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta).fir_window(ts, order=order,
+                                                                           tol=tol)
+    assert cells == math.ceil(end / ts)
+
+
+def test_fir_window_shorter_than_a_sample_has_one_cell():
+    _, cells = od.Laguerre(alpha=0, N=0, T=1e-3).fir_window(1.0, order=0)
+    assert cells == 1
+
+
+def test_fir_window_too_long_is_refused():
+    with pytest.raises(ValueError, match="ts="):
+        od.Laguerre(alpha=0, N=0, T=1e300).fir_window(1e-300, order=0)
+
+
+# ------------------------------------------------------------------ IIR and state-variable filter
+
+W_TEST = np.array([0.0, 3.0, 30.0, 150.0, 700.0, 2500.0])  # rad/s, below pi / 1e-3
+
+
+@pytest.mark.parametrize(("method", "prewarp"), [(None, None), ("bilinear", 200.0),
+                                                  ("zoh", None), ("backward_diff", None)])
+@pytest.mark.parametrize("order", [0, 1, 2])
+def test_to_iir_is_cont2discrete_of_the_closed_form_transfer_function(method, prewarp, order):
+    alpha, N, theta, T, ts = 2, 1, "min-delay", 1e-2, 1e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    kw = {} if method is None else {"method": method}
+    if prewarp is not None:
+        kw["prewarp"] = prewarp
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # InexactHoldWarning for zoh (the hold is stated)
+        f = d.to_iir(ts, order=order, **kw)
+    assert f.order == order and f.method == (method or "bilinear") and f.prewarp == prewarp
+    ref = discrete_reference(alpha, N, theta, T, order, ts, W_TEST, method or "bilinear", prewarp)
+    got = f.frequency_response(W_TEST)
+    np.testing.assert_allclose(got, ref, rtol=1e-8, atol=1e-10 * np.max(np.abs(ref)))
+
+
+def test_to_iir_without_order_warns_naming_to_iir_and_smooths():
+    d = od.Laguerre(alpha=2, N=0, T=1e-2)
+    with pytest.warns(DeprecationWarning, match=r"to_iir"):
+        f = d.to_iir(1e-3)
+    assert f.order == 0
+    ref = discrete_reference(2, 0, "min-delay", 1e-2, 0, 1e-3, W_TEST)
+    np.testing.assert_allclose(f.frequency_response(W_TEST), ref, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize(("kwargs", "orders", "method", "prewarp"), [
+    ({}, (0, 1), "bilinear", None),
+    ({"order": 2, "method": "zoh"}, (0, 1, 2), "zoh", None),
+    ({"order": 3, "prewarp": 200.0}, (0, 1, 2, 3), "bilinear", 200.0),
+    ({"order": 0, "method": "backward_diff"}, (0,), "backward_diff", None),
+])
+def test_state_variable_filter_outputs_are_cont2discrete_of_each_order(kwargs, orders, method,
+                                                                        prewarp):
+    alpha, N, theta, T, ts = 3, 1, "delay-free", 1e-2, 1e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = d.state_variable_filter(ts, **kwargs)
+    assert s.orders == orders and s.method == method
+    h = s.frequency_response(W_TEST)
+    for row, k in enumerate(orders):
+        ref = discrete_reference(alpha, N, theta, T, k, ts, W_TEST, method, prewarp)
+        np.testing.assert_allclose(h[row], ref, rtol=1e-8, atol=1e-10 * np.max(np.abs(ref)),
+                                   err_msg=f"order {k}")
+
+
+def test_state_variable_filter_max_order_is_a_deprecated_spelling_of_order():
+    d = od.Laguerre(alpha=3, N=1, T=1e-2)
+    with pytest.warns(DeprecationWarning, match=r"max_order"):
+        s = d.state_variable_filter(1e-3, max_order=2)
+    assert s.orders == (0, 1, 2)
+    np.testing.assert_allclose(s.frequency_response(W_TEST),
+                               d.state_variable_filter(1e-3, order=2).frequency_response(W_TEST),
+                               rtol=0, atol=0)
