@@ -6,7 +6,7 @@ Every reference here is computed independently of the package's internals: the k
 derivatives by the Leibniz rule on ``u^alpha * exp(-u) * P(u)`` with ``P`` built from
 ``scipy.special.genlaguerre`` polynomial coefficients (the package uses DLMF 18.9.24 and
 ``eval_genlaguerre``), the asymptote by the identity ``sum_{m<=N} L_m^(a) = L_N^(a+1)``
-(DLMF 18.18.37... the partial-sum identity, checked numerically below), the window by the
+(the generating function ``(1-z)^(-a-1) exp(-xz/(1-z))`` times ``1/(1-z)``), the window by the
 distribution function (3.9) integrated with ``scipy.integrate.quad``, and the IIR and
 state-variable realisations by ``scipy.signal.cont2discrete`` of the closed-form transfer
 function ``s^n sum_m L_m(theta) (sT)^m / (1 + sT)^(m + alpha + 1)``.
@@ -314,7 +314,8 @@ def test_from_cutoff_bad_input_names_the_parameter(kwargs, pattern):
     (3.0, 2, "min-delay"),
 ])
 def test_asymptote_coefficient_is_the_partial_sum_identity(alpha, N, theta):
-    # sum_{m=0}^N L_m^(a)(x) = L_N^(a+1)(x) (DLMF 18.18.37 with the generating function);
+    # sum_{m=0}^N L_m^(a)(x) = L_N^(a+1)(x): multiply the generating function
+    # sum_m L_m^(a)(x) z^m = (1-z)^(-a-1) exp(-xz/(1-z)) by 1/(1-z), the partial-sum operator;
     # G(s) ~ sum_m L_m(theta) / (sT)^(alpha+1) as s -> inf.
     d = od.Laguerre(alpha=alpha, N=N, T=1e-3, theta=theta)
     th = _theta_value(alpha, N, theta)
@@ -430,7 +431,7 @@ def test_to_iir_is_cont2discrete_of_the_closed_form_transfer_function(method, pr
 
 def test_to_iir_without_order_warns_naming_to_iir_and_smooths():
     d = od.Laguerre(alpha=2, N=0, T=1e-2)
-    with pytest.warns(DeprecationWarning, match=r"to_iir"):
+    with pytest.warns(DeprecationWarning, match=r"^to_iir\(\): pass order= explicitly"):
         f = d.to_iir(1e-3)
     assert f.order == 0
     ref = discrete_reference(2, 0, "min-delay", 1e-2, 0, 1e-3, W_TEST)
