@@ -122,6 +122,8 @@ CASES_AT0 = [  # (alpha, N, theta, n): alpha - n > 0, = 0 and < 0
     (0.5, 1, "min-delay", 1),
     (-0.5, 1, "delay-free", 0),
     (1.5, 1, 5.0, 2),  # c_0 > 0 > c_1: the singularity is -inf (was NaN, inf - inf)
+    (1.5, 1, 3.3, 2),  # mixed signs, P(0) = c_0 (1 - 0.8) > 0: +inf
+    (1.5, 1, 3.75, 2),  # mixed signs, P(0) = c_0 (1 - 1.25) < 0: -inf
 ]
 
 
@@ -132,12 +134,17 @@ CASES_AT0 = [  # (alpha, N, theta, n): alpha - n > 0, = 0 and < 0
 def test_kernel_derivative_at_lag_zero_is_the_right_hand_limit(alpha, N, theta, n):
     T = 2e-3
     d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    t = np.array([0.0, 0.3 * T, -T, 0.0])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        got = d.kernel_derivative([0.0], n)[0]
+        full = d.kernel_derivative(t, n)
         scalar = d.kernel_derivative(0.0, n)
+    got = full[0]
+    assert full[3] == got and full[2] == 0.0
+    assert full[1] == pytest.approx(float(kernel_ref(alpha, N, theta, T, [0.3 * T], n)[0]),
+                                    rel=1e-10)
     ref = kernel_ref_at0(alpha, N, theta, T, n)
-    assert float(scalar) == got or (math.isnan(got) and math.isnan(scalar))
+    assert np.ndim(scalar) == 0 and float(scalar) == got
     if math.isinf(ref):
         assert got == ref
     else:
@@ -169,6 +176,13 @@ def test_kernel_derivative_at_lag_T_and_inside_matches_leibniz(alpha, N, theta, 
     ref = kernel_ref(alpha, N, theta, T, t, n)
     scale = np.max(np.abs(ref))
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-12 * scale)
+
+
+def test_kernel_derivative_defaults_to_the_kernel():
+    d = od.Laguerre(alpha=2.5, N=2, T=1e-3, theta="delay-free")
+    t = np.array([0.0, 4e-4, 3e-3])
+    np.testing.assert_allclose(d.kernel_derivative(t), kernel_ref(2.5, 2, "delay-free", 1e-3, t, 0),
+                               rtol=1e-12, atol=0)
 
 
 def test_kernel_of_laguerre_zero_is_the_exponential_at_both_sides_of_zero():
@@ -385,6 +399,7 @@ def test_fir_window_of_the_first_derivative_alpha1_closed_form():
     (3.0, 1, "min-delay", 1, 1.1e-4),
     (2.5, 2, "delay-free", 2, 2.1e-4),
     (5.0, 0, "min-delay", 0, 3.7e-4),
+    (1.5, 3, "min-delay", 0, 1.3e-4),
 ])
 def test_fir_window_counts_match_the_distribution_function(alpha, N, theta, order, ts):
     T, tol = 1e-3, 1e-4
@@ -396,13 +411,50 @@ def test_fir_window_counts_match_the_distribution_function(alpha, N, theta, orde
     assert cells == math.ceil(end / ts)
 
 
+@pytest.mark.parametrize(("alpha", "ts"), [(60.0, 1e-3 / 7), (150.0, 1e-4)])
+def test_fir_window_of_a_high_alpha_kernel_is_the_gamma_quantile(alpha, ts):
+    # N = 0, order 0: g = u^alpha e^-u / Gamma(alpha + 1), its distribution function the
+    # regularised incomplete gamma P(alpha + 1, u): the end is Q^-1(alpha + 1, tol) T.  The
+    # mass sits far from u = 0 (around alpha + 1), so a truncation grid that is too short
+    # or too narrow for large alpha misses it.
+    T, tol = 1e-3, 1e-4
+    end = T * special.gammainccinv(alpha + 1, tol)
+    assert 0.05 < end / ts % 1 < 0.95
+    _, cells = od.Laguerre(alpha=alpha, N=0, T=T).fir_window(ts, order=0, tol=tol)
+    assert cells == math.ceil(end / ts)
+
+
+@pytest.mark.xfail(strict=True, reason="known inaccuracy: the cumulative trapezoid of (3.9) "
+                   "misses the integrable singularity u^(alpha - order) at lag 0 (the grid "
+                   "starts one step after 0); the window comes out 1.5 % too long here")
+def test_fir_window_of_a_singular_derivative_kernel_matches_the_distribution_function():
+    alpha, N, theta, order, T, ts, tol = 0.5, 1, "min-delay", 1, 1e-3, 1e-5, 1e-4
+    end = _window_end(alpha, N, theta, T, order, tol)  # 11.2414 T
+    _, cells = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta).fir_window(ts, order=order,
+                                                                           tol=tol)
+    assert cells == math.ceil(end / ts)  # the package gives 1142 instead of 1125
+
+
+def test_fir_window_may_exceed_max_taps():
+    # fir_window only counts (MAX_TAPS is enforced by the FIR design): 9.2e6 cells here
+    from orthodiff._validation import MAX_TAPS
+
+    _, cells = od.Laguerre(alpha=0, N=0, T=1.0).fir_window(1e-6, order=0, tol=1e-4)
+    assert cells > MAX_TAPS
+    # -ln(tol) T / ts, to the truncation grid's error (its first step, 75 T / 8000, is left
+    # out of the distribution function: the end moves by about that much, 1e-3 relative)
+    assert cells == pytest.approx(-math.log(1e-4) / 1e-6, rel=2e-3)
+
+
 def test_fir_window_shorter_than_a_sample_has_one_cell():
     _, cells = od.Laguerre(alpha=0, N=0, T=1e-3).fir_window(1.0, order=0)
     assert cells == 1
 
 
 def test_fir_window_too_long_is_refused():
-    with pytest.raises(ValueError, match="ts="):
+    msg = (r"^the FIR window of Laguerre\(alpha=0.0, N=0, T=1e\+300, theta='min-delay'\) "
+           r"\(T=1e\+300 s\) at ts=1e-300 s spans .* not a finite count")
+    with pytest.raises(ValueError, match=msg):
         od.Laguerre(alpha=0, N=0, T=1e300).fir_window(1e-300, order=0)
 
 

@@ -11,7 +11,6 @@ from scipy import special
 from .._format import register
 from .._validation import (
     ORDER_NOT_GIVEN,
-    as_float_array,
     check_cutoff_below_nyquist,
     check_positive,
     check_real,
@@ -161,9 +160,10 @@ class Laguerre(Differentiator):
         """``d^n g / dt^n`` at the lags ``t`` (see :meth:`Differentiator.kernel_derivative`).
 
         At ``t = 0`` with ``alpha < n`` the kernel derivative has an integrable singularity
-        ``~ u^(alpha-n) sum_m c_m (m+1)_n L_{m+n}^(alpha-n)(0)``: its value there is the
-        infinity of the sign of that sum (not the NaN of ``inf - inf`` when the
-        coefficients ``c_m`` have mixed signs).
+        ``~ alpha (alpha-1) ... (alpha-n+1) u^(alpha-n) P(0)`` with
+        ``P(0) = sum_m c_m L_m^(alpha)(0)``: its value there is the infinity of the sign of
+        ``P(0)`` (not the NaN of ``inf - inf`` when the coefficients ``c_m`` have mixed
+        signs).
 
         Examples
         --------
@@ -173,13 +173,11 @@ class Laguerre(Differentiator):
         -inf
         """
         val = super().kernel_derivative(t, n)
-        a = self.alpha - n
-        at0 = as_float_array("t", t) == 0
-        if a < 0 and np.any(at0 & np.isnan(val)):
-            lead = sum(c * special.poch(m + 1, n) * special.eval_genlaguerre(m + n, a, 0.0)
-                       for m, c in enumerate(self._coeffs))
-            if lead != 0:
-                val = np.where(at0, math.copysign(math.inf, lead), val)
+        bad = np.isnan(val) & (np.asarray(t, dtype=float) == 0)
+        if np.any(bad):  # alpha < n: the sign of the leading term u^alpha P(u), P(0) below
+            lead = float(sum(c * special.eval_genlaguerre(m, self.alpha, 0.0)
+                             for m, c in enumerate(self._coeffs)))
+            val = np.where(bad, math.copysign(math.inf, lead) if lead else math.nan, val)
         return val
 
     def _u_of_lag(self, t):
