@@ -73,8 +73,8 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
     ],
     "src/orthodiff/families/laguerre.py": [
-        "tests/test_families.py", "tests/test_spectra.py", "tests/test_guards.py",
-        "tests/test_iir.py", "tests/test_svf.py",
+        "tests/test_families.py", "tests/test_spectra.py", "tests/test_laguerre.py",
+        "tests/test_guards.py", "tests/test_iir.py", "tests/test_svf.py",
     ],
     "src/orthodiff/families/hermite.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
