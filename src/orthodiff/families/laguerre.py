@@ -156,6 +156,30 @@ class Laguerre(Differentiator):
             val = np.where(at0, v, val)
         return val
 
+    def kernel_derivative(self, t, n: int = 0) -> np.ndarray:
+        """``d^n g / dt^n`` at the lags ``t`` (see :meth:`Differentiator.kernel_derivative`).
+
+        At ``t = 0`` with ``alpha < n`` the kernel derivative has an integrable singularity
+        ``~ alpha (alpha-1) ... (alpha-n+1) u^(alpha-n) P(0)`` with
+        ``P(0) = sum_m c_m L_m^(alpha)(0)``: its value there is the infinity of the sign of
+        ``P(0)`` (not the NaN of ``inf - inf`` when the coefficients ``c_m`` have mixed
+        signs).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=1.5, N=1, T=1.0, theta=5.0)  # c_0 > 0 > c_1
+        >>> float(d.kernel_derivative([0.0], 2)[0])
+        -inf
+        """
+        val = super().kernel_derivative(t, n)
+        bad = np.isnan(val) & (np.asarray(t, dtype=float) == 0)
+        if np.any(bad):  # alpha < n: the sign of the leading term u^alpha P(u), P(0) below
+            lead = float(sum(c * special.eval_genlaguerre(m, self.alpha, 0.0)
+                             for m, c in enumerate(self._coeffs)))
+            val = np.where(bad, math.copysign(math.inf, lead) if lead else math.nan, val)
+        return val
+
     def _u_of_lag(self, t):
         return t / self.T
 
