@@ -293,6 +293,9 @@ def test_exactness_property_over_random_designs(family, order, N, alpha, samples
         method = "midpoint"  # end points may be singular for alpha - order in (-1, 0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", od.WindowRoundingWarning)
+        # exactness holds whatever the design, also for the under-sampled ones (singular
+        # kernels on few trapezoidal taps) whose DesignWarning is true
+        warnings.simplefilter("ignore", od.DesignWarning)
         for normalize in ("poly", "doe"):
             f = d.discretize(TS, order=order, method=method, normalize=normalize)
             deg = order if normalize == "poly" else f.differentiator.degree_of_exactness(order)
