@@ -122,10 +122,11 @@ def fir_response(taps, ts: float, w, shift: float = 0.0) -> np.ndarray:
     if L < _FFT_MIN or M < _FFT_MIN:
         lag = np.arange(L) * ts + shift
         step = max(1, _BLOCK // max(L, 1))
-        for i in range(0, M, step):
-            ph = np.multiply.outer(flat[i:i + step], lag)
-            out.real[i:i + step] = np.cos(ph) @ taps
-            out.imag[i:i + step] = -(np.sin(ph) @ taps)
+        with np.errstate(invalid="ignore"):  # a non-finite frequency gives NaN, silently
+            for i in range(0, M, step):
+                ph = np.multiply.outer(flat[i:i + step], lag)
+                out.real[i:i + step] = np.cos(ph) @ taps
+                out.imag[i:i + step] = -(np.sin(ph) @ taps)
         return out.reshape(w.shape)
     from math import comb
 
@@ -158,7 +159,8 @@ def fir_response(taps, ts: float, w, shift: float = 0.0) -> np.ndarray:
         v[bad] = complex(np.nan, np.nan)
         out[i:i + step] = v
     if shift:
-        out *= np.exp(-1j * flat * shift)
+        with np.errstate(invalid="ignore"):  # NaN rows stay NaN, as on the direct path
+            out *= np.exp(-1j * flat * shift)
     return out.reshape(w.shape)
 
 
