@@ -541,3 +541,19 @@ def test_fir_subclass_overriding_frequency_response_is_used():
     np.testing.assert_array_equal(hc_g, hc_f)
     assert error_norm(g, db=False) == pytest.approx(
         _reference_J_of_response(g), rel=1e-6)
+
+
+@pytest.mark.parametrize("L", [137, 140, 256])
+def test_fir_response_around_nyquist_for_odd_and_even_fft_lengths(L):
+    """The FFT length is a fast length >= 8 L, odd for 137 or 140 taps (1125 points): the
+    stencils of frequencies near Nyquist reach the last rfft bin from both sides and must
+    use the conjugate symmetry only above K / 2."""
+    from scipy.fft import next_fast_len
+
+    assert next_fast_len(8 * L, real=True) % 2 == (L in (137, 140))
+    rng = np.random.default_rng(L)
+    ts = 1e-3
+    taps = rng.standard_normal(L)
+    w = np.pi / ts * (1.0 + np.linspace(-0.05, 0.05, 201))  # Nyquist in the middle
+    got = fir_response(taps, ts, w)
+    assert np.abs(got - _direct_response(taps, ts, w)).max() <= 1e-12 * np.abs(taps).sum()
