@@ -56,9 +56,17 @@ def test_omitting_order_is_deprecated_and_keeps_the_smoother(name):
 # ----------------------------------------------------------------- item 1: huge windows
 def _run(code: str, limit_mb: int = 1500):
     """Run ``code`` in a fresh interpreter with bounded memory (a crash is a return code)."""
+    import os
     import subprocess
     import sys
 
+    import orthodiff
+
+    # the child imports the same orthodiff as this process (a worktree's src/, or mutmut's
+    # mutants/src/), not whatever the interpreter's site-packages would give it
+    env = dict(os.environ)
+    src = os.path.dirname(os.path.dirname(os.path.abspath(orthodiff.__file__)))
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
     prelude = (
         "import resource\n"
         f"resource.setrlimit(resource.RLIMIT_AS, ({limit_mb} << 20, {limit_mb} << 20))\n"
@@ -66,7 +74,7 @@ def _run(code: str, limit_mb: int = 1500):
         "import numpy as np, orthodiff as od\n"
     )
     return subprocess.run([sys.executable, "-c", prelude + code], capture_output=True,
-                          text=True, timeout=120)
+                          text=True, timeout=120, env=env)
 
 
 HUGE = {
