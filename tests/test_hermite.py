@@ -14,6 +14,7 @@ window by the distribution function (3.9) of ``|g^(order)|`` integrated with ``q
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -308,3 +309,67 @@ def test_delay_free_fir_window_starts_at_lag_zero_of_the_shifted_design(N, order
     start, end = window_ref(N, 1.0, realised.mu, realised.theta, order, tol)
     assert start == pytest.approx(0.0, abs=2e-5)  # the rule's grid error (T = 1)
     assert cells == math.ceil((end - start) / ts)
+
+
+@pytest.mark.parametrize("theta, ts", [("min-delay", 1e-7), ("delay-free", 1e-6)])
+def test_fir_window_counts_beyond_max_taps_are_returned(theta, ts):
+    # fir_window only counts (discretize refuses more than MAX_TAPS = 2**20 taps)
+    d = od.Hermite(N=1, T=1.0, mu=30.0, theta=theta)
+    realised, cells = d.fir_window(ts, order=1)
+    start, end = window_ref(1, 1.0, realised.mu, realised.theta, 1, 1e-4)
+    assert cells > 2**20
+    assert cells == pytest.approx((end - start) / ts, rel=1e-4)
+
+
+@pytest.mark.parametrize("theta", ["min-delay", "delay-free"])
+def test_fir_window_of_no_finite_count_names_the_design_t_ts_and_the_span(theta):
+    d = od.Hermite(N=1, T=1.0, mu=30.0, theta=theta)
+    with pytest.raises(ValueError) as e:
+        d.fir_window(1e-320, order=1)
+    m = re.fullmatch(r"the FIR window of Hermite\(N=1, T=1\.0, mu=(\S+), theta='" + theta
+                     + r"'\) \(T=1\.0 s\) at ts=1e-320 s spans (\S+) s = inf samples, not a "
+                     r"finite count: shorten the window \(a smaller T, i\.e\. a higher cutoff\) "
+                     r"or sample more slowly \(decimate to a larger ts\)", str(e.value))
+    assert m, str(e.value)
+    mu_r = float(m.group(1))
+    th = mu_r if theta == "delay-free" else theta_ref(1)
+    start, end = window_ref(1, 1.0, mu_r, th, 1, 1e-4)
+    assert start == pytest.approx(0.0, abs=2e-5)
+    assert float(m.group(2)) == pytest.approx(end - start, rel=1e-5)
+
+
+@pytest.mark.parametrize("theta", ["min-delay", "delay-free"])
+def test_a_window_shorter_than_one_sample_is_one_cell(theta):
+    _, cells = od.Hermite(N=1, T=1.0, mu=12.0, theta=theta).fir_window(100.0, order=0)
+    assert cells == 1
+
+
+def test_parameters_are_stored_as_python_int_and_float():
+    d = od.Hermite(N=np.int64(2), T=1, mu=np.float32(12.0))
+    assert (type(d.N), type(d.T), type(d.mu)) == (int, float, float)
+    assert (d.N, d.T, d.mu) == (2, 1.0, 12.0)
+
+
+def test_no_floating_point_error_when_underflow_raises():
+    d = od.Hermite(N=2, T=1.0, mu=12.0, theta=0.4)
+    with np.errstate(under="raise"):
+        k = d.kernel_derivative([0.0, 12.0, 60.0], 2)
+        G = d.frequency_response([0.0, 60.0, 1e3])
+        h = d.step_response([0.0, 12.0, 60.0])
+    assert k[2] == 0.0 and G[2] == 0.0 and h[2] == pytest.approx(1.0, abs=1e-15)
+
+
+def test_step_response_with_a_centre_near_lag_zero():
+    # mu = 1.5 T: the e^{-u0^2} terms of (2.45) at lag 0 are not negligible
+    d = od.Hermite(N=3, T=1.0, mu=1.5, theta=0.4)
+    g = kernel_ref(3, 1.0, 1.5, d.theta)
+    t = np.array([0.3, 1.5, 2.7, 5.0])
+    ref = [integrate.quad(g, 0.0, x, epsabs=1e-14)[0] for x in t]
+    np.testing.assert_allclose(d.step_response(t), ref, rtol=1e-10, atol=1e-13)
+
+
+def test_from_cutoff_with_a_scale_far_above_mu():
+    # fixed theta: cutoff * T is a constant of (N, theta); T = 1000 mu is still a design
+    c1 = od.Hermite(N=1, T=1.0, mu=1e-3).cutoff
+    d = od.Hermite.from_cutoff(c1 / 2.0, N=1, mu=1e-3)
+    assert d.T == pytest.approx(2.0, rel=1e-12) and d.mu == 1e-3

@@ -77,8 +77,8 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_guards.py", "tests/test_iir.py", "tests/test_svf.py",
     ],
     "src/orthodiff/families/hermite.py": [
-        "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
-        "tests/test_guards.py",
+        "tests/test_families.py", "tests/test_spectra.py", "tests/test_hermite.py",
+        "tests/test_tables.py", "tests/test_guards.py",
     ],
     # discrete realisations
     "src/orthodiff/discrete/analysis.py": ["tests/test_analysis.py"],

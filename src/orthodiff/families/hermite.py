@@ -327,7 +327,9 @@ class Hermite(Differentiator):
             # that decides the tails hardly moves)
             for _ in range(50):
                 start, end = window(realised)
-                if abs(start) <= 1e-6 * ts:
+                # (the shift converges to rounding, ~1e-16 mu: a ts below ~1e-10 mu
+                # would otherwise never settle)
+                if abs(start) <= max(1e-6 * ts, 1e-12 * realised.mu):
                     break
                 realised = realised.with_params(mu=realised.mu - start)
             else:  # pragma: no cover - not seen; keep the prediction explicit
