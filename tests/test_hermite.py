@@ -373,3 +373,20 @@ def test_from_cutoff_with_a_scale_far_above_mu():
     c1 = od.Hermite(N=1, T=1.0, mu=1e-3).cutoff
     d = od.Hermite.from_cutoff(c1 / 2.0, N=1, mu=1e-3)
     assert d.T == pytest.approx(2.0, rel=1e-12) and d.mu == 1e-3
+
+
+@pytest.mark.parametrize("N, theta", [(1, "delay-free"), (3, "delay-free"), (2, "min-delay"),
+                                      (3, 0.4)])
+def test_fir_window_of_the_realised_design_is_the_realised_design(N, theta):
+    # the realised design already starts at lag 0: windowing it again keeps it (it used to
+    # be refused as "mu too small" for a start of -1.5e-10 s, rounding of the shift)
+    d = od.Hermite(N=N, T=1.0, mu=12.0, theta=theta)
+    r, cells = d.fir_window(1e-3, order=1)
+    r2, cells2 = r.fir_window(1e-3, order=1)
+    assert r2.mu == pytest.approx(r.mu, abs=1e-9) and cells2 == cells
+
+
+def test_from_cutoff_delay_free_hits_the_cutoff_to_rounding():
+    for N, mu, wc in ((2, 3e-2, 800.0), (1, 1e-2, 1000.0), (3, 0.1, 50.0)):
+        d = od.Hermite.from_cutoff(wc, N=N, mu=mu, theta="delay-free")
+        assert d.cutoff == pytest.approx(wc, rel=1e-13)

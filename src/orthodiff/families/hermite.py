@@ -314,7 +314,8 @@ class Hermite(Differentiator):
             return truncation_lags(d, order, grid, tol)
 
         start, end = window(self)
-        if start < 0:
+        # a start below 0 by rounding only (a realised design fed back) is a start at 0
+        if start < -max(1e-6 * ts, 1e-12 * self.mu):
             raise ValueError(
                 f"mu={self.mu!r} is too small: with tol={tol!r} the kernel starts at lag "
                 f"{start!r} < 0 (it would need future samples); choose mu >= "
