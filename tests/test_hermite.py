@@ -390,3 +390,11 @@ def test_from_cutoff_delay_free_hits_the_cutoff_to_rounding():
     for N, mu, wc in ((2, 3e-2, 800.0), (1, 1e-2, 1000.0), (3, 0.1, 50.0)):
         d = od.Hermite.from_cutoff(wc, N=N, mu=mu, theta="delay-free")
         assert d.cutoff == pytest.approx(wc, rel=1e-13)
+
+
+def test_fir_window_count_near_the_float_range_is_returned():
+    # span / ts = 6.2e307 is finite (a count); (end + start) / ts would overflow
+    d = od.Hermite(N=1, T=1.0, mu=30.0)
+    realised, cells = d.fir_window(1e-307, order=1)
+    start, end = window_ref(1, 1.0, 30.0, d.theta, 1, 1e-4)
+    assert cells == pytest.approx((end - start) / 1e-307, rel=1e-5)
