@@ -398,3 +398,13 @@ def test_fir_window_count_near_the_float_range_is_returned():
     realised, cells = d.fir_window(1e-307, order=1)
     start, end = window_ref(1, 1.0, 30.0, d.theta, 1, 1e-4)
     assert cells == pytest.approx((end - start) / 1e-307, rel=1e-5)
+
+
+@pytest.mark.parametrize("short", [5e-4, 1e-6])
+def test_fir_window_refuses_a_mu_short_by_a_fraction_of_a_sample(short):
+    # only rounding (below 1e-6 ts) is forgiven, not part of a sample of future input
+    d = od.Hermite(N=1, T=1.0, mu=2.0)
+    start, _ = window_ref(1, 1.0, 2.0, d.theta, 1, 1e-4)
+    ok, _ = od.Hermite(N=1, T=1.0, mu=2.0 - start + 1e-4).fir_window(1e-3, order=1)
+    with pytest.raises(ValueError, match=r"is too small"):
+        od.Hermite(N=1, T=1.0, mu=ok.mu - short).fir_window(1e-3, order=1)
