@@ -209,17 +209,16 @@ def differentiate(
     >>> int(np.isnan(dy).sum()), round(float(dy[-1]), 9)
     (9, 3.0)
     """
-    from .discrete.fir import design_fir
+    from .discrete.fir import design_fir, taps_of_cells
 
     y = as_signal("y", y, complex_ok=True)  # the input rule of FIRFilter.apply, checked first
     ts = check_positive("ts", ts)
     d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)
     # the window (counted, not computed), checked against the signal before any tap exists
     realised, cells = d.fir_window(ts, order=order, tol=tol)
-    n_taps = cells + (method in ("trapezoidal", "foh"))
-    shape = np.shape(y) if hasattr(y, "shape") or isinstance(y, (list, tuple)) else ()
-    if isinstance(axis, (int, np.integer)) and -len(shape) <= axis < len(shape):
-        n = shape[axis]
+    n_taps = taps_of_cells(cells, method)
+    if isinstance(axis, (int, np.integer)) and -y.ndim <= axis < y.ndim:
+        n = y.shape[axis]
         if n_taps > n:
             raise ValueError(
                 f"y has {n} samples along axis={axis}, fewer than the filter window of "

@@ -68,6 +68,7 @@ __all__ = [
     "correct_taps",
     "design_fir",
     "raw_taps",
+    "taps_of_cells",
 ]
 
 #: Quadrature rules of section 3.2.1.
@@ -660,6 +661,30 @@ def correct_taps(taps: np.ndarray, ts: float, order: int, delay: float, degree: 
     return taps + Q @ y
 
 
+
+def taps_of_cells(cells: int, method: str) -> int:
+    """The number of taps a quadrature rule puts on a window of ``cells`` cells: one per cell
+    for the mid-point and ZOH rules, one more (both window ends) for the trapezoidal and FOH
+    rules.
+
+    Parameters
+    ----------
+    cells : int
+        Cells of the window (the count of :meth:`Differentiator.fir_window`).
+    method : str
+        One of :data:`METHODS`.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> taps_of_cells(18, "midpoint"), taps_of_cells(18, "trapezoidal")
+    (18, 19)
+    """
+    return int(cells) + (method in ("trapezoidal", "foh"))
+
 def design_fir(
     d: Differentiator,
     ts: float,
@@ -755,7 +780,7 @@ def design_fir(
     degree = {"poly": order, "doe": None}.get(normalize, 0)
     if degree is None:
         degree = d.degree_of_exactness(order)
-    if cells + (method in ("trapezoidal", "foh")) < degree + 1 and d.cutoff > math.pi / ts:
+    if taps_of_cells(cells, method) < degree + 1 and d.cutoff > math.pi / ts:
         # a window too short to be exact: say why when the design is beyond Nyquist
         check_cutoff_below_nyquist(d.cutoff, ts, given=f"the design's cutoff {d.cutoff:.6g} "
                                    f"rad/s ({d!r})")

@@ -36,6 +36,7 @@ import numpy as np
 from .._validation import NAN_POLICIES as FILTER_NAN_POLICIES
 from .._validation import as_float_array, check_choice, check_int, check_positive, warn
 from ..discrete.fir import METHODS as FIR_METHODS
+from ..discrete.fir import taps_of_cells
 from .estimators import (
     DREM,
     GDREM,
@@ -524,17 +525,17 @@ def _check_windows_fit(designs, orders, n: int, ts: float, method) -> None:
     signals, before any tap is computed: the window is counted by ``fir_window`` (as in
     :func:`orthodiff.differentiate`), so a window of millions of samples costs nothing here."""
     check_choice("method", method, FIR_METHODS)
-    extra = int(method in ("trapezoidal", "foh"))  # these rules have one tap more than cells
     for d in designs:
         windows = {k: d.fir_window(ts, order=k) for k in orders}
         k = max(orders, key=lambda o: windows[o][1])
         realised, cells = windows[k]
-        if cells + extra > n:
+        taps = taps_of_cells(cells, method)
+        if taps > n:
             which = (f"the order-{k} filter of {realised!r}"
                      if len({c for _, c in windows.values()}) > 1 else f"{realised!r}")
             raise ValueError(
                 f"the signals have {n} samples, fewer than the filter window of "
-                f"{cells + extra} samples (T={realised.T!r} s, ts={ts!r} s) of {which}: "
+                f"{taps} samples (T={realised.T!r} s, ts={ts!r} s) of {which}: "
                 "record a longer signal, or shorten the window (a higher cutoff or a "
                 "smaller T)"
             )
