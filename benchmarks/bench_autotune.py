@@ -20,9 +20,10 @@ Run by hand:  /tmp/venv/bin/python benchmarks/bench_autotune.py [--quick] [--pyn
 
 from __future__ import annotations
 
-import sys
+import math
 import time
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -321,9 +322,686 @@ def speed():
         print(f"  {fam:9s} order 1: {time.perf_counter() - t0:6.2f} s")
 
 
+# ================================================================ issue 11: delay against error
+#
+# One table per problem, and a summary over all problems.  Every RMSE is against the truth at
+# the method's OWN delay (``sig.derivative(order, delay)``), over one common set of samples per
+# problem: the samples every causal method's window keeps (``sig.valid(order, delay, window)``:
+# warm-up and windows spanning a jump of the truth left out) minus 2.5 % at each end (the edges
+# of the acausal methods).  Nothing but the oracle uses the truth.
+
+
+@dataclass
+class Problem:
+    key: str  # the command-line name
+    label: str
+    sig: object  # t, y, x, ts, derivative(order, delay), valid(order, delay, window)
+    order: int
+    band_hz: float  # PyNumDiff's bandlimit (its tvgamma rule): the highest frequency of interest
+
+
+class _Sampled:
+    """A PyNumDiff simulated problem with the interface of ``od.examples``' signals: the truth
+    between samples is the cubic spline through PyNumDiff's sampled derivative."""
+
+    def __init__(self, y, x, dx, ts):
+        from scipy.interpolate import CubicSpline
+
+        self.y, self.x, self.ts = np.asarray(y, float), np.asarray(x, float), float(ts)
+        self.t = np.arange(self.y.size) * self.ts
+        self._spline = CubicSpline(self.t, dx)
+
+    def derivative(self, order, delay=0.0):
+        if order != 1:
+            raise ValueError(f"order={order}: PyNumDiff's problems give the first derivative only")
+        return self._spline(self.t - delay)
+
+    def valid(self, order, delay=0.0, window=1):
+        return np.arange(self.t.size) >= window - 1
+
+
+def _pnd(fn, **kw):
+    from pynumdiff.utils import simulate
+
+    y, x, dx = getattr(simulate, fn)(duration=4, dt=0.01, noise_parameters=(0, 0.1),
+                                     random_seed=1, **kw)
+    return _Sampled(y, x, dx, 0.01)
+
+
+def _problem_makers():
+    ex = od.examples
+    tri = ex.triangle_wave()
+    f_tri = tri.chirp * tri.duration / math.pi  # instantaneous frequency of sin(c t^2) at the end
+    return {
+        "swept_sine": lambda: Problem("swept_sine", "swept sine 2-62 Hz, 40 dB", ex.swept_sine(),
+                                      1, 62.0),
+        "triangle_wave": lambda: Problem("triangle_wave", "triangle wave, 20 dB", tri, 1,
+                                         round(f_tri, 2)),
+        "damped_step": lambda: Problem("damped_step", "damped 2nd-order step, 30 dB",
+                                       ex.damped_step(), 1, 12.0),
+        "two_tones": lambda: Problem("two_tones", "two tones (non-periodic), 30 dB",
+                                     ex.two_tones(), 1, 40.84),
+        "two_tones_10db": lambda: Problem("two_tones_10db", "two tones, low SNR 10 dB",
+                                          ex.two_tones(snr_db=10.0), 1, 40.84),
+        "swept_sine_10db": lambda: Problem("swept_sine_10db", "swept sine, low SNR 10 dB",
+                                           ex.swept_sine(snr_db=10.0), 1, 62.0),
+        "two_tones_d2": lambda: Problem("two_tones_d2", "two tones, 2nd derivative, 30 dB",
+                                        ex.two_tones(), 2, 40.84),
+        "damped_step_d2": lambda: Problem("damped_step_d2", "damped step, 2nd derivative",
+                                          ex.damped_step(), 2, 12.0),
+        "two_sines": lambda: Problem("two_sines", "shipped example two_sines, 27 dB",
+                                     ex.two_sines(), 1, 80.0),
+        "two_sines_d2": lambda: Problem("two_sines_d2", "two_sines, 2nd derivative",
+                                        ex.two_sines(), 2, 80.0),
+        "pynumdiff_sine": lambda: Problem("pynumdiff_sine", "PyNumDiff sine (4 s, 100 Hz)",
+                                          _pnd("sine"), 1, 1.7),
+        "pynumdiff_lorenz_x": lambda: Problem("pynumdiff_lorenz_x", "PyNumDiff lorenz_x",
+                                              _pnd("lorenz_x"), 1, 2.0),
+    }
+
+
+#: Relative RMSE of our default choice to the oracle's that counts as "within target".
+ORACLE_TARGET = 1.15
+#: The delay budgets of the front, in multiples of the default choice's delay.
+BUDGETS = (1, 2, 3)
+
+
+@dataclass
+class Row:
+    label: str
+    kind: str  # "ours", "front", "causal", "acausal", "oracle"
+    est: np.ndarray | None
+    delay: float = 0.0  # seconds
+    window: int | None = None  # samples (an IIR filter: its settling length)
+    seconds: float | None = None
+    note: str = ""
+    filt: object = None
+    rmse: float = math.nan
+
+
+def _geomints(lo, hi, ratio):
+    """Whole numbers from lo to hi (both kept), about ``ratio`` apart."""
+    if hi < lo:
+        return []
+    out, v = [], float(lo)
+    while v < hi:
+        out.append(int(round(v)))
+        v = max(v * ratio, v + 1)
+    out.append(int(hi))
+    return sorted(set(out))
+
+
+def _front_filter(p):
+    """The filter of a point of ``res.front`` / of ``res.pick`` (or the object itself)."""
+    return getattr(p, "filter", p)
+
+
+def _ours(prob):
+    """autotune (family="all") by default and with kappa="risk", and the front's picks."""
+    y, ts, n = prob.sig.y, prob.sig.ts, prob.order
+    rows, default = [], None
+    for label, kw in (("ours: default", {}), ("ours: kappa='risk'", {"kappa": "risk"})):
+        t0 = time.perf_counter()
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", od.OrthodiffWarning)
+                res = od.autotune(y, ts, order=n, family="all", **kw)
+        except ValueError as exc:
+            rows.append(Row(label, "ours", None, seconds=time.perf_counter() - t0,
+                            note=f"NO ANSWER: {str(exc)[:90]}..."))
+            continue
+        sec = time.perf_counter() - t0
+        f = res.filter
+        bits = [f"{res.family}", f"kappa={res.kappa:.5g}"]
+        rm = getattr(res, "rmse", None)
+        if rm is not None:
+            unc = getattr(res, "rmse_uncertainty", None)
+            bits.append(f"est. RMSE {rm:.4g}" + (f" +- {unc:.2g}" if unc is not None else ""))
+        relaxed = getattr(res, "relaxed", None)
+        if relaxed:
+            bits.append(f"relaxed: {relaxed}")
+        if caught:
+            bits.append(f"{len(caught)} warning(s)")
+        rows.append(Row(label, "ours", f.apply(y), f.delay, f.window, sec, "; ".join(bits), f))
+        if default is None:
+            default = res
+    if default is None:
+        return rows, None
+    D = default.filter.delay
+    if not hasattr(default, "pick"):
+        for k in BUDGETS:
+            rows.append(Row(f"ours: front best <= {k}x", "front", None,
+                            note="n/a: res.pick (h11-front) not merged"))
+        return rows, default
+    for k in BUDGETS:
+        p = default.pick(max_delay=k * D)
+        f = _front_filter(p)
+        rows.append(Row(f"ours: front best <= {k}x", "front", f.apply(y), f.delay, f.window,
+                        None, _front_note(p), f))
+    return rows, default
+
+
+def _front_note(p):
+    bits = []
+    for name in ("family", "params"):
+        v = getattr(p, name, None)
+        if v is not None:
+            bits.append(f"{v}" if name == "family" else ", ".join(
+                f"{k}={x:.3g}" if isinstance(x, float) else f"{k}={x}" for k, x in v.items()
+                if k != "theta"))
+    rm = getattr(p, "rmse", None)
+    if rm is not None:
+        bits.append(f"est. RMSE {rm:.4g}")
+    return "; ".join(bits)
+
+
+def _rmse_est(filt, y):
+    return od.tuning.derivative_rmse(filt, y)
+
+
+def _savgol(prob, budgets_s, max_window):
+    """Causal Savitzky-Golay: ``savgol_coeffs(w, p, deriv=n, pos=w-1-d)`` applied to the last w
+    samples (the polynomial fit evaluated d samples back, d = 0 the newest sample); window w,
+    polyorder p and d chosen by our truth-free estimate ``derivative_rmse`` over a grid (w
+    geometric, p = n..n+4, d/(w-1) in {0, 1/8, 1/4, 3/8, 1/2}), for each delay budget."""
+    from scipy.signal import savgol_coeffs
+
+    y, ts, n = prob.sig.y, prob.sig.ts, prob.order
+    t0 = time.perf_counter()
+    cands = []
+    for p in range(n, n + 5):
+        for w in _geomints(p + 2, max_window, 1.12):
+            for d in sorted({round(fr * (w - 1)) for fr in (0, 1 / 8, 1 / 4, 3 / 8, 1 / 2)}):
+                c = savgol_coeffs(w, p, deriv=n, delta=ts, pos=w - 1 - d, use="dot")
+                f = od.FIRFilter(taps=c[::-1].copy(), ts=ts, order=n, delay=d * ts)
+                cands.append((_rmse_est(f, y), f, p))
+    sec = time.perf_counter() - t0
+    picks = []
+    for label, budget in budgets_s:
+        ok = [c for c in cands if budget is None or c[1].delay <= budget * (1 + 1e-9)]
+        if ok:
+            picks.append((label, min(ok, key=lambda c: c[0])))
+    rows = []
+    for label, (r, f, p) in _distinct(picks):
+        rows.append(Row(f"savgol causal{label}", "causal", f.apply(y), f.delay, f.window, sec,
+                        f"w={f.window} p={p}; est. RMSE {r:.4g}", f))
+    return rows
+
+
+# ------------------------------------------------------------------ forward Kalman filter
+class SteadyKalman:
+    """Forward (causal) steady-state Kalman filter of the n-th integrator chain: states
+    ``(x, x', ..., x^(m))``, ``x^(m)`` a Wiener process of intensity q (m = 1: constant
+    velocity, 2: constant acceleration, 3: constant jerk), measurement noise variance r.
+    Discretised exactly (Van Loan); the gain is the steady-state one (discrete Riccati
+    equation), so the filter is LTI: ``x_k|k = F x_k-1|k-1 + K y_k``, ``F = (I - K C) A``.
+    Estimates the ``order``-th state; the estimate is taken as the derivative at
+    ``t_k - delay`` (``delay`` chosen by the caller).  Duck-types what derivative_rmse needs
+    (``frequency_response``, ``order``, ``ts``, ``delay``)."""
+
+    def __init__(self, m, q, r, ts, order, delay=0.0):
+        from scipy.linalg import expm, solve_discrete_are
+
+        self.m, self.q, self.r, self.ts, self.order, self.delay = m, q, r, ts, order, delay
+        Ac = np.diag(np.ones(m), 1)
+        Qc = np.zeros((m + 1, m + 1))
+        Qc[-1, -1] = q
+        M = np.block([[-Ac, Qc], [np.zeros_like(Ac), Ac.T]]) * ts
+        eM = expm(M)
+        A = eM[m + 1:, m + 1:].T
+        Q = A @ eM[:m + 1, m + 1:]
+        Q = (Q + Q.T) / 2
+        C = np.zeros((1, m + 1))
+        C[0, 0] = 1.0
+        P = solve_discrete_are(A.T, C.T, Q, np.array([[r]]))
+        K = P @ C.T / (C @ P @ C.T + r)[0, 0]
+        self.K = K[:, 0]
+        self.F = (np.eye(m + 1) - K @ C) @ A
+        rho = max(abs(np.linalg.eigvals(self.F)))
+        self.settle = int(math.ceil(math.log(1e-4) / math.log(rho))) if rho < 1 else 10**9
+
+    def with_delay(self, delay):
+        new = object.__new__(SteadyKalman)
+        new.__dict__.update(self.__dict__)
+        new.delay = delay
+        return new
+
+    def frequency_response(self, w):
+        w = np.asarray(w, float)
+        zinv = np.exp(-1j * w * self.ts)
+        eye = np.eye(self.m + 1)
+        M = eye[None] - self.F[None] * zinv[:, None, None]
+        X = np.linalg.solve(M, np.broadcast_to(self.K, (w.size, self.m + 1))[..., None])
+        return X[:, self.order, 0]
+
+    def low_frequency_delay(self):
+        """Group delay of the n-th state's response at 1e-3 of Nyquist (seconds)."""
+        w = np.array([1e-3, 1.001e-3]) * math.pi / self.ts
+        ph = np.unwrap(np.angle(self.frequency_response(w)))
+        return float(-(ph[1] - ph[0]) / (w[1] - w[0]))
+
+    def apply(self, y):
+        x = np.zeros(self.m + 1)
+        x[0] = y[0]
+        out = np.empty(y.size)
+        F, K, i = self.F, self.K, self.order
+        for k, v in enumerate(y):
+            x = F @ x + K * v
+            out[k] = x[i]
+        return out
+
+
+class DelayScan:
+    """``derivative_rmse(filt, y)`` of one filter response at many delays at once (the
+    periodogram, noise level and derivative power computed once, the delay entering only the
+    phase of the ideal response ``(i w)^n e^(-i w d)``); :meth:`check` compares it with
+    ``od.tuning.derivative_rmse`` (the benchmark stops if they differ)."""
+
+    def __init__(self, y, ts, order):
+        from orthodiff.tuning.measures import noise_floor
+
+        y = np.asarray(y, float)
+        n = y.size
+        Y, floor, w = noise_floor(y - y.mean())
+        sw2 = float(np.sum(w * w))
+        self.P, self.s2, self.n, self.order = Y / sw2, floor / sw2, n, order
+        self.wt = np.full(Y.size, 2.0)
+        self.wt[0] = 1.0
+        if n % 2 == 0:
+            self.wt[-1] = 1.0
+        self.om = 2 * math.pi * np.fft.rfftfreq(n, ts)
+        self.power = od.tuning.derivative_power(y, ts, order)
+        self.y = y
+
+    def __call__(self, H, delays):
+        """Estimated RMSE of the response H (at ``self.om``) for each delay (seconds)."""
+        H2 = np.abs(H) ** 2
+        Dm = (1j * self.om) ** self.order
+        base = np.dot(self.wt, H2 * (self.P - self.s2) + self.s2 * H2) / self.n
+        ph = np.exp(1j * np.outer(np.asarray(delays, float), self.om))  # conj(e^{-i w d})
+        cross = (ph * (H * np.conj(Dm) * (self.P - self.s2) * self.wt)).real.sum(1) / self.n
+        R = base - 2 * cross
+        noise = self.s2 * np.dot(self.wt, H2) / self.n
+        return np.sqrt(np.maximum(np.maximum(R + self.power, noise), 0.0))
+
+    def check(self, filt):
+        a = float(self(filt.frequency_response(self.om), [filt.delay])[0])
+        b = od.tuning.derivative_rmse(filt, self.y)
+        if not abs(a - b) <= 1e-6 * abs(b):
+            raise SystemExit(f"DelayScan {a!r} != derivative_rmse {b!r}: update the benchmark")
+        return b
+
+
+def _kalman(prob, budgets_s, dmax):
+    """Forward Kalman filters (constant velocity / acceleration / jerk models, m = n..n+1
+    integrators beyond the derivative wanted, at least 1), tuned without the truth: r = the
+    white-noise variance estimated from the periodogram's upper half (noise_floor), q on a
+    half-decade grid over 12 decades and the model by the smallest estimated RMSE
+    (derivative_rmse) at the delay of smallest estimated RMSE (the effective delay, scanned
+    in [0, dmax] on a 0.1-sample grid); the low-frequency group delay is shown in the note."""
+    y, ts, n = prob.sig.y, prob.sig.ts, prob.order
+    t0 = time.perf_counter()
+    scan = DelayScan(y, ts, n)
+    r = scan.s2  # the white-noise variance per sample
+    delays = np.arange(0.0, dmax / ts + 1e-9, 0.1) * ts
+    best = {label: None for label, _ in budgets_s}
+    for m in sorted({max(n, 1), n + 1}):
+        qref = od.tuning.derivative_power(y, ts, m + 1) * ts + 1e-300
+        for e in np.arange(-6.0, 6.01, 0.5):
+            try:
+                kf = SteadyKalman(m, qref * 10**e, r, ts, n)
+            except (np.linalg.LinAlgError, ValueError):
+                continue
+            if kf.settle > y.size // 4:
+                continue
+            vals = scan(kf.frequency_response(scan.om), delays)
+            for label, budget in budgets_s:
+                ok = delays <= (dmax if budget is None else budget) * (1 + 1e-9)
+                i = int(np.argmin(np.where(ok, vals, np.inf)))
+                if best[label] is None or vals[i] < best[label][0]:
+                    best[label] = (float(vals[i]), kf.with_delay(float(delays[i])), m, e)
+    sec = time.perf_counter() - t0
+    names = {1: "const. velocity", 2: "const. acceleration", 3: "const. jerk"}
+    picks = [(label, best[label]) for label, _ in budgets_s if best[label] is not None]
+    rows = []
+    for label, (v, kf, m, e) in _distinct(picks):
+        v = scan.check(kf)
+        rows.append(Row(f"kalman forward{label}", "causal", kf.apply(y), kf.delay, kf.settle,
+                        sec, f"{names[m]}, q=qref*10^{e:g}, r={r:.3g}; est. RMSE {v:.4g}; "
+                        f"low-freq. group delay {kf.low_frequency_delay() / ts:.2f} samples",
+                        kf))
+    return rows
+
+
+def _distinct(picks):
+    """(label, pick) with picks equal to an earlier one merged into its label."""
+    out = []
+    for label, p in picks:
+        f = p[1]
+        for i, (lab0, p0) in enumerate(out):
+            if p0[1].delay == f.delay and getattr(p0[1], "window", 0) == getattr(f, "window", 0) \
+                    and p0[0] == p[0]:
+                out[i] = (lab0 + " = " + label.strip(), p0)
+                break
+        else:
+            out.append((label, p))
+    return out
+
+
+# ------------------------------------------------------------------ PyNumDiff, acausal
+#: Bounded search spaces of pynumdiff.optimize (maxiter 10, PyNumDiff's default): the number of
+#: starting points is the product of the list lengths times the set sizes.
+PND_SPACES = {
+    "savgoldiff": {"degree": [2, 3, 5], "window_size": [11, 31, 91],
+                   "smoothing_win": [3, 11, 31]},
+    "butterdiff": {"filter_order": {2, 4, 8}, "cutoff_freq": [0.01, 0.1, 0.5],
+                   "num_iterations": [1]},
+    "spectraldiff": {},  # PyNumDiff's default: 32 starts
+    "kerneldiff": {"kernel": {"gaussian", "friedrichs"}, "window_size": [5, 15, 51],
+                   "num_iterations": [1, 5]},
+    "rtsdiff": {"forwardbackward": {True}, "order": {2, 3}, "log_qr_ratio": [3.0, 11.0]},
+}
+
+
+def _pynumdiff_acausal(prob):
+    if prob.order != 1:
+        return [Row("pynumdiff (all methods)", "acausal", None,
+                    note="n/a: PyNumDiff estimates first derivatives only")]
+    try:
+        import pynumdiff
+        from pynumdiff.optimize import optimize
+    except ImportError:  # pragma: no cover
+        return [Row("pynumdiff", "acausal", None, note="n/a: pynumdiff not installed")]
+    y, ts = prob.sig.y, prob.sig.ts
+    rows = []
+    for name, space in PND_SPACES.items():
+        fn = getattr(pynumdiff, name)
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            p, _ = optimize(fn, y, ts, bandlimit=prob.band_hz, parallel=False, maxiter=10,
+                            search_space_updates=space)
+            _, dx = fn(y, ts, **p)
+        sec = time.perf_counter() - t0
+        ps = ", ".join(f"{k}={float(v):.3g}" if isinstance(v, (float, np.floating))
+                       else f"{k}={v}" for k, v in p.items())
+        rows.append(Row(f"pynumdiff {name}", "acausal", np.asarray(dx, float), 0.0, None, sec,
+                        ps))
+    rows.append(Row("pynumdiff tvrdiff", "acausal", None,
+                    note="n/a: needs cvxpy (not installed); splinediff left out: ~100 s"))
+    return rows
+
+
+# ------------------------------------------------------------------ the oracle
+def _oracle_designs(order, ts, D, max_window):
+    """Our families on a grid: Jacobi alpha, beta in n - 1 + {0.5, 1, 2, 3, 5, 8, 13, 20},
+    Laguerre alpha in n - 1 + {0.5, 1, 2, 3, 5, 8}, Hermite (its default mu); N in {0, 1, 2};
+    theta min-delay (and delay-free for N >= 1); scales on a geometric grid up to the delay D."""
+    grid = [order - 1 + v for v in (0.5, 1, 2, 3, 5, 8, 13, 20)]
+    for N in (0, 1, 2):
+        thetas = ("min-delay",) + (("delay-free",) if N >= 1 else ())
+        for th in thetas:
+            for a in grid:
+                for b in grid:
+                    try:
+                        c = od.Jacobi(alpha=a, beta=b, N=N, T=1.0, theta=th).delay
+                    except ValueError:
+                        continue
+                    hi = max_window if c <= 0 else min(max_window, int(D / c / ts) + 1)
+                    for L in _geomints(order + 2, hi, 1.15):
+                        yield "jacobi", (a, b, N, th), L * ts
+            for a in grid[:6]:
+                try:
+                    c = od.Laguerre(alpha=a, N=N, T=1.0, theta=th).delay
+                except ValueError:
+                    continue
+                tmax = D / c if c > 0 else max_window * ts
+                for fr in np.geomspace(0.02, 1.0, 18):
+                    yield "laguerre", (a, N, th), fr * tmax
+            if th == "min-delay":
+                c = od.Hermite(N=N, T=1.0, mu=od.Hermite.default_mu(1.0, N, order)).delay
+                for fr in np.geomspace(0.05, 1.0, 18):
+                    yield "hermite", (N,), fr * D / c
+
+
+def _make(fam, shape, T, order):
+    if fam == "jacobi":
+        a, b, N, th = shape
+        return od.Jacobi(alpha=a, beta=b, N=N, T=T, theta=th)
+    if fam == "laguerre":
+        a, N, th = shape
+        return od.Laguerre(alpha=a, N=N, T=T, theta=th)
+    (N,) = shape
+    return od.Hermite(N=N, T=T, mu=od.Hermite.default_mu(T, N, order))
+
+
+def _oracle(prob, D, mask, own):
+    """The best of our families on the grid of _oracle_designs, with delay <= D, scored by the
+    TRUE RMSE on the common samples (our own designs of delay <= D are candidates too), then
+    refined around the five best (window +- 1..3 samples, scale +- 2..10 %)."""
+    sig, y, ts, n = prob.sig, prob.sig.y, prob.sig.ts, prob.order
+    k0 = int(np.argmax(mask))
+    max_window = k0 + 1
+    t0 = time.perf_counter()
+
+    def score(f):
+        if f.delay > D * (1 + 1e-9) or f.window > max_window:
+            return math.inf
+        e = (f.apply(y) - sig.derivative(n, f.delay))[mask]
+        return float(np.sqrt(np.mean(e * e)))
+
+    def disc(fam, shape, T):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                return _make(fam, shape, T, n).discretize(ts, order=n)
+        except ValueError:
+            return None
+
+    results = []
+    for fam, shape, T in _oracle_designs(n, ts, D, max_window):
+        f = disc(fam, shape, T)
+        if f is not None:
+            results.append((score(f), fam, shape, T, f))
+    results.sort(key=lambda r: r[0])
+    seen, refined = set(), []
+    for _, fam, shape, T, _f0 in results:
+        if (fam, shape) in seen:
+            continue
+        seen.add((fam, shape))
+        scales = ([T + k * ts for k in (-3, -2, -1, 1, 2, 3)] if fam == "jacobi"
+                  else [T * (1 + k) for k in (-0.1, -0.05, -0.02, 0.02, 0.05, 0.1)])
+        for T2 in scales:
+            if T2 > 0:
+                f2 = disc(fam, shape, T2)
+                if f2 is not None:
+                    refined.append((score(f2), fam, shape, T2, f2))
+        if len(seen) >= 5:
+            break
+    results += refined
+    for r in own:
+        if r.filt is not None and isinstance(r.filt, od.FIRFilter):
+            results.append((score(r.filt), "ours", r.label, None, r.filt))
+    s, fam, shape, T, f = min(results, key=lambda r: r[0])
+    sec = time.perf_counter() - t0
+    if fam == "ours":
+        note = f"= {shape}"
+    else:
+        note = f"{fam} " + ", ".join(str(round(v, 3)) if isinstance(v, float) else str(v)
+                                     for v in shape) + f", L={f.window}"
+    note += f"; {len(results)} designs scored with the truth"
+    return Row("oracle (truth) <= default delay", "oracle", f.apply(y), f.delay, f.window, sec,
+               note, f)
+
+
+# ------------------------------------------------------------------ one problem
+def _score(prob, row, mask):
+    if row.est is None:
+        return math.nan
+    e = (row.est - prob.sig.derivative(prob.order, row.delay))[mask]
+    return float(np.sqrt(np.mean(e * e)))
+
+
+def run_problem(prob, pynumdiff_on=True):
+    sig, ts, n = prob.sig, prob.sig.ts, prob.order
+    N = sig.y.size
+    rows, default = _ours(prob)
+    if default is None:
+        return rows, None, {}
+    D = default.filter.delay
+    Ds = D / ts
+    budgets = [(" (any delay)", None)] + [(f" <= {k}x", k * D) for k in BUDGETS]
+    max_w = max(4 * max(Ds, 1.0) + 8, 3 * default.filter.window)
+    max_w = int(min(max_w, N // 4))
+    rows += _savgol(prob, budgets, max_w)
+    rows += _kalman(prob, budgets, dmax=max(4 * D, 10 * ts))
+    if pynumdiff_on:
+        rows += _pynumdiff_acausal(prob)
+    e = int(0.025 * N)
+    mask = np.zeros(N, bool)
+    mask[e:N - e] = True
+    for r in rows:
+        if r.est is not None and r.kind != "acausal":
+            L = min(r.window, N)
+            if hasattr(sig, "valid"):
+                mask &= np.asarray(sig.valid(n, r.delay, L), bool)
+            else:  # od.examples.two_sines: smooth, only the warm-up
+                mask[:L - 1] = False
+            mask &= np.isfinite(r.est)
+    rows.append(_oracle(prob, D, mask, [r for r in rows if r.kind in ("ours", "front")]))
+    for r in rows:
+        r.rmse = _score(prob, r, mask)
+    truth_rms = float(np.sqrt(np.mean(sig.derivative(n, 0.0)[mask] ** 2)))
+    info = {"D": D, "mask": int(mask.sum()), "truth_rms": truth_rms}
+    return rows, default, info
+
+
+def verdicts(prob, rows, info):
+    """(target 1 met, ratio, target 2 met, the causal peers that beat us at >= our delay)."""
+    D = info["D"]
+    ours = rows[0]
+    oracle = next(r for r in rows if r.kind == "oracle")
+    ratio = ours.rmse / oracle.rmse
+    beaten = [r for r in rows if r.kind == "causal" and r.delay >= D * (1 - 1e-9)
+              and r.rmse <= ours.rmse]
+    return ratio <= ORACLE_TARGET, ratio, not beaten, beaten
+
+
+def _md_table(head, lines):
+    out = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    out += ["| " + " | ".join(str(c) for c in line) + " |" for line in lines]
+    return "\n".join(out)
+
+
+def _f(v, spec=".4g"):
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
+
+
+def front_table(keys=None, pynumdiff_on=True, details=True):
+    makers = _problem_makers()
+    keys = list(makers) if not keys else keys
+    bad = [k for k in keys if k not in makers]
+    if bad:
+        raise SystemExit(f"unknown problem(s) {bad}; choose from {list(makers)}")
+    print("== issue 11: delay against error (RMSE vs the truth at each method's own delay; "
+          "delays and windows in samples) ==")
+    print(f"targets: (1) our default within {ORACLE_TARGET - 1:.0%} of the oracle's RMSE (the "
+          "best of our families found with the truth at <= our delay); (2) below every causal "
+          "peer at equal or larger delay")
+    summary = []
+    for key in keys:
+        prob = makers[key]()
+        t0 = time.perf_counter()
+        rows, default, info = run_problem(prob, pynumdiff_on)
+        wall = time.perf_counter() - t0
+        ts, N = prob.sig.ts, prob.sig.y.size
+        if default is None:
+            print(f"\n### {prob.label}: autotune gave no answer\n")
+            for r in rows:
+                print(f"  {r.label}: {r.note}")
+            summary.append([prob.label, N, prob.order] + ["-"] * 10 + ["NO ANSWER"])
+            continue
+        ok1, ratio, ok2, beaten = verdicts(prob, rows, info)
+        if details:
+            print(f"\n### {prob.label} ({N} samples, ts={ts:g} s, order {prob.order}; scored on "
+                  f"{info['mask']} samples; rms of the true derivative {info['truth_rms']:.4g}; "
+                  f"PyNumDiff bandlimit {prob.band_hz:g} Hz; {wall:.0f} s)\n")
+            lines = []
+            for r in rows:
+                rel = r.rmse / info["truth_rms"] * 100 if math.isfinite(r.rmse) else math.nan
+                lines.append([r.label, r.kind, _f(r.delay / ts, ".1f") if r.est is not None
+                              else "-", r.window if r.window is not None else "-", _f(r.rmse),
+                              _f(rel, ".1f"), _f(r.seconds, ".2f"), r.note])
+            print(_md_table(["method", "kind", "delay", "window", "RMSE", "% of rms",
+                             "tuning s", "notes"], lines))
+            print(f"\ntarget 1 (within {ORACLE_TARGET - 1:.0%} of the oracle): "
+                  f"{'MET' if ok1 else 'MISSED'} (ours / oracle = {ratio:.3f})")
+            print("target 2 (below every causal peer at >= our delay): " + (
+                "MET" if ok2 else "MISSED: " + ", ".join(
+                    f"{r.label} {r.rmse:.4g} at {r.delay / ts:.1f}" for r in beaten)))
+        fronts = {r.label: r for r in rows if r.kind == "front"}
+        peers = [r for r in rows if r.kind == "causal"]
+
+        def best_peer(limit, peers=peers):
+            ok = [r for r in peers if r.delay <= limit * (1 + 1e-9)]
+            return min(ok, key=lambda r: r.rmse) if ok else None
+
+        cells = []
+        for k in (2, 3):
+            fr = fronts.get(f"ours: front best <= {k}x")
+            bp = best_peer(k * info["D"])
+            cells.append(f"{_f(fr.rmse)} @{_f(fr.delay / ts, '.1f')}" if fr and fr.est is not None
+                         else "n/a")
+            cells.append(f"{bp.rmse:.4g} @{bp.delay / ts:.1f}" if bp else "-")
+        oracle = next(r for r in rows if r.kind == "oracle")
+        above = [r for r in peers if r.delay >= info["D"] * (1 - 1e-9)]
+        bpa = min(above, key=lambda r: r.rmse) if above else None
+        summary.append([
+            prob.label, N, prob.order, _f(info["D"] / ts, ".1f"), _f(rows[0].rmse),
+            f"{oracle.rmse:.4g} @{oracle.delay / ts:.1f}", f"{ratio:.2f} "
+            + ("met" if ok1 else "MISSED"),
+            f"{bpa.rmse:.4g} @{bpa.delay / ts:.1f}" if bpa else "-",
+            "met" if ok2 else "MISSED", *cells, _f(rows[0].seconds, ".2f")])
+    print("\n### summary (RMSE @delay in samples)\n")
+    print(_md_table(["problem", "n", "order", "ours: delay", "ours: RMSE", "oracle",
+                     "ours/oracle (<= 1.15)", "best causal peer at >= our delay",
+                     "below it", "front <= 2x", "best causal <= 2x", "front <= 3x",
+                     "best causal <= 3x", "tuning s"], summary))
+    return summary
+
+
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--problems", help="comma-separated problem names (default: all); "
+                    "--list shows them")
+    ap.add_argument("--list", action="store_true", help="list the problems and exit")
+    ap.add_argument("--no-pynumdiff", action="store_true",
+                    help="leave out PyNumDiff's acausal methods (about a third of the time)")
+    ap.add_argument("--summary-only", action="store_true", help="only the summary table")
+    ap.add_argument("--legacy", action="store_true",
+                    help="the earlier sections instead: speed, Tables 3.8-3.10, PyNumDiff "
+                    "causal comparison (with --quick, --pynumdiff-only, --causal-only)")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--pynumdiff-only", action="store_true")
+    ap.add_argument("--causal-only", action="store_true")
+    a = ap.parse_args(argv)
+    if a.list:
+        for k, mk in _problem_makers().items():
+            p = mk()
+            print(f"  {k:20s} {p.label} (order {p.order}, {p.sig.y.size} samples)")
+        return
+    if a.legacy or a.pynumdiff_only or a.causal_only:
+        if not a.pynumdiff_only:
+            speed()
+            tables(a.quick)
+        versus_pynumdiff(noncausal=not a.causal_only)
+        return
+    keys = [k.strip() for k in a.problems.split(",")] if a.problems else None
+    front_table(keys, pynumdiff_on=not a.no_pynumdiff, details=not a.summary_only)
+
+
 if __name__ == "__main__":
-    quick = "--quick" in sys.argv
-    if "--pynumdiff-only" not in sys.argv:
-        speed()
-        tables(quick)
-    versus_pynumdiff(noncausal="--causal-only" not in sys.argv)
+    main()
