@@ -326,16 +326,17 @@ def speed():
 #
 # One table per problem, and a summary over all problems.  Every RMSE is against the truth at
 # the method's OWN delay (``sig.derivative(order, delay)``), over one common set of samples per
-# problem: the samples every causal method's window keeps (``sig.valid(order, delay, window)``:
-# warm-up and windows spanning a jump of the truth left out) minus 2.5 % at each end (the edges
-# of the acausal methods).  Nothing but the oracle uses the truth.
+# problem: after the longest warm-up of the causal methods (their windows; a Kalman filter's
+# 1e-4 settling time), less 2.5 % at each end (the edges of the acausal methods).  Jumps of the
+# truth (the triangle's corners, the step's x'') count: following them is part of the trade of
+# delay against error.  Nothing but the oracle uses the truth.
 
 
 @dataclass
 class Problem:
     key: str  # the command-line name
     label: str
-    sig: object  # t, y, x, ts, derivative(order, delay), valid(order, delay, window)
+    sig: object  # t, y, x, ts, derivative(order, delay)
     order: int
     band_hz: float  # PyNumDiff's bandlimit (its tvgamma rule): the highest frequency of interest
 
@@ -355,9 +356,6 @@ class _Sampled:
         if order != 1:
             raise ValueError(f"order={order}: PyNumDiff's problems give the first derivative only")
         return self._spline(self.t - delay)
-
-    def valid(self, order, delay=0.0, window=1):
-        return np.arange(self.t.size) >= window - 1
 
 
 def _pnd(fn, **kw):
@@ -468,27 +466,42 @@ def _ours(prob):
     if default is None:
         return rows, None
     D = default.filter.delay
-    if not hasattr(default, "pick"):
-        for k in BUDGETS:
-            rows.append(Row(f"ours: front best <= {k}x", "front", None,
-                            note="n/a: res.pick (h11-front) not merged"))
-        return rows, default
+    if hasattr(default, "pick"):
+        pick, how = default.pick, None
+    else:
+        try:
+            from orthodiff.tuning.front import compute_front
+        except ImportError:
+            for k in BUDGETS:
+                rows.append(Row(f"ours: front best <= {k}x", "front", None,
+                                note="n/a: the front (h11-front) not merged"))
+            return rows, default
+        t0 = time.perf_counter()
+        front = compute_front(y, ts, n, results=tuple(default))
+        how = time.perf_counter() - t0
+        pick = front.pick
     for k in BUDGETS:
-        p = default.pick(max_delay=k * D)
+        p = pick(max_delay=k * D)
         f = _front_filter(p)
+        note = _front_note(p)
+        if how is not None:
+            note += (f"; res.pick not wired yet: compute_front(results=res) took {how:.2f} s "
+                     "more")
         rows.append(Row(f"ours: front best <= {k}x", "front", f.apply(y), f.delay, f.window,
-                        None, _front_note(p), f))
+                        None, note, f))
     return rows, default
 
 
 def _front_note(p):
     bits = []
-    for name in ("family", "params"):
-        v = getattr(p, name, None)
-        if v is not None:
-            bits.append(f"{v}" if name == "family" else ", ".join(
-                f"{k}={x:.3g}" if isinstance(x, float) else f"{k}={x}" for k, x in v.items()
-                if k != "theta"))
+    fam = getattr(p, "family", None)
+    if fam is not None:
+        bits.append(str(fam))
+    if getattr(p, "N", None) is not None:
+        bits.append(f"N={p.N}, theta {getattr(p, 'theta_mode', '')}".rstrip())
+    txt = getattr(p, "shape_text", None)
+    if txt is not None:
+        bits.append(txt() if callable(txt) else str(txt))
     rm = getattr(p, "rmse", None)
     if rm is not None:
         bits.append(f"est. RMSE {rm:.4g}")
@@ -862,11 +875,7 @@ def run_problem(prob, pynumdiff_on=True):
     mask[e:N - e] = True
     for r in rows:
         if r.est is not None and r.kind != "acausal":
-            L = min(r.window, N)
-            if hasattr(sig, "valid"):
-                mask &= np.asarray(sig.valid(n, r.delay, L), bool)
-            else:  # od.examples.two_sines: smooth, only the warm-up
-                mask[:L - 1] = False
+            mask[:min(r.window, N) - 1] = False  # the warm-up (jumps of the truth count)
             mask &= np.isfinite(r.est)
     rows.append(_oracle(prob, D, mask, [r for r in rows if r.kind in ("ours", "front")]))
     for r in rows:
