@@ -488,7 +488,7 @@ def _ours(prob):
             note += (f"; res.pick not wired yet: compute_front(results=res) took {how:.2f} s "
                      "more")
         rows.append(Row(f"ours: front best <= {k}x", "front", f.apply(y), f.delay, f.window,
-                        None, note, f))
+                        how, note, f))
     return rows, default
 
 
@@ -885,10 +885,30 @@ def run_problem(prob, pynumdiff_on=True):
     return rows, default, info
 
 
+def _why1(prob, rows):
+    """Why our choice is far from the oracle: does the truth-free estimate see the oracle's
+    design as better (the choice missed it) or as worse (the estimate misranks)?"""
+    head = _headline(rows)
+    orc = next(r for r in rows if r.kind == "oracle")
+    y = prob.sig.y
+    e_h, e_o = _rmse_est(head.filt, y), _rmse_est(orc.filt, y)
+    if e_o < e_h:
+        return (f"the estimate also ranks the oracle's design better (est. {e_o:.4g} < "
+                f"{e_h:.4g}): the choice is not the estimate's best at this delay")
+    return (f"the estimate ranks the oracle's design worse (est. {e_o:.4g} >= {e_h:.4g}; true "
+            f"{orc.rmse:.4g} < {head.rmse:.4g}): the estimate misleads here (est./true: ours "
+            f"{e_h / head.rmse:.2f}, oracle's {e_o / orc.rmse:.2f})")
+
+
+def _headline(rows):
+    """Our default choice, or (when the default call gave no answer) kappa='risk'."""
+    return next(r for r in rows if r.kind == "ours" and r.est is not None)
+
+
 def verdicts(prob, rows, info):
     """(target 1 met, ratio, target 2 met, the causal peers that beat us at >= our delay)."""
     D = info["D"]
-    ours = rows[0]
+    ours = _headline(rows)
     oracle = next(r for r in rows if r.kind == "oracle")
     ratio = ours.rmse / oracle.rmse
     beaten = [r for r in rows if r.kind == "causal" and r.delay >= D * (1 - 1e-9)
@@ -943,11 +963,15 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
                               _f(rel, ".1f"), _f(r.seconds, ".2f"), r.note])
             print(_md_table(["method", "kind", "delay", "window", "RMSE", "% of rms",
                              "tuning s", "notes"], lines))
-            print(f"\ntarget 1 (within {ORACLE_TARGET - 1:.0%} of the oracle): "
-                  f"{'MET' if ok1 else 'MISSED'} (ours / oracle = {ratio:.3f})")
+            head = _headline(rows)
+            print(f"\ntargets for '{head.label}':")
+            print(f"target 1 (within {ORACLE_TARGET - 1:.0%} of the oracle): "
+                  f"{'MET' if ok1 else 'MISSED'} (ours / oracle = {ratio:.3f})"
+                  + ("" if ok1 else f"; why: {_why1(prob, rows)}"))
             print("target 2 (below every causal peer at >= our delay): " + (
                 "MET" if ok2 else "MISSED: " + ", ".join(
-                    f"{r.label} {r.rmse:.4g} at {r.delay / ts:.1f}" for r in beaten)))
+                    f"{r.label} {r.rmse:.4g} at {r.delay / ts:.1f} ({r.delay / info['D']:.1f}x "
+                    "our delay)" for r in beaten)))
         fronts = {r.label: r for r in rows if r.kind == "front"}
         peers = [r for r in rows if r.kind == "causal"]
 
@@ -966,17 +990,26 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
         above = [r for r in peers if r.delay >= info["D"] * (1 - 1e-9)]
         bpa = min(above, key=lambda r: r.rmse) if above else None
         summary.append([
-            prob.label, N, prob.order, _f(info["D"] / ts, ".1f"), _f(rows[0].rmse),
+            prob.label + ("" if rows[0].est is not None else " (default: NO ANSWER; "
+                          "kappa='risk' shown)"),
+            N, prob.order, _f(info["D"] / ts, ".1f"), _f(_headline(rows).rmse),
             f"{oracle.rmse:.4g} @{oracle.delay / ts:.1f}", f"{ratio:.2f} "
             + ("met" if ok1 else "MISSED"),
             f"{bpa.rmse:.4g} @{bpa.delay / ts:.1f}" if bpa else "-",
-            "met" if ok2 else "MISSED", *cells, _f(rows[0].seconds, ".2f")])
+            "met" if ok2 else "MISSED", *cells, _tuning_s(rows)])
     print("\n### summary (RMSE @delay in samples)\n")
     print(_md_table(["problem", "n", "order", "ours: delay", "ours: RMSE", "oracle",
                      "ours/oracle (<= 1.15)", "best causal peer at >= our delay",
                      "below it", "front <= 2x", "best causal <= 2x", "front <= 3x",
                      "best causal <= 3x", "tuning s"], summary))
     return summary
+
+
+def _tuning_s(rows):
+    """The default call's seconds, plus compute_front's while res.front is not wired."""
+    sec = _headline(rows).seconds
+    extra = next((r.seconds for r in rows if r.kind == "front" and r.seconds is not None), None)
+    return f"{sec:.2f}" if extra is None else f"{sec:.2f} + {extra:.2f} front"
 
 
 def main(argv=None):
