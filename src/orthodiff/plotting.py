@@ -26,6 +26,7 @@ __all__ = [
     "plot_impulse_response",
     "plot_step_response",
     "plot_error_spectrum",
+    "plot_front",
 ]
 
 
@@ -396,5 +397,65 @@ def plot_error_spectrum(filt, w=None, *, ax=None):
     ax.set_title(f"J = {error_norm(filt):.1f} dB")
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("dB")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_front(front, *, ax=None, unit: str = "samples", candidates: bool = True):
+    """The delay/accuracy front of an autotune result: estimated RMSE against delay.
+
+    The front's points are the first line of the axes (markers joined as a staircase: within
+    a delay budget, the best error available is that of the last point to its left); the
+    design autotune returned is the second line (a star), on the front or above it; with
+    ``candidates``, every design evaluated is a grey dot behind them.
+
+    Parameters
+    ----------
+    front : orthodiff.tuning.front.Front
+        E.g. ``res.front`` of :func:`orthodiff.autotune`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; default a new figure.
+    unit : {"samples", "s"}
+        The delay axis.
+    candidates : bool
+        Draw the dominated designs too.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt, numpy as np, orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> front = od.autotune(s.y, s.ts, family="hermite").front
+    >>> ax = plot_front(front)
+    >>> bool(np.allclose(ax.lines[0].get_ydata(), front.rmses))
+    True
+    >>> plt.close(ax.figure)
+    """
+    if unit not in ("samples", "s"):
+        raise ValueError(f"unit={unit!r} must be 'samples' or 's'")
+    scale = 1.0 / front.ts if unit == "samples" else 1.0
+    ax = _axes(ax)
+    pts = list(front)
+    if candidates and front.candidates is not None and len(front.candidates) and pts:
+        c = np.asarray(front.candidates, dtype=float)
+        top = 3.0 * max(p.rmse for p in pts)
+        keep = np.isfinite(c[:, 1]) & (c[:, 1] <= top)
+        ax.scatter(c[keep, 0] * scale, c[keep, 1], s=4, color="0.75", zorder=1,
+                   label="designs evaluated")
+    ax.plot([p.delay * scale for p in pts], [p.rmse for p in pts], "o-",
+            drawstyle="steps-post", zorder=3, label="front (Pareto-optimal)")
+    ch = front.chosen
+    if ch is not None:
+        ax.plot([ch.delay * scale], [ch.rmse], "*", markersize=14, zorder=4,
+                label=f"autotune's choice ({ch.family})")
+    ax.set_yscale("log")
+    ax.set_xlabel("delay (samples)" if unit == "samples" else "delay (s)")
+    ax.set_ylabel(f"estimated RMSE of d^{front.order}y/dt^{front.order}")
+    ax.set_title(f"delay/accuracy front, order {front.order}")
     ax.legend(fontsize="small")
     return ax

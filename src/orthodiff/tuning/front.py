@@ -56,9 +56,14 @@ from .measures import _spectrum, derivative_power
 __all__ = [
     "FRONT_FAMILIES",
     "FRONT_N",
+    "AGREEMENT",
+    "COARSE_RATIO",
+    "FINE_RATIO",
+    "REFINE_MARGIN",
     "STOP_FACTOR",
     "THETA_FRACTIONS",
     "ErrorEstimate",
+    "attach_front",
     "Front",
     "FrontPoint",
     "FrontSpec",
@@ -77,9 +82,15 @@ FRONT_N = (0, 1, 2)
 THETA_FRACTIONS = (0.0, 0.5, 1.0)
 #: A configuration's scan of windows stops once its estimate exceeds this multiple of its
 #: smallest one (past the bias/variance optimum).
-STOP_FACTOR = 2.0
-#: Ratio of successive windows of the scan.
-WINDOW_RATIO = 1.15
+STOP_FACTOR = 1.6
+#: Ratio of successive windows of the first, coarse scan of every configuration.
+COARSE_RATIO = 1.5
+#: Ratio of successive windows where the coarse scan came near the front (within
+#: :data:`REFINE_MARGIN` of its error at the same delay).
+FINE_RATIO = 1.06
+REFINE_MARGIN = 0.1
+#: Largest ratio between the two estimates (:class:`ErrorEstimate`) of a design on the front.
+AGREEMENT = 1.3
 
 
 def front_shapes(family: str, order: int) -> tuple:
@@ -106,7 +117,7 @@ def front_shapes(family: str, order: int) -> tuple:
     >>> front_shapes("laguerre", 1)
     ((0.5,), (2.0,), (4.0,), (8.0,))
     >>> len(front_shapes("jacobi", 2)), front_shapes("hermite", 2)
-    (16, ((),))
+    (12, ((),))
     """
     order = check_order(order)
     if family not in FRONT_FAMILIES:
@@ -117,12 +128,23 @@ def front_shapes(family: str, order: int) -> tuple:
         return ((),)
     if family == "laguerre":
         return tuple((v,) for v in vals)
-    return tuple((a, b) for a in vals for b in vals)
+    # alpha (the newest samples' end) above 2 (order + 1) never reached the fronts of the test
+    # problems: a kernel that vanishes steeply at lag 0 only adds delay
+    return tuple((a, b) for a in vals[:3] for b in vals)
 
 
 class ErrorEstimate:
     """The estimated RMSE of :func:`~orthodiff.tuning.derivative_rmse` for many filters on one
     signal: the spectra are computed once, each filter costs one FFT of its taps.
+
+    Beside it, :meth:`estimates` returns a second, plug-in estimate from the same spectra,
+    ``sqrt(mean_k wt_k (|H_k - D_k|^2 S_k + s2 |H_k|^2))`` with the thresholded signal
+    spectrum ``S_k`` of :func:`~orthodiff.tuning.derivative_power` (bins that white noise
+    would not reach count as signal, the others as nothing).  The unbiased risk of
+    ``derivative_rmse`` weights the noise of every bin by ``|D_k|^2 = w_k^(2n)``; where a
+    filter leaves much of a strong line or of the high band unmatched, that noise dominates
+    and the two estimates part.  The front keeps only designs on which they agree
+    (:data:`AGREEMENT`).
 
     Parameters
     ----------
@@ -153,25 +175,53 @@ class ErrorEstimate:
         self.om = 2 * math.pi * np.fft.rfftfreq(n, self.ts)
         self._a = wt * (P - s2) / n
         self._b = wt * s2 / n
+        tau = 2.0 * math.log(max(P.size, 2))  # the threshold of derivative_power
+        self._s = wt * np.where(P > tau * s2, P - s2, 0.0) / n
         self.power = derivative_power(y, self.ts, self.order, center=center)
         self._jw = (1j * self.om) ** self.order
 
     def response(self, filt) -> np.ndarray:
-        """The filter's response on the periodogram's grid ``2 pi k / (n ts)``."""
+        """The filter's response on the periodogram's grid ``2 pi k / (n ts)``.
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=2, beta=2, N=0, T=10 * s.ts).discretize(s.ts, order=1)
+        >>> est = ErrorEstimate(s.y, s.ts, 1)
+        >>> bool(np.allclose(est.response(f), f.frequency_response(est.om)))
+        True
+        """
         taps = getattr(filt, "taps", None)
         if taps is not None and taps.size <= self.n:
             return np.fft.rfft(taps, self.n)
         H = np.asarray(filt.frequency_response(self.om))
         return H[-1] if H.ndim == 2 else H
 
-    def rmse_of(self, H: np.ndarray, delay: float) -> float:
-        """The estimated RMSE of a filter with response ``H`` (on the grid) and ``delay`` (s)."""
+    def estimates(self, H: np.ndarray, delay: float) -> tuple[float, float]:
+        """``(rmse, plug-in rmse)`` of a filter with response ``H`` (on the grid) and delay
+        ``delay`` (seconds): the first is :func:`~orthodiff.tuning.derivative_rmse`.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=40 * s.ts).discretize(s.ts, order=1)
+        >>> est = ErrorEstimate(s.y, s.ts, 1)
+        >>> r, p = est.estimates(est.response(f), f.delay)
+        >>> bool(abs(r / p - 1) < 0.05)
+        True
+        """
         D = self._jw * np.exp(-1j * self.om * delay)
         H2 = H.real ** 2 + H.imag ** 2
-        E2 = np.abs(H - D) ** 2 - np.abs(D) ** 2
+        E = H - D
+        E2 = E.real ** 2 + E.imag ** 2
+        D2 = D.real ** 2 + D.imag ** 2
         noise = float(np.dot(self._b, H2))
-        R = float(np.dot(self._a, E2)) + noise
-        return math.sqrt(max(R + self.power, noise, 0.0))
+        R = float(np.dot(self._a, E2 - D2)) + noise
+        rmse = math.sqrt(max(R + self.power, noise, 0.0))
+        plug = math.sqrt(max(float(np.dot(self._s, E2)) + noise, 0.0))
+        return rmse, plug
 
     def rmse(self, filt) -> float:
         """The estimated RMSE of ``filt`` (equal to ``derivative_rmse(filt, y)``).
@@ -187,7 +237,7 @@ class ErrorEstimate:
         if int(getattr(filt, "order", 0)) != self.order:
             raise ValueError(f"the filter is of order {filt.order}; this estimate is for "
                              f"order {self.order}")
-        return self.rmse_of(self.response(filt), float(filt.delay))
+        return self.estimates(self.response(filt), float(filt.delay))[0]
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,6 +267,9 @@ class FrontPoint:
     rmse : float
         Estimated root-mean-square error of the derivative at the filter's delay, from the data
         alone (:func:`~orthodiff.tuning.derivative_rmse`), in units of y / s^n.
+    plugin_rmse : float
+        The second, plug-in estimate of :class:`ErrorEstimate` (the front keeps designs on
+        which the two agree within :data:`AGREEMENT`).
     noise_gain : float
         White-noise power gain ``sum(taps**2)`` (units of s^-2n): the output variance per unit
         input variance of white noise.
@@ -249,6 +302,7 @@ class FrontPoint:
     rmse: float
     noise_gain: float
     filter: Any = field(repr=False)
+    plugin_rmse: float = math.nan
     nyquist_attenuation_db: float = math.nan
     source: str = "grid"
 
@@ -300,7 +354,8 @@ class FrontPoint:
             "family": self.family, "N": self.N, "theta": self.theta,
             "theta_mode": self.theta_mode, "shape": [float(v) for v in self.shape],
             "T": self.T, "delay": self.delay, "delay_samples": self.delay_samples,
-            "window": self.window, "rmse": self.rmse, "noise_gain": self.noise_gain,
+            "window": self.window, "rmse": self.rmse, "plugin_rmse": self.plugin_rmse,
+            "noise_gain": self.noise_gain,
             "nyquist_attenuation_db": att if math.isfinite(att) else None,
             "source": self.source, "method": getattr(self.filter, "method", None),
             "normalize": getattr(self.filter, "normalize", None),
@@ -355,6 +410,46 @@ class FrontSpec:
                              results=results, center=True)
 
 
+def attach_front(res, y, ts, order, N, search, realization):
+    """``res`` (an AutotuneResult or AutotuneComparison) with the :class:`FrontSpec` its
+    ``front`` is computed from on first access (the hook of the tuner; nothing is computed
+    here).
+
+    Parameters
+    ----------
+    res : AutotuneResult or AutotuneComparison
+    y : ndarray
+        The checked signal the tuner used.
+    ts : float
+    order, N : int
+    search : SearchOptions
+        Its ``max_window`` bounds the front's windows.
+    realization : Realization
+        The FIR discretisation of the front's designs.
+
+    Returns
+    -------
+    AutotuneResult or AutotuneComparison
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> r = od.autotune(s.y, s.ts, family="hermite")
+    >>> r.front_spec.order, "front" in vars(r)      # not computed until asked for
+    (1, False)
+    """
+    from dataclasses import replace
+
+    spec = FrontSpec(y=y, ts=ts, order=order, N=N, method=realization.method,
+                     normalize=realization.normalize, tol=realization.tol,
+                     max_window=search.max_window)
+    if hasattr(res, "results") and hasattr(res, "best"):
+        results = {k: replace(r, front_spec=spec) for k, r in res.results.items()}
+        return replace(res, results=results, best=results[res.best.family])
+    return replace(res, front_spec=spec)
+
+
 def pareto(points) -> tuple:
     """The points no other point dominates, by increasing delay: the delay strictly grows and
     the estimated error strictly falls along the result (ties: the first of the smaller error).
@@ -379,9 +474,7 @@ def pareto(points) -> tuple:
     out = []
     best = math.inf
     for p in pts:
-        if p.rmse < best:
-            if out and out[-1].delay == p.delay:  # pragma: no cover - sorted by rmse within
-                continue
+        if p.rmse < best:  # a later point of the same delay has a larger error
             out.append(p)
             best = p.rmse
     return tuple(out)
@@ -603,44 +696,39 @@ class _Config:
         else:
             self.cls = Hermite
             self.kw = dict(N=N)
-        self.theta = self._theta(tol)
         if family == "jacobi":
             self.span, self.start = 1.0, 0.0
         else:
-            d1 = self._make(1.0)
+            d1 = self._make(1.0, "min-delay")
             ts_ref = 1e-6
             realised, L = d1.fir_window(ts_ref, order, tol)
             self.span = L * ts_ref
             self.start = d1.mu - realised.mu if family == "hermite" else 0.0
+        # theta as the designs are built with: the mode (min-delay, delay-free) or a value;
+        # during the scan the realised value (scale invariant), which skips the root finding
+        t0 = float(self._make(1.0, "min-delay").theta)
+        if N == 0 or frac == 0.0:
+            self.spec, self.value = "min-delay", t0
+        else:
+            if family == "hermite":  # the delay-free point of the realised (shifted) centre
+                t1 = self._make(1.0, "min-delay").mu - self.start
+            else:
+                t1 = float(self._make(1.0, "delay-free").theta)
+            self.value = float(t0 + frac * (t1 - t0))
+            self.spec = "delay-free" if frac == 1.0 else self.value
 
-    def _make(self, T, theta=None):
-        kw = dict(self.kw, T=T, theta=self.theta if theta is None else theta)
+    def _make(self, T, theta):
+        kw = dict(self.kw, T=T, theta=theta)
         if self.family == "hermite":
             kw["mu"] = self.cls.default_mu(T, self.N, self.order)
         return self.cls(**kw)
 
-    def _theta(self, tol):
-        if self.N == 0 or self.frac == 0.0:
-            return "min-delay"
-        if self.frac == 1.0:
-            return "delay-free"
-        t0 = self._make(1.0, "min-delay").theta
-        if self.family == "hermite":  # the delay-free point of the realised (shifted) centre
-            d1 = self._make(1.0, "min-delay")
-            realised, _ = d1.fir_window(1e-6, self.order, tol)
-            t1 = realised.mu
-        else:
-            t1 = self._make(1.0, "delay-free").theta
-        return float(t0 + self.frac * (t1 - t0))
-
-    def T_of(self, L: int) -> float:
-        return L * self.ts / self.span
-
-    def design(self, L: int, method, normalize):
+    def design(self, L: int, method, normalize, exact: bool = False):
+        """The FIR filter of ``L`` cells (``exact``: theta as its mode, for the front)."""
         from ..discrete.fir import design_fir
 
-        T = self.T_of(L)
-        d = self._make(T)
+        T = L * self.ts / self.span
+        d = self._make(T, self.spec if exact else self.value)
         if self.family == "hermite":
             d = d.with_params(mu=d.mu - self.start * T)
         return design_fir(d, self.ts, self.order, method, normalize=normalize, cells=L)
@@ -657,37 +745,34 @@ def _windows(lo: int, hi: int, ratio: float) -> list:
     return out
 
 
-def _point(filt, rmse, source="grid") -> FrontPoint:
+def _point(filt, rmse, plug, source="grid") -> FrontPoint:
+    from .problem import realised_attenuation_db
+
     d = filt.differentiator
     fam = d.family
     shape = ((d.alpha, d.beta) if fam == "jacobi" else (d.alpha,) if fam == "laguerre"
              else (d.mu,))
     taps = getattr(filt, "taps", None)
     gain = float(np.dot(taps, taps)) if taps is not None else math.nan
-    window = getattr(filt, "window", None)
+    try:
+        att = realised_attenuation_db(filt, math.pi / filt.ts, d.cutoff)
+    except ValueError:
+        att = math.nan
     return FrontPoint(family=fam, N=d.N, theta=float(d.theta), theta_mode=d.theta_mode,
                       shape=tuple(float(v) for v in shape), T=float(d.T),
                       delay=float(filt.delay), delay_samples=float(filt.delay) / filt.ts,
-                      window=window, rmse=rmse, noise_gain=gain, filter=filt, source=source)
+                      window=getattr(filt, "window", None), rmse=rmse, plugin_rmse=plug,
+                      noise_gain=gain, filter=filt, nyquist_attenuation_db=att, source=source)
 
 
-def _with_attenuation(p: FrontPoint) -> FrontPoint:
-    from dataclasses import replace
-
-    from .problem import realised_attenuation_db
-
-    try:
-        att = realised_attenuation_db(p.filter, math.pi / p.filter.ts, p.differentiator.cutoff)
-    except ValueError:
-        att = math.nan
-    return replace(p, nyquist_attenuation_db=att)
+def _agree(r: float, p: float) -> bool:
+    return math.isfinite(r) and r > 0 and p > 0 and max(r / p, p / r) <= AGREEMENT
 
 
 def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FRONT_N,
                   theta_fractions=THETA_FRACTIONS, shapes: dict | None = None,
                   method: str = "midpoint", normalize: str | None = "poly", tol: float = 1e-4,
-                  max_window: int | None = None, ratio: float = WINDOW_RATIO,
-                  results=(), center: bool = True) -> Front:
+                  max_window: int | None = None, results=(), center: bool = True) -> Front:
     """The delay/accuracy front of the signal ``y`` (see the module's description).
 
     Parameters
@@ -711,8 +796,6 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
         The FIR discretisation (see :func:`~orthodiff.discrete.fir.design_fir`).
     max_window : int, optional
         Longest window in samples (default half the record).
-    ratio : float > 1
-        Ratio of successive windows of the scan.
     results : sequence of AutotuneResult
         Tuned results whose filters join the candidates; the first is the ``chosen`` design.
     center : bool
@@ -744,15 +827,16 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
     fracs = tuple(float(v) for v in theta_fractions)
     if any(not (0.0 <= v <= 1.0) for v in fracs):
         raise ValueError(f"theta_fractions={theta_fractions!r} must lie in [0, 1]")
-    if not (isinstance(ratio, (int, float)) and ratio > 1.0):
-        raise ValueError(f"ratio={ratio!r} must be a number > 1")
     hi = y.size // 2 if max_window is None else check_int("max_window", max_window, order + 2)
     if hi >= y.size:
         raise ValueError(f"max_window={max_window} must be smaller than the {y.size} samples")
     lo = order + 2
+    if hi < lo:
+        raise ValueError(f"y has {y.size} samples: too short for a window of {lo} samples "
+                         "and as many valid outputs")
     est = ErrorEstimate(y, ts, order, center=False)  # y is centred already if asked
-    cands: list = []
-    count = 0
+    cands: dict = {}  # (config index, L) -> (delay, rmse, plug)
+    configs = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", OrthodiffWarning)
         for fam in fams:
@@ -761,53 +845,94 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
                 for frac in (fracs if n_ > 0 else (0.0,)):
                     for shape in fam_shapes:
                         try:
-                            cfg = _Config(fam, n_, frac, tuple(shape), order, ts, tol)
+                            configs.append(_Config(fam, n_, frac, tuple(shape), order, ts, tol))
                         except ValueError:
                             continue  # a shape the family refuses for this order
-                        best = math.inf
-                        for L in _windows(lo, hi, ratio):
-                            try:
-                                f = cfg.design(L, method, normalize)
-                            except ValueError:
-                                continue
-                            count += 1
-                            r = est.rmse_of(np.fft.rfft(f.taps, est.n), f.delay)
-                            cands.append((f, r))
-                            best = min(best, r)
-                            if r > STOP_FACTOR * best:
-                                break
+
+        def run(ci, L):
+            if (ci, L) in cands:
+                return cands[(ci, L)]
+            try:
+                f = configs[ci].design(L, method, normalize)
+            except ValueError:
+                cands[(ci, L)] = None
+                return None
+            r, p = est.estimates(np.fft.rfft(f.taps, est.n), f.delay)
+            cands[(ci, L)] = (f.delay, r, p)
+            return cands[(ci, L)]
+
+        # stage 1: every configuration on a coarse grid of windows, up to past its optimum
+        coarse = _windows(lo, hi, COARSE_RATIO)
+        scanned = {}
+        for ci in range(len(configs)):
+            best, done = math.inf, []
+            for L in coarse:
+                c = run(ci, L)
+                if c is None:
+                    continue
+                done.append(L)
+                e = max(c[1], c[2])
+                best = min(best, e)
+                if e > STOP_FACTOR * best:
+                    break
+            scanned[ci] = done
+        # stage 2: refine the windows of the configurations near the provisional front
+        prov = _front_of(cands)
+        for ci, done in scanned.items():
+            for i, L in enumerate(done):
+                c = cands[(ci, L)]
+                if not _agree(c[1], c[2]) or c[1] > (1 + REFINE_MARGIN) * _envelope(prov, c[0]):
+                    continue
+                a = done[i - 1] if i > 0 else lo
+                b = done[i + 1] if i + 1 < len(done) else min(hi, round(L * COARSE_RATIO))
+                for L2 in _windows(a, b, FINE_RATIO):
+                    run(ci, L2)
+        keys = _front_keys(cands)
+        # the front's points, with theta as its mode (the same taps), and the tuned designs
+        pts = []
+        for ci, L in keys:
+            f = configs[ci].design(L, method, normalize, exact=True)
+            r, p = est.estimates(est.response(f), f.delay)
+            pts.append(_point(f, r, p))
         chosen = None
         for i, res in enumerate(results):
             filt = res.filter
-            r = est.rmse(filt)
-            count += 1
-            p = _point(filt, r, source="autotune")
-            cands.append(p)
+            r, p = est.estimates(est.response(filt), float(filt.delay))
+            pt = _point(filt, r, p, source="autotune")
+            if _agree(r, p):
+                pts.append(pt)
             if i == 0:
-                chosen = p
-    # Pareto filtering on (delay, rmse) before building points (only the front's are built)
-    delays = np.array([c.delay if isinstance(c, FrontPoint) else c[0].delay for c in cands])
-    errs = np.array([c.rmse if isinstance(c, FrontPoint) else c[1] for c in cands])
-    idx = np.lexsort((errs, delays))
-    keep, best = [], math.inf
-    for i in idx:
-        if errs[i] < best and math.isfinite(errs[i]):
-            if keep and delays[keep[-1]] == delays[i]:  # pragma: no cover - sorted by error
-                continue
-            keep.append(i)
-            best = errs[i]
-    pts = []
-    for i in keep:
-        c = cands[i]
-        p = c if isinstance(c, FrontPoint) else _point(c[0], c[1])
-        pts.append(_with_attenuation(p))
-    if chosen is not None:
-        for j, i in enumerate(keep):
-            if cands[i] is chosen:
-                chosen = pts[j]
-                break
-        else:
-            chosen = _with_attenuation(chosen)
-    return Front(points=tuple(pts), chosen=chosen, order=order, ts=ts, families=fams,
-                 evaluations=count, seconds=time.perf_counter() - t0,
-                 candidates=np.column_stack([delays, errs]) if cands else np.empty((0, 2)))
+                chosen = pt
+    front = pareto(pts)
+    delays = np.array([c[0] for c in cands.values() if c is not None])
+    errs = np.array([c[1] for c in cands.values() if c is not None])
+    return Front(points=front, chosen=chosen, order=order, ts=ts, families=fams,
+                 evaluations=len(cands) + len(results), seconds=time.perf_counter() - t0,
+                 candidates=np.column_stack([delays, errs]) if delays.size else
+                 np.empty((0, 2)))
+
+
+def _front_of(cands) -> list:
+    """(delay, rmse) of the Pareto front of the agreeing candidates, by increasing delay."""
+    return [cands[k][:2] for k in _front_keys(cands)]
+
+
+def _front_keys(cands) -> list:
+    items = [(v[0], v[1], k) for k, v in cands.items() if v is not None and _agree(v[1], v[2])]
+    items.sort(key=lambda t: (t[0], t[1]))
+    out, best = [], math.inf
+    for d, r, k in items:
+        if r < best:
+            out.append(k)
+            best = r
+    return out
+
+
+def _envelope(front, delay: float) -> float:
+    """The smallest error of the front within ``delay`` (inf before its first point)."""
+    best = math.inf
+    for d, r in front:
+        if d > delay:
+            break
+        best = r
+    return best

@@ -5,6 +5,7 @@ text tables and JSON form, and :class:`AutotuneWarning`.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass, field, fields
@@ -77,6 +78,11 @@ class AutotuneResult:
     centered : bool
         Whether the powers of kappa_P were taken after removing the signal's mean (``center``
         of :func:`~orthodiff.tuning.autotune`).
+    front_spec : FrontSpec or None
+        What :attr:`front` is computed from (the signal and the discretisation options).
+    front : Front
+        The delay/accuracy front of this family (computed on first access, see
+        :mod:`orthodiff.tuning.front`); :meth:`pick` and :meth:`plot_front` use it.
 
     Examples
     --------
@@ -119,6 +125,7 @@ class AutotuneResult:
     kappa_scan: tuple = ()
     rmse: float | None = None
     centered: bool = False
+    front_spec: Any = field(default=None, repr=False)
 
     @property
     def params(self) -> dict:
@@ -241,6 +248,80 @@ class AutotuneResult:
 
     __str__ = __repr__
 
+    # -- the delay/accuracy front (orthodiff.tuning.front) -----------------------------------
+    @functools.cached_property
+    def front(self):
+        """The delay/accuracy front of this family: the Pareto-optimal designs (delay up,
+        estimated RMSE down) over N in {0, 1, 2}, the evaluation points and a coarse grid of
+        shapes and scales, with this result's design as a candidate (``front.chosen``).
+
+        Computed on first access (autotune's own time is unchanged) and kept.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> r = od.autotune(s.y, s.ts, family="laguerre")
+        >>> fr = r.front
+        >>> fr.families, fr.chosen.filter is r.filter
+        (('laguerre',), True)
+        """
+        return _front_of(self, (self.family,), (self,))
+
+    def pick(self, max_delay: float | None = None, *, max_delay_samples: float | None = None):
+        """The design of smallest estimated error within a delay budget, from :attr:`front`
+        (no re-tuning): ``front.pick(...)``.
+
+        Parameters
+        ----------
+        max_delay : float, optional
+            Budget in seconds.
+        max_delay_samples : float, optional
+            Budget in samples instead.  Neither: the smallest estimated error of the front.
+
+        Returns
+        -------
+        FrontPoint
+            With ``filter``, ``apply``, ``delay``, ``rmse``, ...
+
+        Raises
+        ------
+        ValueError
+            If the budget is below the smallest delay on the front (named in the message).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> r = od.autotune(s.y, s.ts, family="jacobi")
+        >>> p = r.pick(max_delay=2 * r.delay)
+        >>> p.delay <= 2 * r.delay and p.rmse <= r.front.pick(max_delay=r.delay).rmse
+        True
+        """
+        return self.front.pick(max_delay, max_delay_samples=max_delay_samples)
+
+    def plot_front(self, ax=None, **kwargs):
+        """Draw :attr:`front` (delay against estimated RMSE, the tuned design marked) with
+        matplotlib; returns the axes (see :func:`orthodiff.plotting.plot_front`).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> import matplotlib.pyplot as plt, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> ax = od.autotune(s.y, s.ts, family="hermite").plot_front()
+        >>> plt.close(ax.figure)
+        """
+        return self.front.plot(ax=ax, **kwargs)
+
+
+def _front_of(res, families, results):
+    spec = res.front_spec
+    if spec is None:
+        raise ValueError("this result has no signal to compute a front from (front_spec is "
+                         "None): tune with orthodiff.tuning.autotune")
+    return spec.compute(families, results=results)
+
 
 @dataclass(frozen=True, eq=False, repr=False)
 class AutotuneComparison:
@@ -338,6 +419,53 @@ class AutotuneComparison:
         return "\n".join(lines)
 
     __str__ = __repr__
+
+    # -- the delay/accuracy front over the three families ------------------------------------
+    @functools.cached_property
+    def front(self):
+        """The delay/accuracy front over the three families (see
+        :attr:`AutotuneResult.front`), every family's tuned design a candidate and
+        :attr:`best` the one marked (``front.chosen``).  Computed on first access.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> fast = od.tuning.SearchOptions(n_starts=0, n_local=1, maxiter=5)
+        >>> c = od.autotune(s.y, s.ts, family="all", search=fast)
+        >>> c.front.families, c.front.chosen.filter is c.filter
+        (('jacobi', 'laguerre', 'hermite'), True)
+        """
+        others = tuple(r for r in self.results.values() if r is not self.best)
+        return _front_of(self.best, ("jacobi", "laguerre", "hermite"), (self.best,) + others)
+
+    def pick(self, max_delay: float | None = None, *, max_delay_samples: float | None = None):
+        """:meth:`AutotuneResult.pick` on the three families' :attr:`front`.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> fast = od.tuning.SearchOptions(n_starts=0, n_local=1, maxiter=5)
+        >>> c = od.autotune(s.y, s.ts, family="all", search=fast)
+        >>> c.pick() is c.front[-1]
+        True
+        """
+        return self.front.pick(max_delay, max_delay_samples=max_delay_samples)
+
+    def plot_front(self, ax=None, **kwargs):
+        """:meth:`AutotuneResult.plot_front` of the three families' :attr:`front`.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> import matplotlib.pyplot as plt, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> fast = od.tuning.SearchOptions(n_starts=0, n_local=1, maxiter=5)
+        >>> ax = od.autotune(s.y, s.ts, family="all", search=fast).plot_front()
+        >>> plt.close(ax.figure)
+        """
+        return self.front.plot(ax=ax, **kwargs)
 
 
 def _jsonable(v):

@@ -41,6 +41,7 @@ from .measures import (
     kappa_p,
     suggest_kappa,
 )
+from .front import attach_front
 from .options import Constraints, Realization, SearchOptions
 from .problem import (
     FAMILIES,
@@ -155,8 +156,9 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
                 f"{k}: {v}" for k, v in errors.items()), offset, kappa, order))
         _warn_offset(offset, kappa, order, center_given)
         best = min(results.values(), key=lambda r: r.objective)
-        return AutotuneComparison(results=results, best=best,
-                                  seconds=time.perf_counter() - t_start)
+        return attach_front(AutotuneComparison(results=results, best=best,
+                                               seconds=time.perf_counter() - t_start),
+                            y, ts, order, N, search, realization)
     try:
         res = _tune_family(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
     except ValueError as exc:
@@ -165,7 +167,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
             raise
         raise ValueError(msg) from None
     _warn_offset(offset, kappa, order, center_given)
-    return res
+    return attach_front(res, y, ts, order, N, search, realization)  # res.front, lazily
 
 
 def resolve_center(center, order: int) -> bool:
