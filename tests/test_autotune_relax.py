@@ -88,8 +88,10 @@ def test_triangle_corners_slopes_and_valid():
     # an L-tap window holding samples on both sides of a corner (off the grid) is excluded:
     # L - 1 estimates per corner, and the L - 1 of the warm-up
     for L in (1, 7, 20):
-        assert int((~s.valid(1, window=L)).sum()) == (L - 1) * 6
-    m = s.valid(1, window=7)
+        assert int((~s.valid(2, window=L)).sum()) == (L - 1) * 6
+        assert int((~s.valid(1, window=L, jumps="exclude")).sum()) == (L - 1) * 6
+        assert int((~s.valid(1, window=L)).sum()) == L - 1  # x' is a function: only warm-up
+    m = s.valid(2, window=7)
     k = math.ceil(s.corners[0] / s.ts)
     assert m[k - 1] and not m[k] and not m[k + 5] and m[k + 6]
     assert s.valid(0, window=7).sum() == s.t.size - 6

@@ -11,7 +11,7 @@ The test problems (:func:`swept_sine`, :func:`triangle_wave`, :func:`damped_step
 :func:`two_tones`) return a :class:`SyntheticSignal` subclass holding ``t``, ``y``, ``x``,
 ``ts``, the parameters, ``derivative(order, delay)`` in closed form, the discontinuities of the
 truth and :meth:`SyntheticSignal.true_rmse`, the error of an estimate at a filter's delay with
-the warm-up and the windows spanning a jump of the truth left out.  Their defaults are chosen
+the warm-up and the windows spanning an impulse of the truth left out.  Their defaults are chosen
 to be hard (see each generator); ``snr_db=10`` is the low-SNR case of each.
 
 Examples
@@ -299,8 +299,10 @@ class SyntheticSignal:
         delay ``delay`` (seconds) estimates.
 
         Closed forms (no numerical differentiation).  Where ``x^(order)`` jumps (see
-        :meth:`discontinuities`) the value is the right-hand limit, and the truth there is a
-        jump no filter follows: :meth:`valid` and :meth:`true_rmse` exclude those samples.
+        :meth:`discontinuities`) the value is the right-hand limit; where ``x^(order - 1)``
+        jumps, ``x^(order)`` holds a Dirac impulse, which no array shows (the value is that
+        of the pieces beside it): :meth:`valid` and :meth:`true_rmse` leave the estimates
+        whose window spans such a point out.
         Times before the record (``t - delay < 0``) get the closed form's continuation.
 
         Parameters
@@ -349,14 +351,19 @@ class SyntheticSignal:
         check_order(order)
         return ()
 
-    def valid(self, order: int, delay: float = 0.0, window: int = 1) -> np.ndarray:
+    def valid(self, order: int, delay: float = 0.0, window: int = 1, *,
+              jumps: str = "keep") -> np.ndarray:
         """Samples at which an estimate of ``x^(order)`` is measured against the truth.
 
         The estimate at sample k of a filter with ``window`` taps uses the samples
-        ``k - window + 1 .. k``; it is excluded where those samples span a discontinuity of
-        ``x^(order)`` (the truth is a jump there, which no finite window follows), where the
-        estimated time ``t_k - delay`` lies at a discontinuity (within 1e-9 ts), and during
-        the warm-up ``k < window - 1``.
+        ``k - window + 1 .. k``.  Excluded are the warm-up ``k < window - 1`` and the
+        estimates whose window spans a point where ``x^(order)`` is no function (a jump of
+        ``x^(order - 1)``: ``x^(order)`` holds a Dirac impulse there, e.g. the second
+        derivative of the triangle at its corners).  Where ``x^(order)`` itself only jumps
+        (the slope of the triangle at a corner, the second derivative of the step response
+        at the step) the truth is a function, the right-hand limit at the jump itself, and the
+        filter's error near it is part of its error; ``jumps="exclude"`` leaves those
+        estimates out too.
 
         Parameters
         ----------
@@ -366,6 +373,8 @@ class SyntheticSignal:
             The filter's delay in seconds.
         window : int
             The filter's window in samples (>= 1; an IIR filter: its settling length).
+        jumps : {"keep", "exclude"}
+            Whether estimates whose window spans a jump of ``x^(order)`` count.
 
         Returns
         -------
@@ -376,25 +385,33 @@ class SyntheticSignal:
         --------
         >>> import orthodiff as od
         >>> s = od.examples.damped_step()       # x'' jumps at the step, 0.05 s = sample 50
-        >>> m = s.valid(2, delay=0.0, window=11)
-        >>> int(m[:10].sum()), bool(m[49]), bool(m[50]), bool(m[60]), bool(m[61])
-        (0, True, False, False, True)
+        >>> m = s.valid(2, delay=0.0, window=11, jumps="exclude")
+        >>> int(m[:10].sum()), bool(m[50]), bool(m[49]), bool(m[60]), bool(m[61])
+        (0, False, True, False, True)
+        >>> bool(s.valid(2, window=11)[55]), bool(s.valid(3, window=11)[55])
+        (True, False)
         """
-        delay = check_real("delay", delay)
+        check_order(order)
+        check_real("delay", delay)
         window = check_int("window", window, 1)
+        if jumps not in ("keep", "exclude"):
+            raise ValueError(f"jumps={jumps!r} must be 'keep' or 'exclude'")
         k = np.arange(self.t.size)
         ok = k >= window - 1
         lo = self.t - (window - 1) * self.ts
         tol = 1e-9 * self.ts
-        for c in self.discontinuities(order):
+        bad = set(self.discontinuities(order - 1)) if order >= 1 else set()
+        if jumps == "exclude":
+            bad |= set(self.discontinuities(order))
+        for c in sorted(bad):
             ok &= ~((lo <= c + tol) & (c - tol <= self.t))
-            ok &= np.abs(self.t - delay - c) > tol
         return ok
 
-    def true_rmse(self, estimate, order: int, delay: float = 0.0, window: int = 1) -> float:
+    def true_rmse(self, estimate, order: int, delay: float = 0.0, window: int = 1, *,
+                  jumps: str = "keep") -> float:
         """Root-mean-square error of ``estimate`` against ``x^(order)(t - delay)`` over the
-        samples :meth:`valid` keeps (warm-up and windows spanning a jump of the truth left
-        out).
+        samples :meth:`valid` keeps (the warm-up and the windows spanning an impulse of the
+        truth left out; with ``jumps="exclude"`` also those spanning a jump).
 
         Parameters
         ----------
@@ -406,6 +423,8 @@ class SyntheticSignal:
             The filter's delay in seconds.
         window : int
             The filter's window in samples.
+        jumps : {"keep", "exclude"}
+            As in :meth:`valid`.
 
         Returns
         -------
@@ -424,7 +443,7 @@ class SyntheticSignal:
         if est.shape != self.t.shape:
             raise ValueError(f"estimate has shape {est.shape}; it must have one value per sample "
                              f"{self.t.shape}")
-        m = self.valid(order, delay, window)
+        m = self.valid(order, delay, window, jumps=jumps)
         if not m.any():
             raise ValueError(f"no sample is valid for order={order}, delay={delay!r} s and "
                              f"window={window} samples (of {self.t.size}): shorten the window")
@@ -781,7 +800,7 @@ def triangle_wave(*, duration: float = 4.0, fs: float = 100.0, amplitude: float 
     >>> s = od.examples.triangle_wave()
     >>> s.y.size, sorted({round(float(v), 3) for v in s.derivative(1)})[:2]
     (400, [-5.365, -3.895])
-    >>> bool(np.all(s.derivative(2) == 0)), int((~s.valid(1, window=5)).sum())
+    >>> bool(np.all(s.derivative(2) == 0)), int((~s.valid(2, window=5)).sum())
     (True, 24)
     """
     t, ts = _grid(duration, fs, "triangle_wave")
