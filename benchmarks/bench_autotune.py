@@ -466,8 +466,10 @@ def _ours(prob):
     if default is None:
         return rows, None
     D = default.filter.delay
-    if hasattr(default, "pick"):
-        pick, how = default.pick, None
+    wired = hasattr(default, "pick")
+    t0 = time.perf_counter()
+    if wired:
+        front = default.front  # computed lazily on first access: timed here
     else:
         try:
             from orthodiff.tuning.front import compute_front
@@ -476,17 +478,15 @@ def _ours(prob):
                 rows.append(Row(f"ours: front best <= {k}x", "front", None,
                                 note="n/a: the front (h11-front) not merged"))
             return rows, default
-        t0 = time.perf_counter()
         front = compute_front(y, ts, n, results=tuple(default))
-        how = time.perf_counter() - t0
-        pick = front.pick
+    how = time.perf_counter() - t0
+    pick = default.pick if wired else front.pick
     for k in BUDGETS:
         p = pick(max_delay=k * D)
         f = _front_filter(p)
         note = _front_note(p)
-        if how is not None:
-            note += (f"; res.pick not wired yet: compute_front(results=res) took {how:.2f} s "
-                     "more")
+        if not wired:
+            note += "; res.pick not wired yet: compute_front(results=res)"
         rows.append(Row(f"ours: front best <= {k}x", "front", f.apply(y), f.delay, f.window,
                         how, note, f))
     return rows, default
@@ -1006,7 +1006,7 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
 
 
 def _tuning_s(rows):
-    """The default call's seconds, plus compute_front's while res.front is not wired."""
+    """The default call's seconds, plus the front's (computed on first access of res.front)."""
     sec = _headline(rows).seconds
     extra = next((r.seconds for r in rows if r.kind == "front" and r.seconds is not None), None)
     return f"{sec:.2f}" if extra is None else f"{sec:.2f} + {extra:.2f} front"
