@@ -1,7 +1,43 @@
-"""Automatic tuning (thesis 3.4): Tables 3.8-3.10 side by side, speed, and PyNumDiff.
+"""Automatic tuning: delay against error over hard problems (issue 11), and the earlier
+sections (Tables 3.8-3.10, speed, PyNumDiff's causal methods).
 
-Run by hand:  /tmp/venv/bin/python benchmarks/bench_autotune.py [--quick] [--pynumdiff-only]
-              [--causal-only]   (the non-causal rtsdiff reference alone takes ~2 min)
+Run by hand (a few minutes; pynumdiff is a ``bench`` extra):
+
+    python benchmarks/bench_autotune.py                         # every problem
+    python benchmarks/bench_autotune.py --list                  # the problems
+    python benchmarks/bench_autotune.py --problems swept_sine,two_tones_d2 [--no-pynumdiff]
+    python benchmarks/bench_autotune.py --summary-only          # only the summary table
+    python benchmarks/bench_autotune.py --legacy [--quick]      # the earlier sections
+    python benchmarks/bench_autotune.py --pynumdiff-only [--causal-only]
+
+The issue-11 table (markdown), one per problem and a summary.  Problems: ``od.examples``'
+swept_sine, triangle_wave, damped_step, two_tones (first derivative), the low-SNR (10 dB)
+two_tones and swept_sine, second derivatives of two_tones and damped_step, the shipped
+two_sines (orders 1 and 2) and PyNumDiff's simulated sine and lorenz_x (4 s at 100 Hz,
+noise 0.1).  Each row is a method's RMSE against the truth AT ITS OWN DELAY
+(``sig.derivative(order, delay)``), on the samples after the longest warm-up of the causal
+methods less 2.5 % at each end, with its delay and window in samples:
+
+- ours: ``autotune(family="all")`` by default and with ``kappa="risk"``, and the front's best
+  within 1x, 2x and 3x the default's delay (``res.pick(max_delay=k * res.delay)``); the
+  tuning time is the autotune call plus the first access of ``res.front``;
+- causal Savitzky-Golay: ``savgol_coeffs(w, p, deriv=n, pos=w-1-d)`` on the last w samples
+  (delay d samples), w, p and d chosen WITHOUT the truth by our estimate
+  ``od.tuning.derivative_rmse`` over a grid, without a delay bound and within each budget;
+- a forward (causal) steady-state Kalman filter (constant velocity/acceleration/jerk), r from
+  the periodogram's noise floor, the model, q and the effective delay (the shift of smallest
+  estimated error) chosen by the same estimate, without the truth;
+- PyNumDiff's acausal methods optimised by ``pynumdiff.optimize`` with its tvgamma rule from a
+  bandlimit (the highest frequency the generator puts in), effort bounded (``PND_SPACES``:
+  few starting points, maxiter 10), at delay 0; first derivatives only;
+- the oracle: the best design of our families on a grid (family, N, theta, shape, scale) found
+  WITH the truth at a delay <= our default's (our own designs within that delay included).
+
+Targets, printed with their verdicts: (1) our default within 15 % of the oracle's RMSE;
+(2) below every causal peer at equal or larger delay; (2b) the front not dominated: at each
+budget, the front's pick below every causal peer within the budget.
+
+The earlier sections (``--legacy``):
 
 1. The tuned first- and second-derivative filters of the three families on the shipped example
    (0.4 s, 2000 samples) and its 10 s version, with the thesis' numbers (lab data) beside ours
@@ -936,7 +972,8 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
           "delays and windows in samples) ==")
     print(f"targets: (1) our default within {ORACLE_TARGET - 1:.0%} of the oracle's RMSE (the "
           "best of our families found with the truth at <= our delay); (2) below every causal "
-          "peer at equal or larger delay")
+          "peer at equal or larger delay; (2b) at each budget 1x/2x/3x our delay, the front's "
+          "pick below every causal peer within the budget")
     summary = []
     for key in keys:
         prob = makers[key]()
@@ -972,23 +1009,15 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
                 "MET" if ok2 else "MISSED: " + ", ".join(
                     f"{r.label} {r.rmse:.4g} at {r.delay / ts:.1f} ({r.delay / info['D']:.1f}x "
                     "our delay)" for r in beaten)))
-        fronts = {r.label: r for r in rows if r.kind == "front"}
-        peers = [r for r in rows if r.kind == "causal"]
-
-        def best_peer(limit, peers=peers):
-            ok = [r for r in peers if r.delay <= limit * (1 + 1e-9)]
-            return min(ok, key=lambda r: r.rmse) if ok else None
-
-        cells = []
-        for k in (2, 3):
-            fr = fronts.get(f"ours: front best <= {k}x")
-            bp = best_peer(k * info["D"])
-            cells.append(f"{_f(fr.rmse)} @{_f(fr.delay / ts, '.1f')}" if fr and fr.est is not None
-                         else "n/a")
-            cells.append(f"{bp.rmse:.4g} @{bp.delay / ts:.1f}" if bp else "-")
+        cells, dominated = _front_cells(rows, info["D"], ts, prob.sig.y)
+        if details:
+            print("target 2b (the front is not dominated: at each budget 1x/2x/3x our delay, the "
+                  "front's pick below every causal peer within the budget): " + (
+                      "MET" if not dominated else "MISSED: " + ", ".join(dominated)))
         oracle = next(r for r in rows if r.kind == "oracle")
-        above = [r for r in peers if r.delay >= info["D"] * (1 - 1e-9)]
+        above = [r for r in rows if r.kind == "causal" and r.delay >= info["D"] * (1 - 1e-9)]
         bpa = min(above, key=lambda r: r.rmse) if above else None
+        no_front = all(c == "n/a" for c in cells)
         summary.append([
             prob.label + ("" if rows[0].est is not None else " (default: NO ANSWER; "
                           "kappa='risk' shown)"),
@@ -996,13 +1025,39 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
             f"{oracle.rmse:.4g} @{oracle.delay / ts:.1f}", f"{ratio:.2f} "
             + ("met" if ok1 else "MISSED"),
             f"{bpa.rmse:.4g} @{bpa.delay / ts:.1f}" if bpa else "-",
-            "met" if ok2 else "MISSED", *cells, _tuning_s(rows)])
+            "met" if ok2 else "MISSED", *cells,
+            "n/a" if no_front else ("met" if not dominated else "MISSED"), _tuning_s(rows)])
     print("\n### summary (RMSE @delay in samples)\n")
     print(_md_table(["problem", "n", "order", "ours: delay", "ours: RMSE", "oracle",
-                     "ours/oracle (<= 1.15)", "best causal peer at >= our delay",
-                     "below it", "front <= 2x", "best causal <= 2x", "front <= 3x",
-                     "best causal <= 3x", "tuning s"], summary))
+                     "ours/oracle (1: <= 1.15)", "best causal peer at >= our delay",
+                     "2: below it", "front / best causal <= 1x", "<= 2x", "<= 3x",
+                     "2b: front below", "tuning s"], summary))
     return summary
+
+
+def _front_cells(rows, D, ts, y):
+    """'front RMSE @delay / best causal RMSE @delay' within each budget, and the budgets at
+    which a causal peer beats the front's pick."""
+    peers = [r for r in rows if r.kind == "causal"]
+    cells, dominated = [], []
+    for k in BUDGETS:
+        fr = next((r for r in rows if r.label == f"ours: front best <= {k}x"), None)
+        ok = [r for r in peers if r.delay <= k * D * (1 + 1e-9)]
+        bp = min(ok, key=lambda r: r.rmse) if ok else None
+        if fr is None or fr.est is None:
+            cells.append("n/a")
+            continue
+        txt = f"{fr.rmse:.4g} @{fr.delay / ts:.1f}"
+        txt += f" / {bp.rmse:.4g} @{bp.delay / ts:.1f}" if bp else " / -"
+        cells.append(txt)
+        if bp is not None and bp.rmse <= fr.rmse:
+            e_f, e_p = _rmse_est(fr.filt, y), _rmse_est(bp.filt, y)
+            why = ("the estimate ranks the peer better too: our front has no design as good "
+                   "there" if e_p < e_f else "the estimate ranks the peer worse: it misleads")
+            dominated.append(f"{k}x: {bp.label} {bp.rmse:.4g} @{bp.delay / ts:.1f} vs "
+                             f"{fr.rmse:.4g} @{fr.delay / ts:.1f} (est. {e_p:.4g} vs "
+                             f"{e_f:.4g}: {why})")
+    return cells, dominated
 
 
 def _tuning_s(rows):
