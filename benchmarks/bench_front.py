@@ -31,7 +31,7 @@ from scipy.signal import savgol_coeffs
 
 import orthodiff as od
 from orthodiff.discrete.fir import FIRFilter
-from orthodiff.tuning.front import AGREEMENT, ErrorEstimate
+from orthodiff.tuning.front import AGREEMENT, ErrorEstimate, compute_front
 
 warnings.simplefilter("ignore", od.OrthodiffWarning)
 
@@ -74,7 +74,7 @@ def savgol_candidates(sig, order, max_delay_samples, est):
                 f = FIRFilter(taps=c[::-1], ts=sig.ts, order=order, delay=k * sig.ts)
                 r, q = est.estimates(est.response(f), f.delay)
                 if max(r / q, q / r) <= AGREEMENT:
-                    out.append((k, r, f))
+                    out.append((k, r, f, p))
     return out
 
 
@@ -99,9 +99,16 @@ def versus_savgol(quick: bool):
           f"{'SG':>7s} {'d':>4s} {'W,p':>7s} | {'ours*':>6s} {'SG*':>6s}")
     for name, sig in problems(quick):
         for order in (1, 2):
-            r = od.autotune(sig.y, sig.ts, order=order, family="all")
-            d0 = max(r.delay_samples, 1.0)
-            front = r.front
+            try:
+                r = od.autotune(sig.y, sig.ts, order=order, family="all")
+                front = r.front
+                d0 = max(r.delay_samples, 1.0)
+            except ValueError as exc:  # no design meets (3.30b,c): the front alone
+                r = None
+                front = compute_front(sig.y, sig.ts, order)
+                d0 = max(front.pick().delay_samples, 1.0)
+                print(f"{name:18s} {order:2d} autotune refused ({str(exc)[:60]}...); budgets "
+                      "from the front's smallest estimate")
             est = ErrorEstimate(sig.y, sig.ts, order)
             sg = savgol_candidates(sig, order, 3 * d0, est)
             fr_true = [(p.delay_samples, true_rel(sig, p.filter, order)) for p in front]
@@ -114,9 +121,9 @@ def versus_savgol(quick: bool):
                     ours, dp, fam = math.nan, math.nan, "-"
                 within = [c for c in sg if c[0] <= b + 1e-9]
                 if within:
-                    k, _, f = min(within, key=lambda c: c[1])
-                    sgv, W, pp = true_rel(sig, f, order), f.window, None
-                    sg_txt = f"{sgv:7.3f} {k:4d} {W:4d}"
+                    k, _, f, pp = min(within, key=lambda c: c[1])
+                    sgv, W = true_rel(sig, f, order), f.window
+                    sg_txt = f"{sgv:7.3f} {k:4d} {W:4d},{pp}"
                     sg_star = min(true_rel(sig, c[2], order) for c in within[:: max(1, len(
                         within) // 400)])
                 else:
@@ -125,9 +132,10 @@ def versus_savgol(quick: bool):
                 tag = " (default)" if mult == 1 else ""
                 print(f"{name:18s} {order:2d} {b:7.1f} | {ours:7.3f} {dp:6.1f} {fam:>8s} | "
                       f"{sg_txt}    | {ours_star:6.3f} {sg_star:6.3f}{tag}")
-            dflt = true_rel(sig, r.filter, order)
-            print(f"{'':18s} {'':2s} autotune default: {dflt:.3f} at {r.delay_samples:.1f} "
-                  f"samples ({r.family})")
+            if r is not None:
+                dflt = true_rel(sig, r.filter, order)
+                print(f"{'':18s} {'':2s} autotune default: {dflt:.3f} at {r.delay_samples:.1f} "
+                      f"samples ({r.family})")
 
 
 if __name__ == "__main__":

@@ -60,6 +60,11 @@ def add_tune_arguments(p) -> None:
                    "--order >= 1, where an offset has no derivative; no for --order 0, the "
                    "thesis' raw powers)")
     p.add_argument("--seed", type=int, default=0, help="seed of the global search")
+    p.add_argument("--front", action="store_true",
+                   help="print the delay/accuracy front instead: the Pareto-optimal designs "
+                   "(delay up, estimated RMSE of the derivative down) over the families tuned, "
+                   "N in {0, 1, 2}, theta and a grid of shapes and scales; * marks the tuned "
+                   "design (with --json: a list of points)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -80,7 +85,8 @@ def cli_tune(a, stderr=None):
 
     Returns
     -------
-    dict or str
+    dict, list or str
+        With ``--front``: the front's table, or with ``--json`` the list of its points.
 
     Examples
     --------
@@ -90,6 +96,9 @@ def cli_tune(a, stderr=None):
     >>> d = cli_tune(p.parse_args(["--family", "hermite", "--json"]))
     >>> d["family"], d["kappa_cost"] < 1e-5, d["input"]
     ('hermite', True, 'shipped example (thesis Example 3.8, synthetic)')
+    >>> pts = cli_tune(p.parse_args(["--family", "hermite", "--front", "--json"]))
+    >>> pts[0]["family"], pts[0]["delay"] < pts[-1]["delay"]
+    ('hermite', True)
     """
     from ..tuning import Constraints, SearchOptions, TerminalProgress, autotune
 
@@ -121,6 +130,9 @@ def cli_tune(a, stderr=None):
     if not bar.available and time.perf_counter() - t0 >= PROGRESS_DELAY:
         print(f"orthodiff: note: {PROGRESS_HINT} shows a progress bar during long searches",
               file=err)
+    if getattr(a, "front", False):
+        front = res.front
+        return front.to_list() if a.json else str(front)
     if a.json:
         d = res.to_dict()
         d["input"] = a.input or EXAMPLE_INPUT
@@ -150,7 +162,7 @@ def cmd_tune(a) -> int:
     0
     """
     out = cli_tune(a)
-    print(json.dumps(out) if isinstance(out, dict) else out)
+    print(json.dumps(out) if isinstance(out, (dict, list)) else out)
     return 0
 
 
@@ -173,7 +185,8 @@ def add_parser(sub) -> None:
         description="Tune a differentiator from the measured signal alone: the design whose "
         "smoothed signal keeps the fraction --kappa of the signal's power (kappa_P, thesis "
         "(3.29)-(3.30)) with the smallest delay (or noise gain, --prefer) under the bounds on "
-        "J and the Nyquist attenuation. No cutoff is needed. Prints the table (or JSON); long "
-        "searches show a progress bar on stderr when it is a terminal.")
+        "J and the Nyquist attenuation. No cutoff is needed. Prints the table (or JSON); "
+        "--front prints the delay/accuracy front (the best design for each delay budget). "
+        "Long searches show a progress bar on stderr when it is a terminal.")
     add_tune_arguments(t)
     t.set_defaults(func=cmd_tune)

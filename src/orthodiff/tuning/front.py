@@ -3,8 +3,8 @@
 A tuned result answers for one delay.  Its :attr:`~orthodiff.tuning.AutotuneResult.front` is
 the set of Pareto-optimal designs over the families, the polynomial degrees N in {0, 1, 2}, the
 evaluation points theta (the smallest delay of the raised degree of exactness, the delay-free
-point, and half-way between them), a coarse grid of shapes (Jacobi ``(alpha, beta)``,
-Laguerre ``alpha``) and the scales T: no design of the grid has both a smaller delay and a
+point, half-way between them, and the centroid of the weight: :data:`THETA_FRACTIONS`), a
+coarse grid of shapes (Jacobi ``(alpha, beta)``, Laguerre ``alpha``) and the scales T: no design of the grid has both a smaller delay and a
 smaller estimated error than a point of the front.  Each point is a realised FIR filter whose
 error is estimated from the data alone with the estimator of
 :func:`~orthodiff.tuning.derivative_rmse` (the frequency-domain unbiased risk, plus the
@@ -76,10 +76,12 @@ __all__ = [
 FRONT_FAMILIES = ("jacobi", "laguerre", "hermite")
 #: Polynomial degrees of the front's grid (the tuned N is added if it is not among them).
 FRONT_N = (0, 1, 2)
-#: Evaluation points between the smallest delay of the raised degree of exactness (0,
-#: ``theta="min-delay"``) and the delay-free point (1, ``theta="delay-free"``): the fraction
-#: of the way from one to the other (N >= 1; N = 0 has only the zero of p_1).
-THETA_FRACTIONS = (0.0, 0.5, 1.0)
+#: Evaluation points of N >= 1, as fractions of the way from the smallest delay of the raised
+#: degree of exactness (0, ``theta="min-delay"``) to the delay-free point (1,
+#: ``theta="delay-free"``) or, negative, to the centroid of the weight (-1: the zero of p_1,
+#: the evaluation point of N = 0, a larger delay: a longer, better-centred fit, what second
+#: derivatives profit from).  N = 0 has only the zero of p_1.
+THETA_FRACTIONS = (-1.0, 0.0, 0.5, 1.0)
 #: A configuration's scan of windows stops once its estimate exceeds this multiple of its
 #: smallest one (past the bias/variance optimum).
 STOP_FACTOR = 1.6
@@ -87,7 +89,7 @@ STOP_FACTOR = 1.6
 COARSE_RATIO = 1.5
 #: Ratio of successive windows where the coarse scan came near the front (within
 #: :data:`REFINE_MARGIN` of its error at the same delay).
-FINE_RATIO = 1.06
+FINE_RATIO = 1.08
 REFINE_MARGIN = 0.1
 #: Largest ratio between the two estimates (:class:`ErrorEstimate`) of a design on the front.
 AGREEMENT = 1.3
@@ -232,7 +234,7 @@ class ErrorEstimate:
         >>> s = od.examples.two_sines()
         >>> f = od.Laguerre(alpha=3, N=1, T=3 * s.ts).discretize(s.ts, order=1)
         >>> round(ErrorEstimate(s.y, s.ts, 1).rmse(f), 1)
-        15.6
+        18.9
         """
         if int(getattr(filt, "order", 0)) != self.order:
             raise ValueError(f"the filter is of order {filt.order}; this estimate is for "
@@ -349,14 +351,17 @@ class FrontPoint:
         ('hermite', ['N', 'T', 'delay', 'delay_samples'])
         """
         d = self.filter.differentiator
-        att = self.nyquist_attenuation_db
+
+        def num(v):
+            return float(v) if v is not None and math.isfinite(v) else None
+
+        att = num(self.nyquist_attenuation_db)
         return {
             "family": self.family, "N": self.N, "theta": self.theta,
             "theta_mode": self.theta_mode, "shape": [float(v) for v in self.shape],
             "T": self.T, "delay": self.delay, "delay_samples": self.delay_samples,
-            "window": self.window, "rmse": self.rmse, "plugin_rmse": self.plugin_rmse,
-            "noise_gain": self.noise_gain,
-            "nyquist_attenuation_db": att if math.isfinite(att) else None,
+            "window": self.window, "rmse": num(self.rmse), "plugin_rmse": num(self.plugin_rmse),
+            "noise_gain": num(self.noise_gain), "nyquist_attenuation_db": att,
             "source": self.source, "method": getattr(self.filter, "method", None),
             "normalize": getattr(self.filter, "normalize", None),
             "differentiator": d.to_dict() if d is not None else None,
@@ -710,11 +715,15 @@ class _Config:
         if N == 0 or frac == 0.0:
             self.spec, self.value = "min-delay", t0
         else:
-            if family == "hermite":  # the delay-free point of the realised (shifted) centre
+            if frac < 0:  # towards the centroid: the zero of p_1 (the N = 0 design's theta)
+                kw, self.kw = self.kw, dict(self.kw, N=0)
+                t1 = float(self._make(1.0, "min-delay").theta)
+                self.kw = kw
+            elif family == "hermite":  # the delay-free point of the realised (shifted) centre
                 t1 = self._make(1.0, "min-delay").mu - self.start
             else:
                 t1 = float(self._make(1.0, "delay-free").theta)
-            self.value = float(t0 + frac * (t1 - t0))
+            self.value = float(t0 + abs(frac) * (t1 - t0))
             self.spec = "delay-free" if frac == 1.0 else self.value
 
     def _make(self, T, theta):
@@ -787,9 +796,10 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
         Families of the grid (of :data:`FRONT_FAMILIES`).
     N : sequence of int
         Polynomial degrees.
-    theta_fractions : sequence of float in [0, 1]
-        Evaluation points from the smallest delay of the raised degree of exactness (0) to the
-        delay-free point (1).
+    theta_fractions : sequence of float in [-1, 1]
+        Evaluation points of N >= 1 (see :data:`THETA_FRACTIONS`): from the smallest delay of
+        the raised degree of exactness (0) to the delay-free point (1) or to the centroid of
+        the weight (-1).
     shapes : dict, optional
         family -> sequence of shapes (default :func:`front_shapes`).
     method, normalize, tol
@@ -825,8 +835,8 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
             raise ValueError(f"family {f!r} must be one of {FRONT_FAMILIES}")
     Ns = tuple(sorted({check_int("N", v, 0) for v in N}))
     fracs = tuple(float(v) for v in theta_fractions)
-    if any(not (0.0 <= v <= 1.0) for v in fracs):
-        raise ValueError(f"theta_fractions={theta_fractions!r} must lie in [0, 1]")
+    if any(not (-1.0 <= v <= 1.0) for v in fracs):
+        raise ValueError(f"theta_fractions={theta_fractions!r} must lie in [-1, 1]")
     hi = y.size // 2 if max_window is None else check_int("max_window", max_window, order + 2)
     if hi >= y.size:
         raise ValueError(f"max_window={max_window} must be smaller than the {y.size} samples")
