@@ -4,8 +4,9 @@ A tuned result answers for one delay.  Its :attr:`~orthodiff.tuning.AutotuneResu
 the set of Pareto-optimal designs over the families, the polynomial degrees N in {0, 1, 2}, the
 evaluation points theta (the smallest delay of the raised degree of exactness, the delay-free
 point, half-way between them, and the centroid of the weight: :data:`THETA_FRACTIONS`), a
-coarse grid of shapes (Jacobi ``(alpha, beta)``, Laguerre ``alpha``) and the scales T: no design of the grid has both a smaller delay and a
-smaller estimated error than a point of the front.  Each point is a realised FIR filter whose
+coarse grid of shapes (Jacobi ``(alpha, beta)``, Laguerre ``alpha``) and the scales T: no
+design of the grid has both a smaller delay and a smaller estimated error than a point of the
+front.  Each point is a realised FIR filter whose
 error is estimated from the data alone with the estimator of
 :func:`~orthodiff.tuning.derivative_rmse` (the frequency-domain unbiased risk, plus the
 estimated power of the derivative), so no truth is needed to trade delay for accuracy:
@@ -931,7 +932,7 @@ def _front_keys(cands) -> list:
     items = [(v[0], v[1], k) for k, v in cands.items() if v is not None and _agree(v[1], v[2])]
     items.sort(key=lambda t: (t[0], t[1]))
     out, best = [], math.inf
-    for d, r, k in items:
+    for _d, r, k in items:
         if r < best:
             out.append(k)
             best = r

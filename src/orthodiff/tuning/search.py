@@ -33,6 +33,7 @@ from dataclasses import replace
 import numpy as np
 
 from .._validation import OrthodiffWarning, check_int, check_order, check_positive, warn
+from .front import attach_front
 from .measures import (
     KAPPA_RISK_FACTORS,
     _risk_terms,
@@ -41,7 +42,6 @@ from .measures import (
     kappa_p,
     suggest_kappa,
 )
-from .front import attach_front
 from .options import Constraints, Realization, SearchOptions
 from .problem import (
     FAMILIES,
