@@ -4,36 +4,46 @@ A tuned result answers for one delay.  Its :attr:`~orthodiff.tuning.AutotuneResu
 the set of Pareto-optimal designs over the families, the polynomial degrees N in {0, 1, 2}, the
 evaluation points theta (the smallest delay of the raised degree of exactness, the delay-free
 point, half-way between them, and the centroid of the weight: :data:`THETA_FRACTIONS`), a
-coarse grid of shapes (Jacobi ``(alpha, beta)``, Laguerre ``alpha``) and the scales T: no
-design of the grid has both a smaller delay and a smaller estimated error than a point of the
-front.  Each point is a realised FIR filter whose
-error is estimated from the data alone with the estimator of
-:func:`~orthodiff.tuning.derivative_rmse` (the frequency-domain unbiased risk, plus the
-estimated power of the derivative), so no truth is needed to trade delay for accuracy:
-:meth:`Front.pick` returns the best point within a delay budget.
+coarse grid of shapes (:func:`front_shapes`: Jacobi ``(alpha, beta)``, Laguerre ``alpha``) and
+the scales T: no design of the grid has both a smaller delay and a smaller estimated error
+than a point of the front.  Each point is a realised FIR filter whose error is estimated from
+the data alone by :func:`~orthodiff.tuning.derivative_rmse` (the frequency-domain unbiased
+risk plus the estimated power of the derivative), so no truth is needed to trade delay for
+accuracy: :meth:`Front.pick` returns the best point within a delay budget.
 
 How it is computed, and why it is cheap
 ---------------------------------------
 The periodogram, its noise floor and the estimated derivative power are computed once per
 signal (:class:`ErrorEstimate`); a filter's estimate then costs one real FFT of its taps
-zero-padded to the record length (its response on the periodogram's grid) and two dot
-products.  The taps of a Jacobi filter cost one :func:`~orthodiff.discrete.fir.design_fir` call;
-the windows of the infinite Laguerre and Hermite kernels are scale invariant (a window of
-``span * T`` seconds), so each shape's truncation is found once.  For each (family, N, theta,
-shape) the windows grow geometrically from ``order + 2`` samples to ``max_window``; the scan
-stops once the estimate has risen past :data:`STOP_FACTOR` times the smallest one of that
-configuration (a longer window of the same configuration has a larger delay and, past the
-bias/variance optimum, a larger error: it cannot be on the front).
+zero-padded to the record length (its response on the periodogram's grid) and a few dot
+products.  A design costs one :func:`~orthodiff.discrete.fir.design_fir` call; the windows of
+the infinite Laguerre and Hermite kernels are scale invariant (``span * T`` seconds), so each
+shape's truncation is found once.  Every (family, N, theta, shape) is scanned over windows
+growing by :data:`COARSE_RATIO` from ``order + 2`` samples to ``max_window``, until its
+estimate exceeds :data:`STOP_FACTOR` times its smallest one (a longer window of the same
+configuration has a larger delay and, past the bias/variance optimum, a larger error).  The
+windows of the configurations that came within :data:`REFINE_MARGIN` of the provisional front
+are then refined by :data:`FINE_RATIO`, and the Pareto filter applied to all.  On the shipped
+example (2,000 samples, three families) that is about 1,300 designs in 0.3-0.5 s.
+
+Which estimates are trusted
+---------------------------
+The unbiased risk weights the noise of every periodogram bin by ``|D_k|^2 = w_k^(2n)``; for a
+filter that leaves much of a strong line or of the high band unmatched (long delay-free
+windows, second derivatives at low SNR) that noise dominates and the estimate can err by a
+factor of five, always picked as "best" among hundreds of designs.  :class:`ErrorEstimate`
+therefore also computes a plug-in estimate from the thresholded spectrum of
+:func:`~orthodiff.tuning.derivative_power`; a design enters the front only where the two agree
+within :data:`AGREEMENT` (each point states both).  Even so the smallest estimate of many is
+slightly optimistic (the designs whose estimate happens to err low are preferred).
 
 What the front does not impose
 ------------------------------
 The bounds (3.30b) on J and (3.30c) on the Nyquist attenuation are proxies for what the
 estimate measures directly on the data: a realised filter that passes noise or distorts the
-signal has a large estimated error.  They are therefore not imposed on the front; each point
-reports its realised Nyquist attenuation (``nyquist_attenuation_db``), a filter's aliasing of
-content above the Nyquist frequency being the one thing the samples cannot show.  The
-estimate is statistical: on a grid of hundreds of designs, the smallest estimate is slightly
-optimistic (the designs whose estimate happens to err low are preferred).
+signal has a large estimated error.  They are not imposed on the front; each point reports
+its realised Nyquist attenuation (``nyquist_attenuation_db``), the aliasing of content above
+the Nyquist frequency being the one thing the samples cannot show.
 
 Hermite designs keep the centre ``mu`` the tuner uses (the smallest centre whose truncated
 kernel starts at lag 0): a larger ``mu`` shifts the same weights back, adding delay without
