@@ -321,3 +321,15 @@ def test_plot_front_draws_the_points_and_marks_the_choice():
     plt.close(fig)
     with pytest.raises(ValueError, match="unit='ms'"):
         front.plot(unit="ms")
+
+
+def test_pick_is_kappa_risk_or_better():
+    # kappa="risk" minimises the same estimate on a subset of designs: the front's best is its
+    # result or a design of smaller estimated error
+    s = E.two_sines()
+    r = od.autotune(s.y, s.ts, order=2, family="jacobi", kappa="risk")
+    c = r.front.chosen
+    assert c.filter is r.filter and c.rmse == pytest.approx(r.rmse, rel=1e-9)
+    assert max(c.rmse / c.plugin_rmse, c.plugin_rmse / c.rmse) <= AGREEMENT
+    assert r.pick().rmse <= r.rmse
+    assert r.pick(max_delay=r.delay).rmse <= r.rmse
