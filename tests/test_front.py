@@ -25,6 +25,7 @@ from orthodiff.discrete.fir import FIRFilter, design_fir
 from orthodiff.tuning import derivative_rmse
 from orthodiff.tuning.front import (
     AGREEMENT,
+    MIN_GAIN,
     ErrorEstimate,
     Front,
     FrontPoint,
@@ -89,6 +90,7 @@ def test_front_is_monotone(case):
     d, r = front.delays, front.rmses
     assert np.all(np.diff(d) > 0), d          # delay strictly up
     assert np.all(np.diff(r) < 0), r          # estimated error strictly down
+    assert np.all(r[1:] < (1 - MIN_GAIN) * r[:-1])
     assert np.all(np.isfinite(r)) and np.all(r > 0)
 
 
@@ -251,6 +253,7 @@ def test_pareto_keeps_only_undominated_points():
 
     pts = [P(delay=d, rmse=r) for d, r in [(3, 1), (1, 5), (2, 5), (2, 4), (4, 1), (0, 9)]]
     assert [(p.delay, p.rmse) for p in pareto(pts)] == [(0, 9), (1, 5), (2, 4), (3, 1)]
+    assert [(p.delay, p.rmse) for p in pareto(pts, 0.2)] == [(0, 9), (1, 5), (3, 1)]
 
 
 @settings(max_examples=15, deadline=None)

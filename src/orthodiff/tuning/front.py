@@ -23,7 +23,8 @@ growing by :data:`COARSE_RATIO` from ``order + 2`` samples to ``max_window``, un
 estimate exceeds :data:`STOP_FACTOR` times its smallest one (a longer window of the same
 configuration has a larger delay and, past the bias/variance optimum, a larger error).  The
 windows of the configurations that came within :data:`REFINE_MARGIN` of the provisional front
-are then refined by :data:`FINE_RATIO`, and the Pareto filter applied to all.  On the shipped
+are then refined by :data:`FINE_RATIO`, and the Pareto filter applied to all (a point must
+improve on the previous one by :data:`MIN_GAIN`).  On the shipped
 example (2,000 samples, three families) that is about 1,300 designs in 0.3-0.5 s.
 
 Which estimates are trusted
@@ -70,6 +71,7 @@ __all__ = [
     "AGREEMENT",
     "COARSE_RATIO",
     "FINE_RATIO",
+    "MIN_GAIN",
     "REFINE_MARGIN",
     "STOP_FACTOR",
     "THETA_FRACTIONS",
@@ -102,6 +104,9 @@ COARSE_RATIO = 1.5
 #: :data:`REFINE_MARGIN` of its error at the same delay).
 FINE_RATIO = 1.08
 REFINE_MARGIN = 0.1
+#: A point of the front improves the estimated error of the previous one by at least this
+#: fraction (finer steps are below the estimate's resolution and only lengthen the table).
+MIN_GAIN = 0.01
 #: Largest ratio between the two estimates (:class:`ErrorEstimate`) of a design on the front.
 AGREEMENT = 1.3
 
@@ -466,7 +471,7 @@ def attach_front(res, y, ts, order, N, search, realization):
     return replace(res, front_spec=spec)
 
 
-def pareto(points) -> tuple:
+def pareto(points, min_gain: float = 0.0) -> tuple:
     """The points no other point dominates, by increasing delay: the delay strictly grows and
     the estimated error strictly falls along the result (ties: the first of the smaller error).
 
@@ -474,6 +479,10 @@ def pareto(points) -> tuple:
     ----------
     points : iterable of FrontPoint
         (anything with ``delay`` and ``rmse``).
+    min_gain : float in [0, 1)
+        Keep a point only if its error is below ``(1 - min_gain)`` times that of the previous
+        point kept (the front's points then differ by more than the estimate's resolution);
+        a point whose ``source`` is ``"autotune"`` is kept whenever it is undominated.
 
     Returns
     -------
@@ -490,7 +499,9 @@ def pareto(points) -> tuple:
     out = []
     best = math.inf
     for p in pts:
-        if p.rmse < best:  # a later point of the same delay has a larger error
+        # a later point of the same delay is worse; a tuned design is kept if undominated
+        if p.rmse < best * (1.0 - min_gain) or (
+                p.rmse < best and getattr(p, "source", "") == "autotune"):
             out.append(p)
             best = p.rmse
     return tuple(out)
@@ -924,7 +935,7 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
                 pts.append(pt)
             if i == 0:
                 chosen = pt
-    front = pareto(pts)
+    front = pareto(pts, MIN_GAIN)
     delays = np.array([c[0] for c in cands.values() if c is not None])
     errs = np.array([c[1] for c in cands.values() if c is not None])
     return Front(points=front, chosen=chosen, order=order, ts=ts, families=fams,
