@@ -230,7 +230,7 @@ def test_max_delay_bound(sig):
     assert g(lim) >= g(free) * (1 - 1e-9)  # the noise-minimal point was cut off
     with pytest.raises(ValueError, match=r"relax .*max_delay=.*smallest delay of an admissible"):
         autotune(sig.y, sig.ts, order=1, family="laguerre",
-                 constraints=Constraints(max_delay=4 * sig.ts), search=FAST)
+                 constraints=Constraints(max_delay=4 * sig.ts), search=FAST, strict=True)
 
 
 def test_disturbance_attenuation(sig):
@@ -359,7 +359,8 @@ def test_kappa_auto_and_center():
     # the offset holds 2/3 of the power: kappa = 0.5 is out of reach unless centred (and the
     # message says so)
     with pytest.raises(ValueError, match=r"holds 66.*center=True"):
-        autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, search=FAST)
+        autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=False, search=FAST,
+                 strict=True)
     half = autotune(y, ts, order=1, family="laguerre", kappa=0.5, center=True, search=FAST)
     assert half.kappa_cost < 1e-4
 
@@ -397,7 +398,8 @@ def test_bad_inputs(sig, y, kw, msg):
 
 def test_unreachable_kappa_names_the_window(sig):
     with pytest.raises(ValueError, match="max_window"):
-        autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.05, search=FAST)
+        autotune(sig.y, sig.ts, order=1, family="laguerre", kappa=0.05, search=FAST,
+                 strict=True)
 
 
 # ----------------------------------------------------------------------------- progress

@@ -87,13 +87,15 @@ def test_realistic_offsets_leave_the_derivative_filter_unchanged(sig, offset, sc
 
 def test_raw_powers_with_an_offset_name_it_and_the_fix(sig):
     with pytest.raises(ValueError) as exc:
-        autotune(sig.y + 1e3, sig.ts, order=1, family="laguerre", center=False, search=FAST)
+        autotune(sig.y + 1e3, sig.ts, order=1, family="laguerre", center=False, search=FAST,
+                 strict=True)
     msg = str(exc.value)
     assert "mean (1000" in msg and "99.9998%" in msg
     assert "center=True" in msg and "--center" in msg
     assert "raise kappa" not in msg  # the offset is the cause, not kappa or the record
     with pytest.raises(ValueError, match=r"center=True \(orthodiff tune: --center\)"):
-        autotune(sig.y + 1e3, sig.ts, order=1, family="all", center=False, search=TINY)
+        autotune(sig.y + 1e3, sig.ts, order=1, family="all", center=False, search=TINY,
+                 strict=True)
 
 
 def test_a_moderate_offset_is_named_when_raw_powers_fail(sig):
@@ -102,11 +104,12 @@ def test_a_moderate_offset_is_named_when_raw_powers_fail(sig):
     t = np.arange(2000) * 1e-3
     y = 1.0 + np.sin(2 * np.pi * 2 * t) + 0.05 * rng.standard_normal(t.size)
     with pytest.raises(ValueError, match="holds 66.*center=True"):
-        autotune(y, 1e-3, order=1, family="laguerre", kappa=0.5, center=False, search=FAST)
+        autotune(y, 1e-3, order=1, family="laguerre", kappa=0.5, center=False, search=FAST,
+                 strict=True)
     # an offset that holds little of the power is not blamed
     with pytest.raises(ValueError) as exc:
         autotune(sig.y + 0.1, sig.ts, order=1, family="laguerre", kappa=0.05, center=False,
-                 search=FAST)
+                 search=FAST, strict=True)
     assert "center" not in str(exc.value) and "max_window" in str(exc.value)
 
 
@@ -114,7 +117,7 @@ def test_a_moderate_offset_is_named_when_raw_powers_fail(sig):
 def test_order_zero_keeps_raw_powers_and_says_when_the_mean_dominates(sig):
     # smoothing: the offset is part of the estimate, the thesis' raw powers are the default
     with pytest.raises(ValueError, match="center=True"):
-        autotune(sig.y + 1e3, sig.ts, order=0, family="hermite")
+        autotune(sig.y + 1e3, sig.ts, order=0, family="hermite", strict=True)
     with pytest.warns(AutotuneWarning, match=r"holds 62\.\d% .*center=True"):
         r = autotune(sig.y + 2.0, sig.ts, order=0, family="laguerre", search=TINY)
     assert not r.centered

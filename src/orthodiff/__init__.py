@@ -58,6 +58,7 @@ _LAZY_NAMES = {
     "AutotuneResult": ("orthodiff.tuning", "AutotuneResult"),
     "AutotuneComparison": ("orthodiff.tuning", "AutotuneComparison"),
     "AutotuneWarning": ("orthodiff.tuning", "AutotuneWarning"),
+    "RelaxedConstraintWarning": ("orthodiff.tuning", "RelaxedConstraintWarning"),
     "AdaptiveDifferentiator": ("orthodiff.adaptive", "AdaptiveDifferentiator"),
     "derivative_risk": ("orthodiff.tuning", "derivative_risk"),
     "kappa_p": ("orthodiff.tuning", "kappa_p"),

@@ -13,7 +13,8 @@ Modules
 -------
 :mod:`.measures`
     kappa_P, :func:`suggest_kappa`, :func:`derivative_risk`, :func:`derivative_rmse`,
-    :func:`derivative_power`, the noise floor, the power cutoff.
+    :func:`derivative_power`, :func:`derivative_rmse_interval`, the noise floor, the power
+    cutoff.
 :mod:`.options`
     The option groups :class:`Constraints`, :class:`SearchOptions`, :class:`Realization`.
 :mod:`.problem`
@@ -30,17 +31,27 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from .measures import (
     KAPPA_RISK_FACTORS,
+    RMSEEstimate,
     derivative_power,
     derivative_risk,
     derivative_rmse,
+    derivative_rmse_interval,
     kappa_p,
     suggest_kappa,
 )
 from .options import Constraints, Realization, SearchOptions, resolve_options
 from .progress import TerminalProgress
-from .results import AutotuneComparison, AutotuneResult, AutotuneWarning
+from .results import (
+    AutotuneComparison,
+    AutotuneResult,
+    AutotuneWarning,
+    RelaxedConstraintWarning,
+    relaxation_db,
+)
 
 __all__ = [
     "KAPPA_RISK_FACTORS",
@@ -48,14 +59,18 @@ __all__ = [
     "AutotuneResult",
     "AutotuneWarning",
     "Constraints",
+    "RMSEEstimate",
     "Realization",
+    "RelaxedConstraintWarning",
     "SearchOptions",
     "TerminalProgress",
     "autotune",
     "derivative_power",
     "derivative_risk",
     "derivative_rmse",
+    "derivative_rmse_interval",
     "kappa_p",
+    "relaxation_db",
     "suggest_kappa",
 ]
 
@@ -74,6 +89,7 @@ def autotune(
     realization: str | Realization = "fir",
     center: bool | None = None,
     progress=None,
+    strict: bool = False,
     **deprecated,
 ):
     """Tune a differentiator from the measured signal alone by solving (3.30).
@@ -126,6 +142,12 @@ def autotune(
         power is then reported with an :class:`AutotuneWarning` suggesting ``center=True``.
         Failures on raw powers name the offset and suggest ``center=True`` when it holds a
         tenth of the power or more.  The result's ``centered`` says what was done.
+    strict : bool
+        False (default): always an answer.  When no design meets every bound (see "When the
+        constraints cannot all be met" below), the design of the least relaxation is
+        returned, its ``relaxed`` names each bound that moved (from what to what) and a
+        :class:`RelaxedConstraintWarning` says so once.  True: a ValueError naming the bounds
+        to relax instead (the behaviour before relaxation existed).
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s (e.g. a
         :class:`TerminalProgress`, a tqdm bar on a terminal); a
@@ -139,6 +161,39 @@ def autotune(
     Returns
     -------
     AutotuneResult or AutotuneComparison
+        With the estimated RMSE of the derivative (``rmse``, units of y / s^n, from the
+        signal alone, for every kappa mode) and its interval ``rmse_interval``
+        (:func:`derivative_rmse_interval`).
+
+    Notes
+    -----
+    When the constraints cannot all be met.  The bounds are kappa_P = kappa (3.30a),
+    ``j_max`` (3.30b), ``kn_max`` (3.30c), ``max_delay``, ``max_window`` and the
+    disturbance bounds.  A relaxation is measured in dB (:func:`relaxation_db`): a dB bound
+    by its excess, ``max_delay``/``max_window`` by ``20 log10(reached / requested)``, kappa
+    by ``|10 log10((1 - reached) / (1 - requested))|``.  "The least relaxation" is:
+
+    - a number ``kappa``: the level set kappa_P = kappa is kept (the user's target) and,
+      among its designs, the one of the smallest total violation in dB of the other bounds
+      (ties: the ``prefer`` objective) is returned: the evaluated shapes are ranked, then a
+      bounded local search from the best minimises the violation.  Where the level set is
+      empty (kappa too close to 1 for the shortest admissible window, or too small for
+      ``max_window``), kappa itself is relaxed to the nearest reachable value (the largest
+      kappa_P of the shortest windows, or the smallest of the longest, over the shapes),
+      then the other bounds as above if they still cannot be met;
+    - ``kappa="auto"``: the suggestion is the tuner's, not the user's, so of the two
+      relaxations (the bounds at the suggested kappa as above, or kappa moved to the nearest
+      kappa whose level set meets every bound, found by multiplying ``1 - kappa`` by 4
+      (dividing it by 4 for ``max_delay``) and three bisections of the factor's logarithm)
+      the smaller in dB is returned;
+    - ``kappa="risk"``: kappa is the tuner's choice, so the scan continues beyond its
+      factors until kappas that meet the bounds appear (nothing is relaxed); only if none
+      does is the least relaxation over the scanned kappas returned, the RMSE breaking ties;
+    - ``family="all"``: the families that need no relaxation are compared as usual
+      (objective, or RMSE for ``"risk"``); if every family needs one, the family of the
+      least relaxation is chosen.
+
+    ``feasible`` is False for every relaxed result.
 
     Examples
     --------
@@ -150,12 +205,29 @@ def autotune(
     ...              search=SearchOptions(n_starts=0, n_local=1, maxiter=8))
     >>> abs(r.kappa_p - 0.99) < 1e-4 and r.error_norm_db <= -60
     True
+    >>> r.relaxed, r.feasible, r.rmse_interval[0] <= r.rmse <= r.rmse_interval[1]
+    ({}, True, True)
+
+    A bound no design meets is relaxed, and said so (``strict=True`` raises instead):
+
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     r = autotune(s.y, s.ts, order=1, family="hermite",
+    ...                  constraints=Constraints(kn_max=-150))
+    >>> w[0].category.__name__, sorted(r.relaxed), r.feasible
+    ('RelaxedConstraintWarning', ['kn_max'], False)
+    >>> r.relaxed["kn_max"]["requested"], r.relaxed["kn_max"]["reached"] > -150
+    (-150.0, True)
     """
     t_start = time.perf_counter()
     constraints, search, realization = resolve_options(constraints, search, realization,
                                                        deprecated)
     from .search import tune
 
+    if not isinstance(strict, (bool, np.bool_)):
+        raise TypeError(f"strict={strict!r} must be True or False")
     return tune(y, ts, order=order, family=family, kappa=kappa, N=N, theta=theta,
                 center=center, constraints=constraints, search=search,
-                realization=realization, progress=progress, t_start=t_start)
+                realization=realization, progress=progress, t_start=t_start,
+                strict=bool(strict))

@@ -11,6 +11,7 @@ exceeds 1 (the shipped example: kappa_P(T) is then not monotone).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,11 +19,13 @@ from .._validation import as_float_array, check_order, check_positive
 
 __all__ = [
     "KAPPA_RISK_FACTORS",
+    "RMSEEstimate",
     "aligned_power",
     "check_signal",
     "derivative_power",
     "derivative_risk",
     "derivative_rmse",
+    "derivative_rmse_interval",
     "kappa_p",
     "noise_floor",
     "power_cutoff",
@@ -387,9 +390,110 @@ def derivative_rmse(filt, y, *, center: bool = True) -> float:
     >>> bool(abs(derivative_rmse(f, s.y) / true - 1) < 0.1)
     True
     """
-    R, noise, _ = _risk_terms(filt, y, center)
-    power = derivative_power(y, filt.ts, int(getattr(filt, "order", 0)), center=center)
-    return math.sqrt(max(R + power, noise, 0.0))
+    return derivative_rmse_interval(filt, y, center=center).rmse
+
+
+class RMSEEstimate(NamedTuple):
+    """An estimated RMSE of a derivative filter with its interval
+    (:func:`derivative_rmse_interval`).
+
+    Attributes
+    ----------
+    rmse : float
+        The estimate (:func:`derivative_rmse`), units of y / s^n.
+    low, high : float
+        The interval.
+    std : float
+        Standard deviation of the mean-square estimate from the noise (units of y^2 / s^2n).
+
+    Examples
+    --------
+    >>> e = RMSEEstimate(2.0, 1.5, 2.6, 0.3)
+    >>> e.rmse, e.high
+    (2.0, 2.6)
+    """
+
+    rmse: float
+    low: float
+    high: float
+    std: float
+
+
+def derivative_rmse_interval(filt, y, *, center: bool = True, z: float = 2.0) -> RMSEEstimate:
+    """:func:`derivative_rmse` with an interval, from ``y`` alone.
+
+    The mean-square estimate ``M = R + derivative_power`` is a weighted sum of periodogram
+    bins, ``M = sum_k c_k (P_k - s2) + const`` with ``c_k = |H_k - D_k|^2`` in the bins
+    counted as signal and ``|H_k - D_k|^2 - |D_k|^2`` in the others (per bin weight of the
+    one-sided spectrum and 1/n).  For a fixed signal in white Gaussian noise a bin of
+    clean power ``S_k`` has the variance ``s2 (2 S_k + s2)`` (``S_k = max(P_k - s2, 0)``), so
+
+        std(M) = sqrt(g sum_k c_k^2 s2 (2 S_k + s2)),
+
+    ``g = n sum(w^4) / sum(w^2)^2`` (the taper's correlation of neighbouring bins).  The
+    interval is ``sqrt(max(M -+ z std(M), noise part))``, widened by a model term ``b M``
+    on both sides: the estimate's bias where the signal is not stationary (a transient under
+    the taper), leaks into the high bins or is buried in the noise (the thresholding misses
+    it), which no variance shows; ``b`` is :data:`RMSE_MODEL_SHARE`.
+
+    Parameters
+    ----------
+    filt : DiscreteFilter
+        Any filter with ``frequency_response``, ``order``, ``ts`` and ``delay``.
+    y : array_like, 1-d
+        The measured signal (at least 16 samples).
+    center : bool
+        Remove the mean first.
+    z : float
+        Multiple of ``std(M)`` (> 0; 2: about 95 % for the noise part alone).
+
+    Returns
+    -------
+    RMSEEstimate
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> s = od.examples.two_sines()
+    >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=40 * s.ts).discretize(s.ts, order=1)
+    >>> e = derivative_rmse_interval(f, s.y)
+    >>> true = s.derivative(1, f.delay)[f.window - 1:]
+    >>> true = float(np.sqrt(np.mean((f.apply(s.y)[f.window - 1:] - true) ** 2)))
+    >>> bool(e.low <= true <= e.high), e.rmse == derivative_rmse(f, s.y)
+    (True, True)
+    """
+    z = check_positive("z", z)
+    n, P, s2, wt = _spectrum(y, center, "derivative_rmse_interval")
+    order = int(getattr(filt, "order", 0))
+    om = 2 * math.pi * np.fft.rfftfreq(n, float(filt.ts))
+    H = np.asarray(filt.frequency_response(om))
+    if H.ndim == 2:
+        H = H[-1]
+    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
+    E2 = np.abs(H - D) ** 2
+    D2 = np.abs(D) ** 2
+    H2 = np.abs(H) ** 2
+    tau = 2.0 * math.log(max(P.size, 2))
+    sig = P > tau * s2
+    c = wt * np.where(sig, E2, E2 - D2) / n
+    M = float(np.dot(c, P - s2) + s2 * np.dot(wt, H2) / n)
+    noise = float(s2 * np.dot(wt, H2) / n)
+    from scipy.signal.windows import tukey
+
+    w = tukey(n, 0.25)
+    g = float(n * np.sum(w ** 4) / np.sum(w * w) ** 2)
+    S = np.maximum(P - s2, 0.0)
+    var = g * float(np.dot(c * c, s2 * (2.0 * S + s2)))
+    std = math.sqrt(max(var, 0.0))
+    rmse = math.sqrt(max(M, noise, 0.0))
+    lo_ms = max(M - z * std, noise, 0.0)
+    hi_ms = max(M + z * std, noise)
+    b = RMSE_MODEL_SHARE
+    return RMSEEstimate(rmse, math.sqrt(lo_ms) / (1.0 + b), math.sqrt(hi_ms) * (1.0 + b), std)
+
+
+#: Relative model term of :func:`derivative_rmse_interval` (see there).
+RMSE_MODEL_SHARE = 0.0
 
 
 def power_cutoff(y, ts: float, kappa: float) -> float:

@@ -218,6 +218,9 @@ class Candidate:
         The secondary objective (penalised if infeasible), whether every constraint holds,
         the violated constraints and their excess, why no design exists (``"long"``,
         ``"short"`` or the core's message).
+    secondary : float
+        The secondary objective without the penalty (what ties between relaxed designs are
+        broken by).
 
     Examples
     --------
@@ -241,6 +244,7 @@ class Candidate:
     feasible: bool = False
     violations: dict = field(default_factory=dict)
     reason: str = ""
+    secondary: float = math.inf
 
     def summary(self, ts: float) -> dict:
         """The JSON-ready dict of ``AutotuneResult.local_solutions``.
@@ -549,7 +553,7 @@ class TuningProblem:
         if fn.window > self.max_window:
             viol["max_window"] = fn.window - self.max_window
         obj = self.secondary(cand, fn, d)
-        cand.objective = obj
+        cand.objective = cand.secondary = obj
         # J is only needed where it can decide: not for points already infeasible or worse
         skip_j = bool(viol) or (lazy_best is not None and obj >= lazy_best)
         if with_j and not skip_j:
@@ -561,6 +565,77 @@ class TuningProblem:
         if viol:
             cand.objective = INFEASIBLE * (1.0 + sum(min(v, 100.0) for v in viol.values()) / 1e3)
         return cand
+
+    def relaxation(self, cand) -> tuple[float, dict]:
+        """How far ``cand`` is from meeting every bound: ``(total in dB, {name: (requested,
+        reached, unit)})`` over the violated ones, J (3.12) computed if it was skipped.
+
+        The measure is :func:`orthodiff.tuning.results.relaxation_db`: dB bounds (``j_max``,
+        ``kn_max``, disturbances) count their excess in dB, ``max_delay`` and ``max_window``
+        ``20 log10(reached / requested)``.  ``(inf, {})`` for a shape without a design.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> from orthodiff.tuning import Constraints
+        >>> s = od.examples.two_sines()
+        >>> prob = TuningProblem(s.y, s.ts, 1, "hermite", 0.99,
+        ...                      constraints=Constraints(kn_max=-200.0))
+        >>> total, parts = prob.relaxation(prob.evaluate(()))
+        >>> sorted(parts), total == parts["kn_max"][1] + 200.0
+        (['kn_max'], True)
+        """
+        if cand.design is None:
+            return math.inf, {}
+        try:
+            if float(cand.design.cutoff) > math.pi / self.ts:
+                return math.inf, {}  # no realisation on this grid: not a design to return
+        except (ValueError, OverflowError, ZeroDivisionError):
+            pass
+        if math.isnan(cand.error_norm_db):
+            fn = self.fir(cand.shape, cand.design.T, self.order)
+            cand.error_norm_db = search_error_norm_db(fn)
+            if cand.error_norm_db > self.j_max:
+                cand.violations = dict(cand.violations, j_max=cand.error_norm_db - self.j_max)
+            cand.feasible = not cand.violations
+            cand.objective = cand.secondary if cand.feasible else INFEASIBLE * (
+                1.0 + sum(min(v, 100.0) for v in cand.violations.values()) / 1e3)
+        parts, total = {}, 0.0
+        if cand.error_norm_db > self.j_max:
+            parts["j_max"] = (self.j_max, cand.error_norm_db, "dB")
+            total += cand.error_norm_db - self.j_max
+        if cand.nyquist_db > self.kn_max:
+            parts["kn_max"] = (self.kn_max, cand.nyquist_db, "dB")
+            total += cand.nyquist_db - self.kn_max
+        if self.max_delay is not None and cand.delay > self.max_delay:
+            parts["max_delay"] = (self.max_delay, cand.delay, "s")
+            total += 20.0 * math.log10(cand.delay / self.max_delay)
+        if cand.window > self.max_window:
+            parts["max_window"] = (self.max_window, cand.window, "samples")
+            total += 20.0 * math.log10(cand.window / self.max_window)
+        for (w, amax), a in zip(self.disturbances, cand.disturbance_db):
+            if a > amax:
+                parts[f"disturbance@{w:g}"] = (amax, a, "dB")
+                total += a - amax
+        return total, parts
+
+    def edge_kappa(self, shape, kind: str) -> float:
+        """kappa_P of ``shape`` at its shortest (``kind="short"``) or longest (``"long"``)
+        admissible window: the largest and the smallest kappa its level sets reach.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> prob = TuningProblem(s.y, s.ts, 1, "laguerre", 0.99, box=[(0.05, 16.0)])
+        >>> prob.edge_kappa((3.0,), "long") < 0.99 < prob.edge_kappa((3.0,), "short")
+        True
+        """
+        lo, hi = self.T_bounds(shape)
+        T = lo if kind == "short" else hi
+        if self.family == "jacobi":
+            T = round(T / self.ts) * self.ts
+        return self.kappa_of(self.fir(shape, T, 0))
 
     def secondary(self, cand, fn, d) -> float:
         """The objective on the level set, in samples (delay) or dB (noise gain)."""

@@ -14,7 +14,13 @@ import numpy as np
 
 from .._validation import OrthodiffWarning
 
-__all__ = ["AutotuneComparison", "AutotuneResult", "AutotuneWarning"]
+__all__ = [
+    "AutotuneComparison",
+    "AutotuneResult",
+    "AutotuneWarning",
+    "RelaxedConstraintWarning",
+    "relaxation_db",
+]
 
 
 class AutotuneWarning(OrthodiffWarning):
@@ -26,6 +32,63 @@ class AutotuneWarning(OrthodiffWarning):
     >>> issubclass(AutotuneWarning, od.OrthodiffWarning)
     True
     """
+
+
+class RelaxedConstraintWarning(AutotuneWarning):
+    """No design met every constraint (3.30b,c), ``max_delay``, ``max_window``, or kappa
+    (3.30a) was unreachable: the tuner returned the design of the least relaxation instead
+    (the result's ``relaxed`` says which bound moved, from what to what); ``strict=True``
+    raises a ValueError instead.
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> issubclass(RelaxedConstraintWarning, od.tuning.AutotuneWarning)
+    True
+    """
+
+
+#: Units of the entries of ``AutotuneResult.relaxed`` by constraint name.
+RELAX_UNITS = {"j_max": "dB", "kn_max": "dB", "max_delay": "s", "max_window": "samples",
+               "kappa": ""}
+
+
+def relaxation_db(relaxed: dict) -> float:
+    """The size of a relaxation in dB, the measure the tuner minimises and
+    ``family="all"`` compares: the sum over the relaxed bounds of
+
+    - ``reached - requested`` for bounds in dB (``j_max``, ``kn_max``, disturbances),
+    - ``20 log10(reached / requested)`` for ``max_delay`` and ``max_window`` (twice the
+      delay: 6 dB),
+    - ``|10 log10((1 - reached) / (1 - requested))|`` for ``kappa`` (the change of the share
+      of the power the smoothing removes; 1e-12 is added to both shares).
+
+    Parameters
+    ----------
+    relaxed : dict
+        name -> {"requested", "reached", "unit"} (``AutotuneResult.relaxed``).
+
+    Returns
+    -------
+    float
+        0.0 for an empty dict.
+
+    Examples
+    --------
+    >>> relaxation_db({"kn_max": {"requested": -50.0, "reached": -44.0, "unit": "dB"},
+    ...                "max_delay": {"requested": 0.01, "reached": 0.02, "unit": "s"}})
+    12.020599913279625
+    """
+    total = 0.0
+    for name, e in relaxed.items():
+        a, b = float(e["requested"]), float(e["reached"])
+        if name == "kappa":
+            total += abs(10.0 * math.log10((1.0 - b + 1e-12) / (1.0 - a + 1e-12)))
+        elif e.get("unit") in ("s", "samples"):
+            total += max(20.0 * math.log10(b / a), 0.0) if a > 0 and b > 0 else math.inf
+        else:
+            total += max(b - a, 0.0)
+    return total
 
 
 def _fmt(v, spec=".4g"):
@@ -67,13 +130,25 @@ class AutotuneResult:
         For integer Laguerre alpha: the continuous optimum, the closest-integer design with the
         same cutoff (the thesis' hand procedure of section 3.4.2) and the integer optimum.
     rmse : float or None
-        For ``kappa="risk"``: the estimated root-mean-square error of the derivative estimate
-        at the filter's delay (:func:`~orthodiff.tuning.derivative_rmse`, units of y / s^n),
-        what ``kappa`` and (with ``family="all"``) the family were chosen by.
+        The estimated root-mean-square error of the derivative estimate at the filter's delay,
+        from the signal alone (:func:`~orthodiff.tuning.derivative_rmse`, units of y / s^n),
+        for every kappa mode; for ``kappa="risk"`` what ``kappa`` and (with ``family="all"``)
+        the family were chosen by.  None only for results built by hand.
+    rmse_interval : (float, float) or None
+        An uncertainty interval ``(low, high)`` of ``rmse``
+        (:func:`~orthodiff.tuning.derivative_rmse_interval`: what it covers and how often is
+        stated there).
     risk, kappa_scan
         For ``kappa="risk"``: the ranking score :func:`~orthodiff.tuning.derivative_risk` of
         the result (the estimated mean-square error minus a filter-independent term; it ranks
-        like ``rmse`` but may be negative) and the scanned ``(kappa, risk)`` pairs.
+        like ``rmse`` but may be negative, so it is kept for compatibility and not shown) and
+        the scanned ``(kappa, risk)`` pairs.
+    relaxed : dict
+        The bounds the tuner had to relax to return a design (empty when none was):
+        name (``"j_max"``, ``"kn_max"``, ``"max_delay"``, ``"max_window"``,
+        ``"disturbance@w"``, ``"kappa"``) -> ``{"requested", "reached", "unit"}``.  Which
+        design is returned then (the least relaxation, :func:`relaxation_db`) is described
+        in :func:`~orthodiff.tuning.autotune`.
     centered : bool
         Whether the powers of kappa_P were taken after removing the signal's mean (``center``
         of :func:`~orthodiff.tuning.autotune`).
@@ -119,6 +194,8 @@ class AutotuneResult:
     kappa_scan: tuple = ()
     rmse: float | None = None
     centered: bool = False
+    relaxed: dict = field(default_factory=dict)
+    rmse_interval: tuple | None = None
 
     @property
     def params(self) -> dict:
@@ -136,8 +213,22 @@ class AutotuneResult:
 
     @property
     def feasible(self) -> bool:
-        """True if every constraint holds at the solution."""
-        return all(c["ok"] for c in self.constraints.values())
+        """True if every constraint holds at the solution and nothing was relaxed (False for
+        a result that reports :attr:`relaxed` bounds, whichever they are)."""
+        return not self.relaxed and all(c["ok"] for c in self.constraints.values())
+
+    @property
+    def relaxation_db(self) -> float:
+        """The size of :attr:`relaxed` in dB (:func:`relaxation_db`; 0.0 when nothing was).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> od.autotune(s.y, s.ts, order=1, family="hermite").relaxation_db
+        0.0
+        """
+        return relaxation_db(self.relaxed)
 
     def apply(self, y, *args, **kwargs):
         """The derivative estimate of ``y``: ``self.filter.apply(y, ...)``.
@@ -194,6 +285,8 @@ class AutotuneResult:
             "kappa_scan": [list(v) for v in self.kappa_scan],
             "rmse": self.rmse,
             "centered": self.centered,
+            "relaxed": self.relaxed,
+            "rmse_interval": None if self.rmse_interval is None else list(self.rmse_interval),
         }
         return _jsonable(d)
 
@@ -217,9 +310,17 @@ class AutotuneResult:
             ("local solutions", str(len(self.local_solutions))),
             ("evaluations / seconds", f"{self.evaluations} / {self.seconds:.2f}"),
         ]
-        if self.rmse is not None:
+        if self.risk is not None:
             rows.insert(0, ("kappa (chosen)", _fmt(self.kappa, ".6g")))
+        if self.rmse is not None:
             rows.append((f"est. RMSE of d{self.order}y/dt{self.order}", _fmt(self.rmse, ".4g")))
+            if self.rmse_interval is not None:
+                lo, hi = self.rmse_interval
+                rows.append(("est. RMSE interval", f"{_fmt(lo, '.3g')} to {_fmt(hi, '.3g')}"))
+        for name, e in self.relaxed.items():
+            unit = f" {e['unit']}" if e.get("unit") else ""
+            rows.append((f"RELAXED {name}", f"{_fmt(e['requested'], '.6g')}{unit} -> "
+                         f"{_fmt(e['reached'], '.6g')}{unit}"))
         if self.centered:
             rows.append(("powers taken", "about the mean (centred)"))
         return rows
@@ -234,7 +335,7 @@ class AutotuneResult:
         rows = self._rows()
         w = max(len(r[0]) for r in rows)
         lines = [head] + [f"  {k:<{w}}  {v}" for k, v in rows]
-        bad = [k for k, c in self.constraints.items() if not c["ok"]]
+        bad = [k for k, c in self.constraints.items() if not c["ok"] and k not in self.relaxed]
         if bad:
             lines.append(f"  VIOLATED: {', '.join(bad)}")
         return "\n".join(lines)
@@ -256,7 +357,9 @@ class AutotuneComparison:
         family -> :class:`AutotuneResult` (families without an admissible design are left out).
     best : AutotuneResult
         The result of the smallest objective (the ``prefer`` criterion: the smallest delay or
-        noise gain), or for ``kappa="risk"`` of the smallest estimated derivative RMSE.
+        noise gain), or for ``kappa="risk"`` of the smallest estimated derivative RMSE, among
+        the families that needed no relaxation; if every family needed one, the family of the
+        least relaxation (:func:`relaxation_db`), ties broken by the same criterion.
     seconds : float
         Wall time of the three tunings together (each result's ``seconds`` is its own).
     evaluations : int
@@ -281,7 +384,7 @@ class AutotuneComparison:
     #: What the comparison hands on to :attr:`best` (the single result's interface).
     DELEGATED = frozenset(
         [f.name for f in fields(AutotuneResult)]
-        + ["params", "feasible", "cost", "criterion", "apply"])
+        + ["params", "feasible", "cost", "criterion", "apply", "relaxation_db"])
 
     def __getattr__(self, name: str):
         # called only for names the comparison does not have itself
@@ -317,7 +420,10 @@ class AutotuneComparison:
         cols = [self.results[f]._rows() for f in fams]
         names = [r[0] for r in cols[0]]
         heads = [f"{f} diff." + (" *" if self.results[f] is self.best else "") for f in fams]
-        table = [[c[i][1] for c in cols] for i in range(len(names))]
+        # the families' rows differ where one relaxed a bound the others did not: align by name
+        names = list(dict.fromkeys(n for c in cols for n, _ in c))
+        cols = [dict(c) for c in cols]
+        table = [[c.get(n, "-") for c in cols] for n in names]
         w0 = max(len(n) for n in names)
         ws = [max(len(h), *(len(row[j]) for row in table)) for j, h in enumerate(heads)]
         r0 = self.best

@@ -38,6 +38,7 @@ from .measures import (
     _risk_terms,
     check_signal,
     derivative_power,
+    derivative_rmse_interval,
     kappa_p,
     suggest_kappa,
 )
@@ -53,7 +54,13 @@ from .problem import (
     shape_bounds,
 )
 from .progress import Throttle
-from .results import AutotuneComparison, AutotuneResult, AutotuneWarning
+from .results import (
+    AutotuneComparison,
+    AutotuneResult,
+    AutotuneWarning,
+    RelaxedConstraintWarning,
+    relaxation_db,
+)
 
 __all__ = ["tune"]
 
@@ -61,13 +68,13 @@ __all__ = ["tune"]
 def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", center=None,
          constraints: Constraints | None = None, search: SearchOptions | None = None,
          realization: Realization | None = None, progress=None, *, warm=(), kp_cache=None,
-         t_start=None):
+         t_start=None, strict=False):
     """The tuner behind :func:`orthodiff.tuning.autotune`, with the option groups resolved and
     two internal arguments of the ``kappa="risk"`` scan.
 
     Parameters
     ----------
-    y, ts, order, family, kappa, N, theta, center, progress
+    y, ts, order, family, kappa, N, theta, center, progress, strict
         As in :func:`orthodiff.tuning.autotune`.
     constraints, search, realization
         The option objects (None: the defaults).
@@ -103,8 +110,10 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     center_given = center is not None
     center = resolve_center(center, order)
     if isinstance(kappa, str) and kappa == "risk":
-        return _tune_by_risk(y, ts, order, fam, N, theta, center, constraints, search,
-                             realization, progress, t_start, center_given)
+        res = _tune_by_risk(y, ts, order, fam, N, theta, center, constraints, search,
+                            realization, progress, t_start, center_given, strict)
+        _warn_relaxed(res, _offset(y) if not center else None, order)
+        return res
     N = check_int("N", N, 0)
     for w, _ in constraints.disturbances:
         if w >= math.pi / ts:
@@ -116,10 +125,12 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
                          f"pi/ts={math.pi / ts!r}")
     offset = _offset(y) if not center else None
     y = check_signal(y, center)
+    auto = False
     if isinstance(kappa, str):
         if kappa != "auto":
             raise ValueError(f"kappa={kappa!r} must be a number in (0, 1], 'auto' or 'risk'")
         kappa = suggest_kappa(y, ts, center=False)
+        auto = True
     kappa = check_kappa(kappa)
     min_len = 2 * (order + 2)
     if y.size < min_len:
@@ -141,31 +152,58 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     common = dict(y=y, ts=ts, order=order, kappa=kappa, N=N, theta=theta, center=center,
                   constraints=constraints, progress=prog, kp_cache=kp_cache)
     opts = dict(search=search, realization=realization, integer_alpha=integer_alpha,
-                warm=tuple(warm))
+                warm=tuple(warm), strict=strict)
+    one = _tune_auto if auto else _tune_family
     if fam == "all":
         results, errors = {}, {}
         for f in FAMILIES:
             try:
-                results[f] = _tune_family(f, bounds=None, t0=time.perf_counter(),
-                                          common=common, **opts)
+                results[f] = one(f, bounds=None, t0=time.perf_counter(), common=common, **opts)
             except ValueError as exc:
                 errors[f] = str(exc)
         if not results:
             raise ValueError(_offset_hint("no family admits a solution: " + "; ".join(
                 f"{k}: {v}" for k, v in errors.items()), offset, kappa, order))
         _warn_offset(offset, kappa, order, center_given)
-        best = min(results.values(), key=lambda r: r.objective)
-        return AutotuneComparison(results=results, best=best,
-                                  seconds=time.perf_counter() - t_start)
+        best = min(results.values(), key=lambda r: (r.relaxation_db > 0, r.relaxation_db,
+                                                    r.objective))
+        res = AutotuneComparison(results=results, best=best,
+                                 seconds=time.perf_counter() - t_start)
+        _warn_relaxed(res, offset, order)
+        return res
     try:
-        res = _tune_family(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
+        res = one(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
     except ValueError as exc:
         msg = _offset_hint(str(exc), offset, kappa, order)
         if msg == str(exc):
             raise
         raise ValueError(msg) from None
     _warn_offset(offset, kappa, order, center_given)
+    _warn_relaxed(res, offset, order)
     return res
+
+
+def _warn_relaxed(res, offset, order) -> None:
+    """One :class:`RelaxedConstraintWarning` per user call naming every relaxed bound."""
+    results = list(res.results.values()) if isinstance(res, AutotuneComparison) else [res]
+    chosen = res.best if isinstance(res, AutotuneComparison) else res
+    if not chosen.relaxed:
+        return
+    parts = []
+    for name, e in chosen.relaxed.items():
+        unit = f" {e['unit']}" if e.get("unit") else ""
+        parts.append(f"{name} {e['requested']:.6g}{unit} -> {e['reached']:.6g}{unit}")
+    msg = (f"no {chosen.family} differentiator meets every constraint of (3.30): returned the "
+           f"design of the least relaxation ({relaxation_db(chosen.relaxed):.3g} dB in all): "
+           + "; ".join(parts) + ".  The result's 'relaxed' says so and its 'feasible' is "
+           "False; pass strict=True to get a ValueError instead")
+    if len(results) > 1:
+        msg = "family='all': every family needed a relaxation; " + msg
+    kappa = chosen.relaxed.get("kappa", {}).get("requested", chosen.kappa)
+    hint = _offset_hint(msg, offset, kappa, order)
+    # the hint extends the message, or (the offset alone explains it) stands on its own
+    msg = hint if hint.startswith(msg) else msg + ". " + hint
+    warn(msg, RelaxedConstraintWarning)
 
 
 def resolve_center(center, order: int) -> bool:
@@ -265,7 +303,7 @@ def _risk_shape(r) -> tuple:
 
 
 def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, realization,
-                  progress, t_start, center_given=True):
+                  progress, t_start, center_given=True, strict=False):
     """``kappa="risk"``: tune on a grid of kappas, keep the smallest estimated derivative RMSE
     (:func:`~orthodiff.tuning.derivative_rmse`; it ranks like ``derivative_risk``).
 
@@ -274,6 +312,15 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     kappa, whose level set lies close by; the kappa of smallest risk is then tuned again with
     the caller's full settings (warm-started from its scan shape) and the better of the two
     kept.  Families without a shape parameter (Hermite) need no search, hence no refinement.
+
+    Where no kappa of the scan meets the constraints for a family, the scan goes on (kappa is
+    the tuner's choice here, so this relaxes nothing): downwards, ``c`` doubling up to
+    :data:`_RISK_EXTEND_STEPS` times (longer windows: J and the Nyquist attenuation improve),
+    then upwards (shorter windows: for ``max_delay``), until a kappa meets them; the
+    geometric mean with the last failing factor and two factors beyond the first success
+    (times 1.4 and 2) are added, so the RMSE still chooses among several kappas.  Only if no
+    kappa meets the constraints (and ``strict`` is False) is the least relaxation over the
+    first scan returned.
     """
     import dataclasses
 
@@ -302,15 +349,15 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     kp_cache: dict = {}  # kappa_P of (shape, whole-sample window): shared by the candidates
     power = derivative_power(y, ts, order, center=True)  # filter-independent: estimated once
 
-    def one(f, k, warm, effort):
+    def one(f, k, warm, effort, strict_one=True):
         t0, n0 = time.perf_counter(), progress.count
         try:
-            return _one(f, k, warm, effort)
+            return _one(f, k, warm, effort, strict_one)
         finally:
             secs[f] += time.perf_counter() - t0
             evals[f] += progress.count - n0
 
-    def _one(f, k, warm, effort):
+    def _one(f, k, warm, effort, strict_one=True):
         with warnings.catch_warnings():
             # the scan's whole-sample mismatches are not the caller's concern; the final
             # result is re-checked below
@@ -318,42 +365,63 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
             r = tune(y_raw, ts, order=order, family=f, kappa=k, N=N, theta=theta,
                      center=center, constraints=constraints, search=effort,
                      realization=realization, progress=progress, warm=warm,
-                     kp_cache=kp_cache)
+                     kp_cache=kp_cache, strict=strict_one)
         risk, noise, _ = _risk_terms(r.filter, y, True)
         # derivative_rmse: sqrt(risk + the derivative's power), at least the noise part
         rmse = math.sqrt(max(risk + power, noise, 0.0))
-        return r, (rmse, risk)
+        # the least relaxation first (0 for every design meeting the constraints)
+        return r, (r.relaxation_db, rmse, risk)
+
+    def scan_one(f, k, warm):
+        try:
+            r, rk = one(f, k, warm, cheap)
+        except ValueError as exc:
+            errors.append(f"{f}, kappa={k:.6g}: {exc}")
+            return None, warm, str(exc)
+        sh = _risk_shape(r)
+        scan[f].append([k, rk[2]])
+        if f not in best or rk < best[f][0]:  # the smallest RMSE (ties: risk)
+            best[f] = (rk, r, sh)
+        return r, ((sh,) if sh else ()), ""
 
     for f in fams:
         warm: tuple = ()
         for k in kappas:
-            try:
-                r, rk = one(f, k, warm, cheap)
-            except ValueError as exc:
-                errors.append(f"{f}, kappa={k:.6g}: {exc}")
-                continue
-            sh = _risk_shape(r)
-            warm = (sh,) if sh else ()
-            scan[f].append([k, rk[1]])
-            if f not in best or rk < best[f][0]:  # the smallest RMSE (ties: risk)
-                best[f] = (rk, r, sh)
+            _, warm, _ = scan_one(f, k, warm)
+        if f not in best:
+            _extend_scan(f, share, scan_one)
+        if f not in best and not strict:
+            # nothing meets the constraints at any kappa: the least relaxation of the scan
+            warm = ()
+            for k in kappas:
+                try:
+                    r, rk = one(f, k, warm, cheap, strict_one=False)
+                except ValueError as exc:
+                    errors.append(f"{f}, kappa={k:.6g} (relaxed): {exc}")
+                    continue
+                sh = _risk_shape(r)
+                warm = (sh,) if sh else ()
+                scan[f].append([k, rk[2]])
+                if f not in best or rk < best[f][0]:
+                    best[f] = (rk, r, sh)
         if f not in best or not best[f][2]:
             continue  # no solution, or nothing to refine (no shape parameters)
         rk0, r0, sh = best[f]
         try:
-            r, rk = one(f, r0.kappa, (sh,), refine)
+            r, rk = one(f, r0.kappa, (sh,), refine, strict_one=not r0.relaxed)
         except ValueError:  # pragma: no cover - the scan found a feasible point here
             continue
         if rk < rk0:
             best[f] = (rk, r, _risk_shape(r))
             for entry in scan[f]:
                 if entry[0] == r0.kappa:
-                    entry[1] = rk[1]
+                    entry[1] = rk[2]
     if not best:
         raise ValueError("kappa='risk': no kappa of the scan " + ", ".join(f"{k:.6g}" for k in
                          kappas) + " admits a solution: " + "; ".join(errors))
-    out = {f: dataclasses.replace(r, risk=rk[1], rmse=rk[0], seconds=secs[f],
-                                  kappa_scan=tuple(tuple(e) for e in scan[f]),
+    out = {f: dataclasses.replace(r, risk=rk[2], seconds=secs[f],
+                                  kappa_scan=tuple(sorted((tuple(e) for e in scan[f]),
+                                                          reverse=True)),
                                   evaluations=evals[f])
            for f, (rk, r, _) in best.items()}
     sec = time.perf_counter() - t_start
@@ -367,11 +435,111 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     if fam != "all":
         # one family: its time is the user's call (the scan's set-up included)
         return dataclasses.replace(out[fam], seconds=sec)
-    chosen = min(out.values(), key=lambda r: (r.rmse, r.risk))
+    chosen = min(out.values(), key=lambda r: (r.relaxation_db > 0, r.relaxation_db, r.rmse,
+                                              r.risk))
     return AutotuneComparison(results=out, best=chosen, seconds=sec)
 
 
-def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha, warm=()):
+#: How often ``kappa="risk"`` doubles the factor c beyond its scan (then halves it below 1)
+#: looking for a kappa whose level set meets the constraints.
+_RISK_EXTEND_STEPS = 12
+
+
+def _extend_scan(f, share, scan_one) -> None:
+    """The scan of ``kappa="risk"`` beyond :data:`KAPPA_RISK_FACTORS` for family ``f`` (see
+    :func:`_tune_by_risk`); ``scan_one(f, kappa, warm)`` tunes one kappa and records it."""
+    for direction, c_start in ((2.0, KAPPA_RISK_FACTORS[-1]), (0.5, KAPPA_RISK_FACTORS[0])):
+        c_prev, c, warm = c_start, c_start, ()
+        for _ in range(_RISK_EXTEND_STEPS):
+            c *= direction
+            k = 1.0 - c * share
+            if not 0.0 < k < 1.0:
+                break
+            r, warm, err = scan_one(f, k, warm)
+            if r is not None:
+                up = 1.0 if direction > 1 else -1.0
+                for m in (math.sqrt(c_prev * c), c * 1.4 ** up, c * 2.0 ** up):
+                    k = 1.0 - m * share
+                    if 0.0 < k < 1.0:
+                        scan_one(f, k, warm)
+                return
+            if "max_window" in err and direction > 1:
+                break  # longer windows are not admissible: lowering kappa cannot help
+            c_prev = c
+
+
+def _tune_auto(fam, *, bounds, t0, common, search, realization, integer_alpha, warm=(),
+               strict=False):
+    """``kappa="auto"`` for one family: the suggested kappa, and where its level set does not
+    meet the constraints, the least relaxation of two: the constraints relaxed at the
+    suggested kappa (as for a number), or kappa moved to the nearest one whose level set meets
+    them (the suggestion is the tuner's, not the user's), whichever is smaller in
+    :func:`~orthodiff.tuning.results.relaxation_db`."""
+    import dataclasses
+
+    kw = dict(bounds=bounds, t0=t0, realization=realization, integer_alpha=integer_alpha)
+    r0 = _tune_family(fam, common=common, warm=warm, strict=strict, search=search, **kw)
+    if not r0.relaxed or "kappa" in r0.relaxed:
+        return r0
+    keys = set(r0.relaxed)
+    if keys <= {"max_delay", "max_window"}:
+        direction = 0.25  # shorter windows: a larger kappa
+    elif not keys & {"max_delay", "max_window"}:
+        direction = 4.0  # longer windows: J and the attenuations improve
+    else:
+        return r0  # the bounds pull the window both ways: no kappa helps
+    k0 = common["kappa"]
+    share = max(1.0 - k0, 1e-9)
+    cheap = replace(search, n_starts=0, n_local=1, maxiter=min(10, search.maxiter))
+
+    def attempt(c, warm_, effort):
+        k = 1.0 - c * share
+        if not 0.0 < k < 1.0:
+            raise ValueError("kappa out of range")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", AutotuneWarning)
+            return _tune_family(fam, common=dict(common, kappa=k), warm=warm_, strict=True,
+                                search=effort, **kw)
+
+    c_prev, c, found = 1.0, 1.0, None
+    for _ in range(_RISK_EXTEND_STEPS):
+        c *= direction
+        if not 0.0 < 1.0 - c * share < 1.0:
+            break
+        if abs(10 * math.log10(c)) >= r0.relaxation_db:
+            break  # the move would cost more than relaxing the constraints
+        try:
+            found = attempt(c, (), cheap)
+            break
+        except ValueError as exc:
+            if "max_window" in str(exc) and direction > 1:
+                break
+            c_prev = c
+    if found is None:
+        return r0
+    lo, hi = c_prev, c  # lo fails, hi meets the constraints
+    for _ in range(3):
+        m = math.sqrt(lo * hi)
+        sh = _risk_shape(found)
+        try:
+            found, hi = attempt(m, (sh,) if sh else (), cheap), m
+        except ValueError:
+            lo = m
+    sh = _risk_shape(found)
+    try:
+        full = attempt(hi, (sh,) if sh else (), search)
+        if full.objective <= found.objective:
+            found = full
+    except ValueError:
+        pass
+    moved = {"kappa": {"requested": k0, "reached": found.kappa, "unit": ""}}
+    if relaxation_db(moved) >= r0.relaxation_db:
+        return r0
+    return dataclasses.replace(found, relaxed=moved, seconds=time.perf_counter() - t0)
+
+
+def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha, warm=(),
+                 strict=False, requested_kappa=None):
     order = common["order"]
     box = shape_bounds(fam, order, bounds)
     prob = TuningProblem(family=fam, box=box, search=search, realization=realization, **common)
@@ -394,19 +562,149 @@ def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha,
             sols = _search_shapes(prob, box, strategy, seed, n_starts, n_local, maxiter,
                                   popsize, warm=warm)
     best = sols[0]
+    accept = None
     if not best.feasible:
-        raise ValueError(_infeasible_message(prob, sols))
-    sols = sols[1:]
+        if strict:
+            raise ValueError(_infeasible_message(prob, sols))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OrthodiffWarning)
+            relaxed = _least_relaxed(prob, box, maxiter, integer_alpha)
+        if relaxed is None:  # the level set kappa_P = kappa is empty: relax kappa
+            if requested_kappa is not None:  # pragma: no cover - the nearest kappa failed
+                raise ValueError(_infeasible_message(prob, sols))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", OrthodiffWarning)
+                k2, shape = _nearest_kappa(prob, sols, box)
+            return _tune_family(fam, bounds=bounds, t0=t0, common=dict(common, kappa=k2),
+                                search=search, realization=realization,
+                                integer_alpha=integer_alpha,
+                                warm=tuple(warm) + ((shape,) if shape else ()),
+                                requested_kappa=prob.kappa)
+        best = relaxed
+        if not best.feasible:
+            v0 = prob.relaxation(best)[0]
+
+            def accept(c):
+                return c.design is not None and prob.relaxation(c)[0] <= v0 + 1e-9
+    sols = [c for c in sols if c is not best]
     # Jacobi: remove the whole-sample mismatch with a one-dimensional solve in the shape
     if fam == "jacobi":
-        best = _polish_jacobi(prob, best, box)
+        best = _polish_jacobi(prob, best, box, accept)
     elif fam == "laguerre" and not integer_alpha:
-        best = _polish_laguerre(prob, best, box)
+        best = _polish_laguerre(prob, best, box, accept)
     integer_info = None
     if integer_alpha:
         integer_info = _integer_report(prob, best, box, strategy, seed, n_starts, n_local,
                                        maxiter, popsize)
-    return _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info)
+    return _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info,
+                   requested_kappa)
+
+
+def _least_relaxed(prob, box, maxiter, integer_alpha):
+    """The design on the level set ``kappa_P = kappa`` of the least relaxation
+    (:meth:`TuningProblem.relaxation`, ties: the secondary objective), None if no evaluated
+    shape has a design on it.
+
+    The evaluated shapes are ranked (J computed only where it can still decide), then a
+    bounded local search over the shape minimises ``relaxation + 1e-3 * secondary`` (the
+    secondary objective in samples or dB: a tie-break) from the best of them."""
+    pool = [c for c in prob.cache.values() if c.design is not None]
+    if not pool:
+        return None
+
+    def partial(c):  # the relaxation without J (a lower bound of it)
+        total = max(c.nyquist_db - prob.kn_max, 0.0)
+        if prob.max_delay is not None and c.delay > prob.max_delay:
+            total += 20.0 * math.log10(c.delay / prob.max_delay)
+        if c.window > prob.max_window:
+            total += 20.0 * math.log10(c.window / prob.max_window)
+        for (_, amax), a in zip(prob.disturbances, c.disturbance_db):
+            total += max(a - amax, 0.0)
+        return total
+
+    best, best_key = None, (math.inf, math.inf)
+    for c in sorted(pool, key=lambda c: (partial(c), c.secondary)):
+        if partial(c) > best_key[0]:
+            break
+        key = (prob.relaxation(c)[0], c.secondary)
+        if key < best_key:
+            best, best_key = c, key
+    if best is None:
+        return pool[0]
+    if box and not integer_alpha and best_key[0] > 0:
+        from scipy import optimize
+
+        lo = np.array([b[0] for b in box])
+        hi = np.array([b[1] for b in box])
+
+        def F(x):
+            c = prob.evaluate(tuple(np.clip(np.asarray(x, dtype=float), lo, hi)))
+            v = prob.relaxation(c)[0]
+            return 1e9 if not math.isfinite(v) else v + 1e-3 * c.secondary
+
+        x0 = np.array(best.shape)
+        if len(box) == 1:
+            span = hi[0] - lo[0]
+            a, b = max(lo[0], x0[0] - 0.35 * span), min(hi[0], x0[0] + 0.35 * span)
+            optimize.minimize_scalar(lambda v: F([v]), bounds=(a, b), method="bounded",
+                                     options={"xatol": 1e-3, "maxiter": maxiter})
+        else:
+            optimize.minimize(F, x0, method="Nelder-Mead", bounds=list(zip(lo, hi)),
+                              options={"maxfev": maxiter, "xatol": 1e-3, "fatol": 1e-4,
+                                       "initial_simplex": _simplex(x0, lo, hi)})
+        for c in list(prob.cache.values()):  # every shape the local search evaluated
+            if c.design is None:
+                continue
+            key = (prob.relaxation(c)[0], c.secondary)
+            if key < best_key:
+                best, best_key = c, key
+    return best
+
+
+def _nearest_kappa(prob, sols, box):
+    """``(kappa, shape)``: the reachable kappa nearest to ``prob.kappa`` (whose level set is
+    empty) and a shape reaching it: the largest kappa_P of the shortest admissible windows
+    (kappa too close to 1) or the smallest of the longest (kappa too small), over the shapes,
+    searched locally from the best evaluated one.  A ValueError (today's message) if no shape
+    failed for either reason (the core refused the designs)."""
+    from scipy import optimize
+
+    kinds = {c.reason for c in prob.cache.values()}
+    if not kinds or not kinds <= {"short", "long"}:
+        raise ValueError(_infeasible_message(prob, sols))
+    shapes = list(dict.fromkeys(c.shape for c in prob.cache.values()))
+    out = []
+    for kind in sorted(kinds):
+        sgn = -1.0 if kind == "short" else 1.0  # maximise at the short end, minimise at long
+
+        def g(x, kind=kind, sgn=sgn):
+            try:
+                return sgn * prob.edge_kappa(tuple(float(v) for v in x), kind)
+            except ValueError:
+                return math.inf
+
+        v, sh = min(((g(s), s) for s in shapes), key=lambda t: t[0])
+        if box and math.isfinite(v):
+            lo = np.array([b[0] for b in box])
+            hi = np.array([b[1] for b in box])
+            x0 = np.array(sh, dtype=float)
+            opts = {"maxfev": 30, "xatol": 1e-3, "fatol": 1e-9}
+            if len(box) > 1:
+                opts["initial_simplex"] = _simplex(x0, lo, hi)
+            r = optimize.minimize(lambda x, lo=lo, hi=hi: g(np.clip(x, lo, hi)), x0,
+                                  method="Nelder-Mead",
+                                  bounds=list(zip(lo, hi)), options=opts)
+            if r.fun < v:
+                v, sh = float(r.fun), tuple(float(t) for t in np.clip(r.x, lo, hi))
+        if math.isfinite(v):
+            k = sgn * v
+            # just inside the reachable range, so that the scale solve brackets a root
+            k += 1e-7 * max(1.0 - k, 1e-9) * (1.0 if kind == "long" else -1.0)
+            out.append((k, sh))
+    if not out:
+        raise ValueError(_infeasible_message(prob, sols))
+    share0 = 1.0 - prob.kappa + 1e-12
+    return min(out, key=lambda t: abs(math.log10((1.0 - t[0] + 1e-12) / share0)))
 
 
 def _search_shapes(prob, box, strategy, seed, n_starts, n_local, maxiter, popsize, warm=()):
@@ -492,8 +790,9 @@ def _simplex(s, lo, hi):
     return np.array(pts)
 
 
-def _polish_jacobi(prob, best, box):
-    """At a fixed whole-sample window, move beta (then alpha) so that kappa_P = kappa."""
+def _polish_jacobi(prob, best, box, accept=None):
+    """At a fixed whole-sample window, move beta (then alpha) so that kappa_P = kappa
+    (keeping only designs ``accept`` takes; default the feasible ones)."""
     from scipy import optimize
 
     if best.kappa_cost < 1e-9:
@@ -527,7 +826,7 @@ def _polish_jacobi(prob, best, box):
                     cand = Candidate(shape=tuple(shape))
                     f0 = prob.fir(shape, T, 0)
                     prob.fill(cand, T, prob.kappa_of(f0))
-                    if cand.feasible:
+                    if cand.feasible if accept is None else accept(cand):
                         tried.append(cand)
                     break
                 x0, gx0 = x1, gx1
@@ -539,7 +838,7 @@ def _polish_jacobi(prob, best, box):
     return min(tried, key=lambda c: (c.kappa_cost > 1e-6, c.objective))
 
 
-def _polish_laguerre(prob, best, box):
+def _polish_laguerre(prob, best, box, accept=None):
     """The window of an infinite kernel is a whole number of samples, so kappa_P(T) jumps
     (by about the truncated mass) where the window grows; if the root fell on a jump, a tiny
     change of alpha moves the jump away from the crossing."""
@@ -553,7 +852,7 @@ def _polish_laguerre(prob, best, box):
             c = prob.evaluate((v,))
             if c.design is not None and math.isnan(c.error_norm_db):
                 prob.fill(c, c.design.T, c.kappa_p)
-            if c.feasible and c.kappa_cost < 1e-9:
+            if (c.feasible if accept is None else accept(c)) and c.kappa_cost < 1e-9:
                 return c
     return best
 
@@ -631,7 +930,8 @@ def _smallest_admissible_delay(prob):
     return None
 
 
-def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info):
+def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info,
+            requested_kappa=None):
     ts, order = prob.ts, prob.order
     d = prob.make(best.shape, best.design.T)  # Hermite: the unshifted mu
     with warnings.catch_warnings():
@@ -664,6 +964,9 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
     for (w, amax) in prob.disturbances:
         a = float(attenuation(realised, w, order, db=True))
         cons[f"disturbance@{w:g}"] = {"value": a, "bound": amax, "ok": a <= amax}
+    window = getattr(filt, "window", None)
+    if window is not None and window > prob.max_window:
+        cons["max_window"] = {"value": window, "bound": prob.max_window, "ok": False}
     if realization.kind == "iir":
         cons["iir_error_norm_db"] = {"value": float(filt.error_norm()), "bound": None, "ok": True}
     locs = [best.summary(ts)] + [c.summary(ts) for c in sols if c.shape != best.shape]
@@ -672,10 +975,21 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
             c["delay_vs_chosen_samples"] = (c["delay"] - locs[0]["delay"]) / ts
         c["objective_vs_chosen"] = c["objective"] - locs[0]["objective"]
     cost = abs(kp - prob.kappa) / prob.kappa
+    units = {"j_max": "dB", "kn_max": "dB", "max_delay": "s", "max_window": "samples"}
+    relaxed = {}
+    if requested_kappa is not None:
+        relaxed["kappa"] = {"requested": requested_kappa, "reached": prob.kappa, "unit": ""}
+    for name, c in cons.items():
+        if not c["ok"] and c["bound"] is not None:
+            relaxed[name] = {"requested": c["bound"], "reached": c["value"],
+                             "unit": units.get(name, "dB")}
     if cost > 1e-6:
         warn(f"kappa_P reaches {kp:.7g} instead of {prob.kappa:g} (cost (3.30a) {cost:.2e}): "
              f"the window is a whole number of samples ({getattr(fir_n, 'window', '?')}) and "
-             "kappa_P jumps where it grows; the constraints hold", AutotuneWarning)
+             "kappa_P jumps where it grows; "
+             + ("the constraints hold" if not relaxed else "see the result's 'relaxed'"),
+             AutotuneWarning)
+    rmse, interval = _rmse_of(prob, filt)
     return AutotuneResult(
         family=fam, order=order, kappa=prob.kappa, kappa_p=kp,
         kappa_cost=cost, differentiator=realised, filter=filt,
@@ -685,4 +999,11 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
         seconds=time.perf_counter() - t0, local_solutions=tuple(locs), constraints=cons,
         objective=best.objective, prefer=prob.prefer, strategy=strategy, seed=seed,
         integer=integer_info, fir_filter=fir_n, ts=ts, centered=bool(prob.center),
+        relaxed=relaxed, rmse=rmse, rmse_interval=interval,
     )
+
+
+def _rmse_of(prob, filt):
+    """(estimated RMSE, its interval) of ``filt`` on the problem's signal."""
+    est = derivative_rmse_interval(filt, prob.y)
+    return est.rmse, (est.low, est.high)
