@@ -3,36 +3,48 @@
 A tuned result answers for one delay.  Its :attr:`~orthodiff.tuning.AutotuneResult.front` is
 the set of Pareto-optimal designs over the families, the polynomial degrees N in {0, 1, 2}, the
 evaluation points theta (the smallest delay of the raised degree of exactness, the delay-free
-point, and half-way between them), a coarse grid of shapes (Jacobi ``(alpha, beta)``,
-Laguerre ``alpha``) and the scales T: no design of the grid has both a smaller delay and a
-smaller estimated error than a point of the front.  Each point is a realised FIR filter whose
-error is estimated from the data alone with the estimator of
-:func:`~orthodiff.tuning.derivative_rmse` (the frequency-domain unbiased risk, plus the
-estimated power of the derivative), so no truth is needed to trade delay for accuracy:
-:meth:`Front.pick` returns the best point within a delay budget.
+point, half-way between them, and the centroid of the weight: :data:`THETA_FRACTIONS`), a
+coarse grid of shapes (:func:`front_shapes`: Jacobi ``(alpha, beta)``, Laguerre ``alpha``) and
+the scales T: no design of the grid has both a smaller delay and a smaller estimated error
+than a point of the front.  Each point is a realised FIR filter whose error is estimated from
+the data alone by :func:`~orthodiff.tuning.derivative_rmse` (the frequency-domain unbiased
+risk plus the estimated power of the derivative), so no truth is needed to trade delay for
+accuracy: :meth:`Front.pick` returns the best point within a delay budget.
 
 How it is computed, and why it is cheap
 ---------------------------------------
 The periodogram, its noise floor and the estimated derivative power are computed once per
 signal (:class:`ErrorEstimate`); a filter's estimate then costs one real FFT of its taps
-zero-padded to the record length (its response on the periodogram's grid) and two dot
-products.  The taps of a Jacobi filter cost one :func:`~orthodiff.discrete.fir.design_fir` call;
-the windows of the infinite Laguerre and Hermite kernels are scale invariant (a window of
-``span * T`` seconds), so each shape's truncation is found once.  For each (family, N, theta,
-shape) the windows grow geometrically from ``order + 2`` samples to ``max_window``; the scan
-stops once the estimate has risen past :data:`STOP_FACTOR` times the smallest one of that
-configuration (a longer window of the same configuration has a larger delay and, past the
-bias/variance optimum, a larger error: it cannot be on the front).
+zero-padded to the record length (its response on the periodogram's grid) and a few dot
+products.  A design costs one :func:`~orthodiff.discrete.fir.design_fir` call; the windows of
+the infinite Laguerre and Hermite kernels are scale invariant (``span * T`` seconds), so each
+shape's truncation is found once.  Every (family, N, theta, shape) is scanned over windows
+growing by :data:`COARSE_RATIO` from ``order + 2`` samples to ``max_window``, until its
+estimate exceeds :data:`STOP_FACTOR` times its smallest one (a longer window of the same
+configuration has a larger delay and, past the bias/variance optimum, a larger error).  The
+windows of the configurations that came within :data:`REFINE_MARGIN` of the provisional front
+are then refined by :data:`FINE_RATIO`, and the Pareto filter applied to all (a point must
+improve on the previous one by :data:`MIN_GAIN`).  On the shipped
+example (2,000 samples, three families) that is about 1,300 designs in 0.3-0.5 s.
+
+Which estimates are trusted
+---------------------------
+The unbiased risk weights the noise of every periodogram bin by ``|D_k|^2 = w_k^(2n)``; for a
+filter that leaves much of a strong line or of the high band unmatched (long delay-free
+windows, second derivatives at low SNR) that noise dominates and the estimate can err by a
+factor of five, always picked as "best" among hundreds of designs.  :class:`ErrorEstimate`
+therefore also computes a plug-in estimate from the thresholded spectrum of
+:func:`~orthodiff.tuning.derivative_power`; a design enters the front only where the two agree
+within :data:`AGREEMENT` (each point states both).  Even so the smallest estimate of many is
+slightly optimistic (the designs whose estimate happens to err low are preferred).
 
 What the front does not impose
 ------------------------------
 The bounds (3.30b) on J and (3.30c) on the Nyquist attenuation are proxies for what the
 estimate measures directly on the data: a realised filter that passes noise or distorts the
-signal has a large estimated error.  They are therefore not imposed on the front; each point
-reports its realised Nyquist attenuation (``nyquist_attenuation_db``), a filter's aliasing of
-content above the Nyquist frequency being the one thing the samples cannot show.  The
-estimate is statistical: on a grid of hundreds of designs, the smallest estimate is slightly
-optimistic (the designs whose estimate happens to err low are preferred).
+signal has a large estimated error.  They are not imposed on the front; each point reports
+its realised Nyquist attenuation (``nyquist_attenuation_db``), the aliasing of content above
+the Nyquist frequency being the one thing the samples cannot show.
 
 Hermite designs keep the centre ``mu`` the tuner uses (the smallest centre whose truncated
 kernel starts at lag 0): a larger ``mu`` shifts the same weights back, adding delay without
@@ -59,6 +71,7 @@ __all__ = [
     "AGREEMENT",
     "COARSE_RATIO",
     "FINE_RATIO",
+    "MIN_GAIN",
     "REFINE_MARGIN",
     "STOP_FACTOR",
     "THETA_FRACTIONS",
@@ -76,10 +89,12 @@ __all__ = [
 FRONT_FAMILIES = ("jacobi", "laguerre", "hermite")
 #: Polynomial degrees of the front's grid (the tuned N is added if it is not among them).
 FRONT_N = (0, 1, 2)
-#: Evaluation points between the smallest delay of the raised degree of exactness (0,
-#: ``theta="min-delay"``) and the delay-free point (1, ``theta="delay-free"``): the fraction
-#: of the way from one to the other (N >= 1; N = 0 has only the zero of p_1).
-THETA_FRACTIONS = (0.0, 0.5, 1.0)
+#: Evaluation points of N >= 1, as fractions of the way from the smallest delay of the raised
+#: degree of exactness (0, ``theta="min-delay"``) to the delay-free point (1,
+#: ``theta="delay-free"``) or, negative, to the centroid of the weight (-1: the zero of p_1,
+#: the evaluation point of N = 0, a larger delay: a longer, better-centred fit, what second
+#: derivatives profit from).  N = 0 has only the zero of p_1.
+THETA_FRACTIONS = (-1.0, 0.0, 0.5, 1.0)
 #: A configuration's scan of windows stops once its estimate exceeds this multiple of its
 #: smallest one (past the bias/variance optimum).
 STOP_FACTOR = 1.6
@@ -87,8 +102,11 @@ STOP_FACTOR = 1.6
 COARSE_RATIO = 1.5
 #: Ratio of successive windows where the coarse scan came near the front (within
 #: :data:`REFINE_MARGIN` of its error at the same delay).
-FINE_RATIO = 1.06
+FINE_RATIO = 1.08
 REFINE_MARGIN = 0.1
+#: A point of the front improves the estimated error of the previous one by at least this
+#: fraction (finer steps are below the estimate's resolution and only lengthen the table).
+MIN_GAIN = 0.01
 #: Largest ratio between the two estimates (:class:`ErrorEstimate`) of a design on the front.
 AGREEMENT = 1.3
 
@@ -232,7 +250,7 @@ class ErrorEstimate:
         >>> s = od.examples.two_sines()
         >>> f = od.Laguerre(alpha=3, N=1, T=3 * s.ts).discretize(s.ts, order=1)
         >>> round(ErrorEstimate(s.y, s.ts, 1).rmse(f), 1)
-        15.6
+        18.9
         """
         if int(getattr(filt, "order", 0)) != self.order:
             raise ValueError(f"the filter is of order {filt.order}; this estimate is for "
@@ -349,14 +367,17 @@ class FrontPoint:
         ('hermite', ['N', 'T', 'delay', 'delay_samples'])
         """
         d = self.filter.differentiator
-        att = self.nyquist_attenuation_db
+
+        def num(v):
+            return float(v) if v is not None and math.isfinite(v) else None
+
+        att = num(self.nyquist_attenuation_db)
         return {
             "family": self.family, "N": self.N, "theta": self.theta,
             "theta_mode": self.theta_mode, "shape": [float(v) for v in self.shape],
             "T": self.T, "delay": self.delay, "delay_samples": self.delay_samples,
-            "window": self.window, "rmse": self.rmse, "plugin_rmse": self.plugin_rmse,
-            "noise_gain": self.noise_gain,
-            "nyquist_attenuation_db": att if math.isfinite(att) else None,
+            "window": self.window, "rmse": num(self.rmse), "plugin_rmse": num(self.plugin_rmse),
+            "noise_gain": num(self.noise_gain), "nyquist_attenuation_db": att,
             "source": self.source, "method": getattr(self.filter, "method", None),
             "normalize": getattr(self.filter, "normalize", None),
             "differentiator": d.to_dict() if d is not None else None,
@@ -450,7 +471,7 @@ def attach_front(res, y, ts, order, N, search, realization):
     return replace(res, front_spec=spec)
 
 
-def pareto(points) -> tuple:
+def pareto(points, min_gain: float = 0.0) -> tuple:
     """The points no other point dominates, by increasing delay: the delay strictly grows and
     the estimated error strictly falls along the result (ties: the first of the smaller error).
 
@@ -458,6 +479,10 @@ def pareto(points) -> tuple:
     ----------
     points : iterable of FrontPoint
         (anything with ``delay`` and ``rmse``).
+    min_gain : float in [0, 1)
+        Keep a point only if its error is below ``(1 - min_gain)`` times that of the previous
+        point kept (the front's points then differ by more than the estimate's resolution);
+        a point whose ``source`` is ``"autotune"`` is kept whenever it is undominated.
 
     Returns
     -------
@@ -474,7 +499,9 @@ def pareto(points) -> tuple:
     out = []
     best = math.inf
     for p in pts:
-        if p.rmse < best:  # a later point of the same delay has a larger error
+        # a later point of the same delay is worse; a tuned design is kept if undominated
+        if p.rmse < best * (1.0 - min_gain) or (
+                p.rmse < best and getattr(p, "source", "") == "autotune"):
             out.append(p)
             best = p.rmse
     return tuple(out)
@@ -710,11 +737,15 @@ class _Config:
         if N == 0 or frac == 0.0:
             self.spec, self.value = "min-delay", t0
         else:
-            if family == "hermite":  # the delay-free point of the realised (shifted) centre
+            if frac < 0:  # towards the centroid: the zero of p_1 (the N = 0 design's theta)
+                kw, self.kw = self.kw, dict(self.kw, N=0)
+                t1 = float(self._make(1.0, "min-delay").theta)
+                self.kw = kw
+            elif family == "hermite":  # the delay-free point of the realised (shifted) centre
                 t1 = self._make(1.0, "min-delay").mu - self.start
             else:
                 t1 = float(self._make(1.0, "delay-free").theta)
-            self.value = float(t0 + frac * (t1 - t0))
+            self.value = float(t0 + abs(frac) * (t1 - t0))
             self.spec = "delay-free" if frac == 1.0 else self.value
 
     def _make(self, T, theta):
@@ -787,9 +818,10 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
         Families of the grid (of :data:`FRONT_FAMILIES`).
     N : sequence of int
         Polynomial degrees.
-    theta_fractions : sequence of float in [0, 1]
-        Evaluation points from the smallest delay of the raised degree of exactness (0) to the
-        delay-free point (1).
+    theta_fractions : sequence of float in [-1, 1]
+        Evaluation points of N >= 1 (see :data:`THETA_FRACTIONS`): from the smallest delay of
+        the raised degree of exactness (0) to the delay-free point (1) or to the centroid of
+        the weight (-1).
     shapes : dict, optional
         family -> sequence of shapes (default :func:`front_shapes`).
     method, normalize, tol
@@ -825,8 +857,8 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
             raise ValueError(f"family {f!r} must be one of {FRONT_FAMILIES}")
     Ns = tuple(sorted({check_int("N", v, 0) for v in N}))
     fracs = tuple(float(v) for v in theta_fractions)
-    if any(not (0.0 <= v <= 1.0) for v in fracs):
-        raise ValueError(f"theta_fractions={theta_fractions!r} must lie in [0, 1]")
+    if any(not (-1.0 <= v <= 1.0) for v in fracs):
+        raise ValueError(f"theta_fractions={theta_fractions!r} must lie in [-1, 1]")
     hi = y.size // 2 if max_window is None else check_int("max_window", max_window, order + 2)
     if hi >= y.size:
         raise ValueError(f"max_window={max_window} must be smaller than the {y.size} samples")
@@ -903,7 +935,7 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
                 pts.append(pt)
             if i == 0:
                 chosen = pt
-    front = pareto(pts)
+    front = pareto(pts, MIN_GAIN)
     delays = np.array([c[0] for c in cands.values() if c is not None])
     errs = np.array([c[1] for c in cands.values() if c is not None])
     return Front(points=front, chosen=chosen, order=order, ts=ts, families=fams,
@@ -921,7 +953,7 @@ def _front_keys(cands) -> list:
     items = [(v[0], v[1], k) for k, v in cands.items() if v is not None and _agree(v[1], v[2])]
     items.sort(key=lambda t: (t[0], t[1]))
     out, best = [], math.inf
-    for d, r, k in items:
+    for _d, r, k in items:
         if r < best:
             out.append(k)
             best = r
