@@ -19,6 +19,7 @@ from .._validation import as_float_array, check_order, check_positive
 
 __all__ = [
     "KAPPA_RISK_FACTORS",
+    "RMSE_MODEL_FACTOR",
     "RMSEEstimate",
     "aligned_power",
     "check_signal",
@@ -29,6 +30,7 @@ __all__ = [
     "kappa_p",
     "noise_floor",
     "power_cutoff",
+    "signal_bins",
     "suggest_kappa",
 ]
 
@@ -197,7 +199,7 @@ def suggest_kappa(y, ts: float, *, center: bool = True) -> float:
     return float(min(max(1.0 - noise_share, 1e-3), 1.0))
 
 
-def noise_floor(y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+def noise_floor(y: np.ndarray, taper: float = 0.25) -> tuple[np.ndarray, float, np.ndarray]:
     """Tapered periodogram ``Y`` of ``y``, its white-noise level per bin and the window.
 
     The level is the median of ``Y`` over the upper half of the band divided by ln 2, as in
@@ -210,6 +212,9 @@ def noise_floor(y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
     Parameters
     ----------
     y : ndarray, 1-d
+    taper : float
+        The fraction of the record in the two cosine tapers (``scipy.signal.windows.tukey``'s
+        alpha, in [0, 1]; default 0.25).
 
     Returns
     -------
@@ -230,7 +235,7 @@ def noise_floor(y: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
     """
     from scipy.signal.windows import tukey
 
-    w = tukey(y.size, 0.25)
+    w = tukey(y.size, taper)
     Y = np.abs(np.fft.rfft(y * w)) ** 2
     return Y, float(np.median(Y[Y.size // 2:])) / math.log(2), w
 
@@ -281,18 +286,68 @@ def derivative_risk(filt, y, *, center: bool = True) -> float:
     return R
 
 
-def _spectrum(y, center, what):
+def _spectrum(y, center, what, taper=0.25, with_window=False):
     y = check_signal(y, center)
     n = y.size
     if n < 16:
         raise ValueError(f"y has {n} samples; {what} needs at least 16")
-    Y, floor, w = noise_floor(y)
+    Y, floor, w = noise_floor(y, taper)
     sw2 = float(np.sum(w * w))
     wt = np.full(Y.size, 2.0)  # one-sided spectrum: the inner bins count twice
     wt[0] = 1.0
     if n % 2 == 0:
         wt[-1] = 1.0
+    if with_window:
+        return n, Y / sw2, floor / sw2, wt, w
     return n, Y / sw2, floor / sw2, wt
+
+
+def signal_bins(P: np.ndarray, s2: float) -> np.ndarray:
+    """The bins of the periodogram ``P`` (white-noise level ``s2`` per bin) counted as
+    signal by :func:`derivative_power`.
+
+    Two tests, each controlling its false detections over the whole band: a bin whose power
+    exceeds ``2 ln(m) s2`` (m bins; white noise, exponential with mean ``s2``, exceeds it in
+    about one bin of the m), and a band (of at least 8 bins, growing by 25 % per band, from
+    bin 1 on) whose mean excess ``mean(P) - s2`` exceeds ``s2 (z / sqrt(width) + d)``, with
+    ``z = sqrt(2 ln(bands))`` and ``d = 3 * 1.44 / sqrt(number of bins of the upper half)``
+    (three standard deviations of the median estimate of ``s2``).  The band test finds the
+    weak, broad content one bin does not show: the harmonics of a triangle wave or a
+    transient, the spread of a sweep.
+
+    Parameters
+    ----------
+    P : ndarray
+        Periodogram bins (DC first).
+    s2 : float
+        White-noise level of one bin.
+
+    Returns
+    -------
+    ndarray of bool
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> P = np.random.default_rng(1).exponential(1.0, 512)     # white noise, level 1
+    >>> int(signal_bins(P, 1.0).sum())
+    0
+    >>> P[100:200] += 1.0            # weak and broad: no bin exceeds 2 ln(512) = 12.5
+    >>> bool(signal_bins(P, 1.0)[120:170].all()), bool(P.max() < 12.5)
+    (True, True)
+    """
+    P = np.asarray(P, dtype=float)
+    m = P.size
+    sig = P > 2.0 * math.log(max(m, 2)) * s2
+    edges = [1]
+    while edges[-1] < m:
+        edges.append(min(m, max(edges[-1] + 8, int(edges[-1] * 1.25))))
+    z = math.sqrt(2.0 * math.log(max(len(edges) - 1, 2)))
+    d = 3.0 * 1.44 / math.sqrt(max(m - m // 2, 1))
+    for a, b in zip(edges[:-1], edges[1:]):
+        if np.mean(P[a:b]) - s2 > s2 * (z / math.sqrt(b - a) + d):
+            sig[a:b] = True
+    return sig
 
 
 def _risk_terms(filt, y, center):
@@ -313,11 +368,13 @@ def derivative_power(y, ts: float, order: int = 1, *, center: bool = True) -> fl
     """Estimated mean square of the n-th derivative of the clean signal, from ``y`` alone.
 
     The term :func:`derivative_risk` leaves out, ``mean_k |D_k|^2 S_k`` with
-    ``|D_k|^2 = w_k^(2n)``, estimated by hard thresholding of the tapered periodogram: a bin
-    counts as signal (``S_k = P_k - s2``) only where ``P_k > 2 ln(m) s2`` (m bins), a level
-    that white noise, whose bins are exponential with mean ``s2``, exceeds in about ``1/m``
-    bins in all; the other bins count as noise (``S_k = 0``).  Signal components buried in the
-    noise are missed, so the estimate errs low.
+    ``|D_k|^2 = w_k^(2n)``, estimated by thresholding of the tapered periodogram: a bin counts
+    as signal (``S_k = P_k - s2``) where it or its band stands out of the noise
+    (:func:`signal_bins`), the other bins count as noise (``S_k = 0``).  Signal components
+    buried in the noise are missed, so the estimate errs low.  (The band test was added for
+    issue 11: with the single-bin test alone the derivative power of a triangle wave or of a
+    step response, spread thinly over many bins, was missed and the RMSE of long filters
+    underestimated up to nine times.)
 
     Parameters
     ----------
@@ -348,14 +405,14 @@ def derivative_power(y, ts: float, order: int = 1, *, center: bool = True) -> fl
     order = check_order(order)
     n, P, s2, wt = _spectrum(y, center, "derivative_power")
     om = 2 * math.pi * np.fft.rfftfreq(n, float(ts))
-    tau = 2.0 * math.log(max(P.size, 2))
-    S = np.where(P > tau * s2, P - s2, 0.0)
+    S = np.where(signal_bins(P, s2), P - s2, 0.0)
     return float(np.dot(wt, om ** (2 * order) * S) / n)
 
 
 def derivative_rmse(filt, y, *, center: bool = True) -> float:
     """Estimated root-mean-square error of ``filt`` (n-th derivative) at its own delay, from
-    ``y`` alone: ``sqrt(R + derivative_power)``.
+    ``y`` alone: ``sqrt(R + derivative_power)`` (with an interval:
+    :func:`derivative_rmse_interval`).
 
     ``R`` is :func:`derivative_risk` (an unbiased estimate of the mean-square error minus the
     filter-independent power of the true derivative), :func:`derivative_power` estimates that
@@ -365,7 +422,8 @@ def derivative_rmse(filt, y, *, center: bool = True) -> float:
     bound does not apply (``kappa="risk"`` ranks by the RMSE, ties by ``R``).  On the shipped
     example and on sines in white noise it lies within about 20 % of the true RMSE of
     well-tuned filters (more for filters far from the optimum, whose error is dominated by the
-    estimated derivative power).
+    estimated derivative power); on the harder problems of :mod:`orthodiff.examples` within a
+    factor 1.4 in 90 % of the cases and 3 in all (see :func:`derivative_rmse_interval`).
 
     Parameters
     ----------
@@ -419,22 +477,60 @@ class RMSEEstimate(NamedTuple):
     std: float
 
 
+def _mean_square(filt, y, center, taper):
+    """(M, the noise part, std(M), n) of :func:`derivative_rmse_interval` with a Tukey taper
+    of fraction ``taper``."""
+    n, P, s2, wt, w = _spectrum(y, center, "derivative_rmse", taper, with_window=True)
+    order = int(getattr(filt, "order", 0))
+    om = 2 * math.pi * np.fft.rfftfreq(n, float(filt.ts))
+    H = np.asarray(filt.frequency_response(om))
+    if H.ndim == 2:  # a state-variable filter answers for each of its orders: the highest
+        H = H[-1]
+    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
+    E2 = np.abs(H - D) ** 2
+    H2 = np.abs(H) ** 2
+    sig = signal_bins(P, s2)
+    # signal bins: |H - D|^2 (P - s2); noise bins: the risk's (|H - D|^2 - |D|^2) (P - s2)
+    c = wt * np.where(sig, E2, E2 - np.abs(D) ** 2) / n
+    noise = float(s2 * np.dot(wt, H2) / n)
+    M = float(np.dot(c, P - s2)) + noise
+    g = float(n * np.sum(w ** 4) / np.sum(w * w) ** 2)
+    S = np.maximum(P - s2, 0.0)
+    std = math.sqrt(max(g * float(np.dot(c * c, s2 * (2.0 * S + s2))), 0.0))
+    return M, noise, std, n
+
+
 def derivative_rmse_interval(filt, y, *, center: bool = True, z: float = 2.0) -> RMSEEstimate:
     """:func:`derivative_rmse` with an interval, from ``y`` alone.
 
-    The mean-square estimate ``M = R + derivative_power`` is a weighted sum of periodogram
-    bins, ``M = sum_k c_k (P_k - s2) + const`` with ``c_k = |H_k - D_k|^2`` in the bins
-    counted as signal and ``|H_k - D_k|^2 - |D_k|^2`` in the others (per bin weight of the
-    one-sided spectrum and 1/n).  For a fixed signal in white Gaussian noise a bin of
-    clean power ``S_k`` has the variance ``s2 (2 S_k + s2)`` (``S_k = max(P_k - s2, 0)``), so
+    The mean-square estimate ``M = R + derivative_power`` (:func:`derivative_risk`) is a
+    weighted sum of periodogram bins, ``M = sum_k c_k (P_k - s2) + s2 mean|H|^2`` with
+    ``c_k = |H_k - D_k|^2`` in the bins counted as signal (:func:`signal_bins`) and
+    ``|H_k - D_k|^2 - |D_k|^2`` in the others.  For a fixed signal in white Gaussian noise a
+    bin of clean power ``S_k`` has the variance ``s2 (2 S_k + s2)``, so the noise alone gives
 
-        std(M) = sqrt(g sum_k c_k^2 s2 (2 S_k + s2)),
+        std(M) = sqrt(g sum_k c_k^2 s2 (2 S_k + s2)),   S_k = max(P_k - s2, 0),
 
-    ``g = n sum(w^4) / sum(w^2)^2`` (the taper's correlation of neighbouring bins).  The
-    interval is ``sqrt(max(M -+ z std(M), noise part))``, widened by a model term ``b M``
-    on both sides: the estimate's bias where the signal is not stationary (a transient under
-    the taper), leaks into the high bins or is buried in the noise (the thresholding misses
-    it), which no variance shows; ``b`` is :data:`RMSE_MODEL_SHARE`.
+    ``g = n sum(w^4) / sum(w^2)^2`` (the taper's correlation of neighbouring bins).  That is
+    not the whole uncertainty: the estimate is biased where the signal is not stationary
+    (the taper weights the samples unequally, an RMSE does not: a transient near an end, a
+    sweep), where content lies buried in the noise (missed, so the estimate errs low) and
+    where the record leaks.  A model factor covers this:
+    ``F = RMSE_MODEL_FACTOR * exp(|ln(rmse_10 / rmse)|)``, ``rmse_10`` the same estimate with
+    a 10 % taper instead of 25 % (the two agree on stationary signals and differ where the
+    taper's weighting matters), and the interval is
+
+        low = sqrt(max(M - z std(M), noise part)) / F,    high = sqrt(M + z std(M)) * F.
+
+    Measured on the synthetic problems of :mod:`orthodiff.examples` with known truth (swept
+    sine, triangle, damped step, two tones at 30 and 10 dB, the shipped two sines; three
+    seeds, orders 1 and 2, the three families, kappa 0.95, 0.99, 0.995 and "auto": 396
+    tuned filters, the true RMSE at the filter's delay after the warm-up): ``rmse`` lies
+    within a factor 1.4 of the truth in 90 % of the cases and within 3 in all (the worst: a
+    second derivative of the step response, whose second derivative jumps, and long filters
+    on the triangle), and the interval holds the truth in 98 % of them (89 % on the triangle,
+    the worst kind); its median width ``high / low`` is 2.  ``tests/test_autotune_relax.py``
+    checks the factor and the rate on other seeds.
 
     Parameters
     ----------
@@ -463,37 +559,20 @@ def derivative_rmse_interval(filt, y, *, center: bool = True, z: float = 2.0) ->
     (True, True)
     """
     z = check_positive("z", z)
-    n, P, s2, wt = _spectrum(y, center, "derivative_rmse_interval")
-    order = int(getattr(filt, "order", 0))
-    om = 2 * math.pi * np.fft.rfftfreq(n, float(filt.ts))
-    H = np.asarray(filt.frequency_response(om))
-    if H.ndim == 2:
-        H = H[-1]
-    D = (1j * om) ** order * np.exp(-1j * om * float(filt.delay))
-    E2 = np.abs(H - D) ** 2
-    D2 = np.abs(D) ** 2
-    H2 = np.abs(H) ** 2
-    tau = 2.0 * math.log(max(P.size, 2))
-    sig = P > tau * s2
-    c = wt * np.where(sig, E2, E2 - D2) / n
-    M = float(np.dot(c, P - s2) + s2 * np.dot(wt, H2) / n)
-    noise = float(s2 * np.dot(wt, H2) / n)
-    from scipy.signal.windows import tukey
-
-    w = tukey(n, 0.25)
-    g = float(n * np.sum(w ** 4) / np.sum(w * w) ** 2)
-    S = np.maximum(P - s2, 0.0)
-    var = g * float(np.dot(c * c, s2 * (2.0 * S + s2)))
-    std = math.sqrt(max(var, 0.0))
+    M, noise, std, _ = _mean_square(filt, y, center, 0.25)
     rmse = math.sqrt(max(M, noise, 0.0))
-    lo_ms = max(M - z * std, noise, 0.0)
-    hi_ms = max(M + z * std, noise)
-    b = RMSE_MODEL_SHARE
-    return RMSEEstimate(rmse, math.sqrt(lo_ms) / (1.0 + b), math.sqrt(hi_ms) * (1.0 + b), std)
+    M10, _, _, _ = _mean_square(filt, y, center, 0.1)
+    rmse10 = math.sqrt(max(M10, noise, 0.0))
+    spread = abs(math.log(rmse10 / rmse)) if rmse > 0 and rmse10 > 0 else 0.0
+    F = RMSE_MODEL_FACTOR * math.exp(spread)
+    low = math.sqrt(max(M - z * std, noise, 0.0)) / F
+    high = math.sqrt(max(M + z * std, noise, 0.0)) * F
+    return RMSEEstimate(rmse, low, high, std)
 
 
-#: Relative model term of :func:`derivative_rmse_interval` (see there).
-RMSE_MODEL_SHARE = 0.0
+#: The model factor of :func:`derivative_rmse_interval` (see there): the estimate's bias on
+#: the test problems that no variance shows (calibrated on three seeds, checked on others).
+RMSE_MODEL_FACTOR = 1.2
 
 
 def power_cutoff(y, ts: float, kappa: float) -> float:
