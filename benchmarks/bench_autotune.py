@@ -489,11 +489,13 @@ def _ours(prob):
         bits = [f"{res.family}", f"kappa={res.kappa:.5g}"]
         rm = getattr(res, "rmse", None)
         if rm is not None:
-            unc = getattr(res, "rmse_uncertainty", None)
-            bits.append(f"est. RMSE {rm:.4g}" + (f" +- {unc:.2g}" if unc is not None else ""))
+            iv = getattr(res, "rmse_interval", None)
+            bits.append(f"est. RMSE {rm:.4g}" + (f" [{iv[0]:.3g}, {iv[1]:.3g}]" if iv else ""))
         relaxed = getattr(res, "relaxed", None)
         if relaxed:
-            bits.append(f"relaxed: {relaxed}")
+            bits.append("relaxed " + ", ".join(
+                f"{k} {_f(v.get('requested'), '.3g')} -> {_f(v.get('reached'), '.3g')} "
+                f"{v.get('unit', '')}".rstrip() for k, v in relaxed.items()))
         if caught:
             bits.append(f"{len(caught)} warning(s)")
         rows.append(Row(label, "ours", f.apply(y), f.delay, f.window, sec, "; ".join(bits), f))
@@ -1067,6 +1069,29 @@ def _tuning_s(rows):
     return f"{sec:.2f}" if extra is None else f"{sec:.2f} + {extra:.2f} front"
 
 
+def speed_front(repeats=3):
+    """autotune(family="all") + the first access of res.front on the 2,000-sample example,
+    the best of ``repeats`` runs (the machine's load inflates single runs)."""
+    sig = od.examples.two_sines()
+    print(f"\n== speed: autotune(family='all') + res.front, {sig.y.size} samples, best of "
+          f"{repeats} (target about 2 s) ==")
+    for n in (1, 2):
+        for kw in ({}, {"kappa": "risk"}):
+            best = (math.inf, 0.0, 0.0)
+            for _ in range(repeats):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", od.OrthodiffWarning)
+                    t0 = time.perf_counter()
+                    res = od.autotune(sig.y, sig.ts, order=n, family="all", **kw)
+                    t1 = time.perf_counter()
+                    if hasattr(res, "front"):
+                        res.front  # noqa: B018 - computed on first access
+                    t2 = time.perf_counter()
+                best = min(best, (t2 - t0, t1 - t0, t2 - t1))
+            print(f"  order {n} {str(kw or 'default'):18s} {best[0]:5.2f} s (autotune "
+                  f"{best[1]:.2f} + front {best[2]:.2f})")
+
+
 def main(argv=None):
     import argparse
 
@@ -1078,6 +1103,8 @@ def main(argv=None):
     ap.add_argument("--no-pynumdiff", action="store_true",
                     help="leave out PyNumDiff's acausal methods (about a third of the time)")
     ap.add_argument("--summary-only", action="store_true", help="only the summary table")
+    ap.add_argument("--no-speed", action="store_true",
+                    help="leave out the timing of autotune + front on 2,000 samples")
     ap.add_argument("--legacy", action="store_true",
                     help="the earlier sections instead: speed, Tables 3.8-3.10, PyNumDiff "
                     "causal comparison (with --quick, --pynumdiff-only, --causal-only)")
@@ -1098,6 +1125,8 @@ def main(argv=None):
         return
     keys = [k.strip() for k in a.problems.split(",")] if a.problems else None
     front_table(keys, pynumdiff_on=not a.no_pynumdiff, details=not a.summary_only)
+    if not a.no_speed:
+        speed_front()
 
 
 if __name__ == "__main__":
