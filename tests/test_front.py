@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 import orthodiff as od
 from orthodiff.cli import main
 from orthodiff.discrete.fir import FIRFilter, design_fir
-from orthodiff.tuning import derivative_rmse
+from orthodiff.tuning import derivative_rmse, derivative_rmse_interval
 from orthodiff.tuning.front import (
     AGREEMENT,
     MIN_GAIN,
@@ -127,8 +127,12 @@ def test_each_point_is_a_valid_realised_filter_with_its_estimate(case):
         exact = 3.0 + (2.0 if order == 1 else 0.0)
         np.testing.assert_allclose(out, exact, rtol=1e-6,
                                    atol=1e-9 * np.abs(f.taps).sum() * (t[-1] + 1) ** order)
-        # its stated estimate is derivative_rmse's, recomputed independently of the front
+        # its stated estimate is derivative_rmse's, recomputed independently of the front,
+        # with derivative_rmse_interval's uncertainty
         assert p.rmse == pytest.approx(derivative_rmse(f, y), rel=1e-9)
+        e = derivative_rmse_interval(f, y)
+        assert p.rmse_interval == pytest.approx((e.low, e.high), rel=1e-9)
+        assert e.low <= p.rmse * (1 + 1e-12) and p.rmse <= e.high * (1 + 1e-12)
         assert max(p.rmse / p.plugin_rmse, p.plugin_rmse / p.rmse) <= AGREEMENT
 
 

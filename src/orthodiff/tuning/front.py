@@ -57,13 +57,13 @@ import json
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from .._validation import OrthodiffWarning, check_int, check_order, check_positive
-from .measures import _spectrum, derivative_power
+from .measures import _spectrum, derivative_power, derivative_rmse_interval
 
 __all__ = [
     "FRONT_FAMILIES",
@@ -288,6 +288,9 @@ class FrontPoint:
     plugin_rmse : float
         The second, plug-in estimate of :class:`ErrorEstimate` (the front keeps designs on
         which the two agree within :data:`AGREEMENT`).
+    rmse_interval : (float, float) or None
+        The uncertainty interval ``(low, high)`` of ``rmse``
+        (:func:`~orthodiff.tuning.derivative_rmse_interval`).
     noise_gain : float
         White-noise power gain ``sum(taps**2)`` (units of s^-2n): the output variance per unit
         input variance of white noise.
@@ -321,6 +324,7 @@ class FrontPoint:
     noise_gain: float
     filter: Any = field(repr=False)
     plugin_rmse: float = math.nan
+    rmse_interval: tuple | None = None
     nyquist_attenuation_db: float = math.nan
     source: str = "grid"
 
@@ -377,6 +381,8 @@ class FrontPoint:
             "theta_mode": self.theta_mode, "shape": [float(v) for v in self.shape],
             "T": self.T, "delay": self.delay, "delay_samples": self.delay_samples,
             "window": self.window, "rmse": num(self.rmse), "plugin_rmse": num(self.plugin_rmse),
+            "rmse_interval": (None if self.rmse_interval is None
+                              else [num(v) for v in self.rmse_interval]),
             "noise_gain": num(self.noise_gain), "nyquist_attenuation_db": att,
             "source": self.source, "method": getattr(self.filter, "method", None),
             "normalize": getattr(self.filter, "normalize", None),
@@ -460,8 +466,6 @@ def attach_front(res, y, ts, order, N, search, realization):
     >>> r.front_spec.order, "front" in vars(r)      # not computed until asked for
     (1, False)
     """
-    from dataclasses import replace
-
     spec = FrontSpec(y=y, ts=ts, order=order, N=N, method=realization.method,
                      normalize=realization.normalize, tol=realization.tol,
                      max_window=search.max_window)
@@ -670,14 +674,15 @@ class Front:
                 f"of {self.evaluations} designs ({', '.join(self.families)}), "
                 f"{self.seconds:.2f} s")
         cols = ("", "family", "N", "theta", "shape", "T (s)", "delay (s)", "delay (samples)",
-                "window", f"est. RMSE d{self.order}y/dt{self.order}", "noise gain")
+                "window", f"est. RMSE d{self.order}y/dt{self.order}", "interval", "noise gain")
         rows = []
         for p in self.points:
             rows.append(("*" if p is self.chosen else "", p.family, str(p.N),
                          p.theta_mode if p.theta_mode != "custom" else f"{p.theta:.4g}",
                          p.shape_text(), f"{p.T:.4g}", f"{p.delay:.4g}",
                          f"{p.delay_samples:.2f}", "IIR" if p.window is None else str(p.window),
-                         f"{p.rmse:.4g}", f"{p.noise_gain:.3g}"))
+                         f"{p.rmse:.4g}", _interval_text(p.rmse_interval),
+                         f"{p.noise_gain:.3g}"))
         w = [max(len(c), *(len(r[i]) for r in rows)) if rows else len(c)
              for i, c in enumerate(cols)]
         lines = [head, "  " + "  ".join(c.ljust(wi) for c, wi in zip(cols, w)).rstrip()]
@@ -694,6 +699,12 @@ class Front:
         return "\n".join(lines)
 
     __str__ = __repr__
+
+
+def _interval_text(iv) -> str:
+    if iv is None:
+        return "-"
+    return f"[{iv[0]:.3g}, {iv[1]:.3g}]"
 
 
 def _finite(name, v) -> float:
@@ -936,6 +947,14 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
             if i == 0:
                 chosen = pt
     front = pareto(pts, MIN_GAIN)
+    # the uncertainty of the front's estimates (and the tuned design's): one call each
+    done = {}
+    for p in front + ((chosen,) if chosen is not None else ()):
+        if id(p) not in done:
+            e = derivative_rmse_interval(p.filter, y, center=False)
+            done[id(p)] = replace(p, rmse_interval=(e.low, e.high))
+    front = tuple(done[id(p)] for p in front)
+    chosen = done[id(chosen)] if chosen is not None else None
     delays = np.array([c[0] for c in cands.values() if c is not None])
     errs = np.array([c[1] for c in cands.values() if c is not None])
     return Front(points=front, chosen=chosen, order=order, ts=ts, families=fams,
