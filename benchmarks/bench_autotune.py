@@ -60,6 +60,7 @@ import math
 import time
 import warnings
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -785,34 +786,88 @@ def _pynumdiff_acausal(prob):
 
 # ------------------------------------------------------------------ the oracle
 def _oracle_designs(order, ts, D, max_window):
-    """Our families on a grid: Jacobi alpha, beta in n - 1 + {0.5, 1, 2, 3, 5, 8, 13, 20},
+    """Our families on a grid: Jacobi alpha, beta in n - 1 + {0.5, 1, 2, 3, 5, 8, 13},
     Laguerre alpha in n - 1 + {0.5, 1, 2, 3, 5, 8}, Hermite (its default mu); N in {0, 1, 2};
-    theta min-delay (and delay-free for N >= 1); scales on a geometric grid up to the delay D."""
-    grid = [order - 1 + v for v in (0.5, 1, 2, 3, 5, 8, 13, 20)]
+    theta min-delay, and for N >= 1 also 1/3 and 2/3 of the way to delay-free and delay-free;
+    scales on a geometric grid up to the delay D."""
+    grid = [order - 1 + v for v in (0.5, 1, 2, 3, 5, 8, 13)]
+
+    def thetas(make, N, free):
+        if N == 0:
+            return ["min-delay"]
+        t0 = make(theta="min-delay").theta
+        return ["min-delay", t0 + (free - t0) / 3, t0 + 2 * (free - t0) / 3, "delay-free"]
+
     for N in (0, 1, 2):
-        thetas = ("min-delay",) + (("delay-free",) if N >= 1 else ())
-        for th in thetas:
-            for a in grid:
-                for b in grid:
-                    try:
-                        c = od.Jacobi(alpha=a, beta=b, N=N, T=1.0, theta=th).delay
-                    except ValueError:
-                        continue
-                    hi = max_window if c <= 0 else min(max_window, int(D / c / ts) + 1)
-                    for L in _geomints(order + 2, hi, 1.15):
-                        yield "jacobi", (a, b, N, th), L * ts
-            for a in grid[:6]:
+        for a in grid:
+            for b in grid:
                 try:
-                    c = od.Laguerre(alpha=a, N=N, T=1.0, theta=th).delay
+                    ths = thetas(partial(od.Jacobi, alpha=a, beta=b, N=N, T=1.0), N, 1.0)
                 except ValueError:
                     continue
+                for th in ths:
+                    c = od.Jacobi(alpha=a, beta=b, N=N, T=1.0, theta=th).delay
+                    hi = max_window if c <= 0 else min(max_window, int(D / c / ts) + 1)
+                    for L in _geomints(order + 2, hi, 1.2):
+                        yield "jacobi", (a, b, N, th), L * ts
+        for a in grid[:6]:
+            try:
+                ths = thetas(partial(od.Laguerre, alpha=a, N=N, T=1.0), N, 0.0)
+            except ValueError:
+                continue
+            for th in ths:
+                c = od.Laguerre(alpha=a, N=N, T=1.0, theta=th).delay
                 tmax = D / c if c > 0 else max_window * ts
                 for fr in np.geomspace(0.02, 1.0, 18):
                     yield "laguerre", (a, N, th), fr * tmax
-            if th == "min-delay":
-                c = od.Hermite(N=N, T=1.0, mu=od.Hermite.default_mu(1.0, N, order)).delay
-                for fr in np.geomspace(0.05, 1.0, 18):
-                    yield "hermite", (N,), fr * D / c
+        c = od.Hermite(N=N, T=1.0, mu=od.Hermite.default_mu(1.0, N, order)).delay
+        for fr in np.geomspace(0.05, 1.0, 18):
+            yield "hermite", (N,), fr * D / c
+
+
+def _polish_jacobi(cands, within, score, order, ts, starts=3, maxfev=80):
+    """Nelder-Mead on the TRUE RMSE over (alpha, beta, T, theta) of Jacobi designs (N kept),
+    from the best ``starts`` Jacobi candidates (grid points or our own filters), the delay
+    budget as a wall."""
+    from scipy.optimize import minimize
+
+    out, seen = [], []
+    for c in sorted(cands, key=lambda c: c[0]):
+        d = getattr(c[4], "differentiator", None)
+        if type(d).__name__ != "Jacobi" or not math.isfinite(c[0]):
+            continue
+        key = (round(d.alpha, 3), round(d.beta, 3), d.N)
+        if key in seen:
+            continue
+        seen.append(key)
+        N, lo = d.N, order - 1
+
+        def make(u, N=N, lo=lo):
+            a, b = lo + math.exp(u[0]), lo + math.exp(u[1])
+            th = min(max(u[3], 0.0), 1.0) if N >= 1 else "min-delay"
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                return od.Jacobi(alpha=a, beta=b, N=N, T=math.exp(u[2]), theta=th).discretize(
+                    ts, order=order)
+
+        def obj(u, make=make):
+            try:
+                f = make(u)
+            except ValueError:
+                return math.inf
+            return score(f) if within(f) else math.inf
+
+        u0 = [math.log(max(d.alpha - lo, 1e-3)), math.log(max(d.beta - lo, 1e-3)),
+              math.log(d.T), float(d.theta)]
+        r = minimize(obj, u0, method="Nelder-Mead", options={"maxfev": maxfev, "xatol": 1e-3})
+        if math.isfinite(r.fun):
+            f = make(r.x)
+            out.append((r.fun, "jacobi", ("polished", round(f.differentiator.alpha, 3),
+                                          round(f.differentiator.beta, 3), N,
+                                          round(f.differentiator.theta, 3)), None, f))
+        if len(seen) >= starts:
+            break
+    return out
 
 
 def _make(fam, shape, T, order):
@@ -826,17 +881,19 @@ def _make(fam, shape, T, order):
     return od.Hermite(N=N, T=T, mu=od.Hermite.default_mu(T, N, order))
 
 
-def _oracle(prob, D, mask, own):
-    """The best of our families on the grid of _oracle_designs, with delay <= D, scored by the
-    TRUE RMSE on the common samples (our own designs of delay <= D are candidates too), then
-    refined around the five best (window +- 1..3 samples, scale +- 2..10 %)."""
+def _oracle(prob, budgets, mask, own):
+    """For each (label, delay budget): the best of our families on the grid of
+    _oracle_designs with delay <= the budget, scored by the TRUE RMSE on the common samples
+    (our own designs within the budget are candidates too), refined around the five best
+    (window +- 1..3 samples, scale +- 2..10 %)."""
     sig, y, ts, n = prob.sig, prob.sig.y, prob.sig.ts, prob.order
     k0 = int(np.argmax(mask))
     max_window = k0 + 1
+    Dmax = max(b for _, b in budgets)
     t0 = time.perf_counter()
 
     def score(f):
-        if f.delay > D * (1 + 1e-9) or f.window > max_window:
+        if f.delay > Dmax * (1 + 1e-9) or f.window > max_window:
             return math.inf
         e = (f.apply(y) - sig.derivative(n, f.delay))[mask]
         return float(np.sqrt(np.mean(e * e)))
@@ -849,40 +906,51 @@ def _oracle(prob, D, mask, own):
         except ValueError:
             return None
 
-    results = []
-    for fam, shape, T in _oracle_designs(n, ts, D, max_window):
+    grid = []
+    for fam, shape, T in _oracle_designs(n, ts, Dmax, max_window):
         f = disc(fam, shape, T)
         if f is not None:
-            results.append((score(f), fam, shape, T, f))
-    results.sort(key=lambda r: r[0])
-    seen, refined = set(), []
-    for _, fam, shape, T, _f0 in results:
-        if (fam, shape) in seen:
-            continue
-        seen.add((fam, shape))
-        scales = ([T + k * ts for k in (-3, -2, -1, 1, 2, 3)] if fam == "jacobi"
-                  else [T * (1 + k) for k in (-0.1, -0.05, -0.02, 0.02, 0.05, 0.1)])
-        for T2 in scales:
-            if T2 > 0:
-                f2 = disc(fam, shape, T2)
-                if f2 is not None:
+            grid.append((score(f), fam, shape, T, f))
+    grid += [(score(r.filt), "ours", r.label, None, r.filt) for r in own
+             if r.filt is not None and isinstance(r.filt, od.FIRFilter)]
+    rows = []
+    for label, D in budgets:
+        def within(f, D=D):
+            return f.delay <= D * (1 + 1e-9)
+
+        res = sorted((r for r in grid if within(r[4])), key=lambda r: r[0])
+        seen, refined = set(), []
+        for _, fam, shape, T, _f0 in res:
+            if T is None or (fam, shape) in seen:  # our own and polished designs
+                continue
+            seen.add((fam, shape))
+            scales = ([T + k * ts for k in (-3, -2, -1, 1, 2, 3)] if fam == "jacobi"
+                      else [T * (1 + k) for k in (-0.1, -0.05, -0.02, 0.02, 0.05, 0.1)])
+            for T2 in scales:
+                f2 = disc(fam, shape, T2) if T2 > 0 else None
+                if f2 is not None and within(f2):
                     refined.append((score(f2), fam, shape, T2, f2))
-        if len(seen) >= 5:
-            break
-    results += refined
-    for r in own:
-        if r.filt is not None and isinstance(r.filt, od.FIRFilter):
-            results.append((score(r.filt), "ours", r.label, None, r.filt))
-    s, fam, shape, T, f = min(results, key=lambda r: r[0])
+            if len(seen) >= 5:
+                break
+        refined += _polish_jacobi(res + refined, within, score, n, ts)
+        grid += refined
+        if not res and not refined:
+            rows.append(Row(f"oracle (truth) <= {label}", "oracle", None,
+                            note="no design of the grid within the budget"))
+            continue
+        s_, fam, shape, T, f = min(res + refined, key=lambda r: r[0])
+        if fam == "ours":
+            note = f"= {shape}"
+        else:
+            note = f"{fam} " + ", ".join(str(round(v, 3)) if isinstance(v, float) else str(v)
+                                         for v in shape) + f", L={f.window}"
+        rows.append(Row(f"oracle (truth) <= {label}", "oracle", f.apply(y), f.delay, f.window,
+                        None, note, f))
     sec = time.perf_counter() - t0
-    if fam == "ours":
-        note = f"= {shape}"
-    else:
-        note = f"{fam} " + ", ".join(str(round(v, 3)) if isinstance(v, float) else str(v)
-                                     for v in shape) + f", L={f.window}"
-    note += f"; {len(results)} designs scored with the truth"
-    return Row("oracle (truth) <= default delay", "oracle", f.apply(y), f.delay, f.window, sec,
-               note, f)
+    for r in rows:
+        r.seconds = sec
+    rows[0].note += f"; {len(grid)} designs scored with the truth"
+    return rows
 
 
 # ------------------------------------------------------------------ one problem
@@ -915,7 +983,12 @@ def run_problem(prob, pynumdiff_on=True):
         if r.est is not None and r.kind != "acausal":
             mask[:min(r.window, N) - 1] = False  # the warm-up (jumps of the truth count)
             mask &= np.isfinite(r.est)
-    rows.append(_oracle(prob, D, mask, [r for r in rows if r.kind in ("ours", "front")]))
+    obud = [("our choice's delay", D)]
+    risk = next((r for r in rows if r.label == "ours: kappa='risk'" and r.est is not None), None)
+    if risk is not None and rows[0].est is not None:
+        obud.append(("kappa='risk' delay", risk.delay))
+    obud += [(f"{k}x", k * D) for k in BUDGETS[1:]]
+    rows += _oracle(prob, obud, mask, [r for r in rows if r.kind in ("ours", "front")])
     for r in rows:
         r.rmse = _score(prob, r, mask)
     truth_rms = float(np.sqrt(np.mean(sig.derivative(n, 0.0)[mask] ** 2)))
@@ -976,7 +1049,7 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
           "best of our families found with the truth at <= our delay); (2) below every causal "
           "peer at equal or larger delay; (2b) at each budget 1x/2x/3x our delay, the front's "
           "pick below every causal peer within the budget")
-    summary = []
+    summary, front_summary = [], []
     for key in keys:
         prob = makers[key]()
         t0 = time.perf_counter()
@@ -987,7 +1060,8 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
             print(f"\n### {prob.label}: autotune gave no answer\n")
             for r in rows:
                 print(f"  {r.label}: {r.note}")
-            summary.append([prob.label, N, prob.order] + ["-"] * 10 + ["NO ANSWER"])
+            summary.append([prob.label, N, prob.order] + ["-"] * 7 + ["NO ANSWER"])
+            front_summary.append([prob.label, "-", "-", "-", "-"])
             continue
         ok1, ratio, ok2, beaten = verdicts(prob, rows, info)
         if details:
@@ -1020,21 +1094,37 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
         above = [r for r in rows if r.kind == "causal" and r.delay >= info["D"] * (1 - 1e-9)]
         bpa = min(above, key=lambda r: r.rmse) if above else None
         no_front = all(c == "n/a" for c in cells)
+        risk = next((r for r in rows if r.label == "ours: kappa='risk'"), None)
+        orisk = next((r for r in rows if r.label == "oracle (truth) <= kappa='risk' delay"),
+                     None)
+        if risk is None or risk.est is None:
+            risk_cells = ["no answer", "-"]
+        elif orisk is None:  # the headline is kappa='risk' itself
+            risk_cells = [f"{_at(risk, ts)} (headline)", "-"]
+        else:
+            risk_cells = [_at(risk, ts), f"{risk.rmse / orisk.rmse:.2f}"]
         summary.append([
             prob.label + ("" if rows[0].est is not None else " (default: NO ANSWER; "
-                          "kappa='risk' shown)"),
-            N, prob.order, _f(info["D"] / ts, ".1f"), _f(_headline(rows).rmse),
-            f"{oracle.rmse:.4g} @{oracle.delay / ts:.1f}", f"{ratio:.2f} "
-            + ("met" if ok1 else "MISSED"),
-            f"{bpa.rmse:.4g} @{bpa.delay / ts:.1f}" if bpa else "-",
-            "met" if ok2 else "MISSED", *cells,
-            "n/a" if no_front else ("met" if not dominated else "MISSED"), _tuning_s(rows)])
-    print("\n### summary (RMSE @delay in samples)\n")
-    print(_md_table(["problem", "n", "order", "ours: delay", "ours: RMSE", "oracle",
+                          "kappa='risk' is the headline)"),
+            N, prob.order, _at(_headline(rows), ts), _at(oracle, ts),
+            f"{ratio:.2f} " + ("met" if ok1 else "MISSED"), _at(bpa, ts),
+            "met" if ok2 else "MISSED", *risk_cells, _tuning_s(rows)])
+        front_summary.append([prob.label, *cells,
+                              "n/a" if no_front else ("met" if not dominated else "MISSED")])
+    print("\n### summary: our choice (RMSE @delay in samples)\n")
+    print(_md_table(["problem", "n", "order", "ours (default)", "oracle <= its delay",
                      "ours/oracle (1: <= 1.15)", "best causal peer at >= our delay",
-                     "2: below it", "front / best causal <= 1x", "<= 2x", "<= 3x",
-                     "2b: front below", "tuning s"], summary))
+                     "2: below it", "kappa='risk'", "risk/oracle <= its delay",
+                     "tuning s (default)"], summary))
+    print("\n### summary: the front's picks within 1x/2x/3x our default's delay: "
+          "front / best causal peer / oracle (RMSE @delay in samples)\n")
+    print(_md_table(["problem", "<= 1x", "<= 2x", "<= 3x", "2b: front below the peers"],
+                    front_summary))
     return summary
+
+
+def _at(r, ts):
+    return "-" if r is None or r.est is None else f"{r.rmse:.4g} @{r.delay / ts:.1f}"
 
 
 def _front_cells(rows, D, ts, y):
@@ -1049,9 +1139,9 @@ def _front_cells(rows, D, ts, y):
         if fr is None or fr.est is None:
             cells.append("n/a")
             continue
-        txt = f"{fr.rmse:.4g} @{fr.delay / ts:.1f}"
-        txt += f" / {bp.rmse:.4g} @{bp.delay / ts:.1f}" if bp else " / -"
-        cells.append(txt)
+        olab = "our choice's delay" if k == 1 else f"{k}x"
+        orc = next((r for r in rows if r.label == f"oracle (truth) <= {olab}"), None)
+        cells.append(f"{_at(fr, ts)} / {_at(bp, ts)} / {_at(orc, ts)}")
         if bp is not None and bp.rmse <= fr.rmse:
             e_f, e_p = _rmse_est(fr.filt, y), _rmse_est(bp.filt, y)
             why = ("the estimate ranks the peer better too: our front has no design as good "
