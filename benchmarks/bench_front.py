@@ -14,9 +14,11 @@ Run by hand:  /tmp/venv/bin/python benchmarks/bench_front.py [--quick]
    window end) over a grid of windows W, orders p in n..n+3 and delays k, each scored by
    :func:`orthodiff.tuning.derivative_rmse` with the same agreement rule as the front
    (:class:`orthodiff.tuning.front.ErrorEstimate`).  Columns: relative RMSE against the truth
-   (RMSE / RMS of the true derivative, warm-up and windows spanning a jump of the truth left
-   out), the delay in samples actually used (<= budget).  "oracle" rows: the best of each
-   side's candidates chosen WITH the truth (reference only).
+   (RMSE over the samples valid for both filters compared, i.e. after the longer warm-up, and
+   without windows spanning an impulse of the truth, divided by the RMS of the true derivative
+   over the record), the delay in samples actually used (<= budget).  Columns ours*, SG*: the
+   best of each side's candidates chosen WITH the truth (reference only, each over its own
+   valid samples).
 """
 
 from __future__ import annotations
@@ -46,17 +48,25 @@ def problems(quick: bool):
     return out
 
 
-def true_rel(sig, f, order):
-    """RMSE / RMS(truth) of filter f's estimate at its delay."""
+def _mask(sig, f, order):
+    if hasattr(sig, "valid"):
+        return sig.valid(order, f.delay, f.window)
+    m = np.zeros(sig.y.size, dtype=bool)
+    m[f.window - 1:] = True
+    return m
+
+
+def true_rel(sig, f, order, other=None):
+    """RMSE of filter f's estimate at its delay over the samples valid for f (and for the
+    filter ``other`` it is compared with: the same samples for both), relative to the RMS of
+    the true derivative over the whole record (one reference per problem)."""
+    m = _mask(sig, f, order)
+    if other is not None:
+        m &= _mask(sig, other, order)
     est = f.apply(sig.y)
-    if hasattr(sig, "true_rmse"):
-        m = sig.valid(order, f.delay, f.window)
-        tr = sig.derivative(order, f.delay)
-        return float(np.sqrt(np.mean((est[m] - tr[m]) ** 2)) / np.sqrt(np.mean(tr[m] ** 2)))
-    L = f.window
     tr = sig.derivative(order, f.delay)
-    e = (est - tr)[L:]
-    return float(np.sqrt(np.mean(e ** 2)) / np.sqrt(np.mean(tr[L:] ** 2)))
+    ref = float(np.sqrt(np.mean(sig.derivative(order) ** 2)))
+    return float(np.sqrt(np.mean((est[m] - tr[m]) ** 2)) / ref)
 
 
 def savgol_candidates(sig, order, max_delay_samples, est):
@@ -79,17 +89,19 @@ def savgol_candidates(sig, order, max_delay_samples, est):
 
 
 def cost():
-    print("== cost: autotune(family='all') and its front, shipped example (2000 samples) ==")
+    print("== cost: autotune(family='all') and its front, shipped example (2000 samples); "
+          "wall and CPU seconds ==")
     s = od.examples.two_sines()
-    od.autotune(s.y, s.ts, family="hermite")  # imports
+    od.autotune(s.y, s.ts, family="hermite").pick()  # imports
     for order in (1, 2):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = od.autotune(s.y, s.ts, order=order, family="all")
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         fr = r.front
-        t2 = time.perf_counter()
-        print(f"order {order}: autotune {t1 - t0:.2f} s, front {t2 - t1:.2f} s "
-              f"({fr.evaluations} designs, {len(fr)} on the front), total {t2 - t0:.2f} s")
+        t2, c2 = time.perf_counter(), time.process_time()
+        print(f"order {order}: autotune {t1 - t0:.2f} s (CPU {c1 - c0:.2f}), front "
+              f"{t2 - t1:.2f} s (CPU {c2 - c1:.2f}; {fr.evaluations} designs, {len(fr)} on the "
+              f"front), total {t2 - t0:.2f} s (CPU {c2 - c0:.2f})")
 
 
 def versus_savgol(quick: bool):
@@ -116,13 +128,18 @@ def versus_savgol(quick: bool):
                 b = mult * d0
                 try:
                     p = front.pick(max_delay_samples=b)
-                    ours, dp, fam = true_rel(sig, p.filter, order), p.delay_samples, p.family
                 except ValueError:
-                    ours, dp, fam = math.nan, math.nan, "-"
+                    p = None
                 within = [c for c in sg if c[0] <= b + 1e-9]
+                f = min(within, key=lambda c: c[1])[2] if within else None
+                if p is not None:
+                    ours = true_rel(sig, p.filter, order, f)
+                    dp, fam = p.delay_samples, p.family
+                else:
+                    ours, dp, fam = math.nan, math.nan, "-"
                 if within:
                     k, _, f, pp = min(within, key=lambda c: c[1])
-                    sgv, W = true_rel(sig, f, order), f.window
+                    sgv, W = true_rel(sig, f, order, p.filter if p is not None else None), f.window
                     sg_txt = f"{sgv:7.3f} {k:4d} {W:4d},{pp}"
                     sg_star = min(true_rel(sig, c[2], order) for c in within[:: max(1, len(
                         within) // 400)])
