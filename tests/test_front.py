@@ -340,3 +340,28 @@ def test_pick_is_kappa_risk_or_better():
     assert max(c.rmse / c.plugin_rmse, c.plugin_rmse / c.rmse) <= AGREEMENT
     assert r.pick().rmse <= r.rmse
     assert r.pick(max_delay=r.delay).rmse <= r.rmse
+
+
+@settings(max_examples=6, deadline=None)
+@given(ts=st.sampled_from([1e-4, 2e-3, 0.5]), f1=st.floats(0.002, 0.02),
+       snr=st.floats(15.0, 40.0), order=st.integers(1, 2), seed=st.integers(0, 99))
+def test_front_properties_hold_at_any_sampling_period(ts, f1, snr, order, seed):
+    # the same record (in samples) at different sampling periods: the front keeps its
+    # properties, and its best estimate scales with ts^-order (up to threshold decisions that
+    # rounding may flip, hence the 2 %)
+    n = 500
+    k = np.arange(n)
+    rng = np.random.default_rng(seed)
+    x = np.sin(2 * np.pi * f1 * k) + 0.3 * np.sin(2 * np.pi * 3.1 * f1 * k + 1.0)
+    e = rng.standard_normal(n)
+    y = x + e * np.sqrt(np.sum(x * x) / np.sum(e * e)) * 10 ** (-snr / 20)
+    opts = dict(families=("laguerre", "hermite"), shapes={"laguerre": [(float(order + 1),)]})
+    front = compute_front(y, ts, order, **opts)
+    ref = compute_front(y, 1.0, order, **opts)
+    assert len(front) >= 2
+    d, r = front.delays, front.rmses
+    assert np.all(np.diff(d) > 0) and np.all(np.diff(r) < 0)
+    for p in front:
+        assert p.window == p.filter.window and p.delay == p.filter.delay
+        assert p.rmse == pytest.approx(derivative_rmse(p.filter, y), rel=1e-9)
+    assert front.pick().rmse * ts ** order == pytest.approx(ref.pick().rmse, rel=0.02)
