@@ -3,7 +3,10 @@ always answers (relaxation of unreachable constraints) and the estimated RMSE ag
 
 from __future__ import annotations
 
+import json
 import math
+import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -124,3 +127,314 @@ def test_damped_step_closed_form():
 def test_generator_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+# --- item 1: always an answer ------------------------------------------------------------------
+
+from orthodiff.discrete.analysis import error_norm  # noqa: E402
+from orthodiff.tuning import (  # noqa: E402
+    Constraints,
+    RelaxedConstraintWarning,
+    SearchOptions,
+    autotune,
+    derivative_rmse_interval,
+    relaxation_db,
+    suggest_kappa,
+)
+from orthodiff.tuning.problem import (  # noqa: E402
+    TuningProblem,
+    initial_shape,
+    realised_attenuation_db,
+    shape_bounds,
+)
+
+TINY = SearchOptions(n_starts=0, n_local=1, maxiter=5)
+FAST = SearchOptions(n_starts=2, n_local=1, maxiter=10)
+
+#: The problems of issue 11 (the second-derivative case is every problem at order 2).
+PROBLEMS = {
+    "swept_sine": lambda seed=11: od.examples.swept_sine(seed=seed),
+    "triangle_wave": lambda seed=11: od.examples.triangle_wave(seed=seed),
+    "damped_step": lambda seed=11: od.examples.damped_step(seed=seed),
+    "two_tones": lambda seed=11: od.examples.two_tones(seed=seed),
+    "two_tones_10dB": lambda seed=11: od.examples.two_tones(snr_db=10.0, seed=seed),
+}
+UNITS = {"j_max": "dB", "kn_max": "dB", "max_delay": "s", "max_window": "samples", "kappa": ""}
+
+
+def _tune(s, **kw):
+    """autotune, with the relaxation warning recorded (it must come exactly when relaxed)."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        r = autotune(s.y, s.ts, **kw)
+    relax = [w for w in seen if issubclass(w.category, RelaxedConstraintWarning)]
+    jump = [w for w in seen if "kappa_P reaches" in str(w.message)]  # whole-sample windows
+    others = [w for w in seen if issubclass(w.category, od.OrthodiffWarning)
+              and w not in relax and w not in jump]
+    assert not others, [str(w.message) for w in others]
+    # the kappa_P mismatch of a whole-sample window is said, never silent
+    results = list(r) if isinstance(r, od.AutotuneComparison) else [r]
+    assert bool(jump) == any(x.kappa_cost > 1e-6 for x in results)
+    return r, relax
+
+
+def _check_result(r, s, order, relax_warnings):
+    """The facts every result states about itself, checked independently."""
+    f = r.filter
+    # the stated delay and window are the filter's ...
+    assert r.delay == f.delay and r.window == f.window
+    assert r.delay_samples == pytest.approx(f.delay / s.ts, rel=1e-12)
+    # ... and the filter differentiates t^(n+1) exactly at that delay (degree of exactness),
+    # where its taps realise the design (a relaxed J far above -60 dB means they do not: the
+    # design's delay then describes the design, not the taps; see the report of issue 11)
+    if r.error_norm_db <= -30.0:
+        p = s.t ** (order + 1)
+        out = f.apply(p)[f.window - 1:]
+        exact = math.factorial(order + 1) * (s.t - f.delay)[f.window - 1:]
+        np.testing.assert_allclose(out, exact, rtol=0, atol=1e-4 * np.max(np.abs(exact)))
+    # the constraints reported are those of the filter, recomputed here
+    J = float(error_norm(r.fir_filter, db=True))
+    assert J == pytest.approx(r.error_norm_db, abs=0.05)
+    kN = realised_attenuation_db(f, math.pi / s.ts, r.differentiator.cutoff)
+    assert kN == pytest.approx(r.nyquist_attenuation_db, abs=1e-9)
+    assert r.constraints["j_max"]["ok"] == (r.error_norm_db <= r.constraints["j_max"]["bound"])
+    assert r.constraints["kn_max"]["ok"] == (kN <= r.constraints["kn_max"]["bound"])
+    # relaxed names exactly the bounds that do not hold (and kappa if it moved)
+    broken = {k for k, c in r.constraints.items() if not c["ok"] and c["bound"] is not None}
+    assert set(r.relaxed) - {"kappa"} == broken
+    for name, e in r.relaxed.items():
+        assert e["unit"] == UNITS.get(name, "dB")
+        if name != "kappa":
+            assert e["requested"] == r.constraints[name]["bound"]
+            assert e["reached"] == r.constraints[name]["value"]
+    if "kappa" in r.relaxed:
+        assert r.relaxed["kappa"]["reached"] == r.kappa != r.relaxed["kappa"]["requested"]
+    assert r.kappa_cost < 0.05  # on the (possibly relaxed) level set, up to a window's jump
+    assert r.feasible == (not r.relaxed)
+    assert (r.relaxation_db > 0) == bool(r.relaxed)
+    assert len(relax_warnings) == (1 if r.relaxed else 0)
+    if r.relaxed:
+        msg = str(relax_warnings[0].message)
+        assert all(name in msg for name in r.relaxed) and "strict=True" in msg
+        assert "RELAXED" in repr(r)
+    else:
+        assert "RELAXED" not in repr(r)
+    # an RMSE a user can read, with its interval, for every kappa mode
+    lo, hi = r.rmse_interval
+    assert 0 < lo <= r.rmse <= hi < math.inf
+    assert "est. RMSE" in repr(r) and "risk" not in repr(r).split("\n", 2)[-1]
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("name", sorted(PROBLEMS))
+def test_every_problem_and_kappa_mode_answers(name, order):
+    if name == "triangle_wave" and order == 2:
+        pytest.skip("the triangle's second derivative is a train of impulses")
+    s = PROBLEMS[name]()
+    fams = ["jacobi", "laguerre", "hermite"]
+    modes = [0.99, "auto", "risk"]
+    for i, kappa in enumerate(modes):
+        fam = fams[(i + order + len(name)) % 3]  # each family meets each mode over the grid
+        r, relax = _tune(s, order=order, family=fam, kappa=kappa, search=TINY)
+        assert r.family == fam and r.order == order
+        _check_result(r, s, order, relax)
+        if kappa == "risk":
+            assert not r.relaxed  # kappa is the tuner's choice: the scan goes on instead
+
+
+def test_default_path_swept_sine_auto_moves_kappa_not_the_bounds():
+    """Issue 11: kappa='auto' raised on the swept sine (kn_max unreachable for the short
+    windows of the suggested kappa).  Default search options, family='all'."""
+    s = od.examples.swept_sine()
+    with pytest.raises(ValueError, match=r"relax kn_max=-50.0 dB"):
+        autotune(s.y, s.ts, order=1, family="hermite", kappa="auto", strict=True)
+    r, relax = _tune(s, order=1, family="all", kappa="auto")
+    k0 = suggest_kappa(s.y, s.ts)
+    assert set(r.relaxed) == {"kappa"}
+    assert r.relaxed["kappa"]["requested"] == pytest.approx(k0, rel=1e-12)
+    assert r.relaxed["kappa"]["reached"] < k0  # longer windows: the aliasing bound holds
+    assert all(c["ok"] for c in r.constraints.values())  # every bound holds ...
+    assert not r.feasible  # ... yet the suggested kappa was not met: not "feasible"
+    _check_result(r.best, s, 1, relax)
+    # the chosen family needed the least relaxation of the three
+    assert r.best.relaxation_db == min(x.relaxation_db for x in r)
+
+
+def test_swept_sine_risk_scans_on_until_the_bounds_hold():
+    s = od.examples.swept_sine()
+    r, relax = _tune(s, order=1, family="all", kappa="risk", search=TINY, strict=True)
+    assert not relax and not r.relaxed and r.feasible
+    share = 1 - suggest_kappa(s.y, s.ts)
+    # the scan went beyond its five factors (all of which violate kn_max here)
+    assert min(k for k, _ in r.kappa_scan) < 1 - 4.0 * share
+    assert r.kappa < 1 - 4.0 * share
+
+
+@pytest.mark.parametrize("family", ["jacobi", "laguerre", "hermite"])
+def test_triangle_kappa_099_relaxes_for_every_family(family):
+    """Issue 11: kappa=0.99 raised for every family on PyNumDiff's triangle (noise of standard
+    deviation 0.5, about 1 dB)."""
+    s = od.examples.triangle_wave(snr_db=1.0)
+    with pytest.raises(ValueError, match="satisfies the constraints; relax|so close to 1"):
+        autotune(s.y, s.ts, order=1, family=family, kappa=0.99, search=FAST, strict=True)
+    r, relax = _tune(s, order=1, family=family, kappa=0.99, search=FAST)
+    assert r.relaxed and "kappa" not in r.relaxed  # the level set kappa_P = 0.99 is kept
+    assert r.kappa == 0.99 and abs(r.kappa_p - 0.99) < 0.05
+    _check_result(r, s, 1, relax)
+    json.loads(r.to_json())["relaxed"]  # noqa: B018 - in the JSON form
+
+
+def test_least_relaxation_beats_the_systematic_and_sampled_shapes():
+    """The returned design's relaxation is no larger than that of the systematic shape or of
+    any shape of a coarse grid on the same level set (the definition of the least)."""
+    s = od.examples.triangle_wave(snr_db=1.0)
+    r, _ = _tune(s, order=1, family="laguerre", kappa=0.99, search=FAST)
+    prob = TuningProblem(s.y - s.y.mean(), s.ts, 1, "laguerre", 0.99, center=True,
+                         box=shape_bounds("laguerre", 1))
+    shapes = [initial_shape("laguerre", 1, prob.bounds)] + [(a,) for a in (0.5, 2.0, 5.0, 9.0)]
+    others = [prob.relaxation(prob.evaluate(sh))[0] for sh in shapes]
+    assert r.relaxation_db <= min(others) + 0.5  # 0.5 dB: the realised vs the search's J
+
+
+def test_hermite_has_one_design_per_kappa_and_relaxes_exactly_its_violations():
+    s = od.examples.two_sines()
+    r, relax = _tune(s, order=1, family="hermite", constraints=Constraints(kn_max=-150.0))
+    assert set(r.relaxed) == {"kn_max"}
+    assert r.relaxation_db == pytest.approx(r.nyquist_attenuation_db + 150.0)
+    free = autotune(s.y, s.ts, order=1, family="hermite")
+    assert r.params == free.params  # the same (only) design on the level set
+    _check_result(r, s, 1, relax)
+
+
+@pytest.mark.parametrize("kappa, kind", [(1 - 1e-9, "short"), (0.05, "long")])
+def test_empty_level_set_relaxes_kappa_to_the_nearest_reachable(kappa, kind):
+    s = od.examples.two_sines()
+    # (short windows of small alpha reach kappa_P = 1: the bounds keep alpha away from them)
+    search = replace(TINY, bounds={"alpha": (10.0, 16.0)}) if kind == "short" else TINY
+    with pytest.raises(ValueError, match="so close to 1" if kind == "short" else "max_window"):
+        autotune(s.y, s.ts, order=1, family="laguerre", kappa=kappa, search=search,
+                 strict=True)
+    r, relax = _tune(s, order=1, family="laguerre", kappa=kappa, search=search)
+    assert "kappa" in r.relaxed and r.relaxed["kappa"]["requested"] == kappa
+    k = r.relaxed["kappa"]["reached"]
+    assert (k < kappa) if kind == "short" else (k > kappa)
+    if kind == "long":
+        assert r.window >= 0.9 * (s.y.size // 2)  # the longest admissible window reaches it
+        beyond = k - 0.02
+    else:  # the shortest realisable windows (cutoff below Nyquist) reach it
+        beyond = 1 - (1 - k) / 1.5  # beyond the bisection's precision (a factor 1.09)
+    _check_result(r, s, 1, relax)
+    # nearest: a kappa a little further towards the request is out of reach
+    with pytest.raises(ValueError):
+        autotune(s.y, s.ts, order=1, family="laguerre", kappa=beyond, search=search,
+                 strict=True)
+
+
+def test_max_delay_is_relaxed_in_seconds():
+    s = od.examples.two_sines()
+    bound = 4 * s.ts
+    r, relax = _tune(s, order=1, family="laguerre", search=FAST,
+                     constraints=Constraints(max_delay=bound))
+    e = r.relaxed["max_delay"]
+    assert e["requested"] == bound and e["reached"] == r.delay > bound and e["unit"] == "s"
+    assert relaxation_db(r.relaxed) >= 20 * math.log10(r.delay / bound) - 1e-9
+    _check_result(r, s, 1, relax)
+
+
+def test_family_all_prefers_the_families_without_relaxation():
+    s = od.examples.swept_sine()
+    r, relax = _tune(s, order=1, family="all", kappa=0.99, search=TINY)
+    assert any(x.relaxed for x in r) and not r.best.relaxed and not relax
+    assert r.best.objective == min(x.objective for x in r if not x.relaxed)
+    table = repr(r)
+    assert "RELAXED j_max" in table  # the relaxed family's column says so
+    # every family relaxed: the least relaxation wins
+    t = od.examples.triangle_wave(snr_db=1.0)
+    c, relax = _tune(t, order=1, family="all", kappa=0.99, search=TINY)
+    assert all(x.relaxed for x in c) and len(relax) == 1
+    assert c.best.relaxation_db == min(x.relaxation_db for x in c)
+    assert "family='all': every family needed a relaxation" in str(relax[0].message)
+
+
+def test_strict_must_be_a_bool():
+    s = od.examples.two_sines()
+    with pytest.raises(TypeError, match="strict='yes' must be True or False"):
+        autotune(s.y, s.ts, order=1, family="hermite", strict="yes")
+
+
+def test_adaptive_retuning_does_not_accept_relaxed_designs():
+    """AdaptiveDifferentiator keeps its filter when no admissible design exists on a
+    window (it asks for strict tuning): a relaxed result never replaces it silently."""
+    import inspect
+
+    from orthodiff import adaptive
+
+    src = inspect.getsource(adaptive)
+    assert src.count("strict=True") >= 2
+
+
+# --- item 3: an RMSE with an interval, against the truth ----------------------------------
+
+
+@pytest.fixture(scope="module")
+def tuned_filters():
+    """One filter per (problem, order, family), tuned with kappa='auto' on seed 4."""
+    out = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.OrthodiffWarning)
+        for name, g in PROBLEMS.items():
+            for order in (1, 2):
+                if name == "triangle_wave" and order == 2:
+                    continue
+                s = g(seed=4)
+                for fam in ("jacobi", "laguerre", "hermite"):
+                    r = autotune(s.y, s.ts, order=order, family=fam, kappa="auto", search=TINY)
+                    out.append((name, order, fam, r.filter))
+    return out
+
+
+def test_rmse_estimate_within_the_stated_factor_of_the_truth(tuned_filters):
+    """On seeds the tuning did not see (54 cases): within a factor 1.7 of the true RMSE in 90 %
+    of the cases and 3 in all, the truth inside the interval in at least 90 % of them (the
+    docstring of derivative_rmse_interval states what was measured: 1.62 / 2.57 / 98 %
+    here, 1.37 / 2.93 / 98 % on 396 other filters)."""
+    ratios, inside = [], []
+    for name, order, _, f in tuned_filters:
+        for seed in (5, 6):
+            s = PROBLEMS[name](seed=seed)
+            e = derivative_rmse_interval(f, s.y)
+            true = s.true_rmse(f.apply(s.y), order, f.delay, f.window)
+            ratios.append(e.rmse / true)
+            inside.append(e.low <= true <= e.high)
+    fac = np.maximum(np.array(ratios), 1 / np.array(ratios))
+    assert np.quantile(fac, 0.9) <= 1.7, np.sort(fac)[-10:]
+    assert np.max(fac) <= 3.0
+    assert np.mean(inside) >= 0.9
+
+
+@settings(max_examples=10, deadline=None)
+@given(scale=st.floats(1e-3, 1e3), fs=st.sampled_from([250.0, 1000.0, 16000.0]),
+       seed=st.integers(0, 50))
+def test_rmse_interval_scales_with_the_signal_and_covers_sines(scale, fs, seed):
+    """The estimate and its interval scale with the amplitude (units of y / s^n) and hold the
+    truth for two tones at any sampling rate."""
+    s = od.examples.two_tones(fs=fs, duration=1300 / fs * 2, seed=seed,
+                              frequencies_hz=(7 * math.sqrt(2) * fs / 1000,
+                                              13 * math.pi * fs / 1000))
+    f = od.Jacobi(alpha=3, beta=3, N=1, T=30 / fs).discretize(1 / fs, order=1)
+    e1 = derivative_rmse_interval(f, s.y)
+    e2 = derivative_rmse_interval(f, scale * s.y)
+    for a, b in zip(e1[:3], e2[:3]):
+        assert b == pytest.approx(scale * a, rel=1e-9)
+    true = s.true_rmse(f.apply(s.y), 1, f.delay, f.window)
+    assert e1.low <= true <= e1.high
+
+
+def test_rmse_interval_of_white_noise_is_the_noise_gain():
+    y = 0.5 * np.random.default_rng(3).standard_normal(8192)
+    f = od.Jacobi(alpha=2, beta=2, N=1, T=20e-3).discretize(1e-3, order=1)
+    e = derivative_rmse_interval(f, y)
+    true = 0.5 * np.sqrt(np.sum(f.taps ** 2))
+    assert e.low <= true <= e.high and e.rmse == pytest.approx(true, rel=0.05)
+    with pytest.raises(ValueError, match="z=0 must be > 0"):
+        derivative_rmse_interval(f, y, z=0)

@@ -245,8 +245,10 @@ class AdaptiveDifferentiator:
                 res = self._rescale(y)
             if res is None:
                 try:
+                    # strict: a window without an admissible design keeps the current
+                    # filter rather than taking a relaxed one
                     res = autotune(y, self.ts, order=self.order, family=self.family,
-                                   kappa=self.kappa, **self.tune_kwargs)
+                                   kappa=self.kappa, strict=True, **self.tune_kwargs)
                 except ValueError:
                     if self._filt is None:
                         raise
@@ -281,7 +283,7 @@ class AdaptiveDifferentiator:
         kw["search"] = replace(search, n_starts=0, n_local=1, maxiter=2)
         try:
             res = autotune(y, self.ts, order=self.order, family=self.family, kappa=self.kappa,
-                           **kw)
+                           strict=True, **kw)
         except ValueError:
             return None
         return res if res.feasible else None

@@ -175,14 +175,18 @@ def autotune(
 
     - a number ``kappa``: the level set kappa_P = kappa is kept (the user's target) and,
       among its designs, the one of the smallest total violation in dB of the other bounds
-      (ties: the ``prefer`` objective) is returned: the evaluated shapes are ranked, then a
-      bounded local search from the best minimises the violation.  Where the level set is
-      empty (kappa too close to 1 for the shortest admissible window, or too small for
-      ``max_window``), kappa itself is relaxed to the nearest reachable value (the largest
-      kappa_P of the shortest windows, or the smallest of the longest, over the shapes),
-      then the other bounds as above if they still cannot be met;
+      (ties: the ``prefer`` objective) is returned: the searched shapes and 16 more (Sobol,
+      or geometric for one shape parameter) are ranked, then a bounded local search from the
+      best minimises the violation (a local optimum of it, as the search's own result is of
+      its objective).  Designs whose cutoff lies above Nyquist are never returned.  Where the
+      level set is empty (kappa too close to 1 for the shortest admissible or realisable
+      window, or too small for ``max_window``), kappa itself is relaxed to the nearest
+      reachable value (the largest kappa_P of the shortest windows, or the smallest of the
+      longest, over the shapes; below Nyquist: 1 - kappa doubled, then bisected), then the
+      other bounds as above if they still cannot be met;
     - ``kappa="auto"``: the suggestion is the tuner's, not the user's, so of the two
-      relaxations (the bounds at the suggested kappa as above, or kappa moved to the nearest
+      relaxations (the bounds at the suggested kappa as above (compared by the searched
+      shapes' least violation), or kappa moved to the nearest
       kappa whose level set meets every bound, found by multiplying ``1 - kappa`` by 4
       (dividing it by 4 for ``max_delay``) and three bisections of the factor's logarithm)
       the smaller in dB is returned;

@@ -529,8 +529,10 @@ def derivative_rmse_interval(filt, y, *, center: bool = True, z: float = 2.0) ->
     within a factor 1.4 of the truth in 90 % of the cases and within 3 in all (the worst: a
     second derivative of the step response, whose second derivative jumps, and long filters
     on the triangle), and the interval holds the truth in 98 % of them (89 % on the triangle,
-    the worst kind); its median width ``high / low`` is 2.  ``tests/test_autotune_relax.py``
-    checks the factor and the rate on other seeds.
+    the worst kind); its median width ``high / low`` is 2.  On 54 other cases (one filter per
+    problem, order and family tuned with ``kappa="auto"`` on seed 4, estimated on seeds 5 and
+    6) the factors are 1.62 (90 %) and 2.57 (all) and the interval holds the truth in 98 %;
+    ``tests/test_autotune_relax.py`` asserts 1.7, 3 and 90 % there.
 
     Parameters
     ----------

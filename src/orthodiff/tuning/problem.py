@@ -543,6 +543,12 @@ class TuningProblem:
         cand.disturbance_db = tuple(float(attenuation(d, w, self.order, db=True))
                                     for w, _ in self.disturbances)
         viol = {}
+        try:  # the realised design and the one discretised at the end (Hermite: unshifted)
+            wc = max(float(d.cutoff), float(self.make(shape, T).cutoff))
+        except (ValueError, OverflowError, ZeroDivisionError):
+            wc = math.nan
+        if wc > wn:  # no realisation on this grid reaches it (the core refuses it)
+            viol["cutoff_above_nyquist"] = 20.0 * math.log10(wc / wn)
         if cand.nyquist_db > self.kn_max:
             viol["kn_max"] = cand.nyquist_db - self.kn_max
         if self.max_delay is not None and cand.delay > self.max_delay:

@@ -348,6 +348,20 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     errors = []
     kp_cache: dict = {}  # kappa_P of (shape, whole-sample window): shared by the candidates
     power = derivative_power(y, ts, order, center=True)  # filter-independent: estimated once
+    integer_alpha = constraints.integer_alpha or realization.kind == "iir"
+    probe_common = dict(y=y, ts=ts, order=order, N=N, theta=theta, center=center,
+                        constraints=constraints, progress=progress, kp_cache=kp_cache)
+
+    def probe(f, k):
+        t0, n0 = time.perf_counter(), progress.count
+        try:
+            return _probe(f, k, (), probe_common, search, realization,
+                          search.bounds if fam != "all" else None)
+        except ValueError:
+            return None
+        finally:
+            secs[f] += time.perf_counter() - t0
+            evals[f] += progress.count - n0
 
     def one(f, k, warm, effort, strict_one=True):
         t0, n0 = time.perf_counter(), progress.count
@@ -389,7 +403,7 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
         for k in kappas:
             _, warm, _ = scan_one(f, k, warm)
         if f not in best:
-            _extend_scan(f, share, scan_one)
+            _extend_scan(f, share, scan_one, None if integer_alpha else probe)
         if f not in best and not strict:
             # nothing meets the constraints at any kappa: the least relaxation of the scan
             warm = ()
@@ -429,7 +443,8 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
         if r.kappa_cost > 1e-6:
             warn(f"{r.family}: kappa_P reaches {r.kappa_p:.7g} instead of {r.kappa:g} (cost "
                  f"(3.30a) {r.kappa_cost:.2e}): the window is a whole number of samples "
-                 f"({r.window}) and kappa_P jumps where it grows; the constraints hold",
+                 f"({r.window}) and kappa_P jumps where it grows; "
+                 + ("the constraints hold" if not r.relaxed else "see its 'relaxed'"),
                  AutotuneWarning)
     _warn_offset(_offset(y_raw) if not center else None, min(kappas), order, center_given)
     if fam != "all":
@@ -445,9 +460,10 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
 _RISK_EXTEND_STEPS = 12
 
 
-def _extend_scan(f, share, scan_one) -> None:
+def _extend_scan(f, share, scan_one, probe=None) -> None:
     """The scan of ``kappa="risk"`` beyond :data:`KAPPA_RISK_FACTORS` for family ``f`` (see
-    :func:`_tune_by_risk`); ``scan_one(f, kappa, warm)`` tunes one kappa and records it."""
+    :func:`_tune_by_risk`); ``scan_one(f, kappa, warm)`` tunes one kappa and records it,
+    ``probe(f, kappa)`` (optional) says cheaply whether a kappa is worth tuning."""
     for direction, c_start in ((2.0, KAPPA_RISK_FACTORS[-1]), (0.5, KAPPA_RISK_FACTORS[0])):
         c_prev, c, warm = c_start, c_start, ()
         for _ in range(_RISK_EXTEND_STEPS):
@@ -455,6 +471,9 @@ def _extend_scan(f, share, scan_one) -> None:
             k = 1.0 - c * share
             if not 0.0 < k < 1.0:
                 break
+            if probe is not None and probe(f, k) is None:
+                c_prev = c
+                continue
             r, warm, err = scan_one(f, k, warm)
             if r is not None:
                 up = 1.0 if direction > 1 else -1.0
@@ -468,19 +487,73 @@ def _extend_scan(f, share, scan_one) -> None:
             c_prev = c
 
 
-def _tune_auto(fam, *, bounds, t0, common, search, realization, integer_alpha, warm=(),
-               strict=False):
+#: Sobol shapes a feasibility probe tries besides the systematic shape and the warm starts.
+_PROBE_STARTS = 4
+
+
+def _probe(fam, kappa, shapes, common, search, realization, bounds=None):
+    """A shape whose design on the level set ``kappa_P = kappa`` meets every bound, among the
+    systematic shape, ``shapes`` and :data:`_PROBE_STARTS` Sobol shapes (None if none does):
+    a cheap test of a kappa before a search is spent on it."""
+    box = shape_bounds(fam, common["order"], bounds)
+    prob = TuningProblem(family=fam, box=box, search=search, realization=realization,
+                         **dict(common, kappa=kappa))
+    pts = [initial_shape(fam, prob.order, box)] + [tuple(v) for v in shapes if len(v) == len(box)]
+    if box:
+        from scipy.stats import qmc
+
+        lo = [b[0] for b in box]
+        hi = [b[1] for b in box]
+        sob = qmc.Sobol(len(box), scramble=True, seed=search.seed).random(_PROBE_STARTS)
+        pts += [tuple(p) for p in qmc.scale(sob, lo, hi)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OrthodiffWarning)
+        for sh in pts:
+            c = prob.evaluate(sh)
+            if c.design is not None and prob.relaxation(c)[0] == 0.0 and c.feasible:
+                return tuple(c.shape)
+    return None
+
+
+def _warn_kappa_jump(kp, kappa, cost, window, relaxed) -> None:
+    """The whole-sample mismatch of kappa_P (cost (3.30a) above 1e-6), said once."""
+    warn(f"kappa_P reaches {kp:.7g} instead of {kappa:g} (cost (3.30a) {cost:.2e}): "
+         f"the window is a whole number of samples ({window}) and "
+         "kappa_P jumps where it grows; "
+         + ("the constraints hold" if not relaxed else "see the result's 'relaxed'"),
+         AutotuneWarning)
+
+
+def _tune_auto(fam, **kw):
     """``kappa="auto"`` for one family: the suggested kappa, and where its level set does not
     meet the constraints, the least relaxation of two: the constraints relaxed at the
     suggested kappa (as for a number), or kappa moved to the nearest one whose level set meets
     them (the suggestion is the tuner's, not the user's), whichever is smaller in
-    :func:`~orthodiff.tuning.results.relaxation_db`."""
+    :func:`~orthodiff.tuning.results.relaxation_db`.  The designs tried and dropped say
+    nothing; the one returned says its whole-sample mismatch of kappa_P."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", AutotuneWarning)
+        r = _tune_auto_inner(fam, **kw)
+    if r.kappa_cost > 1e-6:
+        _warn_kappa_jump(r.kappa_p, r.kappa, r.kappa_cost, r.window, r.relaxed)
+    return r
+
+
+def _tune_auto_inner(fam, *, bounds, t0, common, search, realization, integer_alpha, warm=(),
+                     strict=False):
     import dataclasses
 
     kw = dict(bounds=bounds, t0=t0, realization=realization, integer_alpha=integer_alpha)
-    r0 = _tune_family(fam, common=common, warm=warm, strict=strict, search=search, **kw)
+    # the bounds relaxed at the suggestion, ranked over the searched shapes only (the local
+    # search of the least relaxation is spent only if this is what is returned)
+    r0 = _tune_family(fam, common=common, warm=warm, strict=strict, search=search,
+                      relax_local=False, **kw)
     if not r0.relaxed or "kappa" in r0.relaxed:
         return r0
+
+    def at_suggestion():
+        return _tune_family(fam, common=common, warm=warm, search=search, **kw)
+
     keys = set(r0.relaxed)
     if keys <= {"max_delay", "max_window"}:
         direction = 0.25  # shorter windows: a larger kappa
@@ -490,56 +563,62 @@ def _tune_auto(fam, *, bounds, t0, common, search, realization, integer_alpha, w
         return r0  # the bounds pull the window both ways: no kappa helps
     k0 = common["kappa"]
     share = max(1.0 - k0, 1e-9)
+    common = dict(common, kp_cache=common.get("kp_cache") if common.get("kp_cache") is not None
+                  else {})  # kappa_P of whole-sample windows does not depend on kappa
     cheap = replace(search, n_starts=0, n_local=1, maxiter=min(10, search.maxiter))
+    sh0 = _risk_shape(r0)
 
     def attempt(c, warm_, effort):
         k = 1.0 - c * share
-        if not 0.0 < k < 1.0:
-            raise ValueError("kappa out of range")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", AutotuneWarning)
             return _tune_family(fam, common=dict(common, kappa=k), warm=warm_, strict=True,
                                 search=effort, **kw)
+
+    def ok(c, shapes):
+        """A shape meeting every bound at kappa = 1 - c share (None: none found)."""
+        if integer_alpha:  # a few integers: the search itself is cheap
+            try:
+                return _risk_shape(attempt(c, tuple(shapes), cheap)) or ()
+            except ValueError:
+                return None
+        return _probe(fam, 1.0 - c * share, shapes, common, search, realization, bounds)
 
     c_prev, c, found = 1.0, 1.0, None
     for _ in range(_RISK_EXTEND_STEPS):
         c *= direction
         if not 0.0 < 1.0 - c * share < 1.0:
             break
-        if abs(10 * math.log10(c)) >= r0.relaxation_db:
+        if abs(10 * math.log10(c_prev)) >= r0.relaxation_db:
             break  # the move would cost more than relaxing the constraints
-        try:
-            found = attempt(c, (), cheap)
+        found = ok(c, (sh0,) if sh0 else ())
+        if found is not None:
             break
-        except ValueError as exc:
-            if "max_window" in str(exc) and direction > 1:
-                break
-            c_prev = c
+        c_prev = c
     if found is None:
-        return r0
+        return at_suggestion()
     lo, hi = c_prev, c  # lo fails, hi meets the constraints
     for _ in range(3):
         m = math.sqrt(lo * hi)
-        sh = _risk_shape(found)
-        try:
-            found, hi = attempt(m, (sh,) if sh else (), cheap), m
-        except ValueError:
+        sh = ok(m, (found,) + ((sh0,) if sh0 else ()))
+        if sh is None:
             lo = m
-    sh = _risk_shape(found)
+        else:
+            found, hi = sh, m
     try:
-        full = attempt(hi, (sh,) if sh else (), search)
-        if full.objective <= found.objective:
-            found = full
-    except ValueError:
-        pass
-    moved = {"kappa": {"requested": k0, "reached": found.kappa, "unit": ""}}
+        res = attempt(hi, (found,) if found else (), search)
+    except ValueError:  # pragma: no cover - the probe found a design meeting the bounds
+        return at_suggestion()
+    moved = {"kappa": {"requested": k0, "reached": res.kappa, "unit": ""}}
+    found = res
     if relaxation_db(moved) >= r0.relaxation_db:
-        return r0
+        r1 = at_suggestion()
+        return r1 if r1.relaxation_db <= r0.relaxation_db else r0
     return dataclasses.replace(found, relaxed=moved, seconds=time.perf_counter() - t0)
 
 
 def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha, warm=(),
-                 strict=False, requested_kappa=None):
+                 strict=False, requested_kappa=None, relax_local=True, retried=False):
     order = common["order"]
     box = shape_bounds(fam, order, bounds)
     prob = TuningProblem(family=fam, box=box, search=search, realization=realization, **common)
@@ -568,18 +647,25 @@ def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha,
             raise ValueError(_infeasible_message(prob, sols))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", OrthodiffWarning)
-            relaxed = _least_relaxed(prob, box, maxiter, integer_alpha)
+            relaxed = _least_relaxed(prob, box, maxiter if relax_local else 0, integer_alpha)
         if relaxed is None:  # the level set kappa_P = kappa is empty: relax kappa
             if requested_kappa is not None:  # pragma: no cover - the nearest kappa failed
                 raise ValueError(_infeasible_message(prob, sols))
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", OrthodiffWarning)
                 k2, shape = _nearest_kappa(prob, sols, box)
+            if k2 == prob.kappa:  # the search missed the level set; this shape reaches it
+                if retried:  # pragma: no cover - the shape found reaches kappa
+                    raise ValueError(_infeasible_message(prob, sols))
+                return _tune_family(fam, bounds=bounds, t0=t0, common=common, search=search,
+                                    realization=realization, integer_alpha=integer_alpha,
+                                    warm=tuple(warm) + ((shape,) if shape else ()),
+                                    relax_local=relax_local, retried=True)
             return _tune_family(fam, bounds=bounds, t0=t0, common=dict(common, kappa=k2),
                                 search=search, realization=realization,
                                 integer_alpha=integer_alpha,
                                 warm=tuple(warm) + ((shape,) if shape else ()),
-                                requested_kappa=prob.kappa)
+                                requested_kappa=prob.kappa, retried=True)
         best = relaxed
         if not best.feasible:
             v0 = prob.relaxation(best)[0]
@@ -600,14 +686,35 @@ def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha,
                    requested_kappa)
 
 
+#: Sobol shapes :func:`_least_relaxed` adds to the searched ones before its local search.
+_RELAX_STARTS = 16
+
+
 def _least_relaxed(prob, box, maxiter, integer_alpha):
     """The design on the level set ``kappa_P = kappa`` of the least relaxation
     (:meth:`TuningProblem.relaxation`, ties: the secondary objective), None if no evaluated
     shape has a design on it.
 
-    The evaluated shapes are ranked (J computed only where it can still decide), then a
-    bounded local search over the shape minimises ``relaxation + 1e-3 * secondary`` (the
-    secondary objective in samples or dB: a tie-break) from the best of them."""
+    The evaluated shapes and :data:`_RELAX_STARTS` more (Sobol; geometric in one dimension)
+    are ranked (J computed only
+    where it can still decide), then a bounded local search over the shape minimises
+    ``relaxation + 1e-3 * secondary`` (the secondary objective in samples or dB: a tie-break)
+    from the best of them.  ``maxiter=0``: the searched shapes are ranked, nothing more."""
+    if box and not integer_alpha and maxiter > 0:
+        # a global sample first (the violation is rugged: the attenuation at Nyquist passes
+        # through zeros of the response): the local search starts from the best shape seen
+        if len(box) == 1:  # geometric: small shape parameters change the kernel fastest
+            lo0, hi0 = box[0]
+            off = 1.0 - lo0 if lo0 < 1.0 else 0.0
+            pts = np.geomspace(lo0 + off, hi0 + off, _RELAX_STARTS) - off
+            pts = [(float(min(max(v, lo0), hi0)),) for v in pts]
+        else:
+            from scipy.stats import qmc
+
+            sob = qmc.Sobol(len(box), scramble=True, seed=0).random(_RELAX_STARTS)
+            pts = [tuple(p) for p in qmc.scale(sob, [b[0] for b in box], [b[1] for b in box])]
+        for p in pts:
+            prob.evaluate(p)
     pool = [c for c in prob.cache.values() if c.design is not None]
     if not pool:
         return None
@@ -627,11 +734,11 @@ def _least_relaxed(prob, box, maxiter, integer_alpha):
         if partial(c) > best_key[0]:
             break
         key = (prob.relaxation(c)[0], c.secondary)
-        if key < best_key:
+        if math.isfinite(key[0]) and key < best_key:
             best, best_key = c, key
-    if best is None:
-        return pool[0]
-    if box and not integer_alpha and best_key[0] > 0:
+    if best is None:  # no design on the level set is realisable (cutoffs above Nyquist)
+        return None
+    if box and not integer_alpha and best_key[0] > 0 and maxiter > 0:
         from scipy import optimize
 
         lo = np.array([b[0] for b in box])
@@ -656,7 +763,7 @@ def _least_relaxed(prob, box, maxiter, integer_alpha):
             if c.design is None:
                 continue
             key = (prob.relaxation(c)[0], c.secondary)
-            if key < best_key:
+            if math.isfinite(key[0]) and key < best_key:
                 best, best_key = c, key
     return best
 
@@ -669,9 +776,14 @@ def _nearest_kappa(prob, sols, box):
     failed for either reason (the core refused the designs)."""
     from scipy import optimize
 
-    kinds = {c.reason for c in prob.cache.values()}
-    if not kinds or not kinds <= {"short", "long"}:
+    kinds = {c.reason for c in prob.cache.values() if c.design is None}
+    if any(c.design is not None for c in prob.cache.values()):
+        # designs exist but none is realisable (cutoff above Nyquist: kappa too close to 1)
+        kinds = {"nyquist"}
+    if not kinds or not kinds <= {"short", "long", "nyquist"}:
         raise ValueError(_infeasible_message(prob, sols))
+    if kinds == {"nyquist"}:
+        return _realisable_kappa(prob, box)
     shapes = list(dict.fromkeys(c.shape for c in prob.cache.values()))
     out = []
     for kind in sorted(kinds):
@@ -698,6 +810,8 @@ def _nearest_kappa(prob, sols, box):
                 v, sh = float(r.fun), tuple(float(t) for t in np.clip(r.x, lo, hi))
         if math.isfinite(v):
             k = sgn * v
+            if (k >= prob.kappa) if kind == "short" else (k <= prob.kappa):
+                return prob.kappa, sh  # this shape's level set holds kappa: nothing to relax
             # just inside the reachable range, so that the scale solve brackets a root
             k += 1e-7 * max(1.0 - k, 1e-9) * (1.0 if kind == "long" else -1.0)
             out.append((k, sh))
@@ -788,6 +902,52 @@ def _simplex(s, lo, hi):
         p[i] = p[i] + step[i] if p[i] + step[i] <= hi[i] else p[i] - step[i]
         pts.append(p)
     return np.array(pts)
+
+
+def _realisable_kappa(prob, box):
+    """``(kappa, shape)`` nearest below ``prob.kappa`` whose level set holds a design with a
+    cutoff below Nyquist: ``1 - kappa`` doubled until one of the evaluated shapes has one,
+    then bisected three times (its logarithm); a ValueError if none is found."""
+    shapes = list(dict.fromkeys(c.shape for c in prob.cache.values()))[:8]
+    share = max(1.0 - prob.kappa, 1e-12)
+
+    def ok(c):
+        k = 1.0 - c * share
+        if not 0.0 < k < 1.0:
+            return None
+        p2 = TuningProblem(prob.y, prob.ts, prob.order, prob.family, k, N=prob.N,
+                           theta=prob.theta, center=prob.center, box=box,
+                           constraints=Constraints(j_max=prob.j_max, kn_max=prob.kn_max),
+                           search=SearchOptions(max_window=prob.max_window),
+                           realization=Realization(method=prob.method,
+                                                   normalize=prob.normalize, tol=prob.tol),
+                           progress=prob.progress, kp_cache=prob.kp_cache)
+        for sh in shapes:
+            cand = p2.evaluate(sh)
+            if cand.design is not None and math.isfinite(p2.relaxation(cand)[0]):
+                return sh
+        return None
+
+    c_prev, c, found = 1.0, 1.0, None
+    for _ in range(40):
+        c *= 2.0
+        found = ok(c)
+        if found is not None or 1.0 - c * share <= 0.0:
+            break
+        c_prev = c
+    if found is None:
+        raise ValueError(f"kappa={prob.kappa:g}: no {prob.family} design on its level set has "
+                         f"a cutoff below the Nyquist frequency pi/ts={math.pi / prob.ts:.6g} "
+                         "rad/s; lower kappa")
+    lo, hi = c_prev, c
+    for _ in range(3):
+        m = math.sqrt(lo * hi)
+        sh = ok(m)
+        if sh is None:
+            lo = m
+        else:
+            found, hi = sh, m
+    return 1.0 - hi * share, found
 
 
 def _polish_jacobi(prob, best, box, accept=None):
@@ -909,6 +1069,10 @@ def _infeasible_message(prob, sols) -> str:
         elif k in bounds:
             name, b, unit, val = bounds[k]
             parts.append(f"{name}={b!r} {unit} (best reached {val:.4g} {unit})")
+        elif k == "cutoff_above_nyquist":
+            parts.append(f"kappa (the design's cutoff lies {v[k]:.3g} dB above the Nyquist "
+                         f"frequency pi/ts={math.pi / prob.ts:.6g} rad/s: no filter on this grid "
+                         "reaches it)")
         else:
             parts.append(f"{k} (exceeded by {v[k]:.3g} dB)")
     if prob.n <= 2 * c.window and "j_max" in v:
@@ -984,11 +1148,7 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
             relaxed[name] = {"requested": c["bound"], "reached": c["value"],
                              "unit": units.get(name, "dB")}
     if cost > 1e-6:
-        warn(f"kappa_P reaches {kp:.7g} instead of {prob.kappa:g} (cost (3.30a) {cost:.2e}): "
-             f"the window is a whole number of samples ({getattr(fir_n, 'window', '?')}) and "
-             "kappa_P jumps where it grows; "
-             + ("the constraints hold" if not relaxed else "see the result's 'relaxed'"),
-             AutotuneWarning)
+        _warn_kappa_jump(kp, prob.kappa, cost, getattr(fir_n, "window", "?"), relaxed)
     rmse, interval = _rmse_of(prob, filt)
     return AutotuneResult(
         family=fam, order=order, kappa=prob.kappa, kappa_p=kp,
