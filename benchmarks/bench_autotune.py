@@ -1164,22 +1164,23 @@ def speed_front(repeats=3):
     the best of ``repeats`` runs (the machine's load inflates single runs)."""
     sig = od.examples.two_sines()
     print(f"\n== speed: autotune(family='all') + res.front, {sig.y.size} samples, best of "
-          f"{repeats} (target about 2 s) ==")
+          f"{repeats} (target about 2 s; CPU time is the process's, which a loaded machine "
+          "inflates less than the wall time) ==")
     for n in (1, 2):
         for kw in ({}, {"kappa": "risk"}):
-            best = (math.inf, 0.0, 0.0)
+            best = (math.inf, 0.0, 0.0, 0.0)
             for _ in range(repeats):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", od.OrthodiffWarning)
-                    t0 = time.perf_counter()
+                    c0, t0 = time.process_time(), time.perf_counter()
                     res = od.autotune(sig.y, sig.ts, order=n, family="all", **kw)
                     t1 = time.perf_counter()
                     if hasattr(res, "front"):
                         res.front  # noqa: B018 - computed on first access
-                    t2 = time.perf_counter()
-                best = min(best, (t2 - t0, t1 - t0, t2 - t1))
-            print(f"  order {n} {str(kw or 'default'):18s} {best[0]:5.2f} s (autotune "
-                  f"{best[1]:.2f} + front {best[2]:.2f})")
+                    t2, c2 = time.perf_counter(), time.process_time()
+                best = min(best, (t2 - t0, t1 - t0, t2 - t1, c2 - c0))
+            print(f"  order {n} {str(kw or 'default'):18s} {best[0]:5.2f} s wall (autotune "
+                  f"{best[1]:.2f} + front {best[2]:.2f}), {best[3]:.2f} s CPU")
 
 
 def main(argv=None):
