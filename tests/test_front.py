@@ -90,7 +90,9 @@ def test_front_is_monotone(case):
     d, r = front.delays, front.rmses
     assert np.all(np.diff(d) > 0), d          # delay strictly up
     assert np.all(np.diff(r) < 0), r          # estimated error strictly down
-    assert np.all(r[1:] < (1 - MIN_GAIN) * r[:-1])
+    tuned = np.array([p.source == "autotune" for p in front])
+    steps = ~(tuned[1:] | tuned[:-1])        # steps next to the tuned design may be finer
+    assert np.all((r[1:] < (1 - MIN_GAIN) * r[:-1])[steps])
     assert np.all(np.isfinite(r)) and np.all(r > 0)
 
 
@@ -257,7 +259,8 @@ def test_pareto_keeps_only_undominated_points():
 
     pts = [P(delay=d, rmse=r) for d, r in [(3, 1), (1, 5), (2, 5), (2, 4), (4, 1), (0, 9)]]
     assert [(p.delay, p.rmse) for p in pareto(pts)] == [(0, 9), (1, 5), (2, 4), (3, 1)]
-    assert [(p.delay, p.rmse) for p in pareto(pts, 0.2)] == [(0, 9), (1, 5), (3, 1)]
+    assert [(p.delay, p.rmse) for p in pareto(pts, 0.2)] == [(0, 9), (2, 4), (3, 1)]
+    assert [(p.delay, p.rmse) for p in pareto(pts, 0.6)] == [(0, 9), (3, 1)]
 
 
 @settings(max_examples=15, deadline=None)

@@ -407,7 +407,8 @@ def plot_front(front, *, ax=None, unit: str = "samples", candidates: bool = True
     The front's points are the first line of the axes (markers joined as a staircase: within
     a delay budget, the best error available is that of the last point to its left); the
     design autotune returned is the second line (a star), on the front or above it; with
-    ``candidates``, every design evaluated is a grey dot behind them.
+    ``candidates``, every design evaluated (with a trusted estimate) is a grey dot behind
+    them.
 
     Parameters
     ----------

@@ -33,7 +33,7 @@ The unbiased risk weights the noise of every periodogram bin by ``|D_k|^2 = w_k^
 filter that leaves much of a strong line or of the high band unmatched (long delay-free
 windows, second derivatives at low SNR) that noise dominates and the estimate can err by a
 factor of five, always picked as "best" among hundreds of designs.  :class:`ErrorEstimate`
-therefore also computes a plug-in estimate from the thresholded spectrum of
+therefore also computes a plug-in estimate from the signal bins of
 :func:`~orthodiff.tuning.derivative_power`; a design enters the front only where the two agree
 within :data:`AGREEMENT` (each point states both).  Even so the smallest estimate of many is
 slightly optimistic (the designs whose estimate happens to err low are preferred).
@@ -63,7 +63,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import OrthodiffWarning, check_int, check_order, check_positive
-from .measures import _spectrum, derivative_power, derivative_rmse_interval
+from .measures import _spectrum, derivative_rmse_interval, signal_bins
 
 __all__ = [
     "FRONT_FAMILIES",
@@ -156,13 +156,12 @@ class ErrorEstimate:
     signal: the spectra are computed once, each filter costs one FFT of its taps.
 
     Beside it, :meth:`estimates` returns a second, plug-in estimate from the same spectra,
-    ``sqrt(mean_k wt_k (|H_k - D_k|^2 S_k + s2 |H_k|^2))`` with the thresholded signal
-    spectrum ``S_k`` of :func:`~orthodiff.tuning.derivative_power` (bins that white noise
-    would not reach count as signal, the others as nothing).  The unbiased risk of
-    ``derivative_rmse`` weights the noise of every bin by ``|D_k|^2 = w_k^(2n)``; where a
-    filter leaves much of a strong line or of the high band unmatched, that noise dominates
-    and the two estimates part.  The front keeps only designs on which they agree
-    (:data:`AGREEMENT`).
+    ``sqrt(mean_k wt_k (|H_k - D_k|^2 S_k + s2 |H_k|^2))`` with ``S_k = P_k - s2`` in the
+    bins :func:`~orthodiff.tuning.measures.signal_bins` counts as signal and 0 in the others.
+    ``derivative_rmse`` adds the unbiased risk's ``(|H_k - D_k|^2 - |D_k|^2) (P_k - s2)`` of
+    the other bins, which weights their noise by ``|D_k|^2 = w_k^(2n)``; where a filter
+    leaves much of the high band unmatched, that noise dominates and the two estimates part.
+    The front keeps only designs on which they agree (:data:`AGREEMENT`).
 
     Parameters
     ----------
@@ -191,11 +190,13 @@ class ErrorEstimate:
         n, P, s2, wt = _spectrum(y, center, "the front's error estimate")
         self.n = n
         self.om = 2 * math.pi * np.fft.rfftfreq(n, self.ts)
-        self._a = wt * (P - s2) / n
-        self._b = wt * s2 / n
-        tau = 2.0 * math.log(max(P.size, 2))  # the threshold of derivative_power
-        self._s = wt * np.where(P > tau * s2, P - s2, 0.0) / n
-        self.power = derivative_power(y, self.ts, self.order, center=center)
+        sig = signal_bins(P, s2)  # the bins derivative_power counts as signal
+        a = wt * (P - s2) / n
+        self._a = a                                  # every bin: |H - D|^2 (P - s2)
+        self._s = np.where(sig, a, 0.0)              # the signal bins alone (the plug-in)
+        self._b = wt * s2 / n                        # the noise the filter passes
+        # the unbiased risk's -|D|^2 (P - s2) in the noise bins; |D|^2 = w^(2n), no delay
+        self._k = float(np.dot(np.where(sig, 0.0, a), self.om ** (2 * self.order)))
         self._jw = (1j * self.om) ** self.order
 
     def response(self, filt) -> np.ndarray:
@@ -234,10 +235,9 @@ class ErrorEstimate:
         H2 = H.real ** 2 + H.imag ** 2
         E = H - D
         E2 = E.real ** 2 + E.imag ** 2
-        D2 = D.real ** 2 + D.imag ** 2
         noise = float(np.dot(self._b, H2))
-        R = float(np.dot(self._a, E2 - D2)) + noise
-        rmse = math.sqrt(max(R + self.power, noise, 0.0))
+        M = float(np.dot(self._a, E2)) - self._k + noise
+        rmse = math.sqrt(max(M, noise, 0.0))
         plug = math.sqrt(max(float(np.dot(self._s, E2)) + noise, 0.0))
         return rmse, plug
 
@@ -249,8 +249,9 @@ class ErrorEstimate:
         >>> import orthodiff as od
         >>> s = od.examples.two_sines()
         >>> f = od.Laguerre(alpha=3, N=1, T=3 * s.ts).discretize(s.ts, order=1)
-        >>> round(ErrorEstimate(s.y, s.ts, 1).rmse(f), 1)
-        18.9
+        >>> r = ErrorEstimate(s.y, s.ts, 1).rmse(f)
+        >>> bool(abs(r / od.tuning.derivative_rmse(f, s.y) - 1) < 1e-9)
+        True
         """
         if int(getattr(filt, "order", 0)) != self.order:
             raise ValueError(f"the filter is of order {filt.order}; this estimate is for "
@@ -484,9 +485,12 @@ def pareto(points, min_gain: float = 0.0) -> tuple:
     points : iterable of FrontPoint
         (anything with ``delay`` and ``rmse``).
     min_gain : float in [0, 1)
-        Keep a point only if its error is below ``(1 - min_gain)`` times that of the previous
-        point kept (the front's points then differ by more than the estimate's resolution);
-        a point whose ``source`` is ``"autotune"`` is kept whenever it is undominated.
+        Thin the front to steps larger than the estimate's resolution: from the point of
+        smallest error towards smaller delays, a point is kept only if its error exceeds that
+        of the last point kept by the factor ``1 / (1 - min_gain)``; the point of smallest
+        delay replaces the last point kept if it is not kept itself (so both ends stay, and
+        every step still gains ``min_gain``).  A point whose ``source`` is ``"autotune"`` is
+        kept whenever it is undominated.
 
     Returns
     -------
@@ -498,17 +502,29 @@ def pareto(points, min_gain: float = 0.0) -> tuple:
     >>> pts = [P(delay=1, rmse=5), P(delay=2, rmse=6), P(delay=2, rmse=3), P(delay=3, rmse=3)]
     >>> [(p.delay, p.rmse) for p in pareto(pts)]
     [(1, 5), (2, 3)]
+    >>> pts = [P(delay=d, rmse=r) for d, r in [(0, 9), (1, 5), (2, 4.9), (3, 1), (4, 0.99)]]
+    >>> [(p.delay, p.rmse) for p in pareto(pts, 0.05)]
+    [(0, 9), (2, 4.9), (4, 0.99)]
     """
     pts = sorted((p for p in points if math.isfinite(p.rmse)), key=lambda p: (p.delay, p.rmse))
     out = []
     best = math.inf
     for p in pts:
-        # a later point of the same delay is worse; a tuned design is kept if undominated
-        if p.rmse < best * (1.0 - min_gain) or (
-                p.rmse < best and getattr(p, "source", "") == "autotune"):
+        if p.rmse < best:  # a later point of the same delay is worse
             out.append(p)
             best = p.rmse
-    return tuple(out)
+    if min_gain <= 0.0 or len(out) < 3:
+        return tuple(out)
+    kept = [out[-1]]
+    for p in reversed(out[:-1]):
+        if p.rmse * (1.0 - min_gain) > kept[-1].rmse or getattr(p, "source", "") == "autotune":
+            kept.append(p)
+    if kept[-1] is not out[0]:
+        if getattr(kept[-1], "source", "") == "autotune" or len(kept) == 1:
+            kept.append(out[0])
+        else:
+            kept[-1] = out[0]
+    return tuple(reversed(kept))
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -533,7 +549,7 @@ class Front:
     seconds : float
         Wall time of the computation.
     candidates : ndarray
-        ``(delay, rmse)`` of every design evaluated (for plots).
+        ``(delay, rmse)`` of every design evaluated whose two estimates agree (for plots).
 
     Examples
     --------
@@ -955,8 +971,9 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
             done[id(p)] = replace(p, rmse_interval=(e.low, e.high))
     front = tuple(done[id(p)] for p in front)
     chosen = done[id(chosen)] if chosen is not None else None
-    delays = np.array([c[0] for c in cands.values() if c is not None])
-    errs = np.array([c[1] for c in cands.values() if c is not None])
+    trusted = [c for c in cands.values() if c is not None and _agree(c[1], c[2])]
+    delays = np.array([c[0] for c in trusted])
+    errs = np.array([c[1] for c in trusted])
     return Front(points=front, chosen=chosen, order=order, ts=ts, families=fams,
                  evaluations=len(cands) + len(results), seconds=time.perf_counter() - t0,
                  candidates=np.column_stack([delays, errs]) if delays.size else
