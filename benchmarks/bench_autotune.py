@@ -577,7 +577,27 @@ def _savgol(prob, budgets_s, max_window):
     for label, (r, f, p) in _distinct(picks):
         rows.append(Row(f"savgol causal{label}", "causal", f.apply(y), f.delay, f.window, sec,
                         f"w={f.window} p={p}; est. RMSE {r:.4g}", f))
-    return rows
+    return rows, cands
+
+
+def _savgol_truth(prob, cands, budgets_s, mask):
+    """Reference only: the causal Savitzky-Golay candidates of the same grid chosen WITH the
+    truth within each budget (how much the truth-free choice of the peer loses)."""
+    sig, y, n = prob.sig, prob.sig.y, prob.order
+    L0 = int(np.argmax(mask)) + 1
+    scored = []
+    for _, f, p in cands:
+        if f.window <= L0:
+            e = (f.apply(y) - sig.derivative(n, f.delay))[mask]
+            scored.append((float(np.sqrt(np.mean(e * e))), f, p))
+    picks = []
+    for label, budget in budgets_s:
+        ok = [c for c in scored if c[1].delay <= budget * (1 + 1e-9)]
+        if ok:
+            picks.append((label, min(ok, key=lambda c: c[0])))
+    return [Row(f"savgol causal, truth-tuned{label}", "reference", f.apply(y), f.delay, f.window,
+                None, f"w={f.window} p={p}; chosen WITH the truth (reference, not a target)", f)
+            for label, (r, f, p) in _distinct(picks)]
 
 
 # ------------------------------------------------------------------ forward Kalman filter
@@ -972,7 +992,8 @@ def run_problem(prob, pynumdiff_on=True):
     budgets = [(" (any delay)", None)] + [(f" <= {k}x", k * D) for k in BUDGETS]
     max_w = max(4 * max(Ds, 1.0) + 8, 3 * default.filter.window)
     max_w = int(min(max_w, N // 4))
-    rows += _savgol(prob, budgets, max_w)
+    sg_rows, sg_cands = _savgol(prob, budgets, max_w)
+    rows += sg_rows
     rows += _kalman(prob, budgets, dmax=max(4 * D, 10 * ts))
     if pynumdiff_on:
         rows += _pynumdiff_acausal(prob)
@@ -989,6 +1010,7 @@ def run_problem(prob, pynumdiff_on=True):
         obud.append(("kappa='risk' delay", risk.delay))
     obud += [(f"{k}x", k * D) for k in BUDGETS[1:]]
     rows += _oracle(prob, obud, mask, [r for r in rows if r.kind in ("ours", "front")])
+    rows += _savgol_truth(prob, sg_cands, [(f" <= {k}x", k * D) for k in BUDGETS], mask)
     for r in rows:
         r.rmse = _score(prob, r, mask)
     truth_rms = float(np.sqrt(np.mean(sig.derivative(n, 0.0)[mask] ** 2)))
@@ -1117,7 +1139,8 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
                      "2: below it", "kappa='risk'", "risk/oracle <= its delay",
                      "tuning s (default)"], summary))
     print("\n### summary: the front's picks within 1x/2x/3x our default's delay: "
-          "front / best causal peer / oracle (RMSE @delay in samples)\n")
+          "front / best causal peer / oracle / Savitzky-Golay tuned with the truth "
+          "(RMSE @delay in samples)\n")
     print(_md_table(["problem", "<= 1x", "<= 2x", "<= 3x", "2b: front below the peers"],
                     front_summary))
     return summary
@@ -1141,7 +1164,9 @@ def _front_cells(rows, D, ts, y):
             continue
         olab = "our choice's delay" if k == 1 else f"{k}x"
         orc = next((r for r in rows if r.label == f"oracle (truth) <= {olab}"), None)
-        cells.append(f"{_at(fr, ts)} / {_at(bp, ts)} / {_at(orc, ts)}")
+        ref = [r for r in rows if r.kind == "reference" and r.delay <= k * D * (1 + 1e-9)]
+        sgt = min(ref, key=lambda r: r.rmse) if ref else None
+        cells.append(f"{_at(fr, ts)} / {_at(bp, ts)} / {_at(orc, ts)} / {_at(sgt, ts)}")
         if bp is not None and bp.rmse <= fr.rmse:
             e_f, e_p = _rmse_est(fr.filt, y), _rmse_est(bp.filt, y)
             why = ("the estimate ranks the peer better too: our front has no design as good "
