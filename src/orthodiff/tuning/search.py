@@ -316,9 +316,11 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     Where no kappa of the scan meets the constraints for a family, the scan goes on (kappa is
     the tuner's choice here, so this relaxes nothing): downwards, ``c`` doubling up to
     :data:`_RISK_EXTEND_STEPS` times (longer windows: J and the Nyquist attenuation improve),
-    then upwards (shorter windows: for ``max_delay``), until a kappa meets them; the
-    geometric mean with the last failing factor and two factors beyond the first success
-    (times 1.4 and 2) are added, so the RMSE still chooses among several kappas.  Only if no
+    then upwards (shorter windows: for ``max_delay``), until a kappa meets them (a probe of a
+    few shapes decides whether a kappa is worth its cheap search); two factors beyond the
+    first success (times 1.4 and 2) are added, and the shape found is carried back towards
+    the scan in steps of sqrt 2 while it still meets the bounds, so the RMSE chooses among
+    several kappas, the nearest to the scan included.  Only if no
     kappa meets the constraints (and ``strict`` is False) is the least relaxation over the
     first scan returned.
     """
@@ -352,10 +354,10 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     probe_common = dict(y=y, ts=ts, order=order, N=N, theta=theta, center=center,
                         constraints=constraints, progress=progress, kp_cache=kp_cache)
 
-    def probe(f, k):
+    def probe(f, k, shapes=()):
         t0, n0 = time.perf_counter(), progress.count
         try:
-            return _probe(f, k, (), probe_common, search, realization,
+            return _probe(f, k, shapes, probe_common, search, realization,
                           search.bounds if fam != "all" else None)
         except ValueError:
             return None
@@ -465,26 +467,36 @@ def _extend_scan(f, share, scan_one, probe=None) -> None:
     :func:`_tune_by_risk`); ``scan_one(f, kappa, warm)`` tunes one kappa and records it,
     ``probe(f, kappa)`` (optional) says cheaply whether a kappa is worth tuning."""
     for direction, c_start in ((2.0, KAPPA_RISK_FACTORS[-1]), (0.5, KAPPA_RISK_FACTORS[0])):
-        c_prev, c, warm = c_start, c_start, ()
+        c, warm = c_start, ()
         for _ in range(_RISK_EXTEND_STEPS):
             c *= direction
             k = 1.0 - c * share
             if not 0.0 < k < 1.0:
                 break
             if probe is not None and probe(f, k) is None:
-                c_prev = c
                 continue
             r, warm, err = scan_one(f, k, warm)
             if r is not None:
                 up = 1.0 if direction > 1 else -1.0
-                for m in (math.sqrt(c_prev * c), c * 1.4 ** up, c * 2.0 ** up):
+                for m in (c * 1.4 ** up, c * 2.0 ** up):
                     k = 1.0 - m * share
                     if 0.0 < k < 1.0:
                         scan_one(f, k, warm)
+                # back towards the scan: the shape found may meet the bounds where the cheap
+                # search from the systematic shape did not (steps of sqrt 2, while it does)
+                m, sh = c, warm
+                while probe is not None and sh:
+                    m /= math.sqrt(2.0) ** up
+                    k = 1.0 - m * share
+                    if not 0.0 < k < 1.0 or (m - c_start) * up <= 0:
+                        break
+                    found = probe(f, k, sh)
+                    if found is None:
+                        break
+                    _, sh, _ = scan_one(f, k, (found,))
                 return
             if "max_window" in err and direction > 1:
                 break  # longer windows are not admissible: lowering kappa cannot help
-            c_prev = c
 
 
 #: Sobol shapes a feasibility probe tries besides the systematic shape and the warm starts.
