@@ -438,3 +438,27 @@ def test_rmse_interval_of_white_noise_is_the_noise_gain():
     assert e.low <= true <= e.high and e.rmse == pytest.approx(true, rel=0.05)
     with pytest.raises(ValueError, match="z=0 must be > 0"):
         derivative_rmse_interval(f, y, z=0)
+
+
+@settings(max_examples=12, deadline=None)
+@given(margin=st.floats(-30.0, 30.0), fs_scale=st.sampled_from([0.1, 1.0, 10.0]))
+def test_hermite_relaxes_kn_max_exactly_when_it_is_out_of_reach(margin, fs_scale):
+    """Hermite has one design on a level set: kn_max is relaxed iff the bound lies below that
+    design's attenuation, to exactly that attenuation, whatever the time scale."""
+    s = od.examples.two_sines()
+    ts = s.ts * fs_scale
+    free = autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=100.0))
+    bound = free.nyquist_attenuation_db + margin
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RelaxedConstraintWarning)
+        r = autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=bound))
+    assert r.params == free.params
+    if margin < 0:
+        assert r.relaxed == {"kn_max": {"requested": bound, "reached": r.nyquist_attenuation_db,
+                                        "unit": "dB"}}
+        assert r.relaxation_db == pytest.approx(-margin, abs=1e-9) and not r.feasible
+        with pytest.raises(ValueError, match="relax kn_max"):
+            autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=bound),
+                     strict=True)
+    else:
+        assert r.relaxed == {} and r.feasible
