@@ -1169,8 +1169,9 @@ def _front_cells(rows, D, ts, y):
         cells.append(f"{_at(fr, ts)} / {_at(bp, ts)} / {_at(orc, ts)} / {_at(sgt, ts)}")
         if bp is not None and bp.rmse <= fr.rmse:
             e_f, e_p = _rmse_est(fr.filt, y), _rmse_est(bp.filt, y)
-            why = ("the estimate ranks the peer better too: our front has no design as good "
-                   "there" if e_p < e_f else "the estimate ranks the peer worse: it misleads")
+            why = ("the estimate rates the peer better too: the front holds no design it rates "
+                   "as well (the oracle column says whether our families have one)" if e_p < e_f
+                   else "the estimate rates the peer worse: it misleads")
             dominated.append(f"{k}x: {bp.label} {bp.rmse:.4g} @{bp.delay / ts:.1f} vs "
                              f"{fr.rmse:.4g} @{fr.delay / ts:.1f} (est. {e_p:.4g} vs "
                              f"{e_f:.4g}: {why})")
