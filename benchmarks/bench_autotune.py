@@ -806,17 +806,21 @@ def _pynumdiff_acausal(prob):
 
 # ------------------------------------------------------------------ the oracle
 def _oracle_designs(order, ts, D, max_window):
-    """Our families on a grid: Jacobi alpha, beta in n - 1 + {0.5, 1, 2, 3, 5, 8, 13},
-    Laguerre alpha in n - 1 + {0.5, 1, 2, 3, 5, 8}, Hermite (its default mu); N in {0, 1, 2};
-    theta min-delay, and for N >= 1 also 1/3 and 2/3 of the way to delay-free and delay-free;
-    scales on a geometric grid up to the delay D."""
-    grid = [order - 1 + v for v in (0.5, 1, 2, 3, 5, 8, 13)]
+    """Our families on a grid: Jacobi alpha, beta in n - 1 + {0.2, 0.5, 1, 2, 3, 5, 8},
+    Laguerre alpha in n - 1 + {0.2, 0.5, 1, 2, 3, 5}, Hermite (its default mu); N in {0, 1, 2};
+    theta min-delay, and for N >= 1 also two points of more delay (Jacobi theta_min / 2 and 0,
+    Laguerre 1.5 and 2 theta_min), 1/3 and 2/3 of the way to delay-free and delay-free; scales
+    on a geometric grid up to the delay D."""
+    grid = [order - 1 + v for v in (0.2, 0.5, 1, 2, 3, 5, 8)]
 
     def thetas(make, N, free):
         if N == 0:
             return ["min-delay"]
         t0 = make(theta="min-delay").theta
-        return ["min-delay", t0 + (free - t0) / 3, t0 + 2 * (free - t0) / 3, "delay-free"]
+        # more delay than min-delay (towards the weight's centre), then towards delay-free
+        more = [t0 / 2, 0.0] if free == 1.0 else [1.5 * t0, 2 * t0]
+        return more + ["min-delay", t0 + (free - t0) / 3, t0 + 2 * (free - t0) / 3,
+                       "delay-free"]
 
     for N in (0, 1, 2):
         for a in grid:
@@ -845,23 +849,22 @@ def _oracle_designs(order, ts, D, max_window):
             yield "hermite", (N,), fr * D / c
 
 
-def _polish_jacobi(cands, within, score, order, ts, starts=3, maxfev=80):
+def _polish_jacobi(cands, within, score, order, ts, per_N=2, starts=7, maxfev=120):
     """Nelder-Mead on the TRUE RMSE over (alpha, beta, T, theta) of Jacobi designs (N kept),
-    from the best ``starts`` Jacobi candidates (grid points or our own filters), the delay
-    budget as a wall."""
+    from the ``per_N`` best Jacobi candidates (grid points or our own filters) of each N and
+    the next best (``starts`` in all), the delay budget as a wall."""
     from scipy.optimize import minimize
 
-    out, seen = [], []
-    for c in sorted(cands, key=lambda c: c[0]):
-        d = getattr(c[4], "differentiator", None)
-        if type(d).__name__ != "Jacobi" or not math.isfinite(c[0]):
-            continue
-        key = (round(d.alpha, 3), round(d.beta, 3), d.N)
-        if key in seen:
-            continue
-        seen.append(key)
+    jac = [c for c in sorted(cands, key=lambda c: c[0]) if math.isfinite(c[0])
+           and type(getattr(c[4], "differentiator", None)).__name__ == "Jacobi"]
+    # the best starts of each N (N is kept by the polish), then the next best overall
+    chosen = [c for N in (0, 1, 2) for c in [c for c in jac
+                                              if c[4].differentiator.N == N][:per_N]]
+    chosen += [c for c in jac if all(c is not x for x in chosen)][:max(0, starts - len(chosen))]
+    out = []
+    for c in chosen:
+        d = c[4].differentiator
         N, lo = d.N, order - 1
-
         def make(u, N=N, lo=lo):
             a, b = lo + math.exp(u[0]), lo + math.exp(u[1])
             th = min(max(u[3], 0.0), 1.0) if N >= 1 else "min-delay"
@@ -885,8 +888,6 @@ def _polish_jacobi(cands, within, score, order, ts, starts=3, maxfev=80):
             out.append((r.fun, "jacobi", ("polished", round(f.differentiator.alpha, 3),
                                           round(f.differentiator.beta, 3), N,
                                           round(f.differentiator.theta, 3)), None, f))
-        if len(seen) >= starts:
-            break
     return out
 
 
