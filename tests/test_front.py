@@ -159,7 +159,7 @@ def test_front_contains_or_dominates_the_tuned_design(case):
 
 def test_front_pick_tracks_the_truth(case):
     # the point of smallest estimated error: its estimate within a factor 1.6 of its true RMSE
-    # (measured on these problems: 0.68 to 1.15), and it is truly better than the front's
+    # (measured on these problems: 0.75 to 1.08), and it is truly better than the front's
     # first (smallest-delay) point.  The estimate is spectral: the error of the windows that
     # span a jump of the truth (the damped step's x'' at the step) is not in it (there it is
     # 2.5 times the estimate), so those windows are left out of the truth here.
