@@ -157,6 +157,13 @@ def test_front_contains_or_dominates_the_tuned_design(case):
     assert r.pick(max_delay=r.delay).rmse <= c.rmse
 
 
+def test_the_tuned_designs_here_are_trusted_candidates():
+    # so that the test above checks the domination, not only its exception
+    for name in CASES[:3]:
+        c = _get(name)[3].chosen
+        assert max(c.rmse / c.plugin_rmse, c.plugin_rmse / c.rmse) <= AGREEMENT, name
+
+
 def test_front_pick_tracks_the_truth(case):
     # the point of smallest estimated error: its estimate within a factor 1.6 of its true RMSE
     # (measured on these problems: 0.75 to 1.08), and it is truly better than the front's
