@@ -25,7 +25,7 @@ configuration has a larger delay and, past the bias/variance optimum, a larger e
 windows of the configurations that came within :data:`REFINE_MARGIN` of the provisional front
 are then refined by :data:`FINE_RATIO`, and the Pareto filter applied to all (a point must
 improve on the previous one by :data:`MIN_GAIN`).  On the shipped
-example (2,000 samples, three families) that is about 1,300 designs in 0.3-0.5 s.
+example (2,000 samples, three families) that is about 1,400 designs in 0.43 s.
 
 Which estimates are trusted
 ---------------------------
