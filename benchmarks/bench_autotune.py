@@ -1083,7 +1083,7 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
             print(f"\n### {prob.label}: autotune gave no answer\n")
             for r in rows:
                 print(f"  {r.label}: {r.note}")
-            summary.append([prob.label, N, prob.order] + ["-"] * 7 + ["NO ANSWER"])
+            summary.append([prob.label, N, prob.order] + ["-"] * 8 + ["NO ANSWER"])
             front_summary.append([prob.label, "-", "-", "-", "-"])
             continue
         ok1, ratio, ok2, beaten = verdicts(prob, rows, info)
@@ -1131,20 +1131,28 @@ def front_table(keys=None, pynumdiff_on=True, details=True):
                           "kappa='risk' is the headline)"),
             N, prob.order, _at(_headline(rows), ts), _at(oracle, ts),
             f"{ratio:.2f} " + ("met" if ok1 else "MISSED"), _at(bpa, ts),
-            "met" if ok2 else "MISSED", *risk_cells, _tuning_s(rows)])
+            "met" if ok2 else "MISSED", *risk_cells, _best_acausal(rows, ts), _tuning_s(rows)])
         front_summary.append([prob.label, *cells,
                               "n/a" if no_front else ("met" if not dominated else "MISSED")])
     print("\n### summary: our choice (RMSE @delay in samples)\n")
     print(_md_table(["problem", "n", "order", "ours (default)", "oracle <= its delay",
                      "ours/oracle (1: <= 1.15)", "best causal peer at >= our delay",
                      "2: below it", "kappa='risk'", "risk/oracle <= its delay",
-                     "tuning s (default)"], summary))
+                     "best PyNumDiff (acausal)", "tuning s (default)"], summary))
     print("\n### summary: the front's picks within 1x/2x/3x our default's delay: "
           "front / best causal peer / oracle / Savitzky-Golay tuned with the truth "
           "(RMSE @delay in samples)\n")
     print(_md_table(["problem", "<= 1x", "<= 2x", "<= 3x", "2b: front below the peers"],
                     front_summary))
     return summary
+
+
+def _best_acausal(rows, ts):
+    ok = [r for r in rows if r.kind == "acausal" and r.est is not None]
+    if not ok:
+        return "n/a"
+    r = min(ok, key=lambda r: r.rmse)
+    return f"{r.rmse:.4g} {r.label.replace('pynumdiff ', '')}"
 
 
 def _at(r, ts):
