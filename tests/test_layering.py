@@ -46,6 +46,7 @@ CONVENIENCE = {
     ("to_iir", "orthodiff.discrete.iir", "design_iir"),
     ("state_variable_filter", "orthodiff.discrete.svf", "design_svf"),
     ("to_recursive", "orthodiff.discrete.recursive", "design_recursive"),
+    ("estimate", "orthodiff.discrete.irregular", "estimate"),
 }
 
 

@@ -134,50 +134,67 @@ def design(
 
 def differentiate(
     y,
-    ts: float,
+    ts: float | None = None,
     order: int = 1,
     family: str = "jacobi",
     *,
     cutoff: float | None = None,
     cutoff_hz: float | None = None,
     T: float | None = None,
-    method: str = "midpoint",
+    method: str | None = None,
     axis: int = -1,
     nan_policy: str = "raise",
     tol: float = 1e-4,
     normalize: str | None = "poly",
+    t=None,
+    max_gap: float | None = None,
     **params,
 ) -> np.ndarray:
-    """Estimate the ``order``-th derivative of samples ``y`` (spacing ``ts``) in one call.
+    """Estimate the ``order``-th derivative of samples ``y`` (spacing ``ts``, or on the time
+    stamps ``t``) in one call.
 
-    Designs with :func:`design`, discretises with :meth:`Differentiator.discretize` and
-    applies with :meth:`FIRFilter.apply`.  Output k estimates ``y^(order)(t_k - delay)``;
-    the first ``window - 1`` outputs are NaN.  Use ``design(...).discretize(...)`` to get the
-    filter (and its delay) explicitly.
+    With ``ts``: designs with :func:`design`, discretises with
+    :meth:`Differentiator.discretize` and applies with :meth:`FIRFilter.apply`.  Output k
+    estimates ``y^(order)(t_k - delay)``; the first ``window - 1`` outputs are NaN.  Use
+    ``design(...).discretize(...)`` to get the filter (and its delay) explicitly.
+
+    With ``t`` (irregular stamps, 1-D ``y``): designs with :func:`design` (no window
+    rounding) and estimates with :meth:`Differentiator.estimate` at the stamps; output k
+    estimates ``y^(order)(t[k] - delay)``, NaN where the window is not yet filled, holds a
+    gap longer than ``max_gap`` or (``nan_policy="propagate"``) a non-finite sample.  Use
+    ``design(...).estimate(t, y, order)`` for the delay and the counts of dropped outputs.
 
     Parameters
     ----------
     y : array_like of float
-        Uniformly sampled signal.
-    ts : float
-        Sampling period in seconds, > 0.
+        The signal: uniformly sampled (``ts``), or one sample per stamp of ``t`` (1-D).
+    ts : float, optional
+        Sampling period in seconds, > 0.  Give exactly one of ``ts`` and ``t``.
     order : int
         Derivative order (>= 0).
     family : {"jacobi", "laguerre", "hermite"}
         The family, as for :func:`design`.
     cutoff, cutoff_hz, T : float, optional
         Exactly one: the cutoff in rad/s or Hz, or the time scale in seconds.
-    method : {"midpoint", "trapezoidal", "zoh", "foh"}
-        FIR quadrature rule (:meth:`Differentiator.discretize`).
+    method : {"midpoint", "trapezoidal", "zoh", "foh"}, optional
+        FIR quadrature rule (:meth:`Differentiator.discretize`); default ``"midpoint"``.
+        With ``t`` the rule is the first-order hold on the stamps (``None`` or ``"foh"``).
     axis : int
-        Axis of ``y`` along which time runs.
+        Axis of ``y`` along which time runs (with ``t``: ``y`` is 1-D).
     nan_policy : {"raise", "propagate"}
         ``"raise"`` refuses NaN or inf in ``y``; ``"propagate"`` makes NaN exactly the
         outputs whose window holds a non-finite sample (:meth:`FIRFilter.apply`).
     tol : float
         Truncation tolerance for the infinite Laguerre and Hermite kernels.
     normalize : {"poly", "doe", "moment", None}
-        Tap normalisation (:meth:`Differentiator.discretize`).
+        Tap normalisation (:meth:`Differentiator.discretize`); with ``t`` one of
+        ``"poly"``, ``"doe"``, ``None`` (:meth:`Differentiator.estimate`).
+    t : array_like of float, optional
+        Time stamps of ``y`` in seconds (strictly increasing, finite): differentiate on the
+        actual stamps instead of a uniform grid.
+    max_gap : float, optional
+        With ``t``: the longest step (seconds) a window may hold, default 4 median steps
+        (``np.inf``: no limit).
     **params
         Family parameters, as for :func:`design`.
 
@@ -208,9 +225,34 @@ def differentiate(
     >>> dy = od.differentiate(3 * t + 1, 1e-3, T=1e-2)
     >>> int(np.isnan(dy).sum()), round(float(dy[-1]), 9)
     (9, 3.0)
+
+    On jittered stamps (``t`` instead of ``ts``):
+
+    >>> st = np.cumsum(np.random.default_rng(0).uniform(0.6e-3, 1.4e-3, 40))
+    >>> dy = od.differentiate(3 * st + 1, t=st, T=1e-2)
+    >>> round(float(dy[-1]), 9)
+    3.0
     """
     from .discrete.fir import design_fir, taps_of_cells
 
+    if (ts is None) == (t is None):
+        raise ValueError("give exactly one of ts (a uniform sampling period in seconds) and t "
+                         "(the time stamps of y in seconds)")
+    if t is not None:
+        if method not in (None, "foh"):
+            raise ValueError(f"method={method!r} does not apply with t: on irregular stamps "
+                             "the rule is the first-order hold (method=None or 'foh')")
+        yy = as_signal("y", y)
+        if yy.ndim != 1:
+            raise ValueError(f"with t, y must be 1-D (one sample per stamp), got shape "
+                             f"{yy.shape}; differentiate each channel separately")
+        d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, order=order, **params)
+        r = d.estimate(t, yy, order, max_gap=max_gap, normalize=normalize, tol=tol,
+                       nan_policy=nan_policy)
+        return np.asarray(r)
+    if max_gap is not None:
+        raise ValueError("max_gap applies to irregular stamps only (pass t instead of ts)")
+    method = "midpoint" if method is None else method
     y = as_signal("y", y, complex_ok=True)  # the input rule of FIRFilter.apply, checked first
     ts = check_positive("ts", ts)
     d = design(family, cutoff=cutoff, cutoff_hz=cutoff_hz, T=T, ts=ts, order=order, **params)

@@ -29,6 +29,9 @@ _LAZY = {
     "QuantizationWarning": "recursive",
     "QuantisationWarning": "recursive",
     "error_norm": "analysis",
+    "IrregularEstimate": "irregular",
+    "IrregularStream": "irregular",
+    "GapWarning": "irregular",
 }
 
 

@@ -178,6 +178,10 @@ class Differentiator(ABC):
     def _step_response(self, t: np.ndarray) -> np.ndarray:
         """``int_0^t g`` at finite times t (closed form of the family)."""
 
+    @abstractmethod
+    def _primitive2(self, t: np.ndarray) -> np.ndarray:
+        """``int_0^t int_0^s g(r) dr ds`` at finite times t >= 0 (closed form of the family)."""
+
     @property
     @abstractmethod
     def stopband_exponent(self) -> float:
@@ -721,6 +725,57 @@ class Differentiator(ABC):
             raise ValueError("t must contain finite times only (seconds)")
         return np.where(t < 0, 0.0, self._step_response(t))
 
+    def kernel_primitive(self, t, k: int = 1) -> np.ndarray:
+        """The ``k``-fold integral of the kernel from lag 0: ``G_1(t) = int_0^t g`` (the step
+        response) and ``G_2(t) = int_0^t G_1``.
+
+        Closed forms, no quadrature: Jacobi through the regularised incomplete beta function
+        and DLMF 18.9.16 inverted (the primitive of ``w^(a,b) P_m^(a,b)`` is
+        ``w^(a+1,b+1) P_{m-1}^(a+1,b+1) / (-2m)`` for ``m >= 1``, and
+        ``int I_x(p,q) dx = x I_x(p,q) - p/(p+q) I_x(p+1,q)`` for ``m = 0``); Laguerre through
+        the regularised lower incomplete gamma function and the analogous relation of DLMF
+        18.9.24; Hermite through ``erfc``.  The kernel is taken as zero at negative lags (the
+        causal part, as in :meth:`step_response`), so ``G_k(t) = 0`` for ``t < 0``; for
+        Jacobi ``G_1 = 1`` and ``G_2(t) = G_2(T) + t - T`` beyond the window.  With
+        :meth:`kernel_derivative` of orders ``n - 1`` and ``n - 2`` these are the primitives
+        the exact quadrature of :meth:`estimate` on irregular time stamps needs.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Lags in seconds (finite).
+        k : {1, 2}
+            How many times the kernel is integrated.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``G_k(t)`` in s^(k-1), the shape of ``t``.
+
+        Raises
+        ------
+        ValueError
+            If ``t`` is not finite or ``k`` is not 1 or 2.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> d = od.Laguerre(alpha=0, N=0, T=1.0)  # g = exp(-t): G_2(t) = t - 1 + exp(-t)
+        >>> [round(float(v), 12) for v in d.kernel_primitive([0.0, 1.0], k=2)]
+        [0.0, 0.367879441171]
+        >>> j = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)  # G_2(T) = T - delay (first moment)
+        >>> round(float(j.kernel_primitive([1.0], k=2)[0]), 12)
+        0.5
+        """
+        if isinstance(k, bool) or k not in (1, 2):
+            raise ValueError(f"k={k!r} must be 1 (the step response) or 2 (its integral)")
+        t = as_float_array("t", t)
+        if not np.all(np.isfinite(t)):
+            raise ValueError("t must contain finite lags only (seconds)")
+        if k == 1:
+            return np.where(t < 0, 0.0, self._step_response(t))
+        return np.where(t < 0, 0.0, self._primitive2(np.maximum(t, 0.0)))
+
     def attenuation(self, w, n: int = 0, db: bool = False, reference=None):
         """Relative attenuation ``w^n |G(w)| / (w_r^n |G(w_r)|)`` (left side of (3.30c)).
 
@@ -1019,6 +1074,86 @@ class Differentiator(ABC):
 
         order = order_or_default(order, "discretize")
         return design_fir(self, ts, order, method, tol=tol, normalize=normalize)
+
+    # ------------------------------------------------------------------ irregular stamps
+    def estimate(
+        self,
+        t,
+        y,
+        order: int,
+        at=None,
+        max_gap: float | None = None,
+        *,
+        normalize: str | None = "poly",
+        tol: float = 1e-4,
+        nan_policy: str = "raise",
+        ts: float | None = None,
+    ):
+        """Estimate ``y^(order)`` from samples on irregular time stamps ``t`` (seconds).
+
+        For each output time (each stamp, or each of ``at``) the estimate of
+        ``y^(order)(t_out - delay)``: the exact integral of ``g^(order)`` over the lags
+        ``[0, W]`` against the piecewise-linear interpolant of the real samples, then the
+        least-norm correction of the window's weights that makes them exact for every
+        polynomial of degree <= ``order`` (``normalize="poly"``).  ``W`` is ``T`` for Jacobi,
+        the FIR window at the nominal step ``ts`` (the median step) for Laguerre and Hermite;
+        uniform stamps give ``discretize(ts, order, method="foh")``.  Windows not yet filled,
+        holding a step longer than ``max_gap`` or too few samples give NaN, counted by reason
+        in ``dropped``.  Shorthand for :func:`orthodiff.discrete.irregular.estimate`, which
+        documents the details.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Time stamps in seconds, strictly increasing and finite (at least 2).
+        y : array_like of float
+            One sample per stamp.
+        order : int
+            Derivative order n.
+        at : array_like of float, optional
+            Ascending output times within ``[t[0], t[-1]]`` (default: the stamps).
+        max_gap : float, optional
+            Longest step in seconds a window may hold (default 4 nominal steps; ``np.inf``:
+            no limit).
+        normalize : {"poly", "doe", None}
+            Exactness correction of each window's weights.
+        tol : float
+            Truncation tolerance of the infinite Laguerre and Hermite kernels.
+        nan_policy : {"raise", "propagate"}
+            Non-finite ``y``: refuse, or NaN exactly where a window holds one.
+        ts : float, optional
+            Nominal step in seconds (default the median step of ``t``).
+
+        Returns
+        -------
+        orthodiff.IrregularEstimate
+            ``t``, ``values`` (NaN where dropped), ``time`` (``t - delay``), ``delay``,
+            ``window``, ``order``, ``valid``, ``dropped``, ``max_gap``.
+
+        Raises
+        ------
+        ValueError
+            For unsorted, repeated or non-finite stamps, ``t`` and ``y`` of different
+            lengths, ``at`` unsorted or outside the stamps, fewer than 2 samples, or
+            non-finite ``y`` under ``nan_policy="raise"``.
+
+        Warns
+        -----
+        orthodiff.GapWarning
+            If outputs were dropped for a gap (not for the warm-up).
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> t = np.cumsum(np.random.default_rng(0).uniform(0.6, 1.4, 200)) * 1e-3
+        >>> r = od.Jacobi(alpha=3, beta=3, N=1, T=2e-2).estimate(t, 5.0 * t + 1.0, order=1)
+        >>> bool(np.allclose(r.values[r.valid], 5.0)), r.dropped["not filled"] > 0
+        (True, True)
+        """
+        from ..discrete.irregular import estimate
+
+        return estimate(self, t, y, order, at, max_gap, normalize=normalize, tol=tol,
+                        nan_policy=nan_policy, ts=ts)
 
     # ------------------------------------------------------------------ helpers
     def _round_window_warning(self, requested: float, realised: float, ts: float) -> None:

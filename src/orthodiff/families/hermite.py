@@ -307,6 +307,30 @@ class Hermite(Differentiator):
                 )
         return h
 
+    def _primitive2(self, t):
+        # G_2(t) = T int_u^u0 h(v) dv, u = (mu - t) / T, u0 = mu / T, E_k(v) = e^-v^2 H_k(v):
+        #   m = 0:  (1/2) [u (erfc(u0) - erfc(u)) + (e^-u^2 - e^-u0^2) / sqrt(pi)]
+        #   m >= 1: c_m [int_u^u0 E_{m-1} - E_{m-1}(u0) (u0 - u)], with
+        #           int_u^u0 E_0 = sqrt(pi)/2 (erfc(u) - erfc(u0)),
+        #           int_u^u0 E_k = E_{k-1}(u) - E_{k-1}(u0) for k >= 1.
+        c = self._coeffs
+        u0 = self.mu / self.T
+        u = (self.mu - t) / self.T
+        rp = 1.0 / math.sqrt(math.pi)
+        with np.errstate(under="ignore"):
+            eu, eu0 = np.exp(-(u**2)), math.exp(-(u0**2))
+            ec, ec0 = special.erfc(u), float(special.erfc(u0))
+            g2 = 0.5 * (u * (ec0 - ec) + (eu - eu0) * rp)
+            for m in range(1, self.N + 1):
+                if m == 1:
+                    integral = 0.5 * math.sqrt(math.pi) * (ec - ec0)
+                else:
+                    integral = (eu * special.eval_hermite(m - 2, u)
+                                - eu0 * float(special.eval_hermite(m - 2, u0)))
+                end = eu0 * float(special.eval_hermite(m - 1, u0))
+                g2 = g2 + c[m] * (integral - end * (u0 - u))
+        return self.T * g2
+
     def _fir_window(self, ts, order, tol):
         def window(d):
             halfwidth = _halfwidth(d.N, order) * d.T

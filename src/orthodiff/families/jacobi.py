@@ -569,6 +569,49 @@ class Jacobi(Differentiator):
                 h = h + c[m] / (2 * m) * wgt * special.eval_jacobi(m - 1, a + 1, b + 1, u)
         return np.where(t >= self.T, 1.0, h)
 
+    def _primitive2(self, t):
+        # G_2(t) = int_0^t h with h the step response above, x = t / T, u = 1 - 2x,
+        # p = a + 1, q = b + 1:
+        #   m = 0:  T [x I_x(p,q) - p/(p+q) I_x(p+1,q)]
+        #   m = 1:  c_1 / 2 * T / 2 * 2^(a+b+3) B(p+1, q+1) I_x(p+1, q+1)
+        #   m >= 2: c_m / (2m) * T / 2 * w^(a+2,b+2)(u) P_{m-2}^(a+2,b+2)(u) / (2(m-1))
+        # with I_x(p+1,q) = I_x(p,q) - x^p (1-x)^q / (p B(p,q)) and
+        # I_x(p+1,q+1) = I_x(p+1,q) + x^(p+1) (1-x)^q / (q B(p+1,q)) (DLMF 8.17.20-21):
+        # one incomplete beta function per point.  Beyond T: G_2(T) + (t - T).
+        a, b, c, T = self.alpha, self.beta, self._coeffs, self.T
+        p, q = a + 1.0, b + 1.0
+        x = np.clip(t / T, 0.0, 1.0)
+        inside = (x > 0) & (x < 1)
+        xi = np.where(inside, x, 0.5)
+        lx, l1x = np.log(xi), np.log1p(-xi)
+        lb = special.betaln(p, q)
+        I = special.betainc(p, q, x)
+        with np.errstate(under="ignore"):
+            pw = np.where(inside, np.exp(p * lx + q * l1x - lb), 0.0)  # x^p (1-x)^q / B
+        Ip1 = I - pw / p
+        g2 = T * (I * (x - p / (p + q)) + pw / (p + q))
+        if self.N >= 1:
+            # 2^(a+b+3) B(p+1, q+1) c_1 T / 4, and B(p+1,q+1) = B(p,q) p q / ((p+q)(p+q+1))
+            lb11 = lb + math.log(p * q / ((p + q) * (p + q + 1.0)))
+            coef = c[1] * T / 4.0 * math.exp((a + b + 3.0) * math.log(2.0) + lb11)
+            lb10 = lb + math.log(p / (p + q))  # B(p+1, q)
+            with np.errstate(under="ignore"):
+                pw11 = np.where(inside, np.exp((p + 1.0) * lx + q * l1x - lb10), 0.0)
+            g2 = g2 + coef * (Ip1 + pw11 / q)
+        if self.N >= 2:
+            u = 1.0 - 2.0 * xi
+            ln2 = math.log(2.0)
+            with np.errstate(under="ignore", over="ignore"):  # (1-u)^(a+2) (1+u)^(b+2)
+                wgt = np.where(inside, np.exp((a + 2) * (ln2 + lx) + (b + 2) * (ln2 + l1x)),
+                               0.0)
+            for m in range(2, self.N + 1):
+                g2 = g2 + (c[m] * T / (8.0 * m * (m - 1)) * wgt
+                           * special.eval_jacobi(m - 2, a + 2, b + 2, u))
+        end = float(np.atleast_1d(g2[x >= 1])[0]) if np.any(x >= 1) else None
+        if end is None:
+            return g2
+        return np.where(t >= T, end + (t - T), g2)
+
     def _fir_window(self, ts, order, tol):
         L = check_window_cells(self.T / ts, design=self, T=self.T, ts=ts, span=self.T,
                                limit=None)

@@ -280,6 +280,30 @@ class Laguerre(Differentiator):
                 h = h + c[m] / m * wgt * special.eval_genlaguerre(m - 1, a + 1, x)
         return h
 
+    def _primitive2(self, t):
+        # G_2(t) = T int_0^u h, u = t / T, p = a + 1, P the regularised lower incomplete gamma:
+        #   m = 0:  u P(p,u) - p P(p+1,u) = (u - p) P(p,u) + u^p e^-u / Gamma(p)
+        #   m = 1:  c_1 Gamma(p+1) P(p+1,u) = L_1^(a)(theta) [P(p,u) - u^p e^-u / Gamma(p+1)]
+        #   m >= 2: c_m / (m (m-1)) e^-u u^(a+2) L_{m-2}^(a+2)(u)
+        # (d/du [e^-u u^(a+1) L_{m-1}^(a+1)] = m e^-u u^a L_m^(a), DLMF 18.9.24 inverted).
+        a, c = self.alpha, self._coeffs
+        p = a + 1.0
+        u = np.maximum(t / self.T, 0.0)
+        pos = u > 0
+        lu = np.log(np.where(pos, u, 1.0))
+        P = special.gammainc(p, u)
+        with np.errstate(under="ignore"):
+            e = np.where(pos, np.exp(p * lu - u - special.gammaln(p)), 0.0)  # u^p e^-u/G(p)
+        g2 = (u - p) * P + e
+        if self.N >= 1:
+            g2 = g2 + float(self._poly(1, self.theta)) * (P - e / p)
+        if self.N >= 2:
+            with np.errstate(under="ignore"):
+                wgt = np.where(pos, np.exp((a + 2.0) * lu - u), 0.0)
+            for m in range(2, self.N + 1):
+                g2 = g2 + c[m] / (m * (m - 1)) * wgt * special.eval_genlaguerre(m - 2, a + 2, u)
+        return self.T * g2
+
     def _fir_window(self, ts, order, tol):
         n_eff = self.alpha + self.N + order + 1
         umax = n_eff + 14.0 * math.sqrt(n_eff) + 60.0

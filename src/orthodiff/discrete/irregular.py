@@ -1,0 +1,700 @@
+"""Differentiation on irregular time stamps (issue 13): batch :func:`estimate` and a stream.
+
+The estimate produced at the output time ``s`` is that of ``y^(n)(s - delay)``, the integral
+over the lags ``tau`` in ``[0, W]`` of ``g^(n)(tau) y_lin(s - tau)``, with ``y_lin`` the
+piecewise-linear interpolant of the real samples (a first-order hold on the actual stamps,
+never beyond them) and ``g`` the kernel of the design:
+
+* ``W`` is the kernel's support ``T`` for Jacobi (not rounded to samples: there is no grid);
+  for the infinite Laguerre and Hermite kernels the FIR truncation window of the design at the
+  nominal step ``ts`` (the median step unless given): ``W = cells * ts`` with ``cells`` from
+  ``d.fir_window(ts, order=order, tol=tol)``, and the realised design of that call (a Hermite
+  centre ``mu`` shifted so that the window starts at lag 0).  Uniform stamps therefore give the
+  first-order-hold FIR ``d.discretize(ts, order=n, method="foh")``.
+* The weight of sample ``j`` is the integral of ``g^(n)`` times its hat function over the part
+  of its two cells inside ``[0, W]``.  The cell that crosses the far end of the window uses the
+  sample just before the window; an output time between two stamps (``at``) uses the sample
+  just after it (the output then needs that one later sample).
+* Exact cell integrals from the primitives ``G1 = g^(n-1)``, ``G2 = g^(n-2)`` (for ``n = 1, 0``
+  the once and twice integrated kernel, :meth:`Differentiator.kernel_primitive`)::
+
+      int_c^d g^(n)(tau) (tau - a) dtau = (d - a) G1(d) - (c - a) G1(c) - (G2(d) - G2(c)).
+
+  These second differences lose about ``eps * W / h`` of the output's scale in a cell of
+  width ``h``; cells narrower than ``W /`` :data:`GAUSS_RATIO` that do not touch a window end
+  are integrated by :data:`GAUSS_NODES`-point Gauss-Legendre instead (smooth there).
+* Then the least-norm (Euclidean) change of each output's weights that makes them exact, at
+  ``s - delay``, for every polynomial of degree <= ``order`` (``normalize="poly"``), <= the
+  degree of exactness (``"doe"``), or no change (``None``); Legendre basis of the lag scaled to
+  the window, as :func:`orthodiff.discrete.fir.correct_taps` does on the grid.
+
+An output is NaN, and counted in :attr:`IrregularEstimate.dropped`, when its window reaches
+before the first sample (``"not filled"``), holds a step longer than ``max_gap``
+(``"gap"``), has fewer samples than the exactness conditions need (``"too few samples"``), or
+(``nan_policy="propagate"``) holds a non-finite sample (``"non-finite y"``).
+
+Examples
+--------
+>>> import numpy as np, orthodiff as od
+>>> rng = np.random.default_rng(1)
+>>> t = np.cumsum(rng.uniform(0.6e-3, 1.4e-3, 400))   # jittered 1 ms stamps
+>>> d = od.Jacobi(alpha=3, beta=3, N=1, T=2e-2)
+>>> r = d.estimate(t, 3.0 * t**2 - t, order=1, normalize="doe")   # exact up to degree 3
+>>> ok = r.valid
+>>> bool(np.allclose(r.values[ok], 6.0 * r.time[ok] - 1.0, rtol=0, atol=1e-9))
+True
+>>> r.dropped["not filled"] == int((t < t[0] + d.T).sum())
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._validation import (
+    NAN_POLICIES,
+    OrthodiffWarning,
+    as_signal,
+    check_choice,
+    check_order,
+    check_positive,
+    warn,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..families.base import Differentiator
+
+__all__ = [
+    "DEFAULT_GAP_STEPS",
+    "GAUSS_NODES",
+    "GAUSS_RATIO",
+    "NORMALIZATIONS",
+    "REASONS",
+    "GapWarning",
+    "IrregularEstimate",
+    "IrregularStream",
+    "estimate",
+    "irregular_window",
+]
+
+#: Why an output is NaN, in the order the reasons are checked (an output counts once).
+REASONS = ("not filled", "gap", "too few samples", "non-finite y")
+#: Weight corrections of :func:`estimate`.
+NORMALIZATIONS = ("poly", "doe", None)
+#: ``max_gap`` defaults to this many nominal steps (the median step unless ``ts`` is given):
+#: one or two missing samples of a jittered record pass, a longer outage does not.
+DEFAULT_GAP_STEPS = 4.0
+#: Cells narrower than ``W / GAUSS_RATIO`` (and not touching a window end) are integrated by
+#: Gauss-Legendre rather than by second differences of the primitives.
+GAUSS_RATIO = 64.0
+#: Gauss-Legendre nodes per such cell (as the FIR's first-order-hold rule).
+GAUSS_NODES = 16
+# stamps within this fraction of the window (plus a few ulps of the stamp) of a window end
+# count as on it (rounding of t_k - W, of a median step, of a grid ``at``)
+_SNAP = 1e-9
+# outputs per chunk: about this many (output, sample) pairs per chunk
+_CHUNK_PAIRS = 1 << 16
+
+
+class GapWarning(OrthodiffWarning):
+    """Some outputs of an irregular-stamp estimate were dropped because their window holds a
+    step longer than ``max_gap``.
+
+    Issued by :func:`estimate` (``d.estimate``, ``od.differentiate(y, t=t)``) once per call,
+    with the count and the longest step; the warm-up (windows not yet filled) does not warn.
+    Pass ``max_gap=np.inf`` to interpolate over any gap instead.
+
+    Examples
+    --------
+    >>> import warnings, numpy as np, orthodiff as od
+    >>> t = np.r_[np.arange(50), np.arange(60, 100)] * 1e-3      # 10 ms without samples
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     r = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).estimate(t, t, order=1)
+    >>> caught[0].category.__name__, r.dropped["gap"]
+    ('GapWarning', 10)
+    """
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class IrregularEstimate:
+    """The result of :func:`estimate`: estimates of ``y^(order)`` on irregular stamps.
+
+    Attributes
+    ----------
+    t : ndarray
+        Output times in seconds (the sample stamps, or ``at``).
+    values : ndarray
+        ``values[k]`` estimates ``y^(order)(t[k] - delay)``; NaN where dropped.
+    order : int
+        Derivative order.
+    delay : float
+        Delay of the estimates in seconds (of the realised design).
+    window : float
+        Window ``W`` in seconds: the lags ``[0, W]`` the estimate integrates over.
+    max_gap : float
+        The longest step a window may hold (seconds; ``inf``: no limit).
+    valid : ndarray of bool
+        Outputs that were computed.
+    dropped : dict
+        Reason (:data:`REASONS`) -> number of outputs dropped for it.
+    normalize : str or None
+        Weight correction applied.
+    ts : float
+        Nominal step (seconds): the median step unless given.
+    differentiator : Differentiator
+        The realised design (Hermite: ``mu`` of the truncated window).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> t = np.cumsum(np.random.default_rng(0).uniform(0.5, 1.5, 60)) * 1e-3
+    >>> r = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).estimate(t, 2.0 * t, order=1)
+    >>> bool(np.allclose(np.asarray(r)[r.valid], 2.0)), bool(r.time[-1] == t[-1] - r.delay)
+    (True, True)
+    """
+
+    t: np.ndarray
+    values: np.ndarray
+    order: int
+    delay: float
+    window: float
+    max_gap: float
+    valid: np.ndarray
+    dropped: dict
+    normalize: str | None
+    ts: float
+    differentiator: Differentiator = field(repr=False)
+
+    def __post_init__(self):
+        for name in ("t", "values", "valid"):
+            a = np.array(getattr(self, name), copy=True)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "dropped", dict(self.dropped))
+
+    @property
+    def time(self) -> np.ndarray:
+        """The instants estimated, ``t - delay`` (seconds)."""
+        return self.t - self.delay
+
+    def __array__(self, dtype=None, copy=None):
+        if copy is False:
+            raise ValueError("an IrregularEstimate's values are read-only; np.asarray copies")
+        return np.array(self.values, dtype=dtype, copy=True)
+
+    def __len__(self) -> int:
+        return int(self.values.size)
+
+    def __repr__(self) -> str:
+        drops = ", ".join(f"{k!r}: {v}" for k, v in self.dropped.items() if v) or "none"
+        return (
+            f"IrregularEstimate({self.values.size} outputs, order={self.order}, "
+            f"delay={self.delay!r} s, window={self.window!r} s, max_gap={self.max_gap!r} s, "
+            f"normalize={self.normalize!r}, valid={int(self.valid.sum())}, dropped: {drops}; "
+            f"design {self.differentiator!r})"
+        )
+
+
+# ---------------------------------------------------------------------- the plan
+
+
+def irregular_window(d: Differentiator, order: int, ts: float, tol: float = 1e-4):
+    """The realised design and the window ``W`` (seconds) of :func:`estimate` at nominal step
+    ``ts``.
+
+    Jacobi: the design itself and ``W = T`` (no rounding to samples).  Laguerre and Hermite:
+    ``realised, cells = d.fir_window(ts, order=order, tol=tol)`` and ``W = cells * ts``, the
+    window of the FIR filter at that step.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The continuous design.
+    order : int
+        Derivative order.
+    ts : float
+        Nominal step in seconds.
+    tol : float
+        Truncation tolerance of the infinite kernels (see :meth:`Differentiator.fir_window`).
+
+    Returns
+    -------
+    realised : Differentiator
+    W : float
+
+    Examples
+    --------
+    >>> import orthodiff as od
+    >>> irregular_window(od.Jacobi(alpha=2, beta=2, N=0, T=1.05e-2), 1, 1e-3)[1]
+    0.0105
+    >>> r, W = irregular_window(od.Laguerre(alpha=3, N=1, T=1e-3), 1, 1e-4)
+    >>> round(W / 1e-4)
+    177
+    """
+    order = d.check_order(order)
+    ts = check_positive("ts", ts)
+    if d.family == "jacobi":
+        return d, float(d.T)
+    realised, cells = d.fir_window(ts, order=order, tol=tol)
+    return realised, float(cells * ts)
+
+
+class _Plan:
+    """What every output needs: the realised design, window, delay, exactness conditions."""
+
+    def __init__(self, d, order, ts, max_gap, normalize, tol):
+        from ..families.base import Differentiator
+
+        if not isinstance(d, Differentiator):
+            raise TypeError(f"d={d!r} must be a Differentiator (Jacobi, Laguerre or Hermite)")
+        check_choice("normalize", normalize, NORMALIZATIONS)
+        self.order = n = d.check_order(check_order(order))
+        self.ts = ts = check_positive("ts", ts)
+        if max_gap is None:
+            max_gap = DEFAULT_GAP_STEPS * ts
+        elif isinstance(max_gap, bool) or not isinstance(max_gap, (int, float, np.number)):
+            raise ValueError(f"max_gap={max_gap!r} must be a positive number of seconds "
+                             "(np.inf: no limit)")
+        elif not float(max_gap) > 0:
+            raise ValueError(f"max_gap={max_gap!r} must be > 0 seconds (np.inf: no limit)")
+        self.max_gap = float(max_gap)
+        self.d, self.W = irregular_window(d, n, ts, tol)
+        self.delay = float(self.d.delay)
+        self.normalize = normalize
+        if normalize == "poly":
+            self.degree = n
+        elif normalize == "doe":
+            self.degree = self.d.degree_of_exactness(n)
+        else:
+            self.degree = None
+        self.snap = _SNAP * self.W
+        if self.degree is not None:
+            D = self.degree + 1
+            c = 2.0 / self.W
+            xe = 1.0 - 2.0 * self.delay / self.W
+            b = np.zeros(D)
+            for j in range(n, D):
+                e = np.zeros(j + 1)
+                e[j] = 1.0
+                b[j] = c**n * np.polynomial.legendre.legval(
+                    xe, np.polynomial.legendre.legder(e, n))
+            self.b = b
+        xg, wg = np.polynomial.legendre.leggauss(GAUSS_NODES)
+        self.gauss = (0.5 * (xg + 1.0), 0.5 * wg)
+
+    # G1 with G1' = g^(n), G2 with G2' = G1
+    def primitives(self, e):
+        d, n = self.d, self.order
+        if n == 0:
+            return d.kernel_primitive(e, 1), d.kernel_primitive(e, 2)
+        if n == 1:
+            return d.kernel_derivative(e, 0), d.kernel_primitive(e, 1)
+        return d.kernel_derivative(e, n - 1), d.kernel_derivative(e, n - 2)
+
+    def snap_of(self, s):
+        return self.snap + 8.0 * np.finfo(float).eps * np.abs(s)
+
+
+def _legendre_columns(x: np.ndarray, degree: int) -> np.ndarray:
+    V = np.empty(x.shape + (degree + 1,))
+    V[..., 0] = 1.0
+    if degree >= 1:
+        V[..., 1] = x
+    for j in range(1, degree):
+        V[..., j + 1] = ((2 * j + 1) * x * V[..., j] - j * V[..., j - 1]) / (j + 1)
+    return V
+
+
+def _chunk(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s: np.ndarray,
+           out: np.ndarray, code: np.ndarray) -> None:
+    """Outputs at the times ``s`` (ascending, within [t[0], t[-1]]) into ``out``; the reason
+    (index into REASONS, -1 valid) into ``code``."""
+    W = plan.W
+    snap = plan.snap_of(s)
+    jhi = np.searchsorted(t, s - snap, "left")
+    jlo = np.searchsorted(t, s - W + snap, "right") - 1
+    code[:] = -1
+    code[jlo < 0] = 0
+    jlo = np.maximum(jlo, 0)
+    K = jhi - jlo + 1
+    Kmax = int(K.max())
+    ar = np.arange(Kmax)
+    inside = ar[None, :] < K[:, None]
+    idx = np.where(inside, jhi[:, None] - ar[None, :], jlo[:, None])
+    lag = s[:, None] - t[idx]  # ascending along axis 1; padding repeats the far node
+    # integration limits: exactly [0, W] (a node within the snapping distance of a window end
+    # stands for it: a kernel singular there would otherwise feel a rounding of the lag)
+    e = np.clip(lag, 0.0, W)
+    e[:, 0] = 0.0
+    e[ar[None, :] >= K[:, None] - 1] = W
+    h = np.diff(lag, axis=1)  # 0 in the padding
+    big = np.where(inside[:, 1:], h, 0.0).max(axis=1) if Kmax > 1 else np.zeros(s.size)
+    code[(code < 0) & (big > plan.max_gap)] = 1
+    if plan.degree is not None:
+        code[(code < 0) & (K < plan.degree + 1)] = 2
+    G1, G2 = plan.primitives(e)
+    c, dd, lo = e[:, :-1], e[:, 1:], lag[:, :-1]
+    I0 = G1[:, 1:] - G1[:, :-1]
+    I1 = (dd - lo) * G1[:, 1:] - (c - lo) * G1[:, :-1] - (G2[:, 1:] - G2[:, :-1])
+    small = (h * GAUSS_RATIO < W) & (h > 0) & (c > 0.0) & (dd < W)
+    if np.any(small):
+        r, k = np.nonzero(small)
+        sg, wg = plan.gauss
+        cc, width = c[r, k], (dd - c)[r, k]
+        tau = cc[:, None] + width[:, None] * sg[None, :]
+        gk = plan.d.kernel_derivative(tau, plan.order) * wg[None, :]
+        I0[r, k] = width * gk.sum(axis=1)
+        I1[r, k] = width * (gk * (tau - lo[r, k][:, None])).sum(axis=1)
+    hs = np.where(h > 0, h, 1.0)
+    R = I1 / hs
+    w = np.zeros(lag.shape)
+    w[:, :-1] = I0 - R
+    w[:, 1:] += R
+    w[~inside] = 0.0
+    if plan.degree is not None:
+        D = plan.degree + 1
+        V = _legendre_columns(1.0 - 2.0 * lag / W, plan.degree)
+        V[~inside] = 0.0
+        resid = plan.b[None, :] - np.einsum("bk,bkj->bj", w, V)
+        gram = np.einsum("bki,bkj->bij", V, V)
+        few = K < D
+        if np.any(few):
+            gram[few] = np.eye(D)
+        corr = np.linalg.solve(gram, resid[:, :, None])[:, :, 0]
+        w += np.einsum("bkj,bj->bk", V, corr)
+    yy = y[idx]
+    if bad is not None:
+        hit = (bad[idx] & inside).any(axis=1)
+        code[(code < 0) & hit] = 3
+        yy = np.where(inside, yy, 0.0)
+    val = np.einsum("bk,bk->b", w, yy)
+    out[:] = np.where(code < 0, val, np.nan)
+
+
+def _evaluate(plan: _Plan, t: np.ndarray, y: np.ndarray, bad, s: np.ndarray):
+    out = np.empty(s.size)
+    code = np.empty(s.size, dtype=np.int8)
+    if s.size == 0:
+        return out, code
+    # chunks of outputs with about _CHUNK_PAIRS (output, sample) pairs
+    lo = np.searchsorted(t, s - plan.W, "left")
+    hi = np.searchsorted(t, s, "left")
+    per = max(1.0, float(np.mean(hi - lo + 2)))
+    step = max(1, int(_CHUNK_PAIRS / per))
+    for i in range(0, s.size, step):
+        sl = slice(i, min(i + step, s.size))
+        _chunk(plan, t, y, bad, s[sl], out[sl], code[sl])
+    return out, code
+
+
+# ---------------------------------------------------------------------- checks
+
+
+def _check_stamps(t, name: str = "t") -> np.ndarray:
+    t = as_signal(name, t)
+    t = np.asarray(t, dtype=np.float64)
+    if t.ndim != 1:
+        raise ValueError(f"{name} must be a 1-D array of time stamps in seconds, got shape "
+                         f"{t.shape}")
+    bad = ~np.isfinite(t)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{name}[{i}]={float(t[i])!r} is not finite; time stamps must be finite "
+                         "seconds (drop or repair the samples without a valid stamp)")
+    return t
+
+
+def _check_increasing(t: np.ndarray, name: str = "t") -> None:
+    if t.size < 2:
+        raise ValueError(f"{name} has {t.size} sample(s); differentiating needs at least 2 "
+                         "time-stamped samples (and a window's worth for a valid output)")
+    step = np.diff(t)
+    if not np.all(step > 0):
+        i = int(np.argmax(~(step > 0)))
+        what = "repeated" if step[i] == 0 else "not sorted"
+        raise ValueError(
+            f"{name} is {what} at index {i + 1}: {name}[{i}]={float(t[i])!r}, {name}[{i + 1}]="
+            f"{float(t[i + 1])!r}; time stamps must be strictly increasing (sort the samples by "
+            "time and merge or drop duplicate stamps)"
+        )
+
+
+def _check_values(y, n: int, nan_policy: str):
+    y = np.asarray(as_signal("y", y), dtype=np.float64)
+    if y.ndim != 1:
+        raise ValueError(f"y must be 1-D (one sample per time stamp), got shape {y.shape}")
+    if y.size != n:
+        raise ValueError(f"t has {n} stamps but y has {y.size} samples; give one time stamp "
+                         "per sample")
+    bad = ~np.isfinite(y)
+    if not bad.any():
+        return y, None
+    if nan_policy == "raise":
+        i = int(np.argmax(bad))
+        raise ValueError(f"y[{i}]={float(y[i])!r} is not finite; clean the data or pass "
+                         "nan_policy='propagate' (outputs whose window holds it become NaN)")
+    return np.where(bad, 0.0, y), bad
+
+
+def _check_at(at, t: np.ndarray) -> np.ndarray:
+    s = _check_stamps(at, "at")
+    if s.ndim != 1:  # pragma: no cover - _check_stamps refuses it
+        raise ValueError("at must be 1-D")
+    if s.size > 1 and not np.all(np.diff(s) >= 0):
+        i = int(np.argmax(~(np.diff(s) >= 0)))
+        raise ValueError(f"at is not sorted at index {i + 1}: at[{i}]={float(s[i])!r} > "
+                         f"at[{i + 1}]={float(s[i + 1])!r}; give the output times in "
+                         "ascending order")
+    out = (s < t[0]) | (s > t[-1])
+    if out.any():
+        i = int(np.argmax(out))
+        raise ValueError(
+            f"at[{i}]={float(s[i])!r} is outside the stamps [t[0], t[-1]] = "
+            f"[{float(t[0])!r}, {float(t[-1])!r}]: "
+            "an estimate is never extrapolated; keep the output times within the record"
+        )
+    return s
+
+
+def _nominal_step(t: np.ndarray, ts) -> float:
+    if ts is not None:
+        return check_positive("ts", ts)
+    return float(np.median(np.diff(t)))
+
+
+def _counts(code: np.ndarray) -> dict:
+    return {r: int(np.count_nonzero(code == i)) for i, r in enumerate(REASONS)}
+
+
+def _gap_warning(count: int, plan: _Plan, t: np.ndarray) -> None:
+    step = np.diff(t)
+    i = int(np.argmax(step))
+    warn(
+        f"{count} output(s) dropped (NaN): their window of {plan.W:.6g} s holds a step longer "
+        f"than max_gap={plan.max_gap:.6g} s (the longest step is {step[i]:.6g} s, after "
+        f"t={t[i]!r}); pass a larger max_gap (np.inf: interpolate over any gap) or fill the "
+        "record",
+        GapWarning,
+    )
+
+
+# ---------------------------------------------------------------------- batch
+
+
+def estimate(
+    d: Differentiator,
+    t,
+    y,
+    order: int,
+    at=None,
+    max_gap: float | None = None,
+    *,
+    normalize: str | None = "poly",
+    tol: float = 1e-4,
+    nan_policy: str = "raise",
+    ts: float | None = None,
+) -> IrregularEstimate:
+    """Estimate ``y^(order)`` from samples on irregular time stamps (first-order hold on the
+    real stamps, exact kernel integrals, per-window exactness correction).
+
+    The method is described in :mod:`orthodiff.discrete.irregular`; the convenience method is
+    :meth:`Differentiator.estimate`.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The continuous design.
+    t : array_like of float
+        Time stamps in seconds, strictly increasing, finite (at least 2).
+    y : array_like of float
+        One sample per stamp (1-D).
+    order : int
+        Derivative order n.
+    at : array_like of float, optional
+        Output times (ascending, within ``[t[0], t[-1]]``); default the stamps ``t``.  An
+        output between two stamps uses the sample just after it.
+    max_gap : float, optional
+        Longest step (seconds) a window may hold; default :data:`DEFAULT_GAP_STEPS` nominal
+        steps; ``np.inf`` disables the check.
+    normalize : {"poly", "doe", None}
+        Least-norm correction of each window's weights to be exact for polynomials of degree
+        <= order (``"poly"``), <= the degree of exactness (``"doe"``), or none.
+    tol : float
+        Truncation tolerance of the infinite Laguerre and Hermite kernels.
+    nan_policy : {"raise", "propagate"}
+        ``"raise"`` refuses NaN or inf in ``y``; ``"propagate"`` makes NaN exactly the outputs
+        whose window holds a non-finite sample.
+    ts : float, optional
+        Nominal step (seconds) for the Laguerre/Hermite window and the default ``max_gap``;
+        default the median step of ``t``.
+
+    Returns
+    -------
+    IrregularEstimate
+
+    Raises
+    ------
+    ValueError
+        For stamps that are not finite, not strictly increasing, or fewer than 2; ``y`` of
+        another length or non-finite under ``nan_policy="raise"``; ``at`` unsorted or
+        outside the stamps; a bad ``order``, ``max_gap``, ``normalize``, ``tol``, ``ts``.
+
+    Warns
+    -----
+    GapWarning
+        If outputs were dropped for a gap (not for the warm-up).
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> t = np.cumsum(np.random.default_rng(2).uniform(0.6, 1.4, 300)) * 1e-3
+    >>> r = estimate(od.Laguerre(alpha=3, N=1, T=1e-3), t, np.sin(t), order=1)
+    >>> err = r.values[r.valid] - np.cos(r.time[r.valid])
+    >>> bool(np.max(np.abs(err)) < 1e-5)
+    True
+    """
+    check_choice("nan_policy", nan_policy, NAN_POLICIES)
+    t = _check_stamps(t)
+    _check_increasing(t)
+    y, bad = _check_values(y, t.size, nan_policy)
+    s = t if at is None else _check_at(at, t)
+    plan = _Plan(d, order, _nominal_step(t, ts), max_gap, normalize, tol)
+    out, code = _evaluate(plan, t, y, bad, s)
+    counts = _counts(code)
+    if counts["gap"]:
+        _gap_warning(counts["gap"], plan, t)
+    return IrregularEstimate(
+        t=s, values=out, order=plan.order, delay=plan.delay, window=plan.W,
+        max_gap=plan.max_gap, valid=code < 0, dropped=counts, normalize=normalize,
+        ts=plan.ts, differentiator=plan.d,
+    )
+
+
+# ---------------------------------------------------------------------- stream
+
+
+class IrregularStream:
+    """Sample-by-sample (or chunk-by-chunk) :func:`estimate` at the sample stamps.
+
+    Each call takes time-stamped samples in time order and returns the estimates at their
+    stamps; any chunking (``step`` one pair at a time, ``process`` arrays) gives the batch
+    result ``estimate(d, t, y, order, ts=ts, ...)`` to rounding.  The state is the samples
+    of the last window (plus the one before it), so memory is bounded by the window.
+
+    Parameters
+    ----------
+    d : Differentiator
+        The continuous design.
+    order : int
+        Derivative order.
+    ts : float, optional
+        Nominal step in seconds: required for Laguerre and Hermite (their window is the FIR's
+        at that step) and for the default ``max_gap``; a batch run equals the stream when it
+        is given the same ``ts``.
+    max_gap : float, optional
+        As for :func:`estimate` (default :data:`DEFAULT_GAP_STEPS` ``* ts``).
+    normalize, tol, nan_policy
+        As for :func:`estimate`.
+
+    Raises
+    ------
+    ValueError
+        If neither ``ts`` nor (Jacobi) ``max_gap`` decides the window and gap rule, or an
+        argument breaks its rule; in :meth:`step`/:meth:`process`, for a stamp not after the
+        previous one or a bad sample.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> d = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2)
+    >>> t = np.cumsum(np.random.default_rng(3).uniform(0.6, 1.4, 100)) * 1e-3
+    >>> s = IrregularStream(d, 1, ts=1e-3)
+    >>> out = np.r_[s.process(t[:30], t[:30]), [s.step(t[30], t[30])], s.process(t[31:], t[31:])]
+    >>> bool(np.allclose(out, d.estimate(t, t, 1, ts=1e-3).values, equal_nan=True))
+    True
+    """
+
+    def __init__(self, d: Differentiator, order: int, *, ts: float | None = None,
+                 max_gap: float | None = None, normalize: str | None = "poly",
+                 tol: float = 1e-4, nan_policy: str = "raise"):
+        check_choice("nan_policy", nan_policy, NAN_POLICIES)
+        if ts is None:
+            family = getattr(d, "family", None)
+            if family != "jacobi" or max_gap is None:
+                raise ValueError(
+                    "ts=None: give the nominal step ts (seconds)"
+                    + (" (the window of an infinite kernel is the FIR's at that step)"
+                       if family != "jacobi" else
+                       " or max_gap (seconds, np.inf: no limit)")
+                )
+            ts = d.T  # unused by Jacobi once max_gap is given
+        self.nan_policy = nan_policy
+        self._plan = _Plan(d, order, ts, max_gap, normalize, tol)
+        self.reset()
+
+    @property
+    def window(self) -> float:
+        """The window ``W`` in seconds."""
+        return self._plan.W
+
+    @property
+    def delay(self) -> float:
+        """Delay of the estimates in seconds."""
+        return self._plan.delay
+
+    @property
+    def max_gap(self) -> float:
+        """The longest step a window may hold (seconds)."""
+        return self._plan.max_gap
+
+    @property
+    def differentiator(self):
+        """The realised design."""
+        return self._plan.d
+
+    def reset(self) -> None:
+        """Forget every sample (the next outputs warm up again)."""
+        self._t = np.empty(0)
+        self._y = np.empty(0)
+        self._bad = np.empty(0, dtype=bool)
+        self.dropped = {r: 0 for r in REASONS}
+
+    def step(self, t: float, y: float) -> float:
+        """One time-stamped sample in, the estimate at its stamp out (NaN if dropped)."""
+        return float(self.process(np.array([t], dtype=float), np.array([y], dtype=float))[0])
+
+    def process(self, t_chunk, y_chunk) -> np.ndarray:
+        """Time-stamped samples in (time order, after the previous ones), the estimates at
+        their stamps out."""
+        tc = _check_stamps(t_chunk, "t_chunk")
+        if tc.size == 0:
+            return np.empty(0)
+        yc = np.asarray(as_signal("y_chunk", y_chunk), dtype=np.float64)
+        if yc.shape != tc.shape:
+            raise ValueError(f"t_chunk has {tc.size} stamps but y_chunk has shape {yc.shape}; "
+                             "give one time stamp per sample")
+        badc = ~np.isfinite(yc)
+        if badc.any() and self.nan_policy == "raise":
+            i = int(np.argmax(badc))
+            raise ValueError(f"y_chunk[{i}]={float(yc[i])!r} is not finite; clean the data or "
+                             "create the stream with nan_policy='propagate'")
+        if self._t.size and not tc[0] > self._t[-1]:
+            raise ValueError(f"t_chunk[0]={float(tc[0])!r} is not after the previous stamp "
+                             f"{float(self._t[-1])!r}; stamps must be strictly increasing")
+        if tc.size > 1 and not np.all(np.diff(tc) > 0):
+            _check_increasing(tc, "t_chunk")
+        t = np.concatenate([self._t, tc])
+        y = np.concatenate([self._y, np.where(badc, 0.0, yc)])
+        bad = np.concatenate([self._bad, badc])
+        out, code = _evaluate(self._plan, t, y, bad if bad.any() else None, tc)
+        for k, v in _counts(code).items():
+            self.dropped[k] += v
+        # keep from the last sample at or before t_last - W (the far node of the next output)
+        snap = self._plan.snap_of(t[-1:])
+        keep = max(0, int(np.searchsorted(t, t[-1] - self._plan.W + snap[0], "right")) - 1)
+        self._t, self._y, self._bad = t[keep:], y[keep:], bad[keep:]
+        return out

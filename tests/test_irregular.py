@@ -1,0 +1,457 @@
+"""Irregularly sampled signals (issue 13): kernel primitives, batch estimate, stream, errors."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import integrate
+from strategies import hermite, jacobi, laguerre
+
+import orthodiff as od
+from orthodiff.discrete.irregular import (
+    DEFAULT_GAP_STEPS,
+    GapWarning,
+    IrregularEstimate,
+    IrregularStream,
+)
+
+pytestmark = pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+
+
+# ---------------------------------------------------------------------- helpers
+
+
+def jittered(rng, n, ts, jitter=0.4, drop=0.1, t0=0.0):
+    """Stamps with steps ts * U(1 - jitter, 1 + jitter) and a fraction ``drop`` removed."""
+    t = t0 + np.cumsum(ts * rng.uniform(1 - jitter, 1 + jitter, n))
+    keep = rng.random(n) >= drop
+    keep[:2] = True
+    return t[keep]
+
+
+def poly_and_derivative(rng, degree, order, t0, scale):
+    """p(t) = sum a_j ((t - t0) / scale)^j and its order-th derivative."""
+    a = rng.uniform(-1, 1, degree + 1)
+    p = np.polynomial.Polynomial(a, domain=[t0, t0 + scale], window=[0, 1])
+    return p, p.deriv(order)
+
+
+def window_of(d, order, ts):
+    return d.T if d.family == "jacobi" else d.fir_window(ts, order=order)[1] * ts
+
+
+def design(draw_family, data, ts_cells=(12, 30)):
+    """A design with a window of ts_cells samples of the nominal step."""
+    d, n = data.draw(draw_family())
+    cells = data.draw(st.integers(*ts_cells))
+    if d.family == "jacobi":
+        ts = d.T / cells
+    else:
+        W0 = window_of(d, n, d.T / 4)
+        ts = W0 / 4 / cells * 4  # about `cells` samples per window
+    return d, n, ts
+
+
+@st.composite
+def hermite_far(draw, order=None):
+    """Hermite designs whose centre is far enough from lag 0 for the FIR window."""
+    d, n = draw(hermite(order=order))
+    mu = od.Hermite.default_mu(d.T, d.N, n) * draw(st.floats(1.0, 1.5))
+    return od.Hermite(N=d.N, T=d.T, mu=mu, theta=d.theta_mode if d.N else "min-delay"), n
+
+
+families = st.sampled_from([jacobi, laguerre, hermite_far])
+
+
+# ---------------------------------------------------------------------- primitives
+
+
+def _integral_of_kernel(d, L):
+    """int_0^L g by adaptive quadrature, the end-point singularities t^alpha (lag 0) and
+    (T - t)^beta (Jacobi, lag T) taken by QUADPACK's algebraic weight (independent of the
+    closed forms)."""
+    g = lambda s: float(d.kernel(np.array([s]))[0])  # noqa: E731
+    opts = dict(epsabs=0.0, epsrel=1e-12, limit=400)
+    if d.family == "hermite":
+        return integrate.quad(g, 0.0, L, points=[d.mu] if 0 < d.mu < L else None, **opts)[0]
+    a, T = d.alpha, d.T
+    end = T / 2 if d.family == "jacobi" else L
+
+    def near0(s):
+        s = max(s, 1e-13 * T)  # QAWS may touch the end
+        return g(s) / s**a
+
+    first = integrate.quad(near0, 0.0, min(L, end), weight="alg", wvar=(a, 0.0), **opts)[0]
+    if d.family == "laguerre" or L <= end:
+        return first
+    if L < T:
+        return first + integrate.quad(g, end, L, **opts)[0]
+
+    def nearT(s):
+        s = min(s, T * (1 - 1e-13))
+        return g(s) / (T - s) ** d.beta
+
+    return first + integrate.quad(nearT, end, T, weight="alg", wvar=(0.0, d.beta), **opts)[0]
+
+
+@settings(max_examples=30, deadline=None)
+@given(data=st.data())
+def test_kernel_primitives_equal_quadrature_of_the_kernel(data):
+    fam = data.draw(families)
+    d, _ = data.draw(fam(order=0) if fam is hermite_far else fam(order=0, margin=0.05))
+    if d.family == "jacobi":
+        span = d.T
+    elif d.family == "laguerre":
+        span = (d.alpha + d.N + 1 + 10 * math.sqrt(d.alpha + d.N + 2)) * d.T
+    else:
+        span = d.mu + 10 * d.T
+    x = np.array(data.draw(st.lists(st.floats(0.0, 1.2), min_size=1, max_size=3)))
+    if d.family == "jacobi":  # next to the end an integrable singularity defeats QUADPACK
+        x = np.where(np.abs(x - 1) < 1e-3, 1.0, x)
+    lags = x * span
+    G1 = lambda s: float(d.kernel_primitive(np.array([s]), 1)[0])  # noqa: E731
+    got1 = d.kernel_primitive(lags, 1)
+    got2 = d.kernel_primitive(lags, 2)
+    for L, v1, v2 in zip(lags, got1, got2):
+        pts = [d.T] if d.family == "jacobi" and L > d.T else None
+        ref2 = integrate.quad(G1, 0.0, L, points=pts, epsabs=0.0, epsrel=1e-12,
+                              limit=400)[0] if L > 0 else 0.0
+        assert v1 == pytest.approx(_integral_of_kernel(d, L), rel=1e-9, abs=1e-11)
+        assert v2 == pytest.approx(ref2, rel=1e-9, abs=1e-11 * span)
+    assert np.all(d.kernel_primitive(-lags - 1e-3 * d.T, 2) == 0.0)
+
+
+def test_kernel_primitive_rejects_bad_k_and_lags():
+    d = od.Laguerre(alpha=2, N=1, T=1.0)
+    for k in (0, 3, True, 1.5):
+        with pytest.raises(ValueError, match="must be 1 .* or 2"):
+            d.kernel_primitive([1.0], k)
+    with pytest.raises(ValueError, match="finite lags"):
+        d.kernel_primitive([np.nan], 1)
+
+
+# ---------------------------------------------------------------------- exactness
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=st.data(), normalize=st.sampled_from(["poly", "doe"]))
+def test_polynomials_are_exact_at_the_delay_on_jittered_stamps(data, normalize):
+    fam = data.draw(families)
+    d, n, ts = design(fam, data)
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    t0 = data.draw(st.sampled_from([0.0, 1e3 * d.T, -5.0 * d.T]))
+    W = window_of(d, n, ts)
+    t = jittered(rng, int(3 * W / ts) + 10, ts, t0=t0)
+    degree = n if normalize == "poly" else d.with_params().degree_of_exactness(n)
+    if d.family == "hermite":
+        degree = n if normalize == "poly" else d.fir_window(
+            float(np.median(np.diff(t))), order=n)[0].degree_of_exactness(n)
+    p, dp = poly_and_derivative(rng, degree, n, t0, W)
+    r = d.estimate(t, p(t), n, max_gap=np.inf, normalize=normalize)
+    ok = r.valid
+    assert ok.sum() > 0.3 * t.size
+    assert r.dropped["not filled"] == (~ok).sum()
+    ref = dp(r.time[ok])
+    scale = np.max(np.abs(dp(np.linspace(t[0], t[-1], 200)))) + 1.0 / W**n
+    np.testing.assert_allclose(r.values[ok], ref, rtol=0, atol=1e-7 * scale)
+
+
+def test_poly_is_not_exact_beyond_the_order_but_doe_is():
+    """The 'doe' correction is needed for degrees above the order: a real difference."""
+    rng = np.random.default_rng(5)
+    d = od.Jacobi(alpha=3, beta=3, N=1, T=2e-2)
+    t = jittered(rng, 300, 1e-3)
+    y = (t / d.T) ** 3
+    truth = 3 * (r_time := d.estimate(t, y, 1, max_gap=np.inf).time) ** 2 / d.T**3
+    poly = d.estimate(t, y, 1, max_gap=np.inf)
+    doe = d.estimate(t, y, 1, max_gap=np.inf, normalize="doe")
+    ok = poly.valid
+    assert np.max(np.abs(doe.values[ok] - truth[ok])) < 1e-9 / d.T
+    assert np.max(np.abs(poly.values[ok] - truth[ok])) > 1e-4 / d.T
+    assert r_time.size == t.size
+
+
+# ---------------------------------------------------------------------- uniform stamps = FOH FIR
+
+
+UNIFORM = [
+    (od.Jacobi(alpha=3, beta=3, N=1, T=20e-3), 1, 1e-3, "poly"),
+    (od.Jacobi(alpha=2, beta=4, N=2, T=0.5, theta="delay-free"), 2, 0.025, "doe"),
+    (od.Jacobi(alpha=0, beta=0, N=0, T=8.0), 0, 0.5, None),
+    (od.Laguerre(alpha=3, N=1, T=2e-4), 1, 1e-4, "poly"),
+    (od.Laguerre(alpha=2, N=0, T=3.0), 2, 1.0, "doe"),
+    (od.Hermite(N=1, T=2e-3, mu=od.Hermite.default_mu(2e-3, 1, 1)), 1, 1e-3, "poly"),
+    (od.Hermite(N=0, T=5.0, mu=60.0), 0, 2.0, None),
+]
+
+
+@pytest.mark.parametrize(("d", "n", "ts", "normalize"), UNIFORM)
+def test_uniform_stamps_give_the_foh_fir(d, n, ts, normalize):
+    f = d.discretize(ts, order=n, method="foh", normalize=normalize)
+    k = np.arange(3 * f.window + 20)
+    t = 7.0 * ts + k * ts
+    y = np.sin(2.1 * k / f.window) + 0.4 * np.cos(5.3 * k / f.window) + 0.1 * k / f.window
+    r = d.estimate(t, y, n, normalize=normalize)
+    want = f.apply(y)
+    assert np.array_equal(np.isnan(want), ~r.valid)
+    assert r.delay == f.delay
+    scale = np.max(np.abs(want[r.valid]))
+    np.testing.assert_allclose(r.values[r.valid], want[r.valid], rtol=0, atol=1e-10 * scale)
+
+
+def _foh_weights_by_quad(d, n, ts, L):
+    """Raw FOH taps by adaptive quadrature (reference): QUADPACK's algebraic end-point weight
+    (QAWS) takes the singular factor t^(alpha-n) of the first cell and (T-t)^(beta-n) of the
+    last one exactly."""
+    T = d.T
+    out = np.zeros(L + 1)
+    a, b = d.alpha - n, d.beta - n
+    for i in range(L):
+        lo, hi = i * ts, (i + 1) * ts
+        for up, j in ((False, i), (True, i + 1)):
+            def f(tau, up=up, lo=lo, i=i):
+                tau = min(max(tau, 1e-13 * T), T * (1 - 1e-13))  # QAWS may touch the ends
+                s = (tau - lo) / ts
+                k = float(d.kernel_derivative(np.array([tau]), n)[0])
+                return k * (s if up else 1 - s) / (tau**a if i == 0 else 1.0) / (
+                    (T - tau) ** b if i == L - 1 else 1.0)
+
+            wv = (a if i == 0 else 0.0, b if i == L - 1 else 0.0)
+            out[j] += integrate.quad(f, lo, hi, weight="alg", wvar=wv, epsabs=0,
+                                     epsrel=1e-13, limit=200)[0]
+    return out
+
+
+def _weights_of_estimate(d, n, ts, L, normalize=None):
+    """The weights estimate() gives on a uniform grid: the response to a unit impulse."""
+    t = np.arange(3 * L + 3) * ts
+    y = np.zeros(t.size)
+    y[L + 1] = 1.0
+    r = d.estimate(t, y, n, normalize=normalize)
+    return r.values[L + 1 : 2 * L + 2]
+
+
+def test_non_integer_shapes_the_exact_integrals_beat_the_fir_gauss_rule():
+    """For a kernel singular at a window end the FIR's 16-point Gauss rule is the less
+    accurate one: both against adaptive quadrature with the end-point weights."""
+    d, n, ts, L = od.Jacobi(alpha=1.5, beta=0.6, N=1, T=1.0), 1, 1 / 12, 12
+    ref = _foh_weights_by_quad(d, n, ts, L)
+    mine = _weights_of_estimate(d, n, ts, L)
+    fir = d.discretize(ts, order=n, method="foh", normalize=None).taps
+    scale = np.max(np.abs(ref))
+    err_mine = np.max(np.abs(mine - ref)) / scale
+    err_fir = np.max(np.abs(fir - ref)) / scale
+    assert err_mine < 1e-10
+    assert err_fir > 100 * err_mine
+
+
+# ---------------------------------------------------------------------- output times
+
+
+def test_at_on_a_uniform_grid():
+    rng = np.random.default_rng(11)
+    d = od.Jacobi(alpha=3, beta=3, N=1, T=2e-2)
+    t = jittered(rng, 400, 1e-3)
+    at = np.arange(np.ceil(t[0] / 1e-3), np.floor(t[-1] / 1e-3)) * 1e-3
+    y = 2.0 - 4.0 * t
+    r = d.estimate(t, y, 1, at=at, max_gap=np.inf)
+    assert np.array_equal(r.t, at)
+    assert np.allclose(r.values[r.valid], -4.0, rtol=0, atol=1e-9)
+    assert r.dropped["not filled"] == np.count_nonzero(at < t[0] + d.T - 1e-12)
+    # on the stamps, at= gives the default outputs
+    sub = t[50::37]
+    r2 = d.estimate(t, np.sin(60 * t), 1, at=sub, max_gap=np.inf)
+    r3 = d.estimate(t, np.sin(60 * t), 1, max_gap=np.inf)
+    np.testing.assert_allclose(r2.values, r3.values[50::37], rtol=1e-12, atol=1e-12)
+    # between stamps the window uses the sample after the output time: exact on a line
+    mid = 0.5 * (t[100:300:7] + t[101:301:7])
+    r4 = d.estimate(t, 3 * t + 1, 1, at=mid, max_gap=np.inf)
+    assert np.allclose(r4.values, 3.0, rtol=0, atol=1e-9)
+
+
+def test_smoothing_between_stamps_on_a_uniform_grid_is_exact_for_a_line():
+    d = od.Laguerre(alpha=2, N=1, T=2e-3)
+    rng = np.random.default_rng(12)
+    t = jittered(rng, 600, 1e-3)
+    at = np.linspace(t[0], t[-1], 333)
+    r = d.estimate(t, 5 * t - 2, 0, at=at, max_gap=np.inf, normalize="doe")
+    ok = r.valid
+    assert np.allclose(r.values[ok], 5 * r.time[ok] - 2, rtol=0, atol=1e-9)
+
+
+# ---------------------------------------------------------------------- gaps and warm-up
+
+
+def test_gaps_give_nan_with_the_right_counts_and_warn():
+    ts = 1e-3
+    d = od.Jacobi(alpha=2, beta=2, N=0, T=10 * ts)
+    t = np.r_[np.arange(40), np.arange(48, 120)] * ts  # one step of 8 ts after index 39
+    b = 40  # first stamp after the gap
+    with pytest.warns(GapWarning, match=r"dropped .* max_gap=0\.004"):
+        r = d.estimate(t, np.cos(t), 1)
+    assert r.max_gap == pytest.approx(DEFAULT_GAP_STEPS * ts)
+    expect_gap = (t >= t[b]) & (t < t[b] + d.T - 1e-12)
+    expect_warm = t < t[0] + d.T - 1e-12
+    assert r.dropped == {"not filled": expect_warm.sum(), "gap": expect_gap.sum(),
+                         "too few samples": 0, "non-finite y": 0}
+    assert np.array_equal(~r.valid, expect_gap | expect_warm)
+    assert np.all(np.isnan(r.values[~r.valid])) and np.all(np.isfinite(r.values[r.valid]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r2 = d.estimate(t, np.cos(t), 1, max_gap=np.inf)
+    assert r2.dropped["gap"] == 0 and r2.dropped["not filled"] == expect_warm.sum()
+
+
+def test_warm_up_alone_does_not_warn():
+    t = np.arange(100) * 1e-3
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).estimate(t, t, 1)
+    assert r.dropped["not filled"] == 10
+
+
+def test_too_few_samples_for_the_exactness_conditions():
+    # a window of about two samples cannot hold the 6 conditions of 'doe' with N = 2
+    d = od.Jacobi(alpha=3, beta=3, N=2, T=2.5e-3)
+    t = np.arange(50) * 1e-3
+    r = d.estimate(t, t, 1, normalize="doe")
+    assert r.dropped["too few samples"] == 50 - r.dropped["not filled"]
+    assert not r.valid.any()
+
+
+def test_nan_policy_propagate_marks_exactly_the_windows_holding_the_sample():
+    ts = 1e-3
+    d = od.Jacobi(alpha=2, beta=2, N=0, T=10 * ts)
+    t = np.arange(80) * ts
+    y = np.sin(30 * t)
+    y[37] = np.nan
+    r = d.estimate(t, y, 1, nan_policy="propagate")
+    fir = d.discretize(ts, order=1, method="foh").apply(y, nan_policy="propagate")
+    assert np.array_equal(np.isnan(fir), ~r.valid)
+    assert r.dropped["non-finite y"] == 11
+    np.testing.assert_allclose(r.values[r.valid], fir[r.valid], rtol=0, atol=1e-10)
+
+
+# ---------------------------------------------------------------------- stream = batch
+
+
+@settings(max_examples=25, deadline=None)
+@given(data=st.data())
+def test_streaming_equals_batch_for_any_chunking(data):
+    fam = data.draw(families)
+    d, n, ts = design(fam, data, ts_cells=(8, 20))
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    t = jittered(rng, 120, ts, drop=0.15, t0=data.draw(st.sampled_from([0.0, 1e4 * ts])))
+    y = np.sin(3.0 * t / (20 * ts)) + rng.normal(0, 0.01, t.size)
+    max_gap = data.draw(st.sampled_from([None, np.inf]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GapWarning)
+        ref = d.estimate(t, y, n, max_gap=max_gap, ts=ts).values
+    s = IrregularStream(d, n, ts=ts, max_gap=max_gap)
+    cuts = np.sort(rng.choice(np.arange(1, t.size), size=rng.integers(0, 12), replace=False))
+    outs = []
+    for part in np.split(np.arange(t.size), cuts):
+        if part.size == 1 and rng.random() < 0.5:
+            outs.append(np.array([s.step(t[part[0]], y[part[0]])]))
+        else:
+            outs.append(s.process(t[part], y[part]))
+    out = np.concatenate(outs)
+    assert np.array_equal(np.isnan(out), np.isnan(ref))
+    scale = np.nanmax(np.abs(ref)) if np.isfinite(ref).any() else 1.0
+    np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12 * scale)
+    assert len(s._t) <= np.count_nonzero(t > t[-1] - s.window - 10 * s.max_gap) + 2
+
+
+def test_stream_refuses_a_stamp_not_after_the_previous_one():
+    s = IrregularStream(od.Jacobi(alpha=2, beta=2, N=0, T=1e-2), 1, ts=1e-3)
+    s.step(0.0, 1.0)
+    s.step(1e-3, 1.0)
+    for bad in (1e-3, 0.5e-3):
+        with pytest.raises(ValueError, match="not after the previous stamp"):
+            s.step(bad, 1.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        s.process([2e-3, 4e-3, 3e-3], [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="give the nominal step ts"):
+        IrregularStream(od.Laguerre(alpha=2, N=0, T=1e-3), 1)
+
+
+# ---------------------------------------------------------------------- od.differentiate(t=)
+
+
+def test_differentiate_with_stamps():
+    rng = np.random.default_rng(4)
+    t = jittered(rng, 500, 1e-3)
+    y = 4.0 * t - 1.0
+    out = od.differentiate(y, t=t, T=2e-2, max_gap=np.inf)
+    d = od.design("jacobi", T=2e-2, order=1)
+    ref = d.estimate(t, y, 1, max_gap=np.inf)
+    np.testing.assert_array_equal(out, ref.values)
+    assert np.allclose(out[ref.valid], 4.0)
+    with pytest.raises(ValueError, match="exactly one of ts"):
+        od.differentiate(y, 1e-3, t=t, T=2e-2)
+    with pytest.raises(ValueError, match="exactly one of ts"):
+        od.differentiate(y, T=2e-2)
+    with pytest.raises(ValueError, match="method='trapezoidal' does not apply"):
+        od.differentiate(y, t=t, T=2e-2, method="trapezoidal")
+    with pytest.raises(ValueError, match="must be 1-D"):
+        od.differentiate(np.zeros((2, t.size)), t=t, T=2e-2)
+    with pytest.raises(ValueError, match="max_gap applies to irregular"):
+        od.differentiate(y, 1e-3, T=2e-2, max_gap=1.0)
+
+
+# ---------------------------------------------------------------------- bad input
+
+
+D = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2)
+T_OK = np.arange(30) * 1e-3
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    (dict(t=T_OK[::-1], y=T_OK), r"t is not sorted at index 1: t\[0\]=0\.029"),
+    (dict(t=np.r_[T_OK[:5], T_OK[4:]], y=np.r_[T_OK[:5], T_OK[4:]]), "t is repeated at index 5"),
+    (dict(t=np.r_[T_OK[:3], np.nan, T_OK[4:]], y=T_OK), r"t\[3\]=nan is not finite"),
+    (dict(t=np.r_[T_OK[:3], np.inf], y=T_OK[:4]), r"t\[3\]=inf is not finite"),
+    (dict(t=T_OK, y=T_OK[:-1]), "t has 30 stamps but y has 29 samples"),
+    (dict(t=T_OK[:1], y=T_OK[:1]), "t has 1 sample"),
+    (dict(t=T_OK, y=T_OK, at=[0.0, 0.05]), r"at\[1\]=0\.05 is outside the stamps"),
+    (dict(t=T_OK, y=T_OK, at=[-1e-3]), r"at\[0\]=-0\.001 is outside"),
+    (dict(t=T_OK, y=T_OK, at=[0.02, 0.01]), "at is not sorted at index 1"),
+    (dict(t=T_OK, y=np.r_[T_OK[:7], np.nan, T_OK[8:]]), r"y\[7\]=nan is not finite"),
+    (dict(t=T_OK, y=T_OK, max_gap=0.0), "max_gap=0.0 must be > 0"),
+    (dict(t=T_OK, y=T_OK, max_gap="1"), "max_gap='1' must be a positive number"),
+    (dict(t=T_OK, y=T_OK, normalize="moment"), "normalize='moment' must be one of"),
+    (dict(t=T_OK, y=T_OK, nan_policy="omit"), "nan_policy='omit' must be one of"),
+    (dict(t=np.zeros((2, 15)), y=np.zeros((2, 15))), "t must be a 1-D array"),
+])
+def test_bad_input_is_a_clear_error(kwargs, match):
+    kwargs.setdefault("order", 1)
+    with pytest.raises(ValueError, match=match):
+        D.estimate(**kwargs)
+
+
+def test_bad_types_and_orders():
+    with pytest.raises(TypeError):
+        D.estimate(["a", "b"], [1.0, 2.0], 1)
+    with pytest.raises(ValueError, match="order"):
+        od.Jacobi(alpha=0.5, beta=2, N=0, T=1e-2).estimate(T_OK, T_OK, 2)
+
+
+# ---------------------------------------------------------------------- the result object
+
+
+def test_result_object():
+    t = np.arange(60) * 1e-3
+    r = D.estimate(t, 2 * t, 1)
+    assert isinstance(r, IrregularEstimate) and isinstance(r, od.IrregularEstimate)
+    assert len(r) == 60 and np.array_equal(np.asarray(r), r.values, equal_nan=True)
+    assert np.array_equal(r.time, r.t - r.delay)
+    assert r.window == D.T and r.order == 1 and r.differentiator == D
+    with pytest.raises(ValueError):
+        r.values[0] = 1.0
+    text = repr(r)
+    assert "60 outputs" in text and "'not filled': 10" in text and "Jacobi(" in text
