@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy import integrate
+from scipy import integrate, special
 from strategies import hermite, jacobi, laguerre
 
 import orthodiff as od
@@ -71,32 +71,43 @@ families = st.sampled_from([jacobi, laguerre, hermite_far])
 # ---------------------------------------------------------------------- primitives
 
 
+def _jacobi_smooth_part(d, tau):
+    """``g(tau) / (tau^alpha (T - tau)^beta)`` of a Jacobi kernel from its definition
+    (scipy's Jacobi polynomials and norms; no cancellation in ``1 -+ u`` near the ends)."""
+    a, b, T = d.alpha, d.beta, d.T
+    u = 1.0 - 2.0 * tau / T
+    acc = 0.0
+    for m in range(d.N + 1):
+        if m == 0:
+            h = 2 ** (a + b + 1) * special.gamma(a + 1) * special.gamma(b + 1) / special.gamma(
+                a + b + 2)
+        else:
+            h = (2 ** (a + b + 1) / (2 * m + a + b + 1) * special.gamma(m + a + 1)
+                 * special.gamma(m + b + 1) / (special.gamma(m + a + b + 1) * math.factorial(m)))
+        acc += special.eval_jacobi(m, a, b, d.theta) / h * special.eval_jacobi(m, a, b, u)
+    return (2.0 / T) ** (1 + a + b) * acc
+
+
 def _integral_of_kernel(d, L):
     """int_0^L g by adaptive quadrature, the end-point singularities t^alpha (lag 0) and
     (T - t)^beta (Jacobi, lag T) taken by QUADPACK's algebraic weight (independent of the
     closed forms)."""
-    g = lambda s: float(d.kernel(np.array([s]))[0])  # noqa: E731
     opts = dict(epsabs=0.0, epsrel=1e-12, limit=400)
     if d.family == "hermite":
+        g = lambda s: float(d.kernel(np.array([s]))[0])  # noqa: E731
         return integrate.quad(g, 0.0, L, points=[d.mu] if 0 < d.mu < L else None, **opts)[0]
     a, T = d.alpha, d.T
-    end = T / 2 if d.family == "jacobi" else L
+    if d.family == "laguerre":
+        def near0(s):
+            s = max(s, 1e-13 * T)  # QAWS may touch the end
+            return float(d.kernel(np.array([s]))[0]) / s**a
 
-    def near0(s):
-        s = max(s, 1e-13 * T)  # QAWS may touch the end
-        return g(s) / s**a
-
-    first = integrate.quad(near0, 0.0, min(L, end), weight="alg", wvar=(a, 0.0), **opts)[0]
-    if d.family == "laguerre" or L <= end:
-        return first
-    if L < T:
-        return first + integrate.quad(g, end, L, **opts)[0]
-
-    def nearT(s):
-        s = min(s, T * (1 - 1e-13))
-        return g(s) / (T - s) ** d.beta
-
-    return first + integrate.quad(nearT, end, T, weight="alg", wvar=(0.0, d.beta), **opts)[0]
+        return integrate.quad(near0, 0.0, L, weight="alg", wvar=(a, 0.0), **opts)[0]
+    if L >= T:
+        return integrate.quad(lambda s: _jacobi_smooth_part(d, s), 0.0, T, weight="alg",
+                              wvar=(a, d.beta), **opts)[0]
+    return integrate.quad(lambda s: _jacobi_smooth_part(d, s) * (T - s) ** d.beta, 0.0, L,
+                          weight="alg", wvar=(a, 0.0), **opts)[0]
 
 
 @settings(max_examples=30, deadline=None)

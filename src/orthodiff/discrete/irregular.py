@@ -286,33 +286,102 @@ class _Plan:
         xg, wg = np.polynomial.legendre.leggauss(GAUSS_NODES)
         self.gauss = (0.5 * (xg + 1.0), 0.5 * wg)
 
+        self.g1_ends = tuple(float(v) for v in self.g1(np.array([0.0, self.W])))
+        self.poly = _ChebyshevG2.of(self)
+
     # G1 with G1' = g^(n), G2 with G2' = G1
-    def primitives(self, e):
+    def g1(self, e):
         d, n = self.d, self.order
         if n == 0:
-            return d.kernel_primitive(e, 1), d.kernel_primitive(e, 2)
-        if n == 1:
-            return d.kernel_derivative(e, 0), d.kernel_primitive(e, 1)
-        return d.kernel_derivative(e, n - 1), d.kernel_derivative(e, n - 2)
+            return d.kernel_primitive(e, 1)
+        return d.kernel_derivative(e, n - 1)
+
+    def g2(self, e):
+        if self.poly is not None:
+            return self.poly(e)
+        return self.g2_exact(e)
+
+    def g2_exact(self, e):
+        d, n = self.d, self.order
+        if n <= 1:
+            return d.kernel_primitive(e, 2 - n)
+        return d.kernel_derivative(e, n - 2)
 
     def snap_of(self, s):
         return self.snap + 8.0 * np.finfo(float).eps * np.abs(s)
 
 
-def _legendre_columns(x: np.ndarray, degree: int) -> np.ndarray:
-    V = np.empty(x.shape + (degree + 1,))
-    V[..., 0] = 1.0
-    if degree >= 1:
-        V[..., 1] = x
-    for j in range(1, degree):
-        V[..., j + 1] = ((2 * j + 1) * x * V[..., j] - j * V[..., j - 1]) / (j + 1)
-    return V
+class _ChebyshevG2:
+    """``G2`` of a Jacobi design with integer alpha, beta >= 0 is a polynomial on [0, T] (of
+    degree ``alpha + beta + N + 2 - n``): its Chebyshev interpolant at that many points is
+    exact to rounding and is evaluated by Clenshaw's recurrence, several times faster than the
+    incomplete beta function.  Checked against the closed form at twice as many points; not
+    used when they differ by more than :data:`_POLY_CHECK` of the largest value."""
+
+    def __init__(self, coef: np.ndarray, W: float):
+        self.coef = coef
+        self.W = W
+
+    @classmethod
+    def of(cls, plan: _Plan):
+        d = plan.d
+        if d.family != "jacobi":
+            return None
+        a, b = d.alpha, d.beta
+        if not (a == int(a) and b == int(b) and a >= 0 and b >= 0):
+            return None
+        deg = int(a + b) + d.N + 2 - plan.order
+        if deg < 0 or deg > 60:
+            return None
+        W = plan.W
+        z = np.cos(np.pi * (np.arange(deg + 1) + 0.5) / (deg + 1))
+        coef = np.polynomial.chebyshev.chebfit(z, plan.g2_exact(0.5 * W * (z + 1.0)), deg)
+        fit = cls(coef, W)
+        zz = np.linspace(-1.0, 1.0, 2 * deg + 7)
+        ref = plan.g2_exact(0.5 * W * (zz + 1.0))
+        err = np.max(np.abs(fit(0.5 * W * (zz + 1.0)) - ref))
+        if not err <= _POLY_CHECK * max(np.max(np.abs(ref)), 1e-300):
+            return None  # pragma: no cover - a safety net, not seen
+        return fit
+
+    def __call__(self, e: np.ndarray) -> np.ndarray:
+        c = self.coef
+        z = (2.0 / self.W) * e - 1.0
+        if c.size == 1:
+            return np.full(z.shape, c[0])
+        z2 = 2.0 * z
+        b1 = np.full(z.shape, c[-1])
+        b2 = np.zeros(z.shape)
+        tmp = np.empty(z.shape)
+        for ck in c[-2:0:-1]:
+            np.multiply(z2, b1, out=tmp)
+            tmp -= b2
+            tmp += ck
+            b1, b2, tmp = tmp, b1, b2
+        np.multiply(z, b1, out=tmp)
+        tmp -= b2
+        tmp += c[0]
+        return tmp
+
+
+# the polynomial form of G2 must agree with the closed form to this fraction of its peak
+_POLY_CHECK = 1e-13
 
 
 def _chunk(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s: np.ndarray,
            out: np.ndarray, code: np.ndarray) -> None:
     """Outputs at the times ``s`` (ascending, within [t[0], t[-1]]) into ``out``; the reason
-    (index into REASONS, -1 valid) into ``code``."""
+    (index into REASONS, -1 valid) into ``code``.
+
+    Nodes (samples) of an output, newest first: from the first stamp at or after ``s`` to
+    the last at or before ``s - W``; their lags ``lam_0 <= 0 < ... < lam_{K-1} >= W``
+    (rounding aside).  Padded to the chunk's largest K by repeating the far node.
+
+    Weights from ``G2`` alone: summed over its two cells, the ``G1`` terms of a node inside
+    the window cancel, so that the weight of node i is ``A_i - A_{i-1}`` with
+    ``A_i = (G2(e_{i+1}) - G2(e_i)) / h_i`` (edges ``e`` = lags clipped to [0, W]), plus the
+    boundary terms of ``G1(0)`` and ``G1(W)`` at the two end cells.
+    """
     W = plan.W
     snap = plan.snap_of(s)
     jhi = np.searchsorted(t, s - snap, "left")
@@ -322,57 +391,94 @@ def _chunk(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s:
     jlo = np.maximum(jlo, 0)
     K = jhi - jlo + 1
     Kmax = int(K.max())
+    if Kmax < 2:  # a single node: only when the window reaches before the first sample
+        out[:] = np.nan
+        return
+    B = s.size
+    rows = np.arange(B)
     ar = np.arange(Kmax)
-    inside = ar[None, :] < K[:, None]
-    idx = np.where(inside, jhi[:, None] - ar[None, :], jlo[:, None])
+    idx = np.maximum(jhi[:, None] - ar[None, :], jlo[:, None])
     lag = s[:, None] - t[idx]  # ascending along axis 1; padding repeats the far node
-    # integration limits: exactly [0, W] (a node within the snapping distance of a window end
+    # integration edges: exactly [0, W] (a node within the snapping distance of a window end
     # stands for it: a kernel singular there would otherwise feel a rounding of the lag)
-    e = np.clip(lag, 0.0, W)
+    e = np.minimum(lag, W)
+    np.maximum(e, 0.0, out=e)
     e[:, 0] = 0.0
-    e[ar[None, :] >= K[:, None] - 1] = W
+    tail = ar[None, :] >= (K - 1)[:, None]
+    e[tail] = W
     h = np.diff(lag, axis=1)  # 0 in the padding
-    big = np.where(inside[:, 1:], h, 0.0).max(axis=1) if Kmax > 1 else np.zeros(s.size)
-    code[(code < 0) & (big > plan.max_gap)] = 1
+    code[(code < 0) & (h.max(axis=1) > plan.max_gap)] = 1
     if plan.degree is not None:
         code[(code < 0) & (K < plan.degree + 1)] = 2
-    G1, G2 = plan.primitives(e)
-    c, dd, lo = e[:, :-1], e[:, 1:], lag[:, :-1]
-    I0 = G1[:, 1:] - G1[:, :-1]
-    I1 = (dd - lo) * G1[:, 1:] - (c - lo) * G1[:, :-1] - (G2[:, 1:] - G2[:, :-1])
-    small = (h * GAUSS_RATIO < W) & (h > 0) & (c > 0.0) & (dd < W)
-    if np.any(small):
-        r, k = np.nonzero(small)
-        sg, wg = plan.gauss
-        cc, width = c[r, k], (dd - c)[r, k]
-        tau = cc[:, None] + width[:, None] * sg[None, :]
-        gk = plan.d.kernel_derivative(tau, plan.order) * wg[None, :]
-        I0[r, k] = width * gk.sum(axis=1)
-        I1[r, k] = width * (gk * (tau - lo[r, k][:, None])).sum(axis=1)
-    hs = np.where(h > 0, h, 1.0)
-    R = I1 / hs
+    G2 = plan.g2(e)
+    A = np.diff(G2, axis=1)
+    A /= np.where(h > 0, h, 1.0)
     w = np.zeros(lag.shape)
-    w[:, :-1] = I0 - R
-    w[:, 1:] += R
-    w[~inside] = 0.0
+    w[:, :-1] = A
+    w[:, 1:] -= A
+    # boundary terms (see the docstring): the edges 0 and W of the end cells
+    g10, g1W = plan.g1_ends
+    last = K - 1
+    ok = last >= 1
+    r1 = rows[ok]
+    h0 = h[r1, 0]
+    if g10 != 0.0:
+        w[r1, 0] -= g10 * lag[r1, 1] / h0
+        w[r1, 1] += g10 * lag[r1, 0] / h0
+    if g1W != 0.0:
+        k1 = last[ok]
+        hl = h[r1, k1 - 1]
+        w[r1, k1 - 1] += g1W * (lag[r1, k1] - W) / hl
+        w[r1, k1] += g1W * (W - lag[r1, k1 - 1]) / hl
+    small = (h * GAUSS_RATIO < W) & (h > 0) & (e[:, :-1] > 0.0) & (e[:, 1:] < W)
+    if np.any(small):
+        _gauss_cells(plan, small, lag, A, w)
+    yy = y[idx]
+    if bad is not None:
+        hit = (bad[idx] & ~(ar[None, :] > last[:, None])).any(axis=1)
+        code[(code < 0) & hit] = 3
+    inside = ar[None, :] <= last[:, None]
+    yy *= inside
+    val = np.einsum("ij,ij->i", w, yy)
     if plan.degree is not None:
         D = plan.degree + 1
-        V = _legendre_columns(1.0 - 2.0 * lag / W, plan.degree)
-        V[~inside] = 0.0
-        resid = plan.b[None, :] - np.einsum("bk,bkj->bj", w, V)
-        gram = np.einsum("bki,bkj->bij", V, V)
+        x = 1.0 - (2.0 / W) * lag
+        V = [inside.astype(float), x * inside]
+        for j in range(1, D - 1):
+            V.append(((2 * j + 1) * x * V[j] - j * V[j - 1]) / (j + 1))
+        V = V[:D]
+        resid = plan.b[None, :] - np.stack([np.einsum("ij,ij->i", w, v) for v in V], axis=1)
+        gram = np.empty((B, D, D))
+        for i in range(D):
+            for j in range(i, D):
+                gram[:, i, j] = gram[:, j, i] = np.einsum("ij,ij->i", V[i], V[j])
         few = K < D
         if np.any(few):
             gram[few] = np.eye(D)
         corr = np.linalg.solve(gram, resid[:, :, None])[:, :, 0]
-        w += np.einsum("bkj,bj->bk", V, corr)
-    yy = y[idx]
-    if bad is not None:
-        hit = (bad[idx] & inside).any(axis=1)
-        code[(code < 0) & hit] = 3
-        yy = np.where(inside, yy, 0.0)
-    val = np.einsum("bk,bk->b", w, yy)
+        for j, v in enumerate(V):
+            val += corr[:, j] * np.einsum("ij,ij->i", v, yy)
     out[:] = np.where(code < 0, val, np.nan)
+
+
+def _gauss_cells(plan: _Plan, small: np.ndarray, lag: np.ndarray, A: np.ndarray,
+                 w: np.ndarray) -> None:
+    """Replace the contribution of the cells ``small`` (narrow, inside the window) by
+    Gauss-Legendre integrals.  A cell's contribution in the G2-only form is ``(A, -A)``,
+    which is the exact one plus ``(G1(lo), -G1(hi))`` (the terms that cancel between cells):
+    add the quadrature and those terms, remove ``(A, -A)``."""
+    r, k = np.nonzero(small)
+    sg, wg = plan.gauss
+    lo, hi = lag[r, k], lag[r, k + 1]
+    width = hi - lo
+    tau = lo[:, None] + width[:, None] * sg[None, :]
+    gk = plan.d.kernel_derivative(tau, plan.order) * wg[None, :]
+    up = (gk * sg[None, :]).sum(axis=1) * width  # int g^(n) (tau - lo) / h
+    I0 = gk.sum(axis=1) * width
+    g1 = plan.g1(np.stack([lo, hi]))
+    a = A[r, k]
+    np.add.at(w, (r, k), I0 - up + g1[0] - a)
+    np.add.at(w, (r, k + 1), up - g1[1] + a)
 
 
 def _evaluate(plan: _Plan, t: np.ndarray, y: np.ndarray, bad, s: np.ndarray):
