@@ -96,7 +96,7 @@ GAUSS_NODES = 16
 # count as on it (rounding of t_k - W, of a median step, of a grid ``at``)
 _SNAP = 1e-9
 # outputs per chunk: about this many (output, sample) pairs per chunk
-_CHUNK_PAIRS = 1 << 16
+_CHUNK_PAIRS = 1 << 18
 
 
 class GapWarning(OrthodiffWarning):
@@ -286,7 +286,9 @@ class _Plan:
         xg, wg = np.polynomial.legendre.leggauss(GAUSS_NODES)
         self.gauss = (0.5 * (xg + 1.0), 0.5 * wg)
 
-        self.g1_ends = tuple(float(v) for v in self.g1(np.array([0.0, self.W])))
+        ends = np.array([0.0, self.W])
+        self.g1_ends = tuple(float(v) for v in self.g1(ends))
+        self.g2_ends = tuple(float(v) for v in self.g2_exact(ends))
         self.poly = _ChebyshevG2.of(self)
 
     # G1 with G1' = g^(n), G2 with G2' = G1
@@ -373,101 +375,113 @@ def _chunk(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s:
     """Outputs at the times ``s`` (ascending, within [t[0], t[-1]]) into ``out``; the reason
     (index into REASONS, -1 valid) into ``code``.
 
-    Nodes (samples) of an output, newest first: from the first stamp at or after ``s`` to
-    the last at or before ``s - W``; their lags ``lam_0 <= 0 < ... < lam_{K-1} >= W``
-    (rounding aside).  Padded to the chunk's largest K by repeating the far node.
-
-    Weights from ``G2`` alone: summed over its two cells, the ``G1`` terms of a node inside
-    the window cancel, so that the weight of node i is ``A_i - A_{i-1}`` with
-    ``A_i = (G2(e_{i+1}) - G2(e_i)) / h_i`` (edges ``e`` = lags clipped to [0, W]), plus the
-    boundary terms of ``G1(0)`` and ``G1(W)`` at the two end cells.
+    The nodes (samples) of an output, newest first, run from the first stamp at or after
+    ``s`` to the last at or before ``s - W``: lags ``lam_0 <= 0 < ... < lam_{K-1} >= W``
+    (a stamp within the snapping distance of a window end stands for it).  Outputs are
+    grouped by their number of nodes K, so that every group is a dense (outputs, K) array.
     """
     W = plan.W
     snap = plan.snap_of(s)
     jhi = np.searchsorted(t, s - snap, "left")
     jlo = np.searchsorted(t, s - W + snap, "right") - 1
-    code[:] = -1
-    code[jlo < 0] = 0
-    jlo = np.maximum(jlo, 0)
-    K = jhi - jlo + 1
-    Kmax = int(K.max())
-    if Kmax < 2:  # a single node: only when the window reaches before the first sample
-        out[:] = np.nan
-        return
+    code[:] = 0  # not filled, unless computed below
+    out[:] = np.nan
+    K = np.where(jlo < 0, 0, jhi - jlo + 1)
+    order = np.argsort(K, kind="stable")
+    Ks = K[order]
+    for grp in np.split(order, np.flatnonzero(np.diff(Ks)) + 1):
+        k = int(K[grp[0]])
+        if k >= 2:
+            out[grp], code[grp] = _group(plan, t, y, bad, s[grp], jhi[grp], k)
+
+
+def _group(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s: np.ndarray,
+           jhi: np.ndarray, K: int):
+    """Outputs with K nodes each: values and reason codes.
+
+    Weights from ``G2`` alone: summed over its two cells, the ``G1`` terms of a node inside
+    the window cancel, so that the weight of node i is ``A_i - A_{i-1}`` with
+    ``A_i = (G2(e_{i+1}) - G2(e_i)) / h_i`` over the integration edges
+    ``e = (0, lam_1, ..., lam_{K-2}, W)``, plus the boundary terms of ``G1(0)`` and
+    ``G1(W)`` in the two end cells.
+    """
+    W = plan.W
     B = s.size
-    rows = np.arange(B)
-    ar = np.arange(Kmax)
-    idx = np.maximum(jhi[:, None] - ar[None, :], jlo[:, None])
-    lag = s[:, None] - t[idx]  # ascending along axis 1; padding repeats the far node
-    # integration edges: exactly [0, W] (a node within the snapping distance of a window end
-    # stands for it: a kernel singular there would otherwise feel a rounding of the lag)
-    e = np.minimum(lag, W)
-    np.maximum(e, 0.0, out=e)
-    e[:, 0] = 0.0
-    tail = ar[None, :] >= (K - 1)[:, None]
-    e[tail] = W
-    h = np.diff(lag, axis=1)  # 0 in the padding
-    code[(code < 0) & (h.max(axis=1) > plan.max_gap)] = 1
-    if plan.degree is not None:
-        code[(code < 0) & (K < plan.degree + 1)] = 2
-    G2 = plan.g2(e)
-    A = np.diff(G2, axis=1)
-    A /= np.where(h > 0, h, 1.0)
-    w = np.zeros(lag.shape)
+    ar = np.arange(K)
+    idx = jhi[:, None] - ar[None, :]
+    lag = s[:, None] - t[idx]  # ascending along axis 1
+    h = np.diff(lag, axis=1)
+    code = np.full(B, -1, dtype=np.int8)
+    code[h.max(axis=1) > plan.max_gap] = 1
+    if plan.degree is not None and K < plan.degree + 1:
+        code[code < 0] = 2
+    G = np.empty((B, K))
+    G[:, 0], G[:, -1] = plan.g2_ends
+    if K > 2:
+        G[:, 1:-1] = plan.g2(lag[:, 1:-1])
+    A = np.diff(G, axis=1)
+    A /= h
+    w = np.zeros((B, K))
     w[:, :-1] = A
     w[:, 1:] -= A
-    # boundary terms (see the docstring): the edges 0 and W of the end cells
     g10, g1W = plan.g1_ends
-    last = K - 1
-    ok = last >= 1
-    r1 = rows[ok]
-    h0 = h[r1, 0]
     if g10 != 0.0:
-        w[r1, 0] -= g10 * lag[r1, 1] / h0
-        w[r1, 1] += g10 * lag[r1, 0] / h0
+        w[:, 0] -= g10 * lag[:, 1] / h[:, 0]
+        w[:, 1] += g10 * lag[:, 0] / h[:, 0]
     if g1W != 0.0:
-        k1 = last[ok]
-        hl = h[r1, k1 - 1]
-        w[r1, k1 - 1] += g1W * (lag[r1, k1] - W) / hl
-        w[r1, k1] += g1W * (W - lag[r1, k1 - 1]) / hl
-    small = (h * GAUSS_RATIO < W) & (h > 0) & (e[:, :-1] > 0.0) & (e[:, 1:] < W)
-    if np.any(small):
-        _gauss_cells(plan, small, lag, A, w)
+        w[:, -2] += g1W * (lag[:, -1] - W) / h[:, -1]
+        w[:, -1] += g1W * (W - lag[:, -2]) / h[:, -1]
+    if K > 3:
+        small = h[:, 1:-1] < W / GAUSS_RATIO  # the cells with both edges inside the window
+        if small.any():
+            r, c = np.nonzero(small)
+            _gauss_cells(plan, r, c + 1, lag, A, w)
     yy = y[idx]
     if bad is not None:
-        hit = (bad[idx] & ~(ar[None, :] > last[:, None])).any(axis=1)
+        hit = bad[idx].any(axis=1)
         code[(code < 0) & hit] = 3
-    inside = ar[None, :] <= last[:, None]
-    yy *= inside
     val = np.einsum("ij,ij->i", w, yy)
-    if plan.degree is not None:
+    if plan.degree is not None and K >= plan.degree + 1:
         D = plan.degree + 1
         x = 1.0 - (2.0 / W) * lag
-        V = [inside.astype(float), x * inside]
+        V = [None, x]  # Legendre P_j of the scaled lag; P_0 = 1
         for j in range(1, D - 1):
-            V.append(((2 * j + 1) * x * V[j] - j * V[j - 1]) / (j + 1))
+            prev = 1.0 if j == 1 else V[j - 1]
+            V.append(((2 * j + 1) / (j + 1)) * x * V[j] - (j / (j + 1)) * prev)
         V = V[:D]
-        resid = plan.b[None, :] - np.stack([np.einsum("ij,ij->i", w, v) for v in V], axis=1)
+
+        def dot(a, b):
+            if a is None and b is None:
+                return np.full(B, float(K))
+            if a is None or b is None:
+                return (b if a is None else a).sum(axis=1)
+            return np.einsum("ij,ij->i", a, b)
+
+        resid = plan.b[None, :] - np.stack([dot(w, v) for v in V], axis=1)
         gram = np.empty((B, D, D))
         for i in range(D):
             for j in range(i, D):
-                gram[:, i, j] = gram[:, j, i] = np.einsum("ij,ij->i", V[i], V[j])
-        few = K < D
-        if np.any(few):
-            gram[few] = np.eye(D)
-        corr = np.linalg.solve(gram, resid[:, :, None])[:, :, 0]
+                gram[:, i, j] = gram[:, j, i] = dot(V[i], V[j])
+        if D == 1:
+            corr = resid / gram[:, :, 0]
+        elif D == 2:  # Cramer's rule: the Legendre Gram matrix is well conditioned
+            g00, g01, g11 = gram[:, 0, 0], gram[:, 0, 1], gram[:, 1, 1]
+            det = g00 * g11 - g01 * g01
+            corr = np.stack([(g11 * resid[:, 0] - g01 * resid[:, 1]) / det,
+                             (g00 * resid[:, 1] - g01 * resid[:, 0]) / det], axis=1)
+        else:
+            corr = np.linalg.solve(gram, resid[:, :, None])[:, :, 0]
         for j, v in enumerate(V):
-            val += corr[:, j] * np.einsum("ij,ij->i", v, yy)
-    out[:] = np.where(code < 0, val, np.nan)
+            val += corr[:, j] * dot(v, yy)
+    return np.where(code < 0, val, np.nan), code
 
 
-def _gauss_cells(plan: _Plan, small: np.ndarray, lag: np.ndarray, A: np.ndarray,
+def _gauss_cells(plan: _Plan, r: np.ndarray, k: np.ndarray, lag: np.ndarray, A: np.ndarray,
                  w: np.ndarray) -> None:
-    """Replace the contribution of the cells ``small`` (narrow, inside the window) by
+    """Replace the contribution of the cells ``(r, k)`` (narrow, inside the window) by
     Gauss-Legendre integrals.  A cell's contribution in the G2-only form is ``(A, -A)``,
     which is the exact one plus ``(G1(lo), -G1(hi))`` (the terms that cancel between cells):
     add the quadrature and those terms, remove ``(A, -A)``."""
-    r, k = np.nonzero(small)
     sg, wg = plan.gauss
     lo, hi = lag[r, k], lag[r, k + 1]
     width = hi - lo
@@ -487,9 +501,7 @@ def _evaluate(plan: _Plan, t: np.ndarray, y: np.ndarray, bad, s: np.ndarray):
     if s.size == 0:
         return out, code
     # chunks of outputs with about _CHUNK_PAIRS (output, sample) pairs
-    lo = np.searchsorted(t, s - plan.W, "left")
-    hi = np.searchsorted(t, s, "left")
-    per = max(1.0, float(np.mean(hi - lo + 2)))
+    per = 2.0 + plan.W * (t.size - 1) / max(t[-1] - t[0], plan.W * 1e-300)
     step = max(1, int(_CHUNK_PAIRS / per))
     for i in range(0, s.size, step):
         sl = slice(i, min(i + step, s.size))
