@@ -261,6 +261,32 @@ def test_non_integer_shapes_the_exact_integrals_beat_the_fir_gauss_rule():
     assert err_fir > 100 * err_mine
 
 
+@pytest.mark.parametrize(("d", "n"), [
+    (od.Jacobi(alpha=3, beta=3, N=1, T=20e-3), 1),
+    (od.Jacobi(alpha=2.5, beta=1.5, N=1, T=20e-3), 0),
+    (od.Laguerre(alpha=3, N=1, T=1e-3), 1),
+])
+def test_noisy_samples_on_near_duplicate_stamps_stay_accurate(d, n):
+    """A pair of stamps 1e-10 steps apart with unrelated values: the second differences of
+    G2 would carry eps W / h (1e-6); the Gauss rule of narrow cells keeps the estimate
+    continuous as the spacing shrinks (the limit is a jump of the interpolant)."""
+    rng = np.random.default_rng(8)
+    ts = 1e-3
+    t = np.cumsum(ts * rng.uniform(0.6, 1.4, 300))
+    j = np.sort(rng.choice(np.arange(5, 295), 40, replace=False))
+    y = np.sin(300 * t) + 0.1 * rng.standard_normal(t.size)
+    extra = 0.1 * rng.standard_normal(j.size)
+    outs = []
+    for gap in (1e-10, 1e-12):
+        t2 = np.insert(t, j + 1, t[j] + gap * ts)
+        y2 = np.insert(y, j + 1, extra)
+        r = d.estimate(t2, y2, n, normalize=None, max_gap=np.inf, ts=ts)
+        outs.append(np.delete(r.values, j + 1 + np.arange(j.size)))
+    ok = np.isfinite(outs[0])
+    scale = np.max(np.abs(outs[0][ok]))
+    assert np.max(np.abs(outs[0][ok] - outs[1][ok])) < 1e-9 * scale
+
+
 # ---------------------------------------------------------------------- output times
 
 

@@ -20,9 +20,19 @@ never beyond them) and ``g`` the kernel of the design:
 
       int_c^d g^(n)(tau) (tau - a) dtau = (d - a) G1(d) - (c - a) G1(c) - (G2(d) - G2(c)).
 
-  These second differences lose about ``eps * W / h`` of the output's scale in a cell of
-  width ``h``; cells narrower than ``W /`` :data:`GAUSS_RATIO` that do not touch a window end
-  are integrated by :data:`GAUSS_NODES`-point Gauss-Legendre instead (smooth there).
+  Summed over its two cells, the ``G1`` terms of a sample inside the window cancel: its
+  weight is a second divided difference of ``G2`` (``G1`` is needed at the window ends
+  only), one evaluation of ``G2`` per (output, sample) pair.  The divided difference of a
+  cell of width ``h`` carries a rounding error of about ``eps |G2| / h``, which reaches the
+  output multiplied by the difference of the two samples' values: harmless for smooth data,
+  ``eps (W / h)`` of the output's scale for noisy samples on near-duplicate stamps.  Cells
+  narrower than ``W /`` :data:`GAUSS_RATIO` that do not touch a window end are therefore
+  integrated by :data:`GAUSS_NODES`-point Gauss-Legendre (the kernel is smooth there).
+  Measured on uniform grids against the Gauss-16 FOH FIR (exact for integer shapes), the
+  output error relative to its scale is below 1e-14 for 20 samples per window and below
+  2e-12 for 10 000 (``eps W / h`` from the far-end cell of the smoother); with the exact
+  primitives alone it would grow to 5e-12 at 10 000, and to 1e-6 for noisy samples 1e-10
+  steps apart.
 * Then the least-norm (Euclidean) change of each output's weights that makes them exact, at
   ``s - delay``, for every polynomial of degree <= ``order`` (``normalize="poly"``), <= the
   degree of exactness (``"doe"``), or no change (``None``); Legendre basis of the lag scaled to
@@ -88,8 +98,9 @@ NORMALIZATIONS = ("poly", "doe", None)
 #: one or two missing samples of a jittered record pass, a longer outage does not.
 DEFAULT_GAP_STEPS = 4.0
 #: Cells narrower than ``W / GAUSS_RATIO`` (and not touching a window end) are integrated by
-#: Gauss-Legendre rather than by second differences of the primitives.
-GAUSS_RATIO = 64.0
+#: Gauss-Legendre rather than by second differences of the primitives: each cell's rounding
+#: share of the output stays below about ``GAUSS_RATIO * eps`` (6e-14) of its scale.
+GAUSS_RATIO = 256.0
 #: Gauss-Legendre nodes per such cell (as the FIR's first-order-hold rule).
 GAUSS_NODES = 16
 # stamps within this fraction of the window (plus a few ulps of the stamp) of a window end
