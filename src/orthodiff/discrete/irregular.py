@@ -59,6 +59,7 @@ True
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -300,7 +301,7 @@ class _Plan:
         ends = np.array([0.0, self.W])
         self.g1_ends = tuple(float(v) for v in self.g1(ends))
         self.g2_ends = tuple(float(v) for v in self.g2_exact(ends))
-        self.poly = _ChebyshevG2.of(self)
+        self.poly = _ChebyshevG2.of(self) or _ExpPolyG2.of(self)
 
     # G1 with G1' = g^(n), G2 with G2' = G1
     def g1(self, e):
@@ -375,6 +376,84 @@ class _ChebyshevG2:
         tmp -= b2
         tmp += c[0]
         return tmp
+
+
+class _ExpPolyG2:
+    """``G2`` of a Laguerre design with integer alpha is ``A(u) + exp(-u) Q(u)``, ``u = t/T``,
+    with ``A`` of degree <= 1 and ``Q`` a polynomial (the incomplete gamma function of an
+    integer parameter is ``1 - exp(-u) sum_{k<p} u^k / k!``): one exponential and a Horner
+    sum, several times faster than ``gammainc``.  Built from the public parameters
+    (``c_m = L_m^(alpha)(theta) m! / Gamma(m + alpha + 1)``, the relations of
+    :meth:`Laguerre.kernel_primitive`) and checked against the closed form like
+    :class:`_ChebyshevG2`."""
+
+    def __init__(self, A: np.ndarray, Q: np.ndarray, T: float, scale: float):
+        self.A, self.Q, self.T, self.scale = A, Q, T, scale
+
+    @classmethod
+    def of(cls, plan: _Plan):
+        from numpy.polynomial import Polynomial as P
+        from scipy import special
+
+        d, n = plan.d, plan.order
+        if d.family != "laguerre":
+            return None
+        a = d.alpha
+        if not (a == int(a) and 0 <= a <= 30 and d.N <= 12):
+            return None
+        a = int(a)
+        p = a + 1
+        u = P([0.0, 1.0])
+
+        def lag(m, alpha):  # L_m^(alpha) as a Polynomial in u
+            return P(special.genlaguerre(m, alpha).coeffs[::-1])
+
+        c = [float(special.eval_genlaguerre(m, a, d.theta)) * math.factorial(m)
+             / special.gamma(m + a + 1) for m in range(d.N + 1)]
+        S = sum((u**k / math.factorial(k) for k in range(p)), P([0.0]))
+        if n == 0:
+            L1 = float(special.eval_genlaguerre(1, a, d.theta)) if d.N >= 1 else 0.0
+            A = u - p + L1
+            Q = -A * S + (1.0 - L1 / p) / math.factorial(a) * u**p
+            for m in range(2, d.N + 1):
+                Q = Q + c[m] / (m * (m - 1)) * u ** (a + 2) * lag(m - 2, a + 2)
+            scale = d.T
+        elif n == 1:
+            A = P([1.0])
+            Q = -S
+            for m in range(1, d.N + 1):
+                Q = Q + c[m] / m * u ** (a + 1) * lag(m - 1, a + 1)
+            scale = 1.0
+        else:
+            k = n - 2
+            A = P([0.0])
+            Q = P([0.0])
+            for m in range(d.N + 1):
+                Q = Q + c[m] * special.poch(m + 1, k) * u ** (a - k) * lag(m + k, a - k)
+            scale = d.T ** (-(k + 1))
+        fit = cls(np.asarray(A.coef, float), np.asarray(Q.coef, float), d.T, scale)
+        x = np.linspace(0.0, plan.W, 61)
+        ref = plan.g2_exact(x)
+        err = np.max(np.abs(fit(x) - ref))
+        if not err <= _POLY_CHECK * max(np.max(np.abs(ref)), 1e-300):
+            return None  # pragma: no cover - a safety net, not seen
+        return fit
+
+    def __call__(self, e: np.ndarray) -> np.ndarray:
+        u = e / self.T
+        Q = self.Q
+        acc = np.full(u.shape, Q[-1])
+        for q in Q[-2::-1]:
+            acc *= u
+            acc += q
+        acc *= np.exp(-u)
+        A = self.A
+        if A.size > 1:
+            acc += A[1] * u
+        acc += A[0]
+        if self.scale != 1.0:
+            acc *= self.scale
+        return acc
 
 
 # the polynomial form of G2 must agree with the closed form to this fraction of its peak
