@@ -323,6 +323,8 @@ def test_at_on_a_uniform_grid():
     assert np.array_equal(r.t, at)
     assert np.allclose(r.values[r.valid], -4.0, rtol=0, atol=1e-9)
     assert r.dropped["not filled"] == np.count_nonzero(at < t[0] + d.T - 1e-12)
+    one = d.estimate(t, y, 1, at=float(at[-1]), max_gap=np.inf)
+    assert one.values.shape == (1,) and one.values[0] == pytest.approx(r.values[-1], abs=1e-9)
     # on the stamps, at= gives the default outputs
     sub = t[50::37]
     r2 = d.estimate(t, np.sin(60 * t), 1, at=sub, max_gap=np.inf)

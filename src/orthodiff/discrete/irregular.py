@@ -36,7 +36,20 @@ never beyond them) and ``g`` the kernel of the design:
 * Then the least-norm (Euclidean) change of each output's weights that makes them exact, at
   ``s - delay``, for every polynomial of degree <= ``order`` (``normalize="poly"``), <= the
   degree of exactness (``"doe"``), or no change (``None``); Legendre basis of the lag scaled to
-  the window, as :func:`orthodiff.discrete.fir.correct_taps` does on the grid.
+  the window, as :func:`orthodiff.discrete.fir.correct_taps` does on the grid.  Uniform stamps
+  give the FIR ``d.discretize(ts, order=n, method="foh", normalize=...)`` to rounding (1e-14 of
+  the output's scale for integer shapes; for non-integer shapes the FIR's 16-point Gauss rule
+  is the less accurate of the two next to a singular window end).
+
+Evaluation: outputs are processed in chunks of about 2**18 (output, sample) pairs, grouped
+by their number of samples into dense arrays, so memory beyond the input is one chunk.  The
+closed forms are used as they are, except two exact re-expressions of ``G2`` for speed
+(checked against them when the plan is made): a Chebyshev series for Jacobi designs with
+integer alpha and beta (``G2`` is then a polynomial) and ``exp(-u)`` times a polynomial plus a
+line for Laguerre designs with integer alpha.  Measured (benchmarks/bench_irregular_core.py,
+900 000 jittered samples, windows of about 18 samples, a shared two-core machine): about 1 s
+for Jacobi alpha = beta = 3 and Hermite, 0.6 s for Laguerre alpha = 3, 7 s for a non-integer
+Jacobi shape (the incomplete beta function dominates).
 
 An output is NaN, and counted in :attr:`IrregularEstimate.dropped`, when its window reaches
 before the first sample (``"not filled"``), holds a step longer than ``max_gap``
@@ -649,9 +662,7 @@ def _check_values(y, n: int, nan_policy: str):
 
 
 def _check_at(at, t: np.ndarray) -> np.ndarray:
-    s = _check_stamps(at, "at")
-    if s.ndim != 1:  # pragma: no cover - _check_stamps refuses it
-        raise ValueError("at must be 1-D")
+    s = _check_stamps(np.atleast_1d(as_signal("at", at)), "at")
     if s.size > 1 and not np.all(np.diff(s) >= 0):
         i = int(np.argmax(~(np.diff(s) >= 0)))
         raise ValueError(f"at is not sorted at index {i + 1}: at[{i}]={float(s[i])!r} > "
@@ -722,7 +733,7 @@ def estimate(
         One sample per stamp (1-D).
     order : int
         Derivative order n.
-    at : array_like of float, optional
+    at : float or array_like of float, optional
         Output times (ascending, within ``[t[0], t[-1]]``); default the stamps ``t``.  An
         output between two stamps uses the sample just after it.
     max_gap : float, optional
@@ -808,6 +819,12 @@ class IrregularStream:
     normalize, tol, nan_policy
         As for :func:`estimate`.
 
+    Attributes
+    ----------
+    dropped : dict
+        Reason -> number of outputs dropped since the last :meth:`reset` (the stream does
+        not warn; it counts).
+
     Raises
     ------
     ValueError
@@ -863,6 +880,12 @@ class IrregularStream:
     def differentiator(self):
         """The realised design."""
         return self._plan.d
+
+    def __repr__(self) -> str:
+        p = self._plan
+        return (f"IrregularStream(order={p.order}, window={p.W!r} s, delay={p.delay!r} s, "
+                f"max_gap={p.max_gap!r} s, normalize={p.normalize!r}, "
+                f"buffered={self._t.size}; design {p.d!r})")
 
     def reset(self) -> None:
         """Forget every sample (the next outputs warm up again)."""
