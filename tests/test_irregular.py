@@ -193,6 +193,12 @@ def test_polynomials_are_exact_at_the_delay_on_jittered_stamps(data, normalize):
     ref = dp(r.time[ok])
     scale = np.max(np.abs(dp(np.linspace(t[0], t[-1], 200)))) + 1.0 / W**n
     np.testing.assert_allclose(r.values[ok], ref, rtol=0, atol=1e-9 * scale)
+    # output times between the stamps (a uniform grid): exact as well, at the same delay
+    at = np.linspace(t[0], t[-1], t.size // 2 + 3)
+    ra = d.estimate(t, p(t), n, at=at, max_gap=np.inf, normalize=normalize)
+    assert ra.delay == r.delay and ra.valid.sum() > 0.3 * at.size
+    np.testing.assert_allclose(ra.values[ra.valid], dp(ra.time[ra.valid]), rtol=0,
+                               atol=1e-9 * scale)
 
 
 def test_poly_is_not_exact_beyond_the_order_but_doe_is():
