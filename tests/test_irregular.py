@@ -138,26 +138,32 @@ def test_kernel_primitives_equal_quadrature_of_the_kernel(data):
 
 
 @settings(max_examples=25, deadline=None)
-@given(family=st.sampled_from(["jacobi", "laguerre"]), a=st.integers(0, 6), b=st.integers(0, 6),
-       N=st.integers(0, 3), n=st.integers(0, 2), log2T=st.integers(-10, 6),
-       theta=st.sampled_from(["min-delay", "delay-free"]))
+@given(family=st.sampled_from(["jacobi", "laguerre", "hermite"]), a=st.integers(0, 6),
+       b=st.integers(0, 6), N=st.integers(0, 3), n=st.integers(0, 3),
+       log2T=st.integers(-10, 6), theta=st.sampled_from(["min-delay", "delay-free"]))
 def test_fast_forms_of_g2_equal_the_closed_forms(family, a, b, N, n, log2T, theta):
-    """Integer shapes evaluate G2 as a Chebyshev series (Jacobi) or exp(-u) times a
-    polynomial (Laguerre): equal to the closed forms of kernel_primitive/kernel_derivative."""
+    """G2 evaluated as a Chebyshev series (Jacobi, integer shapes), exp(-u) times a
+    polynomial (Laguerre, integer alpha) or erfc and exp(-u^2) times a polynomial (Hermite)
+    equals the closed forms of kernel_primitive/kernel_derivative."""
     from orthodiff.discrete.irregular import _Plan
 
     a = max(a, n)
     th = theta if N else "min-delay"
     T = 2.0**log2T
-    d = (od.Jacobi(alpha=a, beta=max(b, n), N=N, T=T, theta=th) if family == "jacobi"
-         else od.Laguerre(alpha=a, N=N, T=T, theta=th))
+    if family == "jacobi":
+        d = od.Jacobi(alpha=a, beta=max(b, n), N=N, T=T, theta=th)
+    elif family == "laguerre":
+        d = od.Laguerre(alpha=a, N=N, T=T, theta=th)
+    else:
+        mu = od.Hermite.default_mu(T, N, n) * (1 + b / 6)
+        d = od.Hermite(N=N, T=T, mu=mu, theta="min-delay" if th == "delay-free" else th)
     plan = _Plan(d, n, T / 7, np.inf, "poly", 1e-4)
     assert plan.poly is not None
     x = np.random.default_rng(a + 7 * b).uniform(0, plan.W, 300)
     ref = plan.g2_exact(x)
     np.testing.assert_allclose(plan.g2(x), ref, rtol=0, atol=1e-13 * np.max(np.abs(ref)))
-    # a non-integer shape uses the closed forms
-    assert _Plan(d.with_params(alpha=a + 0.5), n, T / 7, np.inf, "poly", 1e-4).poly is None
+    if family != "hermite":  # a non-integer shape uses the closed forms
+        assert _Plan(d.with_params(alpha=a + 0.5), n, T / 7, np.inf, "poly", 1e-4).poly is None
 
 
 def test_kernel_primitive_rejects_bad_k_and_lags():

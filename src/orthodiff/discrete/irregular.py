@@ -43,10 +43,11 @@ never beyond them) and ``g`` the kernel of the design:
 
 Evaluation: outputs are processed in chunks of about 2**18 (output, sample) pairs, grouped
 by their number of samples into dense arrays, so memory beyond the input is one chunk.  The
-closed forms are used as they are, except two exact re-expressions of ``G2`` for speed
+closed forms are used as they are, except three exact re-expressions of ``G2`` for speed
 (checked against them when the plan is made): a Chebyshev series for Jacobi designs with
-integer alpha and beta (``G2`` is then a polynomial) and ``exp(-u)`` times a polynomial plus a
-line for Laguerre designs with integer alpha.  Measured (benchmarks/bench_irregular_core.py,
+integer alpha and beta (``G2`` is then a polynomial), ``exp(-u)`` times a polynomial plus a
+line for Laguerre designs with integer alpha, and ``erfc`` plus ``exp(-u^2)`` times a
+polynomial for Hermite designs.  Measured (benchmarks/bench_irregular_core.py,
 900 000 jittered samples, windows of about 18 samples, a shared two-core machine): about 1 s
 for Jacobi alpha = beta = 3 and Hermite, 0.6 s for Laguerre alpha = 3, 7 s for a non-integer
 Jacobi shape (the incomplete beta function dominates).
@@ -314,7 +315,7 @@ class _Plan:
         ends = np.array([0.0, self.W])
         self.g1_ends = tuple(float(v) for v in self.g1(ends))
         self.g2_ends = tuple(float(v) for v in self.g2_exact(ends))
-        self.poly = _ChebyshevG2.of(self) or _ExpPolyG2.of(self)
+        self.poly = _ChebyshevG2.of(self) or _ExpPolyG2.of(self) or _GaussPolyG2.of(self)
 
     # G1 with G1' = g^(n), G2 with G2' = G1
     def g1(self, e):
@@ -464,6 +465,98 @@ class _ExpPolyG2:
         if A.size > 1:
             acc += A[1] * u
         acc += A[0]
+        if self.scale != 1.0:
+            acc *= self.scale
+        return acc
+
+
+class _GaussPolyG2:
+    """``G2`` of a Hermite design is ``A0 + A1 u + (B u + C) erfc(u) + exp(-u^2) Q(u)``,
+    ``u = (mu - t) / T``, with ``Q`` a polynomial (the relations of
+    :meth:`Hermite.kernel_primitive`): one ``erfc``, one exponential and a Horner sum instead
+    of a Hermite polynomial and an exponential per term.  Built from the public parameters
+    (``c_m = H_m(theta) / (sqrt(pi) 2^m m!)``) and checked like :class:`_ChebyshevG2`."""
+
+    def __init__(self, A0, A1, B, C, Q, mu, T, scale):
+        self.A0, self.A1, self.B, self.C, self.Q = A0, A1, B, C, Q
+        self.mu, self.T, self.scale = mu, T, scale
+
+    @classmethod
+    def of(cls, plan: _Plan):
+        from numpy.polynomial import Polynomial as P
+        from scipy import special
+
+        d, n = plan.d, plan.order
+        if d.family != "hermite" or d.N > 12 or n > 12:
+            return None
+        N, T = d.N, d.T
+        u0 = d.mu / T
+        rp = math.sqrt(math.pi)
+        c = [float(special.eval_hermite(m, d.theta)) / (rp * 2.0**m * math.factorial(m))
+             for m in range(N + 1)]
+
+        def H(k):  # H_k as a Polynomial in u
+            return P(special.hermite(k).coeffs[::-1])
+
+        def E(k):  # exp(-u0^2) H_k(u0)
+            return math.exp(-(u0**2)) * float(special.eval_hermite(k, u0))
+
+        ec0 = float(special.erfc(u0))
+        A0 = A1 = B = C = 0.0
+        Q = P([0.0])
+        if n == 0:
+            A0 = -0.5 * math.exp(-(u0**2)) / rp
+            A1 = 0.5 * ec0
+            B = -0.5
+            Q = P([0.5 / rp])
+            for m in range(1, N + 1):
+                A0 -= c[m] * E(m - 1) * u0
+                A1 += c[m] * E(m - 1)
+                if m == 1:
+                    C += c[1] * rp / 2
+                    A0 -= c[1] * rp / 2 * ec0
+                else:
+                    Q = Q + c[m] * H(m - 2)
+                    A0 -= c[m] * E(m - 2)
+            scale = T
+        elif n == 1:
+            A0 = -0.5 * ec0
+            C = 0.5
+            for m in range(1, N + 1):
+                A0 -= c[m] * E(m - 1)
+                Q = Q + c[m] * H(m - 1)
+            scale = 1.0
+        else:
+            k = n - 2
+            for m in range(N + 1):
+                Q = Q + c[m] * H(m + k)
+            scale = T ** (-(k + 1))
+        fit = cls(A0, A1, B, C, np.asarray(Q.coef, float), d.mu, T, scale)
+        x = np.linspace(0.0, plan.W, 61)
+        ref = plan.g2_exact(x)
+        err = np.max(np.abs(fit(x) - ref))
+        if not err <= _POLY_CHECK * max(np.max(np.abs(ref)), 1e-300):
+            return None  # pragma: no cover - a safety net, not seen
+        return fit
+
+    def __call__(self, e: np.ndarray) -> np.ndarray:
+        from scipy import special
+
+        u = (self.mu - e) / self.T
+        Q = self.Q
+        acc = np.full(u.shape, Q[-1])
+        for q in Q[-2::-1]:
+            acc *= u
+            acc += q
+        with np.errstate(under="ignore"):
+            acc *= np.exp(-(u * u))
+        if self.B != 0.0:
+            acc += (self.B * u + self.C) * special.erfc(u)
+        elif self.C != 0.0:
+            acc += self.C * special.erfc(u)
+        if self.A1 != 0.0:
+            acc += self.A1 * u
+        acc += self.A0
         if self.scale != 1.0:
             acc *= self.scale
         return acc
