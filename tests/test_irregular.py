@@ -441,6 +441,32 @@ def test_streaming_equals_batch_for_any_chunking(data):
     assert len(s._t) <= np.count_nonzero(t > t[-1] - s.window - 10 * s.max_gap) + 2
 
 
+def test_stream_equals_batch_with_nan_gaps_and_near_duplicate_stamps():
+    rng = np.random.default_rng(21)
+    d = od.Laguerre(alpha=2.5, N=1, T=1.5e-3)
+    t = jittered(rng, 300, 1e-3)
+    t = np.sort(np.r_[t, t[40:200:17] + 1e-11])  # near-duplicate stamps (Gauss cells)
+    t = np.r_[t[:150], t[150:] + 0.02]  # a gap of 20 ms
+    y = np.sin(200 * t) + 0.05 * rng.standard_normal(t.size)
+    y[[30, 31, 260]] = np.nan
+    with pytest.warns(GapWarning):
+        ref = d.estimate(t, y, 1, ts=1e-3, nan_policy="propagate")
+    s = IrregularStream(d, 1, ts=1e-3, nan_policy="propagate")
+    out = np.r_[[s.step(a, b) for a, b in zip(t[:120], y[:120])], s.process(t[120:], y[120:])]
+    np.testing.assert_allclose(out, ref.values, rtol=0, atol=1e-12, equal_nan=True)
+    assert s.dropped == ref.dropped and s.samples_seen == t.size
+    assert ref.dropped["non-finite y"] > 0 and ref.dropped["gap"] > 0
+    with pytest.raises(TypeError):
+        s.step("1.0", 1.0)
+    with pytest.raises(ValueError, match="finite seconds"):
+        s.step(np.nan, 1.0)
+    s2 = IrregularStream(d, 1, ts=1e-3)
+    s2.step(0.0, 1.0)
+    with pytest.raises(ValueError, match="sample 1 of the stream is nan"):
+        s2.step(1e-3, np.nan)
+    assert s2.samples_seen == 1 and "IrregularStream(order=1" in repr(s2)
+
+
 def test_stream_refuses_a_stamp_not_after_the_previous_one():
     s = IrregularStream(od.Jacobi(alpha=2, beta=2, N=0, T=1e-2), 1, ts=1e-3)
     s.step(0.0, 1.0)

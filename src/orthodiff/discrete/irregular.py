@@ -86,6 +86,7 @@ from .._validation import (
     check_choice,
     check_order,
     check_positive,
+    check_sample,
     warn,
 )
 
@@ -672,6 +673,58 @@ def _group(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s:
     return np.where(code < 0, val, np.nan), code
 
 
+def _one(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s: float,
+         jhi: int, K: int):
+    """:func:`_group` for a single output (the stream's step): the same arithmetic on 1-D
+    arrays, without the batch bookkeeping."""
+    W = plan.W
+    sl = slice(jhi - K + 1, jhi + 1)
+    lag = s - t[sl][::-1]
+    h = np.diff(lag)
+    if h.max() > plan.max_gap:
+        return math.nan, 1
+    D = None if plan.degree is None else plan.degree + 1
+    if D is not None and K < D:
+        return math.nan, 2
+    if bad is not None and bad[sl].any():
+        return math.nan, 3
+    G = np.empty(K)
+    G[0], G[-1] = plan.g2_ends
+    if K > 2:
+        G[1:-1] = plan.g2(lag[1:-1])
+    A = np.diff(G) / h
+    w = np.zeros(K)
+    w[:-1] = A
+    w[1:] -= A
+    g10, g1W = plan.g1_ends
+    if g10 != 0.0:
+        w[0] -= g10 * lag[1] / h[0]
+        w[1] += g10 * lag[0] / h[0]
+    if g1W != 0.0:
+        w[-2] += g1W * (lag[-1] - W) / h[-1]
+        w[-1] += g1W * (W - lag[-2]) / h[-1]
+    if K > 3:
+        small = h[1:-1] < W / GAUSS_RATIO
+        if small.any():
+            c = np.flatnonzero(small) + 1
+            w2 = w[None, :]
+            _gauss_cells(plan, np.zeros(c.size, dtype=int), c, lag[None, :], A[None, :], w2)
+    yy = y[sl][::-1]
+    val = float(w @ yy)
+    if D is not None:
+        x = 1.0 - (2.0 / W) * lag
+        V = np.empty((D, K))
+        V[0] = 1.0
+        if D > 1:
+            V[1] = x
+        for j in range(1, D - 1):
+            V[j + 1] = ((2 * j + 1) / (j + 1)) * x * V[j] - (j / (j + 1)) * V[j - 1]
+        resid = plan.b - V @ w
+        corr = np.linalg.solve(V @ V.T, resid)
+        val += float(corr @ (V @ yy))
+    return val, -1
+
+
 def _gauss_cells(plan: _Plan, r: np.ndarray, k: np.ndarray, lag: np.ndarray, A: np.ndarray,
                  w: np.ndarray) -> None:
     """Replace the contribution of the cells ``(r, k)`` (narrow, inside the window) by
@@ -917,6 +970,8 @@ class IrregularStream:
     dropped : dict
         Reason -> number of outputs dropped since the last :meth:`reset` (the stream does
         not warn; it counts).
+    samples_seen : int
+        Samples consumed since the last :meth:`reset`.
 
     Raises
     ------
@@ -986,10 +1041,42 @@ class IrregularStream:
         self._y = np.empty(0)
         self._bad = np.empty(0, dtype=bool)
         self.dropped = {r: 0 for r in REASONS}
+        self.samples_seen = 0
 
     def step(self, t: float, y: float) -> float:
-        """One time-stamped sample in, the estimate at its stamp out (NaN if dropped)."""
-        return float(self.process(np.array([t], dtype=float), np.array([y], dtype=float))[0])
+        """One time-stamped sample in, the estimate at its stamp out (NaN if dropped).
+
+        ``t`` and ``y`` are real numbers (a ``TypeError`` otherwise); ``t`` must be finite and
+        after the previous stamp; ``y`` finite unless ``nan_policy="propagate"``.
+        """
+        k = self.samples_seen
+        tv = check_sample(t, k, nan_policy="propagate")
+        if not math.isfinite(tv):
+            raise ValueError(f"stamp {k} of the stream is {tv!r}; time stamps must be finite "
+                             "seconds")
+        if self._t.size and not tv > self._t[-1]:
+            raise ValueError(f"t={tv!r} is not after the previous stamp "
+                             f"{float(self._t[-1])!r}; stamps must be strictly increasing")
+        yv = check_sample(y, k, nan_policy=self.nan_policy)
+        isbad = not math.isfinite(yv)
+        t_all = np.append(self._t, tv)
+        y_all = np.append(self._y, 0.0 if isbad else yv)
+        bad = np.append(self._bad, isbad)
+        plan = self._plan
+        snap = float(plan.snap_of(tv))
+        jhi = int(np.searchsorted(t_all, tv - snap, "left"))
+        jlo = int(np.searchsorted(t_all, tv - plan.W + snap, "right")) - 1
+        if jlo < 0:
+            val, code = math.nan, 0
+        else:
+            val, code = _one(plan, t_all, y_all, bad if bad.any() else None, tv, jhi,
+                             jhi - jlo + 1)
+        if code >= 0:
+            self.dropped[REASONS[code]] += 1
+        keep = max(0, int(np.searchsorted(t_all, tv - plan.W + snap, "right")) - 1)
+        self._t, self._y, self._bad = t_all[keep:], y_all[keep:], bad[keep:]
+        self.samples_seen = k + 1
+        return val
 
     def process(self, t_chunk, y_chunk) -> np.ndarray:
         """Time-stamped samples in (time order, after the previous ones), the estimates at
@@ -1017,6 +1104,7 @@ class IrregularStream:
         out, code = _evaluate(self._plan, t, y, bad if bad.any() else None, tc)
         for k, v in _counts(code).items():
             self.dropped[k] += v
+        self.samples_seen += int(tc.size)
         # keep from the last sample at or before t_last - W (the far node of the next output)
         snap = self._plan.snap_of(t[-1:])
         keep = max(0, int(np.searchsorted(t, t[-1] - self._plan.W + snap[0], "right")) - 1)
