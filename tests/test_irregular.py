@@ -162,8 +162,15 @@ def test_fast_forms_of_g2_equal_the_closed_forms(family, a, b, N, n, log2T, thet
     x = np.random.default_rng(a + 7 * b).uniform(0, plan.W, 300)
     ref = plan.g2_exact(x)
     np.testing.assert_allclose(plan.g2(x), ref, rtol=0, atol=1e-13 * np.max(np.abs(ref)))
-    if family != "hermite":  # a non-integer shape uses the closed forms
+    if family == "laguerre":  # a non-integer shape uses the closed forms
         assert _Plan(d.with_params(alpha=a + 0.5), n, T / 7, np.inf, "poly", 1e-4).poly is None
+    if family == "jacobi":  # a non-integer shape: the factored form, where it checks out
+        dj = d.with_params(alpha=a + 0.37, beta=max(b, n) + 0.71)
+        plan = _Plan(dj, n, T / 7, np.inf, "poly", 1e-4)
+        x = np.r_[x, plan.W * np.geomspace(1e-12, 1e-3, 10),
+                  plan.W * (1 - np.geomspace(1e-12, 1e-3, 10))]
+        ref = plan.g2_exact(x)
+        np.testing.assert_allclose(plan.g2(x), ref, rtol=0, atol=1e-14 * np.max(np.abs(ref)))
 
 
 def test_kernel_primitive_rejects_bad_k_and_lags():

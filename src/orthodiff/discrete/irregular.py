@@ -43,14 +43,17 @@ never beyond them) and ``g`` the kernel of the design:
 
 Evaluation: outputs are processed in chunks of about 2**18 (output, sample) pairs, grouped
 by their number of samples into dense arrays, so memory beyond the input is one chunk.  The
-closed forms are used as they are, except three exact re-expressions of ``G2`` for speed
-(checked against them when the plan is made): a Chebyshev series for Jacobi designs with
-integer alpha and beta (``G2`` is then a polynomial), ``exp(-u)`` times a polynomial plus a
-line for Laguerre designs with integer alpha, and ``erfc`` plus ``exp(-u^2)`` times a
-polynomial for Hermite designs.  Measured (benchmarks/bench_irregular_core.py,
+closed forms are used as they are, except re-expressions of ``G2`` for speed, each checked
+against the closed forms when the plan is made (and not used if it differs): a Chebyshev
+series for Jacobi designs with integer alpha and beta (``G2`` is then a polynomial),
+``exp(-u)`` times a polynomial plus a line for Laguerre designs with integer alpha, ``erfc``
+plus ``exp(-u^2)`` times a polynomial for Hermite designs (all three exact to rounding), and
+for other Jacobi shapes the end factors ``x^p (1-x)^q`` times Chebyshev interpolants of the
+analytic rest on each half window (to 4e-15 of the peak of ``G2``; Laguerre with non-integer
+alpha keeps the incomplete gamma function).  Measured (benchmarks/bench_irregular_core.py,
 900 000 jittered samples, windows of about 18 samples, a shared two-core machine): about 1 s
-for Jacobi alpha = beta = 3 and Hermite, 0.6 s for Laguerre alpha = 3, 7 s for a non-integer
-Jacobi shape (the incomplete beta function dominates).
+for Jacobi alpha = beta = 3 and for Hermite, 0.6 s for Laguerre alpha = 3, 1.8 s for Jacobi
+alpha = 2.5, beta = 3.5.
 
 An output is NaN, and counted in :attr:`IrregularEstimate.dropped`, when its window reaches
 before the first sample (``"not filled"``), holds a step longer than ``max_gap``
@@ -316,7 +319,8 @@ class _Plan:
         ends = np.array([0.0, self.W])
         self.g1_ends = tuple(float(v) for v in self.g1(ends))
         self.g2_ends = tuple(float(v) for v in self.g2_exact(ends))
-        self.poly = _ChebyshevG2.of(self) or _ExpPolyG2.of(self) or _GaussPolyG2.of(self)
+        self.poly = (_ChebyshevG2.of(self) or _ExpPolyG2.of(self) or _GaussPolyG2.of(self)
+                     or _FactoredG2.of(self))
 
     # G1 with G1' = g^(n), G2 with G2' = G1
     def g1(self, e):
@@ -374,23 +378,26 @@ class _ChebyshevG2:
         return fit
 
     def __call__(self, e: np.ndarray) -> np.ndarray:
-        c = self.coef
-        z = (2.0 / self.W) * e - 1.0
-        if c.size == 1:
-            return np.full(z.shape, c[0])
-        z2 = 2.0 * z
-        b1 = np.full(z.shape, c[-1])
-        b2 = np.zeros(z.shape)
-        tmp = np.empty(z.shape)
-        for ck in c[-2:0:-1]:
-            np.multiply(z2, b1, out=tmp)
-            tmp -= b2
-            tmp += ck
-            b1, b2, tmp = tmp, b1, b2
-        np.multiply(z, b1, out=tmp)
+        return _clenshaw(self.coef, (2.0 / self.W) * e - 1.0)
+
+
+def _clenshaw(c: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``sum_k c[k] T_k(z)`` by Clenshaw's recurrence, in place on three buffers."""
+    if c.size == 1:
+        return np.full(z.shape, c[0])
+    z2 = 2.0 * z
+    b1 = np.full(z.shape, c[-1])
+    b2 = np.zeros(z.shape)
+    tmp = np.empty(z.shape)
+    for ck in c[-2:0:-1]:
+        np.multiply(z2, b1, out=tmp)
         tmp -= b2
-        tmp += c[0]
-        return tmp
+        tmp += ck
+        b1, b2, tmp = tmp, b1, b2
+    np.multiply(z, b1, out=tmp)
+    tmp -= b2
+    tmp += c[0]
+    return tmp
 
 
 class _ExpPolyG2:
@@ -563,8 +570,99 @@ class _GaussPolyG2:
         return acc
 
 
+class _FactoredG2:
+    """``G2`` of a Jacobi design with non-integer shapes, ``x = t / T``, ``p, q`` the end
+    exponents of ``G2`` (``alpha + 1, beta + 1`` for n <= 1; ``alpha - n + 2, beta - n + 2``
+    for n >= 2):
+
+    * n >= 2: ``G2 = x^p (1-x)^q R(x)`` with ``R`` a polynomial (the kernel derivative of
+      order n - 2, DLMF 18.9.16);
+    * n <= 1: ``G2 = x^p (1-x)^q R_0(x)`` on ``[0, 1/2]`` (the incomplete beta function is
+      ``x^p (1-x)^q / (p B)`` times a hypergeometric series convergent for ``x < 1``) and
+      ``G2 = L(x) + x^p (1-x)^q R_1(x)`` on ``[1/2, 1]``, ``L`` the tangent of ``G2`` at
+      ``T`` (the reflected design ``Jacobi(beta, alpha, N, T, -theta)`` gives the part
+      anchored at ``T`` accurately);
+
+    ``R``, ``R_0``, ``R_1`` are analytic on their intervals: Chebyshev interpolants, checked
+    against the closed form like :class:`_ChebyshevG2`.  Two powers and a Clenshaw sum per
+    point instead of the incomplete beta function of non-integer parameters."""
+
+    _DEGREES = (16, 20, 24, 28, 32, 40)
+
+    def __init__(self, p, q, T, pieces, tangent):
+        self.p, self.q, self.T = p, q, T
+        self.pieces = pieces  # [(lo, hi, coef)]
+        self.tangent = tangent  # (value at T, slope) for the right piece, or None
+
+    @classmethod
+    def of(cls, plan: _Plan):
+        d, n = plan.d, plan.order
+        if d.family != "jacobi":
+            return None
+        T = d.T
+        if n >= 2:
+            p, q = d.alpha - n + 2, d.beta - n + 2
+        else:
+            p, q = d.alpha + 1, d.beta + 1
+
+        def factor(x):
+            return np.exp(p * np.log(x) + q * np.log1p(-x))
+
+        def cheb(fun, lo, hi, deg):
+            z = np.cos(np.pi * (np.arange(deg + 1) + 0.5) / (deg + 1))
+            x = lo + 0.5 * (hi - lo) * (z + 1.0)
+            return np.polynomial.chebyshev.chebfit(z, fun(x) / factor(x), deg)
+
+        x = np.r_[np.linspace(0.0, plan.W, 97), plan.W * np.geomspace(1e-9, 1e-2, 15),
+                  plan.W * (1 - np.geomspace(1e-9, 1e-2, 15))]
+        ref = plan.g2_exact(x)
+        tol = _FACTORED_CHECK * max(np.max(np.abs(ref)), 1e-300)
+        if n >= 2:
+            deg = d.N + n - 2 + 2
+            fit = cls(p, q, T, [(0.0, 1.0, cheb(lambda x: plan.g2_exact(T * x), 0.0, 1.0,
+                                                 deg))], None)
+            return fit if np.max(np.abs(fit(x) - ref)) <= tol else None
+        # g(t) of (alpha, beta, theta) is g(T - t) of (beta, alpha, -theta)
+        refl = d.with_params(alpha=d.beta, beta=d.alpha, theta=-d.theta)
+        slope = 1.0 if n == 0 else 0.0  # G1(T): 1 for the smoother, g(T) = 0 for n = 1
+        # the part of G2 beyond its tangent at T: the reflected G2 at T - t (n = 0: the
+        # twice integrated reflected kernel; n = 1: G2 = G1 is the step response)
+
+        def upper(x):
+            if n == 0:
+                return refl.kernel_primitive(T * (1.0 - x), 2)
+            return -refl.kernel_primitive(T * (1.0 - x), 1)
+
+        for deg in cls._DEGREES:  # the smallest degree that passes the check
+            pieces = [(0.0, 0.5, cheb(lambda x: plan.g2_exact(T * x), 0.0, 0.5, deg)),
+                      (0.5, 1.0, cheb(upper, 0.5, 1.0, deg))]
+            fit = cls(p, q, T, pieces, (plan.g2_ends[1], slope))
+            if np.max(np.abs(fit(x) - ref)) <= tol:
+                return fit
+        return None
+
+    def __call__(self, e: np.ndarray) -> np.ndarray:
+        x = np.clip(e / self.T, 0.0, 1.0)
+        inside = (x > 0.0) & (x < 1.0)
+        xi = np.where(inside, x, 0.5)
+        with np.errstate(under="ignore"):
+            fac = np.where(inside, np.exp(self.p * np.log(xi) + self.q * np.log1p(-xi)), 0.0)
+        out = np.empty(x.shape)
+        for k, (lo, hi, coef) in enumerate(self.pieces):
+            sel = (x <= hi) if k == 0 else (x > lo)
+            z = (2.0 / (hi - lo)) * (x[sel] - lo) - 1.0
+            out[sel] = fac[sel] * _clenshaw(coef, z)
+        if self.tangent is not None:
+            g2T, slope = self.tangent
+            right = x > self.pieces[0][1]
+            out[right] += g2T + slope * self.T * (x[right] - 1.0)
+        return out
+
+
 # the polynomial form of G2 must agree with the closed form to this fraction of its peak
 _POLY_CHECK = 1e-13
+# ... and the factored form of non-integer Jacobi shapes (an approximation: kept at rounding)
+_FACTORED_CHECK = 4e-15
 
 
 def _chunk(plan: _Plan, t: np.ndarray, y: np.ndarray, bad: np.ndarray | None, s: np.ndarray,
