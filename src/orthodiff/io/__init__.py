@@ -22,6 +22,7 @@ from .readers import ENGINES, MISSING, have_pyarrow, read_table
 from .table import (
     UNIFORM_RTOL,
     MissingValueError,
+    NotUniformError,
     Table,
     sampling_period,
     select_signal,
@@ -42,6 +43,7 @@ __all__ = [
     "OUTPUT_FORMATS",
     "UNIFORM_RTOL",
     "MissingValueError",
+    "NotUniformError",
     "OutputExistsError",
     "Table",
     "have_pyarrow",

@@ -19,14 +19,46 @@ import numpy as np
 
 from .._validation import check_positive
 
-__all__ = ["UNIFORM_RTOL", "MissingValueError", "Table", "sampling_period", "select_signal",
-           "time_resolution"]
+__all__ = ["UNIFORM_RTOL", "MissingValueError", "NotUniformError", "Table", "sampling_period",
+           "select_signal", "time_resolution"]
 
 #: a time column counts as uniformly sampled when no time stamp is further than this fraction
 #: of a step from the least-squares grid ``t0 + k ts`` (or than the printed resolution of the
 #: time stamps, whichever is larger: loggers round their clocks)
 UNIFORM_RTOL = 1e-3
 _BLOCK = 1 << 16
+
+
+class NotUniformError(ValueError):
+    """A valid time column (finite, strictly increasing) that is not uniformly sampled.
+
+    Raised by :func:`sampling_period`; a caller that can use the time stamps themselves
+    (``orthodiff differentiate``, :meth:`Differentiator.estimate`) catches it, every other
+    caller sees a ``ValueError`` whose message names the sample and suggests ``ts``.
+
+    Parameters
+    ----------
+    message : str
+        The message.
+    sample : int
+        The time stamp furthest from the least-squares grid (counted from 0).
+    distance : float
+        Its distance from the grid in seconds.
+    largest_step : float
+        The largest step of the column in seconds.
+
+    Examples
+    --------
+    >>> try:
+    ...     sampling_period([0.0, 1.0, 3.0, 4.0])
+    ... except NotUniformError as exc:
+    ...     exc.largest_step
+    2.0
+    """
+
+    def __init__(self, message: str, sample: int, distance: float, largest_step: float):
+        super().__init__(message)
+        self.sample, self.distance, self.largest_step = sample, distance, largest_step
 
 
 class MissingValueError(ValueError):
@@ -191,9 +223,10 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
     Raises
     ------
     ValueError
-        If ``t`` has fewer than two samples, is not finite, does not increase, or a time
-        stamp is too far from the fitted grid (the message gives the sample, the distance
-        and the tolerance).
+        If ``t`` has fewer than two samples, is not finite, or does not increase.
+    NotUniformError
+        (a ``ValueError``) If a time stamp is too far from the fitted grid (the message gives
+        the sample, the distance and the tolerance).
 
     Examples
     --------
@@ -255,12 +288,12 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
         if res >= ts / 2:
             coarse = (f" (the stamps are printed to {res:g} s, too coarse for a step of "
                       f"{ts:.6g} s)")
-        raise ValueError(
+        raise NotUniformError(
             f"the time column is not uniformly sampled: sample {worst} ({float(t[worst]):.9g} "
             f"s) is {off:.3g} s off the least-squares grid t0 + k*ts with ts = {ts:.6g} s, "
             f"more than {what}{coarse}; the largest step is {big_step:.6g} s, up to sample "
             f"{big_at}; resample the signal, or give the sampling period "
-            f"instead (ts=..., --ts on the command line)")
+            f"instead (ts=..., --ts on the command line)", worst, off, big_step)
     if not math.isfinite(ts) or ts <= 0:  # pragma: no cover - excluded by the checks above
         raise ValueError("the time column must increase")
     # The shortest decimal step whose grid is the fitted one to within the rounding of the
@@ -274,12 +307,26 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
     return ts
 
 
-def select_signal(table: Table, column: str | None, time_column: str | None, ts: float | None):
+def _period_or_none(t, stamps: bool) -> float | None:
+    """:func:`sampling_period` of ``t``; None instead of a :class:`NotUniformError` when
+    ``stamps`` (any other refusal stands)."""
+    try:
+        return sampling_period(t)
+    except NotUniformError:
+        if not stamps:
+            raise
+        return None
+
+
+def select_signal(table: Table, column: str | None, time_column: str | None, ts: float | None,
+                  *, stamps: bool = False):
     """``(t, y, ts, column)`` from a table and the user's column choices (CLI semantics).
 
     The time base is, in this order: ``time_column``, ``ts``, or a column named ``t`` or
     ``time``.  The signal is ``column``, else a column named ``y``, else the only column
-    left besides the time column.
+    left besides the time column.  A time column that is not uniformly sampled is an error,
+    or with ``stamps=True`` returned as it is, with ``ts=None`` (the caller differentiates on
+    the stamps); a time column that is not finite or does not increase is an error either way.
 
     Parameters
     ----------
@@ -291,6 +338,8 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
         Name or position of a time column (seconds, uniformly sampled).
     ts : float or None
         Sampling period in seconds (a positive float) when there is no time column.
+    stamps : bool
+        Accept a time column that is not uniformly sampled (returned with ``ts=None``).
 
     Returns
     -------
@@ -298,8 +347,9 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
         Sample times in seconds (``k ts`` if the table has no time column).
     y : numpy.ndarray
         The signal.
-    ts : float
-        The sampling period in seconds.
+    ts : float or None
+        The sampling period in seconds; None for a time column that is not uniformly
+        sampled (only with ``stamps=True``).
     column : str
         The name of the signal column used.
 
@@ -307,7 +357,8 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
     ------
     ValueError
         If both ``time_column`` and ``ts`` are given, the time base or the signal column
-        cannot be found, or the time column is not uniformly sampled.
+        cannot be found, the time column is not finite or does not increase, or (without
+        ``stamps``) is not uniformly sampled (:class:`NotUniformError`).
 
     Examples
     --------
@@ -316,12 +367,15 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
     >>> t, y, ts, column = select_signal(tab, None, None, None)
     >>> ts, column, [float(v) for v in y]
     (0.01, 'y', [1.0, 2.0])
+    >>> tab = Table(("t", "y"), np.array([[0.0, 1.0], [0.01, 2.0], [0.03, 4.0]]), "<memory>")
+    >>> select_signal(tab, None, None, None, stamps=True)[2] is None   # not uniform
+    True
     """
     if time_column is not None and ts is not None:
         raise ValueError("give either a time column or ts, not both")
     if time_column is not None:
         t = table.column(time_column)
-        ts_found = sampling_period(t)
+        ts_found = _period_or_none(t, stamps)
     elif ts is not None:
         ts = check_positive("ts", ts)
         ts_found = ts
@@ -329,7 +383,7 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
     elif "t" in table.names or "time" in table.names:
         time_column = "t" if "t" in table.names else "time"
         t = table.column(time_column)
-        ts_found = sampling_period(t)
+        ts_found = _period_or_none(t, stamps)
     else:
         raise ValueError(
             f"{table.path!r} has no time column named 't' or 'time': give --time-column or --ts"
