@@ -117,7 +117,7 @@ def test_npy_with_ts(tmp_path, capsys):
     [
         (["missing.csv", "--cutoff", "3"], "does not exist"),
         (["{src}"], "give the bandwidth"),
-        (["{jit}", "--cutoff", "300"], "not uniformly sampled"),
+        (["{unsorted}", "--cutoff", "300"], "must increase"),
         (["{src}", "--cutoff", "300", "--column", "z"], "column 'z'"),
         (["{src}", "--cutoff", "300", "--ts", "1e-3", "--time-column", "t"], "not both"),
         (["{src}", "--cutoff", "300", "--alpha", "0.5", "--order", "2"], "n-1=1"),
@@ -130,8 +130,10 @@ def test_errors_are_one_line_exit_1(tmp_path, capsys, args, msg):
     files = {}
     files["src"] = tmp_path / "s.csv"
     write_signal(files["src"])
-    files["jit"] = tmp_path / "j.csv"
-    write_signal(files["jit"], jitter=0.01)
+    files["unsorted"] = tmp_path / "u.csv"
+    lines = open(files["src"]).read().splitlines()
+    lines[50], lines[51] = lines[51], lines[50]
+    files["unsorted"].write_text("\n".join(lines) + "\n")
     files["short"] = tmp_path / "short.csv"
     write_signal(files["short"], n=5)
     files["nan"] = tmp_path / "nan.csv"

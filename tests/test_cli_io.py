@@ -227,10 +227,11 @@ def test_logger_rounded_time_column_is_accepted(tmp_path, capsys):
 
 
 def test_rejected_time_column_shows_numbers_and_suggests_ts(tmp_path, capsys):
+    # (differentiate uses such stamps, tests/test_cli_irregular.py; tune needs a grid)
     src = tmp_path / "gap.csv"
     t = np.delete(np.arange(500) * 1e-3, 200)
     src.write_text("t,y\n" + "".join(f"{a!r},1.0\n" for a in t.tolist()))
-    code, _, err = run(capsys, "differentiate", src, *ARGS)
+    code, _, err = run(capsys, "tune", src)
     assert code == 1 and "not uniformly sampled" in err and "--ts" in err
     assert "np.float64(" not in err and "up to sample 200" in err
 

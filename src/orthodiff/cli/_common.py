@@ -19,6 +19,7 @@ __all__ = [
     "add_design_args",
     "build",
     "design_kwargs",
+    "design_of",
     "new_figure",
     "check_not_input",
     "print_summary",
@@ -114,6 +115,12 @@ def design_kwargs(a) -> dict:
 
 def build(a, ts: float, default_cutoff: float | None = None):
     """The design of the parsed options ``a`` and its ``--realization`` at ``ts``: (d, f)."""
+    return design_of(a, ts, default_cutoff, realise=True)
+
+
+def design_of(a, ts: float, default_cutoff: float | None = None, realise: bool = False):
+    """The design of the parsed options ``a`` at the step ``ts`` (the Nyquist check, a Jacobi
+    window in whole steps); with ``realise``, ``(d, f)`` with its ``--realization``."""
     from ..api import design
 
     cutoff = a.cutoff
@@ -129,6 +136,8 @@ def build(a, ts: float, default_cutoff: float | None = None):
     try:
         d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
                    **design_kwargs(a))
+        if not realise:
+            return d
         # a design given by --T is checked against pi/ts by its realisation: the same hint
         f = _realise(a, d, ts)
     except CutoffAboveNyquistError as exc:  # most often a time column in milliseconds
@@ -199,7 +208,9 @@ def print_summary(s: dict, out) -> None:
     print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} samples", file=out)
     win = f"{s['window']} samples" if s.get("window") is not None else "infinite (recursive)"
     print(f"  window          {win}   degree of exactness {s['degree_of_exactness']}", file=out)
-    c = s["cost"]
+    c = s.get("cost")
+    if c is None:  # no fixed filter: weights computed per window (differentiating on stamps)
+        return
     print(f"  cost per sample {c['multiplications']} mult + {c['additions']} add, storage "
           f"{c['coefficients']} coefficients, {c['past_inputs']} inputs, "
           f"{c['past_outputs']} outputs", file=out)
@@ -216,9 +227,11 @@ def new_figure(**kw):
     return Figure(**kw)
 
 
-def read_signal(a):
+def read_signal(a, stamps: bool = False):
     """The signal of ``a.input`` (CSV/NPY, ``--column``, ``--time-column``, ``--ts``) or, with
-    no INPUT, the shipped example: ``(example or None, t, y, ts, column)``."""
+    no INPUT, the shipped example: ``(example or None, t, y, ts, column)``.  A time column
+    that is not uniformly sampled is an error, or with ``stamps`` returned with ``ts=None``
+    (:func:`orthodiff.io.select_signal`)."""
     if a.input is None:
         from ..examples import two_sines
 
@@ -231,7 +244,7 @@ def read_signal(a):
     from ..io import select_signal
 
     table = read_input(a.input, nan_policy=getattr(a, "nan_policy", None))
-    t, y, ts, column = select_signal(table, a.column, a.time_column, a.ts)
+    t, y, ts, column = select_signal(table, a.column, a.time_column, a.ts, stamps=stamps)
     return None, t, y, ts, column
 
 

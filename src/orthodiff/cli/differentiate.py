@@ -12,6 +12,7 @@ from ._common import (
     add_design_args,
     build,
     check_not_input,
+    design_of,
     print_summary,
     read_signal,
     summary,
@@ -45,7 +46,6 @@ def cmd_differentiate(a) -> int:
       error vs truth  RMSE ... (at the stated delay), SNRout ... dB, SBR 44.13 dB
     0
     """
-    import numpy as np
 
     from .. import metrics
     from ..io import OutputExistsError, output_format, write_csv, write_table
@@ -58,15 +58,19 @@ def cmd_differentiate(a) -> int:
         check_not_input(a.output, [a.input])
         if os.path.lexists(a.output) and not a.force:
             raise ValueError(f"{a.output!r} exists; choose another output or pass --force")
-    sig, t, y, ts, column = read_signal(a)
-    d, f = build(a, ts, default_cutoff=EXAMPLE_CUTOFF if sig is not None else None)
-    bad = ~np.isfinite(y) if a.nan_policy == "raise" else None
-    if bad is not None and bad.any():  # the command's flag, not the library's keyword
-        raise ValueError(f"column {column!r} contains NaN or inf at sample {int(np.argmax(bad))} "
-                         f"(counted from 0 at the first sample; {int(bad.sum())} of {bad.size} "
-                         "are not finite); clean the data or pass --nan-policy propagate")
-    est = f.apply(y, nan_policy=a.nan_policy)
-    s = summary(d, f)
+    sig, t, y, ts, column = read_signal(a, stamps=True)
+    if a.max_gap is not None:
+        _check_max_gap(a, t, ts)
+    if ts is None:  # a valid time column that is not uniform: the weights of its stamps
+        d = design_of(a, _median_step(t))
+        _check_nan(y, column, a.nan_policy)
+        s, est = _on_stamps(a, d, t, y)
+    else:
+        d, f = build(a, ts, default_cutoff=EXAMPLE_CUTOFF if sig is not None else None)
+        _check_nan(y, column, a.nan_policy)
+        est = f.apply(y, nan_policy=a.nan_policy)
+        s = summary(d, f)
+        s["mode"] = "uniform"
     s["input"] = a.input or EXAMPLE_INPUT
     s["column"] = column
     s["samples"] = int(y.size)
@@ -107,6 +111,108 @@ def cmd_differentiate(a) -> int:
     return 0
 
 
+def _check_nan(y, column, nan_policy) -> None:
+    """NaN or inf in the signal is refused unless ``--nan-policy propagate`` (the command's
+    flag, not the library's keyword: the message names the option)."""
+    import numpy as np
+
+    bad = ~np.isfinite(y) if nan_policy == "raise" else None
+    if bad is not None and bad.any():
+        raise ValueError(f"column {column!r} contains NaN or inf at sample {int(np.argmax(bad))} "
+                         f"(counted from 0 at the first sample; {int(bad.sum())} of {bad.size} "
+                         "are not finite); clean the data or pass --nan-policy propagate")
+
+
+def _median_step(t) -> float:
+    """The median step of increasing time stamps ``t`` (the design's step on the stamps)."""
+    import numpy as np
+
+    return float(np.median(np.diff(t)))
+
+
+def _check_max_gap(a, t, ts) -> None:
+    """``--max-gap`` is a rule of the stamps: positive and finite; pointless on a grid made by
+    ``--ts`` or the shipped example; on a uniform time column no step may exceed it (every
+    window would be dropped)."""
+    import math
+
+    import numpy as np
+
+    if not (math.isfinite(a.max_gap) and a.max_gap > 0):
+        raise ValueError(f"--max-gap {a.max_gap!r} must be a positive number of seconds")
+    if a.input is None or a.ts is not None:
+        raise ValueError("--max-gap applies to a time column (differentiating on its stamps); "
+                         "the grid of --ts or of the shipped example has no gaps: drop --max-gap")
+    if ts is not None:
+        big = float(np.max(np.diff(t)))
+        if big > a.max_gap:
+            raise ValueError(f"--max-gap {a.max_gap!r} s is smaller than the step {big:.6g} s of "
+                             "the uniform time column: every window would be dropped; give a "
+                             "larger --max-gap or drop it")
+
+
+def _on_stamps(a, d, t, y):
+    """``d.estimate`` on the stamps ``t`` (first-order hold on the real stamps, the poly
+    correction per window): the JSON-ready summary and the estimate (NaN where dropped);
+    the note on the mode and the dropped outputs go to stderr."""
+    import numpy as np
+
+    if a.realization != "fir":
+        raise ValueError(f"--realization {a.realization} needs a uniform grid and the time "
+                         "column is not uniformly sampled: drop --realization to differentiate "
+                         "on the stamps, or give --ts to force a grid")
+    if a.method not in ("midpoint", "foh"):  # midpoint is the default: not a user's choice
+        raise ValueError(f"--method {a.method} is a rule of the uniform grid; on the stamps of a "
+                         "non-uniform time column the rule is the first-order hold: drop "
+                         "--method, or give --ts to force a grid")
+    normalize = None if a.normalize == "none" else a.normalize
+    med = _median_step(t)
+    r = d.estimate(t, y, a.order, max_gap=a.max_gap, normalize=normalize, tol=a.tol,
+                   nan_policy=a.nan_policy)
+    est = np.asarray(r.values, dtype=float)
+    print(f"orthodiff: non-uniform time column: differentiating on the stamps (median step "
+          f"{med:.6g} s, max gap {r.max_gap:.6g} s)", file=sys.stderr)
+    dropped = {str(k): int(v) for k, v in dict(r.dropped).items()}
+    n_bad = int(np.count_nonzero(~np.isfinite(est)))
+    if n_bad:
+        why = ", ".join(f"{k}: {v}" for k, v in dropped.items() if v)
+        print(f"orthodiff: {n_bad} of {est.size} outputs are NaN ({why})", file=sys.stderr)
+    if n_bad == est.size:
+        raise ValueError(f"no output: every one of the {est.size} windows was dropped "
+                         f"({', '.join(f'{k}: {v}' for k, v in dropped.items() if v)}); record "
+                         "a longer signal, shorten the window (a higher --cutoff or a smaller "
+                         "--T) or allow longer gaps (--max-gap)")
+    s = {
+        "mode": "stamps",
+        "family": d.family,
+        "parameters": d.params(),
+        "T": d.T,
+        "theta": d.theta,
+        "theta_mode": d.theta_mode,
+        "cutoff": d.cutoff,
+        "cutoff_hz": d.cutoff_hz,
+        "order": int(r.order),
+        "implementation": "stamps",
+        "method": "foh",
+        "normalize": normalize,
+        "ts": None,
+        "median_step": med,
+        "max_gap": float(r.max_gap),
+        "delay": float(r.delay),
+        "delay_samples": float(r.delay) / med,
+        "window": _window_samples(r.window, med),
+        "degree_of_exactness": d.degree_of_exactness(a.order),
+        "dropped": dropped,
+        "valid": int(est.size - n_bad),
+    }
+    return s, est
+
+
+def _window_samples(window, med):
+    """The window in median steps, as the summary shows it."""
+    return window
+
+
 def add_parser(sub) -> None:
     """Add ``differentiate`` to the subparsers ``sub``.
 
@@ -127,11 +233,19 @@ def add_parser(sub) -> None:
         "NPY) with a Jacobi, Laguerre or Hermite differentiator. Without -o the CSV (time, "
         "signal, estimate) goes to stdout and the summary to stderr. Without INPUT the shipped "
         "example is used and the error against its known derivative is printed. The bandwidth "
-        "(--cutoff, --cutoff-hz or --T) is required with an INPUT file.")
+        "(--cutoff, --cutoff-hz or --T) is required with an INPUT file. A time column that is "
+        "not uniformly sampled is differentiated on its stamps (first-order hold on the real "
+        "stamps, exact for polynomials up to the order; NaN where a window holds a gap longer "
+        "than --max-gap or is not yet filled; stderr says so); --ts forces a uniform grid.")
     d.add_argument("input", nargs="?", help="CSV (with header) or NPY; omitted: shipped example")
     d.add_argument("--column", help="signal column (name or index; default 'y' or the only one)")
-    d.add_argument("--time-column", help="uniformly sampled time column (default 't'/'time')")
-    d.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time column)")
+    d.add_argument("--time-column", help="time column in seconds (default 't'/'time'); if it is "
+                   "not uniformly sampled the derivative is computed on its stamps")
+    d.add_argument("--ts", type=float, help="sampling period in seconds (instead of a time "
+                   "column: forces a uniform grid)")
+    d.add_argument("--max-gap", type=float, metavar="SECONDS",
+                   help="on a non-uniform time column: an output whose window holds a step "
+                   "longer than this is NaN (default: a few median steps, see the summary)")
     d.add_argument("-o", "--output", help="write time, signal, estimate here: .csv, .npy or "
                    ".parquet by the extension, '-' for CSV on stdout (the default with an "
                    "INPUT, unless --json)")
