@@ -118,9 +118,13 @@ def build(a, ts: float, default_cutoff: float | None = None):
     return design_of(a, ts, default_cutoff, realise=True)
 
 
-def design_of(a, ts: float, default_cutoff: float | None = None, realise: bool = False):
+def design_of(a, ts: float, default_cutoff: float | None = None, realise: bool = False,
+              grid: bool = True):
     """The design of the parsed options ``a`` at the step ``ts`` (the Nyquist check, a Jacobi
-    window in whole steps); with ``realise``, ``(d, f)`` with its ``--realization``."""
+    window in whole steps); with ``realise``, ``(d, f)`` with its ``--realization``.  With
+    ``grid=False`` (time stamps, ``ts`` their median step) the window is not rounded, and the
+    cutoff is checked against ``pi / ts``."""
+    from .._validation import check_cutoff_below_nyquist
     from ..api import design
 
     cutoff = a.cutoff
@@ -134,8 +138,10 @@ def design_of(a, ts: float, default_cutoff: float | None = None, realise: bool =
     from .._validation import CutoffAboveNyquistError
 
     try:
-        d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
-                   **design_kwargs(a))
+        d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T,
+                   ts=ts if grid else None, order=a.order, **design_kwargs(a))
+        if not grid:  # no grid to round to; the band must still fit the median step
+            check_cutoff_below_nyquist(d.cutoff, ts)
         if not realise:
             return d
         # a design given by --T is checked against pi/ts by its realisation: the same hint
@@ -143,6 +149,8 @@ def design_of(a, ts: float, default_cutoff: float | None = None, realise: bool =
     except CutoffAboveNyquistError as exc:  # most often a time column in milliseconds
         hint = ("is the time column in seconds?" if getattr(a, "input", None) is not None
                 and getattr(a, "ts", None) is None else "is --ts in seconds?")
+        if not grid:
+            hint = f"ts is the median step of the time stamps; {hint}"
         raise ValueError(f"{exc} ({hint})") from None
     return d, f
 
@@ -205,12 +213,19 @@ def print_summary(s: dict, out) -> None:
     print(f"  realised T      {s['T']:.6g} s   theta {s['theta']:.6g} ({s['theta_mode']})",
           file=out)
     print(f"  cutoff          {s['cutoff']:.6g} rad/s ({s['cutoff_hz']:.6g} Hz)", file=out)
+    if s.get("mode") == "stamps":  # no grid, no fixed filter: weights per window of stamps
+        print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} median steps",
+              file=out)
+        print(f"  window          {s['window_seconds']:.6g} s = "
+              f"{s['window_median_steps']:.4g} median steps of {s['median_step']:.6g} s   "
+              f"degree of exactness {s['degree_of_exactness']}", file=out)
+        print(f"  on the stamps   first-order hold, {s['valid']} of {s['samples']} outputs "
+              f"given, max gap {s['max_gap']:.6g} s", file=out)
+        return
     print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} samples", file=out)
     win = f"{s['window']} samples" if s.get("window") is not None else "infinite (recursive)"
     print(f"  window          {win}   degree of exactness {s['degree_of_exactness']}", file=out)
-    c = s.get("cost")
-    if c is None:  # no fixed filter: weights computed per window (differentiating on stamps)
-        return
+    c = s["cost"]
     print(f"  cost per sample {c['multiplications']} mult + {c['additions']} add, storage "
           f"{c['coefficients']} coefficients, {c['past_inputs']} inputs, "
           f"{c['past_outputs']} outputs", file=out)

@@ -62,7 +62,7 @@ def cmd_differentiate(a) -> int:
     if a.max_gap is not None:
         _check_max_gap(a, t, ts)
     if ts is None:  # a valid time column that is not uniform: the weights of its stamps
-        d = design_of(a, _median_step(t))
+        d = design_of(a, _median_step(t), grid=False)
         _check_nan(y, column, a.nan_policy)
         s, est = _on_stamps(a, d, t, y)
     else:
@@ -165,10 +165,21 @@ def _on_stamps(a, d, t, y):
         raise ValueError(f"--method {a.method} is a rule of the uniform grid; on the stamps of a "
                          "non-uniform time column the rule is the first-order hold: drop "
                          "--method, or give --ts to force a grid")
+    import warnings
+
+    from ..discrete.irregular import GapWarning
+
+    if a.normalize == "moment":
+        raise ValueError("--normalize moment scales the n-th moment of fixed taps, a rule of "
+                         "the uniform grid; on the stamps of a non-uniform time column use "
+                         "poly, doe or none, or give --ts to force a grid")
+
     normalize = None if a.normalize == "none" else a.normalize
     med = _median_step(t)
-    r = d.estimate(t, y, a.order, max_gap=a.max_gap, normalize=normalize, tol=a.tol,
-                   nan_policy=a.nan_policy)
+    with warnings.catch_warnings():  # the dropped outputs are reported below, with the rest
+        warnings.simplefilter("ignore", GapWarning)
+        r = d.estimate(t, y, a.order, max_gap=a.max_gap, normalize=normalize, tol=a.tol,
+                       nan_policy=a.nan_policy)
     est = np.asarray(r.values, dtype=float)
     print(f"orthodiff: non-uniform time column: differentiating on the stamps (median step "
           f"{med:.6g} s, max gap {r.max_gap:.6g} s)", file=sys.stderr)
@@ -182,6 +193,7 @@ def _on_stamps(a, d, t, y):
                          f"({', '.join(f'{k}: {v}' for k, v in dropped.items() if v)}); record "
                          "a longer signal, shorten the window (a higher --cutoff or a smaller "
                          "--T) or allow longer gaps (--max-gap)")
+    d = r.differentiator  # the realised design (Hermite: mu of the truncated window)
     s = {
         "mode": "stamps",
         "family": d.family,
@@ -192,7 +204,7 @@ def _on_stamps(a, d, t, y):
         "cutoff": d.cutoff,
         "cutoff_hz": d.cutoff_hz,
         "order": int(r.order),
-        "implementation": "stamps",
+        "implementation": "IrregularEstimate",
         "method": "foh",
         "normalize": normalize,
         "ts": None,
@@ -200,17 +212,15 @@ def _on_stamps(a, d, t, y):
         "max_gap": float(r.max_gap),
         "delay": float(r.delay),
         "delay_samples": float(r.delay) / med,
-        "window": _window_samples(r.window, med),
+        "window": None,
+        "window_seconds": float(r.window),
+        "window_median_steps": float(r.window) / med,
         "degree_of_exactness": d.degree_of_exactness(a.order),
         "dropped": dropped,
         "valid": int(est.size - n_bad),
     }
     return s, est
 
-
-def _window_samples(window, med):
-    """The window in median steps, as the summary shows it."""
-    return window
 
 
 def add_parser(sub) -> None:
