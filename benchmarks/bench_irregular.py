@@ -22,10 +22,12 @@ the causal windows).  NaN counts the outputs in that region a method declines to
 
 Parameters, chosen without the truth:
 
-- ours: Jacobi alpha = beta = 3, N = 1, min-delay, designed at the median step with the cutoff
-  four times the highest frequency in the signal (the thesis' choice for (a): 8 pi 80 =
-  2010.6 rad/s; (b): 4 x 2 pi 5 rad/s), the same design for both orders;
-  ``d.estimate(t, y, order)`` with its defaults (``normalize="poly"``, ``max_gap`` default).
+- ours: a Jacobi design per order from the data alone, ``od.autotune(..., family="jacobi",
+  kappa="risk", center=True)`` on the signal linearly resampled at the median step (the tuner
+  needs a grid), then ``d.estimate(t, y, order)`` with its defaults (``normalize="poly"``,
+  ``max_gap`` 4 median steps).  A second table repeats (a) with the thesis' fixed design
+  (Table 3.1: wc = 8 pi 80 rad/s, alpha = beta = 3, N = 1, about 18 median steps), short
+  windows where the handling of the stamps matters most.
 - resampling: a uniform grid at the median step from the first to the last stamp, the signal
   interpolated linearly (``numpy.interp``) or by a cubic spline (``scipy.interpolate
   .CubicSpline``, not-a-knot), then the FIR of the same design with the same quadrature
@@ -44,7 +46,8 @@ Parameters, chosen without the truth:
     smoothed signal = sigma, bisection in log alpha on a sparse solve of the package's own
     objective; the package is then run once with that alpha).
   * trend_filtered (order 0, total-variation derivative): assumes a grid (``t[1] - t[0]``);
-    alpha from {1e-4, ..., 1} by the same discrepancy principle (the package's own runs).
+    alpha from {1e-6, 1e-5, 1e-4} by the same discrepancy principle (the package's own runs;
+    on these problems the residual is smallest there and never reaches sigma).
 
 Time per sample: the wall time of the call (ours: ``estimate``; resampling: interpolation,
 design of the taps and the FIR; peers: ``dxdt``; the parameter search is not counted) over
@@ -236,7 +239,7 @@ def trend_alpha(t, y):
 
     s = sigma_hat(y)
     best, best_gap = None, np.inf
-    for a in 10.0 ** np.arange(-6, 1):
+    for a in (1e-6, 1e-5, 1e-4):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             x = derivative.smooth_x(y, t, kind="trend_filtered", order=0, alpha=a, axis=0,
@@ -282,26 +285,32 @@ def tuned(t, y, n):
                     center=True).differentiator
 
 
-def run_problem(p, quick):
+def run_problem(p, quick, designs=None, peers=True):
     t, y, x = p["t"], p["y"], p["x"]
     h = float(np.median(np.diff(t)))
-    designs = {n: tuned(t, y, n) for n in (1, 2)}
-    print(f"\n### {p['name']}\n")
+    how = "given"
+    if designs is None:
+        designs, how = {n: tuned(t, y, n) for n in (1, 2)}, "autotune on the resampled data"
+    print(f"\n### {p['name']}" + ("" if peers else ", short windows") + "\n")
     print(f"{t.size} stamps, median step {h * 1e3:.4g} ms, largest step "
           f"{np.max(np.diff(t)) * 1e3:.4g} ms, noise sigma {p['sigma']:.3g} (estimated from "
-          f"the data: {sigma_hat(y):.3g}).  Our designs (autotune on the resampled data):")
+          f"the data: {sigma_hat(y):.3g}).  Our designs ({how}):")
     for n, d in designs.items():
         print(f"order {n}: {d!r}, cutoff {d.cutoff:.5g} rad/s, window {d.T * 1e3:.4g} ms = "
               f"{d.T / h:.1f} median steps, delay {d.delay * 1e3:.4g} ms")
     methods = [
-        ("ours: `d.estimate` on the stamps", "yes", ours, 5),
-        ("linear resampling + uniform FIR", "yes", resampled("linear"), 5),
-        ("cubic resampling + uniform FIR", "yes", resampled("cubic"), 5),
+        ("ours: `d.estimate` on the stamps", "yes", ours, 3),
+        ("linear resampling + uniform FIR", "yes+", resampled("linear"), 3),
+        ("cubic resampling + uniform FIR", "no", resampled("cubic"), 3),
     ]
     try:
+        if not peers:
+            raise ImportError("not run here")
         import derivative  # noqa: F401
     except ImportError as exc:  # pragma: no cover
-        print(f"\n(the derivative package cannot be imported, {exc}: pip install '.[bench]')")
+        if peers:
+            print(f"\n(the derivative package cannot be imported, {exc}: pip install "
+                  "'.[bench]')")
     else:
         ka = kalman_alpha(t, y)
         methods += [
@@ -322,7 +331,8 @@ def run_problem(p, quick):
                 continue  # first derivative only (their models are of y')
             d = designs[n]
             sec, (inst, val, delay) = timed(lambda fn=fn, n=n, d=d: fn(d, t, y, n), rep)
-            _, clean, _ = fn(d, t, x, n)
+            # (trend_filtered: no noise-free run, its Lasso is slow and its dt is wrong anyway)
+            clean = None if "trend_filtered" in label else fn(d, t, x, n)[1]
             runs[label, n] = (inst, val, clean, delay, sec)
     # scored: instants where every method has its output, less 5 % of the record at the end
     span = t[-1] - t[0]
@@ -335,6 +345,9 @@ def run_problem(p, quick):
           f"[{lo[2] * 1e3:.4g}, {hi * 1e3:.4g}] ms; NaN: outputs in that range a method "
           "declines to give (gaps); noise-free: the same method and parameters on the clean "
           "samples (the bias, for the linear methods)\n")
+    print("causal: yes = only past samples; yes+ = the grid value at g needs the first stamp "
+          "after g (up to one more step of latency than the delay); no = the whole record "
+          "(the cubic spline through all samples, the derivative package)\n")
     print("| method | causal | delay ms y'/y'' | RMSE y' | rel. | noise-free | RMSE y'' | rel. "
           "| noise-free | NaN y'/y'' | us/sample y' |")
     print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
@@ -348,8 +361,8 @@ def run_problem(p, quick):
                 continue
             inst, val, clean, delay, sec = runs[label, n]
             rmse, rel, bad = score(p, inst, val, n, lo[n], hi)
-            bias, _, _ = score(p, inst, clean, n, lo[n], hi)
-            cells += [f"{rmse:.4g}", f"{rel:.3g}", f"{bias:.3g}"]
+            bias = "-" if clean is None else f"{score(p, inst, clean, n, lo[n], hi)[0]:.3g}"
+            cells += [f"{rmse:.4g}", f"{rel:.3g}", bias]
             nan.append(str(bad))
             delays.append(f"{delay * 1e3:.3g}")
         us = runs[label, 1][4] / t.size * 1e6
@@ -375,7 +388,7 @@ def speed(n=10**6, steps=20):
     inp = (t.nbytes + y.nbytes) / 1e6
     for order in (1, 2):
         d.estimate(t[:1000], y[:1000], order)  # warm-up (imports, caches)
-        sec, r = timed(lambda order=order: d.estimate(t, y, order), 2)
+        sec, r = timed(lambda order=order: d.estimate(t, y, order), 1)
         tracemalloc.start()
         d.estimate(t, y, order)
         _, peak = tracemalloc.get_traced_memory()
@@ -402,8 +415,15 @@ def main(argv):
     print(f"stamps jittered by +-{JITTER:.0%} of the step, {DROP:.0%} dropped, white noise "
           f"{SNR_DB:g} dB SNR; RMSE against the exact derivative at each method's own instant "
           "(ours and the resampled FIR: t - delay; derivative's methods, non-causal: t)")
-    for p in (two_tone(), step_response()):
-        run_problem(p, quick)
+    a, b = two_tone(), step_response()
+    run_problem(a, quick)
+    # the thesis' design for (a) (Table 3.1: wc = 8 pi 80 rad/s, alpha = beta = 3, N = 1),
+    # about 18 median steps: short windows, where the handling of the stamps matters most
+    h = float(np.median(np.diff(a["t"])))
+    run_problem(a, quick, designs={n: od.Jacobi.from_cutoff(8 * np.pi * 80, alpha=3, beta=3,
+                                                            N=1, ts=h) for n in (1, 2)},
+                peers=False)
+    run_problem(b, quick)
     if "--no-speed" not in argv:
         speed()
 
