@@ -167,6 +167,10 @@ def sigma_hat(y):
 def _dxdt(t, y, n, kind, **kw):
     import derivative
 
+    # the package memoizes Kalman/TrendFiltered's global solve on the data, across instances:
+    # a second call with the same data returns the cached result (timed as 0); start clean
+    for cls in (derivative.Kalman, derivative.TrendFiltered):
+        cls._global.cache_clear()
     v = y
     for _ in range(n):
         with warnings.catch_warnings():
