@@ -229,6 +229,7 @@ def test_bad_time_columns_are_one_line_errors(tmp_path, capsys, edit, msg):
     (["--realization", "iir", "--family", "laguerre"], "--realization iir needs a uniform grid"),
     (["--method", "zoh"], "first-order hold"),
     (["--max-gap", "-1"], "--max-gap -1.0 must be a positive"),
+    (["--max-gap", "0"], "must be a positive"),
     (["--max-gap", "nan"], "must be a positive"),
     (["--normalize", "moment"], "use poly, doe or none"),
     (["--cutoff", "4000"], "the median step of the time stamps; is the time column in seconds?"),
@@ -279,3 +280,14 @@ def test_nan_in_the_signal_on_stamps(tmp_path, capsys):
     hit = (t >= t[200]) & (t < t[200] + W)  # the windows that hold sample 200 (and its cells)
     assert np.isnan(est[hit]).all() and np.isfinite(est[t > t[201] + W + 1e-9]).all()
     assert "non-finite y:" in err and "non-uniform time column" in err
+
+
+def test_max_gap_inf_bridges_every_gap(tmp_path, capsys):
+    t, y = jittered()
+    src = write_csv(tmp_path / "jit.csv", t, y)
+    code, out, err = run(capsys, "differentiate", src, "--cutoff", CUTOFF, "--max-gap", "inf",
+                         "--json", "-o", tmp_path / "o.csv")
+    assert code == 0, err
+    s = json.loads(out)  # strict JSON: no Infinity
+    assert s["max_gap"] is None and s["dropped"]["gap"] == 0
+    assert s["valid"] == int((t >= t[0] + cli_design().T - 1e-12).sum())

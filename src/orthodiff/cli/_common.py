@@ -219,8 +219,9 @@ def print_summary(s: dict, out) -> None:
         print(f"  window          {s['window_seconds']:.6g} s = "
               f"{s['window_median_steps']:.4g} median steps of {s['median_step']:.6g} s   "
               f"degree of exactness {s['degree_of_exactness']}", file=out)
+        gap = "none" if s["max_gap"] is None else f"{s['max_gap']:.6g} s"
         print(f"  on the stamps   first-order hold, {s['valid']} of {s['samples']} outputs "
-              f"given, max gap {s['max_gap']:.6g} s", file=out)
+              f"given, max gap {gap}", file=out)
         return
     print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} samples", file=out)
     win = f"{s['window']} samples" if s.get("window") is not None else "infinite (recursive)"

@@ -46,7 +46,6 @@ def cmd_differentiate(a) -> int:
       error vs truth  RMSE ... (at the stated delay), SNRout ... dB, SBR 44.13 dB
     0
     """
-
     from .. import metrics
     from ..io import OutputExistsError, output_format, write_csv, write_table
 
@@ -62,6 +61,7 @@ def cmd_differentiate(a) -> int:
     if a.max_gap is not None:
         _check_max_gap(a, t, ts)
     if ts is None:  # a valid time column that is not uniform: the weights of its stamps
+        _check_stamp_options(a)
         d = design_of(a, _median_step(t), grid=False)
         _check_nan(y, column, a.nan_policy)
         s, est = _on_stamps(a, d, t, y)
@@ -134,12 +134,11 @@ def _check_max_gap(a, t, ts) -> None:
     """``--max-gap`` is a rule of the stamps: positive and finite; pointless on a grid made by
     ``--ts`` or the shipped example; on a uniform time column no step may exceed it (every
     window would be dropped)."""
-    import math
-
     import numpy as np
 
-    if not (math.isfinite(a.max_gap) and a.max_gap > 0):
-        raise ValueError(f"--max-gap {a.max_gap!r} must be a positive number of seconds")
+    if not a.max_gap > 0:  # (NaN fails too; inf is no limit, as in the library)
+        raise ValueError(f"--max-gap {a.max_gap!r} must be a positive number of seconds "
+                         "(inf: no limit)")
     if a.input is None or a.ts is not None:
         raise ValueError("--max-gap applies to a time column (differentiating on its stamps); "
                          "the grid of --ts or of the shipped example has no gaps: drop --max-gap")
@@ -151,12 +150,8 @@ def _check_max_gap(a, t, ts) -> None:
                              "larger --max-gap or drop it")
 
 
-def _on_stamps(a, d, t, y):
-    """``d.estimate`` on the stamps ``t`` (first-order hold on the real stamps, the poly
-    correction per window): the JSON-ready summary and the estimate (NaN where dropped);
-    the note on the mode and the dropped outputs go to stderr."""
-    import numpy as np
-
+def _check_stamp_options(a) -> None:
+    """Options that need a uniform grid are refused on the stamps, before any work."""
     if a.realization != "fir":
         raise ValueError(f"--realization {a.realization} needs a uniform grid and the time "
                          "column is not uniformly sampled: drop --realization to differentiate "
@@ -165,14 +160,22 @@ def _on_stamps(a, d, t, y):
         raise ValueError(f"--method {a.method} is a rule of the uniform grid; on the stamps of a "
                          "non-uniform time column the rule is the first-order hold: drop "
                          "--method, or give --ts to force a grid")
-    import warnings
-
-    from ..discrete.irregular import GapWarning
-
     if a.normalize == "moment":
         raise ValueError("--normalize moment scales the n-th moment of fixed taps, a rule of "
                          "the uniform grid; on the stamps of a non-uniform time column use "
                          "poly, doe or none, or give --ts to force a grid")
+
+
+def _on_stamps(a, d, t, y):
+    """``d.estimate`` on the stamps ``t`` (first-order hold on the real stamps, the poly
+    correction per window): the JSON-ready summary and the estimate (NaN where dropped);
+    the note on the mode and the dropped outputs go to stderr."""
+    import math
+    import warnings
+
+    import numpy as np
+
+    from ..discrete.irregular import GapWarning
 
     normalize = None if a.normalize == "none" else a.normalize
     med = _median_step(t)
@@ -209,7 +212,7 @@ def _on_stamps(a, d, t, y):
         "normalize": normalize,
         "ts": None,
         "median_step": med,
-        "max_gap": float(r.max_gap),
+        "max_gap": float(r.max_gap) if math.isfinite(r.max_gap) else None,  # None: no limit
         "delay": float(r.delay),
         "delay_samples": float(r.delay) / med,
         "window": None,
@@ -220,7 +223,6 @@ def _on_stamps(a, d, t, y):
         "valid": int(est.size - n_bad),
     }
     return s, est
-
 
 
 def add_parser(sub) -> None:
