@@ -9,6 +9,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import orthodiff as od
 from orthodiff.cli import main
@@ -291,3 +293,42 @@ def test_max_gap_inf_bridges_every_gap(tmp_path, capsys):
     s = json.loads(out)  # strict JSON: no Infinity
     assert s["max_gap"] is None and s["dropped"]["gap"] == 0
     assert s["valid"] == int((t >= t[0] + cli_design().T - 1e-12).sum())
+
+
+@settings(max_examples=8, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(h=st.floats(1e-6, 10.0), jitter=st.one_of(st.just(0.0), st.floats(0.05, 0.45)),
+       drop=st.one_of(st.just(0.0), st.floats(0.05, 0.3)),
+       band=st.floats(0.05, 0.5), family=st.sampled_from(["jacobi", "laguerre", "hermite"]),
+       seed=st.integers(0, 2**16))
+def test_any_scale_and_stamp_pattern_matches_the_library(tmp_path, capsys, h, jitter, drop,
+                                                          band, family, seed):
+    # steps from microseconds to seconds, cutoff band / h rad/s (below pi / h): the command
+    # equals d.estimate on the same stamps, and a ramp comes out exact wherever given
+    rng = np.random.default_rng(seed)
+    n = 300
+    t = 3.0 * h + (np.arange(n) + rng.uniform(-jitter, jitter, n)) * h
+    keep = rng.random(n) >= drop
+    keep[:2] = True
+    t = t[keep]
+    slope = 7.0 / h  # a rise of 7 per step: far from 0 and 1 whatever the scale
+    y = -3.0 + slope * t
+    src = write_csv(tmp_path / f"s{seed}.csv", t, y)
+    dst = tmp_path / f"o{seed}.csv"
+    cutoff = band / h
+    code, out, err = run(capsys, "differentiate", src, "--cutoff", repr(cutoff), "--family",
+                         family, "--max-gap", "inf", "-o", dst, "--force", "--json")
+    uniform = json.loads(out)["mode"] == "uniform" if code == 0 else None
+    assert code == 0, err
+    _, _, est = out_table(dst)
+    assert uniform == (jitter == 0 and bool(keep.all()))
+    if uniform:  # no jitter, no drop drawn: the grid path (exact on a ramp as well)
+        assert "non-uniform" not in err
+    else:
+        ref = od.design(family, cutoff=cutoff, order=1).estimate(t, y, 1, max_gap=np.inf)
+        want = np.asarray(ref.values, float)
+        assert np.array_equal(np.isnan(est), np.isnan(want))
+        assert np.allclose(est[~np.isnan(est)], want[~np.isnan(want)], rtol=1e-12, atol=0)
+    ok = np.isfinite(est)
+    assert ok.any()
+    assert np.allclose(est[ok], slope, rtol=1e-7, atol=0)
