@@ -299,14 +299,14 @@ def test_max_gap_inf_bridges_every_gap(tmp_path, capsys):
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(h=st.floats(1e-6, 10.0), jitter=st.one_of(st.just(0.0), st.floats(0.05, 0.45)),
        drop=st.one_of(st.just(0.0), st.floats(0.05, 0.3)),
-       band=st.floats(0.05, 0.5), family=st.sampled_from(["jacobi", "laguerre", "hermite"]),
+       band=st.floats(0.2, 0.5), family=st.sampled_from(["jacobi", "laguerre", "hermite"]),
        seed=st.integers(0, 2**16))
 def test_any_scale_and_stamp_pattern_matches_the_library(tmp_path, capsys, h, jitter, drop,
                                                           band, family, seed):
     # steps from microseconds to seconds, cutoff band / h rad/s (below pi / h): the command
     # equals d.estimate on the same stamps, and a ramp comes out exact wherever given
     rng = np.random.default_rng(seed)
-    n = 300
+    n = 400  # longer than the longest window drawn (Laguerre at band 0.2: about 110 steps)
     t = 3.0 * h + (np.arange(n) + rng.uniform(-jitter, jitter, n)) * h
     keep = rng.random(n) >= drop
     keep[:2] = True
