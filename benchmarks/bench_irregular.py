@@ -10,8 +10,9 @@ Problems (fixed seeds; stamps ``t_k = (k + u_k) h`` with ``u_k`` uniform in [-0.
 (a) two tones, thesis Example 3.8: 2.15 sin(2 pi 10 t) + 0.4 sin(2 pi 80 t), nominal step
     h = 0.2 ms, 0.4 s (2000 stamps before dropping).
 (b) the step response of a damped second-order plant (natural frequency 2 pi 5 rad/s, damping
-    0.2, unit step at 0.1 s, zero before), nominal step 1 ms, 1.2 s; truth in closed form
-    (its second derivative jumps at the step).
+    0.2, unit step at 0.25 s, zero before), nominal step 1 ms, 1.2 s; truth in closed form
+    (its second derivative jumps at the step).  Again with a 30 ms outage (no samples in
+    [600, 630] ms; Kalman and trend filter left out): RMSE and NaN counts around it.
 
 Truth: the exact first and second derivatives.  Every method is scored against the truth at
 the instant it estimates: ours (``d.estimate``) at ``t_k - delay``; the resampled uniform FIR
@@ -101,10 +102,13 @@ def two_tone(seed=1):
                 sigma=sigma)
 
 
-def step_response(seed=2):
-    """(b): the unit-step response of a damped second-order plant, closed form."""
+def step_response(seed=2, outage=None):
+    """(b): the unit-step response of a damped second-order plant, closed form; optionally
+    without the stamps of the interval ``outage`` (seconds)."""
     rng = np.random.default_rng(seed)
     t = _stamps(rng, 1200, 1e-3)
+    if outage is not None:
+        t = t[(t < outage[0]) | (t > outage[1])]
     wn, zeta, t_step = 2 * np.pi * 5, 0.2, 0.25
     a, wd = zeta * wn, wn * math.sqrt(1 - zeta**2)
 
@@ -125,8 +129,10 @@ def step_response(seed=2):
 
     x = truth(0, t)
     y, sigma = _noisy(rng, x)
-    return dict(name="(b) step response, wn = 2 pi 5 rad/s, zeta = 0.2, h = 1 ms", t=t, x=x,
-                y=y, truth=truth, sigma=sigma)
+    name = "(b) step response, wn = 2 pi 5 rad/s, zeta = 0.2, h = 1 ms"
+    if outage is not None:
+        name += f", no samples in [{outage[0] * 1e3:g}, {outage[1] * 1e3:g}] ms"
+    return dict(name=name, t=t, x=x, y=y, truth=truth, sigma=sigma, outage=outage)
 
 
 # ------------------------------------------------------------------------------ methods
@@ -289,7 +295,7 @@ def tuned(t, y, n):
                     center=True).differentiator
 
 
-def run_problem(p, quick, designs=None, peers=True):
+def run_problem(p, quick, designs=None, peers=True, slow=True):
     t, y, x = p["t"], p["y"], p["x"]
     h = float(np.median(np.diff(t)))
     how = "given"
@@ -316,15 +322,16 @@ def run_problem(p, quick, designs=None, peers=True):
             print(f"\n(the derivative package cannot be imported, {exc}: pip install "
                   "'.[bench]')")
     else:
-        ka = kalman_alpha(t, y)
         methods += [
             ("derivative: finite_difference k=1", "no", fd, 3),
             ("derivative: savitzky_golay deg 3, width T", "no", savgol, 1),
             ("derivative: spline s = m sigma^2", "no", spline, 3),
-            (f"derivative: kalman alpha={ka:.2g}", "no",
-             lambda d, t, y, n, a=ka: kalman(d, t, y, n, a), 1),
         ]
-        if not quick:
+        if slow:
+            ka = kalman_alpha(t, y)
+            methods.append((f"derivative: kalman alpha={ka:.2g}", "no",
+                            lambda d, t, y, n, a=ka: kalman(d, t, y, n, a), 1))
+        if slow and not quick:
             ta = trend_alpha(t, y)
             methods.append((f"derivative: trend_filtered order 0, alpha={ta:g}", "no",
                             lambda d, t, y, n, a=ta: trend(d, t, y, n, a), 1))
@@ -373,6 +380,23 @@ def run_problem(p, quick, designs=None, peers=True):
         print(f"| {label} | {causal} | {'/'.join(delays)} | {' | '.join(cells)} | "
               f"{'/'.join(nan)} | {us:.3g} |")
         table.append((label, cells, us))
+    if p.get("outage") is not None:
+        o0, o1 = p["outage"]
+        reach = o1 + max(d.T for d in designs.values())
+        print(f"\nAround the outage: instants in [{o0 * 1e3:g}, {reach * 1e3:.4g}] ms (the "
+              "outage and one window after it)\n")
+        print("| method | RMSE y' | NaN y' | RMSE y'' | NaN y'' |")
+        print("|---|--:|--:|--:|--:|")
+        for label, *_ in methods:
+            cells = []
+            for n in (1, 2):
+                if (label, n) not in runs:
+                    cells += ["n/a", "-"]
+                    continue
+                inst, val = runs[label, n][:2]
+                rmse, _, bad = score(p, inst, val, n, o0, reach)
+                cells += [f"{rmse:.4g}", str(bad)]
+            print(f"| {label} | {' | '.join(cells)} |")
     return table
 
 
@@ -428,6 +452,9 @@ def main(argv):
                                                             N=1, ts=h) for n in (1, 2)},
                 peers=False)
     run_problem(b, quick)
+    # the same record with a 30 ms outage (a dropped packet run): ours declines the outputs
+    # whose window holds it, the others interpolate over it
+    run_problem(step_response(outage=(0.6, 0.63)), quick, slow=False)
     if "--no-speed" not in argv:
         speed()
 
