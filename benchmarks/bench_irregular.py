@@ -17,9 +17,11 @@ Problems (fixed seeds; stamps ``t_k = (k + u_k) h`` with ``u_k`` uniform in [-0.
 Truth: the exact first and second derivatives.  Every method is scored against the truth at
 the instant it estimates: ours (``d.estimate``) at ``t_k - delay``; the resampled uniform FIR
 at ``g_j - delay`` on its grid ``g``; the ``derivative`` package's methods (all non-causal) at
-``t_k``.  Scored: the finite outputs whose instant lies inside the record less a margin of
-max(2 T, 5 % of the record) at either end (edges of the non-causal methods, the filling of
-the causal windows).  NaN counts the outputs in that region a method declines to give.
+``t_k``.  Scored, per problem and order: the finite outputs whose instant lies between the
+latest first finite instant of all methods (at least 5 % of the record from its start: the
+filling of the causal windows) and 5 % of the record before its end (edges of the non-causal
+methods).  NaN counts the outputs in that range a method declines to give (gaps).  The
+outage run also scores the instants from the outage's start to one window after its end.
 
 Parameters, chosen without the truth:
 
