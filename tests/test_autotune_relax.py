@@ -441,7 +441,8 @@ def test_rmse_interval_of_white_noise_is_the_noise_gain():
 
 
 @settings(max_examples=12, deadline=None)
-@given(margin=st.floats(-30.0, 30.0), fs_scale=st.sampled_from([0.1, 1.0, 10.0]))
+@given(margin=st.floats(-30.0, 30.0).filter(lambda m: abs(m) >= 1e-6),  # not a tie
+       fs_scale=st.sampled_from([0.1, 1.0, 10.0]))
 def test_hermite_relaxes_kn_max_exactly_when_it_is_out_of_reach(margin, fs_scale):
     """Hermite has one design on a level set: kn_max is relaxed iff the bound lies below that
     design's attenuation, to exactly that attenuation, whatever the time scale."""
