@@ -33,6 +33,7 @@ from dataclasses import replace
 import numpy as np
 
 from .._validation import OrthodiffWarning, check_int, check_order, check_positive, warn
+from .front import attach_front
 from .measures import (
     KAPPA_RISK_FACTORS,
     _risk_terms,
@@ -170,7 +171,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
         res = AutotuneComparison(results=results, best=best,
                                  seconds=time.perf_counter() - t_start)
         _warn_relaxed(res, offset, order)
-        return res
+        return attach_front(res, y, ts, order, N, search, realization)  # res.front, lazily
     try:
         res = one(fam, bounds=search.bounds, t0=t_start, common=common, **opts)
     except ValueError as exc:
@@ -180,7 +181,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
         raise ValueError(msg) from None
     _warn_offset(offset, kappa, order, center_given)
     _warn_relaxed(res, offset, order)
-    return res
+    return attach_front(res, y, ts, order, N, search, realization)  # res.front, lazily
 
 
 def _warn_relaxed(res, offset, order) -> None:
