@@ -445,7 +445,8 @@ def test_streaming_equals_batch_for_any_chunking(data):
     assert np.array_equal(np.isnan(out), np.isnan(ref))
     scale = np.nanmax(np.abs(ref)) if np.isfinite(ref).any() else 1.0
     np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12 * scale)
-    assert len(s._t) <= np.count_nonzero(t > t[-1] - s.window - 10 * s.max_gap) + 2
+    # memory: the samples of the last window and the one before it
+    assert len(s._t) == min(t.size, np.count_nonzero(t > t[-1] - s.window + 1e-9 * s.window) + 1)
 
 
 def test_stream_equals_batch_with_nan_gaps_and_near_duplicate_stamps():

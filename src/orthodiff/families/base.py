@@ -1100,7 +1100,8 @@ class Differentiator(ABC):
         uniform stamps give ``discretize(ts, order, method="foh")``.  Windows not yet filled,
         holding a step longer than ``max_gap`` or too few samples give NaN, counted by reason
         in ``dropped``.  Shorthand for :func:`orthodiff.discrete.irregular.estimate`, which
-        documents the details.
+        documents the details; :class:`orthodiff.IrregularStream` gives the same estimates
+        sample by sample.
 
         Parameters
         ----------
