@@ -562,9 +562,14 @@ class Jacobi(Differentiator):
         u = 1.0 - 2.0 * x
         h = special.betainc(a + 1, b + 1, x)
         if self.N:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                wgt = np.exp((a + 1) * np.log1p(-u) + (b + 1) * np.log1p(u))
-            wgt = np.where((x > 0) & (x < 1), wgt, 0.0)
+            # (1-u)^(a+1) (1+u)^(b+1) from x itself: 1 - u computed from u loses the relative
+            # precision of a lag near 0 (and 1 + u near T)
+            inside = (x > 0) & (x < 1)
+            xi = np.where(inside, x, 0.5)
+            ln2 = math.log(2.0)
+            with np.errstate(under="ignore", over="ignore"):
+                wgt = np.exp((a + 1) * (ln2 + np.log(xi)) + (b + 1) * (ln2 + np.log1p(-xi)))
+            wgt = np.where(inside, wgt, 0.0)
             for m in range(1, self.N + 1):
                 h = h + c[m] / (2 * m) * wgt * special.eval_jacobi(m - 1, a + 1, b + 1, u)
         return np.where(t >= self.T, 1.0, h)
