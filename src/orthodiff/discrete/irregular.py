@@ -223,7 +223,8 @@ class IrregularEstimate:
         drops = ", ".join(f"{k!r}: {v}" for k, v in self.dropped.items() if v) or "none"
         return (
             f"IrregularEstimate({self.values.size} outputs, order={self.order}, "
-            f"delay={self.delay!r} s, window={self.window!r} s, max_gap={self.max_gap!r} s, "
+            f"delay={self.delay:.6g} s, window={self.window:.6g} s, "
+            f"max_gap={self.max_gap:.6g} s, "
             f"normalize={self.normalize!r}, valid={int(self.valid.sum())}, dropped: {drops}; "
             f"design {self.differentiator!r})"
         )
@@ -939,8 +940,8 @@ def _gap_warning(count: int, plan: _Plan, t: np.ndarray) -> None:
     warn(
         f"{count} output(s) dropped (NaN): their window of {plan.W:.6g} s holds a step longer "
         f"than max_gap={plan.max_gap:.6g} s (the longest step is {step[i]:.6g} s, after "
-        f"t={t[i]!r}); pass a larger max_gap (np.inf: interpolate over any gap) or fill the "
-        "record",
+        f"t={float(t[i])!r}); pass a larger max_gap (np.inf: interpolate over any gap) or "
+        "fill the record",
         GapWarning,
     )
 
@@ -1129,8 +1130,8 @@ class IrregularStream:
 
     def __repr__(self) -> str:
         p = self._plan
-        return (f"IrregularStream(order={p.order}, window={p.W!r} s, delay={p.delay!r} s, "
-                f"max_gap={p.max_gap!r} s, normalize={p.normalize!r}, "
+        return (f"IrregularStream(order={p.order}, window={p.W:.6g} s, delay={p.delay:.6g} s, "
+                f"max_gap={p.max_gap:.6g} s, normalize={p.normalize!r}, "
                 f"buffered={self._t.size}; design {p.d!r})")
 
     def reset(self) -> None:
