@@ -323,3 +323,30 @@ def test_delay_free_hermite_window_starts_at_lag_zero():
                                                                  200001), 1)),
                          np.linspace(r.mu - 15 * r.T, r.mu + 15 * r.T, 200001))
     assert lost / total == pytest.approx(1e-4, rel=0.05)
+
+
+def test_zoh_and_foh_taps_of_a_singular_smoothing_kernel_are_exact():
+    """Jacobi beta = -0.6 (g ~ (T - t)^-0.6 at the far end): the ZOH taps are differences of the step
+    response and the FOH end cells are integrated by parts, so both equal QUADPACK's
+    algebraic-weight quadrature of each cell (a 16-point Gauss rule was 1e-2 off there)."""
+    from scipy import integrate
+
+    d, ts, L = od.Jacobi(alpha=0.7, beta=-0.6, N=1, T=1.0), 0.1, 10
+    zoh = d.discretize(ts, order=0, method="zoh", normalize=None).taps
+    foh = d.discretize(ts, order=0, method="foh", normalize=None).taps
+    ref_z, ref_f = np.zeros(L), np.zeros(L + 1)
+    for i in range(L):
+        lo, hi = i * ts, (i + 1) * ts
+        wv = (0.7 if i == 0 else 0.0, -0.6 if i == L - 1 else 0.0)  # t^alpha (T-t)^beta
+
+        def f(tau, w=lambda s: 1.0, i=i, lo=lo):
+            tau = min(max(tau, 1e-14), 1 - 1e-14)
+            div = (tau**0.7 if i == 0 else 1.0) * ((1 - tau) ** -0.6 if i == L - 1 else 1.0)
+            return float(d.kernel(np.array([tau]))[0]) * w((tau - lo) / ts) / div
+
+        q = dict(weight="alg", wvar=wv, epsabs=0, epsrel=1e-13, limit=200)
+        ref_z[i] = integrate.quad(f, lo, hi, **q)[0]
+        ref_f[i] += integrate.quad(lambda x: f(x, lambda s: 1 - s), lo, hi, **q)[0]
+        ref_f[i + 1] += integrate.quad(lambda x: f(x, lambda s: s), lo, hi, **q)[0]
+    assert np.max(np.abs(zoh - ref_z)) < 1e-11
+    assert np.max(np.abs(foh - ref_f)) < 1e-11

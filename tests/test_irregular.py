@@ -263,16 +263,18 @@ def _foh_weights_by_quad(d, n, ts, L):
     last one exactly."""
     T = d.T
     out = np.zeros(L + 1)
-    a, b = d.alpha - n, d.beta - n
+    jacobi = isinstance(d, od.Jacobi)  # the other kernels are smooth at the far end
+    a, b = d.alpha - n, (d.beta - n if jacobi else 0.0)
+    W = T if jacobi else L * ts
     for i in range(L):
         lo, hi = i * ts, (i + 1) * ts
         for up, j in ((False, i), (True, i + 1)):
             def f(tau, up=up, lo=lo, i=i):
-                tau = min(max(tau, 1e-13 * T), T * (1 - 1e-13))  # QAWS may touch the ends
+                tau = min(max(tau, 1e-13 * W), W * (1 - 1e-13))  # QAWS may touch the ends
                 s = (tau - lo) / ts
                 k = float(d.kernel_derivative(np.array([tau]), n)[0])
                 return k * (s if up else 1 - s) / (tau**a if i == 0 else 1.0) / (
-                    (T - tau) ** b if i == L - 1 else 1.0)
+                    (W - tau) ** b if i == L - 1 else 1.0)
 
             wv = (a if i == 0 else 0.0, b if i == L - 1 else 0.0)
             out[j] += integrate.quad(f, lo, hi, weight="alg", wvar=wv, epsabs=0,
@@ -289,18 +291,27 @@ def _weights_of_estimate(d, n, ts, L, normalize=None):
     return r.values[L + 1 : 2 * L + 2]
 
 
-def test_non_integer_shapes_the_exact_integrals_beat_the_fir_gauss_rule():
-    """For a kernel singular at a window end the FIR's 16-point Gauss rule is the less
-    accurate one: both against adaptive quadrature with the end-point weights."""
-    d, n, ts, L = od.Jacobi(alpha=1.5, beta=0.6, N=1, T=1.0), 1, 1 / 12, 12
+@pytest.mark.parametrize(("d", "n", "L"), [
+    (od.Jacobi(alpha=1.5, beta=0.6, N=1, T=1.0), 1, 12),
+    (od.Jacobi(alpha=1.5, beta=0.6, N=1, T=1.0), 1, 300),  # > FOH_EXACT_CELLS: Gauss inside
+    (od.Laguerre(alpha=1.5, N=1, T=0.1), 2, 40),  # g'' ~ t^-0.5 at lag 0
+])
+def test_non_integer_shapes_the_estimate_and_the_foh_fir_equal_adaptive_quadrature(d, n, L):
+    """For a kernel singular at a window end both the estimate on uniform stamps and the FOH
+    FIR (its end cells integrated by parts, exactly) equal adaptive quadrature with the
+    end-point weights; a 16-point Gauss rule on the end cells was off by 1.7e-2 (Jacobi) and
+    6e-2 (Laguerre n = 2, the FIR's output)."""
+    ts = d.T / 12 if isinstance(d, od.Jacobi) and L == 12 else (
+        d.T / L if isinstance(d, od.Jacobi) else 0.1 * d.T)
+    if not isinstance(d, od.Jacobi):
+        L = d.fir_window(ts, order=n)[1]
     ref = _foh_weights_by_quad(d, n, ts, L)
-    mine = _weights_of_estimate(d, n, ts, L)
     fir = d.discretize(ts, order=n, method="foh", normalize=None).taps
     scale = np.max(np.abs(ref))
-    err_mine = np.max(np.abs(mine - ref)) / scale
-    err_fir = np.max(np.abs(fir - ref)) / scale
-    assert err_mine < 1e-10
-    assert err_fir > 100 * err_mine
+    assert np.max(np.abs(fir - ref)) / scale < 1e-10
+    if L <= 40:
+        mine = _weights_of_estimate(d, n, ts, L)
+        assert np.max(np.abs(mine - ref)) / scale < 1e-10
 
 
 @pytest.mark.parametrize(("d", "n"), [

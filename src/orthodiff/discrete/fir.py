@@ -547,7 +547,10 @@ def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
         taps[-1] *= 0.5
     elif method == "zoh":
         edges = np.arange(L + 1) * ts
-        if order >= 1 and _finite_edges(d, order - 1, edges):
+        if order == 0:  # the step response: exact also where the kernel is singular
+            prim = d.kernel_primitive(edges, 1)
+            taps = prim[1:] - prim[:-1]
+        elif _finite_edges(d, order - 1, edges):
             prim = d.kernel_derivative(edges, order - 1)
             taps = prim[1:] - prim[:-1]
         else:
@@ -555,8 +558,7 @@ def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
         delay -= ts / 2
     elif method == "foh":
         edges = np.arange(L + 1) * ts
-        rising = _cell_gauss(d, order, edges, weight=lambda s: s)  # hat of the later sample
-        falling = _cell_gauss(d, order, edges, weight=lambda s: 1.0 - s)
+        falling, rising = _foh_cells(d, order, edges)
         taps = np.zeros(L + 1)
         taps[:-1] += falling
         taps[1:] += rising
@@ -568,6 +570,41 @@ def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
             "infinite (alpha or beta below the order at a window end); use method='midpoint'"
         )
     return taps, delay
+
+
+#: Above this many cells per window the interior FOH cells are integrated by Gauss-Legendre:
+#: the exact form takes second differences of the twice-integrated kernel, whose rounding
+#: grows like eps L^2 (the end cells, where a kernel may be singular, stay exact).
+FOH_EXACT_CELLS = 256
+
+
+def _foh_cells(d: Differentiator, order: int, edges: np.ndarray):
+    """``(falling, rising)``: the integrals of ``g^(order)`` against the two halves of the hat
+    functions (``1 - s`` and ``s`` of the local cell coordinate) over the cells between
+    ``edges`` (lags from 0), by parts from the once and twice integrated ``g^(order)``:
+    ``rising = G1(b) - (G2(b) - G2(a)) / h``, ``falling = (G2(b) - G2(a)) / h - G1(a)``.
+    Exact for any shape (also where the kernel is singular at a window end); for windows of
+    more than :data:`FOH_EXACT_CELLS` cells the interior cells use 16-node Gauss-Legendre."""
+
+    def exact(e):
+        if order == 0:
+            g1 = d.kernel_primitive(e, 1)
+        else:
+            g1 = d.kernel_derivative(e, order - 1)
+        g2 = d.kernel_primitive(e, 2 - order) if order <= 1 else d.kernel_derivative(e, order - 2)
+        mean = np.diff(g2) / np.diff(e)
+        return mean - g1[:-1], g1[1:] - mean
+
+    cells = edges.size - 1
+    if cells <= FOH_EXACT_CELLS:
+        return exact(edges)
+    rising = _cell_gauss(d, order, edges, weight=lambda s: s)  # hat of the later sample
+    falling = _cell_gauss(d, order, edges, weight=lambda s: 1.0 - s)
+    for sl in (slice(0, 2), slice(cells - 1, cells + 1)):  # the two end cells, exactly
+        f, r = exact(edges[sl])
+        falling[sl.start] = f[0]
+        rising[sl.start] = r[0]
+    return falling, rising
 
 
 def _finite_edges(d, order, edges) -> bool:
