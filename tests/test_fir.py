@@ -326,8 +326,8 @@ def test_delay_free_hermite_window_starts_at_lag_zero():
 
 
 def test_zoh_and_foh_taps_of_a_singular_smoothing_kernel_are_exact():
-    """Jacobi beta = -0.6 (g ~ (T - t)^-0.6 at the far end): the ZOH taps are differences of the step
-    response and the FOH end cells are integrated by parts, so both equal QUADPACK's
+    """Jacobi beta = -0.6 (g ~ (T - t)^-0.6 at the far end): the ZOH taps are differences of
+    the step response and the FOH end cells are integrated by parts, so both equal QUADPACK's
     algebraic-weight quadrature of each cell (a 16-point Gauss rule was 1e-2 off there)."""
     from scipy import integrate
 
