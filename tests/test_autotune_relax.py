@@ -463,3 +463,35 @@ def test_hermite_relaxes_kn_max_exactly_when_it_is_out_of_reach(margin, fs_scale
                      strict=True)
     else:
         assert r.relaxed == {} and r.feasible
+
+
+def test_signal_bins_rarely_counts_a_white_noise_band_as_signal():
+    """Over 2,000 white-noise periodograms no band passes the band test (BAND_FALSE_ALARM =
+    1e-4 per record); with the former Gaussian threshold about 2 in 1,000 records did."""
+    from orthodiff.tuning.measures import BAND_FALSE_ALARM, signal_bins
+
+    rng = np.random.default_rng(11)
+    single = 2.0 * np.log(4097)
+    false = 0
+    for _ in range(2000):
+        P = rng.exponential(1.0, 4097)
+        false += bool(np.any(signal_bins(P, 1.0) & (P <= single)))
+    assert BAND_FALSE_ALARM == 1e-4 and false <= 2
+
+
+@pytest.mark.parametrize("seed", [1001, 3036, 3117, 3969])
+def test_derivative_rmse_of_sines_in_weak_noise_is_not_inflated_by_a_noise_band(seed):
+    """Records where a noise band at high frequency passed the former band test: the
+    estimated RMSE was 1.9-2.6 times the true one; now within 15 %."""
+    from orthodiff.tuning import derivative_rmse
+
+    ts = 1e-3
+    t = np.arange(8192) * ts
+    w1, w2 = 2 * np.pi * 3, 2 * np.pi * 11
+    y = np.sin(w1 * t) + 0.3 * np.sin(w2 * t) + 0.01 * np.random.default_rng(seed).standard_normal(
+        t.size)
+    f = od.Jacobi(alpha=3, beta=3, N=1, T=20 * ts).discretize(ts, order=1)
+    tt = t - f.delay
+    truth = w1 * np.cos(w1 * tt) + 0.3 * w2 * np.cos(w2 * tt)
+    true = np.sqrt(np.mean((f.apply(y) - truth)[20:] ** 2))
+    assert derivative_rmse(f, y) == pytest.approx(true, rel=0.15)

@@ -302,6 +302,11 @@ def _spectrum(y, center, what, taper=0.25, with_window=False):
     return n, Y / sw2, floor / sw2, wt
 
 
+#: Probability that white noise alone makes :func:`signal_bins` count some band as signal
+#: (a false band at high frequency inflates a derivative's power by its weight w^(2n)).
+BAND_FALSE_ALARM = 1e-4
+
+
 def signal_bins(P: np.ndarray, s2: float) -> np.ndarray:
     """The bins of the periodogram ``P`` (white-noise level ``s2`` per bin) counted as
     signal by :func:`derivative_power`.
@@ -309,11 +314,14 @@ def signal_bins(P: np.ndarray, s2: float) -> np.ndarray:
     Two tests, each controlling its false detections over the whole band: a bin whose power
     exceeds ``2 ln(m) s2`` (m bins; white noise, exponential with mean ``s2``, exceeds it in
     about one bin of the m), and a band (of at least 8 bins, growing by 25 % per band, from
-    bin 1 on) whose mean excess ``mean(P) - s2`` exceeds ``s2 (z / sqrt(width) + d)``, with
-    ``z = sqrt(2 ln(bands))`` and ``d = 3 * 1.44 / sqrt(number of bins of the upper half)``
-    (three standard deviations of the median estimate of ``s2``).  The band test finds the
-    weak, broad content one bin does not show: the harmonics of a triangle wave or a
-    transient, the spread of a sweep.
+    bin 1 on) whose mean exceeds ``s2 (q + d)``: ``q`` the quantile of the mean of ``w``
+    white-noise bins (a Gamma(w, 1/w) variable) exceeded with probability
+    :data:`BAND_FALSE_ALARM` / (number of bands), and ``d = 3 * 1.44 / sqrt(number of bins of
+    the upper half)`` (three standard deviations of the median estimate of ``s2``).  The band
+    test finds the weak, broad content one bin does not show: the harmonics of a triangle wave
+    or a transient, the spread of a sweep.  (With a Gaussian threshold ``sqrt(2 ln bands)``
+    instead, about two records in a thousand of sines in white noise had a noise band counted
+    as signal, and the estimated RMSE of a first derivative doubled.)
 
     Parameters
     ----------
@@ -332,7 +340,7 @@ def signal_bins(P: np.ndarray, s2: float) -> np.ndarray:
     >>> P = np.random.default_rng(1).exponential(1.0, 512)     # white noise, level 1
     >>> int(signal_bins(P, 1.0).sum())
     0
-    >>> P[100:200] += 1.0            # weak and broad: no bin exceeds 2 ln(512) = 12.5
+    >>> P[100:200] += 2.0            # weak and broad: no bin exceeds 2 ln(512) = 12.5
     >>> bool(signal_bins(P, 1.0)[120:170].all()), bool(P.max() < 12.5)
     (True, True)
     """
@@ -342,10 +350,16 @@ def signal_bins(P: np.ndarray, s2: float) -> np.ndarray:
     edges = [1]
     while edges[-1] < m:
         edges.append(min(m, max(edges[-1] + 8, int(edges[-1] * 1.25))))
-    z = math.sqrt(2.0 * math.log(max(len(edges) - 1, 2)))
+    from scipy.special import gammainccinv
+
+    bands = max(len(edges) - 1, 1)
     d = 3.0 * 1.44 / math.sqrt(max(m - m // 2, 1))
     for a, b in zip(edges[:-1], edges[1:]):
-        if np.mean(P[a:b]) - s2 > s2 * (z / math.sqrt(b - a) + d):
+        w = b - a
+        # the mean of w white-noise bins is Gamma(w, 1/w): exceeded with probability
+        # BAND_FALSE_ALARM / bands, so that the whole band's false alarms stay that rare
+        limit = gammainccinv(w, BAND_FALSE_ALARM / bands) / w
+        if np.mean(P[a:b]) > s2 * (limit + d):
             sig[a:b] = True
     return sig
 
