@@ -23,6 +23,9 @@ Modules
     The global and local search over the shape, polishing, the ``kappa="risk"`` scan.
 :mod:`.results`
     :class:`AutotuneResult`, :class:`AutotuneComparison` and their tables.
+:mod:`.front`
+    The delay/accuracy front (``res.front``, ``res.pick``): :class:`~.front.FrontPoint`,
+    :class:`~.front.Front`.
 :mod:`.progress`
     :class:`TerminalProgress`.
 """
