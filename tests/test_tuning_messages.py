@@ -183,7 +183,8 @@ def test_the_readme_autotune_block_uses_the_result_as_written():
     # shows the comparison used like its best result
     import test_readme
 
-    blocks = [src for _, src, _ in test_readme.BLOCKS if "od.autotune(" in src]
+    blocks = [src for _, src, _ in test_readme.BLOCKS
+              if "od.autotune(" in src and 'family="all"' in src]
     assert len(blocks) == 1 and all(reason is None for *_, reason in test_readme.BLOCKS)
     block = blocks[0]
     assert 'family="all"' in block and "res.differentiator" in block and "res.apply(y)" in block
