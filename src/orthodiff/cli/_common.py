@@ -19,6 +19,7 @@ __all__ = [
     "add_design_args",
     "build",
     "design_kwargs",
+    "design_of",
     "new_figure",
     "check_not_input",
     "print_summary",
@@ -114,6 +115,16 @@ def design_kwargs(a) -> dict:
 
 def build(a, ts: float, default_cutoff: float | None = None):
     """The design of the parsed options ``a`` and its ``--realization`` at ``ts``: (d, f)."""
+    return design_of(a, ts, default_cutoff, realise=True)
+
+
+def design_of(a, ts: float, default_cutoff: float | None = None, realise: bool = False,
+              grid: bool = True):
+    """The design of the parsed options ``a`` at the step ``ts`` (the Nyquist check, a Jacobi
+    window in whole steps); with ``realise``, ``(d, f)`` with its ``--realization``.  With
+    ``grid=False`` (time stamps, ``ts`` their median step) the window is not rounded, and the
+    cutoff is checked against ``pi / ts``."""
+    from .._validation import check_cutoff_below_nyquist
     from ..api import design
 
     cutoff = a.cutoff
@@ -127,13 +138,19 @@ def build(a, ts: float, default_cutoff: float | None = None):
     from .._validation import CutoffAboveNyquistError
 
     try:
-        d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T, ts=ts, order=a.order,
-                   **design_kwargs(a))
+        d = design(a.family, cutoff=cutoff, cutoff_hz=a.cutoff_hz, T=a.T,
+                   ts=ts if grid else None, order=a.order, **design_kwargs(a))
+        if not grid:  # no grid to round to; the band must still fit the median step
+            check_cutoff_below_nyquist(d.cutoff, ts)
+        if not realise:
+            return d
         # a design given by --T is checked against pi/ts by its realisation: the same hint
         f = _realise(a, d, ts)
     except CutoffAboveNyquistError as exc:  # most often a time column in milliseconds
         hint = ("is the time column in seconds?" if getattr(a, "input", None) is not None
                 and getattr(a, "ts", None) is None else "is --ts in seconds?")
+        if not grid:
+            hint = f"ts is the median step of the time stamps; {hint}"
         raise ValueError(f"{exc} ({hint})") from None
     return d, f
 
@@ -196,6 +213,16 @@ def print_summary(s: dict, out) -> None:
     print(f"  realised T      {s['T']:.6g} s   theta {s['theta']:.6g} ({s['theta_mode']})",
           file=out)
     print(f"  cutoff          {s['cutoff']:.6g} rad/s ({s['cutoff_hz']:.6g} Hz)", file=out)
+    if s.get("mode") == "stamps":  # no grid, no fixed filter: weights per window of stamps
+        print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} median steps",
+              file=out)
+        print(f"  window          {s['window_seconds']:.6g} s = "
+              f"{s['window_median_steps']:.4g} median steps of {s['median_step']:.6g} s   "
+              f"degree of exactness {s['degree_of_exactness']}", file=out)
+        gap = "none" if s["max_gap"] is None else f"{s['max_gap']:.6g} s"
+        print(f"  on the stamps   first-order hold, {s['valid']} of {s['samples']} outputs "
+              f"given, max gap {gap}", file=out)
+        return
     print(f"  delay           {s['delay']:.6g} s = {s['delay_samples']:.4g} samples", file=out)
     win = f"{s['window']} samples" if s.get("window") is not None else "infinite (recursive)"
     print(f"  window          {win}   degree of exactness {s['degree_of_exactness']}", file=out)
@@ -216,9 +243,11 @@ def new_figure(**kw):
     return Figure(**kw)
 
 
-def read_signal(a):
+def read_signal(a, stamps: bool = False):
     """The signal of ``a.input`` (CSV/NPY, ``--column``, ``--time-column``, ``--ts``) or, with
-    no INPUT, the shipped example: ``(example or None, t, y, ts, column)``."""
+    no INPUT, the shipped example: ``(example or None, t, y, ts, column)``.  A time column
+    that is not uniformly sampled is an error, or with ``stamps`` returned with ``ts=None``
+    (:func:`orthodiff.io.select_signal`)."""
     if a.input is None:
         from ..examples import two_sines
 
@@ -231,7 +260,7 @@ def read_signal(a):
     from ..io import select_signal
 
     table = read_input(a.input, nan_policy=getattr(a, "nan_policy", None))
-    t, y, ts, column = select_signal(table, a.column, a.time_column, a.ts)
+    t, y, ts, column = select_signal(table, a.column, a.time_column, a.ts, stamps=stamps)
     return None, t, y, ts, column
 
 
