@@ -278,8 +278,17 @@ def test_triangle_kappa_099_relaxes_for_every_family(family):
     with pytest.raises(ValueError, match="satisfies the constraints; relax|so close to 1"):
         autotune(s.y, s.ts, order=1, family=family, kappa=0.99, search=FAST, strict=True)
     r, relax = _tune(s, order=1, family=family, kappa=0.99, search=FAST)
-    assert r.relaxed and "kappa" not in r.relaxed  # the level set kappa_P = 0.99 is kept
-    assert r.kappa == 0.99 and abs(r.kappa_p - 0.99) < 0.05
+    assert r.relaxed
+    if "kappa" in r.relaxed:  # moving kappa cost less than relaxing the bounds at 0.99
+        assert set(r.relaxed) == {"kappa"} and r.relaxed["kappa"]["requested"] == 0.99
+        assert r.kappa == r.relaxed["kappa"]["reached"] < 0.99 and r.feasible is False
+        assert r.error_norm_db <= -60 and r.nyquist_attenuation_db <= -50
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", od.OrthodiffWarning)
+            kept = autotune(s.y, s.ts, order=1, family=family, kappa=r.kappa, search=FAST)
+        assert not kept.relaxed  # the kappa reached is one whose level set meets the bounds
+    else:  # the level set kappa_P = 0.99 is kept
+        assert r.kappa == 0.99 and abs(r.kappa_p - 0.99) < 0.05
     _check_result(r, s, 1, relax)
     json.loads(r.to_json())["relaxed"]  # noqa: B018 - in the JSON form
 
@@ -347,7 +356,7 @@ def test_family_all_prefers_the_families_without_relaxation():
     assert any(x.relaxed for x in r) and not r.best.relaxed and not relax
     assert r.best.objective == min(x.objective for x in r if not x.relaxed)
     table = repr(r)
-    assert "RELAXED j_max" in table  # the relaxed family's column says so
+    assert "RELAXED " in table  # the relaxed family's column says so
     # every family relaxed: the least relaxation wins
     t = od.examples.triangle_wave(snr_db=1.0)
     c, relax = _tune(t, order=1, family="all", kappa=0.99, search=TINY)
@@ -444,8 +453,9 @@ def test_rmse_interval_of_white_noise_is_the_noise_gain():
 @given(margin=st.floats(-30.0, 30.0).filter(lambda m: abs(m) >= 1e-6),  # not a tie
        fs_scale=st.sampled_from([0.1, 1.0, 10.0]))
 def test_hermite_relaxes_kn_max_exactly_when_it_is_out_of_reach(margin, fs_scale):
-    """Hermite has one design on a level set: kn_max is relaxed iff the bound lies below that
-    design's attenuation, to exactly that attenuation, whatever the time scale."""
+    """Hermite has one design on a level set: something is relaxed iff kn_max lies below that
+    design's attenuation, whatever the time scale; either kn_max, to exactly that attenuation,
+    or kappa, to one whose design meets the bound, whichever is the smaller relaxation."""
     s = od.examples.two_sines()
     ts = s.ts * fs_scale
     free = autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=100.0))
@@ -453,16 +463,21 @@ def test_hermite_relaxes_kn_max_exactly_when_it_is_out_of_reach(margin, fs_scale
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RelaxedConstraintWarning)
         r = autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=bound))
-    assert r.params == free.params
-    if margin < 0:
+    if margin < 0 and "kappa" in r.relaxed:
+        # kappa moved to one whose design meets the bound, for less than the bound's excess
+        assert set(r.relaxed) == {"kappa"} and not r.feasible
+        assert r.nyquist_attenuation_db <= bound and r.relaxation_db <= -margin + 1e-9
+    elif margin < 0:
+        assert r.params == free.params
         assert r.relaxed == {"kn_max": {"requested": bound, "reached": r.nyquist_attenuation_db,
                                         "unit": "dB"}}
         assert r.relaxation_db == pytest.approx(-margin, abs=1e-9) and not r.feasible
+    if margin < 0:
         with pytest.raises(ValueError, match="relax kn_max"):
             autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=bound),
                      strict=True)
     else:
-        assert r.relaxed == {} and r.feasible
+        assert r.params == free.params and r.relaxed == {} and r.feasible
 
 
 def test_signal_bins_rarely_counts_a_white_noise_band_as_signal():
@@ -495,3 +510,20 @@ def test_derivative_rmse_of_sines_in_weak_noise_is_not_inflated_by_a_noise_band(
     truth = w1 * np.cos(w1 * tt) + 0.3 * w2 * np.cos(w2 * tt)
     true = np.sqrt(np.mean((f.apply(y) - truth)[20:] ** 2))
     assert derivative_rmse(f, y) == pytest.approx(true, rel=0.15)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_low_snr_moves_kappa_rather_than_return_a_filter_worse_than_no_estimate(order):
+    """10 dB SNR, kappa=0.99: the level set needs windows so short that J would be relaxed to
+    about 0 dB; moving kappa costs fewer dB and keeps every bound.  Error / RMS of the true
+    derivative, bounds relaxed at 0.99 (before): 2.45 (n=1), 21 (n=2); kappa moved: 1.57 and
+    2.95 (10 dB leaves a hard problem: the truth-tuned best of our families reaches 0.64 at
+    n=1)."""
+    s = od.examples.two_tones(snr_db=10.0)
+    r, relax = _tune(s, order=order, family="jacobi", kappa=0.99, search=FAST)
+    assert set(r.relaxed) == {"kappa"} and len(relax) == 1
+    assert r.error_norm_db <= -60 and r.nyquist_attenuation_db <= -50
+    truth = s.derivative(order, r.delay)[s.valid(order, r.delay, r.window)]
+    true = s.true_rmse(r.apply(s.y), order, r.delay, r.window)
+    assert true < {1: 2.0, 2: 5.0}[order] * np.sqrt(np.mean(truth**2))
+    assert r.rmse_interval[0] <= true <= r.rmse_interval[1]

@@ -176,23 +176,23 @@ def autotune(
     by its excess, ``max_delay``/``max_window`` by ``20 log10(reached / requested)``, kappa
     by ``|10 log10((1 - reached) / (1 - requested))|``.  "The least relaxation" is:
 
-    - a number ``kappa``: the level set kappa_P = kappa is kept (the user's target) and,
-      among its designs, the one of the smallest total violation in dB of the other bounds
-      (ties: the ``prefer`` objective) is returned: the searched shapes and 16 more (Sobol,
-      or geometric for one shape parameter) are ranked, then a bounded local search from the
-      best minimises the violation (a local optimum of it, as the search's own result is of
-      its objective).  Designs whose cutoff lies above Nyquist are never returned.  Where the
-      level set is empty (kappa too close to 1 for the shortest admissible or realisable
-      window, or too small for ``max_window``), kappa itself is relaxed to the nearest
-      reachable value (the largest kappa_P of the shortest windows, or the smallest of the
-      longest, over the shapes; below Nyquist: 1 - kappa doubled, then bisected), then the
-      other bounds as above if they still cannot be met;
-    - ``kappa="auto"``: the suggestion is the tuner's, not the user's, so of the two
-      relaxations (the bounds at the suggested kappa as above (compared by the searched
-      shapes' least violation), or kappa moved to the nearest
+    - a number ``kappa`` or ``kappa="auto"`` (the suggested kappa): the smaller in dB of two
+      relaxations. (a) The bounds relaxed on the level set kappa_P = kappa: among its
+      designs, the one of the smallest total violation in dB of the other bounds (ties: the
+      ``prefer`` objective): the searched shapes and 16 more (Sobol, or geometric for one
+      shape parameter) are ranked, then a bounded local search from the best minimises the
+      violation (a local optimum of it, as the search's own result is of its objective).
+      Where the level set is empty (kappa too close to 1 for the shortest admissible or
+      realisable window, or too small for ``max_window``), kappa itself is relaxed to the
+      nearest reachable value (the largest kappa_P of the shortest windows, or the smallest of
+      the longest, over the shapes; below Nyquist: 1 - kappa doubled, then bisected), then
+      the other bounds as above if they still cannot be met. (b) kappa moved to the nearest
       kappa whose level set meets every bound, found by multiplying ``1 - kappa`` by 4
-      (dividing it by 4 for ``max_delay``) and three bisections of the factor's logarithm)
-      the smaller in dB is returned;
+      (dividing it by 4 for ``max_delay``) and three bisections of the factor's logarithm.
+      (At low SNR, (a) relaxes J to about 0 dB: a filter whose taps no longer realise the
+      design, with an error of twice the derivative's RMS on a 10 dB record; (b) lowers
+      kappa, 0.99 -> 0.92 there, and keeps the bounds: a third to a quarter of that
+      error.)  Designs whose cutoff lies above Nyquist are never returned;
     - ``kappa="risk"``: kappa is the tuner's choice, so the scan continues beyond its
       factors until kappas that meet the bounds appear (nothing is relaxed); only if none
       does is the least relaxation over the scanned kappas returned, the RMSE breaking ties;

@@ -154,7 +154,9 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
                   constraints=constraints, progress=prog, kp_cache=kp_cache)
     opts = dict(search=search, realization=realization, integer_alpha=integer_alpha,
                 warm=tuple(warm), strict=strict)
-    one = _tune_auto if auto else _tune_family
+    # a number and "auto" alike: where the level set misses the bounds, the least relaxation
+    # of relaxing the bounds at kappa and moving kappa to the nearest one that meets them
+    one = _tune_auto
     if fam == "all":
         results, errors = {}, {}
         for f in FAMILIES:
