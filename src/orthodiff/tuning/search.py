@@ -126,12 +126,10 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
                          f"pi/ts={math.pi / ts!r}")
     offset = _offset(y) if not center else None
     y = check_signal(y, center)
-    auto = False
     if isinstance(kappa, str):
         if kappa != "auto":
             raise ValueError(f"kappa={kappa!r} must be a number in (0, 1], 'auto' or 'risk'")
         kappa = suggest_kappa(y, ts, center=False)
-        auto = True
     kappa = check_kappa(kappa)
     min_len = 2 * (order + 2)
     if y.size < min_len:
