@@ -155,7 +155,11 @@ def test_algebraic_exact_after_one_window(n_params, seed):
     traj = est.AlgebraicLS().run(Y, Phi, ts).theta
     k = max(delays)
     np.testing.assert_array_equal(traj[:k], 0.0)  # zero history: rank deficient, held
-    np.testing.assert_allclose(traj[k:], np.broadcast_to(theta, traj[k:].shape), atol=1e-9)
+    # exact up to rounding: eps times the condition of the extended regressor at each sample
+    # (delays of 3 samples on slow sines reach 1e9: seed 128 with 4 parameters erred 2e-8)
+    cond = np.linalg.cond(Phi[k:])
+    bound = 10 * np.finfo(float).eps * cond * np.max(np.abs(theta)) + 1e-12
+    assert np.all(np.abs(traj[k:] - theta).max(axis=1) <= bound)
     assert traj.shape == (t.size, n_params)
 
 
