@@ -460,8 +460,8 @@ def test_hermite_relaxes_kn_max_exactly_when_it_is_out_of_reach(margin, fs_scale
     ts = s.ts * fs_scale
     free = autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=100.0))
     bound = free.nyquist_attenuation_db + margin
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RelaxedConstraintWarning)
+    with warnings.catch_warnings():  # the relaxation, and a moved kappa's whole-sample jump
+        warnings.simplefilter("ignore", od.tuning.AutotuneWarning)
         r = autotune(s.y, ts, order=1, family="hermite", constraints=Constraints(kn_max=bound))
     if margin < 0 and "kappa" in r.relaxed:
         # kappa moved to one whose design meets the bound, for less than the bound's excess
