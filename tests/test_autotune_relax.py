@@ -225,11 +225,11 @@ def _check_result(r, s, order, relax_warnings):
     assert "est. RMSE" in repr(r) and "risk" not in repr(r).split("\n", 2)[-1]
 
 
-@pytest.mark.parametrize("order", [1, 2])
-@pytest.mark.parametrize("name", sorted(PROBLEMS))
+@pytest.mark.parametrize(("name", "order"), [
+    (name, order) for name in sorted(PROBLEMS) for order in (1, 2)
+    if not (name == "triangle_wave" and order == 2)  # its x'' is a train of impulses
+])
 def test_every_problem_and_kappa_mode_answers(name, order):
-    if name == "triangle_wave" and order == 2:
-        pytest.skip("the triangle's second derivative is a train of impulses")
     s = PROBLEMS[name]()
     fams = ["jacobi", "laguerre", "hermite"]
     modes = [0.99, "auto", "risk"]
