@@ -370,3 +370,14 @@ def test_python_dash_m_runs_the_cli():
                        capture_output=True, text=True)
     assert r.returncode == 1 and r.stderr == "orthodiff: error: design needs the sampling " \
         "period --ts\n"
+
+
+@pytest.mark.filterwarnings("default::orthodiff.OrthodiffWarning")  # as a user runs it
+def test_tune_answers_with_a_relaxation_unless_strict(capsys):
+    """An unreachable Nyquist bound: the table says RELAXED and stderr warns (exit 0);
+    --strict makes it an error naming the bound (exit 1)."""
+    code, out, err = run(capsys, "tune", "--family", "hermite", "--kn-max", "-300")
+    assert code == 0 and "RELAXED" in out and "kn_max" in out
+    assert "least relaxation" in err and "strict=True" in err
+    code, out, err = run(capsys, "tune", "--family", "hermite", "--kn-max", "-300", "--strict")
+    assert code == 1 and out == "" and "relax kn_max" in err

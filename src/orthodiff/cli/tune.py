@@ -60,6 +60,10 @@ def add_tune_arguments(p) -> None:
                    "--order >= 1, where an offset has no derivative; no for --order 0, the "
                    "thesis' raw powers)")
     p.add_argument("--seed", type=int, default=0, help="seed of the global search")
+    p.add_argument("--strict", action="store_true",
+                   help="fail (exit 1) when the constraints cannot all be met, instead of "
+                   "answering with the design of the least relaxation (said on stderr and in "
+                   "the table's RELAXED rows)")
     p.add_argument("--front", action="store_true",
                    help="print the delay/accuracy front instead: the Pareto-optimal designs "
                    "(delay up, estimated RMSE of the derivative down) over the families tuned, "
@@ -124,7 +128,8 @@ def cli_tune(a, stderr=None):
                                                max_delay=a.max_delay,
                                                integer_alpha=a.integer_alpha),
                        search=SearchOptions(prefer=a.prefer, seed=a.seed),
-                       progress=bar if bar.enabled else None)
+                       progress=bar if bar.enabled else None,
+                       strict=bool(getattr(a, "strict", False)))
     finally:
         bar.close()
     if not bar.available and time.perf_counter() - t0 >= PROGRESS_DELAY:
