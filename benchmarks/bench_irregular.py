@@ -26,7 +26,8 @@ outage run also scores the instants from the outage's start to one window after 
 Parameters, chosen without the truth:
 
 - ours: a Jacobi design per order from the data alone, ``od.autotune(..., family="jacobi",
-  kappa="risk", center=True)`` on the signal linearly resampled at the median step (the tuner
+  kappa=0.99, center=True)`` (the default kappa; ``"risk"`` assumes white noise, which the
+  resampling colours) on the signal linearly resampled at the median step (the tuner
   needs a grid), then ``d.estimate(t, y, order)`` with its defaults (``normalize="poly"``,
   ``max_gap`` 4 median steps).  A second table repeats (a) with the thesis' fixed design
   (Table 3.1: wc = 8 pi 80 rad/s, alpha = beta = 3, N = 1, about 18 median steps), short
@@ -288,12 +289,14 @@ def score(p, instants, values, n, lo, hi):
 
 
 def tuned(t, y, n):
-    """Our design for order ``n`` from the data alone: ``autotune`` (Jacobi, kappa="risk") on
-    the signal linearly resampled at the median step (autotune needs a grid)."""
+    """Our design for order ``n`` from the data alone: ``autotune`` (Jacobi, its default
+    kappa 0.99) on the signal linearly resampled at the median step (autotune needs a grid).
+    Not ``kappa="risk"``: its estimate assumes white noise, and linear resampling colours the
+    noise (it averages neighbours), so it picks windows 2-4 times too short here."""
     from orthodiff.tuning import autotune
 
     g, h = _grid(t)
-    return autotune(np.interp(g, t, y), h, order=n, family="jacobi", kappa="risk",
+    return autotune(np.interp(g, t, y), h, order=n, family="jacobi", kappa=0.99,
                     center=True).differentiator
 
 
