@@ -397,3 +397,163 @@ def test_hermite_window_spans_the_distribution_function_from_tol_to_one_minus_to
     span = (_mass_lag(d, order, lo, hi, 1 - tol) - _mass_lag(d, order, lo, hi, tol)) / TS
     assert 0.05 <= span - math.floor(span) <= 0.95, span
     _taps_per_method(d, order, math.ceil(span), tol)
+
+
+# ------------------------------------------------------------------ discrete/fir.py audit
+# Mutations of discrete/fir.py that the mapped tests did not notice (docs/mutation.md, fir.py
+# section; mutmut numbers there).  Each test is checked against an independent fact.
+
+def test_zoh_taps_of_a_first_derivative_singular_at_the_far_end_are_exact():
+    """Jacobi beta = 0.6, order 1: g' ~ (T - t)^-0.4 at the far end.  The ZOH taps are the
+    cell integrals of g', equal to QUADPACK's algebraic-weight quadrature of each cell; a
+    16-point Gauss rule is 1.9e-2 off on the last cell (kills ``_finite_edges`` forced False:
+    mutants 5, 7, 12, 13)."""
+    d, ts, L = od.Jacobi(alpha=1.5, beta=0.6, N=1, T=1.0), 0.1, 10
+    zoh = d.discretize(ts, order=1, method="zoh", normalize=None).taps
+    a, b = 0.5, -0.4  # g' ~ t^(alpha - 1) (T - t)^(beta - 1)
+    ref = np.zeros(L)
+    for i in range(L):
+        def f(tau, i=i):
+            tau = min(max(tau, 1e-14), 1 - 1e-14)
+            div = (tau**a if i == 0 else 1.0) * ((1 - tau) ** b if i == L - 1 else 1.0)
+            return float(d.kernel_derivative(np.array([tau]), 1)[0]) / div
+
+        wv = (a if i == 0 else 0.0, b if i == L - 1 else 0.0)
+        ref[i] = integrate.quad(f, i * ts, (i + 1) * ts, weight="alg", wvar=wv, epsabs=0,
+                                epsrel=1e-13, limit=200)[0]
+    assert np.max(np.abs(zoh - ref)) < 1e-11
+
+
+def test_foh_taps_of_a_third_derivative_follow_the_hat_integrals():
+    """Order 3 (the by-parts form uses g^(n-1) and g^(n-2); for n = 3 that is g'' and g'):
+    each FOH tap is the integral of g''' against its sample's hat function, by quad (kills
+    ``_foh_cells`` 30: ``kernel_derivative(e)`` instead of order n - 2)."""
+    for d0 in (od.Jacobi(alpha=3, beta=4, N=1, T=16 * TS), od.Laguerre(alpha=3, N=1, T=4 * TS)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", od.DesignWarning)  # 3rd derivative on few taps
+            f = d0.discretize(TS, order=3, method="foh", normalize=None)
+        L = f.window - 1
+        hat = np.array([_hat_integral(f.differentiator, 3, i, L) for i in range(L + 1)])
+        scale = np.max(np.abs(hat))
+        np.testing.assert_allclose(f.taps, hat, rtol=1e-8, atol=1e-10 * scale)
+
+
+def test_foh_taps_of_a_window_of_more_than_two_gauss_blocks_follow_the_closed_form():
+    """70 000 cells (beyond 2 x 2^15, the block of the cell quadrature): the Jacobi N = 0
+    kernel with alpha = beta = 2 is the polynomial 30 t^2 (1 - t)^2 (T = 1), whose hat
+    integrals have the closed form ts (g + ts^2 g'' / 12 + ts^4 g'''' / 360) at interior
+    samples and ts sum_j g^(j)(0) ts^j / (j! (j + 1) (j + 2)) at the ends (kills
+    ``_cell_gauss`` 24, 28, 30: cells past a block missed or a block edge off by one)."""
+    from orthodiff.discrete.fir import raw_taps
+
+    d, L = od.Jacobi(alpha=2, beta=2, N=0, T=1.0), 70_000
+    ts = 1.0 / L
+    t = np.linspace(0.0, 1.0, 11)
+    p = np.polynomial.Polynomial.fit(t, d.kernel(t), 4).convert()
+    np.testing.assert_allclose(p.coef, [0, 0, 30, -60, 30], atol=1e-9)
+    taps, _ = raw_taps(d, ts, 0, "foh", L)
+    tk = np.arange(L + 1) * ts
+    want = ts * (p(tk) + ts**2 / 12 * p.deriv(2)(tk) + ts**4 / 360 * p.deriv(4)(tk))
+    # the two end samples see half a hat: sum_j p^(j)(end) (+-ts)^j / (j! (j+1) (j+2))
+    for k, sgn in ((0, 1.0), (L, -1.0)):
+        want[k] = ts * sum(p.deriv(j)(tk[k]) * (sgn * ts) ** j / (math.factorial(j) * (j + 1)
+                                                                 * (j + 2)) for j in range(5))
+    # the samples of the far-end cell are left to the xfail below
+    np.testing.assert_allclose(taps[:-2], want[:-2], rtol=1e-9, atol=1e-12 * np.max(want))
+
+
+@pytest.mark.xfail(strict=True, reason="known inaccuracy (docs/mutation.md, fir.py): the far-end "
+                   "FOH cell of a window longer than FOH_EXACT_CELLS is integrated by parts "
+                   "from primitives taken from lag 0, whose differences lose eps L^2")
+def test_far_end_foh_cell_of_a_long_window_follows_the_closed_form():
+    """As above (70 000 cells, g = 30 t^2 (1 - t)^2): the last two taps, from the far-end
+    cell, are 7 % and 100 % off (1.09e-13 for 1.02e-13; 0 for 7.3e-15): ``rising =
+    G1(b) - (G2(b) - G2(a)) / h`` subtracts numbers of size 1 to get 1e-14."""
+    from orthodiff.discrete.fir import raw_taps
+
+    d, L = od.Jacobi(alpha=2, beta=2, N=0, T=1.0), 70_000
+    ts = 1.0 / L
+    taps, _ = raw_taps(d, ts, 0, "foh", L)
+    p = np.polynomial.Polynomial([0, 0, 30, -60, 30])
+    tk = 1.0 - ts
+    want_last = ts * sum(p.deriv(j)(1.0) * (-ts) ** j / (math.factorial(j) * (j + 1) * (j + 2))
+                         for j in range(5))
+    want_before = ts * (p(tk) + ts**2 / 12 * p.deriv(2)(tk) + ts**4 / 360 * p.deriv(4)(tk))
+    np.testing.assert_allclose(taps[-2:], [want_before, want_last], rtol=1e-6)
+
+
+def test_correction_with_exactly_degree_plus_one_taps_is_the_backward_difference():
+    """Two taps, exact for ramps at half a sample back: the unique solution is the backward
+    difference [1/ts, -1/ts] (kills ``correct_taps`` 2, 4: two taps refused).  With fewer
+    taps than conditions the message says how to fix it (8, 9)."""
+    from orthodiff.discrete.fir import correct_taps
+
+    ts = 2.5e-3
+    np.testing.assert_allclose(correct_taps(np.zeros(2), ts, 1, ts / 2, 1), [1 / ts, -1 / ts],
+                               rtol=1e-13)
+    three = correct_taps(np.zeros(3), ts, 2, ts, 2)  # second difference, centred
+    np.testing.assert_allclose(three, np.array([1.0, -2.0, 1.0]) / ts**2, rtol=1e-12)
+    with pytest.raises(ValueError, match=r"1 taps .* degree 1; .* lower the normalisation "
+                                         r"degree\)$"):
+        correct_taps(np.zeros(1), ts, 1, ts / 2, 1)
+
+
+def test_given_cells_skip_the_nyquist_refusal_unless_the_window_is_too_short():
+    """``cells`` given means ``check=False``: a design above Nyquist is realised as asked when
+    the window has enough taps (two taps, order 1: the backward difference), and a window
+    too short to be exact says that the design is above Nyquist, with its cutoff; below
+    Nyquist the same short window gets the correction's message (kills ``design_fir`` 92,
+    94, 97-99, 101-107)."""
+    from orthodiff.discrete.fir import design_fir
+
+    fast = od.Jacobi(alpha=2, beta=2, N=0, T=1e-3)
+    ts = 1e-2
+    assert fast.cutoff > math.pi / ts
+    f = design_fir(fast, ts, order=1, cells=2, method="midpoint")  # 2 taps = degree + 1
+    np.testing.assert_allclose(f.taps, [1 / ts, -1 / ts], rtol=1e-12)
+    f = design_fir(fast, ts, order=1, cells=5, method="midpoint")
+    assert f.window == 5 and f.moments(1) == pytest.approx([0.0, 1.0], abs=1e-9)
+    with pytest.raises(ValueError, match=rf"the design's cutoff {fast.cutoff:.6g} rad/s "
+                                         r"\(Jacobi.*Nyquist"):
+        design_fir(fast, ts, order=1, cells=1, method="midpoint")
+    slow = od.Jacobi(alpha=2, beta=2, N=0, T=1.0)
+    assert slow.cutoff < math.pi / ts
+    with pytest.raises(ValueError, match="window of 1 taps cannot be exact"):
+        design_fir(slow, ts, order=1, cells=1, method="midpoint")
+
+
+def test_taps_per_cells_and_cost_of_each_rule_are_as_documented():
+    """One tap per cell for midpoint and zoh, one more for trapezoidal and foh (both window
+    ends); an L-tap direct form costs L multiplications, L - 1 additions, L coefficients, L
+    past inputs and no past outputs (kills ``taps_of_cells`` 6, 7 and ``cost`` 12-14)."""
+    from orthodiff.discrete.fir import taps_of_cells
+
+    d = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2)
+    for m in ("midpoint", "trapezoidal", "zoh", "foh"):
+        f = d.discretize(1e-3, order=1, method=m)
+        assert taps_of_cells(10, m) == f.window == 10 + (m in ("trapezoidal", "foh"))
+        c = f.cost()
+        L = f.window
+        assert (c.multiplications, c.additions, c.coefficients, c.past_inputs,
+                c.past_outputs) == (L, L - 1, L, L, 0)
+
+
+@pytest.mark.parametrize("L", [19, 200])  # the direct loop and the overlap-add FFT
+def test_large_and_strided_inputs_are_filtered_like_the_plain_convolution(L):
+    """Jobs of more than 5e5 multiply-adds run on the thread pool in output segments; 3-D
+    input filtered along a middle axis goes through a copied reshape.  Every output equals
+    numpy's plain 'valid' convolution of its row (kills the segmentation, pool and copy-back
+    mutants of ``_convolve_valid``, see docs/mutation.md)."""
+    rng = np.random.default_rng(L)
+    f = od.FIRFilter(taps=rng.standard_normal(L), ts=1e-3, order=1, delay=0.0)
+    cases = [(rng.standard_normal(60_000), -1),            # one long row: split in segments
+             (rng.standard_normal((5, 30_000)), -1),       # more rows than workers
+             (rng.standard_normal((2, 700, 3)), 1)]        # strided: copy back
+    for y, axis in cases:
+        out = f.apply(y, axis=axis)
+        yy = np.moveaxis(y, axis, -1).reshape(-1, y.shape[axis])
+        want = np.array([np.convolve(r, f.taps, mode="valid") for r in yy])
+        got = np.moveaxis(out, axis, -1).reshape(yy.shape)
+        assert np.all(np.isnan(got[:, : L - 1]))
+        np.testing.assert_allclose(got[:, L - 1:], want, rtol=1e-9,
+                                   atol=1e-9 * np.sum(np.abs(f.taps)))

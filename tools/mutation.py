@@ -84,7 +84,8 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/discrete/analysis.py": ["tests/test_analysis.py"],
     "src/orthodiff/discrete/base.py": ["tests/test_fir.py", "tests/test_iir.py", *_DISCRETE_TESTS],
     "src/orthodiff/discrete/fir.py": [
-        "tests/test_fir.py", "tests/test_fir_stream.py", *_DISCRETE_TESTS,
+        "tests/test_fir.py", "tests/test_fir_stream.py", "tests/test_audit.py",
+        "tests/test_irregular.py", *_DISCRETE_TESTS,
     ],
     "src/orthodiff/discrete/iir.py": ["tests/test_iir.py", *_DISCRETE_TESTS],
     "src/orthodiff/discrete/recursive.py": ["tests/test_recursive.py", *_DISCRETE_TESTS],
@@ -149,7 +150,9 @@ def _scratch_pyproject(text: str, module: str, tests: list[str], args) -> str:
         'source_paths = ["src"]',
         f"only_mutate = {_toml_list([module])}",
         f"pytest_add_cli_args_test_selection = {_toml_list(tests)}",
-        'pytest_add_cli_args = ["-p", "no:cacheprovider"]',
+        "pytest_add_cli_args = "
+        + _toml_list(["-p", "no:cacheprovider",
+                      *(f"--deselect={t}" for t in getattr(args, "deselect", None) or [])]),
         f"timeout_multiplier = {float(args.timeout_multiplier)}",
         f"timeout_constant = {float(args.timeout_constant)}",
         "use_git_change_detection = false",
@@ -350,6 +353,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--timeout-multiplier", type=float, default=5.0,
                    help="per-mutant timeout = this x the clean time of its tests + constant")
     p.add_argument("--timeout-constant", type=float, default=5.0, help="seconds, see above")
+    p.add_argument("--deselect", action="append", default=[], metavar="NODEID",
+                   help="a test to leave out of every pytest run (repeatable), e.g. one that "
+                        "checks a warning's stack frame, which mutmut's trampoline adds to")
     p.add_argument("--budget", type=float, default=None,
                    help="wall-clock seconds per module; unchecked mutants are reported as such")
     args = p.parse_args(argv)
