@@ -557,3 +557,31 @@ def test_large_and_strided_inputs_are_filtered_like_the_plain_convolution(L):
         assert np.all(np.isnan(got[:, : L - 1]))
         np.testing.assert_allclose(got[:, L - 1:], want, rtol=1e-9,
                                    atol=1e-9 * np.sum(np.abs(f.taps)))
+
+
+def _design_warning_messages(make):
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        make()
+    return [str(w.message) for w in rec if issubclass(w.category, od.DesignWarning)]
+
+
+def test_design_warnings_say_what_to_change_in_full():
+    """The two DesignWarnings of design_fir carry their whole advice (kills the string
+    mutants of ``_check_realised`` 44-47, 90, 92-98), and normalize='doe' is checked like
+    'poly' (kills ``design_fir`` 185, 186: the moment check skipped for 'doe')."""
+    ts = 2e-4
+    (msg,) = _design_warning_messages(lambda: od.Jacobi(alpha=30, beta=3, N=1, T=19 * ts)
+                                      .discretize(ts, order=1))
+    assert msg.endswith(
+        "kernel is under-sampled (the window holds too few samples for its shape). Use a "
+        "longer window (more taps: a larger T or lower cutoff, or a smaller ts), or a kernel "
+        "the grid resolves (moderate alpha, beta and N; method='zoh' integrates a kernel "
+        "singular at a window end)"), msg
+    for normalize in ("poly", "doe"):
+        (msg,) = _design_warning_messages(lambda n=normalize: od.Jacobi(
+            alpha=50, beta=50, N=1, T=100 * ts).discretize(ts, order=50, normalize=n))
+        assert "the tap correction is ill-conditioned" in msg
+        assert msg.endswith(
+            "lower the derivative order (order=50) or the normalisation degree "
+            "(normalize='poly' rather than 'doe'), or lengthen the window"), msg
