@@ -585,3 +585,74 @@ def test_design_warnings_say_what_to_change_in_full():
         assert msg.endswith(
             "lower the derivative order (order=50) or the normalisation degree "
             "(normalize='poly' rather than 'doe'), or lengthen the window"), msg
+
+
+def test_fir_documents_filters_and_streams_keep_their_rules_and_messages():
+    """The documented rules of FIRFilter, its JSON form and FIRStream that no mapped test
+    checked (kills ``__post_init__`` 4, 7, 8, 10-13, 17-19, 36-43, 50, 51, 59, 60;
+    ``frequency_response`` 13, 17, 18; ``from_dict`` context and key names; ``FIRStream``
+    ``step`` 12, 22, 44, 46-57, ``process`` 26, 37, 41-43, ``reset`` 18, 22-26, 31, 40, 41,
+    ``__init__`` 9; ``_fir_c`` 9, 12, 13)."""
+    # FIRFilter: one tap is a filter, none is refused; values stored as validated floats/ints;
+    # the caller's array is copied, not frozen
+    taps = np.array([2.0, -2.0])
+    f = od.FIRFilter(taps=taps, ts=1, order=np.int64(1), delay=np.float32(0.5))
+    assert taps.flags.writeable and type(f.ts) is float and type(f.order) is int
+    assert type(f.delay) is float and f.ts == 1.0 and f.delay == 0.5
+    assert od.FIRFilter(taps=[3.0], ts=1e-3, order=0, delay=0.0).apply([1.0, 2.0]).tolist() \
+        == [3.0, 6.0]
+    with pytest.raises(ValueError, match="^taps must not be empty$"):
+        od.FIRFilter(taps=[], ts=1e-3, order=0, delay=0.0)
+    with pytest.raises(ValueError, match="^taps must be finite$"):
+        od.FIRFilter(taps=[1.0, np.inf], ts=1e-3, order=0, delay=0.0)
+    with pytest.raises(ValueError, match="^ts=0 must be > 0"):
+        od.FIRFilter(taps=[1.0], ts=0, order=0, delay=0.0)
+    with pytest.raises(ValueError, match="^w must be an array of real numbers"):
+        f.frequency_response("x")
+    # documents: every bad entry is named, after the document type
+    good = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1).to_dict()
+    for key, bad in (("taps", "x"), ("ts", "x"), ("order", "x"), ("delay", "x"),
+                     ("method", "x"), ("normalize", "x")):
+        with pytest.raises(ValueError, match=rf"^fir: {key}\b"):
+            od.FIRFilter.from_dict({**good, key: bad})
+    for key, value in (("delay", good["delay"] * 1.5),
+                       ("taps", [v * 1.01 for v in good["taps"]])):
+        with pytest.raises(ValueError, match=rf"^fir: the stored {key}.*set \"method\": "
+                                             r"\"custom\" to load taps that do not come from "
+                                             r"the design, or discretise the design again"):
+            od.FIRFilter.from_dict({**good, key: value})
+    with pytest.raises(ValueError, match=r'^fir: a document with a differentiator needs its '
+                                         r'"method" \(the realisation is checked against the '
+                                         r'design; "custom" for data that do not come from it\)'):
+        od.FIRFilter.from_dict({k: v for k, v in good.items() if k != "method"})
+    # C form of custom taps says so
+    assert "Design: custom taps" in od.FIRFilter(taps=[1.0, -1.0], ts=1e-3, order=1,
+                                                 delay=5e-4).to_c("cust")["cust.h"]
+    # streams: a non-finite sample is stored as 0 (history), scalar history counts L - 1
+    # samples, 2-D history and bad policies are named, an overflowing step changes nothing
+    g = od.FIRFilter(taps=[1.0, 2.0, 3.0], ts=1e-3, order=0, delay=0.0)
+    s = g.stream(nan_policy="propagate")
+    s.step(np.nan)
+    assert s.history.tolist() == [0.0, 0.0]
+    s.process([np.nan, 4.0])
+    assert s.history.tolist() == [0.0, 4.0]
+    s.reset(5.0)
+    assert s.samples_seen == 2 and s.ready and s.step(5.0) == 30.0
+    with pytest.raises(ValueError, match=r"^history must be a scalar or 1-D, got shape \(1, 2\)"):
+        s.reset(np.zeros((1, 2)))
+    with pytest.raises(ValueError, match="^history must contain finite samples only$"):
+        s.reset([1.0, np.nan])
+    with pytest.raises(ValueError, match="history"):
+        s.reset("x")
+    with pytest.raises(ValueError, match="nan_policy"):
+        g.stream(nan_policy="x")
+    big = od.FIRFilter(taps=[1e300, 1e300], ts=1.0, order=1, delay=0.0).stream()
+    big.step(1e10)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # numpy's overflow in the dot product
+        with pytest.raises(ValueError, match=r"^x has samples up to 1e\+10 in magnitude and "
+                                             r"the filter outputs overflow"):
+            big.step(1e10)
+        assert big.history.tolist() == [1e10] and big.samples_seen == 1
+        with pytest.raises(ValueError, match=r"^chunk has samples up to 1e\+10"):
+            big.process([1e10])
