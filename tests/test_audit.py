@@ -599,6 +599,8 @@ def test_fir_documents_filters_and_streams_keep_their_rules_and_messages():
     f = od.FIRFilter(taps=taps, ts=1, order=np.int64(1), delay=np.float32(0.5))
     assert taps.flags.writeable and type(f.ts) is float and type(f.order) is int
     assert type(f.delay) is float and f.ts == 1.0 and f.delay == 0.5
+    taps[0] = 99.0  # changing the caller's array later does not change the filter
+    assert f.taps.tolist() == [2.0, -2.0]
     assert od.FIRFilter(taps=[3.0], ts=1e-3, order=0, delay=0.0).apply([1.0, 2.0]).tolist() \
         == [3.0, 6.0]
     with pytest.raises(ValueError, match="^taps must not be empty$"):
