@@ -503,7 +503,7 @@ def test_given_cells_skip_the_nyquist_refusal_unless_the_window_is_too_short():
     the window has enough taps (two taps, order 1: the backward difference), and a window
     too short to be exact says that the design is above Nyquist, with its cutoff; below
     Nyquist the same short window gets the correction's message (kills ``design_fir`` 92,
-    94, 97-99, 101-107)."""
+    94, 97-99, 101-107); ``cells`` must be an integer >= 1 (48, 49, 53)."""
     from orthodiff.discrete.fir import design_fir
 
     fast = od.Jacobi(alpha=2, beta=2, N=0, T=1e-3)
@@ -513,6 +513,11 @@ def test_given_cells_skip_the_nyquist_refusal_unless_the_window_is_too_short():
     np.testing.assert_allclose(f.taps, [1 / ts, -1 / ts], rtol=1e-12)
     f = design_fir(fast, ts, order=1, cells=5, method="midpoint")
     assert f.window == 5 and f.moments(1) == pytest.approx([0.0, 1.0], abs=1e-9)
+    f = design_fir(fast, ts, order=1, cells=1, method="trapezoidal")  # 1 cell = 2 taps
+    assert f.window == 2 and f.moments(1) == pytest.approx([0.0, 1.0], abs=1e-9)
+    for bad in (True, 2.0, 0):
+        with pytest.raises(ValueError, match=rf"^cells={bad!r} must be an integer >= 1$"):
+            design_fir(fast, ts, order=1, cells=bad)
     with pytest.raises(ValueError, match=rf"the design's cutoff {fast.cutoff:.6g} rad/s "
                                          r"\(Jacobi.*Nyquist"):
         design_fir(fast, ts, order=1, cells=1, method="midpoint")
@@ -525,13 +530,15 @@ def test_given_cells_skip_the_nyquist_refusal_unless_the_window_is_too_short():
 def test_taps_per_cells_and_cost_of_each_rule_are_as_documented():
     """One tap per cell for midpoint and zoh, one more for trapezoidal and foh (both window
     ends); an L-tap direct form costs L multiplications, L - 1 additions, L coefficients, L
-    past inputs and no past outputs (kills ``taps_of_cells`` 6, 7 and ``cost`` 12-14)."""
+    past inputs and no past outputs (kills ``taps_of_cells`` 6, 7, ``cost`` 12-14 and
+    ``design_fir`` 171: the method not stored)."""
     from orthodiff.discrete.fir import taps_of_cells
 
     d = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2)
     for m in ("midpoint", "trapezoidal", "zoh", "foh"):
         f = d.discretize(1e-3, order=1, method=m)
         assert taps_of_cells(10, m) == f.window == 10 + (m in ("trapezoidal", "foh"))
+        assert (f.method, f.normalize) == (m, "poly")
         c = f.cost()
         L = f.window
         assert (c.multiplications, c.additions, c.coefficients, c.past_inputs,
