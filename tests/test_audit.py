@@ -462,13 +462,11 @@ def test_foh_taps_of_a_window_of_more_than_two_gauss_blocks_follow_the_closed_fo
     np.testing.assert_allclose(taps[:-2], want[:-2], rtol=1e-9, atol=1e-12 * np.max(want))
 
 
-@pytest.mark.xfail(strict=True, reason="known inaccuracy (docs/mutation.md, fir.py): the far-end "
-                   "FOH cell of a window longer than FOH_EXACT_CELLS is integrated by parts "
-                   "from primitives taken from lag 0, whose differences lose eps L^2")
 def test_far_end_foh_cell_of_a_long_window_follows_the_closed_form():
     """As above (70 000 cells, g = 30 t^2 (1 - t)^2): the last two taps, from the far-end
-    cell, are 7 % and 100 % off (1.09e-13 for 1.02e-13; 0 for 7.3e-15): ``rising =
-    G1(b) - (G2(b) - G2(a)) / h`` subtracts numbers of size 1 to get 1e-14."""
+    cell, were 7 % and 100 % off (1.09e-13 for 1.02e-13; 0 for 7.3e-15) when that cell was
+    integrated by parts (``rising = G1(b) - (G2(b) - G2(a)) / h`` subtracts numbers of size 1
+    to get 1e-14); a kernel finite at the far end now takes the Gauss rule there."""
     from orthodiff.discrete.fir import raw_taps
 
     d, L = od.Jacobi(alpha=2, beta=2, N=0, T=1.0), 70_000

@@ -574,7 +574,8 @@ def raw_taps(d: Differentiator, ts: float, order: int, method: str, L: int):
 
 #: Above this many cells per window the interior FOH cells are integrated by Gauss-Legendre:
 #: the exact form takes second differences of the twice-integrated kernel, whose rounding
-#: grows like eps L^2 (the end cells, where a kernel may be singular, stay exact).
+#: grows like eps L^2 (the cell at lag 0, and the far-end cell of a kernel infinite there,
+#: stay exact).
 FOH_EXACT_CELLS = 256
 
 
@@ -584,7 +585,8 @@ def _foh_cells(d: Differentiator, order: int, edges: np.ndarray):
     ``edges`` (lags from 0), by parts from the once and twice integrated ``g^(order)``:
     ``rising = G1(b) - (G2(b) - G2(a)) / h``, ``falling = (G2(b) - G2(a)) / h - G1(a)``.
     Exact for any shape (also where the kernel is singular at a window end); for windows of
-    more than :data:`FOH_EXACT_CELLS` cells the interior cells use 16-node Gauss-Legendre."""
+    more than :data:`FOH_EXACT_CELLS` cells the interior cells, and the far-end cell unless
+    the kernel is infinite there, use 16-node Gauss-Legendre."""
 
     def exact(e):
         if order == 0:
@@ -600,7 +602,15 @@ def _foh_cells(d: Differentiator, order: int, edges: np.ndarray):
         return exact(edges)
     rising = _cell_gauss(d, order, edges, weight=lambda s: s)  # hat of the later sample
     falling = _cell_gauss(d, order, edges, weight=lambda s: 1.0 - s)
-    for sl in (slice(0, 2), slice(cells - 1, cells + 1)):  # the two end cells, exactly
+    ends = [slice(0, 2)]  # lag 0: the primitives start at 0 there, no cancellation
+    # the far end: primitives from lag 0 are of size 1 there and their differences over one
+    # of L cells lose eps L^2; only a kernel infinite at that end (where a Gauss rule is far
+    # worse) takes them
+    with np.errstate(all="ignore"):
+        far = d.kernel_derivative(edges[-1:], order)
+    if not np.all(np.isfinite(far)):
+        ends.append(slice(cells - 1, cells + 1))
+    for sl in ends:
         f, r = exact(edges[sl])
         falling[sl.start] = f[0]
         rising[sl.start] = r[0]
