@@ -12,6 +12,7 @@ the stream (``IrregularStream.step`` per sample, on 20 000 samples).
 from __future__ import annotations
 
 import time
+import timeit
 
 import numpy as np
 
@@ -21,12 +22,8 @@ REPEAT = 3
 
 
 def best(fn, repeat=REPEAT):
-    t = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        t.append(time.perf_counter() - t0)
-    return min(t)
+    """The shortest of ``repeat`` timed calls of ``fn`` (seconds)."""
+    return min(timeit.repeat(fn, number=1, repeat=repeat))
 
 
 def main():
