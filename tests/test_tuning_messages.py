@@ -257,7 +257,8 @@ def test_derivative_rmse_tracks_the_true_error(sigma, L, seed):
     assert 0.6 * true < est < 1.5 * true  # 0.76 .. 1.20 over 540 records of this grid
     # the risk plus the derivative's power (a constant of the signal), raised where that falls
     # below the noise the filter passes
-    assert est**2 >= derivative_risk(f, y) + derivative_power(y, ts, 1) - 1e-12 * true**2
+    R, power = derivative_risk(f, y), derivative_power(y, ts, 1)
+    assert est**2 >= R + power - 1e-12 * (abs(R) + power)  # rounding of the cancelling sum
 
 
 def test_the_nyquist_attenuation_is_the_realised_filters(sig):
