@@ -372,14 +372,16 @@ def test_strict_must_be_a_bool():
 
 
 def test_adaptive_retuning_does_not_accept_relaxed_designs():
-    """AdaptiveDifferentiator keeps its filter when no admissible design exists on a
-    window (it asks for strict tuning): a relaxed result never replaces it silently."""
-    import inspect
+    """AdaptiveDifferentiator tunes strictly: where no design meets its constraints (a
+    Nyquist bound no Hermite filter reaches) its first tuning is the ValueError naming the
+    bound, never a relaxed filter taken silently."""
+    from orthodiff.adaptive import AdaptiveDifferentiator
 
-    from orthodiff import adaptive
-
-    src = inspect.getsource(adaptive)
-    assert src.count("strict=True") >= 2
+    s = od.examples.two_sines()
+    ad = AdaptiveDifferentiator(s.ts, order=1, family="hermite", kappa=0.99, window=1000,
+                                constraints=Constraints(kn_max=-300.0))
+    with pytest.raises(ValueError, match="relax kn_max"):
+        ad.process(s.y)
 
 
 # --- item 3: an RMSE with an interval, against the truth ----------------------------------
