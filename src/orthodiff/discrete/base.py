@@ -26,7 +26,9 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import functools
+import inspect
 import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass
@@ -187,6 +189,10 @@ def signal_apply(*, complex_ok: bool = True, keep_float32: bool = True):
     def decorate(apply):
         @functools.wraps(apply)
         def wrapper(self, y, *args, **kwargs):
+            if type(y).__module__.partition(".")[0] in CONTAINER_MODULES or "dim" in kwargs:
+                from .containers import apply_container  # dask, pandas, xarray (lazily)
+
+                return apply_container(self, wrapper, y, args, kwargs)
             arr = as_signal("y", y, complex_ok=complex_ok)
             if arr.dtype.kind == "c":
                 re = wrapper(self, arr.real, *args, **kwargs)
@@ -211,9 +217,15 @@ def signal_apply(*, complex_ok: bool = True, keep_float32: bool = True):
                 out = _to_float32(self, out, arr)
             return out
 
+        wrapper.signal_rule = (complex_ok, keep_float32)
         return wrapper
 
     return decorate
+
+
+#: Top-level modules whose arrays ``apply`` hands to :mod:`orthodiff.discrete.containers`
+#: (checked by ``type(y).__module__``, so numpy users never import them).
+CONTAINER_MODULES = ("dask", "pandas", "xarray")
 
 
 def _to_float32(f, out: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -468,6 +480,153 @@ class DiscreteFilter(ABC):
     def stream(self) -> Stream:
         """A fresh sample-by-sample runner; any chunking reproduces :meth:`apply`."""
 
+    def apply_chunk(self, y, state=None, axis: int = -1, **kwargs) -> tuple[np.ndarray, object]:
+        """Filter one chunk of a record and return its outputs and the state after it.
+
+        Concatenating the outputs of successive calls over any split of a record along
+        ``axis`` equals :meth:`apply` on the whole record, warm-up NaNs and ``nan_policy``
+        marks included (bit for bit for the recursive integer realisation, to rounding for
+        the others).  This is how long records are filtered in pieces (files, Dask arrays).
+
+        Parameters
+        ----------
+        y : array_like
+            One chunk of the record, time along ``axis`` (any length, 0 included); the same
+            input rule as :meth:`apply` (real numbers; complex for the linear float
+            realisations; float32 in, float32 out).
+        state : object, optional
+            ``None`` at the start of a record (the start :meth:`apply` uses), else the state
+            returned by the previous call.  It is never changed in place: a chunk can be run
+            again from the same state (e.g. by Dask on a retry).
+        axis : int
+            The time axis of ``y``.
+        **kwargs
+            The options of :meth:`apply` (``nan_policy=``, and ``initial=`` for the IIR and
+            state-variable filters), given at the start of the record; they are kept in the
+            state, and a later call that passes one must pass the same value.
+
+        Returns
+        -------
+        out : ndarray
+            The outputs of the chunk, shaped as :meth:`apply` shapes them.
+        state : object
+            The state after the chunk: an opaque picklable object, valid for chunks with the
+            same shape on the other axes.
+
+        Raises
+        ------
+        ValueError
+            If ``state`` comes from another kind of filter or from chunks of another shape,
+            or an option differs from the one the record started with; and as :meth:`apply`
+            for the samples (a non-finite sample under ``nan_policy="raise"`` is named by its
+            number in the record).
+        TypeError
+            For an option :meth:`apply` does not take, and as :meth:`apply` for the dtype.
+
+        Notes
+        -----
+        The base class runs one :meth:`stream` per lane (a copy of the streams in ``state``);
+        realisations override ``_chunk`` with a vectorised version.  ``_chunk(x, data,
+        options, offset)`` receives the chunk as an array of a real dtype with time last
+        (never empty), ``data`` (None at the start, else what the previous call returned:
+        never to be mutated), the full ``options`` dict and the number of samples before the
+        chunk; it returns the float64 outputs with time last and the new ``data``.
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> f = od.Laguerre(alpha=2, N=0, T=1e-2).to_iir(1e-3, order=1)
+        >>> y = np.cos(np.arange(200) * 0.05).reshape(2, 100)
+        >>> a, s = f.apply_chunk(y[:, :37])
+        >>> b, s = f.apply_chunk(y[:, 37:], s)
+        >>> bool(np.allclose(np.concatenate([a, b], axis=1), f.apply(y), rtol=1e-12, atol=0))
+        True
+        """
+        complex_ok, keep_float32 = getattr(type(self).apply, "signal_rule", (True, True))
+        arr = as_signal("y", y, complex_ok=complex_ok)
+        if arr.ndim == 0:
+            raise ValueError("y must be an array with at least one dimension (time along "
+                             f"axis={axis})")
+        ax = check_axis(axis, arr.ndim)
+        tagged = isinstance(state, tuple) and len(state) == 3 and state[0] == "complex"
+        if arr.dtype.kind == "c" or tagged:
+            if state is not None and not tagged:
+                raise ValueError("y is a complex chunk but state comes from real chunks: a "
+                                 "record's chunks must all be complex or all real")
+            s_re, s_im = (None, None) if state is None else state[1:]
+            re, s_re = self.apply_chunk(arr.real, s_re, ax, **kwargs)
+            im, s_im = self.apply_chunk(arr.imag if arr.dtype.kind == "c"
+                                        else np.zeros_like(arr), s_im, ax, **kwargs)
+            out = np.empty(re.shape, dtype=np.result_type(re.dtype, np.complex64))
+            out.real = re
+            out.imag = im
+            return out, ("complex", s_re, s_im)
+        lanes = arr.shape[:ax] + arr.shape[ax + 1:]
+        options, data, offset = self._chunk_state(state, lanes, kwargs)
+        x = np.moveaxis(arr, ax, -1)
+        n = x.shape[-1]
+        if n == 0:
+            nout = getattr(self, "n_outputs", None)
+            out = np.empty(((nout,) if nout is not None else ()) + x.shape)
+        else:
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    out, data = self._chunk(x, data, options, offset)
+            except (MemoryError, OverflowError) as exc:
+                raise ValueError(
+                    f"the chunk of shape {arr.shape} is too large for this filter's work "
+                    f"arrays ({type(exc).__name__}: {exc}); use shorter chunks") from None
+        if keep_float32 and arr.dtype == np.float32:
+            out = _to_float32(self, out, x)
+        out = np.moveaxis(out, -1, ax + 1 if out.ndim > x.ndim else ax)
+        new = {"filter": type(self).__name__, "lanes": lanes, "options": options,
+               "samples": offset + n, "data": data}
+        return out, new
+
+    def _chunk_state(self, state, lanes: tuple, kwargs: dict):
+        """Check ``state`` against this filter and the chunk; ``(options, data, offset)``."""
+        names = _apply_options(type(self))
+        unknown = sorted(set(kwargs) - set(names))
+        if unknown:
+            raise TypeError(f"apply_chunk got the option(s) {unknown}, which "
+                            f"{type(self).__name__}.apply does not take (it takes "
+                            f"{sorted(names)})")
+        if state is None:
+            return {**names, **kwargs}, None, 0
+        if not (isinstance(state, dict) and state.get("filter") == type(self).__name__):
+            what = state.get("filter") if isinstance(state, dict) else type(state).__name__
+            raise ValueError(f"state comes from {what!r}, not from this "
+                             f"{type(self).__name__}.apply_chunk; pass state=None to start a "
+                             "record")
+        if tuple(state["lanes"]) != lanes:
+            raise ValueError(f"the chunk has shape {lanes} on the axes other than time, but "
+                             f"state belongs to chunks of shape {tuple(state['lanes'])}: every "
+                             "chunk of a record must have the same shape apart from time")
+        options = state["options"]
+        for k, v in kwargs.items():
+            if v != options[k]:
+                raise ValueError(f"{k}={v!r} differs from {k}={options[k]!r} the record "
+                                 "started with (the options are kept in the state)")
+        return options, state["data"], int(state["samples"])
+
+    def _chunk(self, x: np.ndarray, data, options: dict, offset: int):
+        """Default chunk runner: one :meth:`stream` per lane, copied from ``data``."""
+        lanes = x.shape[:-1]
+        flat = x.reshape(-1, x.shape[-1])
+        if data is None:
+            streams = [self.stream(**options) for _ in range(flat.shape[0])]
+        else:  # a copy: the caller's state stays as it was; the filter itself is shared
+            streams = copy.deepcopy(list(data), memo={id(self): self})
+        outs = [np.asarray(s.process(row), dtype=np.float64)
+                for s, row in zip(streams, flat, strict=True)]
+        nout = getattr(self, "n_outputs", None)
+        if not outs:
+            out = np.empty(((nout,) if nout is not None else ()) + x.shape)
+        else:
+            out = np.stack(outs, axis=-2)
+            out = out.reshape(out.shape[:-2] + lanes + (x.shape[-1],))
+        return out, tuple(streams)
+
     @abstractmethod
     def to_dict(self) -> dict:
         """JSON-ready description with a ``"type"`` key (see :func:`orthodiff.export.from_dict`)."""
@@ -498,6 +657,44 @@ class DiscreteFilter(ABC):
         from .analysis import error_norm
 
         return error_norm(self, omega=omega, db=db)
+
+
+@functools.cache
+def _apply_options(cls) -> dict:
+    """The keyword-only options of ``cls.apply`` with their defaults (``nan_policy`` ...)."""
+    sig = inspect.signature(inspect.unwrap(cls.apply))
+    return {p.name: p.default for p in sig.parameters.values()
+            if p.kind is inspect.Parameter.KEYWORD_ONLY}
+
+
+def chunk_nonfinite_error(bad: np.ndarray, offset: int, what: str = "y") -> ValueError:
+    """The error for NaN or inf in a chunk (``bad`` its mask, time last) under
+    ``nan_policy="raise"``, naming the sample's number in the record.
+
+    Parameters
+    ----------
+    bad : ndarray of bool
+        Mask of the non-finite samples of the chunk (at least one True), time axis last.
+    offset : int
+        Samples of the record before the chunk.
+    what : str
+        The input's name.
+
+    Returns
+    -------
+    ValueError
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> print(chunk_nonfinite_error(np.array([False, True]), 100))
+    y contains NaN or inf (first at sample 101 of the record, ...); clean the data or pass ...
+    """
+    idx = tuple(int(i) for i in np.argwhere(bad)[0])
+    return ValueError(
+        f"{what} contains NaN or inf (first at sample {offset + idx[-1]} of the record, index "
+        f"{idx} of the chunk with time last); clean the data or pass nan_policy='propagate'"
+    )
 
 
 # ---------------------------------------------------------------------- array attributes
