@@ -43,6 +43,7 @@ from ..discrete.base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
+    chunk_nonfinite_error,
     signal_along_axis,
     signal_apply,
 )
@@ -336,6 +337,32 @@ class NotchFilter(DiscreteFilter):
             s = NotchStream(self, nan_policy="propagate")
             out[i] = s.process(row)
         return np.moveaxis(out.reshape(x.shape), -1, axis)
+
+    def _chunk(self, x, data, options, offset):
+        """:meth:`apply_chunk` for every lane at once: the state is the two
+        transposed-direct-form values per lane (as :func:`scipy.signal.lfilter` carries them)
+        and whether the lane has started (its leading non-finite samples are a warm-up)."""
+        x = np.asarray(x, dtype=np.float64)
+        lanes = x.shape[:-1]
+        if data is None:
+            z, started = np.zeros(lanes + (2,)), np.zeros(lanes, dtype=bool)
+        else:
+            z, started = data
+        finite = np.isfinite(x)
+        allfinite = bool(finite.all())
+        if not allfinite and options["nan_policy"] == "raise":
+            raise chunk_nonfinite_error(~finite, offset)
+        lead = None
+        if not allfinite:  # before a lane's first finite sample: NaN out, zero state kept
+            lead = ~started[..., None] & (np.cumsum(finite, axis=-1) == 0)
+            x = np.where(lead, 0.0, x)
+        out, zf = signal.lfilter(self.b, self.a, x, axis=-1, zi=z)
+        ok = finite.all(axis=-1) & np.isfinite(z).all(axis=-1)
+        if ok.any():
+            check_output_finite(out[ok], x[ok], self)
+        if lead is not None:
+            out[lead] = np.nan
+        return out, (zf, started | finite.any(axis=-1))
 
     def stream(self, *, nan_policy: str = "raise") -> NotchStream:
         """A sample-by-sample runner (:class:`NotchStream`); any chunking equals :meth:`apply`.

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from .._format import dumps, loads
-from .._validation import as_signal, check_axis, overflow_error
+from .._validation import NAN_POLICIES, as_signal, check_axis, check_choice, overflow_error
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -592,7 +592,10 @@ class DiscreteFilter(ABC):
                             f"{type(self).__name__}.apply does not take (it takes "
                             f"{sorted(names)})")
         if state is None:
-            return {**names, **kwargs}, None, 0
+            options = {**names, **kwargs}
+            if "nan_policy" in options:
+                check_choice("nan_policy", options["nan_policy"], NAN_POLICIES)
+            return options, None, 0
         if not (isinstance(state, dict) and state.get("filter") == type(self).__name__):
             what = state.get("filter") if isinstance(state, dict) else type(state).__name__
             raise ValueError(f"state comes from {what!r}, not from this "

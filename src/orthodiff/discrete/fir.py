@@ -49,6 +49,7 @@ from .base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
+    chunk_nonfinite_error,
     copy_on_read,
     nonfinite_error,
     signal_along_axis,
@@ -229,6 +230,39 @@ class FIRFilter(DiscreteFilter):
                 _convolve_valid(x, taps, out=valid)
                 check_output_finite(valid, x, self)
         return np.moveaxis(out, -1, ax)
+
+    def _chunk(self, x, data, options, offset):
+        """:meth:`apply_chunk` for every lane at once: the state is the last ``window - 1``
+        samples (non-finite ones stored as 0) and, per lane, the number of outputs still NaN
+        (warm-up, or a non-finite sample within the window); one convolution per chunk."""
+        nan_policy = options["nan_policy"]
+        L = self.window
+        lanes, n = x.shape[:-1], x.shape[-1]
+        if data is None:
+            hist = np.zeros(lanes + (L - 1,))
+            nan_left = np.full(lanes, L - 1, dtype=np.int64)
+        else:
+            hist, nan_left = data
+        x = np.asarray(x, dtype=np.float64)
+        bad = ~np.isfinite(x)
+        anybad = bool(bad.any())
+        if anybad:
+            if nan_policy == "raise":
+                raise chunk_nonfinite_error(bad, offset)
+            x = np.where(bad, 0.0, x)
+        ext = np.concatenate([hist, x], axis=-1)
+        out = _convolve_valid(ext, stored(self, "taps"))
+        check_output_finite(out, x, self)
+        idx = np.arange(n)
+        mask = idx < nan_left[..., None]
+        left = np.maximum(nan_left - n, 0)
+        if anybad:
+            last = np.maximum.accumulate(np.where(bad, idx, -L - 1), axis=-1)
+            mask |= idx - last < L
+            lb = last[..., -1]
+            left = np.where(lb >= 0, np.maximum(left, L - (n - lb)), left)
+        out[mask] = np.nan
+        return out, (ext[..., ext.shape[-1] - (L - 1):].copy(), left)
 
     def frequency_response(self, w) -> np.ndarray:
         """Discrete-time response ``sum_i taps[i] e^{-i w i ts}`` at w in rad/s.

@@ -87,6 +87,7 @@ from .base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
+    chunk_nonfinite_error,
     copy_on_read,
     nonfinite_error,
     signal_along_axis,
@@ -953,6 +954,41 @@ class IIRFilter(DiscreteFilter):
         if poisoned is not None:
             out = np.where(poisoned, np.nan, out)
         return np.moveaxis(out, -1, ax)
+
+    def _chunk(self, x, data, options, offset):
+        """:meth:`apply_chunk` for every lane at once: the state is the sections' ``zi``
+        (as :func:`scipy.signal.sosfilt` / :func:`~scipy.signal.lfilter` carry it) and, per
+        lane, whether a non-finite sample has been seen (every later output NaN)."""
+        nan_policy, initial = options["nan_policy"], options["initial"]
+        x = np.asarray(x, dtype=np.float64)
+        lanes = x.shape[:-1]
+        if data is None:
+            check_choice("initial", initial, INITIAL)
+            zi, poisoned = None, np.zeros(lanes, dtype=bool)
+        else:
+            zi, poisoned = data
+        bad = ~np.isfinite(x)
+        pois = None
+        if poisoned.any() or bad.any():
+            if nan_policy == "raise":
+                raise chunk_nonfinite_error(bad, offset)
+            pois = poisoned[..., None] | (np.cumsum(bad, axis=-1) > 0)
+            x = np.where(pois, 0.0, x)
+            poisoned = pois[..., -1].copy()
+        x = np.ascontiguousarray(x)
+        if zi is None:
+            unit = self._zi_unit()
+            x0 = x[..., 0] if initial == "steady" else np.zeros(lanes)
+            if self.form == "sos":
+                zi = unit.reshape((unit.shape[0],) + (1,) * len(lanes) + (2,)) * x0[
+                    None, ..., None]
+            else:
+                zi = unit * x0[..., None]
+        out, zf = self._run(x, zi)
+        check_output_finite(out, x, self)
+        if pois is not None:
+            out = np.where(pois, np.nan, out)
+        return out, (zf, poisoned)
 
     def _run(self, x, zi):
         """Run along the last axis; returns (out, zf) (zf None when zi is None)."""
