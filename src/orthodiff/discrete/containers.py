@@ -11,10 +11,11 @@ The rules:
   samples were taken, and is checked against the filter:
 
   * a ``DatetimeIndex``, ``TimedeltaIndex`` or ``PeriodIndex``, or a float index (seconds):
-    the steps must be uniform (to 1e-6 of the step, and to one tick of the index's unit, so
-    that a 12 kHz DatetimeIndex rounded to nanoseconds passes) and equal the filter's ``ts``
-    to 1e-6 relative; otherwise a ``ValueError`` naming both steps (a non-uniform index
-    points to ``d.estimate`` / ``od.differentiate(y, t=...)`` for irregular stamps);
+    the steps must be uniform (to 1e-6 of the step, or two ticks of the index's unit: a 12 kHz
+    DatetimeIndex rounded to nanoseconds steps by 83332 to 83335 ns) and their mean must
+    equal the filter's ``ts`` (to 1e-6 relative, or one tick); otherwise a ``ValueError``
+    naming both steps (a non-uniform index points to ``d.estimate`` /
+    ``od.differentiate(y, t=...)`` for irregular stamps);
   * an integer index (a ``RangeIndex`` included) counts samples: it must step by exactly 1
     (a gap, e.g. after ``dropna()``, is an error), and there is no time to check;
   * any other index (text, categories, a MultiIndex) carries no time: a ``ValueError``.
@@ -203,7 +204,8 @@ def sample_period(index, what: str = "the index") -> float | None:
         unit = index.unit
         ticks = index.asi8
         tick = float(pd.Timedelta(1, unit=unit).total_seconds())
-        return _uniform(np.diff(ticks), ticks[-1] - ticks[0], n, tick, 1.0, what)
+        # two ticks of slack: each stamp may be rounded (or truncated) to its unit
+        return _uniform(np.diff(ticks), ticks[-1] - ticks[0], n, tick, 2.0, what)
     if kind == "f":
         t = index.to_numpy()
         if not np.isfinite(t).all():
@@ -252,8 +254,14 @@ def _uniform(steps, span, n, unit_s, slack, what):
 
 
 def _check_ts(f, index, what: str) -> None:
+    import pandas as pd
+
     step = sample_period(index, what)
-    if step is not None and abs(step - f.ts) > INDEX_RTOL * f.ts:
+    tol = INDEX_RTOL * f.ts
+    if isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex)):
+        # a step stamped in whole ticks (83333 ns for 12 kHz) is within a tick of the truth
+        tol = max(tol, float(pd.Timedelta(1, unit=index.unit).total_seconds()))
+    if step is not None and abs(step - f.ts) > tol:
         raise ValueError(
             f"{what} steps by {step!r} s but the filter was designed for ts={f.ts!r} s; design "
             f"it for the data's sampling period (e.g. d.discretize({step:.6g}, order=...)) or "
