@@ -3,6 +3,10 @@ recursive Jacobi, notch): :class:`DiscreteFilter`, its :class:`Cost` and :class:
 the apply preamble (:func:`signal_apply`, :func:`signal_along_axis`, :func:`nonfinite_error`,
 :func:`check_output_finite`) they all use.
 
+Long records go through :meth:`DiscreteFilter.apply_chunk` (any split of a record into chunks
+gives the outputs of ``apply``, the state carried from chunk to chunk), and Dask, pandas and
+xarray inputs through :mod:`orthodiff.discrete.containers`.
+
 The input rule of every realisation (batch and streams alike): a sample is a real number.
 ``apply`` takes any array of an integer or floating dtype (and, for the linear float
 realisations FIR, IIR, state-variable and notch, a complex one: the real and imaginary parts
@@ -157,7 +161,11 @@ def signal_apply(*, complex_ok: bool = True, keep_float32: bool = True):
     - returns float32 for float32 input when ``keep_float32`` (computed in float64, rounded
       once; an output beyond the float32 range is a ``ValueError``), complex64 for complex64;
     - turns a ``MemoryError`` or ``OverflowError`` raised inside numpy into a ``ValueError``
-      naming the shape of ``y``.
+      naming the shape of ``y``;
+    - hands a Dask array, a pandas Series/DataFrame or an xarray DataArray (recognised by the
+      module of its type, so that numpy callers never import these libraries) to
+      :func:`orthodiff.discrete.containers.apply_container`, which returns the same kind
+      (``dim=`` names the time dimension of a DataArray, ``"time"`` by default).
 
     Parameters
     ----------
@@ -465,7 +473,9 @@ class DiscreteFilter(ABC):
     @abstractmethod
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
         """Batch application along ``axis``; same shape out (a state-variable filter adds a
-        leading axis, one entry per output order)."""
+        leading axis, one entry per output order).  ``y`` may also be a Dask array, a pandas
+        Series/DataFrame (time along the index) or an xarray DataArray (``dim="time"``): the
+        same kind comes back (:mod:`orthodiff.discrete.containers`)."""
 
     @abstractmethod
     def frequency_response(self, w) -> np.ndarray:
