@@ -41,7 +41,11 @@ The rules:
   * IIR, state-variable, notch and recursive realisations carry their state exactly from
     chunk to chunk with :meth:`~orthodiff.discrete.base.DiscreteFilter.apply_chunk`: one
     chain of tasks along time per block-row of the other axes, the block-rows in parallel
-    (never an approximate overlap).  Chunks of any length work.
+    (never an approximate overlap).  Chunks of any length work.  A chain is sequential: as
+    with Dask's own cumulative functions, a scheduler with more threads than chains computes
+    input blocks ahead of it (one channel: up to the whole input, e.g. 160 MB of a 160 MB
+    input on a two-worker cluster for the recursive realisation), so give a long record of
+    few channels long time chunks, or stream it from a file.
 
   Unknown chunk sizes (NaN in ``x.chunks``) are a ``ValueError`` telling to call
   ``x.compute_chunk_sizes()``.  The dtype and shape are checked when the graph is built; the
