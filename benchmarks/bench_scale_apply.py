@@ -129,8 +129,10 @@ def _time_dask(f, name, C, n, repeat, client=None):
 
 
 def _memory_allows(samples: float) -> bool:
-    import psutil
-
+    try:
+        import psutil  # (installed with dask.distributed)
+    except ImportError:  # pragma: no cover
+        return False
     return psutil.virtual_memory().available > 60 * samples  # ~ 6 GB for 1e8
 
 
