@@ -390,9 +390,11 @@ def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, norm
     """Kernels with bounded derivatives (alpha, beta >= order + 1) resolved by the grid
     (Jacobi: 20..200 taps; Laguerre and Hermite: T of 3..20 samples) realise their design
     within a few per cent (at most 7 % in a scan of 1500 such designs): no DesignWarning.
-    Not the "moment" normalisation of a second derivative: it fixes the second moment only,
-    so the offset and ramp leak (see the next test)."""
-    if normalize == "moment" and order == 2:
+    The "moment" normalisation fixes the order-th moment only, so the lower moments leak
+    (see the next two tests): it is checked where they vanish by symmetry (order 0, or a
+    symmetric Jacobi kernel of order 1, whose derivative kernel is odd), else "poly"."""
+    if normalize == "moment" and not (order == 0 or (order == 1 and family == "jacobi"
+                                                      and a == b)):
         normalize = "poly"
     ts = 1e-3
     if family == "jacobi":
@@ -404,6 +406,26 @@ def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, norm
         d = od.Hermite(N=N, T=T, mu=od.Hermite.default_mu(T, N, order))
     assert _design_warnings(lambda: d.discretize(ts, order=order, method=method,
                                                  normalize=normalize)) == []
+
+
+def test_moment_normalisation_of_an_asymmetric_first_derivative_warns_the_offset_leaks():
+    # found by hypothesis: Jacobi(5, 2, N=1) on 21 trapezoidal taps. "moment" scales the taps
+    # to the first moment only; the asymmetric kernel's zeroth moment is not 0 (1.6 % of the
+    # peak response leaks as an offset) and the response is 11 % of the peak off in
+    # [0, cutoff] ("poly": 2 %, no warning).
+    d = od.Jacobi(alpha=5.0, beta=2.0, N=1, T=20e-3)
+    ts = 1e-3
+    got = _design_warnings(lambda: d.discretize(ts, order=1, method="trapezoidal",
+                                                normalize="moment"))
+    assert len(got) == 1 and "under-sampled" in str(got[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        f = d.discretize(ts, order=1, method="trapezoidal", normalize="moment")
+    w = np.linspace(0, d.cutoff, 200)
+    peak = np.max(np.abs(d.frequency_response(w, n=1)))
+    assert abs(np.sum(f.taps)) > 0.01 * peak  # the leaked offset: H(0) = sum(taps), not 0
+    assert _design_warnings(lambda: d.discretize(ts, order=1, method="trapezoidal",
+                                                 normalize="poly")) == []
 
 
 def test_moment_normalisation_of_a_second_derivative_warns_because_the_offset_leaks():
