@@ -16,50 +16,7 @@ Examples
 
 from __future__ import annotations
 
-from .model import (
-    FIELDS,
-    MAX_UPLOAD_BYTES,
-    MAX_WINDOW,
-    Design,
-    DesignError,
-    DesignState,
-    Field,
-    Signal,
-    build,
-    example_signal,
-    export_c,
-    export_json,
-    export_python,
-    field_applies,
-    parse_upload,
-    signal_figures,
-    state_for_signal,
-    state_from_query,
-    state_to_query,
-    tune,
-    views,
-)
+from . import model
+from .model import *  # noqa: F403  (the model's __all__)
 
-__all__ = [
-    "FIELDS",
-    "MAX_UPLOAD_BYTES",
-    "MAX_WINDOW",
-    "Design",
-    "DesignError",
-    "DesignState",
-    "Field",
-    "Signal",
-    "build",
-    "example_signal",
-    "export_c",
-    "export_json",
-    "export_python",
-    "field_applies",
-    "parse_upload",
-    "signal_figures",
-    "state_for_signal",
-    "state_from_query",
-    "state_to_query",
-    "tune",
-    "views",
-]
+__all__ = list(model.__all__)

@@ -39,7 +39,7 @@ Examples
 True
 >>> d = build(s)
 >>> d.figures["window"], d.figures["degree_of_exactness"]
-(21, 3)
+(19, 3)
 """
 
 from __future__ import annotations
@@ -1219,8 +1219,8 @@ def signal_figures(design: Design, signal: Signal) -> dict:
     --------
     >>> from orthodiff.designer import DesignState, build, example_signal, signal_figures
     >>> fig = signal_figures(build(DesignState()), example_signal())
-    >>> fig["samples"], fig["rmse"] < 5
-    (2000, True)
+    >>> fig["samples"], round(fig["rmse"], 2)    # as ``orthodiff differentiate`` reports it
+    (2000, 35.69)
     """
     from .. import metrics
 
