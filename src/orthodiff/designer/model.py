@@ -346,6 +346,53 @@ class DesignState:
     default).  :data:`FIELDS` describes each field; the values are checked against it on
     construction (types, choices, the bounds there), the library's rules by :func:`build`.
 
+    Parameters
+    ----------
+    family : {"jacobi", "laguerre", "hermite"}
+        The family.
+    order : int
+        Derivative order n.
+    alpha, beta : float
+        Jacobi weight exponents (``alpha`` also the Laguerre exponent).
+    N : int
+        Polynomial degree.
+    theta : {"min-delay", "delay-free", "value"}
+        Evaluation point; ``"value"`` takes ``theta_value``.
+    theta_value : float
+        The evaluation point when ``theta == "value"``.
+    mu : float or None
+        Hermite centre in seconds; None: :meth:`Hermite.default_mu`.
+    spec : {"cutoff", "T"}
+        Whether the bandwidth is given by ``cutoff`` or by ``T``.
+    cutoff : float
+        Cutoff frequency in ``cutoff_unit``.
+    cutoff_unit : {"rad/s", "Hz"}
+        Its unit.
+    T : float
+        Window length or time scale in seconds.
+    ts : float
+        Sampling period in seconds.
+    realisation : {"fir", "iir", "recursive", "svf"}
+        The discrete realisation (see :data:`REALISATIONS_BY_FAMILY`).
+    fir_rule : {"midpoint", "trapezoidal", "zoh", "foh"}
+        FIR quadrature rule (recursive: ``"midpoint"`` or ``"zoh"``).
+    fir_normalize : {"poly", "doe", "moment", "none"}
+        FIR tap normalisation.
+    fir_tol : float
+        Truncation tolerance of the infinite Laguerre and Hermite kernels (FIR).
+    iir_method : {"bilinear", "euler", "backward_diff", "zoh", "foh"}
+        Discretisation of the IIR and state-variable filters.
+    iir_prewarp : float or None
+        Bilinear prewarping frequency in rad/s; None: none.
+    recursive_bits : int or None
+        Fractional bits of the recursive filter's taps; None: automatic.
+    recursive_input_bits : int
+        Signed width of its integer input.
+    recursive_lsb : float or None
+        Quantisation step of its float input; None: integer counts.
+    signal : {"example", "upload"}
+        The signal panel's source.
+
     Raises
     ------
     DesignError
