@@ -60,6 +60,7 @@ __all__ = [
     "EXAMPLE_NAME",
     "FIELDS",
     "MAX_UPLOAD_BYTES",
+    "MAX_RECURSIVE_WINDOW",
     "MAX_WINDOW",
     "REALISATIONS_BY_FAMILY",
     "Design",
@@ -95,6 +96,9 @@ MAX_UPLOAD_BYTES = 10 * 2**20
 #: The longest FIR window (taps) the designer realises; longer designs are a DesignError
 #: naming the cutoff (or T) before any tap is computed.
 MAX_WINDOW = 2**16
+#: ... and of the recursive realisation (its exact integer design takes about a second per
+#: 10^4 taps).
+MAX_RECURSIVE_WINDOW = 2**14
 #: The realisations each family has (FIR for all; IIR and state-variable filters for
 #: Laguerre, recursive integer filters for Jacobi).
 REALISATIONS_BY_FAMILY = {
@@ -650,6 +654,8 @@ def _field_of(exc: Exception, state: DesignState, stage: str) -> str | None:
         return spec_field
     if type(exc).__name__ == "StateOverflowError":
         return "recursive_bits"
+    if "normalisation" in str(exc) or "normalization" in str(exc):
+        return "fir_normalize"
     m = _LEADING_NAME.match(str(exc))
     if m:
         name = m.group(1)
@@ -731,8 +737,10 @@ def build(state: DesignState) -> Design:
     """The design ``state`` describes, with the library's calls: :func:`orthodiff.design`
     then the realisation's method (see :func:`export_python` for the exact calls).
 
-    The window is counted (``fir_window``) and refused beyond :data:`MAX_WINDOW` taps before
-    any tap is computed, so no state makes this slow.
+    The window is counted (``fir_window``) and refused beyond :data:`MAX_WINDOW` taps
+    (:data:`MAX_RECURSIVE_WINDOW` for the recursive realisation) before any tap is computed,
+    so no state takes more than about a second and a half (the error norm J of the longest
+    windows dominates; see ``benchmarks/bench_designer_model.py``).
 
     Parameters
     ----------
@@ -799,12 +807,14 @@ def _check_window(d, state: DesignState) -> None:
     tol = {"tol": state.fir_tol} if state.family != "jacobi" else {}
     _, cells = d.fir_window(state.ts, order=state.order, **tol)
     taps = taps_of_cells(cells, state.fir_rule)
-    if taps > MAX_WINDOW:
+    limit = MAX_RECURSIVE_WINDOW if state.realisation == "recursive" else MAX_WINDOW
+    if taps > limit:
         spec = "cutoff" if state.spec == "cutoff" else "T"
         raise DesignError(
             f"the window has {taps} taps at ts={state.ts!r} s, more than the designer's "
-            f"MAX_WINDOW={MAX_WINDOW}: raise the cutoff (or shorten T) or sample more slowly "
-            "(a larger ts); the library realises longer windows (discretize)", spec)
+            f"limit of {limit} for the {state.realisation} realisation: raise the cutoff (or "
+            "shorten T) or sample more slowly (a larger ts); the library realises longer "
+            "windows (discretize)", spec)
 
 
 def _filter_response(f, w: np.ndarray) -> np.ndarray:
@@ -1415,8 +1425,10 @@ def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=Non
 
 def front_view(res) -> dict[str, np.ndarray]:
     """The delay/accuracy front of a tuning result (``res.front``, computed on first access)
-    as columns: ``delay_s``, ``delay_samples``, ``rmse``, ``window``, ``family`` and
-    ``chosen`` (the tuned design's point).
+    as columns, one row per point of the front (ascending delay) and, when the tuned design
+    is not on it, one more row for that design: ``delay_s``, ``delay_samples``, ``rmse``
+    (estimated from the signal, units of y / s^n), ``window`` (taps), ``family``, ``N``,
+    ``theta_mode``, ``source`` and ``chosen`` (True for the tuned design's row).
 
     Parameters
     ----------
@@ -1431,19 +1443,30 @@ def front_view(res) -> dict[str, np.ndarray]:
     >>> from orthodiff.designer import autotune_result, example_signal, front_view
     >>> r = autotune_result(example_signal(), family="hermite")
     >>> v = front_view(r)
-    >>> len(v["delay_s"]) == len(v["rmse"]) > 0
-    True
+    >>> len(v["delay_s"]) == len(v["rmse"]) > 1, int(v["chosen"].sum())
+    (True, 1)
     """
     fr = res.front
     pts = list(fr.points)
     chosen = getattr(fr, "chosen", None)
+    flags = [p is chosen for p in pts]
+    if chosen is not None and not any(flags):
+        pts.append(chosen)
+        flags.append(True)
+
+    def col(name, dtype=float):
+        return np.array([getattr(p, name) for p in pts], dtype=dtype)
+
     return {
-        "delay_s": np.array([p.delay for p in pts], dtype=float),
-        "delay_samples": np.array([p.delay / p.filter.ts for p in pts], dtype=float),
-        "rmse": np.array([p.rmse for p in pts], dtype=float),
-        "window": np.array([getattr(p.filter, "window", -1) or -1 for p in pts], dtype=int),
-        "family": np.array([p.family for p in pts]),
-        "chosen": np.array([p is chosen for p in pts], dtype=bool),
+        "delay_s": col("delay"),
+        "delay_samples": col("delay_samples"),
+        "rmse": col("rmse"),
+        "window": np.array([-1 if p.window is None else p.window for p in pts], dtype=int),
+        "family": col("family", object).astype(str),
+        "N": col("N", int),
+        "theta_mode": col("theta_mode", object).astype(str),
+        "source": col("source", object).astype(str),
+        "chosen": np.array(flags, dtype=bool),
     }
 
 
