@@ -654,6 +654,9 @@ def _field_of(exc: Exception, state: DesignState, stage: str) -> str | None:
         return spec_field
     if type(exc).__name__ == "StateOverflowError":
         return "recursive_bits"
+    if "n-1=" in str(exc) and state.family in ("jacobi", "laguerre"):
+        # the order rule names alpha and beta: the one that breaks it (alpha first)
+        return "beta" if state.alpha > state.order - 1 and state.family == "jacobi" else "alpha"
     if "normalisation" in str(exc) or "normalization" in str(exc):
         return "fir_normalize"
     m = _LEADING_NAME.match(str(exc))
@@ -1110,7 +1113,8 @@ def views(design: Design, signal: Signal | None = None, *, n_freq: int = 400,
       (:meth:`Differentiator.group_delay`) and ``group_delay_discrete`` (seconds).
     - ``"kernel"``: ``t`` (lags over the support, or the truncated window), ``g`` (the
       kernel of the n-th derivative, :meth:`Differentiator.kernel_derivative`) and ``step``
-      (the continuous step response of the n-th derivative estimator).
+      (the continuous step response of the n-th derivative estimator); NaN at a window end
+      where the kernel is infinite (alpha or beta below the order).
     - ``"impulse"``: ``k``, ``t = k ts``, ``h`` (taps, or the simulated impulse response of an
       IIR or state-variable filter) and ``h_over_ts`` (comparable with ``g``).
     - ``"step"``: ``t``, ``s`` (the discrete step response, the cumulative sum of ``h``).
@@ -1193,7 +1197,10 @@ def views(design: Design, signal: Signal | None = None, *, n_freq: int = 400,
         step = d.step_response(t)
     else:
         step = d.kernel_derivative(t, n - 1) - d.kernel_derivative(np.array([0.0]), n - 1)[0]
-    out["kernel"] = {"t": t, "g": np.asarray(g, float), "step": np.asarray(step, float)}
+    g, step = np.asarray(g, float), np.asarray(step, float)
+    # an integrable singularity at a window end (alpha or beta below the order): NaN, a gap
+    out["kernel"] = {"t": t, "g": np.where(np.isfinite(g), g, np.nan),
+                     "step": np.where(np.isfinite(step), step, np.nan)}
     out["impulse"] = {"k": k, "t": k * f.ts, "h": h, "h_over_ts": h / f.ts}
     out["step"] = {"t": k * f.ts, "s": np.cumsum(h)}
     if signal is not None:
