@@ -495,7 +495,7 @@ def test_upload_csv_with_and_without_time_column():
     # several signal columns: the column is chosen by name, as with --column
     s = parse_upload(b"time,a,b\n0,1,2\n1,3,4\n2,5,6\n", "ab.csv", column="b")
     assert s.y.tolist() == [2, 4, 6] and s.column == "b"
-    with pytest.raises(ValueError, match="choose the signal"):
+    with pytest.raises(ValueError, match=r"^ab.csv: name the signal column .*\['a', 'b'\]"):
         parse_upload(b"time,a,b\n0,1,2\n1,3,4\n2,5,6\n", "ab.csv")
 
 
@@ -541,7 +541,11 @@ def test_upload_blank_fields_and_non_uniform_time_name_the_line():
     assert "'blank.csv' line 3" in msg and "blank" in msg and "/tmp" not in msg
     with pytest.raises(ValueError) as e:
         parse_upload(b"t,y\n0,1\n1,2\n3,3\n4,5\n5,6\n", "jitter.csv")
-    assert "uniform" in str(e.value) and "/tmp" not in str(e.value)
+    msg = str(e.value)
+    assert msg.startswith("jitter.csv: the time column is not uniformly sampled (sample 2")
+    assert "largest step is 2 s" in msg and "/tmp" not in msg
+    assert "fill it in (the designer needs every value)" in str(
+        pytest.raises(ValueError, parse_upload, b"t,y\n0,1\n1,\n", "b.csv").value)
     with pytest.raises(ValueError) as e:
         parse_upload(b"t,y\n0,1\n1,2,3\n2,3\n", "ragged.csv")
     assert "line 3" in str(e.value)

@@ -529,14 +529,19 @@ def state_from_query(q: Mapping) -> tuple[DesignState, dict[str, str]]:
     """
     values: dict[str, Any] = {}
     problems: dict[str, str] = {}
+    items: dict = {}
     try:
-        items = dict(q.items()) if isinstance(q, Mapping) else {}
+        for k, v in (q.items() if isinstance(q, Mapping) else ()):
+            if isinstance(k, (bytes, bytearray)):
+                k = bytes(k).decode("utf-8", "replace")
+            if isinstance(k, str) and k in FIELDS:
+                items[k] = v
     except Exception:  # a mapping that cannot be read: nothing usable in it
         items = {}
     for name, f in FIELDS.items():
-        raw = items.get(name, items.get(name.encode()) if name.encode() in items else None)
-        if raw is None and name not in items and name.encode() not in items:
+        if name not in items:
             continue
+        raw = items[name]
         try:
             values[name] = _parse(f, _text(raw))
         except (ValueError, TypeError) as exc:
@@ -1001,7 +1006,7 @@ def parse_upload(data: bytes, filename: str, *, limit: int = MAX_UPLOAD_BYTES,
                          f"of {', '.join(_UPLOAD_EXTENSIONS)}), got {ext or 'no extension'!r}")
     if not data.strip():
         raise ValueError(f"{filename!s} is empty")
-    from ..io import read_table, select_signal
+    from ..io import MissingValueError, NotUniformError, read_table, select_signal
 
     with tempfile.TemporaryDirectory(prefix="orthodiff-upload-") as tmp:
         path = os.path.join(tmp, name)
@@ -1013,10 +1018,22 @@ def parse_upload(data: bytes, filename: str, *, limit: int = MAX_UPLOAD_BYTES,
                                                 None if _has_time(table, time_column) else ts)
         except ImportError as exc:
             raise ValueError(f"{filename!s}: {exc}") from None
+        except NotUniformError as exc:
+            raise ValueError(
+                f"{filename!s}: the time column is not uniformly sampled (sample {exc.sample} "
+                f"is {exc.distance:.3g} s off the least-squares grid; the largest step is "
+                f"{exc.largest_step:.3g} s): the designer's filters run on a uniform grid; "
+                "resample the signal, or upload the signal column alone and set the sampling "
+                "period ts") from None
+        except MissingValueError as exc:
+            what = exc.what.replace(repr(path), repr(str(filename)))
+            raise ValueError(f"{what}; fill it in (the designer needs every value)") from None
         except ValueError as exc:
             msg = str(exc).replace(repr(path), repr(str(filename))).replace(path, str(filename))
-            msg = msg.replace("--time-column", "a time column").replace("--column", "a column")
-            msg = msg.replace("--ts", "ts")
+            for cli, here in _CLI_WORDS:
+                msg = msg.replace(cli, here)
+            if str(filename) not in msg:
+                msg = f"{filename!s}: {msg}"
             raise ValueError(msg) from None
     y = np.ascontiguousarray(y, dtype=np.float64)
     t = np.ascontiguousarray(t, dtype=np.float64)
@@ -1028,6 +1045,15 @@ def parse_upload(data: bytes, filename: str, *, limit: int = MAX_UPLOAD_BYTES,
                          f"{int(np.argmax(bad))} (counted from 0; {int(bad.sum())} of {y.size} "
                          "are not finite); clean the data")
     return Signal(t=t, y=y, ts=float(ts_found), name=str(filename), column=str(col))
+
+
+_CLI_WORDS = (  # the readers' advice in the command line's words, and in the designer's
+    ("give --time-column or --ts", "name the time column 't' or 'time', or set the sampling "
+     "period ts"),
+    ("choose the signal with --column", "name the signal column 'y' (or keep one column "
+     "besides the time)"),
+    ("--time-column", "the time column"), ("--column", "the signal column"), ("--ts", "ts"),
+)
 
 
 def _has_time(table, time_column) -> bool:
