@@ -651,3 +651,56 @@ def test_model_imports_no_browser_library():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+@st.composite
+def _any_state(draw):
+    """Any state of the page with a window of at most a few hundred taps (keeps it quick):
+    half of them shaped to be admissible, the rest anything the controls allow."""
+    ts = draw(st.sampled_from([1e-4, 2e-4, 1e-3]))
+    nyq = math.pi / ts
+    fam = draw(st.sampled_from(list(REALISATIONS_BY_FAMILY)))
+    order = draw(st.integers(0, 3))
+    s = DesignState(
+        family=fam, order=order, ts=ts,
+        realisation=draw(st.sampled_from(REALISATIONS_BY_FAMILY[fam] + ("iir",))),
+        alpha=draw(st.floats(-1.5, 9.0)), beta=draw(st.floats(-1.5, 9.0)),
+        N=draw(st.integers(0, 4)), theta=draw(st.sampled_from(FIELDS["theta"].choices)),
+        theta_value=draw(st.floats(-2.0, 2.0)),
+        mu=draw(st.one_of(st.none(), st.floats(-1e-3, 0.05))),
+        spec=draw(st.sampled_from(["cutoff", "T"])),
+        cutoff=draw(st.floats(0.02 * nyq, 1.5 * nyq)) / draw(st.sampled_from([1.0, 2 * math.pi])),
+        cutoff_unit=draw(st.sampled_from(["rad/s", "Hz"])),
+        T=draw(st.floats(0.5, 60.0)) * ts,
+        fir_rule=draw(st.sampled_from(FIELDS["fir_rule"].choices)),
+        fir_normalize=draw(st.sampled_from(FIELDS["fir_normalize"].choices)),
+        iir_method=draw(st.sampled_from(FIELDS["iir_method"].choices)),
+        recursive_bits=draw(st.one_of(st.none(), st.integers(0, 60))),
+    )
+    if draw(st.booleans()):  # admissible shapes
+        a = float(order + draw(st.integers(0, 5)))
+        s = s.replace(alpha=a, beta=a + draw(st.integers(0, 2)), theta="min-delay", mu=None,
+                      fir_rule="midpoint", recursive_bits=None,
+                      realisation=draw(st.sampled_from(REALISATIONS_BY_FAMILY[fam])))
+    return s
+
+
+@settings(max_examples=30, deadline=None)
+@given(_any_state())
+def test_any_state_builds_or_names_the_field_and_its_views_never_fail(s):
+    try:
+        d = build(s)
+    except DesignError as exc:
+        assert exc.field in FIELDS and str(exc)
+        return
+    sig = example_signal() if s.ts == 2e-4 else None
+    try:
+        v = views(d, sig, n_freq=64, n_kernel=64)
+        if sig is not None:
+            signal_figures(d, sig)
+    except DesignError as exc:  # the example is sampled at 0.2 ms; a window beyond it
+        assert exc.field == "signal"
+        v = views(d, None, n_freq=64, n_kernel=64)
+    assert all(len({len(c) for c in cols.values()}) == 1 for cols in v.values())
+    assert od.from_json(export_json(d)).to_json() == d.filter.to_json()
+    json.dumps(d.figures)

@@ -93,9 +93,11 @@ EXAMPLE_CUTOFF = 8 * math.pi * 80
 EXAMPLE_NAME = "shipped example (thesis Example 3.8, synthetic)"
 #: Uploads larger than this many bytes are refused (before any parsing).
 MAX_UPLOAD_BYTES = 10 * 2**20
-#: The longest FIR window (taps) the designer realises; longer designs are a DesignError
-#: naming the cutoff (or T) before any tap is computed.
-MAX_WINDOW = 2**16
+#: The longest FIR window (taps) the designer realises, also the longest impulse response
+#: (samples, to ``fir_tol`` of its mass) of an IIR or state-variable filter; longer designs
+#: are a DesignError naming the cutoff (or T) before any tap is computed (the library's
+#: error norm of the longest takes about two seconds).
+MAX_WINDOW = 2**15
 #: ... and of the recursive realisation (its exact integer design takes about a second per
 #: 10^4 taps).
 MAX_RECURSIVE_WINDOW = 2**14
@@ -789,8 +791,7 @@ def build(state: DesignState) -> Design:
         try:
             d = od.design(**dk)
             stage = "window"
-            if state.realisation in ("fir", "recursive"):
-                _check_window(d, state)
+            _check_window(d, state)
             stage = "realisation"
             f = getattr(d, meth)(state.ts, **rk)
             stage = "figures"
@@ -810,19 +811,26 @@ def build(state: DesignState) -> Design:
 
 
 def _check_window(d, state: DesignState) -> None:
+    """Refuse, by counting, a window (an IIR or state-variable filter: the FIR truncation of
+    its response at 1e-4 of the mass) longer than the designer's limit."""
     from ..discrete.fir import taps_of_cells
 
-    tol = {"tol": state.fir_tol} if state.family != "jacobi" else {}
+    infinite = state.realisation in ("iir", "svf")
+    tol = {} if state.family == "jacobi" else {"tol": 1e-4 if infinite else state.fir_tol}
     _, cells = d.fir_window(state.ts, order=state.order, **tol)
-    taps = taps_of_cells(cells, state.fir_rule)
+    if not infinite:
+        taps = taps_of_cells(cells, state.fir_rule)
+        what = f"the window has {taps} taps"
+    else:
+        taps = int(cells)
+        what = f"the impulse response lasts {taps} samples (to 1e-4 of its mass)"
     limit = MAX_RECURSIVE_WINDOW if state.realisation == "recursive" else MAX_WINDOW
     if taps > limit:
         spec = "cutoff" if state.spec == "cutoff" else "T"
         raise DesignError(
-            f"the window has {taps} taps at ts={state.ts!r} s, more than the designer's "
-            f"limit of {limit} for the {state.realisation} realisation: raise the cutoff (or "
-            "shorten T) or sample more slowly (a larger ts); the library realises longer "
-            "windows (discretize)", spec)
+            f"{what} at ts={state.ts!r} s, more than the designer's limit of {limit} for the "
+            f"{state.realisation} realisation: raise the cutoff (or shorten T) or sample more "
+            "slowly (a larger ts); the library realises longer windows", spec)
 
 
 def _filter_response(f, w: np.ndarray) -> np.ndarray:
