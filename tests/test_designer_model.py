@@ -611,6 +611,19 @@ def test_tune_gives_the_autotune_design(family):
     assert all(n >= 0 and sec >= 0 for n, sec in calls)
 
 
+def test_tune_iir_and_the_base_state():
+    sig = _short()
+    res = autotune_result(sig, family="laguerre", realization="iir", search=QUICK)
+    s = state_from_result(res)
+    assert (s.realisation, s.iir_method, s.alpha) == ("iir", "bilinear", res.differentiator.alpha)
+    assert build(s).filter.to_json() == res.filter.to_json()
+    # the order and the untouched fields come from the base state, ts from the signal
+    base = DesignState(order=2, alpha=4.0, ts=1e-3, cutoff_unit="Hz")
+    s2 = tune(sig, family="laguerre", base=base, search=QUICK)
+    assert (s2.order, s2.ts, s2.signal, s2.cutoff_unit) == (2, sig.ts, "upload", "Hz")
+    assert build(s2).filter.order == 2
+
+
 def test_tune_all_families_and_hermite():
     sig = _short()
     res = autotune_result(sig, family="all", search=QUICK)

@@ -1341,14 +1341,15 @@ def signal_figures(design: Design, signal: Signal) -> dict:
 # ----------------------------------------------------------------------------- tuning
 
 
-def autotune_result(signal: Signal, *, family: str = "jacobi", order: int = 1,
+def autotune_result(signal: Signal, *, family: str = "all", order: int = 1,
                     progress=None, **options):
     """:func:`orthodiff.autotune` on ``signal`` (its ``y`` and ``ts``).
 
     Parameters
     ----------
     signal : Signal
-    family : {"jacobi", "laguerre", "hermite", "all"}
+    family : {"all", "jacobi", "laguerre", "hermite"}
+        ``"all"`` (default): the three families compared (an ``AutotuneComparison``).
     order : int
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, as for :func:`orthodiff.autotune`.
@@ -1422,6 +1423,7 @@ def state_from_result(res, base: DesignState | None = None) -> DesignState:
     if kind == "IIRFilter":
         changes["realisation"] = "iir"
         changes["iir_method"] = f.method
+        changes["iir_prewarp"] = f.prewarp
     else:
         changes["realisation"] = "fir"
         changes["fir_rule"] = f.method
@@ -1429,7 +1431,7 @@ def state_from_result(res, base: DesignState | None = None) -> DesignState:
     return base.replace(**changes)
 
 
-def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=None,
+def tune(signal: Signal, *, family: str = "all", order: int | None = None, progress=None,
          base: DesignState | None = None, **options) -> DesignState:
     """Tune a design on ``signal`` with :func:`orthodiff.autotune`; the chosen design as a
     state (:func:`autotune_result` then :func:`state_from_result`).
@@ -1437,12 +1439,15 @@ def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=Non
     Parameters
     ----------
     signal : Signal
-    family : {"jacobi", "laguerre", "hermite", "all"}
-    order : int
+    family : {"all", "jacobi", "laguerre", "hermite"}
+        ``"all"`` (default) tunes the three families and keeps the best.
+    order : int, optional
+        Derivative order; default ``base.order``.
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s.
     base : DesignState, optional
-        The fields the tuning does not set (default: the defaults).
+        The fields the tuning does not set (default: the defaults); its ``ts`` and
+        ``signal`` are replaced by the signal's (:func:`state_for_signal`).
     **options
         Further keywords of :func:`orthodiff.autotune`.
 
@@ -1459,8 +1464,9 @@ def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=Non
     >>> s.family, s.signal
     ('laguerre', 'example')
     """
-    res = autotune_result(signal, family=family, order=order, progress=progress, **options)
     base = state_for_signal(DesignState() if base is None else base, signal)
+    order = base.order if order is None else order
+    res = autotune_result(signal, family=family, order=order, progress=progress, **options)
     return state_from_result(res, base)
 
 
