@@ -41,11 +41,11 @@ def _cases():
         return DesignState(spec="T", T=T, ts=TS, **kw)
 
     def lag(L, **kw):
-        # Laguerre alpha=3, N=1: the FIR truncation of T is ~ 26 T at tol 1e-4
-        return DesignState(family="laguerre", spec="T", T=L * TS / 26.0, ts=TS, **kw)
+        # Laguerre alpha=3, N=1: the FIR truncation is ~ 17.6 T at tol 1e-4
+        return DesignState(family="laguerre", spec="T", T=L * TS / 17.6, ts=TS, **kw)
 
     def her(L, **kw):
-        return DesignState(family="hermite", spec="T", T=L * TS / 12.0, ts=TS, **kw)
+        return DesignState(family="hermite", spec="T", T=L * TS / 23.0, ts=TS, **kw)
 
     return [
         ("jacobi fir", jac, {}),
