@@ -4,7 +4,8 @@ Outside CI a missing requirement skips the test that needs it (a contributor wit
 still run the rest).  In CI (``ORTHODIFF_CI`` set to anything but ``""``/``"0"``; ``.ci/run``
 exports it) every test must run, so a missing requirement fails the test instead of hiding it.
 Mark gcc tests with ``@pytest.mark.needs_gcc`` (tests/conftest.py checks it); import optional
-modules with :func:`module`.
+modules with :func:`module`; the browser tests take chromium and chromedriver from
+:func:`browser`.
 """
 
 from __future__ import annotations
@@ -40,3 +41,23 @@ def gcc() -> str:
     if GCC is None:
         missing("gcc", "install a C99 compiler named gcc")
     return GCC
+
+
+#: Executable names of the browser the browser tests drive (Debian's ``chromium`` first).
+CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "chrome")
+
+
+def browser() -> tuple[str, str]:
+    """``(chromium, chromedriver)``: the paths of a Chromium and its WebDriver, or skip/fail.
+
+    Selenium (a module of the ``test`` extra) is required too.  The browser cannot be pip
+    installed; ``.ci/run`` installs Debian's packages when they are missing.
+    """
+    module("selenium")
+    chrome = next((p for p in map(shutil.which, CHROMIUM_NAMES) if p), None)
+    driver = shutil.which("chromedriver")
+    if chrome is None or driver is None:
+        absent = " and ".join(n for n, p in (("chromium", chrome), ("chromedriver", driver))
+                              if p is None)
+        missing(absent, "apt-get install chromium chromium-driver")
+    return chrome, driver

@@ -28,6 +28,15 @@ def test_a_missing_gcc_fails_in_ci_and_skips_elsewhere(monkeypatch, in_ci, outco
         needs.gcc()
 
 
+@pytest.mark.parametrize("in_ci, outcome", [(True, pytest.fail.Exception),
+                                             (False, pytest.skip.Exception)])
+def test_a_missing_browser_fails_in_ci_and_skips_elsewhere(monkeypatch, in_ci, outcome):
+    monkeypatch.setattr(needs, "IN_CI", in_ci)
+    monkeypatch.setattr(needs.shutil, "which", lambda name: None)
+    with pytest.raises(outcome, match="chromium and chromedriver is not available"):
+        needs.browser()
+
+
 def test_present_requirements_pass_through():
     assert needs.module("math").sqrt(4.0) == 2.0
 

@@ -6,6 +6,7 @@
 :mod:`.identify`            ``orthodiff identify``: linear-model parameters from signals
 :mod:`.tune`                ``orthodiff tune``: automatic tuning from the signal alone
 :mod:`.detection`           ``orthodiff bearing fit|monitor`` and ``orthodiff collision``
+:mod:`.designer`            ``orthodiff designer``: the browser designer (Bokeh server)
 :mod:`._common`             reading input, the design options, summaries, writing files
 ==========================  ==============================================================
 
@@ -34,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     >>> a.func.__name__, a.realization, a.family
     ('cmd_design', 'fir', 'jacobi')
     """
-    from . import design, detection, differentiate, identify, tune
+    from . import design, designer, detection, differentiate, identify, tune
     from ._help import HelpFormatter, version
 
     p = argparse.ArgumentParser(
@@ -51,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     identify.add_parser(sub)
     detection.add_parsers(sub)
     tune.add_parser(sub)
+    designer.add_parser(sub)
     return p
 
 
