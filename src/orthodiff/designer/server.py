@@ -1,9 +1,10 @@
 """The designer's local web server: a Bokeh server serving :func:`.app.make_document`.
 
 Security defaults: the server listens on the loopback interface only (``127.0.0.1``, so
-other hosts cannot connect) and accepts the page's websocket only from
-``localhost:PORT`` / ``127.0.0.1:PORT`` (a page of another site, even one resolving its name
-to this computer, cannot drive a session).  Uploads are size-limited and read by the
+other hosts cannot connect), answers only requests addressed to ``localhost:PORT`` or
+``127.0.0.1:PORT`` (the ``Host`` header: a page of another site whose name is made to
+resolve to this computer, DNS rebinding, gets 403) and accepts the page's websocket only from
+those origins.  Uploads are size-limited and read by the
 library's readers; no user text is evaluated.  Nothing is printed here: the command line
 prints the URL (``on_ready``).
 """
@@ -35,6 +36,38 @@ def _origins(host: str, port: int) -> list[str]:
     if host not in ("127.0.0.1", "localhost"):
         origins.append(f"{host}:{port}")
     return origins
+
+
+def _local_only(origins: list[str]):
+    """A Bokeh auth provider letting through only requests whose ``Host`` is one of
+    ``origins`` (any other gets 403 with a one-line reason)."""
+    from bokeh.server.auth_provider import AuthProvider
+    from tornado.web import RequestHandler
+
+    allowed = frozenset(o.lower() for o in origins)
+
+    class Refused(RequestHandler):
+        def get(self):
+            self.set_status(403)
+            self.set_header("Content-Type", "text/plain; charset=utf-8")
+            self.finish("orthodiff designer: refused, the page is served only at "
+                        + " or ".join(f"http://{o}/" for o in origins) + "\n")
+
+    class LocalOnly(AuthProvider):
+        @property
+        def get_user(self):
+            return lambda handler: ("local" if handler.request.host.lower() in allowed
+                                    else None)
+
+        @property
+        def login_url(self):
+            return "/refused"
+
+        @property
+        def login_handler(self):
+            return Refused
+
+    return LocalOnly()
 
 
 def _read_input(input) -> object:
@@ -97,10 +130,14 @@ def make_server(port: int | None = None, host: str = LOOPBACK, input=None, io_lo
     application = Application(FunctionHandler(modify))
     kwargs = dict(address=host, io_loop=io_loop, num_procs=1,
                   websocket_max_message_size=app.WEBSOCKET_MAX_BYTES)
+    def bound(p):
+        origins = _origins(host, p)
+        return Server({"/": application}, port=p, allow_websocket_origin=origins,
+                      auth_provider=_local_only(origins), **kwargs)
+
     if port:
         try:
-            return Server({"/": application}, port=port,
-                          allow_websocket_origin=_origins(host, port), **kwargs)
+            return bound(port)
         except OSError as exc:
             if exc.errno == errno.EADDRINUSE:
                 raise OSError(exc.errno, f"port {port} is in use: choose another --port, or "
@@ -109,8 +146,7 @@ def make_server(port: int | None = None, host: str = LOOPBACK, input=None, io_lo
     for _ in range(_PORT_ATTEMPTS):
         p = _free_port(host)
         try:
-            return Server({"/": application}, port=p,
-                          allow_websocket_origin=_origins(host, p), **kwargs)
+            return bound(p)
         except OSError as exc:  # pragma: no cover - the port was taken in between
             if exc.errno != errno.EADDRINUSE:
                 raise
