@@ -65,6 +65,7 @@ READOUTS = {
     "cutoff": "Cutoff",
     "nyquist": "Nyquist frequency",
     "shape": "Realised shape",
+    "signal": "Signal",
 }
 
 _GROUPS = (
@@ -115,6 +116,27 @@ input.addEventListener("change", (ev) => {
 """
 
 
+#: The page: the controls on the left, the plots, figures and the tuning front on the right;
+#: the roots without a place (hidden holders, data sources) in a hidden block.
+_PLACED = ("od_controls", "od_plots", "od_figures", "od_front")
+_TEMPLATE = """
+{% block contents %}
+<div style="display:flex;align-items:flex-start;gap:16px;padding:8px">
+  <div>{{ embed(roots.od_controls) }}</div>
+  <div>
+    {{ embed(roots.od_plots) }}
+    <div style="display:flex;align-items:flex-start;gap:16px">
+      {{ embed(roots.od_figures) }}{{ embed(roots.od_front) }}
+    </div>
+  </div>
+</div>
+<div style="display:none">
+{% for root in roots %}{% if root.name not in placed %}{{ embed(root) }}{% endif %}{% endfor %}
+</div>
+{% endblock %}
+""".replace("placed", repr(_PLACED))
+
+
 def _number_text(v) -> str:
     if v is None:
         return "auto"
@@ -158,6 +180,24 @@ def _readouts(fig: dict) -> dict[str, str]:
     shape.append(f"theta = {fig['theta']:.6g}")
     out["shape"] = f"{fig['family']} {fig['realisation']}, " + ", ".join(shape)
     return out
+
+
+def _signal_readout(sfig: dict) -> str:
+    rmse = sfig.get("rmse")
+    extra = "" if rmse is None else (f"; RMSE against the truth {rmse:.6g} (from sample "
+                                     f"{sfig['rmse_from']})")
+    return (f"{sfig['name']} (column {sfig['column']}): {sfig['samples']} samples, "
+            f"{sfig['valid']} estimates{extra}")
+
+
+def _readout_table(texts: dict[str, str]) -> str:
+    """The readouts as one HTML table; each row's ``data-key`` is its key of
+    :data:`READOUTS`."""
+    rows = "".join(
+        f"<tr data-key='{key}'><th style='text-align:left;padding-right:12px;"
+        f"vertical-align:top'>{html.escape(label)}</th><td>{html.escape(texts[key])}</td></tr>"
+        for key, label in READOUTS.items() if key in texts)
+    return f"<table style='font-size:13px;border-spacing:0 3px'>{rows}</table>"
 
 
 def _column(values) -> list:
@@ -263,12 +303,8 @@ class DesignerApp:
         self.warnings = Div(text="", name="warnings",
                             styles={"color": "#8a5a00", "font-size": "12px"})
 
-        self.readouts = {k: Div(text="", name=f"figure_{k}") for k in READOUTS}
-        readout_rows = [row(Div(text=f"<b>{html.escape(label)}</b>", width=150),
-                            self.readouts[k]) for k, label in READOUTS.items()]
-        for d in self.readouts.values():
-            d.width = 320
-        self.signal_readout = Div(text="", name="signal_readout")
+        # one Div for all readouts: each changed Div re-lays out the page in the browser
+        self.readout = Div(text="", name="readouts", width=480, height=300)
 
         # signal panel
         self.upload = FileInput(name="upload", accept=".csv,.txt,.tsv,.dat,.npy,.parquet",
@@ -308,14 +344,20 @@ class DesignerApp:
             controls.append(Div(text=f"<h3>{html.escape(title)}</h3>"))
             controls.extend(items)
         controls.append(export)
-        controls.extend([self.query, self.revision])
 
         plots = self._plots()
-        figures = column(Div(text="<h3>Figures</h3>"), *readout_rows, self.warnings,
-                         width=480)
-        body = row(column(*controls, width=330),
-                   column(plots, row(figures, self.front_plot)))
-        self.doc.add_root(body)
+        figures = column(Div(text="<h3>Figures</h3>"), self.readout, self.warnings,
+                         width=480, name="od_figures")
+        # The page is made of separate roots placed by the template (_TEMPLATE): a changed
+        # Div makes the browser lay out its whole root again, so the figures, the controls
+        # and the plots are laid out apart, and the hidden holders are roots of their own.
+        self.doc.add_root(column(*controls, width=330, name="od_controls"))
+        self.doc.add_root(plots)
+        self.doc.add_root(figures)
+        self.doc.add_root(self.front_plot)
+        self.doc.template = _TEMPLATE
+        self.doc.add_root(self.query)
+        self.doc.add_root(self.revision)
         self.doc.add_root(self.download)
         self.doc.add_root(self.figures_source)
         self.doc.add_root(self.signal_figures_source)
@@ -430,14 +472,15 @@ class DesignerApp:
         est.xaxis.axis_label = "t - delay (s)"
 
         front = figure(title="Delay/accuracy front (after tuning)", width=480, height=260,
-                       tools=tools, name="plot_front")
+                       tools=tools)
         front.scatter("delay_s", "rmse", source=s["front"], size=6, color="#1f77b4")
         front.xaxis.axis_label = "delay (s)"
         front.yaxis.axis_label = "estimated RMSE of the derivative"
         self.amplitude_plot = amp
         self.front_plot = front
+        front.name = "od_front"
         return column(self.phase_view, row(amp, ph), row(imp, st), row(sig, est),
-                      self.signal_readout)
+                      name="od_plots")
 
     # ------------------------------------------------------------------ state <-> controls
 
@@ -617,21 +660,15 @@ class DesignerApp:
                                            ("t", "y", "estimate", "t_estimate", "x", "truth")}
         fig = design.figures
         self.figures_source.data = _one_row(fig)
-        for key, text in _readouts(fig).items():
-            if key in self.readouts:
-                self.readouts[key].text = html.escape(text)
-        self.warnings.text = "<br>".join(html.escape(w) for w in design.warnings)
+        texts = _readouts(fig)
         if sfig is not None:
             self.signal_figures_source.data = _one_row(sfig)
-            rmse = sfig.get("rmse")
-            extra = "" if rmse is None else (f"; RMSE of the estimate against the truth "
-                                             f"{rmse:.6g} (from sample {sfig['rmse_from']})")
-            self.signal_readout.text = html.escape(
-                f"{sfig['name']} (column {sfig['column']}): {sfig['samples']} samples, "
-                f"ts = {_seconds(sfig['ts'])}, {sfig['valid']} estimates{extra}")
+            texts["signal"] = _signal_readout(sfig)
         else:
             self.signal_figures_source.data = {}
-            self.signal_readout.text = ""
+            texts["signal"] = "no signal shown"
+        self.readout.text = _readout_table(texts)
+        self.warnings.text = "<br>".join(html.escape(w) for w in design.warnings)
         unit_hz = state.cutoff_unit == "Hz" and state.spec == "cutoff"
         xcol = "f_hz" if unit_hz else "w"
         for r in self.freq_renderers:
