@@ -60,6 +60,7 @@ __all__ = [
     "EXAMPLE_NAME",
     "FIELDS",
     "MAX_UPLOAD_BYTES",
+    "MAX_RECURSIVE_WINDOW",
     "MAX_WINDOW",
     "REALISATIONS_BY_FAMILY",
     "Design",
@@ -92,9 +93,14 @@ EXAMPLE_CUTOFF = 8 * math.pi * 80
 EXAMPLE_NAME = "shipped example (thesis Example 3.8, synthetic)"
 #: Uploads larger than this many bytes are refused (before any parsing).
 MAX_UPLOAD_BYTES = 10 * 2**20
-#: The longest FIR window (taps) the designer realises; longer designs are a DesignError
-#: naming the cutoff (or T) before any tap is computed.
-MAX_WINDOW = 2**16
+#: The longest FIR window (taps) the designer realises, also the longest impulse response
+#: (samples, to ``fir_tol`` of its mass) of an IIR or state-variable filter; longer designs
+#: are a DesignError naming the cutoff (or T) before any tap is computed (the library's
+#: error norm of the longest takes about two seconds).
+MAX_WINDOW = 2**15
+#: ... and of the recursive realisation (its exact integer design takes about a second per
+#: 10^4 taps).
+MAX_RECURSIVE_WINDOW = 2**14
 #: The realisations each family has (FIR for all; IIR and state-variable filters for
 #: Laguerre, recursive integer filters for Jacobi).
 REALISATIONS_BY_FAMILY = {
@@ -525,14 +531,19 @@ def state_from_query(q: Mapping) -> tuple[DesignState, dict[str, str]]:
     """
     values: dict[str, Any] = {}
     problems: dict[str, str] = {}
+    items: dict = {}
     try:
-        items = dict(q.items()) if isinstance(q, Mapping) else {}
+        for k, v in (q.items() if isinstance(q, Mapping) else ()):
+            if isinstance(k, (bytes, bytearray)):
+                k = bytes(k).decode("utf-8", "replace")
+            if isinstance(k, str) and k in FIELDS:
+                items[k] = v
     except Exception:  # a mapping that cannot be read: nothing usable in it
         items = {}
     for name, f in FIELDS.items():
-        raw = items.get(name, items.get(name.encode()) if name.encode() in items else None)
-        if raw is None and name not in items and name.encode() not in items:
+        if name not in items:
             continue
+        raw = items[name]
         try:
             values[name] = _parse(f, _text(raw))
         except (ValueError, TypeError) as exc:
@@ -650,6 +661,11 @@ def _field_of(exc: Exception, state: DesignState, stage: str) -> str | None:
         return spec_field
     if type(exc).__name__ == "StateOverflowError":
         return "recursive_bits"
+    if "n-1=" in str(exc) and state.family in ("jacobi", "laguerre"):
+        # the order rule names alpha and beta: the one that breaks it (alpha first)
+        return "beta" if state.alpha > state.order - 1 and state.family == "jacobi" else "alpha"
+    if "normalisation" in str(exc) or "normalization" in str(exc):
+        return "fir_normalize"
     m = _LEADING_NAME.match(str(exc))
     if m:
         name = m.group(1)
@@ -731,8 +747,10 @@ def build(state: DesignState) -> Design:
     """The design ``state`` describes, with the library's calls: :func:`orthodiff.design`
     then the realisation's method (see :func:`export_python` for the exact calls).
 
-    The window is counted (``fir_window``) and refused beyond :data:`MAX_WINDOW` taps before
-    any tap is computed, so no state makes this slow.
+    The window is counted (``fir_window``) and refused beyond :data:`MAX_WINDOW` taps
+    (:data:`MAX_RECURSIVE_WINDOW` for the recursive realisation) before any tap is computed,
+    so no state takes more than about a second and a half (the error norm J of the longest
+    windows dominates; see ``benchmarks/bench_designer_model.py``).
 
     Parameters
     ----------
@@ -773,8 +791,7 @@ def build(state: DesignState) -> Design:
         try:
             d = od.design(**dk)
             stage = "window"
-            if state.realisation in ("fir", "recursive"):
-                _check_window(d, state)
+            _check_window(d, state)
             stage = "realisation"
             f = getattr(d, meth)(state.ts, **rk)
             stage = "figures"
@@ -794,17 +811,26 @@ def build(state: DesignState) -> Design:
 
 
 def _check_window(d, state: DesignState) -> None:
+    """Refuse, by counting, a window (an IIR or state-variable filter: the FIR truncation of
+    its response at 1e-4 of the mass) longer than the designer's limit."""
     from ..discrete.fir import taps_of_cells
 
-    tol = {"tol": state.fir_tol} if state.family != "jacobi" else {}
+    infinite = state.realisation in ("iir", "svf")
+    tol = {} if state.family == "jacobi" else {"tol": 1e-4 if infinite else state.fir_tol}
     _, cells = d.fir_window(state.ts, order=state.order, **tol)
-    taps = taps_of_cells(cells, state.fir_rule)
-    if taps > MAX_WINDOW:
+    if not infinite:
+        taps = taps_of_cells(cells, state.fir_rule)
+        what = f"the window has {taps} taps"
+    else:
+        taps = int(cells)
+        what = f"the impulse response lasts {taps} samples (to 1e-4 of its mass)"
+    limit = MAX_RECURSIVE_WINDOW if state.realisation == "recursive" else MAX_WINDOW
+    if taps > limit:
         spec = "cutoff" if state.spec == "cutoff" else "T"
         raise DesignError(
-            f"the window has {taps} taps at ts={state.ts!r} s, more than the designer's "
-            f"MAX_WINDOW={MAX_WINDOW}: raise the cutoff (or shorten T) or sample more slowly "
-            "(a larger ts); the library realises longer windows (discretize)", spec)
+            f"{what} at ts={state.ts!r} s, more than the designer's limit of {limit} for the "
+            f"{state.realisation} realisation: raise the cutoff (or shorten T) or sample more "
+            "slowly (a larger ts); the library realises longer windows", spec)
 
 
 def _filter_response(f, w: np.ndarray) -> np.ndarray:
@@ -988,7 +1014,7 @@ def parse_upload(data: bytes, filename: str, *, limit: int = MAX_UPLOAD_BYTES,
                          f"of {', '.join(_UPLOAD_EXTENSIONS)}), got {ext or 'no extension'!r}")
     if not data.strip():
         raise ValueError(f"{filename!s} is empty")
-    from ..io import read_table, select_signal
+    from ..io import MissingValueError, NotUniformError, read_table, select_signal
 
     with tempfile.TemporaryDirectory(prefix="orthodiff-upload-") as tmp:
         path = os.path.join(tmp, name)
@@ -1000,10 +1026,22 @@ def parse_upload(data: bytes, filename: str, *, limit: int = MAX_UPLOAD_BYTES,
                                                 None if _has_time(table, time_column) else ts)
         except ImportError as exc:
             raise ValueError(f"{filename!s}: {exc}") from None
+        except NotUniformError as exc:
+            raise ValueError(
+                f"{filename!s}: the time column is not uniformly sampled (sample {exc.sample} "
+                f"is {exc.distance:.3g} s off the least-squares grid; the largest step is "
+                f"{exc.largest_step:.3g} s): the designer's filters run on a uniform grid; "
+                "resample the signal, or upload the signal column alone and set the sampling "
+                "period ts") from None
+        except MissingValueError as exc:
+            what = exc.what.replace(repr(path), repr(str(filename)))
+            raise ValueError(f"{what}; fill it in (the designer needs every value)") from None
         except ValueError as exc:
             msg = str(exc).replace(repr(path), repr(str(filename))).replace(path, str(filename))
-            msg = msg.replace("--time-column", "a time column").replace("--column", "a column")
-            msg = msg.replace("--ts", "ts")
+            for cli, here in _CLI_WORDS:
+                msg = msg.replace(cli, here)
+            if str(filename) not in msg:
+                msg = f"{filename!s}: {msg}"
             raise ValueError(msg) from None
     y = np.ascontiguousarray(y, dtype=np.float64)
     t = np.ascontiguousarray(t, dtype=np.float64)
@@ -1015,6 +1053,15 @@ def parse_upload(data: bytes, filename: str, *, limit: int = MAX_UPLOAD_BYTES,
                          f"{int(np.argmax(bad))} (counted from 0; {int(bad.sum())} of {y.size} "
                          "are not finite); clean the data")
     return Signal(t=t, y=y, ts=float(ts_found), name=str(filename), column=str(col))
+
+
+_CLI_WORDS = (  # the readers' advice in the command line's words, and in the designer's
+    ("give --time-column or --ts", "name the time column 't' or 'time', or set the sampling "
+     "period ts"),
+    ("choose the signal with --column", "name the signal column 'y' (or keep one column "
+     "besides the time)"),
+    ("--time-column", "the time column"), ("--column", "the signal column"), ("--ts", "ts"),
+)
 
 
 def _has_time(table, time_column) -> bool:
@@ -1100,7 +1147,8 @@ def views(design: Design, signal: Signal | None = None, *, n_freq: int = 400,
       (:meth:`Differentiator.group_delay`) and ``group_delay_discrete`` (seconds).
     - ``"kernel"``: ``t`` (lags over the support, or the truncated window), ``g`` (the
       kernel of the n-th derivative, :meth:`Differentiator.kernel_derivative`) and ``step``
-      (the continuous step response of the n-th derivative estimator).
+      (the continuous step response of the n-th derivative estimator); NaN at a window end
+      where the kernel is infinite (alpha or beta below the order).
     - ``"impulse"``: ``k``, ``t = k ts``, ``h`` (taps, or the simulated impulse response of an
       IIR or state-variable filter) and ``h_over_ts`` (comparable with ``g``).
     - ``"step"``: ``t``, ``s`` (the discrete step response, the cumulative sum of ``h``).
@@ -1183,7 +1231,10 @@ def views(design: Design, signal: Signal | None = None, *, n_freq: int = 400,
         step = d.step_response(t)
     else:
         step = d.kernel_derivative(t, n - 1) - d.kernel_derivative(np.array([0.0]), n - 1)[0]
-    out["kernel"] = {"t": t, "g": np.asarray(g, float), "step": np.asarray(step, float)}
+    g, step = np.asarray(g, float), np.asarray(step, float)
+    # an integrable singularity at a window end (alpha or beta below the order): NaN, a gap
+    out["kernel"] = {"t": t, "g": np.where(np.isfinite(g), g, np.nan),
+                     "step": np.where(np.isfinite(step), step, np.nan)}
     out["impulse"] = {"k": k, "t": k * f.ts, "h": h, "h_over_ts": h / f.ts}
     out["step"] = {"t": k * f.ts, "s": np.cumsum(h)}
     if signal is not None:
@@ -1290,14 +1341,15 @@ def signal_figures(design: Design, signal: Signal) -> dict:
 # ----------------------------------------------------------------------------- tuning
 
 
-def autotune_result(signal: Signal, *, family: str = "jacobi", order: int = 1,
+def autotune_result(signal: Signal, *, family: str = "all", order: int = 1,
                     progress=None, **options):
     """:func:`orthodiff.autotune` on ``signal`` (its ``y`` and ``ts``).
 
     Parameters
     ----------
     signal : Signal
-    family : {"jacobi", "laguerre", "hermite", "all"}
+    family : {"all", "jacobi", "laguerre", "hermite"}
+        ``"all"`` (default): the three families compared (an ``AutotuneComparison``).
     order : int
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, as for :func:`orthodiff.autotune`.
@@ -1371,6 +1423,7 @@ def state_from_result(res, base: DesignState | None = None) -> DesignState:
     if kind == "IIRFilter":
         changes["realisation"] = "iir"
         changes["iir_method"] = f.method
+        changes["iir_prewarp"] = f.prewarp
     else:
         changes["realisation"] = "fir"
         changes["fir_rule"] = f.method
@@ -1378,7 +1431,7 @@ def state_from_result(res, base: DesignState | None = None) -> DesignState:
     return base.replace(**changes)
 
 
-def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=None,
+def tune(signal: Signal, *, family: str = "all", order: int | None = None, progress=None,
          base: DesignState | None = None, **options) -> DesignState:
     """Tune a design on ``signal`` with :func:`orthodiff.autotune`; the chosen design as a
     state (:func:`autotune_result` then :func:`state_from_result`).
@@ -1386,12 +1439,15 @@ def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=Non
     Parameters
     ----------
     signal : Signal
-    family : {"jacobi", "laguerre", "hermite", "all"}
-    order : int
+    family : {"all", "jacobi", "laguerre", "hermite"}
+        ``"all"`` (default) tunes the three families and keeps the best.
+    order : int, optional
+        Derivative order; default ``base.order``.
     progress : callable, optional
         ``progress(evaluations, elapsed_seconds)``, called at most every 0.1 s.
     base : DesignState, optional
-        The fields the tuning does not set (default: the defaults).
+        The fields the tuning does not set (default: the defaults); its ``ts`` and
+        ``signal`` are replaced by the signal's (:func:`state_for_signal`).
     **options
         Further keywords of :func:`orthodiff.autotune`.
 
@@ -1408,15 +1464,18 @@ def tune(signal: Signal, *, family: str = "jacobi", order: int = 1, progress=Non
     >>> s.family, s.signal
     ('laguerre', 'example')
     """
-    res = autotune_result(signal, family=family, order=order, progress=progress, **options)
     base = state_for_signal(DesignState() if base is None else base, signal)
+    order = base.order if order is None else order
+    res = autotune_result(signal, family=family, order=order, progress=progress, **options)
     return state_from_result(res, base)
 
 
 def front_view(res) -> dict[str, np.ndarray]:
     """The delay/accuracy front of a tuning result (``res.front``, computed on first access)
-    as columns: ``delay_s``, ``delay_samples``, ``rmse``, ``window``, ``family`` and
-    ``chosen`` (the tuned design's point).
+    as columns, one row per point of the front (ascending delay) and, when the tuned design
+    is not on it, one more row for that design: ``delay_s``, ``delay_samples``, ``rmse``
+    (estimated from the signal, units of y / s^n), ``window`` (taps), ``family``, ``N``,
+    ``theta_mode``, ``source`` and ``chosen`` (True for the tuned design's row).
 
     Parameters
     ----------
@@ -1431,19 +1490,30 @@ def front_view(res) -> dict[str, np.ndarray]:
     >>> from orthodiff.designer import autotune_result, example_signal, front_view
     >>> r = autotune_result(example_signal(), family="hermite")
     >>> v = front_view(r)
-    >>> len(v["delay_s"]) == len(v["rmse"]) > 0
-    True
+    >>> len(v["delay_s"]) == len(v["rmse"]) > 1, int(v["chosen"].sum())
+    (True, 1)
     """
     fr = res.front
     pts = list(fr.points)
     chosen = getattr(fr, "chosen", None)
+    flags = [p is chosen for p in pts]
+    if chosen is not None and not any(flags):
+        pts.append(chosen)
+        flags.append(True)
+
+    def col(name, dtype=float):
+        return np.array([getattr(p, name) for p in pts], dtype=dtype)
+
     return {
-        "delay_s": np.array([p.delay for p in pts], dtype=float),
-        "delay_samples": np.array([p.delay / p.filter.ts for p in pts], dtype=float),
-        "rmse": np.array([p.rmse for p in pts], dtype=float),
-        "window": np.array([getattr(p.filter, "window", -1) or -1 for p in pts], dtype=int),
-        "family": np.array([p.family for p in pts]),
-        "chosen": np.array([p is chosen for p in pts], dtype=bool),
+        "delay_s": col("delay"),
+        "delay_samples": col("delay_samples"),
+        "rmse": col("rmse"),
+        "window": np.array([-1 if p.window is None else p.window for p in pts], dtype=int),
+        "family": col("family", object).astype(str),
+        "N": col("N", int),
+        "theta_mode": col("theta_mode", object).astype(str),
+        "source": col("source", object).astype(str),
+        "chosen": np.array(flags, dtype=bool),
     }
 
 
