@@ -25,11 +25,12 @@ Stable model names (for tests and scripts reading the page through BokehJS,
 ``markers``, ``phase``, ``kernel``, ``impulse``, ``step``, ``signal``, ``front`` (the columns
 of :func:`~orthodiff.designer.model.views`), ``figures`` (one row: every entry of
 :attr:`Design.figures`, None as NaN) and ``signal_figures``; the controls ``field_<name>``
-with their error lines ``error_<name>``; the readouts ``figure_<key>`` (see
-:data:`READOUTS`); ``query`` (the URL query of the shown design), ``revision`` (counts the
-changes handled), ``status``, ``warnings``, ``upload``, ``tune``, ``tune_family``,
-``tune_progress``, ``export_json``, ``export_h``, ``export_c``, ``export_py``, ``c_name``,
-``download``.
+with their error lines ``error_<name>``; ``readouts`` (the figures as a table, one row per
+key of :data:`READOUTS`, ``<tr data-key=KEY>``); ``query`` (the URL query of the shown
+design), ``revision`` (counts the changes handled), ``status``, ``warnings``, ``upload``,
+``upload_status``, ``tune``, ``tune_family``, ``tune_progress``, ``export_json``,
+``export_h``, ``export_c``, ``export_py``, ``export_status``, ``c_name``, ``download``,
+``phase_view``.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ __all__ = ["READOUTS", "WEBSOCKET_MAX_BYTES", "DesignerApp", "make_document"]
 #: arrives and is refused with a message (the page checks the size first in any case).
 WEBSOCKET_MAX_BYTES = 2 * model.MAX_UPLOAD_BYTES + 2**20
 
-#: The readouts of the figures panel: model name ``figure_<key>`` and their label.
+#: The rows of the figures table (the Div named ``readouts``): key and label.
 READOUTS = {
     "delay": "Delay",
     "window": "Window",
@@ -164,7 +165,8 @@ def _readouts(fig: dict) -> dict[str, str]:
         "window": ("infinite (recursive response)" if fig.get("window") is None else
                    f"{fig['window']} taps ({_seconds(fig['window_s'])})"),
         "degree_of_exactness": f"{fig['degree_of_exactness']} (exact up to the delay)",
-        "error_norm": f"{fig['error_norm_db']:.2f} dB",
+        "error_norm": ("computing ..." if fig.get("error_norm_db") is None else
+                       f"{fig['error_norm_db']:.2f} dB"),
         "nyquist_attenuation": f"{fig['nyquist_attenuation_db']:.1f} dB (relative to the "
                                "cutoff)",
         "cost": f"{fig['cost_operations']} operations ({fig['cost_multiplications']} "
@@ -236,8 +238,8 @@ class DesignerApp:
     >>> app.state.alpha, app.design.figures["window"]
     (4.5, 20)
     >>> app.set_values(alpha="0.5", order="2")
-    >>> app.state.alpha, app.errors["alpha"][:10]
-    (4.5, 'alpha=0.5 ')
+    >>> app.state.alpha, app.errors["alpha"].startswith("alpha=0.5")
+    (4.5, True)
     """
 
     def __init__(self, doc, signal=None, query=None):
@@ -250,6 +252,7 @@ class DesignerApp:
         self._quiet = False
         self._tuning = False
         self._downloads = 0
+        self._texts_shown: dict[str, str] = {}
         if query is None:
             query = _request_arguments(doc)
         self._build_layout()
@@ -667,7 +670,10 @@ class DesignerApp:
         else:
             self.signal_figures_source.data = {}
             texts["signal"] = "no signal shown"
+        self._texts_shown = texts
         self.readout.text = _readout_table(texts)
+        if "error_norm_db" in fig and fig["error_norm_db"] is None:
+            self._error_norm_later(design)
         self.warnings.text = "<br>".join(html.escape(w) for w in design.warnings)
         unit_hz = state.cutoff_unit == "Hz" and state.spec == "cutoff"
         xcol = "f_hz" if unit_hz else "w"
@@ -677,6 +683,32 @@ class DesignerApp:
         for ax in self.freq_axes:
             ax.axis_label = "frequency (Hz)" if unit_hz else "ω (rad/s)"
         self.query.text = urlencode(model.state_to_query(state))
+
+    def _error_norm_later(self, design) -> None:
+        """A design whose figures leave J out (None: the model defers the one slow figure of
+        long windows) gets it from a thread; the plots do not wait for it."""
+        doc = self.doc
+
+        def work():
+            try:
+                value = float(design.filter.error_norm())
+            except Exception:  # J is a figure, not the design: shown as not available
+                value = math.nan
+            try:
+                doc.add_next_tick_callback(partial(self._error_norm_done, design, value))
+            except Exception:  # pragma: no cover - the page was closed meanwhile
+                pass
+
+        threading.Thread(target=work, name="orthodiff-designer-j", daemon=True).start()
+
+    def _error_norm_done(self, design, value) -> None:
+        if design is not self.design:  # another design is shown by now
+            return
+        fig = dict(design.figures, error_norm_db=value)
+        self.figures_source.data = _one_row(fig)
+        texts = dict(self._texts_shown, error_norm=_readouts(fig)["error_norm"])
+        self._texts_shown = texts
+        self.readout.text = _readout_table(texts)
 
     def _done(self) -> None:
         self.revision.text = str(int(self.revision.text) + 1)
@@ -855,7 +887,7 @@ def make_document(doc, signal=None) -> DesignerApp:
     >>> from bokeh.document import Document
     >>> doc = Document()
     >>> app = make_document(doc)
-    >>> doc.get_model_by_name("figure_window").text
-    '19 taps (3.8 ms)'
+    >>> "19 taps (3.8 ms)" in doc.get_model_by_name("readouts").text
+    True
     """
     return DesignerApp(doc, signal=signal)
