@@ -49,7 +49,8 @@ doc.get_model_by_name("field_" + arguments[0]).value = arguments[1];
 function poll() {
   if (rev.text !== before) {
     const t1 = performance.now();
-    requestAnimationFrame(() => requestAnimationFrame(() => done([t1 - t0, performance.now() - t0])));
+    const painted = () => done([t1 - t0, performance.now() - t0]);
+    requestAnimationFrame(() => requestAnimationFrame(painted));
   } else {
     setTimeout(poll, 1);
   }

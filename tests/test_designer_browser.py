@@ -165,7 +165,7 @@ def change(drv, **values):
     for name, value in values.items():
         before = revision(drv)
         drv.execute_script(f"{MODEL}.value = arguments[1]", f"field_{name}", value)
-        wait_for(lambda: revision(drv) > before, f"the server to handle {name}={value!r}")
+        wait_for(lambda b=before: revision(drv) > b, f"the server to handle {name}={value!r}")
 
 
 def element(drv, name, selector):

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import errno
 import socket
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 __all__ = ["LOOPBACK", "make_server", "serve", "url_of"]
 
