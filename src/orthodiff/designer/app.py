@@ -354,16 +354,13 @@ class DesignerApp:
         # The page is made of separate roots placed by the template (_TEMPLATE): a changed
         # Div makes the browser lay out its whole root again, so the figures, the controls
         # and the plots are laid out apart, and the hidden holders are roots of their own.
-        self.doc.add_root(column(*controls, width=330, name="od_controls"))
-        self.doc.add_root(plots)
-        self.doc.add_root(figures)
-        self.doc.add_root(self.front_plot)
+        roots = (column(*controls, width=330, name="od_controls"), plots, figures,
+                 self.front_plot, self.query, self.revision, self.download,
+                 self.figures_source, self.signal_figures_source)
+        with self.doc.models.freeze():  # one walk over the models, not one per root
+            for r in roots:
+                self.doc.add_root(r)
         self.doc.template = _TEMPLATE
-        self.doc.add_root(self.query)
-        self.doc.add_root(self.revision)
-        self.doc.add_root(self.download)
-        self.doc.add_root(self.figures_source)
-        self.doc.add_root(self.signal_figures_source)
         self.doc.title = "orthodiff designer"
         self.doc.js_on_event("document_ready", CustomJS(
             args={"upload": self.upload, "status": self.upload_status},
@@ -539,10 +536,13 @@ class DesignerApp:
         try:
             for name, v in texts.items():
                 w = self.widgets[name]
+                old = w.value
                 if hasattr(w, "mode"):  # a spinner holds a number
                     w.value = None if v in ("", None) else int(float(v))
                 else:
                     w.value = v if isinstance(v, str) else _number_text(v)
+                if w.value != old:
+                    self._follow(name, old, w.value)
         finally:
             self._quiet = False
         self.update()
