@@ -15,7 +15,8 @@ Next to it, "server" is the model's own work for the same state in this process
 reply that is computation rather than transport and rendering.
 
     python benchmarks/bench_designer.py                       # windows 50..5000, 7 changes each
-    python benchmarks/bench_designer.py --screenshot docs/designer.png   # and save the page
+    python benchmarks/bench_designer.py --screenshot docs/designer.png   # and the README's
+                                                         # picture (the example, tuned)
 """
 
 from __future__ import annotations
@@ -135,10 +136,18 @@ def main(argv=None):
     drv = start_browser()
     rows = []
     try:
-        if a.screenshot:
+        if a.screenshot:  # the shipped example, tuned automatically (the front drawn)
+            drv.set_window_size(1400, 1750)
             open_page(drv, url)
-            time.sleep(1.0)  # the plots' first paint
+            btn = drv.execute_script(
+                "return Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name('tune'))"
+                ".shadow_el.querySelector('button')")
+            btn.click()
+            wait(drv, "return (Bokeh.documents[0].get_model_by_name('tune_progress').text"
+                      " || '').includes('autotune')", timeout=300)
+            time.sleep(1.0)  # the plots' paint
             drv.save_screenshot(a.screenshot)
+            drv.set_window_size(1400, 1350)
         open_page(drv, url)
         with tempfile.TemporaryDirectory() as tmp:
             path = record(Path(tmp) / "long.csv", a.samples, ts)

@@ -48,12 +48,18 @@ import numpy as np
 
 from . import model
 
-__all__ = ["READOUTS", "WEBSOCKET_MAX_BYTES", "DesignerApp", "make_document"]
+__all__ = ["READOUTS", "SIGNAL_POINTS", "WEBSOCKET_MAX_BYTES", "DesignerApp",
+           "make_document"]
 
 #: The largest websocket message the server accepts: an upload travels base64-encoded
 #: (4/3 of its size) inside one message, so a file somewhat over the upload limit still
 #: arrives and is refused with a message (the page checks the size first in any case).
 WEBSOCKET_MAX_BYTES = 2 * model.MAX_UPLOAD_BYTES + 2**20
+
+#: The most rows of the signal plot's data (every k-th sample of a longer record; the
+#: figures, RMSE included, use every sample): the plot is 480 pixels wide, and a redraw of
+#: a long record is bound by the browser's drawing, not the computation.
+SIGNAL_POINTS = 5000
 
 #: The rows of the figures table (the Div named ``readouts``): key and label.
 READOUTS = {
@@ -293,7 +299,7 @@ class DesignerApp:
             self.sources[key] = ColumnDataSource(name=key)
         self.sources["front"] = ColumnDataSource(
             name="front", data={"delay_s": [], "delay_samples": [], "rmse": [], "window": [],
-                                "family": [], "chosen": []})
+                                "family": [], "chosen": [], "color": [], "size": []})
         self.figures_source = ColumnDataSource(name="figures")
         self.signal_figures_source = ColumnDataSource(name="signal_figures")
         self.download = ColumnDataSource(name="download",
@@ -307,7 +313,7 @@ class DesignerApp:
                             styles={"color": "#8a5a00", "font-size": "12px"})
 
         # one Div for all readouts: each changed Div re-lays out the page in the browser
-        self.readout = Div(text="", name="readouts", width=480, height=300)
+        self.readout = Div(text="", name="readouts", width=480)
 
         # signal panel
         self.upload = FileInput(name="upload", accept=".csv,.txt,.tsv,.dat,.npy,.parquet",
@@ -473,7 +479,9 @@ class DesignerApp:
 
         front = figure(title="Delay/accuracy front (after tuning)", width=480, height=260,
                        tools=tools)
-        front.scatter("delay_s", "rmse", source=s["front"], size=6, color="#1f77b4")
+        front.scatter("delay_s", "rmse", source=s["front"], size="size", color="color",
+                      legend_label="Pareto-optimal designs (larger, red: the tuned one)")
+        front.legend.label_text_font_size = "10px"
         front.xaxis.axis_label = "delay (s)"
         front.yaxis.axis_label = "estimated RMSE of the derivative"
         self.amplitude_plot = amp
@@ -641,7 +649,7 @@ class DesignerApp:
         signal_error = None
         try:
             signal = self._signal(state)
-            v = model.views(design, signal)
+            v = model.views(design, signal, max_points=SIGNAL_POINTS)
             sfig = model.signal_figures(design, signal)
         except model.DesignError as exc:
             if not initial and self.design is not None:
@@ -830,8 +838,13 @@ class DesignerApp:
         self._show(state)
         self.update()
         if front is not None:
-            self.sources["front"].data = {k: np.asarray(v) for k, v in front.items()}
-        self.tune_progress.text = "<pre style='font-size:11px'>" + html.escape(summary) + \
+            cols = {k: np.asarray(v) for k, v in front.items()}
+            chosen = cols.get("chosen", np.zeros(len(cols["delay_s"]), dtype=bool))
+            cols["color"] = np.where(chosen, "#d62728", "#1f77b4")
+            cols["size"] = np.where(chosen, 11.0, 6.0)
+            self.sources["front"].data = cols
+        self.tune_progress.text = "<pre style='font-size:10px;overflow-x:auto;" \
+            "max-width:310px'>" + html.escape(summary) + \
             "</pre>"
 
     # ------------------------------------------------------------------ export
