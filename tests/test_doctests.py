@@ -28,7 +28,7 @@ import orthodiff
 OPTIONFLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
 #: Top-level modules of the optional extras, and the extra that installs each.
-OPTIONAL_EXTRAS = {"matplotlib": "plot", "pyarrow": "parquet"}
+OPTIONAL_EXTRAS = {"matplotlib": "plot", "pyarrow": "parquet", "bokeh": "designer"}
 
 #: Modules that exist and hold examples today: the walk must find them, and their examples
 #: must run, so an empty walk or a finder that sees nothing cannot pass.
@@ -101,17 +101,24 @@ class _Runner(doctest.DocTestRunner):
         super().__init__(**kwargs)
         self.missing = set()
         self.other_failures = 0
+        self._missed_here = False  # an earlier example of this docstring missed an extra
+
+    def run(self, test, *args, **kwargs):
+        self._missed_here = False
+        return super().run(test, *args, **kwargs)
 
     def report_failure(self, out, test, example, got):
-        self.other_failures += 1
+        if not self._missed_here:  # else a consequence of the missing extra
+            self.other_failures += 1
         super().report_failure(out, test, example, got)
 
     def report_unexpected_exception(self, out, test, example, exc_info):
         top = _missing_extra(exc_info[1])
-        if top is None:
-            self.other_failures += 1
-        else:
+        if top is not None:
             self.missing.add(top)
+            self._missed_here = True
+        elif not self._missed_here:  # else a consequence (a name never defined, ...)
+            self.other_failures += 1
         super().report_unexpected_exception(out, test, example, exc_info)
 
 

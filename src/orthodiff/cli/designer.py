@@ -19,7 +19,8 @@ def designer_missing() -> str | None:
 
     Examples
     --------
-    >>> designer_missing() is None   # the test environment has bokeh
+    >>> msg = designer_missing()      # None where bokeh is installed
+    >>> msg is None or 'pip install "orthodiff[designer]"' in msg
     True
     """
     try:
