@@ -269,6 +269,11 @@ def test_an_uploaded_csv_gets_its_estimate(server, driver, tmp_path):
     assert np.max(np.abs(sig["estimate"][f.window:] - want[f.window:])) < 0.01 * 40 * math.pi
     sf = {k: v[0] for k, v in data(driver, "signal_figures").items()}
     assert sf["samples"] == 1500 and sf["name"] == "ramp_sine.csv"
+    # another file of the same name (another folder) replaces it
+    (tmp_path / "again").mkdir()
+    status = upload(driver, write_csv(tmp_path / "again" / "ramp_sine.csv", t[:900], y[:900]))
+    assert status.startswith("loaded ramp_sine.csv: 900 samples"), status
+    close(data(driver, "signal")["y"], y[:900])
 
 
 def test_tune_gives_the_design_autotune_gives(server, driver, tmp_path):

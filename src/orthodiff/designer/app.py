@@ -319,7 +319,11 @@ class DesignerApp:
         self.upload = FileInput(name="upload", accept=".csv,.txt,.tsv,.dat,.npy,.parquet",
                                 title=f"Upload a CSV or NPY (at most "
                                 f"{model.MAX_UPLOAD_BYTES / 2**20:.0f} MiB)")
-        self.upload.on_change("filename", self._on_upload)
+        # the browser sends the file's content and name together; a file picked again
+        # under the same name changes only the content
+        self.upload.on_change("value", self._on_upload_change)
+        self.upload.on_change("filename", self._on_upload_change)
+        self._upload_pending = False
         self.upload_status = Div(text="", name="upload_status", styles=_ERROR_STYLE)
         groups[-1][1].extend([self.upload, self.upload_status])
 
@@ -745,6 +749,20 @@ class DesignerApp:
                                       else "Group delay (s)")
 
     # ------------------------------------------------------------------ signal
+
+    def _on_upload_change(self, attr, old, new) -> None:
+        """Read the upload once both its content and name have arrived (the next tick of
+        the server's loop; at once outside a server session)."""
+        if getattr(self.doc, "session_context", None) is None:
+            self._on_upload(attr, old, new)
+            return
+        if not self._upload_pending:
+            self._upload_pending = True
+            self.doc.add_next_tick_callback(self._upload_now)
+
+    def _upload_now(self) -> None:
+        self._upload_pending = False
+        self._on_upload("value", None, None)
 
     def _on_upload(self, attr, old, new) -> None:
         self.upload_status.text = ""

@@ -91,6 +91,8 @@ def make_server(port: int | None = None, host: str = LOOPBACK, input=None, io_lo
         The port; None (or 0): a free port, chosen by the system.
     host : str, optional
         The address to listen on; the default, the loopback interface, refuses other hosts.
+        Another address of this computer serves the page under that address (and
+        ``localhost``) only, to whoever can reach it: there is no authentication.
     input : str or path, optional
         A CSV or NPY file every new page shows as its uploaded signal (read once, now, so a
         bad file fails before the server starts).
