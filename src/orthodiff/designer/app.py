@@ -422,7 +422,8 @@ class DesignerApp:
         # frequencies and would squeeze them into a corner)
         amp.y_range.renderers = ranged
         self.markers_renderer = amp.vspan(x="w", source=s["markers"], line_color="#9467bd",
-                                          line_dash="dashed", line_width=1.5)
+                                          line_dash="dashed", line_width=1.5,
+                                          legend_label="cutoff, Nyquist")
         amp.legend.location = "bottom_left"
         amp.legend.label_text_font_size = "10px"
         amp.legend.click_policy = "hide"
