@@ -322,3 +322,76 @@ def test_exports_are_the_models(app):
     app._on_export("c")
     assert "1 bad name" in app.export_status.text
     assert app.download.data["filename"] == ["orthodiff_design.py"]  # nothing new sent
+
+
+# ----------------------------------------------------------------------------- any input
+
+_SPINNERS = [n for n, f in model.FIELDS.items() if f.kind == "int" and not f.optional]
+_BOXES = [n for n, f in model.FIELDS.items() if f.kind != "choice" and n not in _SPINNERS]
+_APP: list = []
+
+
+def _shared_app():
+    if not _APP:
+        _APP.append(DesignerApp(Document(), query={}))
+    return _APP[0]
+
+
+def _typed():
+    from hypothesis import strategies as st
+
+    return st.one_of(
+        st.floats(allow_nan=True, allow_infinity=True).map(repr),
+        st.floats(1e-7, 1e7).map(repr),
+        st.integers(-10**6, 10**6).map(str),
+        st.sampled_from(["", "auto", "1e400", "-0", "0x10", "1_000", "3,5", " 7 ", "nan"]),
+        st.text(max_size=12),
+    )
+
+
+def _change():
+    from hypothesis import strategies as st
+
+    return st.one_of(
+        st.tuples(st.sampled_from(_BOXES), _typed()),
+        st.tuples(st.sampled_from(_SPINNERS), st.integers(-50, 300).map(str)),
+        st.tuples(st.sampled_from([n for n, f in model.FIELDS.items() if f.kind == "choice"
+                                   and n != "signal"]),
+                  st.sampled_from(sorted({c for f in model.FIELDS.values()
+                                          for c in f.choices}))),
+    )
+
+
+# the Jacobi envelopes of views() overflow in numpy for a beta of some hundreds (beta=500:
+# "overflow encountered in power", jacobi.py); the plot shows NaN there, the design is fine
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+def test_any_typed_value_updates_the_design_or_names_its_control():
+    """Whatever a user types into any control (a change after another, from the defaults):
+    the page never fails; it shows exactly the design of its state and that state's URL,
+    and a refused value leaves the shown design as it was, with the message under a
+    control (or in the page's status line)."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=25, deadline=None, derandomize=True)
+    @given(st.lists(_change(), min_size=1, max_size=3))
+    def check(changes):
+        app = _shared_app()
+        app.show_state(model.DesignState())
+        assert app.state == model.DesignState() and app.errors == {}
+        for name, text in changes:
+            before = app.design
+            app.set_values(**{name: text})
+            if app.errors:
+                assert app.design is before
+                assert all(k == "" or k in model.FIELDS for k in app.errors)
+            else:
+                assert app.design is not before
+            want = model.build(app.state).filter.to_json()
+            assert app.design.filter.to_json() == want
+            from urllib.parse import parse_qsl
+
+            assert dict(parse_qsl(app.query.text, keep_blank_values=True)) == \
+                model.state_to_query(app.state)
+
+    check()

@@ -534,6 +534,26 @@ class DesignerApp:
             if not shown:
                 self.error_divs[name].visible = False
 
+    def show_state(self, state: model.DesignState) -> None:
+        """Set every control to ``state`` (as a loaded URL or a tuning result does) and
+        update once.
+
+        Parameters
+        ----------
+        state : DesignState
+
+        Examples
+        --------
+        >>> from bokeh.document import Document
+        >>> from orthodiff.designer import DesignState
+        >>> app = DesignerApp(Document())
+        >>> app.show_state(DesignState(family="hermite", N=2))
+        >>> app.state.family, app.design.figures["N"]
+        ('hermite', 2)
+        """
+        self._show(state)
+        self.update()
+
     def set_values(self, **texts) -> None:
         """Set controls (field name -> text or number) as a user would, then update once.
 
@@ -854,8 +874,7 @@ class DesignerApp:
             self.tune_progress.text = html.escape(f"tuning failed: {exc}")
             self._done()
             return
-        self._show(state)
-        self.update()
+        self.show_state(state)
         if front is not None:
             cols = {k: np.asarray(v) for k, v in front.items()}
             chosen = cols.get("chosen", np.zeros(len(cols["delay_s"]), dtype=bool))
