@@ -441,6 +441,7 @@ class DesignerApp:
                         visible=False)],
         }
         self.freq_renderers += [r for rs in self.phase_renderers.values() for r in rs]
+        ph.y_range.only_visible = True  # the range follows what is shown
         self.freq_axes.append(ph.xaxis[0])
         ph.add_layout(Legend(items=[("continuous", self.phase_renderers["phase"][:1]),
                                     ("discrete", self.phase_renderers["phase"][1:])],
@@ -595,7 +596,7 @@ class DesignerApp:
         self._show(state)
         self.update(initial=True)
         for name, msg in notes.items():
-            self._error(name, _DEFAULT_SUFFIX.sub("; the default is used", msg))
+            self._error(name, msg)
 
     def _on_field(self, name, attr, old, new) -> None:
         if self._quiet:
