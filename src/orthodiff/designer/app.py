@@ -668,7 +668,7 @@ class DesignerApp:
 
     def _update(self, state, initial: bool) -> None:
         try:
-            design = model.build(state)
+            design = model.build(state, error_norm=False)
         except model.DesignError as exc:
             self._error(exc.field, str(exc))
             return

@@ -743,7 +743,7 @@ def _warning_text(w) -> str:
     return f"{w.category.__name__}: {w.message}"
 
 
-def build(state: DesignState) -> Design:
+def build(state: DesignState, *, error_norm: bool = True) -> Design:
     """The design ``state`` describes, with the library's calls: :func:`orthodiff.design`
     then the realisation's method (see :func:`export_python` for the exact calls).
 
@@ -755,6 +755,10 @@ def build(state: DesignState) -> Design:
     Parameters
     ----------
     state : DesignState
+    error_norm : bool
+        Compute the error norm J (``figures["error_norm_db"]``); with False it is None, to be
+        computed later (the designer page does it off the redraw path: J of a window of
+        thousands of taps takes a few tenths of a second).
 
     Returns
     -------
@@ -773,6 +777,8 @@ def build(state: DesignState) -> Design:
     >>> d = build(DesignState(family="laguerre", realisation="iir"))
     >>> type(d.filter).__name__, d.figures["window"]
     ('IIRFilter', None)
+    >>> build(DesignState(), error_norm=False).figures["error_norm_db"] is None
+    True
     >>> try:
     ...     build(DesignState(cutoff=20000.0))
     ... except ValueError as exc:
@@ -795,7 +801,7 @@ def build(state: DesignState) -> Design:
             stage = "realisation"
             f = getattr(d, meth)(state.ts, **rk)
             stage = "figures"
-            figures = _figures(state, d, f)
+            figures = _figures(state, d, f, error_norm)
         except DesignError:
             raise
         except (ValueError, ZeroDivisionError, ArithmeticError) as exc:
@@ -839,7 +845,7 @@ def _filter_response(f, w: np.ndarray) -> np.ndarray:
     return H[-1] if H.ndim == 2 else H
 
 
-def _figures(state: DesignState, d0, f) -> dict:
+def _figures(state: DesignState, d0, f, error_norm: bool = True) -> dict:
     from ..tuning.problem import realised_attenuation_db
 
     d = getattr(f, "differentiator", None) or d0
@@ -856,7 +862,7 @@ def _figures(state: DesignState, d0, f) -> dict:
         "window": None if window is None else int(window),
         "window_s": None if window is None else float(window * f.ts),
         "degree_of_exactness": int(d.degree_of_exactness(f.order)),
-        "error_norm_db": float(f.error_norm()),
+        "error_norm_db": float(f.error_norm()) if error_norm else None,
         "nyquist_attenuation_db": float(realised_attenuation_db(f, nyq, d.cutoff)),
         "cost_multiplications": c.multiplications,
         "cost_additions": c.additions,
