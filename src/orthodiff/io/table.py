@@ -19,8 +19,8 @@ import numpy as np
 
 from .._validation import check_positive
 
-__all__ = ["UNIFORM_RTOL", "MissingValueError", "NotUniformError", "Table", "sampling_period",
-           "select_signal", "time_resolution"]
+__all__ = ["UNIFORM_RTOL", "MissingValueError", "NotUniformError", "PeriodCheck", "Table",
+           "resolve_columns", "sampling_period", "select_signal", "time_resolution"]
 
 #: a time column counts as uniformly sampled when no time stamp is further than this fraction
 #: of a step from the least-squares grid ``t0 + k ts`` (or than the printed resolution of the
@@ -236,75 +236,295 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
     >>> round(sampling_period(t) * 1e6, 3)
     333.333
     """
-    t = np.asarray(t, dtype=float).ravel()
-    if t.size < 2:
-        raise ValueError(f"the time column needs at least two samples (it has {t.size})")
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise ValueError(f"the time column is not finite at sample {int(bad[0])} "
-                         f"({float(t[bad[0]])}); every time stamp must be a number")
-    n, t0 = t.size, float(t[0])
-    # in blocks (no temporary of the column's size): increase, the largest step, and the
-    # sums of the least-squares fit t_k - t0 = a + ts k
-    base = np.arange(min(n, _BLOCK), dtype=float)
-    s1 = sk = 0.0
-    big_step, big_at = 0.0, 1
-    for i in range(0, n, _BLOCK):
-        steps = np.diff(t[i:i + _BLOCK + 1])
+    check = PeriodCheck(rtol)
+    check.add(t)
+    check.add_residual(t)
+    return check.result(resolution)
+
+
+class PeriodCheck:
+    """:func:`sampling_period` of a time column that arrives in pieces (a file read in
+    chunks): two passes, each fed the column's pieces in order, reach the verdict, the
+    message and the step of :func:`sampling_period` on the whole column, to the bit (the
+    sums run over the same blocks of 65,536 stamps, whatever the pieces).
+
+    Feed every piece to :meth:`add` (the first pass: finiteness, increase, the
+    least-squares sums, the printed resolution), then every piece again to
+    :meth:`add_residual` (the second pass: the distance from the fitted grid), then call
+    :meth:`result`.  Memory: a block of stamps, whatever the length of the column.
+
+    Parameters
+    ----------
+    rtol : float
+        As :func:`sampling_period`.
+
+    Attributes
+    ----------
+    samples : int
+        Stamps fed to the first pass.
+    largest_step : float
+        The largest step (once the second pass has begun).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(200_000) * 1e-4
+    >>> check = PeriodCheck()
+    >>> for a in range(0, t.size, 70_000):
+    ...     check.add(t[a:a + 70_000])
+    >>> for a in range(0, t.size, 30_000):
+    ...     check.add_residual(t[a:a + 30_000])
+    >>> check.result() == sampling_period(t)
+    True
+    """
+
+    def __init__(self, rtol: float = UNIFORM_RTOL):
+        self.rtol = rtol
+        self.samples = 0
+        self.largest_step, self._big_at = 0.0, 1
+        self._t0 = self._last = None
+        self._bad = None  # the first non-finite stamp: (index, value)
+        self._down = None  # the first decrease: (k, t[k], t[k + 1])
+        self._s1 = self._sk = 0.0
+        self._done = 0  # stamps summed in whole blocks (first pass)
+        self._pend = np.empty(0)  # stamps waiting to fill a block (first pass)
+        self._lo = self._hi = None
+        self._dev = np.zeros(13)  # max |t 10**d - rint(t 10**d)| for d = 0..12
+        self._live = list(range(13))  # the d whose deviation may still be accepted
+        self._fit = None  # (ts, c, ts * arange(block))
+        self._pos = 0  # stamps of the second pass done
+        self._pend2 = np.empty(0)
+        self._worst, self._off, self._worst_t = 0, -1.0, math.nan
+
+    @staticmethod
+    def _blocks(pend: np.ndarray, t: np.ndarray, run, final: bool) -> np.ndarray:
+        """Run ``run(block)`` on the whole blocks of ``pend`` + ``t`` (and on the rest if
+        ``final``); the stamps left over."""
+        a = 0
+        if pend.size:
+            a = min(t.size, _BLOCK - pend.size)
+            pend = np.concatenate([pend, t[:a]])
+            if pend.size < _BLOCK and not final:
+                return pend
+            run(pend)
+            pend = np.empty(0)
+        while t.size - a >= _BLOCK or (final and t.size > a):
+            run(t[a:a + _BLOCK])
+            a += _BLOCK
+        return t[a:].copy() if a < t.size else np.empty(0)
+
+    # -------------------------------------------------------------- first pass
+    def add(self, t) -> None:
+        """Feed the next piece of the column to the first pass.
+
+        Parameters
+        ----------
+        t : array_like of float
+            The next stamps, in order.
+
+        Examples
+        --------
+        >>> check = PeriodCheck()
+        >>> check.add([0.0, 0.5]); check.add([1.0])
+        >>> check.samples
+        3
+        """
+        if self._fit is not None:
+            raise ValueError("add() after add_residual(): the first pass is over")
+        t = np.asarray(t, dtype=float).ravel()
+        if t.size == 0:
+            return
+        if self._t0 is None:
+            self._t0 = float(t[0])
+        self._pend = self._blocks(self._pend, t, self._block, final=False)
+        self.samples += t.size
+
+    def _block(self, b: np.ndarray) -> None:
+        i = self._done
+        self._done += b.size
+        if self._bad is not None:
+            return
+        bad = ~np.isfinite(b)
+        if bad.any():
+            k = int(np.argmax(bad))
+            self._bad = (i + k, float(b[k]))
+            return
+        prev = b if self._last is None else np.concatenate([[self._last], b])
+        base = i - (0 if self._last is None else 1)  # the index of prev[0]
+        self._last = float(b[-1])
+        steps = np.diff(prev)
         if steps.size:
-            if steps.min() <= 0:
-                k = i + int(np.flatnonzero(steps <= 0)[0])
-                raise ValueError(f"the time column must increase: sample {k + 1} "
-                                 f"({float(t[k + 1]):.9g} s) does not come after sample {k} "
-                                 f"({float(t[k]):.9g} s)")
+            if self._down is None and steps.min() <= 0:
+                k = base + int(np.flatnonzero(steps <= 0)[0])
+                self._down = (k, float(prev[k - base]), float(prev[k - base + 1]))
             j = int(np.argmax(steps))
-            if steps[j] > big_step:
-                big_step, big_at = float(steps[j]), i + j + 1
-        b = t[i:i + _BLOCK] - t0
-        sb = float(b.sum())
-        s1 += sb
-        b *= base[:b.size]  # (not np.dot: BLAS per block costs more than the sum)
-        sk += float(b.sum()) + i * sb  # sum of k (t_k - t0)
-    kbar = (n - 1) / 2
-    ts = (sk - kbar * s1) / (n * (n * n - 1) / 12)  # sum of (k - kbar)**2
-    c = t0 + s1 / n - ts * kbar  # the grid: c + ts k
-    g = ts * base
-    worst, off = 0, -1.0
-    for i in range(0, n, _BLOCK):
-        r = t[i:i + _BLOCK] - (c + ts * i)
+            if steps[j] > self.largest_step:
+                self.largest_step, self._big_at = float(steps[j]), base + j + 1
+        lo, hi = float(b.min()), float(b.max())
+        self._lo = lo if self._lo is None else min(self._lo, lo)
+        self._hi = hi if self._hi is None else max(self._hi, hi)
+        live = []
+        for d in self._live:
+            x = b * 10.0**d
+            self._dev[d] = max(self._dev[d], float(np.max(np.abs(x - np.rint(x)))))
+            if self._dev[d] <= 1e-2:  # (no resolution is accepted with a larger tolerance)
+                live.append(d)
+        self._live = live
+        d = b - self._t0
+        sb = float(d.sum())
+        self._s1 += sb
+        d *= np.arange(d.size, dtype=float)  # (not np.dot: BLAS per block costs more)
+        self._sk += float(d.sum()) + i * sb  # sum of k (t_k - t0)
+
+    def _first_pass_done(self) -> None:
+        if self._fit is not None:
+            return
+        self._pend = self._blocks(self._pend, np.empty(0), self._block, final=True)
+        n = self.samples
+        if n < 2:
+            raise ValueError(f"the time column needs at least two samples (it has {n})")
+        if self._bad is not None:
+            k, v = self._bad
+            raise ValueError(f"the time column is not finite at sample {k} ({v}); every time "
+                             "stamp must be a number")
+        if self._down is not None:
+            k, a, b = self._down
+            raise ValueError(f"the time column must increase: sample {k + 1} ({b:.9g} s) does "
+                             f"not come after sample {k} ({a:.9g} s)")
+        kbar = (n - 1) / 2
+        ts = (self._sk - kbar * self._s1) / (n * (n * n - 1) / 12)  # sum of (k - kbar)**2
+        c = self._t0 + self._s1 / n - ts * kbar  # the grid: c + ts k
+        self._fit = (ts, c, ts * np.arange(min(n, _BLOCK), dtype=float))
+
+    # ------------------------------------------------------------- second pass
+    def add_residual(self, t) -> None:
+        """Feed the next piece of the column to the second pass (after the whole first).
+
+        Parameters
+        ----------
+        t : array_like of float
+            The next stamps, in order (the pieces need not be those of the first pass).
+
+        Raises
+        ------
+        ValueError
+            As :func:`sampling_period`, for a column that is too short, not finite or does
+            not increase (found by the first pass).
+
+        Examples
+        --------
+        >>> check = PeriodCheck()
+        >>> check.add([0.0, 1.0, 3.0])
+        >>> check.add_residual([0.0, 1.0, 3.0])
+        >>> round(check.largest_step, 3)
+        2.0
+        """
+        self._first_pass_done()
+        t = np.asarray(t, dtype=float).ravel()
+        if self._pos + self._pend2.size + t.size > self.samples:
+            raise ValueError(f"add_residual() got more than the {self.samples} stamps of the "
+                             "first pass")
+        final = self._pos + self._pend2.size + t.size == self.samples
+        self._pend2 = self._blocks(self._pend2, t, self._residual, final=final)
+
+    def _residual(self, b: np.ndarray) -> None:
+        ts, c, g = self._fit
+        i = self._pos
+        self._pos += b.size
+        r = b - (c + ts * i)
         r -= g[:r.size]
         hi, lo = float(r.max()), float(r.min())
-        if max(hi, -lo) > off:
+        if max(hi, -lo) > self._off:
             j = int(np.argmax(r)) if hi >= -lo else int(np.argmin(r))
-            worst, off = i + j, max(hi, -lo)
-    res = time_resolution(t) if resolution is None else float(resolution)
-    slack = 8 * np.finfo(float).eps * max(abs(t0), abs(float(t[-1])))
-    tol = rtol * ts
-    what = f"{rtol:g} of a step"
-    if 0 < res < ts / 2 and res > tol:
-        tol, what = res, f"the printed resolution {res:g} s"
-    if off > tol + slack:
-        coarse = ""
-        if res >= ts / 2:
-            coarse = (f" (the stamps are printed to {res:g} s, too coarse for a step of "
-                      f"{ts:.6g} s)")
-        raise NotUniformError(
-            f"the time column is not uniformly sampled: sample {worst} ({float(t[worst]):.9g} "
-            f"s) is {off:.3g} s off the least-squares grid t0 + k*ts with ts = {ts:.6g} s, "
-            f"more than {what}{coarse}; the largest step is {big_step:.6g} s, up to sample "
-            f"{big_at}; resample the signal, or give the sampling period "
-            f"instead (ts=..., --ts on the command line)", worst, off, big_step)
-    if not math.isfinite(ts) or ts <= 0:  # pragma: no cover - excluded by the checks above
-        raise ValueError("the time column must increase")
-    # The shortest decimal step whose grid is the fitted one to within the rounding of the
-    # stamps (or 1 % of the largest residual) at the last sample: 2e-4, not the least-squares
-    # 2.0000000000000006e-4 of a column written from k * 2e-4.
-    room = max(0.01 * off, slack) / max(n - 1, 1)
-    for digits in range(1, 18):
-        short = float(f"{ts:.{digits}g}")
-        if abs(short - ts) <= room:
-            return short
-    return ts
+            self._worst, self._off, self._worst_t = i + j, max(hi, -lo), float(b[j])
+
+    def resolution(self) -> float:
+        """:func:`time_resolution` of the column (after the first pass).
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> check = PeriodCheck()
+        >>> check.add([0.0, 0.000333, 0.000667, 0.001])
+        >>> check.resolution()
+        1e-06
+        """
+        self._first_pass_done()
+        big = max(abs(self._lo), abs(self._hi))
+        for d in range(13):
+            q = 10.0**d
+            tol = 1e-6 + 8 * np.finfo(float).eps * big * q
+            if tol > 1e-2:
+                break
+            if d in self._live and self._dev[d] <= tol:
+                return 10.0**-d
+        return 0.0
+
+    def result(self, resolution: float | None = None) -> float:
+        """The step of :func:`sampling_period` on the whole column, or its error.
+
+        Parameters
+        ----------
+        resolution : float, optional
+            As :func:`sampling_period` (default: :meth:`resolution`).
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        ValueError
+            As :func:`sampling_period` (:class:`NotUniformError` for a column that is not
+            uniformly sampled).
+
+        Examples
+        --------
+        >>> check = PeriodCheck()
+        >>> check.add([0.0, 0.001, 0.002]); check.add_residual([0.0, 0.001, 0.002])
+        >>> check.result()
+        0.001
+        """
+        self._first_pass_done()
+        if self._pos < self.samples:
+            raise ValueError(f"the second pass saw {self._pos} of {self.samples} stamps; feed "
+                             "the whole column to add_residual() first")
+        n, t0 = self.samples, self._t0
+        ts, c, g = self._fit
+        off, worst, big_step, big_at = self._off, self._worst, self.largest_step, self._big_at
+        rtol = self.rtol
+        res = self.resolution() if resolution is None else float(resolution)
+        slack = 8 * np.finfo(float).eps * max(abs(t0), abs(self._last))
+        tol = rtol * ts
+        what = f"{rtol:g} of a step"
+        if 0 < res < ts / 2 and res > tol:
+            tol, what = res, f"the printed resolution {res:g} s"
+        if off > tol + slack:
+            coarse = ""
+            if res >= ts / 2:
+                coarse = (f" (the stamps are printed to {res:g} s, too coarse for a step of "
+                          f"{ts:.6g} s)")
+            raise NotUniformError(
+                f"the time column is not uniformly sampled: sample {worst} "
+                f"({self._worst_t:.9g} s) is {off:.3g} s off the least-squares grid t0 + k*ts "
+                f"with ts = {ts:.6g} s, more than {what}{coarse}; the largest step is "
+                f"{big_step:.6g} s, up to sample {big_at}; resample the signal, or give the "
+                f"sampling period instead (ts=..., --ts on the command line)", worst, off,
+                big_step)
+        if not math.isfinite(ts) or ts <= 0:  # pragma: no cover - excluded by the checks above
+            raise ValueError("the time column must increase")
+        # The shortest decimal step whose grid is the fitted one to within the rounding of
+        # the stamps (or 1 % of the largest residual) at the last sample: 2e-4, not the
+        # least-squares 2.0000000000000006e-4 of a column written from k * 2e-4.
+        room = max(0.01 * off, slack) / max(n - 1, 1)
+        for digits in range(1, 18):
+            short = float(f"{ts:.{digits}g}")
+            if abs(short - ts) <= room:
+                return short
+        return ts
 
 
 def _period_or_none(t, stamps: bool) -> float | None:
@@ -404,3 +624,72 @@ def select_signal(table: Table, column: str | None, time_column: str | None, ts:
     if t is None:
         t = np.arange(y.size) * ts_found
     return t, y, ts_found, column
+
+
+def _index(names, key: str, path: str) -> int:
+    if key in names:
+        return names.index(key)
+    if key.lstrip("-").isdigit() and -len(names) <= int(key) < len(names):
+        return int(key) % len(names)
+    raise ValueError(f"column {key!r} is not in {path} (columns: {list(names)})")
+
+
+def resolve_columns(names, path: str, column: str | None, time_column: str | None,
+                    ts: float | None):
+    """The columns :func:`select_signal` would take, from the column names alone (for a
+    file read in pieces): ``(time_index, signal_index, column)``.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The column names of the table.
+    path : str
+        The file (for the messages).
+    column, time_column, ts
+        As :func:`select_signal`.
+
+    Returns
+    -------
+    time_index : int or None
+        The position of the time column; None when ``ts`` gives the grid.
+    signal_index : int
+        The position of the signal column.
+    column : str
+        The name of the signal column (as :func:`select_signal` returns it).
+
+    Raises
+    ------
+    ValueError
+        As :func:`select_signal`, for every rule that does not need the values.
+
+    Examples
+    --------
+    >>> resolve_columns(("time", "u", "y"), "<memory>", None, None, None)
+    (0, 2, 'y')
+    >>> resolve_columns(("a", "b"), "<memory>", "-1", None, 1e-3)
+    (None, 1, '-1')
+    """
+    names = tuple(names)
+    if time_column is not None and ts is not None:
+        raise ValueError("give either a time column or ts, not both")
+    ti = None
+    if time_column is not None:
+        ti = _index(names, time_column, path)
+    elif ts is not None:
+        check_positive("ts", ts)
+    elif "t" in names or "time" in names:
+        time_column = "t" if "t" in names else "time"
+        ti = names.index(time_column)
+    else:
+        raise ValueError(
+            f"{path!r} has no time column named 't' or 'time': give --time-column or --ts")
+    if column is None:
+        tname = None if ti is None else names[ti]
+        rest = [n for n in names if n != tname and n != ""]
+        if "y" in rest:
+            column = "y"
+        elif len(rest) == 1:
+            column = rest[0]
+        else:
+            raise ValueError(f"choose the signal with --column (columns: {list(rest)})")
+    return ti, _index(names, column, path), column
