@@ -18,7 +18,16 @@ Examples
 
 from __future__ import annotations
 
-from .readers import ENGINES, MISSING, have_pyarrow, read_table
+from .readers import (
+    CHUNK_ROWS,
+    ENGINES,
+    MISSING,
+    ChunkedTable,
+    detect_format,
+    have_pyarrow,
+    open_table,
+    read_table,
+)
 from .table import (
     UNIFORM_RTOL,
     MissingValueError,
@@ -32,7 +41,9 @@ from .table import (
 )
 from .writers import (
     OUTPUT_FORMATS,
+    AtomicFile,
     OutputExistsError,
+    TableWriter,
     output_format,
     write_atomic,
     write_csv,
@@ -40,16 +51,22 @@ from .writers import (
 )
 
 __all__ = [
+    "CHUNK_ROWS",
     "ENGINES",
     "MISSING",
     "OUTPUT_FORMATS",
+    "AtomicFile",
     "UNIFORM_RTOL",
+    "ChunkedTable",
     "MissingValueError",
     "NotUniformError",
     "OutputExistsError",
     "PeriodCheck",
     "Table",
+    "TableWriter",
+    "detect_format",
     "have_pyarrow",
+    "open_table",
     "output_format",
     "read_table",
     "resolve_columns",

@@ -50,7 +50,8 @@ import numpy as np
 from .._validation import check_choice
 from .table import MissingValueError, Table
 
-__all__ = ["ENGINES", "MISSING", "read_table"]
+__all__ = ["CHUNK_ROWS", "ENGINES", "MISSING", "ChunkedTable", "detect_format", "open_table",
+           "read_table"]
 
 #: The values of ``engine``: ``"auto"`` is ``"pyarrow"`` when pyarrow is installed, else
 #: ``"numpy"``.
@@ -129,6 +130,45 @@ def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
     check_choice("engine", engine, ENGINES)
     check_choice("missing", missing, MISSING)
     name = os.fspath(path)
+    kind, head = detect_format(name)
+    if kind == "npy":
+        return _read_npy(name)
+    if kind == "parquet":
+        return _read_parquet(name, missing)
+    return _read_csv(name, head, engine, missing)
+
+
+def detect_format(name: str) -> tuple[str, bytes]:
+    """``("npy" | "parquet" | "csv", the first 64 KiB)`` of the file ``name``, told apart by
+    its content; a ValueError for what is none of them (the rules of :func:`read_table`).
+
+    Parameters
+    ----------
+    name : str
+        The file.
+
+    Returns
+    -------
+    tuple of (str, bytes)
+
+    Raises
+    ------
+    ValueError
+        If the file does not exist, is a directory, an NPZ/ZIP archive or another binary
+        file, UTF-16 text, or its extension (.npy, .parquet) says what its content is not.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "text.npy")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("t,y\\n0,1\\n")
+    >>> try:
+    ...     detect_format(path)
+    ... except ValueError as exc:
+    ...     print(str(exc).split("' ")[-1])
+    is not an NPY file (it has no NPY header)
+    """
     if not os.path.exists(name):
         raise ValueError(f"input file {name!r} does not exist")
     if os.path.isdir(name):
@@ -140,12 +180,12 @@ def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
         raise ValueError(f"cannot read {name!r}: {exc.strerror or exc}") from None
     low = name.lower()
     if head.startswith(b"\x93NUMPY"):
-        return _read_npy(name)
+        return "npy", head
     if head.startswith((b"PK\x03\x04", b"PK\x05\x06")):
         raise ValueError(f"{name!r} is a ZIP archive (an .npz holds several arrays), not a "
                          "table; save the one array with numpy.save (.npy) or as CSV")
     if head.startswith(b"PAR1"):
-        return _read_parquet(name, missing)
+        return "parquet", head
     if low.endswith(".npy"):
         raise ValueError(f"{name!r} is not an NPY file (it has no NPY header)")
     if low.endswith(".parquet"):
@@ -155,7 +195,7 @@ def read_table(path, *, engine: str = "auto", missing: str = "raise") -> Table:
     if b"\x00" in head:
         raise ValueError(f"{name!r} is a binary file, not CSV text (it holds NUL bytes); "
                          "give a CSV, NPY or Parquet file")
-    return _read_csv(name, head, engine, missing)
+    return "csv", head
 
 
 # ----------------------------------------------------------------------------------- NPY
@@ -340,8 +380,9 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
     return _Dialect(delimiter, decimal, names, offset, lineno)
 
 
-def _scan(path: str, offset: int) -> tuple[int, bool]:
-    """(lines from ``offset`` to the last one with non-blank bytes, any lone CR in them)."""
+def _scan(path: str, offset: int, with_end: bool = False):
+    """(lines from ``offset`` to the last one with non-blank bytes, any lone CR in them) and,
+    ``with_end``, the offset just after that last non-blank byte."""
     size = os.path.getsize(path)
     with open(path, "rb") as fh:
         end, last = size, None
@@ -354,7 +395,7 @@ def _scan(path: str, offset: int) -> tuple[int, bool]:
                 break
             end = start
         if last is None:
-            return 0, False
+            return (0, False, offset) if with_end else (0, False)
         fh.seek(offset)
         left, newlines, crs, crlfs, prev_cr = last - offset, 0, 0, 0, False
         while left > 0:
@@ -370,6 +411,8 @@ def _scan(path: str, offset: int) -> tuple[int, bool]:
                 crs += c
                 crlfs += chunk.count(b"\r\n")
             prev_cr = chunk.endswith(b"\r")
+    if with_end:
+        return newlines + 1, crs != crlfs, last
     return newlines + 1, crs != crlfs
 
 
@@ -526,3 +569,369 @@ def _read_exact(path: str, d: _Dialect, missing: str, expected: int) -> np.ndarr
     if r == 0:
         raise ValueError(f"{path!r} has a header but no data lines")
     return data[:r] if r < expected else data
+
+
+# ------------------------------------------------------------------------ in pieces
+
+#: Rows per piece of :meth:`ChunkedTable.chunks` unless told otherwise (2**20).
+CHUNK_ROWS = 1 << 20
+
+
+class ChunkedTable:
+    """A CSV, NPY or Parquet file read in pieces of rows (:func:`open_table`), under the
+    rules of :func:`read_table`: the pieces, stacked, are ``read_table(path).data``, and the
+    errors (a blank field named by its line, a malformed line) are the same.
+
+    NPY files are memory-mapped, Parquet files read batch by batch, CSV files parsed block
+    by block (a block the fast engine cannot read with certainty is read again by the exact
+    reader, block by block); memory stays a few pieces whatever the length of the file.
+
+    Attributes
+    ----------
+    names : tuple of str
+        The column names (as :class:`Table`).
+    path : str
+        The file.
+    kind : {"csv", "npy", "parquet"}
+        Its format.
+    rows : int or None
+        The number of rows, when the file states it (NPY, Parquet); None for CSV.
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np
+    >>> path = os.path.join(tempfile.mkdtemp(), "s.csv")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("t,y\\n" + "".join(f"{k},{k * k}\\n" for k in range(5)))
+    >>> tab = open_table(path)
+    >>> sum(c.shape[0] for c in tab.chunks(2)), tab.names     # CSV pieces: about 2 rows
+    (5, ('t', 'y'))
+    """
+
+    def __init__(self, path: str, kind: str, names, rows, source, engine: str, missing: str):
+        self.path, self.kind, self.names, self.rows = path, kind, tuple(names), rows
+        self._source, self._engine, self._missing = source, engine, missing
+
+    def chunks(self, rows: int = CHUNK_ROWS, columns=None):
+        """The rows of the file in order, as float64 arrays ``(m, k)`` of about ``rows`` rows.
+
+        Parameters
+        ----------
+        rows : int
+            Rows per piece (CSV pieces are blocks of about as many rows).
+        columns : sequence of int, optional
+            The positions of the columns to return (default all); every column is still
+            checked for blank fields.
+
+        Yields
+        ------
+        numpy.ndarray
+
+        Raises
+        ------
+        ValueError
+            As :func:`read_table`, when the piece that holds the fault is read.
+
+        Examples
+        --------
+        >>> import os, tempfile, numpy as np
+        >>> path = os.path.join(tempfile.mkdtemp(), "a.npy")
+        >>> np.save(path, np.arange(10.0).reshape(5, 2))
+        >>> [c.ravel().tolist() for c in open_table(path).chunks(3, columns=[1])]
+        [[1.0, 3.0, 5.0], [7.0, 9.0]]
+        """
+        if not (isinstance(rows, int) and rows >= 1):
+            raise ValueError(f"rows={rows!r} must be a positive whole number of rows")
+        cols = list(range(len(self.names))) if columns is None else [int(c) for c in columns]
+        if self.kind == "npy":
+            yield from self._npy(rows, cols)
+        elif self.kind == "parquet":
+            yield from self._parquet(rows, cols)
+        else:
+            yield from self._csv(rows, cols)
+
+    # ------------------------------------------------------------------ NPY
+    def _npy(self, rows, cols):
+        arr = self._source
+        n = arr.shape[0]
+        for a in range(0, n, rows):
+            piece = arr[a:a + rows]
+            if arr.dtype.names:
+                out = np.empty((piece.shape[0], len(cols)))
+                for j, c in enumerate(cols):
+                    out[:, j] = np.asarray(piece[self.names[c]], dtype=np.float64).ravel()
+                yield out
+            elif arr.ndim == 1:
+                yield np.asarray(piece, dtype=np.float64)[:, None][:, cols]
+            else:
+                yield np.asarray(piece[:, cols], dtype=np.float64)
+
+    # -------------------------------------------------------------- Parquet
+    def _parquet(self, rows, cols):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        path, at = self.path, 0
+        try:
+            with pq.ParquetFile(path) as pf:
+                for batch in pf.iter_batches(batch_size=rows):
+                    m = batch.num_rows
+                    data = np.empty((m, len(self.names)), order="F")
+                    first = None
+                    for i, name in enumerate(self.names):
+                        col = batch.column(i)
+                        try:
+                            col = col.cast(pa.float64())
+                        except (pa.ArrowException, TypeError):
+                            raise ValueError(f"column {name!r} of {path!r} holds {col.type}, "
+                                             "not real numbers") from None
+                        row = _arrow_into(col, data[:, i])
+                        if row is not None and (first is None or row < first[0]):
+                            first = (row, name)
+                    if first is not None and self._missing == "raise":
+                        raise MissingValueError(path, at + first[0] + 1, first[1], where="row")
+                    at += m
+                    yield data[:, cols]
+        except (pa.ArrowException, OSError) as exc:
+            raise ValueError(f"cannot read {path!r} as Parquet: {exc}") from None
+
+    # ------------------------------------------------------------------ CSV
+    def _csv(self, rows, cols):
+        d, expected, end, per_line = self._source
+        path = self.path
+        engine = self._engine
+        if engine == "auto":
+            engine = "pyarrow" if have_pyarrow() else "numpy"
+        block = max(16, int(rows * per_line))
+        pending = [None, 0]  # blank lines waiting for a later data line: (first line, count)
+        lineno, done = d.first_line, 0
+        with open(path, "rb") as fh:
+            fh.seek(d.offset)
+            left, rest = end - d.offset, b""
+            while left > 0 or rest:
+                buf = fh.read(min(block, left)) if left > 0 else b""
+                left -= len(buf)
+                buf = rest + buf
+                if left > 0:
+                    cut = buf.rfind(b"\n") + 1
+                    if cut == 0:  # a line longer than the block: read on
+                        rest = buf
+                        continue
+                    buf, rest = buf[:cut], buf[cut:]
+                else:
+                    rest = b""
+                nlines = buf.count(b"\n") + (0 if buf.endswith(b"\n") else 1)
+                out = self._csv_block(buf, d, nlines, lineno, engine, pending)
+                lineno += nlines
+                done += out.shape[0]
+                if out.shape[0]:
+                    yield out[:, cols]
+        if done == 0:
+            raise ValueError(f"{path!r} has a header but no data lines")
+
+    def _csv_block(self, buf: bytes, d, nlines: int, lineno: int, engine: str, pending):
+        data = None
+        if buf.count(b"\r") == buf.count(b"\r\n"):  # no lone CR
+            data = (_block_arrow(buf, d, nlines) if engine == "pyarrow" else
+                    _block_numpy(buf, d, nlines))
+        if data is None:
+            return _block_exact(self.path, d, buf, lineno, self._missing, pending)
+        values, first = data
+        if pending[0] is not None:  # the blank lines before were not trailing
+            if self._missing == "raise":
+                raise MissingValueError(self.path, pending[0],
+                                        None if len(d.names) > 1 else d.names[0])
+            values = np.concatenate([np.full((pending[1], len(d.names)), np.nan), values])
+            pending[0], pending[1] = None, 0
+        if first is not None and self._missing == "raise":
+            raise MissingValueError(self.path, lineno + first[0], d.names[first[1]])
+        return values
+
+
+def _block_arrow(buf: bytes, d, nlines: int):
+    """``(values, first null (row, column) or None)`` of a block of whole lines parsed by
+    pyarrow, or None when a line does not map to one row of numbers."""
+    import pyarrow as pa
+    import pyarrow.csv as pc
+
+    cols = [f"c{i}" for i in range(len(d.names))]
+    try:
+        tab = pc.read_csv(
+            pa.py_buffer(buf),
+            read_options=pc.ReadOptions(column_names=cols, use_threads=True),
+            parse_options=pc.ParseOptions(delimiter=d.delimiter, quote_char=False,
+                                          ignore_empty_lines=True),
+            convert_options=pc.ConvertOptions(
+                column_types={c: pa.float64() for c in cols}, null_values=[""],
+                strings_can_be_null=False, quoted_strings_can_be_null=True,
+                decimal_point=d.decimal))
+    except (pa.ArrowException, OSError, ValueError):
+        return None
+    if tab.num_rows != nlines or tab.num_columns != len(cols):
+        return None
+    out = np.empty((nlines, len(cols)), order="F")
+    first = None
+    for i in range(len(cols)):
+        row = _arrow_into(tab.column(i), out[:, i])
+        if row is not None and (first is None or row < first[0]):
+            first = (row, i)
+    return out, first
+
+
+def _block_numpy(buf: bytes, d, nlines: int):
+    if d.decimal == ",":
+        buf = buf.replace(b",", b".")
+    try:
+        arr = np.loadtxt(_stdio.BytesIO(buf), delimiter=d.delimiter, comments=None,
+                         quotechar=None, ndmin=2, dtype=np.float64, encoding="utf-8")
+    except (ValueError, UnicodeDecodeError):
+        return None
+    if arr.shape != (nlines, len(d.names)):
+        return None
+    return arr, None
+
+
+def _block_exact(path: str, d, buf: bytes, lineno0: int, missing: str, pending) -> np.ndarray:
+    """The exact reader of the rules (see :func:`_read_exact`) on a block of whole lines;
+    ``pending`` carries the blank lines not yet known to be inside the data."""
+    ncol, delim, names = len(d.names), d.delimiter, d.names
+    comma = delim != ","
+    nan = math.nan
+    rows = []
+    lines = buf.split(b"\n")
+    if buf.endswith(b"\n"):
+        lines.pop()
+    for i, raw in enumerate(lines):
+        lineno = lineno0 + i
+        try:
+            line = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"{path!r} line {lineno} is not UTF-8 text (byte "
+                             f"0x{raw[exc.start]:02x}); save the file as UTF-8") from None
+        if line.endswith("\r"):
+            line = line[:-1]
+        s = line.strip()
+        if not s:
+            if pending[0] is None:
+                pending[0] = lineno
+            pending[1] += 1
+            continue
+        if s.startswith("#"):
+            continue
+        if pending[0] is not None:  # not trailing: each is a row of missing values
+            if missing == "raise":
+                raise MissingValueError(path, pending[0], None if ncol > 1 else names[0])
+            rows.extend([[nan] * ncol] * pending[1])
+            pending[0], pending[1] = None, 0
+        fields = line.split(delim)
+        cr = " (it holds a carriage return \\r that ends no line)" if "\r" in line else ""
+        if len(fields) != ncol:
+            raise ValueError(f"{path!r} line {lineno} has {len(fields)} fields, expected "
+                             f"{ncol} (columns: {list(names)}, separator {delim!r}){cr}")
+        row = []
+        for j, f in enumerate(fields):
+            f = _field(f)
+            if not f:
+                if missing == "raise":
+                    raise MissingValueError(path, lineno, names[j])
+                row.append(nan)
+                continue
+            g = f.replace(",", ".") if comma else f
+            if _NUM.fullmatch(g) is None:
+                raise ValueError(f"{path!r} line {lineno}, column {names[j]!r}: "
+                                 f"{f[:40]!r} is not a number{cr}")
+            row.append(float(g))
+        rows.append(row)
+    return np.array(rows, dtype=np.float64).reshape(len(rows), ncol)
+
+
+def open_table(path, *, engine: str = "auto", missing: str = "raise") -> ChunkedTable:
+    """Open a CSV, NPY or Parquet file to read it in pieces (:class:`ChunkedTable`).
+
+    The format and the refusals are those of :func:`read_table` (a text file named
+    ``.npy``, a Parquet file that is not one, ...); the header, the dialect and the shape
+    are read here, the values by :meth:`ChunkedTable.chunks`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    engine : {"auto", "pyarrow", "numpy"}
+        The fast CSV parser (as :func:`read_table`).
+    missing : {"raise", "nan"}
+        A blank field: a :class:`MissingValueError` naming the line, or NaN.
+
+    Returns
+    -------
+    ChunkedTable
+
+    Raises
+    ------
+    ValueError
+        As :func:`read_table`, for what can be told without reading the values.
+    ImportError
+        For a Parquet file without pyarrow.
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np
+    >>> path = os.path.join(tempfile.mkdtemp(), "a.npy")
+    >>> np.save(path, np.zeros((7, 3)))
+    >>> tab = open_table(path)
+    >>> tab.kind, tab.names, tab.rows
+    ('npy', ('0', '1', '2'), 7)
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path={path!r} must be a file name (str or os.PathLike)")
+    check_choice("engine", engine, ENGINES)
+    check_choice("missing", missing, MISSING)
+    name = os.fspath(path)
+    kind, head = detect_format(name)
+    if kind == "npy":
+        try:
+            arr = np.load(name, mmap_mode="r", allow_pickle=False)
+        except Exception as exc:  # a corrupt or object array: numpy's own words
+            raise ValueError(f"cannot read {name!r} as NPY: {exc}") from None
+        if arr.dtype.names:
+            names = tuple(arr.dtype.names)
+            for n in names:
+                if arr.dtype[n].kind not in "biuf" or arr.dtype[n].shape:
+                    raise ValueError(f"{name!r} holds fields that are not real numbers")
+            rows = int(arr.shape[0]) if arr.ndim else 1
+            if arr.ndim != 1:
+                raise ValueError(f"{name!r} holds a {arr.ndim}-d structured array; expected 1-d")
+        else:
+            if arr.ndim not in (1, 2):
+                raise ValueError(f"{name!r} holds a {arr.ndim}-d array; expected 1-d or 2-d")
+            if arr.dtype.kind not in "biuf":
+                raise ValueError(f"{name!r} holds {arr.dtype} values, not real numbers")
+            names = tuple(str(i) for i in range(1 if arr.ndim == 1 else arr.shape[1]))
+            rows = int(arr.shape[0])
+        return ChunkedTable(name, "npy", names, rows, arr, engine, missing)
+    if kind == "parquet":
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError as exc:
+            raise ImportError(f"reading the Parquet file {name!r} needs pyarrow: "
+                              f"{_PARQUET_HINT}") from exc
+        try:
+            with pq.ParquetFile(name) as pf:
+                names = tuple(pf.schema_arrow.names)
+                rows = pf.metadata.num_rows
+        except (pa.ArrowException, OSError) as exc:
+            raise ValueError(f"cannot read {name!r} as Parquet: {exc}") from None
+        if not names or rows == 0:
+            raise ValueError(f"{name!r} holds no rows")
+        return ChunkedTable(name, "parquet", names, rows, None, engine, missing)
+    size = os.path.getsize(name)
+    d = _sniff(name, head, whole=len(head) >= size)
+    expected, _, end = _scan(name, d.offset, with_end=True)
+    if expected == 0:
+        raise ValueError(f"{name!r} has a header but no data lines")
+    if engine == "pyarrow" and not have_pyarrow():
+        raise ImportError(f"engine='pyarrow' needs pyarrow: {_PARQUET_HINT}")
+    sample = head[d.offset:] if d.offset < len(head) else b""
+    per_line = max(4.0, len(sample) / max(1, sample.count(b"\n"))) if sample else 32.0
+    return ChunkedTable(name, "csv", d.names, None, (d, expected, end, per_line), engine,
+                        missing)

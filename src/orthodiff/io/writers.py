@@ -22,8 +22,8 @@ import numpy as np
 
 from .._validation import check_choice
 
-__all__ = ["OUTPUT_FORMATS", "OutputExistsError", "output_format", "write_atomic",
-           "write_csv", "write_table"]
+__all__ = ["OUTPUT_FORMATS", "AtomicFile", "OutputExistsError", "TableWriter", "output_format",
+           "write_atomic", "write_csv", "write_table"]
 
 #: The extensions :func:`write_table` understands and the format each one writes.
 OUTPUT_FORMATS = {".csv": "csv", ".npy": "npy", ".parquet": "parquet"}
@@ -105,43 +105,112 @@ def write_atomic(path, write, *, overwrite: bool = False, binary: bool = False) 
     >>> open(path).read(), sorted(os.listdir(os.path.dirname(path)))
     ('hello\\n', ['note.txt'])
     """
-    path = os.fspath(path)
-    if os.path.isdir(path):
-        raise ValueError(f"{path!r} is a directory; give a file name")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise ValueError(f"cannot write {path!r}: the directory {folder!r} does not exist")
-    if os.path.lexists(path) and not overwrite:
-        raise OutputExistsError(f"{path!r} exists; choose another output or pass "
-                                "overwrite=True")
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".",
-                               suffix=".part")
+    f = AtomicFile(path, overwrite=overwrite, binary=binary)
     try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        with (os.fdopen(fd, "wb") if binary else
-              os.fdopen(fd, "w", encoding="utf-8", newline="\n")) as fh:
-            write(fh)
-        if overwrite:
-            os.replace(tmp, path)
-        else:
-            try:
-                os.link(tmp, path)  # fails if path appeared meanwhile
-            except FileExistsError:
-                raise OutputExistsError(f"{path!r} exists; choose another output or pass "
-                                        "overwrite=True") from None
-            except OSError:  # no hard links on this file system
-                if os.path.lexists(path):
-                    raise OutputExistsError(f"{path!r} exists; choose another output or "
-                                            "pass overwrite=True") from None
+        write(f.file)
+    except BaseException:
+        f.abort()
+        raise
+    f.commit()
+
+
+class AtomicFile:
+    """A new file written under a temporary name in its directory and renamed at
+    :meth:`commit` (:func:`write_atomic` for a file written piece by piece): until then
+    ``path`` is untouched, and :meth:`abort` (or an exception in a ``with`` block) removes
+    the temporary file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target file.
+    overwrite : bool
+        Replace an existing ``path`` (else :class:`OutputExistsError`, at once and again at
+        the rename).
+    binary : bool
+        Open the temporary file in binary mode (else text, ``"\\n"`` line endings).
+
+    Attributes
+    ----------
+    file : file object
+        The open temporary file.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "log.txt")
+    >>> with AtomicFile(path) as f:
+    ...     _ = f.file.write("one\\n")
+    ...     _ = f.file.write("two\\n")
+    >>> open(path).read()
+    'one\\ntwo\\n'
+    """
+
+    def __init__(self, path, *, overwrite: bool = False, binary: bool = False):
+        path = os.fspath(path)
+        if os.path.isdir(path):
+            raise ValueError(f"{path!r} is a directory; give a file name")
+        folder = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(folder):
+            raise ValueError(f"cannot write {path!r}: the directory {folder!r} does not exist")
+        if os.path.lexists(path) and not overwrite:
+            raise OutputExistsError(f"{path!r} exists; choose another output or pass "
+                                    "overwrite=True")
+        self.path, self.overwrite = path, overwrite
+        fd, self.tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".",
+                                        suffix=".part")
+        try:
+            mask = os.umask(0)
+            os.umask(mask)
+            os.chmod(self.tmp, 0o666 & ~mask)
+            self.file = (os.fdopen(fd, "w+b") if binary else
+                         os.fdopen(fd, "w", encoding="utf-8", newline="\n"))
+        except BaseException:
+            os.close(fd)
+            os.unlink(self.tmp)
+            raise
+
+    def commit(self) -> None:
+        """Close the temporary file and rename it to ``path``."""
+        path, tmp = self.path, self.tmp
+        try:
+            self.file.close()
+            if self.overwrite:
                 os.replace(tmp, path)
             else:
-                os.unlink(tmp)
-    except BaseException:
-        if os.path.lexists(tmp):
-            os.unlink(tmp)
-        raise
+                try:
+                    os.link(tmp, path)  # fails if path appeared meanwhile
+                except FileExistsError:
+                    raise OutputExistsError(f"{path!r} exists; choose another output or "
+                                            "pass overwrite=True") from None
+                except OSError:  # no hard links on this file system
+                    if os.path.lexists(path):
+                        raise OutputExistsError(f"{path!r} exists; choose another output or "
+                                                "pass overwrite=True") from None
+                    os.replace(tmp, path)
+                else:
+                    os.unlink(tmp)
+        except BaseException:
+            self.abort()
+            raise
+
+    def abort(self) -> None:
+        """Close and remove the temporary file (``path`` is left as it was)."""
+        try:
+            self.file.close()
+        finally:
+            if os.path.lexists(self.tmp):
+                os.unlink(self.tmp)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        if kind is None:
+            self.commit()
+        else:
+            self.abort()
+        return False
 
 
 def _columns(header, columns) -> list[np.ndarray]:
@@ -171,6 +240,11 @@ def _write_csv_binary(fh, header, cols, engine) -> None:
     buf = _stdio.StringIO()
     csv.writer(buf, lineterminator="\n").writerow(header)
     fh.write(buf.getvalue().encode("utf-8"))
+    _write_csv_rows(fh, cols, engine)
+
+
+def _write_csv_rows(fh, cols, engine) -> None:
+    """The rows of the columns ``cols`` to the binary file ``fh``, ``\\n`` line endings."""
     if not cols or cols[0].size == 0:
         return
     if engine == "auto":
@@ -321,3 +395,152 @@ def write_table(path, header, columns, *, overwrite: bool = False,
         raise ValueError(f"the column names must differ for Parquet: {names}")
     tab = _arrow_table(names, cols)
     write_atomic(path, lambda fh: pq.write_table(tab, fh), overwrite=overwrite, binary=True)
+
+
+_NPY_HEADER = 118  # bytes of the NPY header text: 10 + 118 = 128, room for any row count
+
+
+def _npy_header(rows: int, ncol: int) -> bytes:
+    text = f"{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, {ncol}), }}"
+    text = text.ljust(_NPY_HEADER - 1) + "\n"
+    return b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text.encode("latin1")
+
+
+class TableWriter:
+    """Columns written piece by piece to CSV, NPY or Parquet (by the extension, as
+    :func:`write_table`) under a temporary name, renamed at :meth:`close`: the file holds
+    exactly what :func:`write_table` writes for the stacked pieces, and an error (or
+    Ctrl-C) before :meth:`close` leaves no file (:class:`AtomicFile`).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or binary file
+        The output file, or an open binary stream (CSV only; written as it comes, e.g. the
+        bytes of stdout).
+    header : list of str
+        Column names.
+    overwrite : bool
+        Replace an existing file.
+    engine : {"auto", "pyarrow", "numpy"}
+        The CSV writer (see :func:`write_csv`).
+
+    Attributes
+    ----------
+    rows : int
+        Rows written so far.
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np
+    >>> from orthodiff.io import read_table
+    >>> path = os.path.join(tempfile.mkdtemp(), "out.npy")
+    >>> with TableWriter(path, ["t", "y"]) as w:
+    ...     w.write([np.array([0.0, 1.0]), np.array([5.0, 6.0])])
+    ...     w.write([np.array([2.0]), np.array([7.0])])
+    >>> read_table(path).data.tolist()
+    [[0.0, 5.0], [1.0, 6.0], [2.0, 7.0]]
+    """
+
+    def __init__(self, path, header, *, overwrite: bool = False, engine: str = "auto"):
+        check_choice("engine", engine, ("auto", "pyarrow", "numpy"))
+        self.header = [str(h) for h in header]
+        self.engine = engine
+        self.rows = 0
+        self._atomic = None
+        self._pq = None
+        if hasattr(path, "write"):
+            self.format, self._fh = "csv", path
+        else:
+            self.format = output_format(path)
+            if self.format == "parquet":
+                try:
+                    import pyarrow.parquet  # noqa: F401
+                except ImportError as exc:
+                    raise ImportError(f"writing Parquet ({os.fspath(path)!r}) needs pyarrow: "
+                                      "pip install pyarrow (or orthodiff[parquet])") from exc
+                if len(set(self.header)) != len(self.header):
+                    raise ValueError(f"the column names must differ for Parquet: "
+                                     f"{self.header}")
+            self._atomic = AtomicFile(path, overwrite=overwrite, binary=True)
+            self._fh = self._atomic.file
+        try:
+            if self.format == "csv":
+                _write_csv_binary(self._fh, self.header, [], engine)
+            elif self.format == "npy":
+                self._fh.write(_npy_header(0, len(self.header)))
+        except BaseException:
+            self.abort()
+            raise
+
+    def write(self, columns) -> None:
+        """Append rows: one array per column, of equal length.
+
+        Parameters
+        ----------
+        columns : list of array_like
+            The next rows of each column.
+        """
+        try:
+            cols = _columns(self.header, columns)
+            if not cols or cols[0].size == 0:
+                return
+            if self.format == "csv":
+                _write_csv_rows(self._fh, cols, self.engine)
+            elif self.format == "npy":
+                data = np.empty((cols[0].size, len(cols)))
+                for i, c in enumerate(cols):
+                    data[:, i] = c
+                self._fh.write(data.astype("<f8", copy=False).tobytes())
+            else:
+                import pyarrow.parquet as pq
+
+                tab = _arrow_table(self.header, cols)
+                if self._pq is None:
+                    self._pq = pq.ParquetWriter(self._fh, tab.schema)
+                self._pq.write_table(tab)
+            self.rows += cols[0].size
+        except BaseException:
+            self.abort()
+            raise
+
+    def close(self) -> None:
+        """Finish the file (the NPY header, the Parquet footer) and rename it to its name."""
+        try:
+            if self.format == "npy":
+                self._fh.seek(0)
+                self._fh.write(_npy_header(self.rows, len(self.header)))
+            elif self.format == "parquet":
+                if self._pq is None:  # no rows: the schema alone
+                    import pyarrow.parquet as pq
+
+                    tab = _arrow_table(self.header, [np.empty(0)] * len(self.header))
+                    self._pq = pq.ParquetWriter(self._fh, tab.schema)
+                self._pq.close()
+            if self._atomic is not None:
+                self._atomic.commit()
+            else:
+                self._fh.flush()
+        except BaseException:
+            self.abort()
+            raise
+
+    def abort(self) -> None:
+        """Stop: the temporary file is removed (nothing is written under the name)."""
+        if self._pq is not None:
+            try:
+                self._pq.close()
+            except Exception:  # pragma: no cover - the file is discarded anyway
+                pass
+            self._pq = None
+        if self._atomic is not None:
+            self._atomic.abort()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        if kind is None:
+            self.close()
+        else:
+            self.abort()
+        return False
