@@ -47,6 +47,7 @@ from .writers import (
     output_format,
     write_atomic,
     write_csv,
+    write_rows,
     write_table,
 )
 
@@ -75,5 +76,6 @@ __all__ = [
     "time_resolution",
     "write_atomic",
     "write_csv",
+    "write_rows",
     "write_table",
 ]

@@ -23,7 +23,7 @@ import numpy as np
 from .._validation import check_choice
 
 __all__ = ["OUTPUT_FORMATS", "AtomicFile", "OutputExistsError", "TableWriter", "output_format",
-           "write_atomic", "write_csv", "write_table"]
+           "write_atomic", "write_csv", "write_rows", "write_table"]
 
 #: The extensions :func:`write_table` understands and the format each one writes.
 OUTPUT_FORMATS = {".csv": "csv", ".npy": "npy", ".parquet": "parquet"}
@@ -544,3 +544,76 @@ class TableWriter:
         else:
             self.abort()
         return False
+
+
+def write_rows(path, rows, columns, *, overwrite: bool = False) -> None:
+    """Write a table of records (one dict per row: text, numbers, None) as CSV or Parquet,
+    by the extension of ``path`` (atomically, see :func:`write_atomic`).
+
+    CSV: a header line, values as they print (floats in their shortest round-trip form,
+    None as an empty field).  Parquet: one typed column per key (needs pyarrow).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.csv`` or ``.parquet`` file.
+    rows : list of dict
+        The records.
+    columns : list of str
+        The keys to write, in order (a missing key is None).
+    overwrite : bool
+        Replace an existing file.
+
+    Raises
+    ------
+    ValueError
+        For another extension, or an existing file without ``overwrite``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "rows.csv")
+    >>> write_rows(path, [{"record": "a.npy", "ratio": 0.5}, {"record": "b.npy"}],
+    ...            ["record", "ratio"])
+    >>> open(path).read().splitlines()
+    ['record,ratio', 'a.npy,0.5', 'b.npy,']
+    """
+    fmt = output_format(path)
+    if fmt not in ("csv", "parquet"):
+        raise ValueError(f"cannot write the table {os.fspath(path)!r}: a table of records is "
+                         "written as .csv or .parquet")
+    cols = [str(c) for c in columns]
+    data = [[r.get(c) for c in cols] for r in rows]
+    if fmt == "csv":
+        import csv
+
+        def write(fh):
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(cols)
+            for row in data:
+                w.writerow(["" if v is None else repr(v) if isinstance(v, float) else v
+                            for v in row])
+
+        write_atomic(path, write, overwrite=overwrite)
+        return
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError as exc:
+        raise ImportError(f"writing Parquet ({os.fspath(path)!r}) needs pyarrow: pip install "
+                          "pyarrow (or orthodiff[parquet])") from exc
+    arrays = []
+    for j in range(len(cols)):
+        values = [row[j] for row in data]
+        kinds = {type(v) for v in values if v is not None}
+        if kinds and kinds <= {int, float, bool} and kinds - {bool}:
+            arrays.append(pa.array([None if v is None else float(v) for v in values],
+                                   type=pa.float64()) if float in kinds
+                          else pa.array(values, type=pa.int64()))
+        elif kinds and kinds <= {bool}:
+            arrays.append(pa.array(values, type=pa.bool_()))
+        else:
+            arrays.append(pa.array([None if v is None else str(v) for v in values],
+                                   type=pa.string()))
+    tab = pa.Table.from_arrays(arrays, names=cols)
+    write_atomic(path, lambda fh: pq.write_table(tab, fh), overwrite=overwrite, binary=True)
