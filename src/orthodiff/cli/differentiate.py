@@ -108,7 +108,7 @@ def _one(a):
     else:
         d, f = build(a, ts, default_cutoff=EXAMPLE_CUTOFF if sig is not None else None)
         _check_nan(y, column, a.nan_policy)
-        est = f.apply(y, nan_policy=a.nan_policy)
+        est = _pick(f, f.apply(y, nan_policy=a.nan_policy))
         s = summary(d, f)
         s["mode"] = "uniform"
     s["input"] = a.input or EXAMPLE_INPUT
@@ -484,7 +484,7 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
             c = first if first is not None else np.empty((0, len(cols)))
             t, y = split(c, 0)
             _check_nan(y, column, a.nan_policy)
-            est = f.apply(y, nan_policy=a.nan_policy)
+            est = _pick(f, f.apply(y, nan_policy=a.nan_policy))
             n = y.size
             if out is not None:
                 writer = _writer(out, a)
@@ -497,7 +497,7 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
                     bad = ~np.isfinite(y)
                     if bad.any():
                         _raise_nan(src, rows, yi, column, n, bad)
-                est = stream.process(y)
+                est = _pick(f, stream.process(y))
                 n += y.size
                 if out is not None:
                     if writer is None:
@@ -529,6 +529,15 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
     if isinstance(out, (str, os.PathLike)):
         s["output"] = os.fspath(out)
     return s
+
+
+def _pick(f, out):
+    """The estimate of order ``f.order`` (a state-variable filter gives one row per order of
+    ``f.orders``)."""
+    orders = getattr(f, "orders", None)
+    if orders is not None and getattr(out, "ndim", 1) == 2:
+        return out[list(orders).index(f.order)]
+    return out
 
 
 def _chain(*parts):
