@@ -45,7 +45,7 @@ import numpy as np
 
 from ..._validation import as_float_array, check_int, check_real
 
-__all__ = ["CLIP_FRACTION", "CLIP_RUN", "MIN_LEVELS", "check_record"]
+__all__ = ["CLIP_FRACTION", "CLIP_RUN", "MIN_LEVELS", "RecordCheck", "check_record"]
 
 #: Fraction of the samples at one rail from which a record counts as clipped.
 CLIP_FRACTION = 0.01
@@ -61,18 +61,6 @@ def _longest_run(mask: np.ndarray) -> int:
         return 0
     edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return int(np.max(np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)))
-
-
-def _levels(y: np.ndarray, k: int) -> np.ndarray | None:
-    """The distinct values of ``y`` if there are fewer than ``k``, else None (O(k n), no sort
-    of the record)."""
-    if np.unique(y[:4096]).size >= k:  # a live record shows its levels at once
-        return None
-    found, rest = [], y
-    while rest.size and len(found) < k:
-        found.append(rest[0])
-        rest = rest[rest != rest[0]]
-    return np.sort(np.array(found)) if rest.size == 0 and len(found) < k else None
 
 
 def check_record(y, *, clip_fraction: float = CLIP_FRACTION, clip_run: int = CLIP_RUN,
@@ -113,42 +101,149 @@ def check_record(y, *, clip_fraction: float = CLIP_FRACTION, clip_run: int = CLI
     y = as_float_array("y", y)
     if y.ndim != 1:
         raise ValueError(f"y must be one channel (1-D), got shape {y.shape}")
-    frac = check_real("clip_fraction", clip_fraction)
-    if not 0.0 < frac <= 1.0:
-        raise ValueError(f"clip_fraction={clip_fraction!r} must be in (0, 1] (e.g. 0.01: 1 %)")
-    clip_run = check_int("clip_run", clip_run, 1)
-    min_levels = check_int("min_levels", min_levels, 2)
-    n = y.size
-    if n == 0:
-        return "the record is empty (0 samples)"
-    bad = ~np.isfinite(y)
-    if bad.any():
-        return (f"{int(bad.sum())} of {n} samples are NaN or inf (first at sample "
-                f"{int(np.argmax(bad))}, counted from 0)")
-    lo, hi = float(y.min()), float(y.max())
-    if hi == lo:
-        if lo == 0.0:
-            return f"all {n} samples are 0 (a dead sensor or an unconnected channel)"
-        return (f"constant record: all {n} samples equal {lo:.6g} (a dead sensor with an "
-                "offset, or a stuck channel)")
-    level = max(abs(lo), abs(hi))
-    if hi - lo <= _FLAT_RTOL * level:
-        return (f"flat record: the peak-to-peak range {hi - lo:.3g} is below {_FLAT_RTOL:g} of "
-                f"its level {level:.6g} (a dead sensor with an offset)")
-    values = _levels(y, min_levels)
-    if values is not None:
-        shown = ", ".join(f"{v:.6g}" for v in values)
-        return (f"stuck record: only {values.size} distinct values ({shown}) in {n} samples "
-                f"(fewer than min_levels={min_levels}; a stuck sensor or an ADC toggling "
-                "between codes)")
-    for rail, name in ((hi, "maximum"), (lo, "minimum")):
-        at = y == rail
-        share = float(at.mean())
-        if share >= frac:
-            run = _longest_run(at)
-            if run >= clip_run:
+    check = RecordCheck(clip_fraction=clip_fraction, clip_run=clip_run, min_levels=min_levels)
+    check.add(y)
+    return check.reason()
+
+
+def _runs(at: np.ndarray) -> tuple[int, int, int]:
+    """(longest, leading, trailing) runs of True in ``at`` (non-empty)."""
+    if not at.any():
+        return 0, 0, 0
+    lead = at.size if at.all() else int(np.argmin(at))
+    trail = at.size if at.all() else int(np.argmin(at[::-1]))
+    return _longest_run(at), lead, trail
+
+
+class RecordCheck:
+    """:func:`check_record` of a channel that arrives in pieces (a file read in chunks): the
+    same reason, word for word, from bounded memory (the extremes with their counts and runs,
+    at most ``min_levels`` distinct values, the first non-finite sample).
+
+    Parameters
+    ----------
+    clip_fraction, clip_run, min_levels
+        As :func:`check_record`.
+
+    Attributes
+    ----------
+    samples : int
+        Samples fed so far.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = np.clip(np.random.default_rng(0).normal(size=12000), -1.5, 1.5)
+    >>> check = RecordCheck()
+    >>> for piece in np.array_split(y, 7):
+    ...     check.add(piece)
+    >>> check.reason() == check_record(y)
+    True
+    """
+
+    def __init__(self, *, clip_fraction: float = CLIP_FRACTION, clip_run: int = CLIP_RUN,
+                 min_levels: int = MIN_LEVELS):
+        frac = check_real("clip_fraction", clip_fraction)
+        if not 0.0 < frac <= 1.0:
+            raise ValueError(f"clip_fraction={clip_fraction!r} must be in (0, 1] (e.g. 0.01: "
+                             "1 %)")
+        self.frac = frac
+        self.clip_run = check_int("clip_run", clip_run, 1)
+        self.min_levels = check_int("min_levels", min_levels, 2)
+        self.samples = 0
+        self._bad = 0  # non-finite samples
+        self._first_bad = None
+        self._levels: list | None = []  # distinct values while fewer than min_levels
+        # per rail: [value, count, longest run, trailing run]
+        self._hi = None
+        self._lo = None
+
+    def add(self, y) -> None:
+        """Feed the next samples.
+
+        Parameters
+        ----------
+        y : array_like (n,)
+            The next samples of the channel, in order.
+        """
+        y = as_float_array("y", y)
+        if y.ndim != 1:
+            raise ValueError(f"y must be one channel (1-D), got shape {y.shape}")
+        n0 = self.samples
+        self.samples += y.size
+        if y.size == 0:
+            return
+        bad = ~np.isfinite(y)
+        if bad.any():
+            if self._first_bad is None:
+                self._first_bad = n0 + int(np.argmax(bad))
+            self._bad += int(bad.sum())
+        if self._bad:
+            return  # the reason is known; the count goes on
+        if self._levels is not None:
+            k = self.min_levels
+            found = self._levels
+            rest = y[:4096]
+            if np.unique(rest).size >= k:
+                self._levels = None
+            else:
+                rest = y[~np.isin(y, found)] if found else y
+                while rest.size and len(found) < k:
+                    found.append(float(rest[0]))
+                    rest = rest[rest != rest[0]]
+                self._levels = found if len(found) < k else None
+        self._hi = self._rail(self._hi, y, float(y.max()), 1)
+        self._lo = self._rail(self._lo, y, float(y.min()), -1)
+
+    @staticmethod
+    def _rail(state, y, v, sign):
+        longest, lead, trail = _runs(y == v)
+        if state is None or sign * v > sign * state[0]:
+            return [v, int(np.count_nonzero(y == v)), longest, trail]
+        if v == state[0]:
+            full = lead == y.size
+            state[2] = max(state[2], longest, state[3] + lead)
+            state[1] += int(np.count_nonzero(y == v))
+            state[3] = state[3] + y.size if full else trail
+            return state
+        state[3] = 0
+        return state
+
+    def reason(self) -> str | None:
+        """Why the channel fed so far is unusable for a residual test, or None (the words of
+        :func:`check_record`).
+
+        Returns
+        -------
+        str or None
+        """
+        n = self.samples
+        if n == 0:
+            return "the record is empty (0 samples)"
+        if self._bad:
+            return (f"{self._bad} of {n} samples are NaN or inf (first at sample "
+                    f"{self._first_bad}, counted from 0)")
+        lo, hi = self._lo[0], self._hi[0]
+        if hi == lo:
+            if lo == 0.0:
+                return f"all {n} samples are 0 (a dead sensor or an unconnected channel)"
+            return (f"constant record: all {n} samples equal {lo:.6g} (a dead sensor with an "
+                    "offset, or a stuck channel)")
+        level = max(abs(lo), abs(hi))
+        if hi - lo <= _FLAT_RTOL * level:
+            return (f"flat record: the peak-to-peak range {hi - lo:.3g} is below "
+                    f"{_FLAT_RTOL:g} of its level {level:.6g} (a dead sensor with an offset)")
+        if self._levels is not None:
+            values = np.sort(np.array(self._levels))
+            shown = ", ".join(f"{v:.6g}" for v in values)
+            return (f"stuck record: only {values.size} distinct values ({shown}) in {n} "
+                    f"samples (fewer than min_levels={self.min_levels}; a stuck sensor or an "
+                    "ADC toggling between codes)")
+        for (rail, count, run, _), name in ((self._hi, "maximum"), (self._lo, "minimum")):
+            share = count / n
+            if share >= self.frac and run >= self.clip_run:
                 return (f"clipped: {100 * share:.3g} % of the samples sit at the {name} "
                         f"{rail:.6g} (runs of up to {run} samples; the criterion is >= "
-                        f"{100 * frac:g} % at a rail and a run >= {clip_run}): the sensor or "
-                        "the ADC saturates; lower the gain or widen the input range")
-    return None
+                        f"{100 * self.frac:g} % at a rail and a run >= {self.clip_run}): the "
+                        "sensor or the ADC saturates; lower the gain or widen the input range")
+        return None
