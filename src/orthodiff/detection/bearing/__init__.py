@@ -26,6 +26,10 @@ still reads it).  One module per job:
 :mod:`.units`       the ``ts``/``fs`` conversion of the deprecation period
 :mod:`.validity`    :func:`check_record`: dead, constant, stuck, clipped or non-finite
                     records, which :meth:`BearingModel.monitor` calls ``"invalid"``
+                    (:class:`RecordCheck`: the same over a record in pieces)
+:mod:`.files`       :func:`monitor_files`: many record files (Parquet, NPY, CSV, CWRU,
+                    FEMTO), each read in pieces, one row per record and channel, here or
+                    on a Dask cluster
 ==================  =========================================================================
 
 Examples
@@ -62,12 +66,23 @@ from .model import (
 from .records import VibrationRecord
 from .scenario import RunToFailureResult, run_to_failure
 from .simulator import NOISE_KINDS, BearingSimulator
-from .validity import check_record
+from .files import (
+    MONITOR_COLUMNS,
+    MonitorRow,
+    MonitorTable,
+    RecordSource,
+    monitor_chunks,
+    monitor_files,
+    monitor_record,
+    open_record,
+)
+from .validity import RecordCheck, check_record
 
 __all__ = [
     "BearingGeometry", "SKF_6205_2RS", "SKF_6203_2RS", "FAULT_TYPES", "VibrationRecord",
     "BearingSimulator", "BearingModel", "MultiAxisModel", "MonitorResult", "fit_bearing_model",
     "run_to_failure", "RunToFailureResult", "severity_for_diameter", "BearingWarning",
     "envelope_spectrum", "BearingResidualStream", "default_differentiator", "NOISE_KINDS",
-    "INCH", "check_record",
+    "INCH", "check_record", "RecordCheck", "MONITOR_COLUMNS", "MonitorRow", "MonitorTable",
+    "RecordSource", "monitor_chunks", "monitor_files", "monitor_record", "open_record",
 ]

@@ -129,6 +129,10 @@ class RecordCheck:
     ----------
     samples : int
         Samples fed so far.
+    nonfinite : int
+        NaN or inf samples among them.
+    first_nonfinite : int or None
+        The first of them (counted from 0).
 
     Examples
     --------
@@ -151,8 +155,8 @@ class RecordCheck:
         self.clip_run = check_int("clip_run", clip_run, 1)
         self.min_levels = check_int("min_levels", min_levels, 2)
         self.samples = 0
-        self._bad = 0  # non-finite samples
-        self._first_bad = None
+        self.nonfinite = 0  # non-finite samples
+        self.first_nonfinite = None
         self._levels: list | None = []  # distinct values while fewer than min_levels
         # per rail: [value, count, longest run, trailing run]
         self._hi = None
@@ -175,10 +179,10 @@ class RecordCheck:
             return
         bad = ~np.isfinite(y)
         if bad.any():
-            if self._first_bad is None:
-                self._first_bad = n0 + int(np.argmax(bad))
-            self._bad += int(bad.sum())
-        if self._bad:
+            if self.first_nonfinite is None:
+                self.first_nonfinite = n0 + int(np.argmax(bad))
+            self.nonfinite += int(bad.sum())
+        if self.nonfinite:
             return  # the reason is known; the count goes on
         if self._levels is not None:
             k = self.min_levels
@@ -220,9 +224,9 @@ class RecordCheck:
         n = self.samples
         if n == 0:
             return "the record is empty (0 samples)"
-        if self._bad:
-            return (f"{self._bad} of {n} samples are NaN or inf (first at sample "
-                    f"{self._first_bad}, counted from 0)")
+        if self.nonfinite:
+            return (f"{self.nonfinite} of {n} samples are NaN or inf (first at sample "
+                    f"{self.first_nonfinite}, counted from 0)")
         lo, hi = self._lo[0], self._hi[0]
         if hi == lo:
             if lo == 0.0:
