@@ -18,8 +18,8 @@ from pathlib import Path
 from .._validation import check_choice, warn
 from ._common import DeprecatedAlias
 
-__all__ = ["EXIT_INVALID", "SIMULATE_CHOICES", "bearing_fit", "bearing_monitor", "collision",
-           "format_report"]
+__all__ = ["EXIT_INVALID", "SIMULATE_CHOICES", "bearing_fit", "bearing_monitor",
+           "bearing_monitor_streamed", "collision", "format_report"]
 
 #: Exit code of ``bearing monitor`` for an invalid record (dead, constant, stuck, clipped or
 #: non-finite): no healthy/fault verdict is possible.
@@ -194,15 +194,9 @@ def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
     >>> out["source"], out["verdict"]
     ('simulator (outer-race)', 'fault')
     """
-    from ..detection.bearing import BearingModel, BearingSimulator
+    from ..detection.bearing import BearingSimulator
 
-    if model is None:
-        mdl, _ = _fit(None, fs=fs, rpm=None, channel=None, identify_seconds=0.25, k=4.0,
-                      seed=0)
-    elif isinstance(model, BearingModel):
-        mdl = model
-    else:
-        mdl = BearingModel.from_json(Path(model).read_text())
+    mdl = _model_of(model, fs)
     if path is None:
         kind = simulate or "healthy"
         if kind not in SIMULATE_CHOICES:
@@ -224,6 +218,87 @@ def bearing_monitor(path=None, *, model=None, simulate: str | None = None,
         _plot(res, mdl, plot, overwrite)
         out["plot"] = str(plot)
     return out
+
+
+def _model_of(model, fs):
+    """The model of ``--model`` (a path or a BearingModel), or one fitted on the simulator."""
+    from ..detection.bearing import BearingModel
+
+    if model is None:
+        mdl, _ = _fit(None, fs=fs, rpm=None, channel=None, identify_seconds=0.25, k=4.0,
+                      seed=0)
+        return mdl
+    if isinstance(model, BearingModel):
+        return model
+    return BearingModel.from_json(Path(model).read_text())
+
+
+#: Input files larger than this (bytes) are monitored in pieces.
+STREAM_BYTES = 64 << 20
+
+
+def _streamed(a, path) -> bool:
+    if getattr(a, "plot", None):
+        return False  # the plot needs the whole residual
+    if getattr(a, "chunk_rows", None) is not None or str(path).lower().endswith(".npy"):
+        return True
+    try:
+        return os.path.getsize(path) > STREAM_BYTES
+    except OSError:
+        return False
+
+
+def bearing_monitor_streamed(path, *, model=None, channel: str | None = None,
+                             fs: float | None = None, chunk_rows: int | None = None) -> dict:
+    """:func:`bearing_monitor` of a record file read in pieces (bounded memory; Parquet,
+    NPY, CSV, CWRU, FEMTO: :func:`orthodiff.detection.bearing.open_record`): the same
+    fields (the mean to rounding).
+
+    Parameters
+    ----------
+    path : str or Path
+        The record.
+    model : str, Path or BearingModel, optional
+        As :func:`bearing_monitor`.
+    channel : str, optional
+        The channel (default the first).
+    fs : float, optional
+        Sampling rate in Hz (required for NPY and CSV-with-header records).
+    chunk_rows : int, optional
+        Rows per piece (default 2**20).
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        If the record cannot be read or monitored (the message of its row).
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np
+    >>> from orthodiff.detection import BearingSimulator
+    >>> path = os.path.join(tempfile.mkdtemp(), "r.npy")
+    >>> np.save(path, BearingSimulator().simulate(0.5, fault="ball", seed=3).channel())
+    >>> bearing_monitor_streamed(path, fs=12000.0)["verdict"]
+    'fault'
+    """
+    from ..detection.bearing import CHUNK_ROWS, monitor_record, open_record
+
+    mdl = _model_of(model, fs)
+    if channel is None:
+        channel = open_record(path, ts=_period(fs) or mdl.ts).names[0]
+    rows = monitor_record(path, mdl, channel=channel, ts=_period(fs),
+                          chunk_rows=chunk_rows or CHUNK_ROWS)
+    row = rows[0]
+    if row.status != "ok":
+        raise ValueError(row.reason)
+    d = row.to_dict()
+    return {"source": str(path), **{k: d[k] for k in ("verdict", "threshold", "mean", "max",
+                                                       "fraction_above", "first_alarm",
+                                                       "ratio_max", "reason")}}
 
 
 def _plot(res, model, path, overwrite=True) -> None:
@@ -358,14 +433,24 @@ def cmd_bearing(a) -> int:
         d = bearing_fit(a.input, fs=a.fs, rpm=a.rpm, channel=a.channel, out=a.output,
                         overwrite=a.force)
         return _emit(d, a.json)
+    inputs = list(getattr(a, "inputs", None) or [])
+    if getattr(a, "chunk_rows", None) is not None and a.chunk_rows < 1:
+        raise ValueError(f"--chunk-rows {a.chunk_rows} must be a positive number of rows")
+    if len(inputs) > 1 or getattr(a, "table", None) or getattr(a, "workers", None):
+        return _monitor_many(a, inputs)
+    a.input = inputs[0] if inputs else None
     if a.plot:  # before the work; never an input, even through a link
         _check_output(a.plot, a.force, [a.input, a.model])
     from ._help import matplotlib_missing
 
     plot_error = matplotlib_missing() if a.plot else None
-    d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
-                        fs=a.fs, plot=a.plot if plot_error is None else None,
-                        overwrite=a.force)
+    if a.input is not None and a.simulate is None and _streamed(a, a.input):
+        d = bearing_monitor_streamed(a.input, model=a.model, channel=a.channel, fs=a.fs,
+                                     chunk_rows=getattr(a, "chunk_rows", None))
+    else:
+        d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
+                            fs=a.fs, plot=a.plot if plot_error is None else None,
+                            overwrite=a.force)
     if d["verdict"] != "invalid":
         if not a.json:  # the text report of a verdict has no reason line
             d = {k: v for k, v in d.items() if k != "reason"}
@@ -384,6 +469,41 @@ def cmd_bearing(a) -> int:
         print(f"orthodiff: note: no plot for an invalid record ({a.plot} not written)",
               file=sys.stderr)
     return EXIT_INVALID
+
+
+def _monitor_many(a, inputs) -> int:
+    """Several records (or ``--table``/``--workers``): one task per record, one row per
+    record and channel, printed and written to ``--table``; exit status 1 if a record
+    failed, else 3 if one was invalid, else 0."""
+    from ..detection.bearing import CHUNK_ROWS, MONITOR_COLUMNS, monitor_files
+    from ..io import output_format, write_rows
+    from .differentiate import format_rows
+
+    if not inputs:
+        raise ValueError("--table and --workers monitor record files: give them (the "
+                         "simulator makes one record: drop these options)")
+    if a.simulate is not None:
+        raise ValueError("give record files or --simulate, not both")
+    if a.plot:
+        raise ValueError("--plot draws one record: drop it to monitor several")
+    if a.table is not None:
+        output_format(a.table)
+        _check_output(a.table, a.force, inputs + [a.model])
+    mdl = _model_of(a.model, a.fs)
+    table = monitor_files(inputs, mdl, channel=a.channel, ts=_period(a.fs),
+                          workers=a.workers, chunk_rows=a.chunk_rows or CHUNK_ROWS)
+    rows = table.to_dicts()
+    if a.table is not None:
+        write_rows(a.table, rows, MONITOR_COLUMNS, overwrite=a.force)
+    if a.json:
+        print(json.dumps(rows))
+    else:
+        print(format_rows(rows, MONITOR_COLUMNS))
+        if a.table is not None:
+            print(f"wrote {a.table}", file=sys.stderr)
+    if table.failed:
+        return 1
+    return EXIT_INVALID if any(r.verdict == "invalid" for r in table) else 0
 
 
 def _check_output(path, force, inputs) -> None:
@@ -455,9 +575,13 @@ def add_parsers(sub) -> None:
                          "distinct values, clipped (>= 1 % of the samples at the minimum or the "
                          "maximum, with a run of >= 2 there) or NaN/inf; 1 is an error, 2 a "
                          "usage error")
+    bf.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "
+                    "omitted: the bearing simulator")
+    bm.add_argument("inputs", nargs="*", metavar="INPUT",
+                    help="CWRU .mat, PRONOSTIA CSV, Parquet, NPY or CSV-with-header record "
+                    "(NPY and CSV need --fs); several: one row per record and channel; "
+                    "omitted: the bearing simulator")
     for q in (bf, bm):
-        q.add_argument("input", nargs="?", help="CWRU .mat, PRONOSTIA CSV or Parquet record; "
-                       "omitted: the bearing simulator")
         q.add_argument("--fs", type=float, help="sampling frequency in Hz")
         q.add_argument("--rpm", type=float, help="shaft speed in rpm")
         q.add_argument("--channel", help="channel name (e.g. DE, FE, BA)")
@@ -468,6 +592,16 @@ def add_parsers(sub) -> None:
     bm.add_argument("--simulate", choices=SIMULATE_CHOICES,
                     help="monitor a simulated record of this kind")
     bm.add_argument("--plot", help="write the residual against the threshold to this PNG")
+    bm.add_argument("--table", metavar="FILE",
+                    help="write one row per record and channel (record, channel, status, "
+                    "verdict, ratio_max, max, threshold, first_alarm, ...) to FILE (.csv or "
+                    ".parquet); exit status 1 if a record failed, else 3 if one was invalid")
+    bm.add_argument("--workers", type=int, metavar="N",
+                    help="monitor the records on a local Dask cluster of N worker processes "
+                    "(needs the extra dask)")
+    bm.add_argument("--chunk-rows", type=int, metavar="ROWS",
+                    help="read each record in pieces of ROWS rows (default: NPY records and "
+                    "files over 64 MiB in pieces of 1048576 rows; --plot reads it whole)")
     b.set_defaults(func=cmd_bearing)
     co = sub.add_parser("collision", help="collision detection on the simulated levitated plate "
                         "(thesis 4.1)", formatter_class=HelpFormatter,

@@ -437,7 +437,6 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
         NotUniformError,
         OutputExistsError,
         PeriodCheck,
-        TableWriter,
         open_table,
         resolve_columns,
     )

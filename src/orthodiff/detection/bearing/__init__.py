@@ -43,6 +43,17 @@ Examples
 """
 
 from .envelope import envelope_spectrum
+from .files import (
+    CHUNK_ROWS,
+    MONITOR_COLUMNS,
+    MonitorRow,
+    MonitorTable,
+    RecordSource,
+    monitor_chunks,
+    monitor_files,
+    monitor_record,
+    open_record,
+)
 from .geometry import (
     FAULT_TYPES,
     INCH,
@@ -66,16 +77,6 @@ from .model import (
 from .records import VibrationRecord
 from .scenario import RunToFailureResult, run_to_failure
 from .simulator import NOISE_KINDS, BearingSimulator
-from .files import (
-    MONITOR_COLUMNS,
-    MonitorRow,
-    MonitorTable,
-    RecordSource,
-    monitor_chunks,
-    monitor_files,
-    monitor_record,
-    open_record,
-)
 from .validity import RecordCheck, check_record
 
 __all__ = [
@@ -83,6 +84,6 @@ __all__ = [
     "BearingSimulator", "BearingModel", "MultiAxisModel", "MonitorResult", "fit_bearing_model",
     "run_to_failure", "RunToFailureResult", "severity_for_diameter", "BearingWarning",
     "envelope_spectrum", "BearingResidualStream", "default_differentiator", "NOISE_KINDS",
-    "INCH", "check_record", "RecordCheck", "MONITOR_COLUMNS", "MonitorRow", "MonitorTable",
-    "RecordSource", "monitor_chunks", "monitor_files", "monitor_record", "open_record",
+    "INCH", "check_record", "RecordCheck", "CHUNK_ROWS", "MONITOR_COLUMNS", "MonitorRow",
+    "MonitorTable", "RecordSource", "monitor_chunks", "monitor_files", "monitor_record", "open_record",
 ]

@@ -23,8 +23,11 @@ Examples
 >>> write_parquet(paths[0], sim.simulate(0.5, seed=2))
 >>> write_parquet(paths[1], sim.simulate(0.5, fault="ball", seed=3))
 >>> table = monitor_files(paths + [os.path.join(d, "missing.parquet")], m)
->>> [(os.path.basename(r.record), r.status, r.verdict) for r in table]
-[('healthy.parquet', 'ok', 'healthy'), ('ball.parquet', 'ok', 'fault'), ('missing.parquet', 'error', None)]
+>>> for r in table:
+...     print(os.path.basename(r.record), r.status, r.verdict)
+healthy.parquet ok healthy
+ball.parquet ok fault
+missing.parquet error None
 """
 
 from __future__ import annotations
@@ -38,8 +41,8 @@ import numpy as np
 
 from .validity import RecordCheck
 
-__all__ = ["MONITOR_COLUMNS", "MonitorRow", "MonitorTable", "RecordSource", "monitor_chunks",
-           "monitor_files", "monitor_record", "open_record"]
+__all__ = ["CHUNK_ROWS", "MONITOR_COLUMNS", "MonitorRow", "MonitorTable", "RecordSource",
+           "monitor_chunks", "monitor_files", "monitor_record", "open_record"]
 
 #: Rows per piece when a record is read in pieces (2**20).
 CHUNK_ROWS = 1 << 20
