@@ -85,5 +85,6 @@ __all__ = [
     "run_to_failure", "RunToFailureResult", "severity_for_diameter", "BearingWarning",
     "envelope_spectrum", "BearingResidualStream", "default_differentiator", "NOISE_KINDS",
     "INCH", "check_record", "RecordCheck", "CHUNK_ROWS", "MONITOR_COLUMNS", "MonitorRow",
-    "MonitorTable", "RecordSource", "monitor_chunks", "monitor_files", "monitor_record", "open_record",
+    "MonitorTable", "RecordSource", "monitor_chunks", "monitor_files", "monitor_record",
+    "open_record",
 ]
