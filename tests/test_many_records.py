@@ -11,8 +11,8 @@ import os
 
 import numpy as np
 import pytest
-
 from needs import module
+
 from orthodiff.batch import run_tasks
 from orthodiff.cli import main
 from orthodiff.detection import BearingSimulator, fit_bearing_model

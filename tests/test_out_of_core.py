@@ -167,6 +167,26 @@ def test_npy_and_parquet_read_in_pieces_equal_the_whole_file(tmp_path, n, rows, 
         assert whole[0] == part[0] == "error" and whole[1] == part[1]
 
 
+def npy_layouts():
+    rng = np.random.default_rng(3)
+    rec = np.zeros(500, dtype=[("t", "<f8"), ("y", "<i4")])
+    rec["t"], rec["y"] = np.arange(500) * 1e-3, np.arange(500) * 3
+    return {"c": rng.normal(size=(500, 3)), "fortran": np.asfortranarray(rng.normal(size=(500, 3))),
+            "1d": rng.normal(size=500), "int16": np.arange(1500, dtype=np.int16).reshape(500, 3),
+            "big-endian": rng.normal(size=(500, 2)).astype(">f8"), "structured": rec}
+
+
+@pytest.mark.parametrize("layout", sorted(npy_layouts()))
+def test_every_npy_layout_read_in_pieces_equals_the_whole_file(tmp_path, layout):
+    np.save(tmp_path / "a.npy", npy_layouts()[layout])
+    whole = read_table(tmp_path / "a.npy").data
+    tab = open_table(tmp_path / "a.npy")
+    for rows in (1, 7, 500, 800):
+        assert np.array_equal(np.concatenate(list(tab.chunks(rows))), whole)
+        last = np.concatenate(list(tab.chunks(rows, columns=[len(tab.names) - 1])))
+        assert np.array_equal(last[:, 0], whole[:, -1])
+
+
 def test_chunks_select_columns_and_refuse_a_bad_size(tmp_path):
     np.save(tmp_path / "a.npy", np.arange(12.0).reshape(4, 3))
     tab = open_table(tmp_path / "a.npy")

@@ -582,9 +582,10 @@ class ChunkedTable:
     rules of :func:`read_table`: the pieces, stacked, are ``read_table(path).data``, and the
     errors (a blank field named by its line, a malformed line) are the same.
 
-    NPY files are memory-mapped, Parquet files read batch by batch, CSV files parsed block
-    by block (a block the fast engine cannot read with certainty is read again by the exact
-    reader, block by block); memory stays a few pieces whatever the length of the file.
+    NPY files are read by offset piece by piece (their header read through a memory map;
+    the pages of a map would stay resident once read), Parquet files batch by batch, CSV
+    files block by block (a block the fast engine cannot read with certainty is read again
+    by the exact reader); memory stays a few pieces whatever the length of the file.
 
     Attributes
     ----------
@@ -652,19 +653,36 @@ class ChunkedTable:
 
     # ------------------------------------------------------------------ NPY
     def _npy(self, rows, cols):
+        # Read by offset, piece by piece: the pages of a memory map stay resident (and count
+        # in the process's memory) once read; a read into a fresh buffer does not.
         arr = self._source
         n = arr.shape[0]
-        for a in range(0, n, rows):
-            piece = arr[a:a + rows]
-            if arr.dtype.names:
-                out = np.empty((piece.shape[0], len(cols)))
-                for j, c in enumerate(cols):
-                    out[:, j] = np.asarray(piece[self.names[c]], dtype=np.float64).ravel()
+        dtype = arr.dtype
+        ncol = 1 if arr.ndim == 1 else arr.shape[1]
+        fortran = arr.ndim == 2 and bool(arr.flags.f_contiguous) and not arr.flags.c_contiguous
+        offset = arr.offset
+        size = dtype.itemsize
+        with open(self.path, "rb") as fh:
+            for a in range(0, n, rows):
+                m = min(rows, n - a)
+                if dtype.names:
+                    fh.seek(offset + a * size)
+                    piece = np.fromfile(fh, dtype=dtype, count=m)
+                    out = np.empty((m, len(cols)))
+                    for j, c in enumerate(cols):
+                        out[:, j] = np.asarray(piece[self.names[c]], dtype=np.float64).ravel()
+                elif fortran:
+                    out = np.empty((m, len(cols)))
+                    for j, c in enumerate(cols):
+                        fh.seek(offset + (c * n + a) * size)
+                        out[:, j] = np.fromfile(fh, dtype=dtype, count=m)
+                else:
+                    fh.seek(offset + a * ncol * size)
+                    piece = np.fromfile(fh, dtype=dtype, count=m * ncol).reshape(m, ncol)
+                    out = np.asarray(piece[:, cols], dtype=np.float64)
+                if out.shape[0] != m:  # pragma: no cover - the file shrank meanwhile
+                    raise ValueError(f"{self.path!r} ended before its {n} rows")
                 yield out
-            elif arr.ndim == 1:
-                yield np.asarray(piece, dtype=np.float64)[:, None][:, cols]
-            else:
-                yield np.asarray(piece[:, cols], dtype=np.float64)
 
     # -------------------------------------------------------------- Parquet
     def _parquet(self, rows, cols):
