@@ -265,7 +265,7 @@ def bearing_monitor_streamed(path, *, model=None, channel: str | None = None,
     fs : float, optional
         Sampling rate in Hz (required for NPY and CSV-with-header records).
     chunk_rows : int, optional
-        Rows per piece (default 2**20).
+        Rows per piece (default 2**18).
 
     Returns
     -------
@@ -601,7 +601,7 @@ def add_parsers(sub) -> None:
                     "(needs the extra dask)")
     bm.add_argument("--chunk-rows", type=int, metavar="ROWS",
                     help="read each record in pieces of ROWS rows (default: NPY records and "
-                    "files over 64 MiB in pieces of 1048576 rows; --plot reads it whole)")
+                    "files over 64 MiB in pieces of 262144 rows; --plot reads it whole)")
     b.set_defaults(func=cmd_bearing)
     co = sub.add_parser("collision", help="collision detection on the simulated levitated plate "
                         "(thesis 4.1)", formatter_class=HelpFormatter,

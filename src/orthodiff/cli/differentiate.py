@@ -743,7 +743,7 @@ def add_parser(sub) -> None:
     m.add_argument("--chunk-rows", type=int, metavar="ROWS",
                    help="read, filter and write the input in pieces of ROWS rows (memory "
                    "independent of the file's length; the same numbers); default: files "
-                   f"over {STREAM_BYTES >> 20} MiB in pieces of 1048576 rows, smaller ones "
+                   f"over {STREAM_BYTES >> 20} MiB in pieces of 262144 rows, smaller ones "
                    "whole")
     m.add_argument("--in-memory", action="store_true",
                    help="read the input whole, whatever its size (needed for a non-uniform "

@@ -573,8 +573,9 @@ def _read_exact(path: str, d: _Dialect, missing: str, expected: int) -> np.ndarr
 
 # ------------------------------------------------------------------------ in pieces
 
-#: Rows per piece of :meth:`ChunkedTable.chunks` unless told otherwise (2**20).
-CHUNK_ROWS = 1 << 20
+#: Rows per piece of :meth:`ChunkedTable.chunks` unless told otherwise (2**18: 2 MiB a
+#: column; the buffers of a piece stay a few tens of MB).
+CHUNK_ROWS = 1 << 18
 
 
 class ChunkedTable:
@@ -691,7 +692,7 @@ class ChunkedTable:
 
         path, at = self.path, 0
         try:
-            with pq.ParquetFile(path) as pf:
+            with pq.ParquetFile(path, pre_buffer=False, buffer_size=1 << 20) as pf:
                 for batch in pf.iter_batches(batch_size=rows):
                     m = batch.num_rows
                     data = np.empty((m, len(self.names)), order="F")

@@ -490,7 +490,7 @@ class TableWriter:
                 data = np.empty((cols[0].size, len(cols)))
                 for i, c in enumerate(cols):
                     data[:, i] = c
-                self._fh.write(data.astype("<f8", copy=False).tobytes())
+                self._fh.write(memoryview(data.astype("<f8", copy=False)).cast("B"))
             else:
                 import pyarrow.parquet as pq
 

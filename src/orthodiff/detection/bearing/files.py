@@ -44,8 +44,8 @@ from .validity import RecordCheck
 __all__ = ["CHUNK_ROWS", "MONITOR_COLUMNS", "MonitorRow", "MonitorTable", "RecordSource",
            "monitor_chunks", "monitor_files", "monitor_record", "open_record"]
 
-#: Rows per piece when a record is read in pieces (2**20).
-CHUNK_ROWS = 1 << 20
+#: Rows per piece when a record is read in pieces (2**18).
+CHUNK_ROWS = 1 << 18
 
 
 @dataclass(frozen=True)
@@ -321,7 +321,7 @@ def _parquet(name, ts, rpm):
 
     def chunker(rows, channels):
         try:
-            with pq.ParquetFile(name) as pf:
+            with pq.ParquetFile(name, pre_buffer=False, buffer_size=1 << 20) as pf:
                 for batch in pf.iter_batches(batch_size=rows, columns=list(channels)):
                     out = np.empty((batch.num_rows, len(channels)))
                     for j in range(len(channels)):
