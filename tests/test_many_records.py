@@ -198,6 +198,43 @@ def test_cli_workers_run_on_a_cluster(fleet, client, capsys, tmp_path, monkeypat
     assert code == 1 and summary(json.loads(stdout)) == EXPECTED
 
 
+def test_cli_differentiate_workers_run_on_a_cluster(client, capsys, tmp_path, monkeypatch):
+    import orthodiff.batch
+
+    t = np.arange(2000) * 1e-3
+    paths = []
+    for k in range(3):
+        paths.append(tmp_path / f"s{k}.npy")
+        np.save(paths[-1], np.column_stack([t, np.cos((k + 1) * t)]))
+    paths.append(tmp_path / "none.npy")
+    monkeypatch.setattr(orthodiff.batch, "local_client", lambda n: _Borrowed(client))
+    args = ["differentiate", *paths, "--cutoff", "300", "--time-column", "0", "--column", "1",
+            "--json"]
+    code, stdout, _ = run(capsys, *args, "--workers", "2", "--output-dir", tmp_path / "o")
+    rows = json.loads(stdout)
+    assert code == 1 and [r["status"] for r in rows] == ["ok", "ok", "ok", "error"]
+    code, stdout, _ = run(capsys, *args)  # the same rows, here (no outputs written)
+    here = json.loads(stdout)
+    for r in rows:
+        r["output"] = None
+    assert here == rows
+    assert sorted(os.listdir(tmp_path / "o")) == ["s0.npy", "s1.npy", "s2.npy"]
+
+
+def test_a_csv_record_with_a_header_is_monitored_by_channel(fleet, tmp_path):
+    d, m, _ = fleet
+    sim = BearingSimulator()
+    y = sim.simulate(0.5, fault="inner-race", seed=9).channel()
+    t = np.arange(y.size) * sim.ts
+    write_table(tmp_path / "rec.csv", ["time", "acc", "dead"], [t, y, np.zeros(y.size)])
+    rows = monitor_files([tmp_path / "rec.csv"], m, chunk_rows=2000).to_dicts()
+    assert [(r["channel"], r["verdict"]) for r in rows] == [("acc", "fault"),
+                                                             ("dead", "invalid")]
+    whole = m.monitor(y).to_dict()
+    assert rows[0]["first_alarm"] == whole["first_alarm"]
+    assert rows[0]["max"] == whole["max"]
+
+
 def test_workers_must_be_a_positive_number():
     from orthodiff.batch import local_client
 

@@ -199,10 +199,11 @@ def test_chunks_select_columns_and_refuse_a_bad_size(tmp_path):
 # ----------------------------------------------------- differentiate: streamed == whole
 
 
-def tables(tmp_path, n, kind, seed=0, ts=1e-3):
+def tables(tmp_path, n, kind, seed=0, ts=1e-3, nans=()):
     rng = np.random.default_rng(seed)
     t = np.arange(n) * ts
     y = np.sin(40 * t) + 0.01 * rng.normal(size=n)
+    y[list(nans)] = np.nan
     path = tmp_path / f"in.{kind}"
     if kind == "npy":
         np.save(path, np.column_stack([t, y]))
@@ -233,11 +234,14 @@ def same_table(a, b):
 @given(n=st.integers(40, 2000), rows=st.integers(16, 2500),
        kind=st.sampled_from(["csv", "npy", "parquet"]),
        out=st.sampled_from(["csv", "npy", "parquet"]),
-       real=st.sampled_from(sorted(REALISATIONS)), by_ts=st.booleans())
+       real=st.sampled_from(sorted(REALISATIONS)), by_ts=st.booleans(),
+       nans=st.lists(st.integers(0, 1999), max_size=3))
 def test_streamed_differentiate_equals_the_in_memory_run(tmp_path, capsys, n, rows, kind, out,
-                                                         real, by_ts):
-    src = tables(tmp_path, n, kind, seed=n)
+                                                         real, by_ts, nans):
+    src = tables(tmp_path, n, kind, seed=n, nans=[k for k in nans if k < n])
     cols = ["--column", "1" if kind == "npy" else "y"]
+    if nans:
+        cols += ["--nan-policy", "propagate"]
     cols += ["--ts", "1e-3"] if by_ts else ["--time-column", "0" if kind == "npy" else "t"]
     args = ["differentiate", src, "--cutoff", "300", *REALISATIONS[real], *cols, "--json",
             "--force"]

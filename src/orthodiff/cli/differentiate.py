@@ -195,7 +195,8 @@ def _many(a, inputs) -> int:
         if r.ok:
             rows.append(r.value)
         else:
-            rows.append({"record": r.item[0], "status": "error", "reason": r.error})
+            rows.append({**dict.fromkeys(TABLE_COLUMNS), "record": r.item[0],
+                         "status": "error", "reason": r.error})
     _emit_rows(a, rows, TABLE_COLUMNS)
     return EXIT_FAILED if any(r["status"] != "ok" for r in rows) else 0
 
@@ -232,7 +233,8 @@ def differentiate_record(a, item) -> dict:
     b = copy.copy(a)
     b.input, b.output, b.json, b.inputs = path, out, True, [path]
     b.progress = False
-    row = {"record": path}
+    row = dict.fromkeys(TABLE_COLUMNS)
+    row["record"] = path
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
