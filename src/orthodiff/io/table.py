@@ -236,10 +236,13 @@ def sampling_period(t, rtol: float = UNIFORM_RTOL, resolution: float | None = No
     >>> round(sampling_period(t) * 1e6, 3)
     333.333
     """
-    check = PeriodCheck(rtol)
+    t = np.asarray(t, dtype=float).ravel()
+    if resolution is None and t.size >= 2 and np.all(np.isfinite(t)):
+        resolution = time_resolution(t)  # (in one piece: the early exits of the whole column)
+    check = PeriodCheck(rtol, resolution=resolution)
     check.add(t)
     check.add_residual(t)
-    return check.result(resolution)
+    return check.result()
 
 
 class PeriodCheck:
@@ -257,6 +260,9 @@ class PeriodCheck:
     ----------
     rtol : float
         As :func:`sampling_period`.
+    resolution : float, optional
+        As :func:`sampling_period`; by default found from the stamps as
+        :func:`time_resolution` finds it.
 
     Attributes
     ----------
@@ -278,8 +284,9 @@ class PeriodCheck:
     True
     """
 
-    def __init__(self, rtol: float = UNIFORM_RTOL):
+    def __init__(self, rtol: float = UNIFORM_RTOL, *, resolution: float | None = None):
         self.rtol = rtol
+        self._resolution = None if resolution is None else float(resolution)
         self.samples = 0
         self.largest_step, self._big_at = 0.0, 1
         self._t0 = self._last = None
@@ -290,7 +297,8 @@ class PeriodCheck:
         self._pend = np.empty(0)  # stamps waiting to fill a block (first pass)
         self._lo = self._hi = None
         self._dev = np.zeros(13)  # max |t 10**d - rint(t 10**d)| for d = 0..12
-        self._live = list(range(13))  # the d whose deviation may still be accepted
+        # the d whose deviation may still be accepted (none to track with a resolution given)
+        self._live = list(range(13)) if self._resolution is None else []
         self._fit = None  # (ts, c, ts * arange(block))
         self._pos = 0  # stamps of the second pass done
         self._pend2 = np.empty(0)
@@ -439,7 +447,8 @@ class PeriodCheck:
             self._worst, self._off, self._worst_t = i + j, max(hi, -lo), float(b[j])
 
     def resolution(self) -> float:
-        """:func:`time_resolution` of the column (after the first pass).
+        """:func:`time_resolution` of the column (after the first pass), or the resolution
+        given.
 
         Returns
         -------
@@ -453,6 +462,8 @@ class PeriodCheck:
         1e-06
         """
         self._first_pass_done()
+        if self._resolution is not None:
+            return self._resolution
         big = max(abs(self._lo), abs(self._hi))
         for d in range(13):
             q = 10.0**d
@@ -463,13 +474,8 @@ class PeriodCheck:
                 return 10.0**-d
         return 0.0
 
-    def result(self, resolution: float | None = None) -> float:
+    def result(self) -> float:
         """The step of :func:`sampling_period` on the whole column, or its error.
-
-        Parameters
-        ----------
-        resolution : float, optional
-            As :func:`sampling_period` (default: :meth:`resolution`).
 
         Returns
         -------
@@ -496,7 +502,7 @@ class PeriodCheck:
         ts, c, g = self._fit
         off, worst, big_step, big_at = self._off, self._worst, self.largest_step, self._big_at
         rtol = self.rtol
-        res = self.resolution() if resolution is None else float(resolution)
+        res = self.resolution()
         slack = 8 * np.finfo(float).eps * max(abs(t0), abs(self._last))
         tol = rtol * ts
         what = f"{rtol:g} of a step"
