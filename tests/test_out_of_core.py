@@ -245,6 +245,9 @@ def test_streamed_differentiate_equals_the_in_memory_run(tmp_path, capsys, n, ro
     cols += ["--ts", "1e-3"] if by_ts else ["--time-column", "0" if kind == "npy" else "t"]
     args = ["differentiate", src, "--cutoff", "300", *REALISATIONS[real], *cols, "--json",
             "--force"]
+    for name in (f"m.{out}", f"s.{out}"):  # (tmp_path is shared by the examples)
+        if (tmp_path / name).exists():
+            os.remove(tmp_path / name)
     whole = run(capsys, *args, "-o", tmp_path / f"m.{out}", "--in-memory")
     part = run(capsys, *args, "-o", tmp_path / f"s.{out}", "--chunk-rows", rows)
     assert part[0] == whole[0]

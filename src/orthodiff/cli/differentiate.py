@@ -719,7 +719,11 @@ def add_parser(sub) -> None:
         "(--cutoff, --cutoff-hz or --T) is required with an INPUT file. A time column that is "
         "not uniformly sampled is differentiated on its stamps (first-order hold on the real "
         "stamps, exact for polynomials up to the order; NaN where a window holds a gap longer "
-        "than --max-gap or is not yet filled; stderr says so); --ts forces a uniform grid.")
+        "than --max-gap or is not yet filled; stderr says so); --ts forces a uniform grid. "
+        f"Files over {STREAM_BYTES >> 20} MiB (or any, with --chunk-rows) are read, filtered "
+        "and written in pieces with the same results; several INPUTs give one output each in "
+        "--output-dir and one row each in the summary table (--table; exit status 1 if any "
+        "failed).")
     d.add_argument("inputs", nargs="*", metavar="INPUT",
                    help="CSV (with header), NPY or Parquet; several: one output each in "
                    "--output-dir and a summary table; omitted: the shipped example")

@@ -798,6 +798,8 @@ def _block_arrow(buf: bytes, d, nlines: int):
 
 
 def _block_numpy(buf: bytes, d, nlines: int):
+    if not buf.strip(_ASCII_WS):  # blank lines only (loadtxt would warn): the exact reader
+        return None
     if d.decimal == ",":
         buf = buf.replace(b",", b".")
     try:
