@@ -489,7 +489,7 @@ def test_bearing_monitor_of_a_file_in_pieces_equals_the_whole_record(tmp_path, c
     args = ["bearing", "monitor", tmp_path / "r.parquet", "--model", tmp_path / "m.json",
             "--json"]
     c1, o1, _ = run(capsys, *args)
-    c2, o2, _ = run(capsys, *args, "--chunk-rows", "777")
+    c2, o2, _ = run(capsys, *args, "--chunk-rows", "777", "--progress")
     assert c1 == c2 == 0
     d1, d2 = json.loads(o1), json.loads(o2)
     assert d1.pop("mean") == pytest.approx(d2.pop("mean"), rel=1e-12) and d1 == d2

@@ -249,7 +249,8 @@ def _streamed(a, path) -> bool:
 
 
 def bearing_monitor_streamed(path, *, model=None, channel: str | None = None,
-                             fs: float | None = None, chunk_rows: int | None = None) -> dict:
+                             fs: float | None = None, chunk_rows: int | None = None,
+                             progress: bool = False) -> dict:
     """:func:`bearing_monitor` of a record file read in pieces (bounded memory; Parquet,
     NPY, CSV, CWRU, FEMTO: :func:`orthodiff.detection.bearing.open_record`): the same
     fields (the mean to rounding).
@@ -266,6 +267,8 @@ def bearing_monitor_streamed(path, *, model=None, channel: str | None = None,
         Sampling rate in Hz (required for NPY and CSV-with-header records).
     chunk_rows : int, optional
         Rows per piece (default 2**18).
+    progress : bool
+        A progress bar on stderr for work over two seconds (needs tqdm).
 
     Returns
     -------
@@ -286,12 +289,17 @@ def bearing_monitor_streamed(path, *, model=None, channel: str | None = None,
     'fault'
     """
     from ..detection.bearing import CHUNK_ROWS, monitor_record, open_record
+    from .differentiate import progress_bar
 
     mdl = _model_of(model, fs)
     if channel is None:
         channel = open_record(path, ts=_period(fs) or mdl.ts).names[0]
-    rows = monitor_record(path, mdl, channel=channel, ts=_period(fs),
-                          chunk_rows=chunk_rows or CHUNK_ROWS)
+    bar = progress_bar(progress, None, "monitor")
+    try:
+        rows = monitor_record(path, mdl, channel=channel, ts=_period(fs),
+                              chunk_rows=chunk_rows or CHUNK_ROWS, progress=bar.update)
+    finally:
+        bar.close()
     row = rows[0]
     if row.status != "ok":
         raise ValueError(row.reason)
@@ -445,8 +453,11 @@ def cmd_bearing(a) -> int:
 
     plot_error = matplotlib_missing() if a.plot else None
     if a.input is not None and a.simulate is None and _streamed(a, a.input):
+        from .differentiate import want_progress
+
         d = bearing_monitor_streamed(a.input, model=a.model, channel=a.channel, fs=a.fs,
-                                     chunk_rows=getattr(a, "chunk_rows", None))
+                                     chunk_rows=getattr(a, "chunk_rows", None),
+                                     progress=want_progress(a))
     else:
         d = bearing_monitor(a.input, model=a.model, simulate=a.simulate, channel=a.channel,
                             fs=a.fs, plot=a.plot if plot_error is None else None,
@@ -602,6 +613,9 @@ def add_parsers(sub) -> None:
     bm.add_argument("--chunk-rows", type=int, metavar="ROWS",
                     help="read each record in pieces of ROWS rows (default: NPY records and "
                     "files over 64 MiB in pieces of 262144 rows; --plot reads it whole)")
+    bm.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                    help="progress bar on stderr for a record read in pieces, for work over "
+                    "two seconds (needs tqdm; default: when stderr is a terminal)")
     b.set_defaults(func=cmd_bearing)
     co = sub.add_parser("collision", help="collision detection on the simulated levitated plate "
                         "(thesis 4.1)", formatter_class=HelpFormatter,

@@ -19,8 +19,9 @@ from ._common import (
     summary,
 )
 
-__all__ = ["HEADER", "STREAM_BYTES", "TABLE_COLUMNS", "add_parser", "cmd_differentiate",
-           "differentiate_record", "format_rows", "run_streamed"]
+__all__ = ["HEADER", "STREAM_BYTES", "TABLE_COLUMNS", "ProgressBar", "add_parser",
+           "cmd_differentiate", "differentiate_record", "format_rows", "progress_bar",
+           "run_streamed", "want_progress"]
 
 
 #: Input files larger than this (bytes) are read and filtered in pieces unless --in-memory.
@@ -95,7 +96,7 @@ def _one(a):
     to_stdout = not to_file and (a.output == "-" or (a.input is not None and not a.json))
     if a.input is not None and _streamed(a, a.input):
         out = a.output if to_file else (_stdout_bytes() if to_stdout else None)
-        s = run_streamed(a, a.input, out, progress=_want_progress(a))
+        s = run_streamed(a, a.input, out, progress=want_progress(a))
         return s, (sys.stderr if to_stdout else sys.stdout), to_file
     sig, t, y, ts, column = read_signal(a, stamps=True)
     if a.max_gap is not None:
@@ -344,7 +345,24 @@ def _streamed(a, path: str) -> bool:
         return False  # (the reader words the error)
 
 
-def _want_progress(a) -> bool:
+def want_progress(a) -> bool:
+    """``--progress`` / ``--no-progress``; by default a bar when stderr is a terminal.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        The parsed options (``a.progress``: True, False or None).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> import argparse
+    >>> want_progress(argparse.Namespace(progress=False))
+    False
+    """
     p = getattr(a, "progress", None)
     if p is None:
         isatty = getattr(sys.stderr, "isatty", None)
@@ -352,9 +370,26 @@ def _want_progress(a) -> bool:
     return bool(p)
 
 
-class _Bar:
+class ProgressBar:
     """A tqdm bar on stderr (lazily imported; silent without tqdm or when not wanted) that
-    appears only after :data:`PROGRESS_AFTER` seconds of work."""
+    appears only after :data:`PROGRESS_AFTER` seconds of work.
+
+    Parameters
+    ----------
+    enabled : bool
+        Draw it at all.
+    total : int or None
+        Rows in all (None: a counter).
+    desc : str
+        The label.
+    unit : str
+        The unit of the counter.
+
+    Examples
+    --------
+    >>> bar = ProgressBar(False, 10, "rows")
+    >>> bar.update(5); bar.close()
+    """
 
     def __init__(self, enabled: bool, total, desc: str, unit: str = " rows"):
         self._bar = None
@@ -369,16 +404,41 @@ class _Bar:
                          dynamic_ncols=True)
 
     def update(self, n: int) -> None:
+        """Count ``n`` more rows."""
         if self._bar is not None:
             self._bar.update(n)
 
     def close(self) -> None:
+        """Erase the bar."""
         if self._bar is not None:
             self._bar.close()
             self._bar = None
 
 
-def _pieces(src, rows: int, cols, bar: _Bar, nan_policy):
+def progress_bar(enabled: bool, total, desc: str) -> ProgressBar:
+    """A :class:`ProgressBar` of rows (``update(n)``, ``close()``).
+
+    Parameters
+    ----------
+    enabled : bool
+        Draw it at all (tqdm installed).
+    total : int or None
+        Rows in all.
+    desc : str
+        The label.
+
+    Returns
+    -------
+    ProgressBar
+
+    Examples
+    --------
+    >>> progress_bar(False, None, "monitor").update(10)
+    """
+    return ProgressBar(enabled, total, desc)
+
+
+def _pieces(src, rows: int, cols, bar: ProgressBar, nan_policy):
     """The pieces of ``src`` (a ChunkedTable), the progress counted, a blank field worded
     as :func:`read_input` words it."""
     from ..io import MissingValueError
@@ -450,10 +510,10 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
     total = src.rows
     if ti is not None:
         check = PeriodCheck()
-        for c in _pieces(src, rows, [ti], _Bar(progress, total, "time column (1/2)"),
+        for c in _pieces(src, rows, [ti], ProgressBar(progress, total, "time column (1/2)"),
                          a.nan_policy):
             check.add(c[:, 0])
-        for c in _pieces(src, rows, [ti], _Bar(progress, total, "time column (2/2)"),
+        for c in _pieces(src, rows, [ti], ProgressBar(progress, total, "time column (2/2)"),
                          a.nan_policy):
             check.add_residual(c[:, 0])
         try:
@@ -469,7 +529,7 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
         _check_max_gap_of(a, ts, largest)
     d, f = build(a, ts)
     cols = [yi] if ti is None else [ti, yi]
-    it = _pieces(src, rows, cols, _Bar(progress, total, "differentiate"), a.nan_policy)
+    it = _pieces(src, rows, cols, ProgressBar(progress, total, "differentiate"), a.nan_policy)
     writer = None
     n = 0
 
@@ -560,7 +620,7 @@ def _raise_nan(src, rows, yi, column, start, bad) -> None:
 
     k = start + int(np.argmax(bad))
     count, n = 0, 0
-    for c in _pieces(src, rows, [yi], _Bar(False, None, ""), "raise"):
+    for c in _pieces(src, rows, [yi], ProgressBar(False, None, ""), "raise"):
         count += int(np.count_nonzero(~np.isfinite(c[:, 0])))
         n += c.shape[0]
     raise ValueError(f"column {column!r} contains NaN or inf at sample {k} (counted from 0 at "

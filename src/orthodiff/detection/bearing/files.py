@@ -441,7 +441,7 @@ def monitor_chunks(model, chunks, *, ts: float) -> dict:
 
 
 def monitor_record(path, model, *, channel: str | None = None, ts: float | None = None,
-                   chunk_rows: int = CHUNK_ROWS) -> list[MonitorRow]:
+                   chunk_rows: int = CHUNK_ROWS, progress=None) -> list[MonitorRow]:
     """The rows of one record file: one per channel (or the one ``channel``), its pieces read
     once for all channels; a record that cannot be read is one row with ``status="error"``,
     a channel that fails its own row.
@@ -458,6 +458,9 @@ def monitor_record(path, model, *, channel: str | None = None, ts: float | None 
         The sampling period (s) of a record that does not store it (default: the model's).
     chunk_rows : int
         Rows per piece.
+    progress : callable, optional
+        Called with the number of rows of each piece read (e.g. a progress bar's
+        ``update``).
 
     Returns
     -------
@@ -486,6 +489,8 @@ def monitor_record(path, model, *, channel: str | None = None, ts: float | None 
         mons = {c: _Channel(model) for c in channels}
         errors: dict = {}
         for piece in src.chunks(chunk_rows, channels):
+            if progress is not None:
+                progress(piece.shape[0])
             for j, c in enumerate(channels):
                 if c in errors:
                     continue
