@@ -504,3 +504,16 @@ def test_bearing_monitor_of_a_file_in_pieces_equals_the_whole_record(tmp_path, c
     d = json.loads(out)
     assert code == 3 and d["verdict"] == "invalid"
     assert d["reason"].startswith("1 of 6000 samples are NaN or inf (first at sample 1000")
+
+
+def test_bearing_monitor_reads_a_csv_with_a_header_by_channel(tmp_path, capsys, bearing_model):
+    sim, m = bearing_model
+    (tmp_path / "m.json").write_text(m.to_json())
+    y = sim.simulate(0.5, fault="ball", seed=8).channel()
+    write_table(tmp_path / "r.csv", ["t", "DE"], [np.arange(y.size) * sim.ts, y])
+    code, out, _ = run(capsys, "bearing", "monitor", tmp_path / "r.csv", "--model",
+                       tmp_path / "m.json", "--json")
+    d = json.loads(out)
+    whole = m.monitor(y).to_dict()
+    assert code == 0 and d["verdict"] == whole["verdict"] == "fault"
+    assert d["first_alarm"] == whole["first_alarm"] and d["max"] == whole["max"]

@@ -240,8 +240,17 @@ STREAM_BYTES = 64 << 20
 def _streamed(a, path) -> bool:
     if getattr(a, "plot", None):
         return False  # the plot needs the whole residual
-    if getattr(a, "chunk_rows", None) is not None or str(path).lower().endswith(".npy"):
+    low = str(path).lower()
+    if getattr(a, "chunk_rows", None) is not None or low.endswith(".npy"):
         return True
+    if low.endswith(".csv"):  # a CSV with a header (not a FEMTO snapshot): channels by name
+        from ..io import open_table
+
+        try:
+            names = open_table(path).names
+        except (ValueError, OSError, ImportError):
+            return False  # (the FEMTO reader words the error)
+        return names != tuple(map(str, range(len(names))))
     try:
         return os.path.getsize(path) > STREAM_BYTES
     except OSError:
