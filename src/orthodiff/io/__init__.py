@@ -18,41 +18,64 @@ Examples
 
 from __future__ import annotations
 
-from .readers import ENGINES, MISSING, have_pyarrow, read_table
+from .readers import (
+    CHUNK_ROWS,
+    ENGINES,
+    MISSING,
+    ChunkedTable,
+    detect_format,
+    have_pyarrow,
+    open_table,
+    read_table,
+)
 from .table import (
     UNIFORM_RTOL,
     MissingValueError,
     NotUniformError,
+    PeriodCheck,
     Table,
+    resolve_columns,
     sampling_period,
     select_signal,
     time_resolution,
 )
 from .writers import (
     OUTPUT_FORMATS,
+    AtomicFile,
     OutputExistsError,
+    TableWriter,
     output_format,
     write_atomic,
     write_csv,
+    write_rows,
     write_table,
 )
 
 __all__ = [
+    "CHUNK_ROWS",
     "ENGINES",
     "MISSING",
     "OUTPUT_FORMATS",
+    "AtomicFile",
     "UNIFORM_RTOL",
+    "ChunkedTable",
     "MissingValueError",
     "NotUniformError",
     "OutputExistsError",
+    "PeriodCheck",
     "Table",
+    "TableWriter",
+    "detect_format",
     "have_pyarrow",
+    "open_table",
     "output_format",
     "read_table",
+    "resolve_columns",
     "sampling_period",
     "select_signal",
     "time_resolution",
     "write_atomic",
     "write_csv",
+    "write_rows",
     "write_table",
 ]
