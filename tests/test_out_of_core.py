@@ -417,6 +417,26 @@ def test_a_missing_column_and_a_non_uniform_time_column_are_refused(tmp_path, ca
     assert code == 0 and "on the stamps" in err
 
 
+def test_a_non_uniform_file_streamed_for_its_size_is_read_whole_on_its_stamps(
+        tmp_path, capsys, monkeypatch):
+    # a file over the streaming size with a non-uniform time column: the stamps need the whole
+    # record, so it is read whole (said on stderr), with the result of --in-memory
+    import orthodiff.cli.differentiate as cd
+
+    t = np.arange(1000) * 1e-3
+    t[500:] += 0.01
+    write_table(tmp_path / "gap.csv", ["t", "y"], [t, np.sin(t)])
+    monkeypatch.setattr(cd, "STREAM_BYTES", 100)
+    code, _, err = run(capsys, "differentiate", tmp_path / "gap.csv", "--cutoff", "300",
+                       "-o", tmp_path / "a.npy")
+    assert code == 0 and "reading the whole record" in err and "on the stamps" in err
+    code, _, err = run(capsys, "differentiate", tmp_path / "gap.csv", "--cutoff", "300",
+                       "--in-memory", "-o", tmp_path / "b.npy")
+    assert code == 0 and "reading the whole record" not in err
+    a, b = np.load(tmp_path / "a.npy"), np.load(tmp_path / "b.npy")
+    assert a.shape == (1000, 3) and np.array_equal(a, b, equal_nan=True)
+
+
 def test_progress_options_parse_and_a_short_run_draws_nothing(tmp_path, capsys):
     src = tables(tmp_path, 2000, "npy")
     for flag in ("--progress", "--no-progress"):

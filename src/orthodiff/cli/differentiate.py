@@ -96,8 +96,9 @@ def _one(a):
     to_stdout = not to_file and (a.output == "-" or (a.input is not None and not a.json))
     if a.input is not None and _streamed(a, a.input):
         out = a.output if to_file else (_stdout_bytes() if to_stdout else None)
-        s = run_streamed(a, a.input, out, progress=want_progress(a))
-        return s, (sys.stderr if to_stdout else sys.stdout), to_file
+        s = _run_streamed_or_whole(a, out)
+        if s is not None:
+            return s, (sys.stderr if to_stdout else sys.stdout), to_file
     sig, t, y, ts, column = read_signal(a, stamps=True)
     if a.max_gap is not None:
         _check_max_gap(a, t, ts)
@@ -255,7 +256,9 @@ def differentiate_record(a, item) -> dict:
 def _one_quiet(b):
     """:func:`_one` with no table written (the summary only)."""
     if _streamed(b, b.input):
-        return run_streamed(b, b.input, None), None, False
+        s = _run_streamed_or_whole(b, None)
+        if s is not None:
+            return s, None, False
     b.output, b.json = None, True
     return _one(b)
 
@@ -454,6 +457,25 @@ def _pieces(src, rows: int, cols, bar: ProgressBar, nan_policy):
         bar.close()
 
 
+class StampsNeedWholeRecord(ValueError):
+    """A streamed input whose time column is not uniform: its stamps are differentiated on
+    the whole record (raised by :func:`run_streamed` before anything is written)."""
+
+
+def _run_streamed_or_whole(a, out):
+    """:func:`run_streamed`, or None when the file was streamed for its size alone and its
+    time column is not uniform: the caller then reads it whole and differentiates on the
+    stamps (as for a small file), said on stderr; with ``--chunk-rows`` that is an error."""
+    try:
+        return run_streamed(a, a.input, out, progress=want_progress(a))
+    except StampsNeedWholeRecord as exc:
+        if getattr(a, "chunk_rows", None) is not None:
+            raise ValueError(str(exc)) from None
+        print(f"orthodiff differentiate: {a.input}: the time column is not uniform; reading "
+              "the whole record to differentiate on its stamps", file=sys.stderr)
+        return None
+
+
 def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
     """Differentiate the file ``path`` in pieces (``--chunk-rows`` rows, bounded memory)
     with the options ``a``: the summary of the in-memory run (the same numbers, warm-up
@@ -462,8 +484,9 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
 
     A time column is checked for a uniform grid in two passes over it before the filter
     runs (:class:`orthodiff.io.PeriodCheck`: the verdict of the in-memory check); a time
-    column that is not uniform is an error here (the stamps need the whole record: pass
-    ``--in-memory`` or ``--ts``).
+    column that is not uniform raises :class:`StampsNeedWholeRecord` before anything is
+    written (the stamps need the whole record; ``orthodiff differentiate`` then reads it
+    whole unless ``--chunk-rows`` was given).
 
     Parameters
     ----------
@@ -519,7 +542,7 @@ def run_streamed(a, path: str, out, *, progress: bool = False) -> dict:
         try:
             ts = check.result()
         except NotUniformError as exc:
-            raise ValueError(
+            raise StampsNeedWholeRecord(
                 f"the time column of {path!r} is not uniformly sampled (sample {exc.sample} is "
                 f"{exc.distance:.3g} s off the least-squares grid, the largest step is "
                 f"{exc.largest_step:.6g} s); differentiating on its stamps needs the whole "
