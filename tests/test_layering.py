@@ -7,7 +7,7 @@ The layers, from the bottom::
     discrete       orthodiff.discrete.*, orthodiff.spectra   (realisations, analysis)
     front door     orthodiff.export           (from_json / to_c by type registry)
     applications   detection, estimation, tuning, autotuning, adaptive, api, io, plotting,
-                   examples, metrics, streaming
+                   examples, metrics, streaming, designer, batch
     command line   orthodiff.cli.*            (the only home of argparse)
 
 Rules:
@@ -40,7 +40,7 @@ LEAVES = {"orthodiff._validation", "orthodiff._format", "orthodiff._c99"}
 APPLICATIONS = ("orthodiff.detection", "orthodiff.estimation", "orthodiff.tuning",
                 "orthodiff.autotuning", "orthodiff.adaptive", "orthodiff.api", "orthodiff.io",
                 "orthodiff.plotting", "orthodiff.examples", "orthodiff.metrics",
-                "orthodiff.cli", "orthodiff.streaming")
+                "orthodiff.cli", "orthodiff.streaming", "orthodiff.designer", "orthodiff.batch")
 CONVENIENCE = {
     ("discretize", "orthodiff.discrete.fir", "design_fir"),
     ("to_iir", "orthodiff.discrete.iir", "design_iir"),
