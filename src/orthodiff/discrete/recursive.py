@@ -96,7 +96,13 @@ from .._validation import (
     check_sample,
     order_or_default,
 )
-from .base import Cost, DiscreteFilter, check_signal_shape, signal_apply
+from .base import (
+    Cost,
+    DiscreteFilter,
+    check_signal_shape,
+    chunk_nonfinite_error,
+    signal_apply,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..families.base import Differentiator
@@ -291,6 +297,168 @@ def quantize_polynomial_taps(taps, degree: int, bits: int, *, exact_leading: boo
     return q, lam, N, rounded
 
 
+# ---------------------------------------------------------------------- the vectorised kernel
+#
+# The recursion runs in int64 arithmetic, which is exact modulo 2^64: every operation of the
+# numerator and of the accumulators is a ring operation (sums and products by integer
+# constants), so the integer output is right modulo 2^64 whatever the intermediate values do,
+# and it is right, exactly, because it fits (|Y| <= state_bound < 2^63): the CIC principle.
+# (With state_bits=64 no state even wraps: the proven bound keeps each inside int64.)
+#
+# Speed comes from doing in numpy what numpy does fast:
+#
+# - the numerator (2p taps on the small input counts) as float64 matrix products of blocks of
+#   samples: the integer coefficients are split into "limbs" of b bits so that every product
+#   and every partial sum is an integer below 2^53 (exact in float64 in any summation
+#   order); the limbs are recombined in int64;
+# - each accumulator as a prefix sum in a transposed layout: R rows of consecutive samples per
+#   column, the prefix down the rows as R - 1 vector additions across all columns, then the
+#   carries of the columns (the cumulative sum of the last row) added to the columns after.
+#
+# Both run on chunks that stay in the cache (2^17 samples for the prefix sums, 2^14 for the
+# products, small enough for one BLAS thread: threads only wait for each other here).
+
+_ROWS = 16  # rows of the transposed prefix-sum layout (samples per column)
+_CHUNK = 2**17  # samples per chunk of the long-row kernel (1 MB of int64: in the cache)
+_LONG = 4096  # rows of at least this many samples take the long-row kernel
+_GEMM_ROWS = 8  # samples per block row of the numerator matrix products
+_GEMM_WORK = 262144  # m * n * k of one product: small enough for a single BLAS thread
+
+
+def _limb_plan(nz: dict, input_bits: int):
+    """The float64 block matrices of the numerator, or None if the input word is too wide for
+    exact float64 products (then the numerator runs in int64)."""
+    R = _GEMM_ROWS
+    nterm = len(nz)
+    # |limb| <= 2^(b-1), |X| <= 2^(input_bits-1), at most nterm products per output
+    b = 55 - input_bits - max(1, (nterm - 1).bit_length()) - 1
+    if b < 12:
+        return None
+    cmax = max(abs(v) for v in nz.values())
+    nl = 1
+    while cmax >= 2 ** (nl * b - 1):
+        nl += 1
+    lags = sorted(nz)
+    groups, run = [], []
+    for j in lags:
+        if run and j - run[0] >= R:
+            groups.append(run)
+            run = []
+        run.append(j)
+    groups.append(run)
+    views = []
+    for g in groups:
+        base, span = g[0], g[-1] - g[0]
+        nv = -(-(R + span) // R)
+        M = np.zeros((nv * R, nl, R))
+        for j in g:
+            digits, v = [], nz[j]
+            for _ in range(nl):  # balanced base-2^b digits, |digit| <= 2^(b-1)
+                d = v & ((1 << b) - 1)
+                if d >= 1 << (b - 1):
+                    d -= 1 << b
+                digits.append(d)
+                v = (v - d) >> b
+            for r in range(R):
+                M[r - (j - base) + span, :, r] = digits
+        for k in range(nv):
+            views.append((-base - span + k * R,
+                          np.ascontiguousarray(M[k * R:(k + 1) * R].reshape(R, nl * R))))
+    return b, nl, tuple(views)
+
+
+def _numerator_gemm(plan, xf: np.ndarray, D: int, n: int) -> np.ndarray:
+    """Numerator outputs (int64, length n) of the counts ``xf`` (float64, D history samples
+    then the n samples, then at least _GEMM_ROWS zeros), n a multiple of _GEMM_ROWS."""
+    b, nl, views = plan
+    R = _GEMM_ROWS
+    C = n // R
+    cg = max(1, _GEMM_WORK // (nl * R * R))
+    v = np.empty((C, R), dtype=np.int64)
+    P = np.empty((min(cg, C), nl * R))
+    tmp = np.empty_like(P)
+    digit = np.empty((min(cg, C), R), dtype=np.int64)
+    shift = np.int64(1 << b)
+    for c0 in range(0, C, cg):
+        cc = min(cg, C - c0)
+        Pv, tv = P[:cc], tmp[:cc]
+        for i, (o, M) in enumerate(views):
+            s = D + c0 * R + o
+            E = xf[s:s + cc * R].reshape(cc, R)
+            if i == 0:
+                np.matmul(E, M, out=Pv)
+            else:
+                np.matmul(E, M, out=tv)
+                Pv += tv
+        dst = v[c0:c0 + cc]
+        np.copyto(dst, Pv[:, (nl - 1) * R:], casting="unsafe")
+        for l in range(nl - 2, -1, -1):
+            dst *= shift  # wraps modulo 2^64: exact where it matters
+            np.copyto(digit[:cc], Pv[:, l * R:(l + 1) * R], casting="unsafe")
+            dst += digit[:cc]
+    return v.reshape(n)
+
+
+def _numerator_int(nz: dict, ext: np.ndarray, D: int, n: int) -> np.ndarray:
+    """Numerator outputs of int64 counts ``ext`` (..., D + n): one vector multiply-add per
+    non-zero lag, over every row at once."""
+    v = np.zeros(ext.shape[:-1] + (n,), dtype=np.int64)
+    t = np.empty_like(v)
+    for j, cj in nz.items():
+        np.multiply(ext[..., D - j:D - j + n], np.int64(cj), out=t)
+        v += t
+    return v
+
+
+def _prefix_long(v: np.ndarray, acc: np.ndarray) -> None:
+    """p nested prefix sums of the 1-D int64 ``v`` in place, starting from the states ``acc``
+    (int64, length p, updated in place): the transposed layout of the module comment."""
+    R = _ROWS
+    n = v.size
+    head = n - n % R
+    T = np.empty((R, min(_CHUNK, head) // R), dtype=np.int64)
+    for s in range(0, head, _CHUNK):
+        k = min(_CHUNK, head - s)
+        Tv = T[:, :k // R]
+        np.copyto(Tv, v[s:s + k].reshape(-1, R).T)
+        carry = np.empty(Tv.shape[1], dtype=np.int64)
+        for m in range(acc.size):
+            Tv[0, 0] += acc[m]
+            for r in range(1, R):
+                np.add(Tv[r], Tv[r - 1], out=Tv[r])
+            # carry[c]: the end of column c - 1, added to every row of column c (a whole
+            # contiguous block is faster than the slice of columns 1..)
+            np.cumsum(Tv[R - 1, :-1], out=carry[1:])
+            carry[0] = 0
+            acc[m] = carry[-1] + Tv[R - 1, -1]
+            Tv += carry
+        np.copyto(v[s:s + k].reshape(-1, R), Tv.T)
+    if head < n:
+        _prefix_rows(v[None, head:], acc[None])
+
+
+def _prefix_rows(v: np.ndarray, acc: np.ndarray) -> None:
+    """p nested prefix sums of int64 ``v`` (rows, n) along the last axis in place, from the
+    states ``acc`` (rows, p; updated in place)."""
+    for m in range(acc.shape[-1]):
+        np.cumsum(v, axis=-1, out=v)
+        v += acc[:, m:m + 1]
+        acc[:, m] = v[:, -1]
+
+
+def _window_hit(bad: np.ndarray, L: int, last=None) -> np.ndarray:
+    """Outputs whose window of L samples holds a marked sample: ``bad`` (..., n) along the
+    last axis; ``last`` (...,) the index of the latest mark before the chunk (relative to it,
+    negative; None: none)."""
+    cs = np.cumsum(bad, axis=-1, dtype=np.int64)
+    win = cs.copy()
+    win[..., L:] -= cs[..., :-L]
+    hit = win > 0
+    if last is not None:
+        hit |= np.arange(bad.shape[-1]) - last[..., None] < L
+    return hit
+
+
 # ---------------------------------------------------------------------- the filter
 
 
@@ -474,6 +642,11 @@ class RecursiveJacobi(DiscreteFilter):
         object.__setattr__(self, "_out", float(self.scale) * (1.0 if self.lsb is None else
                                                               float(self.lsb)))
         object.__setattr__(self, "_dtype", np.int64 if self.state_bits is not None else object)
+        # int64 arithmetic is exact modulo 2^64, so the batch output is exact whenever it fits
+        # (|Y| <= ||Q||_1 * 2^(input_bits-1) < 2^63), even if a state of an unbounded design
+        # (state_bits=None) would not: its batch path runs in int64 as well
+        object.__setattr__(self, "_wraps_exactly", norms[p] * xmax < 2**63)
+        object.__setattr__(self, "_plan", _limb_plan(nz, self.input_bits))
 
     # ------------------------------------------------------------------ structure
     @property
@@ -674,12 +847,59 @@ class RecursiveJacobi(DiscreteFilter):
             X = Xf.astype(np.int64)
         X = self._check_counts(X)
         ax = check_axis(axis, X.ndim)
-        Xm = np.asarray(np.moveaxis(X, ax, -1), dtype=self._dtype)
-        n = Xm.shape[-1]
+        return np.moveaxis(self._counts_last(np.moveaxis(X, ax, -1)), -1, ax)
+
+    def _counts_last(self, X: np.ndarray) -> np.ndarray:
+        """:meth:`apply_counts` of in-range int64 counts with time last (zero history)."""
+        lead, n = X.shape[:-1], X.shape[-1]
+        X2 = X.reshape(-1, n)
+        m = X2.shape[0]
+        if self._dtype is np.int64 or self._wraps_exactly:
+            Y, _, _ = self._run_counts(X2, np.zeros((m, self._maxlag), dtype=np.int64),
+                                       np.zeros((m, self._p), dtype=np.int64))
+            if self._dtype is object:
+                Y = Y.astype(object)
+        else:
+            Y = self._reference_counts(X2)
+        return Y.reshape(lead + (n,))
+
+    def _run_counts(self, X: np.ndarray, hist: np.ndarray, acc: np.ndarray):
+        """The vectorised recursion (module comment "the vectorised kernel").
+
+        ``X`` int64 counts (rows, n), ``hist`` the ``maxlag`` counts before them (rows, D;
+        oldest first), ``acc`` the accumulator states (rows, p).  Returns the int64 outputs
+        (rows, n) and the new ``hist`` and ``acc`` (fresh arrays); exact modulo 2^64.
+        """
+        D, nz = self._maxlag, self._numerator
+        rows, n = X.shape
+        ext = np.concatenate([np.asarray(hist, dtype=np.int64), X], axis=-1)
+        acc = np.array(acc, dtype=np.int64)  # a copy: updated in place below
+        if n >= _LONG:
+            R = _GEMM_ROWS
+            head = n - n % R if self._plan is not None else 0
+            Y = np.empty((rows, n), dtype=np.int64)
+            xf = np.zeros(D + head + 2 * R) if head else None
+            for i in range(rows):
+                if head:
+                    xf[:D + head] = ext[i, :D + head]
+                    Y[i, :head] = _numerator_gemm(self._plan, xf, D, head)
+                if head < n:
+                    Y[i, head:] = _numerator_int(nz, ext[i, head:], D, n - head)
+                _prefix_long(Y[i], acc[i])
+        else:
+            Y = _numerator_int(nz, ext, D, n)
+            _prefix_rows(Y, acc)
+        return Y, ext[:, ext.shape[-1] - D:].copy(), acc
+
+    def _reference_counts(self, X2: np.ndarray) -> np.ndarray:
+        """The recursion as first written (one integer convolution per row and run of lags,
+        then ``p`` cumulative sums): the slow reference of the tests and benchmarks, and the
+        path of unbounded designs whose output exceeds int64."""
+        X2 = np.asarray(X2, dtype=self._dtype)
+        n = X2.shape[-1]
         D = self._maxlag
-        ext = np.concatenate([np.zeros(Xm.shape[:-1] + (D,), dtype=self._dtype), Xm], axis=-1)
-        Y = self._integrate(self._numerator_ext(ext, n))
-        return np.moveaxis(Y, -1, ax)
+        ext = np.concatenate([np.zeros(X2.shape[:-1] + (D,), dtype=self._dtype), X2], axis=-1)
+        return self._integrate(self._numerator_ext(ext, n))
 
     def _check_counts(self, X):
         lo, hi = -(2 ** (self.input_bits - 1)), 2 ** (self.input_bits - 1) - 1
@@ -727,16 +947,51 @@ class RecursiveJacobi(DiscreteFilter):
         L = self._L
         X, bad = self.quantize(y, nan_policy=nan_policy)
         ax = check_signal_shape(X.shape, axis, window=L, ts=self.ts)
-        Y = np.moveaxis(self.apply_counts(X, axis=ax), ax, -1)
-        out = Y.astype(np.float64) * self._out
+        Y = self._counts_last(np.moveaxis(X, ax, -1))
+        out = Y.astype(np.float64)
+        out *= self._out
         out[..., : L - 1] = np.nan
         if bad is not None:
-            bm = np.moveaxis(bad, ax, -1)
-            hit = np.apply_along_axis(
-                lambda b: np.convolve(b.astype(np.float64), np.ones(L))[: b.size] > 0.5, -1, bm
-            )
-            out[hit] = np.nan
+            out[_window_hit(np.moveaxis(bad, ax, -1), L)] = np.nan
         return np.moveaxis(out, -1, ax)
+
+    def _chunk(self, x, data, options, offset):
+        """:meth:`apply_chunk` for every lane at once, by the kernel of :meth:`apply`.  The
+        state holds, per lane, the last ``maxlag`` input counts, the ``p`` accumulators
+        (int64, exact modulo 2^64: the outputs are exact where they fit, which the design
+        proves) and the record index of the latest non-finite sample."""
+        if not (self._dtype is np.int64 or self._wraps_exactly):
+            return super()._chunk(x, data, options, offset)  # Python integers
+        nan_policy = options["nan_policy"]
+        L, D, p = self._L, self._maxlag, self._p
+        if nan_policy == "raise" and x.dtype.kind == "f":
+            fin = np.isfinite(x)
+            if not fin.all():
+                raise chunk_nonfinite_error(~fin, offset)
+        X, bad = self.quantize(x, nan_policy="propagate")
+        lanes, n = x.shape[:-1], x.shape[-1]
+        X2 = X.reshape(-1, n)
+        m = X2.shape[0]
+        if data is None:
+            hist = np.zeros((m, D), dtype=np.int64)
+            acc = np.zeros((m, p), dtype=np.int64)
+            last = np.full(m, -(2**62), dtype=np.int64)
+        else:
+            hist, acc, last = (a.reshape(m, -1) for a in data)
+            last = last[:, 0]
+        Y, hist, acc = self._run_counts(X2, hist, acc)
+        out = Y.astype(np.float64)
+        out *= self._out
+        out[:, : max(0, min(n, L - 1 - offset))] = np.nan
+        if bad is not None or (last > offset - L).any():
+            b2 = np.zeros((m, n), dtype=bool) if bad is None else bad.reshape(m, n)
+            out[_window_hit(b2, L, last - offset)] = np.nan
+            seen = b2.any(axis=-1)
+            if seen.any():
+                lastbad = n - 1 - np.argmax(b2[:, ::-1], axis=-1)
+                last = np.where(seen, offset + lastbad, last)
+        state = (hist.reshape(lanes + (D,)), acc.reshape(lanes + (p,)), last.reshape(lanes))
+        return out.reshape(lanes + (n,)), state
 
     # ------------------------------------------------------------------ analysis
     def frequency_response(self, w) -> np.ndarray:
@@ -1119,15 +1374,20 @@ class RecursiveStream:
             return np.zeros(0)
         D = self._D
         hist = [self._ring[(self._pos - lag) % (D + 1)] for lag in range(D - 1, -1, -1)]
-        ext = np.concatenate([np.array(hist, dtype=f._dtype), X.astype(f._dtype)])
-        v = f._numerator_ext(ext, n)
-        Y = f._integrate(v, self._acc)
-        tail = ext[-(D + 1):] if ext.size >= D + 1 else None
-        if tail is not None:
+        if f._dtype is np.int64:  # the vectorised kernel of apply
+            Y, h, acc = f._run_counts(X.reshape(1, n), np.array([hist], dtype=np.int64),
+                                      np.array([self._acc], dtype=np.int64))
+            Y = Y[0]
+            self._acc = [int(a) for a in acc[0]]
+            tail = np.concatenate([np.array(hist, dtype=np.int64), X[-(D + 1):]])[-(D + 1):]
             self._ring = [int(t) for t in tail]
             self._pos = D
-        else:  # pragma: no cover - D >= 0 and n >= 1 give ext.size >= D + 1
-            raise AssertionError
+        else:
+            ext = np.concatenate([np.array(hist, dtype=f._dtype), X.astype(f._dtype)])
+            v = f._numerator_ext(ext, n)
+            Y = f._integrate(v, self._acc)
+            self._ring = [int(t) for t in ext[-(D + 1):]]
+            self._pos = D
         out = Y.astype(np.float64) * f._out
         idx = np.arange(n)
         nanmask = idx < self._nan_left
