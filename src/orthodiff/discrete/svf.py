@@ -45,7 +45,14 @@ from .._validation import (
     check_sample,
 )
 from .analysis import error_norm_of_responses
-from .base import Cost, DiscreteFilter, check_output_finite, copy_on_read, signal_apply
+from .base import (
+    Cost,
+    DiscreteFilter,
+    check_output_finite,
+    chunk_nonfinite_error,
+    copy_on_read,
+    signal_apply,
+)
 from .iir import (
     INITIAL,
     METHODS,
@@ -65,7 +72,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["HighGainDifferentiator", "StateVariableFilter", "SVFStream", "design_svf"]
 
-_BLOCK = 32
+_BLOCK = 32  # samples per block: out and drive by matrix products
+_GROUP = 32  # blocks per group: the block states by matrix products (_block_states)
 
 
 def _c2d(ss, ts, method, prewarp):
@@ -318,6 +326,39 @@ class StateVariableFilter(DiscreteFilter):
             out = np.where(poisoned[None], np.nan, out)
         return np.moveaxis(out, -1, ax + 1)
 
+    def _chunk(self, x, data, options, offset):
+        """:meth:`apply_chunk` for every lane at once, by the block kernel of :meth:`apply`:
+        the state is the state vector of each lane and whether a non-finite sample has been
+        seen (every later output NaN)."""
+        nan_policy, initial = options["nan_policy"], options["initial"]
+        x = np.asarray(x, dtype=np.float64)
+        lanes, n = x.shape[:-1], x.shape[-1]
+        if data is None:
+            check_choice("initial", initial, INITIAL)
+            z, poisoned = None, np.zeros(lanes, dtype=bool)
+        else:
+            z, poisoned = data
+        bad = ~np.isfinite(x)
+        pois = None
+        if poisoned.any() or bad.any():
+            if nan_policy == "raise":
+                raise chunk_nonfinite_error(bad, offset)
+            pois = poisoned[..., None] | (np.cumsum(bad, axis=-1) > 0)
+            x = np.where(pois, 0.0, x)
+            poisoned = pois[..., -1].copy()
+        x2 = np.ascontiguousarray(x).reshape(-1, n)
+        if z is None:
+            z = (np.outer(x2[:, 0], self.steady_state(1.0)) if initial == "steady"
+                 else np.zeros((x2.shape[0], self.n_states)))
+        else:
+            z = z.reshape(-1, self.n_states)
+        out, zf = _run_blocks(self._blocks, x2, z)
+        check_output_finite(out, x2, self)
+        out = out.reshape((self.n_outputs,) + lanes + (n,))
+        if pois is not None:
+            out = np.where(pois[None], np.nan, out)
+        return out, (zf.reshape(lanes + (self.n_states,)), poisoned)
+
     def frequency_response(self, w) -> np.ndarray:
         """``C (e^{i w ts} I - A)^-1 B + D``, shape ``(len(orders),) + w.shape``."""
         w = as_float_array("w", w)
@@ -569,7 +610,76 @@ def _block_matrices(A, B, C, D, M):
     for i in range(M):
         H[:, i, : i + 1] = h[i::-1].T
     W = np.einsum("isn,n->si", P[:M][::-1], B)  # (ns, M): W[:, j] = A^(M-1-j) B
-    return {"M": M, "P": P, "CA": CA, "H": H, "W": W}
+    # per output o: rows 0..ns-1 give (C A^i)[o], rows ns.. the Toeplitz h[i - j] (a column
+    # per sample i of the block)
+    out = np.concatenate([CA.transpose(1, 2, 0), H.transpose(0, 2, 1)], axis=1)
+    # groups of blocks add rounding with the transient growth of ||A^i|| (non-normal A of
+    # high order): 32 blocks up to a growth of 1e3, 8 up to 1e5 (both within 1e-12 of the
+    # block-by-block run on the designs of tests/test_fast_paths.py), else block by block
+    growth = max(float(np.linalg.norm(m, 2)) for m in P) if np.all(np.isfinite(P)) else np.inf
+    G = _GROUP if growth <= 1e3 else 8 if growth <= 1e5 else 0
+    return {"M": M, "P": P, "CA": CA, "H": H, "W": W, "out": np.ascontiguousarray(out),
+            "groups": _group_matrices(P[M], G) if G else None}
+
+
+def _group_matrices(PM: np.ndarray, G: int) -> dict:
+    """The second level of blocks: ``G`` blocks of samples per group.  With ``Q[i] = PM^i``
+    (PM = A^M, the transition over one block), the state at the start of block i of a group
+    is ``Q[i] z + sum_{j<i} Q[i-1-j] d_j`` (z the state at the group's start, d_j the drive of
+    block j): ``K`` holds the sums as one block-triangular matrix, ``E`` the group's end."""
+    ns = PM.shape[0]
+    Q = [np.eye(ns)]
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(G):
+            Q.append(Q[-1] @ PM)
+    Q = np.array(Q)
+    if not np.all(np.isfinite(Q)):
+        return None  # an unstable filter: its block states go one by one
+    K = np.zeros((G, ns, G, ns))
+    for i in range(G):
+        for j in range(i):
+            K[i, :, j, :] = Q[i - 1 - j]
+    E = np.concatenate([Q[G - 1 - j] for j in range(G)], axis=1)  # (ns, G ns)
+    return {"G": G, "Q": Q, "K": K.reshape(G * ns, G * ns), "E": E}
+
+
+def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
+    """The state at the start of every block, ``Z[:, k + 1] = Z[:, k] A^M + drive[:, k]``,
+    ``Z[:, 0] = z0``: groups of blocks by two matrix products each, then one small product
+    per group (the only sequential part: len/(M G) steps)."""
+    grp = blk["groups"]
+    if grp is None:
+        return _block_states_reference(blk, drive, z0)
+    G = grp["G"]
+    batch, nb, ns = drive.shape
+    ng = -(-nb // G)
+    dpad = np.zeros((batch, ng * G, ns))
+    dpad[:, :nb] = drive
+    Dg = dpad.reshape(batch * ng, G * ns)
+    local = (Dg @ grp["K"].T).reshape(batch, ng, G, ns)
+    ends = (Dg @ grp["E"].T).reshape(batch, ng, ns)
+    QGt = grp["Q"][G].T
+    starts = np.empty((batch, ng, ns))
+    z = z0
+    for g in range(ng):
+        starts[:, g] = z
+        z = z @ QGt + ends[:, g]
+    # Z[b, g, i] = Q[i] starts[b, g] + local[b, g, i]
+    local += np.einsum("bgn,isn->bgis", starts, grp["Q"][:G])
+    return local.reshape(batch, ng * G, ns)[:, :nb]
+
+
+def _block_states_reference(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
+    """:func:`_block_states` one block after the other (the reference of the tests, and the
+    path of filters whose powers of A overflow)."""
+    batch, nb, ns = drive.shape
+    AMt = blk["P"][blk["M"]].T
+    Z = np.empty((batch, nb, ns))
+    z = np.array(z0, dtype=float)
+    for k in range(nb):
+        Z[:, k] = z
+        z = z @ AMt + drive[:, k]
+    return Z
 
 
 def _run_blocks(blk, x, z0):
@@ -583,18 +693,16 @@ def _run_blocks(blk, x, z0):
     ns = z0.shape[1]
     nout = blk["H"].shape[0]
     drive = (U.reshape(batch * nb, M) @ blk["W"].T).reshape(batch, nb, ns)
-    AMt = blk["P"][M].T
-    Z = np.empty((batch, nb, ns))
-    z = np.array(z0, dtype=float)
-    for k in range(nb):  # the only sequential part: one small matrix product per block
-        Z[:, k] = z
-        z = z @ AMt + drive[:, k]
-    # out[o, b, k, i] = (C A^i) z_bk + sum_j h[i - j] u_bkj, as two BLAS products
-    ca = blk["CA"].transpose(1, 0, 2).reshape(nout * M, ns)
-    out = ca @ Z.reshape(batch * nb, ns).T
-    out += blk["H"].reshape(nout * M, M) @ U.reshape(batch * nb, M).T
-    out = out.reshape(nout, M, batch, nb).transpose(0, 2, 3, 1)
-    out = out.reshape(nout, batch, nb * M)[:, :, :n]
+    Z = _block_states(blk, drive, np.asarray(z0, dtype=float))
+    # out[o, b, k, i] = (C A^i) z_bk + sum_j h[i - j] u_bkj: per output one BLAS product of
+    # [z_bk, u_bk] (a row per block) with [C A^i; h[i - j]], written in time order
+    zu = np.empty((batch * nb, ns + M))
+    zu[:, :ns] = Z.reshape(batch * nb, ns)
+    zu[:, ns:] = U.reshape(batch * nb, M)
+    out = np.empty((nout, batch, nb * M))
+    for o in range(nout):
+        np.matmul(zu, blk["out"][o], out=out[o].reshape(batch * nb, M))
+    out = out[:, :, :n]
     r = n - (nb - 1) * M
     zl = Z[:, nb - 1]
     zf = zl @ blk["P"][r].T + U[:, nb - 1, :r] @ blk["W"][:, M - r:].T
