@@ -16,11 +16,13 @@ other kernels are tested through the estimators that use them.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.linalg import lapack
 
 __all__ = ["adjugate", "pivoted_qr_solve", "numerical_rank", "prod_except", "column_svd",
-           "rank_tolerance"]
+           "rank_tolerance", "two_columns"]
 
 
 def prod_except(s: np.ndarray) -> np.ndarray:
@@ -223,3 +225,52 @@ def pivoted_qr_solve(Phi: np.ndarray, y: np.ndarray, rtol: float):
     if info != 0:  # pragma: no cover - R_1 is non-singular by construction
         raise ValueError(f"LAPACK dtrtrs failed with info={info}")
     return kappa, piv, diag, r2max, sol[:, 0]
+
+
+def two_columns(rows, y, *, pivot: bool):
+    """QR of an ``(m, 2)`` regressor in Python floats (the estimators' two-parameter fast
+    path): modified Gram-Schmidt, backward stable for least squares like Householder.
+
+    Parameters
+    ----------
+    rows : list of [float, float]
+        The m rows of the regressor.
+    y : list of float
+        The m left-hand sides.
+    pivot : bool
+        Take first the column of the larger norm (the first on a tie), as LAPACK ``dgeqp3``.
+
+    Returns
+    -------
+    tuple
+        ``(n0, n1, r01, sol, piv)``: ``|R_00|``, ``|R_11|``, ``|R_01|`` (up to sign), the
+        least-squares solution ``[x0, x1]`` in pivoted order followed by the solution on the
+        first pivoted column alone (``sol[2]``; NaN where a norm is zero), and ``piv``.
+
+    Examples
+    --------
+    >>> n0, n1, r01, sol, piv = two_columns([[3.0, 1.0], [4.0, 2.0]], [5.0, 6.0], pivot=False)
+    >>> n0, round(n1, 12), [round(v, 12) for v in sol[:2]], piv
+    (5.0, 0.4, [4.0, -7.0], [0, 1])
+    """
+    c0 = [r[0] for r in rows]
+    c1 = [r[1] for r in rows]
+    piv = [0, 1]
+    if pivot and math.fsum(v * v for v in c1) > math.fsum(v * v for v in c0):
+        c0, c1, piv = c1, c0, [1, 0]
+    n0 = math.sqrt(math.fsum(v * v for v in c0))
+    nan = math.nan
+    if n0 == 0.0:
+        return 0.0, 0.0, 0.0, [nan, nan, nan], piv
+    q0 = [v / n0 for v in c0]
+    r01 = math.fsum(a * b for a, b in zip(q0, c1))
+    u = [b - r01 * a for a, b in zip(q0, c1)]
+    n1 = math.sqrt(math.fsum(v * v for v in u))
+    qy = math.fsum(a * b for a, b in zip(q0, y))
+    alone = qy / n0
+    if n1 == 0.0:
+        return n0, 0.0, r01, [nan, nan, alone], piv
+    y1 = [b - qy * a for a, b in zip(q0, y)]
+    x1 = math.fsum(a * b for a, b in zip(u, y1)) / (n1 * n1)
+    x0 = (qy - r01 * x1) / n0
+    return n0, n1, r01, [x0, x1, alone], piv

@@ -31,6 +31,7 @@ Notes on the thesis text
 
 from __future__ import annotations
 
+import math
 import operator
 from dataclasses import dataclass
 
@@ -45,7 +46,14 @@ from .._validation import (
     check_real,
     warn,
 )
-from ._linalg import adjugate, column_svd, numerical_rank, pivoted_qr_solve, rank_tolerance
+from ._linalg import (
+    adjugate,
+    column_svd,
+    numerical_rank,
+    pivoted_qr_solve,
+    rank_tolerance,
+    two_columns,
+)
 
 __all__ = [
     "Estimator",
@@ -1088,7 +1096,11 @@ class Estimator:
         >>> e.update([3.0, 1.0], [[1.0, 1.0], [1.0, -1.0]], 0.1)
         array([2., 1.])
         """
+        fast = self._fast_update(Y, Phi, ts)
+        if fast is not None:
+            return fast
         ts = _check_ts(ts)
+        self._ts_ok = ts
         Yk = np.atleast_1d(as_float_array("Y", Y))
         Phik = as_float_array("Phi", Phi)
         if Phik.ndim == 1:
@@ -1112,6 +1124,55 @@ class Estimator:
         self.theta = theta
         self.last_adapted = adapted
         return theta.copy()
+
+    _ts_ok = None  # the last sampling period update() validated
+
+    def _fast_update(self, Y, Phi, ts):
+        """:meth:`update` for the common online case, in Python floats: two parameters, a
+        float64 regressor array of the right shape, finite values and a sampling period that
+        was validated before.  None (the general path, which validates and explains) for
+        anything else.  Agrees with the general path to rounding (tests/test_fast_paths.py)."""
+        theta = self.theta
+        if (theta is None or theta.size != 2 or type(Phi) is not np.ndarray
+                or Phi.dtype != np.float64 or not (type(ts) is float and ts == self._ts_ok)):
+            return None
+        if Phi.ndim == 1:
+            if Phi.shape[0] != 2:
+                return None
+            rows = [Phi.tolist()]
+        elif Phi.ndim == 2 and Phi.shape[1] == 2:
+            rows = Phi.tolist()
+        else:
+            return None
+        m = len(rows)
+        if type(Y) is float:
+            y = [Y]
+        elif type(Y) is np.ndarray and Y.dtype == np.float64 and Y.size == m and Y.ndim <= 1:
+            y = Y.tolist() if Y.ndim else [Y.item()]
+        else:
+            return None
+        if m != len(y) or (self._shape_rule == "square" and m != 2) or (
+                self._shape_rule == "tall" and m < 2):
+            return None
+        total = sum(y)
+        for r in rows:
+            total += r[0] + r[1]
+        if not math.isfinite(total):
+            return None  # NaN, inf or an overflow: the general path says which
+        try:
+            step = self._step2(rows, y, ts, theta.tolist())
+        except (OverflowError, ZeroDivisionError):
+            return None
+        if step is None:
+            return None
+        new, adapted = step
+        self.theta = np.array(new)
+        self.last_adapted = np.array(adapted)
+        return np.array(new)
+
+    def _step2(self, rows, y, ts, theta):
+        """The law for two parameters in Python floats: ``(theta, adapted)`` or None."""
+        return None
 
     # -- whole arrays ----------------------------------------------------------------------
     def run(self, Y, Phi, ts: float, initial=None, *,
@@ -1278,6 +1339,30 @@ class Gradient(Estimator):
             B = B[1::2] @ B[0::2]  # the later factor on the left
         return np.linalg.norm(B[0], axis=1)
 
+    def _step2(self, rows, y, ts, theta):
+        s00 = s01 = s11 = t0 = t1 = 0.0
+        for (p0, p1), yk in zip(rows, y):
+            s00 += p0 * p0
+            s01 += p0 * p1
+            s11 += p1 * p1
+            t0 += p0 * yk
+            t1 += p1 * yk
+        g = self.gamma
+        if g.ndim == 2:
+            (g00, g01), (g10, g11) = g.tolist()
+        else:
+            (g00, g11), g01, g10 = g.tolist(), 0.0, 0.0
+        a00, a01 = g00 * s00 + g01 * s01, g00 * s01 + g01 * s11
+        a10, a11 = g10 * s00 + g11 * s01, g10 * s01 + g11 * s11
+        r0 = theta[0] + ts * (g00 * t0 + g01 * t1)
+        r1 = theta[1] + ts * (g10 * t0 + g11 * t1)
+        m00, m01, m10, m11 = 1.0 + ts * a00, ts * a01, ts * a10, 1.0 + ts * a11
+        det = m00 * m11 - m01 * m10
+        if not det > 0.0:  # I + ts Gamma Phi^T Phi has a positive determinant
+            return None
+        return ([(r0 * m11 - m01 * r1) / det, (m00 * r1 - m10 * r0) / det],
+                [a00 != 0.0 or a01 != 0.0, a10 != 0.0 or a11 != 0.0])
+
     def _step(self, Yk, Phik, ts):
         G = self.gamma if self.gamma.ndim == 2 else np.diag(self.gamma)
         A = G @ (Phik.T @ Phik)
@@ -1347,6 +1432,23 @@ class ModifiedDREM(Estimator):
         adj, det, s = adjugate(Phik, return_singular_values=True)
         w, f = self._coefficients(adj, det, s)
         return self._combine(adj @ Yk, float(w), float(f), ts)
+
+    def _coefficients2(self, det, a, b, c, d):
+        """``_coefficients`` of a 2 x 2 regressor [[a, b], [c, d]] in Python floats."""
+        top = 0.5 * (math.hypot(a + d, b - c) + math.hypot(a - d, b + c))  # largest s.v.
+        if det == 0.0 or abs(det) <= self.rtol * top * top:  # s_min = |det| / s_max
+            return 0.0, 0.0
+        ad = abs(det)
+        return math.copysign(ad ** (self.p - 1.0), det), ad**self.p
+
+    def _step2(self, rows, y, ts, theta):
+        (a, b), (c, d) = rows
+        det = a * d - b * c
+        w, f = self._coefficients2(det, a, b, c, d)
+        g0, g1 = self.gamma.tolist()
+        adj0, adj1 = d * y[0] - b * y[1], a * y[1] - c * y[0]
+        return ([(theta[0] + ts * g0 * w * adj0) / (1.0 + ts * g0 * f),
+                 (theta[1] + ts * g1 * w * adj1) / (1.0 + ts * g1 * f)], [f > 0.0] * 2)
 
     def _combine(self, adjY, w, f, ts):
         g = self.gamma
@@ -1421,6 +1523,9 @@ class DREM(ModifiedDREM):
     def _coefficients(self, adj, det, s):
         return det, det * det  # (5.7): theta' = gamma Delta (adjY - Delta theta)
 
+    def _coefficients2(self, det, a, b, c, d):
+        return det, det * det
+
 
 class GDREM(Estimator):
     """Generalized DREM (second modification, (5.14)-(5.15)) with pivoted QR.
@@ -1466,6 +1571,23 @@ class GDREM(Estimator):
 
     def _repr_extra(self) -> str:
         return f", p={self.p!r}, rtol={self.rtol!r}"
+
+    def _step2(self, rows, y, ts, theta):
+        n0, n1, r01, sol, piv = two_columns(rows, y, pivot=True)
+        rt = self.rtol
+        kappa = (n0 > 0.0) + (n0 > 0.0 and n1 > rt * n0)
+        if kappa == 0 or (kappa == 1 and abs(r01) > rt * n0):
+            return theta, [False, False]
+        r1 = (n0 * n1 if kappa == 2 else n0) ** self.p
+        g = self.gamma.tolist()
+        new = list(theta)
+        adapted = [False, False]
+        ex = piv if kappa == 2 else piv[:1]
+        sol = sol if kappa == 2 else [sol[2]]
+        for i, v in zip(ex, sol):
+            new[i] = (theta[i] + ts * g[i] * r1 * v) / (1.0 + ts * g[i] * r1)
+            adapted[i] = r1 > 0.0
+        return new, adapted
 
     def _step(self, Yk, Phik, ts):
         p = Phik.shape[1]
@@ -1533,6 +1655,15 @@ class AlgebraicLS(Estimator):
             c = np.einsum("...ji,...j->...i", U, Yk) / s
         sol = np.einsum("...ij,...i->...j", Vt, c)
         return sol, ok
+
+    def _step2(self, rows, y, ts, theta):
+        n0, n1, r01, sol, _ = two_columns(rows, y, pivot=False)
+        # singular values: s0 s1 = n0 n1 (the area of the columns), s0^2 + s1^2 = |Phi|_F^2
+        fro = n0 * n0 + n1 * n1 + r01 * r01
+        area = n0 * n1
+        s0 = math.sqrt(0.5 * (fro + math.sqrt(max(fro * fro - 4.0 * area * area, 0.0))))
+        ok = s0 > 0.0 and area / s0 > self.rtol * s0
+        return (sol[:2] if ok else theta), [ok, ok]
 
     def _step(self, Yk, Phik, ts):
         sol, ok = self._solve(Phik, Yk)
