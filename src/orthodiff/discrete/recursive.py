@@ -870,10 +870,17 @@ class RecursiveJacobi(DiscreteFilter):
         oldest first), ``acc`` the accumulator states (rows, p).  Returns the int64 outputs
         (rows, n) and the new ``hist`` and ``acc`` (fresh arrays); exact modulo 2^64.
         """
-        D, nz = self._maxlag, self._numerator
+        D = self._maxlag
         rows, n = X.shape
         ext = np.concatenate([np.asarray(hist, dtype=np.int64), X], axis=-1)
         acc = np.array(acc, dtype=np.int64)  # a copy: updated in place below
+        with np.errstate(over="ignore"):  # int64 wraps: exact modulo 2^64 (module comment)
+            Y = self._run_counts_ext(ext, acc, n)
+        return Y, ext[:, ext.shape[-1] - D:].copy(), acc
+
+    def _run_counts_ext(self, ext: np.ndarray, acc: np.ndarray, n: int) -> np.ndarray:
+        D, nz = self._maxlag, self._numerator
+        rows = ext.shape[0]
         if n >= _LONG:
             R = _GEMM_ROWS
             head = n - n % R if self._plan is not None else 0
@@ -889,7 +896,7 @@ class RecursiveJacobi(DiscreteFilter):
         else:
             Y = _numerator_int(nz, ext, D, n)
             _prefix_rows(Y, acc)
-        return Y, ext[:, ext.shape[-1] - D:].copy(), acc
+        return Y
 
     def _reference_counts(self, X2: np.ndarray) -> np.ndarray:
         """The recursion as first written (one integer convolution per row and run of lags,

@@ -614,10 +614,12 @@ def _block_matrices(A, B, C, D, M):
     # per sample i of the block)
     out = np.concatenate([CA.transpose(1, 2, 0), H.transpose(0, 2, 1)], axis=1)
     # groups of blocks add rounding with the transient growth of ||A^i|| (non-normal A of
-    # high order): 32 blocks up to a growth of 1e3, 8 up to 1e5 (both within 1e-12 of the
-    # block-by-block run on the designs of tests/test_fast_paths.py), else block by block
-    growth = max(float(np.linalg.norm(m, 2)) for m in P) if np.all(np.isfinite(P)) else np.inf
-    G = _GROUP if growth <= 1e3 else 8 if growth <= 1e5 else 0
+    # high order): 32 blocks up to a growth of 1e3, 8 up to 1e4 (both within 1e-12 of the
+    # block-by-block run on the designs of tests/test_fast_paths.py), else, and for a filter
+    # that is not stable, block by block
+    stable = np.all(np.isfinite(P)) and np.max(np.abs(np.linalg.eigvals(A))) < 1.0
+    growth = max(float(np.linalg.norm(m, 2)) for m in P) if stable else np.inf
+    G = _GROUP if growth <= 1e3 else 8 if growth <= 1e4 else 0
     return {"M": M, "P": P, "CA": CA, "H": H, "W": W, "out": np.ascontiguousarray(out),
             "groups": _group_matrices(P[M], G) if G else None}
 
