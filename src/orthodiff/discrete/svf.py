@@ -614,14 +614,29 @@ def _block_matrices(A, B, C, D, M):
     # per sample i of the block)
     out = np.concatenate([CA.transpose(1, 2, 0), H.transpose(0, 2, 1)], axis=1)
     # groups of blocks add rounding with the transient growth of ||A^i|| (non-normal A of
-    # high order): 32 blocks up to a growth of 1e3, 8 up to 1e4 (both within 1e-12 of the
+    # high order): 32 blocks up to a growth of 1e2, 8 up to 1e3 (both within 1e-12 of the
     # block-by-block run on the designs of tests/test_fast_paths.py), else, and for a filter
     # that is not stable, block by block
     stable = np.all(np.isfinite(P)) and np.max(np.abs(np.linalg.eigvals(A))) < 1.0
     growth = max(float(np.linalg.norm(m, 2)) for m in P) if stable else np.inf
-    G = _GROUP if growth <= 1e3 else 8 if growth <= 1e4 else 0
+    G = _GROUP if growth <= 1e2 else 8 if growth <= 1e3 else 0
     return {"M": M, "P": P, "CA": CA, "H": H, "W": W, "out": np.ascontiguousarray(out),
             "groups": _group_matrices(P[M], G) if G else None}
+
+
+#: m * n * k of one matrix product: below it OpenBLAS runs one thread (threads that wait
+#: for each other on a shared machine cost more than they bring at these shapes)
+_BLAS_WORK = 262144
+
+
+def _products(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``a @ b`` (2-D) in slices of rows small enough for one BLAS thread."""
+    if out is None:
+        out = np.empty((a.shape[0], b.shape[1]))
+    step = max(1, _BLAS_WORK // max(1, b.shape[0] * b.shape[1]))
+    for i in range(0, a.shape[0], step):
+        np.matmul(a[i:i + step], b, out=out[i:i + step])
+    return out
 
 
 def _group_matrices(PM: np.ndarray, G: int) -> dict:
@@ -642,7 +657,8 @@ def _group_matrices(PM: np.ndarray, G: int) -> dict:
         for j in range(i):
             K[i, :, j, :] = Q[i - 1 - j]
     E = np.concatenate([Q[G - 1 - j] for j in range(G)], axis=1)  # (ns, G ns)
-    return {"G": G, "Q": Q, "K": K.reshape(G * ns, G * ns), "E": E}
+    S = np.ascontiguousarray(Q[:G].transpose(2, 0, 1).reshape(ns, G * ns))  # S[n, (i, s)]
+    return {"G": G, "Q": Q, "K": K.reshape(G * ns, G * ns), "E": E, "S": S}
 
 
 def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
@@ -658,8 +674,8 @@ def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
     dpad = np.zeros((batch, ng * G, ns))
     dpad[:, :nb] = drive
     Dg = dpad.reshape(batch * ng, G * ns)
-    local = (Dg @ grp["K"].T).reshape(batch, ng, G, ns)
-    ends = (Dg @ grp["E"].T).reshape(batch, ng, ns)
+    local = _products(Dg, grp["K"].T).reshape(batch, ng, G, ns)
+    ends = _products(Dg, grp["E"].T).reshape(batch, ng, ns)
     QGt = grp["Q"][G].T
     starts = np.empty((batch, ng, ns))
     z = z0
@@ -667,7 +683,7 @@ def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
         starts[:, g] = z
         z = z @ QGt + ends[:, g]
     # Z[b, g, i] = Q[i] starts[b, g] + local[b, g, i]
-    local += np.einsum("bgn,isn->bgis", starts, grp["Q"][:G])
+    local += _products(starts.reshape(batch * ng, ns), grp["S"]).reshape(batch, ng, G, ns)
     return local.reshape(batch, ng * G, ns)[:, :nb]
 
 
@@ -694,7 +710,7 @@ def _run_blocks(blk, x, z0):
     U = xp.reshape(batch, nb, M)
     ns = z0.shape[1]
     nout = blk["H"].shape[0]
-    drive = (U.reshape(batch * nb, M) @ blk["W"].T).reshape(batch, nb, ns)
+    drive = _products(U.reshape(batch * nb, M), blk["W"].T).reshape(batch, nb, ns)
     Z = _block_states(blk, drive, np.asarray(z0, dtype=float))
     # out[o, b, k, i] = (C A^i) z_bk + sum_j h[i - j] u_bkj: per output one BLAS product of
     # [z_bk, u_bk] (a row per block) with [C A^i; h[i - j]], written in time order
@@ -703,7 +719,7 @@ def _run_blocks(blk, x, z0):
     zu[:, ns:] = U.reshape(batch * nb, M)
     out = np.empty((nout, batch, nb * M))
     for o in range(nout):
-        np.matmul(zu, blk["out"][o], out=out[o].reshape(batch * nb, M))
+        _products(zu, blk["out"][o], out=out[o].reshape(batch * nb, M))
     out = out[:, :, :n]
     r = n - (nb - 1) * M
     zl = Z[:, nb - 1]
