@@ -284,12 +284,32 @@ def test_fast_update_equals_the_general_path(name, seed, kind, log_scale, ts):
         elif kind == "zero":
             Phi[:] = 0.0
         Y = rng.standard_normal(m) * scale
+        before = fast.theta.copy()
+        slow.theta = before.copy()  # one step from the same state
         a = fast.update(Y if m > 1 else float(Y[0]), Phi if m > 1 else Phi[0], ts)
         b = _general(slow, Y, Phi, ts)
-        tol = 1e-12 if kind != "nearly singular" else 1e-6
+        if kind == "rank one" and "DREM" in name and "G" not in name and k > 0:
+            # (from the second sample on: the first validates ts on the general path)
+            # the 2 x 2 determinant of a column and its half is exactly 0: no adaptation
+            # (the SVD's eps |Phi|^2 adapts a little, at the level of rounding)
+            assert np.array_equal(a, before) and not fast.last_adapted.any()
+            continue
+        # a singular regressor: the exact 2 x 2 determinant of the fast path is 0 where the
+        # SVD's is eps |Phi|^2, so the two differ at the level of that rounding
+        tol = {"nearly singular": 1e-6, "rank one": 1e-9}.get(kind, 1e-12)
+        # both paths are backward stable: they differ by eps times the condition of the
+        # system solved (I + ts Gamma Phi^T Phi for Gradient, Phi for the others)
+        G = np.atleast_1d(np.asarray(slow.gamma))
+        sys_ = (np.eye(2) + ts * (G if G.ndim == 2 else np.diag(G)) @ Phi.T @ Phi
+                if name.startswith("Gradient") else Phi)
+        with np.errstate(divide="ignore"):
+            cond = float(np.linalg.cond(sys_))
+        if np.isfinite(cond):
+            tol = max(tol, 1e-14 * cond)
         np.testing.assert_allclose(a, b, rtol=tol, atol=tol * (np.abs(b).max() + 1e-300),
                                    err_msg=f"{name} {kind} step {k}")
-        assert np.array_equal(fast.last_adapted, slow.last_adapted)
+        if kind != "rank one":  # DREM adapts with a det of eps |Phi|^2 there, or not
+            assert np.array_equal(fast.last_adapted, slow.last_adapted)
         assert a is not fast.theta and np.array_equal(a, fast.theta)
 
 

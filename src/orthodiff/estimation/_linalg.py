@@ -256,21 +256,28 @@ def two_columns(rows, y, *, pivot: bool):
     c0 = [r[0] for r in rows]
     c1 = [r[1] for r in rows]
     piv = [0, 1]
-    if pivot and math.fsum(v * v for v in c1) > math.fsum(v * v for v in c0):
+    if pivot and _dot(c1, c1) > _dot(c0, c0):
         c0, c1, piv = c1, c0, [1, 0]
-    n0 = math.sqrt(math.fsum(v * v for v in c0))
+    n0 = math.sqrt(_dot(c0, c0))
     nan = math.nan
     if n0 == 0.0:
         return 0.0, 0.0, 0.0, [nan, nan, nan], piv
     q0 = [v / n0 for v in c0]
-    r01 = math.fsum(a * b for a, b in zip(q0, c1))
+    r01 = _dot(q0, c1)
     u = [b - r01 * a for a, b in zip(q0, c1)]
-    n1 = math.sqrt(math.fsum(v * v for v in u))
-    qy = math.fsum(a * b for a, b in zip(q0, y))
+    n1 = math.sqrt(_dot(u, u))
+    qy = _dot(q0, y)
     alone = qy / n0
     if n1 == 0.0:
         return n0, 0.0, r01, [nan, nan, alone], piv
     y1 = [b - qy * a for a, b in zip(q0, y)]
-    x1 = math.fsum(a * b for a, b in zip(u, y1)) / (n1 * n1)
+    x1 = _dot(u, y1) / (n1 * n1)
     x0 = (qy - r01 * x1) / n0
     return n0, n1, r01, [x0, x1, alone], piv
+
+
+def _dot(a, b) -> float:
+    s = 0.0
+    for x, y in zip(a, b):
+        s += x * y
+    return s

@@ -1145,8 +1145,8 @@ class Estimator:
         else:
             return None
         m = len(rows)
-        if type(Y) is float:
-            y = [Y]
+        if type(Y) in (float, np.float64):
+            y = [float(Y)]
         elif type(Y) is np.ndarray and Y.dtype == np.float64 and Y.size == m and Y.ndim <= 1:
             y = Y.tolist() if Y.ndim else [Y.item()]
         else:
