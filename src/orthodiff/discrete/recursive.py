@@ -367,14 +367,15 @@ def _limb_plan(nz: dict, input_bits: int):
     return b, nl, tuple(views)
 
 
-def _numerator_gemm(plan, xf: np.ndarray, D: int, n: int) -> np.ndarray:
-    """Numerator outputs (int64, length n) of the counts ``xf`` (float64, D history samples
-    then the n samples, then at least _GEMM_ROWS zeros), n a multiple of _GEMM_ROWS."""
+def _numerator_gemm(plan, xf: np.ndarray, D: int, n: int, out: np.ndarray) -> None:
+    """Numerator outputs (into the int64 ``out``, length n) of the counts ``xf`` (float64, D
+    history samples then the n samples, then at least _GEMM_ROWS zeros), n a multiple of
+    _GEMM_ROWS."""
     b, nl, views = plan
     R = _GEMM_ROWS
     C = n // R
     cg = max(1, _GEMM_WORK // (nl * R * R))
-    v = np.empty((C, R), dtype=np.int64)
+    v = out.reshape(C, R)
     P = np.empty((min(cg, C), nl * R))
     tmp = np.empty_like(P)
     digit = np.empty((min(cg, C), R), dtype=np.int64)
@@ -396,7 +397,6 @@ def _numerator_gemm(plan, xf: np.ndarray, D: int, n: int) -> np.ndarray:
             dst *= shift  # wraps modulo 2^64: exact where it matters
             np.copyto(digit[:cc], Pv[:, l * R:(l + 1) * R], casting="unsafe")
             dst += digit[:cc]
-    return v.reshape(n)
 
 
 def _numerator_int(nz: dict, ext: np.ndarray, D: int, n: int) -> np.ndarray:
@@ -776,7 +776,7 @@ class RecursiveJacobi(DiscreteFilter):
             if arr.size and (int(arr.min()) < lo or int(arr.max()) > hi):
                 v = int(arr.min()) if int(arr.min()) < lo else int(arr.max())
                 raise ValueError(self._range_msg(v, lo, hi))
-            return arr.astype(np.int64), None
+            return arr.astype(np.int64, copy=False), None  # never written to
         a = np.asarray(arr, dtype=np.float64)
         fin = np.isfinite(a)
         if not fin.all():
@@ -872,30 +872,33 @@ class RecursiveJacobi(DiscreteFilter):
         """
         D = self._maxlag
         rows, n = X.shape
-        ext = np.concatenate([np.asarray(hist, dtype=np.int64), X], axis=-1)
+        hist = np.asarray(hist, dtype=np.int64)
         acc = np.array(acc, dtype=np.int64)  # a copy: updated in place below
         with np.errstate(over="ignore"):  # int64 wraps: exact modulo 2^64 (module comment)
-            Y = self._run_counts_ext(ext, acc, n)
-        return Y, ext[:, ext.shape[-1] - D:].copy(), acc
+            Y = self._run_counts_ext(hist, X, acc)
+        tail = np.concatenate([hist, X[:, max(0, n - D):]], axis=-1)
+        return Y, tail[:, tail.shape[-1] - D:].copy(), acc
 
-    def _run_counts_ext(self, ext: np.ndarray, acc: np.ndarray, n: int) -> np.ndarray:
+    def _run_counts_ext(self, hist: np.ndarray, X: np.ndarray, acc: np.ndarray) -> np.ndarray:
         D, nz = self._maxlag, self._numerator
-        rows = ext.shape[0]
-        if n >= _LONG:
-            R = _GEMM_ROWS
-            head = n - n % R if self._plan is not None else 0
-            Y = np.empty((rows, n), dtype=np.int64)
-            xf = np.zeros(D + head + 2 * R) if head else None
-            for i in range(rows):
-                if head:
-                    xf[:D + head] = ext[i, :D + head]
-                    Y[i, :head] = _numerator_gemm(self._plan, xf, D, head)
-                if head < n:
-                    Y[i, head:] = _numerator_int(nz, ext[i, head:], D, n - head)
-                _prefix_long(Y[i], acc[i])
-        else:
-            Y = _numerator_int(nz, ext, D, n)
+        rows, n = X.shape
+        if n < _LONG:
+            Y = _numerator_int(nz, np.concatenate([hist, X], axis=-1), D, n)
             _prefix_rows(Y, acc)
+            return Y
+        R = _GEMM_ROWS
+        head = n - n % R if self._plan is not None else 0
+        Y = np.empty((rows, n), dtype=np.int64)
+        xf = np.zeros(D + head + 2 * R) if head else None
+        for i in range(rows):
+            if head:
+                xf[:D] = hist[i]
+                xf[D:D + head] = X[i, :head]
+                _numerator_gemm(self._plan, xf, D, head, Y[i, :head])
+            if head < n:
+                ext = np.concatenate([hist[i], X[i]])[head:]
+                Y[i, head:] = _numerator_int(nz, ext, D, n - head)
+            _prefix_long(Y[i], acc[i])
         return Y
 
     def _reference_counts(self, X2: np.ndarray) -> np.ndarray:
