@@ -97,27 +97,35 @@ def _time(src: Path, quick: bool) -> dict:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
-def _before(ref: str, quick: bool) -> dict:
+def _both(ref: str, quick: bool, rounds: int) -> tuple[dict, dict]:
+    """Best per case over ``rounds`` alternating runs of before and after (the load of a
+    shared machine changes between runs; alternating spreads it over both)."""
+    old: dict = {}
+    new: dict = {}
     with tempfile.TemporaryDirectory() as tmp:
         wt = Path(tmp) / "before"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(wt), ref],
                        check=True, capture_output=True)
         try:
-            return _time(wt / "src", quick)
+            for _ in range(rounds):
+                for src, acc in ((wt / "src", old), (ROOT / "src", new)):
+                    for k, v in _time(src, quick).items():
+                        acc[k] = min(v, acc.get(k, float("inf")))
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(wt)],
                            check=False, capture_output=True)
+    return old, new
 
 
 def run(quick: bool = True, before: str = BEFORE_REF) -> list[dict]:
-    """Time the paths before (``git worktree`` of ``before``) and after (this source tree).
+    """Time the paths before (``git worktree`` of ``before``) and after (this source tree),
+    alternating (1 round with ``quick``, 3 without).
 
-    Returns one dict per case: ``case``, ``unit`` ("us/sample"... per 1e6 samples this is
-    ms), ``before``, ``after``, ``speedup`` = before / after, and for the filters ``peer``
-    (the FIR or IIR of the same design, timed with the new code) and ``after/peer``.
+    Returns one dict per case: ``case``, ``unit`` (ms per 1e6 samples, or us per update),
+    ``before``, ``after``, ``speedup`` = before / after, and for the filters ``peer`` (the
+    FIR or IIR of the same design, timed with the new code) and ``after/peer``.
     """
-    old = _before(before, quick)
-    new = _time(ROOT / "src", quick)
+    old, new = _both(before, quick, 1 if quick else 3)
     rows = []
     for case in new:
         if case.startswith(("fir", "iir")):
