@@ -6,13 +6,16 @@ Run by hand:  PYTHONPATH=src python benchmarks/bench_fast_paths.py [--quick] [--
 ``0ec3fee``, the last commit before the fast paths; any commit or branch works) is checked out
 in a temporary directory and the same timing code runs there in a subprocess (its ``src`` on
 ``PYTHONPATH``); "after" runs in this process.  Both time the same inputs, best of a few
-repeats (wall clock: on a shared machine the ratios within one run are what to read).
+repeats of the process's CPU time (``time.process_time``: on a shared machine the wall
+clock mostly measures the other processes; all threads of the process count, so a BLAS
+thread that spins is charged).
 
 Rows:
 
 - ``recursive``: the exact integer recursion (``apply_counts`` and ``apply``) of Jacobi
-  alpha = beta = 5, N = 0, first derivative, 274 taps, per 1e6 samples of 16-bit counts,
-  against the float FIR of the same window (``discretize(...).apply``);
+  alpha = beta = 5, N = 0, first derivative, 274 taps (8 accumulators), per 1e6 samples of
+  16-bit counts, against the float FIR of the same window (``discretize(...).apply``); and
+  ``apply`` of alpha = beta = 1, 2, 3 on the same window (2, 4, 6 accumulators);
 - ``svf``: ``StateVariableFilter.apply`` (orders 0..2) of Laguerre designs per 1e6 samples,
   against the IIR of the same order (``to_iir(..., order=2).apply``);
 - ``update``: microseconds per ``Estimator.update`` for 2 and 4 parameters.
@@ -47,9 +50,9 @@ warnings.simplefilter("ignore")
 def best(fn, *a):
     t = np.inf
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn(*a)
-        t = min(t, time.perf_counter() - t0)
+        t = min(t, time.process_time() - t0)
     return t
 
 
@@ -62,6 +65,12 @@ x = rng.integers(-2**15, 2**15, n)
 out["recursive apply_counts"] = best(rec.apply_counts, x) * 1e6 / n
 out["recursive apply"] = best(rec.apply, x) * 1e6 / n
 out["fir 274 taps"] = best(fir.apply, x.astype(float)) * 1e6 / n
+for ab in (1, 2, 3):  # fewer accumulators, the same window
+    dj = od.Jacobi(alpha=ab, beta=ab, N=0, T=274e-4)
+    r = dj.to_recursive(1e-4, order=1)
+    out[f"recursive apply a=b={ab} p={r.integrators}"] = best(r.apply, x) * 1e6 / n
+    out[f"fir a=b={ab} p={r.integrators}"] = best(dj.discretize(1e-4, order=1).apply,
+                                                  x.astype(float)) * 1e6 / n
 y = np.cumsum(rng.standard_normal(n)) * 1e-2
 for a, N, cells in ((3, 1, 10), (5, 2, 100), (8, 0, 50)):
     lag = od.Laguerre(alpha=a, N=N, T=cells * 1e-3)
@@ -131,7 +140,9 @@ def run(quick: bool = True, before: str = BEFORE_REF) -> list[dict]:
         if case.startswith(("fir", "iir")):
             continue
         peer = None
-        if case.startswith("recursive"):
+        if case.startswith("recursive apply a=b"):
+            peer = new["fir" + case[len("recursive apply"):]]
+        elif case.startswith("recursive"):
             peer = new["fir 274 taps"]
         elif case.startswith("svf"):
             peer = new["iir" + case[3:]]
