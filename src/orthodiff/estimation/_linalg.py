@@ -251,7 +251,7 @@ def two_columns(rows, y, *, pivot: bool):
     --------
     >>> n0, n1, r01, sol, piv = two_columns([[3.0, 1.0], [4.0, 2.0]], [5.0, 6.0], pivot=False)
     >>> n0, round(n1, 12), [round(v, 12) for v in sol[:2]], piv
-    (5.0, 0.4, [4.0, -7.0], [0, 1])
+    (5.0, 0.4, [2.0, -1.0], [0, 1])
     """
     c0 = [r[0] for r in rows]
     c1 = [r[1] for r in rows]
