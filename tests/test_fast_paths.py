@@ -195,6 +195,23 @@ def test_svf_grouped_blocks_equal_the_block_by_block_run(alpha, N, cells, method
     assert np.max(np.abs(zf - zref)) <= 1e-11 * (np.max(np.abs(zref)) + 1e-300)
 
 
+@pytest.mark.parametrize("alpha, N, cells", [(3, 1, 10), (8, 3, 200), (5, 2, 500)])
+def test_svf_groups_of_groups_on_a_long_record(alpha, N, cells):
+    """70,000 samples: 2188 blocks, 69 groups, so the group starts come from the next level
+    of groups."""
+    s = od.Laguerre(alpha=alpha, N=N, T=cells * 1e-3).state_variable_filter(1e-3, order=2)
+    grp = s._blocks["groups"]
+    assert grp is not None and grp["next"] is not None
+    rng = np.random.default_rng(alpha)
+    x = np.cumsum(rng.standard_normal((1, 70_000)), axis=1) * 0.01 + 1.0
+    z0 = rng.standard_normal((1, s.n_states))
+    out, zf = svfmod._run_blocks(s._blocks, x, z0)
+    ref, zref = _svf_reference(s, x, z0)
+    scale = np.max(np.abs(ref), axis=-1, keepdims=True)
+    assert np.max(np.abs(out - ref) / scale) <= 1e-12
+    assert np.max(np.abs(zf - zref)) <= 1e-12 * np.max(np.abs(zref))
+
+
 def test_svf_of_an_unstable_matrix_goes_block_by_block():
     A = np.array([[1.02, 0.1], [0.0, 0.99]])
     s = od.discrete.svf.StateVariableFilter(A=A, B=[1.0, 1.0], C=np.eye(2), D=[0.0, 0.0],

@@ -639,7 +639,7 @@ def _products(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np
     return out
 
 
-def _group_matrices(PM: np.ndarray, G: int) -> dict:
+def _group_matrices(PM: np.ndarray, G: int, depth: int = 0) -> dict:
     """The second level of blocks: ``G`` blocks of samples per group.  With ``Q[i] = PM^i``
     (PM = A^M, the transition over one block), the state at the start of block i of a group
     is ``Q[i] z + sum_{j<i} Q[i-1-j] d_j`` (z the state at the group's start, d_j the drive of
@@ -658,7 +658,25 @@ def _group_matrices(PM: np.ndarray, G: int) -> dict:
             K[i, :, j, :] = Q[i - 1 - j]
     E = np.concatenate([Q[G - 1 - j] for j in range(G)], axis=1)  # (ns, G ns)
     S = np.ascontiguousarray(Q[:G].transpose(2, 0, 1).reshape(ns, G * ns))  # S[n, (i, s)]
-    return {"G": G, "Q": Q, "K": K.reshape(G * ns, G * ns), "E": E, "S": S}
+    # from group to group the recurrence has the same form, with the transition Q[G]: a
+    # further level of groups (two levels more at most: 32^3 blocks need no more)
+    nxt = None
+    if depth < 2:
+        G2 = _group_size(Q[G])
+        nxt = _group_matrices(Q[G], G2, depth + 1) if G2 else None
+    return {"G": G, "Q": Q, "K": K.reshape(G * ns, G * ns), "E": E, "S": S, "next": nxt}
+
+
+def _group_size(T: np.ndarray) -> int:
+    """Blocks per group for the transition ``T`` by the transient growth of its powers
+    (see ``_block_matrices``): 32 up to 1e2, 8 up to 1e3, else 0 (one by one)."""
+    Pk, growth = np.eye(T.shape[0]), 1.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(_GROUP):
+            Pk = Pk @ T
+            growth = max(growth, float(np.linalg.norm(Pk, 2)) if np.all(np.isfinite(Pk))
+                         else np.inf)
+    return _GROUP if growth <= 1e2 else 8 if growth <= 1e3 else 0
 
 
 def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
@@ -668,6 +686,12 @@ def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
     grp = blk["groups"]
     if grp is None:
         return _block_states_reference(blk, drive, z0)
+    return _grouped_states(grp, drive, z0)
+
+
+def _grouped_states(grp: dict, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
+    """:func:`_block_states` by the groups ``grp`` (the states at the groups' starts by the
+    next level of groups, or one small product per group)."""
     G = grp["G"]
     batch, nb, ns = drive.shape
     ng = -(-nb // G)
@@ -676,12 +700,16 @@ def _block_states(blk, drive: np.ndarray, z0: np.ndarray) -> np.ndarray:
     Dg = dpad.reshape(batch * ng, G * ns)
     local = _products(Dg, grp["K"].T).reshape(batch, ng, G, ns)
     ends = _products(Dg, grp["E"].T).reshape(batch, ng, ns)
-    QGt = grp["Q"][G].T
-    starts = np.empty((batch, ng, ns))
-    z = z0
-    for g in range(ng):
-        starts[:, g] = z
-        z = z @ QGt + ends[:, g]
+    nxt = grp["next"]
+    if nxt is not None and ng > nxt["G"]:
+        starts = _grouped_states(nxt, ends, z0)
+    else:
+        QGt = grp["Q"][G].T
+        starts = np.empty((batch, ng, ns))
+        z = z0
+        for g in range(ng):
+            starts[:, g] = z
+            z = z @ QGt + ends[:, g]
     # Z[b, g, i] = Q[i] starts[b, g] + local[b, g, i]
     local += _products(starts.reshape(batch * ng, ns), grp["S"]).reshape(batch, ng, G, ns)
     return local.reshape(batch, ng * G, ns)[:, :nb]
