@@ -357,3 +357,25 @@ def test_fast_update_is_taken_for_two_parameters():
     assert e._fast_update(np.ones(2), np.eye(2), 0.2) is None  # a new ts: validated first
     assert e._fast_update([1.0, 1.0], np.eye(2), 0.1) is None  # a list: the general path
     assert math.isfinite(float(e.update([1.0, 1.0], [[1.0, 0.0], [0.0, 1.0]], 0.1)[0]))
+
+
+@pytest.mark.parametrize("p", [1, 3, 4])
+@pytest.mark.parametrize("name", ["Gradient", "DREM", "ModifiedDREM", "GDREM", "AlgebraicLS"])
+def test_more_parameters_skip_only_the_conversions(name, p):
+    """Other than two parameters: the same law on the same arrays, bit for bit."""
+    make = {"Gradient": lambda: est.Gradient(2.0), "DREM": lambda: est.DREM(3.0),
+            "ModifiedDREM": lambda: est.ModifiedDREM(3.0, p=1.5),
+            "GDREM": lambda: est.GDREM(3.0), "AlgebraicLS": lambda: est.AlgebraicLS()}[name]
+    rng = np.random.default_rng(p)
+    fast, slow = make(), make()
+    fast.reset(n_params=p)
+    slow.reset(n_params=p)
+    m = 1 if name == "Gradient" else p
+    for _ in range(5):
+        Phi = rng.standard_normal((m, p))
+        Y = rng.standard_normal(m)
+        a = fast.update(Y, Phi, 0.01)
+        b = _general(slow, Y, Phi, 0.01)
+        assert np.array_equal(a, b) and np.array_equal(fast.last_adapted, slow.last_adapted)
+    with pytest.raises(ValueError, match="NaN"):
+        fast.update(np.full(m, np.nan), Phi, 0.01)

@@ -1133,9 +1133,11 @@ class Estimator:
         was validated before.  None (the general path, which validates and explains) for
         anything else.  Agrees with the general path to rounding (tests/test_fast_paths.py)."""
         theta = self.theta
-        if (theta is None or theta.size != 2 or type(Phi) is not np.ndarray
-                or Phi.dtype != np.float64 or not (type(ts) is float and ts == self._ts_ok)):
+        if (theta is None or type(Phi) is not np.ndarray or Phi.dtype != np.float64
+                or not (type(ts) is float and ts == self._ts_ok)):
             return None
+        if theta.size != 2:
+            return self._fast_update_arrays(Y, Phi, ts)
         if Phi.ndim == 1:
             if Phi.shape[0] != 2:
                 return None
@@ -1169,6 +1171,28 @@ class Estimator:
         self.theta = np.array(new)
         self.last_adapted = np.array(adapted)
         return np.array(new)
+
+    def _fast_update_arrays(self, Y, Phi, ts):
+        """More than two parameters: the law on the arrays as given (float64 of the right
+        shapes, finite), without the conversions of the general path; None otherwise."""
+        p = self.theta.size
+        Phik = Phi[None, :] if Phi.ndim == 1 else Phi
+        if type(Y) is np.ndarray and Y.dtype == np.float64 and Y.ndim == 1:
+            Yk = Y
+        elif type(Y) in (float, np.float64):
+            Yk = np.array([float(Y)])
+        else:
+            return None
+        m = Yk.shape[0]
+        if Phik.shape != (m, p) or (self._shape_rule == "square" and m != p) or (
+                self._shape_rule == "tall" and m < p):
+            return None
+        if not math.isfinite(float(Yk.sum()) + float(Phik.sum())):
+            return None
+        theta, adapted, _ = self._step(Yk, Phik, ts)
+        self.theta = theta
+        self.last_adapted = adapted
+        return theta.copy()
 
     def _step2(self, rows, y, ts, theta):
         """The law for two parameters in Python floats: ``(theta, adapted)`` or None."""
