@@ -379,3 +379,17 @@ def test_more_parameters_skip_only_the_conversions(name, p):
         assert np.array_equal(a, b) and np.array_equal(fast.last_adapted, slow.last_adapted)
     with pytest.raises(ValueError, match="NaN"):
         fast.update(np.full(m, np.nan), Phi, 0.01)
+
+
+def test_apply_chunk_of_an_unbounded_design_with_wrapping_states():
+    """state_bits=None, states beyond int64, output within: the chunk states are int64
+    modulo 2^64, and the concatenated chunks still equal apply bit for bit."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.DesignWarning)
+        f = od.Jacobi(alpha=2, beta=5, N=2, T=10e-3).to_recursive(1e-3, order=1, bits=45,
+                                                                   state_bits=None)
+    y = _counts(np.random.default_rng(3), (2, 300), 16).astype(float)
+    ref = f.apply(y)
+    a, s = f.apply_chunk(y[:, :123])
+    b, s = f.apply_chunk(y[:, 123:], s)
+    assert np.array_equal(np.concatenate([a, b], axis=1), ref, equal_nan=True)
