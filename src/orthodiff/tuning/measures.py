@@ -21,6 +21,9 @@ __all__ = [
     "KAPPA_RISK_FACTORS",
     "RMSE_MODEL_FACTOR",
     "RMSEEstimate",
+    "SPECTRAL_MIN_SAMPLES",
+    "SPECTRAL_MIN_WINDOWS",
+    "SignalSpectrum",
     "aligned_power",
     "check_signal",
     "derivative_power",
@@ -32,6 +35,7 @@ __all__ = [
     "power_cutoff",
     "signal_bins",
     "suggest_kappa",
+    "use_spectrum",
 ]
 
 #: Multiples c of the estimated noise share s tried by ``kappa="risk"`` (kappa = 1 - c s).
@@ -108,8 +112,14 @@ def aligned_power(c: np.ndarray, n: int, L: int, d: float) -> float:
     b = min(n - d, float(n))
     if not b > a:
         return float("nan")
-    idx = np.arange(n + 1, dtype=float)
-    return float((np.interp(b, idx, c) - np.interp(a, idx, c)) / (b - a))
+    return float((_interp_cumulative(b, c, n) - _interp_cumulative(a, c, n)) / (b - a))
+
+
+def _interp_cumulative(x: float, c: np.ndarray, n: int) -> float:
+    """``np.interp(x, arange(n + 1), c)`` without building the O(n) grid (the same arithmetic:
+    ``np.interp`` on the two neighbouring nodes)."""
+    i = min(max(int(math.floor(x)), 0), n - 1)
+    return float(np.interp(x, (float(i), float(i + 1)), c[i:i + 2]))
 
 
 def kappa_p(filt, y, *, center: bool = False) -> float:
@@ -576,8 +586,13 @@ def derivative_rmse_interval(filt, y, *, center: bool = True, z: float = 2.0) ->
     """
     z = check_positive("z", z)
     M, noise, std, _ = _mean_square(filt, y, center, 0.25)
-    rmse = math.sqrt(max(M, noise, 0.0))
     M10, _, _, _ = _mean_square(filt, y, center, 0.1)
+    return _interval(M, noise, std, M10, z)
+
+
+def _interval(M, noise, std, M10, z) -> RMSEEstimate:
+    """The :class:`RMSEEstimate` of the mean squares ``M`` (25 % taper) and ``M10`` (10 %)."""
+    rmse = math.sqrt(max(M, noise, 0.0))
     rmse10 = math.sqrt(max(M10, noise, 0.0))
     spread = abs(math.log(rmse10 / rmse)) if rmse > 0 and rmse10 > 0 else 0.0
     F = RMSE_MODEL_FACTOR * math.exp(spread)
@@ -624,3 +639,377 @@ def power_cutoff(y, ts: float, kappa: float) -> float:
     k = int(np.searchsorted(cum, kappa))
     k = min(max(k, 1), Y.size - 1)
     return 2 * math.pi * k / (n * ts)
+
+
+#: Records at least this long (samples) are tuned on :class:`SignalSpectrum` (kappa_P from the
+#: autocorrelation, the risk from cached periodograms); shorter ones by the time-domain
+#: measures exactly as before (a convolution per kappa_P evaluation costs well under a
+#: millisecond there).  See also :data:`SPECTRAL_MIN_WINDOWS`.
+SPECTRAL_MIN_SAMPLES = 20_000
+#: ... and at least this many windows long: below, the O(L^2) edge terms of
+#: :meth:`SignalSpectrum.filtered_energy` cost about what the O(n L) convolution does.
+SPECTRAL_MIN_WINDOWS = 8
+
+
+def use_spectrum(n: int, L: int = 1) -> bool:
+    """The switch rule of the tuner: kappa_P of an ``L``-tap filter on an ``n``-sample record
+    is evaluated by :meth:`SignalSpectrum.kappa_p` (cost independent of ``n``) rather than by
+    convolution (cost ``n L``) when ``n >= SPECTRAL_MIN_SAMPLES`` and
+    ``n >= SPECTRAL_MIN_WINDOWS * L``.
+
+    Examples
+    --------
+    >>> use_spectrum(2_000, 40), use_spectrum(1_000_000, 40), use_spectrum(100_000, 20_000)
+    (False, True, False)
+    """
+    return n >= SPECTRAL_MIN_SAMPLES and n >= SPECTRAL_MIN_WINDOWS * L
+
+
+def _fast_conv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The full linear convolution, by FFT where both are long."""
+    if min(a.size, b.size) < 256:
+        return np.convolve(a, b)
+    from scipy.signal import fftconvolve
+
+    return fftconvolve(a, b)
+
+
+class SignalSpectrum:
+    """What the tuner measures on one record, computed once per record so that each
+    candidate filter costs O(window) (kappa_P) or one FFT of its taps (the risk) instead of a
+    convolution with the whole record.
+
+    kappa_P (3.29) of an L-tap FIR filter ``h`` with delay ``d`` samples is
+    ``E_valid / (c(n - d) - c(L - 1 - d))``: the energy of the ``n - L + 1`` valid outputs
+    over the energy of the signal on the stretch of time they estimate (:func:`kappa_p`,
+    :func:`aligned_power`; ``c`` the cumulative power, interpolated at fractional delays).
+    Its spectral counterpart: the energy of the *full* linear convolution (``n + L - 1``
+    outputs) is, by Parseval and Wiener-Khinchin,
+
+        E_full = (1/2 pi) int |H(e^jw)|^2 |Y(e^jw)|^2 dw = sum_{|l| < L} r_h[l] r_y[l],
+
+    ``|Y|^2`` the periodogram of the untapered record (zero-padded to at least ``2n - 1``
+    points, so that its inverse FFT is the linear autocorrelation ``r_y``, not a circular
+    one) and ``r_h`` the autocorrelation of the taps: ``|H|^2`` is a trigonometric
+    polynomial of degree ``L - 1``, so its integral against the periodogram needs only the
+    ``2L - 1`` lags of ``r_y``: O(L) numbers per filter, computed once per record by one FFT.
+    The full convolution differs from the valid one by its ``L - 1`` partial outputs at each
+    end, which involve only the first and the last ``L - 1`` samples:
+
+        E_valid = E_full - |conv(y[:L-1], h)[:L-1]|^2 - |conv(y[n-L+1:], h)[L-1:]|^2,
+
+    an O(L^2) (or O(L log L)) correction.  With it, :meth:`kappa_p` equals the time-domain
+    kappa_P up to rounding (the FFT's, relative ~1e-13), not only asymptotically.  Without it
+    (:meth:`kappa_p_periodogram`, the plain ratio ``int |H|^2 S / int S`` of one spectral
+    estimate) the two differ by the edge terms: relative ``O((L - 1) / n)`` times the peak to
+    mean power of the record at its ends (a record starting or ending in a burst differs
+    most).  A tapered periodogram (the Tukey window of :func:`noise_floor`) would not
+    converge to kappa_P at all on a non-stationary record (a chirp): it weights the samples
+    unequally, kappa_P does not.
+
+    The risk measures (:func:`derivative_risk`, :func:`derivative_rmse_interval`) are already
+    spectral; here their periodograms (the mean-removed record, Tukey tapers 25 % and 10 %),
+    noise floors and signal bins are computed once, and a filter's response on the
+    periodogram's grid is one real FFT of its taps zero-padded to ``n`` (exactly the
+    response at the bins ``2 pi k / (n ts)``).
+
+    Parameters
+    ----------
+    y : array_like, 1-d
+        The record as the tuner uses it (finite, not constant; centred or not: kappa_P is
+        taken on ``y`` as given, the risk on ``y`` minus its mean, as the functions do).
+    ts : float
+        Sampling period in seconds.
+
+    Examples
+    --------
+    >>> import numpy as np, orthodiff as od
+    >>> s = od.examples.two_sines(duration=8.0)            # 40,000 samples
+    >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=60 * s.ts).discretize(s.ts, order=0)
+    >>> spec = SignalSpectrum(s.y, s.ts)
+    >>> bool(abs(spec.kappa_p(f) / kappa_p(f, s.y) - 1) < 1e-10)
+    True
+    >>> bool(abs(spec.kappa_p_periodogram(f) / kappa_p(f, s.y) - 1) < 60 / 40_000)
+    True
+    """
+
+    def __init__(self, y, ts: float):
+        self.ts = check_positive("ts", ts)
+        self.y = check_signal(y, False)
+        self.n = self.y.size
+        self.cumulative = np.concatenate([[0.0], np.cumsum(self.y * self.y)])
+        self._r = None
+        self._power_cdf = None
+        self._spectra: dict = {}
+        self._omega = None
+        self._last_response = None
+        self._weight_cache: dict = {}
+
+    # -- kappa_P ------------------------------------------------------------------------------
+    def autocorrelation(self) -> np.ndarray:
+        """The linear autocorrelation ``r[l] = sum_t y[t] y[t + l]``, ``l = 0 .. n - 1`` (one
+        FFT of the record zero-padded to at least ``2n - 1`` points, computed once).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> y = np.array([1.0, 2.0, 3.0])
+        >>> np.round(SignalSpectrum(y, 1.0).autocorrelation(), 12)
+        array([14.,  8.,  3.])
+        """
+        if self._r is None:
+            from scipy.fft import next_fast_len
+
+            m = next_fast_len(2 * self.n - 1, real=True)
+            Y = np.fft.rfft(self.y, m)
+            self._r = np.fft.irfft(Y.real ** 2 + Y.imag ** 2, m)[:self.n]
+        return self._r
+
+    def filtered_energy(self, taps) -> float:
+        """``sum(np.convolve(y, taps, "valid") ** 2)`` from the autocorrelation and the
+        ``2 (L - 1)`` edge outputs (see the class description): O(L^2), or O(L log L) for
+        long windows, whatever the record's length.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> y = np.random.default_rng(0).standard_normal(1000)
+        >>> h = np.array([0.5, 0.3, 0.2])
+        >>> spec = SignalSpectrum(y, 1.0)
+        >>> bool(np.isclose(spec.filtered_energy(h), np.sum(np.convolve(y, h, "valid") ** 2),
+        ...                 rtol=1e-12))
+        True
+        """
+        h = np.asarray(taps, dtype=float).ravel()
+        L, n, y = h.size, self.n, self.y
+        if not 0 < L <= n:
+            raise ValueError(f"the filter has {L} taps; the record has {n} samples (it needs "
+                             "at least one valid output)")
+        r = self.autocorrelation()[:L]
+        rh = _fast_conv(h, h[::-1])[L - 1:]  # rh[l] = sum_j h[j] h[j + l]
+        full = float(rh[0] * r[0] + 2.0 * np.dot(rh[1:], r[1:]))
+        if L == 1:
+            return full
+        head = _fast_conv(y[:L - 1], h)[:L - 1]
+        tail = _fast_conv(y[n - L + 1:], h)[L - 1:]
+        return full - float(np.dot(head, head)) - float(np.dot(tail, tail))
+
+    def kappa_p(self, filt) -> float:
+        """kappa_P (3.29) of the order-0 FIR filter ``filt`` on the record: equal to
+        :func:`kappa_p` up to rounding, at a cost independent of the record's length.
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=60 * s.ts).discretize(s.ts, order=0)
+        >>> round(SignalSpectrum(s.y, s.ts).kappa_p(f), 4)
+        0.9907
+        """
+        taps = _order0_taps(filt)
+        L = taps.size
+        if self.n < L + 1:
+            raise ValueError(f"y has {self.n} samples, fewer than the filter window of {L} + 1")
+        den = aligned_power(self.cumulative, self.n, L, float(filt.delay) / float(filt.ts))
+        return float(self.filtered_energy(taps) / (self.n - L + 1) / den)
+
+    def kappa_p_periodogram(self, filt) -> float:
+        """The plain spectral estimate ``int |H|^2 S dw / int S dw`` of kappa_P from the
+        (untapered) periodogram ``S`` of the whole record: no edge terms, no alignment.  It
+        converges to :func:`kappa_p` as the record grows, with a relative difference of
+        order ``(L - 1) / n`` (see the class description).
+
+        Examples
+        --------
+        >>> import orthodiff as od
+        >>> s = od.examples.two_sines(duration=40.0)
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=60 * s.ts).discretize(s.ts, order=0)
+        >>> bool(abs(SignalSpectrum(s.y, s.ts).kappa_p_periodogram(f) / kappa_p(f, s.y) - 1)
+        ...      < 1e-3)
+        True
+        """
+        h = _order0_taps(filt)
+        L = h.size
+        r = self.autocorrelation()[:L]
+        rh = _fast_conv(h, h[::-1])[L - 1:]
+        return float((rh[0] * r[0] + 2.0 * np.dot(rh[1:], r[1:])) / r[0])
+
+    def power_cutoff(self, kappa: float) -> float:
+        """:func:`power_cutoff` of the record (its cumulative spectrum computed once).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.arange(1000) * 1e-3
+        >>> y = 5 * np.sin(2 * np.pi * 10 * t) + np.sin(2 * np.pi * 80 * t)
+        >>> SignalSpectrum(y, 1e-3).power_cutoff(0.95) == power_cutoff(y, 1e-3, 0.95)
+        True
+        """
+        n = self.n
+        if self._power_cdf is None:
+            Y = np.abs(np.fft.rfft(self.y)) ** 2
+            if n % 2 == 0:
+                Y[1:-1] *= 2
+            else:
+                Y[1:] *= 2
+            self._power_cdf = np.cumsum(Y) / np.sum(Y)
+        cum = self._power_cdf
+        k = int(np.searchsorted(cum, kappa))
+        k = min(max(k, 1), cum.size - 1)
+        return 2 * math.pi * k / (n * self.ts)
+
+    # -- the risk ------------------------------------------------------------------------------
+    def periodogram(self, taper: float = 0.25):
+        """``(P, s2, wt, w)`` of the mean-removed record with a Tukey taper of fraction
+        ``taper``: the periodogram divided by ``sum(w^2)``, its white-noise level per bin, the
+        one-sided weights and the window (as :func:`derivative_risk` computes them), cached.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> y = np.random.default_rng(0).standard_normal(4096)
+        >>> P, s2, wt, w = SignalSpectrum(y, 1.0).periodogram()
+        >>> P.size, bool(abs(s2 - 1) < 0.1)
+        (2049, True)
+        """
+        key = float(taper)
+        if key not in self._spectra:
+            n, P, s2, wt, w = _spectrum(self.y, True, "the risk", key, with_window=True)
+            self._spectra[key] = (P, s2, wt, w, signal_bins(P, s2))
+        return self._spectra[key][:4]
+
+    def _bins(self, taper):
+        self.periodogram(taper)
+        return self._spectra[float(taper)][4]
+
+    @property
+    def omega(self) -> np.ndarray:
+        """The periodogram's frequencies ``2 pi k / (n ts)`` in rad/s."""
+        if self._omega is None:
+            self._omega = 2 * math.pi * np.fft.rfftfreq(self.n, self.ts)
+        return self._omega
+
+    def response(self, filt) -> np.ndarray:
+        """The filter's response on the periodogram's grid: one real FFT of the taps
+        zero-padded to ``n`` (a state-variable filter: its highest order; a filter without
+        taps: its ``frequency_response``).
+
+        Examples
+        --------
+        >>> import numpy as np, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=2, beta=2, N=1, T=10 * s.ts).discretize(s.ts, order=1)
+        >>> spec = SignalSpectrum(s.y, s.ts)
+        >>> bool(np.allclose(spec.response(f), f.frequency_response(spec.omega)))
+        True
+        """
+        last = self._last_response
+        if last is not None and last[0] is filt:  # risk and interval of one filter: one FFT
+            return last[1]
+        taps = getattr(filt, "taps", None)
+        if taps is not None and np.ndim(taps) == 1 and taps.size <= self.n:
+            H = np.fft.rfft(np.asarray(taps, dtype=float), self.n)
+        else:
+            H = np.asarray(filt.frequency_response(self.omega))
+            H = H[-1] if H.ndim == 2 else H
+        self._last_response = (filt, H)
+        return H
+
+    def _weights(self, taper, order):
+        """``(a, b, k, sig, P, s2, wt, w)`` of a taper: ``a = wt P / n`` and
+        ``b = wt (P - s2) / n`` per bin, ``k = sum_sig b w^(2 order)`` (cached)."""
+        key = (float(taper), int(order))
+        if key not in self._weight_cache:
+            P, s2, wt, w = self.periodogram(taper)
+            sig = self._bins(taper)
+            a = wt * P / self.n
+            b = wt * (P - s2) / self.n
+            k = float(np.dot(np.where(sig, b, 0.0), self.omega ** (2 * int(order))))
+            self._weight_cache[key] = (a, b, k, sig, P, s2, wt, w)
+        return self._weight_cache[key]
+
+    def _cross(self, filt, H):
+        """``(|H|^2, Re(H conj D), |D|^2)`` on the grid, ``D = (i w)^n exp(-i w delay)`` the
+        ideal delayed derivative (cos and sin instead of a complex power and exponential)."""
+        order = int(getattr(filt, "order", 0))
+        om = self.omega
+        ph = om * float(filt.delay)
+        c, sn = np.cos(ph), np.sin(ph)
+        X = H.real * c - H.imag * sn  # Re(H e^{i w delay}), Im below
+        Y = H.real * sn + H.imag * c
+        # Re(H conj(D)) = w^n Re((-i)^n H e^{i w delay})
+        q = order % 4
+        re = X if q == 0 else Y if q == 1 else -X if q == 2 else -Y
+        wn = om ** order if order else None
+        if wn is not None:
+            re = re * wn
+        H2 = H.real ** 2 + H.imag ** 2
+        D2 = wn * wn if wn is not None else np.ones_like(om)
+        return H2, re, D2
+
+    def risk_terms(self, filt, H=None) -> tuple[float, float]:
+        """``(R, the noise part s2 mean|H|^2)`` of :func:`derivative_risk` of ``filt`` on the
+        record (equal to it up to rounding).
+
+        Examples
+        --------
+        >>> import math, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=40 * s.ts).discretize(s.ts, order=1)
+        >>> R, noise = SignalSpectrum(s.y, s.ts).risk_terms(f)
+        >>> math.isclose(R, derivative_risk(f, s.y), rel_tol=1e-9)
+        True
+        """
+        order = int(getattr(filt, "order", 0))
+        a, b, _, _, _, s2, wt, _ = self._weights(0.25, order)
+        H = self.response(filt) if H is None else H
+        H2, re, _ = self._cross(filt, H)
+        # (|H - D|^2 - |D|^2) (P - s2) + s2 |H|^2 = |H|^2 P - 2 Re(H conj D) (P - s2)
+        R = float(np.dot(a, H2)) - 2.0 * float(np.dot(b, re))
+        return R, float(s2 * np.dot(wt, H2) / self.n)
+
+    def _mean_square(self, filt, taper, H, with_std=True):
+        order = int(getattr(filt, "order", 0))
+        a, b, k, sig, P, s2, wt, w = self._weights(taper, order)
+        n = self.n
+        H2, re, D2 = self._cross(filt, H)
+        noise = float(s2 * np.dot(wt, H2) / n)
+        # signal bins: |H - D|^2 (P - s2); noise bins: (|H - D|^2 - |D|^2) (P - s2)
+        M = float(np.dot(b, H2)) - 2.0 * float(np.dot(b, re)) + k + noise
+        if not with_std:
+            return M, noise, math.nan
+        c = wt * (H2 - 2.0 * re + np.where(sig, D2, 0.0)) / n
+        g = float(n * np.sum(w ** 4) / np.sum(w * w) ** 2)
+        S = np.maximum(P - s2, 0.0)
+        std = math.sqrt(max(g * float(np.dot(c * c, s2 * (2.0 * S + s2))), 0.0))
+        return M, noise, std
+
+    def rmse_interval(self, filt, z: float = 2.0) -> RMSEEstimate:
+        """:func:`derivative_rmse_interval` of ``filt`` on the record (equal to it up to
+        rounding; the filter's response computed once for both tapers).
+
+        Examples
+        --------
+        >>> import math, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=40 * s.ts).discretize(s.ts, order=1)
+        >>> e = SignalSpectrum(s.y, s.ts).rmse_interval(f)
+        >>> math.isclose(e.rmse, derivative_rmse(f, s.y), rel_tol=1e-9)
+        True
+        """
+        z = check_positive("z", z)
+        H = self.response(filt)
+        M, noise, std = self._mean_square(filt, 0.25, H)
+        M10, _, _ = self._mean_square(filt, 0.1, H, with_std=False)
+        return _interval(M, noise, std, M10, z)
+
+
+def _order0_taps(filt) -> np.ndarray:
+    if getattr(filt, "order", 0) != 0:
+        raise ValueError(f"kappa_P (3.29) compares the smoothed signal (order 0) with the signal; "
+                         f"got a filter of order={filt.order}")
+    taps = getattr(filt, "taps", None)
+    if taps is None:
+        raise ValueError("SignalSpectrum.kappa_p needs an FIR filter (taps); use kappa_p for "
+                         "an IIR filter")
+    return np.asarray(taps, dtype=float)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .measures import aligned_power, power_cutoff
+from .measures import SignalSpectrum, aligned_power, use_spectrum
 from .options import Constraints, Realization, SearchOptions
 
 __all__ = [
@@ -311,6 +311,14 @@ class TuningProblem:
     kp_cache : dict, optional
         ``(family, shape, window) -> (kappa_P, order-0 FIR)`` of whole-sample (Jacobi) windows;
         independent of kappa, so ``kappa="risk"`` shares it between its candidates.
+    spectrum : SignalSpectrum, optional
+        The record's spectral quantities (of ``y``), shared between the problems of one
+        tuning call; None: computed here.  kappa_P is evaluated from it wherever
+        :func:`~orthodiff.tuning.measures.use_spectrum` says so (long records), by
+        convolution otherwise and wherever ``exact`` is set.
+    with_rmse : bool
+        False: the tuned result leaves its estimated RMSE to the caller (NaN; the
+        ``kappa="risk"`` scan estimates it for the results it keeps only).
 
     Examples
     --------
@@ -325,13 +333,19 @@ class TuningProblem:
     def __init__(self, y, ts, order, family, kappa, *, N=1, theta="min-delay",
                  center=False, constraints: Constraints | None = None,
                  search: SearchOptions | None = None, realization: Realization | None = None,
-                 box=(), progress=None, kp_cache=None):
+                 box=(), progress=None, kp_cache=None, spectrum=None, with_rmse=True):
         constraints = constraints if constraints is not None else Constraints()
         search = search if search is not None else SearchOptions()
         realization = realization if realization is not None else Realization()
         self.y = y
         self.n = y.size
-        self.c = np.concatenate([[0.0], np.cumsum(y * y)])
+        if spectrum is None or spectrum.n != y.size:
+            spectrum = SignalSpectrum(y, ts)
+        self.spectrum = spectrum
+        self.c = spectrum.cumulative
+        #: True: every kappa_P by convolution (the finishing refinement of the tuner)
+        self.exact = False
+        self.with_rmse = bool(with_rmse)
         self.ts, self.order, self.family, self.kappa = ts, order, family, kappa
         self.N, self.theta, self.center = N, theta, center
         self.method, self.normalize = realization.method, realization.normalize
@@ -345,11 +359,12 @@ class TuningProblem:
         self.max_window = search.max_window if search.max_window is not None else self.n // 2
         self.min_window = order + 2
         self.evaluations = 0  # kappa_P evaluations
+        self.spectral_evaluations = 0  # of which from the spectrum
         self.cache: dict = {}
         self.window_cache: dict = {}
         self.kp_cache: dict = kp_cache if kp_cache is not None else {}
         self.progress = progress
-        self.wk = power_cutoff(y, ts, kappa)
+        self.wk = spectrum.power_cutoff(kappa)
 
     # -- designs -------------------------------------------------------------------------
     def make(self, shape, T):
@@ -402,6 +417,9 @@ class TuningProblem:
         if self.progress is not None:
             self.progress.tick()
         L = f.taps.size
+        if not self.exact and use_spectrum(self.n, L):
+            self.spectral_evaluations += 1
+            return self.spectrum.kappa_p(f)
         out = np.convolve(self.y, f.taps, mode="valid")
         den = aligned_power(self.c, self.n, L, f.delay / self.ts)
         return float(np.mean(out * out) / den)
@@ -467,7 +485,7 @@ class TuningProblem:
 
         def g(L):
             if L not in cache:
-                key = (self.family, shape, L)
+                key = (self.family, shape, L) + (("exact",) if self.exact else ())
                 if key not in self.kp_cache:
                     f0 = self.fir(shape, L * self.ts, 0)
                     self.kp_cache[key] = (self.kappa_of(f0), f0)

@@ -36,12 +36,14 @@ from .._validation import OrthodiffWarning, check_int, check_order, check_positi
 from .front import attach_front
 from .measures import (
     KAPPA_RISK_FACTORS,
+    SignalSpectrum,
     _risk_terms,
     check_signal,
     derivative_power,
     derivative_rmse_interval,
     kappa_p,
     suggest_kappa,
+    use_spectrum,
 )
 from .options import Constraints, Realization, SearchOptions
 from .problem import (
@@ -69,7 +71,7 @@ __all__ = ["tune"]
 def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", center=None,
          constraints: Constraints | None = None, search: SearchOptions | None = None,
          realization: Realization | None = None, progress=None, *, warm=(), kp_cache=None,
-         t_start=None, strict=False):
+         t_start=None, strict=False, spectrum=None, with_rmse=True):
     """The tuner behind :func:`orthodiff.tuning.autotune`, with the option groups resolved and
     two internal arguments of the ``kappa="risk"`` scan.
 
@@ -86,6 +88,12 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
         discretisation options (kappa_P does not depend on kappa).
     t_start : float, optional
         ``time.perf_counter()`` at the user's call (the reported ``seconds`` count from it).
+    spectrum : SignalSpectrum, optional
+        The spectral quantities of the checked signal, shared between runs on it (the
+        ``kappa="risk"`` scan computes them once).
+    with_rmse : bool
+        False: leave the results' ``rmse`` and ``rmse_interval`` NaN (the scan estimates them
+        for the results it keeps).
 
     Returns
     -------
@@ -148,8 +156,11 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     # one Throttle per user call: the kappa="risk" scan passes its own, so the count and the
     # clock the user's callback sees keep running from candidate to candidate
     prog = progress if isinstance(progress, Throttle) or progress is None else Throttle(progress)
+    if spectrum is None or spectrum.n != y.size:
+        spectrum = SignalSpectrum(y, ts)  # once per call: shared by every family's problems
     common = dict(y=y, ts=ts, order=order, kappa=kappa, N=N, theta=theta, center=center,
-                  constraints=constraints, progress=prog, kp_cache=kp_cache)
+                  constraints=constraints, progress=prog, kp_cache=kp_cache,
+                  spectrum=spectrum, with_rmse=with_rmse)
     opts = dict(search=search, realization=realization, integer_alpha=integer_alpha,
                 warm=tuple(warm), strict=strict)
     # a number and "auto" alike: where the level set misses the bounds, the least relaxation
@@ -351,9 +362,13 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     errors = []
     kp_cache: dict = {}  # kappa_P of (shape, whole-sample window): shared by the candidates
     power = derivative_power(y, ts, order, center=True)  # filter-independent: estimated once
+    # the record's spectra, once for the whole scan (kappa_P of long records, the risks)
+    spectrum = SignalSpectrum(y, ts)
+    spectral = use_spectrum(y.size)
     integer_alpha = constraints.integer_alpha or realization.kind == "iir"
     probe_common = dict(y=y, ts=ts, order=order, N=N, theta=theta, center=center,
-                        constraints=constraints, progress=progress, kp_cache=kp_cache)
+                        constraints=constraints, progress=progress, kp_cache=kp_cache,
+                        spectrum=spectrum)
 
     def probe(f, k, shapes=()):
         t0, n0 = time.perf_counter(), progress.count
@@ -382,8 +397,12 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
             r = tune(y_raw, ts, order=order, family=f, kappa=k, N=N, theta=theta,
                      center=center, constraints=constraints, search=effort,
                      realization=realization, progress=progress, warm=warm,
-                     kp_cache=kp_cache, strict=strict_one)
-        risk, noise, _ = _risk_terms(r.filter, y, True)
+                     kp_cache=kp_cache, strict=strict_one, spectrum=spectrum,
+                     with_rmse=False)
+        if spectral:  # the same estimate from the cached periodogram: one FFT of the taps
+            risk, noise = spectrum.risk_terms(r.filter)
+        else:
+            risk, noise, _ = _risk_terms(r.filter, y, True)
         # derivative_rmse: sqrt(risk + the derivative's power), at least the noise part
         rmse = math.sqrt(max(risk + power, noise, 0.0))
         # the least relaxation first (0 for every design meeting the constraints)
@@ -436,6 +455,13 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     if not best:
         raise ValueError("kappa='risk': no kappa of the scan " + ", ".join(f"{k:.6g}" for k in
                          kappas) + " admits a solution: " + "; ".join(errors))
+    for f, (rk, r, sh) in list(best.items()):  # the kept results' RMSE (the scan's were left)
+        t0 = time.perf_counter()
+        est = spectrum.rmse_interval(r.filter) if spectral else derivative_rmse_interval(
+            r.filter, y)
+        best[f] = (rk, dataclasses.replace(r, rmse=est.rmse, rmse_interval=(est.low, est.high)),
+                   sh)
+        secs[f] += time.perf_counter() - t0
     out = {f: dataclasses.replace(r, risk=rk[2], seconds=secs[f],
                                   kappa_scan=tuple(sorted((tuple(e) for e in scan[f]),
                                                           reverse=True)),
@@ -691,6 +717,7 @@ def _tune_family(fam, *, bounds, t0, common, search, realization, integer_alpha,
         best = _polish_jacobi(prob, best, box, accept)
     elif fam == "laguerre" and not integer_alpha:
         best = _polish_laguerre(prob, best, box, accept)
+    best = _refine_exact(prob, fam, best, box, accept, integer_alpha)
     integer_info = None
     if integer_alpha:
         integer_info = _integer_report(prob, best, box, strategy, seed, n_starts, n_local,
@@ -934,7 +961,8 @@ def _realisable_kappa(prob, box):
                            search=SearchOptions(max_window=prob.max_window),
                            realization=Realization(method=prob.method,
                                                    normalize=prob.normalize, tol=prob.tol),
-                           progress=prob.progress, kp_cache=prob.kp_cache)
+                           progress=prob.progress, kp_cache=prob.kp_cache,
+                           spectrum=prob.spectrum)
         for sh in shapes:
             cand = p2.evaluate(sh)
             if cand.design is not None and math.isfinite(p2.relaxation(cand)[0]):
@@ -1162,7 +1190,8 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
                              "unit": units.get(name, "dB")}
     if cost > 1e-6:
         _warn_kappa_jump(kp, prob.kappa, cost, getattr(fir_n, "window", "?"), relaxed)
-    rmse, interval = _rmse_of(prob, filt)
+    rmse, interval = _rmse_of(prob, filt) if prob.with_rmse else (math.nan,
+                                                                   (math.nan, math.nan))
     return AutotuneResult(
         family=fam, order=order, kappa=prob.kappa, kappa_p=kp,
         kappa_cost=cost, differentiator=realised, filter=filt,
@@ -1178,5 +1207,46 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
 
 def _rmse_of(prob, filt):
     """(estimated RMSE, its interval) of ``filt`` on the problem's signal."""
-    est = derivative_rmse_interval(filt, prob.y)
+    if use_spectrum(prob.n):  # the same estimate from the record's cached periodograms
+        est = prob.spectrum.rmse_interval(filt)
+    else:
+        est = derivative_rmse_interval(filt, prob.y)
     return est.rmse, (est.low, est.high)
+
+
+#: Largest relative difference between kappa_P from the spectrum and by convolution at the
+#: solution before :func:`_refine_exact` solves again on the convolution alone (the two
+#: agree to rounding, about 1e-13; the bound leaves room for long windows' FFT rounding).
+EXACT_AGREEMENT = 1e-10
+
+
+def _refine_exact(prob, fam, best, box, accept, integer_alpha):
+    """The finish of a search that evaluated kappa_P from the record's spectrum: kappa_P of
+    the solution by convolution (the time-domain measure (3.29) itself); where it differs
+    from the spectral value by more than :data:`EXACT_AGREEMENT` (relative), the scale (and
+    the Jacobi/Laguerre polish) is solved again at the solution's shape with every kappa_P
+    by convolution, so the result hits kappa on the exact measure."""
+    if best.design is None or not prob.spectral_evaluations or prob.exact:
+        return best
+    f0 = prob.fir(best.shape, best.design.T, 0)
+    prob.exact = True
+    try:
+        kp = prob.kappa_of(f0)
+        if abs(kp - best.kappa_p) <= EXACT_AGREEMENT * prob.kappa:
+            return best
+        prob.cache.pop(best.shape, None)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OrthodiffWarning)
+            c = prob.evaluate(best.shape)
+            if c.design is None:
+                return best
+            if math.isnan(c.error_norm_db):
+                prob.fill(c, c.design.T, c.kappa_p)
+            if fam == "jacobi":
+                c = _polish_jacobi(prob, c, box, accept)
+            elif fam == "laguerre" and not integer_alpha:
+                c = _polish_laguerre(prob, c, box, accept)
+        ok = c.feasible if accept is None else accept(c)
+        return c if ok or not best.feasible else best
+    finally:
+        prob.exact = False
