@@ -223,6 +223,18 @@ def test_a_biased_spectrum_is_corrected_on_the_exact_measure(long_record, monkey
     assert abs(exact - 0.99) / 0.99 < 1e-9  # not the 1e-7 of the biased spectrum
 
 
+def test_risk_finishes_its_kept_results_on_the_exact_measure(long_record, monkeypatch):
+    """kappa="risk" defers the convolution of its scan's results to the ones it keeps; a
+    kept result whose spectral kappa_P is off (a bias injected) is tuned again exactly."""
+    s = long_record
+    _Spy(monkeypatch, bias=1e-7)
+    r = autotune(s.y, s.ts, order=1, family="hermite", kappa="risk")
+    exact = kappa_p(r.differentiator.discretize(s.ts, order=0), s.y - s.y.mean())
+    assert exact == pytest.approx(r.kappa_p, rel=1e-12)
+    assert abs(exact - r.kappa) / r.kappa < 1e-9
+    assert r.kappa in [k for k, _ in r.kappa_scan]
+
+
 def _force_time_domain(monkeypatch):
     monkeypatch.setattr(measures, "SPECTRAL_MIN_SAMPLES", 10 ** 12)
 

@@ -667,7 +667,7 @@ def use_spectrum(n: int, L: int = 1) -> bool:
 
 def _fast_conv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The full linear convolution, by FFT where both are long."""
-    if min(a.size, b.size) < 256:
+    if min(a.size, b.size) < 1024:
         return np.convolve(a, b)
     from scipy.signal import fftconvolve
 
@@ -933,10 +933,8 @@ class SignalSpectrum:
         ideal delayed derivative (cos and sin instead of a complex power and exponential)."""
         order = int(getattr(filt, "order", 0))
         om = self.omega
-        ph = om * float(filt.delay)
-        c, sn = np.cos(ph), np.sin(ph)
-        X = H.real * c - H.imag * sn  # Re(H e^{i w delay}), Im below
-        Y = H.real * sn + H.imag * c
+        He = H * self._phase(float(filt.delay))
+        X, Y = He.real, He.imag  # H e^{i w delay}
         # Re(H conj(D)) = w^n Re((-i)^n H e^{i w delay})
         q = order % 4
         re = X if q == 0 else Y if q == 1 else -X if q == 2 else -Y
@@ -946,6 +944,18 @@ class SignalSpectrum:
         H2 = H.real ** 2 + H.imag ** 2
         D2 = wn * wn if wn is not None else np.ones_like(om)
         return H2, re, D2
+
+    def _phase(self, delay: float) -> np.ndarray:
+        """``exp(i w_k delay)`` on the grid, as the outer product of a coarse and a fine
+        exponential (two short ``exp`` instead of one over every bin; the product of two
+        unit numbers keeps the rounding of one)."""
+        K = self.omega.size
+        B = 1024
+        dphi = 2 * math.pi * delay / (self.n * self.ts)  # the phase step per bin
+        nb = -(-K // B)
+        coarse = np.exp(1j * dphi * B * np.arange(nb))
+        fine = np.exp(1j * dphi * np.arange(B))
+        return np.multiply.outer(coarse, fine).ravel()[:K]
 
     def risk_terms(self, filt, H=None) -> tuple[float, float]:
         """``(R, the noise part s2 mean|H|^2)`` of :func:`derivative_risk` of ``filt`` on the

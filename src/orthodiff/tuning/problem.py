@@ -316,9 +316,10 @@ class TuningProblem:
         tuning call; None: computed here.  kappa_P is evaluated from it wherever
         :func:`~orthodiff.tuning.measures.use_spectrum` says so (long records), by
         convolution otherwise and wherever ``exact`` is set.
-    with_rmse : bool
-        False: the tuned result leaves its estimated RMSE to the caller (NaN; the
-        ``kappa="risk"`` scan estimates it for the results it keeps only).
+    deferred : bool
+        True: the tuned result leaves its estimated RMSE (NaN) and, where kappa_P came from
+        the spectrum, its check by convolution to the caller (the ``kappa="risk"`` scan
+        finishes only the results it keeps).
 
     Examples
     --------
@@ -333,7 +334,7 @@ class TuningProblem:
     def __init__(self, y, ts, order, family, kappa, *, N=1, theta="min-delay",
                  center=False, constraints: Constraints | None = None,
                  search: SearchOptions | None = None, realization: Realization | None = None,
-                 box=(), progress=None, kp_cache=None, spectrum=None, with_rmse=True):
+                 box=(), progress=None, kp_cache=None, spectrum=None, deferred=False):
         constraints = constraints if constraints is not None else Constraints()
         search = search if search is not None else SearchOptions()
         realization = realization if realization is not None else Realization()
@@ -345,7 +346,9 @@ class TuningProblem:
         self.c = spectrum.cumulative
         #: True: every kappa_P by convolution (the finishing refinement of the tuner)
         self.exact = False
-        self.with_rmse = bool(with_rmse)
+        #: (taps, delay, kappa_P) of the last order-0 filter checked by convolution
+        self.exact_kappa = None
+        self.deferred = bool(deferred)
         self.ts, self.order, self.family, self.kappa = ts, order, family, kappa
         self.N, self.theta, self.center = N, theta, center
         self.method, self.normalize = realization.method, realization.normalize

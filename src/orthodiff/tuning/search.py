@@ -71,7 +71,7 @@ __all__ = ["tune"]
 def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", center=None,
          constraints: Constraints | None = None, search: SearchOptions | None = None,
          realization: Realization | None = None, progress=None, *, warm=(), kp_cache=None,
-         t_start=None, strict=False, spectrum=None, with_rmse=True):
+         t_start=None, strict=False, spectrum=None, deferred=False):
     """The tuner behind :func:`orthodiff.tuning.autotune`, with the option groups resolved and
     two internal arguments of the ``kappa="risk"`` scan.
 
@@ -91,9 +91,9 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
     spectrum : SignalSpectrum, optional
         The spectral quantities of the checked signal, shared between runs on it (the
         ``kappa="risk"`` scan computes them once).
-    with_rmse : bool
-        False: leave the results' ``rmse`` and ``rmse_interval`` NaN (the scan estimates them
-        for the results it keeps).
+    deferred : bool
+        True: leave the results' ``rmse`` and ``rmse_interval`` NaN and, on the spectral path,
+        kappa_P unchecked by convolution (the scan finishes the results it keeps).
 
     Returns
     -------
@@ -160,7 +160,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
         spectrum = SignalSpectrum(y, ts)  # once per call: shared by every family's problems
     common = dict(y=y, ts=ts, order=order, kappa=kappa, N=N, theta=theta, center=center,
                   constraints=constraints, progress=prog, kp_cache=kp_cache,
-                  spectrum=spectrum, with_rmse=with_rmse)
+                  spectrum=spectrum, deferred=deferred)
     opts = dict(search=search, realization=realization, integer_alpha=integer_alpha,
                 warm=tuple(warm), strict=strict)
     # a number and "auto" alike: where the level set misses the bounds, the least relaxation
@@ -381,15 +381,15 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
             secs[f] += time.perf_counter() - t0
             evals[f] += progress.count - n0
 
-    def one(f, k, warm, effort, strict_one=True):
+    def one(f, k, warm, effort, strict_one=True, deferred=None):
         t0, n0 = time.perf_counter(), progress.count
         try:
-            return _one(f, k, warm, effort, strict_one)
+            return _one(f, k, warm, effort, strict_one, deferred)
         finally:
             secs[f] += time.perf_counter() - t0
             evals[f] += progress.count - n0
 
-    def _one(f, k, warm, effort, strict_one=True):
+    def _one(f, k, warm, effort, strict_one=True, deferred=None):
         with warnings.catch_warnings():
             # the scan's whole-sample mismatches are not the caller's concern; the final
             # result is re-checked below
@@ -398,7 +398,7 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
                      center=center, constraints=constraints, search=effort,
                      realization=realization, progress=progress, warm=warm,
                      kp_cache=kp_cache, strict=strict_one, spectrum=spectrum,
-                     with_rmse=False)
+                     deferred=True if deferred is None else deferred)
         if spectral:  # the same estimate from the cached periodogram: one FFT of the taps
             risk, noise = spectrum.risk_terms(r.filter)
         else:
@@ -455,8 +455,23 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
     if not best:
         raise ValueError("kappa='risk': no kappa of the scan " + ", ".join(f"{k:.6g}" for k in
                          kappas) + " admits a solution: " + "; ".join(errors))
-    for f, (rk, r, sh) in list(best.items()):  # the kept results' RMSE (the scan's were left)
+    for f, (rk, r, sh) in list(best.items()):  # finish the kept results (the scan deferred)
         t0 = time.perf_counter()
+        if spectral:
+            # kappa_P by convolution (the time-domain (3.29)); where it differs from the
+            # spectral value, this kappa is tuned again with the whole finish
+            f0 = r.differentiator.discretize(ts, 0, realization.method, tol=realization.tol,
+                                             normalize=realization.normalize)
+            kp = kappa_p(f0, y)
+            if abs(kp - r.kappa_p) > EXACT_AGREEMENT * r.kappa:
+                r2, rk2 = one(f, r.kappa, (sh,) if sh else (), refine,
+                              strict_one=not r.relaxed, deferred=False)
+                r, rk = r2, rk2
+                for entry in scan[f]:
+                    if entry[0] == r.kappa:
+                        entry[1] = rk[2]
+            else:
+                r = dataclasses.replace(r, kappa_p=kp, kappa_cost=abs(kp - r.kappa) / r.kappa)
         est = spectrum.rmse_interval(r.filter) if spectral else derivative_rmse_interval(
             r.filter, y)
         best[f] = (rk, dataclasses.replace(r, rmse=est.rmse, rmse_interval=(est.low, est.high)),
@@ -1144,7 +1159,14 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
         fir_n = d.discretize(ts, order, prob.method, tol=prob.tol, normalize=prob.normalize)
         fir_0 = d.discretize(ts, 0, prob.method, tol=prob.tol, normalize=prob.normalize)
     realised = fir_n.differentiator
-    kp = kappa_p(fir_0, prob.y)
+    known = prob.exact_kappa
+    if prob.deferred and prob.spectral_evaluations:
+        kp = best.kappa_p  # checked by the caller if kept (the kappa="risk" scan)
+    elif (known is not None and float(fir_0.delay) == known[1]
+            and np.array_equal(fir_0.taps, known[0])):
+        kp = known[2]  # the same filter's convolution, made by _refine_exact
+    else:
+        kp = kappa_p(fir_0, prob.y)
     filt = fir_n
     if realization.kind == "iir":
         filt = realised.to_iir(ts, order, method=realization.iir_method)
@@ -1190,8 +1212,8 @@ def _finish(prob, fam, best, sols, t0, strategy, seed, realization, integer_info
                              "unit": units.get(name, "dB")}
     if cost > 1e-6:
         _warn_kappa_jump(kp, prob.kappa, cost, getattr(fir_n, "window", "?"), relaxed)
-    rmse, interval = _rmse_of(prob, filt) if prob.with_rmse else (math.nan,
-                                                                   (math.nan, math.nan))
+    rmse, interval = _rmse_of(prob, filt) if not prob.deferred else (math.nan,
+                                                                     (math.nan, math.nan))
     return AutotuneResult(
         family=fam, order=order, kappa=prob.kappa, kappa_p=kp,
         kappa_cost=cost, differentiator=realised, filter=filt,
@@ -1226,12 +1248,13 @@ def _refine_exact(prob, fam, best, box, accept, integer_alpha):
     from the spectral value by more than :data:`EXACT_AGREEMENT` (relative), the scale (and
     the Jacobi/Laguerre polish) is solved again at the solution's shape with every kappa_P
     by convolution, so the result hits kappa on the exact measure."""
-    if best.design is None or not prob.spectral_evaluations or prob.exact:
+    if best.design is None or not prob.spectral_evaluations or prob.exact or prob.deferred:
         return best
     f0 = prob.fir(best.shape, best.design.T, 0)
     prob.exact = True
     try:
         kp = prob.kappa_of(f0)
+        prob.exact_kappa = (f0.taps, float(f0.delay), kp)  # _finish's check needs no second
         if abs(kp - best.kappa_p) <= EXACT_AGREEMENT * prob.kappa:
             return best
         prob.cache.pop(best.shape, None)
