@@ -13,14 +13,16 @@ Usage::
 The record is the shipped example (two sines at 10 and 80 Hz, 27 dB SNR, 5 kHz), generated
 for the requested length.  Times are wall seconds of one ``autotune`` call in a process whose
 imports are warm (a first call on 2,000 samples is made and not counted: the first call of a
-fresh process also pays about 1 s of scipy imports).  Cases: ``family="jacobi",
-kappa=0.99`` (order 1) and ``family="all", kappa="risk"`` (order 1).
+fresh process also pays about 1 s of scipy imports); the CPU seconds beside them are the
+process's own (the wall time grows with the machine's load, the CPU time much less).
+Cases: ``family="jacobi", kappa=0.99`` (order 1) and ``family="all", kappa="risk"`` (order 1).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 import warnings
 
@@ -47,9 +49,9 @@ def _tune(y, ts, kw, time_domain: bool):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", od.OrthodiffWarning)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             r = od.autotune(y, ts, order=1, **kw)
-            return time.perf_counter() - t0, r
+            return (time.perf_counter() - t0, time.process_time() - c0), r
     finally:
         measures.SPECTRAL_MIN_SAMPLES = saved
 
@@ -64,14 +66,15 @@ def tuning_times(sizes, time_domain=True, time_domain_max=10 ** 6, repeat=1):
             paths = ["spectral"] + (["time-domain"] if time_domain and n <= time_domain_max
                                     else [])
             for path in paths:
-                best, res = math.inf, None
+                best, cpu, res = math.inf, math.inf, None
                 for _ in range(repeat):
-                    t, r = _tune(s.y, s.ts, kw, path == "time-domain")
+                    (t, c), r = _tune(s.y, s.ts, kw, path == "time-domain")
                     if t < best:
-                        best, res = t, r
+                        best, cpu, res = t, c, r
                 b = getattr(res, "best", res)
                 used = measures.use_spectrum(n) if path == "spectral" else False
                 rows.append(dict(table="times", n=n, case=case, path=path, seconds=best,
+                                 cpu_seconds=cpu, load=os.getloadavg()[0],
                                  spectral_used=used, family=b.family, kappa=b.kappa,
                                  kappa_p=b.kappa_p, kappa_cost=b.kappa_cost, window=b.window,
                                  rmse=b.rmse))
@@ -119,8 +122,9 @@ def run(quick: bool = False) -> list[dict]:
 
 def _print(rows):
     times = [r for r in rows if r["table"] == "times"]
-    print("autotune wall seconds (warm process), order 1, two sines at 5 kHz")
-    print(f"{'samples':>9} {'case':20} {'spectral':>9} {'time-dom.':>9} {'speed-up':>8} "
+    print("autotune seconds (warm process), order 1, two sines at 5 kHz: wall (CPU); "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"{'samples':>9} {'case':20} {'spectral':>14} {'time-dom.':>14} {'speed-up':>8} "
           f"{'used':>5} {'family':9} {'kappa':>8} {'cost (3.30a)':>12} {'window':>6}")
     for n in sorted({r["n"] for r in times}):
         for case in CASES:
@@ -128,12 +132,13 @@ def _print(rows):
                        and r["path"] == "spectral"), None)
             td = next((r for r in times if r["n"] == n and r["case"] == case
                        and r["path"] == "time-domain"), None)
-            tds = f"{td['seconds']:9.2f}" if td else f"{'-':>9}"
+            tds = (f"{td['seconds']:6.2f} ({td['cpu_seconds']:5.2f})" if td
+                   else f"{'-':>14}")
             up = f"{td['seconds'] / sp['seconds']:7.1f}x" if td else f"{'-':>8}"
             same = ""
             if td and (td["family"], td["window"]) != (sp["family"], sp["window"]):
                 same = f"  (time domain: {td['family']} window {td['window']})"
-            print(f"{n:9d} {case:20} {sp['seconds']:9.2f} {tds} {up} "
+            print(f"{n:9d} {case:20} {sp['seconds']:6.2f} ({sp['cpu_seconds']:5.2f}) {tds} {up} "
                   f"{'yes' if sp['spectral_used'] else 'no':>5} {sp['family']:9} "
                   f"{sp['kappa']:8.5f} {sp['kappa_cost']:12.2e} {sp['window']:6d}{same}")
     agr = [r for r in rows if r["table"] == "agreement"]

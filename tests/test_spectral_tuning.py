@@ -156,8 +156,12 @@ def test_spectral_risk_equals_the_time_domain_risk(sig, family, shape, width, or
     R, noise = spec.risk_terms(f)
     R0 = derivative_risk(f, y)
     e, e0 = spec.rmse_interval(f), derivative_rmse_interval(f, y)
-    # R is a difference that may cancel to about zero: compare on the scale of the error
-    scale = max(abs(R0), noise, e0.rmse ** 2)
+    # R is a difference that may cancel to about zero, and derivative_risk forms it from
+    # |H - D|^2 - |D|^2 (both ~ w^(2n) at high frequencies): compare on the scale of the
+    # error and of the cancelling |D|^2 P
+    P, _, wt, _ = spec.periodogram()
+    d2p = float(np.dot(wt, spec.omega ** (2 * order) * P) / n)
+    scale = max(abs(R0), noise, e0.rmse ** 2, d2p)
     assert abs(R - R0) <= 1e-9 * scale
     for a, b in zip(e, e0):
         assert a == pytest.approx(b, rel=1e-7, abs=1e-9 * math.sqrt(scale))
@@ -299,3 +303,57 @@ def test_bad_input():
     f0 = od.Jacobi(alpha=2, beta=2, N=1, T=60e-3).discretize(1e-3, order=0)
     with pytest.raises(ValueError, match="fewer than the filter window"):
         spec.kappa_p(f0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(64, 5000), st.integers(0, 3), st.integers(1, 60), st.floats(-5.0, 70.0),
+       st.floats(-6.0, 0.0), st.integers(0, 2 ** 16))
+def test_lag_tables_equal_the_sums_over_the_bins(n, order, L, d, lts, seed):
+    """LagTables against the direct sums over the n // 2 + 1 bins; the tolerance is relative
+    to the sum of the magnitudes (the FFTs' rounding; the interpolation error of V is far
+    below it)."""
+    from orthodiff.tuning.measures import LagTables
+
+    assume(L < n // 2)
+    ts = 10.0 ** lts
+    rng = np.random.default_rng(seed)
+    K = n // 2 + 1
+    c = rng.exponential(1.0, K) * np.exp(-np.arange(K) / (0.1 * K))
+    h = rng.standard_normal(L)
+    lt = LagTables(c, n, ts, order, 64)
+    w = 2 * math.pi * np.fft.rfftfreq(n, ts)
+    H = np.fft.rfft(h, n)
+    D = (1j * w) ** order * np.exp(-1j * w * d * ts)
+    assert lt.power(h) == pytest.approx(float(np.dot(c, np.abs(H) ** 2)),
+                                        abs=1e-12 * float(np.dot(c, np.abs(H) ** 2)))
+    x = lt.cross(h, d * ts)
+    ref = float(np.dot(c, (H * np.conj(D)).real))
+    assert abs(x - ref) <= 1e-12 * float(np.dot(c, np.abs(H) * np.abs(D)))
+
+
+def test_lag_tables_refuse_what_they_do_not_cover():
+    from orthodiff.tuning.measures import LagTables
+
+    lt = LagTables(np.ones(513), 1024, 1e-3, 1, 32)
+    with pytest.raises(ValueError, match="max_lag=32"):
+        lt.power(np.ones(40))
+    assert lt.cross(np.ones(10), 500e-3) is None  # a delay outside the tables
+    with pytest.raises(ValueError, match="bins"):
+        LagTables(np.ones(100), 1024, 1e-3, 1, 32)
+
+
+def test_front_same_as_the_time_domain_front(mid_record, monkeypatch):
+    from orthodiff.tuning.front import compute_front
+
+    s = mid_record
+    kw = dict(N=[1], theta_fractions=(0.0,))
+    spec = compute_front(s.y, s.ts, 1, ["jacobi", "hermite"], **kw)
+    with monkeypatch.context() as m:
+        _force_time_domain(m)
+        time = compute_front(s.y, s.ts, 1, ["jacobi", "hermite"], **kw)
+    assert len(spec) == len(time) > 3
+    np.testing.assert_allclose(spec.delays, time.delays, rtol=1e-12)
+    np.testing.assert_allclose(spec.rmses, time.rmses, rtol=1e-9)
+    np.testing.assert_allclose([p.rmse_interval for p in spec],
+                               [p.rmse_interval for p in time], rtol=1e-8)
+    np.testing.assert_allclose(spec.candidates, time.candidates, rtol=1e-9)

@@ -63,7 +63,14 @@ from typing import Any
 import numpy as np
 
 from .._validation import OrthodiffWarning, check_int, check_order, check_positive
-from .measures import _spectrum, derivative_rmse_interval, signal_bins
+from .measures import (
+    LagTables,
+    SignalSpectrum,
+    _spectrum,
+    derivative_rmse_interval,
+    signal_bins,
+    use_spectrum,
+)
 
 __all__ = [
     "FRONT_FAMILIES",
@@ -198,6 +205,8 @@ class ErrorEstimate:
         # the unbiased risk's -|D|^2 (P - s2) in the noise bins; |D|^2 = w^(2n), no delay
         self._k = float(np.dot(np.where(sig, 0.0, a), self.om ** (2 * self.order)))
         self._jw = (1j * self.om) ** self.order
+        self._s2 = float(s2)
+        self._lags = None  # LagTables of the weights a and s (long records, on demand)
 
     def response(self, filt) -> np.ndarray:
         """The filter's response on the periodogram's grid ``2 pi k / (n ts)``.
@@ -239,6 +248,45 @@ class ErrorEstimate:
         M = float(np.dot(self._a, E2)) - self._k + noise
         rmse = math.sqrt(max(M, noise, 0.0))
         plug = math.sqrt(max(float(np.dot(self._s, E2)) + noise, 0.0))
+        return rmse, plug
+
+    def estimates_from_taps(self, taps, delay: float, max_window: int):
+        """:meth:`estimates` of an FIR filter from its taps in O(window) (the record's
+        :class:`~orthodiff.tuning.measures.LagTables`, built once for windows up to
+        ``max_window``), equal to it up to rounding; None where the tables do not serve
+        (a delay outside them).
+
+        ``sum_k a_k |H_k - D_k|^2 = sum a |H|^2 - 2 sum a Re(H conj D) + sum a |D|^2``, the
+        first two from the tables, the last a constant (``|D_k|^2 = w_k^(2n)``), and the noise
+        part ``s2 mean_k |H_k|^2 = s2 sum(taps^2)`` (Parseval).
+
+        Examples
+        --------
+        >>> import math, orthodiff as od
+        >>> s = od.examples.two_sines()
+        >>> f = od.Jacobi(alpha=3, beta=3, N=1, T=40 * s.ts).discretize(s.ts, order=1)
+        >>> est = ErrorEstimate(s.y, s.ts, 1)
+        >>> r, p = est.estimates(est.response(f), f.delay)
+        >>> r2, p2 = est.estimates_from_taps(f.taps, f.delay, 100)
+        >>> math.isclose(r, r2, rel_tol=1e-9), math.isclose(p, p2, rel_tol=1e-9)
+        (True, True)
+        """
+        if self._lags is None or self._lags[0][0].max_lag < min(max_window, self.n - 1):
+            w2n = self.om ** (2 * self.order)
+            self._lags = tuple(
+                (LagTables(c, self.n, self.ts, self.order, max_window), float(np.dot(c, w2n)))
+                for c in (self._a, self._s))
+        h = np.asarray(taps, dtype=float)
+        noise = self._s2 * float(np.dot(h, h))
+        out = []
+        for lt, d2 in self._lags:
+            x = lt.cross(h, delay)
+            if x is None:
+                return None
+            out.append(lt.power(h) - 2.0 * x + d2)
+        M = out[0] - self._k + noise
+        rmse = math.sqrt(max(M, noise, 0.0))
+        plug = math.sqrt(max(out[1] + noise, 0.0))
         return rmse, plug
 
     def rmse(self, filt) -> float:
@@ -916,7 +964,9 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
             except ValueError:
                 cands[(ci, L)] = None
                 return None
-            r, p = est.estimates(np.fft.rfft(f.taps, est.n), f.delay)
+            rp = (est.estimates_from_taps(f.taps, f.delay, hi)
+                  if use_spectrum(est.n, f.taps.size) else None)
+            r, p = rp if rp is not None else est.estimates(np.fft.rfft(f.taps, est.n), f.delay)
             cands[(ci, L)] = (f.delay, r, p)
             return cands[(ci, L)]
 
@@ -949,9 +999,11 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
         keys = _front_keys(cands)
         # the front's points, with theta as its mode (the same taps), and the tuned designs
         pts = []
+        spectral = use_spectrum(est.n)
         for ci, L in keys:
             f = configs[ci].design(L, method, normalize, exact=True)
-            r, p = est.estimates(est.response(f), f.delay)
+            rp = est.estimates_from_taps(f.taps, f.delay, hi) if spectral else None
+            r, p = rp if rp is not None else est.estimates(est.response(f), f.delay)
             pts.append(_point(f, r, p))
         chosen = None
         for i, res in enumerate(results):
@@ -965,9 +1017,12 @@ def compute_front(y, ts: float, order: int = 1, families=FRONT_FAMILIES, *, N=FR
     front = pareto(pts, MIN_GAIN)
     # the uncertainty of the front's estimates (and the tuned design's): one call each
     done = {}
+    # long records: the intervals from the record's periodograms, computed once
+    spec = SignalSpectrum(y, ts, risk_center=False) if use_spectrum(y.size) else None
     for p in front + ((chosen,) if chosen is not None else ()):
         if id(p) not in done:
-            e = derivative_rmse_interval(p.filter, y, center=False)
+            e = (spec.rmse_interval(p.filter) if spec is not None
+                 else derivative_rmse_interval(p.filter, y, center=False))
             done[id(p)] = replace(p, rmse_interval=(e.low, e.high))
     front = tuple(done[id(p)] for p in front)
     chosen = done[id(chosen)] if chosen is not None else None

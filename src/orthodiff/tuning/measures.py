@@ -19,6 +19,7 @@ from .._validation import as_float_array, check_order, check_positive
 
 __all__ = [
     "KAPPA_RISK_FACTORS",
+    "LagTables",
     "RMSE_MODEL_FACTOR",
     "RMSEEstimate",
     "SPECTRAL_MIN_SAMPLES",
@@ -720,6 +721,9 @@ class SignalSpectrum:
         taken on ``y`` as given, the risk on ``y`` minus its mean, as the functions do).
     ts : float
         Sampling period in seconds.
+    risk_center : bool
+        Remove the mean before the risk's periodograms (``center`` of
+        :func:`derivative_risk`; default True, as there).
 
     Examples
     --------
@@ -733,8 +737,9 @@ class SignalSpectrum:
     True
     """
 
-    def __init__(self, y, ts: float):
+    def __init__(self, y, ts: float, *, risk_center: bool = True):
         self.ts = check_positive("ts", ts)
+        self.risk_center = bool(risk_center)
         self.y = check_signal(y, False)
         self.n = self.y.size
         self.cumulative = np.concatenate([[0.0], np.cumsum(self.y * self.y)])
@@ -874,7 +879,8 @@ class SignalSpectrum:
         """
         key = float(taper)
         if key not in self._spectra:
-            n, P, s2, wt, w = _spectrum(self.y, True, "the risk", key, with_window=True)
+            n, P, s2, wt, w = _spectrum(self.y, self.risk_center, "the risk", key,
+                                        with_window=True)
             self._spectra[key] = (P, s2, wt, w, signal_bins(P, s2))
         return self._spectra[key][:4]
 
@@ -1023,3 +1029,140 @@ def _order0_taps(filt) -> np.ndarray:
         raise ValueError("SignalSpectrum.kappa_p needs an FIR filter (taps); use kappa_p for "
                          "an IIR filter")
     return np.asarray(taps, dtype=float)
+
+
+class LagTables:
+    """``sum_k c_k |H_k|^2`` and ``sum_k c_k Re(H_k conj D_k)`` of many FIR filters against
+    fixed weights ``c_k`` on the real-FFT grid of an ``n``-sample record, each in O(L) (plus
+    an ``O(L^2)`` autocorrelation of the taps) instead of one FFT of length ``n``.
+
+    ``H_k = sum_j h_j e^{-i w_k j ts}`` (the taps' response at ``w_k = 2 pi k / (n ts)``) and
+    ``D_k = (i w_k)^order e^{-i w_k delay}`` (the ideal delayed derivative).  Then exactly
+
+        sum_k c_k |H_k|^2 = sum_{|l| < L} r_h[l] C[l],    C[l] = sum_k c_k cos(w_k l ts),
+        sum_k c_k Re(H_k conj D_k) = sum_j h_j V(j ts - delay),
+        V(tau) = Re sum_k c_k (-i w_k)^order e^{-i w_k tau},
+
+    ``r_h`` the autocorrelation of the taps.  ``C`` is one inverse FFT; ``V``, a band-limited
+    function needed at lags shifted by the filter's (non-integer) delay, is tabulated on a
+    grid ``q = 4`` times finer than ``ts`` (``q`` inverse FFTs) and interpolated by Lagrange
+    on the 40 nearest points: its frequencies reach a quarter of that grid's Nyquist
+    frequency, where the interpolation error (about ``(pi/4)^40 / 2^40 sqrt(40 pi)``, 1e-15)
+    is below the rounding of the FFTs.  Tables cover windows up to ``max_lag`` samples and
+    delays within ``[-max_lag, max_lag]`` samples (:meth:`cross` returns None outside).
+
+    Parameters
+    ----------
+    c : ndarray
+        Weights on the ``n // 2 + 1`` bins (one-sided: count the inner bins twice yourself).
+    n : int
+        Record length.
+    ts : float
+        Sampling period.
+    order : int
+        The derivative order of ``D``.
+    max_lag : int
+        Largest window (samples) served.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> n, ts = 4096, 1e-3
+    >>> c = np.random.default_rng(0).exponential(1.0, n // 2 + 1)
+    >>> lt = LagTables(c, n, ts, order=1, max_lag=64)
+    >>> h = np.random.default_rng(1).standard_normal(40)
+    >>> w = 2 * np.pi * np.fft.rfftfreq(n, ts)
+    >>> H = np.fft.rfft(h, n)
+    >>> D = 1j * w * np.exp(-1j * w * 17.3 * ts)
+    >>> bool(np.isclose(lt.power(h), np.dot(c, np.abs(H) ** 2), rtol=1e-12))
+    True
+    >>> bool(np.isclose(lt.cross(h, 17.3 * ts), np.dot(c, (H * np.conj(D)).real), rtol=1e-10))
+    True
+    """
+
+    Q = 4
+    STENCIL = 40
+
+    def __init__(self, c, n: int, ts: float, order: int, max_lag: int):
+        c = np.asarray(c, dtype=float)
+        self.n, self.ts, self.order = int(n), float(ts), int(order)
+        K = self.n // 2 + 1
+        if c.size != K:
+            raise ValueError(f"c has {c.size} weights; an {n}-point real FFT has {K} bins")
+        inner = np.full(K, 0.5)
+        inner[0] = 1.0
+        if self.n % 2 == 0:
+            inner[-1] = 1.0
+        self.max_lag = int(min(max_lag, self.n - 1))
+        self._C = self.n * np.fft.irfft(c * inner, self.n)[:self.max_lag]
+        # V on the fine grid u = q m' + r (lag u ts / q), |m'| <= M
+        q, S = self.Q, self.STENCIL
+        M = 2 * self.max_lag + S
+        # V is n-periodic in the lag (samples): where the lags needed reach half the period,
+        # the whole period is kept and indexed modulo n q
+        self._periodic = 2 * M + 1 >= self.n
+        if self._periodic:
+            M = (self.n - 1) // 2
+        self._M = M
+        k = np.arange(K, dtype=float)
+        om = 2 * math.pi * k / (self.n * self.ts)
+        # conj((-i w)^order) c inner = i^order w^order c inner
+        x0 = (1j ** self.order) * (c * inner * (om ** self.order if self.order else 1.0))
+        rows = self.n if self._periodic else 2 * M + 1
+        F = np.empty((rows, q))
+        # m' = -M .. M (or, periodic, every m' in [-M, n - M))
+        idx = np.r_[np.arange(self.n - M, self.n), np.arange(0, rows - M)]
+        # the phase exp(+2 pi i k r / (n q)) of the sub-grid r (conjugated), r = 0 .. q - 1
+        step = np.exp(2j * math.pi * (k % (self.n * q)) / (self.n * q))
+        x = x0
+        for r in range(q):
+            if r:
+                x = x * step
+            F[:, r] = (self.n * np.fft.irfft(x, self.n))[idx]
+        self._F = F.ravel()  # index q (m' + M) + r
+        s = np.arange(-S // 2 + 1, S // 2 + 1)
+        self._nodes = s.astype(float)
+        # barycentric weights of equispaced nodes: (-1)^i binom(S - 1, i)
+        from scipy.special import comb
+
+        i = np.arange(S)
+        self._lam = (-1.0) ** i * comb(S - 1, i)
+
+    def power(self, taps) -> float:
+        """``sum_k c_k |H_k|^2`` of the taps."""
+        h = np.asarray(taps, dtype=float).ravel()
+        L = h.size
+        if L > self.max_lag:
+            raise ValueError(f"{L} taps exceed the tables' max_lag={self.max_lag}")
+        rh = _fast_conv(h, h[::-1])[L - 1:]
+        C = self._C[:L]
+        return float(rh[0] * C[0] + 2.0 * np.dot(rh[1:], C[1:]))
+
+    def cross(self, taps, delay: float):
+        """``sum_k c_k Re(H_k conj D_k)`` of the taps with the ideal derivative delayed by
+        ``delay`` seconds (None if the lags fall outside the tables)."""
+        h = np.asarray(taps, dtype=float).ravel()
+        L = h.size
+        q, M = self.Q, self._M
+        u0 = -q * float(delay) / self.ts  # the fine position of tap 0
+        if not math.isfinite(u0):
+            return None
+        base = math.floor(u0)
+        frac = u0 - base
+        if frac >= 1.0:  # u0 a hair below an integer
+            base, frac = base + 1, 0.0
+        lo = base + int(self._nodes[0])
+        hi = q * (L - 1) + base + int(self._nodes[-1])
+        if L > self.max_lag or (not self._periodic
+                                and (lo < -q * M or hi > q * M + q - 1)):
+            return None
+        diff = frac - self._nodes
+        if np.any(diff == 0.0):
+            w = (diff == 0.0).astype(float)
+        else:
+            t = self._lam / diff
+            w = t / t.sum()
+        idx = (q * np.arange(L) + base + q * M)[:, None] + self._nodes.astype(int)[None, :]
+        if self._periodic:
+            idx %= self._F.size
+        return float(h @ (self._F[idx] @ w))
