@@ -658,6 +658,17 @@ def use_spectrum(n: int, L: int = 1) -> bool:
     convolution (cost ``n L``) when ``n >= SPECTRAL_MIN_SAMPLES`` and
     ``n >= SPECTRAL_MIN_WINDOWS * L``.
 
+    Parameters
+    ----------
+    n : int
+        Record length (samples).
+    L : int
+        Filter window (samples; 1: the record alone decides, as for the risk).
+
+    Returns
+    -------
+    bool
+
     Examples
     --------
     >>> use_spectrum(2_000, 40), use_spectrum(1_000_000, 40), use_spectrum(100_000, 20_000)
@@ -890,7 +901,14 @@ class SignalSpectrum:
 
     @property
     def omega(self) -> np.ndarray:
-        """The periodogram's frequencies ``2 pi k / (n ts)`` in rad/s."""
+        """The periodogram's frequencies ``2 pi k / (n ts)`` in rad/s.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> SignalSpectrum(np.arange(8.0), 0.5).omega[:3] / np.pi
+        array([0. , 0.5, 1. ])
+        """
         if self._omega is None:
             self._omega = 2 * math.pi * np.fft.rfftfreq(self.n, self.ts)
         return self._omega
@@ -1129,7 +1147,17 @@ class LagTables:
         self._lam = (-1.0) ** i * comb(S - 1, i)
 
     def power(self, taps) -> float:
-        """``sum_k c_k |H_k|^2`` of the taps."""
+        """``sum_k c_k |H_k|^2`` of the taps.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> lt = LagTables(np.ones(5), 8, 1.0, order=0, max_lag=4)   # c = 1 on every bin
+        >>> h = np.array([1.0, 2.0])
+        >>> H = np.fft.rfft(h, 8)
+        >>> bool(np.isclose(lt.power(h), np.sum(np.abs(H) ** 2)))
+        True
+        """
         h = np.asarray(taps, dtype=float).ravel()
         L = h.size
         if L > self.max_lag:
@@ -1140,7 +1168,19 @@ class LagTables:
 
     def cross(self, taps, delay: float):
         """``sum_k c_k Re(H_k conj D_k)`` of the taps with the ideal derivative delayed by
-        ``delay`` seconds (None if the lags fall outside the tables)."""
+        ``delay`` seconds (None if the lags fall outside the tables).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> n = 256
+        >>> lt = LagTables(np.ones(n // 2 + 1), n, 1.0, order=0, max_lag=8)
+        >>> h = np.array([0.25, 0.5, 0.25])
+        >>> H = np.fft.rfft(h, n)
+        >>> D = np.exp(-1j * 2 * np.pi * np.fft.rfftfreq(n) * 1.5)    # order 0, delay 1.5
+        >>> bool(np.isclose(lt.cross(h, 1.5), np.sum((H * np.conj(D)).real)))
+        True
+        """
         h = np.asarray(taps, dtype=float).ravel()
         L = h.size
         q, M = self.Q, self._M
