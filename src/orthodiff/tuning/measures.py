@@ -760,6 +760,7 @@ class SignalSpectrum:
         self._omega = None
         self._last_response = None
         self._weight_cache: dict = {}
+        self._lag_cache: dict = {}
 
     # -- kappa_P ------------------------------------------------------------------------------
     def autocorrelation(self) -> np.ndarray:
@@ -996,6 +997,21 @@ class SignalSpectrum:
         """
         order = int(getattr(filt, "order", 0))
         a, b, _, _, _, s2, wt, _ = self._weights(0.25, order)
+        taps = getattr(filt, "taps", None)
+        if H is None and taps is not None and np.ndim(taps) == 1 and use_spectrum(self.n,
+                                                                                 taps.size):
+            # long records: the same sums in the lag domain, O(window) per filter
+            key = ("risk", order)
+            if key not in self._lag_cache:
+                m = self.n // SPECTRAL_MIN_WINDOWS
+                self._lag_cache[key] = (LagTables(a, self.n, self.ts, 0, m),
+                                        LagTables(b, self.n, self.ts, order, m))
+            la, lb = self._lag_cache[key]
+            h = np.asarray(taps, dtype=float)
+            x = lb.cross(h, float(filt.delay))
+            if x is not None:
+                # sum_k wt |H_k|^2 / n = sum(h^2) (Parseval on the n-point grid)
+                return la.power(h) - 2.0 * x, float(s2 * np.dot(h, h))
         H = self.response(filt) if H is None else H
         H2, re, _ = self._cross(filt, H)
         # (|H - D|^2 - |D|^2) (P - s2) + s2 |H|^2 = |H|^2 P - 2 Re(H conj D) (P - s2)
