@@ -2,7 +2,8 @@
 (:class:`orthodiff.tuning.measures.SignalSpectrum`, the default for long records) and on the
 time-domain path (every kappa_P by convolution, every risk from its own periodogram: the
 tuner before the change, forced here by raising ``SPECTRAL_MIN_SAMPLES``), side by side in
-one run; and the agreement of the spectral and time-domain kappa_P over record lengths.
+one run; the agreement of the spectral and time-domain kappa_P over record lengths; and the
+delay/accuracy front (``compute_front``) on both paths.
 
 Usage::
 
@@ -81,6 +82,35 @@ def tuning_times(sizes, time_domain=True, time_domain_max=10 ** 6, repeat=1):
     return rows
 
 
+def front_times(sizes, time_domain=True, time_domain_max=100_000):
+    """``compute_front`` (the front behind ``res.front``, three families) per size: the
+    spectral path and, up to ``time_domain_max`` samples, the time-domain one."""
+    from orthodiff.tuning.front import compute_front
+
+    rows = []
+    s0 = _record(2000)
+    compute_front(s0.y, s0.ts, 1)  # warm
+    for n in sizes:
+        s = _record(n)
+        for path in ["spectral"] + (["time-domain"] if time_domain and n <= time_domain_max
+                                    else []):
+            saved = measures.SPECTRAL_MIN_SAMPLES
+            if path == "time-domain":
+                measures.SPECTRAL_MIN_SAMPLES = 10 ** 15
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", od.OrthodiffWarning)
+                    t0, c0 = time.perf_counter(), time.process_time()
+                    fr = compute_front(s.y, s.ts, 1)
+                    t, c = time.perf_counter() - t0, time.process_time() - c0
+            finally:
+                measures.SPECTRAL_MIN_SAMPLES = saved
+            rows.append(dict(table="front", n=n, path=path, seconds=t, cpu_seconds=c,
+                             points=len(fr), evaluations=fr.evaluations,
+                             best_rmse=float(min(fr.rmses))))
+    return rows
+
+
 def agreement(sizes):
     """kappa_P of three order-0 filters (window 60 samples) by convolution, from the spectrum
     with the edge terms (what the tuner uses) and from the plain periodogram (no edges)."""
@@ -117,7 +147,8 @@ def run(quick: bool = False) -> list[dict]:
     """The benchmark's rows: ``table="times"`` (autotune per size, case and path) and
     ``table="agreement"`` (kappa_P spectral vs time domain per size and filter)."""
     sizes = (2_000, 10_000, 100_000) if quick else (2_000, 10_000, 100_000, 1_000_000)
-    return tuning_times(sizes, repeat=1 if quick else 2) + agreement(sizes)
+    return (tuning_times(sizes, repeat=1 if quick else 2) + agreement(sizes)
+            + front_times(sizes))
 
 
 def _print(rows):
@@ -151,6 +182,14 @@ def _print(rows):
               f"{r['rel_spectral']:10.1e} {r['rel_periodogram']:11.1e} "
               f"{(r['window'] - 1) / r['n']:9.1e} {r['ms_time']:8.3f} {r['ms_spectral']:8.3f} "
               f"{r['ms_once']:8.1f}")
+    fr = [r for r in rows if r["table"] == "front"]
+    if fr:
+        print("\ncompute_front (three families, order 1): seconds wall (CPU)")
+        print(f"{'samples':>9} {'path':12} {'seconds':>15} {'points':>6} {'designs':>7} "
+              f"{'best rmse':>10}")
+        for r in fr:
+            print(f"{r['n']:9d} {r['path']:12} {r['seconds']:7.2f} ({r['cpu_seconds']:5.2f}) "
+                  f"{r['points']:6d} {r['evaluations']:7d} {r['best_rmse']:10.5g}")
 
 
 def main(argv=None):
@@ -160,8 +199,9 @@ def main(argv=None):
                     help="only the spectral path (the time-domain one takes minutes at 1e6)")
     args = ap.parse_args(argv)
     sizes = (2_000, 10_000, 100_000) if args.quick else (2_000, 10_000, 100_000, 1_000_000)
-    rows = tuning_times(sizes, time_domain=not args.no_time_domain,
-                        repeat=1 if args.quick else 2) + agreement(sizes)
+    rows = (tuning_times(sizes, time_domain=not args.no_time_domain,
+                         repeat=1 if args.quick else 2) + agreement(sizes)
+            + front_times(sizes, time_domain=not args.no_time_domain))
     np.set_printoptions(precision=3)
     _print(rows)
 
