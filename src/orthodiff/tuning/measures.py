@@ -1213,8 +1213,9 @@ class LagTables:
                                 and (lo < -q * M or hi > q * M + q - 1)):
             return None
         diff = frac - self._nodes
-        if np.any(diff == 0.0):
-            w = (diff == 0.0).astype(float)
+        near = np.abs(diff) < 1e-13  # on a node (to 1e-13 of the fine step: the error of
+        if np.any(near):             # taking the node, 1e-13 |V'|, is below the rounding)
+            w = near.astype(float)
         else:
             t = self._lam / diff
             w = t / t.sum()

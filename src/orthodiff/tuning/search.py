@@ -73,7 +73,7 @@ def tune(y, ts, order=1, family="jacobi", kappa=0.99, N=1, theta="min-delay", ce
          realization: Realization | None = None, progress=None, *, warm=(), kp_cache=None,
          t_start=None, strict=False, spectrum=None, deferred=False):
     """The tuner behind :func:`orthodiff.tuning.autotune`, with the option groups resolved and
-    two internal arguments of the ``kappa="risk"`` scan.
+    the internal arguments of the ``kappa="risk"`` scan.
 
     Parameters
     ----------
@@ -399,7 +399,7 @@ def _tune_by_risk(y, ts, order, family, N, theta, center, constraints, search, r
                      realization=realization, progress=progress, warm=warm,
                      kp_cache=kp_cache, strict=strict_one, spectrum=spectrum,
                      deferred=True if deferred is None else deferred)
-        if spectral:  # the same estimate from the cached periodogram: one FFT of the taps
+        if spectral:  # the same estimate from the cached periodogram, O(window) per filter
             risk, noise = spectrum.risk_terms(r.filter)
         else:
             risk, noise, _ = _risk_terms(r.filter, y, True)
