@@ -22,7 +22,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import orthodiff as od
@@ -76,6 +76,9 @@ def _python_fir(q, row):
        rows=st.integers(1, 3), seed=st.integers(0, 2**31))
 def test_recursive_kernel_is_the_reference_bit_for_bit(a, b, N, n, L, ib,
                                                        normalize, method, length, rows, seed):
+    if normalize == "doe":  # the window must hold the degree of exactness + 1 taps
+        nn = min(n, a, b)
+        assume(L >= od.Jacobi(alpha=a, beta=b, N=N, T=L * 1e-3).degree_of_exactness(nn) + 1)
     with short_long_rows():
         try:
             f = _design(a, b, N, n, L, ib, normalize, method)
