@@ -11,7 +11,8 @@ the window length T of a Jacobi FIR design.  For each change the page measures, 
 - painted: until two animation frames later, i.e. the plots drawn with the new data.
 
 Next to it, "server" is the model's own work for the same state in this process
-(:func:`orthodiff.designer.model.build`, ``views`` and ``signal_figures``), the part of the
+(:func:`orthodiff.designer.model.build` without J, as the page calls it, ``views`` and
+``signal_figures``), the part of the
 reply that is computation rather than transport and rendering.
 
     python benchmarks/bench_designer.py                       # windows 50..5000, 7 changes each
@@ -113,7 +114,7 @@ def server_time(state, sig, repeat=5):
     best = math.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
-        d = model.build(state)
+        d = model.build(state, error_norm=False)
         model.views(d, sig)
         model.signal_figures(d, sig)
         best = min(best, time.perf_counter() - t0)
