@@ -710,6 +710,47 @@ def chunk_nonfinite_error(bad: np.ndarray, offset: int, what: str = "y") -> Valu
     )
 
 
+def poison_chunk(x: np.ndarray, poisoned: np.ndarray, nan_policy: str, offset: int):
+    """The NaN rule of the recursive float realisations (IIR, state-variable) for a chunk:
+    from a lane's first non-finite sample on, every output of that lane is NaN.
+
+    Parameters
+    ----------
+    x : ndarray
+        The chunk, float64, time last.
+    poisoned : ndarray of bool
+        Per lane (``x.shape[:-1]``): a non-finite sample was seen in an earlier chunk.
+    nan_policy : str
+        ``"raise"`` (a non-finite sample is :func:`chunk_nonfinite_error`) or ``"propagate"``.
+    offset : int
+        Samples of the record before the chunk.
+
+    Returns
+    -------
+    x : ndarray
+        The chunk with the poisoned samples set to 0 (``x`` itself when none is).
+    poisoned : ndarray of bool
+        The lanes poisoned after the chunk.
+    mask : ndarray of bool or None
+        Where the outputs are NaN (None when nowhere).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, p, m = poison_chunk(np.array([[1.0, np.nan, 2.0]]), np.array([False]),
+    ...                        "propagate", 0)
+    >>> x.tolist(), p.tolist(), m.tolist()
+    ([[1.0, 0.0, 0.0]], [True], [[False, True, True]])
+    """
+    bad = ~np.isfinite(x)
+    if not (poisoned.any() or bad.any()):
+        return x, poisoned, None
+    if nan_policy == "raise":
+        raise chunk_nonfinite_error(bad, offset)
+    mask = poisoned[..., None] | (np.cumsum(bad, axis=-1) > 0)
+    return np.where(mask, 0.0, x), mask[..., -1].copy(), mask
+
+
 # ---------------------------------------------------------------------- array attributes
 class _CopyOnRead:
     """Data descriptor of an array attribute of a frozen realisation (see

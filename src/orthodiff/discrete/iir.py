@@ -87,9 +87,9 @@ from .base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
-    chunk_nonfinite_error,
     copy_on_read,
     nonfinite_error,
+    poison_chunk,
     signal_along_axis,
     signal_apply,
 )
@@ -967,14 +967,7 @@ class IIRFilter(DiscreteFilter):
             zi, poisoned = None, np.zeros(lanes, dtype=bool)
         else:
             zi, poisoned = data
-        bad = ~np.isfinite(x)
-        pois = None
-        if poisoned.any() or bad.any():
-            if nan_policy == "raise":
-                raise chunk_nonfinite_error(bad, offset)
-            pois = poisoned[..., None] | (np.cumsum(bad, axis=-1) > 0)
-            x = np.where(pois, 0.0, x)
-            poisoned = pois[..., -1].copy()
+        x, poisoned, pois = poison_chunk(x, poisoned, nan_policy, offset)
         x = np.ascontiguousarray(x)
         if zi is None:
             unit = self._zi_unit()

@@ -49,8 +49,8 @@ from .base import (
     Cost,
     DiscreteFilter,
     check_output_finite,
-    chunk_nonfinite_error,
     copy_on_read,
+    poison_chunk,
     signal_apply,
 )
 from .iir import (
@@ -338,14 +338,7 @@ class StateVariableFilter(DiscreteFilter):
             z, poisoned = None, np.zeros(lanes, dtype=bool)
         else:
             z, poisoned = data
-        bad = ~np.isfinite(x)
-        pois = None
-        if poisoned.any() or bad.any():
-            if nan_policy == "raise":
-                raise chunk_nonfinite_error(bad, offset)
-            pois = poisoned[..., None] | (np.cumsum(bad, axis=-1) > 0)
-            x = np.where(pois, 0.0, x)
-            poisoned = pois[..., -1].copy()
+        x, poisoned, pois = poison_chunk(x, poisoned, nan_policy, offset)
         x2 = np.ascontiguousarray(x).reshape(-1, n)
         if z is None:
             z = (np.outer(x2[:, 0], self.steady_state(1.0)) if initial == "steady"
