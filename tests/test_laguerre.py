@@ -424,15 +424,15 @@ def test_fir_window_of_a_high_alpha_kernel_is_the_gamma_quantile(alpha, ts):
     assert cells == math.ceil(end / ts)
 
 
-@pytest.mark.xfail(strict=True, reason="known inaccuracy: the cumulative trapezoid of (3.9) "
-                   "misses the integrable singularity u^(alpha - order) at lag 0 (the grid "
-                   "starts one step after 0); the window comes out 1.5 % too long here")
 def test_fir_window_of_a_singular_derivative_kernel_matches_the_distribution_function():
+    # g' ~ u^(alpha - 1) is singular at lag 0: the former cumulative trapezoid, whose grid
+    # started one step after 0, left that mass out and gave 1142 cells (11.416 T)
     alpha, N, theta, order, T, ts, tol = 0.5, 1, "min-delay", 1, 1e-3, 1e-5, 1e-4
     end = _window_end(alpha, N, theta, T, order, tol)  # 11.2414 T
+    assert 0.05 < end / ts % 1 < 0.95
     _, cells = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta).fir_window(ts, order=order,
                                                                            tol=tol)
-    assert cells == math.ceil(end / ts)  # the package gives 1142 instead of 1125
+    assert cells == math.ceil(end / ts) == 1125
 
 
 def test_fir_window_may_exceed_max_taps():
@@ -441,9 +441,9 @@ def test_fir_window_may_exceed_max_taps():
 
     _, cells = od.Laguerre(alpha=0, N=0, T=1.0).fir_window(1e-6, order=0, tol=1e-4)
     assert cells > MAX_TAPS
-    # -ln(tol) T / ts, to the truncation grid's error (its first step, 75 T / 8000, is left
-    # out of the distribution function: the end moves by about that much, 1e-3 relative)
-    assert cells == pytest.approx(-math.log(1e-4) / 1e-6, rel=2e-3)
+    # exactly ceil(-ln(tol) T / ts) = ceil(9210340.37): the former cumulative trapezoid left
+    # its first grid step out of the distribution function and gave 9219727
+    assert cells == math.ceil(-math.log(1e-4) / 1e-6) == 9210341
 
 
 def test_fir_window_shorter_than_a_sample_has_one_cell():

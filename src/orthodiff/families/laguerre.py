@@ -11,13 +11,20 @@ from scipy import special
 from .._format import register
 from .._validation import (
     ORDER_NOT_GIVEN,
+    as_float_array,
     check_cutoff_below_nyquist,
+    check_order,
     check_positive,
     check_real,
     check_window_cells,
     order_or_default,
 )
-from .base import Differentiator, _check_N, truncation_lags
+from .base import Differentiator, _check_N
+
+#: ``P(0)`` (the leading term of the kernel's polynomial factor at lag 0) is taken as zero when
+#: ``|sum_m L_m(theta)| <= _P0_RTOL sum_m |L_m(theta)|``: it is zero in exact arithmetic and
+#: nonzero only by rounding (e.g. theta = alpha + 2 with N = 1).
+_P0_RTOL = 1e-12
 
 
 @register("laguerre")
@@ -75,6 +82,15 @@ class Laguerre(Differentiator):
         object.__setattr__(self, "N", _check_N(self.N))
         object.__setattr__(self, "T", check_positive("T", self.T))
         self._setup_theta()
+        # c_m = L_m(theta) m! / Gamma(m + alpha + 1) in log space (sign, log|c_m|): the
+        # factor 1 / Gamma(alpha + 1) underflows for alpha >= 171 (and u^alpha overflows).
+        m = np.arange(self.N + 1)
+        lm = np.array([float(self._poly(int(k), self.theta)) for k in m])
+        with np.errstate(divide="ignore"):
+            logc = np.log(np.abs(lm)) - self._norm2_log(m)
+        object.__setattr__(self, "_lm", lm)
+        object.__setattr__(self, "_logc", logc)
+        object.__setattr__(self, "_sgnc", np.sign(lm))
 
     @classmethod
     def from_cutoff(
@@ -141,29 +157,59 @@ class Laguerre(Differentiator):
     def _zeros(self, k):
         return np.sort(special.roots_genlaguerre(k, self.alpha)[0])
 
-    def _wd(self, u, m, l):
+    def _wd(self, u, m, l, logscale=0.0):
+        # exp(logscale) d^l/du^l [e^-u u^a L_m^(a)] for u > 0 (0 elsewhere), in log space;
         # DLMF 18.9.24 iterated: d^l[e^-u u^a L_m^(a)] = (m+1)_l e^-u u^(a-l) L_{m+l}^(a-l)
         a = self.alpha - l
         pos = u > 0
         uu = np.where(pos, u, 1.0)
-        c = special.poch(m + 1, l)
-        val = c * np.exp(-uu + a * np.log(uu)) * special.eval_genlaguerre(m + l, a, uu)
-        val = np.where(pos, val, 0.0)
-        at0 = u == 0
-        if np.any(at0):
-            lim = c * special.eval_genlaguerre(m + l, a, 0.0)
-            v = 0.0 if a > 0 else (lim if a == 0 else math.copysign(math.inf, lim))
-            val = np.where(at0, v, val)
-        return val
+        with np.errstate(over="ignore", under="ignore"):
+            e = np.exp(logscale + math.log(special.poch(m + 1, l)) - uu + a * np.log(uu))
+            val = e * special.eval_genlaguerre(m + l, a, uu)
+        return np.where(pos, val, 0.0)
+
+    def _wsum(self, u, l):
+        # sum_m c_m d^l/du^l [e^-u u^a L_m^(a)](u) for u > 0, 0 elsewhere: d^l g / du^l * T
+        acc = np.zeros(np.shape(u), dtype=float)
+        with np.errstate(invalid="ignore"):
+            for m in range(self.N + 1):
+                if self._sgnc[m]:
+                    acc = acc + self._sgnc[m] * self._wd(u, m, l, self._logc[m])
+        return acc
+
+    def _limit_at0(self, n):
+        """``lim_{u -> 0+} d^n/du^n [u^alpha e^-u P(u)]`` (u = t / T, so ``g^(n)(0+)`` is this
+        over ``T^(n+1)``).
+
+        By the series ``u^alpha e^-u P(u) = sum_j e_j u^(alpha+j)`` with ``e_0 = P(0)`` the
+        n-th derivative is ``sum_j e_j (alpha+j)_(n falling) u^(alpha+j-n)``; with
+        ``alpha > n - 1`` every exponent but the first is positive.  So the limit is 0 for
+        ``alpha > n``, ``n! P(0)`` for ``alpha = n``, the infinity of the sign of ``P(0)``
+        for ``alpha < n`` and 0 if ``P(0)`` vanishes.  ``P(0) = sum_m L_m(theta) / Gamma(
+        alpha + 1)`` (``c_m L_m^(alpha)(0) = L_m(theta) / Gamma(alpha + 1)``); it is taken
+        as zero when below ``_P0_RTOL`` times the sum of the magnitudes of its terms
+        (zero in exact arithmetic, nonzero by rounding).
+        """
+        a = self.alpha
+        if a > n:
+            return 0.0
+        s, scale = float(np.sum(self._lm)), float(np.sum(np.abs(self._lm)))
+        if abs(s) <= _P0_RTOL * scale:
+            return 0.0
+        if a < n:
+            return math.copysign(math.inf, s)
+        return float(math.factorial(n) * s * math.exp(-special.gammaln(a + 1)))
 
     def kernel_derivative(self, t, n: int = 0) -> np.ndarray:
         """``d^n g / dt^n`` at the lags ``t`` (see :meth:`Differentiator.kernel_derivative`).
 
-        At ``t = 0`` with ``alpha < n`` the kernel derivative has an integrable singularity
-        ``~ alpha (alpha-1) ... (alpha-n+1) u^(alpha-n) P(0)`` with
-        ``P(0) = sum_m c_m L_m^(alpha)(0)``: its value there is the infinity of the sign of
-        ``P(0)`` (not the NaN of ``inf - inf`` when the coefficients ``c_m`` have mixed
-        signs).
+        Computed in log space (``u^alpha e^-u / Gamma(alpha + 1)`` as one exponential), so
+        large alpha neither underflows nor overflows.  At ``t = 0`` the value is the
+        right-hand limit: 0 for ``alpha > n``, ``n! P(0) / T^(n+1)`` for ``alpha = n`` and,
+        for ``alpha < n``, the integrable singularity
+        ``~ alpha (alpha-1) ... (alpha-n+1) u^(alpha-n) P(0)``: the infinity of the sign of
+        ``P(0) = sum_m c_m L_m^(alpha)(0)``, or 0 when ``P(0)`` vanishes (the next term of
+        the series, ``u^(alpha-n+1)``, then sets the limit).
 
         Examples
         --------
@@ -171,14 +217,19 @@ class Laguerre(Differentiator):
         >>> d = od.Laguerre(alpha=1.5, N=1, T=1.0, theta=5.0)  # c_0 > 0 > c_1
         >>> float(d.kernel_derivative([0.0], 2)[0])
         -inf
+        >>> d = od.Laguerre(alpha=1.25, N=1, T=1.0, theta=3.25)  # P(0) = 0
+        >>> float(d.kernel_derivative([0.0], 2)[0])
+        0.0
         """
-        val = super().kernel_derivative(t, n)
-        bad = np.isnan(val) & (np.asarray(t, dtype=float) == 0)
-        if np.any(bad):  # alpha < n: the sign of the leading term u^alpha P(u), P(0) below
-            lead = float(sum(c * special.eval_genlaguerre(m, self.alpha, 0.0)
-                             for m, c in enumerate(self._coeffs)))
-            val = np.where(bad, math.copysign(math.inf, lead) if lead else math.nan, val)
-        return val
+        n = check_order(n)
+        self._check_order_rule(n)
+        t = as_float_array("t", t)
+        u = t / self.T
+        val = self._wsum(u, n)
+        at0 = u == 0
+        if np.any(at0):
+            val = np.where(at0, self._limit_at0(n), val)
+        return val / self.T ** (n + 1)
 
     def _u_of_lag(self, t):
         return t / self.T
@@ -268,17 +319,25 @@ class Laguerre(Differentiator):
             gs = gs - (m + a + 1) * term / (1 + s)
         return -self.T * gs / g
 
+    def _step_sum(self, x):
+        # sum_{m>=1} c_m / m e^-x x^(a+1) L_{m-1}^(a+1)(x), x > 0 (0 elsewhere), in log space
+        a = self.alpha
+        acc = np.zeros(np.shape(x), dtype=float)
+        if self.N:
+            pos = x > 0
+            lx = np.log(np.where(pos, x, 1.0))
+            with np.errstate(over="ignore", under="ignore"):
+                for m in range(1, self.N + 1):
+                    if self._sgnc[m]:
+                        e = np.exp(self._logc[m] - math.log(m) + (a + 1) * lx - x)
+                        acc = acc + self._sgnc[m] * e * special.eval_genlaguerre(m - 1, a + 1, x)
+            acc = np.where(pos, acc, 0.0)
+        return acc
+
     def _step_response(self, t):
         # (2.55), with x = t / T in the polynomial term and the weight of alpha + 1
-        a, c = self.alpha, self._coeffs
         x = np.maximum(t / self.T, 0.0)
-        h = special.gammainc(a + 1, x)
-        if self.N:
-            with np.errstate(divide="ignore", under="ignore"):
-                wgt = np.where(x > 0, np.exp((a + 1) * np.log(np.where(x > 0, x, 1.0)) - x), 0.0)
-            for m in range(1, self.N + 1):
-                h = h + c[m] / m * wgt * special.eval_genlaguerre(m - 1, a + 1, x)
-        return h
+        return special.gammainc(self.alpha + 1, x) + self._step_sum(x)
 
     def _primitive2(self, t):
         # G_2(t) = T int_0^u h, u = t / T, p = a + 1, P the regularised lower incomplete gamma:
@@ -286,7 +345,7 @@ class Laguerre(Differentiator):
         #   m = 1:  c_1 Gamma(p+1) P(p+1,u) = L_1^(a)(theta) [P(p,u) - u^p e^-u / Gamma(p+1)]
         #   m >= 2: c_m / (m (m-1)) e^-u u^(a+2) L_{m-2}^(a+2)(u)
         # (d/du [e^-u u^(a+1) L_{m-1}^(a+1)] = m e^-u u^a L_m^(a), DLMF 18.9.24 inverted).
-        a, c = self.alpha, self._coeffs
+        a = self.alpha
         p = a + 1.0
         u = np.maximum(t / self.T, 0.0)
         pos = u > 0
@@ -297,18 +356,82 @@ class Laguerre(Differentiator):
         g2 = (u - p) * P + e
         if self.N >= 1:
             g2 = g2 + float(self._poly(1, self.theta)) * (P - e / p)
-        if self.N >= 2:
-            with np.errstate(under="ignore"):
-                wgt = np.where(pos, np.exp((a + 2.0) * lu - u), 0.0)
-            for m in range(2, self.N + 1):
-                g2 = g2 + c[m] / (m * (m - 1)) * wgt * special.eval_genlaguerre(m - 2, a + 2, u)
+        for m in range(2, self.N + 1):
+            if self._sgnc[m]:
+                with np.errstate(over="ignore", under="ignore"):
+                    wgt = np.exp(self._logc[m] - math.log(m * (m - 1)) + (a + 2.0) * lu - u)
+                g2 = g2 + np.where(pos, self._sgnc[m] * wgt
+                                   * special.eval_genlaguerre(m - 2, a + 2, u), 0.0)
         return self.T * g2
 
+    def _sign_change_points(self, n):
+        """Real parts > 0 of the roots of the polynomial factor of ``g^(n)``, ascending.
+
+        ``d^n/du^n [u^alpha e^-u P(u)] = e^-u u^(alpha-n) Q(u)`` with
+        ``Q = sum_m c_m (m+1)_n L_{m+n}^(alpha-n)``; the roots of ``Q`` are the eigenvalues of
+        its comrade matrix (the Jacobi matrix of the orthonormal ``L_k^(alpha-n)``, its last
+        row corrected by the coefficients).  Every sign change of ``g^(n)`` on ``(0, inf)`` is
+        among the points; extra points (complex or even roots) do no harm to the mass sums.
+        """
+        b = self.alpha - n
+        k = np.arange(n, self.N + n + 1)
+        m = k - n
+        with np.errstate(divide="ignore"):
+            logd = (self._logc + np.log(special.poch(m + 1.0, n))
+                    + 0.5 * (special.gammaln(k + b + 1) - special.gammaln(k + 1.0)))
+        d = np.zeros(self.N + n + 1)
+        d[n:] = self._sgnc * np.exp(logd - np.max(logd))
+        big = np.max(np.abs(d))
+        D = int(np.flatnonzero(np.abs(d) > 1e-10 * big)[-1])  # degree, negligible top dropped
+        if D == 0:
+            return np.zeros(0)
+        j = np.arange(D, dtype=float)
+        M = np.diag(2.0 * j + 1.0 + b)
+        off = -np.sqrt(j[1:] * (j[1:] + b))
+        M[j[1:].astype(int), j[:-1].astype(int)] = off
+        M[j[:-1].astype(int), j[1:].astype(int)] = off
+        M[D - 1, :] -= -math.sqrt(D * (D + b)) * d[:D] / d[D]
+        r = np.linalg.eigvals(M).real
+        return np.sort(r[np.isfinite(r) & (r > 0)])
+
+    def _mass_primitive(self, u, n):
+        # G with G' = d^n/du^n [u^alpha e^-u P(u)] and G(inf) = 0: d^(n-1)/du^(n-1) for n >= 1
+        # (0 at u = 0 since alpha > n - 1), minus the complementary step response for n = 0
+        if n:
+            return self._wsum(u, n - 1)
+        return self._step_sum(u) - special.gammaincc(self.alpha + 1, u)
+
+    def _tail_quantile(self, n, tol):
+        """u where the mass of ``|g^(n)|`` beyond u is ``tol`` of its total (3.9), exactly.
+
+        Between consecutive sign changes ``r_i`` of ``g^(n)`` the mass of ``|g^(n)|`` is
+        ``|G(r_{i+1}) - G(r_i)|`` for a primitive G (:meth:`_mass_primitive`, ``G(inf) = 0``),
+        so the distribution function is exact at the points; the end is solved by brentq
+        within its interval (in log space on the last one).
+        """
+        from scipy.optimize import brentq
+
+        pts = np.concatenate(([0.0], self._sign_change_points(n)))
+        Gp = self._mass_primitive(pts, n)
+        mass = np.abs(np.diff(np.append(Gp, 0.0)))  # of [pts_i, pts_{i+1}], the last to inf
+        tail = np.cumsum(mass[::-1])[::-1]  # mass beyond pts_i
+        target = tol * tail[0]
+        i = int(np.flatnonzero(tail >= target)[-1])
+        lo = float(pts[i])
+        G1 = lambda x: float(self._mass_primitive(np.array([x]), n)[0])  # noqa: E731
+        if i + 1 < len(pts):
+            rest, hi, Ghi = float(tail[i + 1]), float(pts[i + 1]), float(Gp[i + 1])
+            return brentq(lambda x: abs(Ghi - G1(x)) + rest - target, lo, hi,
+                          xtol=1e-13 * hi, rtol=1e-15)
+        lt = math.log(target)
+        f = lambda x: math.log(max(abs(G1(x)), 1e-300)) - lt  # noqa: E731
+        hi = max(2.0 * lo, self.alpha + self.N + n + 2.0)
+        while f(hi) > 0:
+            lo, hi = hi, 2.0 * hi
+        return brentq(f, lo, hi, xtol=1e-13 * hi, rtol=1e-15)
+
     def _fir_window(self, ts, order, tol):
-        n_eff = self.alpha + self.N + order + 1
-        umax = n_eff + 14.0 * math.sqrt(n_eff) + 60.0
-        grid = np.linspace(0.0, umax * self.T, 8001)[1:]
-        _, end = truncation_lags(self, order, grid, tol)
+        end = self.T * self._tail_quantile(order, tol)
         check_window_cells(end / ts, design=self, T=self.T, ts=ts, span=end, limit=None)
         L = max(1, math.ceil(end / ts - 1e-9))
         return self, L
