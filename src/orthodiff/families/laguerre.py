@@ -26,6 +26,9 @@ from .base import Differentiator, _check_N
 #: nonzero only by rounding (e.g. theta = alpha + 2 with N = 1).
 _P0_RTOL = 1e-12
 
+#: Smallest relative tail mass the FIR window rule resolves (smaller ``tol`` are taken as this).
+_TOL_FLOOR = 1e-280
+
 
 @register("laguerre")
 @dataclass(frozen=True, kw_only=True, repr=False)
@@ -415,7 +418,9 @@ class Laguerre(Differentiator):
         Gp = self._mass_primitive(pts, n)
         mass = np.abs(np.diff(np.append(Gp, 0.0)))  # of [pts_i, pts_{i+1}], the last to inf
         tail = np.cumsum(mass[::-1])[::-1]  # mass beyond pts_i
-        target = tol * tail[0]
+        # below 1e-280 of the total the tail is not representable (it underflows near there):
+        # smaller tolerances give the window of 1e-280
+        target = max(tol, _TOL_FLOOR) * tail[0]
         i = int(np.flatnonzero(tail >= target)[-1])
         lo = float(pts[i])
         G1 = lambda x: float(self._mass_primitive(np.array([x]), n)[0])  # noqa: E731
@@ -424,10 +429,14 @@ class Laguerre(Differentiator):
             return brentq(lambda x: abs(Ghi - G1(x)) + rest - target, lo, hi,
                           xtol=1e-13 * hi, rtol=1e-15)
         lt = math.log(target)
-        f = lambda x: math.log(max(abs(G1(x)), 1e-300)) - lt  # noqa: E731
+        f = lambda x: math.log(max(abs(G1(x)), 1e-320)) - lt  # noqa: E731
         hi = max(2.0 * lo, self.alpha + self.N + n + 2.0)
-        while f(hi) > 0:
+        for _ in range(64):  # |G| ~ e^-u u^(alpha+N): a few doublings at most
+            if f(hi) <= 0:
+                break
             lo, hi = hi, 2.0 * hi
+        else:  # pragma: no cover - only if the total itself is below ~1e-40
+            return hi
         return brentq(f, lo, hi, xtol=1e-13 * hi, rtol=1e-15)
 
     def _fir_window(self, ts, order, tol):
