@@ -21,6 +21,9 @@ from .._validation import (
 )
 from .base import Differentiator, _check_N
 
+#: Largest admissible alpha (:class:`Laguerre` refuses larger ones, see its constructor).
+ALPHA_MAX = 1e6
+
 #: ``P(0)`` (the leading term of the kernel's polynomial factor at lag 0) is taken as zero when
 #: ``|sum_m L_m(theta)| <= _P0_RTOL sum_m |L_m(theta)|``: it is zero in exact arithmetic and
 #: nonzero only by rounding (e.g. theta = alpha + 2 with N = 1).
@@ -43,8 +46,10 @@ class Laguerre(Differentiator):
     Parameters
     ----------
     alpha : float
-        Real, > -1; for a derivative of order n it must exceed n - 1.  The stopband slope
-        is -20 (alpha + 1) dB/decade.
+        Real, > -1 and <= :data:`ALPHA_MAX` (1e6); for a derivative of order n it must exceed
+        n - 1.  The stopband slope is -20 (alpha + 1) dB/decade.  The normalisation
+        ``1 / Gamma(alpha + 1)`` is applied in log space, so large alpha (the factor
+        underflows for alpha >= 171) is evaluated without underflow.
     N : int
         Polynomial degree, >= 0.
     T : float
@@ -57,7 +62,7 @@ class Laguerre(Differentiator):
     Raises
     ------
     ValueError
-        If alpha is <= -1, N is not a non-negative integer, T is not positive, or theta is
+        If alpha is <= -1 or > 1e6, N is not a non-negative integer, T is not positive, or theta is
         not admissible.
 
     Examples
@@ -81,6 +86,14 @@ class Laguerre(Differentiator):
         a = check_real("alpha", self.alpha)
         if a <= -1:
             raise ValueError(f"alpha={self.alpha!r} must be > -1")
+        if a > ALPHA_MAX:
+            raise ValueError(
+                f"alpha={self.alpha!r} must be <= {ALPHA_MAX:g}: the kernel u^alpha e^-u / "
+                "Gamma(alpha + 1) is evaluated in log space, whose rounding grows like "
+                "1e-16 alpha ln(alpha) relative (3e-9 at alpha = 1e6); such a kernel is a "
+                "Gaussian of width sqrt(alpha) T delayed by alpha T: use a smaller alpha or a "
+                "Hermite design"
+            )
         object.__setattr__(self, "alpha", a)
         object.__setattr__(self, "N", _check_N(self.N))
         object.__setattr__(self, "T", check_positive("T", self.T))
