@@ -19,6 +19,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import integrate, optimize, signal, special
 
 import orthodiff as od
@@ -152,6 +154,48 @@ def test_kernel_derivative_at_lag_zero_is_the_right_hand_limit(alpha, N, theta, 
         # and it is the limit of the closed form from the right
         near = float(kernel_ref(alpha, N, theta, T, [1e-12 * T], n)[0])
         assert ref == pytest.approx(near, rel=1e-6, abs=1e-4 / T ** (n + 1))
+
+
+def _theta_with_P0_zero(alpha, N, j):
+    """A theta with ``P(0) = 0``: ``P(0) = sum_m L_m^(alpha)(theta) / Gamma(alpha + 1)
+    = L_N^(alpha+1)(theta) / Gamma(alpha + 1)`` (the partial sum identity), so theta is
+    the j-th zero of ``L_N^(alpha+1)``."""
+    return float(np.sort(special.roots_genlaguerre(N, alpha + 1)[0])[j])
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 3), frac=st.floats(0.05, 0.95), N=st.integers(1, 4),
+       j=st.integers(0, 3), T=st.floats(1e-4, 1e2))
+def test_kernel_derivative_at_lag_zero_is_zero_when_P0_vanishes(n, frac, N, j, T):
+    # n - 1 < alpha < n: g^(n) = T^-(n+1) sum_j e_j (alpha+j)_(n falling) u^(alpha+j-n) with
+    # e_0 = P(0); P(0) = 0 leaves exponents > 0 only, so the right-hand limit is 0 (it was NaN
+    # for an exact zero and +-inf for a zero to rounding)
+    alpha = n - 1 + frac
+    theta = _theta_with_P0_zero(alpha, N, j % N)
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert float(d.kernel_derivative(0.0, n)) == 0.0
+    assert d.kernel_derivative([0.0, -T], n).tolist() == [0.0, 0.0]
+    # the Leibniz reference along t -> 0+: equal to ours, and ~ u^(alpha - n + 1) -> 0
+    ref = kernel_ref_fn(alpha, N, theta, T, n)
+    u = 10.0 ** -np.arange(2.0, 8.0)  # below, both sums cancel to ~ 1e-16 / u relative
+    r = ref(u * T)
+    np.testing.assert_allclose(d.kernel_derivative(u * T, n), r, rtol=1e-6)
+    slope = np.diff(np.log(np.abs(r))) / np.diff(np.log(u))
+    np.testing.assert_allclose(slope[-2:], alpha - n + 1, rtol=1e-3)
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "n", "ref"), [
+    (1.25, 1, 3.25, 2, 0.0),  # theta = alpha + 2: L_1 = -1, P(0) = 0 exactly (was NaN)
+    (1.5, 1, 3.5, 2, 0.0),  # P(0) = 0 in exact arithmetic, ~1e-17 by rounding (was +inf)
+    (2.0, 1, 4.0, 2, 0.0),  # alpha = n: n! P(0) = 0
+    (1.25, 1, 3.25 * (1 + 1e-9), 2, -math.inf),  # off the zero: P(0) < 0, the singularity
+    (1.25, 1, 3.25 * (1 - 1e-9), 2, math.inf),
+])
+def test_kernel_derivative_at_lag_zero_on_both_sides_of_a_vanishing_P0(alpha, N, theta, n, ref):
+    d = od.Laguerre(alpha=alpha, N=N, T=1.0, theta=theta)
+    assert float(d.kernel_derivative([0.0], n)[0]) == ref
+    if math.isinf(ref):  # the reference's P(0) decides the sign
+        assert kernel_ref_at0(alpha, N, theta, 1.0, n) == ref
 
 
 @pytest.mark.parametrize(("alpha", "N", "theta", "n"), CASES_AT0)
