@@ -479,6 +479,51 @@ def test_fir_window_of_a_singular_derivative_kernel_matches_the_distribution_fun
     assert cells == math.ceil(end / ts) == 1125
 
 
+@settings(max_examples=25, deadline=None)
+@given(order=st.integers(0, 2), dalpha=st.floats(0.05, 4.0), N=st.integers(0, 3),
+       theta=st.one_of(st.sampled_from(["min-delay", "delay-free"]), st.floats(0.0, 6.0)),
+       logT=st.floats(-5.0, 3.0), tol=st.sampled_from([1e-3, 1e-4, 1e-6]),
+       k=st.integers(20, 3000))
+def test_fir_window_count_is_exact_against_quad_of_the_distribution_function(
+        order, dalpha, N, theta, logT, tol, k):
+    # ts = end / (k + 1/4) leaves a margin of 1 / (4 k) >= 8e-5 relative around the count
+    # k + 1; the former cumulative trapezoid was off by 1e-4 to 1.5 % (its first step missing)
+    alpha = order - 1 + dalpha
+    if N == 0:
+        theta = "min-delay"
+    T = 10.0**logT
+    end = _window_end(alpha, N, theta, T, order, tol)
+    ts = end / (k + 0.25)
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert d.fir_window(ts, order=order, tol=tol)[1] == k + 1
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "order", "tol", "ts", "cells"), [
+    # designs where the cumulative trapezoid was off (its count in the comment)
+    (0.0, 0, "min-delay", 0, 1e-4, 2e-7, 92104),  # 92198
+    (0.25, 2, "delay-free", 1, 1e-4, 2e-5, 1216),  # 1266: g' ~ u^-0.75 at lag 0
+    (1.2, 1, 2.0, 2, 1e-3, 2.1e-5, 773),  # 809: g'' ~ u^-0.8
+    (0.6, 3, "min-delay", 1, 1e-6, 2e-5, 1887),  # 1904
+])
+def test_fir_window_counts_where_the_trapezoid_was_off(alpha, N, theta, order, tol, ts, cells):
+    T = 2e-3
+    end = _window_end(alpha, N, theta, T, order, tol)
+    assert math.ceil(end / ts) == cells and 0.05 < end / ts % 1 < 0.95
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert d.fir_window(ts, order=order, tol=tol)[1] == cells
+
+
+def test_fir_window_tolerance_below_the_floor_is_the_floor_and_finite():
+    # fir.from_dict asks for tol = 1e-300 (the longest window); the tail mass is resolved
+    # down to 1e-280 of the total, the mass of |g| beyond u: Q(alpha + 1, u) for N = 0
+    d = od.Laguerre(alpha=3, N=0, T=1.0)
+    cells = d.fir_window(1e-2, order=0, tol=1e-300)[1]
+    assert cells == d.fir_window(1e-2, order=0, tol=1e-280)[1]
+    u = optimize.brentq(lambda x: special.gammaincc(4.0, x) / 1e-280 - 1.0, 500.0, 800.0,
+                        xtol=1e-12)
+    assert cells == math.ceil(u / 1e-2)
+
+
 def test_fir_window_may_exceed_max_taps():
     # fir_window only counts (MAX_TAPS is enforced by the FIR design): 9.2e6 cells here
     from orthodiff._validation import MAX_TAPS
