@@ -406,6 +406,79 @@ def test_step_response_is_zero_at_zero_and_the_integral_of_the_kernel(alpha, N, 
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
 
 
+# ------------------------------------------------------------------ large alpha
+
+
+def _mp_kernel(d, n):
+    """``u -> d^n g / dt^n`` by mpmath (call it under ``mpmath.workdps``): the weight
+    ``u^alpha e^-u`` and ``c_m = L_m(theta) m! / Gamma(m + alpha + 1)`` in arbitrary
+    precision, the derivative by ``mpmath.diff``; and ``u -> g(u T) T``."""
+    import mpmath as mp
+
+    A, th, T = mp.mpf(d.alpha), mp.mpf(d.theta), mp.mpf(d.T)
+    cs = [mp.laguerre(m, A, th) * mp.factorial(m) / mp.gamma(m + A + 1) for m in range(d.N + 1)]
+
+    def f(x):
+        return x**A * mp.exp(-x) * sum(c * mp.laguerre(m, A, x) for m, c in enumerate(cs))
+
+    return lambda u: float(mp.diff(f, mp.mpf(u), n) / T ** (n + 1)), f
+
+
+@pytest.mark.parametrize("alpha", [170.0, 171.0, 171.5, 400.25, 1e4, 1e6])
+@pytest.mark.parametrize("N", [1, 2])
+def test_large_alpha_kernel_and_derivatives_match_mpmath(alpha, N):
+    # 1 / Gamma(alpha + 1) underflows for alpha >= 171 (the kernel was identically 0); the
+    # log-space rounding grows like 1e-16 alpha ln(alpha): 3e-9 relative at alpha = 1e6
+    import mpmath as mp
+
+    d = od.Laguerre(alpha=alpha, N=N, T=2.0)
+    rtol = max(1e-10, 3e-16 * alpha * math.log(alpha))
+    u = alpha + np.sqrt(alpha) * np.array([-2.0, 0.5, 3.0])
+    for n in (0, 1, 2):
+        with mp.workdps(40):
+            ref = [_mp_kernel(d, n)[0](x) for x in u]
+        np.testing.assert_allclose(d.kernel_derivative(u * d.T, n), ref, rtol=rtol)
+
+
+@pytest.mark.parametrize("alpha", [171.0, 300.5])
+def test_large_alpha_primitives_match_mpmath_quadrature(alpha):
+    import mpmath as mp
+
+    d = od.Laguerre(alpha=alpha, N=3, T=0.5)
+    s = math.sqrt(alpha)
+    u = np.array([alpha - s, alpha + 2 * s, alpha + 40 * s])
+    cut = [0, alpha - 12 * s, alpha - 3 * s, alpha, alpha + 3 * s, alpha + 12 * s]
+    for k in (1, 2):
+        with mp.workdps(20):  # enough for rtol 1e-10, and fast
+            _, f = _mp_kernel(d, 0)
+            ref = [float(mp.quad(lambda v: (x - v) ** (k - 1) * f(v),
+                                 [c for c in cut if c < x] + [x])) * d.T ** (k - 1) for x in u]
+        np.testing.assert_allclose(d.kernel_primitive(u * d.T, k=k), ref, rtol=1e-10)
+    assert float(d.step_response(u[-1:] * d.T)[0]) == pytest.approx(1.0, abs=1e-13)
+
+
+@pytest.mark.parametrize(("alpha", "ts"), [(171.0, 1e-3 / 7), (250.0, 1e-4), (1e4, 1e-3 / 3),
+                                           (1e6, 1e-2 / 3)])
+def test_large_alpha_fir_window_is_the_gamma_quantile(alpha, ts):
+    # (it raised "kernel has no mass on the truncation grid" for alpha >= 171)
+    T, tol = 1e-3, 1e-4
+    end = T * special.gammainccinv(alpha + 1, tol)
+    assert 0.05 < end / ts % 1 < 0.95
+    d = od.Laguerre(alpha=alpha, N=0, T=T)
+    assert d.fir_window(ts, order=0, tol=tol)[1] == math.ceil(end / ts)
+
+
+def test_alpha_above_the_bound_is_refused_naming_alpha_and_the_bound():
+    from orthodiff.families.laguerre import ALPHA_MAX
+
+    assert ALPHA_MAX == 1e6
+    od.Laguerre(alpha=ALPHA_MAX, N=1, T=1.0)  # accepted: the kernel is checked above
+    for alpha in (math.nextafter(ALPHA_MAX, math.inf), 1e7):
+        with pytest.raises(ValueError, match=rf"^alpha={alpha!r} must be <= 1e\+06: .*"
+                                             r"rounding .*use a smaller alpha"):
+            od.Laguerre(alpha=alpha, N=0, T=1.0)
+
+
 # ------------------------------------------------------------------ FIR window
 
 
