@@ -451,7 +451,7 @@ def test_large_alpha_primitives_match_mpmath_quadrature(alpha):
     for k in (1, 2):
         with mp.workdps(20):  # enough for rtol 1e-10, and fast
             _, f = _mp_kernel(d, 0)
-            ref = [float(mp.quad(lambda v: (x - v) ** (k - 1) * f(v),
+            ref = [float(mp.quad(lambda v, x=x, k=k, f=f: (x - v) ** (k - 1) * f(v),
                                  [c for c in cut if c < x] + [x])) * d.T ** (k - 1) for x in u]
         np.testing.assert_allclose(d.kernel_primitive(u * d.T, k=k), ref, rtol=1e-10)
     assert float(d.step_response(u[-1:] * d.T)[0]) == pytest.approx(1.0, abs=1e-13)
@@ -565,7 +565,9 @@ def test_fir_window_count_is_exact_against_quad_of_the_distribution_function(
     if N == 0:
         theta = "min-delay"
     T = 10.0**logT
-    end = _window_end(alpha, N, theta, T, order, tol)
+    with warnings.catch_warnings():  # quad's roundoff notice on the far tail (it converged
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)  # to rounding there)
+        end = _window_end(alpha, N, theta, T, order, tol)
     ts = end / (k + 0.25)
     d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
     assert d.fir_window(ts, order=order, tol=tol)[1] == k + 1
