@@ -1185,8 +1185,9 @@ def _check_N(N) -> int:
 def truncation_lags(d: Differentiator, order: int, grid: np.ndarray, tol: float):
     """Lags where the distribution function (3.9) of ``|g^(order)|`` reaches tol and 1 - tol.
 
-    The truncation rule of the infinite Laguerre and Hermite kernels in :meth:`fir_window`:
-    the distribution function is the cumulative trapezoidal integral of ``|g^(order)|`` on
+    The truncation rule of the infinite Hermite kernel in :meth:`fir_window` (Laguerre's is
+    exact, from the sign changes of its kernel and its closed-form primitive): the
+    distribution function is the cumulative trapezoidal integral of ``|g^(order)|`` on
     ``grid``, normalised to end at one.
 
     Parameters
