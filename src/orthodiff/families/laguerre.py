@@ -439,10 +439,17 @@ class Laguerre(Differentiator):
         G1 = lambda x: float(self._mass_primitive(np.array([x]), n)[0])  # noqa: E731
         if i + 1 < len(pts):
             rest, hi, Ghi = float(tail[i + 1]), float(pts[i + 1]), float(Gp[i + 1])
-            return brentq(lambda x: abs(Ghi - G1(x)) + rest - target, lo, hi,
-                          xtol=1e-13 * hi, rtol=1e-15)
-        lt = math.log(target)
-        f = lambda x: math.log(max(abs(G1(x)), 1e-320)) - lt  # noqa: E731
+            f = lambda x: abs(Ghi - G1(x)) + rest - target  # noqa: E731
+        else:
+            lt = math.log(target)
+            f = lambda x: math.log(max(abs(G1(x)), 1e-320)) - lt  # noqa: E731
+            hi = None
+        if not f(lo) > 0:  # the tail is target at lo itself (to rounding)
+            return lo
+        if hi is not None:
+            if not f(hi) < 0:  # the tail beyond hi is target (to rounding)
+                return hi
+            return brentq(f, lo, hi, xtol=1e-13 * hi, rtol=1e-15)
         hi = max(2.0 * lo, self.alpha + self.N + n + 2.0)
         for _ in range(64):  # |G| ~ e^-u u^(alpha+N): a few doublings at most
             if f(hi) <= 0:
