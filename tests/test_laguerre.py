@@ -406,6 +406,42 @@ def test_step_response_is_zero_at_zero_and_the_integral_of_the_kernel(alpha, N, 
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("N", [0, 1, 2, 3])
+def test_kernel_primitives_are_the_integrals_of_the_kernel_from_lag_zero(N):
+    # G_1(t) = int_0^t g, G_2(t) = int_0^t (t - s) g(s) ds, by quad of the Leibniz reference;
+    # both are 0 at lag 0 and below it
+    alpha, T = 1.5, 2e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T)
+    g = kernel_ref_fn(alpha, N, "min-delay", T, 0)
+    t = np.array([0.0, 0.2 * T, 0.7 * T, 1.5 * T, 6.0 * T])
+    for k in (1, 2):
+        ref = [integrate.quad(lambda s, x=x, k=k: (x - s) ** (k - 1) * float(g(s)), 0.0, x,
+                              epsabs=0.0, epsrel=1e-12, limit=200)[0] for x in t]
+        np.testing.assert_allclose(d.kernel_primitive(t, k=k), ref, rtol=1e-10, atol=0.0)
+        assert d.kernel_primitive([-T], k=k).tolist() == [0.0]
+
+
+def test_a_vanishing_coefficient_is_the_lower_degree_design_without_warnings():
+    # theta = alpha + 1 makes L_1(theta) = 0: c_1 = 0 (log|c_1| = -inf), the N = 1 kernel is
+    # the N = 0 one, and so are its window and its derivatives
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d1 = od.Laguerre(alpha=2.0, N=1, T=1e-3, theta=3.0)
+        d0 = od.Laguerre(alpha=2.0, N=0, T=1e-3)
+        t = np.linspace(0.0, 2e-2, 41)
+        for n in (0, 1, 2):
+            np.testing.assert_allclose(d1.kernel_derivative(t, n), d0.kernel_derivative(t, n),
+                                       rtol=1e-13, atol=0.0)
+            assert d1.fir_window(1.3e-5, order=n)[1] == d0.fir_window(1.3e-5, order=n)[1]
+
+
+@pytest.mark.parametrize("t", ["x", [1 + 2j]])
+def test_kernel_derivative_of_non_real_lags_is_refused_naming_t(t):
+    d = od.Laguerre(alpha=2.5, N=1, T=1.0)
+    with pytest.raises(ValueError, match=r"^t must be an array of real numbers"):
+        d.kernel_derivative(t, 1)
+
+
 # ------------------------------------------------------------------ large alpha
 
 
@@ -555,12 +591,13 @@ def test_fir_window_of_a_singular_derivative_kernel_matches_the_distribution_fun
 @settings(max_examples=25, deadline=None)
 @given(order=st.integers(0, 2), dalpha=st.floats(0.05, 4.0), N=st.integers(0, 3),
        theta=st.one_of(st.sampled_from(["min-delay", "delay-free"]), st.floats(0.0, 6.0)),
-       logT=st.floats(-5.0, 3.0), tol=st.sampled_from([1e-3, 1e-4, 1e-6]),
+       logT=st.floats(-5.0, 3.0), tol=st.sampled_from([1e-3, 1e-4, 1e-6, 0.1, 0.3, 0.45]),
        k=st.integers(20, 3000))
 def test_fir_window_count_is_exact_against_quad_of_the_distribution_function(
         order, dalpha, N, theta, logT, tol, k):
     # ts = end / (k + 1/4) leaves a margin of 1 / (4 k) >= 8e-5 relative around the count
-    # k + 1; the former cumulative trapezoid was off by 1e-4 to 1.5 % (its first step missing)
+    # k + 1; the former cumulative trapezoid was off by 1e-4 to 1.5 % (its first step missing).
+    # Large tol puts the end between sign changes of g^(order), not beyond the last one.
     alpha = order - 1 + dalpha
     if N == 0:
         theta = "min-delay"

@@ -173,7 +173,7 @@ class Laguerre(Differentiator):
     def _zeros(self, k):
         return np.sort(special.roots_genlaguerre(k, self.alpha)[0])
 
-    def _wd(self, u, m, l, logscale=0.0):
+    def _wd(self, u, m, l, logscale):
         # exp(logscale) d^l/du^l [e^-u u^a L_m^(a)] for u > 0 (0 elsewhere), in log space;
         # DLMF 18.9.24 iterated: d^l[e^-u u^a L_m^(a)] = (m+1)_l e^-u u^(a-l) L_{m+l}^(a-l)
         a = self.alpha - l
@@ -397,8 +397,7 @@ class Laguerre(Differentiator):
                     + 0.5 * (special.gammaln(k + b + 1) - special.gammaln(k + 1.0)))
         d = np.zeros(self.N + n + 1)
         d[n:] = self._sgnc * np.exp(logd - np.max(logd))
-        big = np.max(np.abs(d))
-        D = int(np.flatnonzero(np.abs(d) > 1e-10 * big)[-1])  # degree, negligible top dropped
+        D = int(np.flatnonzero(np.abs(d) > 1e-10)[-1])  # degree (max |d| = 1), tiny top dropped
         if D == 0:
             return np.zeros(0)
         j = np.arange(D, dtype=float)
