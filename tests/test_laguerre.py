@@ -510,9 +510,13 @@ def test_alpha_above_the_bound_is_refused_naming_alpha_and_the_bound():
     assert ALPHA_MAX == 1e6
     od.Laguerre(alpha=ALPHA_MAX, N=1, T=1.0)  # accepted: the kernel is checked above
     for alpha in (math.nextafter(ALPHA_MAX, math.inf), 1e7):
-        with pytest.raises(ValueError, match=rf"^alpha={alpha!r} must be <= 1e\+06: .*"
-                                             r"rounding .*use a smaller alpha"):
+        with pytest.raises(ValueError) as info:
             od.Laguerre(alpha=alpha, N=0, T=1.0)
+        assert str(info.value) == (
+            f"alpha={alpha!r} must be <= 1e+06: the kernel u^alpha e^-u / Gamma(alpha + 1) is "
+            "evaluated in log space, whose rounding grows like 1e-16 alpha ln(alpha) relative "
+            "(3e-9 at alpha = 1e6); such a kernel is a Gaussian of width sqrt(alpha) T delayed "
+            "by alpha T: use a smaller alpha or a Hermite design")
 
 
 # ------------------------------------------------------------------ FIR window
