@@ -414,6 +414,10 @@ def test_kernel_primitives_are_the_integrals_of_the_kernel_from_lag_zero(N):
     d = od.Laguerre(alpha=alpha, N=N, T=T)
     g = kernel_ref_fn(alpha, N, "min-delay", T, 0)
     t = np.array([0.0, 0.2 * T, 0.7 * T, 1.5 * T, 6.0 * T])
+    with warnings.catch_warnings():  # no numpy warning at lag 0 (log of 0)
+        warnings.simplefilter("error")
+        for k in (1, 2):
+            assert d.kernel_primitive([0.0], k=k).tolist() == [0.0]
     for k in (1, 2):
         ref = [integrate.quad(lambda s, x=x, k=k: (x - s) ** (k - 1) * float(g(s)), 0.0, x,
                               epsabs=0.0, epsrel=1e-12, limit=200)[0] for x in t]
@@ -627,6 +631,18 @@ def test_fir_window_counts_where_the_trapezoid_was_off(alpha, N, theta, order, t
     assert math.ceil(end / ts) == cells and 0.05 < end / ts % 1 < 0.95
     d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
     assert d.fir_window(ts, order=order, tol=tol)[1] == cells
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "order", "tol", "ts"), [
+    (0.5, 1, "min-delay", 1, 0.3, 1.3e-5),  # end 1.24 T between the sign changes 0.39, 5.19 T
+    (2.5, 2, "delay-free", 2, 0.3, 1.3e-5),  # 1.92 T between 0.59 T and 2.43 T
+])
+def test_fir_window_end_between_sign_changes_of_the_kernel(alpha, N, theta, order, tol, ts):
+    T = 1e-3
+    end = _window_end(alpha, N, theta, T, order, tol)
+    assert 0.05 < end / ts % 1 < 0.95
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert d.fir_window(ts, order=order, tol=tol)[1] == math.ceil(end / ts)
 
 
 def test_fir_window_tolerance_below_the_floor_is_the_floor_and_finite():
