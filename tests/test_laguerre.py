@@ -198,6 +198,19 @@ def test_kernel_derivative_at_lag_zero_on_both_sides_of_a_vanishing_P0(alpha, N,
         assert kernel_ref_at0(alpha, N, theta, 1.0, n) == ref
 
 
+@pytest.mark.parametrize(("alpha", "N", "n"), [(0.5, 4, 1), (1.5, 6, 2), (2.5, 6, 3)])
+def test_vanishing_P0_is_judged_relative_to_the_scale_of_its_terms(alpha, N, n):
+    # theta the largest zero of L_N^(alpha+1): the magnitudes |L_m(theta)| sum to ~200 to
+    # 7000 and the sum leaves a residue of 7e-15 to 2e-12 (measured with scipy 1.x on
+    # x86-64, above 1e-12 / scale): zero to rounding relative to that scale, not to 1
+    theta = _theta_with_P0_zero(alpha, N, N - 1)
+    lm = [special.eval_genlaguerre(m, alpha, theta) for m in range(N + 1)]
+    scale, residue = sum(abs(v) for v in lm), abs(sum(lm))
+    assert residue <= 1e-12 * scale
+    d = od.Laguerre(alpha=alpha, N=N, T=1.0, theta=theta)
+    assert float(d.kernel_derivative(0.0, n)) == 0.0
+
+
 @pytest.mark.parametrize(("alpha", "N", "theta", "n"), CASES_AT0)
 def test_kernel_derivative_is_zero_at_negative_lags(alpha, N, theta, n):
     T = 2e-3
