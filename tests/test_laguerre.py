@@ -19,6 +19,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import integrate, optimize, signal, special
 
 import orthodiff as od
@@ -152,6 +154,61 @@ def test_kernel_derivative_at_lag_zero_is_the_right_hand_limit(alpha, N, theta, 
         # and it is the limit of the closed form from the right
         near = float(kernel_ref(alpha, N, theta, T, [1e-12 * T], n)[0])
         assert ref == pytest.approx(near, rel=1e-6, abs=1e-4 / T ** (n + 1))
+
+
+def _theta_with_P0_zero(alpha, N, j):
+    """A theta with ``P(0) = 0``: ``P(0) = sum_m L_m^(alpha)(theta) / Gamma(alpha + 1)
+    = L_N^(alpha+1)(theta) / Gamma(alpha + 1)`` (the partial sum identity), so theta is
+    the j-th zero of ``L_N^(alpha+1)``."""
+    return float(np.sort(special.roots_genlaguerre(N, alpha + 1)[0])[j])
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 3), frac=st.floats(0.05, 0.95), N=st.integers(1, 4),
+       j=st.integers(0, 3), T=st.floats(1e-4, 1e2))
+def test_kernel_derivative_at_lag_zero_is_zero_when_P0_vanishes(n, frac, N, j, T):
+    # n - 1 < alpha < n: g^(n) = T^-(n+1) sum_j e_j (alpha+j)_(n falling) u^(alpha+j-n) with
+    # e_0 = P(0); P(0) = 0 leaves exponents > 0 only, so the right-hand limit is 0 (it was NaN
+    # for an exact zero and +-inf for a zero to rounding)
+    alpha = n - 1 + frac
+    theta = _theta_with_P0_zero(alpha, N, j % N)
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert float(d.kernel_derivative(0.0, n)) == 0.0
+    assert d.kernel_derivative([0.0, -T], n).tolist() == [0.0, 0.0]
+    # the Leibniz reference along t -> 0+: equal to ours, and ~ u^(alpha - n + 1) -> 0
+    ref = kernel_ref_fn(alpha, N, theta, T, n)
+    u = 10.0 ** -np.arange(2.0, 8.0)  # below, both sums cancel to ~ 1e-16 / u relative
+    r = ref(u * T)
+    np.testing.assert_allclose(d.kernel_derivative(u * T, n), r, rtol=1e-6)
+    slope = np.diff(np.log(np.abs(r))) / np.diff(np.log(u))
+    np.testing.assert_allclose(slope[-2:], alpha - n + 1, rtol=1e-3)
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "n", "ref"), [
+    (1.25, 1, 3.25, 2, 0.0),  # theta = alpha + 2: L_1 = -1, P(0) = 0 exactly (was NaN)
+    (1.5, 1, 3.5, 2, 0.0),  # P(0) = 0 in exact arithmetic, ~1e-17 by rounding (was +inf)
+    (2.0, 1, 4.0, 2, 0.0),  # alpha = n: n! P(0) = 0
+    (1.25, 1, 3.25 * (1 + 1e-9), 2, -math.inf),  # off the zero: P(0) < 0, the singularity
+    (1.25, 1, 3.25 * (1 - 1e-9), 2, math.inf),
+])
+def test_kernel_derivative_at_lag_zero_on_both_sides_of_a_vanishing_P0(alpha, N, theta, n, ref):
+    d = od.Laguerre(alpha=alpha, N=N, T=1.0, theta=theta)
+    assert float(d.kernel_derivative([0.0], n)[0]) == ref
+    if math.isinf(ref):  # the reference's P(0) decides the sign
+        assert kernel_ref_at0(alpha, N, theta, 1.0, n) == ref
+
+
+@pytest.mark.parametrize(("alpha", "N", "n"), [(0.5, 4, 1), (1.5, 6, 2), (2.5, 6, 3)])
+def test_vanishing_P0_is_judged_relative_to_the_scale_of_its_terms(alpha, N, n):
+    # theta the largest zero of L_N^(alpha+1): the magnitudes |L_m(theta)| sum to ~200 to
+    # 7000 and the sum leaves a residue of 7e-15 to 2e-12 (measured with scipy 1.x on
+    # x86-64, above 1e-12 / scale): zero to rounding relative to that scale, not to 1
+    theta = _theta_with_P0_zero(alpha, N, N - 1)
+    lm = [special.eval_genlaguerre(m, alpha, theta) for m in range(N + 1)]
+    scale, residue = sum(abs(v) for v in lm), abs(sum(lm))
+    assert residue <= 1e-12 * scale
+    d = od.Laguerre(alpha=alpha, N=N, T=1.0, theta=theta)
+    assert float(d.kernel_derivative(0.0, n)) == 0.0
 
 
 @pytest.mark.parametrize(("alpha", "N", "theta", "n"), CASES_AT0)
@@ -362,6 +419,123 @@ def test_step_response_is_zero_at_zero_and_the_integral_of_the_kernel(alpha, N, 
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("N", [0, 1, 2, 3])
+def test_kernel_primitives_are_the_integrals_of_the_kernel_from_lag_zero(N):
+    # G_1(t) = int_0^t g, G_2(t) = int_0^t (t - s) g(s) ds, by quad of the Leibniz reference;
+    # both are 0 at lag 0 and below it
+    alpha, T = 1.5, 2e-3
+    d = od.Laguerre(alpha=alpha, N=N, T=T)
+    g = kernel_ref_fn(alpha, N, "min-delay", T, 0)
+    t = np.array([0.0, 0.2 * T, 0.7 * T, 1.5 * T, 6.0 * T])
+    with warnings.catch_warnings():  # no numpy warning at lag 0 (log of 0)
+        warnings.simplefilter("error")
+        for k in (1, 2):
+            assert d.kernel_primitive([0.0], k=k).tolist() == [0.0]
+    for k in (1, 2):
+        ref = [integrate.quad(lambda s, x=x, k=k: (x - s) ** (k - 1) * float(g(s)), 0.0, x,
+                              epsabs=0.0, epsrel=1e-12, limit=200)[0] for x in t]
+        np.testing.assert_allclose(d.kernel_primitive(t, k=k), ref, rtol=1e-10, atol=0.0)
+        assert d.kernel_primitive([-T], k=k).tolist() == [0.0]
+
+
+def test_a_vanishing_coefficient_is_the_lower_degree_design_without_warnings():
+    # theta = alpha + 1 makes L_1(theta) = 0: c_1 = 0 (log|c_1| = -inf), the N = 1 kernel is
+    # the N = 0 one, and so are its window and its derivatives
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d1 = od.Laguerre(alpha=2.0, N=1, T=1e-3, theta=3.0)
+        d0 = od.Laguerre(alpha=2.0, N=0, T=1e-3)
+        t = np.linspace(0.0, 2e-2, 41)
+        for n in (0, 1, 2):
+            np.testing.assert_allclose(d1.kernel_derivative(t, n), d0.kernel_derivative(t, n),
+                                       rtol=1e-13, atol=0.0)
+            assert d1.fir_window(1.3e-5, order=n)[1] == d0.fir_window(1.3e-5, order=n)[1]
+
+
+@pytest.mark.parametrize("t", ["x", [1 + 2j]])
+def test_kernel_derivative_of_non_real_lags_is_refused_naming_t(t):
+    d = od.Laguerre(alpha=2.5, N=1, T=1.0)
+    with pytest.raises(ValueError, match=r"^t must be an array of real numbers"):
+        d.kernel_derivative(t, 1)
+
+
+# ------------------------------------------------------------------ large alpha
+
+
+def _mp_kernel(d, n):
+    """``u -> d^n g / dt^n`` by mpmath (call it under ``mpmath.workdps``): the weight
+    ``u^alpha e^-u`` and ``c_m = L_m(theta) m! / Gamma(m + alpha + 1)`` in arbitrary
+    precision, the derivative by ``mpmath.diff``; and ``u -> g(u T) T``."""
+    import mpmath as mp
+
+    A, th, T = mp.mpf(d.alpha), mp.mpf(d.theta), mp.mpf(d.T)
+    cs = [mp.laguerre(m, A, th) * mp.factorial(m) / mp.gamma(m + A + 1) for m in range(d.N + 1)]
+
+    def f(x):
+        return x**A * mp.exp(-x) * sum(c * mp.laguerre(m, A, x) for m, c in enumerate(cs))
+
+    return lambda u: float(mp.diff(f, mp.mpf(u), n) / T ** (n + 1)), f
+
+
+@pytest.mark.parametrize("alpha", [170.0, 171.0, 171.5, 400.25, 1e4, 1e6])
+@pytest.mark.parametrize("N", [1, 2])
+def test_large_alpha_kernel_and_derivatives_match_mpmath(alpha, N):
+    # 1 / Gamma(alpha + 1) underflows for alpha >= 171 (the kernel was identically 0); the
+    # log-space rounding grows like 1e-16 alpha ln(alpha): 3e-9 relative at alpha = 1e6
+    import mpmath as mp
+
+    d = od.Laguerre(alpha=alpha, N=N, T=2.0)
+    rtol = max(1e-10, 3e-16 * alpha * math.log(alpha))
+    u = alpha + np.sqrt(alpha) * np.array([-2.0, 0.5, 3.0])
+    for n in (0, 1, 2):
+        with mp.workdps(40):
+            ref = [_mp_kernel(d, n)[0](x) for x in u]
+        np.testing.assert_allclose(d.kernel_derivative(u * d.T, n), ref, rtol=rtol)
+
+
+@pytest.mark.parametrize("alpha", [171.0, 300.5])
+def test_large_alpha_primitives_match_mpmath_quadrature(alpha):
+    import mpmath as mp
+
+    d = od.Laguerre(alpha=alpha, N=3, T=0.5)
+    s = math.sqrt(alpha)
+    u = np.array([alpha - s, alpha + 2 * s, alpha + 40 * s])
+    cut = [0, alpha - 12 * s, alpha - 3 * s, alpha, alpha + 3 * s, alpha + 12 * s]
+    for k in (1, 2):
+        with mp.workdps(20):  # enough for rtol 1e-10, and fast
+            _, f = _mp_kernel(d, 0)
+            ref = [float(mp.quad(lambda v, x=x, k=k, f=f: (x - v) ** (k - 1) * f(v),
+                                 [c for c in cut if c < x] + [x])) * d.T ** (k - 1) for x in u]
+        np.testing.assert_allclose(d.kernel_primitive(u * d.T, k=k), ref, rtol=1e-10)
+    assert float(d.step_response(u[-1:] * d.T)[0]) == pytest.approx(1.0, abs=1e-13)
+
+
+@pytest.mark.parametrize(("alpha", "ts"), [(171.0, 1e-3 / 7), (250.0, 1e-4), (1e4, 1e-3 / 3),
+                                           (1e6, 1e-2 / 3)])
+def test_large_alpha_fir_window_is_the_gamma_quantile(alpha, ts):
+    # (it raised "kernel has no mass on the truncation grid" for alpha >= 171)
+    T, tol = 1e-3, 1e-4
+    end = T * special.gammainccinv(alpha + 1, tol)
+    assert 0.05 < end / ts % 1 < 0.95
+    d = od.Laguerre(alpha=alpha, N=0, T=T)
+    assert d.fir_window(ts, order=0, tol=tol)[1] == math.ceil(end / ts)
+
+
+def test_alpha_above_the_bound_is_refused_naming_alpha_and_the_bound():
+    from orthodiff.families.laguerre import ALPHA_MAX
+
+    assert ALPHA_MAX == 1e6
+    od.Laguerre(alpha=ALPHA_MAX, N=1, T=1.0)  # accepted: the kernel is checked above
+    for alpha in (math.nextafter(ALPHA_MAX, math.inf), 1e7):
+        with pytest.raises(ValueError) as info:
+            od.Laguerre(alpha=alpha, N=0, T=1.0)
+        assert str(info.value) == (
+            f"alpha={alpha!r} must be <= 1e+06: the kernel u^alpha e^-u / Gamma(alpha + 1) is "
+            "evaluated in log space, whose rounding grows like 1e-16 alpha ln(alpha) relative "
+            "(3e-9 at alpha = 1e6); such a kernel is a Gaussian of width sqrt(alpha) T delayed "
+            "by alpha T: use a smaller alpha or a Hermite design")
+
+
 # ------------------------------------------------------------------ FIR window
 
 
@@ -424,15 +598,75 @@ def test_fir_window_of_a_high_alpha_kernel_is_the_gamma_quantile(alpha, ts):
     assert cells == math.ceil(end / ts)
 
 
-@pytest.mark.xfail(strict=True, reason="known inaccuracy: the cumulative trapezoid of (3.9) "
-                   "misses the integrable singularity u^(alpha - order) at lag 0 (the grid "
-                   "starts one step after 0); the window comes out 1.5 % too long here")
 def test_fir_window_of_a_singular_derivative_kernel_matches_the_distribution_function():
+    # g' ~ u^(alpha - 1) is singular at lag 0: the former cumulative trapezoid, whose grid
+    # started one step after 0, left that mass out and gave 1142 cells (11.416 T)
     alpha, N, theta, order, T, ts, tol = 0.5, 1, "min-delay", 1, 1e-3, 1e-5, 1e-4
     end = _window_end(alpha, N, theta, T, order, tol)  # 11.2414 T
+    assert 0.05 < end / ts % 1 < 0.95
     _, cells = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta).fir_window(ts, order=order,
                                                                            tol=tol)
-    assert cells == math.ceil(end / ts)  # the package gives 1142 instead of 1125
+    assert cells == math.ceil(end / ts) == 1125
+
+
+@settings(max_examples=25, deadline=None)
+@given(order=st.integers(0, 2), dalpha=st.floats(0.05, 4.0), N=st.integers(0, 3),
+       theta=st.one_of(st.sampled_from(["min-delay", "delay-free"]), st.floats(0.0, 6.0)),
+       logT=st.floats(-5.0, 3.0), tol=st.sampled_from([1e-3, 1e-4, 1e-6, 0.1, 0.3, 0.45]),
+       k=st.integers(20, 3000))
+def test_fir_window_count_is_exact_against_quad_of_the_distribution_function(
+        order, dalpha, N, theta, logT, tol, k):
+    # ts = end / (k + 1/4) leaves a margin of 1 / (4 k) >= 8e-5 relative around the count
+    # k + 1; the former cumulative trapezoid was off by 1e-4 to 1.5 % (its first step missing).
+    # Large tol puts the end between sign changes of g^(order), not beyond the last one.
+    alpha = order - 1 + dalpha
+    if N == 0:
+        theta = "min-delay"
+    T = 10.0**logT
+    with warnings.catch_warnings():  # quad's roundoff notice on the far tail (it converged
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)  # to rounding there)
+        end = _window_end(alpha, N, theta, T, order, tol)
+    ts = end / (k + 0.25)
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert d.fir_window(ts, order=order, tol=tol)[1] == k + 1
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "order", "tol", "ts", "cells"), [
+    # designs where the cumulative trapezoid was off (its count in the comment)
+    (0.0, 0, "min-delay", 0, 1e-4, 2e-7, 92104),  # 92198
+    (0.25, 2, "delay-free", 1, 1e-4, 2e-5, 1216),  # 1266: g' ~ u^-0.75 at lag 0
+    (1.2, 1, 2.0, 2, 1e-3, 2.1e-5, 773),  # 809: g'' ~ u^-0.8
+    (0.6, 3, "min-delay", 1, 1e-6, 2e-5, 1887),  # 1904
+])
+def test_fir_window_counts_where_the_trapezoid_was_off(alpha, N, theta, order, tol, ts, cells):
+    T = 2e-3
+    end = _window_end(alpha, N, theta, T, order, tol)
+    assert math.ceil(end / ts) == cells and 0.05 < end / ts % 1 < 0.95
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert d.fir_window(ts, order=order, tol=tol)[1] == cells
+
+
+@pytest.mark.parametrize(("alpha", "N", "theta", "order", "tol", "ts"), [
+    (0.5, 1, "min-delay", 1, 0.3, 1.3e-5),  # end 1.24 T between the sign changes 0.39, 5.19 T
+    (2.5, 2, "delay-free", 2, 0.3, 1.3e-5),  # 1.92 T between 0.59 T and 2.43 T
+])
+def test_fir_window_end_between_sign_changes_of_the_kernel(alpha, N, theta, order, tol, ts):
+    T = 1e-3
+    end = _window_end(alpha, N, theta, T, order, tol)
+    assert 0.05 < end / ts % 1 < 0.95
+    d = od.Laguerre(alpha=alpha, N=N, T=T, theta=theta)
+    assert d.fir_window(ts, order=order, tol=tol)[1] == math.ceil(end / ts)
+
+
+def test_fir_window_tolerance_below_the_floor_is_the_floor_and_finite():
+    # fir.from_dict asks for tol = 1e-300 (the longest window); the tail mass is resolved
+    # down to 1e-280 of the total, the mass of |g| beyond u: Q(alpha + 1, u) for N = 0
+    d = od.Laguerre(alpha=3, N=0, T=1.0)
+    cells = d.fir_window(1e-2, order=0, tol=1e-300)[1]
+    assert cells == d.fir_window(1e-2, order=0, tol=1e-280)[1]
+    u = optimize.brentq(lambda x: special.gammaincc(4.0, x) / 1e-280 - 1.0, 500.0, 800.0,
+                        xtol=1e-12)
+    assert cells == math.ceil(u / 1e-2)
 
 
 def test_fir_window_may_exceed_max_taps():
@@ -441,9 +675,9 @@ def test_fir_window_may_exceed_max_taps():
 
     _, cells = od.Laguerre(alpha=0, N=0, T=1.0).fir_window(1e-6, order=0, tol=1e-4)
     assert cells > MAX_TAPS
-    # -ln(tol) T / ts, to the truncation grid's error (its first step, 75 T / 8000, is left
-    # out of the distribution function: the end moves by about that much, 1e-3 relative)
-    assert cells == pytest.approx(-math.log(1e-4) / 1e-6, rel=2e-3)
+    # exactly ceil(-ln(tol) T / ts) = ceil(9210340.37): the former cumulative trapezoid left
+    # its first grid step out of the distribution function and gave 9219727
+    assert cells == math.ceil(-math.log(1e-4) / 1e-6) == 9210341
 
 
 def test_fir_window_shorter_than_a_sample_has_one_cell():
