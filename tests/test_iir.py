@@ -557,3 +557,29 @@ int main(int argc, char **argv) {
         c_out = np.array([float(v) for v in res.stdout.split()])
         py = f.apply(y, initial=initial)
         np.testing.assert_allclose(c_out, py, rtol=0, atol=1e-12 * np.max(np.abs(py)))
+
+
+@pytest.mark.parametrize("method", ["bilinear", "euler", "backward_diff"])
+def test_many_coincident_poles_whose_direct_gain_overflows_still_realise(method):
+    # alpha + N + 1 = 63 poles at -1/T: (2/ts + 1/T)^63 is beyond 1e308 while the gain
+    # (about 1e-130) is a float64; it is summed in logarithms. A ramp's slope comes out exact
+    # in steady state, with no numpy warning on the way.
+    d = od.Laguerre(alpha=60, N=2, T=1e-3)
+    ts = 1e-5
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        f = quiet(d.to_iir, ts, order=1, method=method)
+        out = f.apply(3.0 * np.arange(40_000) * ts + 1.0)
+    assert f.stable
+    np.testing.assert_allclose(out[-100:], 3.0, rtol=1e-6)
+
+
+def test_a_gain_beyond_the_float64_range_is_a_value_error_naming_the_poles():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        with pytest.raises(ValueError, match="172 coincident poles at -1/T and a continuous "
+                           "gain of about 10\\^516, beyond the float64 range: use the FIR"):
+            od.Laguerre(alpha=171, N=0, T=1e-3).to_iir(1e-4, order=1)
+        with pytest.raises(ValueError, match="bilinear IIR realisation with 172 coincident "
+                           "poles at ts=0.01 s has a gain of about 10\\^-394"):
+            quiet(od.Laguerre(alpha=171, N=0, T=1.0).to_iir, 0.01, order=1)

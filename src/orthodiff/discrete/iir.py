@@ -368,7 +368,15 @@ def _continuous_zpk(d, order):
     u = np.roots(c[: top + 1][::-1]) if top > 0 else np.zeros(0)
     zeros = np.concatenate([np.zeros(order), u / T])
     abar = int(round(d.alpha)) + d.N + 1
-    gain = c[top] * T**top / T**abar
+    # the gain c_top T^(top - abar): beyond the float64 range for many poles and a small T
+    log_gain = math.log(abs(float(c[top]))) + (top - abar) * math.log(T)
+    if not (math.isfinite(log_gain) and abs(log_gain) < 700.0):
+        raise ValueError(
+            f"the IIR realisation of {d!r} has alpha + N + 1 = {abar} coincident poles at "
+            f"-1/T and a continuous gain of about 10^{log_gain / math.log(10):.0f}, beyond the "
+            "float64 range: use the FIR realisation (d.discretize(ts, order=...)), a smaller "
+            "alpha + N or a T nearer 1 s")
+    gain = c[top] * T ** (top - abar)
     return zeros.astype(complex), -1.0 / T, abar, gain
 
 
@@ -487,6 +495,28 @@ def _check_hold(method, order, stacklevel=4):
 # ---------------------------------------------------------------------- discretisation
 
 
+def _gain_in_logs(zc, pc, abar, kc, ts, method, prewarp) -> complex:
+    """The gain of :func:`_substitution_zpk` summed in logarithms, for the designs whose
+    direct product overflows (many coincident poles: (K - p)^abar beyond 1e308) though the
+    gain itself is a float64; a ValueError when it is not."""
+    with np.errstate(all="ignore"):
+        if method == "bilinear":
+            K = 2.0 / ts if prewarp is None else prewarp / math.tan(prewarp * ts / 2)
+            logs = np.log(complex(kc)) + np.sum(np.log(K - zc + 0j)) - abar * np.log(K - pc + 0j)
+        elif method == "euler":
+            logs = np.log(complex(kc)) + (abar - zc.size) * math.log(ts)
+        else:
+            logs = (np.log(complex(kc)) + np.sum(np.log((1.0 - zc * ts) / ts + 0j))
+                    - abar * np.log((1.0 - pc * ts) / ts + 0j))
+        gain = complex(np.exp(logs))
+    if not (math.isfinite(gain.real) and math.isfinite(gain.imag)) or gain == 0:
+        raise ValueError(
+            f"the {method} IIR realisation with {abar} coincident poles at ts={ts!r} s has a "
+            f"gain of about 10^{logs.real / math.log(10):.0f}, beyond the float64 range: use "
+            "the FIR realisation (d.discretize(ts, order=...)) or a smaller alpha + N")
+    return gain
+
+
 def _substitution_zpk(zc, pc, abar, kc, ts, method, prewarp):
     """Map a continuous zpk by s = f(z^-1); returns zeros, pole, gain, delay (samples) with
     H(x) = gain * x^delay * prod(1 - z_i x) / (1 - pole x)^abar, x = z^-1."""
@@ -495,20 +525,28 @@ def _substitution_zpk(zc, pc, abar, kc, ts, method, prewarp):
         K = 2.0 / ts if prewarp is None else prewarp / math.tan(prewarp * ts / 2)
         zd = (K + zc) / (K - zc)
         pd = (K + pc) / (K - pc)
-        gain = kc * np.prod(K - zc) / (K - pc) ** abar
+        try:
+            gain = kc * np.prod(K - zc) / (K - pc) ** abar
+        except OverflowError:  # (K - p)^abar: many poles, summed in logs below
+            gain = math.inf
         zd = np.concatenate([zd, -np.ones(abar - r)])
         delay = 0
     elif method == "euler":
         zd = 1.0 + zc * ts
         pd = 1.0 + pc * ts
-        gain = kc * ts ** (abar - r)
+        gain = kc * ts ** (abar - r)  # 0.0 on underflow: summed in logs below
         delay = abar - r
     else:  # backward_diff
         zd = 1.0 / (1.0 - zc * ts)
         pd = 1.0 / (1.0 - pc * ts)
-        gain = kc * np.prod((1.0 - zc * ts) / ts) / ((1.0 - pc * ts) / ts) ** abar
+        try:
+            gain = kc * np.prod((1.0 - zc * ts) / ts) / ((1.0 - pc * ts) / ts) ** abar
+        except OverflowError:
+            gain = math.inf
         delay = 0
     gain = complex(gain)
+    if not (math.isfinite(gain.real) and math.isfinite(gain.imag)) or gain == 0:
+        gain = _gain_in_logs(zc, pc, abar, kc, ts, method, prewarp)
     if abs(gain.imag) > 1e-9 * abs(gain):  # pragma: no cover - conjugate zeros
         raise ValueError("complex gain in the discretised transfer function")
     return zd, float(pd.real), float(gain.real), int(delay)
