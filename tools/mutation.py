@@ -63,14 +63,16 @@ COVERAGE: dict[str, list[str]] = {
     # families
     "src/orthodiff/families/base.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_contract.py",
-        "tests/test_tables.py",
+        "tests/test_tables.py", "tests/test_audit.py", "tests/test_irregular.py",
     ],
     "src/orthodiff/families/jacobi.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
-        "tests/test_contract.py", "tests/test_golden.py",
+        "tests/test_contract.py", "tests/test_golden.py", "tests/test_audit.py",
+        "tests/test_irregular.py",
     ],
     "src/orthodiff/families/jacobi_fourier.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
+        "tests/test_audit.py",
     ],
     "src/orthodiff/families/laguerre.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_laguerre.py",
@@ -87,9 +89,16 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_fir.py", "tests/test_fir_stream.py", "tests/test_audit.py",
         "tests/test_irregular.py", *_DISCRETE_TESTS,
     ],
-    "src/orthodiff/discrete/iir.py": ["tests/test_iir.py", *_DISCRETE_TESTS],
-    "src/orthodiff/discrete/recursive.py": ["tests/test_recursive.py", *_DISCRETE_TESTS],
-    "src/orthodiff/discrete/svf.py": ["tests/test_svf.py", *_DISCRETE_TESTS],
+    "src/orthodiff/discrete/iir.py": ["tests/test_iir.py", "tests/test_audit.py", *_DISCRETE_TESTS],
+    "src/orthodiff/discrete/recursive.py": [
+        "tests/test_recursive.py", "tests/test_audit.py", "tests/test_fast_paths.py",
+        *_DISCRETE_TESTS,
+    ],
+    "src/orthodiff/discrete/svf.py": [
+        "tests/test_svf.py", "tests/test_audit.py", "tests/test_fast_paths.py", *_DISCRETE_TESTS,
+    ],
+    "src/orthodiff/discrete/irregular.py": ["tests/test_irregular.py"],
+    "src/orthodiff/discrete/containers.py": ["tests/test_containers.py", "tests/test_chunks.py"],
     # spectra and tuning
     "src/orthodiff/spectra.py": ["tests/test_spectra.py", "tests/test_tables.py"],
     "src/orthodiff/tuning/measures.py": ["tests/test_tuning.py", "tests/test_tuning_messages.py"],
@@ -100,7 +109,9 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/estimation/estimators.py": [
         "tests/test_estimation.py", "tests/test_estimation_cases.py",
     ],
-    "src/orthodiff/detection/residual.py": ["tests/test_detection_residual.py"],
+    "src/orthodiff/detection/residual.py": [
+        "tests/test_detection_residual.py", "tests/test_audit.py",
+    ],
 }
 
 # mutmut's verdicts, as `mutmut results` prints them, grouped into the summary's columns
