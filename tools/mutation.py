@@ -114,6 +114,16 @@ COVERAGE: dict[str, list[str]] = {
     ],
 }
 
+# Tests that assert a warning is attributed to the caller's file: mutmut's trampoline adds a
+# frame (mutmut/mutation/trampoline.py), so they fail in the clean run under mutmut whatever
+# the mutant. Always deselected; their mutants must be checked by hand (docs/mutation.md).
+CALLER_ATTRIBUTION_TESTS = [
+    "tests/test_families.py::test_warnings_point_at_the_callers_line",
+    "tests/test_guards.py::test_omitting_order_is_deprecated_and_keeps_the_smoother",
+    "tests/test_guards.py::test_under_sampled_kernel_warns_with_the_measured_error",
+    "tests/test_tuning.py::test_deprecated_flat_keywords_give_the_same_result",
+]
+
 # mutmut's verdicts, as `mutmut results` prints them, grouped into the summary's columns
 _COLUMN_OF_STATUS = {
     "killed": "killed",
@@ -163,7 +173,8 @@ def _scratch_pyproject(text: str, module: str, tests: list[str], args) -> str:
         f"pytest_add_cli_args_test_selection = {_toml_list(tests)}",
         "pytest_add_cli_args = "
         + _toml_list(["-p", "no:cacheprovider",
-                      *(f"--deselect={t}" for t in getattr(args, "deselect", None) or [])]),
+                      *(f"--deselect={t}" for t in
+                        [*CALLER_ATTRIBUTION_TESTS, *(getattr(args, "deselect", None) or [])])]),
         f"timeout_multiplier = {float(args.timeout_multiplier)}",
         f"timeout_constant = {float(args.timeout_constant)}",
         "use_git_change_detection = false",
