@@ -183,18 +183,39 @@ def _scratch_pyproject(text: str, module: str, tests: list[str], args) -> str:
     return text.rstrip() + "\n\n" + section
 
 
+def scratch_name(module: str) -> str:
+    """The scratch folder's name: the module's stem, with its package for ``base.py``."""
+    path = Path(module)
+    if path.stem in ("base", "__init__"):
+        return f"{path.parent.name}_{path.stem}"
+    return path.stem
+
+
 def _prepare(module: str, tests: list[str], args) -> Path:
-    work = Path(args.workdir).resolve() / Path(module).stem
-    if work.exists():
-        shutil.rmtree(work)
-    work.mkdir(parents=True)
+    work = Path(args.workdir).resolve() / scratch_name(module)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis", ".pytest_cache")
-    shutil.copytree(ROOT / "src", work / "src", ignore=ignore)
-    shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
+    if getattr(args, "resume", False) and (work / "mutants").is_dir():
+        # Keep the mutants and their verdicts; bring in this tree's tests. mutmut then
+        # collects coverage for the new or changed tests and re-tests the survivors and
+        # "no tests" mutants of the functions they reach. The source must be unchanged.
+        for mutated in (work / "mutants" / "src").rglob("*.py"):
+            original = ROOT / mutated.relative_to(work / "mutants")
+            copied = work / mutated.relative_to(work / "mutants")
+            if original.exists() and copied.exists() and \
+                    original.read_bytes() != copied.read_bytes():
+                raise SystemExit(f"--resume: {original} differs from the source the mutants "
+                                 f"were made from; run without --resume")
+        shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore, dirs_exist_ok=True)
+    else:
+        if work.exists():
+            shutil.rmtree(work)
+        work.mkdir(parents=True)
+        shutil.copytree(ROOT / "src", work / "src", ignore=ignore)
+        shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
     for extra in ("README.md", "docs"):  # some tests read them
         source = ROOT / extra
         if source.is_dir():
-            shutil.copytree(source, work / extra, ignore=ignore)
+            shutil.copytree(source, work / extra, ignore=ignore, dirs_exist_ok=True)
         elif source.exists():
             shutil.copy2(source, work / extra)
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
@@ -371,6 +392,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--list", action="store_true", help="print the module -> tests mapping and exit")
     p.add_argument("--output", default="build/mutation/report.md", help="markdown summary to write")
     p.add_argument("--workdir", default="build/mutation", help="scratch projects (git-ignored)")
+    p.add_argument("--resume", action="store_true",
+                   help="keep an earlier run's mutants and verdicts (same source) and re-test "
+                        "its survivors with this tree's tests (new test files must be in the "
+                        "module's test list or given as MODULE=TESTS)")
     p.add_argument("--max-children", type=int, default=2, help="parallel mutant workers")
     p.add_argument("--timeout-multiplier", type=float, default=5.0,
                    help="per-mutant timeout = this x the clean time of its tests + constant")
