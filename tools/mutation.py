@@ -87,7 +87,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/discrete/base.py": ["tests/test_fir.py", "tests/test_iir.py", *_DISCRETE_TESTS],
     "src/orthodiff/discrete/fir.py": [
         "tests/test_fir.py", "tests/test_fir_stream.py", "tests/test_audit.py",
-        "tests/test_irregular.py", *_DISCRETE_TESTS,
+        "tests/test_irregular.py", "tests/test_mutation_fir.py", *_DISCRETE_TESTS,
     ],
     "src/orthodiff/discrete/iir.py": ["tests/test_iir.py", "tests/test_audit.py", *_DISCRETE_TESTS],
     "src/orthodiff/discrete/recursive.py": [
