@@ -264,3 +264,19 @@ def test_frequencies_are_checked_with_the_full_messages(func):
         with pytest.raises(ValueError, match="^" + re.escape(
                 "w must contain finite frequencies only (rad/s)") + "$"):
             func(d, bad)
+
+
+@pytest.mark.parametrize("T", [0.5, 2.0])
+def test_asymptote_of_a_derivative_at_zero_frequency_is_its_limit(T):
+    """Bug found by the mutation run (asymptote 9's neighbourhood): ``w^n q / (w T)^mu`` at
+    ``w = 0`` is the limit ``q w^(n - mu) / T^mu``: ``inf`` for ``n < mu`` (as documented),
+    ``q / T^mu`` for ``n = mu``, not ``0 / 0 = nan`` with an "invalid value" RuntimeWarning.
+    Laguerre, N = 0: q = 1, mu = alpha + 1."""
+    d = od.Laguerre(alpha=2, N=0, T=T)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert spectra.asymptote(d, [0.0], 1)[0] == math.inf
+        assert spectra.asymptote(d, [0.0], 2)[0] == math.inf
+        assert spectra.asymptote(d, [0.0], 3)[0] == pytest.approx(T**-3, rel=1e-14)
+        w = np.array([0.0, 1e-300, 1.0 / T, 10.0 / T])
+        np.testing.assert_allclose(spectra.asymptote(d, w, 3), np.full(4, T**-3), rtol=1e-14)

@@ -277,7 +277,8 @@ def asymptote(d: Differentiator, w, n: int = 0) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        The asymptote, the shape of ``w`` (``inf`` at ``w = 0``).
+        The asymptote, the shape of ``w``; at ``w = 0`` its limit (``inf`` for ``n < mu``,
+        ``q / T^mu`` for ``n = mu``).
 
     Raises
     ------
@@ -296,8 +297,8 @@ def asymptote(d: Differentiator, w, n: int = 0) -> np.ndarray:
     n = check_order(n)
     w = np.abs(_freqs(w))
     q, mu = _asymptote_parts(d)
-    with np.errstate(divide="ignore"):
-        return w**n * q / (w * d.T) ** mu
+    with np.errstate(divide="ignore"):  # w = 0: the limit, inf for n < mu (not 0 / 0)
+        return q * w ** (n - mu) / d.T**mu
 
 
 def lowpass_approximation(d: Differentiator, w, n: int = 0) -> np.ndarray:
