@@ -280,3 +280,39 @@ def test_asymptote_of_a_derivative_at_zero_frequency_is_its_limit(T):
         assert spectra.asymptote(d, [0.0], 3)[0] == pytest.approx(T**-3, rel=1e-14)
         w = np.array([0.0, 1e-300, 1.0 / T, 10.0 / T])
         np.testing.assert_allclose(spectra.asymptote(d, w, 3), np.full(4, T**-3), rtol=1e-14)
+
+
+# ------------------------------------------------------------------ group delay, envelopes
+
+
+@given(alpha=alphas, T=windows)
+def test_group_delay_of_the_gamma_kernel(alpha, T):
+    """group_delay 1 (_family(None)), 2 (w None): arg G = -(alpha + 1) atan(w T), so the
+    group delay is (alpha + 1) T / (1 + (w T)^2); at w = 0 the kernel's mean (alpha + 1) T."""
+    d = od.Laguerre(alpha=alpha, N=0, T=T)
+    w = np.concatenate([[0.0], _grid(T)])
+    np.testing.assert_allclose(spectra.group_delay(d, w), (alpha + 1) * T / (1 + (w * T) ** 2),
+                               rtol=1e-9)
+
+
+def _symmetric_jacobi_amplitude(a, T, w):
+    """|G| of the kernel proportional to (t (T - t))^a on [0, T] (Jacobi alpha = beta = a,
+    N = 0): Gamma(a + 3/2) (x / 2)^-(a + 1/2) |J_{a + 1/2}(x)| with x = w T / 2 (a sinc for
+    a = 0)."""
+    x = np.asarray(w, dtype=float) * T / 2
+    return math.gamma(a + 1.5) * (x / 2) ** -(a + 0.5) * np.abs(special.jv(a + 0.5, x))
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_envelopes_of_a_derivative_bracket_and_touch_it(n):
+    """envelopes 14 (n dropped: the envelopes of |G| instead of |(i w)^n G|): the envelopes
+    of order n bracket w^n |G| and the upper one touches its oscillation."""
+    a, T = 2.0, 0.5
+    d = od.Jacobi(alpha=a, beta=a, N=0, T=T)
+    assert _symmetric_jacobi_amplitude(a, T, 37.0) == pytest.approx(
+        _jacobi_G_by_quad(a, T, 37.0), rel=1e-9)  # the closed form, by quadrature
+    w = np.linspace(4000.0, 4400.0, 2001)  # about 64 half-periods of J (period 4 pi / T)
+    amp = w**n * _symmetric_jacobi_amplitude(a, T, w)
+    lo, up = spectra.envelopes(d, w, n)
+    assert np.all(lo <= amp * (1 + 1e-2)) and np.all(amp <= up * (1 + 1e-2))
+    assert amp.max() == pytest.approx(up.max(), rel=1e-2)
