@@ -100,7 +100,9 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/discrete/irregular.py": ["tests/test_irregular.py"],
     "src/orthodiff/discrete/containers.py": ["tests/test_containers.py", "tests/test_chunks.py"],
     # spectra and tuning
-    "src/orthodiff/spectra.py": ["tests/test_spectra.py", "tests/test_tables.py"],
+    "src/orthodiff/spectra.py": [
+        "tests/test_spectra.py", "tests/test_tables.py", "tests/test_mutation_spectra.py",
+    ],
     "src/orthodiff/tuning/measures.py": ["tests/test_tuning.py", "tests/test_tuning_messages.py"],
     "src/orthodiff/tuning/problem.py": ["tests/test_tuning.py", "tests/test_tuning_messages.py"],
     "src/orthodiff/tuning/search.py": ["tests/test_tuning.py", "tests/test_tuning_messages.py"],
