@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import json
 import os
 import re
 import shutil
@@ -297,11 +298,39 @@ def _locate(name: str, diff: str, module: str, lines: list[str], spans) -> str:
     return f"{module}:{start}"
 
 
+# One interpreter prints the diffs of many mutants (a `mutmut show` per mutant re-reads every
+# verdict file and takes about a second each under load).
+_SHOW_MANY = """
+import json, sys
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+out = {}
+for name in json.load(sys.stdin):
+    try:
+        out[name] = get_diff_for_mutant(name)
+    except Exception as exc:  # a mutant mutmut cannot show: say so in the report
+        out[name] = f"(no diff: {exc!r})"
+json.dump(out, sys.stdout)
+"""
+
+
+def _diffs(work: Path, names: list[str]) -> dict[str, str]:
+    if not names:
+        return {}
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    proc = subprocess.run([sys.executable, "-c", _SHOW_MANY], cwd=work, env=env, text=True,
+                          input=json.dumps(names), capture_output=True, timeout=1800)
+    if proc.returncode != 0:
+        raise SystemExit(f"showing the mutants failed:\n{proc.stderr[-2000:]}")
+    return json.loads(proc.stdout)
+
+
 def _collect(work: Path, module: str, tests: list[str], res: ModuleResult) -> None:
     out = _mutmut(work, "results", "--all", "true", timeout=600).stdout
     source = (ROOT / module).read_text(encoding="utf-8")
     lines = source.splitlines()
     spans = _function_spans(source)
+    shown: list[tuple[str, str, str]] = []
     for line in out.splitlines():
         m = re.match(r"^\s+(\S+__mutmut_\d+): (.+)$", line)
         if not m:
@@ -310,13 +339,15 @@ def _collect(work: Path, module: str, tests: list[str], res: ModuleResult) -> No
         column = _COLUMN_OF_STATUS.get(status, "other")
         res.counts[column] += 1
         if column in ("survived", "timeout", "other"):
-            diff = _mutmut(work, "show", name, timeout=600).stdout
-            diff = "\n".join(ln for ln in diff.splitlines() if not ln.startswith("# "))
-            where = _locate(name, diff, module, lines, spans)
-            if column == "survived":
-                res.survivors.append((name, where, diff.strip()))
-            else:
-                res.unsure.append((name, where, diff.strip(), status))
+            shown.append((name, status, column))
+    diffs = _diffs(work, [name for name, _, _ in shown])
+    for name, status, column in shown:
+        diff = diffs.get(name, "")
+        where = _locate(name, diff, module, lines, spans)
+        if column == "survived":
+            res.survivors.append((name, where, diff.strip()))
+        else:
+            res.unsure.append((name, where, diff.strip(), status))
 
 
 def run_module(module: str, tests: list[str], args) -> ModuleResult:
