@@ -384,6 +384,9 @@ def test_endpoint_amplitude_overflowing_just_past_exp_range_is_inf():
     (300.0, 300.0, 0, "min-delay"), (300.0, 340.0, 1, "min-delay"),
     (340.0, 300.0, 1, 0.5), (300.0, 300.0, 2, 0.3), (300.0, 300.0, 2, -0.3),
     (320.0, 300.0, 3, "delay-free"), (300.0, 320.0, 2, -0.9),
+    # very unequal exponents: the sums s1, s-1 are below 1 (their logs negative)
+    (300.0, 600.0, 0, "min-delay"), (600.0, 300.0, 0, "min-delay"), (300.0, 600.0, 1, 0.2),
+    (600.0, 300.0, 1, -0.2),
 ])
 def test_cutoff_of_overflowing_amplitudes_from_logs(a, b, N, theta):
     # _log_endpoint_coefficients (85 "no tests" mutants) through cutoff's overflow branch:
@@ -415,6 +418,9 @@ def test_kernel_primitive_2_against_quadrature(a, b, N):
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12 * T)
     # beyond T: G_2(T) + t - T, with G_2(T) = T - delay (the first moment is the delay)
     assert got[-1] == pytest.approx(T - d.delay + 0.5 * T, rel=1e-10)
+    # _primitive2 10, 16 (x not clipped at 1): lags beyond T only, G_2(T) is not on the grid
+    beyond = d.kernel_primitive(np.array([1.5, 1.2]) * T, k=2)
+    np.testing.assert_allclose(beyond, T - d.delay + np.array([0.5, 0.2]) * T, rtol=1e-10)
 
 
 def test_step_response_and_primitive_work_under_floating_point_traps():
