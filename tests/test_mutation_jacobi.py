@@ -538,3 +538,33 @@ def test_to_recursive_without_order_warns_naming_itself():
     with pytest.warns(DeprecationWarning, match="^" + re.escape(msg) + "$"):
         f = od.Jacobi(alpha=3, beta=3, N=1, T=3.4e-3).to_recursive(2e-4)
     assert f.order == 0
+
+
+def _envelopes_mp(a, b, w, n, T):
+    """|A - B| and A + B, A = a0 |w|^n / (wT)^(a+1), N = 0 amplitudes, in mpmath (floats)."""
+    mpmath.mp.dps = 40
+    a, b, w, T = mpmath.mpf(a), mpmath.mpf(b), mpmath.mpf(w), mpmath.mpf(T)
+    B = mpmath.beta(a + 1, b + 1)
+    A = mpmath.gamma(a + 1) / B * w**n / (w * T) ** (a + 1)
+    Bt = mpmath.gamma(b + 1) / B * w**n / (w * T) ** (b + 1)
+    return float(abs(A - Bt)), float(A + Bt)
+
+
+@pytest.mark.parametrize(("a", "b"), [(60.0, 61.0), (60.0, 60.0), (2.0, 3.5)])
+def test_envelopes_at_w_zero_and_far_out_without_warnings(a, b):
+    # bug found by the envelope tests: for n >= 1 the value at w = 0 was nan (0 * inf, with a
+    # RuntimeWarning) instead of the documented inf, and (w T)^(alpha+1) overflowed ("overflow
+    # encountered in power") for alpha in the tens; now the envelopes are formed in logs
+    T = 0.5
+    d = od.Jacobi(alpha=a, beta=b, N=0, T=T)
+    w = np.array([0.0, 1e-200, 3.0, 100.0, 1e6, 1e300])
+    for n in (0, 1, 2):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with np.errstate(all="raise"):
+                lo, up = d.envelopes(w, n)
+        assert lo[0] == math.inf and up[0] == math.inf
+        for i in range(1, len(w)):
+            rlo, rup = _envelopes_mp(a, b, w[i], n, T)
+            assert up[i] == pytest.approx(rup, rel=1e-12, abs=0.0)
+            assert lo[i] == pytest.approx(rlo, rel=1e-12, abs=0.0)

@@ -364,12 +364,20 @@ class Jacobi(Differentiator):
         """
         n = check_order(n)
         w = np.abs(_finite_freqs(w))
-        a0, aT = self.endpoint_coefficients()
-        with np.errstate(divide="ignore", invalid="ignore"):
-            zA = a0 / (w * self.T) ** (self.alpha + 1)
-            zB = aT / (w * self.T) ** (self.beta + 1)
-            lo = np.where(w > 0, np.abs(zA - zB), np.inf)
-        return w**n * lo, w**n * (zA + zB)
+        # in logs: |w|^n a0 / (w T)^(alpha+1) overflows or underflows a float long before the
+        # envelopes do (alpha in the tens, w T deep in the stop band or near 0)
+        la0, laT = self._log_endpoint_coefficients()
+        pos = w > 0
+        lw = np.log(np.where(pos, w, 1.0))
+        lwT = lw + math.log(self.T)
+        lA = la0 + n * lw - (self.alpha + 1) * lwT
+        lB = laT + n * lw - (self.beta + 1) * lwT
+        hi, d = np.maximum(lA, lB), -np.abs(lA - lB)
+        with np.errstate(over="ignore", under="ignore", divide="ignore"):
+            # A + B = e^hi (1 + e^d), |A - B| = e^hi (1 - e^d), d <= 0 (-inf: one end vanishes)
+            up = np.exp(hi + np.log1p(np.exp(d)))
+            lo = np.exp(hi + np.log(-np.expm1(d)))
+        return np.where(pos, lo, np.inf), np.where(pos, up, np.inf)
 
     # ---------------------------------------------------------------- family hooks
     def params(self) -> dict:
