@@ -364,6 +364,17 @@ def test_asymptote_coefficient_of_equal_exponents_is_the_larger_end(theta):
     assert d.cutoff == pytest.approx(max(a0, aT) ** (1 / 3), rel=1e-10)
 
 
+@pytest.mark.parametrize(("a", "b", "N", "theta"), [
+    (1.5, 2.5, 2, "min-delay"), (3.0, 1.0, 3, 0.3), (2.0, 2.0, 2, "delay-free"),
+    (0.5, -0.5, 3, -0.4),
+])
+def test_endpoint_coefficients_of_higher_degrees(a, b, N, theta):
+    # endpoint_coefficients: P_m(+-1) for m >= 2 (the terms lgamma(m + 1) vanish for m <= 1)
+    d = od.Jacobi(alpha=a, beta=b, N=N, T=1.0, theta=theta)
+    assert d.endpoint_coefficients() == pytest.approx(_endpoint_amplitudes(a, b, N, theta),
+                                                      rel=1e-10)
+
+
 def _x(a):  # log of the N = 0, alpha = beta amplitude before |s|: (2a+1) ln 2 + lgamma(a+1)
     return (2 * a + 1) * math.log(2) + math.lgamma(a + 1)
 
