@@ -456,10 +456,19 @@ def test_step_response_and_primitive_work_under_floating_point_traps():
 def test_step_response_against_quadrature(a, b, N, x):
     T = 2.0
     d = od.Jacobi(alpha=a, beta=b, N=N, T=T)
-    g = _kernel(a, b, N, T)
-    ref = integrate.quad(g, 0.0, x * T, limit=200, epsabs=1e-12, epsrel=1e-10)[0]
-    scale = integrate.quad(lambda s: abs(g(s)), 0.0, T, limit=200)[0]
-    assert d.step_response([x * T])[0] == pytest.approx(ref, abs=1e-8 * scale)
+    th = _theta(a, b, N)
+    c = [special.eval_jacobi(m, a, b, th) / _h(m, a, b) for m in range(N + 1)]
+
+    def f(t):  # g(t) = f(t) t^a: the end singularity at lag 0 goes to quad's weight
+        u = 1.0 - 2.0 * t / T
+        s = sum(cm * special.eval_jacobi(m, a, b, u) for m, cm in enumerate(c))
+        return 2.0 / T * (2.0 / T) ** a * (2.0 * (T - t) / T) ** b * s
+
+    ref = integrate.quad(f, 0.0, x * T, weight="alg", wvar=(a, 0.0), epsabs=1e-13,
+                         epsrel=1e-11)[0]
+    # int |g| <= sqrt(h_0) ||S||_w = sqrt(h_0 sum c_m^2 h_m) (Cauchy-Schwarz)
+    scale = math.sqrt(_h(0, a, b) * sum(cm**2 * _h(m, a, b) for m, cm in enumerate(c)))
+    assert d.step_response([x * T])[0] == pytest.approx(ref, abs=1e-9 * scale)
 
 
 # ---------------------------------------------------------------------------- FIR window
