@@ -69,7 +69,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/families/jacobi.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
         "tests/test_contract.py", "tests/test_golden.py", "tests/test_audit.py",
-        "tests/test_irregular.py",
+        "tests/test_irregular.py", "tests/test_mutation_jacobi.py",
     ],
     "src/orthodiff/families/jacobi_fourier.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
