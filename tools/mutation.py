@@ -239,7 +239,8 @@ def _run_with_budget(work: Path, args, log_path: Path) -> tuple[int, bool]:
     """`mutmut run`, interrupted (SIGINT to its process group, as Ctrl-C) after --budget s."""
     env = dict(os.environ, HYPOTHESIS_PROFILE=os.environ.get("HYPOTHESIS_PROFILE", "ci"))
     env.pop("PYTHONPATH", None)
-    cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children)]
+    cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children),
+           *(getattr(args, "only", None) or [])]
     with open(log_path, "w", encoding="utf-8") as log:
         proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
@@ -425,6 +426,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--list", action="store_true", help="print the module -> tests mapping and exit")
     p.add_argument("--output", default="build/mutation/report.md", help="markdown summary to write")
     p.add_argument("--workdir", default="build/mutation", help="scratch projects (git-ignored)")
+    p.add_argument("--only", action="append", default=[], metavar="PATTERN",
+                   help="run only the mutants whose names match (fnmatch, repeatable), e.g. "
+                        "'orthodiff.estimation.estimators.x_least_squares__mutmut_*'; the "
+                        "summary still counts every mutant of the module")
     p.add_argument("--resume", action="store_true",
                    help="keep an earlier run's mutants and verdicts (same source) and re-test "
                         "its survivors with this tree's tests (new test files must be in the "
