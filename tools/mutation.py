@@ -114,6 +114,7 @@ COVERAGE: dict[str, list[str]] = {
     ],
     "src/orthodiff/detection/residual.py": [
         "tests/test_detection_residual.py", "tests/test_audit.py",
+        "tests/test_mutation_residual.py",
     ],
 }
 
