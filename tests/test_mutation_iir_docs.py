@@ -680,3 +680,104 @@ def test_the_c_sections_are_sosfilt(tmp_path):
     zi = signal.sosfilt_zi(f.sos) * y[0]
     assert np.allclose(_run_c(tmp_path, f, "lag", y, True), signal.sosfilt(f.sos, y, zi=zi)[0],
                        rtol=0, atol=1e-12)
+
+
+# ---------------------------------------------------------------------- design and input checks
+
+
+def test_a_non_integer_alpha_is_refused_with_the_full_message():
+    d = od.Laguerre(alpha=1.5, N=1, T=1e-2)
+    message = ("alpha=1.5 must be a non-negative integer for an IIR or state-variable "
+               "realisation: the transfer function (3.17) of a Laguerre differentiator is "
+               "rational only for integer alpha (round alpha, e.g. "
+               "d.with_params(alpha=round(d.alpha)))")
+    with pytest.raises(ValueError, match=full(message)):
+        d.to_iir(1e-3, order=1)
+
+
+@pytest.mark.parametrize("kw, message", [
+    ({"method": "zoh", "prewarp": 10.0},
+     "prewarp=10.0 is only meaningful with method='bilinear' (got method='zoh')"),
+    ({"prewarp": -1.0}, "prewarp=-1.0 must be > 0"),
+    ({"prewarp": math.pi / 1e-3},       # exactly the Nyquist frequency: not below it
+     f"prewarp={math.pi / 1e-3!r} rad/s must be below the Nyquist frequency pi/ts="
+     f"{math.pi / 1e-3!r} rad/s"),
+    ({"method": "magic"},
+     "method='magic' must be one of ('bilinear', 'euler', 'backward_diff', 'zoh', 'foh')"),
+])
+def test_bad_methods_and_prewarps_are_refused_with_the_full_message(kw, message):
+    with pytest.raises(ValueError, match=full(message)):
+        od.Laguerre(alpha=2, N=1, T=1e-2).to_iir(1e-3, order=1, **kw)
+
+
+def test_a_prewarped_design_keeps_its_prewarp():
+    f = od.Laguerre(alpha=2, N=1, T=1e-2).to_iir(1e-3, order=1, prewarp=100.0)
+    assert f.prewarp == 100.0 and f.method == "bilinear"
+
+
+def test_apply_names_a_bad_nan_policy_and_poisons_each_lane_on_its_own():
+    """nan_policy="propagate" along the last axis of a 2-D input: each row is NaN from its
+    own first non-finite sample on, the other rows are the plain scipy.signal.sosfilt."""
+    f = od.Laguerre(alpha=2, N=1, T=1e-2).to_iir(1e-3, order=1)
+    with pytest.raises(ValueError, match=full("nan_policy='omit' must be one of ('raise', "
+                                              "'propagate')")):
+        f.apply(np.ones(5), nan_policy="omit")
+    y = np.vstack([np.sin(np.arange(30) * 0.1), np.cos(np.arange(30) * 0.1)])
+    y[1, 10] = math.nan
+    out = f.apply(y, nan_policy="propagate")
+    assert np.array_equal(out[0], signal.sosfilt(f.sos, y[0]))
+    assert np.array_equal(out[1, :10], signal.sosfilt(f.sos, y[1, :10]))
+    assert np.all(np.isnan(out[1, 10:]))
+    out_t = f.apply(y.T.copy(), axis=0, nan_policy="propagate")   # the same along axis 0
+    assert np.array_equal(out_t.T, out, equal_nan=True)
+
+
+# ---------------------------------------------------------------------- apply_chunk
+
+
+def _chunked(f, y, cuts, **options):
+    outs, state = [], None
+    for lo, hi in zip([0, *cuts], [*cuts, y.shape[-1]]):
+        out, state = f.apply_chunk(y[..., lo:hi], state, **options)
+        outs.append(out)
+    return np.concatenate(outs, axis=-1)
+
+
+def test_chunks_from_the_steady_state_are_sosfilt_from_the_steady_state():
+    """initial="steady" over chunks: the state of the first chunk is sosfilt_zi times each
+    lane's first sample (scipy.signal.sosfilt as the reference), in both forms."""
+    f = od.Laguerre(alpha=2, N=1, T=1e-2).to_iir(1e-3, order=1)
+    y = np.vstack([2.0 + np.sin(np.arange(60) * 0.1), -1.0 + np.cos(np.arange(60) * 0.07)])
+    ref = np.vstack([signal.sosfilt(f.sos, row, zi=signal.sosfilt_zi(f.sos) * row[0])[0]
+                     for row in y])
+    assert np.allclose(_chunked(f, y, [1, 17, 40], initial="steady"), ref, rtol=0,
+                       atol=1e-12)
+    g = f.with_form("direct")
+    ref = np.vstack([signal.lfilter(f.b, f.a, row, zi=signal.lfilter_zi(f.b, f.a) * row[0])[0]
+                     for row in y])
+    assert np.allclose(_chunked(g, y, [5, 33], initial="steady"), ref, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("where", [(1, 3), (1, 25), (0, 0)])
+def test_chunks_propagate_nan_per_lane_from_its_first_non_finite_sample(where):
+    """nan_policy="propagate" over chunks: a lane is NaN from its first non-finite sample on
+    (in the chunk it falls in and every later one), the other lanes are plain sosfilt."""
+    f = od.Laguerre(alpha=2, N=1, T=1e-2).to_iir(1e-3, order=1)
+    y = np.vstack([np.sin(np.arange(50) * 0.1), np.cos(np.arange(50) * 0.1)])
+    y[where] = math.nan
+    lane, k = where
+    out = _chunked(f, y, [10, 30], nan_policy="propagate")
+    assert np.all(np.isnan(out[lane, k:]))
+    if k:
+        assert np.array_equal(out[lane, :k], signal.sosfilt(f.sos, y[lane, :k]))
+    other = 1 - lane
+    assert np.allclose(out[other], signal.sosfilt(f.sos, y[other]), rtol=0, atol=1e-12)
+
+
+def test_a_bad_initial_and_an_overflowing_chunk_are_refused_with_the_full_message():
+    f = IIRFilter(**_BIG)
+    with pytest.raises(ValueError, match=full("initial='rest' must be one of ('zero', "
+                                              "'steady')")):
+        f.apply_chunk(np.array([1.0, 2.0]), initial="rest")
+    with pytest.raises(ValueError, match=full(_overflow("y"))):
+        f.apply_chunk(np.array([1.0, 1e10]))
