@@ -402,6 +402,14 @@ def test_the_constructor_refuses_bad_data_with_the_full_message(changes, message
         IIRFilter(**{**_ONE, **changes})
 
 
+def test_integer_coefficients_are_accepted_and_stored_as_float64():
+    """sos, b and a given as Python ints (real numbers) are converted, not refused."""
+    f = IIRFilter(sos=[[2, 0, 0, 1, 0, 0]], b=[2, 0], a=[1, 0], ts=1e-3, order=0, delay=0)
+    assert f.sos.dtype == f.b.dtype == f.a.dtype == np.float64
+    assert f.sos.tolist() == [[2.0, 0.0, 0.0, 1.0, 0.0, 0.0]] and f.a.tolist() == [1.0, 0.0]
+    assert np.array_equal(f.apply(np.arange(4.0)), 2 * np.arange(4.0))
+
+
 def test_one_coefficient_b_and_a_are_a_valid_direct_form():
     f = IIRFilter(**{**_ONE, "b": [2.0], "a": [1.0]})
     assert f.b.tolist() == [2.0] and f.a.tolist() == [1.0]
@@ -545,10 +553,14 @@ def test_an_overflowing_step_raises_the_overflow_error_and_keeps_the_state():
 def test_an_overflowing_steady_step_leaves_the_stream_waiting_for_its_first_sample():
     f = IIRFilter(**_BIG)
     s = f.stream(initial="steady")
-    # over="ignore": the steady state 1e10 * zi overflows first, with numpy's RuntimeWarning
-    # (a defect of IIRStream._set_state, see docs/mutation/iir_docs.md)
-    with pytest.raises(ValueError, match=full(_overflow("x"))), np.errstate(over="ignore"):
+    # the steady state 1e10 * zi overflows first: the documented error alone, no numpy
+    # RuntimeWarning (fixed in IIRStream._set_state, see docs/mutation/iir_docs.md)
+    with pytest.raises(ValueError, match=full(_overflow("x"))), warnings.catch_warnings():
+        warnings.simplefilter("error")
         s.step(1e10)
+    with pytest.raises(ValueError, match=full(_overflow("chunk"))), warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s.process([1e10, 1.0])
     assert np.array_equal(s.state, np.zeros((1, 2)))
     y = np.array([0.25, 0.5, 1.0])
     assert np.allclose([s.step(v) for v in y], f.apply(y, initial="steady"), rtol=1e-14,

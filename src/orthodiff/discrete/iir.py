@@ -1358,7 +1358,8 @@ class IIRStream:
         self._set_state(0.0 if x0 is None else check_real("x0", x0))
 
     def _set_state(self, x0: float) -> None:
-        u = np.asarray(self._unit, dtype=float) * x0
+        with np.errstate(over="ignore"):  # beyond float64: the step or chunk refuses it
+            u = np.asarray(self._unit, dtype=float) * x0
         if self.filter.form == "sos":
             self._z = [list(map(float, row)) for row in u]
         else:
