@@ -793,3 +793,14 @@ def test_a_bad_initial_and_an_overflowing_chunk_are_refused_with_the_full_messag
         f.apply_chunk(np.array([1.0, 2.0]), initial="rest")
     with pytest.raises(ValueError, match=full(_overflow("y"))):
         f.apply_chunk(np.array([1.0, 1e10]))
+
+
+def test_the_hold_warning_points_at_the_callers_line():
+    """The InexactHoldWarning is attributed to the line that called ``to_iir``.  Cannot run
+    under mutmut (its trampoline adds a frame): deselect it there
+    (``CALLER_ATTRIBUTION_TESTS`` in tools/mutation.py).  Kills ``_check_hold`` 1 and 18."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        od.Laguerre(alpha=3, N=0, T=1e-2).to_iir(1e-4, order=2, method="zoh")
+    assert [w.category for w in caught] == [InexactHoldWarning]
+    assert caught[0].filename == __file__
