@@ -90,7 +90,11 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_fir.py", "tests/test_fir_stream.py", "tests/test_audit.py",
         "tests/test_irregular.py", "tests/test_mutation_fir.py", *_DISCRETE_TESTS,
     ],
-    "src/orthodiff/discrete/iir.py": ["tests/test_iir.py", "tests/test_audit.py", *_DISCRETE_TESTS],
+    "src/orthodiff/discrete/iir.py": [
+        "tests/test_iir.py", "tests/test_audit.py", *_DISCRETE_TESTS, "tests/test_export.py",
+        "tests/test_export_hostile.py", "tests/test_inputs.py", "tests/test_api.py",
+        "tests/test_chunks.py", "tests/test_containers.py", "tests/test_mutation_iir_docs.py",
+    ],
     "src/orthodiff/discrete/recursive.py": [
         "tests/test_recursive.py", "tests/test_audit.py", "tests/test_fast_paths.py",
         *_DISCRETE_TESTS,
@@ -126,6 +130,7 @@ CALLER_ATTRIBUTION_TESTS = [
     "tests/test_guards.py::test_omitting_order_is_deprecated_and_keeps_the_smoother",
     "tests/test_guards.py::test_under_sampled_kernel_warns_with_the_measured_error",
     "tests/test_tuning.py::test_deprecated_flat_keywords_give_the_same_result",
+    "tests/test_mutation_iir_docs.py::test_the_hold_warning_points_at_the_callers_line",
 ]
 
 # mutmut's verdicts, as `mutmut results` prints them, grouped into the summary's columns
