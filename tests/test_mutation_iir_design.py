@@ -133,17 +133,19 @@ def _aliasing(d, ts, order):
     return [str(w.message) for w in caught if w.category is AliasingWarning]
 
 
-@pytest.mark.parametrize("alpha, T, ts, order", [(1, 1e-3, 1e-3, 1), (1, 2.0, 2.0, 1),
-                                                 (0, 1.0, 1.0, 0)])
+@pytest.mark.parametrize("alpha, T, ts, order", [
+    (1, 1e-3, 1e-3, 1), (1, 2.0, 2.0, 1), (0, 1.0, 1.0, 0),
+    (3, 1e-3, 1e-3 / 0.6251, 1),    # ratio 0.25638: a coarser grid's peak would give 0.257
+])
 def test_aliasing_message_in_full_with_the_closed_form_ratio(alpha, T, ts, order):
-    # N = 0: |H(iw)| = w^n / (1 + w^2 T^2)^((alpha+1)/2), peak at w = 1/T (n = 1) or 0 (n = 0)
+    # N = 0: |H(iw)| = w^n / (1 + w^2 T^2)^((alpha+1)/2), peak at w T = sqrt(n / (alpha+1-n))
     d = od.Laguerre(alpha=alpha, N=0, T=T)
     wn = math.pi / ts
 
     def amp(w):
         return w**order / (1 + (w * T) ** 2) ** ((alpha + 1) / 2)
 
-    ratio = amp(wn) / amp(order / T)
+    ratio = amp(wn) / amp(math.sqrt(order / (alpha + 1 - order)) / T)
     assert _aliasing(d, ts, order) == [
         f"the order-{order} response of {d!r} is still at {ratio:.3g} of its peak at the Nyquist "
         f"frequency pi/ts={wn:.6g} rad/s (T/ts={T / ts:.4g}): the discrete filter aliases; "
@@ -274,7 +276,7 @@ def test_settling_of_a_single_pole_is_where_its_zero_input_response_falls_below_
         expected = int(np.flatnonzero(np.abs(y) < tol)[0]) or 1
         assert f.settling_samples(tol) == expected
         assert bare.settling_samples(tol) == expected       # poles from the roots of a
-    assert f.settling_samples() == f.settling_samples(1e-8)
+    assert f.settling_samples() == int(np.flatnonzero(np.abs(y) < 1e-8)[0])  # default 1e-8
 
 
 def test_settling_beyond_the_search_is_not_reported_as_early():
@@ -355,3 +357,37 @@ def test_design_warnings_point_at_the_callers_line():
     assert {w.category for w in caught} >= {UnstableIIRWarning, AliasingWarning,
                                            DeprecationWarning}
     assert {w.filename for w in caught} == {__file__}
+
+
+# ---------------------------------------------------------------- defects found (fixed)
+
+
+@pytest.mark.parametrize("alpha, N, order, ts, rtol", [
+    (2, 2, 1, 1e-4, 1e-6),     # two Laguerre zeros exp(u ts/T) within 1e-4 of z = 1
+    (3, 0, 3, 1e-2, 1e-8),     # two hold zeros 2.9e-5 from 1
+    (4, 2, 3, 1 / 30, 1e-8),
+])
+def test_zoh_keeps_the_zeros_near_one_that_are_not_structural(alpha, N, order, ts, rtol):
+    # they used to be replaced by their mean: 15 % off at w = 0.1/T for the first design
+    d = od.Laguerre(alpha=alpha, N=N, T=1.0)
+    f = quiet_design(d, ts, order, "zoh")
+    ref = _reference_zoh_foh(d, order, ts, "zoh")
+    ws = [0.05, 0.1, 1.0, 3.0]
+    np.testing.assert_allclose(f.frequency_response(np.array(ws)), [ref(w) for w in ws],
+                               rtol=rtol, atol=0)
+    assert np.count_nonzero(f.zeros == 1.0) == 1
+
+
+def test_foh_with_an_unresolved_triple_zero_at_one_takes_its_mean():
+    # foh, order 3, T/ts = 100: QZ returns the two structural zeros and the hold's third
+    # zero near them as a real zero 4e-12 from 1 and a complex pair 1.3e-9 from it; the two
+    # nearest split the pair, so the rest of the cluster takes its (real) mean
+    d = od.Laguerre(alpha=4, N=2, T=1.0)
+    ts = 1e-2
+    f = quiet_design(d, ts, 3, "foh")
+    ref = _reference_zoh_foh(d, 3, ts, "foh")
+    ws = [0.05, 0.5, 2.0, 30.0]
+    np.testing.assert_allclose(f.frequency_response(np.array(ws)), [ref(w) for w in ws],
+                               rtol=1e-7, atol=0)
+    assert np.count_nonzero(f.zeros == 1.0) >= 2
+    assert np.all(f.zeros.imag[np.abs(f.zeros - 1) < 1e-4] == 0)

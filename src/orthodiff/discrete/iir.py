@@ -565,17 +565,25 @@ def _pencil_zpk(d, order, ts, method):
     zd = ev[np.isfinite(ev) & (np.abs(ev) < 1e8)]
     pole = math.exp(-ts / d.T)
     # structural zeros at z = 1: the hold reproduces constants (zoh) or ramps (foh)
-    # (QZ resolves a cluster of m zeros near 1 only to ~eps^(1/m); the cluster is replaced
-    # by the exact structural ones and the remaining members by their mean, which keeps the
-    # sum of the cluster's zeros)
+    # (QZ resolves a cluster of m zeros near 1 only to ~eps^(1/m)): the n1 members of the
+    # cluster nearest to 1 are replaced by the exact structural ones, and their error is
+    # taken off the other members, which keeps the sum of the cluster's zeros (well
+    # conditioned).  The other members keep their own positions: for T/ts above about 1e4
+    # zeros of the Laguerre numerator, exp(u ts / T), lie within 1e-4 of 1 as well.  If the
+    # cut splits a conjugate pair (an unresolved cluster), they all take their mean.
     n1 = min(order, 1 if method == "zoh" else 2)
     if n1:
         near = np.abs(zd - 1.0) < 1e-4
         if np.count_nonzero(near) >= n1:
             cl = zd[near]
-            rest = cl.size - n1
-            fill = [] if rest == 0 else [float(((cl.sum() - n1) / rest).real)] * rest
-            zd = np.concatenate([zd[~near], np.ones(n1), np.array(fill)])
+            idx = np.argsort(np.abs(cl - 1.0), kind="stable")
+            rest = cl[idx[n1:]]
+            if rest.size:
+                rest = rest + float((cl[idx[:n1]].sum() - n1).real) / rest.size
+                if not np.allclose(np.sort_complex(rest), np.sort_complex(rest.conj()),
+                                   rtol=0, atol=1e-12):
+                    rest = np.full(rest.size, float(((cl.sum() - n1) / rest.size).real))
+            zd = np.concatenate([zd[~near], np.ones(n1), rest])
     zd = _tidy_conjugates(zd)
     delay = ns - zd.size
     # gain: match the state-space response at w ts = 0.5
