@@ -378,6 +378,22 @@ def test_zoh_keeps_the_zeros_near_one_that_are_not_structural(alpha, N, order, t
     assert np.count_nonzero(f.zeros == 1.0) == 1
 
 
+def test_a_pole_on_the_unit_circle_is_designed_with_its_warning_and_never_settles():
+    # forward Euler with ts = 2 T: the pole 1 - ts/T is -1 exactly (the sections' peak gain
+    # at z = -1 is infinite; the design used to fail with "sos must be finite")
+    d = od.Laguerre(alpha=5, N=0, T=0.5)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        f = design_iir(d, 1.0, order=1, method="euler")
+    assert not [w for w in caught if issubclass(w.category, RuntimeWarning)]
+    assert [str(w.message) for w in caught if w.category is UnstableIIRWarning] == [
+        "method='euler' with T/ts=0.5 gives the pole -1.0 on or outside the unit circle: the "
+        "discrete filter is unstable (forward Euler needs ts < 2 T); use method='bilinear' or "
+        "a smaller ts"]
+    assert_substitution(f, d, 1, lambda z: (z - 1) / 1.0, [0.01, 0.1, 1.0], rtol=1e-9)
+    assert f.settling_samples() == math.inf
+
+
 def test_foh_with_an_unresolved_triple_zero_at_one_takes_its_mean():
     # foh, order 3, T/ts = 100: QZ returns the two structural zeros and the hold's third
     # zero near them as a real zero 4e-12 from 1 and a complex pair 1.3e-9 from it; the two

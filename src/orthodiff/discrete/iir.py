@@ -661,8 +661,10 @@ def _build_sos(zeros, pole, n_poles, gain, delay) -> np.ndarray:
         )
         sos[i, :3] = b
         sos[i, 3:] = a
-        h = np.polyval(b[::-1], wgrid) / np.polyval(a[::-1], wgrid)
-        peaks.append(float(np.max(np.abs(h))) or 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):  # a pole on the unit circle
+            h = np.abs(np.polyval(b[::-1], wgrid) / np.polyval(a[::-1], wgrid))
+        h = h[np.isfinite(h)]  # (forward Euler with ts = 2 T: pole -1, infinite at z = -1)
+        peaks.append(float(np.max(h)) if h.size else 1.0)
     for i in range(nsec):
         sos[i, :3] /= peaks[i]
     rest = gain * float(np.prod(peaks))
