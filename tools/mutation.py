@@ -94,6 +94,7 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_iir.py", "tests/test_audit.py", *_DISCRETE_TESTS, "tests/test_export.py",
         "tests/test_export_hostile.py", "tests/test_inputs.py", "tests/test_api.py",
         "tests/test_chunks.py", "tests/test_containers.py", "tests/test_mutation_iir_docs.py",
+        "tests/test_mutation_iir_design.py",
     ],
     "src/orthodiff/discrete/recursive.py": [
         "tests/test_recursive.py", "tests/test_audit.py", "tests/test_fast_paths.py",
@@ -131,6 +132,7 @@ CALLER_ATTRIBUTION_TESTS = [
     "tests/test_guards.py::test_under_sampled_kernel_warns_with_the_measured_error",
     "tests/test_tuning.py::test_deprecated_flat_keywords_give_the_same_result",
     "tests/test_mutation_iir_docs.py::test_the_hold_warning_points_at_the_callers_line",
+    "tests/test_mutation_iir_design.py::test_design_warnings_point_at_the_callers_line",
 ]
 
 # mutmut's verdicts, as `mutmut results` prints them, grouped into the summary's columns
