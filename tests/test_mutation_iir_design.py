@@ -279,10 +279,29 @@ def test_settling_of_a_single_pole_is_where_its_zero_input_response_falls_below_
     assert f.settling_samples() == int(np.flatnonzero(np.abs(y) < 1e-8)[0])  # default 1e-8
 
 
-def test_settling_beyond_the_search_is_not_reported_as_early():
-    # pole exp(-ts/T)-like at T/ts = 1e5: p^k falls below 1e-8 after about 1.8e6 samples
+def test_settling_of_a_slow_pole_is_the_exact_count_without_a_cap():
+    # T/ts = 1e5, one pole p (bilinear, 1 - p ~ 2e-5): p^k < tol first at ceil(ln tol / ln p),
+    # about 1.8e6 samples at 1e-8 (the former search stopped at 199 999)
     f = quiet_design(od.Laguerre(alpha=0, N=0, T=1.0), 1e-5, 0)
-    assert f.settling_samples() >= 199_999
+    p = mp.mpf(float(np.max(np.abs(f.poles))))
+    for tol in (1e-4, 1e-8, 1e-12):
+        k = int(mp.ceil(mp.log(tol) / mp.log(p)))
+        k += mp.power(p, k) >= tol          # strictly below tol
+        assert f.settling_samples(tol) == k
+    assert f.settling_samples() > 1_000_000
+
+
+@pytest.mark.parametrize("alpha, N, ts", [(5, 0, 1e-4), (3, 2, 1e-3), (4, 3, 1e-2)])
+def test_settling_of_a_repeated_pole_is_where_its_envelope_stays_below_tol(alpha, N, ts):
+    # m = alpha + N + 1 coincident poles: the documented envelope p^k k^(m-1) / (m-1)!, from
+    # its peak on decreasing, first falls below tol at the returned sample (mpmath)
+    f = quiet_design(od.Laguerre(alpha=alpha, N=N, T=1.0), ts, 1)
+    p, m = mp.mpf(float(np.max(np.abs(f.poles)))), f.filter_order
+    env = lambda k: mp.power(p, k) * mp.power(k, m - 1) / mp.factorial(m - 1)  # noqa: E731
+    for tol in (1e-4, 1e-8):
+        k = f.settling_samples(tol)
+        assert env(k) < tol <= env(k - 1)
+        assert k - 1 > (m - 1) / -mp.log(p)   # on the decreasing side: stays below
 
 
 @pytest.mark.parametrize("T, ts, order", [(5e-3, 1e-3, 1), (2.8e-3, 1e-4, 1), (1e-2, 1e-3, 2)])

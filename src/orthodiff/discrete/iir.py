@@ -65,7 +65,7 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import linalg, signal, special
+from scipy import linalg, optimize, signal, special
 
 from .._c99 import c_comment, c_double, check_c_name
 from .._format import register
@@ -949,16 +949,31 @@ class IIRFilter(DiscreteFilter):
 
     def settling_samples(self, tol: float = 1e-8) -> int:
         """Samples after which the initial state has decayed by ``tol`` (worst case over the
-        state: ``|p|^k k^(m-1)`` with m the pole multiplicity)."""
+        state: the envelope ``|p|^k k^(m-1) / (m-1)!`` of an m-fold pole, m the filter order,
+        stays below ``tol`` from this sample on; ``inf`` for a pole on or outside the unit
+        circle). No cap: a slow filter may need millions of samples."""
         p = float(np.max(np.abs(self.poles))) if self.poles is not None else float(
             np.max(np.abs(np.roots(self.a))))
         if p >= 1:
             return math.inf  # type: ignore[return-value]
         m = max(1, self.filter_order)
-        k = np.arange(1, 200000)
-        env = np.exp(k * math.log(max(p, 1e-300)) + (m - 1) * np.log(k) - special.gammaln(m))
-        hit = np.flatnonzero(env < tol)
-        return int(k[hit[0]]) if hit.size else int(k[-1])
+        lp, target = math.log(max(p, 1e-300)), math.log(tol) + special.gammaln(m)
+
+        def excess(k):  # log envelope - log tol; decreasing for k >= the peak (m-1)/(-ln p)
+            return k * lp + (m - 1) * math.log(k) - target
+
+        lo = max(1.0, (m - 1) / -lp)
+        if excess(lo) < 0:  # the peak is below tol: below from the first sample on
+            return 1
+        hi = 2.0 * lo
+        while excess(hi) >= 0:
+            lo, hi = hi, 2.0 * hi
+        k = math.ceil(optimize.brentq(excess, lo, hi, xtol=1e-9, rtol=1e-14))
+        while k > 1 and excess(k - 1) < 0:  # the root's rounding: the first integer below
+            k -= 1
+        while excess(k) >= 0:
+            k += 1
+        return int(k)
 
     # ------------------------------------------------------------------ application
     def _zi_unit(self):
