@@ -73,14 +73,9 @@ def test_gradient_update_solves_the_backward_euler_equation(seed, p, m, matrix, 
         G = rng.uniform(0.5, 5.0, p)
     e = est.Gradient(G)
     e.reset(rng.standard_normal(p))
-    for before, got in _steps(e, _random_samples(rng, m, p), lists=lists):
-        pass
-    # the last samples went through the fast path (floats, validated ts) unless lists
-    e2 = est.Gradient(G)
-    e2.reset(rng.standard_normal(p))
-    for Y, Phi in _random_samples(rng, m, p):
-        prev = e2.theta.copy()
-        new = e2.update(Y, Phi, TS)
+    samples = _random_samples(rng, m, p)
+    # after the first sample (which validates ts) arrays take the fast path, lists never
+    for (Y, Phi), (prev, new) in zip(samples, _steps(e, samples, lists=lists)):
         r = _gradient_residual(prev, new, Y, Phi, G, TS)
         scale = np.abs(prev).max() + TS * np.abs(G).max() * np.abs(Phi).max() * (
             np.abs(Y).max() + np.abs(Phi).max() * np.abs(new).max()) + 1.0
@@ -331,7 +326,7 @@ def test_algebraic_update_is_the_least_squares_solution(seed, m, p, lists):
     e = est.AlgebraicLS()
     e.reset(rng.standard_normal(p))
     samples = _random_samples(rng, m, p)
-    for (Y, Phi), (before, got) in zip(samples, _steps(e, samples, lists=lists)):
+    for (Y, Phi), (_, got) in zip(samples, _steps(e, samples, lists=lists)):
         want = np.linalg.lstsq(Phi, Y, rcond=None)[0]
         np.testing.assert_allclose(got, want, rtol=1e-10 * np.linalg.cond(Phi),
                                    atol=1e-12 * np.linalg.cond(Phi) * np.abs(want).max())
