@@ -940,3 +940,27 @@ def test_fast_path_handles_overflow_and_zero_division_by_the_general_path():
         e.update(np.ones(m), np.eye(m, 2) + 0.5, TS)
         Phi = np.full((m, 2), 1e200) * (np.eye(m, 2) + 0.5)
         assert e._fast_update(np.ones(m), Phi, TS) is None
+
+
+@pytest.mark.parametrize("make, m", [(lambda: est.Gradient(2.0), 1), (lambda: est.DREM(2.0), 2),
+                                     (lambda: est.GDREM(2.0), 3),
+                                     (lambda: est.AlgebraicLS(), 2)])
+def test_update_answers_the_common_case_by_the_fast_path(make, m):
+    """Two parameters, float64 arrays, the validated ts: update does not go through the
+    general path (its per-sample law ``_step`` is not called), and gives the law's value."""
+    rng = np.random.default_rng(1)
+    e = _validated(make(), 2, m)
+    ref = make()
+    ref.reset(e.theta.copy())
+
+    def general(*args):
+        raise AssertionError("the general path was taken")
+
+    e._step = general
+    for _ in range(3):
+        Y, Phi = rng.standard_normal(m), rng.standard_normal((m, 2))
+        got = e.update(Y, Phi, TS)
+        want = ref.update(Y.tolist(), Phi.tolist(), TS)
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-14)
+    with pytest.raises(AssertionError, match="general path"):
+        e.update(Y.tolist(), Phi.tolist(), TS)
