@@ -964,3 +964,116 @@ def test_update_answers_the_common_case_by_the_fast_path(make, m):
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-14)
     with pytest.raises(AssertionError, match="general path"):
         e.update(Y.tolist(), Phi.tolist(), TS)
+
+
+# ---------------------------------------------------------------------------- more edges
+
+
+def test_modified_drem_threshold_scales_with_s_max_and_uses_the_smallest_value():
+    """s_min <= rtol s_max with s_max = 4 (not 1), on 3 x 3 (s_min is the last of three),
+    and a regressor with det exactly 1 adapts."""
+    tiny = 2.0**-10
+    cases = [(np.diag([4.0, 4.0 * tiny]), True), (np.diag([4.0, 8.0 * tiny]), False),
+             (np.diag([1.0, 1.0, tiny]), True), (np.diag([1.0, 1.0, 2 * tiny]), False),
+             (np.eye(2), False), (np.eye(3), False)]
+    for Phi, singular in cases:
+        p = Phi.shape[0]
+        star = np.arange(1.0, p + 1.0)
+        Y = Phi @ star
+        for lists in (False, True):
+            e = est.ModifiedDREM(2.0, p=1.0, rtol=tiny)
+            e.reset(np.zeros(p))
+            for before, got in _steps(e, [(Y, Phi)] * 2, lists=lists):
+                if singular:
+                    assert np.array_equal(got, before) and not e.last_adapted.any()
+                else:
+                    det = float(np.prod(np.diag(Phi)))
+                    want = _decoupled_next(before, star, 2.0, det, TS)
+                    np.testing.assert_allclose(got, want, rtol=1e-11)
+                    assert e.last_adapted.all()
+
+
+def test_adapted_flags_are_boolean_everywhere_and_last_adapted_is_the_last_sample():
+    rng = np.random.default_rng(4)
+    for make, m in [(lambda: est.Gradient([1.0, 2.0]), 1), (lambda: est.DREM(2.0), 2),
+                    (lambda: est.ModifiedDREM(2.0, p=0.5), 2), (lambda: est.GDREM(2.0), 3),
+                    (lambda: est.AlgebraicLS(), 2)]:
+        Phi = rng.standard_normal((6, m, 2))
+        Y = rng.standard_normal((6, m))
+        Y[-1, 0] = np.nan  # the last sample is omitted: nothing adapted there
+        e = make()
+        res = e.run(Y, Phi, TS, nan_policy="omit")
+        assert res.report.adapted.dtype == bool and e.last_adapted.dtype == bool
+        assert e.last_adapted.tolist() == [False, False]
+        assert res.report.adapted[:-1].all()
+        assert np.array_equal(e.theta, res.theta[-2]) and np.array_equal(res.final,
+                                                                          res.theta[-2])
+        e.update(Y[0].tolist(), Phi[0].tolist(), TS)  # the general path
+        assert e.last_adapted.dtype == bool and e.last_adapted.tolist() == [True, True]
+
+
+def test_gradient_adapted_flags_in_run_and_on_the_general_path():
+    Phi = np.array([[[1.0, 0.0]], [[0.0, 2.0]], [[0.0, 0.0]], [[1.0, 1.0]]])
+    res = est.Gradient([2.0, 3.0]).run(np.ones((4, 1)), Phi, TS)
+    assert res.report.adapted.tolist() == [[True, False], [False, True], [False, False],
+                                           [True, True]]
+    e = est.Gradient([2.0, 3.0])
+    e.update([1.0], [[1.0, 0.0]], TS)
+    assert e.last_adapted.tolist() == [True, False]
+    e.update([1.0], [[0.0, 0.0, ]], TS)
+    assert e.last_adapted.tolist() == [False, False]
+
+
+def test_gdrem_r2_threshold_is_relative_to_r00_and_rtol_zero_adapts_a_lone_column():
+    # rtol = 0.1, |R_00| = 10: |R_11| = 0.05 <= 1, so kappa = 1 and R_2 counts as 0
+    Phi = np.diag([10.0, 0.05])
+    Y = np.array([20.0, 1.0])
+    for lists in (False, True):
+        e = est.GDREM(2.0, p=1.0, rtol=0.1)
+        e.reset([0.0, 0.0])
+        for before, got in _steps(e, [(Y, Phi)] * 3, lists=lists):
+            np.testing.assert_allclose(got[0], _decoupled_next(before[0], 2.0, 2.0, 10.0, TS),
+                                       rtol=1e-13)
+            assert got[1] == 0.0 and e.last_adapted.tolist() == [True, False]
+    # rtol = 0: a zero column is still a lone excited column (R_2 = 0 exactly)
+    Phi = np.array([[0.0, 3.0], [0.0, 4.0]])
+    for lists in (False, True):
+        e = est.GDREM(2.0, p=1.0, rtol=0.0)
+        e.reset([1.0, 0.0])
+        for before, got in _steps(e, [(np.array([3.0, 4.0]), Phi)] * 3, lists=lists):
+            np.testing.assert_allclose(got[1], _decoupled_next(before[1], 1.0, 2.0, 5.0, TS),
+                                       rtol=1e-13)
+            assert got[0] == 1.0 and e.last_adapted.tolist() == [False, True]
+
+
+def test_gdrem_rate_that_underflows_is_not_an_adaptation():
+    """|det R_1|^p = 0 in floating point (1e-170 squared, squared): nothing adapted."""
+    Phi = np.array([np.eye(2) * 1e-170] * 2)
+    res = est.GDREM(1.0, p=2.0).run(np.zeros((2, 2)), Phi, TS, initial=[1.0, 2.0])
+    assert np.array_equal(res.theta, [[1.0, 2.0], [1.0, 2.0]])
+    assert not res.report.adapted.any()
+
+
+def test_singular_samples_raise_no_runtime_warnings():
+    Phi = np.array([np.zeros((2, 2)), [[1.0, 2.0], [2.0, 4.0]], np.eye(2)])
+    Y = np.array([[0.0, 0.0], [1.0, 2.0], [1.0, 2.0]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", est.NotAdaptedWarning)
+        for e in (est.AlgebraicLS(), est.ModifiedDREM(1.0, p=0.5), est.DREM(1.0),
+                  est.GDREM(1.0, p=0.5)):
+            res = e.run(Y, Phi, TS)
+            assert np.isfinite(res.theta).all()
+            e.reset(n_params=2)
+            for k in range(3):
+                e.update(Y[k].tolist(), Phi[k].tolist(), TS)
+            assert np.isfinite(e.theta).all()
+
+
+def test_array_fast_path_checks_the_sum_of_both_arrays():
+    """Y and Phi finite, their sums finite, the sum of the two overflows: the general path."""
+    a = _validated(est.Gradient(1.0), 3, 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        assert a._fast_update(np.array([1e308]), np.array([[1e308, 0.0, 0.0]]), TS) is None
+        assert a._fast_update(np.array([-1e308]), np.array([[-1e308, 0.0, 0.0]]), TS) is None
