@@ -1077,3 +1077,70 @@ def test_array_fast_path_checks_the_sum_of_both_arrays():
         warnings.simplefilter("ignore", RuntimeWarning)
         assert a._fast_update(np.array([1e308]), np.array([[1e308, 0.0, 0.0]]), TS) is None
         assert a._fast_update(np.array([-1e308]), np.array([[-1e308, 0.0, 0.0]]), TS) is None
+
+
+def _rank_cases(seed):
+    """Nearly singular 2 x 2 and 3 x 2 regressors with every entry nonzero."""
+    rng = np.random.default_rng(seed)
+    for m in (2, 3):
+        Phi = rng.standard_normal((m, 2))
+        Phi[:, 1] = Phi[:, 0] * rng.uniform(-3, 3) + 10.0 ** rng.uniform(-4, -1) * \
+            rng.standard_normal(m)
+        yield Phi, rng.standard_normal(m)
+
+
+@given(seed=st.integers(0, 2**32 - 1), side=st.sampled_from([0.98, 1.02]),
+       lists=st.booleans())
+def test_rank_decisions_just_either_side_of_rtol(seed, side, lists):
+    """rtol 2 % either side of the regressor's own s_min / s_max (numpy's SVD) or |R_11| /
+    |R_00| (scipy's pivoted QR): the documented rules decide, on the fast and the general
+    path alike."""
+    from scipy import linalg
+
+    for Phi, Y in _rank_cases(seed):
+        m = Phi.shape[0]
+        s = np.linalg.svd(Phi, compute_uv=False)
+        rtol = s[1] / s[0] * side
+        full = side < 1  # s_min > rtol s_max
+        if m == 2:
+            e = est.ModifiedDREM(2.0, p=1.0, rtol=rtol)
+            e.reset([0.5, -0.5])
+            for before, got in _steps(e, [(Y, Phi)] * 2, lists=lists):
+                if full:
+                    want = _decoupled_next(before, np.linalg.solve(Phi, Y), 2.0,
+                                           abs(np.linalg.det(Phi)), TS)
+                    np.testing.assert_allclose(got, want, rtol=1e-8)
+                else:
+                    assert np.array_equal(got, before)
+                assert e.last_adapted.tolist() == [full, full]
+        a = est.AlgebraicLS(rtol=rtol)
+        a.reset([0.5, -0.5])
+        for before, got in _steps(a, [(Y, Phi)] * 2, lists=lists):
+            if full:
+                np.testing.assert_allclose(got, np.linalg.lstsq(Phi, Y, rcond=None)[0],
+                                           rtol=1e-8)
+            else:
+                assert np.array_equal(got, before)
+            assert a.last_adapted.tolist() == [full, full]
+        # GDREM: kappa from |R_11| / |R_00|, then R_2 = (R_01, R_11) against rtol |R_00|
+        _, R, piv = linalg.qr(Phi, pivoting=True)
+        r00, r01, r11 = abs(R[0, 0]), abs(R[0, 1]), abs(R[1, 1])
+        for rt, kappa in [(r11 / r00 * side, 2 if full else 1),
+                          (min(r01 / r00 * side, 0.99), 1)]:
+            if kappa == 1 and rt <= r11 / r00:
+                continue
+            hold = kappa == 1 and r01 > rt * r00
+            g = est.GDREM(2.0, p=1.0, rtol=rt)
+            g.reset([0.5, -0.5])
+            for before, got in _steps(g, [(Y, Phi)] * 2, lists=lists):
+                if kappa == 2:
+                    assert g.last_adapted.tolist() == [True, True]
+                elif hold:
+                    assert np.array_equal(got, before) and not g.last_adapted.any()
+                else:
+                    i, o = piv[0], piv[1]
+                    c = Phi[:, i]
+                    want = _decoupled_next(before[i], c @ Y / (c @ c), 2.0, r00, TS)
+                    np.testing.assert_allclose(got[i], want, rtol=1e-8)
+                    assert got[o] == before[o]
+                    assert g.last_adapted.tolist() == [i == 0, i == 1]
