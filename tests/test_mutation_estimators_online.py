@@ -1047,11 +1047,32 @@ def test_gdrem_r2_threshold_is_relative_to_r00_and_rtol_zero_adapts_a_lone_colum
 
 
 def test_gdrem_rate_that_underflows_is_not_an_adaptation():
-    """|det R_1|^p = 0 in floating point (1e-170 squared, squared): nothing adapted."""
+    """|det R_1|^p = 0 in floating point (1e-170 squared, squared; (1e-110)^3): nothing
+    adapted."""
     Phi = np.array([np.eye(2) * 1e-170] * 2)
     res = est.GDREM(1.0, p=2.0).run(np.zeros((2, 2)), Phi, TS, initial=[1.0, 2.0])
     assert np.array_equal(res.theta, [[1.0, 2.0], [1.0, 2.0]])
     assert not res.report.adapted.any()
+    for lists in (False, True):
+        e = est.GDREM(1.0, p=3.0)
+        e.reset([1.0, 2.0])
+        for _, got in _steps(e, [(np.ones(2) * 1e-55, np.eye(2) * 1e-55)] * 3,
+                                  lists=lists):
+            assert np.array_equal(got, [1.0, 2.0]) and not e.last_adapted.any()
+
+
+def test_gradient_matrix_gain_on_the_fast_path():
+    rng = np.random.default_rng(8)
+    G = np.array([[2.0, 0.7], [0.7, 1.0]])
+    for m in (1, 2, 3):
+        e = _validated(est.Gradient(G), 2, m)
+        for _ in range(4):
+            Y, Phi = rng.standard_normal(m), rng.standard_normal((m, 2))
+            prev = e.theta.copy()
+            new = e._fast_update(Y, Phi, TS)
+            assert new is not None
+            r = _gradient_residual(prev, new, Y, Phi, G, TS)
+            assert np.abs(r).max() <= 1e-13 * (1 + np.abs(prev).max() + np.abs(new).max())
 
 
 def test_singular_samples_raise_no_runtime_warnings():
@@ -1080,13 +1101,15 @@ def test_array_fast_path_checks_the_sum_of_both_arrays():
 
 
 def _rank_cases(seed):
-    """Nearly singular 2 x 2 and 3 x 2 regressors with every entry nonzero."""
+    """Nearly singular and well conditioned 2 x 2 and 3 x 2 regressors, every entry
+    nonzero."""
     rng = np.random.default_rng(seed)
     for m in (2, 3):
         Phi = rng.standard_normal((m, 2))
         Phi[:, 1] = Phi[:, 0] * rng.uniform(-3, 3) + 10.0 ** rng.uniform(-4, -1) * \
             rng.standard_normal(m)
         yield Phi, rng.standard_normal(m)
+        yield rng.standard_normal((m, 2)) * 10.0 ** rng.uniform(-3, 3), rng.standard_normal(m)
 
 
 @given(seed=st.integers(0, 2**32 - 1), side=st.sampled_from([0.98, 1.02]),
