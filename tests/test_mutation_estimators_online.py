@@ -54,6 +54,11 @@ def _steps(e, samples, ts=TS, lists=False):
         yield before, got
 
 
+def _full(text):
+    """The whole message, nothing before or after."""
+    return "^" + re.escape(text) + "$"
+
+
 def _random_samples(rng, m, p, n=6, scale=1.0):
     return [(rng.standard_normal(m) * scale, rng.standard_normal((m, p)) * scale)
             for _ in range(n)]
@@ -558,7 +563,7 @@ def test_update_messages_for_bad_samples():
         e.update(np.ones(2), np.ones((2, 1)), TS)
     for Y, Phi in [(np.nan, np.ones(2)), (1.0, np.array([1.0, np.inf])),
                    (np.array([1.0, np.nan]), np.ones((2, 2)))]:
-        with pytest.raises(ValueError, match=re.escape(
+        with pytest.raises(ValueError, match=_full(
                 "Y or Phi contains NaN or inf; skip the sample instead of updating")):
             e.update(Y, Phi, TS)
     for ts in (0.0, -TS, np.nan):
@@ -579,7 +584,7 @@ def test_update_starts_from_zeros_and_keeps_its_state():
 def test_reset_messages_and_state():
     e = est.Gradient([1.0, 2.0])
     assert e.theta is None and e.gamma is None and e.last_adapted is None
-    with pytest.raises(ValueError, match=re.escape("reset needs initial=... or n_params=...")):
+    with pytest.raises(ValueError, match=_full("reset needs initial=... or n_params=...")):
         e.reset()
     with pytest.raises(ValueError, match=re.escape(
             "initial has 3 entries but the regressor has n_params=2 parameters")):
@@ -588,9 +593,9 @@ def test_reset_messages_and_state():
         e.reset([1.0, np.nan])
     with pytest.raises(ValueError, match=re.escape("initial=[inf, 0.0] must be finite")):
         e.reset([np.inf, 0.0], n_params=2)
-    with pytest.raises(ValueError, match=re.escape("n_params must be >= 1")):
+    with pytest.raises(ValueError, match=_full("n_params must be >= 1")):
         e.reset(n_params=0)
-    with pytest.raises(ValueError, match=re.escape("n_params must be >= 1")):
+    with pytest.raises(ValueError, match=_full("n_params must be >= 1")):
         e.reset([])
     with pytest.raises(ValueError, match=r"^initial must be an array of real numbers"):
         e.reset(["x"])
@@ -1076,8 +1081,9 @@ def test_gradient_matrix_gain_on_the_fast_path():
 
 
 def test_singular_samples_raise_no_runtime_warnings():
-    Phi = np.array([np.zeros((2, 2)), [[1.0, 2.0], [2.0, 4.0]], np.eye(2)])
-    Y = np.array([[0.0, 0.0], [1.0, 2.0], [1.0, 2.0]])
+    # (the second and third: Y outside the range of Phi, so U^T Y / s divides by zero)
+    Phi = np.array([np.zeros((2, 2)), np.zeros((2, 2)), [[1.0, 2.0], [2.0, 4.0]], np.eye(2)])
+    Y = np.array([[0.0, 0.0], [1.0, -3.0], [2.0, -1.0], [1.0, 2.0]])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warnings.simplefilter("ignore", est.NotAdaptedWarning)
@@ -1086,7 +1092,7 @@ def test_singular_samples_raise_no_runtime_warnings():
             res = e.run(Y, Phi, TS)
             assert np.isfinite(res.theta).all()
             e.reset(n_params=2)
-            for k in range(3):
+            for k in range(4):
                 e.update(Y[k].tolist(), Phi[k].tolist(), TS)
             assert np.isfinite(e.theta).all()
 
