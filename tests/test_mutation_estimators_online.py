@@ -457,7 +457,7 @@ def test_run_errors_name_the_first_bad_sample_and_the_empty_record():
             "slice the data from Regression.start, or pass nan_policy='omit' to hold the "
             "estimate there")):
         est.Gradient(1.0).run(Y, Phi, TS)
-    with pytest.raises(ValueError, match=re.escape(
+    with pytest.raises(ValueError, match=_full(
             "Y or Phi is not finite at any sample; nothing to estimate from")):
         est.Gradient(1.0).run(np.full((3, 1), np.nan), np.ones((3, 1, 1)), TS,
                               nan_policy="omit")
