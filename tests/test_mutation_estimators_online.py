@@ -1173,3 +1173,39 @@ def test_rank_decisions_just_either_side_of_rtol(seed, side, lists):
                     np.testing.assert_allclose(got[i], want, rtol=1e-8)
                     assert got[o] == before[o]
                     assert g.last_adapted.tolist() == [i == 0, i == 1]
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e-170, 1e-150, 1e-100, 1e-70, 1e-40, 1e40, 1e70,
+                                   1e100, 1e150])
+def test_fast_path_agrees_at_extreme_regressor_scales(scale):
+    """The two-parameter laws in Python floats square the entries (AlgebraicLS squares the
+    squares): at |Phi| ~ 1e100 or 1e-170 the fast path held AlgebraicLS's estimate where the
+    least-squares solution exists (found by this test); now such regressors take the
+    general path.  AlgebraicLS is scale invariant: the solution is numpy's lstsq."""
+    rng = np.random.default_rng(int(np.log10(scale)) + 200)
+    for _ in range(3):
+        Phi = rng.standard_normal((3, 2)) * scale
+        Y = rng.standard_normal(3) * scale
+        e = _validated(est.AlgebraicLS(), 2, 3)
+        got = e.update(Y, Phi, TS)
+        np.testing.assert_allclose(got, np.linalg.lstsq(Phi, Y, rcond=None)[0], rtol=1e-10)
+        assert e.last_adapted.tolist() == [True, True]
+        # (Gradient only below 1: its general path solves I + ts Gamma Phi^T Phi, singular
+        # in floating point once ts gamma |Phi|^2 > 1e16 -- see the report)
+        for make, m in [(lambda: est.Gradient(2.0), 1 if scale < 1 else 0),
+                        (lambda: est.DREM(2.0), 2),
+                        (lambda: est.ModifiedDREM(2.0, p=0.5), 2),
+                        (lambda: est.ModifiedDREM(2.0, p=1.0), 2),
+                        (lambda: est.GDREM(2.0, p=0.5), 3)]:
+            if m == 0:
+                continue
+            e = _validated(make(), 2, m)
+            ref = make()
+            ref.reset(e.theta.copy())
+            ref._fast_update = lambda *a: None
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                want = ref.update(Y[:m], Phi[:m], TS)
+                got = e.update(Y[:m], Phi[:m], TS)
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-300)
+            assert np.array_equal(e.last_adapted, ref.last_adapted)

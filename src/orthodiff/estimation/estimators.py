@@ -83,6 +83,10 @@ DEFAULT_RTOL = 1e-9
 #: (predicted from the regressor and the gain, exact for backward Euler on exact data) is at
 #: most this fraction.
 CONVERGED_FRACTION = 0.01
+#: The two-parameter fast path of ``update`` takes regressors whose entries sum (in modulus)
+#: to a value in this range (or zero): its Python-float laws square the entries and, for
+#: AlgebraicLS, square those squares, which would under- or overflow outside it.
+_FAST_SIZE = (1e-60, 1e60)
 
 
 # ---------------------------------------------------------------------------- errors
@@ -1157,10 +1161,14 @@ class Estimator:
                 self._shape_rule == "tall" and m < 2):
             return None
         total = sum(y)
+        size = 0.0
         for r in rows:
             total += r[0] + r[1]
+            size += abs(r[0]) + abs(r[1])
         if not math.isfinite(total):
             return None  # NaN, inf or an overflow: the general path says which
+        if not (size == 0.0 or _FAST_SIZE[0] < size < _FAST_SIZE[1]):
+            return None  # the laws' squares and fourth powers of Phi would under/overflow
         try:
             step = self._step2(rows, y, ts, theta.tolist())
         except (OverflowError, ZeroDivisionError):
