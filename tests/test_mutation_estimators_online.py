@@ -1209,3 +1209,28 @@ def test_fast_path_agrees_at_extreme_regressor_scales(scale):
                 got = e.update(Y[:m], Phi[:m], TS)
             np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-300)
             assert np.array_equal(e.last_adapted, ref.last_adapted)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e6, 1e9, 1e12, 1e30])
+@pytest.mark.parametrize("n_params", [2, 3])
+def test_gradient_with_one_equation_is_the_push_through_closed_form_at_any_scale(scale,
+                                                                                n_params):
+    # one equation y = phi^T theta: backward Euler gives theta + ts g phi e / (1 + ts g |phi|^2)
+    # exactly (Sherman-Morrison); the component of theta orthogonal to phi is unchanged. The
+    # direct (I + ts g phi phi^T)^-1 was singular (LinAlgError) from ts g |phi|^2 ~ 1e17 and the
+    # 2 x 2 fast path cancelled to 0 (found by the estimators mutation audit)
+    rng = np.random.default_rng(7)
+    phi = rng.uniform(0.2, 1.0, n_params) * scale
+    theta0 = rng.normal(size=n_params)
+    y, ts, g = 3.0 * scale, 0.1, 2.0
+    e = y - phi @ theta0
+    ref = theta0 + ts * g * phi * e / (1.0 + ts * g * (phi @ phi))
+    est_ = est.Gradient(g)
+    est_.reset(theta0)
+    got = est_.update(y, phi, ts)
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+    # the part of theta the regressor does not see stays where it was
+    orth = np.zeros(n_params)
+    orth[0], orth[1] = phi[1], -phi[0]
+    orth /= np.linalg.norm(orth)
+    assert abs((got - theta0) @ orth) <= 1e-12 * np.linalg.norm(got - theta0)

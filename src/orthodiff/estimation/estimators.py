@@ -1372,6 +1372,22 @@ class Gradient(Estimator):
         return np.linalg.norm(B[0], axis=1)
 
     def _step2(self, rows, y, ts, theta):
+        g = self.gamma
+        if g.ndim == 2:
+            (g00, g01), (g10, g11) = g.tolist()
+        else:
+            (g00, g11), g01, g10 = g.tolist(), 0.0, 0.0
+        if len(rows) == 1:
+            # one equation: the push-through form theta + ts G phi e / (1 + ts phi^T G phi)
+            # (the 2 x 2 determinant below cancels catastrophically for a large ts G |phi|^2)
+            (p0, p1), = rows
+            gp0, gp1 = g00 * p0 + g01 * p1, g10 * p0 + g11 * p1
+            den = 1.0 + ts * (p0 * gp0 + p1 * gp1)
+            if not den > 0.0:
+                return None
+            e = ts * (y[0] - p0 * theta[0] - p1 * theta[1]) / den
+            return ([theta[0] + gp0 * e, theta[1] + gp1 * e],
+                    [gp0 * p0 != 0.0 or gp0 * p1 != 0.0, gp1 * p0 != 0.0 or gp1 * p1 != 0.0])
         s00 = s01 = s11 = t0 = t1 = 0.0
         for (p0, p1), yk in zip(rows, y):
             s00 += p0 * p0
@@ -1379,11 +1395,6 @@ class Gradient(Estimator):
             s11 += p1 * p1
             t0 += p0 * yk
             t1 += p1 * yk
-        g = self.gamma
-        if g.ndim == 2:
-            (g00, g01), (g10, g11) = g.tolist()
-        else:
-            (g00, g11), g01, g10 = g.tolist(), 0.0, 0.0
         a00, a01 = g00 * s00 + g01 * s01, g00 * s01 + g01 * s11
         a10, a11 = g10 * s00 + g11 * s01, g10 * s01 + g11 * s11
         r0 = theta[0] + ts * (g00 * t0 + g01 * t1)
@@ -1400,7 +1411,16 @@ class Gradient(Estimator):
         A = G @ (Phik.T @ Phik)
         b = G @ (Phik.T @ Yk)
         p = A.shape[0]
-        theta = np.linalg.solve(np.eye(p) + ts * A, self.theta + ts * b)
+        m = Phik.shape[0]
+        if m < p:
+            # push-through form of (I + ts G Phi^T Phi)^-1: an m x m system, so a large
+            # ts gamma |Phi|^2 (rank-deficient A of huge norm) is neither singular nor loses
+            # the components of theta that Phi does not see
+            GPt = G @ Phik.T
+            S = np.eye(m) + ts * (Phik @ GPt)
+            theta = self.theta + ts * (GPt @ np.linalg.solve(S, Yk - Phik @ self.theta))
+        else:
+            theta = np.linalg.solve(np.eye(p) + ts * A, self.theta + ts * b)
         adapted = np.any(A != 0.0, axis=1)
         return theta, adapted, np.full(p, np.nan)
 
