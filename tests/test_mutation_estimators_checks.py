@@ -167,6 +167,7 @@ def test_invalid_p_is_named_in_full(cls, p, text):
 def test_a_small_p_is_the_exponent_of_the_determinant():
     # Phi = diag(2, 3): |det| = 6; rate = 6^p (unit gains)
     Phi = np.diag([2.0, 3.0])[None].repeat(2, axis=0)
+    assert np.allclose(est.excitation(Phi, 0.1).rate, 6.0, rtol=1e-13)  # default p = 1
     for p in (0.5, 1e-3, 2):
         rep = est.excitation(Phi, 0.1, p=p)
         assert np.allclose(rep.rate, 6.0 ** p, rtol=1e-13)
@@ -729,3 +730,23 @@ def test_diagnostic_names_the_parameters_adapted_too_little():
     rep = _report([[True, True]], remaining=np.array([0.02, 0.5]))
     assert rep.diagnostic().startswith(
         "GDREM adapted too little: 'column 0' keeps up to 2 %, 'column 1' keeps up to 50 % ")
+
+
+def test_a_share_of_exactly_one_percent_is_not_involved():
+    """The documented cut-off is a share > 1 %: a null direction (0.01, sqrt(1 - 1e-4))
+    involves only the second parameter."""
+    rep = _report([[True, True]], null=np.array([[0.01, math.sqrt(1 - 1e-4)]]))
+    assert rep.not_adapted.tolist() == [False, True]
+    # the relation divided by its first coefficient: sqrt(1 - 1e-4) / 0.01 = 99.995 (- 5e-7)
+    assert rep.diagnostic().startswith(
+        "GDREM adapted 'column 1' only in combination: the regressors satisfy column 0 + "
+        "99.99*column 1 = 0 over the whole run")
+
+
+def test_least_squares_scales_each_column_before_the_solve():
+    """Columns of norms ~1e9 and ~1e-9 (a condition number ~1e18 unscaled, beyond lstsq's
+    cut-off): the exact data y = phi theta give theta back only with per-column scaling."""
+    rng = np.random.default_rng(1)
+    phi = rng.normal(size=(30, 2)) * [1e9, 1e-9]
+    theta = np.array([3e-9, -2e9])
+    assert np.allclose(est.least_squares(phi @ theta, phi), theta, rtol=1e-9)
