@@ -750,3 +750,13 @@ def test_least_squares_scales_each_column_before_the_solve():
     phi = rng.normal(size=(30, 2)) * [1e9, 1e-9]
     theta = np.array([3e-9, -2e9])
     assert np.allclose(est.least_squares(phi @ theta, phi), theta, rtol=1e-9)
+
+
+def test_a_zero_column_is_its_own_null_direction():
+    """A regressor column that is zero over the run: the relation 0 x + 1 w = 0, c = +-e_1
+    (the zero norm of the column is not divided by)."""
+    Phi = _two_equations(np.stack([X, 0 * X], axis=1))
+    rep = est.excitation(Phi, 0.1)
+    assert np.array_equal(np.abs(rep.null_space), [[0.0, 1.0]])
+    assert rep.never_adapted.tolist() == [False, True]
+    assert np.allclose(rep.singular_values, [1.0, 0.0], rtol=1e-14, atol=0)
