@@ -760,3 +760,25 @@ def test_a_zero_column_is_its_own_null_direction():
     assert np.array_equal(np.abs(rep.null_space), [[0.0, 1.0]])
     assert rep.never_adapted.tolist() == [False, True]
     assert np.allclose(rep.singular_values, [1.0, 0.0], rtol=1e-14, atol=0)
+
+
+def test_diagnostic_joins_several_relations_and_reasons():
+    null = np.array([[1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]]) / math.sqrt(2)
+    rep = _report([[True] * 4], null=null)
+    assert rep.diagnostic(["a", "b", "c", "d"]) == (
+        "GDREM adapted 'a', 'b', 'c', 'd' only in combination: the regressors satisfy "
+        "a - b = 0; c - d = 0 over the whole run, so their estimates depend on the initial "
+        "value; remove a regressor, excite the system more, or extend the regression "
+        "differently (other delays or filters)")
+    rep = _report([[True, False]], remaining=np.array([0.5, 1.0]))
+    assert rep.diagnostic() == (
+        "GDREM never adapted 'column 1': no sample excited them enough (largest numerical "
+        "rank of Phi_k 2 of n_params=2, largest |det Phi_k| 1, rtol=1e-09), so they stay at "
+        "their initial value; GDREM adapted too little: 'column 0' keeps up to 50 % of its "
+        "initial error at the end (more than 1 %), so the estimates are still near the "
+        "initial value; raise the gain or record longer")
+
+
+def test_the_rank_per_sample_is_an_integer_array():
+    rep = est.excitation(np.eye(2)[None].repeat(3, axis=0), 0.1)
+    assert rep.rank.dtype.kind == "i" and rep.rank.tolist() == [2, 2, 2]
