@@ -782,3 +782,19 @@ def test_diagnostic_joins_several_relations_and_reasons():
 def test_the_rank_per_sample_is_an_integer_array():
     rep = est.excitation(np.eye(2)[None].repeat(3, axis=0), 0.1)
     assert rep.rank.dtype.kind == "i" and rep.rank.tolist() == [2, 2, 2]
+
+
+def test_a_short_stack_has_the_tolerance_of_its_square_completion():
+    """Two equations for three parameters with nearly parallel normalised rows (s_min about
+    5 eps s_max): numpy's matrix_rank (cut-off max(2, 3) eps s_max) counts rank 2, so the
+    run leaves one relation, not two."""
+    d = 21 * EPS
+    A = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, 1.0 + d]])
+    s = _svals(A)
+    assert 3.5 < s[1] / s[0] / EPS < 6.5  # clear of 3 eps (and of 7 eps)
+    assert np.linalg.matrix_rank(_normalised(A)) == 2
+    with pytest.warns(est.NotAdaptedWarning):
+        rep = est.Gradient(1.0).run(np.zeros(2), A, 0.1).report
+    assert rep.null_space.shape == (1, 3)
+    assert np.allclose(_normalised(A) @ (rep.null_space[0] * np.linalg.norm(A, axis=0)), 0.0,
+                       atol=1e-14)
