@@ -117,6 +117,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/estimation/estimators.py": [
         "tests/test_estimation.py", "tests/test_estimation_cases.py", "tests/test_fast_paths.py",
         "tests/test_robust_apps.py", "tests/test_mutation_estimators_online.py",
+        "tests/test_mutation_estimators_checks.py",
     ],
     "src/orthodiff/detection/residual.py": [
         "tests/test_detection_residual.py", "tests/test_audit.py",
