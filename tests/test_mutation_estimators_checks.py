@@ -798,3 +798,16 @@ def test_a_short_stack_has_the_tolerance_of_its_square_completion():
     assert rep.null_space.shape == (1, 3)
     assert np.allclose(_normalised(A) @ (rep.null_space[0] * np.linalg.norm(A, axis=0)), 0.0,
                        atol=1e-14)
+
+
+def test_the_gain_array_is_copied_not_shared_with_the_caller():
+    # found by the estimators audit: a float64 gain array was kept by reference, so changing
+    # it after construction changed the gains of the next run
+    gain = np.array([2.0, 3.0])
+    e = est.Gradient(gain)
+    gain[:] = 1e6
+    Phi = np.array([[1.0, 0.5]])
+    got = e.update(1.0, Phi[0], 0.1)
+    g = np.array([2.0, 3.0])
+    ref = 0.1 * g * Phi[0] * 1.0 / (1.0 + 0.1 * (Phi[0] * g) @ Phi[0])
+    np.testing.assert_allclose(got, ref, rtol=1e-12)

@@ -161,7 +161,8 @@ def _check_p(p) -> float:
 
 
 def _check_gain_spec(gain, allow_matrix: bool) -> np.ndarray:
-    g = as_float_array("gain", gain)
+    # a copy: a float64 array the caller changes later must not change the estimator's gains
+    g = np.array(as_float_array("gain", gain), dtype=np.float64, copy=True)
     if g.ndim > (2 if allow_matrix else 1):
         raise ValueError(
             f"gain has shape {g.shape}; give a scalar, one positive gain per parameter"
