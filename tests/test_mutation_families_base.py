@@ -3,8 +3,8 @@
 Each test states a fact of the documented behaviour of :class:`orthodiff.Differentiator`
 against an independent source: closed forms of simple kernels and spectra (Laguerre
 ``alpha = 1, N = 0``: ``g = t e^{-t/T} / T^2``, ``G = 1 / (1 + i w T)^2``; Jacobi
-``alpha = beta = 0, N = 0``: the uniform density on ``[0, T]``; the Hermite reproducing
-kernel with ``scipy.special.eval_hermite``), ``scipy.integrate.quad``, the zeros of
+``alpha = beta = 0, N = 0``: the uniform density on ``[0, T]``, and for any exponents the
+Beta density of ``scipy.stats``), ``scipy.integrate.quad``, the zeros of
 ``L_2^(3)`` in closed form, the JSON layout documented in :meth:`Differentiator.to_dict`, and
 the full error and warning messages.
 """
@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy import integrate, special
+from scipy import integrate, special, stats
 
 import orthodiff as od
 from orthodiff._format import FORMAT_VERSION
@@ -105,20 +105,15 @@ def test_kernel_derivative_default_order_is_the_kernel():
     np.testing.assert_allclose(d.kernel_derivative(t), ref, rtol=1e-12, atol=0)
 
 
-def _hermite_kernel(d, t):
-    """The reproducing kernel (1/T) e^{-u^2} sum_m H_m(theta) H_m(u) / (sqrt(pi) 2^m m!)."""
-    u = (d.mu - t) / d.T
-    s = sum(special.eval_hermite(m, d.theta) * special.eval_hermite(m, u)
-            / (math.sqrt(math.pi) * 2.0**m * math.factorial(m)) for m in range(d.N + 1))
-    return np.exp(-(u**2)) * s / d.T
-
-
 def test_kernel_term_with_unit_coefficient_is_kept():
-    # theta = sqrt(pi): the coefficient H_1(theta) / ||H_1||^2 = 2 theta / (2 sqrt(pi)) is 1
-    d = od.Hermite(N=1, T=2.0, mu=3.0, theta=math.sqrt(math.pi))
-    t = np.linspace(-5.0, 10.0, 31)
-    np.testing.assert_allclose(d.kernel(t), _hermite_kernel(d, t), rtol=1e-12, atol=1e-15)
-    assert integrate.quad(d.kernel, -np.inf, np.inf)[0] == pytest.approx(1.0, rel=1e-10)
+    # For these exponents ||P_0||^2 = 2^(a+b+1) B(a+1, b+1) rounds to 1, so the coefficient of
+    # the m = 0 term is exactly 1.0. The N = 0 kernel is the Beta(a+1, b+1) density in t / T
+    # (u = 1 - 2 t / T, weight (1-u)^a (1+u)^b).
+    a, b = 3.731990572030515, 2.5
+    d = od.Jacobi(alpha=a, beta=b, N=0, T=2.0)
+    t = np.linspace(0.05, 1.95, 20)
+    np.testing.assert_allclose(d.kernel(t), stats.beta.pdf(t / 2.0, a + 1, b + 1) / 2.0,
+                               rtol=1e-10)
 
 
 @pytest.mark.parametrize("d", FAMILIES, ids=lambda d: d.family)
@@ -177,12 +172,14 @@ def test_amplitude_closed_form():
 
 
 def test_phase_unwrapped_by_default_and_derivative_quarter_turn():
-    d = _laguerre1(T=1.0)
-    w = np.linspace(0.01, 20.0, 400)  # -2 arctan(w) passes -pi at w = 1 ... continuous
-    np.testing.assert_allclose(d.phase(w), -2.0 * np.arctan(w), rtol=0, atol=1e-12)
-    np.testing.assert_allclose(d.phase(w, n=1), np.pi / 2 - 2.0 * np.arctan(w),
+    # Laguerre alpha = 2, N = 0: G = 1 / (1 + i w)^3, arg G = -3 arctan(w), which passes -pi
+    # at w = tan(pi / 3)
+    d = od.Laguerre(alpha=2, N=0, T=1.0)
+    w = np.linspace(0.01, 20.0, 400)
+    np.testing.assert_allclose(d.phase(w), -3.0 * np.arctan(w), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(d.phase(w, n=1), np.pi / 2 - 3.0 * np.arctan(w),
                                rtol=0, atol=1e-12)
-    wrapped = np.angle(np.exp(-2j * np.arctan(w)))
+    wrapped = np.angle(np.exp(-3j * np.arctan(w)))
     np.testing.assert_allclose(d.phase(w, unwrap=False), wrapped, rtol=0, atol=1e-12)
     assert np.min(d.phase(w, unwrap=False)) > -np.pi - 1e-12
 
