@@ -350,3 +350,38 @@ def test_estimate_passes_tol():
     default = irregular.estimate(d, t, y, 1)
     assert r.window == ref.window != default.window
     np.testing.assert_array_equal(r.values, ref.values)
+
+
+# ---------------------------------------------------------------------- theta setup
+def test_theta_refusals_name_the_problem():
+    with pytest.raises(ValueError, match=_full(
+            "theta='fast' must be a float or one of ('min-delay', 'delay-free')")):
+        od.Jacobi(alpha=2, beta=2, N=1, T=1.0, theta="fast")
+    with pytest.raises(ValueError, match=_full("theta=inf must be finite")):
+        od.Jacobi(alpha=2, beta=2, N=1, T=1.0, theta=math.inf)
+    with pytest.raises(ValueError, match=_full("theta=[1.0] must be a real number")):
+        od.Jacobi(alpha=2, beta=2, N=1, T=1.0, theta=[1.0])
+    with pytest.raises(ValueError, match=_full(
+            "theta='delay-free' is impossible for N=0: a minimal differentiator is always "
+            "delayed (Corollary 2.3); use N >= 1 or theta='min-delay'")):
+        od.Jacobi(alpha=2, beta=2, N=0, T=1.0, theta="delay-free")
+    # N = 0: the evaluation point is the zero of p_1, 0 for Jacobi alpha = beta and Hermite
+    for d, theta in ((lambda th: od.Jacobi(alpha=2, beta=2, N=0, T=1.0, theta=th), 0.3),
+                     (lambda th: od.Hermite(N=0, T=1.0, mu=5.0, theta=th), 0.5),
+                     (lambda th: od.Hermite(N=0, T=1.0, mu=5.0, theta=th), 2e-12)):
+        with pytest.raises(ValueError, match=_full(
+                f"theta={theta!r} has no effect for N=0: the evaluation point is the zero of "
+                "p_1, 0.0 (Corollary 2.3); use theta='min-delay'")):
+            d(theta)
+    with pytest.raises(ValueError, match=_full(
+            "theta=1e+100 gives non-finite kernel coefficients for N=5; choose an evaluation "
+            "point nearer the orthogonality interval")):
+        od.Hermite(N=5, T=1.0, mu=5.0, theta=1e100)
+
+
+def test_theta_at_the_zero_of_p1_is_accepted_for_N0():
+    # P_1^(a,b)(x) = (a + 1) + (a + b + 2)(x - 1)/2 vanishes at (b - a) / (a + b + 2); H_1 at 0
+    d = od.Jacobi(alpha=2, beta=3, N=0, T=1.0, theta=1 / 7)
+    assert d.theta == pytest.approx(1 / 7, rel=1e-12) and d.theta_mode == "min-delay"
+    h = od.Hermite(N=0, T=1.0, mu=5.0, theta=1e-13)  # within the absolute tolerance 1e-12
+    assert h.theta == 0.0 and h.theta_mode == "min-delay"
