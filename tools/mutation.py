@@ -65,6 +65,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/families/base.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_contract.py",
         "tests/test_tables.py", "tests/test_audit.py", "tests/test_irregular.py",
+        "tests/test_mutation_families_base.py",
     ],
     "src/orthodiff/families/jacobi.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
