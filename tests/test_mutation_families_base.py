@@ -385,3 +385,17 @@ def test_theta_at_the_zero_of_p1_is_accepted_for_N0():
     assert d.theta == pytest.approx(1 / 7, rel=1e-12) and d.theta_mode == "min-delay"
     h = od.Hermite(N=0, T=1.0, mu=5.0, theta=1e-13)  # within the absolute tolerance 1e-12
     assert h.theta == 0.0 and h.theta_mode == "min-delay"
+
+
+@pytest.mark.parametrize("order", [0, 1, 2])
+def test_hermite_kernel_far_from_its_centre_is_zero_without_warnings(order):
+    # B2 of docs/mutation/families_base.md: e^{-u^2} underflows to 0 while H_m(u) overflows,
+    # and 0 * inf gave NaN; the limit of a Gaussian times a polynomial is 0
+    d = od.Hermite(N=2, T=1.0, mu=5.0)
+    t = np.array([-1e200, -1e154, -1e3, 1e3, 1e154, 1e200])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with np.errstate(all="raise"):
+            np.testing.assert_array_equal(d.kernel_derivative(t, order), np.zeros(t.size))
+    # and close in, the values are still the Gaussian times H_{N+order} terms (finite, nonzero)
+    assert np.all(np.isfinite(d.kernel_derivative(np.array([4.0, 5.0, 6.0]), order)))

@@ -189,8 +189,12 @@ class Hermite(Differentiator):
 
     def _wd(self, u, m, l):
         # d^l/du^l [e^{-u^2} H_m(u)] = (-1)^l e^{-u^2} H_{m+l}(u)
-        with np.errstate(under="ignore"):
-            return (-1.0) ** l * np.exp(-(u**2)) * special.eval_hermite(m + l, u)
+        # far out (|u| above about 27) e^{-u^2} is 0 while H_{m+l}(u) may overflow: 0 * inf
+        # would be NaN where the limit is 0
+        with np.errstate(under="ignore", over="ignore", invalid="ignore"):
+            gauss = np.exp(-(u**2))
+            val = (-1.0) ** l * gauss * special.eval_hermite(m + l, u)
+        return np.where(gauss == 0.0, 0.0, val)
 
     def _u_of_lag(self, t):
         return (self.mu - t) / self.T
