@@ -426,3 +426,10 @@ def test_foh_with_an_unresolved_triple_zero_at_one_takes_its_mean():
                                rtol=1e-7, atol=0)
     assert np.count_nonzero(f.zeros == 1.0) >= 2
     assert np.all(f.zeros.imag[np.abs(f.zeros - 1) < 1e-4] == 0)
+
+
+@pytest.mark.parametrize("tol", [0.0, -1e-8, float("nan")])
+def test_settling_tolerance_must_be_positive(tol):
+    f = quiet_design(od.Laguerre(alpha=1, N=1, T=1.0), 1e-2, 1)
+    with pytest.raises(ValueError, match=r"^tol=.* must be (> 0|finite)"):
+        f.settling_samples(tol)

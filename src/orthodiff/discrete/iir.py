@@ -956,6 +956,7 @@ class IIRFilter(DiscreteFilter):
             np.max(np.abs(np.roots(self.a))))
         if p >= 1:
             return math.inf  # type: ignore[return-value]
+        tol = check_positive("tol", tol)
         m = max(1, self.filter_order)
         lp, target = math.log(max(p, 1e-300)), math.log(tol) + special.gammaln(m)
 
@@ -969,7 +970,7 @@ class IIRFilter(DiscreteFilter):
         while excess(hi) >= 0:
             lo, hi = hi, 2.0 * hi
         k = math.ceil(optimize.brentq(excess, lo, hi, xtol=1e-9, rtol=1e-14))
-        while k > 1 and excess(k - 1) < 0:  # the root's rounding: the first integer below
+        while k - 1 >= lo and excess(k - 1) < 0:  # the root's rounding (decreasing side)
             k -= 1
         while excess(k) >= 0:
             k += 1
