@@ -399,3 +399,30 @@ def test_hermite_kernel_far_from_its_centre_is_zero_without_warnings(order):
             np.testing.assert_array_equal(d.kernel_derivative(t, order), np.zeros(t.size))
     # and close in, the values are still the Gaussian times H_{N+order} terms (finite, nonzero)
     assert np.all(np.isfinite(d.kernel_derivative(np.array([4.0, 5.0, 6.0]), order)))
+
+
+@pytest.mark.parametrize("alpha, beta, N, theta, n", [
+    (-0.5, -0.5, 1, None, 0),      # the example of B1: both ends, mixed-sign terms
+    (-0.7, 0.3, 2, None, 0),
+    (0.5, 0.25, 2, None, 1),       # g' singular at both ends (alpha, beta < 1)
+    (1.5, 1.2, 2, 0.3, 2),         # custom theta, second derivative
+    (-0.25, 2.0, 1, -0.4, 0),
+])
+def test_jacobi_kernel_at_a_singular_window_end_is_the_signed_infinity(alpha, beta, N, theta,
+                                                                       n):
+    # B1 of docs/mutation/families_base.md: at an end where alpha - n (or beta - n) < 0 the
+    # terms c_m w_d are infinities of mixed signs and their sum was NaN; the kernel is
+    # (1 -+ u)^(negative) times a polynomial there, so the limit is the infinity of the sign
+    # the kernel has just inside the window (evaluated at 1e-9 T and 1e-6 T from the end)
+    kw = {} if theta is None else {"theta": theta}
+    d = od.Jacobi(alpha=alpha, beta=beta, N=N, T=1.0, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ends = d.kernel_derivative(np.array([0.0, d.T]), n)
+        inside = d.kernel_derivative(np.array([[1e-9, 1e-6], [d.T - 1e-9, d.T - 1e-6]]), n)
+    for end, (a, b), expo in zip(ends, inside, (alpha - n, beta - n)):
+        if expo < 0:
+            assert np.sign(a) == np.sign(b) != 0
+            assert end == math.copysign(math.inf, a)
+        else:
+            assert math.isfinite(end)

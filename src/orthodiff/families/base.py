@@ -511,7 +511,15 @@ class Differentiator(ABC):
             for m, c in enumerate(self._coeffs):
                 if c != 0.0:
                     acc = acc + c * self._wd(u, m, n)
+        bad = np.isnan(acc)
+        if np.any(bad):  # inf - inf of the terms at a singular window end: the sum's limit
+            acc = np.where(bad, self._singular_limit(u, n), acc)
         return abs(a) * a**n * acc
+
+    def _singular_limit(self, u, n: int) -> np.ndarray:
+        """The limit of ``sum_m c_m w_d(u, m, n)`` where its terms are infinite of mixed signs
+        (NaN elsewhere): families with singular window ends override it."""
+        return np.full(np.shape(u), np.nan)
 
     def frequency_response(self, w, n: int = 0) -> np.ndarray:
         """Fourier transform of ``g^(n)``: ``(i w)^n G(w)`` with ``G(w) = int g(t) e^{-iwt} dt``.

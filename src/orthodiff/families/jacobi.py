@@ -423,6 +423,23 @@ class Jacobi(Differentiator):
                 val = np.where(at, v, val)
         return val
 
+    def _singular_limit(self, u, n):
+        # at an end where the exponent a - n (or b - n) is negative every term of the sum is
+        # (1 -+ u)^(a-n) times a finite factor: the sum is that power times the sum of the
+        # factors, so its limit is the infinity of their sum's sign (NaN if they cancel)
+        out = np.full(np.shape(u), np.nan)
+        a, b = self.alpha - n, self.beta - n
+        for edge, expo, other in ((1.0, a, b), (-1.0, b, a)):
+            at = u == edge
+            if expo >= 0 or not np.any(at):
+                continue
+            lead = sum(c * (-2.0) ** n * special.poch(m + 1, n) * 2.0 ** other
+                       * special.eval_jacobi(m + n, a, b, edge)
+                       for m, c in enumerate(self._coeffs) if c != 0.0)
+            if lead != 0.0 and math.isfinite(lead):
+                out = np.where(at, math.copysign(math.inf, lead), out)
+        return out
+
     def _u_of_lag(self, t):
         return 1.0 - 2.0 * t / self.T
 
