@@ -9,6 +9,7 @@ import json
 import math
 import subprocess
 import sys
+import warnings
 from dataclasses import fields
 
 import numpy as np
@@ -715,5 +716,12 @@ def test_any_state_builds_or_names_the_field_and_its_views_never_fail(s):
         assert exc.field == "signal"
         v = views(d, None, n_freq=64, n_kernel=64)
     assert all(len({len(c) for c in cols.values()}) == 1 for cols in v.values())
-    assert od.from_json(export_json(d)).to_json() == d.filter.to_json()
+    with warnings.catch_warnings():
+        # a design with a pole on the unit circle (forward Euler at ts = 2 T) is built with
+        # its warning, and loading it warns again: that warning only, and only for it
+        marginal = getattr(d.filter, "poles", None) is not None and bool(
+            np.any(np.abs(d.filter.poles) >= 1.0))
+        if marginal:
+            warnings.simplefilter("ignore", od.UnstableIIRWarning)
+        assert od.from_json(export_json(d)).to_json() == d.filter.to_json()
     json.dumps(d.figures)

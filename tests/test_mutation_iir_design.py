@@ -433,3 +433,18 @@ def test_settling_tolerance_must_be_positive(tol):
     f = quiet_design(od.Laguerre(alpha=1, N=1, T=1.0), 1e-2, 1)
     with pytest.raises(ValueError, match=r"^tol=.* must be (> 0|finite)"):
         f.settling_samples(tol)
+
+
+def test_an_all_pole_design_round_trips_through_its_document():
+    # forward Euler at ts = T puts the one pole at 0 and leaves no zeros: to_dict writes
+    # "zeros": [], which from_dict refused ("must be a non-empty list of rows"); found by the
+    # designer's round-trip property after the session-5 merges
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", od.AliasingWarning)
+        f = od.Laguerre(alpha=0, N=0, T=1e-4).to_iir(1e-4, order=0, method="euler")
+    assert f.zeros.size == 0
+    g = od.from_json(f.to_json())
+    assert g.to_json() == f.to_json()
+    assert g.zeros.size == 0 and g.zeros.dtype == complex
+    x = np.random.default_rng(3).normal(size=50)
+    np.testing.assert_array_equal(g.apply(x), f.apply(x))
