@@ -536,7 +536,8 @@ def get_vector(d: dict, key: str, what: str, max_len: int, *, min_len: int = 1,
 
 
 def get_matrix(d: dict, key: str, what: str, max_rows: int, max_cols: int, *,
-               cols: int | None = None, default=_REQUIRED, none: bool = False):
+               cols: int | None = None, default=_REQUIRED, none: bool = False,
+               empty: bool = False):
     """``d[key]``, a list of equal-length lists of numbers, as a 2-D float64 array (at most
     ``max_rows`` x ``max_cols``, or exactly ``cols`` columns).
 
@@ -548,6 +549,8 @@ def get_matrix(d: dict, key: str, what: str, max_rows: int, max_cols: int, *,
         The largest admissible shape.
     cols : int, optional
         The exact number of columns.
+    empty : bool
+        Accept ``[]`` (no rows: a ``(0, cols)`` array; needs ``cols``).
 
     Returns
     -------
@@ -571,6 +574,8 @@ def get_matrix(d: dict, key: str, what: str, max_rows: int, max_cols: int, *,
     v = _get(d, key, what, default)
     if v is None and (none or default is None):
         return None
+    if empty and cols is not None and isinstance(v, (list, tuple)) and not v:
+        return np.zeros((0, cols))
     if not isinstance(v, (list, tuple)) or not v:
         raise ValueError(f"{what}: {key}={short_repr(v)} must be a non-empty list of rows")
     if len(v) > max_rows:

@@ -1199,9 +1199,8 @@ class IIRFilter(DiscreteFilter):
             v = d.get(key)
             if v is None:
                 return None
-            if isinstance(v, list) and not v:  # no zeros (an all-pole design): to_dict's []
-                return np.zeros(0, dtype=complex)
-            pairs = get_matrix(d, key, "iir", ncoef + order, 2, cols=2)
+            # [] is a design without zeros (all poles), as to_dict writes it
+            pairs = get_matrix(d, key, "iir", ncoef + order, 2, cols=2, empty=True)
             return pairs[:, 0] + 1j * pairs[:, 1]
 
         sos = get_matrix(d, "sos", "iir", nsec, 6, cols=6)

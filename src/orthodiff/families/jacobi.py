@@ -415,13 +415,18 @@ class Jacobi(Differentiator):
         for edge, expo in ((1.0, a), (-1.0, b)):
             at = u == edge
             if np.any(at):
-                other = 2.0 ** (b if edge == 1.0 else a)
-                lim = (-2.0) ** l * special.poch(m + 1, l) * other * special.eval_jacobi(
-                    m + l, a, b, edge
-                )
+                lim = self._edge_factor(m, l, edge)
                 v = 0.0 if expo > 0 else (lim if expo == 0 else math.copysign(math.inf, lim))
                 val = np.where(at, v, val)
         return val
+
+    def _edge_factor(self, m, l, edge):
+        # the finite factor of d^l[w P_m] at a window end u = +-1: the term is
+        # (1 -+ u)^(exponent - l) times (-2)^l (m+1)_l 2^(other exponent - l) P_{m+l}(edge)
+        a, b = self.alpha - l, self.beta - l
+        other = 2.0 ** (b if edge == 1.0 else a)
+        return (-2.0) ** l * special.poch(m + 1, l) * other * special.eval_jacobi(m + l, a, b,
+                                                                                   edge)
 
     def _singular_limit(self, u, n):
         # at an end where the exponent a - n (or b - n) is negative every term of the sum is
@@ -429,12 +434,11 @@ class Jacobi(Differentiator):
         # factors, so its limit is the infinity of their sum's sign (NaN if they cancel)
         out = np.full(np.shape(u), np.nan)
         a, b = self.alpha - n, self.beta - n
-        for edge, expo, other in ((1.0, a, b), (-1.0, b, a)):
+        for edge, expo in ((1.0, a), (-1.0, b)):
             at = u == edge
             if expo >= 0 or not np.any(at):
                 continue
-            lead = sum(c * (-2.0) ** n * special.poch(m + 1, n) * 2.0 ** other
-                       * special.eval_jacobi(m + n, a, b, edge)
+            lead = sum(c * self._edge_factor(m, n, edge)
                        for m, c in enumerate(self._coeffs) if c != 0.0)
             if lead != 0.0 and math.isfinite(lead):
                 out = np.where(at, math.copysign(math.inf, lead), out)
