@@ -725,6 +725,26 @@ class ExcitationReport:
         return "\n".join(lines)
 
 
+def _toward(theta, cf, cnum, sol):
+    """One backward-Euler step of ``de/dt = -rate e`` toward ``sol``: ``(theta + cnum) /
+    (1 + cf)`` with ``cf = ts gamma rate >= 0`` and ``cnum = cf sol`` (as the law writes it).
+    Where ``cf > 1`` it is ``(theta / cf + sol) / (1 / cf + 1)``, so a rate that overflows
+    (``cf = inf``: ``|det Phi|^p`` beyond float64) gives ``sol`` instead of ``inf / inf``.
+    Arrays broadcast."""
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        big = cf > 1.0
+        inv = 1.0 / np.where(big, cf, 1.0)
+        return np.where(big, (theta * inv + sol) / (inv + 1.0), (theta + cnum) / (1.0 + cf))
+
+
+def _toward1(theta: float, cf: float, cnum: float, sol) -> float:
+    """:func:`_toward` in Python floats; ``sol`` is called (only) where ``cf > 1``."""
+    if cf > 1.0:
+        inv = 1.0 / cf
+        return (theta * inv + sol()) / (inv + 1.0)
+    return (theta + cnum) / (1.0 + cf)
+
+
 def _svd_rank_det(Phi: np.ndarray, finite: np.ndarray, rtol: float):
     n, m, p = Phi.shape
     rank = np.zeros(n, dtype=int)
@@ -1473,7 +1493,8 @@ class ModifiedDREM(Estimator):
         return f", p={self.p!r}"
 
     def _coefficients(self, adj, det, s):
-        """(w, f) with w = f/det and f = |det|^p; zero where singular by rtol."""
+        """(w, f) with w = f/det and f = |det|^p (inf where it overflows); zero where
+        singular by rtol."""
         singular = (s[..., -1] <= self.rtol * s[..., 0]) | (det == 0.0)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             a = np.abs(det)
@@ -1484,10 +1505,11 @@ class ModifiedDREM(Estimator):
     def _step(self, Yk, Phik, ts):
         adj, det, s = adjugate(Phik, return_singular_values=True)
         w, f = self._coefficients(adj, det, s)
-        return self._combine(adj @ Yk, float(w), float(f), ts)
+        return self._combine(adj @ Yk, float(w), float(f), float(det), ts)
 
     def _coefficients2(self, det, a, b, c, d):
-        """``_coefficients`` of a 2 x 2 regressor [[a, b], [c, d]] in Python floats."""
+        """``_coefficients`` of a 2 x 2 regressor [[a, b], [c, d]] in Python floats (an
+        OverflowError of the power sends the sample to the general path)."""
         top = 0.5 * (math.hypot(a + d, b - c) + math.hypot(a - d, b + c))  # largest s.v.
         if det == 0.0 or abs(det) <= self.rtol * top * top:  # s_min = |det| / s_max
             return 0.0, 0.0
@@ -1500,12 +1522,14 @@ class ModifiedDREM(Estimator):
         w, f = self._coefficients2(det, a, b, c, d)
         g0, g1 = self.gamma.tolist()
         adj0, adj1 = d * y[0] - b * y[1], a * y[1] - c * y[0]
-        return ([(theta[0] + ts * g0 * w * adj0) / (1.0 + ts * g0 * f),
-                 (theta[1] + ts * g1 * w * adj1) / (1.0 + ts * g1 * f)], [f > 0.0] * 2)
+        return ([_toward1(theta[0], ts * g0 * f, ts * g0 * w * adj0, lambda: adj0 / det),
+                 _toward1(theta[1], ts * g1 * f, ts * g1 * w * adj1, lambda: adj1 / det)],
+                [f > 0.0] * 2)
 
-    def _combine(self, adjY, w, f, ts):
+    def _combine(self, adjY, w, f, det, ts):
         g = self.gamma
-        theta = (self.theta + ts * g * w * adjY) / (1.0 + ts * g * f)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            theta = _toward(self.theta, ts * g * f, ts * g * w * adjY, adjY / det)
         p = g.size
         return theta, np.full(p, f > 0.0), np.full(p, f)
 
@@ -1523,7 +1547,8 @@ class ModifiedDREM(Estimator):
         for k in range(n):
             j = pos[k]
             if j >= 0:
-                self.theta, adapted[k], rate[k] = self._combine(adjY[j], w[j], f[j], ts)
+                self.theta, adapted[k], rate[k] = self._combine(adjY[j], w[j], f[j], det[j],
+                                                                ts)
             traj[k] = self.theta
         self.last_adapted = adapted[-1].copy()
         return traj, adapted, rate
@@ -1574,7 +1599,8 @@ class DREM(ModifiedDREM):
         return ""
 
     def _coefficients(self, adj, det, s):
-        return det, det * det  # (5.7): theta' = gamma Delta (adjY - Delta theta)
+        with np.errstate(over="ignore"):  # Delta^2 = inf: the step's limit (see _toward)
+            return det, det * det  # (5.7): theta' = gamma Delta (adjY - Delta theta)
 
     def _coefficients2(self, det, a, b, c, d):
         return det, det * det
@@ -1638,7 +1664,7 @@ class GDREM(Estimator):
         ex = piv if kappa == 2 else piv[:1]
         sol = sol if kappa == 2 else [sol[2]]
         for i, v in zip(ex, sol):
-            new[i] = (theta[i] + ts * g[i] * r1 * v) / (1.0 + ts * g[i] * r1)
+            new[i] = _toward1(theta[i], ts * g[i] * r1, ts * g[i] * r1 * v, lambda v=v: v)
             adapted[i] = r1 > 0.0
         return new, adapted
 
@@ -1651,11 +1677,12 @@ class GDREM(Estimator):
             return self.theta, adapted, rate
         if kappa < p and r2max > self.rtol * diag[0]:
             return self.theta, adapted, rate  # R_2 != 0: K = 0 (5.15b)
-        r1 = float(np.prod(diag[:kappa]) ** self.p)
-        ex = piv[:kappa]
-        theta = self.theta.copy()
-        g = self.gamma[ex]
-        theta[ex] = (theta[ex] + ts * g * r1 * sol) / (1.0 + ts * g * r1)
+        with np.errstate(over="ignore"):  # |det R_1|^p = inf: the step's limit (_toward)
+            r1 = float(np.prod(diag[:kappa]) ** self.p)
+            ex = piv[:kappa]
+            theta = self.theta.copy()
+            g = self.gamma[ex]
+            theta[ex] = _toward(theta[ex], ts * g * r1, ts * g * r1 * sol, sol)
         adapted[ex] = r1 > 0.0
         rate[ex] = r1
         return theta, adapted, rate
