@@ -258,7 +258,7 @@ def test_with_spectral_zero_one_sample_window_on_the_grid():
     (dict(w_zero=1000.0, k=0), "k=0 must be an integer >= 1"),
     (dict(w_zero=1000.0, k=1.0), "k=1.0 must be an integer >= 1"),
     (dict(w_zero=1000.0, alpha="x"), "alpha='x' must be a real number"),
-    (dict(w_zero=1000.0, alpha=-1), "alpha=-1.0 must be > -1"),
+    (dict(w_zero=1000.0, alpha=-1), "alpha=-1 must be > -1"),
     (dict(w_zero=1000.0, alpha=-1.5), "alpha=-1.5 must be > -1"),
     (dict(w_zero=1000.0, ts=-1), "ts=-1 must be > 0"),
 ])
@@ -396,8 +396,8 @@ def test_endpoint_amplitude_overflowing_just_past_exp_range_is_inf():
     (340.0, 300.0, 1, 0.5), (300.0, 300.0, 2, 0.3), (300.0, 300.0, 2, -0.3),
     (320.0, 300.0, 3, "delay-free"), (300.0, 320.0, 2, -0.9),
     # very unequal exponents: the sums s1, s-1 are below 1 (their logs negative)
-    (300.0, 600.0, 0, "min-delay"), (600.0, 300.0, 0, "min-delay"), (300.0, 600.0, 1, 0.2),
-    (600.0, 300.0, 1, -0.2),
+    (300.0, 500.0, 0, "min-delay"), (500.0, 300.0, 0, "min-delay"), (300.0, 500.0, 1, 0.2),
+    (500.0, 300.0, 1, -0.2),
 ])
 def test_cutoff_of_overflowing_amplitudes_from_logs(a, b, N, theta):
     # _log_endpoint_coefficients (85 "no tests" mutants) through cutoff's overflow branch:

@@ -926,7 +926,16 @@ def _check_realised(f: FIRFilter, degree: int | None, wc: float | None) -> None:
     with np.errstate(all="ignore"):
         hd, hc = error_spectrum(f, w)
         err = float(np.max(np.abs(hd - hc)) / np.max(np.abs(hc)))
-    if not err <= PASSBAND_TOLERANCE:
+    if not math.isfinite(err):
+        which = "realised" if not np.all(np.isfinite(hd)) else "continuous"
+        warn(
+            f"{where} could not be checked against the continuous design: the {which} "
+            f"response is not finite in the pass band [0, {wc:.4g}] rad/s (it over- or "
+            "underflows float64 for such extreme parameters); check the realisation by "
+            "other means (its moments, a simulation) or use moderate parameters",
+            DesignWarning,
+        )
+    elif not err <= PASSBAND_TOLERANCE:
         warn(
             f"{where} differs from the continuous design by {err:.0%} of its peak response in "
             f"the pass band [0, {wc:.4g}] rad/s: the kernel is under-sampled (the window "

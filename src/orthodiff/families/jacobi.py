@@ -22,6 +22,29 @@ from .._validation import (
 )
 from .base import Differentiator, _check_N, _finite_freqs
 
+#: The largest admissible ``alpha`` and ``beta``.  Above it scipy's Gauss-Jacobi rule (the
+#: nodes of the min-delay evaluation point and the quadrature of the spectrum) breaks down:
+#: its weights carry ``2^(alpha+beta+1)``, which overflows past ``alpha + beta ~ 1020``, and its
+#: Newton refinement of the nodes fails from ``alpha ~ 700``.  Such a kernel is already a
+#: near-Gaussian bump of width ~``T / sqrt(alpha + beta)`` (or a spike of width ~``T / alpha``
+#: at a window end): a Hermite design, or a shorter window, gives the same shape.
+PARAM_MAX = 500.0
+
+
+def _check_param(name: str, value) -> float:
+    """alpha or beta: real, in (-1, PARAM_MAX]."""
+    v = check_real(name, value)
+    if v <= -1:
+        raise ValueError(f"{name}={value!r} must be > -1")
+    if v > PARAM_MAX:
+        raise ValueError(
+            f"{name}={value!r} must be <= {PARAM_MAX:g}: beyond it the Gauss-Jacobi rule "
+            "behind the evaluation point and the spectrum over- and underflows float64; "
+            f"such a kernel is a near-Gaussian of width ~T/sqrt(alpha + beta) (a spike of "
+            "width ~T/alpha at a window end), so use a Hermite design or a shorter window T"
+        )
+    return v
+
 
 @register("jacobi")
 @dataclass(frozen=True, kw_only=True, repr=False)
@@ -37,7 +60,8 @@ class Jacobi(Differentiator):
     Parameters
     ----------
     alpha, beta : float
-        Real, > -1; for a derivative of order n both must exceed n - 1.
+        Real, > -1 and <= :data:`PARAM_MAX` (500); for a derivative of order n both must
+        exceed n - 1.
     N : int
         Polynomial degree of the projection (N = 0: minimal differentiator), >= 0.
     T : float
@@ -51,7 +75,8 @@ class Jacobi(Differentiator):
     Raises
     ------
     ValueError
-        If alpha or beta is <= -1, N is not a non-negative integer, T is not positive, or
+        If alpha or beta is <= -1 or > 500, N is not a non-negative integer, T is not
+        positive, or
         theta is not admissible (see above).
 
     See Also
@@ -77,12 +102,8 @@ class Jacobi(Differentiator):
     theta_mode: str = field(init=False, default="", compare=False)
 
     def __post_init__(self):
-        a = check_real("alpha", self.alpha)
-        b = check_real("beta", self.beta)
-        if a <= -1:
-            raise ValueError(f"alpha={self.alpha!r} must be > -1")
-        if b <= -1:
-            raise ValueError(f"beta={self.beta!r} must be > -1")
+        a = _check_param("alpha", self.alpha)
+        b = _check_param("beta", self.beta)
         object.__setattr__(self, "alpha", a)
         object.__setattr__(self, "beta", b)
         object.__setattr__(self, "N", _check_N(self.N))
@@ -289,9 +310,7 @@ class Jacobi(Differentiator):
 
         w_zero = check_positive("w_zero", w_zero)
         k = check_int("k", k, 1)
-        alpha = check_real("alpha", alpha)
-        if alpha <= -1:
-            raise ValueError(f"alpha={alpha!r} must be > -1")
+        alpha = _check_param("alpha", alpha)
         T = float(2.0 * jf.bessel_zeros(alpha + 0.5, k)[-1] / w_zero)
         if ts is not None:
             ts = check_positive("ts", ts)
@@ -399,7 +418,9 @@ class Jacobi(Differentiator):
         return special.eval_jacobi(m, self.alpha, self.beta, x)
 
     def _zeros(self, k):
-        return np.sort(special.roots_jacobi(k, self.alpha, self.beta)[0])
+        # scipy's Gauss weights overflow (mu0 ~ 2^(alpha+beta+1)); only the nodes are used
+        with np.errstate(over="ignore"):
+            return np.sort(special.roots_jacobi(k, self.alpha, self.beta)[0])
 
     def _wd(self, u, m, l):
         # DLMF 18.9.16 iterated:
