@@ -70,7 +70,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/families/jacobi.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
         "tests/test_contract.py", "tests/test_golden.py", "tests/test_audit.py",
-        "tests/test_irregular.py", "tests/test_mutation_jacobi.py",
+        "tests/test_irregular.py", "tests/test_mutation_jacobi.py", "tests/test_jacobi_bounds.py",
     ],
     "src/orthodiff/families/jacobi_fourier.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
@@ -118,7 +118,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/estimation/estimators.py": [
         "tests/test_estimation.py", "tests/test_estimation_cases.py", "tests/test_fast_paths.py",
         "tests/test_robust_apps.py", "tests/test_mutation_estimators_online.py",
-        "tests/test_mutation_estimators_checks.py",
+        "tests/test_mutation_estimators_checks.py", "tests/test_estimation_scale.py",
     ],
     "src/orthodiff/detection/residual.py": [
         "tests/test_detection_residual.py", "tests/test_audit.py",
