@@ -86,7 +86,13 @@ COVERAGE: dict[str, list[str]] = {
     ],
     # discrete realisations
     "src/orthodiff/discrete/analysis.py": ["tests/test_analysis.py"],
-    "src/orthodiff/discrete/base.py": ["tests/test_fir.py", "tests/test_iir.py", *_DISCRETE_TESTS],
+    # base.py's helpers (chunks, float32, overflow messages) are reached from these
+    "src/orthodiff/discrete/base.py": [
+        "tests/test_fir.py", "tests/test_iir.py", *_DISCRETE_TESTS, "tests/test_chunks.py",
+        "tests/test_containers.py", "tests/test_inputs.py", "tests/test_fast_paths.py",
+        "tests/test_fir_stream.py", "tests/test_svf.py", "tests/test_recursive.py",
+        "tests/test_mutation_iir_docs.py",
+    ],
     "src/orthodiff/discrete/fir.py": [
         "tests/test_fir.py", "tests/test_fir_stream.py", "tests/test_audit.py",
         "tests/test_irregular.py", "tests/test_mutation_fir.py", *_DISCRETE_TESTS,
