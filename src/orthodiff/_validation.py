@@ -659,22 +659,24 @@ class SampleTypeError(TypeError, ValueError):
     """
 
 
-def _dtype_advice(dtype: np.dtype) -> str:
+def _dtype_advice(dtype: np.dtype, name: str = "y") -> str:
+    """What to do with a signal ``name`` of this refused dtype (the hint names the input)."""
+    v = name if name.isidentifier() else "y"  # "Y[3]" or "y[:, 0]" is no variable name
     kind = dtype.kind
     if kind == "b":
-        return "booleans are not samples: pass y.astype(float) if 0/1 values are meant"
+        return f"booleans are not samples: pass {v}.astype(float) if 0/1 values are meant"
     if kind == "M":
         return ("datetime64 values are time stamps, not samples: pass the measured values "
                 "(and their spacing as ts)")
     if kind == "m":
-        return "convert durations to seconds first, e.g. y / np.timedelta64(1, 's')"
+        return f"convert durations to seconds first, e.g. {v} / np.timedelta64(1, 's')"
     if kind in "US":
-        return "parse the text first, e.g. np.asarray(y, dtype=float)"
+        return f"parse the text first, e.g. np.asarray({v}, dtype=float)"
     if kind == "O":
-        return ("convert with np.asarray(y, dtype=float) (pandas: "
+        return (f"convert with np.asarray({v}, dtype=float) (pandas: "
                 ".to_numpy(dtype=float, na_value=np.nan))")
     if kind == "c":
-        return "filter y.real and y.imag separately"
+        return f"filter {v}.real and {v}.imag separately"
     return "pass an array of real numbers"
 
 
@@ -727,7 +729,7 @@ def signal_dtype(name: str, dtype, *, complex_ok: bool = False) -> np.dtype:
     rule = ("real or complex numbers (integer, floating or complex dtypes)" if complex_ok
             else "real numbers (integer or floating dtypes)")
     raise SampleTypeError(
-        f"{name} has dtype {dtype}; a signal must hold {rule}: {_dtype_advice(dtype)}")
+        f"{name} has dtype {dtype}; a signal must hold {rule}: {_dtype_advice(dtype, name)}")
 
 
 def as_signal(name: str, value, *, complex_ok: bool = False) -> np.ndarray:
@@ -771,7 +773,7 @@ def as_signal(name: str, value, *, complex_ok: bool = False) -> np.ndarray:
         raise _masked_error(name, value)
     if isinstance(value, (str, bytes)):
         raise SampleTypeError(f"{name}={value!r} is text; {_REAL_RULE}: "
-                        f"{_dtype_advice(np.dtype('U'))}")
+                        f"{_dtype_advice(np.dtype('U'), name)}")
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError) as exc:
