@@ -60,6 +60,7 @@ COVERAGE: dict[str, list[str]] = {
     # leaf helpers
     "src/orthodiff/_validation.py": [
         "tests/test_inputs.py", "tests/test_guards.py", "tests/test_contract.py",
+        "tests/test_dtype_hints.py",
     ],
     # families
     "src/orthodiff/families/base.py": [

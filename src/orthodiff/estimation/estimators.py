@@ -302,7 +302,7 @@ def _relation(v: np.ndarray, names) -> str:
     return text[2:] if text.startswith("+ ") else "-" + text[2:]
 
 
-def _identifiability(A: np.ndarray, names, rcond):
+def _identifiability(A: np.ndarray, rcond):
     """``(rank, s, tol, null)`` of the stacked regressor ``A`` ``(M, p)``."""
     p = A.shape[1]
     if A.shape[0] < p:  # zero rows complete the basis of the null space
@@ -398,7 +398,7 @@ def _check_stacked(A: np.ndarray, names, rcond) -> np.ndarray:
             f"regressor column(s) {zero.tolist()} ({labels}) are identically zero: those "
             "parameters are not identifiable; remove them from the model or excite them"
         )
-    rank, s, tol, null = _identifiability(A, names, rcond)
+    rank, s, tol, null = _identifiability(A, rcond)
     if rank < p:
         raise IdentifiabilityError(_identifiability_message(rank, s, tol, null, names, p, rcond))
     return s
@@ -1288,7 +1288,7 @@ class Estimator:
         rank, absdet = _svd_rank_det(Phi, finite, self.rtol)
         self._check_excitation(rank, p)
         traj, adapted, rate = self._run(Y, Phi, ts, finite)
-        _, s_st, _, null = _identifiability(Phi[finite].reshape(-1, p), None, None)
+        _, s_st, _, null = _identifiability(Phi[finite].reshape(-1, p), None)
         report = ExcitationReport(
             t=np.arange(n) * ts, rank=rank, abs_det=absdet, adapted=adapted, rate=rate,
             gain=self.gain_diagonal, ts=ts, rtol=self.rtol, estimator=self.name,
