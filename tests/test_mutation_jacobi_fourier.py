@@ -194,6 +194,26 @@ def test_jacobi_fourier_defaults_to_the_monomials_and_keeps_the_shape_of_z():
     assert np.allclose(vi, exact[0, 1:], rtol=1e-12, atol=0)
 
 
+def test_jacobi_fourier_monomial_default_of_degree_one():
+    # a = b = 0, Q(x) = 1 - x (c1: Q = x' in x' = 1 - x), no qfun, small z (real-window sum):
+    # int_0^1 (1 - x) e^(-sx) dx = (1 - e^(-s)) / s - (1 - e^(-s)) / s^2 + e^(-s) / s, s = iz
+    z = np.array([0.5, 3.0, 7.0])
+    s = 1j * z
+    e = np.exp(-s)
+    exact = (1 - e) / s - (1 - e) / s**2 + e / s
+    v = jf.jacobi_fourier(0.0, 0.0, [1.0, -1.0], [0.0, 1.0], z)
+    assert np.allclose(v, exact, rtol=1e-12, atol=0)
+
+
+def test_jacobi_fourier_of_the_zero_polynomial_is_zero_without_warnings():
+    # all terms zero: the conditions sum|terms| / |sum| are 0/0, which must stay silent
+    z = np.array([0.5, 5.0, 50.0, 500.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        v = jf.jacobi_fourier(1.0, 2.0, [0.0], [0.0], z)
+    assert np.all(v == 0)
+
+
 @given(a=st.floats(0.0, 30.0), b=st.floats(0.0, 30.0), theta=st.floats(-0.9, 0.9),
        N=st.integers(0, 3))
 def test_kernel_parts_coefficients_against_mpmath(a, b, theta, N):
