@@ -291,3 +291,69 @@ def test_bessel_zeros_refusals():
     with pytest.raises(ValueError, match=re.escape("k=0 must be an integer >= 1")):
         jf.bessel_zeros(0.5, 0)
     assert jf.bessel_zeros(-0.999, 1).shape == (1,)
+
+
+# ---------------------------------------------------------------------------- the rule at the bound
+
+
+def _moment(a, b, k):
+    """E[x^k] of the normalised weight x^a (1-x)^b on (0, 1): B(a+k+1, b+1) / B(a+1, b+1)."""
+    return math.exp(sum(math.log((a + 1 + j) / (a + b + 2 + j)) for j in range(k)))
+
+
+@pytest.mark.parametrize("M, a, b", [(1, 500.0, 500.0), (2, 0.0, 0.0), (12, 500.0, 500.0),
+                                     (12, 500.0, 3.0), (9, 3.0, 500.0), (7, -0.5, -0.5),
+                                     (6, 0.5, -0.5), (8, -0.9, 2.0)])
+def test_golub_welsch_nodes_are_the_jacobi_zeros(M, a, b):
+    # the eigenvalues of the recurrence matrix are the zeros of P_M^(a,b) (sign changes of
+    # mpmath's P_M across each, all M of them distinct in (-1, 1)); the weights integrate
+    # x^k exactly against the normalised weight for k < 2M
+    u, w = jf._golub_welsch_jacobi(M, a, b)
+    assert u.shape == (M,) and w.shape == (M,)
+    assert np.all(np.diff(np.sort(u)) > 0) and np.all(np.abs(u) < 1)
+    with mpmath.workdps(40):
+        for uu in u:
+            d = 1e-9 * max(1e-3, 1 - abs(uu))
+            lo = mpmath.jacobi(M, a, b, mpmath.mpf(uu) - d)
+            hi = mpmath.jacobi(M, a, b, mpmath.mpf(uu) + d)
+            assert lo * hi < 0
+    assert np.all(w > 0) and abs(w.sum() - 1) < 1e-14
+    x = 0.5 * (1 - u)
+    for k in range(min(2 * M, 12)):
+        assert abs((w * x**k).sum() / _moment(a, b, k) - 1) < 1e-11
+
+
+@pytest.mark.parametrize("M, a, b", [(308, 500.0, 500.0), (390, 500.0, 500.0),
+                                     (20, 1500.0, 10.0)])
+def test_gauss_jacobi_rule_where_scipy_fails(M, a, b):
+    # scipy's roots_jacobi gives NaN nodes and weights for a = b = 500 from M = 308 (its Newton
+    # step is 0/0) and infinite weights for a = 1500, b = 10 (overflow in exp); the rule must
+    # still be a Gauss rule of the weight, with no RuntimeWarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        x, w = jf._gauss_jacobi_x.__wrapped__(M, a, b)
+    assert np.all(np.isfinite(x)) and np.all((x > 0) & (x < 1))
+    assert np.all(w >= 0) and abs(w.sum() - 1) < 1e-13  # tail weights (< 1e-60) underflow
+    for k in range(12):
+        assert abs((w * x**k).sum() / _moment(a, b, k) - 1) < 1e-11
+
+
+_BOUND = [(500.0, 500.0), (500.0, 3.0), (3.0, 500.0), (500.0, 0.0)]
+
+
+@pytest.mark.parametrize("a, b", _BOUND)
+@pytest.mark.parametrize("N", [0, 1, 2, 3, 4])
+def test_frequency_response_at_the_parameter_bound(a, b, N):
+    import orthodiff as od
+
+    d = od.Jacobi(alpha=a, beta=b, N=N, T=1.0)
+    w = d.cutoff * np.array([0.1, 1.0, 3.0])
+    ref = _transform_ref(a, b, d.theta, N, w)
+    for n in (0, 1) if min(a, b) > 0 else (0,):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            v = d.frequency_response(w, n)
+        assert np.all(np.isfinite(v))
+        assert np.all(_rel(v, (1j * w) ** n * ref) < 1e-6)  # 5e-8 seen at |G| ~ 1e-240
+    if a == b and N == 0:
+        assert np.all(_rel(v, 1j * w * _bessel_closed_form(a, w)) < 1e-8)

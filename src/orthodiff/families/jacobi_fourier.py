@@ -47,10 +47,37 @@ __all__ = [
 # ---------------------------------------------------------------------------- quadrature rules
 
 
+def _golub_welsch_jacobi(M: int, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss rule of the weight (1-u)^a (1+u)^b on [-1, 1] by Golub-Welsch: nodes and
+    weights (summing to one) from the symmetric Jacobi matrix of the monic P_k^(a,b)
+    (three-term recurrence, DLMF 18.9.2 normalised)."""
+    from scipy.linalg import eigh_tridiagonal
+
+    k = np.arange(M, dtype=float)
+    s = 2 * k + a + b
+    diag = np.empty(M)
+    diag[0] = (b - a) / (a + b + 2)
+    diag[1:] = (b - a) * (b + a) / (s[1:] * (s[1:] + 2))
+    off2 = np.empty(M - 1)
+    if M > 1:
+        # k = 1 with the factor (1 + a + b) cancelled (it vanishes for Chebyshev T)
+        off2[0] = 4 * (1 + a) * (1 + b) / ((2 + a + b) ** 2 * (3 + a + b))
+        kk, sk = k[2:], s[2:]
+        off2[1:] = 4 * kk * (kk + a) * (kk + b) * (kk + a + b) / (sk * sk * (sk + 1) * (sk - 1))
+    u, vec = eigh_tridiagonal(diag, np.sqrt(off2))
+    wts = vec[0] ** 2
+    return u, wts / wts.sum()
+
+
 @lru_cache(maxsize=128)
 def _gauss_jacobi_x(M: int, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
     """Nodes x in (0, 1) and weights (summing to one) for the weight x^a (1-x)^b."""
-    u, wts = special.roots_jacobi(M, a, b)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        u, wts = special.roots_jacobi(M, a, b)
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(wts)) and wts.sum() > 0):
+        # scipy's Newton refinement fails for large a = b (NaN nodes from M ~ 300 at
+        # a = b = 500) and its weights overflow for a + b above ~1020
+        u, wts = _golub_welsch_jacobi(M, a, b)
     x = 0.5 * (1.0 - u)
     wts = wts / wts.sum()
     x.setflags(write=False)
@@ -585,6 +612,6 @@ def bessel_zeros(nu: float, k: int) -> np.ndarray:
         ]
         if len(roots) >= k:
             return np.array(roots[:k])
-        upper *= 2  # pragma: no cover - the grid above always holds k zeros
+        upper *= 2  # the first zero ~ nu + 1.856 nu^(1/3) is beyond it for nu > ~1100
         x = np.linspace(1e-6, upper, int(upper / 0.1) + 2)
         f = special.jv(nu, x)
