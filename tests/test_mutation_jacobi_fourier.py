@@ -142,18 +142,28 @@ def test_transform_of_symmetric_constant_kernel_is_the_bessel_closed_form(a):
     assert np.all(_rel(v, ref) < 1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="bug B1 of docs/mutation/jacobi_fourier.md: the "
-                   "saddle-polygon / window-end choice loses the stop band for some designs")
-def test_transform_of_unequal_large_exponents_in_the_transition_band():
-    # od.Jacobi(alpha=150, beta=40, N=2) (min-delay theta = -0.457...) at w T = 298.7:
-    # |G| = 1.3e-8 but the package returns a value 70 times too large
+@pytest.mark.parametrize("a, b, N", [(150.0, 40.0, 2), (300.0, 100.0, 1), (200.0, 20.0, 3),
+                                     (400.0, 50.0, 2), (100.0, 10.0, 4)])
+def test_transform_of_unequal_large_exponents_in_the_transition_band(a, b, N):
+    # bug B1: od.Jacobi(alpha=150, beta=40, N=2) at w T = 298.7 (|G| = 1.3e-8) was 70 times
+    # too large, (300, 100, N=1) 100 % off for w T in 299..589, (400, 50, N=2) likewise: the
+    # saddle polygon's 40 nodes were too few while its rounding condition looked perfect.  Now
+    # the change from doubling the nodes counts in its condition.
     import orthodiff as od
 
-    theta = od.Jacobi(alpha=150.0, beta=40.0, N=2, T=1.0).theta
-    z = np.array([204.4, 298.7])
-    ref = _transform_ref(150.0, 40.0, theta, 2, z)
-    v = jf.frequency_response(150.0, 40.0, theta, 2, 1.0, z)
-    assert np.all(_rel(v, ref) < 1e-6)
+    theta = od.Jacobi(alpha=a, beta=b, N=N, T=1.0).theta
+    z = np.geomspace(50.0, 3000.0, 25)
+    ref = _transform_ref(a, b, theta, N, z)
+    v = jf.frequency_response(a, b, theta, N, 1.0, z)
+    assert np.all(_rel(v, ref) < 1e-8)
+
+
+@pytest.mark.xfail(strict=True, reason="known: alpha = beta >= ~300 beyond w T = 2 alpha (two "
+                   "saddle points, |G| < 1e-50 of the pass band) loses relative accuracy")
+def test_transform_of_equal_large_exponents_beyond_the_two_saddle_point():
+    z = np.array([700.0, 800.0])
+    assert np.all(_rel(jf.jacobi_fourier(300.0, 300.0, [1.0], [1.0], z),
+                       _bessel_closed_form(300.0, z)) < 1e-6)
 
 
 @pytest.mark.parametrize("a, b, theta, N, tol", [(50.0, 50.0, 0.2, 8, 1e-11),

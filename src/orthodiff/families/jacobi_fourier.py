@@ -134,17 +134,6 @@ def _kernel_coefficients(alpha: float, beta: float, pvals: np.ndarray):
     return expand(alpha, beta, 1.0), expand(beta, alpha, -1.0)
 
 
-def _shift_coefficients(c: np.ndarray) -> np.ndarray:
-    """Coefficients of p(1 - x') in powers of x' for p(x) = sum c_k x^k."""
-    n = c.size
-    out = np.zeros(n)
-    for k in range(n):
-        # x^k = (1 - x')^k = sum_j binom(k, j) (-x')^j
-        for j in range(k + 1):
-            out[j] += c[k] * math.comb(k, j) * (-1.0) ** j
-    return out
-
-
 def _polyval(c: np.ndarray, x):
     """sum_k c[k] x^k by Horner (complex x allowed)."""
     acc = np.zeros(np.shape(x), dtype=np.result_type(x, float)) + c[-1]
@@ -156,7 +145,8 @@ def _polyval(c: np.ndarray, x):
 _SD_MIN = 8.0  # below this w T the end-point expansion is never used
 # largest rounding condition sum|terms| / |sum| accepted without looking for a better path
 _SD_COND = 1e4
-_POLY_NODES = 40  # Gauss nodes per segment of the saddle-point polygon
+_POLY_NODES = 80  # Gauss nodes per segment of the saddle-point polygon (checked against 2x)
+_EPS = float(np.finfo(float).eps)
 
 
 def _far_point(alpha: float, beta: float, degree: int) -> float:
@@ -287,8 +277,12 @@ def _saddle_path(a: float, b: float, c0, zf: np.ndarray):
     with np.errstate(all="ignore"):
         for verts in (r1[:, None], r2[:, None], np.stack([lo, hi], axis=1)):
             g, m = _polygon_terms(a, b, c0, zf, verts)
-            cond = m / np.abs(g)
-            cond = np.where(np.isfinite(cond), cond, np.inf)
+            # the rounding condition says nothing of the quadrature error (40 nodes per
+            # segment are too few for large unequal exponents in the transition band): the
+            # change from doubling the nodes, in units of eps, counts as condition too
+            g2, _ = _polygon_terms(a, b, c0, zf, verts, 2 * _POLY_NODES)
+            cond = np.maximum(m, np.abs(g - g2) / _EPS) / np.abs(g2)
+            g = g2
             if best is None:
                 best = (g, cond)
             else:
