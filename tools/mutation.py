@@ -75,7 +75,7 @@ COVERAGE: dict[str, list[str]] = {
     ],
     "src/orthodiff/families/jacobi_fourier.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
-        "tests/test_audit.py",
+        "tests/test_audit.py", "tests/test_mutation_jacobi_fourier.py",
     ],
     "src/orthodiff/families/laguerre.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_laguerre.py",
