@@ -83,3 +83,31 @@ def test_kernels_up_to_the_bound_against_the_definition(a, b, N, n):
     got = d.kernel_derivative(t, n)
     want = [_kernel_mp(a, b, N, T, d.theta, ti, n) for ti in t]
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12 * np.max(np.abs(want)))
+
+
+def test_the_fir_check_says_when_the_continuous_response_is_not_finite():
+    # a spectrum that fails numerically (as Jacobi(500, 500, N=3) did before the Golub-Welsch
+    # fallback) gave "differs ... by nan%"; now the warning says what could not be checked
+    import dataclasses
+    import warnings
+
+    from orthodiff._validation import DesignWarning
+    from orthodiff.discrete import fir as fir_mod
+
+    class NaNSpectrum(od.Jacobi):
+        def frequency_response(self, w, n=0):
+            return np.full(np.shape(w), np.nan, dtype=complex)
+
+    d = od.Jacobi(alpha=2, beta=2, N=1, T=1e-2)
+    f = dataclasses.replace(d.discretize(1e-3, order=1),
+                            differentiator=NaNSpectrum(alpha=2, beta=2, N=1, T=1e-2))
+    msg = ("the 10-tap FIR realisation of NaNSpectrum(alpha=2.0, beta=2.0, N=1, T=0.01, "
+           "theta='min-delay') at ts=0.001 s could not be checked against the continuous "
+           "design: the continuous response is not finite in the pass band [0, 602.5] rad/s "
+           "(it over- or underflows float64 for such extreme parameters); check the "
+           "realisation by other means (its moments, a simulation) or use moderate parameters")
+    with pytest.warns(DesignWarning, match="^" + re.escape(msg) + "$"):
+        fir_mod._check_realised(f, None, d.cutoff)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fir_mod._check_realised(d.discretize(1e-3, order=1), None, d.cutoff)  # a sound design
