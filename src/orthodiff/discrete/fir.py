@@ -926,10 +926,9 @@ def _check_realised(f: FIRFilter, degree: int | None, wc: float | None) -> None:
     with np.errstate(all="ignore"):
         hd, hc = error_spectrum(f, w)
         err = float(np.max(np.abs(hd - hc)) / np.max(np.abs(hc)))
-    if not math.isfinite(err):
-        which = "realised" if not np.all(np.isfinite(hd)) else "continuous"
+    if not math.isfinite(err):  # the taps are finite (FIRFilter checks): the design's spectrum
         warn(
-            f"{where} could not be checked against the continuous design: the {which} "
+            f"{where} could not be checked against the continuous design: the continuous "
             f"response is not finite in the pass band [0, {wc:.4g}] rad/s (it over- or "
             "underflows float64 for such extreme parameters); check the realisation by "
             "other means (its moments, a simulation) or use moderate parameters",
