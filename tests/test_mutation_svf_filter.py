@@ -561,3 +561,67 @@ def test_a_realisation_that_is_not_the_design_names_the_entry(key, edit):
     edit(d)
     with pytest.raises(ValueError, match=_mismatch(key)):
         StateVariableFilter.from_dict(d)
+
+
+# ------------------------------------------------------------------ __post_init__
+
+_NAN_B = [np.nan, 0.0]
+
+
+@pytest.mark.parametrize("change,msg", [
+    ({"A": [[1.0, 2.0, 3.0]]}, "A must be a non-empty square matrix, got shape (1, 3)"),
+    ({"A": [1.0]}, "A must be a non-empty square matrix, got shape (1,)"),
+    ({"A": np.zeros((0, 0))}, "A must be a non-empty square matrix, got shape (0, 0)"),
+    ({"A": np.zeros((2, 2, 2))}, "A must be a non-empty square matrix, got shape (2, 2, 2)"),
+    ({"B": [1.0, 2.0, 3.0]}, "inconsistent shapes A (2, 2), B (3,), C (2, 2), D (2,)"),
+    ({"C": [[1.0, 0.0, 0.0]] * 2}, "inconsistent shapes A (2, 2), B (2,), C (2, 3), D (2,)"),
+    ({"D": [0.0]}, "inconsistent shapes A (2, 2), B (2,), C (2, 2), D (1,)"),
+    ({"D": [0.0, 0.0, 0.0]}, "inconsistent shapes A (2, 2), B (2,), C (2, 2), D (3,)"),
+    ({"A": [[np.nan, 0.0], [0.0, 0.5]]}, "A must be finite"),
+    ({"A": [[0.5, 0.0], [0.0, np.inf]]}, "A must be finite"),
+    ({"B": [0.0, -np.inf]}, "B must be finite"),
+    ({"C": [[1.0, 0.0], [np.nan, 2.0]]}, "C must be finite"),
+    ({"D": [np.inf, 0.1]}, "D must be finite"),
+    ({"orders": (0,)}, "orders=(0,) and delays=(0.1, 0.1) need one entry per output row of C (2)"),
+    ({"delays": (0.1,)}, "orders=(0, 1) and delays=(0.1,) need one entry per output row of C (2)"),
+    ({"orders": (0, 1, 2), "delays": (0.1, 0.1, 0.1)},
+     "orders=(0, 1, 2) and delays=(0.1, 0.1, 0.1) need one entry per output row of C (2)"),
+    ({"orders": (0, -1)}, "order=-1 must be an integer >= 0"),
+    ({"ts": 0}, "ts=0 must be > 0"),
+    ({"ts": "x"}, "ts='x' must be a real number"),
+])
+def test_construction_messages(change, msg):
+    args = {"A": [[0.5, 0.0], [0.1, 0.25]], "B": [1.0, 0.0], "C": [[1.0, 0.0], [0.0, 2.0]],
+            "D": [0.0, 0.1], "ts": 0.1, "orders": (0, 1), "delays": (0.1, 0.1)}
+    args.update(change)
+    with pytest.raises(ValueError, match=full(msg)):
+        StateVariableFilter(**args)
+
+
+def test_construction_converts_to_float_vectors_and_tuples():
+    f = StateVariableFilter(A=[[0, 1], [0, 0]], B=[[1], [0]], C=[2, 1], D=np.array([[3]]),
+                            ts=1, orders=[np.int64(1)], delays=[2],
+                            continuous=([[-1]], [1], [[1]], [0]), continuous_delays=[1])
+    assert f.A.tolist() == [[0.0, 1.0], [0.0, 0.0]] and f.A.dtype == np.float64
+    assert f.B.tolist() == [1.0, 0.0] and f.C.tolist() == [[2.0, 1.0]] and f.D.tolist() == [3.0]
+    assert f.ts == 1.0 and type(f.ts) is float
+    assert f.orders == (1,) and type(f.orders[0]) is int
+    assert f.delays == (2.0,) and type(f.delays[0]) is float
+    assert f.continuous_delays == (1.0,) and type(f.continuous_delays[0]) is float
+    assert [m.tolist() for m in f.continuous] == [[[-1.0]], [1.0], [[1.0]], [0.0]]
+    assert all(m.dtype == np.float64 for m in f.continuous)
+    # the outputs of this hand filter: out = 2 z1 + z2 + 3 x, z1' = z2 + x, z2' = 0
+    assert f.stream().process([1.0, 0.0, 0.0]).tolist() == [[3.0, 2.0, 0.0]]
+    assert f.n_states == 2 and f.n_outputs == 1
+
+
+def test_the_stored_matrices_are_not_the_callers_and_cannot_be_written():
+    A = np.array([[0.5]])
+    cont = (np.array([[-1.0]]), np.array([1.0]), np.array([[1.0]]), np.array([0.0]))
+    f = _small(A=A, continuous=cont)
+    A[0, 0] = 0.9
+    cont[0][0, 0] = -7.0
+    assert f.A.tolist() == [[0.5]] and f.continuous[0].tolist() == [[-1.0]]
+    for name in ("A", "B", "C", "D"):
+        assert not f.__dict__[name].flags.writeable
+    assert not any(m.flags.writeable for m in f.__dict__["continuous"])
