@@ -571,6 +571,7 @@ _NAN_B = [np.nan, 0.0]
 @pytest.mark.parametrize("change,msg", [
     ({"A": [[1.0, 2.0, 3.0]]}, "A must be a non-empty square matrix, got shape (1, 3)"),
     ({"A": [1.0]}, "A must be a non-empty square matrix, got shape (1,)"),
+    ({"A": 0.5}, "A must be a non-empty square matrix, got shape ()"),
     ({"A": np.zeros((0, 0))}, "A must be a non-empty square matrix, got shape (0, 0)"),
     ({"A": np.zeros((2, 2, 2))}, "A must be a non-empty square matrix, got shape (2, 2, 2)"),
     ({"B": [1.0, 2.0, 3.0]}, "inconsistent shapes A (2, 2), B (3,), C (2, 2), D (2,)"),
@@ -586,6 +587,9 @@ _NAN_B = [np.nan, 0.0]
     ({"delays": (0.1,)}, "orders=(0, 1) and delays=(0.1,) need one entry per output row of C (2)"),
     ({"orders": (0, 1, 2), "delays": (0.1, 0.1, 0.1)},
      "orders=(0, 1, 2) and delays=(0.1, 0.1, 0.1) need one entry per output row of C (2)"),
+    ({"A": np.eye(3) / 2, "B": [1.0, 0.0, 0.0], "C": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+      "orders": (0,)},
+     "orders=(0,) and delays=(0.1, 0.1) need one entry per output row of C (2)"),
     ({"orders": (0, -1)}, "order=-1 must be an integer >= 0"),
     ({"ts": 0}, "ts=0 must be > 0"),
     ({"ts": "x"}, "ts='x' must be a real number"),
@@ -604,6 +608,7 @@ def test_construction_converts_to_float_vectors_and_tuples():
                             continuous=([[-1]], [1], [[1]], [0]), continuous_delays=[1])
     assert f.A.tolist() == [[0.0, 1.0], [0.0, 0.0]] and f.A.dtype == np.float64
     assert f.B.tolist() == [1.0, 0.0] and f.C.tolist() == [[2.0, 1.0]] and f.D.tolist() == [3.0]
+    assert f.B.dtype == f.C.dtype == f.D.dtype == np.float64
     assert f.ts == 1.0 and type(f.ts) is float
     assert f.orders == (1,) and type(f.orders[0]) is int
     assert f.delays == (2.0,) and type(f.delays[0]) is float
