@@ -211,11 +211,25 @@ def test_chunks_equal_dlsim_of_the_state_equations(cut, steady):
                                    atol=1e-9)
 
 
+def test_chunks_of_3d_input_keep_the_lanes():
+    f = _laguerre()
+    y = np.cos(0.05 * np.arange(2 * 3 * 40)).reshape(2, 3, 40)
+    a, s = f.apply_chunk(y[..., :25])
+    b, _ = f.apply_chunk(y[..., 25:], s)
+    assert a.shape == (2, 2, 3, 25) and b.shape == (2, 2, 3, 15)
+    got = np.concatenate([a, b], axis=-1)
+    for i in range(2):
+        for j in range(3):
+            np.testing.assert_allclose(got[:, i, j], _dlsim(f, y[i, j]), rtol=1e-9, atol=1e-12)
+
+
 def test_apply_chunk_messages():
     f = _small()
     with pytest.raises(ValueError, match=full("initial='hot' must be one of ('zero', 'steady')")):
         f.apply_chunk(np.ones(5), initial="hot")
-    _, s = f.apply_chunk(np.ones(10))
+    out, s = f.apply_chunk(np.ones(10))
+    assert out.shape == (1, 10)
+    np.testing.assert_allclose(out, _dlsim(f, np.ones(10)), rtol=1e-12)
     with pytest.raises(ValueError, match=full(
             "y contains NaN or inf (first at sample 13 of the record, index (3,) of the chunk "
             "with time last); clean the data or pass nan_policy='propagate'")):
