@@ -388,8 +388,12 @@ def test_the_tuner_path_with_known_cells_is_not_checked():
        normalize=st.sampled_from(["poly", "doe", "moment", None]))
 def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, normalize):
     """Kernels with bounded derivatives (alpha, beta >= order + 1) resolved by the grid
-    (Jacobi: 20..200 taps; Laguerre and Hermite: T of 3..20 samples) realise their design
-    within a few per cent (at most 7 % in a scan of 1500 such designs): no DesignWarning.
+    (Jacobi: 30..200 taps; Laguerre and Hermite: T of 3..20 samples) realise their design
+    within a few per cent: no DesignWarning.  Jacobi's worst case is a corner (alpha = order
+    + 1, beta = order + 7, N = 2, trapezoidal): 7.2 % at 30 taps in a scan of the corners of
+    this domain (1728 designs), but 14 % at 20 taps, where the warning is right (the error
+    falls as 1/taps^2: 12 %, 7.8 %, 5.6 % at 20, 25, 30 taps for alpha = 2, beta = 8, N = 2,
+    order 1; found by hypothesis).
     The "moment" normalisation fixes the order-th moment only, so the lower moments leak
     (see the next two tests): it is checked where they vanish by symmetry (order 0, or a
     symmetric Jacobi kernel of order 1, whose derivative kernel is odd), else "poly"."""
@@ -398,7 +402,7 @@ def test_sensible_designs_do_not_warn(family, order, N, a, b, size, method, norm
         normalize = "poly"
     ts = 1e-3
     if family == "jacobi":
-        d = od.Jacobi(alpha=order + 1 + a, beta=order + 1 + b, N=N, T=round(20 + 180 * size) * ts)
+        d = od.Jacobi(alpha=order + 1 + a, beta=order + 1 + b, N=N, T=round(30 + 170 * size) * ts)
     elif family == "laguerre":
         d = od.Laguerre(alpha=order + 1 + a, N=N, T=(3 + 17 * size) * ts)
     else:
@@ -665,3 +669,14 @@ def test_cli_identify_with_a_window_longer_than_the_file_says_so(tmp_path, capsy
         assert err.startswith(f"orthodiff: error: the signals have 2000 samples, fewer than "
                               f"the filter window of {L} samples (T=")
         assert "ts=0.0002 s) of Jacobi(alpha=40.0" in err and "MAX_TAPS" not in err
+
+
+def test_an_under_resolved_corner_design_warns():
+    # the counterexample hypothesis found for the 20-tap domain: 12 % off in [0, cutoff]
+    d = od.Jacobi(alpha=2.0, beta=8.0, N=2, T=20e-3)
+    ws = _design_warnings(lambda: d.discretize(1e-3, order=1, method="trapezoidal",
+                                               normalize="poly"))
+    assert len(ws) == 1 and "differs from the continuous design by 12% of its peak" in str(
+        ws[0].message)
+    assert _design_warnings(lambda: od.Jacobi(alpha=2.0, beta=8.0, N=2, T=30e-3).discretize(
+        1e-3, order=1, method="trapezoidal", normalize="poly")) == []
