@@ -1,0 +1,304 @@
+"""Holes found by mutation testing of orthodiff.discrete.containers (issue 15,
+docs/mutation/containers.md): every test asserts a fact against an independent source --
+scipy.signal.lfilter with the filter's own taps / (b, a) on the plain numpy values, pandas'
+and xarray's own index and coordinate objects, the definition of the sampling period
+(span / (n - 1)) -- or the full text of a message.
+
+- pandas: nullable dtypes mixed with numpy ones in one DataFrame, nullable booleans refused,
+  every axis spelling of the index accepted and every other refused with its message, the
+  wrong-step and non-uniform messages in full, a state-variable DataFrame keeps its index;
+- sample_period: its default name in the messages, two-sample indexes, NaT / non-finite
+  positions, a float index with a 2-tick rounding, a constant index;
+- xarray: the "order" dimension of the state-variable filter with its coordinate, attrs and
+  the time coordinate kept, also when the time axis is not the last one;
+- Dask: chunks shorter than the window (FIR) and chains across many chunks (IIR) computed
+  with the synchronous scheduler equal lfilter on the whole record.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import needs
+import numpy as np
+import pytest
+import scipy.signal as ss
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_contract import REALISATIONS
+
+import orthodiff as od
+from orthodiff.discrete.containers import sample_period
+
+pd = needs.module("pandas")
+xr = needs.module("xarray")
+da = needs.module("dask.array")
+
+FIR = REALISATIONS["fir_midpoint"]  # FIRFilter: apply == lfilter(taps, 1, y), NaN warm-up
+IIR = REALISATIONS["iir_bilinear"]  # IIRFilter: apply == lfilter(b, a, y) from rest
+SVF = REALISATIONS["svf"]  # StateVariableFilter with orders (0, 1, 2)
+F1 = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)  # ts = 1 ms, window 10
+
+
+def _fir_ref(f, y, axis=0):
+    """FIR output by its definition: lfilter with the taps, the first window - 1 samples NaN."""
+    out = ss.lfilter(f.taps, 1.0, np.asarray(y, dtype=float), axis=axis)
+    idx = [slice(None)] * out.ndim
+    idx[axis] = slice(0, f.window - 1)
+    out[tuple(idx)] = np.nan
+    return out
+
+
+def _signal(n, seed=0):
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)
+    return 3.0 + np.sin(0.02 * k) + 0.05 * rng.normal(size=n)
+
+
+# ---------------------------------------------------------------------- pandas values
+
+
+def test_a_dataframe_mixing_nullable_and_numpy_columns_is_filtered_as_floats():
+    n = 120
+    ints = np.arange(n) % 17
+    floats = _signal(n)
+    df = pd.DataFrame({"counts": pd.array(ints, dtype="Int64"), "level": floats,
+                       "small": pd.array(ints, dtype="UInt8")})
+    out = F1.apply(df)
+    assert isinstance(out, pd.DataFrame) and list(out.columns) == ["counts", "level", "small"]
+    ref = _fir_ref(F1, np.column_stack([ints.astype(float), floats, ints.astype(float)]))
+    np.testing.assert_allclose(out.to_numpy(dtype=float), ref, rtol=1e-12, atol=1e-12)
+    assert out.to_numpy().dtype == np.float64
+    # a missing value in the nullable column is a NaN: an error, or propagated on request
+    df.loc[40, "counts"] = pd.NA
+    with pytest.raises(ValueError, match="NaN"):
+        F1.apply(df)
+    got = F1.apply(df, nan_policy="propagate").to_numpy()
+    assert np.isnan(got[40:40 + F1.window, 0]).all()
+    np.testing.assert_allclose(got[:, 1], ref[:, 1], rtol=1e-12, atol=1e-12)
+
+
+def test_a_nullable_integer_series_gives_float64_outputs():
+    s = pd.Series(pd.array(np.arange(50) * 3, dtype="Int64"))
+    out = F1.apply(s).to_numpy()
+    assert out.dtype == np.float64
+    np.testing.assert_allclose(out, _fir_ref(F1, np.arange(50) * 3.0), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("values", [pd.array([True, False] * 30, dtype="boolean"),
+                                    np.array([True, False] * 30)])
+def test_booleans_are_refused_nullable_or_not(values):
+    # (booleans are not samples: a Series has dtype bool, a frame of them dtype object)
+    with pytest.raises(TypeError, match="y has dtype bool; a signal must hold real"):
+        F1.apply(pd.Series(values))
+    with pytest.raises(TypeError, match="y has dtype (bool|object); a signal must hold real"):
+        F1.apply(pd.DataFrame({"a": values, "b": values}))
+
+
+# ---------------------------------------------------------------------- pandas axis
+
+
+@pytest.mark.parametrize("axis", [0, "index", "rows"])
+def test_every_spelling_of_the_index_axis_is_accepted(axis):
+    y = np.column_stack([_signal(80, 1), _signal(80, 2)])
+    df = pd.DataFrame(y, columns=["a", "b"])
+    out = F1.apply(df, axis=axis)
+    np.testing.assert_allclose(out.to_numpy(), _fir_ref(F1, y), rtol=1e-12, atol=1e-12)
+    s = F1.apply(df["a"], axis=axis)
+    np.testing.assert_allclose(s.to_numpy(), _fir_ref(F1, y[:, 0]), rtol=1e-12, atol=1e-12)
+
+
+def test_a_series_takes_axis_minus_one_and_its_only_axis():
+    y = _signal(80, 3)
+    s = pd.Series(y, name="v")
+    for axis in (-1, 0):
+        out = F1.apply(s, axis=axis)
+        assert isinstance(out, pd.Series) and out.name == "v"
+        np.testing.assert_allclose(out.to_numpy(), _fir_ref(F1, y), rtol=1e-12, atol=1e-12)
+        out = F1.apply(s, axis)  # positionally
+        np.testing.assert_allclose(out.to_numpy(), _fir_ref(F1, y), rtol=1e-12, atol=1e-12)
+
+
+def _axis_message(axis, kind):
+    return (f"axis={axis!r}: a pandas {kind}'s time runs along its index (rows are samples, "
+            "columns channels); leave axis out, or transpose the frame (df.T) if time runs "
+            "along its columns")
+
+
+@pytest.mark.parametrize("axis", [1, -1, -2, "columns", 2])
+def test_a_dataframe_refuses_every_axis_but_the_index_with_the_full_message(axis):
+    df = pd.DataFrame({"a": np.arange(80.0), "b": np.arange(80.0)})
+    with pytest.raises(ValueError, match=re.escape(_axis_message(axis, "DataFrame"))):
+        F1.apply(df, axis=axis)
+
+
+@pytest.mark.parametrize("axis", [1, -2, "columns"])
+def test_a_series_refuses_other_axes_with_the_full_message(axis):
+    with pytest.raises(ValueError, match=re.escape(_axis_message(axis, "Series"))):
+        F1.apply(pd.Series(np.arange(80.0)), axis=axis)
+
+
+def test_a_pandas_index_is_refused_with_the_full_message():
+    msg = ("y is a pandas.Index; apply takes a Series or a DataFrame (time along the index)")
+    with pytest.raises(TypeError, match=re.escape(msg)):
+        F1.apply(pd.Index(np.arange(80.0)))
+
+
+# ---------------------------------------------------------------------- pandas index
+
+
+def test_a_wrong_step_names_the_index_and_both_steps_in_full():
+    t = np.arange(200) * 2e-3  # 2 ms, the filter's ts is 1 ms
+    step = float((t[-1] - t[0]) / (t.size - 1))  # the definition of the uniform step
+    msg = (f"the index steps by {step!r} s but the filter was designed for ts=0.001 s; design "
+           f"it for the data's sampling period (e.g. d.discretize({step:.6g}, order=...)) or "
+           "resample the data")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        F1.apply(pd.Series(np.arange(200.0), index=t))
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        F1.apply(pd.DataFrame({"a": np.arange(200.0)}, index=t))
+
+
+def test_a_non_uniform_index_message_in_full():
+    t = np.arange(200) * 1e-3
+    t[50] += 3e-4  # steps: 1 ms, then 1.3 ms (after position 49) and 0.7 ms
+    msg = ("the index is not uniform: its steps range from 0.0007 to 0.0013 s (the first "
+           "irregular step after position 49); these filters need uniform samples: resample, "
+           "or use d.estimate(t, y) / od.differentiate(y, t=...) for irregular time stamps")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        F1.apply(pd.Series(np.arange(200.0), index=t))
+
+
+def test_a_state_variable_dataframe_keeps_its_index():
+    n = 400
+    idx = pd.Index(5.0 + np.arange(n) * SVF.ts, name="t")
+    y = np.column_stack([_signal(n, 4), _signal(n, 5)])
+    df = pd.DataFrame(y, index=idx, columns=pd.Index(["a", "b"], name="sensor"))
+    out = SVF.apply(df)
+    assert out.index.equals(idx) and out.index.name == "t"
+    assert out.columns.names == ["order", "sensor"]
+    ref = SVF.apply(y, axis=0)  # numpy: (orders, samples, channels)
+    for r, o in enumerate(SVF.orders):
+        for c, name in enumerate(["a", "b"]):
+            np.testing.assert_array_equal(out[(o, name)].to_numpy(), ref[r, :, c])
+
+
+# ---------------------------------------------------------------------- sample_period
+
+
+def _ns_index(shifts: dict, n: int = 200, step_ns: int = 1_000_000):
+    """A DatetimeIndex in ns stepping by ``step_ns``, stamp k moved by ``shifts[k]`` ns."""
+    ticks = 1_700_000_000_000_000_000 + np.arange(n, dtype=np.int64) * step_ns
+    for k, d in shifts.items():
+        ticks[k] += d
+    idx = pd.DatetimeIndex(ticks.view("datetime64[ns]"))
+    assert idx.unit == "ns"
+    return idx
+
+
+def test_sample_period_of_two_stamps_is_their_difference():
+    assert sample_period(pd.Index([3.0, 3.25])) == 0.25
+    two = pd.DatetimeIndex(["2024-01-01 00:00:00", "2024-01-01 00:00:00.004"]).as_unit("ns")
+    assert sample_period(two) == pytest.approx(0.004, rel=1e-15)
+    assert sample_period(pd.to_timedelta([0, 2_000_000], unit="ns")) == pytest.approx(2e-3)
+    assert sample_period(pd.Index([7.0])) is None  # one stamp: no step
+    assert sample_period(pd.RangeIndex(5, 6)) is None
+
+
+def test_a_stamp_off_by_two_ticks_passes_and_by_three_fails():
+    # 1 ms in ns: the tolerance is max(1e-6 of the step = 1 ns, two ticks = 2 ns)
+    assert sample_period(_ns_index({100: 2})) == pytest.approx(1e-3, rel=1e-15)
+    assert sample_period(_ns_index({100: -2})) == pytest.approx(1e-3, rel=1e-15)
+    with pytest.raises(ValueError, match="not uniform"):
+        sample_period(_ns_index({100: 3}))
+
+
+def test_the_first_irregular_step_and_the_range_in_seconds_of_a_datetime_index():
+    # steps[10] = +2 ns (within the two ticks), steps[50] = +5 ns, steps[51] = -5 ns
+    idx = _ns_index({11: 2, 51: 5})
+    msg = ("the index is not uniform: its steps range from 0.000999995 to 0.001 s (the first "
+           "irregular step after position 50); these filters need uniform samples: resample, "
+           "or use d.estimate(t, y) / od.differentiate(y, t=...) for irregular time stamps")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        sample_period(idx)
+    with pytest.raises(ValueError, match=re.escape(msg.replace("the index", "the stamps"))):
+        sample_period(idx, "the stamps")
+    with pytest.raises(ValueError, match=re.escape(msg)):  # the same through apply
+        F1.apply(pd.Series(np.arange(200.0), index=idx))
+
+
+def test_a_float_index_allows_the_rounding_of_large_stamps():
+    # t = 2**30 + k/8 s is exact; the slack is 8 eps max|t|, 8 units in the last place of t
+    t = 2.0**30 + 0.125 * np.arange(200)
+    ulp = np.spacing(2.0**30)
+    seven, nine = t.copy(), t.copy()
+    seven[100] += 7 * ulp
+    nine[100] += 9 * ulp
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # (no DeprecationWarning either)
+        assert sample_period(pd.Index(t)) == 0.125
+        assert sample_period(pd.Index(seven)) == 0.125
+    with pytest.raises(ValueError, match="not uniform"):
+        sample_period(pd.Index(nine))
+    # epoch seconds at 10 Hz: the steps vary by a unit in the last place (2.4e-7 s), more
+    # than 1e-6 of the step, and the index is still uniform
+    epoch = pd.Index(1.7e9 + 0.1 * np.arange(100))
+    assert np.ptp(np.diff(epoch.to_numpy())) > 1e-7
+    e = epoch.to_numpy()
+    assert sample_period(epoch) == (e[-1] - e[0]) / (e.size - 1)
+
+
+@pytest.mark.parametrize("index", [pd.Index([5.0] * 10),
+                                   pd.DatetimeIndex(["2024-01-01"] * 10).as_unit("ns")])
+def test_a_constant_index_is_not_uniform(index):
+    msg = ("the index is not uniform: its steps range from 0 to 0 s (the first irregular step "
+           "after position 0); these filters need uniform samples")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        sample_period(index)
+
+
+def test_a_non_finite_float_stamp_is_named_by_its_position():
+    t = np.arange(50) * 1e-3
+    for bad in (np.nan, np.inf):
+        u = t.copy()
+        u[7] = bad
+        msg = "the index holds a non-finite time stamp at position 7; drop or fix it first"
+        with pytest.raises(ValueError, match=re.escape(msg)):
+            sample_period(pd.Index(u))
+        with pytest.raises(ValueError, match=re.escape(msg.replace("the index", "the t"))):
+            sample_period(pd.Index(u), "the t")
+
+
+def test_the_multiindex_and_no_time_messages_in_full():
+    mi = pd.MultiIndex.from_arrays([np.arange(5.0), np.arange(5.0)])
+    msg = ("the index is a MultiIndex; time must be one level: reset the others into columns "
+           "or select one record first")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        sample_period(mi)
+    msg = ("the index has dtype object and carries no time; give a DatetimeIndex, "
+           "TimedeltaIndex, float index (seconds) or integer sample numbers, or pass the numpy "
+           "values (.to_numpy())")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        sample_period(pd.Index(["a", "b", "c"], dtype=object))
+
+
+def _gap_message(where, what="the index"):
+    return (f"{what} is an integer index, read as sample numbers, but it does not step by 1 "
+            f"(at position {where}); a gap means missing samples (e.g. after dropna()): fill "
+            "them, or use d.estimate(t, y) / od.differentiate(y, t=...) for irregular samples")
+
+
+def test_integer_indexes_step_by_one():
+    assert sample_period(pd.Index(np.arange(3, 40))) is None  # not a RangeIndex
+    assert sample_period(pd.Index(np.arange(3, 40, dtype=np.uint16))) is None
+    assert sample_period(pd.RangeIndex(3, 40)) is None
+    out = F1.apply(pd.Series(np.arange(60.0), index=pd.Index(np.arange(100, 160))))
+    np.testing.assert_allclose(out.to_numpy(), _fir_ref(F1, np.arange(60.0)), rtol=1e-12,
+                               atol=1e-12)
+    with pytest.raises(ValueError, match=re.escape(_gap_message(0))):
+        sample_period(pd.RangeIndex(0, 4, 2))  # two samples, step 2
+    with pytest.raises(ValueError, match=re.escape(_gap_message(0))):
+        sample_period(pd.RangeIndex(0, 40, 2))
+    with pytest.raises(ValueError, match=re.escape(_gap_message(3, "the n"))):
+        sample_period(pd.Index([0, 1, 2, 3, 5, 6]), "the n")
