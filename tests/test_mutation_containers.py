@@ -170,6 +170,32 @@ def test_a_non_uniform_index_message_in_full():
         F1.apply(pd.Series(np.arange(200.0), index=t))
 
 
+def test_a_whole_tick_step_is_within_a_tick_of_ts():
+    ts = 1 / 12000  # 83.33 us
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=2e-3).discretize(ts, order=1)
+    y = np.arange(400) * ts  # a ramp: derivative 1
+    for unit, step in (("us", 83), ("us", 84), ("ns", 83333), ("ns", 83334)):
+        idx = pd.DatetimeIndex((np.arange(400) * step).astype(f"datetime64[{unit}]"))
+        assert idx.unit == unit
+        out = f.apply(pd.Series(y, index=idx)).to_numpy()
+        np.testing.assert_allclose(out[f.window:], 1.0, rtol=1e-9)
+    # 85 us is 1.67 us (ticks) from ts: not a rounding of it
+    idx = pd.DatetimeIndex((np.arange(400) * 85).astype("datetime64[us]"))
+    msg = r"the index steps by 8\.(5|49+\d*)e-05 s but the filter was designed for ts=8\.3333"
+    with pytest.raises(ValueError, match=msg):
+        f.apply(pd.Series(y, index=idx))
+
+
+def test_a_coordinate_is_named_in_the_index_messages():
+    t = np.arange(100) * 1e-3
+    t[30] += 4e-4
+    a = xr.DataArray(np.arange(100.0), dims=("t",), coords={"t": t})
+    msg = ("the coordinate 't' is not uniform: its steps range from 0.0006 to 0.0014 s (the "
+           "first irregular step after position 29)")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        F1.apply(a, dim="t")
+
+
 def test_a_state_variable_dataframe_keeps_its_index():
     n = 400
     idx = pd.Index(5.0 + np.arange(n) * SVF.ts, name="t")
@@ -302,3 +328,115 @@ def test_integer_indexes_step_by_one():
         sample_period(pd.RangeIndex(0, 40, 2))
     with pytest.raises(ValueError, match=re.escape(_gap_message(3, "the n"))):
         sample_period(pd.Index([0, 1, 2, 3, 5, 6]), "the n")
+
+
+# ---------------------------------------------------------------------- xarray
+
+
+def test_a_dataarray_without_coordinates_keeps_its_dims():
+    y = np.stack([_signal(90, 6), _signal(90, 7)])
+    for a, ax in ((xr.DataArray(y, dims=("ch", "time")), 1),
+                  (xr.DataArray(y.T, dims=("time", "ch")), 0),
+                  (xr.DataArray(y[0], dims=("time",)), 0)):
+        out = F1.apply(a)
+        assert out.dims == a.dims and not out.coords
+        np.testing.assert_allclose(out.values, _fir_ref(F1, a.values, axis=ax), rtol=1e-12,
+                                   atol=1e-12)
+        lazy = F1.apply(a.chunk({"time": 30}))
+        assert lazy.dims == a.dims
+        np.testing.assert_allclose(lazy.values, out.values, rtol=1e-12, atol=1e-12)
+
+
+def test_a_dataarray_passes_the_options_on():
+    y = _signal(90, 8)
+    y[40] = np.nan
+    a = xr.DataArray(y, dims=("time",), coords={"time": np.arange(90) * 1e-3})
+    with pytest.raises(ValueError, match="NaN"):
+        F1.apply(a)
+    out = F1.apply(a, nan_policy="propagate").values
+    ref = _fir_ref(F1, y)  # lfilter spreads the NaN over the next window - 1 samples
+    np.testing.assert_array_equal(np.isnan(out), np.isnan(ref))
+    np.testing.assert_allclose(out[~np.isnan(ref)], ref[~np.isnan(ref)], rtol=1e-12, atol=1e-12)
+
+
+def test_an_axis_that_is_not_the_dim_has_the_full_message():
+    a = xr.DataArray(np.zeros((2, 50)), dims=("ch", "t"))
+    for axis in (0, -2):
+        msg = (f"axis={axis!r} is not the position 1 of dim='t'; give one of them (dim= for a "
+               "DataArray)")
+        with pytest.raises(ValueError, match=re.escape(msg)):
+            F1.apply(a, dim="t", axis=axis)
+    ramp = xr.DataArray(np.outer([1.0, -2.0], np.arange(50) * 1e-3), dims=("ch", "t"))
+    for axis in (1, -1):  # the position of the dim, counted either way
+        np.testing.assert_allclose(F1.apply(ramp, dim="t", axis=axis).values,
+                                   _fir_ref(F1, ramp.values, axis=1), rtol=1e-12, atol=1e-12)
+
+
+# ---------------------------------------------------------------------- dask
+
+
+def _sync(x):
+    return x.compute(scheduler="sync")
+
+
+@settings(max_examples=10, deadline=None)
+@given(data=st.data())
+def test_dask_fir_with_chunks_around_the_window_equals_lfilter(data):
+    W = FIR.window  # the blocks overlap by W - 1 samples
+    y = np.stack([_signal(160, 9), _signal(160, 10)])
+    sizes = st.sampled_from([1, 2, W - 2, W - 1, W, W + 1, 30])
+    chunks = []
+    while sum(chunks) < 160:
+        chunks.append(min(data.draw(sizes, label="chunk"), 160 - sum(chunks)))
+    x = da.from_array(y, chunks=((1, 1), tuple(chunks)))
+    out = FIR.apply(x)
+    assert out.chunks == x.chunks
+    np.testing.assert_allclose(_sync(out), _fir_ref(FIR, y, axis=1), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("chunks", [(157, 3), (18, 1, 141), (17, 1, 142), (30, 5, 5, 7, 113),
+                                    (17, 143), (160,)])
+def test_dask_fir_chunkings_equal_lfilter(chunks):
+    y = _signal(160, 11)
+    out = FIR.apply(da.from_array(y, chunks=(chunks,)))
+    assert out.chunks == (chunks,)
+    np.testing.assert_allclose(_sync(out), _fir_ref(FIR, y), rtol=1e-12, atol=1e-12)
+
+
+def test_dask_fir_keeps_float32_when_a_block_is_all_warm_up():
+    W = FIR.window
+    y = _signal(160, 12).astype(np.float32)
+    for chunks in ((W - 1, 161 - W), (W - 1, 1, 160 - W), (5, 155)):
+        got = _sync(FIR.apply(da.from_array(y, chunks=(chunks,))))
+        assert got.dtype == np.float32  # as numpy's apply: the dtype rule
+        assert FIR.apply(y).dtype == np.float32
+        np.testing.assert_allclose(got, _fir_ref(FIR, y), rtol=1e-5, atol=1e-5)
+
+
+def test_dask_one_tap_fir_is_a_gain():
+    g = od.FIRFilter(taps=[2.5], ts=1e-3, order=0, delay=0.0)
+    y = np.stack([_signal(50, 13), _signal(50, 14)])
+    x = da.from_array(y, chunks=(1, (7, 1, 42)))
+    out = g.apply(x)
+    assert out.chunks == x.chunks
+    np.testing.assert_allclose(_sync(out), 2.5 * y, rtol=1e-15)
+
+
+def _block_message(start, stop, ax):
+    return re.escape(f"[in the dask block of samples {start}..{stop} along axis {ax}]") + "$"
+
+
+def test_dask_fir_names_the_block_of_a_bad_sample_with_its_history():
+    W = FIR.window  # a block after the first holds W - 1 samples of the previous one
+    y = _signal(256, 15)
+    for bad, block in ((10, (0, 63)), (70, (64 - (W - 1), 127)), (200, (192 - (W - 1), 255))):
+        z = y.copy()
+        z[bad] = np.nan
+        with pytest.raises(ValueError, match=_block_message(*block, 0)):
+            _sync(FIR.apply(da.from_array(z, chunks=64)))
+    z = np.stack([y, y])
+    z[1, 130] = np.nan
+    with pytest.raises(ValueError, match=_block_message(128 - (W - 1), 191, 1)):
+        _sync(FIR.apply(da.from_array(z, chunks=(1, 64))))
+    with pytest.raises(ValueError, match=_block_message(128 - (W - 1), 191, 0)):
+        _sync(FIR.apply(da.from_array(z.T, chunks=(64, 1)), axis=0))
