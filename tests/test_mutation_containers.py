@@ -440,3 +440,62 @@ def test_dask_fir_names_the_block_of_a_bad_sample_with_its_history():
         _sync(FIR.apply(da.from_array(z, chunks=(1, 64))))
     with pytest.raises(ValueError, match=_block_message(128 - (W - 1), 191, 0)):
         _sync(FIR.apply(da.from_array(z.T, chunks=(64, 1)), axis=0))
+
+
+def _iir_ref(f, y, initial="zero", axis=-1):
+    """IIR output by its definition: scipy's sosfilt with the sections, from rest or from
+    the steady state of a constant input equal to the first sample (sosfilt_zi)."""
+    y = np.moveaxis(np.asarray(y, dtype=float), axis, -1)
+    if initial == "zero":
+        out = ss.sosfilt(f.sos, y, axis=-1)
+    else:
+        zi = ss.sosfilt_zi(f.sos)[:, None, :] * y[..., :1][None, ...] if y.ndim > 1 else \
+            ss.sosfilt_zi(f.sos) * y[0]
+        out = ss.sosfilt(f.sos, y, axis=-1, zi=zi)[0]
+    return np.moveaxis(out, -1, axis)
+
+
+def _close(got, ref):
+    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-9 * float(np.max(np.abs(ref))))
+
+
+def test_dask_chains_of_two_inputs_two_filters_and_two_options_do_not_collide():
+    y = np.stack([_signal(300, 16), _signal(300, 17)])
+    x = da.from_array(y, chunks=(1, (1, 7, 92, 200)))
+    other = REALISATIONS["iir_zoh"]
+    assert type(other) is type(IIR) and other.to_json() != IIR.to_json()
+    a = IIR.apply(x)
+    b = IIR.apply(2.0 * x + 1.0)  # same filter, other input
+    c = other.apply(x)  # same input, other filter
+    d = IIR.apply(x, initial="steady")  # same filter and input, other options
+    got = _sync(da.stack([a, b, c, d]))
+    _close(got[0], _iir_ref(IIR, y))
+    _close(got[1], _iir_ref(IIR, 2.0 * y + 1.0))
+    _close(got[2], _iir_ref(other, y))
+    _close(got[3], _iir_ref(IIR, y, initial="steady"))
+    # computed together, as one graph
+    ga, gd = da.compute(a, d, scheduler="sync")
+    _close(gd - ga, _iir_ref(IIR, y, initial="steady") - _iir_ref(IIR, y))
+
+
+def test_dask_chain_along_the_first_axis_equals_lfilter():
+    y = np.stack([_signal(200, 18), _signal(200, 19), _signal(200, 20)], axis=1)
+    x = da.from_array(y, chunks=((3, 1, 196), (2, 1)))
+    out = IIR.apply(x, axis=0)
+    assert out.chunks == x.chunks
+    _close(_sync(out), _iir_ref(IIR, y, axis=0))
+
+
+def test_dask_graph_time_messages_in_full():
+    with pytest.raises(ValueError, match=re.escape(
+            "y must be an array with at least one dimension")):
+        FIR.apply(da.from_array(np.float64(3.0)))
+    x = da.from_array(np.arange(400.0), chunks=50)
+    msg = ("y is a dask array with unknown chunk sizes along axis 0 (e.g. after boolean "
+           "indexing); call y.compute_chunk_sizes() first (or y = y.compute_chunk_sizes())")
+    for f in (FIR, IIR):
+        with pytest.raises(ValueError, match=re.escape(msg)):
+            f.apply(x[x > 3])
+    z = da.from_array(np.ones((3, 400)), chunks=(1, 50))
+    with pytest.raises(ValueError, match=re.escape(msg.replace("axis 0", "axis 1"))):
+        FIR.apply(z[:, z[0] > 0])
