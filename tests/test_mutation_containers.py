@@ -24,7 +24,7 @@ import needs
 import numpy as np
 import pytest
 import scipy.signal as ss
-from hypothesis import given, settings
+from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 from test_contract import REALISATIONS
 
@@ -379,7 +379,17 @@ def _sync(x):
     return x.compute(scheduler="sync")
 
 
-@settings(max_examples=10, deadline=None)
+@pytest.mark.parametrize("chunks", [(157, 3), (18, 1, 141), (17, 1, 142), (30, 5, 5, 7, 113),
+                                    (17, 143), (160,)])
+def test_dask_fir_chunkings_equal_lfilter(chunks):
+    y = _signal(160, 11)
+    out = FIR.apply(da.from_array(y, chunks=(chunks,)))
+    assert out.chunks == (chunks,)
+    np.testing.assert_allclose(_sync(out), _fir_ref(FIR, y), rtol=1e-12, atol=1e-12)
+
+
+# no shrinking: a failing example is printed as drawn (shrinking dask graphs takes a minute)
+@settings(max_examples=10, deadline=None, phases=(Phase.explicit, Phase.reuse, Phase.generate))
 @given(data=st.data())
 def test_dask_fir_with_chunks_around_the_window_equals_lfilter(data):
     W = FIR.window  # the blocks overlap by W - 1 samples
@@ -392,15 +402,6 @@ def test_dask_fir_with_chunks_around_the_window_equals_lfilter(data):
     out = FIR.apply(x)
     assert out.chunks == x.chunks
     np.testing.assert_allclose(_sync(out), _fir_ref(FIR, y, axis=1), rtol=1e-12, atol=1e-12)
-
-
-@pytest.mark.parametrize("chunks", [(157, 3), (18, 1, 141), (17, 1, 142), (30, 5, 5, 7, 113),
-                                    (17, 143), (160,)])
-def test_dask_fir_chunkings_equal_lfilter(chunks):
-    y = _signal(160, 11)
-    out = FIR.apply(da.from_array(y, chunks=(chunks,)))
-    assert out.chunks == (chunks,)
-    np.testing.assert_allclose(_sync(out), _fir_ref(FIR, y), rtol=1e-12, atol=1e-12)
 
 
 def test_dask_fir_keeps_float32_when_a_block_is_all_warm_up():
