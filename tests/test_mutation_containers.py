@@ -500,3 +500,73 @@ def test_dask_graph_time_messages_in_full():
     z = da.from_array(np.ones((3, 400)), chunks=(1, 50))
     with pytest.raises(ValueError, match=re.escape(msg.replace("axis 0", "axis 1"))):
         FIR.apply(z[:, z[0] > 0])
+
+
+def test_dask_dtype_and_length_messages_in_full():
+    y = np.arange(100.0)
+    msg = ("y has dtype bool; a signal must hold real or complex numbers (integer, floating or "
+           "complex dtypes)")
+    with pytest.raises(TypeError, match=re.escape(msg)):
+        FIR.apply(da.from_array(y > 3, chunks=50))
+    W = FIR.window
+    msg = (f"y has {W - 1} samples along axis=0, fewer than the filter window of {W} samples "
+           f"({W * FIR.ts!r} s)")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        FIR.apply(da.from_array(y[: W - 1], chunks=5))
+
+
+def test_dask_iir_takes_a_single_sample():
+    x = da.from_array(np.array([[2.0], [-1.0]]), chunks=1)
+    got = _sync(IIR.apply(x))
+    _close(got, _iir_ref(IIR, np.array([[2.0], [-1.0]])))
+
+
+# ---------------------------------------------------------------------- apply_container
+
+
+def test_three_positional_arguments_are_refused_for_every_container():
+    msg = ("apply takes y and axis positionally, got 3 positional arguments; pass the options "
+           "by keyword (nan_policy=...)")
+    y = np.arange(60.0)
+    for obj in (pd.Series(y), da.from_array(y, chunks=30), xr.DataArray(y, dims=("time",))):
+        with pytest.raises(TypeError, match=re.escape(msg)):
+            F1.apply(obj, 0, "propagate")
+
+
+def test_a_positional_axis_counts_as_given():
+    df = pd.DataFrame({"a": np.arange(60.0), "b": np.arange(60.0)})
+    with pytest.raises(ValueError, match=re.escape(_axis_message(1, "DataFrame"))):
+        F1.apply(df, 1)
+    a = xr.DataArray(np.zeros((2, 50)), dims=("ch", "t"))
+    with pytest.raises(ValueError, match=re.escape("axis=0 is not the position 1 of dim='t'")):
+        F1.apply(a, 0, dim="t")
+
+
+def test_dim_and_dataset_messages_in_full():
+    ds = xr.Dataset({"v": xr.DataArray(np.arange(60.0), dims=("time",))})
+    msg = ("dim='time' names a dimension of an xarray.DataArray, but y is a xarray.Dataset: "
+           "pass axis= for the time axis instead")
+    with pytest.raises(TypeError, match=re.escape(msg)):
+        F1.apply(ds, dim="time")
+    msg = "y is an xarray.Dataset; apply takes one xarray.DataArray (e.g. ds['name'] of a Dataset)"
+    with pytest.raises(TypeError, match=re.escape(msg)):
+        F1.apply(ds)
+    dd = needs.module("dask.dataframe")
+    ddf = dd.from_pandas(pd.DataFrame({"a": np.arange(60.0)}), npartitions=2)
+    msg = (f"y is a {type(ddf).__module__}.{type(ddf).__name__}; apply takes a dask.array.Array"
+           " (e.g. ddf.to_dask_array(lengths=True) of a Dask DataFrame)")
+    with pytest.raises(TypeError, match=re.escape(msg)):
+        F1.apply(ddf)
+
+
+def test_numpy_with_dim_none_is_the_numpy_rule():
+    y = np.stack([_signal(60, 21), _signal(60, 22)], axis=1)
+    np.testing.assert_allclose(F1.apply(y, 0, dim=None), _fir_ref(F1, y), rtol=1e-12,
+                               atol=1e-12)
+    np.testing.assert_allclose(F1.apply(list(y[:, 0]), dim=None), _fir_ref(F1, y[:, 0]),
+                               rtol=1e-12, atol=1e-12)
+    y[30, 1] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        F1.apply(y, 0, dim=None)
+    out = F1.apply(y, axis=0, dim=None, nan_policy="propagate")
+    np.testing.assert_array_equal(np.isnan(out), np.isnan(_fir_ref(F1, y)))
