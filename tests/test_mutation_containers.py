@@ -488,8 +488,8 @@ def test_dask_chain_along_the_first_axis_equals_lfilter():
 
 
 def test_dask_graph_time_messages_in_full():
-    with pytest.raises(ValueError, match=re.escape(
-            "y must be an array with at least one dimension")):
+    with pytest.raises(ValueError, match="^" + re.escape(
+            "y must be an array with at least one dimension") + "$"):
         FIR.apply(da.from_array(np.float64(3.0)))
     x = da.from_array(np.arange(400.0), chunks=50)
     msg = ("y is a dask array with unknown chunk sizes along axis 0 (e.g. after boolean "
