@@ -570,3 +570,27 @@ def test_numpy_with_dim_none_is_the_numpy_rule():
         F1.apply(y, 0, dim=None)
     out = F1.apply(y, axis=0, dim=None, nan_policy="propagate")
     np.testing.assert_array_equal(np.isnan(out), np.isnan(_fir_ref(F1, y)))
+
+
+def test_a_step_a_whole_tick_off_ts_is_another_rate():
+    # bug B1 (found through mutant _check_ts 23): the step check allowed up to one tick of the
+    # index's unit, so a seconds index stepping by 2 s passed a filter designed for ts = 1 s
+    # and its derivative came out twice too large.
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=10.0).discretize(1.0, order=1)
+    g = od.Jacobi(alpha=2, beta=2, N=0, T=10.0).discretize(2.0, order=1)
+    h = od.Jacobi(alpha=2, beta=2, N=0, T=30e-3).discretize(3e-3, order=1)
+    start = np.datetime64("2024-01-01T00:00:00", "s")
+    for filt, unit, step in ((f, "s", 2), (g, "s", 1), (F1, "ms", 2), (h, "ms", 4),
+                             (h, "ms", 2)):
+        stamps = start.astype(f"datetime64[{unit}]") + np.arange(40) * step
+        idx = pd.DatetimeIndex(stamps)
+        assert idx.unit == unit
+        secs = step * {"s": 1.0, "ms": 1e-3}[unit]
+        msg = (f"the index steps by {secs!r} s but the filter was designed for "
+               f"ts={filt.ts!r} s")
+        with pytest.raises(ValueError, match="^" + re.escape(msg)):
+            filt.apply(pd.Series(np.arange(40.0), index=idx))
+    # the right step passes, and the derivative of 3 t is 3
+    idx = pd.DatetimeIndex(start + np.arange(40))
+    out = f.apply(pd.Series(3.0 * np.arange(40), index=idx)).to_numpy()
+    np.testing.assert_allclose(out[f.window:], 3.0, rtol=1e-9)

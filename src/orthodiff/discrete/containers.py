@@ -13,7 +13,8 @@ The rules:
   * a ``DatetimeIndex``, ``TimedeltaIndex`` or ``PeriodIndex``, or a float index (seconds):
     the steps must be uniform (to 1e-6 of the step, or two ticks of the index's unit: a 12 kHz
     DatetimeIndex rounded to nanoseconds steps by 83332 to 83335 ns) and their mean must
-    equal the filter's ``ts`` (to 1e-6 relative, or one tick); otherwise a ``ValueError``
+    equal the filter's ``ts`` (to 1e-6 relative, or less than one tick: a step a whole tick
+    off, 2 s in a seconds index for ``ts = 1`` s, is another rate); otherwise a ``ValueError``
     naming both steps (a non-uniform index points to ``d.estimate`` /
     ``od.differentiate(y, t=...)`` for irregular stamps);
   * an integer index (a ``RangeIndex`` included) counts samples: it must step by exactly 1
@@ -261,11 +262,14 @@ def _check_ts(f, index, what: str) -> None:
     import pandas as pd
 
     step = sample_period(index, what)
-    tol = INDEX_RTOL * f.ts
+    if step is None:
+        return
+    err, tick = abs(step - f.ts), 0.0
     if isinstance(index, (pd.DatetimeIndex, pd.TimedeltaIndex)):
-        # a step stamped in whole ticks (83333 ns for 12 kHz) is within a tick of the truth
-        tol = max(tol, float(pd.Timedelta(1, unit=index.unit).total_seconds()))
-    if step is not None and abs(step - f.ts) > tol:
+        # a step stamped in whole ticks (83333 ns for 12 kHz) is less than a tick from the
+        # truth; a whole tick off (2 s in a seconds index for ts = 1 s) is another rate
+        tick = float(pd.Timedelta(1, unit=index.unit).total_seconds())
+    if err > INDEX_RTOL * f.ts and err > tick * (1.0 - 1e-9):
         raise ValueError(
             f"{what} steps by {step!r} s but the filter was designed for ts={f.ts!r} s; design "
             f"it for the data's sampling period (e.g. d.discretize({step:.6g}, order=...)) or "
