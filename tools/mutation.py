@@ -113,7 +113,9 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_mutation_svf_filter.py",
     ],
     "src/orthodiff/discrete/irregular.py": ["tests/test_irregular.py"],
-    "src/orthodiff/discrete/containers.py": ["tests/test_containers.py", "tests/test_chunks.py"],
+    "src/orthodiff/discrete/containers.py": [
+        "tests/test_containers.py", "tests/test_chunks.py", "tests/test_mutation_containers.py",
+    ],
     # spectra and tuning
     "src/orthodiff/spectra.py": [
         "tests/test_spectra.py", "tests/test_tables.py", "tests/test_mutation_spectra.py",
@@ -144,6 +146,11 @@ CALLER_ATTRIBUTION_TESTS = [
     "tests/test_tuning.py::test_deprecated_flat_keywords_give_the_same_result",
     "tests/test_mutation_iir_docs.py::test_the_hold_warning_points_at_the_callers_line",
     "tests/test_mutation_iir_design.py::test_design_warnings_point_at_the_callers_line",
+    # not caller attribution, but also failing under mutmut whatever the mutant: mutmut forks
+    # each mutant's worker from a process whose clean run started Dask's thread pool, and a
+    # forked pool has no threads, so an explicit scheduler="threads" compute() hangs (the
+    # runs use DASK_SCHEDULER=synchronous, see _mutmut_env)
+    "tests/test_containers.py::test_dask_chunks_shorter_than_the_window_and_a_threaded_run",
 ]
 
 # mutmut's verdicts, as `mutmut results` prints them, grouped into the summary's columns
@@ -246,18 +253,27 @@ def _prepare(module: str, tests: list[str], args) -> Path:
     return work
 
 
+def _mutmut_env() -> dict:
+    """The environment of mutmut's runs: the CI hypothesis profile, no PYTHONPATH (mutmut puts
+    mutants/src first; nothing may shadow it), and Dask's synchronous scheduler (a thread pool
+    inherited through mutmut's fork has no threads: every threaded compute() would hang until
+    the mutant's timeout, 42 false timeouts in the first containers.py run)."""
+    env = dict(os.environ, HYPOTHESIS_PROFILE=os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+    env.setdefault("DASK_SCHEDULER", "synchronous")
+    env.pop("PYTHONPATH", None)
+    return env
+
+
 def _mutmut(work: Path, *argv: str, timeout: float | None = None,
             log=None) -> subprocess.CompletedProcess:
-    env = dict(os.environ, HYPOTHESIS_PROFILE=os.environ.get("HYPOTHESIS_PROFILE", "ci"))
-    env.pop("PYTHONPATH", None)  # mutmut puts mutants/src first; nothing may shadow it
+    env = _mutmut_env()
     return subprocess.run([sys.executable, "-m", "mutmut", *argv], cwd=work, env=env, text=True,
                           stdout=log or subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout)
 
 
 def _run_with_budget(work: Path, args, log_path: Path) -> tuple[int, bool]:
     """`mutmut run`, interrupted (SIGINT to its process group, as Ctrl-C) after --budget s."""
-    env = dict(os.environ, HYPOTHESIS_PROFILE=os.environ.get("HYPOTHESIS_PROFILE", "ci"))
-    env.pop("PYTHONPATH", None)
+    env = _mutmut_env()
     cmd = [sys.executable, "-m", "mutmut", "run", "--max-children", str(args.max_children),
            *(getattr(args, "only", None) or [])]
     with open(log_path, "w", encoding="utf-8") as log:
