@@ -305,3 +305,40 @@ def test_ramp_through_three_group_levels_is_exact():
     k = np.r_[np.arange(2000, n, 97_001), n - 1]
     np.testing.assert_allclose(out[0, k], 3.0 + 0.25 * (t[k] - tau), rtol=1e-10)
     np.testing.assert_allclose(out[1, k], 0.25, rtol=1e-8)
+
+
+def _direct(A, B, C, D, x):
+    """z[k+1] = A z[k] + B x[k], out[k] = C z[k] + D x[k], sample by sample."""
+    z = np.zeros(A.shape[0])
+    out = np.empty((C.shape[0], x.size))
+    for k, v in enumerate(x):
+        out[:, k] = C @ z + D * v
+        z = A @ z + B * v
+    return out
+
+
+def test_filter_whose_far_powers_grow_has_one_group_level():
+    """A Jordan block ``[[r, c], [0, r]]``, r just below 1: ``||A^k|| ~ k c`` stays below 1e2
+    over a block (groups of 32 blocks) but passes 1e3 over 32 groups, so the block states
+    take one group level and then go group by group; the output is the direct recursion's."""
+    r, c = 1.0 - 1e-9, 3.0
+    A = np.array([[r, c], [0.0, r]])
+    B = np.array([0.5, 1.0])
+    C = np.array([[1.0, 0.0], [0.0, 1.0]])
+    D = np.array([0.0, 0.25])
+    s = od.StateVariableFilter(A=A, B=B, C=C, D=D, ts=1.0, orders=(0, 1), delays=(0.0, 0.0))
+    x = np.sin(0.01 * np.arange(3000)) + 0.1
+    ref = _direct(A, B, C, D, x)
+    out = s.apply(x)
+    scale = np.max(np.abs(ref), axis=1, keepdims=True)
+    assert np.max(np.abs(out - ref) / scale) < 1e-10
+
+
+def test_group_size_of_a_transition_whose_powers_overflow_is_0_silently():
+    # ||T^k|| passes 1e308 at k = 4 (inf, then inf - inf = nan): no overflow warning, no groups
+    T = 1e90 * np.array([[1.0, 1.0], [1.0, -1.0]])
+    from orthodiff.discrete.svf import _group_size
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _group_size(T) == 0
