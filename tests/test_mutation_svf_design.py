@@ -288,6 +288,33 @@ def test_design_svf_forward_euler_pole_in_the_instability_warning():
     assert [r.category.__name__ for r in rec] == ["AliasingWarning"]
 
 
+def test_design_svf_refusals_name_ts_and_the_order_rule():
+    d = od.Laguerre(alpha=1, N=1, T=1e-2)
+    with pytest.raises(ValueError, match=_msg("ts=0 must be > 0")):
+        design_svf(d, 0, order=1)
+    with pytest.raises(ValueError, match=_msg(
+            "order=2 must not exceed alpha=1.0: the state-variable filter (3.21)-(3.22a) of a "
+            "Laguerre differentiator gives the orders 0..alpha (alpha > n-1)")):
+        design_svf(d, 1e-3, order=2)
+
+
+def test_design_svf_hold_warning_of_zoh_above_order_1():
+    d = od.Laguerre(alpha=3, N=1, T=1e-2)
+    with pytest.warns(od.OrthodiffWarning) as rec:
+        s = design_svf(d, 1e-3, order=2, method="zoh")
+    assert [str(r.message) for r in rec] == [
+        "method='zoh' with order=2 > 1 is not exact on polynomials of degree 2 (the hold does "
+        "not reproduce them): the order-2 estimate leaks at low frequencies. Use "
+        "method='bilinear'"]
+    # the leak it warns of: the order-2 output of t^2 is off 2 (bilinear: exact)
+    t = np.arange(4000) * 1e-3
+    assert abs(s.apply(t**2)[2, -1] - 2.0) > 5e-4
+    assert abs(design_svf(d, 1e-3, order=2).apply(t**2)[2, -1] - 2.0) < 1e-6
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        design_svf(d, 1e-3, order=1, method="zoh")
+
+
 # ---------------------------------------------------------------------------- block kernel
 
 
