@@ -202,7 +202,11 @@ def test_high_gain_simulate_names_t_and_f():
 def test_high_gain_discretize_records_and_delays(method, prewarp):
     n, T, ts = 3, 1e-2, 1e-3
     hg = HighGainDifferentiator(n=n, T=T)
-    s = hg.discretize(ts, method=method, prewarp=prewarp)
+    if method == "zoh":  # n = 3 states: zoh is exact up to order 1 only
+        with pytest.warns(od.OrthodiffWarning, match="order=2 > 1"):
+            s = hg.discretize(ts, method=method, prewarp=prewarp)
+    else:
+        s = hg.discretize(ts, method=method, prewarp=prewarp)
     assert s.method == method and s.prewarp == prewarp and s.orders == (0, 1, 2)
     assert s.differentiator is None
     A, b = _observer(n, T, (3.0, 3.0, 1.0))
@@ -221,6 +225,34 @@ def test_high_gain_discretize_records_and_delays(method, prewarp):
         assert math.isclose(s.delays[2], n * T + ts / 2, rel_tol=1e-12)
     else:
         np.testing.assert_allclose(s.delays, _phase_delays(s), rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("method,n,leaks", [("zoh", 3, True), ("zoh", 2, False),
+                                             ("foh", 4, True), ("foh", 3, False)])
+def test_high_gain_hold_warning_when_the_hold_leaks(method, n, leaks):
+    """zoh reproduces ramps, foh parabolas (as design_svf warns); the state of order n-1 of
+    t^(n-1) is then off (n-1)! by far more than the bilinear filter's error (no warning
+    before session 6)."""
+    hg = HighGainDifferentiator(n=n, T=1e-2)
+    ts = 1e-3
+    if not leaks:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            hg.discretize(ts, method=method)
+        return
+    limit = {"zoh": 1, "foh": 2}[method]
+    with pytest.warns(od.OrthodiffWarning) as rec:
+        s = hg.discretize(ts, method=method)
+    assert [str(r.message) for r in rec] == [
+        f"method={method!r} with order={n - 1} > {limit} is not exact on polynomials of "
+        f"degree {n - 1} (the hold does not reproduce them): the order-{n - 1} estimate "
+        "leaks at low frequencies. Use method='bilinear'"]
+    assert not rec[0].filename.endswith("iir.py")
+    t = np.arange(6000) * ts
+    exact = float(math.factorial(n - 1))  # the (n-1)-th derivative of t^(n-1)
+    err = abs(s.apply(t ** (n - 1))[n - 1, -1] - exact)
+    err_bilinear = abs(hg.discretize(ts).apply(t ** (n - 1))[n - 1, -1] - exact)
+    assert err > 1e-4 * exact and err > 1e3 * err_bilinear
 
 
 def test_prewarped_discretisations_are_exact_at_w0():
@@ -369,3 +401,18 @@ def test_group_size_of_a_transition_whose_powers_overflow_is_0_silently():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert _group_size(T) == 0
+
+
+def test_svf_warnings_point_at_the_callers_line():
+    """Caller attribution (mutmut's trampoline adds frames: to be deselected under mutmut,
+    CALLER_ATTRIBUTION_TESTS of tools/mutation.py)."""
+    with pytest.warns(od.OrthodiffWarning) as rec:
+        HighGainDifferentiator(n=3, T=1e-2).discretize(1e-3, method="zoh")
+    assert [r.filename for r in rec] == [__file__]
+    d = od.Laguerre(alpha=3, N=1, T=1e-2)
+    with pytest.warns(DeprecationWarning) as rec:
+        d.state_variable_filter(1e-3, max_order=1)
+    assert [r.filename for r in rec] == [__file__]
+    with pytest.warns(od.OrthodiffWarning) as rec:
+        d.state_variable_filter(2.5e-2, order=1, method="euler")
+    assert {r.filename for r in rec} == {__file__}

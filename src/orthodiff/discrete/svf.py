@@ -1104,11 +1104,16 @@ class HighGainDifferentiator:
     def discretize(self, ts: float, method: str = "bilinear",
                    prewarp: float | None = None) -> StateVariableFilter:
         """Discrete state-variable filter whose outputs are the states (orders 0..n-1) with
-        their own delays (``delays()`` plus the method's shift: not matched)."""
+        their own delays (``delays()`` plus the method's shift: not matched).
+
+        Warns ``InexactHoldWarning`` (as :func:`design_svf`) when ``method`` is ``"zoh"``
+        with ``n > 2`` or ``"foh"`` with ``n > 3``: the hold does not reproduce polynomials
+        of degree ``n - 1``, so the highest states leak at low frequencies."""
         ts = check_positive("ts", ts)
         prewarp = _check_method(ts, method, prewarp)
         if method not in METHODS:  # pragma: no cover - checked above
             raise ValueError(method)
+        _check_hold(method, self.n - 1, stacklevel=3)
         ss = self.state_space()
         A, B, C, D = _c2d(ss, ts, method, prewarp)
         c = 1.0 if prewarp is None else (prewarp * ts / 2) / math.tan(prewarp * ts / 2)
