@@ -110,7 +110,7 @@ COVERAGE: dict[str, list[str]] = {
     ],
     "src/orthodiff/discrete/svf.py": [
         "tests/test_svf.py", "tests/test_audit.py", "tests/test_fast_paths.py", *_DISCRETE_TESTS,
-        "tests/test_mutation_svf_filter.py",
+        "tests/test_mutation_svf_filter.py", "tests/test_mutation_svf_design.py",
     ],
     "src/orthodiff/discrete/irregular.py": ["tests/test_irregular.py"],
     "src/orthodiff/discrete/containers.py": [
@@ -146,6 +146,7 @@ CALLER_ATTRIBUTION_TESTS = [
     "tests/test_tuning.py::test_deprecated_flat_keywords_give_the_same_result",
     "tests/test_mutation_iir_docs.py::test_the_hold_warning_points_at_the_callers_line",
     "tests/test_mutation_iir_design.py::test_design_warnings_point_at_the_callers_line",
+    "tests/test_mutation_svf_design.py::test_svf_warnings_point_at_the_callers_line",
     # not caller attribution, but also failing under mutmut whatever the mutant: mutmut forks
     # each mutant's worker from a process whose clean run started Dask's thread pool, and a
     # forked pool has no threads, so an explicit scheduler="threads" compute() hangs (the
