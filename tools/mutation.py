@@ -72,7 +72,7 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",
         "tests/test_contract.py", "tests/test_golden.py", "tests/test_audit.py",
         "tests/test_irregular.py", "tests/test_mutation_jacobi.py", "tests/test_jacobi_bounds.py",
-        "tests/test_mutation_families_base.py",
+        "tests/test_mutation_families_base.py", "tests/test_mutation_jacobi_rerun.py",
     ],
     "src/orthodiff/families/jacobi_fourier.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_tables.py",

@@ -418,9 +418,7 @@ class Jacobi(Differentiator):
         return special.eval_jacobi(m, self.alpha, self.beta, x)
 
     def _zeros(self, k):
-        # scipy's Gauss weights overflow (mu0 ~ 2^(alpha+beta+1)); only the nodes are used
-        with np.errstate(over="ignore"):
-            return np.sort(special.roots_jacobi(k, self.alpha, self.beta)[0])
+        return np.sort(special.roots_jacobi(k, self.alpha, self.beta)[0])
 
     def _wd(self, u, m, l):
         # DLMF 18.9.16 iterated:
