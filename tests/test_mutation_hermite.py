@@ -138,3 +138,50 @@ def test_kernel_far_from_the_centre_is_0_without_a_floating_point_error(t, n):
     with np.errstate(over="raise", invalid="raise"):
         k = d.kernel_derivative([t], n) if n else d.kernel([t])
     assert k[0] == 0.0
+
+
+# ------------------------------------------------------------------- delay-free from_cutoff
+
+
+def _amplitude_mp(N, T, mu, w):
+    """``|G(w)|`` of the delay-free design in 40 digits: ``int e^{-u^2} H_m(u) e^{iyu} du =
+    sqrt(pi) (iy)^m e^{-y^2/4}`` (DLMF 18.17.35) summed with ``H_m(mu/T) / (sqrt(pi) 2^m m!)``."""
+    mpmath.mp.dps = 40
+    th, x = mpmath.mpf(mu) / mpmath.mpf(T), mpmath.mpf(w) * mpmath.mpf(T)
+    s = sum(mpmath.hermite(m, th) / (2**m * mpmath.factorial(m)) * (1j * x) ** m
+            for m in range(N + 1))
+    return abs(s) * mpmath.exp(-x * x / 4)
+
+
+@pytest.mark.parametrize("N, mu, wc", [(4, 2.425, 1.434), (1, 6.529, 4.919),
+                                       (5, 1.509e-6, 1126692.888), (3, 0.1, 967.227),
+                                       (4, 136.48, 0.006)])
+def test_delay_free_from_cutoff_is_minus_3db_at_the_cutoff_to_rounding(N, mu, wc):
+    # Brent's method on log T to xtol 1e-14: the amplitude at the requested cutoff is
+    # 10^(-3/20) to about 1e-14 (brentq's default xtol 2e-12 leaves 5e-13 .. 5e-12)
+    d = od.Hermite.from_cutoff(wc, N=N, mu=mu, theta="delay-free")
+    assert d.mu == mu and d.theta == pytest.approx(mu / d.T, rel=1e-15)
+    ref = mpmath.mpf(10) ** (mpmath.mpf(-3) / 20)
+    assert float(abs(_amplitude_mp(N, d.T, mu, wc) / ref - 1)) < 1e-13
+
+
+# ------------------------------------------------- the primitives long after the kernel (bug)
+
+
+@pytest.mark.parametrize("N", [3, 5])
+@pytest.mark.parametrize("t", [1e80, 1e160, 1e300])
+def test_primitives_long_after_the_kernel_are_finite_without_a_floating_point_error(N, t):
+    # e^{-u^2} = 0 while H_k(u) overflows (|u| = t / T): the terms' limit is 0, so
+    # G_1(t) = int_0^inf g and G_2(t) = t int_0^inf g - int_0^inf r g(r) dr (quad)
+    T, mu = 1.0, 1.5
+    d = od.Hermite(N=N, T=T, mu=mu, theta=0.4)
+    g = _kernel_ref(N, T, mu, 0.4)
+    m0 = integrate.quad(g, 0.0, mu + 30 * T, points=[mu], epsabs=1e-14, limit=400)[0]
+    m1 = integrate.quad(lambda r: r * g(r), 0.0, mu + 30 * T, points=[mu], epsabs=1e-14,
+                        limit=400)[0]
+    with np.errstate(over="raise", invalid="raise"):
+        g1 = d.kernel_primitive([t], k=1)[0]
+        g2 = d.kernel_primitive([t], k=2)[0]
+        h = d.step_response([t])[0]
+    assert g1 == pytest.approx(m0, abs=1e-13) and h == pytest.approx(m0, abs=1e-13)
+    assert g2 == pytest.approx(t * m0 - m1, rel=1e-12)

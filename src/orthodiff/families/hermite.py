@@ -303,12 +303,12 @@ class Hermite(Differentiator):
         u0 = self.mu / self.T
         u = (self.mu - t) / self.T
         h = 0.5 * (special.erf(u0) - special.erf(u))
-        with np.errstate(under="ignore"):
+        # long after the kernel e^{-u^2} is 0 while H_{m-1}(u) may overflow: the term is 0
+        with np.errstate(under="ignore", over="ignore", invalid="ignore"):
+            eu = np.exp(-(u**2))
             for m in range(1, self.N + 1):
-                h = h - c[m] * (
-                    math.exp(-(u0**2)) * special.eval_hermite(m - 1, u0)
-                    - np.exp(-(u**2)) * special.eval_hermite(m - 1, u)
-                )
+                far = np.where(eu == 0.0, 0.0, eu * special.eval_hermite(m - 1, u))
+                h = h - c[m] * (math.exp(-(u0**2)) * special.eval_hermite(m - 1, u0) - far)
         return h
 
     def _primitive2(self, t):
@@ -321,7 +321,9 @@ class Hermite(Differentiator):
         u0 = self.mu / self.T
         u = (self.mu - t) / self.T
         rp = 1.0 / math.sqrt(math.pi)
-        with np.errstate(under="ignore"):
+        # long after the kernel e^{-u^2} is 0 while u^2 or H_{m-2}(u) may overflow: the
+        # e^{-u^2} H_{m-2}(u) term is 0 there
+        with np.errstate(under="ignore", over="ignore", invalid="ignore"):
             eu, eu0 = np.exp(-(u**2)), math.exp(-(u0**2))
             ec, ec0 = special.erfc(u), float(special.erfc(u0))
             g2 = 0.5 * (u * (ec0 - ec) + (eu - eu0) * rp)
@@ -329,8 +331,8 @@ class Hermite(Differentiator):
                 if m == 1:
                     integral = 0.5 * math.sqrt(math.pi) * (ec - ec0)
                 else:
-                    integral = (eu * special.eval_hermite(m - 2, u)
-                                - eu0 * float(special.eval_hermite(m - 2, u0)))
+                    far = np.where(eu == 0.0, 0.0, eu * special.eval_hermite(m - 2, u))
+                    integral = far - eu0 * float(special.eval_hermite(m - 2, u0))
                 end = eu0 * float(special.eval_hermite(m - 1, u0))
                 g2 = g2 + c[m] * (integral - end * (u0 - u))
         return self.T * g2
