@@ -84,7 +84,7 @@ COVERAGE: dict[str, list[str]] = {
     ],
     "src/orthodiff/families/hermite.py": [
         "tests/test_families.py", "tests/test_spectra.py", "tests/test_hermite.py",
-        "tests/test_tables.py", "tests/test_guards.py",
+        "tests/test_tables.py", "tests/test_guards.py", "tests/test_mutation_hermite.py",
     ],
     # discrete realisations
     "src/orthodiff/discrete/analysis.py": ["tests/test_analysis.py"],
