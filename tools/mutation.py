@@ -112,6 +112,7 @@ COVERAGE: dict[str, list[str]] = {
     "src/orthodiff/discrete/svf.py": [
         "tests/test_svf.py", "tests/test_audit.py", "tests/test_fast_paths.py", *_DISCRETE_TESTS,
         "tests/test_mutation_svf_filter.py", "tests/test_mutation_svf_design.py",
+        "tests/test_svf_continuous.py",
     ],
     "src/orthodiff/discrete/irregular.py": ["tests/test_irregular.py"],
     "src/orthodiff/discrete/containers.py": [

@@ -256,8 +256,16 @@ class StateVariableFilter(DiscreteFilter):
         object.__setattr__(self, "delays", delays)
         object.__setattr__(self, "ts", check_positive("ts", self.ts))
         if self.continuous is not None:
-            object.__setattr__(self, "continuous", tuple(_ro(np.asarray(m, dtype=float))
-                                                         for m in self.continuous))
+            cont = tuple(np.asarray(m, dtype=float) for m in self.continuous)
+            Ac = cont[0] if len(cont) == 4 else np.zeros((0,))
+            n = Ac.shape[0] if Ac.ndim == 2 else -1
+            if (len(cont) != 4 or Ac.shape != (n, n) or n == 0 or cont[1].shape != (n,)
+                    or cont[2].shape != (C.shape[0], n) or cont[3].shape != (C.shape[0],)):
+                raise ValueError(
+                    "continuous must be (A, B, C, D) of one system with a square A (n, n), "
+                    f"B (n,), C ({C.shape[0]}, n) and D ({C.shape[0]},): one row per output; "
+                    f"got shapes {[np.shape(m) for m in cont]}")
+            object.__setattr__(self, "continuous", tuple(_ro(m) for m in cont))
         if self.continuous_delays is not None:
             object.__setattr__(self, "continuous_delays",
                                tuple(float(v) for v in self.continuous_delays))
