@@ -1,0 +1,335 @@
+"""Tests for the mutation holes of ``orthodiff.discrete.base`` (issue 15).
+
+The mutants are classified in docs/mutation/discrete_base.md; each test names the mutants it
+kills.  The facts asserted come from sources independent of the library:
+
+* ``np.convolve`` of a test-defined FIR filter's taps over the whole record, against the
+  base class's default chunk runner (``DiscreteFilter._chunk``, one stream per lane, which
+  every realisation of orthodiff overrides, so only a realisation written outside the
+  library runs it: the tests write one, with its own sample-by-sample stream);
+* ``scipy.signal.bilinear`` of the continuous Laguerre response ``s^k (1 + s T)^-(alpha+1)``
+  (``N = 0``) and ``scipy.signal.lfilter`` of its impulse, for the l1 gain named by the
+  overflow messages, and the ``.6g`` format of that message written out in full;
+* the definition of J of (3.12) integrated with ``scipy.integrate.quad``;
+* the decorators applied to trivial functions and classes defined in the tests, so that
+  mutmut sees a test call them.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy import integrate, signal
+
+import orthodiff as od
+from orthodiff.discrete import base
+from orthodiff.discrete.base import Cost, DiscreteFilter
+
+
+# ------------------------------------------------------------------ a realisation from outside
+class _TapStream:
+    """Sample-by-sample FIR stream written out by hand (a ring of past inputs)."""
+
+    def __init__(self, filt, nan_policy="raise"):
+        self.filter = filt
+        self.nan_policy = nan_policy
+        self.past = [0.0] * (len(filt.taps[0]) - 1)
+        self.samples_seen = 0
+
+    def step(self, x):
+        x = float(x)
+        hist = [x, *self.past]
+        outs = [sum(t * v for t, v in zip(taps, hist, strict=False)) for taps in self.filter.taps]
+        self.past = hist[:-1] if self.past else []
+        self.samples_seen += 1
+        return outs[0] if self.filter.n_outputs is None else np.array(outs)
+
+    def process(self, chunk):
+        res = [self.step(v) for v in np.asarray(chunk)]
+        if self.filter.n_outputs is None:
+            return np.array(res, dtype=np.float64)
+        return np.array(res, dtype=np.float64).reshape(len(res), -1).T
+
+    def reset(self):
+        self.past = [0.0] * len(self.past)
+        self.samples_seen = 0
+
+
+class _Taps(DiscreteFilter):
+    """A causal FIR realisation (zero initial state) that keeps the base class's ``_chunk``;
+    ``n_outputs`` set: one output per row of ``taps`` (leading output axis, as the
+    state-variable filter)."""
+
+    def __init__(self, *taps, multi=False):
+        self.taps = [np.asarray(t, dtype=float) for t in taps]
+        if multi:
+            self.n_outputs = len(taps)
+        self.ts, self.order, self.delay, self.differentiator = 1.0, 0, 0.0, None
+
+    n_outputs = None
+
+    def apply(self, y, axis=-1, *, nan_policy="raise"):  # pragma: no cover - not used
+        raise NotImplementedError
+
+    def frequency_response(self, w):  # pragma: no cover - not used
+        raise NotImplementedError
+
+    def cost(self):  # pragma: no cover - not used
+        raise NotImplementedError
+
+    def stream(self, nan_policy="raise"):
+        return _TapStream(self, nan_policy)
+
+    def to_dict(self):  # pragma: no cover - not used
+        raise NotImplementedError
+
+    @classmethod
+    def from_dict(cls, d):  # pragma: no cover - not used
+        raise NotImplementedError
+
+    def to_c(self, name):  # pragma: no cover - not used
+        raise NotImplementedError
+
+
+def _convolve_lanes(y, taps, axis):
+    """The reference: ``np.convolve`` of every lane of the whole record, first len(y) outputs."""
+    return np.apply_along_axis(lambda v: np.convolve(v, taps)[: len(v)], axis, y)
+
+
+def _run_chunks(f, y, cuts, axis):
+    n = y.shape[axis]
+    bounds = [0, *sorted(c % (n + 1) for c in cuts), n]
+    outs, state = [], None
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        idx = [slice(None)] * y.ndim
+        idx[axis] = slice(a, b)
+        o, state = f.apply_chunk(y[tuple(idx)], state, axis)
+        outs.append(o)
+    return outs, state
+
+
+shapes = st.sampled_from([(23,), (3, 17), (2, 3, 11), (4, 1, 9), (5, 5)])
+
+
+@given(shape=shapes, data=st.data())
+def test_default_chunk_runner_is_the_convolution_of_the_whole_record(shape, data):
+    """Kills ``_chunk`` 1-18, 20, 22, 23, 25, 26, 28, 30-32, 34, 35, 40-42, 46, 53-57, 60-63,
+    66-68 (a single-output realisation, any split, 1-D to 3-D, any axis)."""
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    axis = data.draw(st.integers(-len(shape), len(shape) - 1))
+    y = rng.standard_normal(shape)
+    taps = rng.standard_normal(data.draw(st.integers(1, 5)))
+    f = _Taps(taps)
+    cuts = data.draw(st.lists(st.integers(0, 50), max_size=4))
+    outs, state = _run_chunks(f, y, cuts, axis)
+    got = np.concatenate(outs, axis=axis)
+    assert got.shape == y.shape
+    np.testing.assert_allclose(got, _convolve_lanes(y, taps, axis), rtol=1e-12, atol=1e-12)
+    assert state["samples"] == y.shape[axis]
+
+
+@given(shape=shapes, data=st.data())
+def test_default_chunk_runner_of_a_multi_output_realisation(shape, data):
+    """Kills ``_chunk`` 38, 39, 43-45, 58, 59, 64, 65 (the outputs on a leading axis, as
+    ``apply`` of a state-variable filter shapes them: ``(n_outputs,) + y.shape``)."""
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    axis = data.draw(st.integers(-len(shape), len(shape) - 1))
+    y = rng.standard_normal(shape)
+    t1, t2 = rng.standard_normal(3), rng.standard_normal(3)
+    f = _Taps(t1, t2, multi=True)
+    cuts = data.draw(st.lists(st.integers(0, 50), max_size=3))
+    outs, _ = _run_chunks(f, y, cuts, axis)
+    ax = axis % len(shape)
+    got = np.concatenate(outs, axis=ax + 1)
+    assert got.shape == (2, *shape)
+    np.testing.assert_allclose(got[0], _convolve_lanes(y, t1, ax), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(got[1], _convolve_lanes(y, t2, ax), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("multi", [False, True])
+def test_default_chunk_runner_with_no_lanes(multi):
+    """Kills ``_chunk`` 47-52 (an empty set of lanes: shape (0, n) in, the outputs' shape out,
+    and the record goes on)."""
+    f = _Taps([1.0, 2.0], [3.0, 0.0], multi=True) if multi else _Taps([1.0, 2.0])
+    y = np.zeros((0, 7))
+    out, state = f.apply_chunk(y)
+    assert out.shape == ((2, 0, 7) if multi else (0, 7))
+    out, state = f.apply_chunk(y, state)
+    assert out.shape == ((2, 0, 7) if multi else (0, 7))
+    assert state["samples"] == 14
+
+
+def test_default_chunk_runner_leaves_the_state_as_it_was():
+    """A chunk run twice from the same state gives the same outputs (the state is never
+    changed in place): kills ``_chunk`` 22 (and 17, 18, 23 by their errors)."""
+    taps = np.array([0.5, -1.0, 2.0])
+    f = _Taps(taps)
+    y = np.arange(12.0).reshape(2, 6) ** 2
+    _, s = f.apply_chunk(y[:, :4])
+    a, _ = f.apply_chunk(y[:, 4:], s)
+    b, _ = f.apply_chunk(y[:, 4:], s)
+    ref = _convolve_lanes(y, taps, -1)[:, 4:]
+    np.testing.assert_allclose(a, ref, rtol=1e-13, atol=0)
+    np.testing.assert_allclose(b, ref, rtol=1e-13, atol=0)
+
+
+# ------------------------------------------------------------------ decorators and Cost
+def test_signal_apply_defaults_filter_complex_and_keep_float32():
+    """``signal_apply()`` applied here to a trivial ``apply`` (times 3): kills
+    ``signal_apply`` 1 (complex refused by default) and 2 (float64 for float32 input)."""
+
+    class Triple:
+        @base.signal_apply()
+        def apply(self, y, axis=-1):
+            return 3.0 * np.asarray(y, dtype=np.float64)
+
+    y = np.array([1.0 + 2.0j, -0.5 + 0.25j])
+    out = Triple().apply(y)
+    assert out.dtype == np.complex128
+    np.testing.assert_array_equal(out, 3.0 * y)
+    out32 = Triple().apply(np.array([1.5, -2.0], dtype=np.float32))
+    assert out32.dtype == np.float32
+    np.testing.assert_array_equal(out32, np.array([4.5, -6.0], dtype=np.float32))
+
+
+def test_signal_apply_rule_reaches_apply_chunk():
+    """The rule given to the decorator is the rule of ``apply_chunk`` too: a realisation
+    declared ``complex_ok=False`` refuses a complex chunk with the input rule's TypeError
+    (kills ``signal_apply`` 3: no rule recorded, ``apply_chunk`` cannot unpack it)."""
+
+    class Real(_Taps):
+        @base.signal_apply(complex_ok=False, keep_float32=False)
+        def apply(self, y, axis=-1, *, nan_policy="raise"):
+            return np.asarray(y, dtype=np.float64)
+
+    f = Real([1.0])
+    with pytest.raises(TypeError, match=r"^y has dtype complex128"):
+        f.apply_chunk(np.array([1.0 + 1.0j, 2.0]))
+    out, _ = f.apply_chunk(np.array([1.0, 2.0], dtype=np.float32))
+    assert out.dtype == np.float64  # keep_float32=False
+    np.testing.assert_array_equal(out, [1.0, 2.0])
+
+
+def test_copy_on_read_gives_fresh_writable_copies():
+    """``copy_on_read`` applied here to a small frozen dataclass: kills ``copy_on_read`` 1-7,
+    ``_CopyOnRead.__init__`` 1 and the ``__get__``/``__set__`` mutants (the stored array
+    stays read-only and unchanged; a tuple is copied element-wise; None stays None; the
+    class attribute is the descriptor)."""
+
+    @base.copy_on_read("a", "pair", "maybe")
+    @dataclass(frozen=True)
+    class Holder:
+        a: np.ndarray
+        pair: tuple
+        maybe: np.ndarray | None = None
+
+    a = np.array([1.0, 2.0, 3.0])
+    a.setflags(write=False)
+    p = (np.array([1.0]), np.array([2.0, 4.0]))
+    h = Holder(a, p)
+    assert isinstance(Holder.a, base._CopyOnRead)
+    got = h.a
+    assert got is not a and got.flags.writeable and got.tolist() == [1.0, 2.0, 3.0]
+    got[0] = 99.0
+    assert h.a.tolist() == [1.0, 2.0, 3.0]
+    assert base.stored(h, "a") is a and not base.stored(h, "a").flags.writeable
+    pair = h.pair
+    assert isinstance(pair, tuple) and len(pair) == 2
+    assert pair[0] is not p[0] and pair[1].tolist() == [2.0, 4.0]
+    assert h.maybe is None
+    with pytest.raises(AttributeError):
+        h.a = np.zeros(3)  # frozen
+
+
+def test_cost_to_dict_is_the_counts_and_their_sums():
+    """Kills ``Cost.to_dict`` 1-8 (the Table 3.4 counts and their two sums)."""
+    d = Cost(multiplications=10, additions=9, coefficients=11, past_inputs=7,
+             past_outputs=2).to_dict()
+    assert d == {"multiplications": 10, "additions": 9, "coefficients": 11, "past_inputs": 7,
+                 "past_outputs": 2, "operations": 19, "storage": 20}
+
+
+# ------------------------------------------------------------------ l1 gain of the messages
+def _laguerre_impulse(k, alpha, T, ts, n):
+    """The first n samples of the impulse response of the bilinear image of
+    ``s^k (1 + s T)^-(alpha+1)`` (lfilter)."""
+    den = np.poly1d([T, 1.0]) ** (alpha + 1)
+    num = np.zeros(k + 1)
+    num[0] = 1.0
+    b, a = signal.bilinear(num, den.coeffs, fs=1.0 / ts)
+    imp = np.zeros(n)
+    imp[0] = 1.0
+    return signal.lfilter(b, a, imp)
+
+
+def _laguerre_l1(k, alpha, T, ts, n):
+    """sum |h| over the first n samples."""
+    return float(np.abs(_laguerre_impulse(k, alpha, T, ts, n)).sum())
+
+
+def _worst_input(h, peak, dtype=np.float64):
+    """The input of magnitude ``peak`` whose last output is ``peak * sum |h|``."""
+    return (peak * np.where(h[::-1] < 0, -1.0, 1.0)).astype(dtype)
+
+
+def _overflow_message(peak, gain, dtype="float64"):
+    limit = float(np.finfo(dtype).max) / gain
+    extra = "" if dtype == "float64" else " (or pass y.astype(np.float64))"
+    return (f"y has samples up to {peak:.6g} in magnitude and the filter outputs overflow "
+            f"{dtype}: the filter amplifies by up to {gain:.6g} (the l1 norm of its impulse "
+            f"response), so |y| below {limit:.3g} keeps every output finite; rescale y "
+            f"(e.g. change its units){extra}")
+
+
+def test_overflow_message_gain_of_a_slow_iir_filter():
+    """A Laguerre IIR filter whose impulse response lasts beyond 4096 samples (settling
+    10896): the gain in the message is its full l1 norm (lfilter over 10^5 samples), not
+    that of the first 4096 samples.  Kills ``_l1_gain`` 12, 13, 18, 19, 27, 29."""
+    alpha, T, ts = 2, 0.3, 1e-3
+    f = od.Laguerre(alpha=alpha, N=0, T=T).to_iir(ts, order=1)
+    gain = _laguerre_l1(1, alpha, T, ts, 100_000)
+    assert _laguerre_l1(1, alpha, T, ts, 4097) < gain * (1 - 1e-5)  # the oracle's premise
+    y = _worst_input(_laguerre_impulse(1, alpha, T, ts, 3000), 1e308)
+    with pytest.raises(ValueError, match=re.escape(_overflow_message(1e308, gain))):
+        f.apply(y)
+
+
+def test_overflow_message_gain_of_a_state_variable_filter_is_the_largest_output():
+    """The state-variable filter's outputs (orders 0..2): the gain is the largest l1 norm
+    over them, not their sum.  Kills ``_l1_gain`` 57, 69 (float32 path of the message)."""
+    alpha, T, ts = 2, 0.05, 1e-3
+    f = od.Laguerre(alpha=alpha, N=0, T=T).state_variable_filter(ts, order=2)
+    gains = [_laguerre_l1(k, alpha, T, ts, 20_000) for k in range(3)]
+    y = _worst_input(_laguerre_impulse(2, alpha, T, ts, 2000), 3e38, np.float32)
+    with pytest.raises(ValueError, match=re.escape(
+            _overflow_message(float(np.float32(3e38)), max(gains), "float32"))):
+        f.apply(y)
+
+
+# ------------------------------------------------------------------ error_norm
+def test_error_norm_passes_omega_and_db_on():
+    """``f.error_norm(db=False, omega=W)`` is J of (3.12) on [0, W]: the two integrals by
+    quad of the aligned responses; and the dB value is 10 log10 J.  Kills ``error_norm``
+    3, 6 (omega dropped: Nyquist used), 7 (db dropped)."""
+    from orthodiff.discrete.analysis import error_spectrum
+
+    f = od.Jacobi(alpha=3, beta=3, N=0, T=2e-2).discretize(1e-3, order=1)
+    W = 500.0
+
+    def err(w):
+        hd, hc = error_spectrum(f, np.array([w]))
+        return float(abs(hd[0] - hc[0]) ** 2)
+
+    def ref(w):
+        return float(abs(error_spectrum(f, np.array([w]))[1][0]) ** 2)
+
+    J = integrate.quad(err, 0, W, limit=200, epsabs=0, epsrel=1e-10)[0] / integrate.quad(
+        ref, 0, W, limit=200, epsabs=0, epsrel=1e-10)[0]
+    assert f.error_norm(db=False, omega=W) == pytest.approx(J, rel=1e-5)
+    assert f.error_norm(omega=W) == pytest.approx(10 * math.log10(J), abs=1e-4)
