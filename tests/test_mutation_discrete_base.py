@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,40 +62,28 @@ class _TapStream:
         self.samples_seen = 0
 
 
-class _Taps(DiscreteFilter):
-    """A causal FIR realisation (zero initial state) that keeps the base class's ``_chunk``;
-    ``n_outputs`` set: one output per row of ``taps`` (leading output axis, as the
-    state-variable filter)."""
+class _Taps:
+    """A causal FIR realisation (zero initial state) written outside the library, running
+    the base class's ``apply_chunk`` and default ``_chunk``; ``n_outputs`` set: one output per
+    row of ``taps`` (leading output axis, as the state-variable filter).  Not a subclass of
+    DiscreteFilter (``test_chunks.py`` checks that every subclass is one of orthodiff's), the
+    base class's methods are borrowed."""
+
+    apply_chunk = DiscreteFilter.apply_chunk
+    _chunk_state = DiscreteFilter._chunk_state
+    _chunk = DiscreteFilter._chunk
+    n_outputs = None
 
     def __init__(self, *taps, multi=False):
         self.taps = [np.asarray(t, dtype=float) for t in taps]
         if multi:
             self.n_outputs = len(taps)
-        self.ts, self.order, self.delay, self.differentiator = 1.0, 0, 0.0, None
-
-    n_outputs = None
 
     def apply(self, y, axis=-1, *, nan_policy="raise"):  # pragma: no cover - not used
         raise NotImplementedError
 
-    def frequency_response(self, w):  # pragma: no cover - not used
-        raise NotImplementedError
-
-    def cost(self):  # pragma: no cover - not used
-        raise NotImplementedError
-
     def stream(self, nan_policy="raise"):
         return _TapStream(self, nan_policy)
-
-    def to_dict(self):  # pragma: no cover - not used
-        raise NotImplementedError
-
-    @classmethod
-    def from_dict(cls, d):  # pragma: no cover - not used
-        raise NotImplementedError
-
-    def to_c(self, name):  # pragma: no cover - not used
-        raise NotImplementedError
 
 
 def _convolve_lanes(y, taps, axis):
@@ -265,7 +254,7 @@ def _laguerre_impulse(k, alpha, T, ts, n):
     b, a = signal.bilinear(num, den.coeffs, fs=1.0 / ts)
     imp = np.zeros(n)
     imp[0] = 1.0
-    return signal.lfilter(b, a, imp)
+    return signal.sosfilt(signal.tf2sos(b, a), imp)
 
 
 def _laguerre_l1(k, alpha, T, ts, n):
@@ -310,6 +299,42 @@ def test_overflow_message_gain_of_a_state_variable_filter_is_the_largest_output(
     with pytest.raises(ValueError, match=re.escape(
             _overflow_message(float(np.float32(3e38)), max(gains), "float32"))):
         f.apply(y)
+
+
+def test_overflow_message_gain_of_a_slow_state_variable_filter():
+    """Bug B1: a state-variable filter (no ``settling_samples``) whose impulse response
+    outlasts 4096 samples (T = 0.4 s = 400 samples, order 2): the gain named is its l1 norm
+    over the whole response (sosfilt over 4 10^5 samples), no longer the sum of its first
+    4096 samples (3.90 instead of 3.93 here, and 0.158 instead of 1 for T = 3 s)."""
+    alpha, T, ts = 2, 0.4, 1e-3
+    f = od.Laguerre(alpha=alpha, N=0, T=T).state_variable_filter(ts, order=2)
+    gains = [_laguerre_l1(k, alpha, T, ts, 400_000) for k in range(3)]
+    k = int(np.argmax(gains))
+    assert _laguerre_l1(k, alpha, T, ts, 4097) < max(gains) * (1 - 1e-4)  # the premise
+    y = _worst_input(_laguerre_impulse(k, alpha, T, ts, 12_000), 3e38, np.float32)
+    msg = _overflow_message(float(np.float32(3e38)), max(gains), "float32")
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        f.apply(y)
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        f.apply_chunk(y)
+
+
+def test_float32_overflow_of_both_signs_is_the_error_without_a_warning():
+    """Bug B2: float32 outputs overflowing to +inf and to -inf made the sum of the overflow
+    check ``inf - inf`` outside ``np.errstate``: a RuntimeWarning ("invalid value encountered
+    in reduce") came before the ValueError (an error itself under ``-W error``)."""
+    alpha, T, ts = 2, 0.05, 1e-3
+    f = od.Laguerre(alpha=alpha, N=0, T=T).state_variable_filter(ts, order=2)
+    gains = [_laguerre_l1(k, alpha, T, ts, 20_000) for k in range(3)]
+    up = _worst_input(_laguerre_impulse(int(np.argmax(gains)), alpha, T, ts, 2000), 3e38,
+                      np.float32)
+    y = np.concatenate([up, -up])
+    gain = max(gains)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        with pytest.raises(ValueError, match=re.escape(
+                _overflow_message(float(np.float32(3e38)), gain, "float32"))):
+            f.apply(y)
 
 
 # ------------------------------------------------------------------ error_norm
