@@ -237,9 +237,10 @@ CONTAINER_MODULES = ("dask", "pandas", "xarray")
 
 
 def _to_float32(f, out: np.ndarray, y: np.ndarray) -> np.ndarray:
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):  # +inf + -inf in the sum: no warning
         o32 = out.astype(np.float32)
-    if not np.isfinite(np.add.reduce(o32, axis=None, dtype=np.float64)):
+        total = np.add.reduce(o32, axis=None, dtype=np.float64)
+    if not np.isfinite(total):
         lost = np.isfinite(out) & ~np.isfinite(o32)
         if lost.any():
             fin = y[np.isfinite(y)]
@@ -463,12 +464,24 @@ class DiscreteFilter(ABC):
         W = int(getattr(self, "window", 1))
         settle = getattr(self, "settling_samples", None)
         n = W + int(min(settle() if callable(settle) else 4096, 100_000))  # inf if unstable
-        imp = np.zeros(W - 1 + n)
-        imp[W - 1] = 1.0
+        x = np.zeros(W - 1 + n)
+        x[W - 1] = 1.0
+        total, state, seen = 0.0, None, 0
         with np.errstate(all="ignore"):
-            h = np.abs(np.asarray(self.apply(imp), dtype=np.float64))[..., W - 1:]
-        h = np.nan_to_num(h, nan=0.0).reshape(-1, h.shape[-1])
-        return float(np.max(h.sum(axis=-1)))
+            # without settling_samples (state-variable, notch) the response may outlast n
+            # samples: go on block by block until a block adds nothing the sum would show
+            while True:
+                out, state = self.apply_chunk(x, state)
+                h = np.abs(np.asarray(out, dtype=np.float64))
+                h = np.nan_to_num(h, nan=0.0).reshape(-1, h.shape[-1])
+                part = h[:, W - 1:].sum(axis=-1) if seen == 0 else h.sum(axis=-1)
+                total = total + part
+                seen += x.size
+                if callable(settle) or seen >= _L1_HORIZON or \
+                        np.max(part) <= 1e-12 * np.max(total):
+                    break
+                x = np.zeros(n)
+        return float(np.max(total))
 
     @abstractmethod
     def apply(self, y, axis: int = -1, *, nan_policy: str = "raise") -> np.ndarray:
@@ -670,6 +683,11 @@ class DiscreteFilter(ABC):
         from .analysis import error_norm
 
         return error_norm(self, omega=omega, db=db)
+
+
+#: Samples of the impulse response summed at most by ``DiscreteFilter._l1_gain`` (for a
+#: realisation without ``settling_samples``).
+_L1_HORIZON = 2_000_000
 
 
 @functools.cache
