@@ -358,3 +358,55 @@ def test_error_norm_passes_omega_and_db_on():
         ref, 0, W, limit=200, epsabs=0, epsrel=1e-10)[0]
     assert f.error_norm(db=False, omega=W) == pytest.approx(J, rel=1e-5)
     assert f.error_norm(omega=W) == pytest.approx(10 * math.log10(J), abs=1e-4)
+
+
+# ------------------------------------------------------------------ the apply preamble
+def test_signal_along_axis_messages_and_default_window():
+    """Kills ``signal_along_axis`` 1 (default window 2: one sample refused), 3, 7, 8 (the
+    input's name in the dtype error), 13, 16, 17 (window and seconds in the length error),
+    and the ``check_signal_shape`` messages."""
+    x, ax = base.signal_along_axis([5.0])
+    assert x.tolist() == [5.0] and x.dtype == np.float64 and ax == 0
+    x, ax = base.signal_along_axis(np.arange(6, dtype=np.int16).reshape(2, 3), axis=0)
+    assert x.dtype == np.float64 and ax == 0
+    np.testing.assert_array_equal(x, [[0.0, 3.0], [1.0, 4.0], [2.0, 5.0]])
+    with pytest.raises(ValueError, match=re.escape(
+            "y has 2 samples along axis=-1, fewer than the filter window of 3 samples "
+            "(1.5 s)")):
+        base.signal_along_axis([1.0, 2.0], window=3, ts=0.5)
+    with pytest.raises(ValueError, match=re.escape(
+            "y has 4 samples along axis=0, fewer than the filter window of 5 samples") + "$"):
+        base.signal_along_axis(np.zeros((4, 9)), axis=0, window=5)
+    with pytest.raises(TypeError, match=r"^y has dtype bool"):
+        base.signal_along_axis(np.array([True, False]))
+    with pytest.raises(ValueError, match=re.escape(
+            "y is empty along axis=1; the filter window is 7 samples") + "$"):
+        base.check_signal_shape((3, 0), axis=1, window=7)
+    with pytest.raises(ValueError, match=re.escape(
+            "y must be an array with at least one dimension") + "$"):
+        base.check_signal_shape(())
+    assert base.check_signal_shape((4, 10), axis=-1, window=10) == 1
+    assert base.check_signal_shape((4, 10), axis=-2, window=4) == 0
+
+
+@pytest.mark.parametrize("n", [5, 300])
+def test_check_output_finite_names_peak_and_gain(n):
+    """``check_output_finite`` on the direct (<= 256) and the summed path: silent for finite
+    outputs (also when their sum overflows), else the overflow message with the largest
+    finite input and sum |taps| of an FIR filter."""
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    gain = float(np.abs(f.taps).sum())
+    x = np.linspace(-3.0, 2.0, n)
+    x[1] = np.nan  # non-finite inputs are not the peak
+    base.check_output_finite(np.full(n, 1e308), x, f)  # finite, its sum is not
+    raw = np.ones(n)
+    raw[-1] = np.inf
+    with pytest.raises(ValueError, match=re.escape(_overflow_message(3.0, gain))):
+        base.check_output_finite(raw, x, f)
+    raw[-1] = np.nan
+    with pytest.raises(ValueError, match=re.escape(
+            _overflow_message(3.0, gain).replace("y ", "chunk ", 1).replace(
+                "|y|", "|chunk|").replace("rescale y", "rescale chunk"))):
+        base.check_output_finite(raw, x, f, what="chunk")
+    with pytest.raises(ValueError, match=r"^y has samples up to nan in magnitude"):
+        base.check_output_finite(raw, np.full(n, np.inf), f)
