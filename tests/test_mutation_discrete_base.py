@@ -364,7 +364,7 @@ def test_error_norm_passes_omega_and_db_on():
 def test_signal_along_axis_messages_and_default_window():
     """Kills ``signal_along_axis`` 1 (default window 2: one sample refused), 3, 7, 8 (the
     input's name in the dtype error), 13, 16, 17 (window and seconds in the length error),
-    and the ``check_signal_shape`` messages."""
+    ``check_signal_shape`` 1 (default window 2) and its messages."""
     x, ax = base.signal_along_axis([5.0])
     assert x.tolist() == [5.0] and x.dtype == np.float64 and ax == 0
     x, ax = base.signal_along_axis(np.arange(6, dtype=np.int16).reshape(2, 3), axis=0)
@@ -387,13 +387,17 @@ def test_signal_along_axis_messages_and_default_window():
         base.check_signal_shape(())
     assert base.check_signal_shape((4, 10), axis=-1, window=10) == 1
     assert base.check_signal_shape((4, 10), axis=-2, window=4) == 0
+    assert base.check_signal_shape((1,)) == 0  # the default window: one sample
 
 
 @pytest.mark.parametrize("n", [5, 300])
 def test_check_output_finite_names_peak_and_gain(n):
     """``check_output_finite`` on the direct (<= 256) and the summed path: silent for finite
     outputs (also when their sum overflows), else the overflow message with the largest
-    finite input and sum |taps| of an FIR filter."""
+    finite input and sum |taps| of an FIR filter; never a RuntimeWarning (the function is
+    public: a direct caller is not inside ``apply``'s errstate).  Kills
+    ``check_output_finite`` 6-8."""
+    warnings.simplefilter("error", RuntimeWarning)  # (reset by pytest after the test)
     f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
     gain = float(np.abs(f.taps).sum())
     x = np.linspace(-3.0, 2.0, n)
@@ -410,3 +414,6 @@ def test_check_output_finite_names_peak_and_gain(n):
         base.check_output_finite(raw, x, f, what="chunk")
     with pytest.raises(ValueError, match=r"^y has samples up to nan in magnitude"):
         base.check_output_finite(raw, np.full(n, np.inf), f)
+    raw[0], raw[-1] = np.inf, -np.inf  # inf - inf in the sum: no warning either
+    with pytest.raises(ValueError, match=re.escape(_overflow_message(3.0, gain))):
+        base.check_output_finite(raw, x, f)
