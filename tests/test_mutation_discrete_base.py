@@ -34,6 +34,10 @@ from orthodiff.discrete.base import Cost, DiscreteFilter
 
 
 # ------------------------------------------------------------------ a realisation from outside
+def _nout(f):
+    return getattr(f, "n_outputs", None)
+
+
 class _TapStream:
     """Sample-by-sample FIR stream written out by hand (a ring of past inputs)."""
 
@@ -49,11 +53,11 @@ class _TapStream:
         outs = [sum(t * v for t, v in zip(taps, hist, strict=False)) for taps in self.filter.taps]
         self.past = hist[:-1] if self.past else []
         self.samples_seen += 1
-        return outs[0] if self.filter.n_outputs is None else np.array(outs)
+        return outs[0] if _nout(self.filter) is None else np.array(outs)
 
     def process(self, chunk):
         res = [self.step(v) for v in np.asarray(chunk)]
-        if self.filter.n_outputs is None:
+        if _nout(self.filter) is None:
             return np.array(res, dtype=np.float64)
         return np.array(res, dtype=np.float64).reshape(len(res), -1).T
 
@@ -65,14 +69,14 @@ class _TapStream:
 class _Taps:
     """A causal FIR realisation (zero initial state) written outside the library, running
     the base class's ``apply_chunk`` and default ``_chunk``; ``n_outputs`` set: one output per
-    row of ``taps`` (leading output axis, as the state-variable filter).  Not a subclass of
+    row of ``taps`` (leading output axis, as the state-variable filter); without it, no
+    ``n_outputs`` attribute at all (as FIR, IIR ...).  Not a subclass of
     DiscreteFilter (``test_chunks.py`` checks that every subclass is one of orthodiff's), the
     base class's methods are borrowed."""
 
     apply_chunk = DiscreteFilter.apply_chunk
     _chunk_state = DiscreteFilter._chunk_state
     _chunk = DiscreteFilter._chunk
-    n_outputs = None
 
     def __init__(self, *taps, multi=False):
         self.taps = [np.asarray(t, dtype=float) for t in taps]
@@ -108,7 +112,7 @@ shapes = st.sampled_from([(23,), (3, 17), (2, 3, 11), (4, 1, 9), (5, 5)])
 
 @given(shape=shapes, data=st.data())
 def test_default_chunk_runner_is_the_convolution_of_the_whole_record(shape, data):
-    """Kills ``_chunk`` 1-18, 20, 22, 23, 25, 26, 28, 30-32, 34, 35, 40-42, 46, 53-57, 60-63,
+    """Kills ``_chunk`` 1-18, 20, 22, 23, 25, 26, 28, 30-32, 34, 35, 40-43, 46, 53-57, 60-63,
     66-68 (a single-output realisation, any split, 1-D to 3-D, any axis)."""
     rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
     axis = data.draw(st.integers(-len(shape), len(shape) - 1))
@@ -125,7 +129,7 @@ def test_default_chunk_runner_is_the_convolution_of_the_whole_record(shape, data
 
 @given(shape=shapes, data=st.data())
 def test_default_chunk_runner_of_a_multi_output_realisation(shape, data):
-    """Kills ``_chunk`` 38, 39, 43-45, 58, 59, 64, 65 (the outputs on a leading axis, as
+    """Kills ``_chunk`` 38, 39, 44, 45, 58, 59, 64, 65 (the outputs on a leading axis, as
     ``apply`` of a state-variable filter shapes them: ``(n_outputs,) + y.shape``)."""
     rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
     axis = data.draw(st.integers(-len(shape), len(shape) - 1))
