@@ -421,3 +421,14 @@ def test_check_output_finite_names_peak_and_gain(n):
     raw[0], raw[-1] = np.inf, -np.inf  # inf - inf in the sum: no warning either
     with pytest.raises(ValueError, match=re.escape(_overflow_message(3.0, gain))):
         base.check_output_finite(raw, x, f)
+
+
+def test_apply_chunk_refuses_a_scalar_naming_the_axis():
+    """Kills ``apply_chunk`` 26 and the other mutants of its 0-d message."""
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    with pytest.raises(ValueError, match=re.escape(
+            "y must be an array with at least one dimension (time along axis=-1)") + "$"):
+        f.apply_chunk(np.float64(1.0))
+    with pytest.raises(ValueError, match=re.escape(
+            "y must be an array with at least one dimension (time along axis=0)") + "$"):
+        _Taps([1.0]).apply_chunk(2.5, axis=0)
