@@ -432,3 +432,36 @@ def test_apply_chunk_refuses_a_scalar_naming_the_axis():
     with pytest.raises(ValueError, match=re.escape(
             "y must be an array with at least one dimension (time along axis=0)") + "$"):
         _Taps([1.0]).apply_chunk(2.5, axis=0)
+
+
+def test_complex_chunks_along_axis_0_keep_their_options():
+    """A complex record in chunks along axis 0, ``nan_policy`` given to every chunk: the
+    real and imaginary parts each the convolution of the whole record.  Kills
+    ``apply_chunk`` 64 (the real part along the last axis), 65 (the options not passed to
+    the real part: its state then holds another nan_policy than the next chunk's) and 49-51
+    (the complex-after-real message)."""
+    rng = np.random.default_rng(7)
+    y = rng.standard_normal((9, 3)) + 1j * rng.standard_normal((9, 3))
+    taps = np.array([0.5, -1.0, 2.0])
+    f = _Taps(taps)
+    a, s = f.apply_chunk(y[:4], None, 0, nan_policy="propagate")
+    b, s = f.apply_chunk(y[4:], s, 0, nan_policy="propagate")
+    ref = _convolve_lanes(y.real, taps, 0) + 1j * _convolve_lanes(y.imag, taps, 0)
+    np.testing.assert_allclose(np.concatenate([a, b], axis=0), ref, rtol=1e-13, atol=1e-13)
+    _, real_state = f.apply_chunk(y.real[:4], None, 0)
+    with pytest.raises(ValueError, match=re.escape(
+            "y is a complex chunk but state comes from real chunks: a record's chunks must "
+            "all be complex or all real") + "$"):
+        f.apply_chunk(y[4:], real_state, 0)
+
+
+def test_complex_chunk_with_nan_in_the_real_part_propagates():
+    """``nan_policy="propagate"`` reaches the real part of a complex chunk too: a NaN there
+    gives NaN outputs, not the ``nan_policy="raise"`` error.  Kills ``apply_chunk`` 65."""
+    f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    y = np.linspace(0.0, 1.0, 40) + 1j * np.linspace(1.0, 0.0, 40)
+    y[25] = complex(np.nan, 0.5)
+    out, _ = f.apply_chunk(y, None, nan_policy="propagate")
+    assert np.isnan(out.real[25]) and np.isfinite(out.real[f.window - 1:25]).all()
+    with pytest.raises(ValueError, match=r"^y contains NaN or inf \(first at sample 25 of"):
+        f.apply_chunk(y)
