@@ -465,3 +465,25 @@ def test_complex_chunk_with_nan_in_the_real_part_propagates():
     assert np.isnan(out.real[25]) and np.isfinite(out.real[f.window - 1:25]).all()
     with pytest.raises(ValueError, match=r"^y contains NaN or inf \(first at sample 25 of"):
         f.apply_chunk(y)
+
+
+def test_real_chunk_after_complex_chunks_continues_both_parts():
+    """A real chunk after complex ones (the state is tagged complex) goes on as a complex
+    chunk with imaginary part 0: both parts the convolution of the whole record.  Kills
+    ``apply_chunk`` 79 (``zeros_like(None)``) and, with the NaN below, 73 (the options not
+    passed to the imaginary part)."""
+    rng = np.random.default_rng(3)
+    y = rng.standard_normal((2, 10)) + 1j * rng.standard_normal((2, 10))
+    y[:, 6:] = y[:, 6:].real
+    taps = np.array([1.0, 0.25, -2.0])
+    f = _Taps(taps)
+    a, s = f.apply_chunk(y[:, :6])
+    b, s = f.apply_chunk(y[:, 6:].real.copy(), s)
+    assert b.dtype == np.complex128
+    ref = _convolve_lanes(y.real, taps, -1) + 1j * _convolve_lanes(y.imag, taps, -1)
+    np.testing.assert_allclose(np.concatenate([a, b], axis=-1), ref, rtol=1e-13, atol=1e-13)
+    g = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+    z = np.linspace(0.0, 1.0, 40) + 1j * np.linspace(1.0, 0.0, 40)
+    z[25] = complex(0.5, np.nan)
+    out, _ = g.apply_chunk(z, None, nan_policy="propagate")
+    assert np.isnan(out.imag[25]) and np.isfinite(out.real[g.window - 1:]).all()
