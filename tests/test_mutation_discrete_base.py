@@ -487,3 +487,20 @@ def test_real_chunk_after_complex_chunks_continues_both_parts():
     z[25] = complex(0.5, np.nan)
     out, _ = g.apply_chunk(z, None, nan_policy="propagate")
     assert np.isnan(out.imag[25]) and np.isfinite(out.real[g.window - 1:]).all()
+
+
+def test_complex64_chunk_and_lane_shape_along_axis_0():
+    """complex64 in, complex64 out (float32 parts), as ``apply``; a chunk with other lanes
+    than the record's, time along axis 0, is refused naming both shapes.  Kills
+    ``apply_chunk`` 85 and 96."""
+    f = _Taps([1.0, -1.0])
+    y = (np.arange(8.0) + 1j * np.arange(8.0)[::-1]).astype(np.complex64)
+    out, _ = f.apply_chunk(y)
+    assert out.dtype == np.complex64
+    np.testing.assert_array_equal(out, np.concatenate([[y[0]], np.diff(y)]))
+    _, s = f.apply_chunk(np.zeros((5, 3)), None, 0)
+    with pytest.raises(ValueError, match=re.escape(
+            "the chunk has shape (4,) on the axes other than time, but state belongs to chunks "
+            "of shape (3,): every chunk of a record must have the same shape apart from time")
+            + "$"):
+        f.apply_chunk(np.zeros((5, 4)), s, 0)
