@@ -504,3 +504,21 @@ def test_complex64_chunk_and_lane_shape_along_axis_0():
             "of shape (3,): every chunk of a record must have the same shape apart from time")
             + "$"):
         f.apply_chunk(np.zeros((5, 4)), s, 0)
+
+
+@pytest.mark.parametrize("kind", ["fir", "iir"])
+def test_apply_chunk_overflow_is_the_error_without_a_warning(kind):
+    """A chunk whose outputs overflow: the overflow ValueError, no RuntimeWarning from the
+    arithmetic before it (FIR and IIR; their ``_chunk`` have their own errstate, so
+    ``apply_chunk`` 132-135, the errstate around ``_chunk``, survive it)."""
+    warnings.simplefilter("error", RuntimeWarning)  # (reset by pytest after the test)
+    if kind == "fir":
+        f = od.Jacobi(alpha=2, beta=2, N=0, T=1e-2).discretize(1e-3, order=1)
+        h = f.taps
+    else:
+        f = od.Laguerre(alpha=2, N=0, T=0.05).to_iir(1e-3, order=1)
+        h = _laguerre_impulse(1, 2, 0.05, 1e-3, 3000)
+    y = np.concatenate([_worst_input(h, 1e308), -_worst_input(h, 1e308)])
+    with pytest.raises(ValueError, match=r"^y has samples up to 1e\+308 in magnitude and the "
+                       r"filter outputs overflow float64: the filter amplifies by up to "):
+        f.apply_chunk(y)
