@@ -303,6 +303,9 @@ def test_overflow_message_gain_of_a_state_variable_filter_is_the_largest_output(
     with pytest.raises(ValueError, match=re.escape(
             _overflow_message(float(np.float32(3e38)), max(gains), "float32"))):
         f.apply(y)
+    with pytest.raises(ValueError, match=re.escape(  # apply_chunk 154, 156
+            _overflow_message(float(np.float32(3e38)), max(gains), "float32"))):
+        f.apply_chunk(y)
 
 
 def test_overflow_message_gain_of_a_slow_state_variable_filter():
@@ -522,3 +525,19 @@ def test_apply_chunk_overflow_is_the_error_without_a_warning(kind):
     with pytest.raises(ValueError, match=r"^y has samples up to 1e\+308 in magnitude and the "
                        r"filter outputs overflow float64: the filter amplifies by up to "):
         f.apply_chunk(y)
+
+
+def test_apply_chunk_memory_error_names_the_chunk():
+    """A MemoryError in ``_chunk`` is the ValueError naming the chunk's shape and the
+    exception.  Kills ``apply_chunk`` 149, 150."""
+
+    class _Hungry:
+        def process(self, row):
+            raise MemoryError("no room")
+
+    f = _Taps([1.0])
+    f.stream = lambda **options: _Hungry()
+    with pytest.raises(ValueError, match=re.escape(
+            "the chunk of shape (2, 5) is too large for this filter's work arrays "
+            "(MemoryError: no room); use shorter chunks") + "$"):
+        f.apply_chunk(np.zeros((2, 5)))
