@@ -93,7 +93,7 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_fir.py", "tests/test_iir.py", *_DISCRETE_TESTS, "tests/test_chunks.py",
         "tests/test_containers.py", "tests/test_inputs.py", "tests/test_fast_paths.py",
         "tests/test_fir_stream.py", "tests/test_svf.py", "tests/test_recursive.py",
-        "tests/test_mutation_iir_docs.py",
+        "tests/test_mutation_iir_docs.py", "tests/test_mutation_discrete_base.py",
     ],
     "src/orthodiff/discrete/fir.py": [
         "tests/test_fir.py", "tests/test_fir_stream.py", "tests/test_audit.py",
