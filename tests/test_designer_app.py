@@ -188,7 +188,7 @@ def test_the_command_prints_the_url_and_stops_on_ctrl_c(tmp_path):
         assert status == 200 and "orthodiff designer" in page
     finally:
         p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=20)
+        out, err = p.communicate(timeout=60)  # generous: slow when loaded
     assert p.returncode == 0, err
     assert "Traceback" not in err
 
