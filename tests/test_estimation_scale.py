@@ -91,3 +91,24 @@ def test_regressors_of_size_1e100_give_the_solution(make):
     np.testing.assert_allclose(res.theta, np.broadcast_to(theta, res.theta.shape), rtol=1e-12)
     np.testing.assert_allclose(online, [theta] * 3, rtol=1e-12)
     np.testing.assert_array_equal(res.report.remaining, [0.0, 0.0])
+
+
+@pytest.mark.parametrize("make", ESTIMATORS[:3])
+def test_a_singular_square_sample_holds_the_estimate_without_a_floating_point_warning(make):
+    # det Phi = 0 with adj(Phi) Y != 0 (rank 1): the step's limit adj(Phi) Y / det is not
+    # used (rate 0), and computing it must not warn "divide by zero" (ModifiedDREM._combine)
+    Phi = np.array([[[1.0, 1.0], [0.0, 0.0]], [[1.0, 0.0], [0.0, 1.0]]])  # det exactly 0
+    Y = np.array([[1.0, 2.0], [1.0, 2.0]])
+    e = make()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", est.NotAdaptedWarning)
+        theta = e.run(Y, Phi, 0.1).theta
+        e.reset(n_params=2)
+        first = e.update(Y[0], Phi[0], 0.1)
+        e.reset(n_params=2)
+        first_general = e.update(Y[0].tolist(), Phi[0].tolist(), 0.1)  # not the fast path
+    np.testing.assert_array_equal(theta[0], [0.0, 0.0])
+    np.testing.assert_array_equal(first, [0.0, 0.0])
+    np.testing.assert_array_equal(first_general, [0.0, 0.0])
+    assert np.all(theta[1] > 0)  # the regular sample adapts toward (1, 2)
