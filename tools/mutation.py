@@ -131,6 +131,7 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_estimation.py", "tests/test_estimation_cases.py", "tests/test_fast_paths.py",
         "tests/test_robust_apps.py", "tests/test_mutation_estimators_online.py",
         "tests/test_mutation_estimators_checks.py", "tests/test_estimation_scale.py",
+        "tests/test_mutation_estimators_rerun.py",
     ],
     "src/orthodiff/detection/residual.py": [
         "tests/test_detection_residual.py", "tests/test_audit.py",
