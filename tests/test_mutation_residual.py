@@ -373,9 +373,9 @@ def test_input_signal_messages():
     with _raises(ValueError, "all input signals must have the same shape; got "
                              "{'y': (100,), 'F': (99,)}"):
         res.apply(x, x[:99])
-    # (the hint's example always reads "y": _validation.signal_dtype's text, not this module's)
+    # (the hint names the input: np.asarray(F, ...) for the signal F, since session 6)
     with _raises(TypeError, "F has dtype <U1; a signal must hold real numbers (integer or "
-                            "floating dtypes): parse the text first, e.g. np.asarray(y, "
+                            "floating dtypes): parse the text first, e.g. np.asarray(F, "
                             "dtype=float)"):
         res.apply(x, ["a"] * 100)
     s = res.stream()
