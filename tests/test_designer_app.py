@@ -177,9 +177,12 @@ def test_the_command_prints_the_url_and_stops_on_ctrl_c(tmp_path):
     csv = tmp_path / "s.csv"
     t = np.arange(500) * 1e-3
     csv.write_text("t,y\n" + "".join(f"{a!r},{math.sin(a)!r}\n" for a in t.tolist()))
+    # the child must see Ctrl-C: a pytest started in the background (``cmd &`` in a shell
+    # without job control) ignores SIGINT, and an ignored SIGINT is inherited through exec
     p = subprocess.Popen([sys.executable, "-m", "orthodiff", "designer", "--no-browser",
                           str(csv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, env=_env())
+                         text=True, env=_env(),
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         line = p.stdout.readline()
         assert line.startswith("orthodiff designer: serving http://127.0.0.1:"), line
@@ -188,7 +191,11 @@ def test_the_command_prints_the_url_and_stops_on_ctrl_c(tmp_path):
         assert status == 200 and "orthodiff designer" in page
     finally:
         p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=60)  # generous: slow when loaded
+        try:
+            out, err = p.communicate(timeout=20)
+        finally:
+            p.kill()  # never leave a server behind for the next tests
+            p.wait()
     assert p.returncode == 0, err
     assert "Traceback" not in err
 
