@@ -1190,6 +1190,17 @@ def _check_N(N) -> int:
     return check_int("N", N, 0)
 
 
+def _check_exponent(name: str, value, maximum: float, why: str) -> float:
+    """A weight exponent (alpha, beta): real, > -1 (integrable) and <= ``maximum``, beyond
+    which the family's numerics break down for the reason ``why`` (in the message)."""
+    v = check_real(name, value)
+    if v <= -1:
+        raise ValueError(f"{name}={value!r} must be > -1")
+    if v > maximum:
+        raise ValueError(f"{name}={value!r} must be <= {maximum:g}: {why}")
+    return v
+
+
 def truncation_lags(d: Differentiator, order: int, grid: np.ndarray, tol: float):
     """Lags where the distribution function (3.9) of ``|g^(order)|`` reaches tol and 1 - tol.
 

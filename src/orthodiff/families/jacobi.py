@@ -20,7 +20,7 @@ from .._validation import (
     check_window_cells,
     order_or_default,
 )
-from .base import Differentiator, _check_N, _finite_freqs
+from .base import Differentiator, _check_exponent, _check_N, _finite_freqs
 
 #: The largest admissible ``alpha`` and ``beta``.  Above it scipy's Gauss-Jacobi rule (the
 #: nodes of the min-delay evaluation point and the quadrature of the spectrum) breaks down:
@@ -33,17 +33,12 @@ PARAM_MAX = 500.0
 
 def _check_param(name: str, value) -> float:
     """alpha or beta: real, in (-1, PARAM_MAX]."""
-    v = check_real(name, value)
-    if v <= -1:
-        raise ValueError(f"{name}={value!r} must be > -1")
-    if v > PARAM_MAX:
-        raise ValueError(
-            f"{name}={value!r} must be <= {PARAM_MAX:g}: beyond it the Gauss-Jacobi rule "
-            "behind the evaluation point and the spectrum over- and underflows float64; "
-            f"such a kernel is a near-Gaussian of width ~T/sqrt(alpha + beta) (a spike of "
-            "width ~T/alpha at a window end), so use a Hermite design or a shorter window T"
-        )
-    return v
+    return _check_exponent(
+        name, value, PARAM_MAX,
+        "beyond it the Gauss-Jacobi rule behind the evaluation point and the spectrum over- "
+        "and underflows float64; such a kernel is a near-Gaussian of width "
+        "~T/sqrt(alpha + beta) (a spike of width ~T/alpha at a window end), so use a Hermite "
+        "design or a shorter window T")
 
 
 @register("jacobi")

@@ -15,11 +15,10 @@ from .._validation import (
     check_cutoff_below_nyquist,
     check_order,
     check_positive,
-    check_real,
     check_window_cells,
     order_or_default,
 )
-from .base import Differentiator, _check_N
+from .base import Differentiator, _check_exponent, _check_N
 
 #: Largest admissible alpha (:class:`Laguerre` refuses larger ones, see its constructor).
 ALPHA_MAX = 1e6
@@ -83,17 +82,12 @@ class Laguerre(Differentiator):
     theta_mode: str = field(init=False, default="", compare=False)
 
     def __post_init__(self):
-        a = check_real("alpha", self.alpha)
-        if a <= -1:
-            raise ValueError(f"alpha={self.alpha!r} must be > -1")
-        if a > ALPHA_MAX:
-            raise ValueError(
-                f"alpha={self.alpha!r} must be <= {ALPHA_MAX:g}: the kernel u^alpha e^-u / "
-                "Gamma(alpha + 1) is evaluated in log space, whose rounding grows like "
-                "1e-16 alpha ln(alpha) relative (3e-9 at alpha = 1e6); such a kernel is a "
-                "Gaussian of width sqrt(alpha) T delayed by alpha T: use a smaller alpha or a "
-                "Hermite design"
-            )
+        a = _check_exponent(
+            "alpha", self.alpha, ALPHA_MAX,
+            "the kernel u^alpha e^-u / Gamma(alpha + 1) is evaluated in log space, whose "
+            "rounding grows like 1e-16 alpha ln(alpha) relative (3e-9 at alpha = 1e6); such a "
+            "kernel is a Gaussian of width sqrt(alpha) T delayed by alpha T: use a smaller "
+            "alpha or a Hermite design")
         object.__setattr__(self, "alpha", a)
         object.__setattr__(self, "N", _check_N(self.N))
         object.__setattr__(self, "T", check_positive("T", self.T))
