@@ -277,9 +277,10 @@ def _saddle_path(a: float, b: float, c0, zf: np.ndarray):
     with np.errstate(all="ignore"):
         for verts in (r1[:, None], r2[:, None], np.stack([lo, hi], axis=1)):
             g, m = _polygon_terms(a, b, c0, zf, verts)
-            # the rounding condition says nothing of the quadrature error (40 nodes per
-            # segment are too few for large unequal exponents in the transition band): the
-            # change from doubling the nodes, in units of eps, counts as condition too
+            # the rounding condition says nothing of the quadrature error (the former 40
+            # nodes per segment were too few for large unequal exponents in the transition
+            # band, with a perfect condition): the change from doubling the nodes, in units
+            # of eps, counts as condition too
             g2, _ = _polygon_terms(a, b, c0, zf, verts, 2 * _POLY_NODES)
             cond = np.maximum(m, np.abs(g - g2) / _EPS) / np.abs(g2)
             g = g2
