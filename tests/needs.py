@@ -61,3 +61,14 @@ def browser() -> tuple[str, str]:
                               if p is None)
         missing(absent, "apt-get install chromium chromium-driver")
     return chrome, driver
+
+
+def default_sigint() -> None:
+    """``preexec_fn`` of a child that a test stops with Ctrl-C (SIGINT): the default handler.
+
+    A pytest started in the background (``cmd &`` in a shell without job control, as a CI
+    script may do) ignores SIGINT, and an ignored SIGINT is inherited through exec: Python
+    then installs no KeyboardInterrupt handler in the child, which never stops."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

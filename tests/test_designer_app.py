@@ -177,12 +177,9 @@ def test_the_command_prints_the_url_and_stops_on_ctrl_c(tmp_path):
     csv = tmp_path / "s.csv"
     t = np.arange(500) * 1e-3
     csv.write_text("t,y\n" + "".join(f"{a!r},{math.sin(a)!r}\n" for a in t.tolist()))
-    # the child must see Ctrl-C: a pytest started in the background (``cmd &`` in a shell
-    # without job control) ignores SIGINT, and an ignored SIGINT is inherited through exec
     p = subprocess.Popen([sys.executable, "-m", "orthodiff", "designer", "--no-browser",
                           str(csv)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, env=_env(),
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                         text=True, env=_env(), preexec_fn=needs.default_sigint)
     try:
         line = p.stdout.readline()
         assert line.startswith("orthodiff designer: serving http://127.0.0.1:"), line

@@ -54,7 +54,7 @@ def server():
     env = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "orthodiff", "designer", "--no-browser"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=env)
+                            env=env, preexec_fn=needs.default_sigint)
     line = proc.stdout.readline()
     if "serving http://127.0.0.1:" not in line:
         proc.kill()
