@@ -64,12 +64,11 @@ LAGS = np.array([0.0, 0.2, 0.9, 1.5, 2.3, 3.7, 6.0, 11.0])
 # ------------------------------------------------------------------ G_2 (second primitive)
 
 
-@pytest.mark.parametrize("N", [0, 1, 2, 3, 4])
-@pytest.mark.parametrize("theta", ["min-delay", 0.4, -0.7])
+@pytest.mark.parametrize(("N", "theta"), [(N, theta) for N in range(5)
+                                          for theta in ("min-delay", 0.4, -0.7)
+                                          if N > 0 or theta == "min-delay"])  # N = 0: theta 0
 def test_second_primitive_is_the_repeated_integral_of_the_kernel(N, theta):
     T, mu = 1.0, 1.5
-    if N == 0 and theta != "min-delay":
-        pytest.skip("N = 0 has theta = 0 only")
     d = od.Hermite(N=N, T=T, mu=mu, theta=theta)
     g = _kernel_ref(N, T, mu, theta)
     ref = [_g2_ref(g, mu, T, float(t)) for t in LAGS]
