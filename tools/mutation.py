@@ -103,7 +103,7 @@ COVERAGE: dict[str, list[str]] = {
         "tests/test_iir.py", "tests/test_audit.py", *_DISCRETE_TESTS, "tests/test_export.py",
         "tests/test_export_hostile.py", "tests/test_inputs.py", "tests/test_api.py",
         "tests/test_chunks.py", "tests/test_containers.py", "tests/test_mutation_iir_docs.py",
-        "tests/test_mutation_iir_design.py",
+        "tests/test_mutation_iir_design.py", "tests/test_mutation_iir_rerun.py",
     ],
     "src/orthodiff/discrete/recursive.py": [
         "tests/test_recursive.py", "tests/test_audit.py", "tests/test_fast_paths.py",
