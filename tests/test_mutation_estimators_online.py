@@ -1131,6 +1131,8 @@ def test_rank_decisions_just_either_side_of_rtol(seed, side, lists):
         s = np.linalg.svd(Phi, compute_uv=False)
         rtol = s[1] / s[0] * side
         full = side < 1  # s_min > rtol s_max
+        if rtol >= 1.0:  # equal singular values: no admissible rtol (< 1) lies above
+            continue
         if m == 2:
             e = est.ModifiedDREM(2.0, p=1.0, rtol=rtol)
             e.reset([0.5, -0.5])
@@ -1156,7 +1158,7 @@ def test_rank_decisions_just_either_side_of_rtol(seed, side, lists):
         r00, r01, r11 = abs(R[0, 0]), abs(R[0, 1]), abs(R[1, 1])
         for rt, kappa in [(r11 / r00 * side, 2 if full else 1),
                           (min(r01 / r00 * side, 0.99), 1)]:
-            if kappa == 1 and rt <= r11 / r00:
+            if (kappa == 1 and rt <= r11 / r00) or rt >= 1.0:  # rtol < 1 (found by CI)
                 continue
             hold = kappa == 1 and r01 > rt * r00
             g = est.GDREM(2.0, p=1.0, rtol=rt)
