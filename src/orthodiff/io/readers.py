@@ -380,16 +380,18 @@ def _sniff(path: str, head: bytes, whole: bool) -> _Dialect:
     return _Dialect(delimiter, decimal, names, offset, lineno)
 
 
-def _scan(path: str, offset: int, with_end: bool = False):
+def _scan(path: str, offset: int, with_end: bool = False, delimiter: str = ","):
     """(lines from ``offset`` to the last one with non-blank bytes, any lone CR in them) and,
-    ``with_end``, the offset just after that last non-blank byte."""
+    ``with_end``, the offset just after that last non-blank byte.  A whitespace delimiter
+    (tab) is not blank: a trailing one separates a last, empty field."""
     size = os.path.getsize(path)
+    blank = _ASCII_WS.replace(delimiter.encode(), b"") if len(delimiter) == 1 else _ASCII_WS
     with open(path, "rb") as fh:
         end, last = size, None
         while end > offset:  # the last non-blank byte, from the end
             start = max(offset, end - _HEAD)
             fh.seek(start)
-            body = fh.read(end - start).rstrip(_ASCII_WS)
+            body = fh.read(end - start).rstrip(blank)
             if body:
                 last = start + len(body)
                 break
@@ -419,7 +421,7 @@ def _scan(path: str, offset: int, with_end: bool = False):
 def _read_csv(path: str, head: bytes, engine: str, missing: str) -> Table:
     size = os.path.getsize(path)
     d = _sniff(path, head, whole=len(head) >= size)
-    expected, lone_cr = _scan(path, d.offset)
+    expected, lone_cr = _scan(path, d.offset, delimiter=d.delimiter)
     if expected == 0:
         raise ValueError(f"{path!r} has a header but no data lines")
     if engine == "auto":
@@ -947,7 +949,7 @@ def open_table(path, *, engine: str = "auto", missing: str = "raise") -> Chunked
         return ChunkedTable(name, "parquet", names, rows, None, engine, missing)
     size = os.path.getsize(name)
     d = _sniff(name, head, whole=len(head) >= size)
-    expected, _, end = _scan(name, d.offset, with_end=True)
+    expected, _, end = _scan(name, d.offset, with_end=True, delimiter=d.delimiter)
     if expected == 0:
         raise ValueError(f"{name!r} has a header but no data lines")
     if engine == "pyarrow" and not have_pyarrow():
