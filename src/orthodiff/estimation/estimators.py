@@ -731,7 +731,9 @@ def _toward(theta, cf, cnum, sol):
     Where ``cf > 1`` it is ``(theta / cf + sol) / (1 / cf + 1)``, so a rate that overflows
     (``cf = inf``: ``|det Phi|^p`` beyond float64) gives ``sol`` instead of ``inf / inf``.
     Arrays broadcast."""
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+    # both forms are evaluated everywhere: the unused one may be inf / inf (invalid); the
+    # divisions are by cf > 1 or 1 + cf >= 1, so nothing divides by zero or overflows here
+    with np.errstate(invalid="ignore"):
         big = cf > 1.0
         inv = 1.0 / np.where(big, cf, 1.0)
         return np.where(big, (theta * inv + sol) / (inv + 1.0), (theta + cnum) / (1.0 + cf))
